@@ -1,0 +1,52 @@
+# SPDX-License-Identifier: MIT
+# Two commands do everything on a fresh Debian 12 machine:
+#   make demo   install what is missing, build, run the main job on the bundled samples
+#   make test   install what is missing, build, run the whole suite
+# In CI (CI=true) warnings are errors and the suite runs a second time under
+# AddressSanitizer + UndefinedBehaviorSanitizer.
+BUILD     ?= build
+ASAN_BUILD ?= build-asan
+JOBS      ?= $(shell nproc)
+WERROR    ?= $(if $(CI),ON,OFF)
+CMAKE_ARGS ?=
+
+.PHONY: all deps configure build test test-asan demo bench format clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DSIGNTS_WERROR=$(WERROR) $(CMAKE_ARGS) >/dev/null
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+ifneq ($(CI),)
+	@$(MAKE) --no-print-directory test-asan
+endif
+
+test-asan: deps
+	@cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+	  -DSIGNTS_WERROR=$(WERROR) -DSIGNTS_SANITIZE="address;undefined" $(CMAKE_ARGS) >/dev/null
+	@cmake --build $(ASAN_BUILD) -j $(JOBS)
+	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE slow
+
+demo: build
+	@bash scripts/demo.sh $(BUILD)
+
+bench: deps
+	@cmake -S . -B build-bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DSIGNTS_BUILD_BENCH=ON >/dev/null
+	@cmake --build build-bench -j $(JOBS)
+	@bash scripts/bench.sh build-bench
+
+format:
+	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD) build-bench

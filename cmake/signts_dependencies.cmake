@@ -1,0 +1,17 @@
+# SPDX-License-Identifier: MIT
+# Every external dependency is found here, once. scripts/install-deps.sh installs them.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(DVBPSI REQUIRED IMPORTED_TARGET libdvbpsi)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PNG REQUIRED)
+if(SIGNTS_BUILD_RENDER)
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+endif()
+if(SIGNTS_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(SIGNTS_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()

@@ -1,0 +1,16 @@
+# SPDX-License-Identifier: MIT
+# The motion codec library: skeleton, BoneSet, BAF files, the stream format and
+# the codecs. It knows nothing about transport streams.
+add_library(signts_codec
+  src/baf.cpp
+  src/bone_set.cpp
+  src/clip.cpp
+  src/generator.cpp
+  src/rotation.cpp
+  src/skeleton.cpp)
+add_library(signts::codec ALIAS signts_codec)
+target_compile_features(signts_codec PUBLIC cxx_std_20)
+target_include_directories(signts_codec PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(signts_codec PUBLIC signts::core glm::glm
+                      PRIVATE $<BUILD_INTERFACE:signts_warnings>)

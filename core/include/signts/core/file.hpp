@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "signts/core/result.hpp"
+
+namespace signts::core {
+
+/// Reads a whole file ("-" = standard input). Errors name the file.
+Result<std::vector<std::uint8_t>> read_file(const std::string& path);
+/// Reads a whole text file.
+Result<std::string> read_text_file(const std::string& path);
+
+/// An output file written under a temporary name in the same directory and
+/// renamed to its final name by commit(). If commit() is never called (an
+/// error path, an exception), the destructor removes the temporary, so a
+/// failed run never leaves a half-written file under the final name.
+/// Path "-" writes straight to standard output.
+class AtomicFile {
+ public:
+  static Result<AtomicFile> create(const std::string& path);
+  AtomicFile(AtomicFile&& o) noexcept;
+  AtomicFile& operator=(AtomicFile&&) = delete;
+  AtomicFile(const AtomicFile&) = delete;
+  ~AtomicFile();
+
+  Result<void> write(const void* data, std::size_t size);
+  Result<void> write(const std::vector<std::uint8_t>& b) { return write(b.data(), b.size()); }
+  Result<void> write(const std::string& s) { return write(s.data(), s.size()); }
+  /// Flushes, closes and renames onto the final path.
+  Result<void> commit();
+  const std::string& path() const { return path_; }
+  std::FILE* handle() { return f_; }
+
+ private:
+  AtomicFile(std::string path, std::string tmp, std::FILE* f) : path_(std::move(path)), tmp_(std::move(tmp)), f_(f) {}
+  std::string path_;
+  std::string tmp_;  // empty for stdout
+  std::FILE* f_ = nullptr;
+  bool committed_ = false;
+};
+
+/// Writes bytes to `path` atomically (see AtomicFile).
+Result<void> write_file_atomic(const std::string& path, const std::vector<std::uint8_t>& bytes);
+Result<void> write_text_atomic(const std::string& path, const std::string& text);
+
+}  // namespace signts::core

@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: MIT
+#include "signts/core/file.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+namespace signts::core {
+namespace {
+Error io_error(const std::string& path, const std::string& what) {
+  Error e(ErrorCode::Io, what + ": " + std::strerror(errno));
+  e.file = path;
+  return e;
+}
+}  // namespace
+
+Result<std::vector<std::uint8_t>> read_file(const std::string& path) {
+  std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return io_error(path, "cannot open");
+  std::vector<std::uint8_t> out;
+  std::uint8_t buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.insert(out.end(), buf, buf + n);
+  const bool bad = std::ferror(f) != 0;
+  if (f != stdin) std::fclose(f);
+  if (bad) return io_error(path, "read failed");
+  return out;
+}
+
+Result<std::string> read_text_file(const std::string& path) {
+  auto bytes = read_file(path);
+  if (!bytes) return bytes.error();
+  return std::string(bytes->begin(), bytes->end());
+}
+
+Result<AtomicFile> AtomicFile::create(const std::string& path) {
+  if (path == "-") return AtomicFile(path, "", stdout);
+  const std::filesystem::path p(path);
+  const std::string tmp =
+      (p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(::getpid()))).string();
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) return io_error(path, "cannot create");
+  return AtomicFile(path, tmp, f);
+}
+
+AtomicFile::AtomicFile(AtomicFile&& o) noexcept
+    : path_(std::move(o.path_)), tmp_(std::move(o.tmp_)), f_(o.f_), committed_(o.committed_) {
+  o.f_ = nullptr;
+  o.committed_ = true;
+}
+
+AtomicFile::~AtomicFile() {
+  if (f_ != nullptr && f_ != stdout) std::fclose(f_);
+  if (!committed_ && !tmp_.empty()) std::remove(tmp_.c_str());
+}
+
+Result<void> AtomicFile::write(const void* data, std::size_t size) {
+  if (f_ == nullptr) return Error(ErrorCode::Io, "file already closed");
+  if (size != 0 && std::fwrite(data, 1, size, f_) != size) return io_error(path_, "write failed");
+  return {};
+}
+
+Result<void> AtomicFile::commit() {
+  if (f_ == nullptr) return Error(ErrorCode::Io, "file already closed");
+  if (f_ == stdout) {
+    std::fflush(stdout);
+    f_ = nullptr;
+    committed_ = true;
+    return {};
+  }
+  const bool bad = std::fflush(f_) != 0 || std::ferror(f_) != 0;
+  const bool close_bad = std::fclose(f_) != 0;
+  f_ = nullptr;
+  if (bad || close_bad) return io_error(path_, "write failed");
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) return io_error(path_, "cannot rename into place");
+  committed_ = true;
+  return {};
+}
+
+Result<void> write_file_atomic(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  SIGNTS_ASSIGN_OR_RETURN(auto f, AtomicFile::create(path));
+  SIGNTS_RETURN_IF_ERROR(f.write(bytes));
+  return f.commit();
+}
+
+Result<void> write_text_atomic(const std::string& path, const std::string& text) {
+  SIGNTS_ASSIGN_OR_RETURN(auto f, AtomicFile::create(path));
+  SIGNTS_RETURN_IF_ERROR(f.write(text));
+  return f.commit();
+}
+
+}  // namespace signts::core

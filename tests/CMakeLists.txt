@@ -1,0 +1,23 @@
+# SPDX-License-Identifier: MIT
+include(GoogleTest)
+# Test data in ../shared (real captures) is found through this definition;
+# tests that need it skip with a message when it is absent.
+get_filename_component(SIGNTS_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
+set(SIGNTS_TEST_DEFS
+  SIGNTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SIGNTS_SHARED_DIR="${SIGNTS_SHARED_DIR}"
+  SIGNTS_BIN="$<TARGET_FILE:signts>")
+
+function(signts_add_test_binary name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main $<BUILD_INTERFACE:signts_warnings>)
+  target_compile_definitions(${name} PRIVATE ${SIGNTS_TEST_DEFS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+foreach(area core codec ts import render tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

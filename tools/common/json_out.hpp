@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// JSON reports: nlohmann::ordered_json keeps insertion order, so every
+// report is byte-identical for identical inputs (no hash-map order).
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace signts::tools {
+
+using Json = nlohmann::ordered_json;
+inline constexpr int kJsonSchemaVersion = 1;
+
+/// A new report object with "schema_version" and "command" first.
+inline Json json_report(const std::string& command) {
+  Json j;
+  j["schema_version"] = kJsonSchemaVersion;
+  j["command"] = command;
+  return j;
+}
+
+/// Prints `j` on stdout, two-space indented, with a trailing newline.
+inline void print_json(const Json& j) {
+  const std::string s = j.dump(2);
+  std::fwrite(s.data(), 1, s.size(), stdout);
+  std::fputc('\n', stdout);
+}
+
+/// Rounds to `digits` decimals so reports do not show float noise.
+inline double round_to(double v, int digits) {
+  double scale = 1;
+  for (int i = 0; i < digits; ++i) scale *= 10;
+  return static_cast<double>(static_cast<long long>(v * scale + (v >= 0 ? 0.5 : -0.5))) / scale;
+}
+
+}  // namespace signts::tools

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// signts generate: a deterministic signing-like clip (BAF) for tests and demos.
+#include <cmath>
+
+#include "cli.hpp"
+#include "commands.hpp"
+#include "signts/codec/baf.hpp"
+#include "signts/codec/generator.hpp"
+
+namespace signts::tools {
+
+int cmd_generate(int argc, char** argv) {
+  ArgParser args("generate", "[options] -o OUT.baf", "Make a deterministic signing-like motion clip.");
+  args.option("seconds", 's', "N", "length of the clip in seconds (default 10)")
+      .option("fps", 0, "RATE", "frame rate, e.g. 25 or 30000/1001 (default 25)")
+      .option("seed", 0, "N", "random seed; the same seed gives the same clip (default 1)")
+      .option("output", 'o', "FILE", "output BAF file ('-' for stdout)")
+      .epilog("Example:\n  signts generate --seconds 10 -o clip.baf");
+  if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
+  if (!args.positionals().empty()) return fail("generate", "unexpected argument '" + args.positionals()[0] + "'", kExitUsage);
+  auto out = args.get("output");
+  if (!out) return fail("generate", "no output file: give -o OUT.baf", kExitUsage);
+
+  codec::GeneratorOptions opt;
+  auto seconds = parse_double(args.get_or("seconds", "10"));
+  if (!seconds || *seconds <= 0 || *seconds > 24 * 3600)
+    return fail("generate", "--seconds must be a number in (0, 86400]", kExitUsage);
+  opt.seconds = *seconds;
+  const std::string fps = args.get_or("fps", "25");
+  const auto slash = fps.find('/');
+  auto num = parse_int(fps.substr(0, slash));
+  auto den = slash == std::string::npos ? std::optional<std::int64_t>(1) : parse_int(fps.substr(slash + 1));
+  if (!num || !den || *num <= 0 || *den <= 0 || *num > 1000000 || *den > 1000000 ||
+      static_cast<double>(*num) / static_cast<double>(*den) > 1000)
+    return fail("generate", "--fps must be like 25 or 30000/1001", kExitUsage);
+  opt.rate = {static_cast<std::uint32_t>(*num), static_cast<std::uint32_t>(*den)};
+  auto seed = parse_int(args.get_or("seed", "1"));
+  if (!seed || *seed < 0 || *seed > 0xFFFFFFFFLL) return fail("generate", "--seed must be in 0..4294967295", kExitUsage);
+  opt.seed = static_cast<std::uint32_t>(*seed);
+
+  const codec::Clip clip = codec::generate_motion(opt);
+  if (auto r = codec::write_baf(*out, clip); !r) return fail("generate", r.error(), kExitOutput);
+  return kExitOk;
+}
+
+}  // namespace signts::tools

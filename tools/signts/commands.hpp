@@ -1,0 +1,12 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// One function per subcommand, each in its own cmd_<name>.cpp. argv[0] is
+// the command name; they return a documented exit code (tools/common/cli.hpp).
+namespace signts::tools {
+int cmd_generate(int argc, char** argv);
+int cmd_encode(int argc, char** argv);
+int cmd_decode(int argc, char** argv);
+int cmd_eval(int argc, char** argv);
+int cmd_info(int argc, char** argv);
+// more commands are declared below by their owners (keep one line each)
+}  // namespace signts::tools

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: MIT
+// signts: one binary, git-style subcommands. Parse -> dispatch -> exit code.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "cli.hpp"
+#include "commands.hpp"
+#include "signts/codec/version.hpp"
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*run)(int, char**);
+  const char* summary;
+};
+
+constexpr Command kCommands[] = {
+    {"generate", signts::tools::cmd_generate, "make a deterministic signing-like motion clip (BAF)"},
+    // more commands are listed below by their owners (keep one line each)
+};
+
+void print_help() {
+  std::printf(
+      "Usage: signts COMMAND [options] [files]\n"
+      "Motion data for closed sign-language interpretation on television: codecs,\n"
+      "MPEG-2 TS carriage, bitrate checks and rendering.\n\nCommands:\n");
+  for (const auto& c : kCommands) std::printf("  %-10s %s\n", c.name, c.summary);
+  std::printf(
+      "\nRun 'signts COMMAND --help' for the options of one command.\n"
+      "Exit codes: 0 ok, 1 check failed, 2 usage, 3 bad input, 4 output error, 70 internal error.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    print_help();
+    return signts::tools::kExitUsage;
+  }
+  const std::string cmd = argv[1];
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    print_help();
+    return 0;
+  }
+  if (cmd == "--version" || cmd == "-V") {
+    std::printf("signts %s (stream format %u, BAF format %u)\n", signts::codec::kVersionString,
+                signts::codec::kStreamFormatVersion, signts::codec::kBafFormatVersion);
+    return 0;
+  }
+  for (const auto& c : kCommands) {
+    if (cmd == c.name) {
+      try {
+        return c.run(argc - 1, argv + 1);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "signts %s: internal error: %s\n", c.name, e.what());
+        return signts::tools::kExitInternal;
+      }
+    }
+  }
+  std::fprintf(stderr, "signts: error: unknown command '%s'\nTry 'signts --help'.\n", cmd.c_str());
+  return signts::tools::kExitUsage;
+}
