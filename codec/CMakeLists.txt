@@ -5,9 +5,16 @@ add_library(signts_codec
   src/baf.cpp
   src/bone_set.cpp
   src/clip.cpp
+  src/codec.cpp
+  src/evaluate.cpp
   src/generator.cpp
   src/rotation.cpp
-  src/skeleton.cpp)
+  src/skeleton.cpp
+  src/stream.cpp
+  src/v1/v1_codec.cpp
+  src/v1/v1_frame.cpp
+  # more codec sources are listed below by their owners
+  )
 add_library(signts::codec ALIAS signts_codec)
 target_compile_features(signts_codec PUBLIC cxx_std_20)
 target_include_directories(signts_codec PUBLIC

@@ -16,8 +16,11 @@ function(signts_add_test_binary name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+# SIGNTS_SKIP_TEST_AREAS: a developer's escape hatch to build without some
+# areas' tests (e.g. while they are being rewritten). CI leaves it empty.
+set(SIGNTS_SKIP_TEST_AREAS "" CACHE STRING "test areas not to build")
 foreach(area core codec ts import render tools)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt AND NOT area IN_LIST SIGNTS_SKIP_TEST_AREAS)
     add_subdirectory(${area})
   endif()
 endforeach()

@@ -19,6 +19,10 @@ struct Command {
 
 constexpr Command kCommands[] = {
     {"generate", signts::tools::cmd_generate, "make a deterministic signing-like motion clip (BAF)"},
+    {"encode", signts::tools::cmd_encode, "compress a BAF clip into a motion stream (.sgn)"},
+    {"decode", signts::tools::cmd_decode, "decompress a motion stream (.sgn) into a BAF clip"},
+    {"eval", signts::tools::cmd_eval, "encode and decode a clip, report bitrate and error"},
+    {"info", signts::tools::cmd_info, "say what a file is and what it holds"},
     // more commands are listed below by their owners (keep one line each)
 };
 

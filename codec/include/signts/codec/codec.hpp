@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Encoder and decoder interfaces shared by every codec. The codec produces
+// access units and a frame rate; it knows nothing about TS or UDP.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "signts/codec/clip.hpp"
+#include "signts/codec/stream.hpp"
+#include "signts/core/result.hpp"
+
+namespace signts::codec {
+
+using AccessUnit = std::vector<std::uint8_t>;
+
+struct EncoderConfig {
+  CodecId codec = CodecId::V1;
+  /// v2/v3: quaternion components whose standard deviation is below this are not sent.
+  float stddev_threshold = 0.02f;
+  /// v2/v3: |value| below this is coded as 0.0 ('00').
+  float zero_interval = 0.1f;
+  /// v2/v3: value above this is coded as 1.0 ('010'), below its negative as -1.0 ('011').
+  float one_interval = 0.9f;
+  /// v2/v3: tables to put in the header. Empty: computed from the clip given to create_encoder().
+  std::vector<CodecTable> tables;
+  bool tables_trained = false;  ///< `tables` came from `signts train`
+
+  /// Ranges and combinations; InvalidConfig with a reason.
+  core::Result<void> validate() const;
+};
+
+class Encoder {
+ public:
+  virtual ~Encoder() = default;
+  /// The stream header to send before (and repeat among) the access units.
+  const StreamHeader& header() const { return header_; }
+  /// Encodes one frame (local bone values). Appends zero or more complete
+  /// access units to `out` (v3 emits one every 8 frames). Deterministic.
+  virtual void encode(const Frame& frame, std::vector<AccessUnit>& out) = 0;
+  /// Emits what is buffered (the last, shorter v3 group).
+  virtual void flush(std::vector<AccessUnit>& /*out*/) {}
+  /// Frames of algorithmic delay (0 for intra codecs, 7 for v3 groups of 8).
+  virtual int delay_frames() const { return 0; }
+
+ protected:
+  explicit Encoder(StreamHeader header) : header_(std::move(header)) {}
+  StreamHeader header_;
+};
+
+class Decoder {
+ public:
+  virtual ~Decoder() = default;
+  const StreamHeader& header() const { return header_; }
+  /// Decodes one access unit and appends its frames to `out`. Never reads
+  /// outside `au`; malformed input gives an Error (byte offset within the AU)
+  /// and leaves `out` as it was.
+  virtual core::Result<void> decode(core::ByteSpan au, std::vector<Frame>& out) = 0;
+
+ protected:
+  explicit Decoder(StreamHeader header) : header_(std::move(header)) {}
+  StreamHeader header_;
+};
+
+/// An encoder for `clip`'s skeleton and frame rate. For v2/v3 with no tables
+/// in `config`, the tables are computed from the clip's frames.
+core::Result<std::unique_ptr<Encoder>> create_encoder(const Clip& clip, const EncoderConfig& config);
+/// A decoder for a parsed stream header. Errors: Unsupported, BadValue (tables).
+core::Result<std::unique_ptr<Decoder>> create_decoder(const StreamHeader& header);
+
+/// Encodes a whole clip into a stream (.sgn bytes): a header, then access units,
+/// with the header repeated before every access unit that starts a new second.
+struct EncodedStream {
+  StreamHeader header;
+  std::vector<AccessUnit> units;         ///< access units in order
+  std::vector<std::size_t> first_frame;  ///< index of each unit's first frame
+};
+core::Result<EncodedStream> encode_clip(const Clip& clip, const EncoderConfig& config);
+/// Serialises to .sgn bytes: header unit, then AU units, the header unit
+/// repeated at least once a second of frames (`header_interval_frames`, 0 = once).
+std::vector<std::uint8_t> serialize_stream(const EncodedStream& s, std::size_t header_interval_frames);
+
+/// Decodes .sgn bytes (any units, headers anywhere; AUs before the first header
+/// are skipped and counted). Frames have all groups valid.
+struct DecodedStream {
+  StreamHeader header;
+  std::vector<Frame> frames;
+  std::size_t headers = 0;           ///< stream header units seen
+  std::size_t access_units = 0;      ///< access units decoded
+  std::size_t skipped_before_header = 0;
+  std::size_t au_bytes = 0;          ///< total access-unit payload bytes
+};
+core::Result<DecodedStream> decode_stream(core::ByteSpan sgn);
+/// A clip with the decoded frames and the header's skeleton constants.
+Clip clip_from_stream(const DecodedStream& d);
+
+}  // namespace signts::codec

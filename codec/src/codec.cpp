@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: MIT
+// Codec factory and whole-stream helpers (.sgn files).
+#include "signts/codec/codec.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "v1/v1_codec.hpp"
+
+namespace signts::codec {
+namespace {
+using core::Error;
+using core::ErrorCode;
+using core::Location;
+}  // namespace
+
+core::Result<void> EncoderConfig::validate() const {
+  if (codec != CodecId::V1 && codec != CodecId::V2 && codec != CodecId::V3)
+    return Error(ErrorCode::InvalidConfig, "unknown codec");
+  if (!(stddev_threshold >= 0 && stddev_threshold <= 1))
+    return Error(ErrorCode::InvalidConfig, "threshold must be in [0, 1]");
+  if (!(zero_interval >= 0 && zero_interval < 1))
+    return Error(ErrorCode::InvalidConfig, "zero interval must be in [0, 1)");
+  if (!(one_interval > zero_interval && one_interval <= 1))
+    return Error(ErrorCode::InvalidConfig, "one interval must be in (zero interval, 1]");
+  return {};
+}
+
+core::Result<std::unique_ptr<Encoder>> create_encoder(const Clip& clip, const EncoderConfig& config) {
+  SIGNTS_RETURN_IF_ERROR(config.validate());
+  if (clip.skeleton.bones.size() != kBoneCount)
+    return Error(ErrorCode::InvalidArgument, "the codecs need the 78-bone skeleton");
+  StreamHeader h = StreamHeader::for_clip(clip, config.codec);
+  switch (config.codec) {
+    case CodecId::V1: return v1::make_encoder(std::move(h));
+    default: break;
+  }
+  return Error(ErrorCode::Unsupported, "codec " + codec_name(config.codec) + " is not available in this build");
+}
+
+core::Result<std::unique_ptr<Decoder>> create_decoder(const StreamHeader& header) {
+  if (header.lengths.size() != kBoneCount || header.positions.size() != kBoneCount)
+    return Error(ErrorCode::BadCount, "stream header does not hold 78 bone constants");
+  switch (header.codec) {
+    case CodecId::V1:
+      if (header.frames_per_au != 1) return Error(ErrorCode::BadValue, "v1 streams carry one frame per access unit");
+      return v1::make_decoder(header);
+    default: break;
+  }
+  return Error(ErrorCode::Unsupported, "codec " + codec_name(header.codec) + " is not available in this build");
+}
+
+core::Result<EncodedStream> encode_clip(const Clip& clip, const EncoderConfig& config) {
+  SIGNTS_ASSIGN_OR_RETURN(auto enc, create_encoder(clip, config));
+  EncodedStream s;
+  s.header = enc->header();
+  std::size_t emitted_frames = 0;
+  auto note = [&](std::size_t before) {
+    for (std::size_t i = before; i < s.units.size(); ++i) {
+      s.first_frame.push_back(emitted_frames);
+      emitted_frames += s.header.frames_per_au;
+    }
+  };
+  for (const Frame& f : clip.frames) {
+    const std::size_t before = s.units.size();
+    enc->encode(f, s.units);
+    note(before);
+  }
+  const std::size_t before = s.units.size();
+  enc->flush(s.units);
+  note(before);
+  return s;
+}
+
+std::vector<std::uint8_t> serialize_stream(const EncodedStream& s, std::size_t header_interval_frames) {
+  const auto header = write_stream_header(s.header);
+  std::vector<std::uint8_t> out;
+  append_unit(out, UnitType::StreamHeader, header);
+  std::size_t next_header = header_interval_frames;
+  for (std::size_t i = 0; i < s.units.size(); ++i) {
+    if (header_interval_frames != 0 && i > 0 && s.first_frame[i] >= next_header) {
+      append_unit(out, UnitType::StreamHeader, header);
+      while (next_header <= s.first_frame[i]) next_header += header_interval_frames;
+    }
+    append_unit(out, UnitType::AccessUnit, s.units[i]);
+  }
+  return out;
+}
+
+core::Result<DecodedStream> decode_stream(core::ByteSpan sgn) {
+  SIGNTS_ASSIGN_OR_RETURN(const auto units, split_units(sgn));
+  DecodedStream d;
+  std::unique_ptr<Decoder> dec;
+  std::vector<std::uint8_t> current_header;
+  for (const Unit& u : units) {
+    const std::size_t payload_at = u.offset + kUnitHeaderSize;
+    if (u.type == UnitType::StreamHeader) {
+      ++d.headers;
+      if (dec && std::equal(u.payload.begin(), u.payload.end(), current_header.begin(), current_header.end())) continue;
+      auto h = parse_stream_header(u.payload);
+      if (!h) { h.error().where.byte_offset += payload_at; return h.error(); }
+      auto made = create_decoder(*h);
+      if (!made) { made.error().where = Location::at_byte(payload_at); return made.error(); }
+      if (dec && d.frames.size() > 0 && !(h->rate == d.header.rate))
+        return Error(ErrorCode::Unsupported, "frame rate changes mid-stream", Location::at_byte(payload_at));
+      dec = std::move(made).value();
+      d.header = *h;
+      current_header.assign(u.payload.begin(), u.payload.end());
+      continue;
+    }
+    if (!dec) { ++d.skipped_before_header; continue; }
+    auto r = dec->decode(u.payload, d.frames);
+    if (!r) {
+      auto e = r.error();
+      e.where.byte_offset = payload_at + (e.where.byte_offset == Location::kUnset ? 0 : e.where.byte_offset);
+      e.detail = "access unit " + std::to_string(d.access_units) + ": " + e.detail;
+      return e;
+    }
+    ++d.access_units;
+    d.au_bytes += u.payload.size();
+  }
+  if (d.headers == 0) return Error(ErrorCode::NotFound, "no stream header in the data", Location::at_byte(0));
+  return d;
+}
+
+Clip clip_from_stream(const DecodedStream& d) {
+  Clip c;
+  c.rate = d.header.rate;
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    c.skeleton.rest[b].length = d.header.lengths[b];
+    c.skeleton.rest[b].position = d.header.positions[b];
+  }
+  c.set_meta("source", "decoded " + codec_name(d.header.codec) + " stream");
+  c.frames = d.frames;
+  return c;
+}
+
+}  // namespace signts::codec

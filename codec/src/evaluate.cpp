@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: MIT
+#include "signts/codec/evaluate.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+
+#include "signts/codec/bone_set.hpp"
+#include "signts/codec/rotation.hpp"
+
+namespace signts::codec {
+namespace {
+
+struct Samples {
+  std::vector<double> orient, end, tip, shell, face;
+};
+
+ErrorStats summarize(std::vector<double>& v) {
+  ErrorStats s;
+  s.samples = v.size();
+  if (v.empty()) return s;
+  double sq = 0;
+  for (double x : v) {
+    sq += x * x;
+    s.max = std::max(s.max, x);
+  }
+  s.rms = std::sqrt(sq / static_cast<double>(v.size()));
+  const auto k = static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(v.size()))) - 1;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  s.p99 = v[k];
+  return s;
+}
+
+GroupErrors summarize(Samples& s) {
+  return {summarize(s.orient), summarize(s.end), summarize(s.tip), summarize(s.shell), summarize(s.face)};
+}
+
+glm::quat rotation(const Bone& b) { return quat_from_matrix(glm::mat3(b.x_axis, b.y_axis, b.z_axis)); }
+double dist(glm::vec3 a, glm::vec3 b) { return static_cast<double>(glm::length(a - b)); }
+
+void compare_bone(const Bone& a, const Bone& b, bool tip, bool face, Samples& s) {
+  s.orient.push_back(angle_between_deg(rotation(a), rotation(b)));
+  const glm::vec3 ea = a.position + a.length * a.y_axis, eb = b.position + b.length * b.y_axis;
+  s.end.push_back(dist(ea, eb));
+  if (tip) s.tip.push_back(dist(ea, eb));
+  const double shell = std::max({dist(a.position + kShellDistanceMm * a.x_axis, b.position + kShellDistanceMm * b.x_axis),
+                                 dist(a.position + kShellDistanceMm * a.y_axis, b.position + kShellDistanceMm * b.y_axis),
+                                 dist(a.position + kShellDistanceMm * a.z_axis, b.position + kShellDistanceMm * b.z_axis)});
+  s.shell.push_back(shell);
+  if (face) s.face.push_back(dist(a.position, b.position));
+}
+
+void append(std::vector<double>& to, const std::vector<double>& from) { to.insert(to.end(), from.begin(), from.end()); }
+
+}  // namespace
+
+ErrorReport compare_clips(const Clip& original, const Clip& decoded) {
+  std::array<Samples, kGroupCount> per_group;
+  std::array<bool, kBoneCount> is_tip{};
+  for (std::size_t b : fingertip_bones()) is_tip[b] = true;
+  const std::size_t n = std::min(original.frames.size(), decoded.frames.size());
+  ErrorReport report;
+  for (std::size_t f = 0; f < n; ++f) {
+    const Frame& fo = original.frames[f];
+    if (fo.valid == 0) continue;
+    BoneSet a(original.skeleton, fo.bones), b(original.skeleton, decoded.frames[f].bones);
+    a.to_global();
+    b.to_global();
+    for (std::size_t bone = 0; bone < kBoneCount; ++bone) {
+      const Group g = original.skeleton.bones[bone].group;
+      if (!fo.group_valid(g)) continue;
+      compare_bone(a.bone(bone), b.bone(bone), is_tip[bone], g == Group::Face, per_group[static_cast<std::size_t>(g)]);
+    }
+    ++report.frames_compared;
+  }
+  Samples all;
+  for (auto& s : per_group) {
+    append(all.orient, s.orient);
+    append(all.end, s.end);
+    append(all.tip, s.tip);
+    append(all.shell, s.shell);
+    append(all.face, s.face);
+  }
+  for (std::size_t g = 0; g < kGroupCount; ++g) report.groups[g] = summarize(per_group[g]);
+  report.overall = summarize(all);
+  return report;
+}
+
+RateStats es_rate(const std::vector<std::size_t>& unit_bytes, const std::vector<std::size_t>& first_frame,
+                  FrameRate rate, std::size_t frames) {
+  RateStats r;
+  for (std::size_t b : unit_bytes) r.bytes += b;
+  if (frames == 0 || !rate.valid()) return r;
+  const double seconds = static_cast<double>(frames) / rate.fps();
+  r.kbps_mean = static_cast<double>(r.bytes) * 8.0 / seconds / 1000.0;
+  // Bytes per frame slot, then the largest sum over any window of round(fps) slots.
+  std::vector<std::size_t> per_frame(frames, 0);
+  for (std::size_t i = 0; i < unit_bytes.size() && i < first_frame.size(); ++i)
+    per_frame[std::min(first_frame[i], frames - 1)] += unit_bytes[i];
+  const auto window = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(rate.fps())));
+  std::size_t sum = 0, best = 0;
+  for (std::size_t i = 0; i < frames; ++i) {
+    sum += per_frame[i];
+    if (i >= window) sum -= per_frame[i - window];
+    best = std::max(best, sum);
+  }
+  // A clip shorter than one second: scale its bytes to a one-second rate.
+  const double window_s = static_cast<double>(std::min(window, frames)) / rate.fps();
+  r.kbps_peak = static_cast<double>(best) * 8.0 / window_s / 1000.0;
+  return r;
+}
+
+}  // namespace signts::codec

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: MIT
+// BodyAnimationFrame syntax, quantisation and reconstruction: docs/format/v1.md.
+#include "v1_frame.hpp"
+
+#include <glm/mat3x3.hpp>
+
+#include "signts/codec/quantize.hpp"
+#include "signts/codec/rotation.hpp"
+
+namespace signts::codec::v1 {
+namespace {
+using core::Error;
+using core::ErrorCode;
+using core::Location;
+
+bool is_face(std::size_t bone) { return bone >= kBodyBones && bone < kBodyBones + kFaceBones; }
+}  // namespace
+
+unsigned quat_bits(std::size_t bone) {
+  if (bone < kBodyBones) return kBodyQuatBits;
+  return is_face(bone) ? kFaceQuatBits : kHandQuatBits;
+}
+
+QuantFrame quantize_frame(const Frame& frame) {
+  SIGNTS_ASSERT(frame.bones.size() == kBoneCount, "v1 frames have 78 bones");
+  QuantFrame q;
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    const Bone& bone = frame.bones[b];
+    const glm::quat r = quat_from_matrix(glm::mat3(bone.x_axis, bone.y_axis, bone.z_axis));
+    const unsigned bits = quat_bits(b);
+    const float comp[4] = {r.x, r.y, r.z, r.w};  // bitstream order qx qy qz qw
+    for (std::size_t c = 0; c < 4; ++c) q.quat[b][c] = static_cast<std::uint16_t>(quantize_quat_component(comp[c], bits));
+  }
+  for (std::size_t f = 0; f < kFaceBones; ++f) {
+    const glm::vec3& p = frame.bones[kBodyBones + f].position;
+    for (int c = 0; c < 3; ++c) q.face_pos[f][static_cast<std::size_t>(c)] = static_cast<std::uint16_t>(quantize_face_position(p[c]));
+  }
+  return q;
+}
+
+core::Result<void> dequantize_frame(const QuantFrame& q, const StreamHeader& h, Frame& out) {
+  out.bones.resize(kBoneCount);
+  out.valid = kAllGroupsValid;
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    const unsigned bits = quat_bits(b);
+    float c[4];
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (q.quat[b][k] > quat_max_code(bits))
+        return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": reserved quaternion code " + std::to_string(q.quat[b][k]));
+      c[k] = dequantize_quat_component(q.quat[b][k], bits);
+    }
+    const glm::quat r(c[3], c[0], c[1], c[2]);
+    if (glm::dot(r, r) == 0.0f) return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": all-zero quaternion");
+    const glm::mat3 m = matrix_from_quat(r);
+    Bone& bone = out.bones[b];
+    bone.length = h.lengths[b];
+    bone.x_axis = m[0];
+    bone.y_axis = m[1];
+    bone.z_axis = m[2];
+    bone.position = h.positions[b];
+  }
+  for (std::size_t f = 0; f < kFaceBones; ++f)
+    for (int c = 0; c < 3; ++c)
+      out.bones[kBodyBones + f].position[c] = dequantize_face_position(q.face_pos[f][static_cast<std::size_t>(c)]);
+  return {};
+}
+
+// BodyAnimationFrame {                          docs/format/v1.md §2
+//   BodySection      16 x { qx qy qz qw : bit(10) }                      640 bits
+//   FaceSection      20 x { qx qy qz qw : bit(12); px py pz : bit(12) } 1680 bits
+//   LeftHandSection  21 x { qx qy qz qw : bit(10) }                      840 bits
+//   RightHandSection 21 x { qx qy qz qw : bit(10) }                      840 bits
+// }
+void write_frame(core::BitWriter& w, const QuantFrame& q) {
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    const unsigned bits = quat_bits(b);
+    for (std::uint16_t c : q.quat[b]) w.write_bits(c, bits);
+    if (is_face(b))
+      for (std::uint16_t p : q.face_pos[b - kBodyBones]) w.write_bits(p, kFacePositionBits);
+  }
+}
+
+core::Result<QuantFrame> read_frame(core::BitReader& r) {
+  QuantFrame q;
+  const std::size_t start = r.bit_position();
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    const unsigned bits = quat_bits(b);
+    for (auto& c : q.quat[b]) c = static_cast<std::uint16_t>(r.read_bits(bits));
+    if (is_face(b))
+      for (auto& p : q.face_pos[b - kBodyBones]) p = static_cast<std::uint16_t>(r.read_bits(kFacePositionBits));
+    if (r.error())
+      return Error(ErrorCode::Truncated, "BodyAnimationFrame ends inside bone " + std::to_string(b),
+                   Location::at_byte((start / 8)));
+  }
+  return q;
+}
+
+}  // namespace signts::codec::v1

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+// signts decode: motion stream (.sgn) -> BAF clip.
+#include "cli.hpp"
+#include "commands.hpp"
+#include "json_out.hpp"
+#include "signts/codec/baf.hpp"
+#include "signts/codec/codec.hpp"
+#include "signts/core/file.hpp"
+
+namespace signts::tools {
+
+int cmd_decode(int argc, char** argv) {
+  ArgParser args("decode", "[options] STREAM.sgn -o OUT.baf", "Decompress a signts stream into a BAF clip.");
+  args.option("output", 'o', "FILE", "output BAF file ('-' for stdout)")
+      .flag("json", 0, "print a JSON report on stdout")
+      .epilog("Example:\n  signts decode clip.sgn -o out.baf");
+  if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
+  if (args.positionals().size() != 1) return fail("decode", "give exactly one input stream", kExitUsage);
+  auto out = args.get("output");
+  if (!out) return fail("decode", "no output file: give -o OUT.baf", kExitUsage);
+  const std::string& in = args.positionals()[0];
+  auto bytes = core::read_file(in);
+  if (!bytes) return fail("decode", bytes.error(), kExitBadInput);
+  auto decoded = codec::decode_stream(*bytes);
+  if (!decoded) return fail("decode", decoded.error().in_file(in), kExitBadInput);
+  const codec::Clip clip = codec::clip_from_stream(*decoded);
+  if (auto r = codec::write_baf(*out, clip); !r) return fail("decode", r.error(), kExitOutput);
+  if (decoded->skipped_before_header > 0 && args.verbosity() >= 0)
+    warn("decode", std::to_string(decoded->skipped_before_header) + " access units before the first stream header were skipped");
+  if (args.has("json")) {
+    Json j = json_report("decode");
+    j["codec"] = codec::codec_name(decoded->header.codec);
+    j["frames"] = clip.frames.size();
+    j["access_units"] = decoded->access_units;
+    j["stream_headers"] = decoded->headers;
+    j["skipped_before_header"] = decoded->skipped_before_header;
+    j["output"] = *out;
+    print_json(j);
+  }
+  return kExitOk;
+}
+
+}  // namespace signts::tools

@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: MIT
+// signts eval: encode and decode a clip, report bitrate and error (docs/tools/eval.md).
+#include <chrono>
+#include <cstdio>
+
+#include "cli.hpp"
+#include "codec_options.hpp"
+#include "commands.hpp"
+#include "json_out.hpp"
+#include "progress.hpp"
+#include "signts/codec/baf.hpp"
+#include "signts/codec/evaluate.hpp"
+
+namespace signts::tools {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Run {
+  codec::EncodedStream stream;
+  codec::Clip decoded;
+  double encode_us = 0, decode_us = 0;  // per frame
+  int delay_frames = 0;
+  std::size_t header_bytes = 0;
+};
+
+core::Result<Run> run_codec(const codec::Clip& clip, const codec::EncoderConfig& config, bool progress) {
+  Run run;
+  SIGNTS_ASSIGN_OR_RETURN(auto enc, codec::create_encoder(clip, config));
+  run.stream.header = enc->header();
+  run.delay_frames = enc->delay_frames();
+  run.header_bytes = codec::write_stream_header(run.stream.header).size() + codec::kUnitHeaderSize;
+  Progress bar("encoding", clip.frames.size(), progress);
+  const auto t0 = Clock::now();
+  std::size_t first = 0;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const std::size_t before = run.stream.units.size();
+    enc->encode(clip.frames[i], run.stream.units);
+    for (std::size_t k = before; k < run.stream.units.size(); ++k, first += run.stream.header.frames_per_au)
+      run.stream.first_frame.push_back(first);
+    if ((i & 255) == 0) bar.update(i);
+  }
+  const std::size_t before = run.stream.units.size();
+  enc->flush(run.stream.units);
+  for (std::size_t k = before; k < run.stream.units.size(); ++k, first += run.stream.header.frames_per_au)
+    run.stream.first_frame.push_back(first);
+  const auto t1 = Clock::now();
+  bar.done();
+  SIGNTS_ASSIGN_OR_RETURN(auto dec, codec::create_decoder(run.stream.header));
+  run.decoded = clip;
+  run.decoded.frames.clear();
+  run.decoded.frames.reserve(clip.frames.size());
+  for (const auto& au : run.stream.units) SIGNTS_RETURN_IF_ERROR(dec->decode(au, run.decoded.frames));
+  const auto t2 = Clock::now();
+  const double n = static_cast<double>(std::max<std::size_t>(1, clip.frames.size()));
+  run.encode_us = std::chrono::duration<double, std::micro>(t1 - t0).count() / n;
+  run.decode_us = std::chrono::duration<double, std::micro>(t2 - t1).count() / n;
+  return run;
+}
+
+Json stats_json(const codec::GroupErrors& g) {
+  Json j;
+  auto put = [&](const char* name, const codec::ErrorStats& s, bool rms) {
+    j[std::string(name) + "_max"] = round_to(s.max, 4);
+    j[std::string(name) + "_p99"] = round_to(s.p99, 4);
+    if (rms) j[std::string(name) + "_rms"] = round_to(s.rms, 4);
+  };
+  put("orient_deg", g.orient_deg, true);
+  put("end_mm", g.end_mm, true);
+  put("tip_mm", g.tip_mm, true);
+  put("shell_mm", g.shell_mm, true);
+  put("face_mm", g.face_mm, true);
+  return j;
+}
+
+Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorReport& e, const codec::RateStats& r) {
+  Json j = json_report("eval");
+  j["codec"] = codec::codec_name(run.stream.header.codec);
+  j["frames"] = clip.frames.size();
+  j["frames_compared"] = e.frames_compared;
+  j["fps"] = round_to(clip.rate.fps(), 3);
+  j["access_units"] = run.stream.units.size();
+  j["delay_frames"] = run.delay_frames;
+  j["es_bytes"] = r.bytes;
+  j["es_kbps_mean"] = round_to(r.kbps_mean, 3);
+  j["es_kbps_peak"] = round_to(r.kbps_peak, 3);
+  j["header_bytes"] = run.header_bytes;
+  j["header_kbps_at_1s_repeat"] = round_to(static_cast<double>(run.header_bytes) * 8 / 1000, 3);
+  const Json overall = stats_json(e.overall);
+  j.update(overall);
+  j["encode_us_per_frame"] = round_to(run.encode_us, 3);
+  j["decode_us_per_frame"] = round_to(run.decode_us, 3);
+  Json groups;
+  for (std::size_t g = 0; g < codec::kGroupCount; ++g)
+    groups[std::string(codec::group_name(static_cast<codec::Group>(g)))] = stats_json(e.groups[g]);
+  j["groups"] = groups;
+  return j;
+}
+
+void print_text(const std::string& in, const Json& j) {
+  std::printf("%s: codec %s, %zu frames at %.3f fps, delay %d frames\n", in.c_str(), j["codec"].get<std::string>().c_str(),
+              j["frames"].get<std::size_t>(), j["fps"].get<double>(), j["delay_frames"].get<int>());
+  std::printf("  elementary stream: %.3f kbit/s mean, %.3f kbit/s peak (1 s), header %zu bytes\n",
+              j["es_kbps_mean"].get<double>(), j["es_kbps_peak"].get<double>(), j["header_bytes"].get<std::size_t>());
+  std::printf("  time: encode %.2f us/frame, decode %.2f us/frame\n", j["encode_us_per_frame"].get<double>(),
+              j["decode_us_per_frame"].get<double>());
+  std::printf("  %-11s %9s %9s %9s %9s %9s %9s %9s %9s\n", "group", "orient°max", "orient°rms", "end mm max",
+              "tip mm max", "tip p99", "shell max", "shell p99", "face max");
+  auto row = [](const char* name, const Json& g) {
+    std::printf("  %-11s %9.4f %9.4f %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n", name, g["orient_deg_max"].get<double>(),
+                g["orient_deg_rms"].get<double>(), g["end_mm_max"].get<double>(), g["tip_mm_max"].get<double>(),
+                g["tip_mm_p99"].get<double>(), g["shell_mm_max"].get<double>(), g["shell_mm_p99"].get<double>(),
+                g["face_mm_max"].get<double>());
+  };
+  for (auto& [name, g] : j["groups"].items()) row(name.c_str(), g);
+  row("all", j);
+}
+
+}  // namespace
+
+int cmd_eval(int argc, char** argv) {
+  ArgParser args("eval", "[options] CLIP.baf", "Encode and decode a clip; report bitrate, error and speed.");
+  add_codec_options(args);
+  args.flag("json", 0, "print one JSON object on stdout")
+      .option("decoded", 'o', "FILE", "also write the decoded clip (BAF)")
+      .epilog("Errors are measured in object space against the input; frames or groups flagged\n"
+              "invalid are left out. Bitrate counts access-unit bytes (no container framing).\n"
+              "Example:\n  signts eval --codec v1 clip.baf --json");
+  if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
+  if (args.positionals().size() != 1) return fail("eval", "give exactly one input clip", kExitUsage);
+  auto config = codec_config_from(args);
+  if (!config) return fail("eval", config.error().detail, kExitUsage);
+  const std::string& in = args.positionals()[0];
+  auto clip = load_clip(in);
+  if (!clip) return fail("eval", clip.error(), kExitBadInput);
+  auto run = run_codec(*clip, *config, args.verbosity() >= 0);
+  if (!run) return fail("eval", run.error().in_file(in), kExitBadInput);
+  const auto errors = codec::compare_clips(*clip, run->decoded);
+  std::vector<std::size_t> sizes;
+  for (const auto& u : run->stream.units) sizes.push_back(u.size());
+  const auto rate = codec::es_rate(sizes, run->stream.first_frame, clip->rate, clip->frames.size());
+  if (auto d = args.get("decoded")) {
+    if (auto r = codec::write_baf(*d, run->decoded); !r) return fail("eval", r.error(), kExitOutput);
+  }
+  const Json j = report_json(*clip, *run, errors, rate);
+  if (args.has("json")) print_json(j);
+  else print_text(in, j);
+  return kExitOk;
+}
+
+}  // namespace signts::tools

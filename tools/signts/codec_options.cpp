@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+#include "codec_options.hpp"
+
+#include <cmath>
+
+#include "signts/codec/baf.hpp"
+
+namespace signts::tools {
+
+void add_codec_options(ArgParser& args) {
+  args.option("codec", 'c', "NAME", "codec: v1, v2 or v3 (default v1)")
+      .option("threshold", 0, "SD", "v2/v3: components with a standard deviation below SD are not sent (default 0.02)")
+      .option("zero-interval", 0, "X", "v2/v3: |value| < X is coded as 0.0 (default 0.1)")
+      .option("one-interval", 0, "X", "v2/v3: value > X is coded as 1.0, < -X as -1.0 (default 0.9)");
+}
+
+core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
+  using core::Error;
+  using core::ErrorCode;
+  codec::EncoderConfig c;
+  const std::string name = args.get_or("codec", "v1");
+  auto id = codec::parse_codec_id(name);
+  if (!id) return Error(ErrorCode::InvalidArgument, "unknown codec '" + name + "' (v1, v2, v3)");
+  c.codec = *id;
+  auto number = [&](const char* opt, float& slot) -> core::Result<void> {
+    if (auto v = args.get(opt)) {
+      auto d = parse_double(*v);
+      if (!d) return Error(ErrorCode::InvalidArgument, std::string("--") + opt + " needs a number, got '" + *v + "'");
+      slot = static_cast<float>(*d);
+    }
+    return {};
+  };
+  SIGNTS_RETURN_IF_ERROR(number("threshold", c.stddev_threshold));
+  SIGNTS_RETURN_IF_ERROR(number("zero-interval", c.zero_interval));
+  SIGNTS_RETURN_IF_ERROR(number("one-interval", c.one_interval));
+  SIGNTS_RETURN_IF_ERROR(c.validate());
+  return c;
+}
+
+core::Result<codec::Clip> load_clip(const std::string& path) { return codec::read_baf(path); }
+
+std::size_t header_interval(const codec::FrameRate& rate) {
+  return static_cast<std::size_t>(std::max(1.0, std::ceil(rate.fps())));
+}
+
+}  // namespace signts::tools

@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Options and inputs shared by the commands that encode motion
+// (encode, eval, mux, bitrate --stream, send).
+#include <string>
+
+#include "cli.hpp"
+#include "signts/codec/clip.hpp"
+#include "signts/codec/codec.hpp"
+#include "signts/core/result.hpp"
+
+namespace signts::tools {
+
+/// Adds --codec, --threshold, --zero-interval, --one-interval.
+void add_codec_options(ArgParser& args);
+/// Builds and validates an EncoderConfig; on failure returns a message for usage_error.
+core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args);
+/// Reads a motion clip (BAF).
+core::Result<codec::Clip> load_clip(const std::string& path);
+/// Frames between repeated stream headers: one second of frames, rounded up.
+std::size_t header_interval(const codec::FrameRate& rate);
+
+}  // namespace signts::tools

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: MIT
+#include "info_describe.hpp"
+
+#include <cstdio>
+#include <map>
+#include <string_view>
+
+#include "signts/codec/baf.hpp"
+#include "signts/codec/codec.hpp"
+#include "signts/codec/evaluate.hpp"
+
+namespace signts::tools {
+namespace {
+using core::Error;
+using core::ErrorCode;
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+core::Result<Description> describe_baf(std::string_view text) {
+  SIGNTS_ASSIGN_OR_RETURN(const codec::Clip clip, codec::parse_baf(text));
+  Description d;
+  const std::string rate = std::to_string(clip.rate.num) + "/" + std::to_string(clip.rate.den);
+  d.summary = "BAF clip, " + std::to_string(clip.frames.size()) + " frames at " + rate + " fps (" +
+              fmt("%.3f", clip.duration_s()) + " s)";
+  d.json["type"] = "baf";
+  d.json["frames"] = clip.frames.size();
+  d.json["fps"] = round_to(clip.rate.fps(), 3);
+  d.json["duration_s"] = round_to(clip.duration_s(), 3);
+  d.json["skeleton"] = clip.skeleton.name;
+  d.json["bones"] = clip.skeleton.bones.size();
+  d.details.push_back("skeleton " + clip.skeleton.name + ", " + std::to_string(clip.skeleton.bones.size()) + " bones");
+  Json valid;
+  for (std::size_t g = 0; g < codec::kGroupCount; ++g) {
+    std::size_t n = 0;
+    for (const auto& f : clip.frames) n += f.group_valid(static_cast<codec::Group>(g));
+    const double share = clip.frames.empty() ? 0 : 100.0 * static_cast<double>(n) / static_cast<double>(clip.frames.size());
+    const std::string name(codec::group_name(static_cast<codec::Group>(g)));
+    valid[name] = round_to(share, 2);
+    d.details.push_back(name + ": valid in " + fmt("%.1f", share) + " % of frames");
+  }
+  d.json["valid_percent"] = valid;
+  Json meta = Json::object();
+  for (const auto& [k, v] : clip.meta) {
+    meta[k] = v;
+    d.details.push_back(k + ": " + v);
+  }
+  if (clip.meta_value("smoothing").empty()) d.details.push_back("smoothing: none");
+  d.json["meta"] = meta;
+  return d;
+}
+
+core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
+  SIGNTS_ASSIGN_OR_RETURN(const auto units, codec::split_units(bytes));
+  std::size_t headers = 0, aus = 0, au_bytes = 0;
+  const codec::Unit* first_header = nullptr;
+  for (const auto& u : units) {
+    if (u.type == codec::UnitType::StreamHeader) {
+      ++headers;
+      if (!first_header) first_header = &u;
+    } else {
+      ++aus;
+      au_bytes += u.payload.size();
+    }
+  }
+  if (!first_header) return Error(ErrorCode::NotFound, "signts stream without a stream header");
+  auto h = codec::parse_stream_header(first_header->payload);
+  if (!h) {
+    h.error().where.byte_offset += first_header->offset + codec::kUnitHeaderSize;
+    return h.error();
+  }
+  Description d;
+  const std::size_t frames = aus * h->frames_per_au;
+  const double seconds = static_cast<double>(frames) / h->rate.fps();
+  const double kbps = seconds > 0 ? static_cast<double>(au_bytes) * 8 / seconds / 1000 : 0;
+  d.summary = "signts motion stream, codec " + codec::codec_name(h->codec) + ", " + std::to_string(aus) +
+              " access units (~" + std::to_string(frames) + " frames, " + fmt("%.3f", seconds) + " s)";
+  d.details.push_back("stream format version " + std::to_string(h->format_version) + ", frame rate " +
+                      std::to_string(h->rate.num) + "/" + std::to_string(h->rate.den));
+  d.details.push_back("frames per access unit " + std::to_string(h->frames_per_au) + " (delay " +
+                      std::to_string(h->frames_per_au - 1) + " frames)");
+  d.details.push_back(std::to_string(headers) + " stream headers of " + std::to_string(first_header->payload.size()) +
+                      " bytes; " + std::to_string(h->tables.size()) + " codec tables (" +
+                      ((h->flags & codec::kHeaderTablesTrained) ? "trained" : "from the clip") + ")");
+  d.details.push_back("elementary stream " + fmt("%.3f", kbps) + " kbit/s (access units only)");
+  d.json["type"] = "sgn";
+  d.json["format_version"] = h->format_version;
+  d.json["codec"] = codec::codec_name(h->codec);
+  d.json["fps"] = round_to(h->rate.fps(), 3);
+  d.json["frames_per_au"] = h->frames_per_au;
+  d.json["delay_frames"] = h->frames_per_au - 1;
+  d.json["stream_headers"] = headers;
+  d.json["header_bytes"] = first_header->payload.size();
+  d.json["tables"] = h->tables.size();
+  d.json["tables_source"] = h->tables.empty() ? "none" : ((h->flags & codec::kHeaderTablesTrained) ? "trained" : "clip");
+  d.json["access_units"] = aus;
+  d.json["frames"] = frames;
+  d.json["es_kbps_mean"] = round_to(kbps, 3);
+  return d;
+}
+
+bool looks_like_sgn(const std::vector<std::uint8_t>& b) {
+  return b.size() >= 7 && b[0] == 1 && std::string_view(reinterpret_cast<const char*>(b.data()) + 3, 4) == "SGNT";
+}
+
+}  // namespace
+
+core::Result<Description> describe_file(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  (void)path;
+  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  if (codec::looks_like_baf(text)) return describe_baf(text);
+  if (looks_like_sgn(bytes)) return describe_sgn(bytes);
+  // more file types are described below by their owners
+  std::string head;
+  for (std::size_t i = 0; i < std::min<std::size_t>(4, bytes.size()); ++i) head += fmt("%02x", bytes[i]);
+  return Error(ErrorCode::Unsupported, "unknown file type (first bytes " + (head.empty() ? std::string("none: empty file") : head) + ")");
+}
+
+}  // namespace signts::tools
