@@ -164,6 +164,7 @@ void pose_face(std::vector<Bone>& bones, const Skeleton& sk, float mouth, float 
   const double blink_phase = std::fmod(t, 3.1);
   const float blink = blink_phase < 0.15 ? static_cast<float>(std::sin(blink_phase / 0.15 * kPi)) : 0.0f;
   move("face_chin", {0, -mouth, -0.2f * mouth}, -0.02f * mouth);
+  move("face_lip_upper_outer", {0, 0.15f * mouth, 0.05f * mouth}, 0.01f * mouth);
   move("face_lip_lower_outer", {0, -0.9f * mouth, 0}, -0.02f * mouth);
   move("face_lip_lower_inner", {0, -0.8f * mouth, 0}, -0.02f * mouth);
   move("face_lip_upper_inner", {0, 0.1f * mouth, 0}, 0.01f * mouth);
@@ -174,6 +175,8 @@ void pose_face(std::vector<Bone>& bones, const Skeleton& sk, float mouth, float 
   move("face_forehead", {0, 0.3f * brow, 0}, 0);
   move("face_lid_right_upper", {0, -9 * blink + 0.5f * brow, 0}, -0.5f * blink);
   move("face_lid_left_upper", {0, -9 * blink + 0.5f * brow, 0}, -0.5f * blink);
+  move("face_lid_right_lower", {0, 2 * blink, 0}, 0.2f * blink);
+  move("face_lid_left_lower", {0, 2 * blink, 0}, 0.2f * blink);
 }
 
 }  // namespace

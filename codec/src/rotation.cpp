@@ -84,8 +84,27 @@ glm::mat3 matrix_from_quat(glm::quat q) {
 }
 
 double angle_between_deg(const glm::quat& a, const glm::quat& b) {
-  const double d = std::fabs(static_cast<double>(glm::dot(glm::normalize(a), glm::normalize(b))));
-  return 2.0 * std::acos(std::min(1.0, d)) * 180.0 / 3.14159265358979323846;
+  // In double, and by atan2 of the difference and the sum of the aligned unit
+  // quaternions, so identical rotations give exactly 0 and small angles keep
+  // their precision (acos of a dot product loses it near 1).
+  const double qa[4] = {a.w, a.x, a.y, a.z}, qb[4] = {b.w, b.x, b.y, b.z};
+  double na = 0, nb = 0, dot = 0;
+  for (int i = 0; i < 4; ++i) {
+    na += qa[i] * qa[i];
+    nb += qb[i] * qb[i];
+    dot += qa[i] * qb[i];
+  }
+  if (na == 0 || nb == 0) return 180.0;
+  na = std::sqrt(na);
+  nb = std::sqrt(nb);
+  const double sign = dot < 0 ? -1.0 : 1.0;
+  double diff = 0, sum = 0;
+  for (int i = 0; i < 4; ++i) {
+    const double x = qa[i] / na, y = sign * qb[i] / nb;
+    diff += (x - y) * (x - y);
+    sum += (x + y) * (x + y);
+  }
+  return 4.0 * std::atan2(std::sqrt(diff), std::sqrt(sum)) * 180.0 / 3.14159265358979323846;
 }
 
 }  // namespace signts::codec
