@@ -14,10 +14,17 @@ add_library(signts_codec
   src/v1/v1_codec.cpp
   src/v1/v1_frame.cpp
   # more codec sources are listed below by their owners
+  src/v2/v2_codec.cpp
+  src/v2/v2_frame.cpp
+  src/v2/v2_tables.cpp
+  src/v2/v2_training.cpp
+  src/v3/lzfg.cpp
+  src/v3/v3_codec.cpp
   )
 add_library(signts::codec ALIAS signts_codec)
 target_compile_features(signts_codec PUBLIC cxx_std_20)
 target_include_directories(signts_codec PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_include_directories(signts_codec PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(signts_codec PUBLIC signts::core glm::glm
                       PRIVATE $<BUILD_INTERFACE:signts_warnings>)

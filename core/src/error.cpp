@@ -40,20 +40,18 @@ std::string_view to_string(ErrorCode code) {
 std::string Error::message() const {
   std::string out = file;
   if (where.line != 0) {
-    out += ":" + std::to_string(where.line);
-    if (where.column != 0) out += ":" + std::to_string(where.column);
+    out.append(":").append(std::to_string(where.line));
+    if (where.column != 0) out.append(":").append(std::to_string(where.column));
   }
-  std::string place;
+  if (!out.empty()) out.append(": ");
   if (where.packet_index != Location::kUnset) {
-    place = "packet " + std::to_string(where.packet_index);
-    if (where.byte_offset != Location::kUnset)
-      place += " (byte " + std::to_string(where.byte_offset) + ")";
+    out.append("packet ").append(std::to_string(where.packet_index));
+    if (where.byte_offset != Location::kUnset) out.append(" (byte ").append(std::to_string(where.byte_offset)).append(")");
+    out.append(": ");
   } else if (where.byte_offset != Location::kUnset) {
-    place = "byte " + std::to_string(where.byte_offset);
+    out.append("byte ").append(std::to_string(where.byte_offset)).append(": ");
   }
-  if (!out.empty()) out += ": ";
-  if (!place.empty()) out += place + ": ";
-  out += detail;
+  out.append(detail);
   return out;
 }
 

@@ -71,3 +71,17 @@ TEST(Bytes, FloatRoundTripsBitExactly) {
   EXPECT_EQ(r.f32(), -0.1f);
   EXPECT_EQ(r.f32(), 1e-40f);
 }
+
+TEST(BitReader, FastPathMatchesTheReferenceReaderEverywhere) {
+  std::mt19937 rng(9);
+  std::vector<std::uint8_t> data(64);
+  for (auto& b : data) b = static_cast<std::uint8_t>(rng());
+  for (unsigned start = 0; start < 64; ++start)
+    for (unsigned n = 0; n <= 32; ++n) {
+      BitReader fast(data), ref(data);
+      fast.skip_bits(start);
+      ref.skip_bits(start);
+      for (int k = 0; k < 12; ++k) ASSERT_EQ(fast.read_bits(n), ref.read_bits_reference(n)) << start << " " << n << " " << k;
+      EXPECT_EQ(fast.error(), ref.error());
+    }
+}

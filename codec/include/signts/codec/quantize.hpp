@@ -28,11 +28,17 @@ namespace signts::codec {
 constexpr std::uint32_t quat_scale(unsigned bits) { return (1u << (bits - 1)) - 1; }
 constexpr std::uint32_t quat_max_code(unsigned bits) { return 2 * quat_scale(bits); }
 
+/// floor() for |t| < 2^31, without a libm call (x86-64 baseline has no roundss).
+inline std::int32_t floor_to_int(float t) {
+  const auto i = static_cast<std::int32_t>(t);  // truncates toward zero
+  return i - (t < static_cast<float>(i) ? 1 : 0);
+}
+
 inline std::uint32_t quantize_quat_component(float f, unsigned bits) {
+  if (!(f == f)) return quat_scale(bits);  // NaN -> 0.0
   const float q = static_cast<float>(quat_scale(bits));
-  const float c = std::clamp(f, -1.0f, 1.0f);  // NaN fails both comparisons of clamp's contract: handled below
-  if (!(c == c)) return quat_scale(bits);      // NaN -> 0.0
-  return static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(c * q + 0.5f)) + static_cast<std::int32_t>(quat_scale(bits)));
+  const float c = std::clamp(f, -1.0f, 1.0f);
+  return static_cast<std::uint32_t>(floor_to_int(c * q + 0.5f) + static_cast<std::int32_t>(quat_scale(bits)));
 }
 
 inline float dequantize_quat_component(std::uint32_t code, unsigned bits) {
@@ -47,7 +53,7 @@ inline std::uint32_t quantize_face_position(float p) {
   const float lo = -static_cast<float>(kFacePositionBias);
   const float hi = static_cast<float>((1 << kFacePositionBits) - 1 - kFacePositionBias);
   const float c = (p == p) ? std::clamp(p, lo, hi) : 0.0f;
-  return static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(c + 0.5f)) + kFacePositionBias);
+  return static_cast<std::uint32_t>(floor_to_int(c + 0.5f) + kFacePositionBias);
 }
 
 inline float dequantize_face_position(std::uint32_t code) {

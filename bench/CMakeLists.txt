@@ -1,0 +1,11 @@
+# SPDX-License-Identifier: MIT
+# Google Benchmark programs (SIGNTS_BUILD_BENCH=ON; `make bench`). Timings never gate CI.
+function(signts_add_bench name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark benchmark::benchmark_main
+                        $<BUILD_INTERFACE:signts_warnings>)
+endfunction()
+
+signts_add_bench(signts_codec_bench codec_bench.cpp)
+target_link_libraries(signts_codec_bench PRIVATE signts::codec)
+# more benchmarks are added below by their owners
