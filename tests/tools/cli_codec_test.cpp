@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: MIT
+// CLI cases for generate, encode, decode, eval and info.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_run.hpp"
+
+using signts::test::run_signts;
+using signts::test::ScratchDir;
+using Json = nlohmann::json;
+
+namespace {
+int count_lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+}  // namespace
+
+TEST(Cli, HelpAndVersionExitZero) {
+  ScratchDir d("cli_help");
+  auto r = run_signts(d, "--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("Commands:"), std::string::npos);
+  for (const char* cmd : {"generate", "encode", "decode", "eval", "info"}) {
+    auto h = run_signts(d, std::string(cmd) + " --help");
+    EXPECT_EQ(h.exit_code, 0) << cmd;
+    EXPECT_NE(h.out.find("Usage: signts " + std::string(cmd)), std::string::npos) << cmd;
+  }
+  auto v = run_signts(d, "--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_NE(v.out.find("stream format 1"), std::string::npos);
+}
+
+TEST(Cli, BadOptionOrCommandIsAUsageError) {
+  ScratchDir d("cli_usage");
+  auto r = run_signts(d, "encode --no-such-option x.baf -o y.sgn");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("unknown option --no-such-option"), std::string::npos);
+  EXPECT_EQ(run_signts(d, "frobnicate").exit_code, 2);
+  EXPECT_EQ(run_signts(d, "eval --codec v9 x.baf").exit_code, 2);
+  EXPECT_EQ(run_signts(d, "generate --seconds -3 -o x.baf").exit_code, 2);
+}
+
+TEST(Cli, GenerateEncodeDecodeEvalWorkAsWritten) {
+  ScratchDir d("cli_chain");
+  ASSERT_EQ(run_signts(d, "generate --seconds 10 -o clip.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode --codec v1 clip.baf -o clip.sgn").exit_code, 0);
+  EXPECT_EQ(std::filesystem::file_size(d.file("clip.sgn")), 250 * 503 + 10 * 1270u);  // AUs + a header each second
+  ASSERT_EQ(run_signts(d, "decode clip.sgn -o out.baf").exit_code, 0);
+  auto e = run_signts(d, "eval --codec v1 clip.baf --json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const Json j = Json::parse(e.out);
+  for (const char* key : {"codec", "frames", "fps", "es_kbps_mean", "es_kbps_peak", "orient_deg_max", "tip_mm_max",
+                          "tip_mm_p99", "shell_mm_max", "shell_mm_p99", "face_mm_max", "encode_us_per_frame",
+                          "decode_us_per_frame", "groups"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["codec"], "v1");
+  EXPECT_EQ(j["frames"], 250);
+  EXPECT_DOUBLE_EQ(j["es_kbps_mean"].get<double>(), 100.0);
+  EXPECT_LT(j["orient_deg_max"].get<double>(), 1.0);
+  for (const char* g : {"body", "face", "left_hand", "right_hand"}) EXPECT_TRUE(j["groups"].contains(g)) << g;
+  auto t = run_signts(d, "eval clip.baf");
+  EXPECT_EQ(t.exit_code, 0);
+  EXPECT_NE(t.out.find("100.000 kbit/s mean"), std::string::npos);
+}
+
+TEST(Cli, EncodingIsByteIdenticalAcrossRuns) {
+  ScratchDir d("cli_determinism");
+  ASSERT_EQ(run_signts(d, "generate --seconds 3 --seed 4 -o a.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode a.baf -o 1.sgn").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode a.baf -o 2.sgn").exit_code, 0);
+  EXPECT_EQ(signts::test::slurp(d.file("1.sgn")), signts::test::slurp(d.file("2.sgn")));
+  ASSERT_EQ(run_signts(d, "decode 1.sgn -o 1.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "decode 2.sgn -o 2.baf").exit_code, 0);
+  EXPECT_EQ(signts::test::slurp(d.file("1.baf")), signts::test::slurp(d.file("2.baf")));
+}
+
+TEST(Cli, CorruptInputGivesOneLocatedLineAndNoOutputFile) {
+  ScratchDir d("cli_corrupt");
+  ASSERT_EQ(run_signts(d, "generate --seconds 1 -o clip.baf").exit_code, 0);
+  std::string text = signts::test::slurp(d.file("clip.baf"));
+  text.replace(text.find("frame 3 BFLR\n100"), 16, "frame 3 BFLR\nxyz");
+  std::ofstream(d.file("bad.baf")) << text;
+  const std::size_t before = d.entries();
+  auto r = run_signts(d, "encode bad.baf -o out.sgn");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("signts encode: error: bad.baf:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("found 'xyz'"), std::string::npos) << r.err;
+  EXPECT_EQ(d.entries(), before);  // no out.sgn, no temporary left behind
+
+  ASSERT_EQ(run_signts(d, "encode clip.baf -o good.sgn").exit_code, 0);
+  std::string sgn = signts::test::slurp(d.file("good.sgn"));
+  sgn.resize(sgn.size() - 100);  // cut inside the last access unit
+  std::ofstream(d.file("cut.sgn"), std::ios::binary) << sgn;
+  auto c = run_signts(d, "decode cut.sgn -o out.baf");
+  EXPECT_EQ(c.exit_code, 3);
+  EXPECT_NE(c.err.find("cut.sgn: byte "), std::string::npos) << c.err;
+  EXPECT_FALSE(std::filesystem::exists(d.file("out.baf")));
+  auto m = run_signts(d, "decode missing.sgn -o out.baf");
+  EXPECT_EQ(m.exit_code, 3);
+  EXPECT_NE(m.err.find("missing.sgn"), std::string::npos);
+}
+
+TEST(Cli, InfoDescribesClipsAndStreams) {
+  ScratchDir d("cli_info");
+  ASSERT_EQ(run_signts(d, "generate --seconds 2 -o clip.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode clip.baf -o clip.sgn").exit_code, 0);
+  auto b = run_signts(d, "info clip.baf --json");
+  ASSERT_EQ(b.exit_code, 0);
+  EXPECT_EQ(Json::parse(b.out)["type"], "baf");
+  EXPECT_EQ(Json::parse(b.out)["frames"], 50);
+  auto s = run_signts(d, "info clip.sgn --json");
+  ASSERT_EQ(s.exit_code, 0);
+  const Json j = Json::parse(s.out);
+  EXPECT_EQ(j["type"], "sgn");
+  EXPECT_EQ(j["codec"], "v1");
+  EXPECT_EQ(j["access_units"], 50);
+  EXPECT_DOUBLE_EQ(j["es_kbps_mean"].get<double>(), 100.0);
+  std::ofstream(d.file("junk.bin")) << "hello";
+  auto u = run_signts(d, "info junk.bin");
+  EXPECT_EQ(u.exit_code, 3);
+  EXPECT_NE(u.err.find("unknown file type"), std::string::npos);
+}
