@@ -70,7 +70,7 @@ void BM_QuatFromMatrix(benchmark::State& state) {
   for (auto _ : state) {
     const auto& b = bones[i];
     benchmark::DoNotOptimize(codec::quat_from_matrix(glm::mat3(b.x_axis, b.y_axis, b.z_axis)));
-    i = (i + 1) % bones.size();
+    if (++i == bones.size()) i = 0;
   }
   state.SetItemsProcessed(state.iterations());
 }

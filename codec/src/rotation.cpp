@@ -11,11 +11,11 @@ namespace signts::codec {
 namespace {
 
 float orthonormality_error(const glm::mat3& m) {
-  const glm::mat3 p = glm::transpose(m) * m;
-  float e = 0;
-  for (int c = 0; c < 3; ++c)
-    for (int r = 0; r < 3; ++r) e = std::max(e, std::fabs(p[c][r] - (c == r ? 1.0f : 0.0f)));
-  return e;
+  // The six distinct entries of M^T M against the identity.
+  const float e0 = std::fabs(glm::dot(m[0], m[0]) - 1.0f), e1 = std::fabs(glm::dot(m[1], m[1]) - 1.0f);
+  const float e2 = std::fabs(glm::dot(m[2], m[2]) - 1.0f), e3 = std::fabs(glm::dot(m[0], m[1]));
+  const float e4 = std::fabs(glm::dot(m[0], m[2])), e5 = std::fabs(glm::dot(m[1], m[2]));
+  return std::max(std::max(std::max(e0, e1), std::max(e2, e3)), std::max(e4, e5));
 }
 
 bool usable(const glm::vec3& v) { return std::isfinite(v.x + v.y + v.z) && glm::dot(v, v) > 1e-12f; }
@@ -36,7 +36,8 @@ glm::mat3 gram_schmidt(const glm::mat3& m) {
 }  // namespace
 
 glm::mat3 orthonormalize(const glm::mat3& in) {
-  if (orthonormality_error(in) <= 1e-5f && glm::determinant(in) > 0) return in;
+  // Orthonormal and right-handed (Z' on the side of X' x Y'): nothing to do.
+  if (orthonormality_error(in) <= 1e-5f && glm::dot(glm::cross(in[0], in[1]), in[2]) > 0) return in;
   glm::mat3 m = in;
   const float det = glm::determinant(m);
   if (!std::isfinite(det) || std::fabs(det) < 1e-6f) return gram_schmidt(m);
