@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "v1/v1_codec.hpp"
+#include "v2/v2_codec.hpp"
+#include "v3/v3_codec.hpp"
 
 namespace signts::codec {
 namespace {
@@ -33,6 +35,8 @@ core::Result<std::unique_ptr<Encoder>> create_encoder(const Clip& clip, const En
   StreamHeader h = StreamHeader::for_clip(clip, config.codec);
   switch (config.codec) {
     case CodecId::V1: return v1::make_encoder(std::move(h));
+    case CodecId::V2: return v2::make_encoder(std::move(h), clip, config);
+    case CodecId::V3: return v3::make_encoder(std::move(h), clip, config);
     default: break;
   }
   return Error(ErrorCode::Unsupported, "codec " + codec_name(config.codec) + " is not available in this build");
@@ -45,9 +49,16 @@ core::Result<std::unique_ptr<Decoder>> create_decoder(const StreamHeader& header
     case CodecId::V1:
       if (header.frames_per_au != 1) return Error(ErrorCode::BadValue, "v1 streams carry one frame per access unit");
       return v1::make_decoder(header);
+    case CodecId::V2: return v2::make_decoder(header);
+    case CodecId::V3: return v3::make_decoder(header);
     default: break;
   }
   return Error(ErrorCode::Unsupported, "codec " + codec_name(header.codec) + " is not available in this build");
+}
+
+std::size_t frames_in_access_unit(const StreamHeader& header, core::ByteSpan au) {
+  if (header.codec == CodecId::V3) return au.empty() ? 0 : au[0];  // docs/format/v3.md: frame_count u(8) first
+  return header.frames_per_au;
 }
 
 core::Result<EncodedStream> encode_clip(const Clip& clip, const EncoderConfig& config) {

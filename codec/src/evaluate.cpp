@@ -95,12 +95,17 @@ RateStats es_rate(const std::vector<std::size_t>& unit_bytes, const std::vector<
   if (frames == 0 || !rate.valid()) return r;
   const double seconds = static_cast<double>(frames) / rate.fps();
   r.kbps_mean = static_cast<double>(r.bytes) * 8.0 / seconds / 1000.0;
-  // Bytes per frame slot, then the largest sum over any window of round(fps) slots.
-  std::vector<std::size_t> per_frame(frames, 0);
-  for (std::size_t i = 0; i < unit_bytes.size() && i < first_frame.size(); ++i)
-    per_frame[std::min(first_frame[i], frames - 1)] += unit_bytes[i];
+  // Each unit's bytes are spread evenly over the frames it carries (a v3 group
+  // over its 8 frames), then the largest sum over any window of round(fps) frames.
+  std::vector<double> per_frame(frames, 0.0);
+  for (std::size_t i = 0; i < unit_bytes.size() && i < first_frame.size(); ++i) {
+    const std::size_t begin = std::min(first_frame[i], frames - 1);
+    const std::size_t end = std::clamp(i + 1 < first_frame.size() ? first_frame[i + 1] : frames, begin + 1, frames);
+    const double share = static_cast<double>(unit_bytes[i]) / static_cast<double>(end - begin);
+    for (std::size_t f = begin; f < end; ++f) per_frame[f] += share;
+  }
   const auto window = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(rate.fps())));
-  std::size_t sum = 0, best = 0;
+  double sum = 0, best = 0;
   for (std::size_t i = 0; i < frames; ++i) {
     sum += per_frame[i];
     if (i >= window) sum -= per_frame[i - window];

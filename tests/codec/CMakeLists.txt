@@ -8,5 +8,15 @@ signts_add_test_binary(signts_codec_tests
   rotation_test.cpp
   skeleton_test.cpp
   stream_test.cpp
-  v1_test.cpp)
+  v1_test.cpp
+  v2_codec_test.cpp
+  v2_golden_test.cpp
+  v2_malformed_test.cpp
+  v2_tables_test.cpp
+  v3_codec_test.cpp
+  v3_golden_test.cpp
+  v3_lzfg_test.cpp
+  v3_malformed_test.cpp)
 target_link_libraries(signts_codec_tests PRIVATE signts::codec)
+# The v2/v3 tests reach the internal frame syntax and the LZFG coder.
+target_include_directories(signts_codec_tests PRIVATE ${PROJECT_SOURCE_DIR}/codec/src)

@@ -20,7 +20,9 @@ int cmd_encode(int argc, char** argv) {
   auto out = args.get("output");
   if (!out) return fail("encode", "no output file: give -o OUT.sgn", kExitUsage);
   auto config = codec_config_from(args);
-  if (!config) return fail("encode", config.error().detail, kExitUsage);
+  if (!config)
+    return config.error().file.empty() ? fail("encode", config.error().detail, kExitUsage)
+                                       : fail("encode", config.error(), kExitBadInput);
 
   auto clip = load_clip(args.positionals()[0]);
   if (!clip) return fail("encode", clip.error(), kExitBadInput);

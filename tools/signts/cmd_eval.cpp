@@ -129,7 +129,9 @@ int cmd_eval(int argc, char** argv) {
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
   if (args.positionals().size() != 1) return fail("eval", "give exactly one input clip", kExitUsage);
   auto config = codec_config_from(args);
-  if (!config) return fail("eval", config.error().detail, kExitUsage);
+  if (!config)
+    return config.error().file.empty() ? fail("eval", config.error().detail, kExitUsage)
+                                       : fail("eval", config.error(), kExitBadInput);
   const std::string& in = args.positionals()[0];
   auto clip = load_clip(in);
   if (!clip) return fail("eval", clip.error(), kExitBadInput);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "signts/codec/baf.hpp"
+#include "signts/codec/v2_tables.hpp"
 
 namespace signts::tools {
 
@@ -11,7 +12,8 @@ void add_codec_options(ArgParser& args) {
   args.option("codec", 'c', "NAME", "codec: v1, v2 or v3 (default v1)")
       .option("threshold", 0, "SD", "v2/v3: components with a standard deviation below SD are not sent (default 0.02)")
       .option("zero-interval", 0, "X", "v2/v3: |value| < X is coded as 0.0 (default 0.1)")
-      .option("one-interval", 0, "X", "v2/v3: value > X is coded as 1.0, < -X as -1.0 (default 0.9)");
+      .option("one-interval", 0, "X", "v2/v3: value > X is coded as 1.0, < -X as -1.0 (default 0.9)")
+      .option("tables", 0, "FILE", "v2/v3: tables from `signts train` (default: computed from the clip)");
 }
 
 core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
@@ -34,6 +36,13 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
   SIGNTS_RETURN_IF_ERROR(number("zero-interval", c.zero_interval));
   SIGNTS_RETURN_IF_ERROR(number("one-interval", c.one_interval));
   SIGNTS_RETURN_IF_ERROR(c.validate());
+  if (auto path = args.get("tables")) {
+    if (c.codec == codec::CodecId::V1) return Error(ErrorCode::InvalidArgument, "--tables applies to v2 and v3 only");
+    auto tables = codec::read_tables_file(*path);
+    if (!tables) return tables.error().in_file(*path);
+    c.tables = std::move(tables).value();
+    c.tables_trained = true;
+  }
   return c;
 }
 

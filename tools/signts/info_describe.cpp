@@ -8,6 +8,7 @@
 #include "signts/codec/baf.hpp"
 #include "signts/codec/codec.hpp"
 #include "signts/codec/evaluate.hpp"
+#include "signts/codec/v2_tables.hpp"
 
 namespace signts::tools {
 namespace {
@@ -55,29 +56,33 @@ core::Result<Description> describe_baf(std::string_view text) {
 
 core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
   SIGNTS_ASSIGN_OR_RETURN(const auto units, codec::split_units(bytes));
-  std::size_t headers = 0, aus = 0, au_bytes = 0;
   const codec::Unit* first_header = nullptr;
-  for (const auto& u : units) {
+  for (const auto& u : units)
     if (u.type == codec::UnitType::StreamHeader) {
-      ++headers;
-      if (!first_header) first_header = &u;
-    } else {
-      ++aus;
-      au_bytes += u.payload.size();
+      first_header = &u;
+      break;
     }
-  }
   if (!first_header) return Error(ErrorCode::NotFound, "signts stream without a stream header");
   auto h = codec::parse_stream_header(first_header->payload);
   if (!h) {
     h.error().where.byte_offset += first_header->offset + codec::kUnitHeaderSize;
     return h.error();
   }
+  std::size_t headers = 0, aus = 0, au_bytes = 0, frames = 0;
+  for (const auto& u : units) {
+    if (u.type == codec::UnitType::StreamHeader) {
+      ++headers;
+    } else {
+      ++aus;
+      au_bytes += u.payload.size();
+      frames += codec::frames_in_access_unit(*h, u.payload);
+    }
+  }
   Description d;
-  const std::size_t frames = aus * h->frames_per_au;
   const double seconds = static_cast<double>(frames) / h->rate.fps();
   const double kbps = seconds > 0 ? static_cast<double>(au_bytes) * 8 / seconds / 1000 : 0;
   d.summary = "signts motion stream, codec " + codec::codec_name(h->codec) + ", " + std::to_string(aus) +
-              " access units (~" + std::to_string(frames) + " frames, " + fmt("%.3f", seconds) + " s)";
+              " access units (" + std::to_string(frames) + " frames, " + fmt("%.3f", seconds) + " s)";
   d.details.push_back("stream format version " + std::to_string(h->format_version) + ", frame rate " +
                       std::to_string(h->rate.num) + "/" + std::to_string(h->rate.den));
   d.details.push_back("frames per access unit " + std::to_string(h->frames_per_au) + " (delay " +
@@ -86,6 +91,26 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
                       " bytes; " + std::to_string(h->tables.size()) + " codec tables (" +
                       ((h->flags & codec::kHeaderTablesTrained) ? "trained" : "from the clip") + ")");
   d.details.push_back("elementary stream " + fmt("%.3f", kbps) + " kbit/s (access units only)");
+  if (h->codec != codec::CodecId::V1) {
+    const std::string tables = codec::describe_tables(*h);
+    std::size_t start = 0;
+    while (start < tables.size()) {
+      const std::size_t end = std::min(tables.find('\n', start), tables.size());
+      d.details.push_back(tables.substr(start, end - start));
+      start = end + 1;
+    }
+    if (auto sum = codec::summarize_tables(*h)) {
+      Json tj;
+      tj["threshold"] = round_to(sum->parameters.stddev_threshold, 6);
+      tj["zero_interval"] = round_to(sum->parameters.zero_interval, 6);
+      tj["one_interval"] = round_to(sum->parameters.one_interval, 6);
+      tj["defaults"] = sum->parameters.defaults == codec::DefaultSource::Mean ? "mean" : "rest_pose";
+      for (std::size_t g = 0; g < codec::kGroupCount; ++g)
+        tj["transmitted"][std::string(codec::group_name(static_cast<codec::Group>(g)))] =
+            std::to_string(sum->transmitted[g]) + "/" + std::to_string(sum->components[g]);
+      d.json["v2_tables"] = tj;
+    }
+  }
   d.json["type"] = "sgn";
   d.json["format_version"] = h->format_version;
   d.json["codec"] = codec::codec_name(h->codec);
@@ -102,6 +127,28 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
   return d;
 }
 
+core::Result<Description> describe_tables_file(const std::vector<std::uint8_t>& bytes) {
+  SIGNTS_ASSIGN_OR_RETURN(const auto tables, codec::parse_tables_file(bytes));
+  Description d;
+  d.summary = "signts v2/v3 tables file, " + std::to_string(tables.size()) + " tables";
+  d.json["type"] = "tables";
+  Json list = Json::array();
+  for (const auto& t : tables) {
+    char tag[8];
+    std::snprintf(tag, sizeof tag, "0x%02X", static_cast<unsigned>(t.tag));
+    d.details.push_back(std::string("table ") + tag + ", " + std::to_string(t.data.size()) + " bytes");
+    list.push_back({{"tag", t.tag}, {"bytes", t.data.size()}});
+  }
+  for (const auto& t : tables)
+    if (auto s = codec::parse_v2_statistics(t)) {
+      d.details.push_back("statistics over " + std::to_string(s->frames) + " frames, defaults " +
+                          (s->defaults == codec::DefaultSource::Mean ? "mean" : "rest pose"));
+      d.json["frames"] = s->frames;
+    }
+  d.json["tables"] = list;
+  return d;
+}
+
 bool looks_like_sgn(const std::vector<std::uint8_t>& b) {
   return b.size() >= 7 && b[0] == 1 && std::string_view(reinterpret_cast<const char*>(b.data()) + 3, 4) == "SGNT";
 }
@@ -113,9 +160,14 @@ core::Result<Description> describe_file(const std::string& path, const std::vect
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   if (codec::looks_like_baf(text)) return describe_baf(text);
   if (looks_like_sgn(bytes)) return describe_sgn(bytes);
+  if (text.substr(0, 4) == "SGTB") return describe_tables_file(bytes);
   // more file types are described below by their owners
   std::string head;
-  for (std::size_t i = 0; i < std::min<std::size_t>(4, bytes.size()); ++i) head += fmt("%02x", bytes[i]);
+  for (std::size_t i = 0; i < std::min<std::size_t>(4, bytes.size()); ++i) {
+    char hex[4];
+    std::snprintf(hex, sizeof hex, "%02x", static_cast<unsigned>(bytes[i]));
+    head += hex;
+  }
   return Error(ErrorCode::Unsupported, "unknown file type (first bytes " + (head.empty() ? std::string("none: empty file") : head) + ")");
 }
 

@@ -22,10 +22,11 @@ Error config_error(const Error& e, const char* table) {
 
 /// The component table and default source for an encoder (prepare_header()).
 core::Result<void> choose_components(const Clip& clip, const EncoderConfig& config, FrameTables& t) {
-  if (config.tables.empty()) {
+  if (config.tables.empty()) {  // mean defaults: docs/format/v2.md §4.4
     V2StatisticsBuilder builder(clip.skeleton);
     builder.add(clip);
-    t.components = derive_components(builder.finish(DefaultSource::RestPose), config.stddev_threshold);
+    t.parameters.defaults = DefaultSource::Mean;
+    t.components = derive_components(builder.finish(DefaultSource::Mean), config.stddev_threshold);
     return {};
   }
   if (const CodecTable* s = find_table(config.tables, kTableV2Statistics)) {
@@ -36,10 +37,13 @@ core::Result<void> choose_components(const Clip& clip, const EncoderConfig& conf
     return {};
   }
   const CodecTable* c = find_table(config.tables, kTableV2Components);
-  if (!c) return Error(ErrorCode::InvalidConfig, "EncoderConfig::tables holds no v2_statistics or v2_components table");
+  if (!c)
+    return Error(ErrorCode::InvalidConfig,
+                 "EncoderConfig::tables holds no v2_statistics or v2_components table");
   auto comps = parse_v2_components(*c);
   if (!comps) return config_error(comps.error(), "v2_components");
   t.components = *comps;
+  t.parameters.defaults = DefaultSource::RestPose;  // unknown: say what the document does
   if (const CodecTable* p = find_table(config.tables, kTableV2Parameters)) {
     auto params = parse_v2_parameters(*p);
     if (!params) return config_error(params.error(), "v2_parameters");
@@ -70,7 +74,8 @@ class V2Decoder final : public Decoder {
     Frame f;
     SIGNTS_RETURN_IF_ERROR(decode_frame(r, tables_, header_, f));
     if (r.bits_left() != 0)
-      return Error(ErrorCode::BadCount, std::to_string(r.bits_left() / 8) + " bytes after the end of the V2Frame",
+      return Error(ErrorCode::BadCount,
+                   std::to_string(r.bits_left() / 8) + " bytes after the end of the V2Frame",
                    Location::at_byte(r.bit_position() / 8));
     out.push_back(std::move(f));
     return {};
@@ -95,7 +100,9 @@ core::Result<FrameTables> prepare_header(StreamHeader& h, const Clip& clip, cons
 core::Result<FrameTables> load_tables(const StreamHeader& h) {
   const CodecTable* p = h.table(kTableV2Parameters);
   const CodecTable* c = h.table(kTableV2Components);
-  if (!p || !c) return Error(ErrorCode::NotFound, "stream header lacks the v2_parameters (0x20) or v2_components (0x21) table");
+  if (!p || !c)
+    return Error(ErrorCode::NotFound,
+                 "stream header lacks the v2_parameters (0x20) or v2_components (0x21) table");
   FrameTables t;
   auto params = parse_v2_parameters(*p);
   if (!params) return Error(params.error().code, "v2_parameters: " + params.error().message());
@@ -118,7 +125,8 @@ core::Result<void> decode_frame(core::BitReader& r, const FrameTables& t, const 
   return {};
 }
 
-core::Result<std::unique_ptr<Encoder>> make_encoder(StreamHeader header, const Clip& clip, const EncoderConfig& config) {
+core::Result<std::unique_ptr<Encoder>> make_encoder(StreamHeader header, const Clip& clip,
+                                                    const EncoderConfig& config) {
   header.codec = CodecId::V2;
   header.frames_per_au = 1;
   SIGNTS_ASSIGN_OR_RETURN(FrameTables t, prepare_header(header, clip, config));
@@ -126,7 +134,8 @@ core::Result<std::unique_ptr<Encoder>> make_encoder(StreamHeader header, const C
 }
 
 core::Result<std::unique_ptr<Decoder>> make_decoder(const StreamHeader& header) {
-  if (header.frames_per_au != 1) return Error(ErrorCode::BadValue, "v2 streams carry one frame per access unit");
+  if (header.frames_per_au != 1)
+    return Error(ErrorCode::BadValue, "v2 streams carry one frame per access unit");
   SIGNTS_ASSIGN_OR_RETURN(FrameTables t, load_tables(header));
   return std::unique_ptr<Decoder>(std::make_unique<V2Decoder>(header, std::move(t)));
 }

@@ -15,7 +15,7 @@ namespace signts::codec::v2 {
 /// kHeaderTablesTrained from `config`. The component table comes from
 /// `config.tables` (a v2_statistics table, thresholded with
 /// config.stddev_threshold, or a ready v2_components table), or, when that is
-/// empty, from statistics of `clip`'s own frames with rest-pose defaults.
+/// empty, from statistics of `clip`'s own frames with mean defaults.
 /// Errors: InvalidConfig (no usable table in config.tables, or a bad one).
 core::Result<FrameTables> prepare_header(StreamHeader& h, const Clip& clip, const EncoderConfig& config);
 /// Parses the tables of a v2 or v3 stream header. Errors: NotFound (missing
@@ -28,7 +28,8 @@ void encode_frame(const Frame& frame, const FrameTables& t, core::BitWriter& w);
 /// Errors: those of read_frame() and reconstruct(), offsets in r's span.
 core::Result<void> decode_frame(core::BitReader& r, const FrameTables& t, const StreamHeader& h, Frame& out);
 
-core::Result<std::unique_ptr<Encoder>> make_encoder(StreamHeader header, const Clip& clip, const EncoderConfig& config);
+core::Result<std::unique_ptr<Encoder>> make_encoder(StreamHeader header, const Clip& clip,
+                                                    const EncoderConfig& config);
 /// Errors: BadValue (frames_per_au != 1), load_tables() errors.
 core::Result<std::unique_ptr<Decoder>> make_decoder(const StreamHeader& header);
 

@@ -3,9 +3,8 @@
 #include "v2_frame.hpp"
 
 #include <cmath>
-#include <string>
-
 #include <glm/mat3x3.hpp>
+#include <string>
 
 #include "signts/codec/quantize.hpp"
 #include "signts/codec/rotation.hpp"
@@ -27,15 +26,20 @@ std::string where(std::size_t bone, std::size_t c) {
 
 float symbol_value(const CodedComponent& c, unsigned bits) {
   switch (c.symbol) {
-    case Symbol::Literal: return dequantize_quat_component(c.code, bits);
-    case Symbol::Zero: return 0.0f;
-    case Symbol::PlusOne: return 1.0f;
-    case Symbol::MinusOne: return -1.0f;
+    case Symbol::Literal:
+      return dequantize_quat_component(c.code, bits);
+    case Symbol::Zero:
+      return 0.0f;
+    case Symbol::PlusOne:
+      return 1.0f;
+    case Symbol::MinusOne:
+      return -1.0f;
   }
   return 0.0f;
 }
 
-bool decodes_to_zero(const std::array<CodedComponent, 4>& coded, std::size_t bone, const V2ComponentTable& t) {
+bool decodes_to_zero(const std::array<CodedComponent, 4>& coded, std::size_t bone,
+                     const V2ComponentTable& t) {
   const unsigned bits = v1::quat_bits(bone);
   for (std::size_t c = 0; c < 4; ++c) {
     const float v = t.transmitted[bone][c] ? symbol_value(coded[c], bits)
@@ -87,7 +91,8 @@ CodedFrame code_frame(const Frame& frame, const FrameTables& t) {
   }
   for (std::size_t i = 0; i < kFaceBones; ++i) {
     const glm::vec3& p = frame.bones[kBodyBones + i].position;
-    for (int c = 0; c < 3; ++c) f.face_pos[i][static_cast<std::size_t>(c)] = static_cast<std::uint16_t>(quantize_face_position(p[c]));
+    for (int c = 0; c < 3; ++c)
+      f.face_pos[i][static_cast<std::size_t>(c)] = static_cast<std::uint16_t>(quantize_face_position(p[c]));
   }
   return f;
 }
@@ -107,9 +112,15 @@ void write_component(core::BitWriter& w, const CodedComponent& c, unsigned bits)
       w.write_bits(1, 1);
       w.write_bits(c.code, bits);
       return;
-    case Symbol::Zero: w.write_bits(0b00, 2); return;
-    case Symbol::PlusOne: w.write_bits(0b010, 3); return;
-    case Symbol::MinusOne: w.write_bits(0b011, 3); return;
+    case Symbol::Zero:
+      w.write_bits(0b00, 2);
+      return;
+    case Symbol::PlusOne:
+      w.write_bits(0b010, 3);
+      return;
+    case Symbol::MinusOne:
+      w.write_bits(0b011, 3);
+      return;
   }
 }
 
@@ -126,7 +137,8 @@ core::Result<CodedComponent> read_component(core::BitReader& r, unsigned bits) {
   }
   if (r.error()) return Error(ErrorCode::CorruptPrefixCode, "code word cut short", Location::at_byte(start));
   if (c.symbol == Symbol::Literal && c.code > quat_max_code(bits))
-    return Error(ErrorCode::BadValue, "reserved literal code " + std::to_string(c.code), Location::at_byte(start));
+    return Error(ErrorCode::BadValue, "reserved literal code " + std::to_string(c.code),
+                 Location::at_byte(start));
   return c;
 }
 
@@ -157,21 +169,24 @@ core::Result<CodedFrame> read_frame(core::BitReader& r, const V2ComponentTable& 
     for (std::size_t c = 0; c < 4; ++c) {
       if (!t.transmitted[b][c]) continue;
       auto coded = read_component(r, bits);
-      if (!coded) return Error(coded.error().code, where(b, c) + ": " + coded.error().detail, coded.error().where);
+      if (!coded)
+        return Error(coded.error().code, where(b, c) + ": " + coded.error().detail, coded.error().where);
       f.quat[b][c] = *coded;
     }
     if (!is_face(b)) continue;
     const std::size_t start = r.bit_position() / 8;
     for (auto& p : f.face_pos[b - kBodyBones]) p = static_cast<std::uint16_t>(r.read_bits(kFacePositionBits));
     if (r.error())
-      return Error(ErrorCode::Truncated, "bone " + std::to_string(b) + ": frame ends inside the face position",
+      return Error(ErrorCode::Truncated,
+                   "bone " + std::to_string(b) + ": frame ends inside the face position",
                    Location::at_byte(start));
   }
   r.skip_bits((8 - r.bit_position() % 8) % 8);  // padding: decoders ignore its value
   return f;
 }
 
-std::array<std::array<float, 4>, kBoneCount> decoded_components(const CodedFrame& f, const V2ComponentTable& t) {
+std::array<std::array<float, 4>, kBoneCount> decoded_components(const CodedFrame& f,
+                                                                const V2ComponentTable& t) {
   std::array<std::array<float, 4>, kBoneCount> v{};
   for (std::size_t b = 0; b < kBoneCount; ++b) {
     const unsigned bits = v1::quat_bits(b);
@@ -182,7 +197,8 @@ std::array<std::array<float, 4>, kBoneCount> decoded_components(const CodedFrame
   return v;
 }
 
-core::Result<void> reconstruct(const CodedFrame& f, const V2ComponentTable& t, const StreamHeader& h, Frame& out) {
+core::Result<void> reconstruct(const CodedFrame& f, const V2ComponentTable& t, const StreamHeader& h,
+                               Frame& out) {
   const auto v = decoded_components(f, t);
   out.bones.resize(kBoneCount);
   out.valid = kAllGroupsValid;
@@ -200,7 +216,8 @@ core::Result<void> reconstruct(const CodedFrame& f, const V2ComponentTable& t, c
   }
   for (std::size_t i = 0; i < kFaceBones; ++i)
     for (int c = 0; c < 3; ++c)
-      out.bones[kBodyBones + i].position[c] = dequantize_face_position(f.face_pos[i][static_cast<std::size_t>(c)]);
+      out.bones[kBodyBones + i].position[c] =
+          dequantize_face_position(f.face_pos[i][static_cast<std::size_t>(c)]);
   return {};
 }
 

@@ -70,9 +70,11 @@ core::Result<CodedFrame> read_frame(core::BitReader& r, const V2ComponentTable& 
 
 /// Component values a decoder reconstructs, before renormalisation: literals
 /// dequantised, '00' 0.0, '010'/'011' +-1.0, untransmitted ones their default.
-std::array<std::array<float, 4>, kBoneCount> decoded_components(const CodedFrame& f, const V2ComponentTable& t);
+std::array<std::array<float, 4>, kBoneCount> decoded_components(const CodedFrame& f,
+                                                                const V2ComponentTable& t);
 /// Bone values (renormalised rotations; lengths and body/hand positions from
 /// the header). Errors: BadValue (a bone decodes to the zero quaternion).
-core::Result<void> reconstruct(const CodedFrame& f, const V2ComponentTable& t, const StreamHeader& h, Frame& out);
+core::Result<void> reconstruct(const CodedFrame& f, const V2ComponentTable& t, const StreamHeader& h,
+                               Frame& out);
 
 }  // namespace signts::codec::v2

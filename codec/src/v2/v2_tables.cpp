@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // v2 table syntax (docs/format/v2.md §4) and tables files (§5). The writer and
 // the reader of each table sit side by side under a copy of its syntax table.
+#include "signts/codec/v2_tables.hpp"
+
 #include <cmath>
 #include <string>
 
 #include "signts/codec/quantize.hpp"
-#include "signts/codec/v2_tables.hpp"
 #include "signts/core/crc32.hpp"
 #include "signts/core/file.hpp"
 #include "v1/v1_frame.hpp"
@@ -21,13 +22,16 @@ inline constexpr std::uint8_t kTableVersion = 1;
 inline constexpr char kTablesFileMagic[5] = "SGTB";
 inline constexpr std::uint8_t kTablesFileVersion = 1;
 
-Error at(ErrorCode c, std::size_t off, std::string what) { return Error(c, std::move(what), Location::at_byte(off)); }
+Error at(ErrorCode c, std::size_t off, std::string what) {
+  return Error(c, std::move(what), Location::at_byte(off));
+}
 
 core::Result<void> check_version(ByteReader& r, const char* table) {
   const std::uint8_t v = r.u8();
   if (r.error()) return at(ErrorCode::Truncated, 0, std::string(table) + " is empty");
   if (v != kTableVersion)
-    return at(ErrorCode::UnsupportedVersion, 0, std::string(table) + " version " + std::to_string(v) + " (this decoder knows 1)");
+    return at(ErrorCode::UnsupportedVersion, 0,
+              std::string(table) + " version " + std::to_string(v) + " (this decoder knows 1)");
   return {};
 }
 
@@ -35,14 +39,17 @@ core::Result<void> check_bone_count(ByteReader& r, const char* table) {
   const std::size_t off = r.position();
   const std::uint8_t n = r.u8();
   if (r.error()) return at(ErrorCode::Truncated, off, std::string(table) + " ends before bone_count");
-  if (n != kBoneCount) return at(ErrorCode::BadCount, off, std::string(table) + " bone_count is " + std::to_string(n) + ", expected 78");
+  if (n != kBoneCount)
+    return at(ErrorCode::BadCount, off,
+              std::string(table) + " bone_count is " + std::to_string(n) + ", expected 78");
   return {};
 }
 
 core::Result<void> check_end(const ByteReader& r, const char* table) {
   if (r.error()) return at(ErrorCode::Truncated, r.position(), std::string(table) + " is cut short");
   if (r.remaining() != 0)
-    return at(ErrorCode::BadCount, r.position(), std::to_string(r.remaining()) + " unexpected bytes after " + table);
+    return at(ErrorCode::BadCount, r.position(),
+              std::to_string(r.remaining()) + " unexpected bytes after " + table);
   return {};
 }
 
@@ -58,9 +65,9 @@ core::Result<std::uint16_t> read_default_code(ByteReader& r, std::size_t bone) {
   const std::size_t off = r.position();
   const std::uint16_t code = r.u16();
   if (!r.error() && code > quat_max_code(v1::quat_bits(bone)))
-    return at(ErrorCode::BadValue, off, "bone " + std::to_string(bone) + ": default_code " + std::to_string(code) +
-                                            " is above the largest legal code " +
-                                            std::to_string(quat_max_code(v1::quat_bits(bone))));
+    return at(ErrorCode::BadValue, off,
+              "bone " + std::to_string(bone) + ": default_code " + std::to_string(code) +
+                  " is above the largest legal code " + std::to_string(quat_max_code(v1::quat_bits(bone))));
   return code;
 }
 
@@ -72,7 +79,8 @@ std::string default_source_name(DefaultSource s) { return s == DefaultSource::Me
 core::Result<DefaultSource> parse_default_source(const std::string& name) {
   if (name == "rest_pose" || name == "rest") return DefaultSource::RestPose;
   if (name == "mean") return DefaultSource::Mean;
-  return Error(ErrorCode::InvalidArgument, "default source must be 'rest_pose' or 'mean', not '" + name + "'");
+  return Error(ErrorCode::InvalidArgument,
+               "default source must be 'rest_pose' or 'mean', not '" + name + "'");
 }
 
 std::size_t V2ComponentTable::transmitted_count(Group g) const {
@@ -116,7 +124,8 @@ core::Result<V2Parameters> parse_v2_parameters(const CodecTable& t) {
   if (r.error()) return at(ErrorCode::Truncated, r.position(), "v2_parameters ends inside the intervals");
   if (!(p.stddev_threshold >= 0 && p.stddev_threshold <= 1))
     return at(ErrorCode::BadValue, 1, "stddev_threshold is not in [0, 1]");
-  if (!(p.zero_interval >= 0 && p.zero_interval < 1)) return at(ErrorCode::BadValue, 5, "zero_interval is not in [0, 1)");
+  if (!(p.zero_interval >= 0 && p.zero_interval < 1))
+    return at(ErrorCode::BadValue, 5, "zero_interval is not in [0, 1)");
   if (!(p.one_interval > p.zero_interval && p.one_interval <= 1))
     return at(ErrorCode::BadValue, 9, "one_interval is not in (zero_interval, 1]");
   SIGNTS_ASSIGN_OR_RETURN(p.defaults, read_default_source(r));
@@ -140,7 +149,8 @@ CodecTable make_table(const V2ComponentTable& table) {
   core::put_u8(t.data, static_cast<std::uint8_t>(kBoneCount));
   for (std::size_t b = 0; b < kBoneCount; ++b) {
     std::uint8_t mask = 0;
-    for (std::size_t c = 0; c < 4; ++c) mask = static_cast<std::uint8_t>(mask | (table.transmitted[b][c] ? 8u >> c : 0u));
+    for (std::size_t c = 0; c < 4; ++c)
+      mask = static_cast<std::uint8_t>(mask | (table.transmitted[b][c] ? 8u >> c : 0u));
     core::put_u8(t.data, mask);
     for (std::size_t c = 0; c < 4; ++c)
       if (!table.transmitted[b][c]) core::put_u16(t.data, table.default_code[b][c]);
@@ -156,8 +166,10 @@ core::Result<V2ComponentTable> parse_v2_components(const CodecTable& t) {
   for (std::size_t b = 0; b < kBoneCount; ++b) {
     const std::size_t bone_at = r.position();
     const std::uint8_t mask = r.u8();
-    if (r.error()) return at(ErrorCode::Truncated, bone_at, "v2_components ends before bone " + std::to_string(b));
-    if (mask & 0xF0) return at(ErrorCode::BadValue, bone_at, "bone " + std::to_string(b) + ": reserved bits are set");
+    if (r.error())
+      return at(ErrorCode::Truncated, bone_at, "v2_components ends before bone " + std::to_string(b));
+    if (mask & 0xF0)
+      return at(ErrorCode::BadValue, bone_at, "bone " + std::to_string(b) + ": reserved bits are set");
     bool all_zero = mask == 0;
     for (std::size_t c = 0; c < 4; ++c) {
       table.transmitted[b][c] = (mask & (8u >> c)) != 0;
@@ -166,9 +178,11 @@ core::Result<V2ComponentTable> parse_v2_components(const CodecTable& t) {
       SIGNTS_ASSIGN_OR_RETURN(table.default_code[b][c], read_default_code(r, b));
       all_zero = all_zero && is_zero_code(table.default_code[b][c], b);
     }
-    if (r.error()) return at(ErrorCode::Truncated, r.position(), "v2_components ends inside bone " + std::to_string(b));
+    if (r.error())
+      return at(ErrorCode::Truncated, r.position(), "v2_components ends inside bone " + std::to_string(b));
     if (all_zero)
-      return at(ErrorCode::BadValue, bone_at, "bone " + std::to_string(b) + ": no component sent and all defaults are 0");
+      return at(ErrorCode::BadValue, bone_at,
+                "bone " + std::to_string(b) + ": no component sent and all defaults are 0");
   }
   SIGNTS_RETURN_IF_ERROR(check_end(r, "v2_components"));
   return table;
@@ -208,7 +222,8 @@ core::Result<V2Statistics> parse_v2_statistics(const CodecTable& t) {
       const std::size_t off = r.position();
       s.stddev[b][c] = r.f32();
       if (!r.error() && !(std::isfinite(s.stddev[b][c]) && s.stddev[b][c] >= 0))
-        return at(ErrorCode::BadValue, off, "bone " + std::to_string(b) + ": stddev is negative or not finite");
+        return at(ErrorCode::BadValue, off,
+                  "bone " + std::to_string(b) + ": stddev is negative or not finite");
       SIGNTS_ASSIGN_OR_RETURN(s.default_code[b][c], read_default_code(r, b));
     }
   SIGNTS_RETURN_IF_ERROR(check_end(r, "v2_statistics"));
@@ -246,15 +261,19 @@ core::Result<std::vector<CodecTable>> parse_tables_file(core::ByteSpan bytes) {
   const std::uint8_t count = r.u8();
   if (r.error()) return at(ErrorCode::Truncated, r.position(), "tables file ends inside its fixed fields");
   if (version != kTablesFileVersion)
-    return at(ErrorCode::UnsupportedVersion, 4, "tables file version " + std::to_string(version) + " (this reader knows 1)");
+    return at(ErrorCode::UnsupportedVersion, 4,
+              "tables file version " + std::to_string(version) + " (this reader knows 1)");
   std::vector<CodecTable> tables;
   for (std::uint8_t i = 0; i < count; ++i) {
     const std::size_t table_at = r.position();
     CodecTable t{r.u8(), {}};
     const std::uint16_t len = r.u16();
-    if (r.error()) return at(ErrorCode::Truncated, table_at, "tables file ends inside table " + std::to_string(i));
+    if (r.error())
+      return at(ErrorCode::Truncated, table_at, "tables file ends inside table " + std::to_string(i));
     const auto data = r.bytes(len);
-    if (r.error()) return at(ErrorCode::BadCount, table_at + 1, "table " + std::to_string(i) + " runs past the end of the file");
+    if (r.error())
+      return at(ErrorCode::BadCount, table_at + 1,
+                "table " + std::to_string(i) + " runs past the end of the file");
     t.data.assign(data.begin(), data.end());
     tables.push_back(std::move(t));
   }
@@ -262,7 +281,8 @@ core::Result<std::vector<CodecTable>> parse_tables_file(core::ByteSpan bytes) {
   const std::uint32_t crc = r.u32();
   if (r.error()) return at(ErrorCode::Truncated, crc_at, "tables file ends inside crc32");
   if (r.remaining() != 0) return at(ErrorCode::BadCount, r.position(), "unexpected bytes after crc32");
-  if (crc != core::crc32_mpeg2(bytes.first(crc_at))) return at(ErrorCode::CrcMismatch, crc_at, "tables file crc32 mismatch");
+  if (crc != core::crc32_mpeg2(bytes.first(crc_at)))
+    return at(ErrorCode::CrcMismatch, crc_at, "tables file crc32 mismatch");
   return tables;
 }
 

@@ -84,7 +84,8 @@ V2ComponentTable derive_components(const V2Statistics& stats, float stddev_thres
       t.default_code[b][c] = t.transmitted[b][c] ? zero : stats.default_code[b][c];  // normal form, §4.2
     }
     bool all_zero = true;  // a bone that would decode to the zero quaternion: send its w instead
-    for (std::size_t c = 0; c < 4; ++c) all_zero = all_zero && !t.transmitted[b][c] && t.default_code[b][c] == zero;
+    for (std::size_t c = 0; c < 4; ++c)
+      all_zero = all_zero && !t.transmitted[b][c] && t.default_code[b][c] == zero;
     if (all_zero) t.transmitted[b][3] = true;
   }
   return t;
@@ -93,7 +94,8 @@ V2ComponentTable derive_components(const V2Statistics& stats, float stddev_thres
 core::Result<V2TablesSummary> summarize_tables(const StreamHeader& header) {
   const CodecTable* params = header.table(kTableV2Parameters);
   const CodecTable* comps = header.table(kTableV2Components);
-  if (!params || !comps) return Error(ErrorCode::NotFound, "stream header has no v2_parameters or v2_components table");
+  if (!params || !comps)
+    return Error(ErrorCode::NotFound, "stream header has no v2_parameters or v2_components table");
   V2TablesSummary s;
   s.trained = (header.flags & kHeaderTablesTrained) != 0;
   SIGNTS_ASSIGN_OR_RETURN(s.parameters, parse_v2_parameters(*params));
@@ -110,8 +112,9 @@ std::string describe_tables(const StreamHeader& header) {
   auto s = summarize_tables(header);
   if (!s) return "v2 tables unreadable: " + s.error().message();
   const V2Parameters& p = s->parameters;
-  std::string out = std::string("tables: ") + (s->trained ? "trained on other clips" : "computed from the clip itself") +
-                    ", defaults from the " + (p.defaults == DefaultSource::Mean ? "mean" : "rest pose") + "\n";
+  std::string out =
+      std::string("tables: ") + (s->trained ? "trained on other clips" : "computed from the clip itself") +
+      ", defaults from the " + (p.defaults == DefaultSource::Mean ? "mean" : "rest pose") + "\n";
   out += "coding: stddev threshold " + format_float(p.stddev_threshold) + ", zero interval " +
          format_float(p.zero_interval) + ", one interval " + format_float(p.one_interval) + "\n";
   out += "transmitted components:";

@@ -68,6 +68,10 @@ core::Result<std::unique_ptr<Encoder>> create_encoder(const Clip& clip, const En
 /// A decoder for a parsed stream header. Errors: Unsupported, BadValue (tables).
 core::Result<std::unique_ptr<Decoder>> create_decoder(const StreamHeader& header);
 
+/// Frames an access unit carries, read from its syntax without decoding it
+/// (v3: its frame_count field; otherwise frames_per_au). 0 for an empty v3 unit.
+std::size_t frames_in_access_unit(const StreamHeader& header, core::ByteSpan au);
+
 /// Encodes a whole clip into a stream (.sgn bytes): a header, then access units,
 /// with the header repeated before every access unit that starts a new second.
 struct EncodedStream {

@@ -47,8 +47,9 @@ struct RateStats {
 };
 
 /// Elementary-stream rate of access units (sizes and the index of each unit's
-/// first frame) for a clip of `frames` frames at `rate`. A unit counts at the
-/// time of its first frame. The 1-s window holds round(fps) frames.
+/// first frame) for a clip of `frames` frames at `rate`. For the peak, a unit's
+/// bytes are spread evenly over the frames it carries (a v3 group over its 8
+/// frames); the 1-s window holds round(fps) frames.
 RateStats es_rate(const std::vector<std::size_t>& unit_bytes, const std::vector<std::size_t>& first_frame,
                   FrameRate rate, std::size_t frames);
 

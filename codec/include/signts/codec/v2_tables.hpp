@@ -9,8 +9,9 @@
 // qx qy qz qw, as population standard deviations (divide by N). A component
 // whose standard deviation is below the threshold is not transmitted; the
 // decoder inserts its default value. The default is a v1 code (quat_bits(bone)
-// wide) taken from the rest pose ("values of the initial Avatar position", the
-// seed document's choice) or, optionally, from the mean over the training frames.
+// wide) taken from the mean over the training frames (our default: tables travel
+// in the header, so the best value costs nothing) or from the rest pose ("values
+// of the initial Avatar position", the seed document's choice); docs/format/v2.md §4.4.
 // The stream header carries v2_parameters (0x20) and v2_components (0x21), so a
 // decoder needs nothing else; v2_statistics (0x22) travels only in tables files.
 #include <array>
@@ -44,7 +45,7 @@ struct V2Parameters {
   float stddev_threshold = 0.02f;
   float zero_interval = 0.1f;  ///< |value| < zero_interval is sent as '00' (0.0)
   float one_interval = 0.9f;   ///< value > one_interval '010' (+1.0), < -one_interval '011' (-1.0)
-  DefaultSource defaults = DefaultSource::RestPose;
+  DefaultSource defaults = DefaultSource::Mean;
   bool operator==(const V2Parameters&) const = default;
 };
 
@@ -65,7 +66,7 @@ struct V2ComponentTable {
 /// v2_statistics(): what training measured. Derive a component table with
 /// derive_components() for any threshold.
 struct V2Statistics {
-  DefaultSource defaults = DefaultSource::RestPose;
+  DefaultSource defaults = DefaultSource::Mean;
   std::uint32_t frames = 0;  ///< frames the statistics were taken over
   std::array<std::array<float, 4>, kBoneCount> stddev{};
   ComponentCodes default_code{};
