@@ -73,12 +73,17 @@ TEST(V2Tables, MeanDefaultsAreTheQuantisedMean) {
   EXPECT_EQ(mean.stddev[40][0], 0.0f);
 }
 
-TEST(V2Tables, InvalidGroupsAreLeftOutOfTheStatistics) {
-  Clip clip = short_clip(1);
+TEST(V2Tables, InvalidGroupsStillCountBecauseTheReceiverShowsThem) {
+  // Invalid frames carry held or eased values, and the receiver animates them; leaving
+  // them out would replace a body that is never "valid" by its rest pose and move the
+  // valid hands by a metre (seen on real keypoint clips).
+  const Clip valid = short_clip(1);
+  Clip clip = valid;
   for (Frame& f : clip.frames) f.valid = 0;  // nothing captured
   const V2Statistics s = clip_statistics(clip);
   EXPECT_EQ(s.frames, 25u);
-  EXPECT_EQ(derive_components(s, 0.02f).transmitted_count(), 0u);
+  EXPECT_EQ(s, clip_statistics(valid));
+  EXPECT_GT(derive_components(s, 0.02f).transmitted_count(), 0u);
 }
 
 TEST(V2Tables, TablesRoundTripThroughTheirSyntax) {

@@ -38,7 +38,6 @@ V2StatisticsBuilder::V2StatisticsBuilder(const Skeleton& skeleton) {
 void V2StatisticsBuilder::add(const Frame& frame) {
   SIGNTS_ASSERT(frame.bones.size() == kBoneCount, "v2 statistics need 78-bone frames");
   for (std::size_t b = 0; b < kBoneCount; ++b) {
-    if (!frame.group_valid(Skeleton::standard().bones[b].group)) continue;
     const auto q = v2::component_values(frame.bones[b]);
     for (std::size_t c = 0; c < 4; ++c) {
       sum_[b][c] += q[c];

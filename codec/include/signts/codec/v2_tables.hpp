@@ -74,8 +74,8 @@ struct V2Statistics {
 };
 
 /// Accumulates per-component sums over frames (double precision, in frame
-/// order, so results are deterministic). Bones of groups flagged invalid in a
-/// frame are left out of that frame's sums.
+/// order, so results are deterministic). Frames flagged invalid count too:
+/// the receiver animates their held values (docs/format/v2.md §4.4).
 class V2StatisticsBuilder {
  public:
   /// `skeleton` supplies the rest pose (DefaultSource::RestPose); it is copied.

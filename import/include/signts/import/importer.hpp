@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// signts import: any supported motion file -> a Clip of the 78-bone avatar.
+// Pipeline (docs/format/import.md): read -> retarget (BVH) or fit (keypoints)
+// -> fill gaps -> optional One Euro smoothing -> optional resampling.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "signts/codec/clip.hpp"
+#include "signts/core/result.hpp"
+#include "signts/import/clip_filters.hpp"
+#include "signts/import/rig_map.hpp"
+
+namespace signts::import {
+
+enum class MotionFormat : std::uint8_t { Unknown, Bvh, Pose, OpenPoseJson, MmposeJson };
+std::string_view format_name(MotionFormat f);  ///< "bvh", "pose", "openpose-json", "mmpose-json"
+
+struct ImportOptions {
+  std::string map_file;        ///< BVH: user mapping file; empty = built-in map
+  double fps = 0;              ///< resample to this rate; 0 = keep the source rate
+  SmoothingOptions smoothing;  ///< off by default
+  GapPolicy gaps;              ///< missing-data policy
+  double source_fps = 0;       ///< rate for sources that have none (OpenPose JSON); 0 = 25
+};
+
+/// Detects the format from the first bytes (and the extension as a hint);
+/// a directory is OpenPose JSON (one file per frame).
+MotionFormat detect_format(const std::string& path);
+
+/// Imports a BVH, .pose, OpenPose JSON (file or directory) or MMPose JSON
+/// file. Sets meta "source" (file name + format), "smoothing", "resample".
+/// Errors name the file and the place (line:column, or byte offset).
+core::Result<codec::Clip> import_file(const std::string& path, const ImportOptions& options = {});
+
+/// What `signts info` shows for a motion source file.
+struct MotionFileInfo {
+  MotionFormat format = MotionFormat::Unknown;
+  std::string version;  ///< ".pose" version ("0.2"), BVH: empty
+  std::size_t frames = 0;
+  double fps = 0;                       ///< 0 = not stored in the file
+  std::size_t joints = 0;               ///< BVH joints, or keypoints per frame
+  std::size_t channels = 0;             ///< BVH channels per frame
+  std::vector<std::string> components;  ///< ".pose"/JSON: "NAME N×FORMAT"; BVH: root name
+  std::string rig;                      ///< BVH: built-in map name, or empty
+};
+/// Reads the file's header and counts, without retargeting or fitting.
+core::Result<MotionFileInfo> probe_motion_file(const std::string& path);
+/// Human text for `signts info`: one "key: value" line each.
+std::string describe_motion_file(const MotionFileInfo& info);
+
+}  // namespace signts::import

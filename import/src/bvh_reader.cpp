@@ -1,0 +1,281 @@
+// SPDX-License-Identifier: MIT
+// BVH reader: docs/format/import.md §BVH. Recursive descent over the
+// HIERARCHY, then one data line per frame. Every error has line:column.
+#include <cmath>
+#include <glm/mat3x3.hpp>
+
+#include "signts/import/bvh.hpp"
+#include "text_tokens.hpp"
+
+namespace signts::import {
+namespace {
+
+using core::ErrorCode;
+using detail::error_at;
+using detail::quoted;
+using detail::Token;
+using detail::Tokenizer;
+
+constexpr std::size_t kMaxJoints = 4096;
+constexpr int kMaxDepth = 256;
+
+class BvhParser {
+ public:
+  explicit BvhParser(std::string_view text) : tok_(text) {}
+  core::Result<BvhData> run();
+
+ private:
+  core::Result<void> expect(std::string_view word);
+  core::Result<glm::dvec3> read_offset();
+  core::Result<void> read_channels(BvhJoint& joint);
+  core::Result<void> read_joint(int parent, int depth, const Token& keyword);
+  core::Result<void> read_end_site(int joint);
+  core::Result<void> read_motion_header();
+  core::Result<void> read_frames();
+
+  Tokenizer tok_;
+  BvhData out_;
+  std::uint64_t declared_frames_ = 0;
+};
+
+core::Result<void> BvhParser::expect(std::string_view word) {
+  const Token t = tok_.next();
+  if (t.text != word) {
+    const auto code = t.at_end() ? ErrorCode::Truncated : ErrorCode::Syntax;
+    return error_at(code, t, "expected '" + std::string(word) + "', found " + quoted(t));
+  }
+  return {};
+}
+
+core::Result<glm::dvec3> BvhParser::read_offset() {
+  SIGNTS_RETURN_IF_ERROR(expect("OFFSET"));
+  glm::dvec3 v{0.0};
+  for (int i = 0; i < 3; ++i) {
+    const Token t = tok_.next();
+    if (t.at_end()) return error_at(ErrorCode::Truncated, t, "file ends inside OFFSET");
+    if (!detail::parse_number(t.text, v[i]))
+      return error_at(ErrorCode::Syntax, t, "OFFSET value " + quoted(t) + " is not a number");
+  }
+  return v;
+}
+
+bool channel_from_name(std::string_view s, BvhChannel& c) {
+  static constexpr std::string_view kNames[6] = {"Xposition", "Yposition", "Zposition",
+                                                 "Xrotation", "Yrotation", "Zrotation"};
+  for (int i = 0; i < 6; ++i) {
+    // Some writers capitalise differently ("XPosition"): compare case-insensitively.
+    if (s.size() != kNames[i].size()) continue;
+    bool same = true;
+    for (std::size_t k = 0; k < s.size(); ++k) same = same && (s[k] | 0x20) == (kNames[i][k] | 0x20);
+    if (same) {
+      c = static_cast<BvhChannel>(i);
+      return true;
+    }
+  }
+  return false;
+}
+
+core::Result<void> BvhParser::read_channels(BvhJoint& joint) {
+  SIGNTS_RETURN_IF_ERROR(expect("CHANNELS"));
+  const Token n = tok_.next();
+  std::uint64_t count = 0;
+  if (n.at_end()) return error_at(ErrorCode::Truncated, n, "file ends inside CHANNELS");
+  if (!detail::parse_count(n.text, 6, count))
+    return error_at(ErrorCode::BadCount, n, "channel count " + quoted(n) + " is not 0..6");
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const Token t = tok_.next();
+    BvhChannel c{};
+    if (t.at_end()) return error_at(ErrorCode::Truncated, t, "file ends inside CHANNELS");
+    if (!channel_from_name(t.text, c))
+      return error_at(ErrorCode::Syntax, t,
+                      "unknown channel " + quoted(t) + " (CHANNELS says " + std::to_string(count) + ")");
+    joint.channels.push_back(c);
+  }
+  joint.first_channel = out_.channel_count;
+  out_.channel_count += joint.channels.size();
+  return {};
+}
+
+core::Result<void> BvhParser::read_end_site(int joint) {
+  SIGNTS_RETURN_IF_ERROR(expect("Site"));
+  SIGNTS_RETURN_IF_ERROR(expect("{"));
+  SIGNTS_ASSIGN_OR_RETURN(const glm::dvec3 off, read_offset());
+  SIGNTS_RETURN_IF_ERROR(expect("}"));
+  out_.joints[static_cast<std::size_t>(joint)].end_site = off;
+  return {};
+}
+
+core::Result<void> BvhParser::read_joint(int parent, int depth, const Token& keyword) {
+  if (depth > kMaxDepth) return error_at(ErrorCode::BadCount, keyword, "joints nested deeper than 256");
+  if (out_.joints.size() >= kMaxJoints)
+    return error_at(ErrorCode::BadCount, keyword, "more than 4096 joints");
+  const Token name = tok_.next();
+  if (name.at_end()) return error_at(ErrorCode::Truncated, name, "file ends before the joint name");
+  if (name.text == "{") return error_at(ErrorCode::Syntax, name, "joint has no name");
+  BvhJoint joint;
+  joint.name = std::string(name.text);
+  joint.parent = parent;
+  joint.line = keyword.line;
+  SIGNTS_RETURN_IF_ERROR(expect("{"));
+  SIGNTS_ASSIGN_OR_RETURN(joint.offset, read_offset());
+  if (tok_.peek().text == "CHANNELS") SIGNTS_RETURN_IF_ERROR(read_channels(joint));
+  const int index = static_cast<int>(out_.joints.size());
+  out_.joints.push_back(std::move(joint));
+  for (;;) {
+    const Token t = tok_.next();
+    if (t.text == "}") return {};
+    if (t.text == "JOINT") {
+      SIGNTS_RETURN_IF_ERROR(read_joint(index, depth + 1, t));
+    } else if (t.text == "End") {
+      SIGNTS_RETURN_IF_ERROR(read_end_site(index));
+    } else {
+      const auto code = t.at_end() ? ErrorCode::Truncated : ErrorCode::Syntax;
+      return error_at(code, t, "expected JOINT, End Site or '}', found " + quoted(t));
+    }
+  }
+}
+
+core::Result<void> BvhParser::read_motion_header() {
+  // "Frames: N" (also "Frames:N"), then "Frame Time: dt".
+  Token t = tok_.next();
+  std::string_view count_text;
+  if (t.text.starts_with("Frames:") && t.text.size() > 7) {
+    count_text = t.text.substr(7);
+  } else {
+    if (t.text != "Frames:")
+      return error_at(t.at_end() ? ErrorCode::Truncated : ErrorCode::Syntax, t,
+                      "expected 'Frames:', found " + quoted(t));
+    t = tok_.next();
+    count_text = t.text;
+  }
+  if (!detail::parse_count(count_text, 100'000'000, declared_frames_))
+    return error_at(t.at_end() ? ErrorCode::Truncated : ErrorCode::BadCount, t,
+                    "frame count " + quoted(t) + " is not a number 0..100000000");
+  SIGNTS_RETURN_IF_ERROR(expect("Frame"));
+  SIGNTS_RETURN_IF_ERROR(expect("Time:"));
+  t = tok_.next();
+  if (t.at_end()) return error_at(ErrorCode::Truncated, t, "file ends before the frame time");
+  if (!detail::parse_number(t.text, out_.frame_time_s))
+    return error_at(ErrorCode::Syntax, t, "frame time " + quoted(t) + " is not a number");
+  if (!(out_.frame_time_s > 1e-6 && out_.frame_time_s < 3600))
+    return error_at(ErrorCode::BadValue, t,
+                    "frame time " + quoted(t) + " is not in (0.000001, 3600) seconds");
+  tok_.skip_line();
+  return {};
+}
+
+core::Result<void> BvhParser::read_frames() {
+  const std::size_t n = out_.channel_count;
+  while (!tok_.at_end()) {
+    Token first = tok_.peek();
+    if (out_.frame_count >= declared_frames_)
+      return error_at(ErrorCode::BadCount, first,
+                      "more frame lines than 'Frames: " + std::to_string(declared_frames_) + "'");
+    for (std::size_t i = 0; i < n; ++i) {
+      const Token t = tok_.next_on_line();
+      double v = 0;
+      if (t.at_end())
+        return error_at(ErrorCode::BadCount, t,
+                        "frame " + std::to_string(out_.frame_count) + " has " + std::to_string(i) +
+                            " values, the hierarchy has " + std::to_string(n) + " channels");
+      if (!detail::parse_number(t.text, v) || std::fabs(v) > 3.0e38)
+        return error_at(ErrorCode::Syntax, t, "value " + quoted(t) + " is not a number");
+      out_.values.push_back(static_cast<float>(v));
+    }
+    const Token extra = tok_.next_on_line();
+    if (!extra.at_end())
+      return error_at(
+          ErrorCode::BadCount, extra,
+          "frame " + std::to_string(out_.frame_count) + " has more than " + std::to_string(n) + " values");
+    tok_.skip_line();
+    ++out_.frame_count;
+    if (n == 0) break;  // a hierarchy without channels has no frame values to read
+  }
+  if (n == 0) out_.frame_count = static_cast<std::size_t>(declared_frames_);
+  if (out_.frame_count < declared_frames_)
+    return error_at(ErrorCode::Truncated, Token{{}, tok_.line(), tok_.column()},
+                    "file ends after " + std::to_string(out_.frame_count) + " of " +
+                        std::to_string(declared_frames_) + " frames");
+  return {};
+}
+
+core::Result<BvhData> BvhParser::run() {
+  SIGNTS_RETURN_IF_ERROR(expect("HIERARCHY"));
+  for (;;) {
+    const Token t = tok_.next();
+    if (t.text == "ROOT") {
+      SIGNTS_RETURN_IF_ERROR(read_joint(-1, 0, t));
+    } else if (t.text == "MOTION") {
+      break;
+    } else {
+      const auto code = t.at_end() ? ErrorCode::Truncated : ErrorCode::Syntax;
+      return error_at(code, t, "expected ROOT or MOTION, found " + quoted(t));
+    }
+  }
+  if (out_.joints.empty())
+    return core::Error(ErrorCode::BadCount, "hierarchy has no joints", core::Location::at_line(tok_.line()));
+  SIGNTS_RETURN_IF_ERROR(read_motion_header());
+  SIGNTS_RETURN_IF_ERROR(read_frames());
+  return std::move(out_);
+}
+
+}  // namespace
+
+int BvhData::find(std::string_view joint_name) const {
+  for (std::size_t i = 0; i < joints.size(); ++i)
+    if (joints[i].name == joint_name) return static_cast<int>(i);
+  return -1;
+}
+
+core::Result<BvhData> parse_bvh(std::string_view text) { return BvhParser(text).run(); }
+
+glm::dmat3 axis_rotation(BvhChannel axis, double degrees) {
+  const double a = degrees * (3.14159265358979323846 / 180.0);
+  const double c = std::cos(a), s = std::sin(a);
+  glm::dmat3 m(1.0);  // m[col][row]
+  switch (axis) {
+    case BvhChannel::XRotation:
+      m[1][1] = c;
+      m[2][1] = -s;
+      m[1][2] = s;
+      m[2][2] = c;
+      break;
+    case BvhChannel::YRotation:
+      m[0][0] = c;
+      m[2][0] = s;
+      m[0][2] = -s;
+      m[2][2] = c;
+      break;
+    case BvhChannel::ZRotation:
+      m[0][0] = c;
+      m[1][0] = -s;
+      m[0][1] = s;
+      m[1][1] = c;
+      break;
+    default:
+      break;
+  }
+  return m;
+}
+
+glm::dmat3 bvh_local_rotation(const BvhData& bvh, std::size_t j, std::span<const float> frame) {
+  const BvhJoint& joint = bvh.joints[j];
+  glm::dmat3 r(1.0);
+  for (std::size_t k = 0; k < joint.channels.size(); ++k) {
+    const BvhChannel c = joint.channels[k];
+    if (c >= BvhChannel::XRotation) r = r * axis_rotation(c, frame[joint.first_channel + k]);
+  }
+  return r;
+}
+
+glm::dvec3 bvh_local_translation(const BvhData& bvh, std::size_t j, std::span<const float> frame) {
+  const BvhJoint& joint = bvh.joints[j];
+  glm::dvec3 t = joint.offset;
+  for (std::size_t k = 0; k < joint.channels.size(); ++k) {
+    const auto c = static_cast<int>(joint.channels[k]);
+    if (c < 3) t[c] = frame[joint.first_channel + k];
+  }
+  return t;
+}
+
+}  // namespace signts::import

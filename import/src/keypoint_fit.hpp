@@ -1,0 +1,17 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include <string>
+
+#include "signts/codec/clip.hpp"
+#include "signts/import/clip_filters.hpp"
+#include "signts/import/keypoints.hpp"
+
+namespace signts::import::detail {
+
+/// Fits the 78 bones to keypoints (docs/format/import.md §Keypoint fitting),
+/// fills gaps per `gaps`, sets per-frame group validity. `layout` receives the
+/// layout name. The clip's rate is `fps`.
+core::Result<codec::Clip> fit_keypoints(const KeypointData& data, double fps, const GapPolicy& gaps,
+                                        std::string& layout);
+
+}  // namespace signts::import::detail

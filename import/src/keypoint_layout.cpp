@@ -1,0 +1,194 @@
+// SPDX-License-Identifier: MIT
+// Keypoint layouts -> canonical points (docs/format/import.md §Keypoints, §Face points).
+#include "keypoint_layout.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+
+namespace signts::import::detail {
+namespace {
+
+constexpr double kShoulderWidthMm = 360;
+constexpr float kMinBodyConfidence = 0.3f;
+
+std::string norm(std::string_view s) {
+  std::string out;
+  for (char c : s)
+    if (std::isalnum(static_cast<unsigned char>(c)))
+      out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// Normalised point names per body point (MediaPipe, OpenPose, COCO spellings).
+const std::vector<std::string>& aliases(std::size_t p) {
+  static const std::vector<std::string> kAliases[kBodyPointCount] = {{"nose"},
+                                                                     {"lefteye", "leye"},
+                                                                     {"righteye", "reye"},
+                                                                     {"leftear", "lear"},
+                                                                     {"rightear", "rear"},
+                                                                     {"leftshoulder", "lshoulder"},
+                                                                     {"rightshoulder", "rshoulder"},
+                                                                     {"leftelbow", "lelbow"},
+                                                                     {"rightelbow", "relbow"},
+                                                                     {"leftwrist", "lwrist"},
+                                                                     {"rightwrist", "rwrist"},
+                                                                     {"lefthip", "lhip"},
+                                                                     {"righthip", "rhip"}};
+  return kAliases[p];
+}
+
+// Our 20 face points (face bone order) as MediaPipe FaceMesh indices, and as
+// iBUG-68 indices (averaged when two are given; -1 = derived, see face_point_68).
+struct FaceDef {
+  int mesh;
+  int ibug_a, ibug_b;
+};
+constexpr FaceDef kFace[20] = {{10, -1, -1},  {152, 8, 8},   {291, 54, 54}, {61, 48, 48},  {0, 51, 51},
+                               {17, 57, 57},  {13, 62, 62},  {14, 66, 66},  {33, 36, 36},  {133, 39, 39},
+                               {159, 37, 38}, {145, 40, 41}, {263, 45, 45}, {362, 42, 42}, {386, 43, 44},
+                               {374, 46, 47}, {105, 19, 19}, {107, 21, 21}, {334, 24, 24}, {336, 22, 22}};
+
+const KeypointComponent* first_of(const KeypointData& d, std::initializer_list<const char*> names) {
+  for (const char* n : names)
+    if (const auto* c = d.find(n)) return c;
+  return nullptr;
+}
+
+struct Axes {
+  double z_scale = 1;  // multiply raw z by this (MediaPipe normalised z -> pixels)
+  bool use_z = false;
+  double sx = 1, sy = 1;  // world landmarks: divide x, y by the canvas size
+};
+
+// z usable? flat (preprocessed) z is dropped; normalised z (|z| < 2 while x is in pixels) is scaled by the
+// width.
+Axes axes_for(const KeypointData& d, const KeypointComponent* c) {
+  Axes a;
+  if (!c || d.dims < 3 || c->format.size() < 4) return a;
+  double zmin = 1e300, zmax = -1e300, xmin = 1e300, xmax = -1e300;
+  for (std::size_t f = 0; f < d.frame_count(); ++f)
+    for (std::size_t i = 0; i < c->points.size(); ++i) {
+      const Keypoint& k = d.at(f, c->first + i);
+      if (k.confidence <= 0) continue;
+      zmin = std::min(zmin, double{k.z}), zmax = std::max(zmax, double{k.z});
+      xmin = std::min(xmin, double{k.x}), xmax = std::max(xmax, double{k.x});
+    }
+  if (zmax < zmin || xmax <= xmin) return a;
+  if (std::max(std::fabs(zmin), std::fabs(zmax)) < 2 && xmax - xmin > 4 && d.width > 0) a.z_scale = d.width;
+  a.use_z = (zmax - zmin) * a.z_scale >= 1e-3 * (xmax - xmin);  // flat (preprocessed) z is dropped
+  return a;
+}
+
+Pt convert(const Keypoint& k, const Axes& a, float min_conf) {
+  Pt p;
+  p.ok = k.confidence > min_conf;
+  p.conf = k.confidence;
+  p.p = glm::dvec3(k.x / a.sx, -k.y / a.sy, a.use_z ? -k.z * a.z_scale : 0.0);
+  return p;
+}
+
+void fill_body(const KeypointData& d, const KeypointComponent* c, const Axes& a, CanonicalSequence& s) {
+  std::array<int, kBodyPointCount> idx;
+  idx.fill(-1);
+  for (std::size_t p = 0; p < kBodyPointCount; ++p)
+    for (std::size_t i = 0; i < c->points.size() && idx[p] < 0; ++i)
+      for (const auto& al : aliases(p))
+        if (norm(c->points[i]) == al) idx[p] = static_cast<int>(i);
+  for (std::size_t f = 0; f < s.frames.size(); ++f)
+    for (std::size_t p = 0; p < kBodyPointCount; ++p)
+      if (idx[p] >= 0)
+        s.frames[f].body[p] =
+            convert(d.at(f, c->first + static_cast<std::size_t>(idx[p])), a, kMinBodyConfidence);
+}
+
+void fill_hand(const KeypointData& d, const KeypointComponent* c, std::size_t side, CanonicalSequence& s) {
+  if (!c || c->points.size() != 21) return;
+  const Axes a = axes_for(d, c);
+  s.hand_3d[side] = a.use_z;
+  for (std::size_t f = 0; f < s.frames.size(); ++f)
+    for (std::size_t i = 0; i < 21; ++i) s.frames[f].hand[side][i] = convert(d.at(f, c->first + i), a, 0.0f);
+}
+
+Pt mean(const Pt& a, const Pt& b) { return {0.5 * (a.p + b.p), a.ok && b.ok, std::min(a.conf, b.conf)}; }
+
+void fill_face(const KeypointData& d, const KeypointComponent* c, bool mesh, CanonicalSequence& s) {
+  if (!c) return;
+  const Axes a = axes_for(d, c);
+  std::array<int, 20> mesh_idx;
+  mesh_idx.fill(-1);
+  if (mesh)
+    for (std::size_t k = 0; k < 20; ++k)
+      for (std::size_t i = 0; i < c->points.size(); ++i)
+        if (c->points[i] == std::to_string(kFace[k].mesh)) mesh_idx[k] = static_cast<int>(i);
+  if (!mesh && c->points.size() < 68) return;
+  for (std::size_t f = 0; f < s.frames.size(); ++f) {
+    auto pt = [&](int i) { return convert(d.at(f, c->first + static_cast<std::size_t>(i)), a, 0.0f); };
+    auto& face = s.frames[f].face;
+    for (std::size_t k = 0; k < 20; ++k) {
+      if (mesh) {
+        face[k] = mesh_idx[k] >= 0 ? pt(mesh_idx[k]) : Pt{};
+        continue;
+      }
+      if (kFace[k].ibug_a >= 0) {
+        face[k] = mean(pt(kFace[k].ibug_a), pt(kFace[k].ibug_b));
+        continue;
+      }
+      // Forehead (no iBUG point): above the brows by 0.6 of the nose length (27 -> 33).
+      const Pt brows = mean(pt(19), pt(24)), root = pt(27), tip = pt(33);
+      face[k] = {brows.p + 0.6 * (root.p - tip.p), brows.ok && root.ok && tip.ok,
+                 std::min(brows.conf, root.conf)};
+    }
+  }
+}
+
+double median_shoulder_width(const KeypointData& d, const KeypointComponent* c, const Axes& a) {
+  if (!c) return 0;
+  CanonicalSequence tmp;
+  tmp.frames.resize(d.frame_count());
+  fill_body(d, c, a, tmp);
+  std::vector<double> w;
+  for (const auto& f : tmp.frames)
+    if (f.body[kLShoulder].ok && f.body[kRShoulder].ok)
+      w.push_back(glm::length(f.body[kLShoulder].p - f.body[kRShoulder].p));
+  if (w.empty()) return 0;
+  std::nth_element(w.begin(), w.begin() + static_cast<long>(w.size() / 2), w.end());
+  return w[w.size() / 2];
+}
+
+}  // namespace
+
+core::Result<CanonicalSequence> canonicalize(const KeypointData& d) {
+  CanonicalSequence s;
+  const auto* image_body = first_of(d, {"POSE_LANDMARKS", "pose_keypoints_2d", "BODY"});
+  const auto* world_body = d.find("POSE_WORLD_LANDMARKS");
+  const auto* face = first_of(d, {"FACE_LANDMARKS", "face_keypoints_2d", "FACE"});
+  const auto* lh = first_of(d, {"LEFT_HAND_LANDMARKS", "hand_left_keypoints_2d", "LEFT_HAND"});
+  const auto* rh = first_of(d, {"RIGHT_HAND_LANDMARKS", "hand_right_keypoints_2d", "RIGHT_HAND"});
+  if (!image_body && !lh && !rh)
+    return core::Error(
+        core::ErrorCode::Unsupported,
+        "no known keypoint layout (want MediaPipe Holistic, OpenPose or COCO-WholeBody components)");
+  const bool mesh = face && face->name == "FACE_LANDMARKS";
+  s.layout = mesh
+                 ? (image_body && image_body->points.size() < 33 ? "mediapipe-reduced" : "mediapipe-holistic")
+                 : (image_body && image_body->name == "BODY" ? "coco-wholebody" : "openpose-137");
+  s.frames.resize(d.frame_count());
+  Axes body_axes = axes_for(d, image_body);
+  const KeypointComponent* body = image_body;
+  if (world_body && world_body->points.size() == 33 && d.dims >= 3) {
+    body = world_body;
+    body_axes = Axes{1, true, d.width ? double(d.width) : 1.0, d.height ? double(d.height) : 1.0};
+    s.world = true;
+  }
+  s.body_3d = body_axes.use_z;
+  if (body) fill_body(d, body, body_axes, s);
+  fill_hand(d, lh, 0, s);
+  fill_hand(d, rh, 1, s);
+  fill_face(d, face, mesh, s);
+  const double w = median_shoulder_width(d, image_body, Axes{});
+  s.image_mm_per_unit = w > 0 ? kShoulderWidthMm / w : 1.0;
+  return s;
+}
+
+}  // namespace signts::import::detail

@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Keypoint layouts (MediaPipe Holistic full/reduced, OpenPose BODY_25+70+21,
+// COCO-WholeBody) -> one canonical set per frame in our axes (+X the
+// signer's left, +Y up, +Z toward the camera). docs/format/import.md §Keypoints.
+#include <array>
+#include <glm/vec3.hpp>
+#include <string>
+#include <vector>
+
+#include "signts/import/keypoints.hpp"
+
+namespace signts::import::detail {
+
+enum BodyPoint : std::size_t {
+  kNose,
+  kLEye,
+  kREye,
+  kLEar,
+  kREar,
+  kLShoulder,
+  kRShoulder,
+  kLElbow,
+  kRElbow,
+  kLWrist,
+  kRWrist,
+  kLHip,
+  kRHip,
+  kBodyPointCount
+};
+
+struct Pt {
+  glm::dvec3 p{0.0};
+  bool ok = false;
+  float conf = 0;
+};
+
+struct CanonicalFrame {
+  std::array<Pt, kBodyPointCount> body;    ///< body space (world landmarks when present, else image)
+  std::array<std::array<Pt, 21>, 2> hand;  ///< [0] left, [1] right; image space
+  std::array<Pt, 20> face;                 ///< our 20 face points, order of the face bones; image space
+};
+
+struct CanonicalSequence {
+  std::string layout;  ///< "mediapipe-holistic", "mediapipe-reduced", "openpose-137", "coco-wholebody"
+  std::vector<CanonicalFrame> frames;
+  bool body_3d = false;              ///< body z is usable
+  bool world = false;                ///< body from POSE_WORLD_LANDMARKS
+  bool hand_3d[2] = {false, false};  ///< hand z is usable
+  double image_mm_per_unit = 1;      ///< image-space scale (shoulder width = 360 mm)
+};
+
+/// Builds the canonical sequence; Unsupported when no known layout matches.
+core::Result<CanonicalSequence> canonicalize(const KeypointData& data);
+
+}  // namespace signts::import::detail

@@ -1,0 +1,239 @@
+// SPDX-License-Identifier: MIT
+// BVH -> 78 bones (docs/format/import.md §Retargeting).
+//
+// READ ME FIRST: for a bone b driven by source joint j,
+//   B_b(t) = H · W · G_j(t) · C_b,   C_b = Wᵀ · A_b · O_b
+// where G_j(t) is j's global rotation from the BVH (relative to the root's
+// when the map pins the root), W turns the source's zero pose into our object
+// space (identity for body rigs; a palm-frame fit for hand-only rigs), H is
+// the heading correction that makes frame 0 face +Z (body rigs), O_b is our
+// rest global rotation and A_b the rest alignment: the rotation (about +Z
+// first, see rotation_between_frontal_first) taking our rest bone direction to
+// the source bone's zero-pose direction. So the bone's Y' points where the
+// source segment points, and its twist follows the source joint's rotation
+// relative to its rest. Unmapped bones stay rigid with their parent.
+#include "retarget.hpp"
+
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/matrix.hpp>
+
+#include "frame_math.hpp"
+
+namespace signts::import::detail {
+namespace {
+
+using codec::Skeleton;
+
+struct Plan {
+  std::vector<int> source;           // per our bone: source joint or -1
+  std::vector<glm::dmat3> offset;    // C_b
+  std::vector<glm::dvec3> zero_pos;  // source zero-pose joint positions
+  std::vector<int> root_of;          // per source joint: its root joint
+  glm::dmat3 w{1.0};
+  glm::dmat3 h{1.0};
+};
+
+std::vector<glm::dvec3> zero_pose_positions(const BvhData& bvh) {
+  std::vector<glm::dvec3> p(bvh.joints.size());
+  for (std::size_t j = 0; j < bvh.joints.size(); ++j) {
+    const int parent = bvh.joints[j].parent;
+    p[j] = (parent < 0 ? glm::dvec3(0.0) : p[static_cast<std::size_t>(parent)]) + bvh.joints[j].offset;
+  }
+  return p;
+}
+
+// Our bone whose rest joint lies at b's tip (a chain continuation), or -1.
+int tip_bone(const Skeleton& sk, const GlobalPose& rest, std::size_t b) {
+  const glm::dvec3 tip = rest.position[b] + rest.rotation[b] * glm::dvec3(0, sk.rest[b].length, 0);
+  for (std::size_t c = b + 1; c < sk.size(); ++c) {
+    int a = sk.bones[c].parent;
+    while (a >= 0 && static_cast<std::size_t>(a) != b) a = sk.bones[static_cast<std::size_t>(a)].parent;
+    if (a >= 0 && glm::length(rest.position[c] - tip) < 0.5) return static_cast<int>(c);
+  }
+  return -1;
+}
+
+// Direction of the source segment that starts at joint j, zero pose (source-local = world there).
+std::optional<glm::dvec3> source_direction(const BvhData& bvh, const Plan& plan, int j, int tip_joint) {
+  const auto ju = static_cast<std::size_t>(j);
+  const double scale = 1e-6 * (1.0 + glm::length(bvh.joints[ju].offset));
+  if (tip_joint >= 0) {
+    const glm::dvec3 d = plan.zero_pos[static_cast<std::size_t>(tip_joint)] - plan.zero_pos[ju];
+    if (glm::length(d) > scale) return glm::normalize(d);
+  }
+  glm::dvec3 best(0.0);
+  for (std::size_t c = ju + 1; c < bvh.joints.size(); ++c)
+    if (bvh.joints[c].parent == j && glm::length(bvh.joints[c].offset) > glm::length(best))
+      best = bvh.joints[c].offset;
+  if (bvh.joints[ju].end_site && glm::length(*bvh.joints[ju].end_site) > glm::length(best))
+    best = *bvh.joints[ju].end_site;
+  if (glm::length(best) > scale) return glm::normalize(best);
+  if (bvh.joints[ju].parent >= 0 && glm::length(bvh.joints[ju].offset) > scale)
+    return glm::normalize(bvh.joints[ju].offset);
+  return std::nullopt;
+}
+
+// Hand-only rigs: rotation taking the source palm frame (wrist, middle, index, little MCP) onto ours.
+glm::dmat3 palm_alignment(const Plan& plan, const GlobalPose& rest) {
+  for (const codec::Group hand : {codec::Group::LeftHand, codec::Group::RightHand}) {
+    const std::size_t w = codec::wrist_bone(hand), m = codec::finger_bone(hand, 2, 1);
+    const std::size_t i = codec::finger_bone(hand, 1, 1), l = codec::finger_bone(hand, 4, 1);
+    if (plan.source[w] < 0 || plan.source[m] < 0 || plan.source[i] < 0 || plan.source[l] < 0) continue;
+    auto src = [&](std::size_t b) { return plan.zero_pos[static_cast<std::size_t>(plan.source[b])]; };
+    const auto fs = frame_from_y(src(m) - src(w), src(i) - src(l), glm::dvec3(0, 0, 1));
+    const auto fo = frame_from_y(rest.position[m] - rest.position[w], rest.position[i] - rest.position[l],
+                                 glm::dvec3(0, 0, 1));
+    if (fs && fo) return *fo * glm::transpose(*fs);
+  }
+  return glm::dmat3(1.0);
+}
+
+// Rotation about +Y making the source's left (l_ minus r_ joint) point to +X,
+// from the mean over all frames of that horizontal direction.
+glm::dmat3 heading_correction(const BvhData& bvh, const Plan& plan) {
+  const Skeleton& sk = Skeleton::standard();
+  std::vector<glm::dvec3> pos(bvh.joints.size());
+  std::vector<glm::dmat3> rot(bvh.joints.size());
+  int l = -1, r = -1;
+  for (const char* pair : {"thigh", "upper_arm", "clavicle"}) {
+    l = plan.source[static_cast<std::size_t>(sk.find(std::string("l_") + pair))];
+    r = plan.source[static_cast<std::size_t>(sk.find(std::string("r_") + pair))];
+    if (l >= 0 && r >= 0) break;
+  }
+  if (l < 0 || r < 0) return glm::dmat3(1.0);
+  glm::dvec2 sum(0.0);
+  for (std::size_t f = 0; f < bvh.frame_count; ++f) {
+    const auto frame = bvh.frame(f);
+    for (std::size_t j = 0; j < bvh.joints.size(); ++j) {
+      const int p = bvh.joints[j].parent;
+      const glm::dmat3 lr = bvh_local_rotation(bvh, j, frame);
+      const glm::dvec3 t = bvh_local_translation(bvh, j, frame);
+      rot[j] = p < 0 ? lr : rot[static_cast<std::size_t>(p)] * lr;
+      pos[j] = p < 0 ? t : pos[static_cast<std::size_t>(p)] + rot[static_cast<std::size_t>(p)] * t;
+    }
+    const glm::dvec3 left = pos[static_cast<std::size_t>(l)] - pos[static_cast<std::size_t>(r)];
+    const double len = std::hypot(left.x, left.z);
+    if (len > 1e-9) sum += glm::dvec2(left.x, left.z) / len;
+  }
+  if (glm::length(sum) < 1e-9) return glm::dmat3(1.0);
+  const double yaw = -std::atan2(-sum.y, sum.x);  // angle that brings (x, z) onto +X
+  return glm::dmat3(glm::mat3_cast(glm::angleAxis(yaw, glm::dvec3(0, 1, 0))));
+}
+
+core::Result<Plan> make_plan(const BvhData& bvh, const RigMap& map) {
+  const Skeleton& sk = Skeleton::standard();
+  Plan plan;
+  plan.source.assign(sk.size(), -1);
+  plan.offset.assign(sk.size(), glm::dmat3(1.0));
+  plan.zero_pos = zero_pose_positions(bvh);
+  std::vector<int> tips(sk.size(), -1);
+  for (const auto& e : map.entries) {
+    const int b = sk.find(e.bone), j = bvh.find(e.joint);
+    if (b < 0)
+      return core::Error(core::ErrorCode::BadValue,
+                         "map names bone '" + e.bone + "', which the skeleton lacks");
+    if (j < 0)
+      return core::Error(core::ErrorCode::NotFound,
+                         "map (" + map.name + ") names joint '" + e.joint + "', which the BVH lacks");
+    plan.source[static_cast<std::size_t>(b)] = j;
+    if (!e.tip.empty() && (tips[static_cast<std::size_t>(b)] = bvh.find(e.tip)) < 0)
+      return core::Error(core::ErrorCode::NotFound,
+                         "map (" + map.name + ") names tip joint '" + e.tip + "', which the BVH lacks");
+  }
+  plan.root_of.resize(bvh.joints.size());
+  for (std::size_t j = 0; j < bvh.joints.size(); ++j) {
+    const int p = bvh.joints[j].parent;
+    plan.root_of[j] = p < 0 ? static_cast<int>(j) : plan.root_of[static_cast<std::size_t>(p)];
+  }
+  const GlobalPose rest = global_pose(sk, sk.rest);
+  if (map.pin_root)
+    plan.w = palm_alignment(plan, rest);
+  else if (!map.signts_rest && bvh.frame_count > 0)
+    plan.h = heading_correction(bvh, plan);
+  for (std::size_t b = 0; b < sk.size(); ++b) {
+    if (plan.source[b] < 0) continue;
+    int tip = tips[b];
+    if (tip < 0) {
+      const int tb = tip_bone(sk, rest, b);
+      if (tb >= 0) tip = plan.source[static_cast<std::size_t>(tb)];
+    }
+    const auto dir = source_direction(bvh, plan, plan.source[b], tip);
+    const glm::dvec3 ours = rest.rotation[b] * glm::dvec3(0, 1, 0);
+    const bool align_rest = dir && !map.signts_rest;
+    const glm::dmat3 align =
+        align_rest ? rotation_between_frontal_first(ours, plan.w * *dir) : glm::dmat3(1.0);
+    plan.offset[b] = glm::transpose(plan.w) * align * rest.rotation[b];
+  }
+  return plan;
+}
+
+void source_globals(const BvhData& bvh, bool pin_root, std::size_t f, std::vector<glm::dmat3>& g) {
+  const auto frame = bvh.frame(f);
+  for (std::size_t j = 0; j < bvh.joints.size(); ++j) {
+    const int p = bvh.joints[j].parent;
+    const glm::dmat3 r = bvh_local_rotation(bvh, j, frame);
+    g[j] = p < 0 ? (pin_root ? glm::dmat3(1.0) : r) : g[static_cast<std::size_t>(p)] * r;
+  }
+}
+
+bool has_position_channels(const BvhJoint& joint) {
+  for (const BvhChannel c : joint.channels)
+    if (c <= BvhChannel::ZPosition) return true;
+  return false;
+}
+
+// Position channels -> our bone position (map option "positions", our own rig).
+glm::vec3 channel_position(const BvhData& bvh, std::size_t j, std::span<const float> frame,
+                           const glm::dmat3& src_parent, const glm::dmat3& our_parent) {
+  const glm::dvec3 t = bvh_local_translation(bvh, j, frame);
+  return glm::vec3(glm::transpose(our_parent) * (src_parent * t));
+}
+
+codec::Frame retarget_frame(const BvhData& bvh, const Plan& plan, const RigMap& map, std::size_t f,
+                            std::vector<glm::dmat3>& src) {
+  const Skeleton& sk = Skeleton::standard();
+  source_globals(bvh, map.pin_root, f, src);
+  codec::Frame out{sk.rest, codec::kAllGroupsValid};
+  std::vector<glm::dmat3> ours(sk.size());
+  for (std::size_t b = 0; b < sk.size(); ++b) {
+    const int parent = sk.bones[b].parent;
+    const glm::dmat3 pg = parent < 0 ? glm::dmat3(1.0) : ours[static_cast<std::size_t>(parent)];
+    const int j = plan.source[b];
+    if (j < 0) {
+      ours[b] = pg * axes_of(sk.rest[b]);
+      continue;
+    }
+    const auto ju = static_cast<std::size_t>(j);
+    ours[b] = plan.h * plan.w * src[ju] * plan.offset[b];
+    set_axes(out.bones[b], glm::transpose(pg) * ours[b]);
+    const int sp = bvh.joints[ju].parent;
+    if (!map.positions || !has_position_channels(bvh.joints[ju])) continue;
+    if (parent >= 0 && sp != plan.source[static_cast<std::size_t>(parent)]) continue;
+    const glm::dmat3 src_parent =
+        sp < 0 ? glm::dmat3(1.0) : plan.h * plan.w * src[static_cast<std::size_t>(sp)];
+    out.bones[b].position = channel_position(bvh, ju, bvh.frame(f), src_parent, pg);
+  }
+  return out;
+}
+
+}  // namespace
+
+core::Result<codec::Clip> retarget_bvh(const BvhData& bvh, const RigMap& map) {
+  SIGNTS_ASSIGN_OR_RETURN(const Plan plan, make_plan(bvh, map));
+  codec::Clip clip;
+  std::uint8_t valid = 0;
+  for (std::size_t b = 0; b < clip.skeleton.size(); ++b)
+    if (plan.source[b] >= 0)
+      valid |= static_cast<std::uint8_t>(1u << static_cast<unsigned>(clip.skeleton.bones[b].group));
+  std::vector<glm::dmat3> src(bvh.joints.size());
+  clip.frames.reserve(bvh.frame_count);
+  for (std::size_t f = 0; f < bvh.frame_count; ++f) {
+    clip.frames.push_back(retarget_frame(bvh, plan, map, f, src));
+    clip.frames.back().valid = valid;
+  }
+  return clip;
+}
+
+}  // namespace signts::import::detail

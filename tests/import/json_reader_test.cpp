@@ -1,0 +1,102 @@
+// SPDX-License-Identifier: MIT
+#include <gtest/gtest.h>
+
+#include "signts/import/keypoints.hpp"
+
+namespace signts::import {
+namespace {
+
+using core::ErrorCode;
+
+std::string openpose_frame(float x) {
+  std::string pose = "[";
+  for (int i = 0; i < 25; ++i) pose += (i ? "," : "") + std::to_string(x + i) + ",2,0.9";
+  return "{\"version\":1.3,\"people\":[{\"person_id\":[-1],\n\"pose_keypoints_2d\":" + pose +
+         "],\"face_keypoints_2d\":[],\"hand_left_keypoints_2d\":[],\"hand_right_keypoints_2d\":[]}]}";
+}
+
+TEST(OpenPoseJson, ReadsFramesIntoBody25Components) {
+  KeypointData d;
+  ASSERT_TRUE(parse_openpose_frame(openpose_frame(1), d).ok());
+  ASSERT_TRUE(parse_openpose_frame("{\"version\":1.3,\"people\":[]}", d).ok());  // nobody: all missing
+  ASSERT_TRUE(parse_openpose_frame(openpose_frame(5), d).ok());
+  EXPECT_EQ(d.frame_count(), 3u);
+  EXPECT_EQ(d.components[0].points[2], "RShoulder");
+  EXPECT_FLOAT_EQ(d.at(2, 3).x, 8.0f);
+  EXPECT_FLOAT_EQ(d.at(2, 3).confidence, 0.9f);
+  EXPECT_FLOAT_EQ(d.at(1, 3).confidence, 0.0f);
+  EXPECT_FLOAT_EQ(d.at(0, 30).confidence, 0.0f);  // face absent
+}
+
+TEST(OpenPoseJson, MalformedFramesGiveLineColumnOrPath) {
+  struct Case {
+    const char* name;
+    std::string text;
+    ErrorCode code;
+    std::uint32_t line;
+  };
+  const Case cases[] = {
+      {"syntax", "{\"people\":[\n{,}]}", ErrorCode::Syntax, 2},
+      {"truncated", openpose_frame(1).substr(0, 60), ErrorCode::Truncated, 2},
+      {"not an object", "[1,2]", ErrorCode::BadValue, 0},
+      {"no people", "{\"version\":1.3}", ErrorCode::BadValue, 0},
+      {"non-numeric", "{\"people\":[{\"pose_keypoints_2d\":[1,\"x\",3]}]}", ErrorCode::BadValue, 0},
+      {"not triples", "{\"people\":[{\"pose_keypoints_2d\":[1,2]}]}", ErrorCode::BadValue, 0},
+  };
+  for (const auto& c : cases) {
+    KeypointData d;
+    auto r = parse_openpose_frame(c.text, d);
+    ASSERT_FALSE(r.ok()) << c.name;
+    EXPECT_EQ(r.error().code, c.code) << c.name << ": " << r.error().message();
+    EXPECT_EQ(r.error().where.line, c.line) << c.name << ": " << r.error().message();
+  }
+  KeypointData d;
+  ASSERT_TRUE(parse_openpose_frame(openpose_frame(1), d).ok());
+  auto r = parse_openpose_frame("{\"people\":[{\"pose_keypoints_2d\":[1,2,3]}]}", d);  // 1 point after 25
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().detail.find("/people/0/pose_keypoints_2d"), std::string::npos) << r.error().detail;
+}
+
+TEST(OpenPoseJson, EveryTruncationFailsCleanly) {
+  const std::string full = openpose_frame(1);
+  for (std::size_t n = 0; n + 1 < full.size(); ++n) {
+    KeypointData d;
+    EXPECT_FALSE(parse_openpose_frame(full.substr(0, n), d).ok()) << n;
+  }
+}
+
+std::string mmpose_list(int frames) {
+  std::string s = "[";
+  for (int f = 0; f < frames; ++f) {
+    std::string kp, sc;
+    for (int i = 0; i < 133; ++i) {
+      kp += (i ? "," : "") + std::string("[") + std::to_string(i) + "," + std::to_string(f) + "]";
+      sc += (i ? "," : "") + std::string(i == 7 ? "0" : "0.8");
+    }
+    s += (f ? "," : "") + std::string("{\"frame_id\":") + std::to_string(f) +
+         ",\"instances\":[{\"keypoints\":[" + kp + "],\"keypoint_scores\":[" + sc + "]}]}";
+  }
+  return s + "]";
+}
+
+TEST(MmposeJson, ReadsWholeBodyInstances) {
+  auto r = parse_mmpose_json(mmpose_list(2));
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r->frame_count(), 2u);
+  ASSERT_EQ(r->components.size(), 4u);
+  EXPECT_EQ(r->components[0].points[5], "left_shoulder");
+  EXPECT_FLOAT_EQ(r->at(1, 100).x, 100.0f);
+  EXPECT_FLOAT_EQ(r->at(1, 100).y, 1.0f);
+  EXPECT_FLOAT_EQ(r->at(0, 7).confidence, 0.0f);
+}
+
+TEST(MmposeJson, RejectsWrongShapes) {
+  EXPECT_EQ(parse_mmpose_json("{}").error().code, ErrorCode::BadValue);
+  EXPECT_EQ(
+      parse_mmpose_json("[{\"instances\":[{\"keypoints\":[[1,2]],\"keypoint_scores\":[1]}]}]").error().code,
+      ErrorCode::BadValue);
+  EXPECT_EQ(parse_mmpose_json("[{\"frame_id\":0,").error().code, ErrorCode::Truncated);
+}
+
+}  // namespace
+}  // namespace signts::import

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: MIT
+// Every file in shared/data/motion imports, and the result is plausible:
+// constant bone lengths, no NaN, no rotation flips between frames, fingertips
+// within reach of the wrist, hands within reach of the shoulders.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "import_test_util.hpp"
+#include "signts/codec/skeleton.hpp"
+#include "signts/import/importer.hpp"
+
+namespace signts::import {
+namespace {
+
+namespace fs = std::filesystem;
+using codec::Group;
+
+std::vector<std::string> motion_files() {
+  std::vector<std::string> out;
+  const fs::path root = fs::path(SIGNTS_SHARED_DIR) / "data" / "motion";
+  std::error_code ec;
+  if (!fs::exists(root, ec)) return out;
+  for (const auto& e : fs::recursive_directory_iterator(root, ec)) {
+    const auto ext = e.path().extension().string();
+    if (e.is_regular_file() && (ext == ".bvh" || ext == ".pose" || ext == ".json"))
+      out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+struct Stats {
+  std::size_t frames = 0, length_changes = 0, nans = 0, flips = 0, far_tips = 0, far_hands = 0;
+  std::size_t valid[4] = {0, 0, 0, 0};
+  double max_step_deg = 0;
+};
+
+void check_frame(const codec::Clip& clip, std::size_t f, Stats& s) {
+  const auto& fr = clip.frames[f];
+  for (std::size_t b = 0; b < fr.bones.size(); ++b) {
+    const auto& bone = fr.bones[b];
+    const float sum = bone.length + bone.x_axis.x + bone.x_axis.y + bone.x_axis.z + bone.y_axis.x +
+                      bone.y_axis.y + bone.y_axis.z + bone.z_axis.x + bone.z_axis.y + bone.z_axis.z +
+                      bone.position.x + bone.position.y + bone.position.z;
+    s.nans += !std::isfinite(sum);
+    s.length_changes += bone.length != clip.skeleton.rest[b].length;
+    if (f > 0) {
+      const double d =
+          codec::angle_between_deg(test::local_quat(clip.frames[f - 1].bones[b]), test::local_quat(bone));
+      s.max_step_deg = std::max(s.max_step_deg, d);
+      s.flips += d >= 90.0;
+    }
+  }
+  for (int g = 0; g < 4; ++g) s.valid[g] += fr.group_valid(static_cast<Group>(g));
+  const auto pos = test::joint_positions(clip, fr);
+  const auto& sk = clip.skeleton;
+  for (const Group hand : {Group::LeftHand, Group::RightHand}) {
+    const std::size_t w = codec::wrist_bone(hand);
+    for (int finger = 0; finger < 5; ++finger)
+      s.far_tips +=
+          glm::length(test::bone_tip(clip, fr, codec::finger_bone(hand, finger, 3)) - pos[w]) >= 250.0f;
+    const auto shoulder =
+        static_cast<std::size_t>(sk.find(hand == Group::LeftHand ? "l_upper_arm" : "r_upper_arm"));
+    s.far_hands += glm::length(pos[w] - pos[shoulder]) >= 800.0f;
+  }
+}
+
+TEST(RealData, EveryMotionFileImportsPlausibly) {
+  const auto files = motion_files();
+  if (files.empty()) GTEST_SKIP() << "no shared/data/motion";
+  EXPECT_EQ(files.size(), 32u);
+  for (const auto& path : files) {
+    auto clip = import_file(path);
+    ASSERT_TRUE(clip.ok()) << clip.error().message();
+    Stats s;
+    for (std::size_t f = 0; f < clip->frames.size(); ++f) check_frame(*clip, f, s);
+    const double n = static_cast<double>(clip->frames.size());
+    std::printf(
+        "%-34s %5zu fr %6.2f fps valid body %3.0f%% face %3.0f%% lh %3.0f%% rh %3.0f%% max step %5.1f deg  "
+        "%s\n",
+        fs::path(path).filename().c_str(), clip->frames.size(), clip->rate.fps(), 100 * s.valid[0] / n,
+        100 * s.valid[1] / n, 100 * s.valid[2] / n, 100 * s.valid[3] / n, s.max_step_deg,
+        clip->meta_value("source").c_str());
+    EXPECT_GT(clip->frames.size(), 0u) << path;
+    EXPECT_EQ(s.nans, 0u) << path;
+    EXPECT_EQ(s.length_changes, 0u) << path;
+    EXPECT_EQ(s.flips, 0u) << path << " max step " << s.max_step_deg;
+    EXPECT_EQ(s.far_tips, 0u) << path;
+    EXPECT_EQ(s.far_hands, 0u) << path;
+  }
+}
+
+}  // namespace
+}  // namespace signts::import

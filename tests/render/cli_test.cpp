@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: MIT
+// signts render end to end: outputs, JSON summary, exit codes, and that a
+// failed run leaves no output file.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "render_test_util.hpp"
+#include "signts/codec/baf.hpp"
+#include "signts/codec/generator.hpp"
+#include "signts/core/file.hpp"
+
+namespace signts::render {
+namespace {
+
+class RenderCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::ScratchDir("cli");
+    ASSERT_TRUE(codec::write_baf(dir_->file("clip.baf"), codec::generate_motion({1.0, {25, 1}, 2})));
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::string in() { return dir_->file("clip.baf"); }
+  static int signts(const std::string& args, std::string* out = nullptr) {
+    return test::run_command(std::string("'") + SIGNTS_BIN + "' render " + args, out);
+  }
+  static test::ScratchDir* dir_;
+};
+test::ScratchDir* RenderCli::dir_ = nullptr;
+
+TEST_F(RenderCli, HelpExitsZero) {
+  std::string out;
+  EXPECT_EQ(signts("--help", &out), 0);
+  EXPECT_NE(out.find("--camera-location"), std::string::npos);
+}
+
+TEST_F(RenderCli, WritesAnMp4WithTheClipsRateAndAJsonSummary) {
+  const std::string out_path = dir_->file("a.mp4");
+  std::string out;
+  ASSERT_EQ(signts("'" + in() + "' --size 160x120 --supersample 1 --frames 0:20 --json -o '" + out_path + "'",
+                   &out),
+            0);
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["schema_version"], 1);
+  EXPECT_EQ(j["command"], "render");
+  EXPECT_EQ(j["frames"], 20);
+  EXPECT_EQ(j["width"], 160);
+  EXPECT_EQ(j["height"], 120);
+  EXPECT_EQ(j["frame_rate"], "25/1");
+  EXPECT_EQ(j["seconds"], 0.8);
+  EXPECT_EQ(j["format"], "h264");
+  if (!test::have_ffprobe()) GTEST_SKIP() << "ffprobe not installed";
+  const std::string info = test::ffprobe_stream(out_path);
+  EXPECT_NE(info.find("nb_read_frames=20"), std::string::npos) << info;
+  EXPECT_NE(info.find("r_frame_rate=25/1"), std::string::npos) << info;
+}
+
+TEST_F(RenderCli, WritesOnePngPerFrameNumberedFromTheRangeStart) {
+  test::ScratchDir out("cli_png");
+  ASSERT_EQ(signts("'" + in() + "' --size 80x60 --frames 3:8 -o '" + out.file("f/%03d.png") + "'"), 0);
+  EXPECT_EQ(out.count_files(), 5u);
+  EXPECT_TRUE(read_png(out.file("f/003.png")));
+  EXPECT_TRUE(read_png(out.file("f/007.png")));
+}
+
+TEST_F(RenderCli, CompareRendersTwoViewsSideBySide) {
+  test::ScratchDir out("cli_cmp");
+  ASSERT_EQ(signts("'" + in() + "' --compare '" + in() + "' --size 80x60 --frames 5 -o '" +
+                   out.file("c.png") + "'"),
+            0);
+  auto img = read_png(out.file("c.png"));
+  ASSERT_TRUE(img);
+  EXPECT_EQ(img->width, 160);
+  EXPECT_EQ(img->height, 60);
+}
+
+TEST_F(RenderCli, SceneAndCameraOptionsAreApplied) {
+  test::ScratchDir out("cli_scene");
+  const std::string scene = out.file("s.scene");
+  ASSERT_TRUE(core::write_text_atomic(scene, "background #ff0000\nlights clear\nlight a type directional\n"));
+  std::string text;
+  ASSERT_EQ(signts("--scene '" + scene +
+                       "' --fov 30 --camera-location 0,1500,3000 --light 'b type global' "
+                       "--print-scene",
+                   &text),
+            0);
+  EXPECT_NE(text.find("background 1 0 0"), std::string::npos) << text;
+  EXPECT_NE(text.find("camera location 0 1500 3000"), std::string::npos) << text;
+  EXPECT_NE(text.find("fov 30"), std::string::npos) << text;
+  EXPECT_NE(text.find("light b type global"), std::string::npos) << text;
+  ASSERT_EQ(signts("'" + in() + "' --scene '" + scene + "' --size 32x24 -o '" + out.file("s.png") + "'"), 0);
+  EXPECT_EQ(read_png(out.file("s.png"))->pixel(0, 0)[0], 255);  // background from the scene file
+}
+
+TEST_F(RenderCli, BadOptionsExitTwoAndLeaveNoOutput) {
+  test::ScratchDir out("cli_bad");
+  const std::string o = " -o '" + out.file("x.mp4") + "'";
+  for (const std::string& args :
+       {"'" + in() + "' --size 0x0" + o, "'" + in() + "' --size big" + o, "'" + in() + "' --frames 9:3" + o,
+        "'" + in() + "' --frames 100:200" + o, "'" + in() + "' --background pink" + o,
+        "'" + in() + "' --fov 0" + o, "'" + in() + "' --camera-up 0,0,0" + o,
+        "'" + in() + "' --light 'k type laser'" + o, "'" + in() + "' --supersample 9" + o,
+        "'" + in() + "' --no-such-option" + o, "'" + in() + "'",
+        "'" + in() + "' -o '" + out.file("x.avi_unknown") + "'",
+        "'" + in() + "' -o '" + out.file("%s.png") + "'", "'" + in() + "' '" + in() + "'" + o})
+    EXPECT_EQ(signts(args), 2) << args;
+  EXPECT_EQ(out.count_files(), 0u);
+}
+
+TEST_F(RenderCli, UnreadableInputExitsThreeAndLeavesNoOutput) {
+  test::ScratchDir out("cli_input");
+  ASSERT_TRUE(core::write_text_atomic(out.file("bad.baf"), "not a baf file\n"));
+  ASSERT_TRUE(core::write_text_atomic(out.file("bad.scene"), "camera zoom 3\n"));
+  const std::string o = " -o '" + out.file("x.mp4") + "'";
+  EXPECT_EQ(signts("'" + out.file("missing.baf") + "'" + o), 3);
+  EXPECT_EQ(signts("'" + out.file("bad.baf") + "'" + o), 3);
+  EXPECT_EQ(signts("'" + in() + "' --compare '" + out.file("missing.baf") + "'" + o), 3);
+  EXPECT_EQ(signts("'" + in() + "' --scene '" + out.file("bad.scene") + "'" + o), 3);
+  EXPECT_EQ(out.count_files(), 2u);  // only the two inputs
+}
+
+TEST_F(RenderCli, UnwritableOutputExitsFour) {
+  EXPECT_EQ(signts("'" + in() + "' --size 32x24 --frames 0:2 -o /proc/no/such/dir/x.mp4"), 4);
+}
+
+}  // namespace
+}  // namespace signts::render

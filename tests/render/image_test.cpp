@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: MIT
+#include "signts/render/image.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "render_test_util.hpp"
+#include "signts/render/frame_sink.hpp"
+
+namespace signts::render {
+namespace {
+
+Image gradient(int w, int h) {
+  Image img(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      auto* p = img.pixel(x, y);
+      p[0] = static_cast<std::uint8_t>(x * 255 / (w - 1));
+      p[1] = static_cast<std::uint8_t>(y * 255 / (h - 1));
+      p[2] = static_cast<std::uint8_t>((x + y) & 0xFF);
+    }
+  return img;
+}
+
+TEST(Png, EncodeThenDecodeGivesTheSamePixels) {
+  const Image img = gradient(37, 23);
+  auto bytes = encode_png(img);
+  ASSERT_TRUE(bytes);
+  auto back = decode_png(*bytes);
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(*back, img);
+  EXPECT_EQ(*encode_png(img), *bytes);  // deterministic
+}
+
+TEST(Png, CorruptDataGivesBadValueNotACrash) {
+  auto bytes = *encode_png(gradient(16, 16));
+  // Every cut before the end of the image data must fail, with BadValue.
+  const std::size_t image_end = bytes.size() - 12;  // IEND chunk
+  std::size_t wrong = 0, checked = 0;
+  for (std::size_t cut = 0; cut < image_end; cut += 3, ++checked) {
+    auto r = decode_png(std::span(bytes.data(), cut));
+    wrong += r.ok() || r.error().code != core::ErrorCode::BadValue;
+  }
+  EXPECT_EQ(wrong, 0u) << "of " << checked << " truncations";
+  auto flipped = bytes;
+  flipped[0] ^= 0xFF;
+  EXPECT_FALSE(decode_png(flipped));
+}
+
+TEST(Psnr, IsInfiniteForIdenticalImagesAndDropsWithNoise) {
+  const Image a = gradient(40, 30);
+  EXPECT_TRUE(std::isinf(*psnr(a, a)));
+  Image b = a;
+  b.pixel(3, 3)[0] ^= 0x40;
+  const double one = *psnr(a, b);
+  EXPECT_GT(one, 40);
+  for (int i = 0; i < 300; ++i) b.rgb[static_cast<std::size_t>(i * 11)] ^= 0x40;
+  EXPECT_LT(*psnr(a, b), one);
+  EXPECT_FALSE(psnr(a, gradient(41, 30)));
+}
+
+TEST(Image, SideBySidePutsTheSecondImageOnTheRight) {
+  const Image a(4, 2, {1, 0, 0, 1}), b(3, 2, {0, 0, 1, 1});
+  const Image c = side_by_side(a, b);
+  ASSERT_EQ(c.width, 7);
+  EXPECT_EQ(c.pixel(3, 1)[0], 255);
+  EXPECT_EQ(c.pixel(4, 1)[2], 255);
+  EXPECT_EQ(c.pixel(4, 1)[0], 0);
+}
+
+TEST(Image, LabelsDrawInsideTheirBoxAndClipAtTheEdge) {
+  Image img(60, 20, {0, 0, 0, 1});
+  draw_label(img, 2, 2, "OK 1", {1, 1, 1, 1}, 1);
+  const auto box = test::diff_box(img, Image(60, 20, {0, 0, 0, 1}), 0);
+  EXPECT_GT(box.count, 10);
+  EXPECT_GE(box.x0, 2);
+  EXPECT_LE(box.x1, 2 + 4 * 6);
+  EXPECT_LE(box.y1, 2 + 7);
+  draw_label(img, 55, 15, "WWW", {1, 1, 1, 1}, 3);  // mostly outside: must not write out of bounds
+}
+
+TEST(FramePath, FormatsOneIntegerConversion) {
+  EXPECT_EQ(*format_frame_path("f/%05d.png", 42), "f/00042.png");
+  EXPECT_EQ(*format_frame_path("f%d.png", 7), "f7.png");
+  EXPECT_EQ(*format_frame_path("100%%_%3d.png", 7), "100%_  7.png");
+  EXPECT_EQ(*format_frame_path("%02d.png", 1234), "1234.png");
+  for (const char* bad : {"f.png", "%s.png", "%d_%d.png", "%", "%5", "%030d.png", "%ld.png"})
+    EXPECT_FALSE(format_frame_path(bad, 1)) << bad;
+}
+
+TEST(FrameSink, KindFollowsThePath) {
+  EXPECT_EQ(sink_kind("out.mp4"), SinkKind::Video);
+  EXPECT_EQ(sink_kind("out.MKV"), SinkKind::Video);
+  EXPECT_EQ(sink_kind("frames/%05d.png"), SinkKind::PngSequence);
+  EXPECT_EQ(sink_kind("still.PNG"), SinkKind::SinglePng);
+  EXPECT_EQ(sink_kind("100%%.png"), SinkKind::SinglePng);
+}
+
+TEST(FrameSink, BadPathsAndOptionsAreRejectedBeforeAnythingIsWritten) {
+  test::ScratchDir dir("badsink");
+  for (const char* c_name : {"a.xyz", "a.gif", "%s.png", "f_%05d.jpg", "-", ""}) {
+    const std::string name = c_name;
+    auto s = open_frame_sink(name.empty() || name == "-" ? name : dir.file(name), {});
+    ASSERT_FALSE(s) << name;
+    EXPECT_EQ(s.error().code, core::ErrorCode::InvalidArgument) << name << ": " << s.error().message();
+  }
+  EXPECT_FALSE(open_frame_sink(dir.file("a.mp4"), {.rate = {0, 1}}));
+  EXPECT_FALSE(open_frame_sink(dir.file("a.mp4"), {.crf = 52}));
+  EXPECT_EQ(dir.count_files(), 0u);
+}
+
+}  // namespace
+}  // namespace signts::render

@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: MIT
+// signts import: BVH, .pose or OpenPose/MMPose JSON -> BAF of the 78-bone avatar.
+#include <string>
+
+#include "cli.hpp"
+#include "commands.hpp"
+#include "signts/codec/baf.hpp"
+#include "signts/import/importer.hpp"
+
+namespace signts::tools {
+namespace {
+
+bool parse_options(const ArgParser& args, import::ImportOptions& opt, std::string& error) {
+  opt.map_file = args.get_or("map", "");
+  if (auto fps = args.get("fps")) {
+    auto v = parse_double(*fps);
+    if (!v || !(*v > 0) || *v > 1000) {
+      error = "--fps must be a rate in (0, 1000]";
+      return false;
+    }
+    opt.fps = *v;
+  }
+  if (auto fps = args.get("source-fps")) {
+    auto v = parse_double(*fps);
+    if (!v || !(*v > 0) || *v > 1000) {
+      error = "--source-fps must be a rate in (0, 1000]";
+      return false;
+    }
+    opt.source_fps = *v;
+  }
+  auto smoothing = import::parse_smoothing(args.get_or("smooth", "none"));
+  if (!smoothing) {
+    error = "--smooth: " + smoothing.error().detail;
+    return false;
+  }
+  opt.smoothing = *smoothing;
+  return true;
+}
+
+int exit_code_for(const core::Error& e) {
+  using core::ErrorCode;
+  if (e.code == ErrorCode::InvalidArgument) return kExitUsage;
+  return kExitBadInput;
+}
+
+}  // namespace
+
+int cmd_import(int argc, char** argv) {
+  ArgParser args("import", "[options] FILE -o OUT.baf",
+                 "Import BVH, .pose (v0.0-0.2) or OpenPose/MMPose JSON motion onto the 78-bone avatar.");
+  args.option("output", 'o', "FILE", "output BAF file ('-' for stdout)")
+      .option("fps", 0, "RATE",
+              "resample to RATE frames per second (slerp per bone); default: keep the source rate")
+      .option("map", 0, "FILE",
+              "BVH bone mapping file for rigs without a built-in map (docs/format/import.md)")
+      .option("smooth", 0, "SPEC", "none (default), one-euro or one-euro:MINCUTOFF,BETA")
+      .option("source-fps", 0, "RATE",
+              "frame rate of sources that store none (OpenPose/MMPose JSON; default 25)")
+      .epilog(
+          "FILE may be a directory of OpenPose *_keypoints.json frames.\n"
+          "Examples:\n  signts import take.bvh -o take.baf --fps 25\n"
+          "  signts import signer.pose -o signer.baf --smooth one-euro");
+  if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
+  if (args.positionals().size() != 1) return fail("import", "give exactly one input FILE", kExitUsage);
+  auto out = args.get("output");
+  if (!out) return fail("import", "no output file: give -o OUT.baf", kExitUsage);
+  import::ImportOptions opt;
+  std::string error;
+  if (!parse_options(args, opt, error)) return fail("import", error, kExitUsage);
+
+  auto clip = import::import_file(args.positionals()[0], opt);
+  if (!clip) return fail("import", clip.error(), exit_code_for(clip.error()));
+  if (args.verbosity() > 0)
+    warn("import", std::to_string(clip->frames.size()) + " frames at " + std::to_string(clip->rate.fps()) +
+                       " fps from " + clip->meta_value("source"));
+  if (auto r = codec::write_baf(*out, *clip); !r) return fail("import", r.error(), kExitOutput);
+  return kExitOk;
+}
+
+}  // namespace signts::tools

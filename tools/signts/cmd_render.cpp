@@ -1,0 +1,252 @@
+// SPDX-License-Identifier: MIT
+// signts render: draw the avatar of a motion clip into an H.264 video or PNG
+// frames, headless (OSMesa). Parse -> run (signts::render) -> report.
+#include <algorithm>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "cli.hpp"
+#include "commands.hpp"
+#include "json_out.hpp"
+#include "progress.hpp"
+#include "signts/codec/baf.hpp"
+#include "signts/render/frame_sink.hpp"
+#include "signts/render/scene_file.hpp"
+#include "signts/render/stream_renderer.hpp"
+
+namespace signts::tools {
+namespace {
+
+constexpr const char* kCmd = "render";
+
+/// A usage or input failure: the message has been printed, `code` is the exit code.
+struct Failed {
+  int code;
+};
+
+void define_options(ArgParser& a) {
+  a.option("output", 'o', "FILE", "out.mp4 (or .mkv, .mov), frames/%05d.png, or still.png (one frame)")
+      .option("size", 0, "WxH", "size of one view in pixels (default 640x480)")
+      .option("frames", 0, "A:B", "frames A to B-1 (default all); 'N' for frame N alone; A: or :B")
+      .option("background", 0, "COLOUR", "#rrggbb or r,g,b in [0, 1]")
+      .option("scene", 0, "FILE", "scene file: camera, lights, background (docs/tools/render.md)")
+      .option("camera-location", 0, "X,Y,Z", "camera position in mm (default 0,1385,2500)")
+      .option("camera-direction", 0, "X,Y,Z", "viewing direction (default 0,0,-1)")
+      .option("camera-target", 0, "X,Y,Z", "look at this point (sets the direction)")
+      .option("camera-up", 0, "X,Y,Z", "camera up vector (default 0,1,0)")
+      .option("fov", 0, "DEG", "vertical field of view in degrees (default 19)")
+      .option("aspect", 0, "R", "width/height of the projection; 0 = from --size (default)")
+      .option("near", 0, "MM", "near clipping distance (default 100)")
+      .option("far", 0, "MM", "far clipping distance (default 10000)")
+      .option("light", 0, "'NAME PROP V..'", "create or change a light, e.g. 'key diffuse 1 1 1'", true)
+      .option("global-light", 0, "COLOUR", "global ambient light colour")
+      .option("compare", 0, "FILE.baf", "draw this clip beside the input (e.g. the decoded one)")
+      .option("supersample", 0, "N", "anti-aliasing: render N x N larger and filter down, 1..4 (default 2)")
+      .option("crf", 0, "N", "H.264 quality, 0 (lossless) .. 51 (default 20)")
+      .flag("print-scene", 0, "print the effective scene file and exit")
+      .flag("json", 0, "print a JSON summary on stdout")
+      .epilog(
+          "Examples:\n  signts render clip.baf -o clip.mp4\n  signts render clip.baf --frames 0:10 -o "
+          "frames/%05d.png\n"
+          "  signts render clip.baf --compare decoded.baf -o compare.mp4\n");
+}
+
+std::optional<std::pair<int, int>> parse_size(const std::string& s) {
+  const auto x = s.find('x');
+  if (x == std::string::npos) return std::nullopt;
+  auto w = parse_int(s.substr(0, x)), h = parse_int(s.substr(x + 1));
+  if (!w || !h || *w < 16 || *h < 16 || *w > 4096 || *h > 4096) return std::nullopt;
+  return std::pair<int, int>{static_cast<int>(*w), static_cast<int>(*h)};
+}
+
+std::optional<render::FrameRange> parse_range(const std::string& s) {
+  const auto colon = s.find(':');
+  auto bound = [](const std::string& t, std::size_t fallback) -> std::optional<std::size_t> {
+    if (t.empty()) return fallback;
+    auto v = parse_int(t);
+    if (!v || *v < 0) return std::nullopt;
+    return static_cast<std::size_t>(*v);
+  };
+  if (colon == std::string::npos) {
+    auto n = bound(s, 0);
+    if (!n || s.empty()) return std::nullopt;
+    return render::FrameRange{*n, *n + 1};
+  }
+  auto a = bound(s.substr(0, colon), 0), b = bound(s.substr(colon + 1), SIZE_MAX);
+  if (!a || !b || *a >= *b) return std::nullopt;
+  return render::FrameRange{*a, *b};
+}
+
+/// Applies "KEYWORD VALUE" to the scene, failing as a usage error.
+std::optional<Failed> apply(render::Scene& scene, const std::string& option, const std::string& statement) {
+  auto r = render::apply_scene_statement(statement, scene);
+  if (r) return std::nullopt;
+  return Failed{fail(kCmd, "--" + option + ": " + r.error().detail, kExitUsage)};
+}
+
+std::optional<Failed> apply_vector(render::Scene& scene, const ArgParser& a, const char* option,
+                                   const char* prop) {
+  const auto v = a.get(option);
+  if (!v) return std::nullopt;
+  auto p = render::parse_vec3(*v);
+  if (!p) return Failed{fail(kCmd, std::string("--") + option + ": " + p.error().detail, kExitUsage)};
+  return apply(scene, option,
+               std::string("camera ") + prop + " " + std::to_string(p->x) + " " + std::to_string(p->y) + " " +
+                   std::to_string(p->z));
+}
+
+std::optional<Failed> apply_colour(render::Scene& scene, const ArgParser& a, const char* option,
+                                   const char* kw) {
+  const auto v = a.get(option);
+  if (!v) return std::nullopt;
+  auto c = render::parse_colour(*v);
+  if (!c) return Failed{fail(kCmd, std::string("--") + option + ": " + c.error().detail, kExitUsage)};
+  return apply(
+      scene, option,
+      std::string(kw) + " " + std::to_string(c->r) + " " + std::to_string(c->g) + " " + std::to_string(c->b));
+}
+
+/// Standard scene, then --scene, then the single options, in that order.
+std::optional<Failed> build_scene(const ArgParser& a, render::Scene& scene) {
+  if (auto file = a.get("scene")) {
+    if (auto r = render::apply_scene_file(*file, scene); !r)
+      return Failed{fail(kCmd, r.error(), kExitBadInput)};
+  }
+  for (const auto& [opt, prop] : {std::pair{"camera-location", "location"},
+                                  {"camera-direction", "direction"},
+                                  {"camera-target", "target"},
+                                  {"camera-up", "up"}})
+    if (auto f = apply_vector(scene, a, opt, prop)) return f;
+  for (const auto& [opt, prop] :
+       {std::pair{"fov", "fov"}, {"aspect", "aspect"}, {"near", "near"}, {"far", "far"}})
+    if (auto v = a.get(opt)) {
+      if (!parse_double(*v))
+        return Failed{fail(kCmd, std::string("--") + opt + " must be a number", kExitUsage)};
+      if (auto f = apply(scene, opt, std::string("camera ") + prop + " " + *v)) return f;
+    }
+  if (auto f = apply_colour(scene, a, "background", "background")) return f;
+  if (auto f = apply_colour(scene, a, "global-light", "global_light")) return f;
+  for (const auto& l : a.get_all("light"))
+    if (auto f = apply(scene, "light", "light " + l)) return f;
+  return std::nullopt;
+}
+
+/// Reads the input clip. BAF today; the motion stream (.sgn) and TS inputs
+/// are added here when their decoders exist.
+core::Result<codec::Clip> load_clip(const std::string& path) { return codec::read_baf(path); }
+
+struct Request {
+  std::string input, output;
+  std::optional<std::string> compare;
+  render::FrameRange range;
+  render::StreamRenderOptions options;
+  int crf = 20;
+  bool json = false;
+  int verbosity = 0;
+};
+
+std::optional<Failed> parse_numbers(const ArgParser& a, Request& q) {
+  const auto size = parse_size(a.get_or("size", "640x480"));
+  if (!size)
+    return Failed{fail(kCmd, "--size must be WxH with 16..4096 pixels each way, e.g. 640x480", kExitUsage)};
+  q.options.view.width = size->first;
+  q.options.view.height = size->second;
+  auto ss = parse_int(a.get_or("supersample", "2"));
+  if (!ss || *ss < 1 || *ss > 4) return Failed{fail(kCmd, "--supersample must be 1..4", kExitUsage)};
+  q.options.view.supersample = static_cast<int>(*ss);
+  auto crf = parse_int(a.get_or("crf", "20"));
+  if (!crf || *crf < 0 || *crf > 51) return Failed{fail(kCmd, "--crf must be 0..51", kExitUsage)};
+  q.crf = static_cast<int>(*crf);
+  if (auto fr = a.get("frames")) {
+    auto r = parse_range(*fr);
+    if (!r) return Failed{fail(kCmd, "--frames must be A:B with A < B, A:, :B or N", kExitUsage)};
+    q.range = *r;
+  }
+  if (render::sink_kind(a.get_or("output", "")) == render::SinkKind::SinglePng)
+    q.range.end = q.range.first + 1;
+  return std::nullopt;
+}
+
+std::optional<Failed> parse_request(const ArgParser& a, Request& q) {
+  const bool print_only = a.has("print-scene");
+  if (a.positionals().size() != (print_only ? a.positionals().size() : 1))
+    return Failed{fail(kCmd, "give exactly one input clip (see --help)", kExitUsage)};
+  if (!print_only) q.input = a.positionals()[0];
+  q.json = a.has("json");
+  q.verbosity = a.verbosity();
+  q.compare = a.get("compare");
+  if (auto f = parse_numbers(a, q)) return f;
+  if (auto f = build_scene(a, q.options.scene)) return f;
+  if (print_only) return std::nullopt;
+  auto out = a.get("output");
+  if (!out) return Failed{fail(kCmd, "no output: give -o out.mp4 or -o frames/%05d.png", kExitUsage)};
+  q.output = *out;
+  return std::nullopt;
+}
+
+void report(const Request& q, const codec::Clip& clip, const render::RenderSummary& s) {
+  if (!q.json) return;
+  Json j = json_report(kCmd);
+  j["input"] = q.input;
+  j["compare"] = q.compare ? Json(*q.compare) : Json(nullptr);
+  j["output"] = q.output;
+  const auto kind = render::sink_kind(q.output);
+  j["format"] = kind == render::SinkKind::Video         ? "h264"
+                : kind == render::SinkKind::PngSequence ? "png_sequence"
+                                                        : "png";
+  j["first_frame"] = q.range.first;
+  j["frames"] = s.frames;
+  j["width"] = s.width;
+  j["height"] = s.height;
+  j["frame_rate"] = std::to_string(clip.rate.num) + "/" + std::to_string(clip.rate.den);
+  j["seconds"] = round_to(s.seconds, 3);
+  print_json(j);
+}
+
+int run(const Request& q) {
+  auto clip = load_clip(q.input);
+  if (!clip) return fail(kCmd, clip.error(), kExitBadInput);
+  std::optional<codec::Clip> other;
+  if (q.compare) {
+    auto c = load_clip(*q.compare);
+    if (!c) return fail(kCmd, c.error(), kExitBadInput);
+    other = std::move(c).value();
+  }
+  if (clip->frames.empty()) return fail(kCmd, q.input + ": the clip has no frames", kExitBadInput);
+  auto sink = render::open_frame_sink(q.output, {clip->rate, q.crf, q.range.first});
+  if (!sink) {
+    const bool usage = sink.error().code == core::ErrorCode::InvalidArgument;
+    return fail(kCmd, sink.error().in_file(q.output), usage ? kExitUsage : kExitOutput);
+  }
+  const std::size_t end = std::min(q.range.end, clip->frames.size());
+  Progress progress(kCmd, end > q.range.first ? end - q.range.first : 0, q.verbosity >= 0);
+  auto summary = render::render_clip_to(*clip, other ? &*other : nullptr, q.range, q.options, **sink,
+                                        [&](std::uint64_t done, std::uint64_t) { progress.update(done); });
+  progress.done();
+  if (!summary) {
+    const bool usage = summary.error().code == core::ErrorCode::InvalidArgument;
+    return fail(kCmd, summary.error(), usage ? kExitUsage : kExitOutput);
+  }
+  report(q, *clip, *summary);
+  return kExitOk;
+}
+
+}  // namespace
+
+int cmd_render(int argc, char** argv) {
+  ArgParser args(kCmd, "[options] INPUT.baf -o OUTPUT",
+                 "Render the signing avatar of a motion clip (headless).");
+  define_options(args);
+  if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
+  Request q;
+  if (auto f = parse_request(args, q)) return f->code;
+  if (args.has("print-scene")) {
+    const std::string text = render::format_scene(q.options.scene);
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    return kExitOk;
+  }
+  return run(q);
+}
+
+}  // namespace signts::tools
