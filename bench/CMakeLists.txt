@@ -9,6 +9,8 @@ endfunction()
 signts_add_bench(signts_codec_bench codec_bench.cpp)
 target_link_libraries(signts_codec_bench PRIVATE signts::codec)
 # more benchmarks are added below by their owners
+signts_add_bench(signts_render_bench render_bench.cpp)
+target_link_libraries(signts_render_bench PRIVATE signts::render)
 signts_add_bench(signts_codec_v23_bench codec_v23_bench.cpp)
 target_link_libraries(signts_codec_v23_bench PRIVATE signts::codec)
 target_include_directories(signts_codec_v23_bench PRIVATE ${PROJECT_SOURCE_DIR}/codec/src)
