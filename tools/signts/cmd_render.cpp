@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli.hpp"
+#include "codec_options.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "progress.hpp"
@@ -134,7 +135,6 @@ std::optional<Failed> build_scene(const ArgParser& a, render::Scene& scene) {
 
 /// Reads the input clip. BAF today; the motion stream (.sgn) and TS inputs
 /// are added here when their decoders exist.
-core::Result<codec::Clip> load_clip(const std::string& path) { return codec::read_baf(path); }
 
 struct Request {
   std::string input, output;

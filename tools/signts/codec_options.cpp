@@ -5,6 +5,8 @@
 
 #include "signts/codec/baf.hpp"
 #include "signts/codec/v2_tables.hpp"
+#include "signts/core/file.hpp"
+#include "signts/import/importer.hpp"
 
 namespace signts::tools {
 
@@ -46,7 +48,25 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
   return c;
 }
 
-core::Result<codec::Clip> load_clip(const std::string& path) { return codec::read_baf(path); }
+core::Result<codec::Clip> load_clip(const std::string& path) {
+  auto bytes = core::read_file(path);
+  if (!bytes) return bytes.error();
+  const std::string_view head(reinterpret_cast<const char*>(bytes->data()), std::min<std::size_t>(bytes->size(), 16));
+  if (codec::looks_like_baf(head)) {
+    auto clip = codec::parse_baf(std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()));
+    if (!clip) return clip.error().in_file(path);
+    return clip;
+  }
+  if (bytes->size() >= 7 && (*bytes)[0] == 1 && head.substr(3, 4) == codec::kStreamMagic) {
+    auto decoded = codec::decode_stream(*bytes);
+    if (!decoded) return decoded.error().in_file(path);
+    return codec::clip_from_stream(*decoded);
+  }
+  // more motion inputs are recognised below by their owners
+  if (import::detect_format(path) != import::MotionFormat::Unknown) return import::import_file(path);
+  return core::Error(core::ErrorCode::Unsupported, "not a motion file (BAF, .sgn, BVH, .pose or keypoint JSON)")
+      .in_file(path);
+}
 
 std::size_t header_interval(const codec::FrameRate& rate) {
   return static_cast<std::size_t>(std::max(1.0, std::ceil(rate.fps())));

@@ -15,7 +15,8 @@ namespace signts::tools {
 void add_codec_options(ArgParser& args);
 /// Builds and validates an EncoderConfig; on failure returns a message for usage_error.
 core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args);
-/// Reads a motion clip (BAF).
+/// Reads motion from any file signts understands: a BAF clip, a signts stream
+/// (.sgn, decoded), or BVH / .pose / keypoint JSON (imported with default options).
 core::Result<codec::Clip> load_clip(const std::string& path);
 /// Frames between repeated stream headers: one second of frames, rounded up.
 std::size_t header_interval(const codec::FrameRate& rate);

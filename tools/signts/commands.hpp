@@ -9,4 +9,11 @@ int cmd_decode(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_info(int argc, char** argv);
 // more commands are declared below by their owners (keep one line each)
+int cmd_mux(int argc, char** argv);
+int cmd_demux(int argc, char** argv);
+int cmd_bitrate(int argc, char** argv);
+int cmd_render(int argc, char** argv);
+int cmd_export(int argc, char** argv);
+int cmd_import(int argc, char** argv);
+int cmd_train(int argc, char** argv);
 }  // namespace signts::tools

@@ -9,6 +9,7 @@
 #include "signts/codec/codec.hpp"
 #include "signts/codec/evaluate.hpp"
 #include "signts/codec/v2_tables.hpp"
+#include "signts/import/importer.hpp"
 
 namespace signts::tools {
 namespace {
@@ -149,6 +150,30 @@ core::Result<Description> describe_tables_file(const std::vector<std::uint8_t>& 
   return d;
 }
 
+core::Result<Description> describe_motion(const std::string& path) {
+  SIGNTS_ASSIGN_OR_RETURN(const auto info, import::probe_motion_file(path));
+  Description d;
+  const std::string fmt_name(import::format_name(info.format));
+  d.summary = fmt_name + " motion file, " + std::to_string(info.frames) + " frames" +
+              (info.fps > 0 ? " at " + fmt("%.3f", info.fps) + " fps" : std::string(" (no frame rate stored)"));
+  const std::string text = import::describe_motion_file(info);
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    if (end > start) d.details.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  d.json["type"] = fmt_name;
+  if (!info.version.empty()) d.json["version"] = info.version;
+  d.json["frames"] = info.frames;
+  d.json["fps"] = round_to(info.fps, 3);
+  d.json["joints"] = info.joints;
+  if (info.channels) d.json["channels"] = info.channels;
+  d.json["components"] = info.components;
+  if (!info.rig.empty()) d.json["rig"] = info.rig;
+  return d;
+}
+
 bool looks_like_sgn(const std::vector<std::uint8_t>& b) {
   return b.size() >= 7 && b[0] == 1 && std::string_view(reinterpret_cast<const char*>(b.data()) + 3, 4) == "SGNT";
 }
@@ -161,6 +186,7 @@ core::Result<Description> describe_file(const std::string& path, const std::vect
   if (codec::looks_like_baf(text)) return describe_baf(text);
   if (looks_like_sgn(bytes)) return describe_sgn(bytes);
   if (text.substr(0, 4) == "SGTB") return describe_tables_file(bytes);
+  if (import::detect_format(path) != import::MotionFormat::Unknown) return describe_motion(path);
   // more file types are described below by their owners
   std::string head;
   for (std::size_t i = 0; i < std::min<std::size_t>(4, bytes.size()); ++i) {

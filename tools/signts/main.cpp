@@ -24,6 +24,13 @@ constexpr Command kCommands[] = {
     {"eval", signts::tools::cmd_eval, "encode and decode a clip, report bitrate and error"},
     {"info", signts::tools::cmd_info, "say what a file is and what it holds"},
     // more commands are listed below by their owners (keep one line each)
+    {"mux", signts::tools::cmd_mux, "put a motion stream into a transport stream as a new PID"},
+    {"demux", signts::tools::cmd_demux, "get the motion stream back out of a transport stream"},
+    {"bitrate", signts::tools::cmd_bitrate, "per-PID bitrates, budget checks, motion stream TS cost"},
+    {"render", signts::tools::cmd_render, "draw the signing avatar of a clip into an H.264 video or PNG frames"},
+    {"export", signts::tools::cmd_export, "write a BAF clip as BVH of the 78-bone skeleton"},
+    {"import", signts::tools::cmd_import, "import BVH, .pose or OpenPose/MMPose JSON motion as a BAF clip"},
+    {"train", signts::tools::cmd_train, "measure v2/v3 component statistics on clips and write a tables file"},
 };
 
 void print_help() {

@@ -1,0 +1,245 @@
+// SPDX-License-Identifier: MIT
+#include "signts/ts/bitrate.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "signts/core/file.hpp"
+#include "ts_test_util.hpp"
+
+using namespace signts::ts;
+using namespace signts::ts::test;
+
+namespace {
+constexpr double kTsRate = 10'000'000;  // bit/s
+
+// A CBR stream built in periods of 100 packets: PAT, PMT, 60 video (PCR on
+// the first), 10 audio, `motion` packets on 0x102, nulls for the rest.
+struct Synth {
+  std::vector<std::uint8_t> bytes;
+  std::int64_t pcr_start = 0;
+  std::int64_t pcr_jump_at_period = -1;  // adds 1 h to the PCR from this period on
+  std::int64_t pcr_for(std::size_t index, std::size_t period) const {
+    double t = static_cast<double>(index) * 1504.0 * kPcrHz / kTsRate;
+    std::int64_t v = pcr_start + static_cast<std::int64_t>(std::llround(t));
+    if (pcr_jump_at_period >= 0 && static_cast<std::int64_t>(period) >= pcr_jump_at_period)
+      v += kPcrHz * 3600;
+    return wrap_mod(v, kPcrWrap);
+  }
+};
+
+Synth make_synth(std::size_t periods, std::int64_t pcr_start = 0, std::function<int(std::size_t)> motion = {},
+                 bool pcr = true, std::int64_t jump_at = -1) {
+  Synth s;
+  s.pcr_start = pcr_start;
+  s.pcr_jump_at_period = jump_at;
+  std::uint8_t cc_pat = 0, cc_pmt = 0, cc[3] = {0, 0, 0};
+  const auto pat = *generate_pat(synth_pat());
+  const auto pmt = *generate_pmt(synth_pmt());
+  std::size_t index = 0;
+  for (std::size_t p = 0; p < periods; ++p) {
+    const int m = motion ? motion(p) : 5;
+    append(s.bytes, section_packets(0, pat, cc_pat)[0]);
+    append(s.bytes, section_packets(0x1000, pmt, cc_pmt)[0]);
+    index += 2;
+    for (int k = 0; k < 60; ++k, ++index) {
+      PacketFields f{.pid = 0x100, .cc = cc[0]};
+      cc[0] = (cc[0] + 1) & 15;
+      if (k == 0 && pcr) f.pcr = Pcr27M{s.pcr_for(index, p)};
+      std::vector<std::uint8_t> pl(170, 0x11);
+      std::size_t taken = 0;
+      append(s.bytes, build_packet(f, pl, taken));
+    }
+    for (int k = 0; k < 10; ++k, ++index) append(s.bytes, make_packet(0x101, cc[1]++ & 15));
+    for (int k = 0; k < m; ++k, ++index) append(s.bytes, make_packet(0x102, cc[2]++ & 15));
+    for (int k = 0; k < 28 - m; ++k, ++index) append(s.bytes, null_packet());
+  }
+  return s;
+}
+
+BitrateReport analyze(const std::vector<std::uint8_t>& bytes, BitrateConfig cfg = {}, WindowSink sink = {}) {
+  MemorySource src(bytes);
+  auto reader = PacketReader::open(src);
+  EXPECT_TRUE(reader);
+  auto r = analyze_bitrate(*reader, cfg, std::move(sink));
+  EXPECT_TRUE(r);
+  return *r;
+}
+
+void expect_rate(const BitrateReport& r, std::uint16_t pid, double want, const char* what) {
+  const PidStats* p = r.find(pid);
+  ASSERT_NE(p, nullptr) << what;
+  EXPECT_NEAR(p->avg_bps, want, want * 0.001) << what;
+}
+}  // namespace
+
+TEST(Bitrate, SyntheticCbrRatesAreExactToOneInAThousand) {
+  const auto s = make_synth(400);  // 40000 packets, 6 s
+  const auto r = analyze(s.bytes);
+  EXPECT_EQ(r.time_base, TimeBase::Pcr);
+  EXPECT_EQ(r.pcr_pid, 0x100);
+  EXPECT_NEAR(r.ts_bps, kTsRate, kTsRate * 0.001);
+  expect_rate(r, 0x0000, 100'000, "PAT");
+  expect_rate(r, 0x1000, 100'000, "PMT");
+  expect_rate(r, 0x100, 6'000'000, "video");
+  expect_rate(r, 0x101, 1'000'000, "audio");
+  expect_rate(r, 0x102, 500'000, "motion");
+  expect_rate(r, kNullPid, 2'300'000, "null");
+  EXPECT_NEAR(r.duration_s, 399 * 100 * 1504 / kTsRate, 1e-6);
+  EXPECT_NEAR(r.null_share, 0.23, 1e-9);
+  const PidStats* v = r.find(0x100);
+  EXPECT_NEAR(v->min_bps, 6e6, 6e3);
+  EXPECT_NEAR(v->max_bps, 6e6, 6e3);
+  EXPECT_GT(r.windows, 0u);
+}
+
+TEST(Bitrate, NamesEachPidFromPsi) {
+  const auto r = analyze(make_synth(50).bytes);
+  EXPECT_EQ(r.find(0x0000)->kind, PidKind::Pat);
+  EXPECT_EQ(r.find(0x1000)->kind, PidKind::Pmt);
+  EXPECT_EQ(r.find(0x100)->kind, PidKind::Video);
+  EXPECT_EQ(r.find(0x101)->kind, PidKind::Audio);
+  EXPECT_EQ(r.find(0x102)->kind, PidKind::Motion);
+  EXPECT_EQ(r.find(kNullPid)->kind, PidKind::Null);
+  EXPECT_EQ(r.find(0x100)->program, 1);
+}
+
+TEST(Bitrate, WindowsSeeABurstThatTheAverageHides) {
+  // motion: 20 packets per period for the first second (67 periods), then 0
+  const auto s = make_synth(400, 0, [](std::size_t p) { return p < 67 ? 20 : 0; });
+  const auto r = analyze(s.bytes);
+  const PidStats* m = r.find(0x102);
+  EXPECT_NEAR(m->max_bps, 2'000'000, 2'000'000 * 0.02);
+  EXPECT_EQ(m->min_bps, 0.0);
+  EXPECT_LT(m->avg_bps, 400'000);
+  EXPECT_EQ(m->max_window.start_s, 0.0);
+}
+
+TEST(Bitrate, PcrWrapDoesNotBreakTheTimeline) {
+  const auto s = make_synth(400, kPcrWrap - 2 * kPcrHz);  // wraps after 2 s
+  const auto r = analyze(s.bytes);
+  EXPECT_EQ(r.pcr_wraps, 1u);
+  EXPECT_EQ(r.segments, 1u);
+  EXPECT_NEAR(r.ts_bps, kTsRate, kTsRate * 0.001);
+}
+
+TEST(Bitrate, PcrJumpStartsNewSegmentAndRatesStayRight) {
+  const auto s = make_synth(400, 0, {}, true, 200);
+  const auto r = analyze(s.bytes);
+  EXPECT_EQ(r.segments, 2u);
+  EXPECT_EQ(r.pcr_discontinuities, 1u);
+  EXPECT_NEAR(r.ts_bps, kTsRate, kTsRate * 0.001);
+  expect_rate(r, 0x101, 1'000'000, "audio across the jump");
+  EXPECT_NEAR(r.duration_s, 398 * 100 * 1504 / kTsRate, 1e-6);  // the interval across the jump is dropped
+}
+
+TEST(Bitrate, NoPcrMeansNoRateUnlessOneIsAssumed) {
+  const auto s = make_synth(100, 0, {}, false);
+  auto r = analyze(s.bytes);
+  EXPECT_EQ(r.time_base, TimeBase::None);
+  EXPECT_EQ(r.ts_bps, 0.0);
+  EXPECT_EQ(r.find(0x100)->avg_bps, 0.0);
+  BitrateConfig cfg;
+  cfg.assumed_ts_bps = kTsRate;
+  r = analyze(s.bytes, cfg);
+  EXPECT_EQ(r.time_base, TimeBase::AssumedRate);
+  expect_rate(r, 0x100, 6'000'000, "video at the assumed rate");
+}
+
+TEST(Bitrate, TumblingWindowsReachTheSinkInOrder) {
+  const auto s = make_synth(400);
+  std::vector<WindowSample> got;
+  analyze(s.bytes, {}, [&](const WindowSample& w) { got.push_back(w); });
+  ASSERT_GE(got.size(), 6u);
+  for (std::size_t i = 1; i < got.size(); ++i) EXPECT_DOUBLE_EQ(got[i].span.start_s, got[i - 1].span.end_s);
+  EXPECT_NEAR(got[0].span.bps, kTsRate, kTsRate * 0.001);
+}
+
+TEST(BitrateCheck, ReportsWorstWindowAndAverageViolations) {
+  const auto s = make_synth(400, 0, [](std::size_t p) { return p < 67 ? 20 : 0; });
+  BitrateConfig cfg;
+  cfg.budgets = {Budget{kNullPid, true, 1'000'000}};
+  const auto r = analyze(s.bytes, cfg);
+  auto v = check(r, Limits{cfg.budgets, false});
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].pid, 0x102);
+  EXPECT_GT(v[0].measured_bps, 1'900'000);
+  EXPECT_GT(v[0].windows_over, 0u);
+  EXPECT_TRUE(check(r, Limits{cfg.budgets, true}).empty());  // the average holds
+  EXPECT_TRUE(check(r, Limits{{Budget{0x101, false, 1'100'000}}, false}).empty());
+}
+
+TEST(BitrateCheck, ParsesBudgetsAndBudgetFiles) {
+  EXPECT_EQ(*parse_budget("0x101=200k"), (Budget{0x101, false, 200'000}));
+  EXPECT_EQ(*parse_budget("257=1.5M"), (Budget{257, false, 1'500'000}));
+  EXPECT_EQ(*parse_budget("motion=64000"), (Budget{kNullPid, true, 64'000}));
+  EXPECT_FALSE(parse_budget("0x2000=1k"));
+  EXPECT_FALSE(parse_budget("0x100"));
+  EXPECT_FALSE(parse_budget("0x100=fast"));
+  auto f = parse_budget_file("# budgets\nmotion = 100k\n\n0x100=8M  # video\n");
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->size(), 2u);
+  auto bad = parse_budget_file("motion=1k\nnonsense\n");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().where.line, 2u);
+}
+
+TEST(MotionCost, CountsPesAndTsOverhead) {
+  std::vector<std::size_t> sizes(600, 400);  // the ts-carriage.md example: 60 fps x 400 B
+  auto c = predict_motion_cost(sizes, 60);
+  ASSERT_TRUE(c);
+  EXPECT_NEAR(c->payload_bps, 192'000, 1e-6);
+  EXPECT_NEAR(c->ts_bps, 270'720, 1e-6);  // 3 packets x 1504 bit x 60
+  EXPECT_NEAR(c->peak_ts_bps, 270'720, 1e-6);
+  EXPECT_FALSE(predict_motion_cost(sizes, 0));
+}
+
+TEST(BitrateReal, CbrContributionFeedMatchesAnalyticCount) {
+  const std::string path = shared_ts("libltntstools__demo.ts");
+  if (path.empty()) GTEST_SKIP() << "shared data not present";
+  auto bytes = *signts::core::read_file(path);
+  // Independent figure: packets between the first and last PCR of the PCR PID over their distance.
+  std::int64_t first = -1, last = -1, i_first = 0, i_last = 0;
+  for (std::size_t i = 0; i + 188 <= bytes.size(); i += 188) {
+    auto v = PacketView::parse(std::span<const std::uint8_t>(bytes).subspan(i, 188));
+    if (!v || v->pid() != 0x31 || !v->pcr()) continue;
+    if (first < 0) {
+      first = v->pcr()->ticks;
+      i_first = static_cast<std::int64_t>(i / 188);
+    }
+    last = v->pcr()->ticks;
+    i_last = static_cast<std::int64_t>(i / 188);
+  }
+  const double analytic =
+      static_cast<double>(i_last - i_first) * 1504.0 * kPcrHz / static_cast<double>(last - first);
+  const auto r = analyze(bytes);
+  EXPECT_EQ(r.pcr_pid, 0x31);
+  EXPECT_NEAR(r.ts_bps, analytic, analytic * 1e-6);
+  EXPECT_NEAR(r.ts_bps, 30e6, 30e6 * 0.001);  // SOURCES.md: CBR 30.00 Mb/s
+  double sum = 0;
+  for (const auto& p : r.pids) sum += p.avg_bps;
+  EXPECT_NEAR(sum, r.ts_bps, r.ts_bps * 1e-9);
+  EXPECT_EQ(r.find(0x1FFF)->kind, PidKind::Null);
+}
+
+TEST(BitrateReal, EveryRealFileGivesRatesThatAddUpOrSaysThereIsNoClock) {
+  const auto files = shared_ts_files();
+  if (files.empty()) GTEST_SKIP() << "shared data not present";
+  for (const auto& f : files) {
+    auto src = FileSource::open(f);
+    ASSERT_TRUE(src);
+    auto reader = PacketReader::open(**src);
+    ASSERT_TRUE(reader) << f;
+    auto r = analyze_bitrate(*reader, {});
+    ASSERT_TRUE(r) << f;
+    if (r->time_base == TimeBase::None) {
+      EXPECT_EQ(r->ts_bps, 0.0) << f;
+      continue;
+    }
+    double sum = 0;
+    for (const auto& p : r->pids) sum += p.avg_bps;
+    EXPECT_NEAR(sum, r->ts_bps, r->ts_bps * 1e-9) << f;
+    EXPECT_GT(r->duration_s, 0.0) << f;
+  }
+}

@@ -1,0 +1,166 @@
+// SPDX-License-Identifier: MIT
+// CLI cases for signts mux / demux / bitrate, run against the built binary:
+// --help exits 0, a bad option exits 2, bad input exits 3 with one line and
+// no output file, budgets held/broken exit 0/1, JSON carries its fields.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "signts/core/file.hpp"
+#include "ts_test_util.hpp"
+
+namespace fs = std::filesystem;
+using signts::ts::test::shared_ts;
+
+namespace {
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+fs::path scratch() {
+  static const fs::path dir = [] {
+    auto d = fs::temp_directory_path() / ("signts_cli_ts_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+CliRun run(const std::string& args) {
+  const fs::path o = scratch() / "stdout.txt", e = scratch() / "stderr.txt";
+  const std::string cmd = std::string("cd '") + scratch().string() + "' && '" + SIGNTS_BIN + "' " + args +
+                          " >'" + o.string() + "' 2>'" + e.string() + "'";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream fo(o), fe(e);
+  std::stringstream so, se;
+  so << fo.rdbuf();
+  se << fe.rdbuf();
+  r.out = so.str();
+  r.err = se.str();
+  return r;
+}
+
+bool have_binary() { return fs::exists(SIGNTS_BIN); }
+
+// A short generated clip, made once.
+std::string clip() {
+  const fs::path p = scratch() / "clip.baf";
+  if (!fs::exists(p)) run("generate -o clip.baf --seconds 2");
+  return p.string();
+}
+
+std::size_t lines(const std::string& s) {
+  return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
+}
+}  // namespace
+
+#define NEED_BINARY() \
+  if (!have_binary()) GTEST_SKIP() << "signts binary not built: " << SIGNTS_BIN
+
+TEST(CliTs, HelpExitsZeroAndBadOptionExitsTwo) {
+  NEED_BINARY();
+  for (const char* cmd : {"mux", "demux", "bitrate"}) {
+    EXPECT_EQ(run(std::string(cmd) + " --help").code, 0) << cmd;
+    const CliRun bad = run(std::string(cmd) + " --no-such-option x.ts");
+    EXPECT_EQ(bad.code, 2) << cmd;
+    EXPECT_NE(bad.err.find("unknown option"), std::string::npos) << cmd;
+  }
+}
+
+TEST(CliTs, NotATransportStreamIsOneLineExitThreeAndNoOutputFile) {
+  NEED_BINARY();
+  { std::ofstream(scratch() / "junk.ts") << std::string(5000, 'x'); }
+  const CliRun m = run("mux junk.ts --motion " + clip() + " -o out_junk.ts");
+  EXPECT_EQ(m.code, 3);
+  EXPECT_EQ(lines(m.err), 1u) << m.err;
+  EXPECT_NE(m.err.find("not a transport stream"), std::string::npos) << m.err;
+  EXPECT_FALSE(fs::exists(scratch() / "out_junk.ts"));
+  EXPECT_EQ(run("demux junk.ts -o x.baf").code, 3);
+  EXPECT_EQ(run("bitrate junk.ts").code, 3);
+}
+
+TEST(CliTs, MuxRefusesPidInUseAndUnknownProgrammeWithoutLeavingAFile) {
+  NEED_BINARY();
+  const std::string in = shared_ts("tsduck-test__test-064.ts");
+  if (in.empty()) GTEST_SKIP() << "shared data not present";
+  CliRun r = run("mux '" + in + "' --motion " + clip() + " --insert --pid 0x100 -o o1.ts");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("in use"), std::string::npos) << r.err;
+  r = run("mux '" + in + "' --motion " + clip() + " --insert --program 77 -o o1.ts");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("programme 77 not found"), std::string::npos) << r.err;
+  r = run("mux '" + in + "' --motion " + clip() + " -o o1.ts");  // no nulls in this file
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("kbit/s"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(scratch() / "o1.ts"));
+}
+
+TEST(CliTs, MuxThenDemuxGivesBackTheStreamAndJsonReportsIt) {
+  NEED_BINARY();
+  const std::string in = shared_ts("tsduck-test__test-064.ts");
+  if (in.empty()) GTEST_SKIP() << "shared data not present";
+  ASSERT_EQ(run("encode --codec v1 " + clip() + " -o clip.sgn").code, 0);
+  const CliRun m = run("mux '" + in + "' --motion clip.sgn --insert -o muxed.ts --json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  for (const char* key :
+       {"\"schema_version\"", "\"pid\"", "\"program\"", "\"packets_written\"", "\"nulls_replaced\"",
+        "\"pes_count\"", "\"first_pts\"", "\"last_pts\"", "\"errors\""})
+    EXPECT_NE(m.out.find(key), std::string::npos) << key;
+  const CliRun d = run("demux muxed.ts --es back.sgn --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_NE(d.out.find("\"pes_dropped\": 0"), std::string::npos) << d.out;
+  // The access units are those the encoder produced (headers may repeat at other places).
+
+  EXPECT_EQ(run("decode clip.sgn -o a.baf").code, 0);
+  EXPECT_EQ(run("decode back.sgn -o b.baf").code, 0);
+  EXPECT_EQ(*signts::core::read_file((scratch() / "a.baf").string()),
+            *signts::core::read_file((scratch() / "b.baf").string()));
+  EXPECT_EQ(run("demux muxed.ts -o back.baf").code, 0);
+  EXPECT_TRUE(fs::exists(scratch() / "back.baf"));
+}
+
+TEST(CliTs, BitrateBudgetHeldExitsZeroBrokenExitsOne) {
+  NEED_BINARY();
+  const std::string in = shared_ts("libltntstools__demo.ts");
+  if (in.empty()) GTEST_SKIP() << "shared data not present";
+  EXPECT_EQ(run("bitrate '" + in + "' --budget 0x31=40M").code, 0);
+  const CliRun broken = run("bitrate '" + in + "' --budget 0x31=1M");
+  EXPECT_EQ(broken.code, 1);
+  EXPECT_NE(broken.out.find("BUDGET 0x0031"), std::string::npos) << broken.out;
+  const CliRun j = run("bitrate '" + in + "' --json --budget 0x1FFF=1k --csv w.csv --plot p.png");
+  EXPECT_EQ(j.code, 1);
+  for (const char* key :
+       {"\"schema_version\"", "\"ts_kbps\"", "\"duration_s\"", "\"null_kbps\"", "\"kbps_avg\"",
+        "\"kbps_min\"", "\"kbps_max\"", "\"budget_ok\": false", "\"kind\": \"null\""})
+    EXPECT_NE(j.out.find(key), std::string::npos) << key;
+  EXPECT_TRUE(fs::exists(scratch() / "w.csv"));
+  const auto png = signts::core::read_file((scratch() / "p.png").string());
+  ASSERT_TRUE(png);
+  EXPECT_EQ((*png)[1], 'P');  // \x89PNG
+}
+
+TEST(CliTs, BitrateWithoutPcrIsAnErrorUnlessARateIsAssumed) {
+  NEED_BINARY();
+  const std::string in = shared_ts("tsduck-test__test-103.ts");
+  if (in.empty()) GTEST_SKIP() << "shared data not present";
+  const CliRun r = run("bitrate '" + in + "'");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("no usable PCR"), std::string::npos) << r.err;
+  const CliRun a = run("bitrate '" + in + "' --ts-rate 15M --json");
+  EXPECT_EQ(a.code, 0);
+  EXPECT_NE(a.out.find("\"time_base\": \"assumed_ts_rate\""), std::string::npos);
+}
+
+TEST(CliTs, BitrateStreamPredictsTsCost) {
+  NEED_BINARY();
+  const CliRun r = run("bitrate --stream " + clip() + " --codec v1 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"ts_kbps\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"peak_ts_kbps\""), std::string::npos);
+}

@@ -1,0 +1,163 @@
+// SPDX-License-Identifier: MIT
+// Mux -> demux on every real capture in ../shared/data/ts, with the packet,
+// PMT, timing and FFmpeg cross-checks. Files that cannot carry motion are
+// skipped with the reason (no PCR, no programme, ...).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "mux_check.hpp"
+#include "signts/core/file.hpp"
+#include "signts/ts/bitrate.hpp"
+
+using namespace signts::ts;
+using namespace signts::ts::test;
+namespace fs = std::filesystem;
+
+namespace {
+struct Prepared {
+  std::vector<std::uint8_t> input;
+  std::vector<MotionUnit> units;
+  MuxConfig cfg;
+  std::string skip;  // non-empty: why this file cannot carry motion
+  std::uint8_t pmt_version = 0;
+};
+
+// Sizes the clip from a bitrate pass: a 25 fps clip as long as the file,
+// using at most half of the nulls (or insert mode when there are none).
+Prepared prepare(const std::string& path) {
+  Prepared p;
+  p.input = *signts::core::read_file(path);
+  MemorySource src(p.input);
+  auto reader = PacketReader::open(src);
+  if (!reader) return p.skip = "not a TS: " + reader.error().detail, p;
+  auto rep = analyze_bitrate(*reader, {});
+  if (!rep || rep->time_base != TimeBase::Pcr) return p.skip = "no usable PCR: no clock to time motion", p;
+  const double fps = 25;
+  const bool insert = rep->null_bps < 60'000;
+  const double room_bps = insert ? 200'000 : rep->null_bps * 0.5;
+  const double packets_per_unit = std::max(1.0, room_bps / 1504 / fps);
+  const auto max_size = static_cast<std::size_t>(std::max(20.0, packets_per_unit * 184 - 14));
+  p.units = make_units(static_cast<std::size_t>(rep->duration_s * fps) + 30, fps,
+                       std::min<std::size_t>(max_size, 2000));
+  p.cfg.mode = insert ? MuxMode::Insert : MuxMode::ReplaceNulls;
+  p.cfg.truncate_at_end = true;  // the clip is a little longer than the file
+  p.cfg.max_bitrate_bps = room_bps;
+  return p;
+}
+
+std::string run_capture(const std::string& cmd) {
+  std::string out;
+  if (FILE* f = ::popen(cmd.c_str(), "r")) {
+    char buf[4096];
+    while (std::size_t n = std::fread(buf, 1, sizeof buf, f)) out.append(buf, n);
+    ::pclose(f);
+  }
+  return out;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("signts_mux_real_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+// "codec_type,id" of every stream ffprobe sees (programme listings folded in).
+std::set<std::string> probe_streams(const fs::path& f) {
+  std::istringstream in(run_capture("ffprobe -v error -show_entries stream=codec_type,id -of csv=p=0 '" +
+                                    f.string() + "' 2>/dev/null"));
+  std::set<std::string> lines;
+  for (std::string l; std::getline(in, l);) {
+    while (!l.empty() && l.back() == ',') l.pop_back();
+    if (!l.empty()) lines.insert(l);
+  }
+  return lines;
+}
+
+// FFmpeg's view of the audio and video packets ("-map 0:v? -map 0:a?", or
+// one stream by PID when FFmpeg cannot copy some stream of the input at all).
+std::string framemd5(const fs::path& f, const std::string& map = "-map 0:v? -map 0:a?") {
+  return run_capture("ffmpeg -v error -i '" + f.string() + "' " + map + " -c copy -f framemd5 - 2>/dev/null");
+}
+
+std::vector<std::string> av_pids(const fs::path& f) {
+  std::vector<std::string> out;
+  for (const std::string& s : probe_streams(f))
+    if (s.rfind("video,", 0) == 0 || s.rfind("audio,", 0) == 0) out.push_back(s.substr(6));
+  return out;
+}
+
+class RealMux : public ::testing::TestWithParam<std::string> {};
+}  // namespace
+
+TEST_P(RealMux, RoundTripLeavesEverythingElseAndMeetsTiming) {
+  const std::string path = GetParam();
+  const std::string name = fs::path(path).filename().string();
+  Prepared p = prepare(path);
+  if (!p.skip.empty()) GTEST_SKIP() << name << ": " << p.skip;
+  auto r = run_mux(p.input, p.units, p.cfg);
+  if (!r && (r.error().code == signts::core::ErrorCode::NoPcr ||
+             r.error().code == signts::core::ErrorCode::NotFound))
+    GTEST_SKIP() << name << ": cannot carry motion: " << r.error().message();
+  ASSERT_TRUE(r) << name << ": " << r.error().message();
+  if (r->stats.pes_count == 0)
+    GTEST_SKIP() << name << ": the file ends before PTS - 1 s of its first video frame (video PTS runs "
+                 << "far ahead of the PCR), so frame 0 cannot be delivered";
+  EXPECT_EQ(r->stats.pes_count + r->stats.units_left, p.units.size()) << name;
+  const bool insert = p.cfg.mode == MuxMode::Insert;
+  expect_round_trip(r->bytes, p.units, r->stats, name);
+  expect_untouched(p.input, r->bytes, r->stats, insert, name);
+  expect_arrival_window(r->bytes, r->stats, insert ? 0.1 : 0.0, name);
+  RecordProperty("mode", insert ? "insert" : "replace");
+}
+
+TEST_P(RealMux, FfprobeSeesTheSameStreamsPlusOursAndIdenticalAudioVideo) {
+  const std::string path = GetParam();
+  const std::string name = fs::path(path).filename().string();
+  if (std::system("ffprobe -version >/dev/null 2>&1") != 0) GTEST_SKIP() << "ffprobe not installed";
+  Prepared p = prepare(path);
+  if (!p.skip.empty()) GTEST_SKIP() << name << ": " << p.skip;
+  auto r = run_mux(p.input, p.units, p.cfg);
+  if (!r) GTEST_SKIP() << name << ": cannot carry motion: " << r.error().message();
+  const fs::path out = scratch(name);
+  ASSERT_TRUE(signts::core::write_file_atomic(out.string(), r->bytes));
+  auto before = probe_streams(path), after = probe_streams(out);
+  char ours[32];
+  std::snprintf(ours, sizeof ours, "data,0x%x", r->stats.pid);
+  before.insert(ours);
+  EXPECT_EQ(after, before) << name;
+  int compared = 0;
+  if (const std::string md5_in = framemd5(path); !md5_in.empty()) {
+    EXPECT_EQ(framemd5(out), md5_in) << name << ": FFmpeg demuxes different audio/video packets";
+    ++compared;
+  } else {  // FFmpeg refuses some stream of this input: compare stream by stream (first 4)
+    for (const std::string& pid : av_pids(path)) {
+      const std::string in_md5 = framemd5(path, "-map 0:i:" + pid);
+      if (in_md5.empty()) continue;
+      EXPECT_EQ(framemd5(out, "-map 0:i:" + pid), in_md5) << name << " PID " << pid;
+      if (++compared == 4) break;
+    }
+  }
+  RecordProperty("framemd5_compared", compared);
+  fs::remove(out);
+}
+
+namespace {
+std::vector<std::string> real_files() {
+  auto files = shared_ts_files();
+  if (files.empty()) files.push_back("(none)");
+  return files;
+}
+std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
+  std::string n = fs::path(info.param).stem().string();
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+}  // namespace
+
+INSTANTIATE_TEST_SUITE_P(SharedData, RealMux, ::testing::ValuesIn(real_files()), test_name);

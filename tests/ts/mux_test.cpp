@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: MIT
+#include <gtest/gtest.h>
+
+#include "mux_check.hpp"
+
+using namespace signts::ts;
+using namespace signts::ts::test;
+using signts::core::ErrorCode;
+
+namespace {
+const std::vector<std::uint8_t>& cbr() {
+  static const auto s = make_cbr_stream(CbrSpec{});  // 10 Mbit/s, 3 s, 28 % nulls
+  return s;
+}
+}  // namespace
+
+TEST(Mux, RoundTripGivesBackTheSameUnitsAndPts) {
+  const auto units = make_units(50, 25);
+  auto r = run_mux(cbr(), units, MuxConfig{});
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->stats.pes_count, 50u);
+  EXPECT_EQ(r->stats.pid, 0x0102);  // 0x100/0x101 taken, first free
+  EXPECT_EQ(r->stats.program, 1);
+  EXPECT_EQ(r->stats.pmt_pid, 0x1000);
+  expect_round_trip(r->bytes, units, r->stats, "synthetic");
+}
+
+TEST(Mux, LeavesEveryOtherPacketByteIdenticalAtItsIndex) {
+  auto r = run_mux(cbr(), make_units(50, 25), MuxConfig{});
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->stats.packets_out, r->stats.packets_in);
+  expect_untouched(cbr(), r->bytes, r->stats, false, "synthetic");
+}
+
+TEST(Mux, NewPmtHasVersionPlusOneOurStreamAndGoesOutFirst) {
+  MuxConfig cfg;
+  cfg.max_bitrate_bps = 200'000;
+  auto r = run_mux(cbr(), make_units(50, 25), cfg);
+  ASSERT_TRUE(r);
+  expect_new_pmt(r->bytes, r->stats, 4, "synthetic");
+  auto v = PacketView::parse(std::span<const std::uint8_t>(r->bytes).subspan(188, 188));  // PMT of period 0
+  std::vector<std::uint8_t> sec(v->payload().begin() + 1, v->payload().end());
+  sec.resize(3 + section_length_field(sec));
+  auto pmt = decode_pmt(sec);
+  ASSERT_TRUE(pmt);
+  EXPECT_EQ(pmt->version, 5);
+  EXPECT_EQ(max_bitrate_bps(pmt->find_stream(0x102)->descriptors), 200'000);
+}
+
+TEST(Mux, PmtVersionWrapsFrom31To0) {
+  CbrSpec spec;
+  spec.pmt_version = 31;
+  spec.periods = 100;
+  auto r = run_mux(make_cbr_stream(spec), make_units(10, 25), MuxConfig{});
+  ASSERT_TRUE(r);
+  expect_new_pmt(r->bytes, r->stats, 31, "version 31");
+}
+
+TEST(Mux, EveryPesArrivesWithinOneSecondBeforeItsPts) {
+  auto r = run_mux(cbr(), make_units(50, 25), MuxConfig{});
+  ASSERT_TRUE(r);
+  EXPECT_GE(r->stats.min_margin_s, 0.0);
+  EXPECT_LE(r->stats.max_lead_s, 1.0);
+  expect_arrival_window(r->bytes, r->stats, 0.0, "synthetic");
+}
+
+TEST(Mux, OutputIsDeterministic) {
+  const auto units = make_units(50, 25);
+  auto a = run_mux(cbr(), units, MuxConfig{});
+  auto b = run_mux(cbr(), units, MuxConfig{});
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->bytes, b->bytes);
+}
+
+TEST(Mux, SaysNoRoomWithNeededAndAvailableRates) {
+  CbrSpec spec;
+  spec.null_per_period = 1;                     // 100 kbit/s of nulls
+  const auto units = make_units(60, 25, 2000);  // ~ 400 kbit/s
+  auto r = run_mux(make_cbr_stream(spec), units, MuxConfig{});
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::NoRoom);
+  EXPECT_NE(r.error().detail.find("kbit/s"), std::string::npos) << r.error().detail;
+}
+
+TEST(Mux, InsertModeAddsPacketsAndKeepsTheRestInOrder) {
+  CbrSpec spec;
+  spec.null_per_period = 0;
+  const auto in = make_cbr_stream(spec);
+  const auto units = make_units(50, 25);
+  MuxConfig cfg;
+  cfg.mode = MuxMode::Insert;
+  auto r = run_mux(in, units, cfg);
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->stats.packets_out, r->stats.packets_in + r->stats.motion_packets);
+  expect_untouched(in, r->bytes, r->stats, true, "insert");
+  expect_round_trip(r->bytes, units, r->stats, "insert");
+  expect_arrival_window(r->bytes, r->stats, 0.05, "insert");
+}
+
+TEST(Mux, RefusesPidAlreadyInUse) {
+  MuxConfig cfg;
+  cfg.pid = 0x101;  // audio
+  auto r = run_mux(cbr(), make_units(5, 25), cfg);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::PidInUse);
+  cfg.pid = 0x103;  // data PID present but first listed later? (it is in the PMT too)
+  EXPECT_EQ(run_mux(cbr(), make_units(5, 25), cfg).error().code, ErrorCode::PidInUse);
+}
+
+TEST(Mux, RefusesUnknownProgramme) {
+  MuxConfig cfg;
+  cfg.program = 99;
+  auto r = run_mux(cbr(), make_units(5, 25), cfg);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::NotFound);
+}
+
+TEST(Mux, RefusesInputThatIsNotTransportStream) {
+  std::vector<std::uint8_t> junk(10000, 0x42);
+  auto r = run_mux(junk, make_units(5, 25), MuxConfig{});
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::NotTransportStream);
+}
+
+TEST(Mux, MotionLongerThanTheStreamIsAnErrorUnlessTruncationIsAsked) {
+  const auto units = make_units(200, 25);  // 8 s of motion in a 3 s stream
+  auto r = run_mux(cbr(), units, MuxConfig{});
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::NoRoom);
+  MuxConfig cfg;
+  cfg.truncate_at_end = true;
+  r = run_mux(cbr(), units, cfg);
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_GT(r->stats.units_left, 50u);  // ~5 s of the 8 s fit (PTS up to end + 1 s)
+  expect_round_trip(r->bytes, units, r->stats, "truncated");
+}
+
+TEST(Mux, KeepsM2tsPrefixesAndHandlesPtsWrap) {
+  CbrSpec spec;
+  spec.record_prefix = 4;
+  spec.pcr_start = (kPtsWrap - 90'000) * 300;  // PTS wrap 1 s into the stream
+  const auto in = make_cbr_stream(spec);
+  const auto units = make_units(50, 25);
+  auto r = run_mux(in, units, MuxConfig{});
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->stats.format, kFormat192);
+  expect_untouched(in, r->bytes, r->stats, false, "m2ts");
+  expect_round_trip(r->bytes, units, r->stats, "m2ts");
+  auto d = run_demux(r->bytes);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->stats.pts_wraps, 1u);
+  EXPECT_GT(d->units.back().pts.ticks, kPtsWrap);
+}
+
+TEST(Demux, SurvivesLostPacketsAndCountsDamagedUnits) {
+  const auto units = make_units(50, 25, 600);
+  auto r = run_mux(cbr(), units, MuxConfig{});
+  ASSERT_TRUE(r);
+  auto damaged = r->bytes;
+  std::size_t dropped_packets = 0;
+  for (std::size_t i = 0, seen = 0; i + 188 <= damaged.size(); i += 188)
+    if (pid_of(std::span<const std::uint8_t>(damaged).subspan(i, 188), 0) == r->stats.pid &&
+        ++seen % 10 == 0) {
+      damaged[i + 1] = 0x1F;  // turn every 10th motion packet into a null
+      damaged[i + 2] = 0xFF;
+      ++dropped_packets;
+    }
+  auto d = run_demux(damaged);
+  ASSERT_TRUE(d);
+  EXPECT_GT(d->stats.cc_errors, 0u);
+  EXPECT_LE(d->stats.units + d->stats.pes_dropped, 50u);  // a unit lost whole cannot be counted
+  EXPECT_GE(d->stats.units + d->stats.pes_dropped, 45u);
+  EXPECT_GT(d->stats.pes_dropped, 0u);
+  int wrong = 0;
+  for (const auto& u : d->units) {
+    const auto k = static_cast<std::size_t>((u.pts.ticks - r->stats.start.ticks) / 3600);
+    wrong += k >= units.size() || units[k].payload != u.payload;
+  }
+  EXPECT_EQ(wrong, 0);
+}
+
+TEST(Demux, FindsNothingInAStreamWithoutMotion) {
+  auto d = run_demux(cbr());
+  ASSERT_FALSE(d);
+  EXPECT_EQ(d.error().code, ErrorCode::NotFound);
+}

@@ -1,0 +1,113 @@
+// SPDX-License-Identifier: MIT
+#include "signts/ts/packet_reader.hpp"
+
+#include <gtest/gtest.h>
+
+#include "ts_test_util.hpp"
+
+using namespace signts::ts;
+using signts::ts::test::append;
+using signts::ts::test::make_packet;
+
+namespace {
+std::vector<std::uint8_t> stream(int packets, std::size_t prefix, std::size_t suffix) {
+  std::vector<std::uint8_t> out;
+  for (int i = 0; i < packets; ++i) {
+    for (std::size_t k = 0; k < prefix; ++k) out.push_back(static_cast<std::uint8_t>(0x10 + k));
+    append(out,
+           make_packet(static_cast<std::uint16_t>(0x100 + i % 0x1000), static_cast<std::uint8_t>(i & 15)));
+    out.insert(out.end(), suffix, 0x00);
+  }
+  return out;
+}
+
+std::vector<std::uint16_t> read_pids(std::span<const std::uint8_t> data, ReaderStats* stats = nullptr,
+                                     PacketFormat* fmt = nullptr) {
+  MemorySource src(data);
+  auto r = PacketReader::open(src);
+  EXPECT_TRUE(r) << (r ? "" : r.error().detail);
+  std::vector<std::uint16_t> pids;
+  if (!r) return pids;
+  for (;;) {
+    auto p = r->next();
+    EXPECT_TRUE(p);
+    if (!p || *p == nullptr) break;
+    pids.push_back(raw_pid((*p)->packet()));
+  }
+  if (stats) *stats = r->stats();
+  if (fmt) *fmt = r->format();
+  return pids;
+}
+}  // namespace
+
+TEST(PacketReader, DetectsEachKnownRecordSize) {
+  struct Case {
+    std::size_t prefix, suffix;
+    PacketFormat want;
+  } cases[] = {{0, 0, kFormat188}, {4, 0, kFormat192}, {0, 16, kFormat204}};
+  for (const auto& c : cases) {
+    const auto data = stream(12, c.prefix, c.suffix);
+    PacketFormat fmt;
+    const auto pids = read_pids(data, nullptr, &fmt);
+    EXPECT_EQ(fmt, c.want) << "record " << c.want.record_size;
+    EXPECT_EQ(pids.size(), 12u) << "record " << c.want.record_size;
+    if (!pids.empty()) {
+      EXPECT_EQ(pids.back(), 0x10B);
+    }
+  }
+}
+
+TEST(PacketReader, ResyncsAfterGarbageAndCountsTheLoss) {
+  auto data = stream(10, 0, 0);
+  data.insert(data.begin() + 188 * 4, {0x00, 0x11, 0x22});  // 3 stray bytes after packet 3
+  ReaderStats stats;
+  const auto pids = read_pids(data, &stats);
+  ASSERT_EQ(pids.size(), 10u);
+  EXPECT_EQ(pids[4], 0x104);
+  EXPECT_EQ(stats.sync_losses, 1u);
+  EXPECT_EQ(stats.bytes_skipped, 3u);
+}
+
+TEST(PacketReader, SkipsLeadingGarbageAndReportsTrailingBytes) {
+  auto data = stream(8, 0, 0);
+  data.insert(data.begin(), 50, 0x00);
+  data.resize(data.size() - 100);  // last packet cut short
+  ReaderStats stats;
+  const auto pids = read_pids(data, &stats);
+  EXPECT_EQ(pids.size(), 7u);
+  EXPECT_EQ(stats.bytes_skipped, 50u);
+  EXPECT_EQ(stats.trailing_bytes, 88u);
+}
+
+TEST(PacketReader, RefusesBytesThatAreNotTransportStream) {
+  std::vector<std::uint8_t> text(5000, 'a');
+  MemorySource src(text);
+  auto r = PacketReader::open(src);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, signts::core::ErrorCode::NotTransportStream);
+}
+
+TEST(PacketReader, ReadsFilesLargerThanItsBuffer) {
+  const auto data = stream(8000, 0, 0);  // 1.5 MB > 1 MiB buffer
+  const auto pids = read_pids(data);
+  EXPECT_EQ(pids.size(), 8000u);
+}
+
+TEST(PacketReader, Reads204BytePacketsOfRealIsdbCapture) {
+  const std::string path = test::shared_ts("tsduck-test-ref__test-171.11.ts");
+  if (path.empty()) GTEST_SKIP() << "shared data not present";
+  auto src = FileSource::open(path);
+  ASSERT_TRUE(src);
+  auto r = PacketReader::open(**src);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->format(), kFormat204);
+  int n = 0;
+  while (true) {
+    auto p = r->next();
+    ASSERT_TRUE(p);
+    if (*p == nullptr) break;
+    ++n;
+  }
+  EXPECT_EQ(n, 329);
+  EXPECT_EQ(r->stats().sync_losses, 0u);
+}

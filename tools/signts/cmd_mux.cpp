@@ -1,0 +1,271 @@
+// SPDX-License-Identifier: MIT
+// signts mux: put a motion stream into an existing TS as a new private-data
+// PID of one programme (docs/tools/mux.md, docs/format/ts-carriage.md).
+#include <cmath>
+#include <cstdio>
+
+#include "cli.hpp"
+#include "codec_options.hpp"
+#include "commands.hpp"
+#include "json_out.hpp"
+#include "signts/codec/baf.hpp"
+#include "signts/core/file.hpp"
+#include "signts/ts/bitrate.hpp"  // predict_motion_cost
+#include "signts/ts/mux.hpp"
+
+namespace signts::tools {
+
+/// A motion stream as PES payloads: each MotionUnit is one stream unit
+/// (docs/format/stream.md: type, length, payload); the stream header unit is
+/// repeated before the first access unit of every second and shares its PTS.
+struct MotionUnits {
+  std::vector<ts::MotionUnit> units;
+  codec::StreamHeader header;
+  double fps = 0;
+  std::size_t access_units = 0;
+  std::size_t frames = 0;  ///< frames the access units cover
+  /// Stream units per second (access units and repeated headers).
+  double units_per_second() const {
+    return frames == 0 ? fps : static_cast<double>(units.size()) * fps / static_cast<double>(frames);
+  }
+};
+
+/// Reads a .sgn stream or encodes a BAF clip (with --codec etc.). Also used by
+/// `signts bitrate --stream` (declared there).
+core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgParser& args);
+
+namespace {
+std::int64_t frame_pts(std::size_t frame, const codec::FrameRate& r) {
+  // PTS offset of frame n = n / fps in 90 kHz ticks, rounded to the nearest tick.
+  return std::llround(static_cast<double>(frame) * 90000.0 * r.den / r.num);
+}
+
+std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) {
+  std::vector<std::uint8_t> out;
+  codec::append_unit(out, type, payload);
+  return out;
+}
+
+// Interleaves header units: before AU 0 and before each AU that starts a new
+// second of frames (header_interval frames).
+void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus,
+               const std::vector<std::size_t>& first_frame) {
+  const auto header = as_unit(codec::UnitType::StreamHeader, codec::write_stream_header(m.header));
+  const std::size_t interval = header_interval(m.header.rate);
+  std::size_t next_header_frame = 0;
+  for (std::size_t i = 0; i < aus.size(); ++i) {
+    const std::int64_t pts = frame_pts(first_frame[i], m.header.rate);
+    if (first_frame[i] >= next_header_frame) {
+      m.units.push_back({header, pts});
+      next_header_frame = (first_frame[i] / interval + 1) * interval;
+    }
+    m.units.push_back({as_unit(codec::UnitType::AccessUnit, aus[i]), pts});
+  }
+  m.access_units = aus.size();
+  m.fps = m.header.rate.fps();
+  m.frames = aus.empty() ? 0 : first_frame.back() + m.header.frames_per_au;
+}
+
+core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
+  SIGNTS_ASSIGN_OR_RETURN(const auto units, codec::split_units(bytes));
+  MotionUnits m;
+  bool have_header = false;
+  std::vector<std::vector<std::uint8_t>> aus;
+  std::vector<std::size_t> first;
+  std::size_t frame = 0;
+  for (const codec::Unit& u : units) {
+    if (u.type == codec::UnitType::StreamHeader) {
+      if (have_header) continue;  // repeats are re-inserted at the right cadence
+      SIGNTS_ASSIGN_OR_RETURN(m.header, codec::parse_stream_header(u.payload));
+      have_header = true;
+      continue;
+    }
+    if (!have_header) continue;  // access units before the first header cannot be decoded
+    aus.emplace_back(u.payload.begin(), u.payload.end());
+    first.push_back(frame);
+    frame += m.header.frames_per_au;
+  }
+  if (!have_header) return core::Error(core::ErrorCode::NotFound, "the stream has no stream header unit");
+  add_units(m, aus, first);
+  return m;
+}
+}  // namespace
+
+core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgParser& args) {
+  SIGNTS_ASSIGN_OR_RETURN(const auto bytes, core::read_file(path));
+  const std::string_view head(reinterpret_cast<const char*>(bytes.data()),
+                              std::min<std::size_t>(bytes.size(), 256));
+  if (!codec::looks_like_baf(head)) {
+    auto m = from_sgn(bytes);
+    if (!m) return m.error().in_file(path);
+    return m;
+  }
+  SIGNTS_ASSIGN_OR_RETURN(const codec::EncoderConfig config, codec_config_from(args));
+  SIGNTS_ASSIGN_OR_RETURN(const codec::Clip clip, load_clip(path));
+  auto stream = codec::encode_clip(clip, config);
+  if (!stream) return stream.error().in_file(path);
+  MotionUnits m;
+  m.header = stream->header;
+  add_units(m, stream->units, stream->first_frame);
+  return m;
+}
+
+/// Shared with cmd_bitrate.cpp (`signts bitrate --stream`).
+struct MotionCostInput {
+  std::vector<std::size_t> sizes;
+  double units_per_second = 0;
+  double fps = 0;
+};
+core::Result<MotionCostInput> motion_cost_input(const std::string& path, const ArgParser& args);
+
+core::Result<MotionCostInput> motion_cost_input(const std::string& path, const ArgParser& args) {
+  SIGNTS_ASSIGN_OR_RETURN(const MotionUnits m, load_motion_units(path, args));
+  MotionCostInput c;
+  for (const ts::MotionUnit& u : m.units) c.sizes.push_back(u.payload.size());
+  c.units_per_second = m.units_per_second();
+  c.fps = m.fps;
+  return c;
+}
+
+namespace {
+// Collects records into 256 KiB blocks before they reach the file.
+class FileSink final : public ts::PacketSink {
+ public:
+  explicit FileSink(core::AtomicFile& f) : f_(f) { buf_.reserve(kBlock); }
+  core::Result<void> write(std::span<const std::uint8_t> record) override {
+    buf_.insert(buf_.end(), record.begin(), record.end());
+    return buf_.size() >= kBlock ? flush() : core::Result<void>{};
+  }
+  core::Result<void> flush() {
+    auto r = f_.write(buf_.data(), buf_.size());
+    buf_.clear();
+    return r;
+  }
+
+ private:
+  static constexpr std::size_t kBlock = 256 * 1024;
+  core::AtomicFile& f_;
+  std::vector<std::uint8_t> buf_;
+};
+
+// The maximum_bitrate_descriptor value when --budget is not given: the
+// motion's highest 1 s TS rate, rounded up to the descriptor's 400 bit/s unit.
+core::Result<double> default_budget(const MotionUnits& m) {
+  std::vector<std::size_t> sizes;
+  for (const ts::MotionUnit& u : m.units) sizes.push_back(u.payload.size());
+  SIGNTS_ASSIGN_OR_RETURN(const ts::MotionCost cost, ts::predict_motion_cost(sizes, m.units_per_second()));
+  return std::ceil(cost.peak_ts_bps / 400) * 400;
+}
+
+Json report(const ts::MuxStats& s, const std::string& in, const std::string& out) {
+  Json j = json_report("mux");
+  j["input"] = in;
+  j["output"] = out;
+  j["program"] = s.program;
+  j["pid"] = s.pid;
+  j["pmt_pid"] = s.pmt_pid;
+  j["pcr_pid"] = s.pcr_pid;
+  j["packet_size"] = s.format.record_size;
+  j["packets_in"] = s.packets_in;
+  j["packets_written"] = s.packets_out;
+  j["motion_packets"] = s.motion_packets;
+  j["nulls_replaced"] = s.nulls_replaced;
+  j["pmt_packets"] = s.pmt_packets;
+  j["pes_count"] = s.pes_count;
+  j["units_left"] = s.units_left;
+  j["start_pts"] = s.start.ticks;
+  j["first_pts"] = s.first_pts ? Json(s.first_pts->ticks) : Json(nullptr);
+  j["last_pts"] = s.last_pts ? Json(s.last_pts->ticks) : Json(nullptr);
+  j["min_margin_s"] = round_to(s.min_margin_s, 6);
+  j["max_lead_s"] = round_to(s.max_lead_s, 6);
+  j["errors"] = Json{{"sync_losses", s.reader.sync_losses},
+                     {"bytes_skipped", s.reader.bytes_skipped},
+                     {"trailing_bytes", s.reader.trailing_bytes},
+                     {"pcr_discontinuities", s.pcr_discontinuities}};
+  return j;
+}
+
+// --pid, --program, --start, --budget, --insert, --truncate. Errors: a usage message.
+core::Result<ts::MuxConfig> config_from(const ArgParser& args) {
+  auto bad = [](const char* m) { return core::Error(core::ErrorCode::InvalidArgument, m); };
+  ts::MuxConfig cfg;
+  cfg.mode = args.has("insert") ? ts::MuxMode::Insert : ts::MuxMode::ReplaceNulls;
+  cfg.truncate_at_end = args.has("truncate");
+  if (auto v = args.get("pid")) {
+    auto p = parse_int(*v);
+    if (!p || *p < 0x20 || *p > 0x1FFA) return bad("--pid must be 0x0020..0x1FFA");
+    cfg.pid = static_cast<std::uint16_t>(*p);
+  }
+  if (auto v = args.get("program")) {
+    auto p = parse_int(*v);
+    if (!p || *p < 1 || *p > 0xFFFF) return bad("--program must be 1..65535");
+    cfg.program = static_cast<std::uint16_t>(*p);
+  }
+  if (auto v = args.get("start")) {
+    auto p = parse_int(*v);
+    if (!p || *p < 0 || *p >= ts::kPtsWrap) return bad("--start must be a PTS 0..2^33-1");
+    cfg.start = ts::Pts90k{*p};
+  }
+  if (auto v = args.get("budget")) {
+    auto r = parse_rate(*v);
+    if (!r || *r <= 0) return bad("--budget needs a rate like 200k");
+    cfg.max_bitrate_bps = *r;
+  }
+  return cfg;
+}
+
+int exit_code_for(const core::Error& e) {
+  return e.code == core::ErrorCode::Io ? kExitOutput : kExitBadInput;
+}
+}  // namespace
+
+int cmd_mux(int argc, char** argv) {
+  ArgParser args("mux", "IN.ts --motion CLIP.baf|STREAM.sgn -o OUT.ts",
+                 "Carry a motion stream in a transport stream as a new private-data PID.");
+  add_codec_options(args);
+  args.option("motion", 'm', "FILE", "motion clip (BAF, encoded with --codec) or stream (.sgn)")
+      .option("output", 'o', "FILE", "output transport stream")
+      .option("pid", 0, "PID", "PID for the motion (default: first free from 0x0100)")
+      .option("program", 0, "N", "programme number (default: first in the PAT with a PCR)")
+      .option("start", 0, "PTS", "PTS (90 kHz) of frame 0 (default: first video PTS)")
+      .option("budget", 0, "RATE", "maximum_bitrate_descriptor value, e.g. 200k (default: the motion's peak)")
+      .flag("insert", 0, "add packets instead of replacing null packets")
+      .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")
+      .flag("json", 0, "print a JSON report on stdout")
+      .epilog("Example:\n  signts mux in.ts --motion clip.baf --codec v1 -o out.ts");
+  if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
+  if (args.positionals().size() != 1) return fail("mux", "give exactly one input TS", kExitUsage);
+  const std::string in = args.positionals()[0];
+  const auto out = args.get("output");
+  const auto motion = args.get("motion");
+  if (!out || !motion) return fail("mux", "give --motion FILE and -o OUT.ts", kExitUsage);
+  auto cfg = config_from(args);
+  if (!cfg) return fail("mux", cfg.error().detail, kExitUsage);
+  auto units = load_motion_units(*motion, args);
+  if (!units)
+    return fail("mux", units.error(),
+                units.error().code == core::ErrorCode::InvalidConfig ? kExitUsage : kExitBadInput);
+  if (cfg->max_bitrate_bps == 0) {
+    auto b = default_budget(*units);
+    if (!b) return fail("mux", b.error().in_file(*motion), kExitBadInput);
+    cfg->max_bitrate_bps = *b;
+  }
+  auto src = ts::FileSource::open(in);
+  if (!src) return fail("mux", src.error(), kExitBadInput);
+  auto reader = ts::PacketReader::open(**src);
+  if (!reader) return fail("mux", reader.error().in_file(in), kExitBadInput);
+  auto file = core::AtomicFile::create(*out);
+  if (!file) return fail("mux", file.error(), kExitOutput);
+  FileSink sink(*file);
+  auto stats = ts::mux_motion(*reader, ts::units_from(units->units), sink, *cfg);
+  if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
+  if (auto r = sink.flush(); !r) return fail("mux", r.error(), kExitOutput);
+  if (auto r = file->commit(); !r) return fail("mux", r.error(), kExitOutput);
+  if (stats->units_left > 0 && args.verbosity() >= 0)
+    warn("mux", std::to_string(stats->units_left) +
+                    " motion units did not fit before the end of the input (--truncate)");
+  if (args.has("json")) print_json(report(*stats, in, *out));
+  return kExitOk;
+}
+
+}  // namespace signts::tools

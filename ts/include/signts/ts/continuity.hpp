@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// continuity_counter rules, ISO/IEC 13818-1 §2.4.3.3:
+//  - 4 bits per PID, +1 mod 16 on every packet with a payload (afc 01/11);
+//  - adaptation-field-only packets (afc 10) do not advance it;
+//  - one duplicate packet (same CC, same payload) is legal;
+//  - any other jump is an error unless discontinuity_indicator is set;
+//  - null packets (PID 0x1FFF) are not checked.
+#include <cstdint>
+#include <vector>
+
+#include "signts/ts/packet.hpp"
+
+namespace signts::ts {
+
+/// What check() found for one packet.
+enum class CcStatus : std::uint8_t {
+  NotChecked,     ///< null packet, or no payload (CC does not advance)
+  First,          ///< first packet of the PID (or first after reset)
+  Ok,             ///< CC = previous + 1
+  Duplicate,      ///< same CC and payload as the previous packet: skip its payload
+  Discontinuity,  ///< jump signalled by discontinuity_indicator: legal
+  Error,          ///< unexpected jump (lost or reordered packets)
+};
+
+/// Tracks the continuity_counter of every PID (constant memory: 8192 slots).
+class ContinuityChecker {
+ public:
+  ContinuityChecker() : state_(kMaxPid + 1) {}
+  CcStatus check(const PacketView& packet);
+  /// Forgets a PID (the next packet counts as First).
+  void reset(std::uint16_t pid) { state_[pid] = State{}; }
+  std::uint64_t errors() const { return errors_; }
+  std::uint64_t duplicates() const { return duplicates_; }
+
+ private:
+  struct State {
+    std::uint64_t payload_hash = 0;
+    std::uint8_t last_cc = 0;
+    bool seen = false;
+    bool duplicate_seen = false;
+    bool discontinuity_pending = false;  // set by an AF-only packet with discontinuity_indicator
+  };
+  std::vector<State> state_;
+  std::uint64_t errors_ = 0;
+  std::uint64_t duplicates_ = 0;
+};
+
+}  // namespace signts::ts

@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The motion demux: finds our PID through the PMT's registration descriptor
+// ('SGNT') or takes a given PID, and yields each PES payload with its PTS.
+// Starts anywhere, survives CC errors and lost packets (damaged PES are
+// counted and dropped, the next PUSI resynchronises) and unwraps PTS across
+// the 2^33 wrap. Constant memory: one PES in flight.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "signts/ts/packet_reader.hpp"
+
+namespace signts::ts {
+
+struct DemuxConfig {
+  std::optional<std::uint16_t> pid;      ///< default: the first ES with registration 'SGNT'
+  std::optional<std::uint16_t> program;  ///< look only in this programme
+};
+
+/// One access unit as carried, with its PTS unwrapped (may exceed 2^33).
+struct DemuxedUnit {
+  std::vector<std::uint8_t> payload;
+  Pts90k pts;
+  std::uint64_t first_packet_index = 0;
+  std::uint64_t last_packet_index = 0;
+};
+
+struct DemuxStats {
+  std::optional<std::uint16_t> pid;
+  std::uint16_t program = 0;  ///< 0 when the PID was given and no PMT lists it
+  std::uint64_t packets_in = 0;
+  std::uint64_t pid_packets = 0;
+  std::uint64_t units = 0;
+  std::uint64_t pes_dropped = 0;  ///< damaged PES (CC error, TEI, bad header, short)
+  std::uint64_t cc_errors = 0;
+  std::uint64_t transport_errors = 0;
+  std::uint64_t scrambled = 0;
+  std::uint64_t missing_pts = 0;      ///< PES without PTS (dropped)
+  std::uint64_t other_stream_id = 0;  ///< PES whose stream_id is not 0xBD (kept)
+  std::uint64_t pts_wraps = 0;
+  std::optional<Pts90k> first_pts, last_pts;  ///< unwrapped
+  ReaderStats reader;
+};
+
+/// Packet-by-packet demuxer (push style).
+class MotionDemuxer {
+ public:
+  explicit MotionDemuxer(DemuxConfig config);
+  ~MotionDemuxer();
+  MotionDemuxer(MotionDemuxer&&) noexcept;
+  MotionDemuxer& operator=(MotionDemuxer&&) noexcept;
+  /// Feeds one packet; appends the units it completes to `out`.
+  void feed(std::span<const std::uint8_t, kPacketSize> packet, std::uint64_t packet_index,
+            std::vector<DemuxedUnit>& out);
+  /// End of input.
+  void finish(std::vector<DemuxedUnit>& out);
+  const DemuxStats& stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Receives each unit; an error stops the demux and is returned.
+using UnitSink = std::function<Result<void>(DemuxedUnit&&)>;
+
+/// Reads everything and hands each unit to `sink`. Errors: NotFound (no
+/// motion PID anywhere and none given), Io, and whatever the sink returns.
+Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, const UnitSink& sink);
+
+}  // namespace signts::ts

@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The motion mux: puts opaque access units into an existing TS as one
+// private-data PES per unit on a new PID of one programme, leaving every other
+// packet byte-identical at its position (docs/format/ts-carriage.md).
+//
+// READ ME FIRST
+//  - Streaming, constant memory: packets go through a bounded look-ahead
+//    window (enough to see the next PCR, and at the start the PAT, the PMT,
+//    a PCR pair and the first video PTS). Units are pulled one at a time.
+//  - Time is the programme clock rebuilt from the PCR PID: a packet's time
+//    is interpolated between the PCRs around it. A PCR discontinuity keeps
+//    the clock running (the new base is stitched on); PTS are then written on
+//    the new base.
+//  - Unit n has PTS = start + pts_offset_90k; start defaults to the first
+//    video PTS of the programme (else the first PTS of any of its PES).
+//  - Each PES arrives whole within (PTS - 1 s, PTS] (13818-1 §2.4.2.6, the
+//    1 s T-STD rule), trimmed by small guards for the interpolation. A unit
+//    normally starts at PTS - target_lead_s (0.5 s); earlier when null packets
+//    are scarce. Packets are spread so the 512-byte transport buffer (leak
+//    2 Mbit/s) does not overflow, unless a deadline is near.
+//  - ReplaceNulls (default) swaps null packets 1:1: the TS rate and every PCR
+//    stay valid. Insert adds packets between input packets: the PCR-implied
+//    rate between two PCRs rises by the inserted share (see the docs).
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "signts/ts/packet_reader.hpp"
+
+namespace signts::ts {
+
+/// One access unit (opaque bytes) and its PTS offset from frame 0 (90 kHz ticks).
+struct MotionUnit {
+  std::vector<std::uint8_t> payload;
+  std::int64_t pts_offset_90k = 0;
+};
+
+/// Pulls the next unit (in non-decreasing PTS order), or nullopt at the end.
+using UnitSource = std::function<std::optional<MotionUnit>()>;
+
+/// Writes one output record (188/192/204 bytes, the input's format).
+class PacketSink {
+ public:
+  virtual ~PacketSink() = default;
+  virtual Result<void> write(std::span<const std::uint8_t> record) = 0;
+};
+
+enum class MuxMode : std::uint8_t { ReplaceNulls, Insert };
+
+struct MuxConfig {
+  /// Default: the first programme in PAT order with a PMT, a PCR and video in
+  /// the clear (else the first with a PMT and a PCR).
+  std::optional<std::uint16_t> program;
+  std::optional<std::uint16_t> pid;  ///< default: first free PID from 0x0100 up
+  std::optional<Pts90k> start;       ///< PTS (wire value) of offset 0; default: first video PTS
+  MuxMode mode = MuxMode::ReplaceNulls;
+  double max_bitrate_bps = 0;                ///< maximum_bitrate_descriptor (0: no descriptor)
+  std::vector<std::uint16_t> reserved_pids;  ///< PIDs known to be in use (from an earlier scan)
+  std::optional<double> early_guard_s;       ///< default 1 ms (replace) / 100 ms (insert)
+  std::optional<double> late_guard_s;        ///< default 1 ms (replace) / 100 ms (insert)
+  /// A unit starts at PTS - target_lead_s when free slots are plenty (smooth
+  /// PID rate); earlier, down to PTS - 1 s, when they are scarce.
+  double target_lead_s = 0.5;
+  /// When the input ends before every unit is delivered: stop there and count
+  /// the rest in MuxStats::units_left (a unit cut short leaves an incomplete
+  /// PES that a demuxer drops) instead of failing with NoRoom.
+  bool truncate_at_end = false;
+  /// Errors: InvalidConfig (PID outside 0x0020-0x1FFA, negative rate or guard).
+  Result<void> validate() const;
+};
+
+struct MuxStats {
+  std::uint16_t program = 0;
+  std::uint16_t pid = 0;
+  std::uint16_t pmt_pid = 0;
+  std::uint16_t pcr_pid = 0;
+  PacketFormat format;
+  std::uint64_t packets_in = 0;
+  std::uint64_t packets_out = 0;
+  std::uint64_t motion_packets = 0;
+  std::uint64_t nulls_replaced = 0;
+  std::uint64_t pmt_packets = 0;              ///< PMT packets written (in old slots, null slots or inserted)
+  std::uint64_t pmt_versions = 0;             ///< distinct new PMTs generated
+  std::uint64_t pes_count = 0;                ///< PES delivered whole
+  std::uint64_t units_left = 0;               ///< with truncate_at_end: units not (fully) delivered
+  Pts90k start;                               ///< wire PTS of offset 0
+  std::optional<Pts90k> first_pts, last_pts;  ///< wire values written
+  double min_margin_s = 0;                    ///< smallest PTS - arrival of a PES's last packet
+  double max_lead_s = 0;                      ///< largest PTS - arrival of a PES's first packet
+  std::uint64_t pcr_discontinuities = 0;
+  ReaderStats reader;
+};
+
+/// Runs the whole mux. Errors: NotFound (no PAT, no such programme, PMT
+/// never seen), PidInUse, NoPcr, NoRoom (nulls cannot carry the motion in
+/// time: the message gives needed vs available kbit/s), Timing (a unit due
+/// before the first new PMT, or PTS out of order), SectionTooLong,
+/// InvalidArgument (a unit over one PES), InvalidConfig, Unsupported (PMT
+/// PID shared by several programmes), Io. On error the sink holds a partial
+/// stream: write through core::AtomicFile and do not commit.
+Result<MuxStats> mux_motion(PacketReader& input, UnitSource units, PacketSink& output,
+                            const MuxConfig& config);
+
+/// UnitSource over a vector (the vector must outlive the source).
+UnitSource units_from(const std::vector<MotionUnit>& units);
+
+}  // namespace signts::ts

@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Reading packets from a byte stream: detection of the packet size
+// (188, 192-byte M2TS/BDAV with a 4-byte TP_extra_header before the packet,
+// 204 with a 16-byte trailer after it), resynchronisation after lost sync, and
+// constant memory (a fixed read buffer, whatever the input size).
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "signts/ts/packet.hpp"
+
+namespace signts::ts {
+
+/// On-disk packet layout: `record_size` bytes per packet, the 188-byte packet
+/// starting `prefix` bytes into the record.
+struct PacketFormat {
+  std::uint16_t record_size = 188;  ///< 188, 192 or 204
+  std::uint8_t prefix = 0;          ///< 4 for 192-byte M2TS, else 0
+  std::uint16_t suffix() const { return static_cast<std::uint16_t>(record_size - prefix - kPacketSize); }
+  bool operator==(const PacketFormat&) const = default;
+};
+
+inline constexpr PacketFormat kFormat188{188, 0};
+inline constexpr PacketFormat kFormat192{192, 4};
+inline constexpr PacketFormat kFormat204{204, 0};
+
+/// Where the first packet record starts and how big records are.
+struct DetectedFormat {
+  PacketFormat format;
+  std::size_t first_record = 0;  ///< byte offset of the first whole record
+};
+
+/// Looks for a run of sync bytes at one of the known spacings in the first
+/// bytes of a stream (5 in a row, or as many as the data holds).
+/// Errors: NotTransportStream.
+Result<DetectedFormat> detect_packet_format(std::span<const std::uint8_t> head);
+
+/// Source of bytes for PacketReader. read() returns 0 at the end.
+class ByteSource {
+ public:
+  virtual ~ByteSource() = default;
+  /// Reads up to `out.size()` bytes; returns how many (0 = end), or an Io error.
+  virtual Result<std::size_t> read(std::span<std::uint8_t> out) = 0;
+};
+
+/// Reads from a caller-owned memory buffer (it must outlive the source).
+class MemorySource final : public ByteSource {
+ public:
+  explicit MemorySource(std::span<const std::uint8_t> data) : data_(data) {}
+  Result<std::size_t> read(std::span<std::uint8_t> out) override;
+
+ private:
+  std::span<const std::uint8_t> data_;
+  std::size_t pos_ = 0;
+};
+
+/// Reads a file ("-" = standard input). open() errors: Io.
+class FileSource final : public ByteSource {
+ public:
+  static Result<std::unique_ptr<FileSource>> open(const std::string& path);
+  ~FileSource() override;
+  FileSource(const FileSource&) = delete;
+  FileSource& operator=(const FileSource&) = delete;
+  Result<std::size_t> read(std::span<std::uint8_t> out) override;
+
+ private:
+  FileSource(std::FILE* f, std::string path) : f_(f), path_(std::move(path)) {}
+  std::FILE* f_;
+  std::string path_;
+};
+
+/// One packet as read: the whole on-disk record (with any M2TS prefix or
+/// trailer) and the 188-byte packet inside it. Spans are valid until the next
+/// call to PacketReader::next().
+struct RawPacket {
+  std::span<const std::uint8_t> record;
+  const std::uint8_t* data = nullptr;  ///< the 188 packet bytes inside `record`
+  std::uint64_t index = 0;             ///< 0-based count of packets returned so far
+  std::uint64_t byte_offset = 0;       ///< input offset of the sync byte
+  std::span<const std::uint8_t, kPacketSize> packet() const {
+    return std::span<const std::uint8_t, kPacketSize>(data, kPacketSize);
+  }
+};
+
+/// Anomalies the reader stepped over (stream anomalies, not errors).
+struct ReaderStats {
+  std::uint64_t sync_losses = 0;     ///< times the sync byte was not where expected
+  std::uint64_t bytes_skipped = 0;   ///< bytes dropped while resynchronising (and before the first packet)
+  std::uint64_t trailing_bytes = 0;  ///< incomplete record at the end of the input
+};
+
+/// Streams packets out of a ByteSource with a fixed 1 MiB buffer. The format
+/// is detected from the first bytes unless given. After lost sync it scans
+/// for the next place where 3 sync bytes follow at the record spacing.
+class PacketReader {
+ public:
+  /// Errors: NotTransportStream (no sync pattern in the first 64 KiB), Io.
+  static Result<PacketReader> open(ByteSource& source);
+  static Result<PacketReader> open(ByteSource& source, PacketFormat format);
+
+  /// The next packet, or nullptr at the end of input. Errors: Io.
+  Result<const RawPacket*> next();
+  PacketFormat format() const { return format_; }
+  const ReaderStats& stats() const { return stats_; }
+
+ private:
+  explicit PacketReader(ByteSource& source) : source_(&source) {}
+  Result<bool> fill(std::size_t want);  // ensure `want` bytes after pos_; false at end
+  Result<bool> resync();
+  bool sync_at(std::size_t pos, int count) const;
+
+  ByteSource* source_;
+  PacketFormat format_;
+  std::vector<std::uint8_t> buf_;
+  std::size_t pos_ = 0;         // start of the next record in buf_
+  std::size_t end_ = 0;         // bytes valid in buf_
+  std::uint64_t buf_base_ = 0;  // input offset of buf_[0]
+  bool eof_ = false;
+  std::uint64_t packets_ = 0;
+  RawPacket current_;
+  ReaderStats stats_;
+};
+
+}  // namespace signts::ts

@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: MIT
+#include "pcr_clock.hpp"
+
+#include <cmath>
+
+namespace signts::ts::detail {
+
+double PcrClock::rate_at(std::size_t i) const {
+  const Anchor& a = anchors_[i];
+  const Anchor& b = anchors_[i + 1];
+  return static_cast<double>(b.ticks - a.ticks) / static_cast<double>(b.index - a.index);
+}
+
+void PcrClock::add(std::uint64_t index, std::int64_t wire, bool discontinuity) {
+  if (anchors_.empty() && breaks_ == 0 && !unwrap_.started()) {
+    last_unwrapped_ = unwrap_.unwrap(wire);
+    anchors_.push_back({index, last_unwrapped_, 0});
+    return;
+  }
+  const Anchor last = anchors_.back();
+  if (index <= last.index) return;
+  const std::int64_t unwrapped = unwrap_.unwrap(wire);
+  const std::int64_t delta = unwrapped - last_unwrapped_;
+  if (discontinuity || delta <= 0 || delta > max_gap_) {
+    // §2.4.3.5 discontinuity (or a jump): keep time running at the last rate.
+    ++breaks_;
+    if (last_rate_ <= 0) {  // no rate known yet: the old anchor cannot be extended, start over
+      anchors_.clear();
+      unwrap_.reset();
+      last_unwrapped_ = unwrap_.unwrap(wire);
+      anchors_.push_back({index, last_unwrapped_, 0});
+      return;
+    }
+    const double rate = last_rate_;
+    const auto ticks =
+        last.ticks + static_cast<std::int64_t>(std::llround(rate * static_cast<double>(index - last.index)));
+    unwrap_.reset();
+    last_unwrapped_ = unwrap_.unwrap(wire);
+    anchors_.push_back({index, ticks, ticks - last_unwrapped_});
+    return;
+  }
+  last_unwrapped_ = unwrapped;
+  const std::int64_t ticks = last.ticks + delta;
+  last_rate_ = static_cast<double>(delta) / static_cast<double>(index - last.index);
+  anchors_.push_back({index, ticks, last.offset});
+}
+
+std::optional<SlotTime> PcrClock::time_of(std::uint64_t index, bool final) const {
+  if (anchors_.empty()) return std::nullopt;
+  std::size_t after = 0;  // first anchor with index > `index`
+  while (after < anchors_.size() && anchors_[after].index <= index) ++after;
+  if (after == 0) {  // before the first PCR: extrapolate backwards
+    if (anchors_.size() < 2) return std::nullopt;
+    const Anchor& a = anchors_[0];
+    const double r = rate_at(0);
+    return SlotTime{
+        a.ticks - static_cast<std::int64_t>(std::llround(r * static_cast<double>(a.index - index))),
+        a.offset};
+  }
+  const Anchor& a = anchors_[after - 1];
+  if (after == anchors_.size()) {  // after the last PCR
+    if (!final || last_rate_ <= 0) return std::nullopt;
+    return SlotTime{
+        a.ticks + static_cast<std::int64_t>(std::llround(last_rate_ * static_cast<double>(index - a.index))),
+        a.offset};
+  }
+  const double r = rate_at(after - 1);
+  return SlotTime{a.ticks + static_cast<std::int64_t>(std::llround(r * static_cast<double>(index - a.index))),
+                  a.offset};
+}
+
+void PcrClock::forget_before(std::uint64_t index) {
+  while (anchors_.size() > 2 && anchors_[1].index <= index) anchors_.pop_front();
+}
+
+std::int64_t PcrClock::continuous_pts(std::int64_t pts_wire, std::int64_t near_ticks,
+                                      std::int64_t offset) const {
+  const std::int64_t near_wire = wrap_mod(near_ticks - offset, kPcrWrap);
+  return near_ticks + wrap_delta(near_wire, wrap_mod(pts_wire, kPtsWrap) * kPcrPerPts, kPcrWrap);
+}
+
+}  // namespace signts::ts::detail

@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Programme clock rebuilt from the PCRs of one PID, as a continuous timeline
+// in 27 MHz ticks: between two PCRs a packet's time is interpolated by its
+// index. A forward step, even a long one, is time passing (a receiver locks
+// to the PCR as it is); only a discontinuity_indicator, a step back or a
+// jump over max_gap starts a new base, stitched on at the previous rate.
+#include <cstdint>
+#include <deque>
+#include <optional>
+
+#include "signts/ts/clock.hpp"
+
+namespace signts::ts::detail {
+
+struct SlotTime {
+  std::int64_t ticks = 0;   ///< continuous 27 MHz time
+  std::int64_t offset = 0;  ///< continuous - wire PCR on this segment (for PTS conversion)
+};
+
+class PcrClock {
+ public:
+  explicit PcrClock(double max_gap_s = 60.0) : max_gap_(static_cast<std::int64_t>(max_gap_s * kPcrHz)) {}
+  /// A PCR of the reference PID at packet `index`.
+  void add(std::uint64_t index, std::int64_t wire, bool discontinuity);
+  /// Time of packet `index`: needs an anchor after it, or `final` (end of
+  /// input) and two anchors to extrapolate. nullopt when not yet known.
+  std::optional<SlotTime> time_of(std::uint64_t index, bool final) const;
+  /// Drops anchors no longer needed for packets at or after `index`.
+  void forget_before(std::uint64_t index);
+  std::size_t anchors() const { return anchors_.size(); }
+  std::uint64_t discontinuities() const { return breaks_; }
+  /// Continuous time for a wire PTS seen near the first anchor (PTS and PCR closer than 2^32 ticks).
+  std::int64_t continuous_pts(std::int64_t pts_wire_90k, std::int64_t near_ticks, std::int64_t offset) const;
+
+ private:
+  struct Anchor {
+    std::uint64_t index;
+    std::int64_t ticks;
+    std::int64_t offset;
+  };
+  double rate_at(std::size_t i) const;  // ticks per packet of the interval starting at anchor i
+  std::deque<Anchor> anchors_;
+  Unwrapper unwrap_{kPcrWrap};
+  std::int64_t last_unwrapped_ = 0;
+  std::int64_t max_gap_;
+  std::uint64_t breaks_ = 0;
+  double last_rate_ = 0;
+};
+
+}  // namespace signts::ts::detail

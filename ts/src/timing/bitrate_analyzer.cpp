@@ -1,0 +1,397 @@
+// SPDX-License-Identifier: MIT
+// BitrateAnalyzer: see the READ ME FIRST block in signts/ts/bitrate.hpp.
+#include <algorithm>
+#include <array>
+#include <deque>
+
+#include "signts/ts/bitrate.hpp"
+
+namespace signts::ts {
+
+namespace {
+constexpr std::size_t kPrerollLimit = std::size_t{1} << 20;
+constexpr std::uint64_t kPatSectionsBeforeDecision = 5;  // PSI has repeated a few times by then
+constexpr double kBitsPerPacket = 188.0 * 8.0;
+
+double rate(std::uint64_t packets, std::int64_t ticks) {
+  return ticks <= 0 ? 0.0
+                    : static_cast<double>(packets) * kBitsPerPacket * kPcrHz / static_cast<double>(ticks);
+}
+
+struct PidAcc {
+  std::uint64_t packets = 0, timed = 0, cc_errors = 0, pcr_count = 0, windows = 0;
+  double min_bps = 0, max_bps = -1;
+  WindowRef max_window;
+  std::uint64_t over = 0;
+  std::optional<WindowRef> first_over;
+  bool seen = false;
+};
+
+struct Interval {
+  std::int64_t ticks = 0;
+  std::int64_t start_ticks = 0;  // on the concatenated timeline
+  std::uint64_t first_packet = 0;
+  std::vector<std::pair<std::uint16_t, std::uint32_t>> counts;
+};
+
+struct PreRecord {
+  std::uint64_t index;
+  std::int64_t pcr_wire;
+  std::uint16_t pid;
+  bool has_pcr;
+  bool discontinuity;
+};
+}  // namespace
+
+struct BitrateAnalyzer::Impl {
+  BitrateConfig cfg;
+  WindowSink sink;
+  ProgramMap psi;
+  ContinuityChecker cc;
+  std::array<PidAcc, kMaxPid + 1> acc{};
+  std::vector<std::uint16_t> seen;
+  std::uint64_t packets = 0;
+
+  std::optional<std::uint16_t> ref;
+  bool decided = false;
+  std::string reason;
+  std::vector<PreRecord> preroll;
+  std::array<std::uint64_t, kMaxPid + 1> preroll_pcrs{};
+
+  Unwrapper unwrap{kPcrWrap};
+  bool have_pcr = false;
+  std::int64_t last_pcr = 0, last_wire = 0;
+  std::array<std::uint32_t, kMaxPid + 1> cur{};
+  std::vector<std::uint16_t> touched;
+  std::uint64_t cur_first = 0;
+  std::int64_t timeline = 0;  // timed ticks so far
+  std::uint64_t pcr_count = 0, breaks = 0, wraps = 0, segments = 0, windows = 0;
+
+  std::deque<Interval> win;
+  std::int64_t win_ticks = 0;
+  std::array<std::uint64_t, kMaxPid + 1> win_counts{};
+  std::int64_t window_ticks = 0;
+
+  Interval tumble;  // counts merged into a dense map on emit
+  std::array<std::uint64_t, kMaxPid + 1> tumble_counts{};
+  std::vector<std::uint16_t> tumble_touched;
+
+  void count(std::uint16_t pid, std::uint64_t index);
+  void timing(const PreRecord& r);
+  void on_reference_pcr(const PreRecord& r);
+  void close_interval(std::int64_t ticks);
+  void segment_break();
+  void push_window(Interval iv);
+  void evaluate_window();
+  void add_tumble(const Interval& iv);
+  void emit_tumble();
+  void maybe_decide(bool force);
+  void decide(std::optional<std::uint16_t> pid, std::string why);
+  BitrateReport build();
+};
+
+BitrateAnalyzer::BitrateAnalyzer(BitrateConfig config, WindowSink sink) : impl_(std::make_unique<Impl>()) {
+  impl_->cfg = std::move(config);
+  impl_->sink = std::move(sink);
+  impl_->window_ticks = static_cast<std::int64_t>(impl_->cfg.window_s * kPcrHz);
+  if (impl_->cfg.pcr_pid) impl_->decide(impl_->cfg.pcr_pid, "given");
+}
+BitrateAnalyzer::~BitrateAnalyzer() = default;
+BitrateAnalyzer::BitrateAnalyzer(BitrateAnalyzer&&) noexcept = default;
+BitrateAnalyzer& BitrateAnalyzer::operator=(BitrateAnalyzer&&) noexcept = default;
+
+void BitrateAnalyzer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std::uint64_t index) {
+  Impl& m = *impl_;
+  ++m.packets;
+  PreRecord r{index, 0, raw_pid(bytes), false, false};
+  auto view = PacketView::parse(bytes);
+  if (view) {
+    if (m.cc.check(*view) == CcStatus::Error) ++m.acc[r.pid].cc_errors;
+    if (m.psi.feed(*view, index, CcStatus::Ok) && !m.decided) m.maybe_decide(false);
+    if (auto pcr = view->pcr()) {
+      r.has_pcr = true;
+      r.pcr_wire = pcr->ticks;
+      r.discontinuity = view->discontinuity_indicator();
+      ++m.acc[r.pid].pcr_count;
+    }
+  }
+  m.count(r.pid, index);
+  if (m.decided) return m.timing(r);
+  if (r.has_pcr) ++m.preroll_pcrs[r.pid];
+  m.preroll.push_back(r);
+  if (m.preroll.size() >= kPrerollLimit) m.maybe_decide(true);
+}
+
+void BitrateAnalyzer::Impl::count(std::uint16_t pid, std::uint64_t) {
+  PidAcc& a = acc[pid];
+  if (!a.seen) {
+    a.seen = true;
+    seen.push_back(pid);
+  }
+  ++a.packets;
+}
+
+void BitrateAnalyzer::Impl::maybe_decide(bool force) {
+  if (cfg.program) {
+    const PmtTable* pmt = psi.pmt(*cfg.program);
+    if (pmt != nullptr && pmt->pcr_pid != kNullPid)
+      return decide(pmt->pcr_pid, "PCR_PID of programme " + std::to_string(*cfg.program));
+    if (pmt == nullptr && !force) return;
+  } else {
+    const auto& pat = psi.pat();
+    if (!pat && !force) return;
+    bool all_seen = true;
+    if (pat)
+      for (const PatProgram& p : pat->programs)
+        all_seen &= p.program_number == 0 || psi.pmt(p.program_number);
+    if (!all_seen && !force && psi.stats().pat_sections < kPatSectionsBeforeDecision) return;
+    if (pat)
+      for (const PatProgram& p : pat->programs)
+        if (const PmtTable* pmt = psi.pmt(p.program_number); pmt != nullptr && pmt->pcr_pid != kNullPid)
+          return decide(pmt->pcr_pid, "PCR_PID of programme " + std::to_string(p.program_number));
+  }
+  std::uint16_t best = kNullPid;
+  for (std::uint16_t pid = 0; pid < kMaxPid; ++pid)
+    if (preroll_pcrs[pid] > (best == kNullPid ? 0 : preroll_pcrs[best])) best = pid;
+  if (best != kNullPid)
+    return decide(best, "the PID with most PCRs (no programme declares a usable PCR_PID)");
+  if (force) decide(std::nullopt, "no PCR seen");
+}
+
+void BitrateAnalyzer::Impl::decide(std::optional<std::uint16_t> pid, std::string why) {
+  decided = true;
+  ref = pid;
+  reason = std::move(why);
+  std::vector<PreRecord> replay;
+  replay.swap(preroll);
+  for (const PreRecord& r : replay) timing(r);
+}
+
+// Per packet once the reference is known: a reference PCR closes the
+// interval before it, then the packet counts in the interval it opens.
+void BitrateAnalyzer::Impl::timing(const PreRecord& r) {
+  if (ref && r.pid == *ref && r.has_pcr) on_reference_pcr(r);
+  if (!have_pcr) return;  // before the first reference PCR: untimed
+  if (cur[r.pid]++ == 0) touched.push_back(r.pid);
+}
+
+void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
+  ++pcr_count;
+  const std::int64_t unwrapped = unwrap.unwrap(r.pcr_wire);
+  const std::int64_t delta = unwrapped - last_pcr;
+  const bool jump = delta <= 0 || static_cast<double>(delta) > cfg.max_pcr_gap_s * kPcrHz;
+  if (!have_pcr) {
+    have_pcr = true;
+    ++segments;
+  } else if (r.discontinuity || jump) {  // a new segment starts at this PCR
+    segment_break();
+    unwrap.reset();
+    last_pcr = unwrap.unwrap(r.pcr_wire);
+    last_wire = r.pcr_wire;
+    cur_first = r.index;
+    return;
+  } else {
+    if (r.pcr_wire < last_wire) ++wraps;  // small forward step across 2^33 x 300
+    close_interval(delta);
+  }
+  last_pcr = unwrapped;
+  last_wire = r.pcr_wire;
+  cur_first = r.index;
+}
+
+void BitrateAnalyzer::Impl::close_interval(std::int64_t ticks) {
+  Interval iv;
+  iv.ticks = ticks;
+  iv.start_ticks = timeline;
+  iv.first_packet = cur_first;
+  iv.counts.reserve(touched.size());
+  for (std::uint16_t pid : touched) {
+    iv.counts.emplace_back(pid, cur[pid]);
+    acc[pid].timed += cur[pid];
+    cur[pid] = 0;
+  }
+  touched.clear();
+  timeline += ticks;
+  add_tumble(iv);
+  push_window(std::move(iv));
+}
+
+void BitrateAnalyzer::Impl::segment_break() {
+  ++breaks;
+  ++segments;
+  for (std::uint16_t pid : touched) cur[pid] = 0;  // the interval across the break has no time
+  touched.clear();
+  win.clear();
+  win_counts.fill(0);
+  win_ticks = 0;
+  emit_tumble();
+}
+
+void BitrateAnalyzer::Impl::push_window(Interval iv) {
+  win_ticks += iv.ticks;
+  for (const auto& [pid, n] : iv.counts) win_counts[pid] += n;
+  win.push_back(std::move(iv));
+  while (win.size() > 1 && win_ticks - win.front().ticks >= window_ticks) {
+    win_ticks -= win.front().ticks;
+    for (const auto& [pid, n] : win.front().counts) win_counts[pid] -= n;
+    win.pop_front();
+  }
+  if (win_ticks >= window_ticks) evaluate_window();
+}
+
+void BitrateAnalyzer::Impl::evaluate_window() {
+  ++windows;
+  WindowRef w{static_cast<double>(win.front().start_ticks) / kPcrHz,
+              static_cast<double>(win.back().start_ticks + win.back().ticks) / kPcrHz,
+              win.front().first_packet, 0};
+  for (std::uint16_t pid : seen) {
+    PidAcc& a = acc[pid];
+    w.bps = rate(win_counts[pid], win_ticks);
+    ++a.windows;
+    if (a.max_bps < 0 || w.bps < a.min_bps) a.min_bps = w.bps;
+    if (w.bps > a.max_bps) {
+      a.max_bps = w.bps;
+      a.max_window = w;
+    }
+    for (const Budget& b : cfg.budgets) {
+      const bool applies = b.motion ? psi.kind(pid) == PidKind::Motion : b.pid == pid;
+      if (!applies || w.bps <= b.bps) continue;
+      ++a.over;
+      if (!a.first_over) a.first_over = w;
+    }
+  }
+}
+
+void BitrateAnalyzer::Impl::add_tumble(const Interval& iv) {
+  if (tumble.ticks == 0) {
+    tumble.start_ticks = iv.start_ticks;
+    tumble.first_packet = iv.first_packet;
+  }
+  tumble.ticks += iv.ticks;
+  for (const auto& [pid, n] : iv.counts) {
+    if (tumble_counts[pid] == 0) tumble_touched.push_back(pid);
+    tumble_counts[pid] += n;
+  }
+  if (tumble.ticks >= window_ticks) emit_tumble();
+}
+
+void BitrateAnalyzer::Impl::emit_tumble() {
+  if (tumble.ticks > 0 && sink) {
+    WindowSample s;
+    s.span =
+        WindowRef{static_cast<double>(tumble.start_ticks) / kPcrHz,
+                  static_cast<double>(tumble.start_ticks + tumble.ticks) / kPcrHz, tumble.first_packet, 0};
+    std::sort(tumble_touched.begin(), tumble_touched.end());
+    std::uint64_t total = 0;
+    for (std::uint16_t pid : tumble_touched) {
+      s.pid_bps.emplace_back(pid, rate(tumble_counts[pid], tumble.ticks));
+      total += tumble_counts[pid];
+    }
+    s.span.bps = rate(total, tumble.ticks);
+    sink(s);
+  }
+  for (std::uint16_t pid : tumble_touched) tumble_counts[pid] = 0;
+  tumble_touched.clear();
+  tumble = Interval{};
+}
+
+BitrateReport BitrateAnalyzer::Impl::build() {
+  BitrateReport rep;
+  rep.packets = packets;
+  rep.window_s = cfg.window_s;
+  rep.pcr_pid = ref.value_or(kNullPid);
+  rep.program = ref ? psi.program_of(*ref) : 0;
+  rep.pcr_pid_reason = reason;
+  rep.pcr_count = pcr_count;
+  rep.pcr_discontinuities = breaks;
+  rep.pcr_wraps = wraps;
+  rep.segments = segments;
+  rep.windows = windows;
+  std::uint64_t timed_total = 0;
+  for (std::uint16_t pid : seen) timed_total += acc[pid].timed;
+  if (timeline > 0) {
+    rep.time_base = TimeBase::Pcr;
+    rep.duration_s = static_cast<double>(timeline) / kPcrHz;
+    rep.ts_bps = rate(timed_total, timeline);
+  } else if (cfg.assumed_ts_bps) {
+    rep.time_base = TimeBase::AssumedRate;
+    rep.ts_bps = *cfg.assumed_ts_bps;
+    rep.duration_s = static_cast<double>(packets) * kBitsPerPacket / *cfg.assumed_ts_bps;
+  }
+  std::sort(seen.begin(), seen.end());
+  for (std::uint16_t pid : seen) {
+    const PidAcc& a = acc[pid];
+    PidStats p;
+    p.pid = pid;
+    p.kind = psi.kind(pid);
+    p.program = psi.program_of(pid);
+    p.packets = a.packets;
+    p.timed_packets = a.timed;
+    p.share = packets ? static_cast<double>(a.packets) / static_cast<double>(packets) : 0;
+    p.cc_errors = a.cc_errors;
+    p.pcr_count = a.pcr_count;
+    if (rep.time_base == TimeBase::Pcr) p.avg_bps = rate(a.timed, timeline);
+    if (rep.time_base == TimeBase::AssumedRate) p.avg_bps = p.share * rep.ts_bps;
+    const bool windowed = windows > 0 && a.max_bps >= 0;
+    p.min_bps = !windowed ? p.avg_bps : a.windows < windows ? 0.0 : a.min_bps;
+    p.max_bps = windowed ? a.max_bps : p.avg_bps;
+    p.max_window = windowed ? a.max_window : WindowRef{0, rep.duration_s, 0, p.avg_bps};
+    p.windows_over_budget = a.over;
+    p.first_over_budget = a.first_over;
+    rep.pids.push_back(p);
+  }
+  if (const PidStats* n = rep.find(kNullPid)) {
+    rep.null_bps = n->avg_bps;
+    rep.null_share = n->share;
+  }
+  return rep;
+}
+
+BitrateReport BitrateAnalyzer::report() {
+  if (!impl_->decided) impl_->maybe_decide(true);
+  impl_->emit_tumble();
+  return impl_->build();
+}
+
+const PidStats* BitrateReport::find(std::uint16_t pid) const {
+  for (const PidStats& p : pids)
+    if (p.pid == pid) return &p;
+  return nullptr;
+}
+
+Result<void> BitrateConfig::validate() const {
+  if (!(window_s >= 0.01 && window_s <= 3600))
+    return core::Error(core::ErrorCode::InvalidConfig, "window must be between 0.01 s and 3600 s");
+  if (!(max_pcr_gap_s > 0))
+    return core::Error(core::ErrorCode::InvalidConfig, "max PCR gap must be positive");
+  if (assumed_ts_bps && !(*assumed_ts_bps > 0))
+    return core::Error(core::ErrorCode::InvalidConfig, "assumed TS rate must be positive");
+  return {};
+}
+
+Result<BitrateReport> analyze_bitrate(PacketReader& reader, const BitrateConfig& config, WindowSink sink) {
+  SIGNTS_RETURN_IF_ERROR(config.validate());
+  BitrateAnalyzer a(config, std::move(sink));
+  for (;;) {
+    SIGNTS_ASSIGN_OR_RETURN(const RawPacket* p, reader.next());
+    if (p == nullptr) break;
+    a.feed(p->packet(), p->index);
+  }
+  BitrateReport r = a.report();
+  r.reader = reader.stats();
+  return r;
+}
+
+std::string_view to_string(TimeBase t) {
+  switch (t) {
+    case TimeBase::Pcr:
+      return "pcr";
+    case TimeBase::AssumedRate:
+      return "assumed_ts_rate";
+    case TimeBase::None:
+      return "none";
+  }
+  return "none";
+}
+
+}  // namespace signts::ts

@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: MIT
+#include "signts/ts/packet_reader.hpp"
+
+#include <cerrno>
+#include <cstring>
+
+namespace signts::ts {
+
+namespace {
+constexpr std::size_t kBufferSize = std::size_t{1} << 20;
+constexpr std::size_t kDetectBytes = 64 * 1024;
+constexpr int kDetectRun = 5;  // sync bytes in a row that prove a format
+constexpr int kResyncRun = 3;  // sync bytes in a row that end a resync
+constexpr PacketFormat kCandidates[] = {kFormat188, kFormat204, kFormat192};
+
+// Number of sync bytes in a row at record spacing from `first` (record start),
+// up to `want`; stops at the first miss or the end of data.
+int sync_run(std::span<const std::uint8_t> d, std::size_t first, PacketFormat f, int want) {
+  int n = 0;
+  for (std::size_t rec = first; n < want; rec += f.record_size, ++n)
+    if (rec + f.record_size > d.size() || d[rec + f.prefix] != kSyncByte) break;
+  return n;
+}
+
+// Complete records that fit in `d` from `first`.
+int records_available(std::span<const std::uint8_t> d, std::size_t first, PacketFormat f) {
+  return first + f.record_size > d.size() ? 0 : static_cast<int>((d.size() - first) / f.record_size);
+}
+// Once a format is proven at `proven`, packets before it (ahead of a damaged
+// one) count too: the first offset where kResyncRun syncs follow.
+std::size_t first_record(std::span<const std::uint8_t> d, std::size_t proven, PacketFormat f) {
+  for (std::size_t o = 0; o < proven; ++o) {
+    if (d[o + f.prefix] != kSyncByte) continue;
+    const int want = std::min(kResyncRun, records_available(d, o, f));
+    if (want > 0 && sync_run(d, o, f, want) == want) return o;
+  }
+  return proven;
+}
+}  // namespace
+
+Result<DetectedFormat> detect_packet_format(std::span<const std::uint8_t> head) {
+  const std::size_t limit = std::min(head.size(), kDetectBytes);
+  for (std::size_t start = 0; start < limit; ++start) {
+    for (const PacketFormat f : kCandidates) {
+      const std::size_t sync_at = start + f.prefix;
+      if (sync_at >= head.size() || head[sync_at] != kSyncByte) continue;
+      const int avail = records_available(head, start, f);
+      if (avail == 0) continue;
+      const int want = std::min(kDetectRun, avail);
+      if (sync_run(head, start, f, want) != want || (want < 2 && head.size() != f.record_size)) continue;
+      return DetectedFormat{f, first_record(head, start, f)};
+    }
+  }
+  return Error(ErrorCode::NotTransportStream,
+               "not a transport stream: no run of sync bytes (0x47) at 188, 192 or 204-byte spacing");
+}
+
+Result<std::size_t> MemorySource::read(std::span<std::uint8_t> out) {
+  const std::size_t n = std::min(out.size(), data_.size() - pos_);
+  std::memcpy(out.data(), data_.data() + pos_, n);
+  pos_ += n;
+  return n;
+}
+
+Result<std::unique_ptr<FileSource>> FileSource::open(const std::string& path) {
+  std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
+  if (f == nullptr) {
+    Error e(ErrorCode::Io, std::string("cannot open: ") + std::strerror(errno));
+    e.file = path;
+    return e;
+  }
+  return std::unique_ptr<FileSource>(new FileSource(f, path));
+}
+
+FileSource::~FileSource() {
+  if (f_ != nullptr && f_ != stdin) std::fclose(f_);
+}
+
+Result<std::size_t> FileSource::read(std::span<std::uint8_t> out) {
+  const std::size_t n = std::fread(out.data(), 1, out.size(), f_);
+  if (n == 0 && std::ferror(f_) != 0) {
+    Error e(ErrorCode::Io, std::string("read failed: ") + std::strerror(errno));
+    e.file = path_;
+    return e;
+  }
+  return n;
+}
+
+Result<PacketReader> PacketReader::open(ByteSource& source) {
+  PacketReader r(source);
+  r.buf_.resize(kBufferSize);
+  SIGNTS_RETURN_IF_ERROR(r.fill(kDetectBytes));
+  SIGNTS_ASSIGN_OR_RETURN(const DetectedFormat d,
+                          detect_packet_format(std::span<const std::uint8_t>(r.buf_.data(), r.end_)));
+  r.format_ = d.format;
+  r.pos_ = d.first_record;
+  r.stats_.bytes_skipped = d.first_record;
+  return r;
+}
+
+Result<PacketReader> PacketReader::open(ByteSource& source, PacketFormat format) {
+  PacketReader r(source);
+  r.buf_.resize(kBufferSize);
+  r.format_ = format;
+  return r;
+}
+
+Result<bool> PacketReader::fill(std::size_t want) {
+  if (end_ - pos_ >= want) return true;
+  if (pos_ > 0) {  // compact: keep the unread tail at the front
+    std::memmove(buf_.data(), buf_.data() + pos_, end_ - pos_);
+    buf_base_ += pos_;
+    end_ -= pos_;
+    pos_ = 0;
+  }
+  while (!eof_ && end_ < want) {
+    SIGNTS_ASSIGN_OR_RETURN(const std::size_t n,
+                            source_->read(std::span<std::uint8_t>(buf_.data() + end_, buf_.size() - end_)));
+    if (n == 0) eof_ = true;
+    end_ += n;
+  }
+  return end_ - pos_ >= want;
+}
+
+bool PacketReader::sync_at(std::size_t pos, int count) const {
+  const std::span<const std::uint8_t> d(buf_.data(), end_);
+  const int avail = records_available(d, pos, format_);
+  const int want = std::min(count, avail);
+  return want > 0 && sync_run(d, pos, format_, want) == want;
+}
+
+Result<bool> PacketReader::resync() {
+  const std::size_t rs = format_.record_size;
+  ++stats_.sync_losses;
+  for (;;) {
+    SIGNTS_ASSIGN_OR_RETURN(const bool more, fill(rs * kResyncRun));
+    (void)more;
+    const std::size_t last = end_ >= rs ? end_ - rs : 0;  // last start holding a whole record
+    for (std::size_t q = pos_ + 1; q <= last; ++q) {
+      if (buf_[q + format_.prefix] == kSyncByte && sync_at(q, kResyncRun)) {
+        stats_.bytes_skipped += q - pos_;
+        pos_ = q;
+        return true;
+      }
+    }
+    if (eof_) {
+      stats_.bytes_skipped += end_ - pos_;
+      pos_ = end_;
+      return false;
+    }
+    const std::size_t keep_from = last > pos_ ? last : pos_;  // rescan the unchecked tail after refill
+    stats_.bytes_skipped += keep_from - pos_;
+    pos_ = keep_from;
+  }
+}
+
+Result<const RawPacket*> PacketReader::next() {
+  const std::size_t rs = format_.record_size;
+  SIGNTS_ASSIGN_OR_RETURN(bool have, fill(rs));
+  if (!have) {
+    stats_.trailing_bytes += end_ - pos_;
+    pos_ = end_;
+    return static_cast<const RawPacket*>(nullptr);
+  }
+  if (buf_[pos_ + format_.prefix] != kSyncByte) {
+    SIGNTS_ASSIGN_OR_RETURN(const bool found, resync());
+    if (!found) return static_cast<const RawPacket*>(nullptr);
+    SIGNTS_ASSIGN_OR_RETURN(have, fill(rs));
+    if (!have) return static_cast<const RawPacket*>(nullptr);
+  }
+  current_.record = std::span<const std::uint8_t>(buf_.data() + pos_, rs);
+  current_.data = buf_.data() + pos_ + format_.prefix;
+  current_.byte_offset = buf_base_ + pos_ + format_.prefix;
+  pos_ += rs;
+  current_.index = packets_++;
+  return static_cast<const RawPacket*>(&current_);
+}
+
+}  // namespace signts::ts
