@@ -11,6 +11,7 @@ add_library(signts_codec
   src/rotation.cpp
   src/skeleton.cpp
   src/stream.cpp
+  src/stream_decoder.cpp
   src/v1/v1_codec.cpp
   src/v1/v1_frame.cpp
   # more codec sources are listed below by their owners

@@ -28,7 +28,7 @@ step "inject into a constant-rate broadcast TS (samples/broadcast_cbr.ts), repla
 "$signts" mux samples/broadcast_cbr.ts --motion "$out/essen.sgn" -o "$out/broadcast_signed.ts" --json > "$out/mux.json"
 python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print({k: j[k] for k in j if k in ('pid','program','pes_count','nulls_replaced','packets_written')})" "$out/mux.json"
 if command -v ffprobe >/dev/null; then
-  ffprobe -v error -show_entries stream=index,codec_type,codec_name,id -of compact "$out/broadcast_signed.ts"
+  ffprobe -v error -show_entries stream=index,codec_type,codec_name,id -of compact "$out/broadcast_signed.ts" | grep "^stream" | sort -u
 fi
 
 step "verify every PID's budget (signing: 200 kbit/s)"

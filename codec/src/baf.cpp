@@ -218,11 +218,20 @@ core::Result<std::uint8_t> parse_valid_flags(const LineReader& r, std::size_t i)
 core::Result<void> parse_frames(LineReader& r, Clip& clip) {
   while (r.next()) {
     if (r.tokens()[0].text != "frame") return r.error_at(0, "expected 'frame', found " + quoted(r.tokens()[0].text));
-    if (r.tokens().size() != 3) return r.error_at(std::min<std::size_t>(r.tokens().size(), 3), "'frame' line takes an index and validity flags");
+    if (r.tokens().size() != 3 && r.tokens().size() != 4)
+      return r.error_at(std::min<std::size_t>(r.tokens().size(), 4), "'frame' line takes an index, validity flags and an optional PTS");
     SIGNTS_ASSIGN_OR_RETURN(auto index, parse_uint(r, 1, "the frame index"));
     if (index != clip.frames.size()) return r.error_at(1, "expected frame index " + std::to_string(clip.frames.size()));
     Frame f;
     SIGNTS_ASSIGN_OR_RETURN(f.valid, parse_valid_flags(r, 2));
+    if (r.tokens().size() == 4) {
+      const auto t = r.tokens()[3].text;
+      std::int64_t pts = 0;
+      const auto res = std::from_chars(t.data(), t.data() + t.size(), pts);
+      if (res.ec != std::errc() || res.ptr != t.data() + t.size() || pts < 0)
+        return r.error_at(3, "expected a PTS (90 kHz ticks, >= 0), found " + quoted(t));
+      f.pts_90k = pts;
+    }
     f.bones.resize(clip.skeleton.bones.size());
     for (auto& bone : f.bones) {
       if (!r.next()) return Error(ErrorCode::Truncated, "file ends inside frame " + std::to_string(index),
@@ -306,6 +315,7 @@ std::string baf_frame(std::size_t index, const Frame& frame) {
   static constexpr char kLetters[kGroupCount] = {'B', 'F', 'L', 'R'};
   std::string out = "frame " + std::to_string(index) + " ";
   for (std::size_t g = 0; g < kGroupCount; ++g) out += ((frame.valid >> g) & 1u) ? kLetters[g] : '-';
+  if (frame.pts_90k) out += " " + std::to_string(*frame.pts_90k);
   out += '\n';
   for (const auto& b : frame.bones) append_bone(out, b);
   return out;

@@ -7,6 +7,7 @@ signts_add_test_binary(signts_codec_tests
   quantize_test.cpp
   rotation_test.cpp
   skeleton_test.cpp
+  stream_decoder_test.cpp
   stream_test.cpp
   v1_test.cpp
   v2_codec_test.cpp

@@ -115,3 +115,19 @@ TEST(Baf, ErrorNamesFileLineAndColumn) {
   EXPECT_EQ(r.error().where.column, 7u);
   EXPECT_EQ(r.error().in_file("c.baf").message().substr(0, 6), "c.baf:");
 }
+
+TEST(Baf, KeepsTheOptionalPtsOfEachFrame) {
+  Clip c = small_clip(0.12);
+  c.frames[0].pts_90k = 900000;
+  c.frames[1].pts_90k = 8589934592LL + 3600;  // past the 33-bit wrap: unwrapped
+  auto back = parse_baf(format_baf(c));
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(back->frames[0].pts_90k, 900000);
+  EXPECT_EQ(back->frames[1].pts_90k, 8589934592LL + 3600);
+  EXPECT_FALSE(back->frames[2].pts_90k.has_value());
+  std::string s = format_baf(c);
+  s.replace(s.find("frame 0 BFLR 900000"), 19, "frame 0 BFLR -5");
+  auto bad = parse_baf(s);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().detail.find("expected a PTS"), std::string::npos);
+}

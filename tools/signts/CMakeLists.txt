@@ -1,26 +1,33 @@
 # SPDX-License-Identifier: MIT
-add_executable(signts
-  main.cpp
+# Two executables (docs/design/decisions/0007-render-executable.md):
+#   signts         every command but render; links no OpenGL or FFmpeg, so it starts fast
+#   signts-render  the renderer (OSMesa, libavcodec); `signts render` and
+#                  `signts demux --render` run it from beside the signts binary
+add_library(signts_commands STATIC
   codec_options.cpp
   info_describe.cpp
+  sibling.cpp
   cmd_generate.cpp
   cmd_encode.cpp
   cmd_decode.cpp
   cmd_eval.cpp
   cmd_info.cpp
-  # more command files are listed below by their owners (keep one line each)
   cmd_mux.cpp
   cmd_demux.cpp
   cmd_bitrate.cpp
-  cmd_render.cpp
   cmd_export.cpp
   cmd_import.cpp
   cmd_train.cpp
+  # more command files are listed below by their owners (keep one line each)
 )
-target_include_directories(signts PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(signts PRIVATE signts::codec signts_tools_common
-  # more libraries are listed below by their owners
-  signts::ts
-  signts::render
-  signts::import
-  $<BUILD_INTERFACE:signts_warnings>)
+target_include_directories(signts_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(signts_commands PUBLIC signts::codec signts::ts signts::import signts_tools_common
+  PRIVATE $<BUILD_INTERFACE:signts_warnings>)
+
+add_executable(signts main.cpp)
+target_link_libraries(signts PRIVATE signts_commands $<BUILD_INTERFACE:signts_warnings>)
+
+add_executable(signts-render render_main.cpp cmd_render.cpp)
+target_link_libraries(signts-render PRIVATE signts_commands signts::render $<BUILD_INTERFACE:signts_warnings>)
+# Building signts builds its sibling too, so `signts render` always finds it.
+add_dependencies(signts signts-render)

@@ -5,58 +5,62 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
+#include "sibling.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/codec/codec.hpp"
+#include "signts/codec/stream_decoder.hpp"
 #include "signts/core/file.hpp"
 #include "signts/ts/demux.hpp"
 
 namespace signts::tools {
 
 namespace {
-// Keeps stream units from the first stream header on (a receiver cannot
-// decode before one), as .sgn bytes: written straight to --es, or kept for
-// decoding into a BAF clip.
+// Streams what the demuxer yields: the stream units from the first stream header
+// on go straight to --es (a receiver cannot decode before one), and are decoded
+// on the fly into BAF frames that keep their PTS. Constant memory; damaged
+// access units are dropped and counted, not fatal.
 struct Collector {
   core::AtomicFile* es = nullptr;
-  std::vector<std::uint8_t> sgn;
-  bool keep = false;
-  bool seen_header = false;
-  std::size_t skipped_before_header = 0, bad_units = 0, headers = 0, access_units = 0;
+  core::AtomicFile* baf = nullptr;
+  codec::StreamDecoder decoder;
+  std::vector<codec::Frame> frames;  // frames of the current unit only
+  std::size_t frames_written = 0;
+  bool header_written = false;
 
   core::Result<void> take(ts::DemuxedUnit&& u) {
-    auto units = codec::split_units(u.payload);
-    if (!units || units->empty()) {
-      ++bad_units;
-      return {};
-    }
-    for (const codec::Unit& unit : *units) {
-      if (unit.type == codec::UnitType::StreamHeader) {
-        seen_header = true;
-        ++headers;
-      } else if (seen_header) {
-        ++access_units;
-      }
-    }
-    if (!seen_header) {
-      ++skipped_before_header;
-      return {};
-    }
+    frames.clear();
+    decoder.push(u.payload, u.pts.ticks, frames);
+    if (decoder.header() == nullptr) return {};  // still waiting for a stream header
     if (es != nullptr) SIGNTS_RETURN_IF_ERROR(es->write(u.payload));
-    if (keep) sgn.insert(sgn.end(), u.payload.begin(), u.payload.end());
+    if (baf == nullptr || frames.empty()) return {};
+    if (!header_written) {
+      SIGNTS_RETURN_IF_ERROR(baf->write(codec::baf_header(clip_header(*decoder.header()))));
+      header_written = true;
+    }
+    for (const auto& f : frames) SIGNTS_RETURN_IF_ERROR(baf->write(codec::baf_frame(frames_written++, f)));
     return {};
+  }
+
+  static codec::Clip clip_header(const codec::StreamHeader& h) {
+    codec::DecodedStream d;
+    d.header = h;
+    codec::Clip c = codec::clip_from_stream(d);
+    c.set_meta("source", "signts demux (" + codec::codec_name(h.codec) + " stream)");
+    return c;
   }
 };
 
-Json report(const ts::DemuxStats& s, const Collector& c, std::size_t frames) {
+Json report(const ts::DemuxStats& s, const Collector& c) {
+  const codec::StreamDecoderStats& d = c.decoder.stats();
   Json j = json_report("demux");
   j["pid"] = s.pid ? Json(*s.pid) : Json(nullptr);
   j["program"] = s.program;
   j["packets"] = s.packets_in;
   j["pid_packets"] = s.pid_packets;
   j["pes_count"] = s.units;
-  j["stream_headers"] = c.headers;
-  j["access_units"] = c.access_units;
-  j["frames"] = frames;
+  j["stream_headers"] = d.headers;
+  j["access_units"] = d.access_units;
+  j["frames"] = d.frames;
   j["first_pts"] = s.first_pts ? Json(s.first_pts->ticks) : Json(nullptr);
   j["last_pts"] = s.last_pts ? Json(s.last_pts->ticks) : Json(nullptr);
   j["errors"] = Json{{"pes_dropped", s.pes_dropped},
@@ -64,80 +68,97 @@ Json report(const ts::DemuxStats& s, const Collector& c, std::size_t frames) {
                      {"transport_errors", s.transport_errors},
                      {"scrambled", s.scrambled},
                      {"missing_pts", s.missing_pts},
-                     {"bad_units", c.bad_units},
-                     {"skipped_before_header", c.skipped_before_header},
+                     {"damaged_units", d.damaged_units + d.bad_framing + d.bad_headers},
+                     {"skipped_before_header", d.skipped_before_header},
                      {"sync_losses", s.reader.sync_losses}};
   j["pts_wraps"] = s.pts_wraps;
   return j;
 }
 
 void summary(const ts::DemuxStats& s, const Collector& c) {
-  if (s.pes_dropped + s.cc_errors + s.transport_errors + c.bad_units + c.skipped_before_header == 0) return;
+  const codec::StreamDecoderStats& d = c.decoder.stats();
+  const std::size_t damaged = d.damaged_units + d.bad_framing + d.bad_headers;
+  if (s.pes_dropped + s.cc_errors + s.transport_errors + damaged + d.skipped_before_header == 0) return;
   std::fprintf(stderr,
-               "signts demux: warning: %llu damaged units dropped, %llu CC errors, %llu transport errors, "
-               "%zu units before the first stream header skipped\n",
-               static_cast<unsigned long long>(s.pes_dropped + c.bad_units),
-               static_cast<unsigned long long>(s.cc_errors),
-               static_cast<unsigned long long>(s.transport_errors), c.skipped_before_header);
+               "signts demux: warning: %llu damaged PES and %zu undecodable units dropped, %llu CC errors, "
+               "%llu transport errors, %zu units before the first stream header skipped%s%s\n",
+               static_cast<unsigned long long>(s.pes_dropped), damaged, static_cast<unsigned long long>(s.cc_errors),
+               static_cast<unsigned long long>(s.transport_errors), d.skipped_before_header,
+               d.first_problem.empty() ? "" : "; first: ", d.first_problem.c_str());
+}
+}  // namespace
+
+namespace {
+int render_from_ts(const std::string& in, const std::string& out, const ts::DemuxStats& stats, int verbosity) {
+  std::vector<std::string> a = {in, "-o", out};
+  if (stats.pid) a.insert(a.end(), {"--pid", std::to_string(*stats.pid)});
+  if (verbosity < 0) a.push_back("-q");
+  const int rc = run_sibling("signts-render", a);
+  return rc == kExitOk ? rc : fail("demux", "rendering " + out + " failed (signts-render exit " + std::to_string(rc) + ")", rc);
+}
+
+std::optional<std::uint16_t> parse_u16_option(const ArgParser& args, const char* name, long lo, long hi, int& error) {
+  auto v = args.get(name);
+  if (!v) return std::nullopt;
+  auto p = parse_int(*v);
+  if (!p || *p < lo || *p > hi) {
+    error = fail("demux", std::string("--") + name + " must be " + std::to_string(lo) + ".." + std::to_string(hi), kExitUsage);
+    return std::nullopt;
+  }
+  return static_cast<std::uint16_t>(*p);
+}
+
+core::Result<std::optional<core::AtomicFile>> open_output(const std::optional<std::string>& path) {
+  if (!path) return std::optional<core::AtomicFile>();
+  SIGNTS_ASSIGN_OR_RETURN(auto f, core::AtomicFile::create(*path));
+  return std::optional<core::AtomicFile>(std::move(f));
 }
 }  // namespace
 
 int cmd_demux(int argc, char** argv) {
-  ArgParser args("demux", "IN.ts (-o CLIP.baf | --es STREAM.sgn)",
+  ArgParser args("demux", "IN.ts (-o CLIP.baf | --es STREAM.sgn | --render OUT.mp4)",
                  "Extract the motion stream from a transport stream.");
-  args.option("output", 'o', "FILE", "decoded motion clip (BAF)")
+  args.option("output", 'o', "FILE", "decoded motion clip (BAF; every frame keeps its PTS)")
       .option("es", 0, "FILE", "the motion stream as carried (.sgn)")
+      .option("render", 0, "FILE", "also render the signer, timed by the PTS (.mp4 or frames/%05d.png)")
       .option("pid", 0, "PID", "motion PID (default: found by its 'SGNT' registration descriptor)")
       .option("program", 0, "N", "look only in this programme")
       .flag("json", 0, "print a JSON report on stdout")
-      .epilog("Example:\n  signts demux out.ts -o clip.baf");
+      .epilog("Example:\n  signts demux out.ts -o clip.baf --render signer.mp4");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
   if (args.positionals().size() != 1) return fail("demux", "give exactly one input TS", kExitUsage);
   const std::string in = args.positionals()[0];
-  const auto baf = args.get("output"), es = args.get("es");
-  if (!baf && !es) return fail("demux", "give -o CLIP.baf or --es STREAM.sgn", kExitUsage);
+  const auto baf = args.get("output"), es = args.get("es"), render = args.get("render");
+  if (!baf && !es && !render) return fail("demux", "give -o CLIP.baf, --es STREAM.sgn or --render OUT.mp4", kExitUsage);
   ts::DemuxConfig cfg;
-  if (auto v = args.get("pid")) {
-    auto p = parse_int(*v);
-    if (!p || *p < 0 || *p > 0x1FFF) return fail("demux", "--pid must be 0..0x1FFF", kExitUsage);
-    cfg.pid = static_cast<std::uint16_t>(*p);
-  }
-  if (auto v = args.get("program")) {
-    auto p = parse_int(*v);
-    if (!p || *p < 1 || *p > 0xFFFF) return fail("demux", "--program must be 1..65535", kExitUsage);
-    cfg.program = static_cast<std::uint16_t>(*p);
-  }
+  int bad = kExitOk;
+  cfg.pid = parse_u16_option(args, "pid", 0, 0x1FFF, bad);
+  cfg.program = parse_u16_option(args, "program", 1, 0xFFFF, bad);
+  if (bad != kExitOk) return bad;
   auto src = ts::FileSource::open(in);
   if (!src) return fail("demux", src.error(), kExitBadInput);
   auto reader = ts::PacketReader::open(**src);
   if (!reader) return fail("demux", reader.error().in_file(in), kExitBadInput);
-  std::optional<core::AtomicFile> es_file;
-  if (es) {
-    auto f = core::AtomicFile::create(*es);
-    if (!f) return fail("demux", f.error(), kExitOutput);
-    es_file.emplace(std::move(*f));
-  }
+  auto es_file = open_output(es);
+  if (!es_file) return fail("demux", es_file.error(), kExitOutput);
+  auto baf_file = open_output(baf);
+  if (!baf_file) return fail("demux", baf_file.error(), kExitOutput);
   Collector c;
-  c.es = es_file ? &*es_file : nullptr;
-  c.keep = baf.has_value();
+  c.es = *es_file ? &**es_file : nullptr;
+  c.baf = *baf_file ? &**baf_file : nullptr;
   auto stats = ts::demux_motion(*reader, cfg, [&](ts::DemuxedUnit&& u) { return c.take(std::move(u)); });
   if (!stats)
     return fail("demux", stats.error().in_file(in),
                 stats.error().code == core::ErrorCode::Io ? kExitOutput : kExitBadInput);
-  if (!c.seen_header)
-    return fail("demux", in + ": no stream header in the motion PID: nothing to decode", kExitBadInput);
-  std::size_t frames = 0;
-  if (baf) {
-    auto decoded = codec::decode_stream(c.sgn);
-    if (!decoded) return fail("demux", decoded.error().in_file(in), kExitBadInput);
-    frames = decoded->frames.size();
-    if (auto r = codec::write_baf(*baf, codec::clip_from_stream(*decoded)); !r)
-      return fail("demux", r.error(), kExitOutput);
-  }
-  if (es_file)
-    if (auto r = es_file->commit(); !r) return fail("demux", r.error(), kExitOutput);
+  if (c.decoder.header() == nullptr)
+    return fail("demux", in + ": no usable stream header in the motion PID: nothing to decode", kExitBadInput);
+  if (c.baf && !c.header_written) return fail("demux", in + ": no access unit could be decoded", kExitBadInput);
+  for (auto* f : {c.es, c.baf})
+    if (f != nullptr)
+      if (auto r = f->commit(); !r) return fail("demux", r.error(), kExitOutput);
   if (args.verbosity() >= 0) summary(*stats, c);
-  if (args.has("json")) print_json(report(*stats, c, frames));
+  if (args.has("json")) print_json(report(*stats, c));
+  if (render) return render_from_ts(in, *render, *stats, args.verbosity());
   return kExitOk;
 }
 

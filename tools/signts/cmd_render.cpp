@@ -12,6 +12,9 @@
 #include "json_out.hpp"
 #include "progress.hpp"
 #include "signts/codec/baf.hpp"
+#include "signts/codec/stream_decoder.hpp"
+#include "signts/ts/demux.hpp"
+#include "signts/ts/packet_reader.hpp"
 #include "signts/render/frame_sink.hpp"
 #include "signts/render/scene_file.hpp"
 #include "signts/render/stream_renderer.hpp"
@@ -29,6 +32,7 @@ struct Failed {
 void define_options(ArgParser& a) {
   a.option("output", 'o', "FILE", "out.mp4 (or .mkv, .mov), frames/%05d.png, or still.png (one frame)")
       .option("size", 0, "WxH", "size of one view in pixels (default 640x480)")
+      .option("pid", 0, "PID", "TS input: the motion PID (default: found by its 'SGNT' registration)")
       .option("frames", 0, "A:B", "frames A to B-1 (default all); 'N' for frame N alone; A: or :B")
       .option("background", 0, "COLOUR", "#rrggbb or r,g,b in [0, 1]")
       .option("scene", 0, "FILE", "scene file: camera, lights, background (docs/tools/render.md)")
@@ -139,6 +143,7 @@ std::optional<Failed> build_scene(const ArgParser& a, render::Scene& scene) {
 struct Request {
   std::string input, output;
   std::optional<std::string> compare;
+  std::optional<std::uint16_t> pid;
   render::FrameRange range;
   render::StreamRenderOptions options;
   int crf = 20;
@@ -176,6 +181,11 @@ std::optional<Failed> parse_request(const ArgParser& a, Request& q) {
   q.json = a.has("json");
   q.verbosity = a.verbosity();
   q.compare = a.get("compare");
+  if (auto v = a.get("pid")) {
+    auto p = parse_int(*v);
+    if (!p || *p < 0 || *p > 0x1FFF) return Failed{fail(kCmd, "--pid must be 0..0x1FFF", kExitUsage)};
+    q.pid = static_cast<std::uint16_t>(*p);
+  }
   if (auto f = parse_numbers(a, q)) return f;
   if (auto f = build_scene(a, q.options.scene)) return f;
   if (print_only) return std::nullopt;
@@ -204,7 +214,74 @@ void report(const Request& q, const codec::Clip& clip, const render::RenderSumma
   print_json(j);
 }
 
+// TS input: demux, decode and render frame by frame, each at its own PTS
+// (constant memory). The sink opens at the first stream header, which gives the rate.
+struct TsRender {
+  const Request& q;
+  codec::StreamDecoder decoder;
+  std::unique_ptr<render::FrameSink> sink;
+  std::optional<render::StreamRenderer> renderer;
+  std::vector<codec::Frame> frames;
+  std::size_t index = 0;
+  std::optional<std::int64_t> first_pts;
+
+  core::Result<void> take(ts::DemuxedUnit&& u) {
+    frames.clear();
+    decoder.push(u.payload, u.pts.ticks, frames);
+    for (const auto& f : frames) {
+      const std::size_t n = index++;
+      if (n < q.range.first || n >= q.range.end) continue;
+      if (!renderer) SIGNTS_RETURN_IF_ERROR(open(decoder.header()->rate));
+      if (!first_pts) first_pts = f.pts_90k.value_or(0);
+      SIGNTS_RETURN_IF_ERROR(renderer->push(f, static_cast<double>(f.pts_90k.value_or(0) - *first_pts) / 90000.0));
+    }
+    return {};
+  }
+  core::Result<void> open(codec::FrameRate rate) {
+    SIGNTS_ASSIGN_OR_RETURN(sink, render::open_frame_sink(q.output, {rate, q.crf, q.range.first}));
+    SIGNTS_ASSIGN_OR_RETURN(auto r, render::StreamRenderer::create(q.options, *sink));
+    renderer.emplace(std::move(r));
+    return {};
+  }
+};
+
+int run_ts(const Request& q) {
+  if (q.compare) return fail(kCmd, "--compare needs clip inputs, not a transport stream", kExitUsage);
+  auto src = ts::FileSource::open(q.input);
+  if (!src) return fail(kCmd, src.error(), kExitBadInput);
+  auto reader = ts::PacketReader::open(**src);
+  if (!reader) return fail(kCmd, reader.error().in_file(q.input), kExitBadInput);
+  TsRender t{q};
+  ts::DemuxConfig cfg;
+  cfg.pid = q.pid;
+  auto stats = ts::demux_motion(*reader, cfg, [&](ts::DemuxedUnit&& u) { return t.take(std::move(u)); });
+  if (!stats) {
+    const auto code = stats.error().code;
+    const int exit = code == core::ErrorCode::Io ? kExitOutput : code == core::ErrorCode::InvalidArgument ? kExitUsage : kExitBadInput;
+    return fail(kCmd, stats.error().file.empty() ? stats.error().in_file(q.input) : stats.error(), exit);
+  }
+  if (!t.renderer) return fail(kCmd, q.input + ": no decodable motion frames in the range", kExitBadInput);
+  if (auto r = t.renderer->finish(); !r) return fail(kCmd, r.error(), kExitOutput);
+  if (q.json) {
+    Json j = json_report(kCmd);
+    j["input"] = q.input;
+    j["output"] = q.output;
+    j["pid"] = stats->pid ? Json(*stats->pid) : Json(nullptr);
+    j["frames"] = t.renderer->frames();
+    j["damaged_units"] = t.decoder.stats().damaged_units;
+    print_json(j);
+  }
+  return kExitOk;
+}
+
+bool is_transport_stream(const std::string& path) {
+  auto src = ts::FileSource::open(path);
+  if (!src) return false;
+  return ts::PacketReader::open(**src).ok();
+}
+
 int run(const Request& q) {
+  if (is_transport_stream(q.input)) return run_ts(q);
   auto clip = load_clip(q.input);
   if (!clip) return fail(kCmd, clip.error(), kExitBadInput);
   std::optional<codec::Clip> other;
@@ -235,7 +312,7 @@ int run(const Request& q) {
 }  // namespace
 
 int cmd_render(int argc, char** argv) {
-  ArgParser args(kCmd, "[options] INPUT.baf -o OUTPUT",
+  ArgParser args(kCmd, "[options] INPUT.baf|STREAM.sgn|IN.ts -o OUTPUT",
                  "Render the signing avatar of a motion clip (headless).");
   define_options(args);
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);

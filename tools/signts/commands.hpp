@@ -12,7 +12,7 @@ int cmd_info(int argc, char** argv);
 int cmd_mux(int argc, char** argv);
 int cmd_demux(int argc, char** argv);
 int cmd_bitrate(int argc, char** argv);
-int cmd_render(int argc, char** argv);
+int cmd_render(int argc, char** argv);  // in signts-render
 int cmd_export(int argc, char** argv);
 int cmd_import(int argc, char** argv);
 int cmd_train(int argc, char** argv);

@@ -4,9 +4,11 @@
 #include <cstring>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "sibling.hpp"
 #include "signts/codec/version.hpp"
 
 namespace {
@@ -27,7 +29,7 @@ constexpr Command kCommands[] = {
     {"mux", signts::tools::cmd_mux, "put a motion stream into a transport stream as a new PID"},
     {"demux", signts::tools::cmd_demux, "get the motion stream back out of a transport stream"},
     {"bitrate", signts::tools::cmd_bitrate, "per-PID bitrates, budget checks, motion stream TS cost"},
-    {"render", signts::tools::cmd_render, "draw the signing avatar of a clip into an H.264 video or PNG frames"},
+    {"render", nullptr, "draw the signing avatar (BAF, .sgn or TS) into an H.264 video or PNG frames"},
     {"export", signts::tools::cmd_export, "write a BAF clip as BVH of the 78-bone skeleton"},
     {"import", signts::tools::cmd_import, "import BVH, .pose or OpenPose/MMPose JSON motion as a BAF clip"},
     {"train", signts::tools::cmd_train, "measure v2/v3 component statistics on clips and write a tables file"},
@@ -63,6 +65,8 @@ int main(int argc, char** argv) {
   }
   for (const auto& c : kCommands) {
     if (cmd == c.name) {
+      if (c.run == nullptr)  // lives in signts-render (decision 0007)
+        return signts::tools::exec_sibling("signts-render", std::vector<std::string>(argv + 2, argv + argc));
       try {
         return c.run(argc - 1, argv + 1);
       } catch (const std::exception& e) {

@@ -3,6 +3,7 @@
 // A motion clip: a skeleton, a frame rate and frames of local bone values,
 // each frame with per-group validity flags (data missing at capture).
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,6 +24,9 @@ struct FrameRate {
 struct Frame {
   std::vector<Bone> bones;                ///< kBoneCount values, local space
   std::uint8_t valid = kAllGroupsValid;   ///< bit (1 << Group) set when the group was captured
+  /// Presentation time on the programme clock (90 kHz, unwrapped), when the
+  /// frame came from a transport stream; written in the BAF frame line.
+  std::optional<std::int64_t> pts_90k;
   bool group_valid(Group g) const { return (valid >> static_cast<unsigned>(g)) & 1u; }
   bool operator==(const Frame&) const = default;
 };

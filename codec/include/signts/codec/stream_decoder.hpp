@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// A lenient, streaming decoder for broadcast reception: it takes the payloads
+// a carrier delivers (PES payloads, UDP datagrams), waits for the first stream
+// header, follows header changes, and drops what is damaged (counted) instead
+// of stopping. Constant memory. decode_stream() is the strict file variant.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "signts/codec/codec.hpp"
+
+namespace signts::codec {
+
+struct StreamDecoderStats {
+  std::size_t payloads = 0;               ///< carrier payloads pushed
+  std::size_t headers = 0;                ///< stream header units seen
+  std::size_t decoder_changes = 0;        ///< headers that (re)configured the decoder
+  std::size_t access_units = 0;           ///< decoded
+  std::size_t frames = 0;                 ///< produced
+  std::size_t skipped_before_header = 0;  ///< access units before any usable header
+  std::size_t damaged_units = 0;          ///< access units that failed to decode
+  std::size_t bad_headers = 0;            ///< stream headers that failed to parse
+  std::size_t bad_framing = 0;            ///< payloads whose unit framing is broken
+  std::string first_problem;              ///< the first damage seen, for reports
+};
+
+class StreamDecoder {
+ public:
+  /// Feeds one payload of whole units. `pts_90k` is the presentation time of
+  /// its first access unit; the k-th frame of an access unit gets
+  /// pts + k / fps. Decoded frames are appended to `out`.
+  void push(core::ByteSpan payload, std::optional<std::int64_t> pts_90k, std::vector<Frame>& out);
+  /// The current stream header, or null before the first one.
+  const StreamHeader* header() const { return decoder_ ? &decoder_->header() : nullptr; }
+  const StreamDecoderStats& stats() const { return stats_; }
+
+ private:
+  void take_header(core::ByteSpan payload);
+  void take_access_unit(core::ByteSpan payload, std::optional<std::int64_t> pts_90k, std::vector<Frame>& out);
+  void note(const std::string& problem);
+  std::unique_ptr<Decoder> decoder_;
+  std::vector<std::uint8_t> header_bytes_;
+  StreamDecoderStats stats_;
+};
+
+}  // namespace signts::codec

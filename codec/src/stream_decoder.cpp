@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: MIT
+#include "signts/codec/stream_decoder.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace signts::codec {
+
+void StreamDecoder::note(const std::string& problem) {
+  if (stats_.first_problem.empty()) stats_.first_problem = problem;
+}
+
+void StreamDecoder::push(core::ByteSpan payload, std::optional<std::int64_t> pts_90k, std::vector<Frame>& out) {
+  ++stats_.payloads;
+  auto units = split_units(payload);
+  if (!units) {
+    ++stats_.bad_framing;
+    note("payload " + std::to_string(stats_.payloads - 1) + ": " + units.error().message());
+    return;
+  }
+  std::optional<std::int64_t> pts = pts_90k;
+  for (const Unit& u : *units) {
+    if (u.type == UnitType::StreamHeader) {
+      take_header(u.payload);
+      continue;
+    }
+    const std::size_t before = out.size();
+    take_access_unit(u.payload, pts, out);
+    // A further access unit in the same payload starts one frame after the last one.
+    if (pts && out.size() > before) {
+      const FrameRate rate = decoder_->header().rate;
+      pts = *out.back().pts_90k + static_cast<std::int64_t>(std::llround(90000.0 * rate.den / rate.num));
+    }
+  }
+}
+
+void StreamDecoder::take_header(core::ByteSpan payload) {
+  ++stats_.headers;
+  if (decoder_ && std::equal(payload.begin(), payload.end(), header_bytes_.begin(), header_bytes_.end())) return;
+  auto h = parse_stream_header(payload);
+  if (!h) {
+    ++stats_.bad_headers;
+    note("stream header " + std::to_string(stats_.headers - 1) + ": " + h.error().message());
+    return;
+  }
+  auto d = create_decoder(*h);
+  if (!d) {
+    ++stats_.bad_headers;
+    note("stream header " + std::to_string(stats_.headers - 1) + ": " + d.error().message());
+    return;
+  }
+  decoder_ = std::move(d).value();
+  header_bytes_.assign(payload.begin(), payload.end());
+  ++stats_.decoder_changes;
+}
+
+void StreamDecoder::take_access_unit(core::ByteSpan payload, std::optional<std::int64_t> pts_90k,
+                                     std::vector<Frame>& out) {
+  if (!decoder_) {
+    ++stats_.skipped_before_header;
+    return;
+  }
+  const std::size_t before = out.size();
+  auto r = decoder_->decode(payload, out);
+  if (!r) {
+    ++stats_.damaged_units;
+    note("access unit " + std::to_string(stats_.access_units + stats_.damaged_units - 1) + ": " + r.error().message());
+    out.resize(before);
+    return;
+  }
+  ++stats_.access_units;
+  stats_.frames += out.size() - before;
+  if (!pts_90k) return;
+  const FrameRate rate = decoder_->header().rate;
+  for (std::size_t k = before; k < out.size(); ++k) {
+    const double offset = static_cast<double>(k - before) * 90000.0 * rate.den / rate.num;
+    out[k].pts_90k = *pts_90k + static_cast<std::int64_t>(std::llround(offset));
+  }
+}
+
+}  // namespace signts::codec

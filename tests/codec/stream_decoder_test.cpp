@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: MIT
+#include <gtest/gtest.h>
+
+#include "signts/codec/generator.hpp"
+#include "signts/codec/stream_decoder.hpp"
+
+using namespace signts::codec;
+
+namespace {
+struct Carried {
+  std::vector<std::vector<std::uint8_t>> payloads;  // one unit each, as PES payloads
+  std::vector<std::int64_t> pts;
+};
+Carried carry(CodecId codec, double seconds) {
+  GeneratorOptions o;
+  o.seconds = seconds;
+  EncoderConfig c;
+  c.codec = codec;
+  const auto s = encode_clip(generate_motion(o), c).value();
+  Carried out;
+  const auto header = write_stream_header(s.header);
+  for (std::size_t i = 0; i < s.units.size(); ++i) {
+    std::vector<std::uint8_t> p;
+    if (s.first_frame[i] % 25 == 0) append_unit(p, UnitType::StreamHeader, header);
+    append_unit(p, UnitType::AccessUnit, s.units[i]);
+    out.payloads.push_back(std::move(p));
+    out.pts.push_back(900000 + static_cast<std::int64_t>(s.first_frame[i]) * 3600);
+  }
+  return out;
+}
+}  // namespace
+
+TEST(StreamDecoder, GivesEveryFrameItsPtsIncludingInsideV3Groups) {
+  for (CodecId codec : {CodecId::V1, CodecId::V3}) {
+    const Carried c = carry(codec, 2);
+    StreamDecoder d;
+    std::vector<Frame> frames;
+    for (std::size_t i = 0; i < c.payloads.size(); ++i) d.push(c.payloads[i], c.pts[i], frames);
+    ASSERT_EQ(frames.size(), 50u) << codec_name(codec);
+    for (std::size_t f = 0; f < frames.size(); ++f) EXPECT_EQ(frames[f].pts_90k, 900000 + static_cast<std::int64_t>(f) * 3600);
+    EXPECT_EQ(d.stats().damaged_units, 0u);
+  }
+}
+
+TEST(StreamDecoder, WaitsForAHeaderAndDropsDamagedUnitsWithoutStopping) {
+  Carried c = carry(CodecId::V1, 2);
+  c.payloads[30][3 + 10] = 0xFF;  // frame 30: reserved quaternion code in the first bone...
+  c.payloads[30][3 + 11] = 0xFF;
+  c.payloads[31].resize(100);     // frame 31: cut short (broken framing)
+  StreamDecoder d;
+  std::vector<Frame> frames;
+  for (std::size_t i = 10; i < c.payloads.size(); ++i) d.push(c.payloads[i], c.pts[i], frames);
+  EXPECT_EQ(d.stats().skipped_before_header, 15u);  // frames 10..24 come before the header at 25
+  EXPECT_EQ(d.stats().bad_framing, 1u);
+  EXPECT_EQ(frames.size(), 25u - 1u - d.stats().damaged_units);
+  EXPECT_FALSE(d.stats().first_problem.empty());
+  EXPECT_EQ(frames.front().pts_90k, 900000 + 25 * 3600);
+}
