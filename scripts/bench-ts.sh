@@ -6,7 +6,7 @@
 # Usage: scripts/bench-ts.sh [BUILD_DIR] [SECONDS] [RUNS]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$root/build}
+build=$(cd "${1:-$root/build}" && pwd)
 secs=${2:-60}
 runs=${3:-3}
 signts=$build/bin/signts
