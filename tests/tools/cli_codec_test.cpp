@@ -120,3 +120,18 @@ TEST(Cli, InfoDescribesClipsAndStreams) {
   EXPECT_EQ(u.exit_code, 3);
   EXPECT_NE(u.err.find("unknown file type"), std::string::npos);
 }
+
+TEST(Cli, InfoDescribesTransportStreamsAndMotionFiles) {
+  ScratchDir d("cli_info_ts");
+  const std::string sample = std::string(SIGNTS_SOURCE_DIR) + "/samples/broadcast_cbr.ts";
+  auto t = run_signts(d, "info '" + sample + "' --json");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const Json j = Json::parse(t.out);
+  EXPECT_EQ(j["type"], "ts");
+  EXPECT_EQ(j["packets"], 3988);
+  EXPECT_EQ(j["motion_pids"], 0);
+  EXPECT_NEAR(j["ts_kbps"].get<double>(), 1200.0, 1.0);
+  auto p = run_signts(d, "info '" + std::string(SIGNTS_SOURCE_DIR) + "/samples/sgg_essen.pose' --json");
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_EQ(Json::parse(p.out)["frames"], 73);
+}

@@ -8,6 +8,7 @@
 #include "cli.hpp"
 #include "codec_options.hpp"
 #include "commands.hpp"
+#include "motion_cost.hpp"
 #include "json_out.hpp"
 #include "signts/core/file.hpp"
 #include "signts/ts/bitrate.hpp"
@@ -16,15 +17,6 @@
 
 namespace signts::tools {
 
-// Shared with cmd_mux.cpp, which defines motion_cost_input() next to the
-// code that turns a clip into the units it carries.
-struct MotionCostInput {
-  std::vector<std::size_t> sizes;
-  double units_per_second = 0;
-  double fps = 0;
-};
-/// Unit sizes and rate of a motion stream or BAF clip, as `signts mux` would carry them (cmd_mux.cpp).
-core::Result<MotionCostInput> motion_cost_input(const std::string& path, const ArgParser& args);
 
 namespace {
 double kbps(double bps) { return round_to(bps / 1000, 3); }

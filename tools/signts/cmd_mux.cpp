@@ -7,6 +7,7 @@
 #include "cli.hpp"
 #include "codec_options.hpp"
 #include "commands.hpp"
+#include "motion_cost.hpp"
 #include "json_out.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/core/file.hpp"
@@ -111,12 +112,6 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
 }
 
 /// Shared with cmd_bitrate.cpp (`signts bitrate --stream`).
-struct MotionCostInput {
-  std::vector<std::size_t> sizes;
-  double units_per_second = 0;
-  double fps = 0;
-};
-core::Result<MotionCostInput> motion_cost_input(const std::string& path, const ArgParser& args);
 
 core::Result<MotionCostInput> motion_cost_input(const std::string& path, const ArgParser& args) {
   SIGNTS_ASSIGN_OR_RETURN(const MotionUnits m, load_motion_units(path, args));

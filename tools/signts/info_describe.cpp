@@ -10,6 +10,9 @@
 #include "signts/codec/evaluate.hpp"
 #include "signts/codec/v2_tables.hpp"
 #include "signts/import/importer.hpp"
+#include "signts/ts/bitrate.hpp"
+#include "signts/ts/packet_reader.hpp"
+#include "signts/ts/program_map.hpp"
 
 namespace signts::tools {
 namespace {
@@ -174,6 +177,43 @@ core::Result<Description> describe_motion(const std::string& path) {
   return d;
 }
 
+core::Result<Description> describe_ts(const std::vector<std::uint8_t>& bytes) {
+  ts::MemorySource src(bytes);
+  SIGNTS_ASSIGN_OR_RETURN(auto reader, ts::PacketReader::open(src));
+  SIGNTS_ASSIGN_OR_RETURN(const auto report, ts::analyze_bitrate(reader, ts::BitrateConfig{}));
+  Description d;
+  const bool timed = report.time_base == ts::TimeBase::Pcr;
+  d.summary = "MPEG-2 transport stream, " + std::to_string(report.packets) + " packets" +
+              (timed ? ", " + fmt("%.3f", report.duration_s) + " s at " + fmt("%.1f", report.ts_bps / 1000) + " kbit/s"
+                     : std::string(", no usable PCR (no rate)"));
+  Json pids = Json::array();
+  std::size_t motion = 0;
+  for (const auto& p : report.pids) {
+    char line[160];
+    std::snprintf(line, sizeof line, "PID 0x%04X %-12s programme %-5u %8llu packets %6.2f %%", p.pid,
+                  std::string(ts::to_string(p.kind)).c_str(), p.program, static_cast<unsigned long long>(p.packets),
+                  100 * p.share);
+    d.details.push_back(line);
+    motion += p.kind == ts::PidKind::Motion;
+    pids.push_back({{"pid", p.pid}, {"kind", ts::to_string(p.kind)}, {"program", p.program}, {"packets", p.packets},
+                    {"kbps_avg", timed ? Json(round_to(p.avg_bps / 1000, 3)) : Json(nullptr)}});
+  }
+  d.details.push_back(motion ? "signts motion PIDs: " + std::to_string(motion) : "no signts motion PID");
+  d.json["type"] = "ts";
+  d.json["packets"] = report.packets;
+  d.json["time_base"] = timed ? "pcr" : "none";
+  d.json["duration_s"] = timed ? Json(round_to(report.duration_s, 3)) : Json(nullptr);
+  d.json["ts_kbps"] = timed ? Json(round_to(report.ts_bps / 1000, 3)) : Json(nullptr);
+  d.json["motion_pids"] = motion;
+  d.json["pids"] = pids;
+  return d;
+}
+
+bool looks_like_ts(const std::vector<std::uint8_t>& b) {
+  ts::MemorySource src(b);
+  return ts::PacketReader::open(src).ok();
+}
+
 bool looks_like_sgn(const std::vector<std::uint8_t>& b) {
   return b.size() >= 7 && b[0] == 1 && std::string_view(reinterpret_cast<const char*>(b.data()) + 3, 4) == "SGNT";
 }
@@ -186,6 +226,7 @@ core::Result<Description> describe_file(const std::string& path, const std::vect
   if (codec::looks_like_baf(text)) return describe_baf(text);
   if (looks_like_sgn(bytes)) return describe_sgn(bytes);
   if (text.substr(0, 4) == "SGTB") return describe_tables_file(bytes);
+  if (looks_like_ts(bytes)) return describe_ts(bytes);
   if (import::detect_format(path) != import::MotionFormat::Unknown) return describe_motion(path);
   // more file types are described below by their owners
   std::string head;
