@@ -32,7 +32,10 @@ class LineReader {
   /// Next non-empty line; false at end of input.
   bool next() {
     while (pos_ < text_.size() || (pos_ == text_.size() && !ended_)) {
-      if (pos_ == text_.size()) { ended_ = true; break; }
+      if (pos_ == text_.size()) {
+        ended_ = true;
+        break;
+      }
       std::size_t end = text_.find('\n', pos_);
       if (end == std::string_view::npos) end = text_.size();
       std::string_view line = text_.substr(pos_, end - pos_);
@@ -103,9 +106,11 @@ core::Result<std::uint32_t> parse_uint(const LineReader& r, std::size_t i, const
 }
 
 core::Result<void> expect_keyword(LineReader& r, std::string_view kw, std::size_t ntokens) {
-  if (!r.next()) return Error(ErrorCode::Truncated, "file ends before '" + std::string(kw) + "' line",
-                              Location::at_line(r.line() + 1, 1));
-  if (r.tokens()[0].text != kw) return r.error_at(0, "expected '" + std::string(kw) + "', found " + quoted(r.tokens()[0].text));
+  if (!r.next())
+    return Error(ErrorCode::Truncated, "file ends before '" + std::string(kw) + "' line",
+                 Location::at_line(r.line() + 1, 1));
+  if (r.tokens()[0].text != kw)
+    return r.error_at(0, "expected '" + std::string(kw) + "', found " + quoted(r.tokens()[0].text));
   if (ntokens != 0 && r.tokens().size() != ntokens)
     return r.error_at(std::min(ntokens, r.tokens().size()),
                       "'" + std::string(kw) + "' line takes " + std::to_string(ntokens - 1) + " values");
@@ -114,9 +119,9 @@ core::Result<void> expect_keyword(LineReader& r, std::string_view kw, std::size_
 
 core::Result<void> parse_magic(LineReader& r) {
   if (!r.next()) return Error(ErrorCode::Truncated, "empty file, expected 'BAF 1'", Location::at_line(1, 1));
-  if (r.tokens()[0].text != "BAF") return Error(ErrorCode::BadMagic, "not a BAF file: expected 'BAF', found " +
-                                                                         quoted(r.tokens()[0].text),
-                                                Location::at_line(r.line(), r.tokens()[0].column));
+  if (r.tokens()[0].text != "BAF")
+    return Error(ErrorCode::BadMagic, "not a BAF file: expected 'BAF', found " + quoted(r.tokens()[0].text),
+                 Location::at_line(r.line(), r.tokens()[0].column));
   SIGNTS_ASSIGN_OR_RETURN(auto version, parse_uint(r, 1, "the format version"));
   if (version != kBafFormatVersion) {
     auto e = r.error_at(1, "unsupported BAF version " + std::to_string(version) + " (this reader knows 1)");
@@ -139,7 +144,8 @@ core::Result<FrameRate> parse_fps(LineReader& r) {
     res = std::from_chars(den.data(), den.data() + den.size(), fr.den);
     ok = res.ec == std::errc() && res.ptr == den.data() + den.size();
   }
-  if (!ok || !fr.valid() || fr.fps() > 1000) return r.error_at(1, "expected a frame rate like 25 or 30000/1001, found " + quoted(t));
+  if (!ok || !fr.valid() || fr.fps() > 1000)
+    return r.error_at(1, "expected a frame rate like 25 or 30000/1001, found " + quoted(t));
   return fr;
 }
 
@@ -208,20 +214,25 @@ core::Result<std::uint8_t> parse_valid_flags(const LineReader& r, std::size_t i)
   std::uint8_t flags = 0;
   for (std::size_t g = 0; g < kGroupCount; ++g) {
     const char c = r.tokens()[i].text[g];
-    if (c == kLetters[g]) flags = static_cast<std::uint8_t>(flags | (1u << g));
-    else if (c != '-') return r.error_at(i, std::string("validity flag ") + std::to_string(g + 1) + " must be '" +
-                                                kLetters[g] + "' or '-'");
+    if (c == kLetters[g])
+      flags = static_cast<std::uint8_t>(flags | (1u << g));
+    else if (c != '-')
+      return r.error_at(
+          i, std::string("validity flag ") + std::to_string(g + 1) + " must be '" + kLetters[g] + "' or '-'");
   }
   return flags;
 }
 
 core::Result<void> parse_frames(LineReader& r, Clip& clip) {
   while (r.next()) {
-    if (r.tokens()[0].text != "frame") return r.error_at(0, "expected 'frame', found " + quoted(r.tokens()[0].text));
+    if (r.tokens()[0].text != "frame")
+      return r.error_at(0, "expected 'frame', found " + quoted(r.tokens()[0].text));
     if (r.tokens().size() != 3 && r.tokens().size() != 4)
-      return r.error_at(std::min<std::size_t>(r.tokens().size(), 4), "'frame' line takes an index, validity flags and an optional PTS");
+      return r.error_at(std::min<std::size_t>(r.tokens().size(), 4),
+                        "'frame' line takes an index, validity flags and an optional PTS");
     SIGNTS_ASSIGN_OR_RETURN(auto index, parse_uint(r, 1, "the frame index"));
-    if (index != clip.frames.size()) return r.error_at(1, "expected frame index " + std::to_string(clip.frames.size()));
+    if (index != clip.frames.size())
+      return r.error_at(1, "expected frame index " + std::to_string(clip.frames.size()));
     Frame f;
     SIGNTS_ASSIGN_OR_RETURN(f.valid, parse_valid_flags(r, 2));
     if (r.tokens().size() == 4) {
@@ -234,8 +245,9 @@ core::Result<void> parse_frames(LineReader& r, Clip& clip) {
     }
     f.bones.resize(clip.skeleton.bones.size());
     for (auto& bone : f.bones) {
-      if (!r.next()) return Error(ErrorCode::Truncated, "file ends inside frame " + std::to_string(index),
-                                  Location::at_line(r.line() + 1, 1));
+      if (!r.next())
+        return Error(ErrorCode::Truncated, "file ends inside frame " + std::to_string(index),
+                     Location::at_line(r.line() + 1, 1));
       SIGNTS_ASSIGN_OR_RETURN(bone, parse_bone_values(r, 0));
     }
     clip.frames.push_back(std::move(f));
@@ -250,8 +262,8 @@ std::string fmt(float v) {
 }
 
 void append_bone(std::string& out, const Bone& b) {
-  const float v[kBoneParams] = {b.length,     b.x_axis.x,   b.x_axis.y,   b.x_axis.z, b.y_axis.x,
-                                b.y_axis.y,   b.y_axis.z,   b.z_axis.x,   b.z_axis.y, b.z_axis.z,
+  const float v[kBoneParams] = {b.length,     b.x_axis.x,   b.x_axis.y,  b.x_axis.z, b.y_axis.x,
+                                b.y_axis.y,   b.y_axis.z,   b.z_axis.x,  b.z_axis.y, b.z_axis.z,
                                 b.position.x, b.position.y, b.position.z};
   for (std::size_t i = 0; i < kBoneParams; ++i) {
     if (i) out += ' ';
@@ -271,10 +283,12 @@ core::Result<Clip> parse_baf(std::string_view text) {
   SIGNTS_RETURN_IF_ERROR(parse_skeleton(r, clip.skeleton));
   SIGNTS_RETURN_IF_ERROR(parse_rest(r, clip.skeleton));
   while (true) {
-    if (!r.next()) return Error(ErrorCode::Truncated, "file ends before 'end_header'", Location::at_line(r.line() + 1, 1));
+    if (!r.next())
+      return Error(ErrorCode::Truncated, "file ends before 'end_header'", Location::at_line(r.line() + 1, 1));
     const auto kw = r.tokens()[0].text;
     if (kw == "end_header") break;
-    if (kw != "meta" || r.tokens().size() < 2) return r.error_at(0, "expected 'meta KEY VALUE' or 'end_header'");
+    if (kw != "meta" || r.tokens().size() < 2)
+      return r.error_at(0, "expected 'meta KEY VALUE' or 'end_header'");
     clip.meta.emplace_back(std::string(r.tokens()[1].text), std::string(r.rest_from(2)));
   }
   SIGNTS_RETURN_IF_ERROR(parse_frames(r, clip));
@@ -289,7 +303,9 @@ core::Result<Clip> read_baf(const std::string& path) {
   return clip;
 }
 
-bool looks_like_baf(std::string_view head) { return head.substr(0, 4) == "BAF " || head.substr(0, 4) == "BAF\t"; }
+bool looks_like_baf(std::string_view head) {
+  return head.substr(0, 4) == "BAF " || head.substr(0, 4) == "BAF\t";
+}
 
 std::string baf_header(const Clip& clip) {
   std::string out = "BAF " + std::to_string(kBafFormatVersion) + "\n";
@@ -330,7 +346,8 @@ std::string format_baf(const Clip& clip) {
 core::Result<void> write_baf(const std::string& path, const Clip& clip) {
   SIGNTS_ASSIGN_OR_RETURN(auto f, core::AtomicFile::create(path));
   SIGNTS_RETURN_IF_ERROR(f.write(baf_header(clip)));
-  for (std::size_t i = 0; i < clip.frames.size(); ++i) SIGNTS_RETURN_IF_ERROR(f.write(baf_frame(i, clip.frames[i])));
+  for (std::size_t i = 0; i < clip.frames.size(); ++i)
+    SIGNTS_RETURN_IF_ERROR(f.write(baf_frame(i, clip.frames[i])));
   return f.commit();
 }
 

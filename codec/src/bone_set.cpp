@@ -65,13 +65,17 @@ core::Result<void> BoneSet::set_hierarchy(std::vector<int> parents) {
   for (int i = 0; i < n; ++i) {
     const int p = parents[static_cast<std::size_t>(i)];
     if (p != kNoParent && (p < 0 || p >= n || p == i))
-      return Error(ErrorCode::InvalidArgument, "bone " + std::to_string(i) + ": parent " + std::to_string(p) +
-                                                   " is out of range");
+      return Error(ErrorCode::InvalidArgument,
+                   "bone " + std::to_string(i) + ": parent " + std::to_string(p) + " is out of range");
   }
   for (int i = 0; i < n; ++i) {  // walk up; a chain longer than n is a cycle
     int p = i, steps = 0;
-    while (p != kNoParent && steps <= n) { p = parents[static_cast<std::size_t>(p)]; ++steps; }
-    if (steps > n) return Error(ErrorCode::InvalidArgument, "hierarchy has a cycle through bone " + std::to_string(i));
+    while (p != kNoParent && steps <= n) {
+      p = parents[static_cast<std::size_t>(p)];
+      ++steps;
+    }
+    if (steps > n)
+      return Error(ErrorCode::InvalidArgument, "hierarchy has a cycle through bone " + std::to_string(i));
   }
   parents_ = std::move(parents);
   compute_order();
@@ -96,7 +100,8 @@ void BoneSet::compute_order() {
 void BoneSet::to_global() {
   if (space_ == Space::Global) return;
   for (std::size_t b : order_)  // parents are already global when a child is visited
-    if (parents_[b] != kNoParent) bones_[b] = compose(bones_[static_cast<std::size_t>(parents_[b])], bones_[b]);
+    if (parents_[b] != kNoParent)
+      bones_[b] = compose(bones_[static_cast<std::size_t>(parents_[b])], bones_[b]);
   space_ = Space::Global;
 }
 
@@ -104,7 +109,8 @@ void BoneSet::to_local() {
   if (space_ == Space::Local) return;
   for (std::size_t k = order_.size(); k-- > 0;) {  // children first, while parents are still global
     const std::size_t b = order_[k];
-    if (parents_[b] != kNoParent) bones_[b] = relative_to(bones_[static_cast<std::size_t>(parents_[b])], bones_[b]);
+    if (parents_[b] != kNoParent)
+      bones_[b] = relative_to(bones_[static_cast<std::size_t>(parents_[b])], bones_[b]);
   }
   space_ = Space::Local;
 }

@@ -11,7 +11,10 @@ std::string Clip::meta_value(const std::string& key) const {
 
 void Clip::set_meta(const std::string& key, const std::string& value) {
   for (auto& [k, v] : meta)
-    if (k == key) { v = value; return; }
+    if (k == key) {
+      v = value;
+      return;
+    }
   meta.emplace_back(key, value);
 }
 

@@ -34,12 +34,17 @@ core::Result<std::unique_ptr<Encoder>> create_encoder(const Clip& clip, const En
     return Error(ErrorCode::InvalidArgument, "the codecs need the 78-bone skeleton");
   StreamHeader h = StreamHeader::for_clip(clip, config.codec);
   switch (config.codec) {
-    case CodecId::V1: return v1::make_encoder(std::move(h));
-    case CodecId::V2: return v2::make_encoder(std::move(h), clip, config);
-    case CodecId::V3: return v3::make_encoder(std::move(h), clip, config);
-    default: break;
+    case CodecId::V1:
+      return v1::make_encoder(std::move(h));
+    case CodecId::V2:
+      return v2::make_encoder(std::move(h), clip, config);
+    case CodecId::V3:
+      return v3::make_encoder(std::move(h), clip, config);
+    default:
+      break;
   }
-  return Error(ErrorCode::Unsupported, "codec " + codec_name(config.codec) + " is not available in this build");
+  return Error(ErrorCode::Unsupported,
+               "codec " + codec_name(config.codec) + " is not available in this build");
 }
 
 core::Result<std::unique_ptr<Decoder>> create_decoder(const StreamHeader& header) {
@@ -47,17 +52,23 @@ core::Result<std::unique_ptr<Decoder>> create_decoder(const StreamHeader& header
     return Error(ErrorCode::BadCount, "stream header does not hold 78 bone constants");
   switch (header.codec) {
     case CodecId::V1:
-      if (header.frames_per_au != 1) return Error(ErrorCode::BadValue, "v1 streams carry one frame per access unit");
+      if (header.frames_per_au != 1)
+        return Error(ErrorCode::BadValue, "v1 streams carry one frame per access unit");
       return v1::make_decoder(header);
-    case CodecId::V2: return v2::make_decoder(header);
-    case CodecId::V3: return v3::make_decoder(header);
-    default: break;
+    case CodecId::V2:
+      return v2::make_decoder(header);
+    case CodecId::V3:
+      return v3::make_decoder(header);
+    default:
+      break;
   }
-  return Error(ErrorCode::Unsupported, "codec " + codec_name(header.codec) + " is not available in this build");
+  return Error(ErrorCode::Unsupported,
+               "codec " + codec_name(header.codec) + " is not available in this build");
 }
 
 std::size_t frames_in_access_unit(const StreamHeader& header, core::ByteSpan au) {
-  if (header.codec == CodecId::V3) return au.empty() ? 0 : au[0];  // docs/format/v3.md: frame_count u(8) first
+  if (header.codec == CodecId::V3)
+    return au.empty() ? 0 : au[0];  // docs/format/v3.md: frame_count u(8) first
   return header.frames_per_au;
 }
 
@@ -107,11 +118,18 @@ core::Result<DecodedStream> decode_stream(core::ByteSpan sgn) {
     const std::size_t payload_at = u.offset + kUnitHeaderSize;
     if (u.type == UnitType::StreamHeader) {
       ++d.headers;
-      if (dec && std::equal(u.payload.begin(), u.payload.end(), current_header.begin(), current_header.end())) continue;
+      if (dec && std::equal(u.payload.begin(), u.payload.end(), current_header.begin(), current_header.end()))
+        continue;
       auto h = parse_stream_header(u.payload);
-      if (!h) { h.error().where.byte_offset += payload_at; return h.error(); }
+      if (!h) {
+        h.error().where.byte_offset += payload_at;
+        return h.error();
+      }
       auto made = create_decoder(*h);
-      if (!made) { made.error().where = Location::at_byte(payload_at); return made.error(); }
+      if (!made) {
+        made.error().where = Location::at_byte(payload_at);
+        return made.error();
+      }
       if (dec && d.frames.size() > 0 && !(h->rate == d.header.rate))
         return Error(ErrorCode::Unsupported, "frame rate changes mid-stream", Location::at_byte(payload_at));
       dec = std::move(made).value();
@@ -119,7 +137,10 @@ core::Result<DecodedStream> decode_stream(core::ByteSpan sgn) {
       current_header.assign(u.payload.begin(), u.payload.end());
       continue;
     }
-    if (!dec) { ++d.skipped_before_header; continue; }
+    if (!dec) {
+      ++d.skipped_before_header;
+      continue;
+    }
     auto r = dec->decode(u.payload, d.frames);
     if (!r) {
       auto e = r.error();

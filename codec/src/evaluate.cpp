@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
 
@@ -45,14 +44,17 @@ void compare_bone(const Bone& a, const Bone& b, bool tip, bool face, Samples& s)
   const glm::vec3 ea = a.position + a.length * a.y_axis, eb = b.position + b.length * b.y_axis;
   s.end.push_back(dist(ea, eb));
   if (tip) s.tip.push_back(dist(ea, eb));
-  const double shell = std::max({dist(a.position + kShellDistanceMm * a.x_axis, b.position + kShellDistanceMm * b.x_axis),
-                                 dist(a.position + kShellDistanceMm * a.y_axis, b.position + kShellDistanceMm * b.y_axis),
-                                 dist(a.position + kShellDistanceMm * a.z_axis, b.position + kShellDistanceMm * b.z_axis)});
+  const double shell =
+      std::max({dist(a.position + kShellDistanceMm * a.x_axis, b.position + kShellDistanceMm * b.x_axis),
+                dist(a.position + kShellDistanceMm * a.y_axis, b.position + kShellDistanceMm * b.y_axis),
+                dist(a.position + kShellDistanceMm * a.z_axis, b.position + kShellDistanceMm * b.z_axis)});
   s.shell.push_back(shell);
   if (face) s.face.push_back(dist(a.position, b.position));
 }
 
-void append(std::vector<double>& to, const std::vector<double>& from) { to.insert(to.end(), from.begin(), from.end()); }
+void append(std::vector<double>& to, const std::vector<double>& from) {
+  to.insert(to.end(), from.begin(), from.end());
+}
 
 }  // namespace
 
@@ -71,7 +73,8 @@ ErrorReport compare_clips(const Clip& original, const Clip& decoded) {
     for (std::size_t bone = 0; bone < kBoneCount; ++bone) {
       const Group g = original.skeleton.bones[bone].group;
       if (!fo.group_valid(g)) continue;
-      compare_bone(a.bone(bone), b.bone(bone), is_tip[bone], g == Group::Face, per_group[static_cast<std::size_t>(g)]);
+      compare_bone(a.bone(bone), b.bone(bone), is_tip[bone], g == Group::Face,
+                   per_group[static_cast<std::size_t>(g)]);
     }
     ++report.frames_compared;
   }
@@ -100,7 +103,8 @@ RateStats es_rate(const std::vector<std::size_t>& unit_bytes, const std::vector<
   std::vector<double> per_frame(frames, 0.0);
   for (std::size_t i = 0; i < unit_bytes.size() && i < first_frame.size(); ++i) {
     const std::size_t begin = std::min(first_frame[i], frames - 1);
-    const std::size_t end = std::clamp(i + 1 < first_frame.size() ? first_frame[i + 1] : frames, begin + 1, frames);
+    const std::size_t end =
+        std::clamp(i + 1 < first_frame.size() ? first_frame[i + 1] : frames, begin + 1, frames);
     const double share = static_cast<double>(unit_bytes[i]) / static_cast<double>(end - begin);
     for (std::size_t f = begin; f < end; ++f) per_frame[f] += share;
   }

@@ -6,9 +6,8 @@
 
 #include <array>
 #include <cmath>
-#include <vector>
-
 #include <glm/gtc/quaternion.hpp>
+#include <vector>
 
 #include "signts/codec/rotation.hpp"
 
@@ -39,7 +38,8 @@ struct Handshape {
   std::array<float, 5> spread;
 };
 const std::array<Handshape, 6> kShapes = {{
-    {{{{0.1f, 0.1f, 0.0f}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}}}, {{0.1f, 0.1f, 0, -0.1f, -0.2f}}},  // flat
+    {{{{0.1f, 0.1f, 0.0f}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}}},
+     {{0.1f, 0.1f, 0, -0.1f, -0.2f}}},  // flat
     {{{{0.6f, 0.5f, 0.6f}, {1.4f, 1.6f, 1.1f}, {1.5f, 1.6f, 1.1f}, {1.5f, 1.6f, 1.1f}, {1.5f, 1.6f, 1.1f}}},
      {{0, 0, 0, 0, 0}}},  // fist
     {{{{0.6f, 0.5f, 0.6f}, {0, 0, 0}, {1.5f, 1.6f, 1.1f}, {1.5f, 1.6f, 1.1f}, {1.5f, 1.6f, 1.1f}}},
@@ -132,7 +132,7 @@ Target blend(const Target& a, const Target& b, float w, std::array<std::array<fl
 void pose_hand_and_arm(std::vector<Bone>& bones, int side, const Target& t,
                        const std::array<std::array<float, 3>, 5>& flex, const std::array<float, 5>& spread,
                        double phase) {
-  const float s = side == 0 ? 1.0f : -1.0f;  // mirror for the right side
+  const float s = side == 0 ? 1.0f : -1.0f;    // mirror for the right side
   const std::size_t arm = side == 0 ? 7 : 10;  // upper arm; forearm = arm + 1
   const float wobble = static_cast<float>(0.06 * std::sin(phase));
   turn(bones[arm], 2, -t.shoulder_flex - wobble);
@@ -170,7 +170,8 @@ void pose_face(std::vector<Bone>& bones, const Skeleton& sk, float mouth, float 
   move("face_lip_upper_inner", {0, 0.1f * mouth, 0}, 0.01f * mouth);
   move("face_mouth_left", {0.3f * mouth, -0.3f * mouth, 0}, 0);
   move("face_mouth_right", {-0.3f * mouth, -0.3f * mouth, 0}, 0);
-  for (const char* n : {"face_brow_right_mid", "face_brow_right_inner", "face_brow_left_mid", "face_brow_left_inner"})
+  for (const char* n :
+       {"face_brow_right_mid", "face_brow_right_inner", "face_brow_left_mid", "face_brow_left_inner"})
     move(n, {0, brow, 0}, 0.02f * brow);
   move("face_forehead", {0, 0.3f * brow, 0}, 0);
   move("face_lid_right_upper", {0, -9 * blink + 0.5f * brow, 0}, -0.5f * blink);
@@ -203,10 +204,11 @@ Clip generate_motion(const GeneratorOptions& o) {
       const Target tg = blend(prev.hand[side], cur.hand[side], w, flex, spread);
       pose_hand_and_arm(bones, side, tg, flex, spread, t * 2 * kPi * (1.3 + 0.4 * side));
     }
-    turn(bones[5], 2, mixf(prev.head_nod, cur.head_nod, w));     // head nod
-    turn(bones[5], 1, mixf(prev.head_turn, cur.head_turn, w));   // head turn
+    turn(bones[5], 2, mixf(prev.head_nod, cur.head_nod, w));          // head nod
+    turn(bones[5], 1, mixf(prev.head_turn, cur.head_turn, w));        // head turn
     turn(bones[3], 0, static_cast<float>(0.03 * std::sin(t * 0.7)));  // chest sway
-    pose_face(bones, sk, mixf(prev.mouth_open, cur.mouth_open, w) * static_cast<float>(0.6 + 0.4 * std::sin(t * 9)),
+    pose_face(bones, sk,
+              mixf(prev.mouth_open, cur.mouth_open, w) * static_cast<float>(0.6 + 0.4 * std::sin(t * 9)),
               mixf(prev.brow_raise, cur.brow_raise, w), t);
     clip.frames.push_back(Frame{std::move(bones), kAllGroupsValid});
   }

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 
@@ -41,7 +40,7 @@ glm::mat3 orthonormalize(const glm::mat3& in) {
   glm::mat3 m = in;
   const float det = glm::determinant(m);
   if (!std::isfinite(det) || std::fabs(det) < 1e-6f) return gram_schmidt(m);
-  if (det < 0) m[2] = -m[2];  // a reflection: keep X', Y', flip Z'
+  if (det < 0) m[2] = -m[2];      // a reflection: keep X', Y', flip Z'
   for (int i = 0; i < 20; ++i) {  // Higham: M <- (M + M^-T) / 2, converges quadratically
     const glm::mat3 next = 0.5f * (m + glm::transpose(glm::inverse(m)));
     m = next;

@@ -48,23 +48,30 @@ void add_body(std::vector<Def>& d) {
 }
 
 void add_face(std::vector<Def>& d) {
-  struct P { const char* name; glm::vec3 off; };
+  struct P {
+    const char* name;
+    glm::vec3 off;
+  };
   // Offsets from the head joint (0, 1530, 0), head-local = object axes at rest.
   static const P kPoints[kFaceBones] = {
-      {"forehead", {0, 150, 88}},           {"chin", {0, 5, 78}},
-      {"mouth_left", {25, 42, 84}},         {"mouth_right", {-25, 42, 84}},
-      {"lip_upper_outer", {0, 52, 96}},     {"lip_lower_outer", {0, 32, 94}},
-      {"lip_upper_inner", {0, 47, 93}},     {"lip_lower_inner", {0, 38, 92}},
-      {"eye_right_outer", {-45, 110, 76}},  {"eye_right_inner", {-15, 110, 83}},
-      {"lid_right_upper", {-30, 116, 84}},  {"lid_right_lower", {-30, 104, 83}},
-      {"eye_left_outer", {45, 110, 76}},    {"eye_left_inner", {15, 110, 83}},
-      {"lid_left_upper", {30, 116, 84}},    {"lid_left_lower", {30, 104, 83}},
-      {"brow_right_mid", {-35, 128, 86}},   {"brow_right_inner", {-14, 126, 90}},
-      {"brow_left_mid", {35, 128, 86}},     {"brow_left_inner", {14, 126, 90}},
+      {"forehead", {0, 150, 88}},          {"chin", {0, 5, 78}},
+      {"mouth_left", {25, 42, 84}},        {"mouth_right", {-25, 42, 84}},
+      {"lip_upper_outer", {0, 52, 96}},    {"lip_lower_outer", {0, 32, 94}},
+      {"lip_upper_inner", {0, 47, 93}},    {"lip_lower_inner", {0, 38, 92}},
+      {"eye_right_outer", {-45, 110, 76}}, {"eye_right_inner", {-15, 110, 83}},
+      {"lid_right_upper", {-30, 116, 84}}, {"lid_right_lower", {-30, 104, 83}},
+      {"eye_left_outer", {45, 110, 76}},   {"eye_left_inner", {15, 110, 83}},
+      {"lid_left_upper", {30, 116, 84}},   {"lid_left_lower", {30, 104, 83}},
+      {"brow_right_mid", {-35, 128, 86}},  {"brow_right_inner", {-14, 126, 90}},
+      {"brow_left_mid", {35, 128, 86}},    {"brow_left_inner", {14, 126, 90}},
   };
   const glm::vec3 head{0, 1530, 0};
   for (const auto& p : kPoints)
-    d.push_back({std::string("face_") + p.name, "head", Group::Face, head + p.off, head + p.off + glm::vec3{0, 0, 10},
+    d.push_back({std::string("face_") + p.name,
+                 "head",
+                 Group::Face,
+                 head + p.off,
+                 head + p.off + glm::vec3{0, 0, 10},
                  {1, 0, 0}});
 }
 
@@ -134,20 +141,28 @@ Skeleton build_standard() {
 
 std::string_view group_name(Group g) {
   switch (g) {
-    case Group::Body: return "body";
-    case Group::Face: return "face";
-    case Group::LeftHand: return "left_hand";
-    case Group::RightHand: return "right_hand";
+    case Group::Body:
+      return "body";
+    case Group::Face:
+      return "face";
+    case Group::LeftHand:
+      return "left_hand";
+    case Group::RightHand:
+      return "right_hand";
   }
   return "?";
 }
 
 GroupRange group_range(Group g) {
   switch (g) {
-    case Group::Body: return {0, kBodyBones};
-    case Group::Face: return {kBodyBones, kFaceBones};
-    case Group::LeftHand: return {kBodyBones + kFaceBones, kHandBones};
-    case Group::RightHand: return {kBodyBones + kFaceBones + kHandBones, kHandBones};
+    case Group::Body:
+      return {0, kBodyBones};
+    case Group::Face:
+      return {kBodyBones, kFaceBones};
+    case Group::LeftHand:
+      return {kBodyBones + kFaceBones, kHandBones};
+    case Group::RightHand:
+      return {kBodyBones + kFaceBones + kHandBones, kHandBones};
   }
   return {0, 0};
 }

@@ -16,7 +16,9 @@ using core::Error;
 using core::ErrorCode;
 using core::Location;
 
-Error at(ErrorCode c, std::size_t off, std::string what) { return Error(c, std::move(what), Location::at_byte(off)); }
+Error at(ErrorCode c, std::size_t off, std::string what) {
+  return Error(c, std::move(what), Location::at_byte(off));
+}
 
 }  // namespace
 
@@ -90,8 +92,9 @@ core::Result<void> parse_fixed_part(ByteReader& r, StreamHeader& h) {
     return at(ErrorCode::BadMagic, 0, "not a signts stream header (magic is not 'SGNT')");
   h.format_version = r.u8();
   if (!r.error() && h.format_version != kStreamFormatVersion)
-    return at(ErrorCode::UnsupportedVersion, 4, "unsupported stream format version " +
-                                                    std::to_string(h.format_version) + " (this decoder knows 1)");
+    return at(
+        ErrorCode::UnsupportedVersion, 4,
+        "unsupported stream format version " + std::to_string(h.format_version) + " (this decoder knows 1)");
   const std::uint8_t codec = r.u8();
   h.flags = r.u8();
   h.rate.num = r.u16();
@@ -101,9 +104,14 @@ core::Result<void> parse_fixed_part(ByteReader& r, StreamHeader& h) {
   if (r.error()) return at(ErrorCode::Truncated, r.position(), "stream header ends inside its fixed fields");
   if (codec < 1 || codec > 3) return at(ErrorCode::BadValue, 5, "unknown codec_id " + std::to_string(codec));
   h.codec = static_cast<CodecId>(codec);
-  if (!h.rate.valid() || h.rate.fps() > 1000) return at(ErrorCode::BadValue, 7, "frame rate " + std::to_string(h.rate.num) + "/" + std::to_string(h.rate.den) + " is not valid");
-  if (h.frames_per_au == 0 || h.frames_per_au > 64) return at(ErrorCode::BadValue, 11, "frames_per_au must be 1..64");
-  if (h.skeleton_id != 1) return at(ErrorCode::BadValue, 12, "unknown skeleton_id " + std::to_string(h.skeleton_id));
+  if (!h.rate.valid() || h.rate.fps() > 1000)
+    return at(
+        ErrorCode::BadValue, 7,
+        "frame rate " + std::to_string(h.rate.num) + "/" + std::to_string(h.rate.den) + " is not valid");
+  if (h.frames_per_au == 0 || h.frames_per_au > 64)
+    return at(ErrorCode::BadValue, 11, "frames_per_au must be 1..64");
+  if (h.skeleton_id != 1)
+    return at(ErrorCode::BadValue, 12, "unknown skeleton_id " + std::to_string(h.skeleton_id));
   return {};
 }
 
@@ -111,15 +119,19 @@ core::Result<void> parse_bones(ByteReader& r, StreamHeader& h) {
   const std::size_t count_at = r.position();
   const std::uint8_t n = r.u8();
   if (r.error()) return at(ErrorCode::Truncated, count_at, "stream header ends before bone_count");
-  if (n != kBoneCount) return at(ErrorCode::BadCount, count_at, "bone_count is " + std::to_string(n) + ", expected 78");
+  if (n != kBoneCount)
+    return at(ErrorCode::BadCount, count_at, "bone_count is " + std::to_string(n) + ", expected 78");
   h.lengths.resize(n);
   h.positions.resize(n);
   for (auto& l : h.lengths) l = r.f32();
   for (auto& p : h.positions) p = {r.f32(), r.f32(), r.f32()};
-  if (r.error()) return at(ErrorCode::Truncated, r.position(), "stream header ends inside the bone constants");
+  if (r.error())
+    return at(ErrorCode::Truncated, r.position(), "stream header ends inside the bone constants");
   for (std::size_t i = 0; i < n; ++i)
-    if (!std::isfinite(h.lengths[i]) || h.lengths[i] < 0 || !std::isfinite(h.positions[i].x + h.positions[i].y + h.positions[i].z))
-      return at(ErrorCode::BadValue, count_at + 1 + 4 * i, "bone " + std::to_string(i) + " has a non-finite or negative constant");
+    if (!std::isfinite(h.lengths[i]) || h.lengths[i] < 0 ||
+        !std::isfinite(h.positions[i].x + h.positions[i].y + h.positions[i].z))
+      return at(ErrorCode::BadValue, count_at + 1 + 4 * i,
+                "bone " + std::to_string(i) + " has a non-finite or negative constant");
   return {};
 }
 
@@ -132,8 +144,11 @@ core::Result<void> parse_tables(ByteReader& r, StreamHeader& h) {
     CodecTable t;
     t.tag = r.u8();
     const std::uint16_t len = r.u16();
-    if (r.error()) return at(ErrorCode::Truncated, table_at, "stream header ends inside table " + std::to_string(i));
-    if (len > r.remaining()) return at(ErrorCode::BadCount, table_at + 1, "table " + std::to_string(i) + " length " + std::to_string(len) + " runs past the header");
+    if (r.error())
+      return at(ErrorCode::Truncated, table_at, "stream header ends inside table " + std::to_string(i));
+    if (len > r.remaining())
+      return at(ErrorCode::BadCount, table_at + 1,
+                "table " + std::to_string(i) + " length " + std::to_string(len) + " runs past the header");
     const auto data = r.bytes(len);
     t.data.assign(data.begin(), data.end());
     h.tables.push_back(std::move(t));
@@ -151,7 +166,9 @@ core::Result<StreamHeader> parse_stream_header(core::ByteSpan payload) {
   const std::size_t crc_at = r.position();
   const std::uint32_t crc = r.u32();
   if (r.error()) return at(ErrorCode::Truncated, crc_at, "stream header ends inside crc32");
-  if (r.remaining() != 0) return at(ErrorCode::BadCount, r.position(), std::to_string(r.remaining()) + " unexpected bytes after crc32");
+  if (r.remaining() != 0)
+    return at(ErrorCode::BadCount, r.position(),
+              std::to_string(r.remaining()) + " unexpected bytes after crc32");
   const std::uint32_t want = core::crc32_mpeg2(payload.first(crc_at));
   if (crc != want) return at(ErrorCode::CrcMismatch, crc_at, "stream header crc32 mismatch");
   return h;
@@ -173,9 +190,11 @@ core::Result<std::vector<Unit>> split_units(core::ByteSpan data) {
     if (data.size() - off < kUnitHeaderSize) return at(ErrorCode::Truncated, off, "unit header cut short");
     const std::uint8_t type = data[off];
     const std::size_t len = (static_cast<std::size_t>(data[off + 1]) << 8) | data[off + 2];
-    if (type != 1 && type != 2) return at(ErrorCode::BadValue, off, "unknown unit_type " + std::to_string(type));
+    if (type != 1 && type != 2)
+      return at(ErrorCode::BadValue, off, "unknown unit_type " + std::to_string(type));
     if (len > data.size() - off - kUnitHeaderSize)
-      return at(ErrorCode::Truncated, off, "unit of " + std::to_string(len) + " bytes runs past the end of the data");
+      return at(ErrorCode::Truncated, off,
+                "unit of " + std::to_string(len) + " bytes runs past the end of the data");
     units.push_back(Unit{static_cast<UnitType>(type), data.subspan(off + kUnitHeaderSize, len), off});
     off += kUnitHeaderSize + len;
   }

@@ -10,7 +10,8 @@ void StreamDecoder::note(const std::string& problem) {
   if (stats_.first_problem.empty()) stats_.first_problem = problem;
 }
 
-void StreamDecoder::push(core::ByteSpan payload, std::optional<std::int64_t> pts_90k, std::vector<Frame>& out) {
+void StreamDecoder::push(core::ByteSpan payload, std::optional<std::int64_t> pts_90k,
+                         std::vector<Frame>& out) {
   ++stats_.payloads;
   auto units = split_units(payload);
   if (!units) {
@@ -36,7 +37,8 @@ void StreamDecoder::push(core::ByteSpan payload, std::optional<std::int64_t> pts
 
 void StreamDecoder::take_header(core::ByteSpan payload) {
   ++stats_.headers;
-  if (decoder_ && std::equal(payload.begin(), payload.end(), header_bytes_.begin(), header_bytes_.end())) return;
+  if (decoder_ && std::equal(payload.begin(), payload.end(), header_bytes_.begin(), header_bytes_.end()))
+    return;
   auto h = parse_stream_header(payload);
   if (!h) {
     ++stats_.bad_headers;
@@ -64,7 +66,8 @@ void StreamDecoder::take_access_unit(core::ByteSpan payload, std::optional<std::
   auto r = decoder_->decode(payload, out);
   if (!r) {
     ++stats_.damaged_units;
-    note("access unit " + std::to_string(stats_.access_units + stats_.damaged_units - 1) + ": " + r.error().message());
+    note("access unit " + std::to_string(stats_.access_units + stats_.damaged_units - 1) + ": " +
+         r.error().message());
     out.resize(before);
     return;
   }

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
+#include "signts/codec/baf.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "signts/codec/baf.hpp"
 #include "signts/codec/generator.hpp"
 
 using namespace signts::codec;
@@ -81,17 +82,32 @@ std::string replace_first(std::string s, const std::string& from, const std::str
 const BafCase kCases[] = {
     {"wrong magic", [](std::string s) { return "BVH" + s.substr(3); }, ErrorCode::BadMagic, "expected 'BAF'"},
     {"empty", [](std::string) { return std::string(); }, ErrorCode::Truncated, "empty file"},
-    {"unknown version", [](std::string s) { return replace_first(s, "BAF 1", "BAF 9"); }, ErrorCode::UnsupportedVersion, "version 9"},
-    {"bad frame rate", [](std::string s) { return replace_first(s, "fps 25/1", "fps 25/0"); }, ErrorCode::Syntax, "frame rate"},
-    {"bad bone count", [](std::string s) { return replace_first(s, "signts-78 78", "signts-78 77"); }, ErrorCode::BadCount, "77 bones"},
-    {"parent after child", [](std::string s) { return replace_first(s, "bone 1 spine_lower 0", "bone 1 spine_lower 5"); }, ErrorCode::Syntax, "parent index"},
-    {"bad group", [](std::string s) { return replace_first(s, "pelvis - body", "pelvis - tail"); }, ErrorCode::Syntax, "expected a group"},
-    {"not a number", [](std::string s) { return replace_first(s, "frame 0 BFLR\n100 ", "frame 0 BFLR\nabc "); }, ErrorCode::Syntax, "found 'abc'"},
-    {"infinite value", [](std::string s) { return replace_first(s, "frame 0 BFLR\n100 ", "frame 0 BFLR\ninf "); }, ErrorCode::Syntax, "finite"},
-    {"too few values", [](std::string s) { return replace_first(s, "frame 0 BFLR\n100 1 ", "frame 0 BFLR\n100 "); }, ErrorCode::Syntax, "expected 13 numbers"},
-    {"bad flags", [](std::string s) { return replace_first(s, "frame 0 BFLR", "frame 0 BXLR"); }, ErrorCode::Syntax, "validity flag 2"},
-    {"frame index skips", [](std::string s) { return replace_first(s, "frame 0 BFLR", "frame 3 BFLR"); }, ErrorCode::Syntax, "expected frame index 0"},
-    {"no end_header", [](std::string s) { return s.substr(0, s.find("end_header")); }, ErrorCode::Truncated, "end_header"},
+    {"unknown version", [](std::string s) { return replace_first(s, "BAF 1", "BAF 9"); },
+     ErrorCode::UnsupportedVersion, "version 9"},
+    {"bad frame rate", [](std::string s) { return replace_first(s, "fps 25/1", "fps 25/0"); },
+     ErrorCode::Syntax, "frame rate"},
+    {"bad bone count", [](std::string s) { return replace_first(s, "signts-78 78", "signts-78 77"); },
+     ErrorCode::BadCount, "77 bones"},
+    {"parent after child",
+     [](std::string s) { return replace_first(s, "bone 1 spine_lower 0", "bone 1 spine_lower 5"); },
+     ErrorCode::Syntax, "parent index"},
+    {"bad group", [](std::string s) { return replace_first(s, "pelvis - body", "pelvis - tail"); },
+     ErrorCode::Syntax, "expected a group"},
+    {"not a number",
+     [](std::string s) { return replace_first(s, "frame 0 BFLR\n100 ", "frame 0 BFLR\nabc "); },
+     ErrorCode::Syntax, "found 'abc'"},
+    {"infinite value",
+     [](std::string s) { return replace_first(s, "frame 0 BFLR\n100 ", "frame 0 BFLR\ninf "); },
+     ErrorCode::Syntax, "finite"},
+    {"too few values",
+     [](std::string s) { return replace_first(s, "frame 0 BFLR\n100 1 ", "frame 0 BFLR\n100 "); },
+     ErrorCode::Syntax, "expected 13 numbers"},
+    {"bad flags", [](std::string s) { return replace_first(s, "frame 0 BFLR", "frame 0 BXLR"); },
+     ErrorCode::Syntax, "validity flag 2"},
+    {"frame index skips", [](std::string s) { return replace_first(s, "frame 0 BFLR", "frame 3 BFLR"); },
+     ErrorCode::Syntax, "expected frame index 0"},
+    {"no end_header", [](std::string s) { return s.substr(0, s.find("end_header")); }, ErrorCode::Truncated,
+     "end_header"},
 };
 
 TEST(Baf, MalformedFilesGiveLocatedErrors) {
@@ -110,7 +126,8 @@ TEST(Baf, ErrorNamesFileLineAndColumn) {
   s = replace_first(s, "frame 0 BFLR\n100 1 0", "frame 0 BFLR\n100 1 x");
   auto r = parse_baf(s);
   ASSERT_FALSE(r);
-  const auto header_lines = static_cast<std::uint32_t>(std::count(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(s.find("frame 0")), '\n'));
+  const auto header_lines = static_cast<std::uint32_t>(
+      std::count(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(s.find("frame 0")), '\n'));
   EXPECT_EQ(r.error().where.line, header_lines + 2);
   EXPECT_EQ(r.error().where.column, 7u);
   EXPECT_EQ(r.error().in_file("c.baf").message().substr(0, 6), "c.baf:");

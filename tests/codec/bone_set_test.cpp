@@ -1,12 +1,11 @@
 // SPDX-License-Identifier: MIT
-#include <gtest/gtest.h>
+#include "signts/codec/bone_set.hpp"
 
-#include <random>
+#include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
-
-#include "signts/codec/bone_set.hpp"
+#include <random>
 
 using namespace signts::codec;
 
@@ -77,7 +76,8 @@ TEST(BoneSet, RedefiningTheHierarchyKeepsTheGlobalPose) {
   set.to_global();
   const std::vector<Bone> global(set.bones().begin(), set.bones().end());
   auto parents = set.hierarchy();
-  parents[static_cast<std::size_t>(Skeleton::standard().find("l_wrist"))] = 0;  // hand straight under the pelvis
+  parents[static_cast<std::size_t>(Skeleton::standard().find("l_wrist"))] =
+      0;  // hand straight under the pelvis
   ASSERT_TRUE(set.set_hierarchy(parents));
   set.to_local();
   set.to_global();

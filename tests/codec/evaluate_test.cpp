@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
+#include "signts/codec/evaluate.hpp"
+
 #include <gtest/gtest.h>
 
 #include <glm/gtc/quaternion.hpp>
 
-#include "signts/codec/evaluate.hpp"
 #include "signts/codec/generator.hpp"
 
 using namespace signts::codec;
@@ -29,12 +30,13 @@ TEST(Evaluate, AShoulderTurnMovesTheFingertipsByTheArmLength) {
   const Clip c = clip_of(0.04);
   Clip d = c;
   Bone& arm = d.frames[0].bones[7];  // l_upper_arm
-  const glm::mat3 m = glm::mat3(arm.x_axis, arm.y_axis, arm.z_axis) * glm::mat3_cast(glm::angleAxis(0.01f, glm::vec3(0, 0, 1)));
+  const glm::mat3 m = glm::mat3(arm.x_axis, arm.y_axis, arm.z_axis) *
+                      glm::mat3_cast(glm::angleAxis(0.01f, glm::vec3(0, 0, 1)));
   arm.x_axis = m[0];
   arm.y_axis = m[1];
   arm.z_axis = m[2];
   const auto r = compare_clips(c, d);
-  EXPECT_NEAR(r.groups[0].orient_deg.max, 0.573, 0.01);          // 0.01 rad
+  EXPECT_NEAR(r.groups[0].orient_deg.max, 0.573, 0.01);  // 0.01 rad
   // Fingertips move by about the angle times their distance from the shoulder (0.2-0.8 m).
   EXPECT_GT(r.groups[2].tip_mm.max, 0.01 * 200);
   EXPECT_LT(r.groups[2].tip_mm.max, 0.01 * 800);

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
+#include "signts/codec/generator.hpp"
+
 #include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
 
 #include "signts/codec/bone_set.hpp"
-#include "signts/codec/generator.hpp"
 #include "signts/codec/rotation.hpp"
 
 using namespace signts::codec;
@@ -28,11 +29,13 @@ TEST(Generator, EveryFingerJointAndFacePointMoves) {
     const Group g = c.skeleton.bones[b].group;
     if (b >= 12 && b < 16) continue;  // legs stand still
     double most = 0;
-    const glm::quat r0 = quat_from_matrix(glm::mat3(c.frames[0].bones[b].x_axis, c.frames[0].bones[b].y_axis, c.frames[0].bones[b].z_axis));
+    const glm::quat r0 = quat_from_matrix(
+        glm::mat3(c.frames[0].bones[b].x_axis, c.frames[0].bones[b].y_axis, c.frames[0].bones[b].z_axis));
     for (const auto& f : c.frames) {
       const auto& x = f.bones[b];
       most = std::max(most, angle_between_deg(r0, quat_from_matrix(glm::mat3(x.x_axis, x.y_axis, x.z_axis))));
-      if (g == Group::Face) most = std::max(most, static_cast<double>(glm::length(x.position - c.frames[0].bones[b].position)));
+      if (g == Group::Face)
+        most = std::max(most, static_cast<double>(glm::length(x.position - c.frames[0].bones[b].position)));
     }
     if (g == Group::LeftHand || g == Group::RightHand) {
       const bool metacarpal = (b - group_range(g).first - 1) % 4 == 0 && b != group_range(g).first;

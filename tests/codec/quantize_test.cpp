@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: MIT
 // The v1 quantisers, exhaustively: docs/format/v1.md §3 states the bounds tested here.
+#include "signts/codec/quantize.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <glm/gtc/quaternion.hpp>
 #include <random>
 
-#include <glm/gtc/quaternion.hpp>
-
-#include "signts/codec/quantize.hpp"
 #include "signts/codec/rotation.hpp"
 
 using namespace signts::codec;
@@ -79,7 +79,8 @@ TEST(QuantizeFacePosition, RoundsToTheNearestMillimetreForEveryCode) {
     const float centre = dequantize_face_position(i);
     for (float f : {centre - 0.4999f, centre + 0.4999f}) {
       if (f < -1024 || f > 3071) continue;
-      worst = std::max(worst, static_cast<double>(std::fabs(dequantize_face_position(quantize_face_position(f)) - f)));
+      worst = std::max(
+          worst, static_cast<double>(std::fabs(dequantize_face_position(quantize_face_position(f)) - f)));
     }
   }
   EXPECT_EQ(mismatches, 0u);

@@ -1,12 +1,11 @@
 // SPDX-License-Identifier: MIT
-#include <gtest/gtest.h>
+#include "signts/codec/rotation.hpp"
 
-#include <random>
+#include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
-
-#include "signts/codec/rotation.hpp"
+#include <random>
 
 using namespace signts::codec;
 
@@ -31,7 +30,11 @@ TEST(QuatFromMatrix, RecoversEveryRandomRotationInCanonicalSign) {
 
 TEST(QuatFromMatrix, HandlesHalfTurnsWhereTheTraceIsMinusOne) {
   // 180 degree turns about each axis and a diagonal: the w-branch would divide by ~0.
-  const glm::vec3 axes[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, glm::normalize(glm::vec3(1, 1, 1)), glm::normalize(glm::vec3(-1, 2, 0.5f))};
+  const glm::vec3 axes[] = {{1, 0, 0},
+                            {0, 1, 0},
+                            {0, 0, 1},
+                            glm::normalize(glm::vec3(1, 1, 1)),
+                            glm::normalize(glm::vec3(-1, 2, 0.5f))};
   for (const auto& a : axes) {
     const glm::quat q = glm::angleAxis(3.14159265f, a);
     const glm::quat r = quat_from_matrix(glm::mat3_cast(q));

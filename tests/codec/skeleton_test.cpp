@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
+#include "signts/codec/skeleton.hpp"
+
 #include <gtest/gtest.h>
 
+#include <glm/geometric.hpp>
 #include <set>
 
-#include <glm/geometric.hpp>
-
 #include "signts/codec/bone_set.hpp"
-#include "signts/codec/skeleton.hpp"
 
 using namespace signts::codec;
 
@@ -21,7 +21,8 @@ TEST(Skeleton, HasSeventyEightBonesInTheDocumentsGroups) {
   EXPECT_EQ(count[3], 21u);
   for (std::size_t g = 0; g < kGroupCount; ++g) {
     const auto r = group_range(static_cast<Group>(g));
-    for (std::size_t i = r.first; i < r.first + r.count; ++i) EXPECT_EQ(static_cast<std::size_t>(s.bones[i].group), g) << i;
+    for (std::size_t i = r.first; i < r.first + r.count; ++i)
+      EXPECT_EQ(static_cast<std::size_t>(s.bones[i].group), g) << i;
   }
 }
 

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
+#include "signts/codec/stream_decoder.hpp"
+
 #include <gtest/gtest.h>
 
 #include "signts/codec/generator.hpp"
-#include "signts/codec/stream_decoder.hpp"
 
 using namespace signts::codec;
 
@@ -37,7 +38,8 @@ TEST(StreamDecoder, GivesEveryFrameItsPtsIncludingInsideV3Groups) {
     std::vector<Frame> frames;
     for (std::size_t i = 0; i < c.payloads.size(); ++i) d.push(c.payloads[i], c.pts[i], frames);
     ASSERT_EQ(frames.size(), 50u) << codec_name(codec);
-    for (std::size_t f = 0; f < frames.size(); ++f) EXPECT_EQ(frames[f].pts_90k, 900000 + static_cast<std::int64_t>(f) * 3600);
+    for (std::size_t f = 0; f < frames.size(); ++f)
+      EXPECT_EQ(frames[f].pts_90k, 900000 + static_cast<std::int64_t>(f) * 3600);
     EXPECT_EQ(d.stats().damaged_units, 0u);
   }
 }
@@ -46,7 +48,7 @@ TEST(StreamDecoder, WaitsForAHeaderAndDropsDamagedUnitsWithoutStopping) {
   Carried c = carry(CodecId::V1, 2);
   c.payloads[30][3 + 10] = 0xFF;  // frame 30: reserved quaternion code in the first bone...
   c.payloads[30][3 + 11] = 0xFF;
-  c.payloads[31].resize(100);     // frame 31: cut short (broken framing)
+  c.payloads[31].resize(100);  // frame 31: cut short (broken framing)
   StreamDecoder d;
   std::vector<Frame> frames;
   for (std::size_t i = 10; i < c.payloads.size(); ++i) d.push(c.payloads[i], c.pts[i], frames);

@@ -45,14 +45,21 @@ TEST(StreamHeader, TruncationAtEveryByteIsATruncatedError) {
   for (std::size_t n = 0; n < bytes.size(); ++n) {
     auto r = parse_stream_header(std::span(bytes).first(n));
     ASSERT_FALSE(r) << n;
-    EXPECT_TRUE(r.error().code == ErrorCode::Truncated || r.error().code == ErrorCode::BadCount) << n << ": " << r.error().detail;
+    EXPECT_TRUE(r.error().code == ErrorCode::Truncated || r.error().code == ErrorCode::BadCount)
+        << n << ": " << r.error().detail;
     EXPECT_LE(r.error().where.byte_offset, n) << n;
   }
 }
 
 TEST(StreamHeader, MalformedFieldsGiveSpecificErrors) {
   const auto good = write_stream_header(sample_header());
-  struct Case { const char* name; std::size_t at; std::uint8_t value; ErrorCode code; bool fix_crc; };
+  struct Case {
+    const char* name;
+    std::size_t at;
+    std::uint8_t value;
+    ErrorCode code;
+    bool fix_crc;
+  };
   const Case cases[] = {
       {"wrong magic", 0, 'X', ErrorCode::BadMagic, false},
       {"unknown version", 4, 2, ErrorCode::UnsupportedVersion, false},
@@ -85,7 +92,8 @@ TEST(Units, SplitFindsEveryUnitAndRejectsBrokenFraming) {
   ASSERT_EQ(units->size(), 2u);
   EXPECT_EQ((*units)[0].payload.size(), 3u);
   EXPECT_EQ((*units)[1].offset, 6u);
-  for (std::size_t n = 1; n < 6; ++n) EXPECT_EQ(split_units(std::span(s).first(n)).error().code, ErrorCode::Truncated) << n;
+  for (std::size_t n = 1; n < 6; ++n)
+    EXPECT_EQ(split_units(std::span(s).first(n)).error().code, ErrorCode::Truncated) << n;
   s[6] = 9;
   auto bad = split_units(s);
   ASSERT_FALSE(bad);
@@ -99,5 +107,6 @@ TEST(StreamFormat, GoldenHeaderIsKeptForever) {
   o.seconds = 0.04;
   const auto bytes = write_stream_header(StreamHeader::for_clip(generate_motion(o), CodecId::V1));
   signts::test::expect_matches_golden("v1/header_generated.bin", bytes);
-  EXPECT_TRUE(parse_stream_header(signts::test::read_bytes(signts::test::golden_path("v1/header_generated.bin"))));
+  EXPECT_TRUE(
+      parse_stream_header(signts::test::read_bytes(signts::test::golden_path("v1/header_generated.bin"))));
 }

@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
-#include <random>
-
 #include <glm/geometric.hpp>
+#include <random>
 
 #include "golden.hpp"
 #include "signts/codec/baf.hpp"
@@ -64,7 +63,9 @@ TEST(CodecV1, RoundTripStaysWithinTheQuantisationBound) {
       const double a = angle_between_deg(rot(c.frames[f].bones[b]), rot(d->frames[f].bones[b]));
       const bool face = b >= kBodyBones && b < kBodyBones + kFaceBones;
       (face ? worst12 : worst10) = std::max(face ? worst12 : worst10, a);
-      if (face) worst_pos = std::max(worst_pos, static_cast<double>(glm::length(c.frames[f].bones[b].position - d->frames[f].bones[b].position)));
+      if (face)
+        worst_pos = std::max(worst_pos, static_cast<double>(glm::length(c.frames[f].bones[b].position -
+                                                                        d->frames[f].bones[b].position)));
       EXPECT_EQ(d->frames[f].bones[b].length, c.skeleton.rest[b].length);
     }
   EXPECT_LE(worst10, bound10);
@@ -97,15 +98,34 @@ TEST(CodecV1, MalformedAccessUnitsAreRejected) {
   auto dec = create_decoder(s.header).value();
   std::vector<Frame> out;
   auto au = s.units[0];
-  struct Case { const char* name; std::vector<std::uint8_t> bytes; ErrorCode code; };
-  auto with = [&](auto f) { auto b = au; f(b); return b; };
+  struct Case {
+    const char* name;
+    std::vector<std::uint8_t> bytes;
+    ErrorCode code;
+  };
+  auto with = [&](auto f) {
+    auto b = au;
+    f(b);
+    return b;
+  };
   const Case cases[] = {
       {"one byte short", std::vector<std::uint8_t>(au.begin(), au.end() - 1), ErrorCode::BadCount},
       {"one byte long", with([](auto& b) { b.push_back(0); }), ErrorCode::BadCount},
       {"empty", {}, ErrorCode::BadCount},
-      {"reserved code 1023", with([](auto& b) { b[0] = 0xFF; b[1] |= 0xC0; }), ErrorCode::BadValue},
+      {"reserved code 1023", with([](auto& b) {
+         b[0] = 0xFF;
+         b[1] |= 0xC0;
+       }),
+       ErrorCode::BadValue},
       // pelvis codes 511 511 511 511: all four components decode to 0.0
-      {"zero quaternion", with([](auto& b) { b[0] = 0x7F; b[1] = 0xDF; b[2] = 0xF7; b[3] = 0xFD; b[4] = 0xFF; }), ErrorCode::BadValue},
+      {"zero quaternion", with([](auto& b) {
+         b[0] = 0x7F;
+         b[1] = 0xDF;
+         b[2] = 0xF7;
+         b[3] = 0xFD;
+         b[4] = 0xFF;
+       }),
+       ErrorCode::BadValue},
   };
   for (const auto& k : cases) {
     auto r = dec->decode(k.bytes, out);

@@ -81,7 +81,8 @@ TEST(BitReader, FastPathMatchesTheReferenceReaderEverywhere) {
       BitReader fast(data), ref(data);
       fast.skip_bits(start);
       ref.skip_bits(start);
-      for (int k = 0; k < 12; ++k) ASSERT_EQ(fast.read_bits(n), ref.read_bits_reference(n)) << start << " " << n << " " << k;
+      for (int k = 0; k < 12; ++k)
+        ASSERT_EQ(fast.read_bits(n), ref.read_bits_reference(n)) << start << " " << n << " " << k;
       EXPECT_EQ(fast.error(), ref.error());
     }
 }

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
+#include "signts/core/crc32.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string_view>
-
-#include "signts/core/crc32.hpp"
 
 using namespace signts::core;
 

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
+#include "signts/core/file.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
-
-#include "signts/core/file.hpp"
 
 using namespace signts::core;
 namespace fs = std::filesystem;

@@ -23,7 +23,8 @@ struct CliResult {
 class ScratchDir {
  public:
   explicit ScratchDir(const std::string& name)
-      : path_(std::filesystem::temp_directory_path() / ("signts_" + name + "_" + std::to_string(::getpid()))) {
+      : path_(std::filesystem::temp_directory_path() /
+              ("signts_" + name + "_" + std::to_string(::getpid()))) {
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }
@@ -31,7 +32,8 @@ class ScratchDir {
   std::string file(const std::string& n) const { return (path_ / n).string(); }
   const std::filesystem::path& path() const { return path_; }
   std::size_t entries() const {
-    return static_cast<std::size_t>(std::distance(std::filesystem::directory_iterator(path_), std::filesystem::directory_iterator()));
+    return static_cast<std::size_t>(
+        std::distance(std::filesystem::directory_iterator(path_), std::filesystem::directory_iterator()));
   }
 
  private:
@@ -46,7 +48,8 @@ inline std::string slurp(const std::string& path) {
 /// Runs `signts ARGS` (ARGS is passed to /bin/sh, quote as needed).
 inline CliResult run_signts(const ScratchDir& dir, const std::string& args) {
   const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
-  const std::string cmd = "cd '" + dir.path().string() + "' && '" SIGNTS_BIN "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const std::string cmd = "cd '" + dir.path().string() + "' && '" SIGNTS_BIN "' " + args + " >'" + out +
+                          "' 2>'" + err + "' </dev/null";
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

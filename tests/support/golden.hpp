@@ -28,8 +28,8 @@ inline void expect_matches_golden(const std::string& relative, const std::vector
   const std::string path = golden_path(relative);
   if (const char* u = std::getenv("SIGNTS_UPDATE_GOLDEN"); u && std::string(u) == "1") {
     std::filesystem::create_directories(std::filesystem::path(path).parent_path());
-    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(actual.data()),
-                                                static_cast<std::streamsize>(actual.size()));
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(actual.data()), static_cast<std::streamsize>(actual.size()));
     return;
   }
   const auto expected = read_bytes(path);
@@ -37,10 +37,12 @@ inline void expect_matches_golden(const std::string& relative, const std::vector
   std::size_t first = 0;
   while (first < expected.size() && first < actual.size() && expected[first] == actual[first]) ++first;
   EXPECT_TRUE(first == expected.size() && first == actual.size())
-      << relative << ": first difference at byte " << first << " (golden " << expected.size() << " bytes, actual "
-      << actual.size() << ")";
+      << relative << ": first difference at byte " << first << " (golden " << expected.size()
+      << " bytes, actual " << actual.size() << ")";
 }
 
-inline std::string shared_path(const std::string& relative) { return std::string(SIGNTS_SHARED_DIR) + "/" + relative; }
+inline std::string shared_path(const std::string& relative) {
+  return std::string(SIGNTS_SHARED_DIR) + "/" + relative;
+}
 
 }  // namespace signts::test

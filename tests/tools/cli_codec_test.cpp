@@ -43,14 +43,15 @@ TEST(Cli, GenerateEncodeDecodeEvalWorkAsWritten) {
   ScratchDir d("cli_chain");
   ASSERT_EQ(run_signts(d, "generate --seconds 10 -o clip.baf").exit_code, 0);
   ASSERT_EQ(run_signts(d, "encode --codec v1 clip.baf -o clip.sgn").exit_code, 0);
-  EXPECT_EQ(std::filesystem::file_size(d.file("clip.sgn")), 250 * 503 + 10 * 1270u);  // AUs + a header each second
+  EXPECT_EQ(std::filesystem::file_size(d.file("clip.sgn")),
+            250 * 503 + 10 * 1270u);  // AUs + a header each second
   ASSERT_EQ(run_signts(d, "decode clip.sgn -o out.baf").exit_code, 0);
   auto e = run_signts(d, "eval --codec v1 clip.baf --json");
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const Json j = Json::parse(e.out);
-  for (const char* key : {"codec", "frames", "fps", "es_kbps_mean", "es_kbps_peak", "orient_deg_max", "tip_mm_max",
-                          "tip_mm_p99", "shell_mm_max", "shell_mm_p99", "face_mm_max", "encode_us_per_frame",
-                          "decode_us_per_frame", "groups"})
+  for (const char* key : {"codec", "frames", "fps", "es_kbps_mean", "es_kbps_peak", "orient_deg_max",
+                          "tip_mm_max", "tip_mm_p99", "shell_mm_max", "shell_mm_p99", "face_mm_max",
+                          "encode_us_per_frame", "decode_us_per_frame", "groups"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["codec"], "v1");
   EXPECT_EQ(j["frames"], 250);

@@ -61,7 +61,10 @@ bool ArgParser::parse(int argc, char** argv) {
       positionals_.push_back(a);
       continue;
     }
-    if (a == "--") { options_done = true; continue; }
+    if (a == "--") {
+      options_done = true;
+      continue;
+    }
     if (a[1] == '-') {
       std::string name = a.substr(2), value;
       bool has_value = false;
@@ -71,14 +74,23 @@ bool ArgParser::parse(int argc, char** argv) {
         has_value = true;
       }
       const OptionSpec* s = find_long(name);
-      if (s == nullptr) { message_ = "unknown option --" + name; return false; }
+      if (s == nullptr) {
+        message_ = "unknown option --" + name;
+        return false;
+      }
       if (s->metavar.empty()) {
-        if (has_value) { message_ = "option --" + name + " takes no value"; return false; }
+        if (has_value) {
+          message_ = "option --" + name + " takes no value";
+          return false;
+        }
         if (!store(*s, "")) return false;
         continue;
       }
       if (!has_value) {
-        if (i + 1 >= argc) { message_ = "option --" + name + " needs a value (" + s->metavar + ")"; return false; }
+        if (i + 1 >= argc) {
+          message_ = "option --" + name + " needs a value (" + s->metavar + ")";
+          return false;
+        }
         value = argv[++i];
       }
       if (!store(*s, value)) return false;
@@ -86,14 +98,20 @@ bool ArgParser::parse(int argc, char** argv) {
     }
     for (std::size_t k = 1; k < a.size(); ++k) {  // short options, possibly bundled
       const OptionSpec* s = find_short(a[k]);
-      if (s == nullptr) { message_ = std::string("unknown option -") + a[k]; return false; }
+      if (s == nullptr) {
+        message_ = std::string("unknown option -") + a[k];
+        return false;
+      }
       if (s->metavar.empty()) {
         if (!store(*s, "")) return false;
         continue;
       }
       std::string value = a.substr(k + 1);
       if (value.empty()) {
-        if (i + 1 >= argc) { message_ = std::string("option -") + a[k] + " needs a value (" + s->metavar + ")"; return false; }
+        if (i + 1 >= argc) {
+          message_ = std::string("option -") + a[k] + " needs a value (" + s->metavar + ")";
+          return false;
+        }
         value = argv[++i];
       }
       if (!store(*s, value)) return false;
@@ -115,8 +133,10 @@ std::string ArgParser::help_text() const {
     left += s.short_name ? std::string("-") + s.short_name + ", " : "    ";
     left += "--" + s.long_name;
     if (!s.metavar.empty()) left += " " + s.metavar;
-    if (left.size() < 30) left.resize(30, ' ');
-    else left += "  ";
+    if (left.size() < 30)
+      left.resize(30, ' ');
+    else
+      left += "  ";
     out += left + s.help + "\n";
   }
   if (!epilog_.empty()) out += "\n" + epilog_ + (epilog_.back() == '\n' ? "" : "\n");

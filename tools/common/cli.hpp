@@ -14,18 +14,18 @@ namespace signts::tools {
 
 /// Documented exit codes (docs/tools/README.md).
 enum ExitCode : int {
-  kExitOk = 0,          ///< success, or check passed
-  kExitCheckFailed = 1, ///< a check found violations (bitrate budget, ...)
-  kExitUsage = 2,       ///< bad command line
-  kExitBadInput = 3,    ///< input unreadable or malformed
-  kExitOutput = 4,      ///< output or I/O error
-  kExitInternal = 70,   ///< internal error (caught exception)
+  kExitOk = 0,           ///< success, or check passed
+  kExitCheckFailed = 1,  ///< a check found violations (bitrate budget, ...)
+  kExitUsage = 2,        ///< bad command line
+  kExitBadInput = 3,     ///< input unreadable or malformed
+  kExitOutput = 4,       ///< output or I/O error
+  kExitInternal = 70,    ///< internal error (caught exception)
 };
 
 struct OptionSpec {
-  std::string long_name;   ///< without the leading "--"
-  char short_name = 0;     ///< 0 if none
-  std::string metavar;     ///< empty for a flag that takes no value
+  std::string long_name;  ///< without the leading "--"
+  char short_name = 0;    ///< 0 if none
+  std::string metavar;    ///< empty for a flag that takes no value
   std::string help;
   bool repeatable = false;
 };

@@ -3,9 +3,8 @@
 // JSON reports: nlohmann::ordered_json keeps insertion order, so every
 // report is byte-identical for identical inputs (no hash-map order).
 #include <cstdio>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace signts::tools {
 

@@ -22,8 +22,9 @@ class Progress {
     if (now - last_ < std::chrono::milliseconds(100)) return;
     last_ = now;
     if (total_ > 0)
-      std::fprintf(stderr, "\r%s: %llu/%llu (%.0f%%)", label_.c_str(), static_cast<unsigned long long>(current),
-                   static_cast<unsigned long long>(total_), 100.0 * static_cast<double>(current) / static_cast<double>(total_));
+      std::fprintf(stderr, "\r%s: %llu/%llu (%.0f%%)", label_.c_str(),
+                   static_cast<unsigned long long>(current), static_cast<unsigned long long>(total_),
+                   100.0 * static_cast<double>(current) / static_cast<double>(total_));
     else
       std::fprintf(stderr, "\r%s: %llu", label_.c_str(), static_cast<unsigned long long>(current));
     shown_ = true;

@@ -8,15 +8,14 @@
 #include "cli.hpp"
 #include "codec_options.hpp"
 #include "commands.hpp"
-#include "motion_cost.hpp"
 #include "json_out.hpp"
+#include "motion_cost.hpp"
 #include "signts/core/file.hpp"
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/bitrate_plot.hpp"
 #include "signts/ts/mux.hpp"
 
 namespace signts::tools {
-
 
 namespace {
 double kbps(double bps) { return round_to(bps / 1000, 3); }

@@ -26,7 +26,8 @@ int cmd_decode(int argc, char** argv) {
   const codec::Clip clip = codec::clip_from_stream(*decoded);
   if (auto r = codec::write_baf(*out, clip); !r) return fail("decode", r.error(), kExitOutput);
   if (decoded->skipped_before_header > 0 && args.verbosity() >= 0)
-    warn("decode", std::to_string(decoded->skipped_before_header) + " access units before the first stream header were skipped");
+    warn("decode", std::to_string(decoded->skipped_before_header) +
+                       " access units before the first stream header were skipped");
   if (args.has("json")) {
     Json j = json_report("decode");
     j["codec"] = codec::codec_name(decoded->header.codec);

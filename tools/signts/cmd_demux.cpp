@@ -82,27 +82,35 @@ void summary(const ts::DemuxStats& s, const Collector& c) {
   std::fprintf(stderr,
                "signts demux: warning: %llu damaged PES and %zu undecodable units dropped, %llu CC errors, "
                "%llu transport errors, %zu units before the first stream header skipped%s%s\n",
-               static_cast<unsigned long long>(s.pes_dropped), damaged, static_cast<unsigned long long>(s.cc_errors),
+               static_cast<unsigned long long>(s.pes_dropped), damaged,
+               static_cast<unsigned long long>(s.cc_errors),
                static_cast<unsigned long long>(s.transport_errors), d.skipped_before_header,
                d.first_problem.empty() ? "" : "; first: ", d.first_problem.c_str());
 }
 }  // namespace
 
 namespace {
-int render_from_ts(const std::string& in, const std::string& out, const ts::DemuxStats& stats, int verbosity) {
+int render_from_ts(const std::string& in, const std::string& out, const ts::DemuxStats& stats,
+                   int verbosity) {
   std::vector<std::string> a = {in, "-o", out};
   if (stats.pid) a.insert(a.end(), {"--pid", std::to_string(*stats.pid)});
   if (verbosity < 0) a.push_back("-q");
   const int rc = run_sibling("signts-render", a);
-  return rc == kExitOk ? rc : fail("demux", "rendering " + out + " failed (signts-render exit " + std::to_string(rc) + ")", rc);
+  return rc == kExitOk
+             ? rc
+             : fail("demux", "rendering " + out + " failed (signts-render exit " + std::to_string(rc) + ")",
+                    rc);
 }
 
-std::optional<std::uint16_t> parse_u16_option(const ArgParser& args, const char* name, long lo, long hi, int& error) {
+std::optional<std::uint16_t> parse_u16_option(const ArgParser& args, const char* name, long lo, long hi,
+                                              int& error) {
   auto v = args.get(name);
   if (!v) return std::nullopt;
   auto p = parse_int(*v);
   if (!p || *p < lo || *p > hi) {
-    error = fail("demux", std::string("--") + name + " must be " + std::to_string(lo) + ".." + std::to_string(hi), kExitUsage);
+    error =
+        fail("demux", std::string("--") + name + " must be " + std::to_string(lo) + ".." + std::to_string(hi),
+             kExitUsage);
     return std::nullopt;
   }
   return static_cast<std::uint16_t>(*p);
@@ -129,7 +137,8 @@ int cmd_demux(int argc, char** argv) {
   if (args.positionals().size() != 1) return fail("demux", "give exactly one input TS", kExitUsage);
   const std::string in = args.positionals()[0];
   const auto baf = args.get("output"), es = args.get("es"), render = args.get("render");
-  if (!baf && !es && !render) return fail("demux", "give -o CLIP.baf, --es STREAM.sgn or --render OUT.mp4", kExitUsage);
+  if (!baf && !es && !render)
+    return fail("demux", "give -o CLIP.baf, --es STREAM.sgn or --render OUT.mp4", kExitUsage);
   ts::DemuxConfig cfg;
   int bad = kExitOk;
   cfg.pid = parse_u16_option(args, "pid", 0, 0x1FFF, bad);
@@ -151,8 +160,10 @@ int cmd_demux(int argc, char** argv) {
     return fail("demux", stats.error().in_file(in),
                 stats.error().code == core::ErrorCode::Io ? kExitOutput : kExitBadInput);
   if (c.decoder.header() == nullptr)
-    return fail("demux", in + ": no usable stream header in the motion PID: nothing to decode", kExitBadInput);
-  if (c.baf && !c.header_written) return fail("demux", in + ": no access unit could be decoded", kExitBadInput);
+    return fail("demux", in + ": no usable stream header in the motion PID: nothing to decode",
+                kExitBadInput);
+  if (c.baf && !c.header_written)
+    return fail("demux", in + ": no access unit could be decoded", kExitBadInput);
   for (auto* f : {c.es, c.baf})
     if (f != nullptr)
       if (auto r = f->commit(); !r) return fail("demux", r.error(), kExitOutput);

@@ -12,7 +12,8 @@ int cmd_encode(int argc, char** argv) {
   ArgParser args("encode", "[options] CLIP.baf -o OUT.sgn", "Compress a motion clip into a signts stream.");
   add_codec_options(args);
   args.option("output", 'o', "FILE", "output stream file ('-' for stdout)")
-      .option("header-interval", 0, "FRAMES", "repeat the stream header every FRAMES frames (default: 1 s of frames; 0 = once)")
+      .option("header-interval", 0, "FRAMES",
+              "repeat the stream header every FRAMES frames (default: 1 s of frames; 0 = once)")
       .flag("json", 0, "print a JSON report on stdout")
       .epilog("Example:\n  signts encode --codec v1 clip.baf -o clip.sgn");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);

@@ -73,7 +73,8 @@ Json stats_json(const codec::GroupErrors& g) {
   return j;
 }
 
-Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorReport& e, const codec::RateStats& r) {
+Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorReport& e,
+                 const codec::RateStats& r) {
   Json j = json_report("eval");
   j["codec"] = codec::codec_name(run.stream.header.codec);
   j["frames"] = clip.frames.size();
@@ -98,18 +99,21 @@ Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorRepo
 }
 
 void print_text(const std::string& in, const Json& j) {
-  std::printf("%s: codec %s, %zu frames at %.3f fps, delay %d frames\n", in.c_str(), j["codec"].get<std::string>().c_str(),
-              j["frames"].get<std::size_t>(), j["fps"].get<double>(), j["delay_frames"].get<int>());
+  std::printf("%s: codec %s, %zu frames at %.3f fps, delay %d frames\n", in.c_str(),
+              j["codec"].get<std::string>().c_str(), j["frames"].get<std::size_t>(), j["fps"].get<double>(),
+              j["delay_frames"].get<int>());
   std::printf("  elementary stream: %.3f kbit/s mean, %.3f kbit/s peak (1 s), header %zu bytes\n",
-              j["es_kbps_mean"].get<double>(), j["es_kbps_peak"].get<double>(), j["header_bytes"].get<std::size_t>());
+              j["es_kbps_mean"].get<double>(), j["es_kbps_peak"].get<double>(),
+              j["header_bytes"].get<std::size_t>());
   std::printf("  time: encode %.2f us/frame, decode %.2f us/frame\n", j["encode_us_per_frame"].get<double>(),
               j["decode_us_per_frame"].get<double>());
   std::printf("  %-11s %9s %9s %9s %9s %9s %9s %9s %9s\n", "group", "orient°max", "orient°rms", "end mm max",
               "tip mm max", "tip p99", "shell max", "shell p99", "face max");
   auto row = [](const char* name, const Json& g) {
-    std::printf("  %-11s %9.4f %9.4f %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n", name, g["orient_deg_max"].get<double>(),
-                g["orient_deg_rms"].get<double>(), g["end_mm_max"].get<double>(), g["tip_mm_max"].get<double>(),
-                g["tip_mm_p99"].get<double>(), g["shell_mm_max"].get<double>(), g["shell_mm_p99"].get<double>(),
+    std::printf("  %-11s %9.4f %9.4f %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n", name,
+                g["orient_deg_max"].get<double>(), g["orient_deg_rms"].get<double>(),
+                g["end_mm_max"].get<double>(), g["tip_mm_max"].get<double>(), g["tip_mm_p99"].get<double>(),
+                g["shell_mm_max"].get<double>(), g["shell_mm_p99"].get<double>(),
                 g["face_mm_max"].get<double>());
   };
   for (auto& [name, g] : j["groups"].items()) row(name.c_str(), g);
@@ -123,9 +127,10 @@ int cmd_eval(int argc, char** argv) {
   add_codec_options(args);
   args.flag("json", 0, "print one JSON object on stdout")
       .option("decoded", 'o', "FILE", "also write the decoded clip (BAF)")
-      .epilog("Errors are measured in object space against the input; frames or groups flagged\n"
-              "invalid are left out. Bitrate counts access-unit bytes (no container framing).\n"
-              "Example:\n  signts eval --codec v1 clip.baf --json");
+      .epilog(
+          "Errors are measured in object space against the input; frames or groups flagged\n"
+          "invalid are left out. Bitrate counts access-unit bytes (no container framing).\n"
+          "Example:\n  signts eval --codec v1 clip.baf --json");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
   if (args.positionals().size() != 1) return fail("eval", "give exactly one input clip", kExitUsage);
   auto config = codec_config_from(args);
@@ -145,8 +150,10 @@ int cmd_eval(int argc, char** argv) {
     if (auto r = codec::write_baf(*d, run->decoded); !r) return fail("eval", r.error(), kExitOutput);
   }
   const Json j = report_json(*clip, *run, errors, rate);
-  if (args.has("json")) print_json(j);
-  else print_text(in, j);
+  if (args.has("json"))
+    print_json(j);
+  else
+    print_text(in, j);
   return kExitOk;
 }
 

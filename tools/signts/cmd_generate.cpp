@@ -17,7 +17,8 @@ int cmd_generate(int argc, char** argv) {
       .option("output", 'o', "FILE", "output BAF file ('-' for stdout)")
       .epilog("Example:\n  signts generate --seconds 10 -o clip.baf");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
-  if (!args.positionals().empty()) return fail("generate", "unexpected argument '" + args.positionals()[0] + "'", kExitUsage);
+  if (!args.positionals().empty())
+    return fail("generate", "unexpected argument '" + args.positionals()[0] + "'", kExitUsage);
   auto out = args.get("output");
   if (!out) return fail("generate", "no output file: give -o OUT.baf", kExitUsage);
 
@@ -35,7 +36,8 @@ int cmd_generate(int argc, char** argv) {
     return fail("generate", "--fps must be like 25 or 30000/1001", kExitUsage);
   opt.rate = {static_cast<std::uint32_t>(*num), static_cast<std::uint32_t>(*den)};
   auto seed = parse_int(args.get_or("seed", "1"));
-  if (!seed || *seed < 0 || *seed > 0xFFFFFFFFLL) return fail("generate", "--seed must be in 0..4294967295", kExitUsage);
+  if (!seed || *seed < 0 || *seed > 0xFFFFFFFFLL)
+    return fail("generate", "--seed must be in 0..4294967295", kExitUsage);
   opt.seed = static_cast<std::uint32_t>(*seed);
 
   const codec::Clip clip = codec::generate_motion(opt);

@@ -14,17 +14,24 @@ namespace signts::tools {
 int cmd_info(int argc, char** argv) {
   ArgParser args("info", "[options] FILE...", "Say what each file is and what it holds.");
   args.flag("json", 0, "print one JSON object per file (a JSON array for several files)")
-      .epilog("Knows BAF clips (.baf), signts streams (.sgn) and the other formats signts reads.\n"
-              "Example:\n  signts info clip.sgn");
+      .epilog(
+          "Knows BAF clips (.baf), signts streams (.sgn) and the other formats signts reads.\n"
+          "Example:\n  signts info clip.sgn");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
   if (args.positionals().empty()) return fail("info", "give at least one file", kExitUsage);
   Json all = Json::array();
   int status = kExitOk;
   for (const auto& path : args.positionals()) {
     auto bytes = core::read_file(path);
-    if (!bytes) { status = fail("info", bytes.error(), kExitBadInput); continue; }
+    if (!bytes) {
+      status = fail("info", bytes.error(), kExitBadInput);
+      continue;
+    }
     auto d = describe_file(path, *bytes);
-    if (!d) { status = fail("info", d.error().in_file(path), kExitBadInput); continue; }
+    if (!d) {
+      status = fail("info", d.error().in_file(path), kExitBadInput);
+      continue;
+    }
     if (args.has("json")) {
       all.push_back(d->json);
     } else {

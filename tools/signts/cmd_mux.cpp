@@ -7,8 +7,8 @@
 #include "cli.hpp"
 #include "codec_options.hpp"
 #include "commands.hpp"
-#include "motion_cost.hpp"
 #include "json_out.hpp"
+#include "motion_cost.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/core/file.hpp"
 #include "signts/ts/bitrate.hpp"  // predict_motion_cost

@@ -13,11 +13,11 @@
 #include "progress.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/codec/stream_decoder.hpp"
-#include "signts/ts/demux.hpp"
-#include "signts/ts/packet_reader.hpp"
 #include "signts/render/frame_sink.hpp"
 #include "signts/render/scene_file.hpp"
 #include "signts/render/stream_renderer.hpp"
+#include "signts/ts/demux.hpp"
+#include "signts/ts/packet_reader.hpp"
 
 namespace signts::tools {
 namespace {
@@ -233,7 +233,8 @@ struct TsRender {
       if (n < q.range.first || n >= q.range.end) continue;
       if (!renderer) SIGNTS_RETURN_IF_ERROR(open(decoder.header()->rate));
       if (!first_pts) first_pts = f.pts_90k.value_or(0);
-      SIGNTS_RETURN_IF_ERROR(renderer->push(f, static_cast<double>(f.pts_90k.value_or(0) - *first_pts) / 90000.0));
+      SIGNTS_RETURN_IF_ERROR(
+          renderer->push(f, static_cast<double>(f.pts_90k.value_or(0) - *first_pts) / 90000.0));
     }
     return {};
   }
@@ -257,7 +258,9 @@ int run_ts(const Request& q) {
   auto stats = ts::demux_motion(*reader, cfg, [&](ts::DemuxedUnit&& u) { return t.take(std::move(u)); });
   if (!stats) {
     const auto code = stats.error().code;
-    const int exit = code == core::ErrorCode::Io ? kExitOutput : code == core::ErrorCode::InvalidArgument ? kExitUsage : kExitBadInput;
+    const int exit = code == core::ErrorCode::Io                ? kExitOutput
+                     : code == core::ErrorCode::InvalidArgument ? kExitUsage
+                                                                : kExitBadInput;
     return fail(kCmd, stats.error().file.empty() ? stats.error().in_file(q.input) : stats.error(), exit);
   }
   if (!t.renderer) return fail(kCmd, q.input + ": no decodable motion frames in the range", kExitBadInput);

@@ -12,7 +12,8 @@ namespace signts::tools {
 
 void add_codec_options(ArgParser& args) {
   args.option("codec", 'c', "NAME", "codec: v1, v2 or v3 (default v1)")
-      .option("threshold", 0, "SD", "v2/v3: components with a standard deviation below SD are not sent (default 0.02)")
+      .option("threshold", 0, "SD",
+              "v2/v3: components with a standard deviation below SD are not sent (default 0.02)")
       .option("zero-interval", 0, "X", "v2/v3: |value| < X is coded as 0.0 (default 0.1)")
       .option("one-interval", 0, "X", "v2/v3: value > X is coded as 1.0, < -X as -1.0 (default 0.9)")
       .option("tables", 0, "FILE", "v2/v3: tables from `signts train` (default: computed from the clip)");
@@ -29,7 +30,9 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
   auto number = [&](const char* opt, float& slot) -> core::Result<void> {
     if (auto v = args.get(opt)) {
       auto d = parse_double(*v);
-      if (!d) return Error(ErrorCode::InvalidArgument, std::string("--") + opt + " needs a number, got '" + *v + "'");
+      if (!d)
+        return Error(ErrorCode::InvalidArgument,
+                     std::string("--") + opt + " needs a number, got '" + *v + "'");
       slot = static_cast<float>(*d);
     }
     return {};
@@ -39,7 +42,8 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
   SIGNTS_RETURN_IF_ERROR(number("one-interval", c.one_interval));
   SIGNTS_RETURN_IF_ERROR(c.validate());
   if (auto path = args.get("tables")) {
-    if (c.codec == codec::CodecId::V1) return Error(ErrorCode::InvalidArgument, "--tables applies to v2 and v3 only");
+    if (c.codec == codec::CodecId::V1)
+      return Error(ErrorCode::InvalidArgument, "--tables applies to v2 and v3 only");
     auto tables = codec::read_tables_file(*path);
     if (!tables) return tables.error().in_file(*path);
     c.tables = std::move(tables).value();
@@ -51,9 +55,11 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
 core::Result<codec::Clip> load_clip(const std::string& path) {
   auto bytes = core::read_file(path);
   if (!bytes) return bytes.error();
-  const std::string_view head(reinterpret_cast<const char*>(bytes->data()), std::min<std::size_t>(bytes->size(), 16));
+  const std::string_view head(reinterpret_cast<const char*>(bytes->data()),
+                              std::min<std::size_t>(bytes->size(), 16));
   if (codec::looks_like_baf(head)) {
-    auto clip = codec::parse_baf(std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()));
+    auto clip =
+        codec::parse_baf(std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()));
     if (!clip) return clip.error().in_file(path);
     return clip;
   }
@@ -64,7 +70,8 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
   }
   // more motion inputs are recognised below by their owners
   if (import::detect_format(path) != import::MotionFormat::Unknown) return import::import_file(path);
-  return core::Error(core::ErrorCode::Unsupported, "not a motion file (BAF, .sgn, BVH, .pose or keypoint JSON)")
+  return core::Error(core::ErrorCode::Unsupported,
+                     "not a motion file (BAF, .sgn, BVH, .pose or keypoint JSON)")
       .in_file(path);
 }
 

@@ -37,12 +37,14 @@ core::Result<Description> describe_baf(std::string_view text) {
   d.json["duration_s"] = round_to(clip.duration_s(), 3);
   d.json["skeleton"] = clip.skeleton.name;
   d.json["bones"] = clip.skeleton.bones.size();
-  d.details.push_back("skeleton " + clip.skeleton.name + ", " + std::to_string(clip.skeleton.bones.size()) + " bones");
+  d.details.push_back("skeleton " + clip.skeleton.name + ", " + std::to_string(clip.skeleton.bones.size()) +
+                      " bones");
   Json valid;
   for (std::size_t g = 0; g < codec::kGroupCount; ++g) {
     std::size_t n = 0;
     for (const auto& f : clip.frames) n += f.group_valid(static_cast<codec::Group>(g));
-    const double share = clip.frames.empty() ? 0 : 100.0 * static_cast<double>(n) / static_cast<double>(clip.frames.size());
+    const double share =
+        clip.frames.empty() ? 0 : 100.0 * static_cast<double>(n) / static_cast<double>(clip.frames.size());
     const std::string name(codec::group_name(static_cast<codec::Group>(g)));
     valid[name] = round_to(share, 2);
     d.details.push_back(name + ": valid in " + fmt("%.1f", share) + " % of frames");
@@ -91,8 +93,9 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
                       std::to_string(h->rate.num) + "/" + std::to_string(h->rate.den));
   d.details.push_back("frames per access unit " + std::to_string(h->frames_per_au) + " (delay " +
                       std::to_string(h->frames_per_au - 1) + " frames)");
-  d.details.push_back(std::to_string(headers) + " stream headers of " + std::to_string(first_header->payload.size()) +
-                      " bytes; " + std::to_string(h->tables.size()) + " codec tables (" +
+  d.details.push_back(std::to_string(headers) + " stream headers of " +
+                      std::to_string(first_header->payload.size()) + " bytes; " +
+                      std::to_string(h->tables.size()) + " codec tables (" +
                       ((h->flags & codec::kHeaderTablesTrained) ? "trained" : "from the clip") + ")");
   d.details.push_back("elementary stream " + fmt("%.3f", kbps) + " kbit/s (access units only)");
   if (h->codec != codec::CodecId::V1) {
@@ -124,7 +127,8 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
   d.json["stream_headers"] = headers;
   d.json["header_bytes"] = first_header->payload.size();
   d.json["tables"] = h->tables.size();
-  d.json["tables_source"] = h->tables.empty() ? "none" : ((h->flags & codec::kHeaderTablesTrained) ? "trained" : "clip");
+  d.json["tables_source"] =
+      h->tables.empty() ? "none" : ((h->flags & codec::kHeaderTablesTrained) ? "trained" : "clip");
   d.json["access_units"] = aus;
   d.json["frames"] = frames;
   d.json["es_kbps_mean"] = round_to(kbps, 3);
@@ -157,8 +161,9 @@ core::Result<Description> describe_motion(const std::string& path) {
   SIGNTS_ASSIGN_OR_RETURN(const auto info, import::probe_motion_file(path));
   Description d;
   const std::string fmt_name(import::format_name(info.format));
-  d.summary = fmt_name + " motion file, " + std::to_string(info.frames) + " frames" +
-              (info.fps > 0 ? " at " + fmt("%.3f", info.fps) + " fps" : std::string(" (no frame rate stored)"));
+  d.summary =
+      fmt_name + " motion file, " + std::to_string(info.frames) + " frames" +
+      (info.fps > 0 ? " at " + fmt("%.3f", info.fps) + " fps" : std::string(" (no frame rate stored)"));
   const std::string text = import::describe_motion_file(info);
   std::size_t start = 0;
   while (start < text.size()) {
@@ -184,18 +189,22 @@ core::Result<Description> describe_ts(const std::vector<std::uint8_t>& bytes) {
   Description d;
   const bool timed = report.time_base == ts::TimeBase::Pcr;
   d.summary = "MPEG-2 transport stream, " + std::to_string(report.packets) + " packets" +
-              (timed ? ", " + fmt("%.3f", report.duration_s) + " s at " + fmt("%.1f", report.ts_bps / 1000) + " kbit/s"
+              (timed ? ", " + fmt("%.3f", report.duration_s) + " s at " + fmt("%.1f", report.ts_bps / 1000) +
+                           " kbit/s"
                      : std::string(", no usable PCR (no rate)"));
   Json pids = Json::array();
   std::size_t motion = 0;
   for (const auto& p : report.pids) {
     char line[160];
     std::snprintf(line, sizeof line, "PID 0x%04X %-12s programme %-5u %8llu packets %6.2f %%", p.pid,
-                  std::string(ts::to_string(p.kind)).c_str(), p.program, static_cast<unsigned long long>(p.packets),
-                  100 * p.share);
+                  std::string(ts::to_string(p.kind)).c_str(), p.program,
+                  static_cast<unsigned long long>(p.packets), 100 * p.share);
     d.details.push_back(line);
     motion += p.kind == ts::PidKind::Motion;
-    pids.push_back({{"pid", p.pid}, {"kind", ts::to_string(p.kind)}, {"program", p.program}, {"packets", p.packets},
+    pids.push_back({{"pid", p.pid},
+                    {"kind", ts::to_string(p.kind)},
+                    {"program", p.program},
+                    {"packets", p.packets},
                     {"kbps_avg", timed ? Json(round_to(p.avg_bps / 1000, 3)) : Json(nullptr)}});
   }
   d.details.push_back(motion ? "signts motion PIDs: " + std::to_string(motion) : "no signts motion PID");
@@ -215,7 +224,8 @@ bool looks_like_ts(const std::vector<std::uint8_t>& b) {
 }
 
 bool looks_like_sgn(const std::vector<std::uint8_t>& b) {
-  return b.size() >= 7 && b[0] == 1 && std::string_view(reinterpret_cast<const char*>(b.data()) + 3, 4) == "SGNT";
+  return b.size() >= 7 && b[0] == 1 &&
+         std::string_view(reinterpret_cast<const char*>(b.data()) + 3, 4) == "SGNT";
 }
 
 }  // namespace
@@ -235,7 +245,8 @@ core::Result<Description> describe_file(const std::string& path, const std::vect
     std::snprintf(hex, sizeof hex, "%02x", static_cast<unsigned>(bytes[i]));
     head += hex;
   }
-  return Error(ErrorCode::Unsupported, "unknown file type (first bytes " + (head.empty() ? std::string("none: empty file") : head) + ")");
+  return Error(ErrorCode::Unsupported, "unknown file type (first bytes " +
+                                           (head.empty() ? std::string("none: empty file") : head) + ")");
 }
 
 }  // namespace signts::tools

@@ -32,7 +32,8 @@ constexpr Command kCommands[] = {
     {"render", nullptr, "draw the signing avatar (BAF, .sgn or TS) into an H.264 video or PNG frames"},
     {"export", signts::tools::cmd_export, "write a BAF clip as BVH of the 78-bone skeleton"},
     {"import", signts::tools::cmd_import, "import BVH, .pose or OpenPose/MMPose JSON motion as a BAF clip"},
-    {"train", signts::tools::cmd_train, "measure v2/v3 component statistics on clips and write a tables file"},
+    {"train", signts::tools::cmd_train,
+     "measure v2/v3 component statistics on clips and write a tables file"},
 };
 
 void print_help() {

@@ -26,7 +26,8 @@ class V1Decoder final : public Decoder {
   explicit V1Decoder(StreamHeader h) : Decoder(std::move(h)) {}
   core::Result<void> decode(core::ByteSpan au, std::vector<Frame>& out) override {
     if (au.size() != kFrameBytes)
-      return Error(ErrorCode::BadCount, "v1 access unit is " + std::to_string(au.size()) + " bytes, expected 500",
+      return Error(ErrorCode::BadCount,
+                   "v1 access unit is " + std::to_string(au.size()) + " bytes, expected 500",
                    Location::at_byte(0));
     core::BitReader r(au);
     SIGNTS_ASSIGN_OR_RETURN(const QuantFrame q, read_frame(r));
@@ -44,6 +45,8 @@ std::unique_ptr<Encoder> make_encoder(StreamHeader header) {
   return std::make_unique<V1Encoder>(std::move(header));
 }
 
-std::unique_ptr<Decoder> make_decoder(const StreamHeader& header) { return std::make_unique<V1Decoder>(header); }
+std::unique_ptr<Decoder> make_decoder(const StreamHeader& header) {
+  return std::make_unique<V1Decoder>(header);
+}
 
 }  // namespace signts::codec::v1

@@ -29,11 +29,13 @@ QuantFrame quantize_frame(const Frame& frame) {
     const glm::quat r = quat_from_matrix(glm::mat3(bone.x_axis, bone.y_axis, bone.z_axis));
     const unsigned bits = quat_bits(b);
     const float comp[4] = {r.x, r.y, r.z, r.w};  // bitstream order qx qy qz qw
-    for (std::size_t c = 0; c < 4; ++c) q.quat[b][c] = static_cast<std::uint16_t>(quantize_quat_component(comp[c], bits));
+    for (std::size_t c = 0; c < 4; ++c)
+      q.quat[b][c] = static_cast<std::uint16_t>(quantize_quat_component(comp[c], bits));
   }
   for (std::size_t f = 0; f < kFaceBones; ++f) {
     const glm::vec3& p = frame.bones[kBodyBones + f].position;
-    for (int c = 0; c < 3; ++c) q.face_pos[f][static_cast<std::size_t>(c)] = static_cast<std::uint16_t>(quantize_face_position(p[c]));
+    for (int c = 0; c < 3; ++c)
+      q.face_pos[f][static_cast<std::size_t>(c)] = static_cast<std::uint16_t>(quantize_face_position(p[c]));
   }
   return q;
 }
@@ -46,11 +48,13 @@ core::Result<void> dequantize_frame(const QuantFrame& q, const StreamHeader& h, 
     float c[4];
     for (std::size_t k = 0; k < 4; ++k) {
       if (q.quat[b][k] > quat_max_code(bits))
-        return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": reserved quaternion code " + std::to_string(q.quat[b][k]));
+        return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": reserved quaternion code " +
+                                              std::to_string(q.quat[b][k]));
       c[k] = dequantize_quat_component(q.quat[b][k], bits);
     }
     const glm::quat r(c[3], c[0], c[1], c[2]);
-    if (glm::dot(r, r) == 0.0f) return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": all-zero quaternion");
+    if (glm::dot(r, r) == 0.0f)
+      return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": all-zero quaternion");
     const glm::mat3 m = matrix_from_quat(r);
     Bone& bone = out.bones[b];
     bone.length = h.lengths[b];
@@ -61,7 +65,8 @@ core::Result<void> dequantize_frame(const QuantFrame& q, const StreamHeader& h, 
   }
   for (std::size_t f = 0; f < kFaceBones; ++f)
     for (int c = 0; c < 3; ++c)
-      out.bones[kBodyBones + f].position[c] = dequantize_face_position(q.face_pos[f][static_cast<std::size_t>(c)]);
+      out.bones[kBodyBones + f].position[c] =
+          dequantize_face_position(q.face_pos[f][static_cast<std::size_t>(c)]);
   return {};
 }
 
@@ -87,7 +92,8 @@ core::Result<QuantFrame> read_frame(core::BitReader& r) {
     const unsigned bits = quat_bits(b);
     for (auto& c : q.quat[b]) c = static_cast<std::uint16_t>(r.read_bits(bits));
     if (is_face(b))
-      for (auto& p : q.face_pos[b - kBodyBones]) p = static_cast<std::uint16_t>(r.read_bits(kFacePositionBits));
+      for (auto& p : q.face_pos[b - kBodyBones])
+        p = static_cast<std::uint16_t>(r.read_bits(kFacePositionBits));
     if (r.error())
       return Error(ErrorCode::Truncated, "BodyAnimationFrame ends inside bone " + std::to_string(b),
                    Location::at_byte((start / 8)));

@@ -22,8 +22,8 @@ struct FrameRate {
 };
 
 struct Frame {
-  std::vector<Bone> bones;                ///< kBoneCount values, local space
-  std::uint8_t valid = kAllGroupsValid;   ///< bit (1 << Group) set when the group was captured
+  std::vector<Bone> bones;               ///< kBoneCount values, local space
+  std::uint8_t valid = kAllGroupsValid;  ///< bit (1 << Group) set when the group was captured
   /// Presentation time on the programme clock (90 kHz, unwrapped), when the
   /// frame came from a transport stream; written in the BAF frame line.
   std::optional<std::int64_t> pts_90k;

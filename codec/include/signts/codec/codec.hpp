@@ -89,10 +89,10 @@ std::vector<std::uint8_t> serialize_stream(const EncodedStream& s, std::size_t h
 struct DecodedStream {
   StreamHeader header;
   std::vector<Frame> frames;
-  std::size_t headers = 0;           ///< stream header units seen
-  std::size_t access_units = 0;      ///< access units decoded
+  std::size_t headers = 0;       ///< stream header units seen
+  std::size_t access_units = 0;  ///< access units decoded
   std::size_t skipped_before_header = 0;
-  std::size_t au_bytes = 0;          ///< total access-unit payload bytes
+  std::size_t au_bytes = 0;  ///< total access-unit payload bytes
 };
 core::Result<DecodedStream> decode_stream(core::ByteSpan sgn);
 /// A clip with the decoded frames and the header's skeleton constants.

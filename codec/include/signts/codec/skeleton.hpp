@@ -11,11 +11,10 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 namespace signts::codec {
 
@@ -61,9 +60,9 @@ struct BoneInfo {
 /// `Skeleton::standard()`; importers may change rest lengths and offsets but
 /// keep the 78 bones, their order and their parents.
 struct Skeleton {
-  std::string name;                 ///< "signts-78"
-  std::vector<BoneInfo> bones;      ///< kBoneCount entries
-  std::vector<Bone> rest;           ///< rest pose, local (parent) space
+  std::string name;             ///< "signts-78"
+  std::vector<BoneInfo> bones;  ///< kBoneCount entries
+  std::vector<Bone> rest;       ///< rest pose, local (parent) space
 
   static const Skeleton& standard();
   /// Index of a bone by name, or -1.

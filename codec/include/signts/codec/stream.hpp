@@ -9,11 +9,10 @@
 // The same units travel in .sgn files, in PES payloads and in UDP datagrams.
 // A decoder may join at any stream header; headers repeat mid-stream.
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 #include "signts/codec/clip.hpp"
 #include "signts/core/bytes.hpp"
@@ -41,7 +40,8 @@ struct CodecTable {
 };
 
 /// Header flags (stream_header.header_flags).
-inline constexpr std::uint8_t kHeaderTablesTrained = 0x01;  ///< tables from training clips, not the clip itself
+inline constexpr std::uint8_t kHeaderTablesTrained =
+    0x01;  ///< tables from training clips, not the clip itself
 
 /// Everything a decoder needs: codec, frame rate, skeleton constants (bone
 /// lengths and joint positions that are not transmitted per frame) and tables.
@@ -50,10 +50,10 @@ struct StreamHeader {
   CodecId codec = CodecId::V1;
   std::uint8_t flags = 0;
   FrameRate rate;
-  std::uint8_t frames_per_au = 1;  ///< frames carried by one access unit (v3: 8)
-  std::uint8_t skeleton_id = 1;    ///< 1 = the signts-78 hierarchy
-  std::vector<float> lengths;      ///< kBoneCount bone lengths, mm
-  std::vector<glm::vec3> positions;///< kBoneCount joint positions in the parent frame, mm
+  std::uint8_t frames_per_au = 1;    ///< frames carried by one access unit (v3: 8)
+  std::uint8_t skeleton_id = 1;      ///< 1 = the signts-78 hierarchy
+  std::vector<float> lengths;        ///< kBoneCount bone lengths, mm
+  std::vector<glm::vec3> positions;  ///< kBoneCount joint positions in the parent frame, mm
   std::vector<CodecTable> tables;
   bool operator==(const StreamHeader&) const = default;
 

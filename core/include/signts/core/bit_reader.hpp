@@ -20,7 +20,10 @@ class BitReader {
   std::uint32_t read_bits_reference(unsigned nbits);
   bool read_flag() { return read_bits(1) != 0; }
   bool skip_bits(std::size_t nbits) {
-    if (error_ || nbits > bits_left()) { error_ = true; return false; }
+    if (error_ || nbits > bits_left()) {
+      error_ = true;
+      return false;
+    }
     pos_ += nbits;
     return true;
   }
@@ -36,7 +39,10 @@ class BitReader {
 
 inline std::uint32_t BitReader::read_bits(unsigned nbits) {
   SIGNTS_ASSERT(nbits <= 32, "at most 32 bits per call");
-  if (error_ || nbits > bits_left()) { error_ = true; return 0; }
+  if (error_ || nbits > bits_left()) {
+    error_ = true;
+    return 0;
+  }
   const std::size_t byte = pos_ >> 3;
   if (nbits != 0 && data_.size() - byte >= 8) {  // fast path: one big-endian 64-bit window
     std::uint64_t w = 0;
@@ -50,7 +56,10 @@ inline std::uint32_t BitReader::read_bits(unsigned nbits) {
 
 inline std::uint32_t BitReader::read_bits_reference(unsigned nbits) {
   SIGNTS_ASSERT(nbits <= 32, "at most 32 bits per call");
-  if (error_ || nbits > bits_left()) { error_ = true; return 0; }
+  if (error_ || nbits > bits_left()) {
+    error_ = true;
+    return 0;
+  }
   std::uint64_t value = 0;
   while (nbits > 0) {
     const unsigned used = static_cast<unsigned>(pos_ & 7);  // bits consumed in this byte

@@ -59,7 +59,10 @@ class ByteReader {
 
  private:
   bool need(std::size_t n) {
-    if (error_ || n > data_.size() - pos_) { error_ = true; return false; }
+    if (error_ || n > data_.size() - pos_) {
+      error_ = true;
+      return false;
+    }
     return true;
   }
   ByteSpan data_;

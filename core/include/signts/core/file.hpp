@@ -36,7 +36,8 @@ class AtomicFile {
   std::FILE* handle() { return f_; }
 
  private:
-  AtomicFile(std::string path, std::string tmp, std::FILE* f) : path_(std::move(path)), tmp_(std::move(tmp)), f_(f) {}
+  AtomicFile(std::string path, std::string tmp, std::FILE* f)
+      : path_(std::move(path)), tmp_(std::move(tmp)), f_(f) {}
   std::string path_;
   std::string tmp_;  // empty for stdout
   std::FILE* f_ = nullptr;
