@@ -41,21 +41,29 @@ QuantFrame quantize_frame(const Frame& frame) {
 }
 
 core::Result<void> dequantize_frame(const QuantFrame& q, const StreamHeader& h, Frame& out) {
-  out.bones.resize(kBoneCount);
-  out.valid = kAllGroupsValid;
+  ComponentValues v{};
   for (std::size_t b = 0; b < kBoneCount; ++b) {
     const unsigned bits = quat_bits(b);
-    float c[4];
     for (std::size_t k = 0; k < 4; ++k) {
       if (q.quat[b][k] > quat_max_code(bits))
         return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": reserved quaternion code " +
                                               std::to_string(q.quat[b][k]));
-      c[k] = dequantize_quat_component(q.quat[b][k], bits);
+      v[b][k] = dequantize_quat_component(q.quat[b][k], bits);
     }
-    const glm::quat r(c[3], c[0], c[1], c[2]);
+  }
+  return reconstruct_frame(v, q.face_pos, h, out);
+}
+
+core::Result<void> reconstruct_frame(const ComponentValues& v,
+                                     const std::array<std::array<std::uint16_t, 3>, kFaceBones>& face_pos,
+                                     const StreamHeader& h, Frame& out) {
+  out.bones.resize(kBoneCount);
+  out.valid = kAllGroupsValid;
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    const glm::quat r(v[b][3], v[b][0], v[b][1], v[b][2]);
     if (glm::dot(r, r) == 0.0f)
       return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": all-zero quaternion");
-    const glm::mat3 m = matrix_from_quat(r);
+    const glm::mat3 m = matrix_from_quat(r);  // renormalises
     Bone& bone = out.bones[b];
     bone.length = h.lengths[b];
     bone.x_axis = m[0];
@@ -66,7 +74,7 @@ core::Result<void> dequantize_frame(const QuantFrame& q, const StreamHeader& h, 
   for (std::size_t f = 0; f < kFaceBones; ++f)
     for (int c = 0; c < 3; ++c)
       out.bones[kBodyBones + f].position[c] =
-          dequantize_face_position(q.face_pos[f][static_cast<std::size_t>(c)]);
+          dequantize_face_position(face_pos[f][static_cast<std::size_t>(c)]);
   return {};
 }
 

@@ -35,6 +35,15 @@ QuantFrame quantize_frame(const Frame& frame);
 /// Errors: BadValue for the reserved top code or an all-zero quaternion.
 core::Result<void> dequantize_frame(const QuantFrame& q, const StreamHeader& h, Frame& out);
 
+/// Quaternion components (qx qy qz qw) of every bone, after dequantisation.
+using ComponentValues = std::array<std::array<float, 4>, kBoneCount>;
+/// Bone values from dequantised components and face-position codes; lengths and
+/// untransmitted positions from the header. Shared by v1 and v2.
+/// Errors: BadValue for an all-zero quaternion.
+core::Result<void> reconstruct_frame(const ComponentValues& v,
+                                     const std::array<std::array<std::uint16_t, 3>, kFaceBones>& face_pos,
+                                     const StreamHeader& h, Frame& out);
+
 /// BodyAnimationFrame() writer/reader: 4000 bits, MSB first.
 void write_frame(core::BitWriter& w, const QuantFrame& q);
 core::Result<QuantFrame> read_frame(core::BitReader& r);

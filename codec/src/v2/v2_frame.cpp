@@ -199,26 +199,7 @@ std::array<std::array<float, 4>, kBoneCount> decoded_components(const CodedFrame
 
 core::Result<void> reconstruct(const CodedFrame& f, const V2ComponentTable& t, const StreamHeader& h,
                                Frame& out) {
-  const auto v = decoded_components(f, t);
-  out.bones.resize(kBoneCount);
-  out.valid = kAllGroupsValid;
-  for (std::size_t b = 0; b < kBoneCount; ++b) {
-    const glm::quat q(v[b][3], v[b][0], v[b][1], v[b][2]);
-    if (glm::dot(q, q) == 0.0f)
-      return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": all-zero quaternion");
-    const glm::mat3 m = matrix_from_quat(q);  // renormalises
-    Bone& bone = out.bones[b];
-    bone.length = h.lengths[b];
-    bone.x_axis = m[0];
-    bone.y_axis = m[1];
-    bone.z_axis = m[2];
-    bone.position = h.positions[b];
-  }
-  for (std::size_t i = 0; i < kFaceBones; ++i)
-    for (int c = 0; c < 3; ++c)
-      out.bones[kBodyBones + i].position[c] =
-          dequantize_face_position(f.face_pos[i][static_cast<std::size_t>(c)]);
-  return {};
+  return v1::reconstruct_frame(decoded_components(f, t), f.face_pos, h, out);
 }
 
 }  // namespace signts::codec::v2
