@@ -56,7 +56,6 @@ const CodecTable* StreamHeader::table(std::uint8_t tag) const {
 //   crc32 32
 std::vector<std::uint8_t> write_stream_header(const StreamHeader& h) {
   SIGNTS_ASSERT(h.lengths.size() == h.positions.size() && h.lengths.size() <= 255, "bone constants");
-  SIGNTS_ASSERT(h.tables.size() <= 255, "table count");
   std::vector<std::uint8_t> b;
   core::put_tag(b, kStreamMagic);
   core::put_u8(b, h.format_version);
@@ -73,15 +72,20 @@ std::vector<std::uint8_t> write_stream_header(const StreamHeader& h) {
     core::put_f32(b, p.y);
     core::put_f32(b, p.z);
   }
-  core::put_u8(b, static_cast<std::uint8_t>(h.tables.size()));
-  for (const auto& t : h.tables) {
-    SIGNTS_ASSERT(t.data.size() <= 0xFFFF, "table too large");
-    core::put_u8(b, t.tag);
-    core::put_u16(b, static_cast<std::uint16_t>(t.data.size()));
-    b.insert(b.end(), t.data.begin(), t.data.end());
-  }
+  append_table_list(b, h.tables);
   core::put_u32(b, core::crc32_mpeg2(b));
   return b;
+}
+
+void append_table_list(std::vector<std::uint8_t>& out, const std::vector<CodecTable>& tables) {
+  SIGNTS_ASSERT(tables.size() <= 255, "table count");
+  core::put_u8(out, static_cast<std::uint8_t>(tables.size()));
+  for (const auto& t : tables) {
+    SIGNTS_ASSERT(t.data.size() <= 0xFFFF, "table too large");
+    core::put_u8(out, t.tag);
+    core::put_u16(out, static_cast<std::uint16_t>(t.data.size()));
+    out.insert(out.end(), t.data.begin(), t.data.end());
+  }
 }
 
 namespace {

@@ -54,7 +54,6 @@ int cmd_train(int argc, char** argv) {
       .option("threshold", 0, "SD",
               "threshold used for the report only; encode applies its own (default 0.02)")
       .flag("json", 0, "print the report as JSON")
-      .flag("quiet", 'q', "print nothing on success")
       .epilog(
           "The file holds standard deviations, so `signts encode --codec v2 --tables FILE --threshold SD`\n"
           "may use any threshold.\nExample:\n  signts train a.baf b.baf -o signer.tables");

@@ -236,17 +236,10 @@ core::Result<V2Statistics> parse_v2_statistics(const CodecTable& t) {
 //   crc32 32                                    // CRC-32/MPEG-2 of all bytes before it
 // }
 std::vector<std::uint8_t> serialize_tables_file(const std::vector<CodecTable>& tables) {
-  SIGNTS_ASSERT(tables.size() <= 255, "table count");
   std::vector<std::uint8_t> b;
   core::put_tag(b, kTablesFileMagic);
   core::put_u8(b, kTablesFileVersion);
-  core::put_u8(b, static_cast<std::uint8_t>(tables.size()));
-  for (const auto& t : tables) {
-    SIGNTS_ASSERT(t.data.size() <= 0xFFFF, "table too large");
-    core::put_u8(b, t.tag);
-    core::put_u16(b, static_cast<std::uint16_t>(t.data.size()));
-    b.insert(b.end(), t.data.begin(), t.data.end());
-  }
+  append_table_list(b, tables);
   core::put_u32(b, core::crc32_mpeg2(b));
   return b;
 }

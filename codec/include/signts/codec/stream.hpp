@@ -62,6 +62,10 @@ struct StreamHeader {
   const CodecTable* table(std::uint8_t tag) const;
 };
 
+/// Appends table_count u(8), then { table_tag u(8), table_length u(16), table_data }
+/// per table: the table list of the stream header and of tables files.
+void append_table_list(std::vector<std::uint8_t>& out, const std::vector<CodecTable>& tables);
+
 /// stream_header() payload bytes, CRC included.
 std::vector<std::uint8_t> write_stream_header(const StreamHeader& h);
 /// Parses a stream_header() payload. Errors: Truncated, BadMagic,
