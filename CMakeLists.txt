@@ -17,6 +17,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# ccache, when the machine has it, makes rebuilds and fresh clones cheap. It is optional.
+option(SIGNTS_CCACHE "Use ccache as the compiler launcher when it is installed" ON)
+find_program(SIGNTS_CCACHE_PROGRAM ccache)
+if(SIGNTS_CCACHE AND SIGNTS_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${SIGNTS_CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${SIGNTS_CCACHE_PROGRAM})
+endif()
+
 include(cmake/signts_warnings.cmake)
 include(cmake/signts_sanitizers.cmake)
 include(cmake/signts_dependencies.cmake)
