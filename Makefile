@@ -10,7 +10,7 @@ JOBS      ?= $(shell nproc)
 WERROR    ?= $(if $(CI),ON,OFF)
 CMAKE_ARGS ?=
 
-.PHONY: all deps configure build test test-asan demo bench format clean
+.PHONY: all deps configure build test test-no-shared test-asan demo bench format clean
 
 all: build
 
@@ -27,8 +27,17 @@ build: configure
 test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 ifneq ($(CI),)
+	@$(MAKE) --no-print-directory test-no-shared
 	@$(MAKE) --no-print-directory test-asan
 endif
+
+# The suite as a fresh clone with no ../shared beside it sees it: the data
+# folder points at an empty directory, so shared-data tests must skip and
+# sample-based ones must pass (tests/support/test_data.hpp).
+test-no-shared: build
+	@empty=$$(mktemp -d) && echo "test-no-shared: SIGNTS_SHARED_DIR=$$empty" && \
+	  SIGNTS_SHARED_DIR=$$empty ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS); \
+	  rc=$$?; rmdir "$$empty"; exit $$rc
 
 test-asan: deps
 	@cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug \

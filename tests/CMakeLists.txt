@@ -13,7 +13,9 @@ function(signts_add_test_binary name)
   target_link_libraries(${name} PRIVATE GTest::gtest_main $<BUILD_INTERFACE:signts_warnings>)
   target_compile_definitions(${name} PRIVATE ${SIGNTS_TEST_DEFS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # PRE_TEST: the list is made when ctest runs, with its environment, so that
+  # SIGNTS_SHARED_DIR (tests/support/test_data.hpp) decides which data tests exist.
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
 # SIGNTS_SKIP_TEST_AREAS: a developer's escape hatch to build without some

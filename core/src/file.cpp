@@ -38,6 +38,19 @@ Result<std::string> read_text_file(const std::string& path) {
 Result<AtomicFile> AtomicFile::create(const std::string& path) {
   if (path == "-") return AtomicFile(path, "", stdout);
   const std::filesystem::path p(path);
+  std::error_code ec;
+  const auto st = std::filesystem::status(p, ec);
+  if (std::filesystem::is_directory(st)) {
+    errno = EISDIR;
+    return io_error(path, "cannot create");
+  }
+  // A device, FIFO or socket (/dev/null, /dev/stdout, a named pipe) is written
+  // in place: renaming a temporary onto it would replace the node itself.
+  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st)) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (f == nullptr) return io_error(path, "cannot open");
+    return AtomicFile(path, "", f);
+  }
   const std::string tmp =
       (p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(::getpid()))).string();
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
@@ -52,7 +65,7 @@ AtomicFile::AtomicFile(AtomicFile&& o) noexcept
 }
 
 AtomicFile::~AtomicFile() {
-  if (f_ != nullptr && f_ != stdout) std::fclose(f_);
+  if (f_ != nullptr && f_ != stdout) std::fclose(f_);  // tmp_ empty: a device, nothing to remove
   if (!committed_ && !tmp_.empty()) std::remove(tmp_.c_str());
 }
 
@@ -65,15 +78,20 @@ Result<void> AtomicFile::write(const void* data, std::size_t size) {
 Result<void> AtomicFile::commit() {
   if (f_ == nullptr) return Error(ErrorCode::Io, "file already closed");
   if (f_ == stdout) {
-    std::fflush(stdout);
+    const bool bad = std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
     f_ = nullptr;
     committed_ = true;
+    if (bad) return io_error(path_, "write failed");
     return {};
   }
   const bool bad = std::fflush(f_) != 0 || std::ferror(f_) != 0;
   const bool close_bad = std::fclose(f_) != 0;
   f_ = nullptr;
   if (bad || close_bad) return io_error(path_, "write failed");
+  if (tmp_.empty()) {  // a device or FIFO, written in place
+    committed_ = true;
+    return {};
+  }
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) return io_error(path_, "cannot rename into place");
   committed_ = true;
   return {};

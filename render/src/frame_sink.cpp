@@ -82,6 +82,12 @@ SinkKind sink_kind(const std::string& path) {
   return ends_with_png(path) ? SinkKind::SinglePng : SinkKind::Video;
 }
 
+SinkKind sink_kind(const std::string& path, const std::string& format) {
+  if (format.empty()) return sink_kind(path);
+  if (format != "png") return SinkKind::Video;
+  return has_conversion(path) ? SinkKind::PngSequence : SinkKind::SinglePng;
+}
+
 core::Result<std::string> format_frame_path(const std::string& pattern, std::uint64_t number) {
   SIGNTS_ASSIGN_OR_RETURN(const Conversion c, find_conversion(pattern));
   char digits[24];
@@ -96,12 +102,13 @@ core::Result<std::string> format_frame_path(const std::string& pattern, std::uin
 
 core::Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& path,
                                                          const SinkOptions& options) {
-  if (path.empty() || path == "-") return Error(ErrorCode::InvalidArgument, "the output must be a file name");
+  if (path.empty() || (path == "-" && options.format.empty()))
+    return Error(ErrorCode::InvalidArgument, "the output must be a file name (or give a format for '-')");
   if (!options.rate.valid()) return Error(ErrorCode::InvalidArgument, "frame rate must be positive");
   if (options.crf < 0 || options.crf > 51) return Error(ErrorCode::InvalidArgument, "crf must be 0..51");
-  switch (sink_kind(path)) {
+  switch (sink_kind(path, options.format)) {
     case SinkKind::PngSequence: {
-      if (!ends_with_png(path))
+      if (!ends_with_png(path) && options.format.empty())
         return Error(ErrorCode::InvalidArgument, "frame sequences are PNG: end the pattern in .png");
       SIGNTS_RETURN_IF_ERROR(format_frame_path(path, 0));
       return std::unique_ptr<FrameSink>(std::make_unique<PngSequenceSink>(path, options.first_number));
@@ -111,7 +118,7 @@ core::Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& path
     case SinkKind::Video:
       break;
   }
-  SIGNTS_RETURN_IF_ERROR(check_video_path(path));
+  SIGNTS_RETURN_IF_ERROR(check_video_path(path, options.format));
   return make_video_sink(path, options);
 }
 

@@ -137,7 +137,9 @@ core::Result<void> VideoSink::open_output() {
   file_.emplace(std::move(file));
   constexpr int kIoBuffer = 1 << 16;
   auto* buf = static_cast<std::uint8_t*>(av_malloc(kIoBuffer));
-  io_ = avio_alloc_context(buf, kIoBuffer, 1, &*file_, nullptr, write_cb, seek_cb);
+  // A pipe cannot seek: the container then writes as it goes (matroska, mpegts).
+  const bool seekable = fseeko(file_->handle(), 0, SEEK_CUR) == 0;
+  io_ = avio_alloc_context(buf, kIoBuffer, 1, &*file_, nullptr, write_cb, seekable ? seek_cb : nullptr);
   if (io_ == nullptr) {
     av_free(buf);
     return Error(ErrorCode::Io, "cannot allocate the output context");
@@ -152,7 +154,9 @@ core::Result<void> VideoSink::open_output() {
 core::Result<void> VideoSink::open(int width, int height) {
   if (width % 2 != 0 || height % 2 != 0)
     return Error(ErrorCode::InvalidArgument, "H.264 yuv420p needs an even width and height");
-  if (avformat_alloc_output_context2(&fmt_, nullptr, nullptr, path_.c_str()) < 0 || fmt_ == nullptr)
+  const char* format = options_.format.empty() ? nullptr : options_.format.c_str();
+  if (avformat_alloc_output_context2(&fmt_, nullptr, format, format ? nullptr : path_.c_str()) < 0 ||
+      fmt_ == nullptr)
     return Error(ErrorCode::InvalidArgument, "cannot tell the video container from the file name");
   SIGNTS_RETURN_IF_ERROR(open_encoder(width, height));
   SIGNTS_RETURN_IF_ERROR(open_output());
@@ -220,11 +224,15 @@ core::Result<void> VideoSink::finish() {
 
 }  // namespace
 
-core::Result<void> check_video_path(const std::string& path) {
-  const AVOutputFormat* of = av_guess_format(nullptr, path.c_str(), nullptr);
+core::Result<void> check_video_path(const std::string& path, const std::string& format) {
+  const AVOutputFormat* of = av_guess_format(format.empty() ? nullptr : format.c_str(),
+                                             format.empty() ? path.c_str() : nullptr, nullptr);
+  if (of == nullptr && !format.empty())
+    return Error(ErrorCode::InvalidArgument,
+                 "unknown format '" + format + "' (png, mp4, matroska, mov, mpegts)");
   if (of == nullptr)
     return Error(ErrorCode::InvalidArgument,
-                 "unknown output type (use .mp4, .mkv, .mov or a %05d.png pattern)");
+                 "unknown output type (use .mp4, .mkv, .mov or a %05d.png pattern, or give --format)");
   if (avformat_query_codec(of, AV_CODEC_ID_H264, FF_COMPLIANCE_NORMAL) != 1)
     return Error(ErrorCode::InvalidArgument, std::string("container '") + of->name + "' cannot hold H.264");
   if (find_h264() == nullptr) return Error(ErrorCode::Unsupported, "no H.264 encoder in this libavcodec");

@@ -166,7 +166,7 @@ TEST(V2Malformed, BadTablesInTheHeaderAreRejected) {
   }
 }
 
-TEST(V2Malformed, RandomHeaderTableBytesNeverCrash) {
+TEST(V2Malformed, RandomHeaderTableBytesGiveLocatedErrorsOrSaneFrames) {
   Fixture f = make_fixture();
   std::uint32_t s = 99;
   auto next = [&] {
@@ -175,16 +175,39 @@ TEST(V2Malformed, RandomHeaderTableBytesNeverCrash) {
     s ^= s << 5;
     return s;
   };
+  int refused = 0, decoded = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     StreamHeader h = f.stream.header;
     auto& data = h.tables[next() % 2].data;
     data[next() % data.size()] ^= static_cast<std::uint8_t>(1u << (next() % 8));
     auto d = create_decoder(h);
-    if (!d) continue;
+    if (!d) {
+      ++refused;
+      EXPECT_FALSE(d.error().detail.empty()) << "trial " << trial;
+      continue;
+    }
     std::vector<Frame> out;
-    (void)(*d)->decode(f.stream.units[next() % f.stream.units.size()], out);
+    auto r = (*d)->decode(f.stream.units[next() % f.stream.units.size()], out);
+    if (!r) {
+      EXPECT_FALSE(r.error().detail.empty()) << "trial " << trial;
+      continue;
+    }
+    // A decoder built from damaged tables still yields whole frames of the
+    // 78-bone avatar with finite values and unit quaternion axes.
+    ++decoded;
+    for (const Frame& fr : out) {
+      ASSERT_EQ(fr.bones.size(), 78u) << "trial " << trial;
+      for (const auto& b : fr.bones) {
+        EXPECT_TRUE(std::isfinite(b.length) && std::isfinite(b.position.x) && std::isfinite(b.position.y) &&
+                    std::isfinite(b.position.z))
+            << "trial " << trial;
+        EXPECT_NEAR(b.x_axis.x * b.x_axis.x + b.x_axis.y * b.x_axis.y + b.x_axis.z * b.x_axis.z, 1.0f, 1e-3f)
+            << "trial " << trial;
+      }
+    }
   }
-  SUCCEED();
+  EXPECT_GT(refused, 0);  // some flips hit checked fields
+  EXPECT_GT(decoded, 0);  // and some only change values
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_data.hpp"
+
 namespace signts::import {
 namespace {
 
@@ -69,7 +71,7 @@ TEST(Importer, ReadsADirectoryOfOpenPoseFrames) {
 }
 
 TEST(Importer, DescribesRealFiles) {
-  const fs::path p = fs::path(SIGNTS_SHARED_DIR) / "data/motion/manipnet/cup1_leftHand.bvh";
+  const fs::path p = fs::path(signts::test::shared_dir()) / "data/motion/manipnet/cup1_leftHand.bvh";
   if (!fs::exists(p)) GTEST_SKIP() << "no shared data";
   auto info = probe_motion_file(p.string());
   ASSERT_TRUE(info.ok()) << info.error().message();
@@ -77,7 +79,8 @@ TEST(Importer, DescribesRealFiles) {
   EXPECT_EQ(info->joints, 17u);
   EXPECT_EQ(info->channels, 54u);
   EXPECT_EQ(info->rig, "manipnet-left");
-  const fs::path pose = fs::path(SIGNTS_SHARED_DIR) / "data/motion/slp-pose/viewer_holistic_v02.pose";
+  const fs::path pose =
+      fs::path(signts::test::shared_dir()) / "data/motion/slp-pose/viewer_holistic_v02.pose";
   auto pi = probe_motion_file(pose.string());
   ASSERT_TRUE(pi.ok());
   EXPECT_EQ(pi->version, "0.2");

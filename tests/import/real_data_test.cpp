@@ -11,6 +11,7 @@
 #include "import_test_util.hpp"
 #include "signts/codec/skeleton.hpp"
 #include "signts/import/importer.hpp"
+#include "test_data.hpp"
 
 namespace signts::import {
 namespace {
@@ -20,7 +21,7 @@ using codec::Group;
 
 std::vector<std::string> motion_files() {
   std::vector<std::string> out;
-  const fs::path root = fs::path(SIGNTS_SHARED_DIR) / "data" / "motion";
+  const fs::path root = fs::path(signts::test::shared_dir()) / "data" / "motion";
   std::error_code ec;
   if (!fs::exists(root, ec)) return out;
   for (const auto& e : fs::recursive_directory_iterator(root, ec)) {

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "test_data.hpp"
+
 namespace signts::test {
 
 inline std::string golden_path(const std::string& relative) {
@@ -39,10 +41,6 @@ inline void expect_matches_golden(const std::string& relative, const std::vector
   EXPECT_TRUE(first == expected.size() && first == actual.size())
       << relative << ": first difference at byte " << first << " (golden " << expected.size()
       << " bytes, actual " << actual.size() << ")";
-}
-
-inline std::string shared_path(const std::string& relative) {
-  return std::string(SIGNTS_SHARED_DIR) + "/" + relative;
 }
 
 }  // namespace signts::test

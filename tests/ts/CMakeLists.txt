@@ -11,5 +11,6 @@ signts_add_test_binary(signts_ts_tests
   mux_real_test.cpp
   bitrate_plot_test.cpp
   robustness_test.cpp
-  cli_ts_test.cpp)
+  cli_ts_test.cpp
+  tr101290_test.cpp)
 target_link_libraries(signts_ts_tests PRIVATE signts::ts)

@@ -101,12 +101,11 @@ TEST(CliTs, MuxRefusesPidInUseAndUnknownProgrammeWithoutLeavingAFile) {
   EXPECT_FALSE(fs::exists(scratch() / "o1.ts"));
 }
 
-TEST(CliTs, MuxThenDemuxGivesBackTheStreamAndJsonReportsIt) {
-  NEED_BINARY();
-  const std::string in = shared_ts("tsduck-test__test-064.ts");
-  if (in.empty()) GTEST_SKIP() << "shared data not present";
+namespace {
+// mux (with `mode`, e.g. "--insert") -> demux of `in` gives back the encoded stream.
+void expect_mux_demux_round_trip(const std::string& in, const std::string& mode) {
   ASSERT_EQ(run("encode --codec v1 " + clip() + " -o clip.sgn").code, 0);
-  const CliRun m = run("mux '" + in + "' --motion clip.sgn --insert -o muxed.ts --json");
+  const CliRun m = run("mux '" + in + "' --motion clip.sgn " + mode + " -o muxed.ts --json");
   ASSERT_EQ(m.code, 0) << m.err;
   for (const char* key :
        {"\"schema_version\"", "\"pid\"", "\"program\"", "\"packets_written\"", "\"nulls_replaced\"",
@@ -116,13 +115,39 @@ TEST(CliTs, MuxThenDemuxGivesBackTheStreamAndJsonReportsIt) {
   ASSERT_EQ(d.code, 0) << d.err;
   EXPECT_NE(d.out.find("\"pes_dropped\": 0"), std::string::npos) << d.out;
   // The access units are those the encoder produced (headers may repeat at other places).
-
   EXPECT_EQ(run("decode clip.sgn -o a.baf").code, 0);
   EXPECT_EQ(run("decode back.sgn -o b.baf").code, 0);
-  EXPECT_EQ(*signts::core::read_file((scratch() / "a.baf").string()),
-            *signts::core::read_file((scratch() / "b.baf").string()));
+  const auto a = signts::core::read_file((scratch() / "a.baf").string());
+  const auto b = signts::core::read_file((scratch() / "b.baf").string());
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(*a, *b);
+  fs::remove(scratch() / "back.baf");
   EXPECT_EQ(run("demux muxed.ts -o back.baf").code, 0);
   EXPECT_TRUE(fs::exists(scratch() / "back.baf"));
+}
+}  // namespace
+
+TEST(CliTs, MuxThenDemuxGivesBackTheStreamAndJsonReportsIt) {
+  NEED_BINARY();
+  const std::string in = shared_ts("tsduck-test__test-064.ts");
+  if (in.empty()) GTEST_SKIP() << "shared data not present";
+  expect_mux_demux_round_trip(in, "--insert");
+}
+
+TEST(CliTs, BundledSampleMuxThenDemuxGivesBackTheStream) {
+  NEED_BINARY();
+  expect_mux_demux_round_trip(signts::test::sample_path("broadcast_cbr.ts"), "");
+}
+
+TEST(CliTs, BundledSampleBitrateBudgetHeldExitsZeroBrokenExitsOne) {
+  NEED_BINARY();
+  const std::string in = signts::test::sample_path("broadcast_cbr.ts");
+  const CliRun ok = run("bitrate '" + in + "' --budget 0x100=5M --json");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(ok.out.find("\"budget_ok\": true"), std::string::npos) << ok.out;
+  const CliRun broken = run("bitrate '" + in + "' --budget 0x100=100k");
+  EXPECT_EQ(broken.code, 1);
+  EXPECT_NE(broken.out.find("BUDGET 0x0100"), std::string::npos) << broken.out;
 }
 
 TEST(CliTs, BitrateBudgetHeldExitsZeroBrokenExitsOne) {

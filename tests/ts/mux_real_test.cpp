@@ -13,6 +13,8 @@
 #include "mux_check.hpp"
 #include "signts/core/file.hpp"
 #include "signts/ts/bitrate.hpp"
+#include "test_data.hpp"
+#include "tr101290.hpp"
 
 using namespace signts::ts;
 using namespace signts::ts::test;
@@ -31,7 +33,9 @@ struct Prepared {
 // using at most half of the nulls (or insert mode when there are none).
 Prepared prepare(const std::string& path) {
   Prepared p;
-  p.input = *signts::core::read_file(path);
+  auto bytes = signts::core::read_file(path);
+  if (!bytes) return p.skip = "cannot read: " + bytes.error().message(), p;
+  p.input = std::move(*bytes);
   MemorySource src(p.input);
   auto reader = PacketReader::open(src);
   if (!reader) return p.skip = "not a TS: " + reader.error().detail, p;
@@ -91,22 +95,39 @@ std::vector<std::string> av_pids(const fs::path& f) {
   return out;
 }
 
+// The documented reasons a file cannot carry motion (docs/tools/mux.md): no
+// clock to time it, or no programme to put it in. Any other error fails.
+bool cannot_carry(const signts::core::Error& e) {
+  return e.code == signts::core::ErrorCode::NoPcr || e.code == signts::core::ErrorCode::NotFound;
+}
+
+// The bundled sample is always there and must carry motion, so every run of
+// these tests compares at least one file end to end.
+bool must_carry(const std::string& path) { return path == signts::test::sample_path("broadcast_cbr.ts"); }
+
 class RealMux : public ::testing::TestWithParam<std::string> {};
 }  // namespace
+
+// Skips with the reason, except for the file that must carry motion.
+#define SKIP_UNLESS_REQUIRED(path, why)    \
+  do {                                     \
+    if (must_carry(path)) FAIL() << (why); \
+    GTEST_SKIP() << (why);                 \
+  } while (0)
 
 TEST_P(RealMux, RoundTripLeavesEverythingElseAndMeetsTiming) {
   const std::string path = GetParam();
   const std::string name = fs::path(path).filename().string();
   Prepared p = prepare(path);
-  if (!p.skip.empty()) GTEST_SKIP() << name << ": " << p.skip;
+  if (!p.skip.empty()) SKIP_UNLESS_REQUIRED(path, name + ": " + p.skip);
   auto r = run_mux(p.input, p.units, p.cfg);
-  if (!r && (r.error().code == signts::core::ErrorCode::NoPcr ||
-             r.error().code == signts::core::ErrorCode::NotFound))
-    GTEST_SKIP() << name << ": cannot carry motion: " << r.error().message();
+  if (!r && cannot_carry(r.error()))
+    SKIP_UNLESS_REQUIRED(path, name + ": cannot carry motion: " + r.error().message());
   ASSERT_TRUE(r) << name << ": " << r.error().message();
   if (r->stats.pes_count == 0)
-    GTEST_SKIP() << name << ": the file ends before PTS - 1 s of its first video frame (video PTS runs "
-                 << "far ahead of the PCR), so frame 0 cannot be delivered";
+    SKIP_UNLESS_REQUIRED(path, name +
+                                   ": the file ends before PTS - 1 s of its first video frame (video PTS "
+                                   "runs far ahead of the PCR), so frame 0 cannot be delivered");
   EXPECT_EQ(r->stats.pes_count + r->stats.units_left, p.units.size()) << name;
   const bool insert = p.cfg.mode == MuxMode::Insert;
   expect_round_trip(r->bytes, p.units, r->stats, name);
@@ -120,9 +141,11 @@ TEST_P(RealMux, FfprobeSeesTheSameStreamsPlusOursAndIdenticalAudioVideo) {
   const std::string name = fs::path(path).filename().string();
   if (std::system("ffprobe -version >/dev/null 2>&1") != 0) GTEST_SKIP() << "ffprobe not installed";
   Prepared p = prepare(path);
-  if (!p.skip.empty()) GTEST_SKIP() << name << ": " << p.skip;
+  if (!p.skip.empty()) SKIP_UNLESS_REQUIRED(path, name + ": " + p.skip);
   auto r = run_mux(p.input, p.units, p.cfg);
-  if (!r) GTEST_SKIP() << name << ": cannot carry motion: " << r.error().message();
+  if (!r && cannot_carry(r.error()))
+    SKIP_UNLESS_REQUIRED(path, name + ": cannot carry motion: " + r.error().message());
+  ASSERT_TRUE(r) << name << ": " << r.error().message();
   const fs::path out = scratch(name);
   ASSERT_TRUE(signts::core::write_file_atomic(out.string(), r->bytes));
   auto before = probe_streams(path), after = probe_streams(out);
@@ -142,14 +165,17 @@ TEST_P(RealMux, FfprobeSeesTheSameStreamsPlusOursAndIdenticalAudioVideo) {
       if (++compared == 4) break;
     }
   }
+  EXPECT_GT(compared, 0) << name << ": FFmpeg compared no stream";
   RecordProperty("framemd5_compared", compared);
   fs::remove(out);
 }
 
 namespace {
+// Every capture in ../shared/data/ts, and the bundled sample, which a fresh
+// clone always has.
 std::vector<std::string> real_files() {
   auto files = shared_ts_files();
-  if (files.empty()) files.push_back("(none)");
+  files.push_back(signts::test::sample_path("broadcast_cbr.ts"));
   return files;
 }
 std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
@@ -161,3 +187,25 @@ std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
 }  // namespace
 
 INSTANTIATE_TEST_SUITE_P(SharedData, RealMux, ::testing::ValuesIn(real_files()), test_name);
+
+// ETSI TR 101 290 priority 1 and 2 (tests/ts/tr101290.hpp): for every
+// indicator, the mux output has no more errors than its input had.
+TEST_P(RealMux, AddsNoTr101290ErrorTheInputDidNotHave) {
+  const std::string path = GetParam();
+  const std::string name = fs::path(path).filename().string();
+  Prepared p = prepare(path);
+  if (!p.skip.empty()) SKIP_UNLESS_REQUIRED(path, name + ": " + p.skip);
+  auto r = run_mux(p.input, p.units, p.cfg);
+  if (!r && cannot_carry(r.error()))
+    SKIP_UNLESS_REQUIRED(path, name + ": cannot carry motion: " + r.error().message());
+  ASSERT_TRUE(r) << name << ": " << r.error().message();
+  const std::size_t rec = r->stats.format.record_size, pre = r->stats.format.prefix;
+  const auto before = check_tr101290(p.input, rec, pre);
+  const auto after = check_tr101290(r->bytes, rec, pre);
+  const auto b = before.fields(), a = after.fields();
+  for (std::size_t k = 0; k < a.size(); ++k)
+    EXPECT_LE(a[k].second, b[k].second)
+        << name << ": " << a[k].first << "\n  in:  " << before.describe() << "\n  out: " << after.describe();
+  EXPECT_EQ(after.timed, before.timed) << name;
+  RecordProperty("tr101290_in", before.describe());
+}

@@ -8,20 +8,22 @@
 #include <vector>
 
 #include "signts/ts/packet.hpp"
+#include "test_data.hpp"
 
 namespace signts::ts::test {
 
 /// Path of a real capture in ../shared/data/ts, or "" when the folder is absent.
 inline std::string shared_ts(const std::string& name) {
-  const std::filesystem::path p = std::filesystem::path(SIGNTS_SHARED_DIR) / "data" / "ts" / name;
+  const std::filesystem::path p = std::filesystem::path(signts::test::shared_dir()) / "data" / "ts" / name;
   return std::filesystem::exists(p) ? p.string() : std::string();
 }
 
 /// Every *.ts file in ../shared/data/ts, sorted by name.
 inline std::vector<std::string> shared_ts_files() {
   std::vector<std::string> out;
-  const std::filesystem::path dir = std::filesystem::path(SIGNTS_SHARED_DIR) / "data" / "ts";
-  if (!std::filesystem::exists(dir)) return out;
+  const std::filesystem::path dir = std::filesystem::path(signts::test::shared_dir()) / "data" / "ts";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return out;
   for (const auto& e : std::filesystem::directory_iterator(dir))
     if (e.path().extension() == ".ts") out.push_back(e.path().string());
   std::sort(out.begin(), out.end());

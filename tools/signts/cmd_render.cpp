@@ -31,6 +31,9 @@ struct Failed {
 
 void define_options(ArgParser& a) {
   a.option("output", 'o', "FILE", "out.mp4 (or .mkv, .mov), frames/%05d.png, or still.png (one frame)")
+      .option("format", 'f', "NAME",
+              "png, or a container (mp4, matroska, mov, mpegts) when -o does not tell: "
+              "a device, or '-' for standard output")
       .option("size", 0, "WxH", "size of one view in pixels (default 640x480)")
       .option("pid", 0, "PID", "TS input: the motion PID (default: found by its 'SGNT' registration)")
       .option("frames", 0, "A:B", "frames A to B-1 (default all); 'N' for frame N alone; A: or :B")
@@ -54,7 +57,8 @@ void define_options(ArgParser& a) {
       .epilog(
           "Examples:\n  signts render clip.baf -o clip.mp4\n  signts render clip.baf --frames 0:10 -o "
           "frames/%05d.png\n"
-          "  signts render clip.baf --compare decoded.baf -o compare.mp4\n");
+          "  signts render clip.baf --compare decoded.baf -o compare.mp4\n"
+          "  signts render clip.baf -f matroska -o - | ffplay -\n");
 }
 
 std::optional<std::pair<int, int>> parse_size(const std::string& s) {
@@ -147,6 +151,7 @@ struct Request {
   render::FrameRange range;
   render::StreamRenderOptions options;
   int crf = 20;
+  std::string format;
   bool json = false;
   int verbosity = 0;
 };
@@ -168,7 +173,8 @@ std::optional<Failed> parse_numbers(const ArgParser& a, Request& q) {
     if (!r) return Failed{fail(kCmd, "--frames must be A:B with A < B, A:, :B or N", kExitUsage)};
     q.range = *r;
   }
-  if (render::sink_kind(a.get_or("output", "")) == render::SinkKind::SinglePng)
+  q.format = a.get_or("format", "");
+  if (render::sink_kind(a.get_or("output", ""), q.format) == render::SinkKind::SinglePng)
     q.range.end = q.range.first + 1;
   return std::nullopt;
 }
@@ -201,7 +207,7 @@ void report(const Request& q, const codec::Clip& clip, const render::RenderSumma
   j["input"] = q.input;
   j["compare"] = q.compare ? Json(*q.compare) : Json(nullptr);
   j["output"] = q.output;
-  const auto kind = render::sink_kind(q.output);
+  const auto kind = render::sink_kind(q.output, q.format);
   j["format"] = kind == render::SinkKind::Video         ? "h264"
                 : kind == render::SinkKind::PngSequence ? "png_sequence"
                                                         : "png";
@@ -239,7 +245,7 @@ struct TsRender {
     return {};
   }
   core::Result<void> open(codec::FrameRate rate) {
-    SIGNTS_ASSIGN_OR_RETURN(sink, render::open_frame_sink(q.output, {rate, q.crf, q.range.first}));
+    SIGNTS_ASSIGN_OR_RETURN(sink, render::open_frame_sink(q.output, {rate, q.crf, q.range.first, q.format}));
     SIGNTS_ASSIGN_OR_RETURN(auto r, render::StreamRenderer::create(q.options, *sink));
     renderer.emplace(std::move(r));
     return {};
@@ -294,7 +300,7 @@ int run(const Request& q) {
     other = std::move(c).value();
   }
   if (clip->frames.empty()) return fail(kCmd, q.input + ": the clip has no frames", kExitBadInput);
-  auto sink = render::open_frame_sink(q.output, {clip->rate, q.crf, q.range.first});
+  auto sink = render::open_frame_sink(q.output, {clip->rate, q.crf, q.range.first, q.format});
   if (!sink) {
     const bool usage = sink.error().code == core::ErrorCode::InvalidArgument;
     return fail(kCmd, sink.error().in_file(q.output), usage ? kExitUsage : kExitOutput);

@@ -38,6 +38,11 @@ struct SinkOptions {
   codec::FrameRate rate{25, 1};    ///< nominal video frame rate (time base = 1 / rate)
   int crf = 20;                    ///< H.264 constant rate factor, 0 (lossless) .. 51
   std::uint64_t first_number = 0;  ///< number of the first file of a PNG sequence
+  /// "png" (one frame), or an FFmpeg container name ("mp4", "matroska", "mov",
+  /// "mpegts", ...) that holds H.264; empty: from the file name. With a format
+  /// the output may be "-" (standard output; use a streamable container such
+  /// as matroska or mpegts there) or a device.
+  std::string format;
 };
 
 /// What `path` asks for: a printf-like pattern with one %d / %0Nd ("%%" for a
@@ -49,6 +54,9 @@ SinkKind sink_kind(const std::string& path);
 /// container or an odd video size; Unsupported when no H.264 encoder exists;
 /// Io when the file cannot be created. Nothing is created before write().
 core::Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& path, const SinkOptions& options);
+
+/// What `path` asks for when SinkOptions::format may name the kind.
+SinkKind sink_kind(const std::string& path, const std::string& format);
 
 /// File name of frame `number` in PNG sequence `pattern` (InvalidArgument
 /// unless the pattern has exactly one integer conversion).

@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: MIT
+// Output faults, for every command that writes a file: a full disk
+// (/dev/full), an output directory that is not writable, and an output path
+// that is a directory. Each must exit 4 with a one-line error that names the
+// output, and leave no file under the final name (and never replace a device
+// node or a directory).
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "cli_run.hpp"
+#include "test_data.hpp"
+
+namespace fs = std::filesystem;
+using signts::test::CliResult;
+using signts::test::ScratchDir;
+
+namespace {
+
+struct Writer {
+  const char* name;
+  std::string args;  ///< "OUT" stands for the output path
+  const char* ext;   ///< the output's extension, for the directory cases
+};
+
+// Inputs, made once per process (on first use, not at registration) in a
+// world-readable scratch folder.
+std::string input_dir() {
+  return (fs::temp_directory_path() / ("signts_output_faults_in_" + std::to_string(::getpid()))).string();
+}
+
+bool make_inputs() {
+  static const bool made = [] {
+    static const ScratchDir dir("output_faults_in");  // the folder input_dir() names
+    fs::permissions(dir.path(), fs::perms::all, fs::perm_options::replace);
+    const auto r1 = signts::test::run_signts(dir, "generate --seconds 1 -o clip.baf");
+    const auto r2 = signts::test::run_signts(dir, "encode --codec v1 clip.baf -o clip.sgn");
+    const auto r3 = signts::test::run_signts(
+        dir, "mux '" + signts::test::sample_path("broadcast_cbr.ts") + "' --motion clip.sgn -o muxed.ts");
+    return r1.exit_code == 0 && r2.exit_code == 0 && r3.exit_code == 0;
+  }();
+  return made;
+}
+
+std::vector<Writer> writers() {
+  const std::string in = input_dir() + "/";
+  const std::string ts = "'" + signts::test::sample_path("broadcast_cbr.ts") + "'";
+  return {
+      {"generate", "generate --seconds 1 -o OUT", ".baf"},
+      {"import", "import '" + signts::test::sample_path("sgg_essen.pose") + "' -o OUT", ".baf"},
+      {"encode", "encode --codec v2 " + in + "clip.baf -o OUT", ".sgn"},
+      {"decode", "decode " + in + "clip.sgn -o OUT", ".baf"},
+      {"export", "export " + in + "clip.baf -o OUT", ".bvh"},
+      {"train", "train " + in + "clip.baf -o OUT", ".tables"},
+      {"mux", "mux " + ts + " --motion " + in + "clip.sgn -o OUT", ".ts"},
+      {"demux-baf", "demux " + in + "muxed.ts -o OUT", ".baf"},
+      {"demux-es", "demux " + in + "muxed.ts --es OUT", ".sgn"},
+      {"bitrate-csv", "bitrate " + ts + " --csv OUT", ".csv"},
+      {"render-png", "render " + in + "clip.baf --frames 3 --size 64x48 -f png -o OUT", ".png"},
+      {"render-video", "render " + in + "clip.baf --frames 0:4 --size 64x48 -f matroska -o OUT", ".mkv"},
+  };
+}
+
+std::string with_out(std::string args, const std::string& out) {
+  const auto at = args.find("OUT");
+  return args.replace(at, 3, "'" + out + "'");
+}
+
+// Runs signts in `dir`, as user nobody when `as_nobody` (root ignores
+// directory permissions, so that is how root tests an unwritable folder).
+CliResult run_as(const ScratchDir& dir, const std::string& args, bool as_nobody) {
+  const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
+  const std::string who = as_nobody ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
+  const std::string cmd = "cd '" + dir.path().string() + "' && " + who + "'" SIGNTS_BIN "' " + args + " >'" +
+                          out + "' 2>'" + err + "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = signts::test::slurp(out);
+  r.err = signts::test::slurp(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+void expect_output_error(const CliResult& r, const std::string& what) {
+  EXPECT_EQ(r.exit_code, 4) << what << ": " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << what << ": " << r.err;
+}
+
+bool is_char_device(const char* path) {
+  struct stat st {};
+  return ::stat(path, &st) == 0 && S_ISCHR(st.st_mode);
+}
+
+class OutputFaults : public ::testing::TestWithParam<Writer> {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(SIGNTS_BIN)) GTEST_SKIP() << "signts binary not built";
+    ASSERT_TRUE(make_inputs()) << "could not make the inputs in " << input_dir();
+  }
+};
+
+}  // namespace
+
+TEST_P(OutputFaults, FullDiskExitsFourAndKeepsTheDevice) {
+  const Writer& w = GetParam();
+  if (!is_char_device("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  ScratchDir dir(std::string("faults_full_") + w.name);
+  const CliResult r = signts::test::run_signts(dir, with_out(w.args, "/dev/full"));
+  expect_output_error(r, w.name);
+  EXPECT_NE(r.err.find("/dev/full"), std::string::npos) << w.name << ": " << r.err;
+  EXPECT_TRUE(is_char_device("/dev/full")) << w.name << " replaced /dev/full";
+  EXPECT_EQ(dir.entries(), 0u) << w.name;
+}
+
+TEST_P(OutputFaults, UnwritableDirectoryExitsFourAndLeavesNothing) {
+  const Writer& w = GetParam();
+  ScratchDir dir(std::string("faults_ro_") + w.name);
+  fs::permissions(dir.path(), fs::perms::all, fs::perm_options::replace);
+  const fs::path ro = dir.path() / "readonly";
+  fs::create_directory(ro);
+  fs::permissions(ro,
+                  fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                      fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec,
+                  fs::perm_options::replace);
+  const bool root = ::geteuid() == 0;
+  if (root && std::system("setpriv --version >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "running as root without setpriv: directory permissions cannot be tested";
+  const std::string out = (ro / (std::string("out") + w.ext)).string();
+  const CliResult r = run_as(dir, with_out(w.args, out), root);
+  expect_output_error(r, w.name);
+  EXPECT_NE(r.err.find(out), std::string::npos) << w.name << ": " << r.err;
+  EXPECT_TRUE(fs::is_empty(ro)) << w.name;
+  fs::permissions(ro, fs::perms::owner_all, fs::perm_options::replace);
+}
+
+TEST_P(OutputFaults, OutputPathThatIsADirectoryExitsFourAndKeepsIt) {
+  const Writer& w = GetParam();
+  ScratchDir dir(std::string("faults_dir_") + w.name);
+  const fs::path target = dir.path() / (std::string("out") + w.ext);
+  fs::create_directory(target);
+  const CliResult r = signts::test::run_signts(dir, with_out(w.args, target.string()));
+  expect_output_error(r, w.name);
+  EXPECT_TRUE(fs::is_directory(target)) << w.name;
+  EXPECT_TRUE(fs::is_empty(target)) << w.name;
+  EXPECT_EQ(dir.entries(), 1u) << w.name << ": a temporary was left";
+}
+
+// Standard output is an output too: "-o -" into a full disk fails the same way.
+TEST(OutputFaultsStdout, WritingToAFullStandardOutputExitsFour) {
+  if (!fs::exists(SIGNTS_BIN)) GTEST_SKIP() << "signts binary not built";
+  if (!is_char_device("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  ASSERT_TRUE(make_inputs());
+  ScratchDir dir("faults_stdout");
+  for (const std::string& args :
+       {"decode " + input_dir() + "/clip.sgn -o -",
+        "render " + input_dir() + "/clip.baf --frames 0:4 --size 64x48 -f matroska -o -"}) {
+    const std::string cmd = "cd '" + dir.path().string() + "' && '" SIGNTS_BIN "' " + args +
+                            " >/dev/full 2>'" + dir.file("err") + "' </dev/null";
+    const int status = std::system(cmd.c_str());
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 4) << args;
+    const std::string err = signts::test::slurp(dir.file("err"));
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << ": " << err;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryWriter, OutputFaults, ::testing::ValuesIn(writers()),
+                         [](const ::testing::TestParamInfo<Writer>& i) {
+                           std::string n = i.param.name;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
