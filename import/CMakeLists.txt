@@ -8,6 +8,7 @@ add_library(signts_import
   src/pose_reader.cpp
   src/json_reader.cpp
   src/rig_map.cpp
+  src/rig_guess.cpp
   src/retarget.cpp
   src/keypoint_layout.cpp
   src/keypoint_fit.cpp

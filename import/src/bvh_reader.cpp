@@ -112,8 +112,15 @@ core::Result<void> BvhParser::read_joint(int parent, int depth, const Token& key
   const Token name = tok_.next();
   if (name.at_end()) return error_at(ErrorCode::Truncated, name, "file ends before the joint name");
   if (name.text == "{") return error_at(ErrorCode::Syntax, name, "joint has no name");
+  // Names may hold blanks ("Bip01 L Forearm"): the rest of the line up to a '{'.
+  std::string_view full = name.text;
+  for (Token t = tok_.peek_on_line(); !t.at_end() && t.text != "{"; t = tok_.peek_on_line()) {
+    tok_.next_on_line();
+    full =
+        std::string_view(full.data(), static_cast<std::size_t>(t.text.data() + t.text.size() - full.data()));
+  }
   BvhJoint joint;
-  joint.name = std::string(name.text);
+  joint.name = std::string(full);
   joint.parent = parent;
   joint.line = keyword.line;
   SIGNTS_RETURN_IF_ERROR(expect("{"));

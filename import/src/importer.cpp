@@ -11,6 +11,7 @@
 
 #include "keypoint_fit.hpp"
 #include "retarget.hpp"
+#include "signts/codec/baf.hpp"
 #include "signts/core/file.hpp"
 #include "signts/import/bvh.hpp"
 #include "signts/import/keypoints.hpp"
@@ -32,23 +33,55 @@ std::string lower_ext(const std::string& path) {
   return e;
 }
 
-MotionFormat detect_bytes(const std::vector<std::uint8_t>& head, const std::string& ext) {
+std::size_t skip_bom_and_blanks(std::span<const std::uint8_t> b) {
   std::size_t i = 0;
-  if (head.size() >= 3 && head[0] == 0xEF && head[1] == 0xBB && head[2] == 0xBF) i = 3;  // UTF-8 BOM
-  while (i < head.size() && std::isspace(head[i])) ++i;
-  const std::string_view text(reinterpret_cast<const char*>(head.data()) + i, head.size() - i);
-  if (text.starts_with("HIERARCHY")) return MotionFormat::Bvh;
-  if (text.starts_with("[")) return MotionFormat::MmposeJson;
-  if (text.starts_with("{")) return MotionFormat::OpenPoseJson;
-  if (head.size() >= 4) {
-    float v = 0;
-    std::memcpy(&v, head.data(), 4);  // little-endian host (x86-64, arm64)
-    const long milli = std::isfinite(v) ? std::lround(static_cast<double>(v) * 1000.0) : -1;
-    if (milli == 0 || milli == 100 || milli == 200) return MotionFormat::Pose;
-  }
-  if (ext == ".bvh") return MotionFormat::Bvh;
-  if (ext == ".pose") return MotionFormat::Pose;
-  return MotionFormat::Unknown;
+  if (b.size() >= 3 && b[0] == 0xEF && b[1] == 0xBB && b[2] == 0xBF) i = 3;  // UTF-8 BOM
+  while (i < b.size() && (b[i] == ' ' || b[i] == '\t' || b[i] == '\r' || b[i] == '\n')) ++i;
+  return i;
+}
+
+// A JSON object or list: '{' then '"' or '}', '[' then '{' or ']' (blanks between), or the head ends.
+bool looks_like_json(std::span<const std::uint8_t> b, std::size_t i, char open) {
+  if (i >= b.size() || b[i] != open) return false;
+  const std::size_t k = i + 1 + skip_bom_and_blanks(b.subspan(i + 1));
+  if (k >= b.size()) return true;
+  return open == '{' ? (b[k] == '"' || b[k] == '}') : (b[k] == '{' || b[k] == ']');
+}
+
+std::uint16_t le16(std::span<const std::uint8_t> b, std::size_t at) {
+  return static_cast<std::uint16_t>(b[at] | (b[at + 1] << 8));
+}
+
+// Version float (0.0, 0.1, 0.2) then width, height, depth, 1..64 components and a first
+// component name of 1..255 bytes (docs/format/import.md §5). `milli` is the version × 1000.
+bool looks_like_pose(std::span<const std::uint8_t> b, long& milli) {
+  milli = -1;
+  if (b.size() < 4) return false;
+  float v = 0;
+  std::memcpy(&v, b.data(), 4);  // little-endian host (x86-64, arm64)
+  if (!std::isfinite(v) || v < 0 || v > 100) return false;
+  milli = std::lround(static_cast<double>(v) * 1000.0);
+  if (b.size() < 14) return false;
+  const std::uint16_t components = le16(b, 10), name_length = le16(b, 12);
+  return (milli == 0 || milli == 100 || milli == 200) && components >= 1 && components <= 64 &&
+         name_length >= 1 && name_length < 256;
+}
+
+std::string unknown_format_detail(std::span<const std::uint8_t> head, const std::string& ext) {
+  std::string why;
+  if (head.empty())
+    why = "the file is empty";
+  else if (ext == ".baf")
+    why = "named .baf, but it does not start with 'BAF '";
+  else if (ext == ".bvh")
+    why = "named .bvh, but it does not start with HIERARCHY";
+  else if (ext == ".pose")
+    why = "named .pose, but it has no .pose header (version 0.0, 0.1 or 0.2, 1..64 components)";
+  else if (ext == ".json")
+    why = "named .json, but it does not start with a JSON object or list";
+  else
+    why = "its content matches none of them";
+  return "not a BAF, .pose, BVH or JSON file (" + why + ")";
 }
 
 core::Result<std::vector<std::string>> json_files_in(const std::string& dir) {
@@ -103,14 +136,18 @@ core::Result<RigMap> rig_for(const BvhData& bvh, const std::string& path, const 
   }
   std::vector<std::string> names;
   for (const auto& j : bvh.joints) names.push_back(j.name);
-  auto m = builtin_rig_map(names, base_name(path));
+  if (auto builtin = builtin_rig_map(names, base_name(path))) return std::move(builtin).value();
+  auto m = guess_rig_map(bvh, base_name(path));
   if (!m) return m.error().in_file(path);
   return std::move(m).value();
 }
 
-core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOptions& o) {
+core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOptions& o,
+                                     ImportDetails& details) {
   SIGNTS_ASSIGN_OR_RETURN(const BvhData bvh, read_bvh(path));
   SIGNTS_ASSIGN_OR_RETURN(const RigMap map, rig_for(bvh, path, o));
+  details.has_rig = true;
+  details.rig = map;
   auto clip = detail::retarget_bvh(bvh, map);
   if (!clip) return clip.error().in_file(path);
   clip->rate = rate_from_fps(1.0 / bvh.frame_time_s);
@@ -130,6 +167,26 @@ core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat
   return clip;
 }
 
+core::Error unknown_format(const std::string& path) {
+  auto bytes = core::read_file(path);
+  if (!bytes) return bytes.error().in_file(path);
+  if (bytes->size() > 64) bytes->resize(64);
+  return core::Error(ErrorCode::BadMagic, unknown_format_detail(*bytes, lower_ext(path))).in_file(path);
+}
+
+// A BAF clip passes through; only the asked-for smoothing and resampling apply.
+core::Result<codec::Clip> import_baf(const std::string& path, const ImportOptions& o) {
+  SIGNTS_ASSIGN_OR_RETURN(const auto text, core::read_text_file(path));
+  auto clip = codec::parse_baf(text);
+  if (!clip) return clip.error().in_file(path);
+  if (o.smoothing.enabled) {
+    smooth_one_euro(*clip, o.smoothing);
+    clip->set_meta("smoothing", o.smoothing.describe());
+  }
+  if (o.fps > 0) clip->set_meta("resample", resample(*clip, o.fps));
+  return clip;
+}
+
 }  // namespace
 
 std::string_view format_name(MotionFormat f) {
@@ -142,6 +199,8 @@ std::string_view format_name(MotionFormat f) {
       return "openpose-json";
     case MotionFormat::MmposeJson:
       return "mmpose-json";
+    case MotionFormat::Baf:
+      return "baf";
     case MotionFormat::Unknown:
       break;
   }
@@ -154,18 +213,38 @@ MotionFormat detect_format(const std::string& path) {
   auto bytes = core::read_file(path);
   if (!bytes) return MotionFormat::Unknown;
   if (bytes->size() > 64) bytes->resize(64);
-  return detect_bytes(*bytes, lower_ext(path));
+  return detect_format_bytes(*bytes, lower_ext(path));
 }
 
-core::Result<codec::Clip> import_file(const std::string& path, const ImportOptions& o) {
+MotionFormat detect_format_bytes(std::span<const std::uint8_t> head, std::string_view ext) {
+  const std::string_view raw(reinterpret_cast<const char*>(head.data()), head.size());
+  if (codec::looks_like_baf(raw)) return MotionFormat::Baf;
+  const std::size_t i = skip_bom_and_blanks(head);
+  if (raw.substr(i).starts_with("HIERARCHY")) return MotionFormat::Bvh;
+  if (looks_like_json(head, i, '[')) return MotionFormat::MmposeJson;
+  if (looks_like_json(head, i, '{')) return MotionFormat::OpenPoseJson;
+  long milli = -1;
+  if (looks_like_pose(head, milli)) return MotionFormat::Pose;
+  // Then the extension: a .pose file whose version is some other small number
+  // goes to the .pose reader, which names the version it does not know.
+  if (ext == ".pose" && milli > 0 && head.size() >= 14) return MotionFormat::Pose;
+  return MotionFormat::Unknown;
+}
+
+core::Result<codec::Clip> import_file(const std::string& path, const ImportOptions& o,
+                                      ImportDetails* details) {
+  ImportDetails local;
+  ImportDetails& d = details ? *details : local;
+  d = ImportDetails{};
   std::error_code ec;
   if (!fs::exists(path, ec)) return core::Error(ErrorCode::Io, "no such file or directory").in_file(path);
   const MotionFormat format = detect_format(path);
-  if (format == MotionFormat::Unknown)
-    return core::Error(ErrorCode::BadMagic, "not a BVH, .pose, OpenPose or MMPose JSON file").in_file(path);
+  if (format == MotionFormat::Unknown) return unknown_format(path);
   if (o.fps < 0 || o.fps > 1000)
     return core::Error(ErrorCode::InvalidArgument, "target frame rate must be in (0, 1000]");
-  auto clip = format == MotionFormat::Bvh ? import_bvh(path, o) : import_keypoints(path, format, o);
+  d.format = format;
+  if (format == MotionFormat::Baf) return import_baf(path, o);
+  auto clip = format == MotionFormat::Bvh ? import_bvh(path, o, d) : import_keypoints(path, format, o);
   if (!clip) return clip;
   const std::size_t limited = limit_rotation_steps(*clip);
   clip->set_meta("continuity", std::to_string(limited) +
@@ -181,8 +260,7 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
 core::Result<MotionFileInfo> probe_motion_file(const std::string& path) {
   MotionFileInfo info;
   info.format = detect_format(path);
-  if (info.format == MotionFormat::Unknown)
-    return core::Error(ErrorCode::BadMagic, "not a BVH, .pose, OpenPose or MMPose JSON file").in_file(path);
+  if (info.format == MotionFormat::Unknown) return unknown_format(path);
   if (info.format == MotionFormat::Bvh) {
     SIGNTS_ASSIGN_OR_RETURN(const BvhData bvh, read_bvh(path));
     info.frames = bvh.frame_count;
@@ -192,7 +270,19 @@ core::Result<MotionFileInfo> probe_motion_file(const std::string& path) {
     info.components.push_back("root " + bvh.joints[0].name);
     std::vector<std::string> names;
     for (const auto& j : bvh.joints) names.push_back(j.name);
-    if (auto m = builtin_rig_map(names, base_name(path))) info.rig = m->name;
+    if (auto m = builtin_rig_map(names, base_name(path)))
+      info.rig = m->name;
+    else if (auto g = guess_rig_map(bvh, base_name(path)))
+      info.rig = g->name;
+    return info;
+  }
+  if (info.format == MotionFormat::Baf) {
+    SIGNTS_ASSIGN_OR_RETURN(const auto text, core::read_text_file(path));
+    auto clip = codec::parse_baf(text);
+    if (!clip) return clip.error().in_file(path);
+    info.frames = clip->frames.size();
+    info.fps = clip->rate.fps();
+    info.joints = clip->skeleton.size();
     return info;
   }
   SIGNTS_ASSIGN_OR_RETURN(const KeypointData data, read_keypoints(path, info.format));

@@ -14,6 +14,7 @@
 // relative to its rest. Unmapped bones stay rigid with their parent.
 #include "retarget.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -33,6 +34,8 @@ struct Plan {
   std::vector<int> root_of;          // per source joint: its root joint
   glm::dmat3 w{1.0};
   glm::dmat3 h{1.0};
+  double root_scale = 0;                // our mm per source unit (root motion), 0 = none
+  std::vector<glm::dvec3> root_offset;  // per frame: pelvis offset from rest, object space, mm
 };
 
 std::vector<glm::dvec3> zero_pose_positions(const BvhData& bvh) {
@@ -122,6 +125,58 @@ glm::dmat3 heading_correction(const BvhData& bvh, const Plan& plan) {
   return glm::dmat3(glm::mat3_cast(glm::angleAxis(yaw, glm::dvec3(0, 1, 0))));
 }
 
+// Source global position of joint j in frame f (forward kinematics along its chain).
+glm::dvec3 source_position(const BvhData& bvh, int j, std::span<const float> frame) {
+  std::vector<int> chain;
+  for (int a = j; a >= 0; a = bvh.joints[static_cast<std::size_t>(a)].parent) chain.push_back(a);
+  glm::dvec3 p(0.0);
+  glm::dmat3 r(1.0);
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+    const auto a = static_cast<std::size_t>(*it);
+    p += r * bvh_local_translation(bvh, a, frame);
+    r = r * bvh_local_rotation(bvh, a, frame);
+  }
+  return p;
+}
+
+// Our body proportions over the source's: summed joint-to-joint distances of the
+// mapped body bones whose chain continuation is mapped too (zero pose), ours / theirs.
+double body_scale(const Plan& plan, const GlobalPose& rest) {
+  const Skeleton& sk = Skeleton::standard();
+  double ours = 0, theirs = 0;
+  for (std::size_t b = 0; b < codec::kBodyBones; ++b) {
+    const int tb = tip_bone(sk, rest, b);
+    if (plan.source[b] < 0 || tb < 0 || plan.source[static_cast<std::size_t>(tb)] < 0) continue;
+    const auto tbu = static_cast<std::size_t>(tb);
+    ours += glm::length(rest.position[tbu] - rest.position[b]);
+    theirs += glm::length(plan.zero_pos[static_cast<std::size_t>(plan.source[tbu])] -
+                          plan.zero_pos[static_cast<std::size_t>(plan.source[b])]);
+  }
+  return theirs > 1e-9 ? ours / theirs : 0.0;
+}
+
+// Root motion (docs/format/import.md §3.3): the pelvis joint follows the source
+// pelvis joint's global position, scaled by body_scale, relative to its median
+// over the clip, turned by the heading.
+void plan_root_motion(const BvhData& bvh, const RigMap& map, const GlobalPose& rest, Plan& plan) {
+  const int j = plan.source[0];
+  if (!map.root_motion || map.pin_root || map.positions || j < 0 || bvh.frame_count == 0) return;
+  plan.root_scale = body_scale(plan, rest);
+  if (plan.root_scale <= 0) return;
+  std::vector<glm::dvec3> p(bvh.frame_count);
+  for (std::size_t f = 0; f < bvh.frame_count; ++f) p[f] = source_position(bvh, j, bvh.frame(f));
+  glm::dvec3 median(0.0);
+  std::vector<double> axis(bvh.frame_count);
+  for (int a = 0; a < 3; ++a) {
+    for (std::size_t f = 0; f < p.size(); ++f) axis[f] = p[f][a];
+    std::nth_element(axis.begin(), axis.begin() + static_cast<std::ptrdiff_t>(axis.size() / 2), axis.end());
+    median[a] = axis[axis.size() / 2];
+  }
+  plan.root_offset.resize(p.size());
+  for (std::size_t f = 0; f < p.size(); ++f)
+    plan.root_offset[f] = plan.h * plan.w * ((p[f] - median) * plan.root_scale);
+}
+
 core::Result<Plan> make_plan(const BvhData& bvh, const RigMap& map) {
   const Skeleton& sk = Skeleton::standard();
   Plan plan;
@@ -166,6 +221,7 @@ core::Result<Plan> make_plan(const BvhData& bvh, const RigMap& map) {
         align_rest ? rotation_between_frontal_first(ours, plan.w * *dir) : glm::dmat3(1.0);
     plan.offset[b] = glm::transpose(plan.w) * align * rest.rotation[b];
   }
+  plan_root_motion(bvh, map, rest, plan);
   return plan;
 }
 
@@ -196,6 +252,7 @@ codec::Frame retarget_frame(const BvhData& bvh, const Plan& plan, const RigMap& 
   const Skeleton& sk = Skeleton::standard();
   source_globals(bvh, map.pin_root, f, src);
   codec::Frame out{sk.rest, codec::kAllGroupsValid};
+  if (!plan.root_offset.empty()) out.bones[0].position += glm::vec3(plan.root_offset[f]);
   std::vector<glm::dmat3> ours(sk.size());
   for (std::size_t b = 0; b < sk.size(); ++b) {
     const int parent = sk.bones[b].parent;

@@ -103,17 +103,22 @@ core::Result<void> parse_map_line(detail::Tokenizer& tok, const Token& key, RigM
       m.positions = true;
     else if (a.text == "signts_rest")
       m.signts_rest = true;
+    else if (a.text == "fixed_root")
+      m.root_motion = false;
     else
       return error_at(ErrorCode::BadValue, a,
-                      "unknown option " + quoted(a) + " (pin_root, positions, signts_rest)");
+                      "unknown option " + quoted(a) + " (pin_root, positions, signts_rest, fixed_root)");
   } else if (key.text == "bone") {
     if (codec::Skeleton::standard().find(a.text) < 0)
       return error_at(ErrorCode::BadValue, a, "no bone named " + quoted(a) + " in the 78-bone skeleton");
     if (!seen.insert(std::string(a.text)).second)
       return error_at(ErrorCode::BadValue, a, "bone " + quoted(a) + " mapped twice");
-    const Token j = tok.next_on_line();
+    bool closed = true;
+    const Token j = tok.next_quoted_on_line(closed);
+    if (!closed) return error_at(ErrorCode::Syntax, j, "joint name has no closing '\"'");
     if (j.at_end()) return error_at(ErrorCode::Syntax, j, "bone " + quoted(a) + " needs a source joint name");
-    const Token tip = tok.next_on_line();
+    const Token tip = tok.next_quoted_on_line(closed);
+    if (!closed) return error_at(ErrorCode::Syntax, tip, "tip joint name has no closing '\"'");
     m.entries.push_back({std::string(a.text), std::string(j.text), std::string(tip.text)});
   } else {
     return error_at(ErrorCode::Syntax, key, "unknown keyword " + quoted(key) + " (rig, bone, option)");
@@ -154,6 +159,33 @@ core::Result<RigMap> builtin_rig_map(const std::vector<std::string>& names, std:
   return core::Error(ErrorCode::NotFound, "no built-in bone map fits this rig (root '" +
                                               (names.empty() ? std::string() : names[0]) +
                                               "'); give one with --map FILE (docs/format/import.md)");
+}
+
+namespace {
+
+std::string map_name_field(const std::string& name) {
+  const bool plain = !name.empty() && name.find_first_of(" \t#\"") == std::string::npos;
+  return plain ? name : "\"" + name + "\"";
+}
+
+}  // namespace
+
+std::string format_rig_map(const RigMap& map, const std::vector<std::string>& comment) {
+  std::string out;
+  for (const auto& c : comment) out += "# " + c + "\n";
+  out += "rig " + map.name + "\n";
+  std::size_t width = 0;
+  for (const auto& e : map.entries) width = std::max(width, e.bone.size());
+  for (const auto& e : map.entries) {
+    out += "bone " + e.bone + std::string(width - e.bone.size() + 2, ' ') + map_name_field(e.joint);
+    if (!e.tip.empty()) out += " " + map_name_field(e.tip);
+    out += "\n";
+  }
+  if (map.pin_root) out += "option pin_root\n";
+  if (map.positions) out += "option positions\n";
+  if (map.signts_rest) out += "option signts_rest\n";
+  if (!map.root_motion) out += "option fixed_root\n";
+  return out;
 }
 
 }  // namespace signts::import

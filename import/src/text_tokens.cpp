@@ -50,6 +50,25 @@ Token Tokenizer::peek() {
   return copy.next();
 }
 
+Token Tokenizer::peek_on_line() {
+  Tokenizer copy = *this;
+  return copy.next_on_line();
+}
+
+Token Tokenizer::next_quoted_on_line(bool& closed) {
+  closed = true;
+  skip_blanks(false);
+  if (pos_ >= text_.size() || text_[pos_] != '"') return next_on_line();
+  Token t{{}, line_, col_};
+  advance();
+  const std::size_t start = pos_;
+  while (pos_ < text_.size() && text_[pos_] != '"' && text_[pos_] != '\n') advance();
+  t.text = text_.substr(start, pos_ - start);
+  closed = pos_ < text_.size() && text_[pos_] == '"';
+  if (closed) advance();
+  return t;
+}
+
 bool Tokenizer::at_end() { return peek().at_end(); }
 
 bool parse_number(std::string_view s, double& out) {

@@ -27,6 +27,12 @@ class Tokenizer {
   /// Skips the rest of the current line (including its newline).
   void skip_line();
   Token peek();
+  /// Next token on the current line, without consuming it.
+  Token peek_on_line();
+  /// A double-quoted string on the current line ("a b c", no escapes), without
+  /// the quotes; a plain token otherwise. `closed` is false when the closing
+  /// quote is missing.
+  Token next_quoted_on_line(bool& closed);
   bool at_end();
   std::uint32_t line() const { return line_; }
   std::uint32_t column() const { return col_; }

@@ -5,6 +5,7 @@ signts_add_test_binary(signts_import_tests
   pose_reader_test.cpp
   json_reader_test.cpp
   rig_map_test.cpp
+  rig_guess_test.cpp
   retarget_test.cpp
   clip_filters_test.cpp
   importer_test.cpp

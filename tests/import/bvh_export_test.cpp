@@ -85,7 +85,7 @@ TEST(ImportCli, ImportsExportsAndReportsErrorsWithExitCodes) {
   EXPECT_EQ(run("import " + bvh), 2);                                    // no -o
   EXPECT_EQ(run("import " + bvh + " -o " + back + " --fps 0"), 2);       // bad rate
   EXPECT_EQ(run("import " + bvh + " -o " + back + " --smooth box"), 2);  // bad smoothing
-  EXPECT_EQ(run("import " + baf + " -o " + back), 3);                    // BAF is not a motion source
+  EXPECT_EQ(run("import " + baf + " -o " + back), 0);                    // a BAF passes through (§1)
   EXPECT_EQ(run("import " + (dir / "missing.bvh").string() + " -o " + back), 3);
   EXPECT_EQ(run("export " + bvh + " -o " + back), 3);  // BVH is not BAF
   EXPECT_EQ(run("import " + bvh + " -o " + (dir / "no" / "dir.baf").string()), 4);

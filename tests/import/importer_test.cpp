@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "signts/codec/baf.hpp"
+
 namespace signts::import {
 namespace {
 
@@ -101,6 +103,81 @@ TEST(Importer, UnknownFilesAndBadOptionsAreErrors) {
   EXPECT_EQ(detect_format(p.string()), MotionFormat::Unknown);
   EXPECT_EQ(import_file(p.string()).error().code, core::ErrorCode::BadMagic);
   EXPECT_EQ(import_file((p.string() + ".missing")).error().code, core::ErrorCode::Io);
+  fs::remove(p);
+}
+
+// Files of none of the formats get one message naming the file, whatever their
+// extension says, and never a parse error from another format's reader.
+TEST(Importer, FilesOfNoFormatAreNamedAsSuch) {
+  std::string random(256, '\0');
+  std::uint32_t x = 12345;
+  for (char& c : random) {
+    x = x * 1664525u + 1013904223u;
+    c = static_cast<char>(x >> 24);
+  }
+  const std::string pose_version(reinterpret_cast<const char*>("\xCD\xCC\xCC\x3D"), 4);  // 0.1f
+  struct Case {
+    const char* name;
+    std::string bytes;
+  };
+  const Case cases[] = {
+      {"empty.baf", ""},
+      {"empty.bvh", ""},
+      {"random.baf", random},
+      {"random.pose", random},
+      {"random.json", random},
+      {"notes.baf", "this is a text file, not a clip\n"},
+      {"notes.bvh", "hierarchy is lower case here\nROOT x\n"},
+      {"notes.json", "[section]\nkey = value\n"},
+      {"notes.txt", "{ not json }\n"},
+      {"magic.baf", "BA"},
+      {"magic.bvh", "HIERAR"},
+      {"magic.pose", pose_version.substr(0, 2)},
+      {"header.pose", pose_version + std::string("\x01\x00", 2)},
+      {"zeros.baf", std::string(64, '\0')},
+  };
+  const fs::path dir = fs::temp_directory_path() / "signts_no_format";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const auto& c : cases) {
+    const fs::path p = dir / c.name;
+    write(p, c.bytes);
+    EXPECT_EQ(detect_format(p.string()), MotionFormat::Unknown) << c.name;
+    auto r = import_file(p.string());
+    ASSERT_FALSE(r.ok()) << c.name;
+    EXPECT_EQ(r.error().code, core::ErrorCode::BadMagic) << c.name << ": " << r.error().message();
+    const std::string msg = r.error().message();
+    EXPECT_NE(msg.find("not a BAF, .pose, BVH or JSON file"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.name), std::string::npos) << msg;
+    auto info = probe_motion_file(p.string());
+    ASSERT_FALSE(info.ok());
+    EXPECT_EQ(info.error().code, core::ErrorCode::BadMagic) << c.name;
+  }
+  // Content decides over the name: a BVH named .baf is read as BVH.
+  write(dir / "walk.baf",
+        "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 1\nFrame Time: 0.04\n");
+  EXPECT_EQ(detect_format((dir / "walk.baf").string()), MotionFormat::Bvh);
+  // ... and the name only helps a .pose header whose version we don't know reach its reader.
+  write(dir / "v3.pose", std::string("\x9A\x99\x99\x3E\0\0\0\0\0\0\x01\0\x01\0", 14));  // 0.3f
+  auto v3 = import_file((dir / "v3.pose").string());
+  ASSERT_FALSE(v3.ok());
+  EXPECT_EQ(v3.error().code, core::ErrorCode::UnsupportedVersion) << v3.error().message();
+  fs::remove_all(dir);
+}
+
+TEST(Importer, BafClipsPassThrough) {
+  const fs::path p = fs::temp_directory_path() / "signts_pass.baf";
+  codec::Clip clip;
+  clip.rate = {50, 1};
+  for (int k = 0; k < 10; ++k) clip.frames.push_back(codec::rest_frame(clip.skeleton));
+  ASSERT_TRUE(codec::write_baf(p.string(), clip).ok());
+  EXPECT_EQ(detect_format(p.string()), MotionFormat::Baf);
+  ImportOptions o;
+  o.fps = 25;
+  auto back = import_file(p.string(), o);
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  EXPECT_EQ(back->rate, (codec::FrameRate{25, 1}));
+  EXPECT_EQ(back->frames.size(), 5u);
   fs::remove(p);
 }
 

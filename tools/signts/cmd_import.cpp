@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: MIT
 // signts import: BVH, .pose or OpenPose/MMPose JSON -> BAF of the 78-bone avatar.
+#include <cstdio>
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
 #include "commands.hpp"
 #include "signts/codec/baf.hpp"
+#include "signts/core/file.hpp"
 #include "signts/import/importer.hpp"
 
 namespace signts::tools {
@@ -43,6 +46,23 @@ int exit_code_for(const core::Error& e) {
   return kExitBadInput;
 }
 
+std::vector<std::string> map_comment(const std::string& input, const import::RigMap& map) {
+  std::vector<std::string> c{"bone map for " + input +
+                             " (signts import; edit and pass back with --map FILE)"};
+  for (const auto& n : map.notes) c.push_back("not mapped: " + n);
+  return c;
+}
+
+// -v: the clip, and for BVH the map chosen (in the --map format) and what it lacks.
+void report_verbose(const codec::Clip& clip, const import::ImportDetails& details) {
+  warn("import", std::to_string(clip.frames.size()) + " frames at " + std::to_string(clip.rate.fps()) +
+                     " fps from " + clip.meta_value("source"));
+  if (!details.has_rig) return;
+  for (const auto& n : details.rig.notes) warn("import", "rig " + details.rig.name + ": " + n);
+  std::fprintf(stderr, "signts import: bone map (rig %s):\n%s", details.rig.name.c_str(),
+               import::format_rig_map(details.rig).c_str());
+}
+
 }  // namespace
 
 int cmd_import(int argc, char** argv) {
@@ -56,24 +76,37 @@ int cmd_import(int argc, char** argv) {
       .option("smooth", 0, "SPEC", "none (default), one-euro or one-euro:MINCUTOFF,BETA")
       .option("source-fps", 0, "RATE",
               "frame rate of sources that store none (OpenPose/MMPose JSON; default 25)")
+      .option("print-map", 0, "FILE",
+              "BVH: write the bone map used (built-in, --map or guessed) in the --map format")
       .epilog(
-          "FILE may be a directory of OpenPose *_keypoints.json frames.\n"
+          "FILE may be a directory of OpenPose *_keypoints.json frames. A BVH rig without a\n"
+          "built-in map is mapped from its joint names; -v prints the map, --print-map saves it.\n"
           "Examples:\n  signts import take.bvh -o take.baf --fps 25\n"
           "  signts import signer.pose -o signer.baf --smooth one-euro");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
   if (args.positionals().size() != 1) return fail("import", "give exactly one input FILE", kExitUsage);
   auto out = args.get("output");
-  if (!out) return fail("import", "no output file: give -o OUT.baf", kExitUsage);
+  const auto map_out = args.get("print-map");
+  if (!out && !map_out)
+    return fail("import", "no output file: give -o OUT.baf (or --print-map FILE)", kExitUsage);
   import::ImportOptions opt;
   std::string error;
   if (!parse_options(args, opt, error)) return fail("import", error, kExitUsage);
 
-  auto clip = import::import_file(args.positionals()[0], opt);
+  const std::string& input = args.positionals()[0];
+  import::ImportDetails details;
+  auto clip = import::import_file(input, opt, &details);
   if (!clip) return fail("import", clip.error(), exit_code_for(clip.error()));
-  if (args.verbosity() > 0)
-    warn("import", std::to_string(clip->frames.size()) + " frames at " + std::to_string(clip->rate.fps()) +
-                       " fps from " + clip->meta_value("source"));
-  if (auto r = codec::write_baf(*out, *clip); !r) return fail("import", r.error(), kExitOutput);
+  if (map_out && !details.has_rig)
+    return fail("import", "--print-map: " + input + " is not a BVH file (only BVH rigs have a bone map)",
+                kExitUsage);
+  if (args.verbosity() > 0) report_verbose(*clip, details);
+  if (map_out) {
+    const std::string text = import::format_rig_map(details.rig, map_comment(input, details.rig));
+    if (auto r = core::write_text_atomic(*map_out, text); !r) return fail("import", r.error(), kExitOutput);
+  }
+  if (out)
+    if (auto r = codec::write_baf(*out, *clip); !r) return fail("import", r.error(), kExitOutput);
   return kExitOk;
 }
 

@@ -69,10 +69,9 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
     return codec::clip_from_stream(*decoded);
   }
   // more motion inputs are recognised below by their owners
-  if (import::detect_format(path) != import::MotionFormat::Unknown) return import::import_file(path);
-  return core::Error(core::ErrorCode::Unsupported,
-                     "not a motion file (BAF, .sgn, BVH, .pose or keypoint JSON)")
-      .in_file(path);
+  // import_file() detects the other formats by content; a file of none of them
+  // gets "not a BAF, .pose, BVH or JSON file" (docs/format/import.md §1).
+  return import::import_file(path);
 }
 
 std::size_t header_interval(const codec::FrameRate& rate) {

@@ -4,6 +4,8 @@
 // Pipeline (docs/format/import.md): read -> retarget (BVH) or fit (keypoints)
 // -> fill gaps -> optional One Euro smoothing -> optional resampling.
 #include <cstddef>
+#include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -14,8 +16,9 @@
 
 namespace signts::import {
 
-enum class MotionFormat : std::uint8_t { Unknown, Bvh, Pose, OpenPoseJson, MmposeJson };
-std::string_view format_name(MotionFormat f);  ///< "bvh", "pose", "openpose-json", "mmpose-json"
+enum class MotionFormat : std::uint8_t { Unknown, Bvh, Pose, OpenPoseJson, MmposeJson, Baf };
+/// "bvh", "pose", "openpose-json", "mmpose-json", "baf", "unknown"
+std::string_view format_name(MotionFormat f);
 
 struct ImportOptions {
   std::string map_file;        ///< BVH: user mapping file; empty = built-in map
@@ -25,14 +28,29 @@ struct ImportOptions {
   double source_fps = 0;       ///< rate for sources that have none (OpenPose JSON); 0 = 25
 };
 
-/// Detects the format from the first bytes (and the extension as a hint);
-/// a directory is OpenPose JSON (one file per frame).
+/// Detects the format by content (docs/format/import.md §1): BAF magic,
+/// "HIERARCHY", a JSON object or list, a .pose header; the extension only lets
+/// a .pose file with an unknown version reach the .pose reader. A directory is
+/// OpenPose JSON (one file per frame). Unknown when nothing matches.
 MotionFormat detect_format(const std::string& path);
+/// detect_format() on the first bytes of a file (`head`, 64 bytes are enough)
+/// and its lower-case extension (".pose").
+MotionFormat detect_format_bytes(std::span<const std::uint8_t> head, std::string_view extension);
 
-/// Imports a BVH, .pose, OpenPose JSON (file or directory) or MMPose JSON
+/// What import_file() chose, for tools to show (`-v`, `--print-map`).
+struct ImportDetails {
+  MotionFormat format = MotionFormat::Unknown;
+  bool has_rig = false;  ///< BVH: `rig` is the map used (built-in, --map or guessed)
+  RigMap rig;
+};
+
+/// Imports a BAF, BVH, .pose, OpenPose JSON (file or directory) or MMPose JSON
 /// file. Sets meta "source" (file name + format), "smoothing", "resample".
-/// Errors name the file and the place (line:column, or byte offset).
-core::Result<codec::Clip> import_file(const std::string& path, const ImportOptions& options = {});
+/// Errors name the file and the place (line:column, or byte offset); a file
+/// of none of these formats is BadMagic "not a BAF, .pose, BVH or JSON file".
+/// BVH rigs: the --map file, else a built-in map, else guess_rig_map().
+core::Result<codec::Clip> import_file(const std::string& path, const ImportOptions& options = {},
+                                      ImportDetails* details = nullptr);
 
 /// What `signts info` shows for a motion source file.
 struct MotionFileInfo {
@@ -43,7 +61,7 @@ struct MotionFileInfo {
   std::size_t joints = 0;               ///< BVH joints, or keypoints per frame
   std::size_t channels = 0;             ///< BVH channels per frame
   std::vector<std::string> components;  ///< ".pose"/JSON: "NAME N×FORMAT"; BVH: root name
-  std::string rig;                      ///< BVH: built-in map name, or empty
+  std::string rig;                      ///< BVH: built-in or guessed map name, or empty
 };
 /// Reads the file's header and counts, without retargeting or fitting.
 core::Result<MotionFileInfo> probe_motion_file(const std::string& path);

@@ -1,0 +1,664 @@
+// SPDX-License-Identifier: MIT
+// Unknown humanoid rigs map themselves (docs/format/import.md §3.2): one small
+// T-pose BVH per naming family, written here, and the real rigs in shared/data.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+
+#include "golden.hpp"
+#include "import_test_util.hpp"
+#include "signts/codec/skeleton.hpp"
+#include "signts/core/file.hpp"
+#include "signts/import/bvh.hpp"
+#include "signts/import/importer.hpp"
+#include "signts/import/rig_map.hpp"
+
+namespace signts::import {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Links of the test rig. A family names each (side 'L'/'R', finger segment 1..4);
+// an empty name leaves the joint out.
+enum class R {
+  Root,
+  Hips,
+  Spine,
+  Spine1,
+  Spine2,
+  Chest,
+  Neck,
+  Head,
+  Clav,
+  Upper,
+  Fore,
+  Hand,
+  Thigh,
+  Shin,
+  Finger
+};
+using Namer = std::function<std::string(R, char side, int finger, int seg)>;
+
+struct Family {
+  std::string label;
+  Namer name;
+  int finger_segments = 3;  // joints per finger (a 4th, Mixamo's, is the tip)
+  bool fingers = true;
+};
+
+const char* kFingerWords[5] = {"Thumb", "Index", "Middle", "Ring", "Pinky"};
+
+// One joint of the text: name, offset (cm), children.
+struct J {
+  std::string name;
+  glm::dvec3 offset;
+  std::vector<J> kids;
+  glm::dvec3 end{0.0};
+};
+
+void write_joint(const J& j, int depth, bool root, std::string& out, std::vector<std::string>& order) {
+  const std::string ind(static_cast<std::size_t>(depth) * 2, ' ');
+  char off[96];
+  std::snprintf(off, sizeof off, "%.4f %.4f %.4f", j.offset.x, j.offset.y, j.offset.z);
+  out += ind + (root ? "ROOT " : "JOINT ") + j.name + "\n" + ind + "{\n" + ind + "  OFFSET " + off + "\n";
+  out += ind + (root ? "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+                     : "  CHANNELS 3 Zrotation Xrotation Yrotation\n");
+  order.push_back(j.name);
+  for (const auto& k : j.kids) write_joint(k, depth + 1, false, out, order);
+  if (j.kids.empty()) {
+    std::snprintf(off, sizeof off, "%.4f %.4f %.4f", j.end.x, j.end.y, j.end.z);
+    out += ind + "  End Site\n" + ind + "  {\n" + ind + "    OFFSET " + off + "\n" + ind + "  }\n";
+  }
+  out += ind + "}\n";
+}
+
+// Adds `j` under `parent`, or splices its children in when the family leaves it out.
+void put(std::vector<J>& parent, J j) {
+  if (!j.name.empty()) {
+    parent.push_back(std::move(j));
+    return;
+  }
+  for (auto& k : j.kids) {
+    k.offset += j.offset;
+    parent.push_back(std::move(k));
+  }
+}
+
+// A T-pose humanoid whose joints sit at our rest joints (in cm: scale 10 to our mm),
+// arms along ±X, facing +Z.
+J arm(const Family& f, char s) {
+  const double x = s == 'L' ? 1 : -1;
+  J hand{f.name(R::Hand, s, 0, 0), {26 * x, 0, 0}, {}, {9 * x, 0, 0}};
+  if (f.fingers)
+    for (int fi = 0; fi < 5; ++fi) {
+      const glm::dvec3 base = fi == 0 ? glm::dvec3(2 * x, 0, 3) : glm::dvec3(9 * x, 0, 2.0 - fi);
+      J* at = &hand;
+      for (int seg = 1; seg <= f.finger_segments; ++seg) {
+        at->kids.push_back(J{
+            f.name(R::Finger, s, fi, seg),
+            seg == 1 ? base : glm::dvec3(3 * x, 0, 0),
+            {},
+            seg == f.finger_segments && f.finger_segments == 3 ? glm::dvec3(2 * x, 0, 0) : glm::dvec3(0.0)});
+        at = &at->kids.back();
+      }
+    }
+  J fore{f.name(R::Fore, s, 0, 0), {29 * x, 0, 0}, {}, {}};
+  fore.kids.push_back(std::move(hand));
+  J upper{f.name(R::Upper, s, 0, 0), {15.5 * x, 2, -2}, {}, {}};
+  upper.kids.push_back(std::move(fore));
+  J clav{f.name(R::Clav, s, 0, 0), {2.5 * x, 10, 2}, {}, {}};
+  clav.kids.push_back(std::move(upper));
+  return clav;
+}
+
+J leg(const Family& f, char s) {
+  const double x = s == 'L' ? 1 : -1;
+  J shin{f.name(R::Shin, s, 0, 0), {0.2 * x, -44, 0}, {}, {0, -44, 0}};
+  J thigh{f.name(R::Thigh, s, 0, 0), {9 * x, -2, 0}, {}, {}};
+  thigh.kids.push_back(std::move(shin));
+  return thigh;
+}
+
+// Root motion per frame: root position (cm); the left forearm turns by `elbow_deg` about Y.
+std::string humanoid_bvh(const Family& f, const std::vector<glm::dvec3>& root_cm,
+                         const std::vector<double>& elbow_deg) {
+  J head{f.name(R::Head, 0, 0, 0), {0, 10, 0}, {}, {0, 22, 0}};
+  J neck{f.name(R::Neck, 0, 0, 0), {0, 13, 0}, {}, {}};
+  neck.kids.push_back(std::move(head));
+  J chest{f.name(R::Chest, 0, 0, 0), {0, 10, 0}, {}, {}};
+  chest.kids.push_back(std::move(neck));
+  put(chest.kids, arm(f, 'L'));
+  put(chest.kids, arm(f, 'R'));
+  // Spine joints at 110, 115 and 120 cm (those a family leaves out are spliced away).
+  J spine2{f.name(R::Spine2, 0, 0, 0), {0, 5, 0}, {}, {}};
+  put(spine2.kids, std::move(chest));
+  J spine1{f.name(R::Spine1, 0, 0, 0), {0, 5, 0}, {}, {}};
+  put(spine1.kids, std::move(spine2));
+  J spine{f.name(R::Spine, 0, 0, 0), {0, 10, 0}, {}, {}};
+  put(spine.kids, std::move(spine1));
+  J hips{f.name(R::Hips, 0, 0, 0), {0, 0, 0}, {}, {}};
+  put(hips.kids, std::move(spine));
+  hips.kids.push_back(leg(f, 'L'));
+  hips.kids.push_back(leg(f, 'R'));
+  J root{f.name(R::Root, 0, 0, 0), {0, 100, 0}, {}, {}};
+  std::vector<J> top;
+  if (root.name.empty()) {
+    hips.offset = root.offset;
+    top.push_back(std::move(hips));
+  } else {
+    root.kids.push_back(std::move(hips));
+    top.push_back(std::move(root));
+  }
+  std::string out = "HIERARCHY\n";
+  std::vector<std::string> order;
+  write_joint(top[0], 0, true, out, order);
+  out += "MOTION\nFrames: " + std::to_string(root_cm.size()) + "\nFrame Time: 0.04\n";
+  const std::string fore = f.name(R::Fore, 'L', 0, 0);
+  for (std::size_t k = 0; k < root_cm.size(); ++k) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.4f %.4f %.4f 0 0 0", root_cm[k].x, root_cm[k].y, root_cm[k].z);
+    out += buf;
+    for (std::size_t j = 1; j < order.size(); ++j)
+      out += order[j] == fore ? " 0 0 " + std::to_string(elbow_deg[k]) : std::string(" 0 0 0");
+    out += "\n";
+  }
+  return out;
+}
+
+std::string sided(const std::string& pattern, char s) {  // "%s" -> L/R, "%side" -> Left/Right, "%l" -> l/r
+  std::string out = pattern;
+  auto rep = [&](const std::string& key, const std::string& l, const std::string& r) {
+    for (auto p = out.find(key); p != std::string::npos; p = out.find(key))
+      out.replace(p, key.size(), s == 'L' ? l : r);
+  };
+  rep("%side", "Left", "Right");
+  rep("%s", "L", "R");
+  rep("%l", "l", "r");
+  return out;
+}
+
+std::vector<Family> families() {
+  std::vector<Family> out;
+  out.push_back({"unity", [](R r, char s, int fi, int seg) -> std::string {
+                   switch (r) {
+                     case R::Hips:
+                       return "Hips";
+                     case R::Spine:
+                       return "Spine";
+                     case R::Chest:
+                       return "Chest";
+                     case R::Neck:
+                       return "Neck";
+                     case R::Head:
+                       return "Head";
+                     case R::Clav:
+                       return sided("Shoulder_%s", s);
+                     case R::Upper:
+                       return sided("UpperArm_%s", s);
+                     case R::Fore:
+                       return sided("LowerArm_%s", s);
+                     case R::Hand:
+                       return sided("Hand_%s", s);
+                     case R::Thigh:
+                       return sided("UpperLeg_%s", s);
+                     case R::Shin:
+                       return sided("LowerLeg_%s", s);
+                     case R::Finger:
+                       return std::string(kFingerWords[fi]) + std::to_string(seg) + sided("_%s", s);
+                     default:
+                       return "";
+                   }
+                 }});
+  out.push_back({"mixamo",
+                 [](R r, char s, int fi, int seg) -> std::string {
+                   const std::string p = "mixamorig:";
+                   switch (r) {
+                     case R::Hips:
+                       return p + "Hips";
+                     case R::Spine:
+                       return p + "Spine";
+                     case R::Spine1:
+                       return p + "Spine1";
+                     case R::Chest:
+                       return p + "Spine2";
+                     case R::Neck:
+                       return p + "Neck";
+                     case R::Head:
+                       return p + "Head";
+                     case R::Clav:
+                       return p + sided("%sideShoulder", s);
+                     case R::Upper:
+                       return p + sided("%sideArm", s);
+                     case R::Fore:
+                       return p + sided("%sideForeArm", s);
+                     case R::Hand:
+                       return p + sided("%sideHand", s);
+                     case R::Thigh:
+                       return p + sided("%sideUpLeg", s);
+                     case R::Shin:
+                       return p + sided("%sideLeg", s);
+                     case R::Finger:
+                       return p + sided("%sideHand", s) + kFingerWords[fi] + std::to_string(seg);
+                     default:
+                       return "";
+                   }
+                 },
+                 4});
+  out.push_back({"xsens",
+                 [](R r, char s, int, int) -> std::string {
+                   switch (r) {
+                     case R::Hips:
+                       return "Pelvis";
+                     case R::Spine:
+                       return "L5";
+                     case R::Spine1:
+                       return "L3";
+                     case R::Spine2:
+                       return "T12";
+                     case R::Chest:
+                       return "T8";
+                     case R::Neck:
+                       return "Neck";
+                     case R::Head:
+                       return "Head";
+                     case R::Clav:
+                       return sided("%sideShoulder", s);
+                     case R::Upper:
+                       return sided("%sideUpperArm", s);
+                     case R::Fore:
+                       return sided("%sideForeArm", s);
+                     case R::Hand:
+                       return sided("%sideHand", s);
+                     case R::Thigh:
+                       return sided("%sideUpperLeg", s);
+                     case R::Shin:
+                       return sided("%sideLowerLeg", s);
+                     default:
+                       return "";
+                   }
+                 },
+                 3, false});
+  out.push_back({"smpl", [](R r, char s, int fi, int seg) -> std::string {
+                   static const char* kF[5] = {"thumb", "index", "middle", "ring", "pinky"};
+                   switch (r) {
+                     case R::Hips:
+                       return "pelvis";
+                     case R::Spine:
+                       return "spine1";
+                     case R::Spine1:
+                       return "spine2";
+                     case R::Chest:
+                       return "spine3";
+                     case R::Neck:
+                       return "neck";
+                     case R::Head:
+                       return "head";
+                     case R::Clav:
+                       return sided("%l_collar", s);
+                     case R::Upper:
+                       return sided("%l_shoulder", s);
+                     case R::Fore:
+                       return sided("%l_elbow", s);
+                     case R::Hand:
+                       return sided("%l_wrist", s);
+                     case R::Thigh:
+                       return sided("%l_hip", s);
+                     case R::Shin:
+                       return sided("%l_knee", s);
+                     case R::Finger:
+                       return sided("%l_", s) + kF[fi] + std::to_string(seg);
+                     default:
+                       return "";
+                   }
+                 }});
+  out.push_back({"biped", [](R r, char s, int fi, int seg) -> std::string {
+                   const std::string side = sided("Bip01 %s ", s);
+                   switch (r) {
+                     case R::Root:
+                       return "Bip01";
+                     case R::Hips:
+                       return "Bip01 Pelvis";
+                     case R::Spine:
+                       return "Bip01 Spine";
+                     case R::Chest:
+                       return "Bip01 Spine1";
+                     case R::Neck:
+                       return "Bip01 Neck";
+                     case R::Head:
+                       return "Bip01 Head";
+                     case R::Clav:
+                       return side + "Clavicle";
+                     case R::Upper:
+                       return side + "UpperArm";
+                     case R::Fore:
+                       return side + "Forearm";
+                     case R::Hand:
+                       return side + "Hand";
+                     case R::Thigh:
+                       return side + "Thigh";
+                     case R::Shin:
+                       return side + "Calf";
+                     case R::Finger:
+                       return side + "Finger" + std::to_string(fi) + (seg > 1 ? std::to_string(seg - 1) : "");
+                     default:
+                       return "";
+                   }
+                 }});
+  out.push_back({"blender", [](R r, char s, int fi, int seg) -> std::string {
+                   static const char* kF[5] = {"thumb", "f_index", "f_middle", "f_ring", "f_pinky"};
+                   switch (r) {
+                     case R::Hips:
+                       return "hips";
+                     case R::Spine:
+                       return "spine";
+                     case R::Spine1:
+                       return "spine.001";
+                     case R::Chest:
+                       return "chest";
+                     case R::Neck:
+                       return "neck";
+                     case R::Head:
+                       return "head";
+                     case R::Clav:
+                       return sided("shoulder.%s", s);
+                     case R::Upper:
+                       return sided("upperarm.%s", s);
+                     case R::Fore:
+                       return sided("forearm.%s", s);
+                     case R::Hand:
+                       return sided("hand.%s", s);
+                     case R::Thigh:
+                       return sided("thigh.%s", s);
+                     case R::Shin:
+                       return sided("shin.%s", s);
+                     case R::Finger:
+                       return std::string(kF[fi]) + ".0" + std::to_string(seg) + sided(".%s", s);
+                     default:
+                       return "";
+                   }
+                 }});
+  out.push_back({"kinect",
+                 [](R r, char s, int, int) -> std::string {  // joint names; no clavicle
+                   switch (r) {
+                     case R::Hips:
+                       return "SpineBase";
+                     case R::Spine:
+                       return "SpineMid";
+                     case R::Chest:
+                       return "SpineShoulder";
+                     case R::Neck:
+                       return "Neck";
+                     case R::Head:
+                       return "Head";
+                     case R::Upper:
+                       return sided("Shoulder%side", s);
+                     case R::Fore:
+                       return sided("Elbow%side", s);
+                     case R::Hand:
+                       return sided("Wrist%side", s);
+                     case R::Thigh:
+                       return sided("Hip%side", s);
+                     case R::Shin:
+                       return sided("Knee%side", s);
+                     default:
+                       return "";
+                   }
+                 },
+                 3, false});
+  return out;
+}
+
+// What the guess must give for a family: our bone -> joint name.
+std::map<std::string, std::string> expected_map(const Family& f) {
+  std::map<std::string, std::string> m;
+  auto put_if = [&](const std::string& bone, const std::string& joint) {
+    if (!joint.empty()) m[bone] = joint;
+  };
+  put_if("pelvis", f.name(R::Hips, 0, 0, 0));
+  std::vector<std::string> spine;
+  for (R r : {R::Spine, R::Spine1, R::Spine2, R::Chest})
+    if (!f.name(r, 0, 0, 0).empty()) spine.push_back(f.name(r, 0, 0, 0));
+  put_if("spine_lower", spine.front());
+  if (spine.size() >= 3) put_if("spine_upper", spine[spine.size() / 2]);
+  if (spine.size() >= 2) put_if("chest", spine.back());
+  put_if("neck", f.name(R::Neck, 0, 0, 0));
+  put_if("head", f.name(R::Head, 0, 0, 0));
+  static const char* kOurs[5] = {"thumb", "index", "middle", "ring", "little"};
+  for (char s : {'L', 'R'}) {
+    const std::string p = s == 'L' ? "l_" : "r_";
+    put_if(p + "clavicle", f.name(R::Clav, s, 0, 0));
+    put_if(p + "upper_arm", f.name(R::Upper, s, 0, 0));
+    put_if(p + "forearm", f.name(R::Fore, s, 0, 0));
+    put_if(p + "wrist", f.name(R::Hand, s, 0, 0));
+    put_if(p + "thigh", f.name(R::Thigh, s, 0, 0));
+    put_if(p + "shin", f.name(R::Shin, s, 0, 0));
+    if (f.fingers)
+      for (int fi = 0; fi < 5; ++fi)
+        for (int seg = 1; seg <= 3; ++seg)
+          put_if(p + kOurs[fi] + std::to_string(seg + 1), f.name(R::Finger, s, fi, seg));
+  }
+  return m;
+}
+
+std::map<std::string, std::string> as_map(const RigMap& m) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : m.entries) {
+    EXPECT_TRUE(out.emplace(e.bone, e.joint).second) << "bone mapped twice: " << e.bone;
+  }
+  return out;
+}
+
+fs::path write_temp(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("signts_rig_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+TEST(RigGuess, EveryNamingFamilyMapsItself) {
+  for (const auto& f : families()) {
+    auto bvh = parse_bvh(humanoid_bvh(f, {{0, 100, 0}}, {0}));
+    ASSERT_TRUE(bvh.ok()) << f.label << ": " << bvh.error().message();
+    auto m = guess_rig_map(*bvh, f.label + ".bvh");
+    ASSERT_TRUE(m.ok()) << f.label << ": " << m.error().message();
+    EXPECT_EQ(m->name, "auto");
+    EXPECT_FALSE(m->pin_root);
+    EXPECT_EQ(as_map(*m), expected_map(f)) << f.label << "\n" << format_rig_map(*m);
+  }
+}
+
+// glm::vec3 direction of a bone (joint to its chain child joint) in object space.
+glm::vec3 direction(const codec::Clip& clip, std::size_t frame, const char* from, const char* to) {
+  const auto pos = test::joint_positions(clip, clip.frames[frame]);
+  const auto& sk = clip.skeleton;
+  return glm::normalize(pos[static_cast<std::size_t>(sk.find(to))] -
+                        pos[static_cast<std::size_t>(sk.find(from))]);
+}
+
+TEST(RigGuess, GuessedRigsImportAndMoveTheRightBones) {
+  for (const auto& f : families()) {
+    const auto path = write_temp(f.label + ".bvh", humanoid_bvh(f, {{0, 100, 0}, {0, 100, 0}}, {0, 60}));
+    ImportDetails d;
+    auto clip = import_file(path.string(), {}, &d);
+    fs::remove(path);
+    ASSERT_TRUE(clip.ok()) << f.label << ": " << clip.error().message();
+    ASSERT_TRUE(d.has_rig);
+    EXPECT_EQ(d.rig.name, "auto");
+    EXPECT_NE(clip->meta_value("source").find("rig auto"), std::string::npos);
+    // Frame 0 is the source's T-pose: both arms straight out to the sides.
+    EXPECT_GT(direction(*clip, 0, "l_upper_arm", "l_forearm").x, 0.99f) << f.label;
+    EXPECT_GT(direction(*clip, 0, "l_forearm", "l_wrist").x, 0.99f) << f.label;
+    EXPECT_LT(direction(*clip, 0, "r_forearm", "r_wrist").x, -0.99f) << f.label;
+    // Frame 1: the left elbow turned 60 degrees about +Y: the forearm swings backward (-Z).
+    const glm::vec3 fore = direction(*clip, 1, "l_forearm", "l_wrist");
+    EXPECT_NEAR(fore.x, 0.5f, 0.01f) << f.label;
+    EXPECT_NEAR(fore.z, -0.866f, 0.01f) << f.label;
+    EXPECT_GT(direction(*clip, 1, "l_upper_arm", "l_forearm").x, 0.99f) << f.label;
+    EXPECT_TRUE(clip->frames[1].group_valid(codec::Group::Body));
+    EXPECT_TRUE(clip->frames[1].group_valid(codec::Group::LeftHand));
+  }
+}
+
+TEST(RigGuess, RootTranslationMovesEveryBoneByTheScaledOffset) {
+  const Family f = families()[0];
+  // The rig's joints sit at our rest joints in cm: the documented scale is 10 mm per unit.
+  const std::vector<glm::dvec3> root = {{0, 100, 0}, {3, 101, -2}, {6, 102, -4}};
+  const auto path = write_temp("root.bvh", humanoid_bvh(f, root, {0, 0, 0}));
+  auto clip = import_file(path.string());
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  const auto p0 = test::joint_positions(*clip, clip->frames[0]);
+  for (std::size_t k = 1; k < 3; ++k) {
+    const auto pk = test::joint_positions(*clip, clip->frames[k]);
+    const glm::vec3 want = glm::vec3(root[k] - root[0]) * 10.0f;
+    for (std::size_t b = 0; b < pk.size(); ++b) {
+      EXPECT_NEAR(pk[b].x - p0[b].x, want.x, 0.01) << clip->skeleton.bones[b].name << " frame " << k;
+      EXPECT_NEAR(pk[b].y - p0[b].y, want.y, 0.01) << clip->skeleton.bones[b].name << " frame " << k;
+      EXPECT_NEAR(pk[b].z - p0[b].z, want.z, 0.01) << clip->skeleton.bones[b].name << " frame " << k;
+    }
+  }
+  // Relative to the clip's median root position (frame 1): there the pelvis is at rest.
+  EXPECT_NEAR(glm::length(clip->frames[1].bones[0].position - clip->skeleton.rest[0].position), 0.0f, 0.01f);
+  // A map may keep the root in place.
+  auto bvh = parse_bvh(core::read_text_file(path.string()).value());
+  auto m = guess_rig_map(*bvh, "root.bvh");
+  ASSERT_TRUE(m.ok());
+  m->root_motion = false;
+  const auto map_path = write_temp("root.map", format_rig_map(*m));
+  ImportOptions o;
+  o.map_file = map_path.string();
+  auto fixed = import_file(path.string(), o);
+  fs::remove(path);
+  fs::remove(map_path);
+  ASSERT_TRUE(fixed.ok()) << fixed.error().message();
+  EXPECT_EQ(fixed->frames[2].bones[0].position, fixed->skeleton.rest[0].position);
+}
+
+TEST(RigGuess, PrintedMapParsesBackToTheSameMap) {
+  const Family f = families()[4];  // Biped: names with blanks
+  auto bvh = parse_bvh(humanoid_bvh(f, {{0, 100, 0}}, {0}));
+  ASSERT_TRUE(bvh.ok()) << bvh.error().message();
+  EXPECT_GE(bvh->find("Bip01 L Forearm"), 0);
+  auto m = guess_rig_map(*bvh, "biped.bvh");
+  ASSERT_TRUE(m.ok()) << m.error().message();
+  const std::string text = format_rig_map(*m, {"a comment"});
+  EXPECT_NE(text.find("\"Bip01 L Forearm\""), std::string::npos) << text;
+  auto back = parse_rig_map(text);
+  ASSERT_TRUE(back.ok()) << back.error().message() << "\n" << text;
+  EXPECT_EQ(back->name, m->name);
+  EXPECT_EQ(as_map(*back), as_map(*m));
+  EXPECT_EQ(back->pin_root, m->pin_root);
+  EXPECT_EQ(back->root_motion, m->root_motion);
+  EXPECT_FALSE(parse_rig_map("bone l_forearm \"Bip01 L Forearm\n").ok());  // unclosed quote
+}
+
+TEST(RigGuess, PartialRigsSayWhatIsMissingAndNonHumanoidRigsFail) {
+  // Only a left arm below a torso: imports, and the notes name the right arm.
+  const std::string arm_only =
+      "HIERARCHY\nROOT Hips\n{\n OFFSET 0 100 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation "
+      "Xrotation "
+      "Yrotation\n JOINT Chest\n {\n  OFFSET 0 30 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "  JOINT LeftArm\n  {\n   OFFSET 18 12 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "   JOINT LeftForeArm\n   {\n    OFFSET 29 0 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "    JOINT LeftHand\n    {\n     OFFSET 26 0 0\n     CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "     End Site\n     {\n      OFFSET 9 0 0\n     }\n    }\n   }\n  }\n }\n}\n"
+      "MOTION\nFrames: 1\nFrame Time: 0.04\n0 100 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n";
+  auto bvh = parse_bvh(arm_only);
+  ASSERT_TRUE(bvh.ok()) << bvh.error().message();
+  auto m = guess_rig_map(*bvh, "arm.bvh");
+  ASSERT_TRUE(m.ok()) << m.error().message();
+  const auto got = as_map(*m);
+  EXPECT_EQ(got.at("l_upper_arm"), "LeftArm");
+  EXPECT_EQ(got.at("l_forearm"), "LeftForeArm");
+  EXPECT_EQ(got.at("l_wrist"), "LeftHand");
+  EXPECT_EQ(got.count("r_upper_arm"), 0u);
+  std::string notes;
+  for (const auto& n : m->notes) notes += n + "\n";
+  EXPECT_NE(notes.find("right arm: no right hand"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("spine to head"), std::string::npos) << notes;
+
+  // A chain of plain bones: no humanoid chain; the error names each missing chain.
+  const std::string bones =
+      "HIERARCHY\nROOT Base\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      " JOINT Bone1\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "  End Site\n  {\n   OFFSET 0 10 0\n  }\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.04\n0 0 0 0 0 0\n";
+  auto none = guess_rig_map(parse_bvh(bones).value(), "crane.bvh");
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.error().code, core::ErrorCode::NotFound);
+  const std::string msg = none.error().message();
+  for (const char* part : {"no humanoid chain", "left arm", "right arm", "spine to head", "hand", "--map"})
+    EXPECT_NE(msg.find(part), std::string::npos) << part << " in " << msg;
+  const auto path = write_temp("crane.bvh", bones);
+  auto imported = import_file(path.string());
+  fs::remove(path);
+  ASSERT_FALSE(imported.ok());
+  EXPECT_NE(imported.error().message().find("crane.bvh"), std::string::npos);
+  EXPECT_NE(imported.error().message().find("no humanoid chain"), std::string::npos);
+}
+
+TEST(RigGuess, HandOnlyRigTakesItsSideFromTheFileName) {
+  // Joint names as ManipNet's, without their built-in map: a wrist root with five fingers.
+  std::string h =
+      "HIERARCHY\nROOT WRIST\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Yrotation "
+      "Xrotation Zrotation\n";
+  static const char* kF[5] = {"THUMB", "INDEX", "MIDDLE", "RING", "PINKY"};
+  std::size_t channels = 6;
+  for (int f = 0; f < 5; ++f) {
+    const char* segs[3] = {"MCP", "PIP", "DIP"};
+    std::string close;
+    for (int s = 0; s < 3; ++s) {
+      h += std::string("JOINT ") + kF[f] + "_" + segs[s] + "\n{\nOFFSET " +
+           (s ? "0 3 0" : std::to_string(f - 2) + " 9 0") + "\nCHANNELS 3 Yrotation Xrotation Zrotation\n";
+      close += "}\n";
+      channels += 3;
+    }
+    h += "End Site\n{\nOFFSET 0 2 0\n}\n" + close;
+  }
+  h += "}\nMOTION\nFrames: 1\nFrame Time: 0.01\n";
+  for (std::size_t c = 0; c < channels; ++c) h += c ? " 0" : "0";
+  h += "\n";
+  auto bvh = parse_bvh(h);
+  ASSERT_TRUE(bvh.ok()) << bvh.error().message();
+  auto right = guess_rig_map(*bvh, "take_rightHand.bvh");
+  ASSERT_TRUE(right.ok()) << right.error().message();
+  EXPECT_EQ(right->name, "auto-hand-right");
+  EXPECT_TRUE(right->pin_root);
+  const auto got = as_map(*right);
+  EXPECT_EQ(got.at("r_wrist"), "WRIST");
+  EXPECT_EQ(got.at("r_index2"), "INDEX_MCP");
+  EXPECT_EQ(got.at("r_little4"), "PINKY_DIP");
+  EXPECT_EQ(got.size(), 16u);
+  EXPECT_EQ(guess_rig_map(*bvh, "take.bvh")->name, "auto-hand-left");
+}
+
+// The real rigs: the guess finds what the built-in maps were written for.
+TEST(RigGuess, RealRigsGuessTheirBuiltInMaps) {
+  const char* files[] = {"data/motion/cmu-iclone/002_01.bvh", "data/motion/cmu-iclone/006_09.bvh",
+                         "data/motion/manipnet/cup1_leftHand.bvh", "data/motion/manipnet/cup1_rightHand.bvh"};
+  int found = 0;
+  for (const char* rel : files) {
+    const std::string path = signts::test::shared_path(rel);
+    if (!fs::exists(path)) continue;
+    ++found;
+    auto text = core::read_text_file(path);
+    ASSERT_TRUE(text.ok());
+    auto bvh = parse_bvh(*text);
+    ASSERT_TRUE(bvh.ok()) << bvh.error().message();
+    std::vector<std::string> names;
+    for (const auto& j : bvh->joints) names.push_back(j.name);
+    const std::string file = fs::path(path).filename().string();
+    auto builtin = builtin_rig_map(names, file);
+    ASSERT_TRUE(builtin.ok());
+    auto guess = guess_rig_map(*bvh, file);
+    ASSERT_TRUE(guess.ok()) << rel << ": " << guess.error().message();
+    EXPECT_EQ(as_map(*guess), as_map(*builtin)) << rel << "\n" << format_rig_map(*guess);
+    EXPECT_EQ(guess->pin_root, builtin->pin_root) << rel;
+  }
+  if (found == 0) GTEST_SKIP() << "no shared/data/motion (cmu-iclone, manipnet)";
+}
+
+}  // namespace
+}  // namespace signts::import

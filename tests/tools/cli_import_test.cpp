@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: MIT
+// signts import as a user runs it: guessed rig maps (-v, --print-map, --map)
+// and files of no known format (docs/format/import.md §1, §3.1, §3.2).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+#include "cli_run.hpp"
+
+namespace signts::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+void write(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+// A T-pose rig with Unity-style names, two frames.
+std::string unity_rig() {
+  std::string h =
+      "HIERARCHY\nROOT Hips\n{\nOFFSET 0 100 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation "
+      "Xrotation Yrotation\n";
+  int channels = 6;
+  auto joint = [&](const std::string& name, const char* offset) {
+    h += "JOINT " + name + "\n{\nOFFSET " + offset + "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+    channels += 3;
+  };
+  joint("Spine", "0 10 0");
+  joint("Chest", "0 20 0");
+  joint("Neck", "0 13 0");
+  joint("Head", "0 10 0");
+  h += "End Site\n{\nOFFSET 0 22 0\n}\n}\n}\n";
+  for (const char* s : {"L", "R"}) {
+    const bool l = s[0] == 'L';
+    joint(std::string("Shoulder_") + s, l ? "2.5 10 2" : "-2.5 10 2");
+    joint(std::string("UpperArm_") + s, l ? "15.5 2 -2" : "-15.5 2 -2");
+    joint(std::string("LowerArm_") + s, l ? "29 0 0" : "-29 0 0");
+    joint(std::string("Hand_") + s, l ? "26 0 0" : "-26 0 0");
+    h += std::string("End Site\n{\nOFFSET ") + (l ? "9 0 0" : "-9 0 0") + "\n}\n}\n}\n}\n}\n";
+  }
+  h += "}\n}\n}\nMOTION\nFrames: 2\nFrame Time: 0.04\n";
+  for (int f = 0; f < 2; ++f) {
+    h += "0 100 0 0 0 0";
+    for (int c = 6; c < channels; ++c) h += " 0";
+    h += "\n";
+  }
+  return h;
+}
+
+TEST(CliImport, UnknownRigIsGuessedPrintedAndReadBack) {
+  ScratchDir dir("cli_import_rig");
+  write(dir.file("rig.bvh"), unity_rig());
+  auto r = run_signts(dir, "import rig.bvh -o out.baf -v --print-map rig.map");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("bone map (rig auto)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("LowerArm_L"), std::string::npos) << r.err;
+  ASSERT_TRUE(fs::exists(dir.file("out.baf")));
+  const std::string map = slurp(dir.file("rig.map"));
+  EXPECT_NE(map.find("rig auto"), std::string::npos) << map;
+  EXPECT_NE(map.find("bone l_forearm"), std::string::npos) << map;
+  EXPECT_NE(map.find("# not mapped: "), std::string::npos) << map;  // this rig has no legs and no fingers
+  // The printed map, edited, goes back in with --map.
+  write(dir.file("edited.map"), map + "option fixed_root\n");
+  auto back = run_signts(dir, "import rig.bvh --map edited.map -o back.baf");
+  ASSERT_EQ(back.exit_code, 0) << back.err;
+  EXPECT_NE(slurp(dir.file("back.baf")).find("rig auto"), std::string::npos);
+  // --print-map alone writes only the map; for a non-BVH input it is a usage error.
+  auto only = run_signts(dir, "import rig.bvh --print-map only.map");
+  EXPECT_EQ(only.exit_code, 0) << only.err;
+  EXPECT_EQ(slurp(dir.file("only.map")), map);
+  const std::string sample = std::string(SIGNTS_SOURCE_DIR) + "/samples/sgg_essen.pose";
+  auto pose = run_signts(dir, "import '" + sample + "' --print-map pose.map");
+  EXPECT_EQ(pose.exit_code, 2) << pose.err;
+  EXPECT_FALSE(fs::exists(dir.file("pose.map")));
+}
+
+TEST(CliImport, NoHumanoidChainNamesTheMissingChains) {
+  ScratchDir dir("cli_import_crane");
+  write(dir.file("crane.bvh"),
+        "HIERARCHY\nROOT Base\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nJOINT Boom\n{\n"
+        "OFFSET 0 10 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET 0 10 0\n}\n}\n}\n"
+        "MOTION\nFrames: 1\nFrame Time: 0.04\n0 0 0 0 0 0\n");
+  auto r = run_signts(dir, "import crane.bvh -o out.baf");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("crane.bvh: no humanoid chain found"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("left arm"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("spine to head"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.file("out.baf")));
+}
+
+TEST(CliImport, FilesOfNoFormatGetOneMessage) {
+  ScratchDir dir("cli_import_format");
+  write(dir.file("notes.baf"), "this is text, not a clip\n");
+  write(dir.file("empty.bvh"), "");
+  for (const char* cmd :
+       {"import notes.baf -o out.baf", "import empty.bvh -o out.baf", "encode notes.baf -o out.sgn"}) {
+    auto r = run_signts(dir, cmd);
+    EXPECT_EQ(r.exit_code, 3) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("not a BAF, .pose, BVH or JSON file"), std::string::npos) << cmd << ": " << r.err;
+    const std::string file = std::string(cmd).substr(std::string(cmd).find(' ') + 1);
+    EXPECT_NE(r.err.find(file.substr(0, file.find(' ')) + ": "), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir.file("out.baf")));
+  EXPECT_FALSE(fs::exists(dir.file("out.sgn")));
+}
+
+}  // namespace
+}  // namespace signts::test
