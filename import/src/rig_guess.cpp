@@ -23,6 +23,10 @@ namespace {
 
 using core::ErrorCode;
 
+// Hand-only rigs: at most this many hand joints (in file order) are tried, so a
+// hostile file of thousands of "hand" joints stays linear-ish.
+constexpr int kMaxHandTries = 16;
+
 enum class Side : std::uint8_t { None, Left, Right };
 enum class Link : std::uint8_t {
   None,
@@ -443,11 +447,12 @@ core::Result<RigMap> guess_rig_map(const BvhData& bvh, std::string_view hint) {
     }
   }
   // No torso: a hand-only rig (the hand with the most fingers under it).
-  int best_hand = -1, best_fingers = 0;
+  int best_hand = -1, best_fingers = 0, tried = 0;
   RigMap best;
-  for (int j = 0; j < rig.size(); ++j) {
+  for (int j = 0; j < rig.size() && tried < kMaxHandTries; ++j) {
     const auto& c = rig.at(j);
     if (c.link != Link::Hand || c.helper || c.end) continue;
+    ++tried;
     const bool right = c.side == Side::Right || (c.side == Side::None && hint_says_right(hint));
     RigMap h = m;
     h.name = right ? "auto-hand-right" : "auto-hand-left";
@@ -463,7 +468,7 @@ core::Result<RigMap> guess_rig_map(const BvhData& bvh, std::string_view hint) {
   if (best_hand >= 0 && best_fingers >= 2) {
     best.pin_root = true;
     best.root_motion = false;
-    best.notes.push_back("hand-only rig: no arm chain found");
+    best.notes.push_back("arms: none found, a hand-only rig (the wrist keeps our rest orientation)");
     return best;
   }
   std::string text = "no humanoid chain found in this rig (root '" + bvh.joints[0].name + "', " +
