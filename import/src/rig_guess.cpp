@@ -408,6 +408,8 @@ bool hint_says_right(std::string_view hint) {
 }  // namespace
 
 core::Result<RigMap> guess_rig_map(const BvhData& bvh, std::string_view hint) {
+  if (bvh.joints.empty())
+    return core::Error(ErrorCode::NotFound, "no humanoid chain found: the rig has no joints");
   Rig rig{bvh, {}, {}};
   for (std::size_t j = 0; j < bvh.joints.size(); ++j) {
     rig.cls.push_back(classify(bvh.joints[j].name));

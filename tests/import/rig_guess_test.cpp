@@ -382,6 +382,72 @@ std::vector<Family> families() {
                        return "";
                    }
                  }});
+  out.push_back({"daz", [](R r, char s, int fi, int seg) -> std::string {  // CMU conversions for Daz/Poser
+                   static const char* kF[5] = {"Thumb", "Index", "Mid", "Ring", "Pinky"};
+                   switch (r) {
+                     case R::Hips:
+                       return "hip";
+                     case R::Spine:
+                       return "abdomen";
+                     case R::Chest:
+                       return "chest";
+                     case R::Neck:
+                       return "neck";
+                     case R::Head:
+                       return "head";
+                     case R::Clav:
+                       return sided("%lCollar", s);
+                     case R::Upper:
+                       return sided("%lShldr", s);
+                     case R::Fore:
+                       return sided("%lForeArm", s);
+                     case R::Hand:
+                       return sided("%lHand", s);
+                     case R::Thigh:
+                       return sided("%lThigh", s);
+                     case R::Shin:
+                       return sided("%lShin", s);
+                     case R::Finger:
+                       return sided("%l", s) + kF[fi] + std::to_string(seg);
+                     default:
+                       return "";
+                   }
+                 }});
+  out.push_back({"unreal", [](R r, char s, int fi, int seg) -> std::string {
+                   static const char* kF[5] = {"thumb", "index", "middle", "ring", "pinky"};
+                   switch (r) {
+                     case R::Root:
+                       return "root";
+                     case R::Hips:
+                       return "pelvis";
+                     case R::Spine:
+                       return "spine_01";
+                     case R::Spine1:
+                       return "spine_02";
+                     case R::Chest:
+                       return "spine_03";
+                     case R::Neck:
+                       return "neck_01";
+                     case R::Head:
+                       return "head";
+                     case R::Clav:
+                       return sided("clavicle_%l", s);
+                     case R::Upper:
+                       return sided("upperarm_%l", s);
+                     case R::Fore:
+                       return sided("lowerarm_%l", s);
+                     case R::Hand:
+                       return sided("hand_%l", s);
+                     case R::Thigh:
+                       return sided("thigh_%l", s);
+                     case R::Shin:
+                       return sided("calf_%l", s);
+                     case R::Finger:
+                       return std::string(kF[fi]) + "_0" + std::to_string(seg) + sided("_%l", s);
+                     default:
+                       return "";
+                   }
+                 }});
   out.push_back({"kinect",
                  [](R r, char s, int, int) -> std::string {  // joint names; no clavicle
                    switch (r) {
