@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <tuple>
 
 #include "golden.hpp"
 #include "import_test_util.hpp"
@@ -663,6 +664,78 @@ TEST(RigGuess, PartialRigsSayWhatIsMissingAndNonHumanoidRigsFail) {
   ASSERT_FALSE(imported.ok());
   EXPECT_NE(imported.error().message().find("crane.bvh"), std::string::npos);
   EXPECT_NE(imported.error().message().find("no humanoid chain"), std::string::npos);
+}
+
+// A BVH from (name, parent, offset) rows, parents first; one frame of zeros.
+std::string bvh_from(const std::vector<std::tuple<std::string, std::string, glm::dvec3>>& rows) {
+  std::map<std::string, J> joints;
+  std::vector<std::string> order;
+  for (const auto& [name, parent, offset] : rows) {
+    joints[name] = J{name, offset, {}, glm::dvec3(0, 1, 0)};
+    order.push_back(name);
+  }
+  std::function<J(const std::string&)> build = [&](const std::string& n) {
+    J j = joints[n];
+    for (const auto& [name, parent, offset] : rows)
+      if (parent == n) j.kids.push_back(build(name));
+    return j;
+  };
+  std::string out = "HIERARCHY\n";
+  std::vector<std::string> written;
+  write_joint(build(std::get<0>(rows[0])), 0, true, out, written);
+  out += "MOTION\nFrames: 1\nFrame Time: 0.04\n0 0 0 0 0 0";
+  for (std::size_t j = 1; j < written.size(); ++j) out += " 0 0 0";
+  return out + "\n";
+}
+
+// The original CMU BVH rig: hip joints above the thighs, a finger base, one joint per finger.
+TEST(RigGuess, CmuOriginalRig) {
+  std::vector<std::tuple<std::string, std::string, glm::dvec3>> rows = {
+      {"Hips", "", {0, 0, 0}},        {"LowerBack", "Hips", {0, 2, 0}}, {"Spine", "LowerBack", {0, 2, 0}},
+      {"Spine1", "Spine", {0, 2, 0}}, {"Neck", "Spine1", {0, 2, 0}},    {"Neck1", "Neck", {0, 1, 0}},
+      {"Head", "Neck1", {0, 1, 0}}};
+  for (const std::string side : {"Left", "Right"}) {
+    const std::string s1 = side.substr(0, 1);
+    const double x = side == "Left" ? 1 : -1;
+    rows.push_back({s1 + "HipJoint", "Hips", {x, -1, 0}});
+    rows.push_back({side + "UpLeg", s1 + "HipJoint", {x, -1, 0}});
+    rows.push_back({side + "Leg", side + "UpLeg", {0, -7, 0}});
+    rows.push_back({side + "Foot", side + "Leg", {0, -7, 0}});
+    rows.push_back({side + "Shoulder", "Spine1", {x, 1, 0}});
+    rows.push_back({side + "Arm", side + "Shoulder", {2 * x, 0, 0}});
+    rows.push_back({side + "ForeArm", side + "Arm", {5 * x, 0, 0}});
+    rows.push_back({side + "Hand", side + "ForeArm", {4 * x, 0, 0}});
+    rows.push_back({side + "FingerBase", side + "Hand", {x, 0, 0}});
+    rows.push_back({side + "HandIndex1", side + "FingerBase", {x, 0, 0}});
+    rows.push_back({s1 + "Thumb", side + "Hand", {x, 0, 1}});
+  }
+  auto bvh = parse_bvh(bvh_from(rows));
+  ASSERT_TRUE(bvh.ok()) << bvh.error().message();
+  auto m = guess_rig_map(*bvh, "01_01.bvh");
+  ASSERT_TRUE(m.ok()) << m.error().message();
+  const std::map<std::string, std::string> want = {{"pelvis", "Hips"},
+                                                   {"spine_lower", "LowerBack"},
+                                                   {"spine_upper", "Spine"},
+                                                   {"chest", "Spine1"},
+                                                   {"neck", "Neck"},
+                                                   {"head", "Head"},
+                                                   {"l_thigh", "LeftUpLeg"},
+                                                   {"l_shin", "LeftLeg"},
+                                                   {"r_thigh", "RightUpLeg"},
+                                                   {"r_shin", "RightLeg"},
+                                                   {"l_clavicle", "LeftShoulder"},
+                                                   {"l_upper_arm", "LeftArm"},
+                                                   {"l_forearm", "LeftForeArm"},
+                                                   {"l_wrist", "LeftHand"},
+                                                   {"l_index2", "LeftHandIndex1"},
+                                                   {"l_thumb2", "LThumb"},
+                                                   {"r_clavicle", "RightShoulder"},
+                                                   {"r_upper_arm", "RightArm"},
+                                                   {"r_forearm", "RightForeArm"},
+                                                   {"r_wrist", "RightHand"},
+                                                   {"r_index2", "RightHandIndex1"},
+                                                   {"r_thumb2", "RThumb"}};
+  EXPECT_EQ(as_map(*m), want) << format_rig_map(*m);
 }
 
 TEST(RigGuess, HandOnlyRigTakesItsSideFromTheFileName) {
