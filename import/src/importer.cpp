@@ -145,7 +145,8 @@ core::Result<RigMap> rig_for(const BvhData& bvh, const std::string& path, const 
 core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOptions& o,
                                      ImportDetails& details) {
   SIGNTS_ASSIGN_OR_RETURN(const BvhData bvh, read_bvh(path));
-  SIGNTS_ASSIGN_OR_RETURN(const RigMap map, rig_for(bvh, path, o));
+  SIGNTS_ASSIGN_OR_RETURN(RigMap map, rig_for(bvh, path, o));
+  if (o.fixed_root) map.root_motion = false;
   details.has_rig = true;
   details.rig = map;
   auto clip = detail::retarget_bvh(bvh, map);

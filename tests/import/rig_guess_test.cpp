@@ -602,6 +602,14 @@ TEST(RigGuess, RootTranslationMovesEveryBoneByTheScaledOffset) {
   fs::remove(map_path);
   ASSERT_TRUE(fixed.ok()) << fixed.error().message();
   EXPECT_EQ(fixed->frames[2].bones[0].position, fixed->skeleton.rest[0].position);
+  // ... and so may the caller (signts import --fixed-root).
+  ImportOptions f_opt;
+  f_opt.fixed_root = true;
+  const auto again = write_temp("root2.bvh", humanoid_bvh(f, root, {0, 0, 0}));
+  auto kept = import_file(again.string(), f_opt);
+  fs::remove(again);
+  ASSERT_TRUE(kept.ok()) << kept.error().message();
+  EXPECT_EQ(kept->frames[2].bones[0].position, kept->skeleton.rest[0].position);
 }
 
 TEST(RigGuess, PrintedMapParsesBackToTheSameMap) {

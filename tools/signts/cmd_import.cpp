@@ -15,6 +15,7 @@ namespace {
 
 bool parse_options(const ArgParser& args, import::ImportOptions& opt, std::string& error) {
   opt.map_file = args.get_or("map", "");
+  opt.fixed_root = args.has("fixed-root");
   if (auto fps = args.get("fps")) {
     auto v = parse_double(*fps);
     if (!v || !(*v > 0) || *v > 1000) {
@@ -76,6 +77,7 @@ int cmd_import(int argc, char** argv) {
       .option("smooth", 0, "SPEC", "none (default), one-euro or one-euro:MINCUTOFF,BETA")
       .option("source-fps", 0, "RATE",
               "frame rate of sources that store none (OpenPose/MMPose JSON; default 25)")
+      .flag("fixed-root", 0, "BVH: keep the pelvis in place (ignore the root translation)")
       .option("print-map", 0, "FILE",
               "BVH: write the bone map used (built-in, --map or guessed) in the --map format")
       .epilog(

@@ -26,6 +26,7 @@ struct ImportOptions {
   SmoothingOptions smoothing;  ///< off by default
   GapPolicy gaps;              ///< missing-data policy
   double source_fps = 0;       ///< rate for sources that have none (OpenPose JSON); 0 = 25
+  bool fixed_root = false;     ///< BVH: no root translation (as map option fixed_root)
 };
 
 /// Detects the format by content (docs/format/import.md §1): BAF magic,
