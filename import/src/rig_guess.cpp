@@ -14,6 +14,7 @@
 // and the upper arm in rigs named by joints (SMPL, Kinect: shoulder, elbow, wrist).
 #include <algorithm>
 #include <cctype>
+#include <optional>
 #include <string_view>
 
 #include "signts/import/rig_map.hpp"
@@ -405,6 +406,62 @@ bool hint_says_right(std::string_view hint) {
   return contains(lower, "right");
 }
 
+// The hand joint with the most fingers (two or more) below it, as a hand-only rig.
+std::optional<RigMap> guess_hand_rig(const Rig& rig, std::string_view hint) {
+  std::optional<RigMap> best;
+  int best_fingers = 1, tried = 0;
+  for (int j = 0; j < rig.size() && tried < kMaxHandTries; ++j) {
+    const auto& c = rig.at(j);
+    if (c.link != Link::Hand || c.helper || c.end) continue;
+    ++tried;
+    const bool right = c.side == Side::Right || (c.side == Side::None && hint_says_right(hint));
+    RigMap h;
+    h.name = right ? "auto-hand-right" : "auto-hand-left";
+    const std::string p = right ? "r_" : "l_";
+    h.entries.push_back({p + "wrist", rig.name(j), {}});
+    const int n = add_fingers(rig, j, p, h);
+    if (n > best_fingers) {
+      best_fingers = n;
+      best = std::move(h);
+    }
+  }
+  if (best) {
+    best->pin_root = true;
+    best->root_motion = false;
+    best->notes.push_back("arms: none found, a hand-only rig (the wrist keeps our rest orientation)");
+  }
+  return best;
+}
+
+// Torso, arms and fingers; nullopt when the rig has no torso (no arm, neck or head).
+std::optional<RigMap> guess_body_rig(const Rig& rig) {
+  const Arm arms[2] = {find_arm(rig, Side::Left), find_arm(rig, Side::Right)};
+  RigMap m;
+  m.name = "auto";
+  int top = -1;
+  for (const Arm& a : arms) {
+    if (!a.problem.empty())
+      m.notes.push_back(a.problem);
+    else
+      top = top < 0 ? a.attach : lowest_common_ancestor(rig, top, a.attach);
+  }
+  const bool has_neck_or_head = rig.shallowest([&](int j) {
+    return rig.at(j).link == Link::Head || rig.at(j).link == Link::Neck;
+  }) >= 0;
+  if ((top < 0 && !has_neck_or_head) || !add_torso(rig, top, m)) return std::nullopt;
+  for (int s = 0; s < 2; ++s) {
+    const Arm& a = arms[s];
+    if (!a.problem.empty()) continue;
+    const std::string p = s == 0 ? "l_" : "r_";
+    add(rig, m, p + "clavicle", a.clavicle);
+    add(rig, m, p + "upper_arm", a.upper);
+    add(rig, m, p + "forearm", a.forearm);
+    add(rig, m, p + "wrist", a.hand);
+    add_fingers(rig, a.hand, p, m);
+  }
+  return m;
+}
+
 }  // namespace
 
 core::Result<RigMap> guess_rig_map(const BvhData& bvh, std::string_view hint) {
@@ -416,66 +473,11 @@ core::Result<RigMap> guess_rig_map(const BvhData& bvh, std::string_view hint) {
     const int p = bvh.joints[j].parent;
     rig.depth.push_back(p < 0 ? 0 : rig.depth[static_cast<std::size_t>(p)] + 1);
   }
-  RigMap m;
-  m.name = "auto";
-  const Arm arms[2] = {find_arm(rig, Side::Left), find_arm(rig, Side::Right)};
-  std::vector<std::string> problems;
-  int top = -1;
-  for (int s = 0; s < 2; ++s) {
-    const Arm& a = arms[s];
-    if (!a.problem.empty()) {
-      problems.push_back(a.problem);
-      continue;
-    }
-    top = top < 0 ? a.attach : lowest_common_ancestor(rig, top, a.attach);
-  }
-  if (top >= 0 || rig.shallowest([&](int j) {
-        return rig.at(j).link == Link::Head || rig.at(j).link == Link::Neck;
-      }) >= 0) {
-    RigMap body = m;
-    if (add_torso(rig, top, body)) {
-      for (int s = 0; s < 2; ++s) {
-        const Arm& a = arms[s];
-        if (!a.problem.empty()) continue;
-        const std::string p = s == 0 ? "l_" : "r_";
-        add(rig, body, p + "clavicle", a.clavicle);
-        add(rig, body, p + "upper_arm", a.upper);
-        add(rig, body, p + "forearm", a.forearm);
-        add(rig, body, p + "wrist", a.hand);
-        add_fingers(rig, a.hand, p, body);
-      }
-      for (auto& pr : problems) body.notes.insert(body.notes.begin(), pr);
-      return body;
-    }
-  }
-  // No torso: a hand-only rig (the hand with the most fingers under it).
-  int best_hand = -1, best_fingers = 0, tried = 0;
-  RigMap best;
-  for (int j = 0; j < rig.size() && tried < kMaxHandTries; ++j) {
-    const auto& c = rig.at(j);
-    if (c.link != Link::Hand || c.helper || c.end) continue;
-    ++tried;
-    const bool right = c.side == Side::Right || (c.side == Side::None && hint_says_right(hint));
-    RigMap h = m;
-    h.name = right ? "auto-hand-right" : "auto-hand-left";
-    const std::string p = right ? "r_" : "l_";
-    h.entries.push_back({p + "wrist", rig.name(j), {}});
-    const int n = add_fingers(rig, j, p, h);
-    if (n > best_fingers) {
-      best_hand = j;
-      best_fingers = n;
-      best = std::move(h);
-    }
-  }
-  if (best_hand >= 0 && best_fingers >= 2) {
-    best.pin_root = true;
-    best.root_motion = false;
-    best.notes.push_back("arms: none found, a hand-only rig (the wrist keeps our rest orientation)");
-    return best;
-  }
+  if (auto body = guess_body_rig(rig)) return std::move(*body);
+  if (auto hand = guess_hand_rig(rig, hint)) return std::move(*hand);
   std::string text = "no humanoid chain found in this rig (root '" + bvh.joints[0].name + "', " +
                      std::to_string(bvh.joints.size()) + " joints): ";
-  for (const auto& pr : problems) text += pr + "; ";
+  for (const Side s : {Side::Left, Side::Right}) text += find_arm(rig, s).problem + "; ";
   text +=
       "spine to head: no neck or head joint; hand: no hand or wrist joint with two or more fingers "
       "(thumb, index, middle, ring, pinky) below it. Give a map with --map FILE (docs/format/import.md §3.1)";
