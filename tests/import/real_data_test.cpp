@@ -93,5 +93,30 @@ TEST(RealData, EveryMotionFileImportsPlausibly) {
   }
 }
 
+// BVH root translation (docs/format/import.md §3.3): the CMU walks keep their
+// steps, at our body scale, around our rest place; --fixed-root drops them.
+TEST(RealData, CmuClipsKeepTheirRootMotion) {
+  const fs::path p = fs::path(SIGNTS_SHARED_DIR) / "data/motion/cmu-iclone/002_01.bvh";
+  if (!fs::exists(p)) GTEST_SKIP() << "no shared/data/motion/cmu-iclone";
+  auto clip = import_file(p.string());
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  glm::vec3 lo(1e9f), hi(-1e9f);
+  for (const auto& f : clip->frames) {
+    lo = glm::min(lo, f.bones[0].position);
+    hi = glm::max(hi, f.bones[0].position);
+  }
+  const glm::vec3 rest = clip->skeleton.rest[0].position;
+  std::printf("002_01 pelvis x %.0f..%.0f y %.0f..%.0f z %.0f..%.0f mm\n", lo.x, hi.x, lo.y, hi.y, lo.z,
+              hi.z);
+  EXPECT_GT(glm::length(glm::vec2(hi.x - lo.x, hi.z - lo.z)), 1000.0f);  // a walk of several steps
+  EXPECT_LT(hi.y - lo.y, 300.0f);                                        // the hips stay at hip height
+  EXPECT_TRUE(lo.x <= rest.x && rest.x <= hi.x && lo.z <= rest.z && rest.z <= hi.z);
+  ImportOptions o;
+  o.fixed_root = true;
+  auto fixed = import_file(p.string(), o);
+  ASSERT_TRUE(fixed.ok());
+  for (const auto& f : fixed->frames) ASSERT_EQ(f.bones[0].position, rest);
+}
+
 }  // namespace
 }  // namespace signts::import
