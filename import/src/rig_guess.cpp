@@ -121,7 +121,8 @@ Side take_side(std::vector<std::string>& words) {
       return s;
     }
   }
-  for (std::string& w : words) {
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    std::string& w = words[i];
     for (const auto& [mark, side] :
          {std::pair<std::string_view, Side>{"left", Side::Left}, {"right", Side::Right}}) {
       if (w.size() > mark.size() && w.starts_with(mark)) {
@@ -133,7 +134,11 @@ Side take_side(std::vector<std::string>& words) {
         return side;
       }
     }
-    if (w.size() > 1 && (w[0] == 'l' || w[0] == 'r') && is_link_word(std::string_view(w).substr(1))) {
+    // OptiTrack Motive: "LUArm", "LFArm" split as "lu", "arm": side, then u(pper) / f(ore).
+    const bool abbrev = w.size() == 2 && (w[0] == 'l' || w[0] == 'r') && (w[1] == 'u' || w[1] == 'f') &&
+                        i + 1 < words.size() && (words[i + 1] == "arm" || words[i + 1] == "leg");
+    if (abbrev ||
+        (w.size() > 1 && (w[0] == 'l' || w[0] == 'r') && is_link_word(std::string_view(w).substr(1)))) {
       const Side s = w[0] == 'l' ? Side::Left : Side::Right;
       w.erase(0, 1);
       return s;
@@ -162,8 +167,9 @@ int finger_of(const std::vector<std::string>& words, int& biped_digit_word) {
 }
 
 Link body_link(const std::string& j, Side side) {
-  if (any_of(j, {"forearm", "lowerarm", "loarm", "lowarm", "elbow", "forarm"})) return Link::Forearm;
-  if (any_of(j, {"upperarm", "uparm", "shldr", "humerus"})) return Link::UpperArm;
+  if (any_of(j, {"forearm", "lowerarm", "loarm", "lowarm", "elbow", "forarm"}) || j == "farm")
+    return Link::Forearm;
+  if (any_of(j, {"upperarm", "uparm", "shldr", "humerus"}) || j == "uarm") return Link::UpperArm;
   if (any_of(j, {"clavicle", "clav", "collar"})) return Link::Clavicle;
   if (side == Side::None && any_of(j, {"spine", "chest", "abdom", "torso", "waist", "back", "belly", "thorax",
                                        "stomach", "lumbar", "thoracic"}))

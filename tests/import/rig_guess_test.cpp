@@ -449,6 +449,71 @@ std::vector<Family> families() {
                        return "";
                    }
                  }});
+  out.push_back({"optitrack", [](R r, char s, int fi, int seg) -> std::string {  // Motive
+                   switch (r) {
+                     case R::Hips:
+                       return "Hip";
+                     case R::Spine:
+                       return "Ab";
+                     case R::Chest:
+                       return "Chest";
+                     case R::Neck:
+                       return "Neck";
+                     case R::Head:
+                       return "Head";
+                     case R::Clav:
+                       return sided("%sShoulder", s);
+                     case R::Upper:
+                       return sided("%sUArm", s);
+                     case R::Fore:
+                       return sided("%sFArm", s);
+                     case R::Hand:
+                       return sided("%sHand", s);
+                     case R::Thigh:
+                       return sided("%sThigh", s);
+                     case R::Shin:
+                       return sided("%sShin", s);
+                     case R::Finger:
+                       return sided("%s", s) + kFingerWords[fi] + std::to_string(seg);
+                     default:
+                       return "";
+                   }
+                 }});
+  out.push_back({"rokoko", [](R r, char s, int fi, int seg) -> std::string {
+                   static const char* kSeg[4] = {"", "Proximal", "Medial", "Distal"};
+                   switch (r) {
+                     case R::Hips:
+                       return "Hips";
+                     case R::Spine:
+                       return "Spine1";
+                     case R::Spine1:
+                       return "Spine2";
+                     case R::Spine2:
+                       return "Spine3";
+                     case R::Chest:
+                       return "Spine4";
+                     case R::Neck:
+                       return "Neck";
+                     case R::Head:
+                       return "Head";
+                     case R::Clav:
+                       return sided("%sideShoulder", s);
+                     case R::Upper:
+                       return sided("%sideArm", s);
+                     case R::Fore:
+                       return sided("%sideForeArm", s);
+                     case R::Hand:
+                       return sided("%sideHand", s);
+                     case R::Thigh:
+                       return sided("%sideThigh", s);
+                     case R::Shin:
+                       return sided("%sideShin", s);
+                     case R::Finger:
+                       return sided("%side", s) + kFingerWords[fi] + kSeg[seg];
+                     default:
+                       return "";
+                   }
+                 }});
   out.push_back({"kinect",
                  [](R r, char s, int, int) -> std::string {  // joint names; no clavicle
                    switch (r) {
