@@ -73,7 +73,7 @@ int cmd_import(int argc, char** argv) {
       .option("fps", 0, "RATE",
               "resample to RATE frames per second (slerp per bone); default: keep the source rate")
       .option("map", 0, "FILE",
-              "BVH bone mapping file for rigs without a built-in map (docs/format/import.md)")
+              "BVH bone mapping file, instead of the built-in or guessed map (docs/format/import.md)")
       .option("smooth", 0, "SPEC", "none (default), one-euro or one-euro:MINCUTOFF,BETA")
       .option("source-fps", 0, "RATE",
               "frame rate of sources that store none (OpenPose/MMPose JSON; default 25)")
