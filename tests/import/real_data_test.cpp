@@ -97,7 +97,7 @@ TEST(RealData, EveryMotionFileImportsPlausibly) {
 // BVH root translation (docs/format/import.md §3.3): the CMU walks keep their
 // steps, at our body scale, around our rest place; --fixed-root drops them.
 TEST(RealData, CmuClipsKeepTheirRootMotion) {
-  const fs::path p = fs::path(SIGNTS_SHARED_DIR) / "data/motion/cmu-iclone/002_01.bvh";
+  const fs::path p = fs::path(signts::test::shared_dir()) / "data/motion/cmu-iclone/002_01.bvh";
   if (!fs::exists(p)) GTEST_SKIP() << "no shared/data/motion/cmu-iclone";
   auto clip = import_file(p.string());
   ASSERT_TRUE(clip.ok()) << clip.error().message();
