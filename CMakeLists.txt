@@ -31,6 +31,7 @@ include(cmake/signts_dependencies.cmake)
 
 add_subdirectory(core)
 add_subdirectory(codec)
+add_subdirectory(live)
 # SIGNTS_SKIP_AREAS: a developer's escape hatch to build without some areas
 # while they are being rewritten (also skips their tests). CI leaves it empty.
 set(SIGNTS_SKIP_AREAS "" CACHE STRING "areas (ts, import, render) not to build")

@@ -16,4 +16,6 @@ int cmd_render(int argc, char** argv);  // in signts-render
 int cmd_export(int argc, char** argv);
 int cmd_import(int argc, char** argv);
 int cmd_train(int argc, char** argv);
+int cmd_send(int argc, char** argv);
+int cmd_receive(int argc, char** argv);
 }  // namespace signts::tools

@@ -34,6 +34,8 @@ constexpr Command kCommands[] = {
     {"import", signts::tools::cmd_import, "import BVH, .pose or OpenPose/MMPose JSON motion as a BAF clip"},
     {"train", signts::tools::cmd_train,
      "measure v2/v3 component statistics on clips and write a tables file"},
+    {"send", signts::tools::cmd_send, "send motion clips live over UDP (512-byte datagrams)"},
+    {"receive", signts::tools::cmd_receive, "receive a live UDP motion stream into BAF, .sgn or video"},
 };
 
 void print_help() {

@@ -1,0 +1,339 @@
+// SPDX-License-Identifier: MIT
+#include "signts/live/receiver.hpp"
+
+#include <arpa/inet.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <cmath>
+
+#include "signts/codec/stream_decoder.hpp"
+#include "signts/live/datagram.hpp"
+#include "signts/live/endpoint.hpp"
+#include "signts/live/reassembly.hpp"
+#include "udp_socket.hpp"
+
+namespace signts::live {
+namespace {
+using core::Error;
+using core::ErrorCode;
+
+std::int64_t frame_pts(std::int64_t n, const codec::FrameRate& r) {
+  return static_cast<std::int64_t>(std::llround(static_cast<double>(n) * 90000.0 * r.den / r.num));
+}
+}  // namespace
+
+core::Result<void> ReceiverSettings::validate() const {
+  SIGNTS_RETURN_IF_ERROR(parse_ipv4(address));
+  SIGNTS_RETURN_IF_ERROR(parse_ipv4(bind_address));
+  if (!group.empty() && !is_multicast(group))
+    return Error(ErrorCode::InvalidConfig, group + " is not a multicast group (224.0.0.0/4)");
+  return {};
+}
+
+// State of the receiving thread; only `mu` guarded members are shared.
+struct Receiver::Impl {
+  mutable std::mutex mu;
+  std::optional<DecodedPose> latest;          // guarded
+  ReceiverStats shared;                       // guarded: published copy of `stats`
+  std::optional<codec::StreamHeader> header;  // guarded
+
+  detail::UdpSocket socket;
+  int wake_fd = -1;
+  std::uint32_t accept_from = 0;  // network order; 0 = any
+  ReceiverStats stats;
+  std::uint64_t lost_before = 0;  // datagrams lost in earlier sessions
+  bool in_session = false;
+  std::uint8_t session_id = 0;
+  SequenceWindow window;
+  Reassembler reassembler;
+  std::unique_ptr<codec::StreamDecoder> decoder;
+  std::size_t decoder_changes = 0;
+  std::optional<std::int64_t> expected;  // next frame number after the last decoded unit
+  std::int64_t first_decoded = 0;        // first frame of the session's first decoded unit
+  std::int64_t frame_ref = 0;
+  bool frame_ref_set = false;
+  std::vector<codec::Frame> frames;
+
+  void note(const std::string& what) {
+    if (stats.first_problem.empty()) stats.first_problem = what;
+  }
+  void end_session() {
+    if (!in_session) return;
+    reassembler.reset();
+    lost_before += window.lost_final();
+    in_session = false;
+  }
+  void take_datagram(Receiver& r, core::ByteSpan bytes, const sockaddr_in& from, Clock::time_point at);
+  void start_session(Receiver& r, std::uint8_t id);
+  void take_unit(Receiver& r, const CompleteUnit& u, Clock::time_point at);
+  void take_access_unit(Receiver& r, const codec::Unit& unit, core::ByteSpan whole, std::int64_t frame,
+                        Clock::time_point at);
+  void publish_header();
+  void sync_counters() {
+    stats.datagrams_lost = lost_before + (in_session ? window.lost_final() : 0);
+    stats.incomplete_units = reassembler.incomplete_units();
+  }
+};
+
+Receiver::Receiver() : impl_(std::make_unique<Impl>()) {}
+Receiver::~Receiver() { stop(); }
+
+core::Result<void> Receiver::set_settings(const ReceiverSettings& s) {
+  if (running()) return Error(ErrorCode::InvalidArgument, "settings are fixed while receiving");
+  SIGNTS_RETURN_IF_ERROR(s.validate());
+  settings_ = s;
+  return {};
+}
+
+core::Result<void> Receiver::start() {
+  if (running()) return Error(ErrorCode::InvalidArgument, "already receiving");
+  SIGNTS_RETURN_IF_ERROR(settings_.validate());
+  Impl& m = *impl_;
+  SIGNTS_ASSIGN_OR_RETURN(auto socket, detail::UdpSocket::open());
+  SIGNTS_ASSIGN_OR_RETURN(const std::uint32_t bind_addr, parse_ipv4(settings_.bind_address));
+  SIGNTS_RETURN_IF_ERROR(socket.bind(bind_addr, settings_.port));
+  if (!settings_.group.empty()) {
+    SIGNTS_ASSIGN_OR_RETURN(const std::uint32_t g, parse_ipv4(settings_.group));
+    SIGNTS_RETURN_IF_ERROR(socket.join_group(g));
+  }
+  SIGNTS_ASSIGN_OR_RETURN(m.accept_from, parse_ipv4(settings_.address));
+  const int wake = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+  if (wake < 0) return Error(ErrorCode::Io, "eventfd failed");
+  local_port_ = socket.local_port();
+  m.socket = std::move(socket);
+  m.wake_fd = wake;
+  m.stats = ReceiverStats{};
+  m.lost_before = 0;
+  m.in_session = false;
+  m.window = SequenceWindow{};
+  m.reassembler = Reassembler{};
+  {
+    std::lock_guard lock(m.mu);
+    m.latest.reset();
+    m.header.reset();
+    m.shared = m.stats;
+  }
+  running_ = true;
+  thread_ = std::thread([this] { run(); });
+  return {};
+}
+
+void Receiver::stop() {
+  if (!thread_.joinable()) return;
+  const std::uint64_t one = 1;
+  [[maybe_unused]] const auto w = ::write(impl_->wake_fd, &one, sizeof one);
+  thread_.join();
+  Impl& m = *impl_;
+  m.end_session();
+  m.sync_counters();
+  {
+    std::lock_guard lock(m.mu);
+    m.shared = m.stats;
+  }
+  ::close(m.wake_fd);
+  m.wake_fd = -1;
+  m.socket = detail::UdpSocket{};
+  running_ = false;
+}
+
+std::optional<DecodedPose> Receiver::latest() const {
+  std::lock_guard lock(impl_->mu);
+  return impl_->latest;
+}
+
+ReceiverStats Receiver::stats() const {
+  std::lock_guard lock(impl_->mu);
+  return impl_->shared;
+}
+
+std::optional<codec::StreamHeader> Receiver::header() const {
+  std::lock_guard lock(impl_->mu);
+  return impl_->header;
+}
+
+void Receiver::Impl::start_session(Receiver& r, std::uint8_t id) {
+  end_session();
+  in_session = true;
+  session_id = id;
+  window = SequenceWindow{};
+  decoder = std::make_unique<codec::StreamDecoder>();
+  decoder_changes = 0;
+  expected.reset();
+  frame_ref_set = false;
+  ++stats.sessions;
+  (void)r;
+}
+
+void Receiver::Impl::publish_header() {
+  std::lock_guard lock(mu);
+  header = decoder && decoder->header() ? std::optional(*decoder->header()) : std::nullopt;
+}
+
+// docs/format/udp.md §2-§4: filter, parse, session, sequence, fragments.
+void Receiver::Impl::take_datagram(Receiver& r, core::ByteSpan bytes, const sockaddr_in& from,
+                                   Clock::time_point at) {
+  const std::uint64_t index = stats.datagrams++;
+  stats.bytes += bytes.size();
+  stats.max_datagram = std::max(stats.max_datagram, bytes.size());
+  if (accept_from != 0 && from.sin_addr.s_addr != accept_from) {
+    ++stats.foreign;
+    return;
+  }
+  auto where = [&] {
+    char text[INET_ADDRSTRLEN] = "?";
+    ::inet_ntop(AF_INET, &from.sin_addr, text, sizeof text);
+    return "datagram " + std::to_string(index) + " from " + text + ":" + std::to_string(ntohs(from.sin_port));
+  };
+  if (bytes.size() > kMaxDatagram) {
+    ++stats.oversize;
+    note(where() + ": " + std::to_string(bytes.size()) + " bytes (at most 512)");
+    return;
+  }
+  auto d = parse_datagram(bytes);
+  if (!d) {
+    ++stats.bad;
+    note(where() + ": " + d.error().message());
+    return;
+  }
+  if (!in_session || d->header.session_id != session_id) start_session(r, d->header.session_id);
+  std::int64_t seq = 0;
+  switch (window.arrive(d->header.sequence, &seq)) {
+    case SequenceVerdict::Duplicate:
+      ++stats.duplicates;
+      return;
+    case SequenceVerdict::Late:
+      ++stats.late_datagrams;
+      return;
+    case SequenceVerdict::New:
+      break;
+  }
+  if (!d->header.fragmented) {
+    take_unit(r, CompleteUnit{{d->payload.begin(), d->payload.end()}, seq, d->header.frame_number}, at);
+    return;
+  }
+  const auto before = reassembler.inconsistent();
+  auto unit = reassembler.push(d->header, seq, d->payload);
+  if (reassembler.inconsistent() != before) {
+    ++stats.bad;
+    note(where() + ": fragment disagrees with the others of its unit");
+  }
+  if (unit) take_unit(r, *unit, at);
+}
+
+void Receiver::Impl::take_unit(Receiver& r, const CompleteUnit& u, Clock::time_point at) {
+  auto units = codec::split_units(u.bytes);
+  if (!units || units->size() != 1) {
+    ++stats.bad;
+    note("unit at sequence " + std::to_string(u.first_sequence) + ": " +
+         (units ? "not exactly one unit" : units.error().message()));
+    return;
+  }
+  const std::int64_t frame = frame_ref_set ? unwrap16(u.frame_number, frame_ref) : u.frame_number;
+  frame_ref = std::max(frame_ref_set ? frame_ref : frame, frame);
+  frame_ref_set = true;
+  const codec::Unit& unit = units->front();
+  if (unit.type == codec::UnitType::AccessUnit) {
+    take_access_unit(r, unit, u.bytes, frame, at);
+    return;
+  }
+  ++stats.headers;
+  frames.clear();
+  decoder->push(u.bytes, std::nullopt, frames);
+  const auto* h = decoder->header();
+  if (r.on_unit_)
+    r.on_unit_(ReceivedUnit{unit.type,
+                            {unit.payload.begin(), unit.payload.end()},
+                            frame,
+                            0,
+                            h ? frame_pts(frame, h->rate) : 0,
+                            at});
+  if (decoder->stats().decoder_changes == decoder_changes) {
+    if (decoder->stats().bad_headers > 0 && stats.first_problem.empty()) note(decoder->stats().first_problem);
+    return;
+  }
+  const bool new_session = decoder_changes == 0;
+  decoder_changes = decoder->stats().decoder_changes;
+  ++stats.stream_starts;
+  publish_header();
+  if (r.on_started_) r.on_started_(StreamStarted{new_session, session_id, h->codec, h->rate});
+}
+
+void Receiver::Impl::take_access_unit(Receiver& r, const codec::Unit& unit, core::ByteSpan whole,
+                                      std::int64_t frame, Clock::time_point at) {
+  const codec::StreamHeader* h = decoder->header();
+  if (!h) {
+    ++stats.skipped_units;
+    return;
+  }
+  const auto count = static_cast<std::int64_t>(codec::frames_in_access_unit(*h, unit.payload));
+  if (expected && frame < *expected) {
+    // It arrived behind a later unit: its frames were counted lost then; now they are late.
+    stats.late_frames += static_cast<std::uint64_t>(count);
+    if (frame >= first_decoded) stats.frames_lost -= std::min<std::uint64_t>(stats.frames_lost, count);
+    return;
+  }
+  if (!expected) first_decoded = frame;
+  if (expected && frame > *expected) {
+    stats.frames_lost += static_cast<std::uint64_t>(frame - *expected);
+    if (r.on_loss_)
+      r.on_loss_(LossEvent{*expected, frame - *expected, static_cast<double>(*expected) / h->rate.fps()});
+  }
+  expected = frame + count;
+  const codec::FrameRate rate = h->rate;
+  if (r.on_unit_)
+    r.on_unit_(ReceivedUnit{unit.type,
+                            {unit.payload.begin(), unit.payload.end()},
+                            frame,
+                            static_cast<std::size_t>(count),
+                            frame_pts(frame, rate),
+                            at});
+  frames.clear();
+  const auto damaged = decoder->stats().damaged_units;
+  decoder->push(whole, frame_pts(frame, rate), frames);
+  if (decoder->stats().damaged_units != damaged) {
+    ++stats.damaged_units;
+    stats.frames_lost += static_cast<std::uint64_t>(count);
+    note(decoder->stats().first_problem);
+    return;
+  }
+  ++stats.access_units;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    DecodedPose p;
+    p.frame = std::move(frames[k]);
+    p.frame_number = frame + static_cast<std::int64_t>(k);
+    p.time_s = static_cast<double>(p.frame_number) / rate.fps();
+    p.arrival = at;
+    p.session = stats.sessions;
+    ++stats.frames;
+    if (r.on_frame_) r.on_frame_(p);
+    std::lock_guard lock(mu);
+    latest = std::move(p);
+  }
+}
+
+void Receiver::run() {
+  Impl& m = *impl_;
+  std::vector<std::uint8_t> buf(2048);
+  for (;;) {
+    sockaddr_in from{};
+    auto got = m.socket.receive(buf.data(), buf.size(), from, std::chrono::milliseconds(200), m.wake_fd);
+    if (!got) {
+      m.note(got.error().message());
+      break;
+    }
+    std::uint64_t wake = 0;
+    if (::read(m.wake_fd, &wake, sizeof wake) == sizeof wake) break;
+    if (!*got) continue;
+    const std::size_t n = **got;
+    m.take_datagram(*this, core::ByteSpan(buf.data(), std::min(n, buf.size())), from, Clock::now());
+    if (n > buf.size()) {  // MSG_TRUNC: the true size was larger than the buffer
+      m.stats.max_datagram = std::max(m.stats.max_datagram, n);
+    }
+    m.sync_counters();
+    std::lock_guard lock(m.mu);
+    m.shared = m.stats;
+  }
+}
+
+}  // namespace signts::live

@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: MIT
+// signts send / signts receive on 127.0.0.1: the round trip equals encode + decode,
+// SIGTERM finalizes the outputs, usage and input errors give their exit codes.
+#include <gtest/gtest.h>
+
+#include "cli_run.hpp"
+#include "live_test_util.hpp"
+#include "signts/codec/baf.hpp"
+#include "signts/codec/codec.hpp"
+
+namespace signts::test {
+namespace {
+
+std::string bin() { return std::string("'") + SIGNTS_BIN + "'"; }
+
+TEST(LiveCli, SendReceiveRoundTripEqualsEncodeDecode) {
+  for (const char* codec : {"v1", "v3"}) {
+    ScratchDir dir(std::string("live_cli_rt_") + codec);
+    ASSERT_EQ(run_signts(dir, "generate --seconds 10 -o clip.baf").exit_code, 0);
+    ASSERT_EQ(run_signts(dir, std::string("encode --codec ") + codec + " clip.baf -o clip.sgn").exit_code, 0);
+    ASSERT_EQ(run_signts(dir, "decode clip.sgn -o ref.baf").exit_code, 0);
+    const std::uint16_t port = live::test::free_port();
+    const std::string p = std::to_string(port);
+    // The receiver first (in the background), then the sender 20 times faster than real time.
+    const std::string cmd =
+        "cd '" + dir.path().string() + "' && (" + bin() + " receive --listen 127.0.0.1:" + p +
+        " -o got.baf --es got.sgn --frames 250 --duration 8 --json > r.json 2> r.err &" + " sleep 0.3; " +
+        bin() + " send clip.baf --to 127.0.0.1:" + p + " --codec " + codec +
+        " --transition 0 --clock-rate 20 --json > s.json 2> s.err; echo $? > s.rc; wait $!;" +
+        " echo $? > r.rc)";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    EXPECT_EQ(slurp(dir.file("s.rc")), "0\n") << slurp(dir.file("s.err"));
+    ASSERT_EQ(slurp(dir.file("r.rc")), "0\n") << slurp(dir.file("r.err"));
+    auto got = codec::read_baf(dir.file("got.baf"));
+    auto ref = codec::read_baf(dir.file("ref.baf"));
+    ASSERT_TRUE(got) << got.error().message();
+    ASSERT_TRUE(ref);
+    ASSERT_EQ(got->frames.size(), 250u);
+    ASSERT_EQ(ref->frames.size(), 250u);
+    for (std::size_t k = 0; k < 250; ++k)
+      ASSERT_EQ(got->frames[k].bones, ref->frames[k].bones) << codec << " frame " << k;
+    const std::string r = slurp(dir.file("r.json"));
+    EXPECT_NE(r.find("\"datagrams_lost\": 0"), std::string::npos) << r;
+    EXPECT_NE(r.find("\"max_datagram\": 5"), std::string::npos) << r;  // 5xx bytes, never more than 512
+    EXPECT_NE(slurp(dir.file("s.json")).find("\"clip_frames\": 250"), std::string::npos);
+    // The .sgn written from the received units decodes too.
+    EXPECT_EQ(run_signts(dir, "decode got.sgn -o es.baf").exit_code, 0);
+  }
+}
+
+TEST(LiveCli, SigtermStopsTheReceiverAndFinalizesItsOutput) {
+  ScratchDir dir("live_cli_term");
+  ASSERT_EQ(run_signts(dir, "generate --seconds 2 -o clip.baf").exit_code, 0);
+  const std::string p = std::to_string(live::test::free_port());
+  const std::string cmd = "cd '" + dir.path().string() + "' && (" + bin() + " receive --listen :" + p +
+                          " -o got.baf --duration 20 2> r.err & R=$!; sleep 0.3; " + bin() +
+                          " send clip.baf --to 127.0.0.1:" + p +
+                          " --duration 1 2> s.err; kill -TERM $R; wait $R; echo $? > r.rc)";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(slurp(dir.file("r.rc")), "0\n") << slurp(dir.file("r.err"));
+  auto got = codec::read_baf(dir.file("got.baf"));
+  ASSERT_TRUE(got);
+  EXPECT_GE(got->frames.size(), 15u);  // about 1 s at 25 fps, received in real time
+  EXPECT_LE(got->frames.size(), 30u);
+}
+
+TEST(LiveCli, UsageAndInputErrors) {
+  ScratchDir dir("live_cli_err");
+  ASSERT_EQ(run_signts(dir, "generate --seconds 1 -o clip.baf").exit_code, 0);
+  EXPECT_EQ(run_signts(dir, "send clip.baf").exit_code, 2);
+  EXPECT_EQ(run_signts(dir, "send clip.baf --to 127.0.0.1:99999").exit_code, 2);
+  EXPECT_EQ(run_signts(dir, "send clip.baf --to 127.0.0.1:5000 --codec v9").exit_code, 2);
+  EXPECT_EQ(run_signts(dir, "send --to 127.0.0.1:5000").exit_code, 2);
+  auto r = run_signts(dir, "send missing.baf --to 127.0.0.1:5000");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("missing.baf"), std::string::npos) << r.err;
+  EXPECT_EQ(run_signts(dir, "receive --listen :5000").exit_code, 2);
+  EXPECT_EQ(run_signts(dir, "receive --listen :5000 -o x.baf --frames 0").exit_code, 2);
+  // Nothing arrives: exit 3, and no output file appears.
+  r = run_signts(dir, "receive --listen 127.0.0.1:" + std::to_string(live::test::free_port()) +
+                          " -o none.baf --duration 0.3");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("none.baf")));
+  EXPECT_EQ(run_signts(dir, "send --help").exit_code, 0);
+  EXPECT_EQ(run_signts(dir, "receive --help").exit_code, 0);
+}
+
+}  // namespace
+}  // namespace signts::test

@@ -1,0 +1,237 @@
+// SPDX-License-Identifier: MIT
+// Loss resilience (issue 12 §6): Transmitter -> loss-injecting relay -> Receiver,
+// all on 127.0.0.1. The relay, written here, drops (random, fixed seed, and
+// 200 ms bursts), reorders and duplicates datagrams, and keeps its own record
+// of what it forwarded; the receiver's counts must match that record exactly.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "live_test_util.hpp"
+#include "signts/codec/codec.hpp"
+#include "signts/live/receiver.hpp"
+#include "signts/live/transmitter.hpp"
+
+namespace signts::live {
+namespace {
+using namespace std::chrono_literals;
+using test::wait_for;
+
+struct Policy {
+  double loss = 0;
+  std::vector<std::int64_t> bursts;  ///< first frames of 5-frame (200 ms at 25 Hz) bursts
+  double reorder = 0;                ///< hold a datagram back behind the next one
+  double duplicate = 0;
+  std::int64_t from_frame = 50, to_frame = 400;  ///< damage only inside this range
+  std::uint32_t seed = 12345;
+};
+
+/// What the relay saw of one unit.
+struct UnitSeen {
+  bool access_unit = false;
+  std::int64_t frame = 0;
+  std::int64_t frames = 0;
+  int parts = 1;
+  int forwarded = 0;  ///< distinct parts forwarded
+};
+
+class Relay {
+ public:
+  Relay(std::uint16_t to_port, Policy p, codec::CodecId codec)
+      : to_(to_port), p_(std::move(p)), v3_(codec == codec::CodecId::V3), rng_(p_.seed) {
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Relay() { finish(); }
+  std::uint16_t port() const { return in_.port(); }
+  void finish() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  // Results, valid after finish().
+  std::map<std::int64_t, int> copies;      ///< sequence -> copies forwarded (0: dropped)
+  std::map<std::int64_t, UnitSeen> units;  ///< by sequence of the unit's first datagram
+  std::uint64_t reorders = 0;
+
+ private:
+  double uniform() {  // xorshift32: the same numbers on every platform
+    rng_ ^= rng_ << 13;
+    rng_ ^= rng_ >> 17;
+    rng_ ^= rng_ << 5;
+    return static_cast<double>(rng_) / 4294967296.0;
+  }
+  void forward(const std::vector<std::uint8_t>& d) {
+    const std::int64_t seq = (d[3] << 8) | d[4];
+    if (copies[seq]++ == 0) {
+      const bool frag = (d[1] & 0x08) != 0;
+      ++units[seq - (frag ? d[7] : 0)].forwarded;
+    }
+    out_.send_to(to_, d);
+  }
+  void take(const std::vector<std::uint8_t>& d) {
+    const std::int64_t seq = (d[3] << 8) | d[4];
+    const std::int64_t frame = (d[5] << 8) | d[6];
+    const bool frag = (d[1] & 0x08) != 0;
+    const int index = frag ? d[7] : 0;
+    UnitSeen& u = units[seq - index];
+    if (index == 0) {
+      const std::size_t at = frag ? 9 : 7;  // unit_type
+      u.access_unit = d[at] == 2;
+      u.frame = frame;
+      u.frames = u.access_unit ? (v3_ ? d[at + 3] : 1) : 0;
+      u.parts = frag ? d[8] : 1;
+    }
+    copies.emplace(seq, 0);
+    const bool damage = frame >= p_.from_frame && frame < p_.to_frame;
+    bool drop = damage && uniform() < p_.loss;
+    for (auto b : p_.bursts) drop = drop || (frame >= b && frame < b + 5);
+    if (drop) return;
+    if (damage && !held_ && uniform() < p_.reorder) {
+      held_ = d;
+      ++reorders;
+      return;
+    }
+    forward(d);
+    if (damage && uniform() < p_.duplicate) forward(d);
+    if (held_) {
+      forward(*held_);
+      held_.reset();
+    }
+  }
+  void run() {
+    const auto end = std::chrono::steady_clock::now() + 20s;
+    for (int n = 0; n < 200000 && !stop_ && std::chrono::steady_clock::now() < end;) {
+      auto d = in_.receive(10ms);
+      if (!d) continue;
+      ++n;
+      if (d->size() >= 9) take(*d);
+    }
+    if (held_) forward(*held_);
+  }
+  test::RawSocket in_, out_;
+  std::uint16_t to_;
+  Policy p_;
+  bool v3_;
+  std::uint32_t rng_;
+  std::optional<std::vector<std::uint8_t>> held_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+void run_lossy(codec::CodecId id, const Policy& policy) {
+  const codec::Clip clip = test::clip_of(20, 11);  // 500 frames
+  codec::EncoderConfig config;
+  config.codec = id;
+  auto ref = codec::decode_stream(codec::serialize_stream(*codec::encode_clip(clip, config), 25));
+  ASSERT_TRUE(ref);
+
+  Receiver rx;
+  ReceiverSettings rs;
+  rs.port = 0;
+  ASSERT_TRUE(rx.set_settings(rs));
+  std::mutex mu;
+  std::map<std::int64_t, codec::Frame> decoded;
+  std::int64_t loss_event_frames = 0;
+  rx.on_frame([&](const DecodedPose& p) {
+    std::lock_guard l(mu);
+    EXPECT_TRUE(decoded.emplace(p.frame_number, p.frame).second) << "frame " << p.frame_number << " twice";
+  });
+  rx.on_loss([&](const LossEvent& e) {
+    std::lock_guard l(mu);
+    EXPECT_GT(e.frames, 0);
+    loss_event_frames += e.frames;
+  });
+  ASSERT_TRUE(rx.start());
+  Relay relay(rx.local_port(), policy, id);
+
+  Transmitter tx;
+  TransmitterSettings ts;
+  ts.port = relay.port();
+  ts.compressed = config;
+  ts.transition_frames = 0;
+  ts.clock_rate = 20;
+  ASSERT_TRUE(tx.set_settings(ts));
+  ASSERT_TRUE(tx.play_animation(clip));
+  ASSERT_TRUE(tx.start());
+  ASSERT_TRUE(wait_for([&] { return tx.stats().clip_frames == clip.frames.size(); }, 5s));
+  tx.stop();
+  const auto sent = tx.stats();
+  // Let the last datagrams through, then stop the relay and the receiver.
+  wait_for([&] { return rx.stats().datagrams + 1 >= sent.datagrams; }, 500ms);
+  std::this_thread::sleep_for(50ms);
+  relay.finish();
+  std::this_thread::sleep_for(20ms);
+  rx.stop();
+  EXPECT_TRUE(rx.latest().has_value());
+
+  // Datagrams: what the relay never forwarded, between the first and last it did.
+  std::uint64_t lost = 0, dups = 0;
+  std::int64_t first = -1, last = -1;
+  for (auto [seq, n] : relay.copies)
+    if (n > 0) {
+      if (first < 0) first = seq;
+      last = seq;
+      dups += static_cast<std::uint64_t>(n - 1);
+    }
+  for (auto [seq, n] : relay.copies)
+    if (n == 0 && seq > first && seq < last) ++lost;
+  ASSERT_EQ(relay.copies.size(), sent.datagrams);
+  const ReceiverStats s = rx.stats();
+  EXPECT_EQ(s.datagrams_lost, lost);
+  EXPECT_EQ(s.duplicates, dups);
+  EXPECT_EQ(s.bad + s.damaged_units + s.late_datagrams, 0u);
+  if (policy.loss > 0 || !policy.bursts.empty()) {
+    EXPECT_GT(lost, 0u);
+  }
+
+  // Frames: lost = frames of access units that lost a part; the rest decode
+  // (or came too late, behind a later unit); nothing decodes twice or wrong.
+  std::int64_t incomplete_frames = 0, complete_frames = 0;
+  std::set<std::int64_t> complete;
+  for (const auto& [base, u] : relay.units) {
+    if (!u.access_unit) continue;
+    if (u.forwarded < u.parts) {
+      incomplete_frames += u.frames;
+      continue;
+    }
+    complete_frames += u.frames;
+    for (std::int64_t k = 0; k < u.frames; ++k) complete.insert(u.frame + k);
+  }
+  EXPECT_EQ(static_cast<std::int64_t>(s.frames_lost), incomplete_frames);
+  EXPECT_EQ(static_cast<std::int64_t>(s.frames + s.late_frames), complete_frames);
+  EXPECT_LE(s.late_frames, relay.reorders * (id == codec::CodecId::V3 ? 8 : 1));
+  EXPECT_EQ(loss_event_frames, static_cast<std::int64_t>(s.frames_lost + s.late_frames));
+  std::lock_guard l(mu);
+  EXPECT_EQ(decoded.size(), s.frames);
+  for (const auto& [n, f] : decoded) {
+    ASSERT_TRUE(complete.count(n)) << "frame " << n << " decoded from an incomplete unit";
+    if (n < static_cast<std::int64_t>(ref->frames.size())) {
+      ASSERT_EQ(f.bones, ref->frames[static_cast<std::size_t>(n)].bones) << n;
+    }
+  }
+  // Decoding resumed right after every burst, at the next complete unit.
+  for (auto b : policy.bursts) {
+    auto next = complete.lower_bound(b + 5);
+    ASSERT_NE(next, complete.end());
+    EXPECT_TRUE(decoded.count(*next) || s.late_frames > 0) << "no decoding right after the burst at " << b;
+  }
+}
+
+const Policy kRandom1{0.01, {}, 0.02, 0.02, 50, 400, 99};
+const Policy kRandom5{0.05, {}, 0, 0};
+const Policy kBursts{0, {100, 200, 301}, 0.05, 0.05};
+
+TEST(LiveLoss, V1Random1PercentReorderDuplicates) { run_lossy(codec::CodecId::V1, kRandom1); }
+TEST(LiveLoss, V1Random5Percent) { run_lossy(codec::CodecId::V1, kRandom5); }
+TEST(LiveLoss, V1Bursts200ms) { run_lossy(codec::CodecId::V1, kBursts); }
+TEST(LiveLoss, V2Random1PercentReorderDuplicates) { run_lossy(codec::CodecId::V2, kRandom1); }
+TEST(LiveLoss, V2Random5Percent) { run_lossy(codec::CodecId::V2, kRandom5); }
+TEST(LiveLoss, V2Bursts200ms) { run_lossy(codec::CodecId::V2, kBursts); }
+TEST(LiveLoss, V3Random1PercentReorderDuplicates) { run_lossy(codec::CodecId::V3, kRandom1); }
+TEST(LiveLoss, V3Random5Percent) { run_lossy(codec::CodecId::V3, kRandom5); }
+TEST(LiveLoss, V3Bursts200ms) { run_lossy(codec::CodecId::V3, kBursts); }
+
+}  // namespace
+}  // namespace signts::live
