@@ -14,6 +14,7 @@ packages=(
   nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
+  libglfw3-dev xvfb xauth xdotool
 )
 
 missing=()

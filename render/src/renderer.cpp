@@ -1,17 +1,15 @@
 // SPDX-License-Identifier: MIT
-// OSMesa context, fixed-function lights and camera, and the draw call.
-// This file and gl_lights.cpp are the only ones that include GL headers.
+// OSMesa context and buffers; the drawing itself is GlAvatar (gl_avatar.cpp),
+// shared with the viewer window. This file, gl_avatar.cpp and gl_lights.cpp
+// are the only ones that include GL headers.
 #include "signts/render/renderer.hpp"
 
 #include <GL/osmesa.h>
 #include <malloc.h>
 
-#include <glm/gtc/type_ptr.hpp>
 #include <mutex>
 
-#include "avatar.hpp"
-#include "gl_lights.hpp"
-#include "mesh.hpp"
+#include "signts/render/gl_avatar.hpp"
 
 namespace signts::render {
 namespace {
@@ -49,32 +47,13 @@ void tune_allocator() {
   });
 }
 
-void set_fixed_state() {
-  glEnable(GL_DEPTH_TEST);
-  glEnable(GL_CULL_FACE);  // every primitive is closed and wound counter-clockwise outward
-  glDepthFunc(GL_LEQUAL);
-  glEnable(GL_NORMALIZE);  // ellipsoid normals are unit length, but be safe under any matrix
-  glShadeModel(GL_SMOOTH);
-  glEnable(GL_LIGHTING);
-  glEnable(GL_COLOR_MATERIAL);
-  glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
-  const GLfloat specular[4] = {0.22f, 0.22f, 0.22f, 1};
-  glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, specular);
-  glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, 24);
-  glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, GL_TRUE);
-  glEnableClientState(GL_VERTEX_ARRAY);
-  glEnableClientState(GL_NORMAL_ARRAY);
-  glEnableClientState(GL_COLOR_ARRAY);
-}
-
 }  // namespace
 
 struct Renderer::Impl {
   RendererOptions options;
   OSMesaContext context = nullptr;
   std::vector<std::uint8_t> buffer;  // RGBA, (width * ss) x (height * ss), top row first
-  Mesh mesh;
-  std::size_t triangles = 0;
+  GlAvatar avatar;                   // the drawing itself (shared with the viewer window)
 
   ~Impl() {
     if (context != nullptr) OSMesaDestroyContext(context);
@@ -86,27 +65,7 @@ struct Renderer::Impl {
     OSMesaPixelStore(OSMESA_Y_UP, 0);
     return true;
   }
-  void draw(const Scene& scene);
 };
-
-void Renderer::Impl::draw(const Scene& scene) {
-  glViewport(0, 0, big_w(), big_h());
-  const Colour& bg = scene.background;
-  glClearColor(bg.r, bg.g, bg.b, 1);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glMatrixMode(GL_PROJECTION);
-  glLoadMatrixf(glm::value_ptr(projection_matrix(scene.camera, options.width, options.height)));
-  glMatrixMode(GL_MODELVIEW);
-  glLoadMatrixf(glm::value_ptr(view_matrix(scene.camera)));
-  apply_lights(scene);  // positions are given in object space: set them under the view matrix
-  const auto& v = mesh.vertices();
-  const auto& idx = mesh.indices();
-  glVertexPointer(3, GL_FLOAT, sizeof(Vertex), v.data()->pos);
-  glNormalPointer(GL_FLOAT, sizeof(Vertex), v.data()->normal);
-  glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(Vertex), v.data()->rgba);
-  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(idx.size()), GL_UNSIGNED_INT, idx.data());
-  glFinish();
-}
 
 core::Result<void> RendererOptions::validate() const {
   if (width < 16 || width > 4096 || height < 16 || height > 4096)
@@ -139,7 +98,7 @@ core::Result<Renderer> Renderer::create(const RendererOptions& options) {
   impl->buffer.assign(static_cast<std::size_t>(impl->big_w()) * static_cast<std::size_t>(impl->big_h()) * 4,
                       0);
   if (!impl->make_current()) return Error(ErrorCode::Unsupported, "OSMesa cannot bind the off-screen buffer");
-  set_fixed_state();
+  GlAvatar::init_context();
   return Renderer(std::move(impl));
 }
 
@@ -149,20 +108,16 @@ Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 Renderer::~Renderer() = default;
 
 const RendererOptions& Renderer::options() const { return impl_->options; }
-std::size_t Renderer::last_triangle_count() const { return impl_->triangles; }
+std::size_t Renderer::last_triangle_count() const { return impl_->avatar.last_triangle_count(); }
 
 core::Result<void> Renderer::render(const codec::BoneSet& pose, const Scene& scene, Image& out) {
   SIGNTS_RETURN_IF_ERROR(scene.validate());
   if (pose.bone_count() != codec::kBoneCount)
     return Error(ErrorCode::InvalidArgument, "the renderer needs the 78 bones of the standard skeleton");
-  codec::BoneSet global = pose;
-  global.to_global();
-  impl_->mesh.clear();
-  build_avatar(global.bones(), impl_->mesh);
-  impl_->triangles = impl_->mesh.triangle_count();
   if (!impl_->make_current())
     return Error(ErrorCode::Unsupported, "OSMesa cannot bind the off-screen buffer");
-  impl_->draw(scene);
+  SIGNTS_RETURN_IF_ERROR(impl_->avatar.draw(pose, scene, impl_->big_w(), impl_->big_h(), impl_->options.width,
+                                            impl_->options.height));
   if (out.width != impl_->options.width || out.height != impl_->options.height)
     out = Image(impl_->options.width, impl_->options.height);
   downsample(impl_->buffer, impl_->options.supersample, out);

@@ -32,3 +32,15 @@ add_executable(signts-render render_main.cpp cmd_render.cpp)
 target_link_libraries(signts-render PRIVATE signts_commands signts::render $<BUILD_INTERFACE:signts_warnings>)
 # Building signts builds its sibling too, so `signts render` always finds it.
 add_dependencies(signts signts-render)
+
+# signts-view: the viewer window (GLFW + libGL, never OSMesa: both export gl*).
+find_package(glfw3 QUIET)
+find_package(OpenGL QUIET)
+if(glfw3_FOUND AND OPENGL_FOUND)
+  add_executable(signts-view view_main.cpp cmd_view.cpp view_window.cpp)
+  target_link_libraries(signts-view PRIVATE signts_commands signts_render_gl glfw OpenGL::GL
+                        $<BUILD_INTERFACE:signts_warnings>)
+  add_dependencies(signts signts-view)
+else()
+  message(STATUS "signts view: GLFW or OpenGL not found, the viewer is not built (scripts/install-deps.sh)")
+endif()

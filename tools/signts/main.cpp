@@ -36,6 +36,7 @@ constexpr Command kCommands[] = {
      "measure v2/v3 component statistics on clips and write a tables file"},
     {"send", signts::tools::cmd_send, "send motion clips live over UDP (512-byte datagrams)"},
     {"receive", signts::tools::cmd_receive, "receive a live UDP motion stream into BAF, .sgn or video"},
+    {"view", nullptr, "play the avatar in a window (clip, .sgn, TS or udp://:PORT)"},
 };
 
 void print_help() {
@@ -68,8 +69,9 @@ int main(int argc, char** argv) {
   }
   for (const auto& c : kCommands) {
     if (cmd == c.name) {
-      if (c.run == nullptr)  // lives in signts-render (decision 0007)
-        return signts::tools::exec_sibling("signts-render", std::vector<std::string>(argv + 2, argv + argc));
+      if (c.run == nullptr)  // lives in signts-render or signts-view (decision 0007)
+        return signts::tools::exec_sibling(cmd == "view" ? "signts-view" : "signts-render",
+                                           std::vector<std::string>(argv + 2, argv + argc));
       try {
         return c.run(argc - 1, argv + 1);
       } catch (const std::exception& e) {
