@@ -75,6 +75,7 @@ TEST(LiveCli, UsageAndInputErrors) {
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("missing.baf"), std::string::npos) << r.err;
   EXPECT_EQ(run_signts(dir, "receive --listen :5000").exit_code, 2);
+  EXPECT_EQ(run_signts(dir, "receive --listen :5000 --view -o x.baf").exit_code, 2);
   EXPECT_EQ(run_signts(dir, "receive --listen :5000 -o x.baf --frames 0").exit_code, 2);
   // Nothing arrives: exit 3, and no output file appears.
   r = run_signts(dir, "receive --listen 127.0.0.1:" + std::to_string(live::test::free_port()) +

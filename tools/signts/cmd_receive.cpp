@@ -128,10 +128,23 @@ int write_outputs(const ArgParser& args, Collected& c, const codec::StreamHeader
   return kExitOk;
 }
 
+/// --view: the window is signts-view's (it has the receiver inside); one socket, so no files too.
+int view_instead(const ArgParser& args, bool files) {
+  if (files) return fail("receive", "--view cannot be combined with -o, --es or --render", kExitUsage);
+  std::vector<std::string> a = {"udp://" + args.get_or("listen", ":5000")};
+  if (auto from = args.get("from")) a.insert(a.end(), {"--from", *from});
+  if (auto n = args.get("frames")) a.insert(a.end(), {"--frames", *n});
+  if (args.has("json")) a.push_back("--json");
+  if (args.has("duration"))
+    return fail("receive", "--view stops on --frames N or when the window closes", kExitUsage);
+  return exec_sibling("signts-view", a);
+}
+
 }  // namespace
 
 int cmd_receive(int argc, char** argv) {
-  ArgParser args("receive", "--listen [ADDR]:PORT (-o OUT.baf | --es OUT.sgn | --render OUT.mp4) [options]",
+  ArgParser args("receive",
+                 "--listen [ADDR]:PORT (-o OUT.baf | --es OUT.sgn | --render OUT.mp4 | --view) [options]",
                  "Receive a live motion stream over UDP (docs/format/udp.md) and save or render it.");
   args.option("listen", 'l', "[ADDR]:PORT",
               "port (and local or multicast address) to listen on (default :5000)")
@@ -139,6 +152,7 @@ int cmd_receive(int argc, char** argv) {
       .option("output", 'o', "FILE", "write the decoded frames as a BAF clip (lost frames hold the pose)")
       .option("es", 0, "FILE", "write the received stream units as a .sgn stream")
       .option("render", 0, "FILE", "render the received signer (.mp4 or frames/%05d.png)")
+      .flag("view", 0, "show the stream in a window instead (runs `signts view udp://ADDR:PORT`)")
       .option("duration", 0, "S", "stop after S seconds")
       .option("frames", 0, "N", "stop after N decoded frames")
       .flag("json", 0, "print a JSON report on stdout at the end")
@@ -147,8 +161,9 @@ int cmd_receive(int argc, char** argv) {
           "Example:\n  signts receive --listen :5000 -o received.baf --frames 250");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
   if (!args.positionals().empty()) return fail("receive", "no positional arguments expected", kExitUsage);
-  if (!args.has("output") && !args.has("es") && !args.has("render"))
-    return fail("receive", "give -o OUT.baf, --es OUT.sgn or --render OUT.mp4", kExitUsage);
+  const bool files = args.has("output") || args.has("es") || args.has("render");
+  if (args.has("view")) return view_instead(args, files);
+  if (!files) return fail("receive", "give -o OUT.baf, --es OUT.sgn, --render OUT.mp4 or --view", kExitUsage);
   double duration = 0;
   std::size_t max_frames = SIZE_MAX;
   if (auto v = args.get("duration"); v && !(parse_double(*v) && (duration = *parse_double(*v)) > 0))

@@ -6,7 +6,8 @@
 // thread, and reports frames, loss, stream starts and timed access units.
 //
 // READ ME FIRST (threads): every callback runs on the receiving thread and
-// must not call stop(). latest() and stats() may be called from any thread
+// must not call stop(), except on_mouse, which runs on the thread that calls
+// mouse() (the viewer's window thread). latest() and stats() may be called from any thread
 // (the pose is copied under a mutex, the seed's "protected memory block").
 // Set callbacks and settings before start().
 #include <atomic>
