@@ -26,6 +26,8 @@ std::int64_t frame_pts(std::int64_t n, const codec::FrameRate& r) {
 core::Result<void> ReceiverSettings::validate() const {
   SIGNTS_RETURN_IF_ERROR(parse_ipv4(address));
   SIGNTS_RETURN_IF_ERROR(parse_ipv4(bind_address));
+  if (avatar != codec::Skeleton::standard().name)
+    return Error(ErrorCode::Unsupported, "avatar '" + avatar + "': only " + codec::Skeleton::standard().name);
   if (!group.empty() && !is_multicast(group))
     return Error(ErrorCode::InvalidConfig, group + " is not a multicast group (224.0.0.0/4)");
   return {};

@@ -65,6 +65,8 @@ core::Result<void> TransmitterSettings::validate() const {
   if (!(clock_rate > 0 && clock_rate <= 1000))
     return Error(ErrorCode::InvalidConfig, "clock rate out of range");
   if (port == 0) return Error(ErrorCode::InvalidConfig, "port 0");
+  if (avatar != codec::Skeleton::standard().name)
+    return Error(ErrorCode::Unsupported, "avatar '" + avatar + "': only " + codec::Skeleton::standard().name);
   SIGNTS_RETURN_IF_ERROR(parse_ipv4(address));
   if (broadcast == BroadcastMode::Multicast && !is_multicast(address))
     return Error(ErrorCode::InvalidConfig, address + " is not a multicast group (224.0.0.0/4)");

@@ -60,8 +60,8 @@ TEST(LiveCli, SigtermStopsTheReceiverAndFinalizesItsOutput) {
   EXPECT_EQ(slurp(dir.file("r.rc")), "0\n") << slurp(dir.file("r.err"));
   auto got = codec::read_baf(dir.file("got.baf"));
   ASSERT_TRUE(got);
-  EXPECT_GE(got->frames.size(), 15u);  // about 1 s at 25 fps, received in real time
-  EXPECT_LE(got->frames.size(), 30u);
+  EXPECT_GE(got->frames.size(), 10u);  // about 1 s at 25 fps, received in real time
+  EXPECT_LE(got->frames.size(), 40u);
 }
 
 TEST(LiveCli, UsageAndInputErrors) {

@@ -112,6 +112,65 @@ int open_source(const std::string& in, const ArgParser& args, Playback& pb) {
   return kExitOk;
 }
 
+struct ViewRun {
+  std::int64_t max_frames = -1;
+  std::optional<std::string> shot;
+  std::int64_t shown = 0;
+  std::uint64_t keys = 0;
+};
+
+/// The window loop: a frame each period while playing, redraws on input.
+int run_window(ViewWindow& w, Playback& pb, ViewRun& run) {
+  bool redraw = true, step = false;
+  w.on_key([&](ViewKey k) {
+    ++run.keys;
+    if (k == ViewKey::PlayPause) pb.playing = !pb.playing;
+    if (k == ViewKey::Step) step = true;
+    if (k == ViewKey::Restart) pb.index = 0, redraw = true;
+    if (k == ViewKey::Quit) w.close();
+  });
+  w.on_mouse([&](const live::MouseEvent& e) {
+    redraw = true;
+    if (pb.live_) pb.live_->mouse(e);
+  });
+  const render::Scene scene = render::Scene::standard();
+  auto due = std::chrono::steady_clock::now();
+  while (!w.should_close()) {
+    const auto now = std::chrono::steady_clock::now();
+    const bool tick = pb.playing && now >= due;
+    if (tick || step || redraw) {
+      if (tick || step || pb.shown_index < 0) pb.advance(step);
+      if (tick || step) ++run.shown;
+      step = redraw = false;
+      if (auto r = w.draw(codec::BoneSet(pb.skeleton(), pb.frame.bones), scene, pb.label); !r)
+        return fail(kCmd, r.error(), kExitInternal);
+      if (run.shot && run.shown == run.max_frames)
+        if (auto r = render::write_png(*run.shot, w.read_pixels()); !r)
+          return fail(kCmd, r.error(), kExitOutput);
+      w.present();
+      if (run.shown == run.max_frames) break;
+      if (tick) due += std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / pb.fps()));
+      if (due < now) due = now;  // after a pause, or a slow draw: no burst to catch up
+    }
+    w.wait_events(std::chrono::duration<double>(due - std::chrono::steady_clock::now()).count());
+  }
+  return kExitOk;
+}
+
+void report(const ArgParser& args, ViewWindow& w, const Playback& pb, const ViewRun& run) {
+  const render::Camera c = w.orbit().camera();
+  Json j = json_report(kCmd);
+  j["input"] = args.positionals()[0];
+  j["width"] = w.width();
+  j["height"] = w.height();
+  j["frames_shown"] = run.shown;
+  j["frame_index"] = pb.shown_index;
+  j["mouse_events"] = w.mouse_events();
+  j["keys"] = run.keys;
+  j["camera"] = {{"location", vec(c.location)}, {"direction", vec(c.direction)}, {"up", vec(c.up)}};
+  print_json(j);
+}
+
 }  // namespace
 
 int cmd_view(int argc, char** argv) {
@@ -145,55 +204,13 @@ int cmd_view(int argc, char** argv) {
   if (const int rc = open_source(args.positionals()[0], args, pb); rc != kExitOk) return rc;
   auto win = ViewWindow::open(width, height, "signts view");
   if (!win) return fail(kCmd, win.error(), kExitOutput);
-  ViewWindow& w = **win;
-  std::uint64_t keys = 0;
-  bool redraw = true, step = false;
-  w.on_key([&](ViewKey k) {
-    ++keys;
-    if (k == ViewKey::PlayPause) pb.playing = !pb.playing;
-    if (k == ViewKey::Step) step = true;
-    if (k == ViewKey::Restart) pb.index = 0, redraw = true;
-    if (k == ViewKey::Quit) w.close();
-  });
-  w.on_mouse([&](const live::MouseEvent& e) {
-    redraw = true;
-    if (pb.live_) pb.live_->mouse(e);
-  });
-  const render::Scene scene = render::Scene::standard();
-  std::int64_t shown = 0;
-  auto due = std::chrono::steady_clock::now();
-  while (!w.should_close()) {
-    const auto now = std::chrono::steady_clock::now();
-    const bool tick = pb.playing && now >= due;
-    if (tick || step || redraw) {
-      if (tick || step || pb.shown_index < 0) pb.advance(step);
-      if (tick || step) ++shown;
-      step = redraw = false;
-      if (auto r = w.draw(codec::BoneSet(pb.skeleton(), pb.frame.bones), scene, pb.label); !r)
-        return fail(kCmd, r.error(), kExitInternal);
-      if (shot && shown == max_frames)
-        if (auto r = render::write_png(*shot, w.read_pixels()); !r) return fail(kCmd, r.error(), kExitOutput);
-      w.present();
-      if (shown == max_frames) break;
-      if (tick) due += std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / pb.fps()));
-      if (due < now) due = now;  // after a pause, or a slow draw: no burst to catch up
-    }
-    w.wait_events(std::chrono::duration<double>(due - std::chrono::steady_clock::now()).count());
-  }
+  ViewRun run;
+  run.max_frames = max_frames;
+  run.shot = shot;
+  const int rc = run_window(**win, pb, run);
   if (pb.live_) pb.live_->stop();
-  if (args.has("json")) {
-    const render::Camera c = w.orbit().camera();
-    Json j = json_report(kCmd);
-    j["input"] = args.positionals()[0];
-    j["width"] = w.width();
-    j["height"] = w.height();
-    j["frames_shown"] = shown;
-    j["frame_index"] = pb.shown_index;
-    j["mouse_events"] = w.mouse_events();
-    j["keys"] = keys;
-    j["camera"] = {{"location", vec(c.location)}, {"direction", vec(c.direction)}, {"up", vec(c.up)}};
-    print_json(j);
-  }
+  if (rc != kExitOk) return rc;
+  if (args.has("json")) report(args, **win, pb, run);
   return kExitOk;
 }
 
