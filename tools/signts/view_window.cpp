@@ -90,9 +90,14 @@ struct ViewWindow::Impl {
   static void on_button(GLFWwindow* w, int button, int action, int mods) {
     ViewWindow& v = self(w);
     if (button < 0 || button > 2) return;
+    // Drags start from the last position the cursor callback saw, in event
+    // order (glfwGetCursorPos would give the live position, ahead of the queue).
     v.impl_->dragging[button] = action == GLFW_PRESS;
-    glfwGetCursorPos(w, &v.impl_->last_x, &v.impl_->last_y);
-    emit(v, event(w, action == GLFW_PRESS ? live::MouseEvent::Kind::Down : live::MouseEvent::Kind::Up, mods));
+    live::MouseEvent e =
+        event(w, action == GLFW_PRESS ? live::MouseEvent::Kind::Down : live::MouseEvent::Kind::Up, mods);
+    e.x = std::lround(v.impl_->last_x);
+    e.y = std::lround(v.impl_->last_y);
+    emit(v, e);
   }
   static void on_cursor(GLFWwindow* w, double x, double y) {
     ViewWindow& v = self(w);
