@@ -64,6 +64,22 @@ TEST(LiveCli, SigtermStopsTheReceiverAndFinalizesItsOutput) {
   EXPECT_LE(got->frames.size(), 40u);
 }
 
+TEST(LiveCli, ReceiveRendersWhatArrived) {
+  ScratchDir dir("live_cli_render");
+  ASSERT_EQ(run_signts(dir, "generate --seconds 2 -o clip.baf").exit_code, 0);
+  const std::string p = std::to_string(live::test::free_port());
+  const std::string cmd =
+      "cd '" + dir.path().string() + "' && (" + bin() + " receive --listen 127.0.0.1:" + p +
+      " --render got.mp4 --frames 20 --duration 8 --json > r.json 2> r.err & R=$!; sleep 0.3; " + bin() +
+      " send clip.baf --to 127.0.0.1:" + p + " --clock-rate 10 2> s.err; wait $R; echo $? > r.rc)";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  ASSERT_EQ(slurp(dir.file("r.rc")), "0\n") << slurp(dir.file("r.err"));
+  EXPECT_GT(std::filesystem::file_size(dir.file("got.mp4")), 1000u);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("got.mp4.receive.baf")));  // the temporary is gone
+  EXPECT_NE(slurp(dir.file("r.json")).find("\"frames_written\": 20"), std::string::npos)
+      << slurp(dir.file("r.json"));
+}
+
 TEST(LiveCli, UsageAndInputErrors) {
   ScratchDir dir("live_cli_err");
   ASSERT_EQ(run_signts(dir, "generate --seconds 1 -o clip.baf").exit_code, 0);
