@@ -166,7 +166,7 @@ int cmd_receive(int argc, char** argv) {
   if (!files) return fail("receive", "give -o OUT.baf, --es OUT.sgn, --render OUT.mp4 or --view", kExitUsage);
   double duration = 0;
   std::size_t max_frames = SIZE_MAX;
-  if (auto v = args.get("duration"); v && !(parse_double(*v) && (duration = *parse_double(*v)) > 0))
+  if (!number_option(args, "duration", 0, 1e9, duration))
     return fail("receive", "--duration must be a positive number of seconds", kExitUsage);
   if (auto v = args.get("frames")) {
     auto n = parse_int(*v);

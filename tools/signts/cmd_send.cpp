@@ -109,10 +109,9 @@ int cmd_send(int argc, char** argv) {
   auto settings = settings_from(args);
   if (!settings) return fail("send", settings.error().detail, kExitUsage);
   double speed = 1.0, duration = 0;
-  if (auto v = args.get("speed");
-      v && !(parse_double(*v) && (speed = *parse_double(*v)) > 0.01 && speed <= 100))
+  if (!number_option(args, "speed", 0.01, 100, speed))
     return fail("send", "--speed must be in (0.01, 100]", kExitUsage);
-  if (auto v = args.get("duration"); v && !(parse_double(*v) && (duration = *parse_double(*v)) > 0))
+  if (!number_option(args, "duration", 0, 1e9, duration))
     return fail("send", "--duration must be a positive number of seconds", kExitUsage);
   const bool loop = args.has("loop");
 

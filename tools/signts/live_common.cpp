@@ -42,6 +42,15 @@ void StatusLine::done() {
   shown_ = false;
 }
 
+bool number_option(const ArgParser& args, const char* name, double lo, double hi, double& out) {
+  auto text = args.get(name);
+  if (!text) return true;
+  auto v = parse_double(*text);
+  if (!v || !(*v > lo && *v <= hi)) return false;
+  out = *v;
+  return true;
+}
+
 bool parse_fps(const std::string& text, std::uint32_t& num, std::uint32_t& den) {
   auto v = parse_double(text);
   if (!v || !(*v > 0 && *v <= 1000)) return false;

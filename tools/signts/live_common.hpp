@@ -8,6 +8,8 @@
 
 namespace signts::tools {
 
+class ArgParser;
+
 /// Installs SIGINT and SIGTERM handlers that set stop_requested().
 void install_stop_signals();
 bool stop_requested();
@@ -26,6 +28,10 @@ class StatusLine {
   bool shown_ = false;
   std::chrono::steady_clock::time_point last_{};
 };
+
+/// Reads option `name` as a number in (lo, hi] into `out` (unchanged when absent);
+/// false when it is given but is not such a number.
+bool number_option(const ArgParser& args, const char* name, double lo, double hi, double& out);
 
 /// Parses a frame rate "25", "50", "29.97" (-> 30000/1001) into num/den; false if out of (0, 1000].
 bool parse_fps(const std::string& text, std::uint32_t& num, std::uint32_t& den);
