@@ -19,9 +19,10 @@ add_library(signts_commands STATIC
   cmd_import.cpp
   cmd_train.cpp
   # more command files are listed below by their owners (keep one line each)
+  live_common.cpp cmd_send.cpp cmd_receive.cpp
 )
 target_include_directories(signts_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(signts_commands PUBLIC signts::codec signts::ts signts::import signts_tools_common
+target_link_libraries(signts_commands PUBLIC signts::codec signts::ts signts::import signts::live signts_tools_common
   PRIVATE $<BUILD_INTERFACE:signts_warnings>)
 
 add_executable(signts main.cpp)
@@ -31,3 +32,15 @@ add_executable(signts-render render_main.cpp cmd_render.cpp)
 target_link_libraries(signts-render PRIVATE signts_commands signts::render $<BUILD_INTERFACE:signts_warnings>)
 # Building signts builds its sibling too, so `signts render` always finds it.
 add_dependencies(signts signts-render)
+
+# signts-view: the viewer window (GLFW + libGL, never OSMesa: both export gl*).
+find_package(glfw3 QUIET)
+find_package(OpenGL QUIET)
+if(glfw3_FOUND AND OPENGL_FOUND)
+  add_executable(signts-view view_main.cpp cmd_view.cpp view_window.cpp)
+  target_link_libraries(signts-view PRIVATE signts_commands signts_render_gl glfw OpenGL::GL
+                        $<BUILD_INTERFACE:signts_warnings>)
+  add_dependencies(signts signts-view)
+else()
+  message(STATUS "signts view: GLFW or OpenGL not found, the viewer is not built (scripts/install-deps.sh)")
+endif()
