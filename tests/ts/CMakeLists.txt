@@ -9,6 +9,7 @@ signts_add_test_binary(signts_ts_tests
   bitrate_test.cpp
   mux_test.cpp
   mux_real_test.cpp
+  mux_fallback_test.cpp
   bitrate_plot_test.cpp
   robustness_test.cpp
   cli_ts_test.cpp)

@@ -4,6 +4,7 @@
 // no output file, budgets held/broken exit 0/1, JSON carries its fields.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -163,4 +164,116 @@ TEST(CliTs, BitrateStreamPredictsTsCost) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("\"ts_kbps\""), std::string::npos);
   EXPECT_NE(r.out.find("\"peak_ts_kbps\""), std::string::npos);
+}
+
+namespace {
+// The number after `"key": ` at or after `from` in a JSON text (NaN when absent).
+double json_number(const std::string& j, const std::string& key, std::size_t from = 0) {
+  const std::size_t k = j.find("\"" + key + "\": ", from);
+  if (k == std::string::npos) return std::nan("");
+  return std::strtod(j.c_str() + k + key.size() + 4, nullptr);
+}
+
+const std::string kSample = std::string(SIGNTS_SOURCE_DIR) + "/samples/broadcast_cbr.ts";
+
+bool have_ffmpeg() { return std::system("ffmpeg -version >/dev/null 2>&1") == 0; }
+
+// Every test input: the bundled sample and the real captures that are there.
+std::vector<std::string> budget_inputs() {
+  std::vector<std::string> in = {kSample};
+  for (const std::string& f : signts::ts::test::shared_ts_files()) in.push_back(f);
+  return in;
+}
+}  // namespace
+
+// Issue 10 item 6: the maximum_bitrate_descriptor, `bitrate --stream`'s peak and
+// the 1 s peak `signts bitrate` measures on the output agree: the first two are
+// upper bounds of the third, at most 5 % above it, for v1, v2 and v3.
+TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
+  NEED_BINARY();
+  int checked = 0;
+  std::string skipped;
+  for (const std::string& in : budget_inputs()) {
+    const std::string name = fs::path(in).filename().string();
+    const CliRun probe = run("bitrate '" + in + "' --json");
+    const double duration = json_number(probe.out, "duration_s");
+    if (probe.code != 0 || !(duration >= 3.0)) {  // no 1 s windows worth comparing
+      skipped += " " + name + " (" + (probe.code != 0 ? "no time base" : "shorter than 3 s") + ")";
+      continue;
+    }
+    const int seconds = static_cast<int>(duration - 1.5);
+    ASSERT_EQ(run("generate --seconds " + std::to_string(seconds) + " -o b.baf").code, 0);
+    for (const char* codec : {"v1", "v2", "v3"}) {
+      const std::string what = name + " " + codec;
+      ASSERT_EQ(run(std::string("encode --codec ") + codec + " b.baf -o b.sgn").code, 0) << what;
+      const CliRun pred = run("bitrate --stream b.sgn --json");
+      ASSERT_EQ(pred.code, 0) << what << pred.err;
+      CliRun m = run("mux '" + in + "' --motion b.sgn -o b.ts --json -q");
+      if (m.code != 0) m = run("mux '" + in + "' --motion b.sgn --insert -o b.ts --json -q");
+      if (m.code != 0) {
+        skipped += " " + what + " (" + m.err.substr(0, m.err.find('\n')) + ")";
+        continue;
+      }
+      ASSERT_EQ(json_number(m.out, "units_left"), 0) << what;
+      const CliRun meas = run("bitrate b.ts --json");
+      ASSERT_EQ(meas.code, 0) << what << meas.err;
+      const std::size_t motion = meas.out.find("\"kind\": \"motion\"");
+      ASSERT_NE(motion, std::string::npos) << what;
+      const double measured = json_number(meas.out, "kbps_max", motion);
+      const double predicted = json_number(pred.out, "peak_ts_kbps");
+      const double descriptor = json_number(m.out, "max_bitrate_kbps");
+      EXPECT_GE(predicted, measured) << what;
+      EXPECT_LE(predicted, measured * 1.05) << what;
+      EXPECT_GE(descriptor, measured) << what;
+      EXPECT_LE(descriptor, measured * 1.05) << what;
+      EXPECT_EQ(run("bitrate b.ts --budget motion=" + std::to_string(descriptor) + "k").code, 0) << what;
+      ++checked;
+    }
+  }
+  std::printf("budgets checked on %d file x codec pairs; skipped:%s\n", checked, skipped.c_str());
+  EXPECT_GE(checked, 3);
+}
+
+// Issue 10 item 5: an FFmpeg stream copy drops the registration descriptor and
+// every PES PTS of our PID; demux finds it by content, rebuilds the times and
+// gives back the same stream bytes.
+TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
+  NEED_BINARY();
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";
+  ASSERT_EQ(run("encode --codec v1 " + clip() + " -o hop.sgn").code, 0);
+  ASSERT_EQ(run("mux '" + kSample + "' --motion hop.sgn -o signed.ts -q").code, 0);
+  const CliRun a = run("demux signed.ts --es a.sgn -o a.baf --json");
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(std::system(("ffmpeg -v error -y -copy_unknown -i '" + (scratch() / "signed.ts").string() +
+                         "' -map 0 -c copy '" + (scratch() / "hop.ts").string() + "'")
+                            .c_str()),
+            0);
+  const CliRun b = run("demux hop.ts --es b.sgn -o b.baf --json");
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.out.find("\"found_by\": \"content\""), std::string::npos) << b.out;
+  EXPECT_GT(json_number(b.out, "pts_rebuilt"), 0);
+  EXPECT_NE(b.err.find("found by its stream header"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("frame times rebuilt"), std::string::npos) << b.err;
+  EXPECT_EQ(json_number(b.out, "frames"), json_number(a.out, "frames"));
+  const auto es_a = signts::core::read_file((scratch() / "a.sgn").string());
+  const auto es_b = signts::core::read_file((scratch() / "b.sgn").string());
+  ASSERT_TRUE(es_a && es_b);
+  EXPECT_FALSE(es_a->empty());
+  EXPECT_EQ(*es_b, *es_a) << "--es after the FFmpeg hop differs from the stream that was muxed";
+}
+
+// Issue 10 item 1 through the CLI: frames skipped are reported on stderr and in
+// the JSON, and --strict turns the skip into exit 3.
+TEST(CliTs, MuxReportsSkippedFramesAndStrictRefuses) {
+  NEED_BINARY();
+  ASSERT_EQ(run("encode --codec v1 " + clip() + " -o late.sgn").code, 0);
+  const CliRun ok = run("mux '" + kSample + "' --motion late.sgn -o late.ts --start 0 --json");
+  // PTS 0 is long before the sample's first PMT (its PCRs start near 1.4 s)...
+  if (ok.code != 0) GTEST_SKIP() << "sample clock differs: " << ok.err;
+  EXPECT_GT(json_number(ok.out, "frames_skipped"), 0) << ok.out;
+  EXPECT_NE(ok.err.find("frames"), std::string::npos) << ok.err;
+  const CliRun strict = run("mux '" + kSample + "' --motion late.sgn -o late2.ts --start 0 --strict");
+  EXPECT_EQ(strict.code, 3);
+  EXPECT_EQ(lines(strict.err), 1u) << strict.err;
+  EXPECT_FALSE(fs::exists(scratch() / "late2.ts"));
 }

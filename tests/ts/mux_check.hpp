@@ -179,15 +179,16 @@ inline void expect_round_trip(const std::vector<std::uint8_t>& out, const std::v
   ASSERT_TRUE(d) << what << ": " << d.error().message();
   EXPECT_EQ(d->stats.pid, st.pid) << what;
   ASSERT_EQ(d->units.size(), st.pes_count) << what;
-  ASSERT_LE(d->units.size(), units.size()) << what;
+  ASSERT_LE(d->units.size() + st.units_skipped, units.size()) << what;
   int wrong = 0;
+  const std::size_t k = st.units_skipped;  // leading units the first PMT came too late for
   for (std::size_t i = 0; i < d->units.size(); ++i) {
-    wrong += d->units[i].payload != units[i].payload;
+    wrong += d->units[i].payload != units[k + i].payload;
     wrong += wrap_mod(d->units[i].pts.ticks, kPtsWrap) !=
-             wrap_mod(st.start.ticks + units[i].pts_offset_90k, kPtsWrap);
+             wrap_mod(st.start.ticks + units[k + i].pts_offset_90k, kPtsWrap);
     if (i > 0)
       wrong += d->units[i].pts.ticks - d->units[i - 1].pts.ticks !=
-               units[i].pts_offset_90k - units[i - 1].pts_offset_90k;
+               units[k + i].pts_offset_90k - units[k + i - 1].pts_offset_90k;
   }
   EXPECT_EQ(wrong, 0) << what << ": units or PTS differ after the round trip";
   EXPECT_LE(d->stats.pes_dropped, st.units_left > 0 ? 1u : 0u) << what;  // a unit cut by the end of input

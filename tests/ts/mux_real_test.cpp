@@ -107,7 +107,7 @@ TEST_P(RealMux, RoundTripLeavesEverythingElseAndMeetsTiming) {
   if (r->stats.pes_count == 0)
     GTEST_SKIP() << name << ": the file ends before PTS - 1 s of its first video frame (video PTS runs "
                  << "far ahead of the PCR), so frame 0 cannot be delivered";
-  EXPECT_EQ(r->stats.pes_count + r->stats.units_left, p.units.size()) << name;
+  EXPECT_EQ(r->stats.units_skipped + r->stats.pes_count + r->stats.units_left, p.units.size()) << name;
   const bool insert = p.cfg.mode == MuxMode::Insert;
   expect_round_trip(r->bytes, p.units, r->stats, name);
   expect_untouched(p.input, r->bytes, r->stats, insert, name);

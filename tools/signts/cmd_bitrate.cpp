@@ -31,7 +31,9 @@ int predict(const ArgParser& args, const std::string& path) {
   if (!in)
     return fail("bitrate", in.error(),
                 in.error().code == core::ErrorCode::InvalidConfig ? kExitUsage : kExitBadInput);
-  auto c = ts::predict_motion_cost(in->sizes, in->units_per_second);
+  std::vector<ts::UnitCost> units;
+  for (std::size_t i = 0; i < in->sizes.size(); ++i) units.push_back({in->sizes[i], in->pts_offsets_90k[i]});
+  auto c = ts::predict_motion_cost(units);
   if (!c) return fail("bitrate", c.error().in_file(path), kExitBadInput);
   if (args.has("json")) {
     Json j = json_report("bitrate");
@@ -96,6 +98,10 @@ Json json_of(const ts::BitrateReport& r, const std::string& in, const std::vecto
   j["segments"] = r.segments;
   j["pcr_discontinuities"] = r.pcr_discontinuities;
   j["pcr_wraps"] = r.pcr_wraps;
+  j["pcr_intervals"] = r.pcr_intervals;
+  j["pcr_intervals_over_100ms"] = r.pcr_intervals_over_100ms;
+  j["pcr_interval_max_s"] = round_to(r.pcr_interval_max_s, 6);
+  j["warnings"] = Json(r.warnings);
   j["errors"] = Json{{"sync_losses", r.reader.sync_losses},
                      {"bytes_skipped", r.reader.bytes_skipped},
                      {"trailing_bytes", r.reader.trailing_bytes}};
@@ -278,6 +284,8 @@ int cmd_bitrate(int argc, char** argv) {
   if (auto p = args.get("plot"))
     if (int rc = write_plot(out, *rep, cfg->budgets, *p, in); rc != kExitOk) return rc;
   const auto violations = ts::check(*rep, ts::Limits{cfg->budgets, args.has("average")});
+  if (args.verbosity() >= 0)
+    for (const std::string& w : rep->warnings) warn("bitrate", in + ": " + w);
   for (const ts::Budget& b : cfg->budgets)
     if (b.motion && std::none_of(rep->pids.begin(), rep->pids.end(),
                                  [](const ts::PidStats& p) { return p.kind == ts::PidKind::Motion; }))

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // signts demux: get a motion stream back out of a TS (docs/tools/demux.md).
+#include <cmath>
 #include <cstdio>
 
 #include "cli.hpp"
@@ -26,10 +27,36 @@ struct Collector {
   std::vector<codec::Frame> frames;  // frames of the current unit only
   std::size_t frames_written = 0;
   bool header_written = false;
+  std::int64_t anchor_pts = 0;    // the last PTS carried ...
+  std::size_t anchor_frames = 0;  // ... and the frame counter there
+  std::uint64_t pts_rebuilt = 0;  // units whose PES had no PTS
+
+  // The stream's own frame counter: frames of the access units seen so far.
+  std::size_t frames_seen() const {
+    const codec::StreamDecoderStats& d = decoder.stats();
+    const std::size_t per_au = decoder.header() ? decoder.header()->frames_per_au : 1;
+    return d.frames + d.damaged_units * per_au;
+  }
+
+  // A PES without PTS (an FFmpeg remux drops them) gets the time of its
+  // frames from the last PTS carried (0 before any) and the stream's frame rate.
+  std::int64_t time_of(const ts::DemuxedUnit& u) {
+    if (u.has_pts) {
+      anchor_pts = u.pts.ticks;
+      anchor_frames = frames_seen();
+      return u.pts.ticks;
+    }
+    ++pts_rebuilt;
+    const codec::StreamHeader* h = decoder.header();
+    if (h == nullptr) return anchor_pts;
+    const double since = static_cast<double>(frames_seen() - anchor_frames);
+    return anchor_pts + std::llround(since * 90000.0 * h->rate.den / h->rate.num);
+  }
 
   core::Result<void> take(ts::DemuxedUnit&& u) {
     frames.clear();
-    decoder.push(u.payload, u.pts.ticks, frames);
+    const std::int64_t pts = time_of(u);
+    decoder.push(u.payload, pts, frames);
     if (decoder.header() == nullptr) return {};  // still waiting for a stream header
     if (es != nullptr) SIGNTS_RETURN_IF_ERROR(es->write(u.payload));
     if (baf == nullptr || frames.empty()) return {};
@@ -72,11 +99,22 @@ Json report(const ts::DemuxStats& s, const Collector& c) {
                      {"skipped_before_header", d.skipped_before_header},
                      {"sync_losses", s.reader.sync_losses}};
   j["pts_wraps"] = s.pts_wraps;
+  j["found_by"] = s.found_by;
+  j["pts_rebuilt"] = c.pts_rebuilt;
   return j;
 }
 
-void summary(const ts::DemuxStats& s, const Collector& c) {
+void summary(const ts::DemuxStats& s, const Collector& c, const std::string& in) {
   const codec::StreamDecoderStats& d = c.decoder.stats();
+  if (s.found_by == "content" && s.pid)
+    warn("demux", in + ": no PMT registers 'SGNT' (a remux dropped the descriptor): motion PID " +
+                      std::to_string(*s.pid) + " found by its stream header");
+  if (c.pts_rebuilt > 0 && c.decoder.header() != nullptr)
+    warn("demux", in + ": " + std::to_string(c.pts_rebuilt) +
+                      " PES had no PTS (a remux dropped them): frame times rebuilt from the stream's frame "
+                      "rate (" +
+                      std::to_string(c.decoder.header()->rate.num) + "/" +
+                      std::to_string(c.decoder.header()->rate.den) + " fps) and frame counter");
   const std::size_t damaged = d.damaged_units + d.bad_framing + d.bad_headers;
   if (s.pes_dropped + s.cc_errors + s.transport_errors + damaged + d.skipped_before_header == 0) return;
   std::fprintf(stderr,
@@ -167,7 +205,7 @@ int cmd_demux(int argc, char** argv) {
   for (auto* f : {c.es, c.baf})
     if (f != nullptr)
       if (auto r = f->commit(); !r) return fail("demux", r.error(), kExitOutput);
-  if (args.verbosity() >= 0) summary(*stats, c);
+  if (args.verbosity() >= 0) summary(*stats, c, in);
   if (args.has("json")) print_json(report(*stats, c));
   if (render) return render_from_ts(in, *render, *stats, args.verbosity());
   return kExitOk;

@@ -57,10 +57,10 @@ void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus
   for (std::size_t i = 0; i < aus.size(); ++i) {
     const std::int64_t pts = frame_pts(first_frame[i], m.header.rate);
     if (first_frame[i] >= next_header_frame) {
-      m.units.push_back({header, pts});
+      m.units.push_back({header, pts, true});
       next_header_frame = (first_frame[i] / interval + 1) * interval;
     }
-    m.units.push_back({as_unit(codec::UnitType::AccessUnit, aus[i]), pts});
+    m.units.push_back({as_unit(codec::UnitType::AccessUnit, aus[i]), pts, false});
   }
   m.access_units = aus.size();
   m.fps = m.header.rate.fps();
@@ -116,7 +116,10 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
 core::Result<MotionCostInput> motion_cost_input(const std::string& path, const ArgParser& args) {
   SIGNTS_ASSIGN_OR_RETURN(const MotionUnits m, load_motion_units(path, args));
   MotionCostInput c;
-  for (const ts::MotionUnit& u : m.units) c.sizes.push_back(u.payload.size());
+  for (const ts::MotionUnit& u : m.units) {
+    c.sizes.push_back(u.payload.size());
+    c.pts_offsets_90k.push_back(u.pts_offset_90k);
+  }
   c.units_per_second = m.units_per_second();
   c.fps = m.fps;
   return c;
@@ -146,13 +149,21 @@ class FileSink final : public ts::PacketSink {
 // The maximum_bitrate_descriptor value when --budget is not given: the
 // motion's highest 1 s TS rate, rounded up to the descriptor's 400 bit/s unit.
 core::Result<double> default_budget(const MotionUnits& m) {
-  std::vector<std::size_t> sizes;
-  for (const ts::MotionUnit& u : m.units) sizes.push_back(u.payload.size());
-  SIGNTS_ASSIGN_OR_RETURN(const ts::MotionCost cost, ts::predict_motion_cost(sizes, m.units_per_second()));
+  std::vector<ts::UnitCost> units;
+  for (const ts::MotionUnit& u : m.units) units.push_back({u.payload.size(), u.pts_offset_90k});
+  SIGNTS_ASSIGN_OR_RETURN(const ts::MotionCost cost, ts::predict_motion_cost(units));
   return std::ceil(cost.peak_ts_bps / 400) * 400;
 }
 
-Json report(const ts::MuxStats& s, const std::string& in, const std::string& out) {
+// Frames of the access units among the first `units` stream units (the ones skipped).
+std::size_t frames_in(const MotionUnits& m, std::uint64_t units) {
+  std::size_t aus = 0;
+  for (std::uint64_t i = 0; i < units && i < m.units.size(); ++i) aus += !m.units[i].random_access;
+  return aus * m.header.frames_per_au;
+}
+
+Json report(const ts::MuxStats& s, const std::string& in, const std::string& out, std::size_t skipped_frames,
+            double max_bitrate_bps) {
   Json j = json_report("mux");
   j["input"] = in;
   j["output"] = out;
@@ -160,6 +171,7 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
   j["pid"] = s.pid;
   j["pmt_pid"] = s.pmt_pid;
   j["pcr_pid"] = s.pcr_pid;
+  j["max_bitrate_kbps"] = round_to(max_bitrate_bps / 1000, 3);
   j["packet_size"] = s.format.record_size;
   j["packets_in"] = s.packets_in;
   j["packets_written"] = s.packets_out;
@@ -168,6 +180,11 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
   j["pmt_packets"] = s.pmt_packets;
   j["pes_count"] = s.pes_count;
   j["units_left"] = s.units_left;
+  j["units_skipped"] = s.units_skipped;
+  j["frames_skipped"] = skipped_frames;
+  j["clock"] = s.clock;
+  j["start_from"] = s.start_from;
+  j["warnings"] = Json(s.warnings);
   j["start_pts"] = s.start.ticks;
   j["first_pts"] = s.first_pts ? Json(s.first_pts->ticks) : Json(nullptr);
   j["last_pts"] = s.last_pts ? Json(s.last_pts->ticks) : Json(nullptr);
@@ -186,6 +203,7 @@ core::Result<ts::MuxConfig> config_from(const ArgParser& args) {
   ts::MuxConfig cfg;
   cfg.mode = args.has("insert") ? ts::MuxMode::Insert : ts::MuxMode::ReplaceNulls;
   cfg.truncate_at_end = args.has("truncate");
+  cfg.skip_late_start = !args.has("strict");
   if (auto v = args.get("pid")) {
     auto p = parse_int(*v);
     if (!p || *p < 0x20 || *p > 0x1FFA) return bad("--pid must be 0x0020..0x1FFA");
@@ -226,6 +244,7 @@ int cmd_mux(int argc, char** argv) {
       .option("budget", 0, "RATE", "maximum_bitrate_descriptor value, e.g. 200k (default: the motion's peak)")
       .flag("insert", 0, "add packets instead of replacing null packets")
       .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")
+      .flag("strict", 0, "fail instead of skipping leading frames that the first PMT comes too late for")
       .flag("json", 0, "print a JSON report on stdout")
       .epilog("Example:\n  signts mux in.ts --motion clip.baf --codec v1 -o out.ts");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
@@ -256,10 +275,18 @@ int cmd_mux(int argc, char** argv) {
   if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
   if (auto r = sink.flush(); !r) return fail("mux", r.error(), kExitOutput);
   if (auto r = file->commit(); !r) return fail("mux", r.error(), kExitOutput);
-  if (stats->units_left > 0 && args.verbosity() >= 0)
-    warn("mux", std::to_string(stats->units_left) +
-                    " motion units did not fit before the end of the input (--truncate)");
-  if (args.has("json")) print_json(report(*stats, in, *out));
+  const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);
+  if (args.verbosity() >= 0) {
+    for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
+    if (stats->units_skipped > 0)
+      warn("mux", in + ": the first PMT comes too late for the start of the motion: " +
+                      std::to_string(skipped_frames) + " frames (" + std::to_string(stats->units_skipped) +
+                      " units) skipped; the motion starts at the next stream header (--strict: fail)");
+    if (stats->units_left > 0)
+      warn("mux", std::to_string(stats->units_left) +
+                      " motion units did not fit before the end of the input (--truncate)");
+  }
+  if (args.has("json")) print_json(report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps));
   return kExitOk;
 }
 

@@ -11,7 +11,8 @@
 namespace signts::tools {
 
 struct MotionCostInput {
-  std::vector<std::size_t> sizes;  ///< bytes of each unit, one PES each
+  std::vector<std::size_t> sizes;             ///< bytes of each unit, one PES each
+  std::vector<std::int64_t> pts_offsets_90k;  ///< each unit's PTS offset from frame 0
   double units_per_second = 0;
   double fps = 0;
 };

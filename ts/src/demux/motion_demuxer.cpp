@@ -18,6 +18,7 @@ struct MotionDemuxer::Impl {
   DemuxStats stats;
 
   void find_pid();
+  void find_by_content(const PacketView& view);
   void deliver(std::vector<DemuxedUnit>& out);
   void sync_stats();
 };
@@ -25,6 +26,27 @@ struct MotionDemuxer::Impl {
 MotionDemuxer::MotionDemuxer(DemuxConfig config) : impl_(std::make_unique<Impl>()) {
   impl_->cfg = config;
   impl_->stats.pid = config.pid;
+  if (config.pid) impl_->stats.found_by = "given";
+}
+
+bool starts_with_stream_header(std::span<const std::uint8_t> p) {
+  // unit_type u8 = 1 (stream_header), unit_length u16, then the magic.
+  return p.size() >= 7 && p[0] == 0x01 && p[3] == 'S' && p[4] == 'G' && p[5] == 'N' && p[6] == 'T';
+}
+
+// No descriptor: a PID (of the programme, if one was given) whose PES starts
+// with a stream header is ours. Only the first packet of a PES is looked at.
+void MotionDemuxer::Impl::find_by_content(const PacketView& view) {
+  if (!view.pusi() || view.transport_error() || view.scrambling() != 0) return;
+  const std::uint16_t pid = view.pid();
+  if (pid == kPatPid || pid == kNullPid || psi.is_pmt_pid(pid)) return;
+  if (cfg.program && psi.program_of(pid) != *cfg.program) return;
+  auto h = parse_pes_header(view.payload());
+  if (!h || h->header_size > view.payload().size()) return;
+  if (!starts_with_stream_header(view.payload().subspan(h->header_size))) return;
+  stats.pid = pid;
+  stats.program = psi.program_of(pid);
+  stats.found_by = "content";
 }
 MotionDemuxer::~MotionDemuxer() = default;
 MotionDemuxer::MotionDemuxer(MotionDemuxer&&) noexcept = default;
@@ -43,6 +65,7 @@ void MotionDemuxer::Impl::find_pid() {
       if (registration_format(es.descriptors) == kMotionFormatId) {
         stats.pid = es.pid;
         stats.program = program;
+        stats.found_by = "registration";
         return;
       }
   }
@@ -58,11 +81,14 @@ void MotionDemuxer::Impl::sync_stats() {
 
 void MotionDemuxer::Impl::deliver(std::vector<DemuxedUnit>& out) {
   for (PesPacket& p : done) {
-    if (!p.header.pts) {
+    if (p.header.stream_id != kStreamIdPrivate1) ++stats.other_stream_id;
+    if (!p.header.pts) {  // an FFmpeg remux drops them: the receiver rebuilds the time
       ++stats.missing_pts;
+      ++stats.units;
+      out.push_back(DemuxedUnit{std::move(p.payload), Pts90k{last_pts}, false, p.first_packet_index,
+                                p.last_packet_index});
       continue;
     }
-    if (p.header.stream_id != kStreamIdPrivate1) ++stats.other_stream_id;
     const bool started = unwrap.started();
     const std::int64_t pts = unwrap.unwrap(p.header.pts->ticks);
     if (started && pts > last_pts && pts / kPtsWrap > last_pts / kPtsWrap) ++stats.pts_wraps;
@@ -70,7 +96,8 @@ void MotionDemuxer::Impl::deliver(std::vector<DemuxedUnit>& out) {
     if (!stats.first_pts) stats.first_pts = Pts90k{pts};
     stats.last_pts = Pts90k{pts};
     ++stats.units;
-    out.push_back(DemuxedUnit{std::move(p.payload), Pts90k{pts}, p.first_packet_index, p.last_packet_index});
+    out.push_back(
+        DemuxedUnit{std::move(p.payload), Pts90k{pts}, true, p.first_packet_index, p.last_packet_index});
   }
   done.clear();
 }
@@ -83,6 +110,7 @@ void MotionDemuxer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std::
   if (!view) return;
   const CcStatus cc = m.cc.check(*view);
   if (m.psi.feed(*view, index, cc) && (!m.stats.pid || m.stats.program == 0)) m.find_pid();
+  if (!m.stats.pid) m.find_by_content(*view);
   if (!m.stats.pid || view->pid() != *m.stats.pid) return;
   ++m.stats.pid_packets;
   m.pes.feed(*view, index, cc, m.done);
@@ -112,7 +140,8 @@ Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, 
   s.reader = input.stats();
   if (!s.pid)
     return Error(ErrorCode::NotFound,
-                 "no motion stream (registration 'SGNT') in any PMT; give the PID (--pid)");
+                 "no motion stream in the input: no PMT lists a PID with registration 'SGNT' and no "
+                 "PES starts with a motion stream header; give the PID (--pid)");
   return s;
 }
 

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "pacing.hpp"
+
 namespace signts::ts::detail {
 
 namespace {
@@ -21,32 +23,90 @@ std::string kbps(double bps) {
 MotionScheduler::MotionScheduler(UnitSource source, SchedulerConfig cfg)
     : source_(std::move(source)), cfg_(cfg), packetizer_(cfg.pid) {}
 
-Result<bool> MotionScheduler::load() {
-  if (current_) return true;
-  if (exhausted_) return false;
+Result<std::optional<MotionUnit>> MotionScheduler::pull() {
+  if (exhausted_) return std::optional<MotionUnit>();
   std::optional<MotionUnit> u = source_();
   if (!u) {
     exhausted_ = true;
-    return false;
+    return u;
   }
+  const std::uint64_t n = pulled_++;
   if (u->pts_offset_90k < last_offset_90k_)
-    return Error(ErrorCode::Timing,
-                 "motion unit " + std::to_string(unit_index_) + " goes back in time (PTS order)");
+    return Error(ErrorCode::Timing, "motion unit " + std::to_string(n) + " goes back in time (PTS order)");
   if (u->payload.size() > kMaxPesPayloadWithPts)
-    return Error(ErrorCode::InvalidArgument, "motion unit " + std::to_string(unit_index_) + " of " +
+    return Error(ErrorCode::InvalidArgument, "motion unit " + std::to_string(n) + " of " +
                                                  std::to_string(u->payload.size()) +
                                                  " bytes exceeds one PES");
   last_offset_90k_ = u->pts_offset_90k;
+  return u;
+}
+
+// The units sharing the next PTS, and the first unit after them (peek_).
+Result<bool> MotionScheduler::load_group() {
+  std::optional<MotionUnit> first = std::move(peek_);
+  peek_.reset();
+  if (!first) {
+    SIGNTS_ASSIGN_OR_RETURN(first, pull());
+  }
+  if (!first) return false;
+  group_ = Group{};
+  group_.pts = cfg_.start_ticks + first->pts_offset_90k * kPcrPerPts;
+  group_.random_access = first->random_access;
+  group_.packets = pes_packet_count(first->payload.size());
+  const std::int64_t offset = first->pts_offset_90k;
+  group_units_.push_back(std::move(*first));
+  for (;;) {
+    SIGNTS_ASSIGN_OR_RETURN(std::optional<MotionUnit> u, pull());
+    if (!u) break;
+    if (u->pts_offset_90k != offset) {
+      peek_ = std::move(u);
+      break;
+    }
+    group_.packets += pes_packet_count(u->payload.size());
+    group_units_.push_back(std::move(*u));
+  }
+  std::optional<std::int64_t> next;
+  if (peek_) next = cfg_.start_ticks + peek_->pts_offset_90k * kPcrPerPts;
+  group_.span = pace_span(prev_group_pts_, next, group_.pts);
+  prev_group_pts_ = group_.pts;
+  group_next_packet_ = 0;
+  return true;
+}
+
+Result<bool> MotionScheduler::load() {
+  if (current_) return true;
+  if (group_units_.empty()) {
+    SIGNTS_ASSIGN_OR_RETURN(const bool got, load_group());
+    if (!got) return false;
+  }
   Current c;
-  c.pts = cfg_.start_ticks + u->pts_offset_90k * kPcrPerPts;
-  c.unit = std::move(*u);
+  c.unit = std::move(group_units_.front());
+  group_units_.pop_front();
+  c.pts = group_.pts;
+  c.group_first = group_next_packet_;
+  group_next_packet_ += pes_packet_count(c.unit.payload.size());
   current_ = std::move(c);
   recent_units_.emplace_back(current_->pts, pes_packet_count(current_->unit.payload.size()));
   while (recent_units_.front().first < current_->pts - kMaxLead) recent_units_.pop_front();
   return true;
 }
 
-bool MotionScheduler::done() { return !current_ && exhausted_; }
+// Drops the current group before anything of it was sent.
+Result<void> MotionScheduler::skip_group() {
+  const std::size_t n = 1 + group_units_.size();
+  current_.reset();
+  group_units_.clear();
+  if (!recent_units_.empty()) recent_units_.pop_back();
+  stats_.units_skipped += n;
+  unit_index_ += n;
+  return {};
+}
+
+bool MotionScheduler::done() { return !current_ && group_units_.empty() && !peek_ && exhausted_; }
+
+std::int64_t MotionScheduler::due(std::size_t j) const {
+  return pace_time(group_.pts - cfg_.lead, group_.span, current_->group_first + j, group_.packets);
+}
 
 bool MotionScheduler::tb_allows(std::int64_t t) const {
   const double drained = std::max(0.0, tb_fill_ - static_cast<double>(t - tb_time_) * kTbLeakBytesPerTick);
@@ -56,7 +116,7 @@ bool MotionScheduler::tb_allows(std::int64_t t) const {
 bool MotionScheduler::room_is_plenty() const {
   std::size_t need = 0;
   for (const auto& [pts, n] : recent_units_) need += n;
-  return free_slots_.size() >= 2 * need;
+  return 2 * free_slots_.size() >= 3 * need;
 }
 
 void MotionScheduler::note_free_slot(std::int64_t t) {
@@ -69,8 +129,9 @@ Result<const Packet*> MotionScheduler::offer(std::int64_t t, std::int64_t offset
   if (!have) return static_cast<const Packet*>(nullptr);
   Current& c = *current_;
   if (t <= c.pts - kMaxLead + cfg_.early_guard) return static_cast<const Packet*>(nullptr);  // too early
-  if (c.packets.empty() && t < c.pts - cfg_.target_lead && room_is_plenty())
-    return static_cast<const Packet*>(nullptr);  // not yet wanted
+  // Not yet due: wait, unless room is scarce or the end of the input is in view
+  // (the last second then carries what the rules allow before the end).
+  if (t < due(c.next) && room_is_plenty() && !end_) return static_cast<const Packet*>(nullptr);
   const bool urgent = t >= c.pts - kMaxLead / 2;
   if (!urgent && !tb_allows(t)) return static_cast<const Packet*>(nullptr);
   if (c.packets.empty()) {  // packetise on first use, on the PTS base of this segment
@@ -102,12 +163,13 @@ std::string MotionScheduler::room_message(std::int64_t t) {
   // We are failing anyway: look one second of units ahead for the figure.
   std::size_t need = 0;
   const std::int64_t until = current_->pts + kMaxLead;
-  std::int64_t last = current_->pts;
-  while (!exhausted_ && last < until) {
-    std::optional<MotionUnit> u = source_();
-    if (!u) break;
-    last = cfg_.start_ticks + u->pts_offset_90k * kPcrPerPts;
-    if (last < until) need += pes_packet_count(u->payload.size());
+  for (const MotionUnit& u : group_units_) need += pes_packet_count(u.payload.size());
+  std::optional<MotionUnit> u = std::move(peek_);
+  peek_.reset();
+  while (u && cfg_.start_ticks + u->pts_offset_90k * kPcrPerPts < until) {
+    need += pes_packet_count(u->payload.size());
+    auto next = pull();
+    u = next ? std::move(*next) : std::nullopt;
   }
   for (const auto& [pts, n] : recent_units_)
     if (pts >= current_->pts) need += n;
@@ -123,7 +185,14 @@ std::string MotionScheduler::room_message(std::int64_t t) {
 }
 
 Result<void> MotionScheduler::check_deadline(std::int64_t t, std::uint64_t index, bool pmt_out) {
-  SIGNTS_ASSIGN_OR_RETURN(const bool have, load());  // a unit is due even if no free slot asked for it
+  SIGNTS_ASSIGN_OR_RETURN(bool have, load());  // a unit is due even if no free slot asked for it
+  // Nothing sent yet: skip the groups that can no longer go out smoothly, up to
+  // a random access unit (a receiver decodes from a stream header on).
+  while (have && cfg_.skip_late_start && stats_.motion_packets == 0 && current_->next == 0 &&
+         (!group_.random_access || (!pmt_out && t >= due(0)))) {
+    SIGNTS_RETURN_IF_ERROR(skip_group());
+    SIGNTS_ASSIGN_OR_RETURN(have, load());
+  }
   if (!have || t <= current_->pts - cfg_.late_guard) return {};
   const auto where = core::Location::at_packet(index, core::Location::kUnset);
   if (!pmt_out)
@@ -137,7 +206,13 @@ Result<void> MotionScheduler::check_deadline(std::int64_t t, std::uint64_t index
 
 Result<void> MotionScheduler::finish(std::int64_t t_end, bool truncate) {
   SIGNTS_ASSIGN_OR_RETURN(const bool left, load());
-  if (!left) return {};
+  if (!left) {
+    if (stats_.pes_count == 0 && stats_.units_skipped > 0)
+      return Error(ErrorCode::Timing, "no motion unit can be delivered in time: the input ends (at " +
+                                          std::to_string(seconds(t_end)).substr(0, 6) +
+                                          " s) before the first PMT that could announce the stream");
+    return {};
+  }
   if (truncate) {
     for (;;) {
       ++stats_.units_left;

@@ -2,12 +2,21 @@
 #pragma once
 // Decides, slot by slot, whether a motion packet goes out now. Units are
 // sent in order; unit n may start once t > PTS - 1 s + early guard and must
-// be complete by PTS - late guard. A transport-buffer model (512 bytes,
-// leak 2 Mbit/s; 13818-1 §2.4.2.3 TB_n) spreads the packets unless the
-// deadline is less than half the window away. When free slots are plentiful
-// (at least twice what the last second of motion needed) a unit waits until
-// PTS - target_lead, so the PID's rate stays smooth instead of running a
-// second ahead; when they are scarce it goes as early as the rules allow.
+// be complete by PTS - late guard. Packets follow the smooth pacing of
+// pacing.hpp (each group of units that share a PTS spread over the time
+// before it); a packet behind its ideal time goes at the next free slot. Only
+// when free slots are scarce (less than 1.5 times what the last second of
+// motion needed) may a packet go ahead of its ideal time; so may every packet
+// in the last second of the input, so that what can still fit before its end
+// goes out. A transport-buffer model (512 bytes, leak 2 Mbit/s; 13818-1
+// §2.4.2.3 TB_n) spreads the packets unless the deadline is less than half
+// the window away.
+//
+// Before the first packet, a group that cannot be delivered smoothly any more
+// (its ideal start passed while the new PMT was not yet out) is skipped, and
+// so is every group up to the next random access unit (a stream header): the
+// motion starts with the first group a receiver can decode that can still be
+// delivered in time (SchedulerConfig::skip_late_start; off: a Timing error).
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -25,7 +34,8 @@ struct SchedulerConfig {
   std::int64_t early_guard = 0;  ///< ticks
   std::int64_t late_guard = 0;   ///< ticks
   bool insert = false;           ///< free slots are packet boundaries, not nulls (wording of errors)
-  std::int64_t target_lead = 0;  ///< preferred start of a unit: PTS - target_lead (when room is plenty)
+  std::int64_t lead = 0;         ///< a group's packets are due by PTS - lead
+  bool skip_late_start = true;   ///< skip leading groups that can no longer be delivered in time
 };
 
 class MotionScheduler {
@@ -39,6 +49,8 @@ class MotionScheduler {
   /// End of input: fails if units are left, unless `truncate` (then they are counted).
   Result<void> finish(std::int64_t t_end, bool truncate);
   void note_free_slot(std::int64_t t);  // for the needed/available figures
+  /// The input ends at `t` (known about 1 s ahead): packets may go ahead of their pacing.
+  void set_end(std::int64_t t) { end_ = t; }
   bool done();
   MuxStats& stats() { return stats_; }
 
@@ -48,9 +60,20 @@ class MotionScheduler {
     std::int64_t pts = 0;  // continuous ticks
     std::vector<Packet> packets;
     std::size_t next = 0;
+    std::size_t group_first = 0;  // index of this unit's first packet in its group
     std::int64_t first_arrival = 0;
   };
-  Result<bool> load();  // next unit into current_; false at end
+  struct Group {
+    std::int64_t pts = 0;
+    std::int64_t span = 0;
+    std::size_t packets = 0;
+    bool random_access = true;
+  };
+  Result<std::optional<MotionUnit>> pull();  // next unit from the source, checked
+  Result<bool> load_group();                 // the next group into group_units_; false at end
+  Result<bool> load();                       // next unit into current_; false at end
+  Result<void> skip_group();
+  std::int64_t due(std::size_t j) const;  // ideal time of packet j of the current group
   bool tb_allows(std::int64_t t) const;
   bool room_is_plenty() const;
   std::string room_message(std::int64_t t);  // consumes units: only on the error path
@@ -60,10 +83,17 @@ class MotionScheduler {
   SchedulerConfig cfg_;
   PesPacketizer packetizer_;
   std::optional<Current> current_;
+  std::deque<MotionUnit> group_units_;  // the current group's units not yet loaded
+  std::optional<MotionUnit> peek_;      // first unit of the next group
+  Group group_;
+  std::size_t group_next_packet_ = 0;  // packets of the group loaded so far
+  std::optional<std::int64_t> prev_group_pts_;
+  std::optional<std::int64_t> end_;  // time of the last input packet, once known
   std::vector<Packet> finished_;  // packets of the unit just completed
   bool exhausted_ = false;
   std::int64_t last_offset_90k_ = INT64_MIN;
-  std::uint64_t unit_index_ = 0;
+  std::uint64_t unit_index_ = 0;  // index of the current unit
+  std::uint64_t pulled_ = 0;
   double tb_fill_ = 0;  // bytes
   std::int64_t tb_time_ = 0;
   std::deque<std::int64_t> free_slots_;                            // times of free slots in the last second

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "motion_scheduler.hpp"
+#include "pacing.hpp"
 #include "pcr_clock.hpp"
 #include "pmt_rewriter.hpp"
 #include "signts/ts/mux.hpp"
@@ -26,9 +27,14 @@ using detail::SlotTime;
 constexpr std::size_t kMaxLookahead = std::size_t{1} << 16;  // packets held ahead at most
 constexpr std::uint64_t kPatRepeatsBeforeChoice = 5;
 constexpr int kMaxInsertsPerSlot = 16;
-constexpr std::size_t kPtsLogSize = 512;            // PES starts remembered per PID during start-up
-constexpr std::int64_t kReachMargin = kPcrHz / 25;  // 40 ms between the new PMT and frame 0's PTS  // insert
-                                                    // mode: packets added before one input packet at most
+constexpr std::size_t kPtsLogSize = 512;  // PES starts remembered per PID during start-up
+// Between the new PMT and frame 0's PTS: the pacing lead plus half the
+// largest pacing span, so that the first group can go out smoothly.
+constexpr std::int64_t kReachExtra = detail::kPaceMaxSpan / 2;
+constexpr std::int64_t kPtsClockDelay = kPcrHz / 2;  // PTS timeline: clock = DTS (else PTS) - 0.5 s
+constexpr std::int64_t kNoPtsStartDelay = kPcrHz;    // no readable PTS: frame 0 at first PCR + 1 s
+constexpr std::uint32_t kPcrsElsewhere = 16;
+constexpr std::int64_t kEndLookahead = kPcrHz;  // packets held back to see the end of the input coming         // PCRs seen on another PID before we trust it
 
 std::string hex_pid(std::uint16_t pid) {
   char b[8];
@@ -54,6 +60,30 @@ struct PmtSeen {
   std::uint16_t program;
 };
 
+struct ClockChoice {
+  bool from_pts = false;  // a timeline from PTS/DTS instead of PCRs
+  std::uint16_t pid = kNullPid;
+};
+
+// Feeds the clock with what `s` carries for `src`: its PCR, or (PTS timeline)
+// the DTS (else PTS) of a PES start, kept increasing (B-frame PTS go back).
+void feed_clock(PcrClock& c, const Slot& s, const ClockChoice& src, std::optional<std::int64_t>& last) {
+  if (s.pid() != src.pid) return;
+  auto v = PacketView::parse(s.packet());
+  if (!v) return;
+  if (!src.from_pts) {
+    if (auto pcr = v->pcr()) c.add(s.index, pcr->ticks, v->discontinuity_indicator());
+    return;
+  }
+  if (!v->pusi() || v->transport_error() || v->scrambling() != 0) return;
+  auto h = parse_pes_header(v->payload());
+  if (!h || !(h->dts || h->pts)) return;
+  const std::int64_t stamp = (h->dts ? h->dts : h->pts)->ticks;
+  if (last && wrap_delta(*last, stamp, kPtsWrap) <= 0) return;
+  last = stamp;
+  c.add(s.index, wrap_mod(stamp * kPcrPerPts - kPtsClockDelay, kPcrWrap), false);
+}
+
 class MuxEngine {
  public:
   MuxEngine(PacketReader& in, UnitSource units, PacketSink& out, const MuxConfig& cfg)
@@ -66,15 +96,20 @@ class MuxEngine {
   Result<bool> try_probe(bool forced);
   Result<void> finish_probe(const PmtTable& pmt, std::optional<std::int64_t> start_wire);
   std::optional<std::uint16_t> choose_program(bool forced) const;
-  std::optional<std::int64_t> first_pts_of(const PmtTable& pmt, bool forced) const;
+  std::optional<ClockChoice> choose_clock(const PmtTable& pmt, bool forced) const;
+  Result<void> check_clock(const PmtTable& pmt, const ClockChoice& c) const;
+  void note_clock(const PmtTable& pmt, const ClockChoice& c);
+  std::optional<std::int64_t> first_pts_of(const PmtTable& pmt, bool forced);
   std::optional<std::int64_t> reachable_start(const PcrClock& clock, std::int64_t first_wire,
                                               bool forced) const;
-  PcrClock window_clock(std::uint16_t pcr_pid) const;
+  std::optional<std::int64_t> ready_time(const PcrClock& clock) const;
+  PcrClock window_clock(const ClockChoice& c) const;
   Result<std::uint16_t> choose_pid(const PmtTable& pmt) const;
   bool pid_used(std::uint16_t pid) const;
   Result<void> emit_front(SlotTime t);
   Result<void> write(const Slot& s, const Packet* replacement);
   Result<void> on_pmt_change();
+  std::int64_t cfg_lead() const { return static_cast<std::int64_t>(cfg_.target_lead_s * kPcrHz); }
 
   PacketReader& in_;
   PacketSink& out_;
@@ -95,6 +130,12 @@ class MuxEngine {
   std::deque<PmtSeen> pmt_seen_;
   bool probed_ = false;
   std::uint16_t program_ = 0, pmt_pid_ = 0, pcr_pid_ = 0, pid_ = 0;
+  ClockChoice clock_src_;
+  std::optional<std::int64_t> last_stamp_;  // PTS timeline: the last DTS/PTS fed
+  bool start_from_pcr_ = false;             // no readable PTS: frame 0 on the PCR timeline
+  std::pair<std::uint16_t, std::size_t> clock_checked_{kNullPid, 0};  // (PID, stamps) last checked
+  bool clock_ok_ = false;
+  bool end_known_ = false;                                             // and its outcome
   std::unique_ptr<PmtRewriter> pmt_;
   std::unique_ptr<MotionScheduler> sched_;
   detail::MotionEs es_;
@@ -128,15 +169,14 @@ Result<void> MuxEngine::on_read(const Slot& s) {
     return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid) + " already carries packets in the input",
                  core::Location::at_packet(s.index, s.byte_offset));
   const bool psi_pid = pid == kPatPid || psi_.is_pmt_pid(pid);
-  if (!psi_pid && probed_ && pid != pcr_pid_) return {};  // nothing to learn from this packet
+  if (!psi_pid && probed_ && pid != clock_src_.pid) return {};  // nothing to learn from this packet
   auto view = PacketView::parse(s.packet());
   if (!view) return {};
   const bool changed = psi_pid && psi_.feed(*view, s.index, cc_.check(*view));
   for (const Section& sec : psi_.last_sections())
     if (sec.table_id() == 0x02) pmt_seen_.push_back({sec.first_packet_index, pid, sec.table_id_extension()});
   if (probed_ && changed) SIGNTS_RETURN_IF_ERROR(on_pmt_change());
-  if (probed_ && pid == pcr_pid_)
-    if (auto pcr = view->pcr()) clock_.add(s.index, pcr->ticks, view->discontinuity_indicator());
+  if (probed_) feed_clock(clock_, s, clock_src_, last_stamp_);
   if (!probed_ && view->pcr()) ++pcrs_seen_[pid];
   if (!probed_ && view->pusi() && view->scrambling() != 0) scrambled_[pid] = true;
   if (!probed_ && view->pusi() && !first_pts_.count(pid) && !view->transport_error() &&
@@ -188,7 +228,7 @@ std::optional<std::uint16_t> MuxEngine::choose_program(bool forced) const {
 
 // Frame 0 goes at the first video PTS. Without a readable video PTS (no
 // video, or video scrambled at TS level) the first audio PTS, then any.
-std::optional<std::int64_t> MuxEngine::first_pts_of(const PmtTable& pmt, bool forced) const {
+std::optional<std::int64_t> MuxEngine::first_pts_of(const PmtTable& pmt, bool forced) {
   bool wait_video = false;
   std::optional<std::pair<std::uint64_t, std::int64_t>> kind_best[3];  // video, audio, any
   for (const PmtStream& es : pmt.streams) {
@@ -203,10 +243,14 @@ std::optional<std::int64_t> MuxEngine::first_pts_of(const PmtTable& pmt, bool fo
     if (k == StreamKind::Audio) keep_earliest(1);
     keep_earliest(2);
   }
-  if (kind_best[0]) return kind_best[0]->second;
-  if (wait_video && !forced) return std::nullopt;
-  if (kind_best[1]) return kind_best[1]->second;
-  if (kind_best[2]) return kind_best[2]->second;
+  const char* from[3] = {"video_pts", "audio_pts", "pts"};
+  for (int k = 0; k < 3; ++k) {
+    if (k == 1 && wait_video && !forced) return std::nullopt;
+    if (kind_best[k]) {
+      stats_.start_from = from[k];
+      return kind_best[k]->second;
+    }
+  }
   return std::nullopt;
 }
 
@@ -243,37 +287,129 @@ Result<bool> MuxEngine::try_probe(bool forced) {
     return Error(ErrorCode::NotFound, "no PMT of any programme in the PAT was found");
   }
   const PmtTable pmt = *psi_.pmt(*program);
-  if (pmt.pcr_pid == kNullPid)
-    return Error(ErrorCode::NoPcr, "programme " + std::to_string(*program) + " has no PCR (PCR_PID 0x1FFF)");
-  if (pcrs_seen_[pmt.pcr_pid] < 2) {
+  const auto clock = choose_clock(pmt, forced);
+  if (!clock) {
     if (!forced) return false;
-    return Error(ErrorCode::NoPcr, "fewer than two PCRs on PCR PID " + hex_pid(pmt.pcr_pid) +
-                                       " of programme " + std::to_string(*program) +
-                                       ": no clock to time the motion");
+    return Error(ErrorCode::NoPcr, "programme " + std::to_string(*program) +
+                                       ": no PID carries a PCR and no PES of the programme has a "
+                                       "readable PTS or DTS: no clock to time the motion");
   }
   std::optional<std::int64_t> start =
       cfg_.start ? std::optional<std::int64_t>(cfg_.start->wire_value()) : first_pts_of(pmt, forced);
-  if (!start) {
-    if (!forced) return false;
-    return Error(ErrorCode::Timing, "no PES with a PTS in programme " + std::to_string(*program) +
-                                        ": give the start PTS (--start)");
+  if (!start && !forced) return false;
+  // Scanning the window is costly: check the clock again only when it has more stamps.
+  const std::size_t stamps = clock->from_pts ? pts_log_[clock->pid].size() : pcrs_seen_[clock->pid];
+  if (forced || clock_checked_ != std::pair<std::uint16_t, std::size_t>{clock->pid, stamps}) {
+    clock_checked_ = {clock->pid, stamps};
+    auto usable = check_clock(pmt, *clock);
+    clock_ok_ = usable.ok();
+    if (!usable && forced) return usable.error();
   }
-  if (!cfg_.start && !forced) {  // wait until a frame the motion can reach is in view
+  if (!clock_ok_) return false;
+  clock_src_ = *clock;
+  program_ = *program;
+  start_from_pcr_ = !start.has_value();
+  if (start && !cfg_.start && !forced) {  // wait until a frame the motion can reach is in view
     std::size_t logged = 0;
     for (const auto& [pid, log] : pts_log_) logged += log.size();
     if (logged == pts_checked_) return false;
     pts_checked_ = logged;
-    program_ = *program;
-    if (!reachable_start(window_clock(pmt.pcr_pid), *start, false)) return false;
+    if (!reachable_start(window_clock(*clock), *start, false)) return false;
   }
   SIGNTS_RETURN_IF_ERROR(finish_probe(pmt, start));
   return true;
 }
 
+// The clock: the PMT's PCR_PID when it carries PCRs; else the PID with most
+// PCRs, the programme's own first; without any PCR, the PTS/DTS of the
+// programme's ES with most PES starts. nullopt: not decided yet (or, with
+// `forced`, no clock at all).
+std::optional<ClockChoice> MuxEngine::choose_clock(const PmtTable& pmt, bool forced) const {
+  const bool declared = pmt.pcr_pid != kNullPid;
+  if (declared && pcrs_seen_[pmt.pcr_pid] >= 2) return ClockChoice{false, pmt.pcr_pid};
+  auto most = [&](auto&& pids) {
+    std::uint16_t best = kNullPid;
+    for (const std::uint16_t pid : pids)
+      if (pid != kNullPid && pcrs_seen_[pid] >= 2 && (best == kNullPid || pcrs_seen_[pid] > pcrs_seen_[best]))
+        best = pid;
+    return best;
+  };
+  std::vector<std::uint16_t> own, all;
+  for (const PmtStream& es : pmt.streams) own.push_back(es.pid);
+  for (std::uint16_t pid = 0; pid < kNullPid; ++pid) all.push_back(pid);
+  for (const std::uint16_t best : {most(own), most(all)})
+    if (best != kNullPid && (forced || pcrs_seen_[best] >= kPcrsElsewhere)) return ClockChoice{false, best};
+  if (!forced) return std::nullopt;
+  std::uint16_t best = kNullPid;
+  for (const PmtStream& es : pmt.streams) {
+    auto it = pts_log_.find(es.pid);
+    if (it != pts_log_.end() && it->second.size() >= 2 &&
+        (best == kNullPid || it->second.size() > pts_log_.at(best).size()))
+      best = es.pid;
+  }
+  if (best == kNullPid) return std::nullopt;
+  return ClockChoice{true, best};
+}
+
+// The chosen clock must give a time to the first packet (two increasing stamps).
+Result<void> MuxEngine::check_clock(const PmtTable& pmt, const ClockChoice& c) const {
+  if (window_clock(c).time_of(window_.front().index, true)) return {};
+  std::uint64_t at = window_.back().index, byte = window_.back().byte_offset;
+  for (const Slot& s : window_)
+    if (s.pid() == c.pid) {
+      at = s.index;
+      byte = s.byte_offset;
+      break;
+    }
+  return Error(ErrorCode::NoPcr,
+               std::string(c.from_pts ? "the PTS/DTS" : "the PCRs") + " of PID " + hex_pid(c.pid) +
+                   " (programme " + std::to_string(pmt.program_number) +
+                   ") never increase (fewer than two distinct values): no clock to time the motion",
+               core::Location::at_packet(at, byte));
+}
+
+void MuxEngine::note_clock(const PmtTable& pmt, const ClockChoice& c) {
+  const std::string prog = "programme " + std::to_string(pmt.program_number);
+  if (c.from_pts) {
+    stats_.clock = "pts";
+    stats_.warnings.push_back(
+        "no PID of the input carries a PCR: the motion is timed on the PTS/DTS of PID " + hex_pid(c.pid) +
+        " (clock = DTS - 0.5 s); the output has no PCR either");
+    return;
+  }
+  if (c.pid == pmt.pcr_pid) return;
+  stats_.clock = "pcr_other_pid";
+  stats_.warnings.push_back(prog + ": " +
+                            (pmt.pcr_pid == kNullPid
+                                 ? std::string("PCR_PID is 0x1FFF (none)")
+                                 : "PCR_PID " + hex_pid(pmt.pcr_pid) + " carries no PCR") +
+                            "; the motion is timed on the PCRs of PID " + hex_pid(c.pid) +
+                            (pmt.find_stream(c.pid) ? "" : " (not a PID of the programme)"));
+}
+
+// Continuous time at which the first new PMT can be out (the PMT after the
+// first PAT in the window).
+std::optional<std::int64_t> MuxEngine::ready_time(const PcrClock& clock) const {
+  std::optional<std::uint64_t> pat_at, pmt_at;
+  const auto pmt_pid = psi_.pmt_pid(program_);
+  for (const Slot& s : window_) {
+    const bool pusi = (s.packet()[1] & 0x40) != 0;
+    if (!pat_at && s.pid() == kPatPid && pusi) pat_at = s.index;
+    if (pat_at && pmt_pid && s.pid() == *pmt_pid && pusi) {
+      pmt_at = s.index;
+      break;
+    }
+  }
+  const auto t = clock.time_of(pmt_at.value_or(window_.front().index), true);
+  if (!t) return std::nullopt;
+  return t->ticks;
+}
+
 Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int64_t> start_wire) {
   program_ = pmt.program_number;
   pmt_pid_ = *psi_.pmt_pid(program_);
-  pcr_pid_ = pmt.pcr_pid;
+  pcr_pid_ = clock_src_.pid;
+  note_clock(pmt, clock_src_);
   for (const PmtSeen& p : pmt_seen_)
     if (p.pid == pmt_pid_ && p.program != program_)
       return Error(ErrorCode::Unsupported,
@@ -284,17 +420,26 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   pmt_ = std::make_unique<PmtRewriter>(pmt_pid_);
   last_input_pmt_ = pmt;
   SIGNTS_RETURN_IF_ERROR(pmt_->set_input(pmt, es_));
-  for (const Slot& s : window_)
-    if (s.pid() == pcr_pid_)
-      if (auto v = PacketView::parse(s.packet()); v && v->pcr())
-        clock_.add(s.index, v->pcr()->ticks, v->discontinuity_indicator());
+  for (const Slot& s : window_) feed_clock(clock_, s, clock_src_, last_stamp_);
+  const auto t0 = clock_.time_of(window_.front().index, true);
+  if (!t0)  // check_clock() passed, so this is a bug; still no crash on odd input
+    return Error(ErrorCode::NoPcr, "no clock for the first packet",
+                 core::Location::at_packet(window_.front().index, window_.front().byte_offset));
   std::int64_t start = 0;
   if (cfg_.start) {
-    const auto t0 = clock_.time_of(window_.front().index, true);
     start = clock_.continuous_pts(*start_wire, t0->ticks, t0->offset);
+  } else if (start_from_pcr_) {
+    const std::int64_t ready = ready_time(clock_).value_or(t0->ticks) + cfg_lead() + kReachExtra;
+    start = std::max(clock_.first_ticks() + kNoPtsStartDelay, ready);
+    start_wire = wrap_mod(start - t0->offset, kPcrWrap) / kPcrPerPts;
+    stats_.start_from = "pcr";
+    stats_.warnings.push_back("programme " + std::to_string(program_) +
+                              ": no readable PTS (scrambled or no PES): frame 0 is placed on the PCR "
+                              "timeline, 1 s after the first PCR (PTS " +
+                              std::to_string(*start_wire) + "); give --start to choose");
   } else {
-    start = *reachable_start(clock_, *start_wire, true);
-    const auto t0 = clock_.time_of(window_.front().index, true);
+    const auto reach = reachable_start(clock_, *start_wire, true);
+    start = reach ? *reach : clock_.continuous_pts(*start_wire, t0->ticks, t0->offset);
     start_wire = wrap_mod(start - t0->offset, kPcrWrap) / kPcrPerPts;
   }
   const bool insert = cfg_.mode == MuxMode::Insert;
@@ -302,8 +447,8 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   const double late = cfg_.late_guard_s.value_or(insert ? 0.1 : 0.001);
   sched_ = std::make_unique<MotionScheduler>(
       std::move(units_), detail::SchedulerConfig{pid_, start, static_cast<std::int64_t>(early * kPcrHz),
-                                                 static_cast<std::int64_t>(late * kPcrHz), insert,
-                                                 static_cast<std::int64_t>(cfg_.target_lead_s * kPcrHz)});
+                                                 static_cast<std::int64_t>(late * kPcrHz), insert, cfg_lead(),
+                                                 cfg_.skip_late_start});
   stats_.program = program_;
   stats_.pid = pid_;
   stats_.pmt_pid = pmt_pid_;
@@ -325,17 +470,7 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
 // no such frame in the window yet (with `forced`: the first frame then).
 std::optional<std::int64_t> MuxEngine::reachable_start(const PcrClock& clock, std::int64_t first_wire,
                                                        bool forced) const {
-  std::optional<std::uint64_t> pat_at, pmt_at;
-  const auto pmt_pid = psi_.pmt_pid(program_);
-  for (const Slot& s : window_) {
-    const bool pusi = (s.packet()[1] & 0x40) != 0;
-    if (!pat_at && s.pid() == kPatPid && pusi) pat_at = s.index;
-    if (pat_at && pmt_pid && s.pid() == *pmt_pid && pusi) {
-      pmt_at = s.index;
-      break;
-    }
-  }
-  const auto t_ready = clock.time_of(pmt_at.value_or(window_.front().index), true);
+  const auto t_ready = ready_time(clock);
   if (!t_ready) return std::nullopt;
   std::optional<std::int64_t> first;
   for (const auto& [pid, log] : pts_log_) {
@@ -345,18 +480,16 @@ std::optional<std::int64_t> MuxEngine::reachable_start(const PcrClock& clock, st
       if (!t) continue;
       const std::int64_t cont = clock.continuous_pts(wire, t->ticks, t->offset);
       if (!first) first = cont;
-      if (cont >= t_ready->ticks + kReachMargin) return cont;
+      if (cont >= *t_ready + cfg_lead() + kReachExtra) return cont;
     }
   }
   return forced ? first : std::nullopt;
 }
 
-PcrClock MuxEngine::window_clock(std::uint16_t pcr_pid) const {
+PcrClock MuxEngine::window_clock(const ClockChoice& src) const {
   PcrClock c;
-  for (const Slot& s : window_)
-    if (s.pid() == pcr_pid)
-      if (auto v = PacketView::parse(s.packet()); v && v->pcr())
-        c.add(s.index, v->pcr()->ticks, v->discontinuity_indicator());
+  std::optional<std::int64_t> last;
+  for (const Slot& s : window_) feed_clock(c, s, src, last);
   return c;
 }
 
@@ -422,9 +555,12 @@ Result<MuxStats> MuxEngine::run() {
       SIGNTS_ASSIGN_OR_RETURN(const bool got, read_one());
       if (got && !probed_) SIGNTS_RETURN_IF_ERROR(try_probe(false));
       if (got && probed_) {
-        while (!window_.empty()) {  // emit whatever has a known time
+        // Emit whatever has a known time, holding back the last second so
+        // that the end of the input is known a second before it is written.
+        while (!window_.empty()) {
           const auto t = clock_.time_of(window_.front().index, false);
-          if (!t) break;
+          if (!t || (clock_.last_ticks() - t->ticks < kEndLookahead && window_.size() < kMaxLookahead / 2))
+            break;
           SIGNTS_RETURN_IF_ERROR(emit_front(*t));
         }
         clock_.forget_before(window_.empty() ? 0 : window_.front().index);
@@ -437,6 +573,10 @@ Result<MuxStats> MuxEngine::run() {
       (void)ok;
     }
     if (window_.empty()) break;
+    if (!end_known_) {  // the input ends: units due after its end may go early
+      end_known_ = true;
+      if (const auto end = clock_.time_of(window_.back().index, true)) sched_->set_end(end->ticks);
+    }
     const auto t = clock_.time_of(window_.front().index, true);
     if (!t)
       return Error(ErrorCode::NoPcr,
@@ -449,6 +589,7 @@ Result<MuxStats> MuxEngine::run() {
   stats_.motion_packets = s.motion_packets;
   stats_.pes_count = s.pes_count;
   stats_.units_left = s.units_left;
+  stats_.units_skipped = s.units_skipped;
   stats_.first_pts = s.first_pts;
   stats_.last_pts = s.last_pts;
   stats_.min_margin_s = s.min_margin_s;

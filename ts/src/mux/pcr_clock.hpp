@@ -29,6 +29,10 @@ class PcrClock {
   /// Drops anchors no longer needed for packets at or after `index`.
   void forget_before(std::uint64_t index);
   std::size_t anchors() const { return anchors_.size(); }
+  /// Continuous time of the oldest anchor kept (0 when there is none).
+  std::int64_t first_ticks() const { return anchors_.empty() ? 0 : anchors_.front().ticks; }
+  /// Continuous time of the newest anchor (0 when there is none).
+  std::int64_t last_ticks() const { return anchors_.empty() ? 0 : anchors_.back().ticks; }
   std::uint64_t discontinuities() const { return breaks_; }
   /// Continuous time for a wire PTS seen near the first anchor (PTS and PCR closer than 2^32 ticks).
   std::int64_t continuous_pts(std::int64_t pts_wire_90k, std::int64_t near_ticks, std::int64_t offset) const;

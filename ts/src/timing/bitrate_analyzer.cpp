@@ -2,6 +2,7 @@
 // BitrateAnalyzer: see the READ ME FIRST block in signts/ts/bitrate.hpp.
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <deque>
 
 #include "signts/ts/bitrate.hpp"
@@ -12,6 +13,8 @@ namespace {
 constexpr std::size_t kPrerollLimit = std::size_t{1} << 20;
 constexpr std::uint64_t kPatSectionsBeforeDecision = 5;  // PSI has repeated a few times by then
 constexpr double kBitsPerPacket = 188.0 * 8.0;
+constexpr std::int64_t kPcrRepetition = kPcrHz / 10;   // TR 101 290 2.3a: a PCR at least every 100 ms
+constexpr std::int64_t kSparseGapLimit = 10 * kPcrHz;  // sparse PCRs: steps up to 10 s may be interpolated
 
 double rate(std::uint64_t packets, std::int64_t ticks) {
   return ticks <= 0 ? 0.0
@@ -66,6 +69,11 @@ struct BitrateAnalyzer::Impl {
   std::uint64_t cur_first = 0;
   std::int64_t timeline = 0;  // timed ticks so far
   std::uint64_t pcr_count = 0, breaks = 0, wraps = 0, segments = 0, windows = 0;
+  std::uint64_t cur_total = 0;        // packets since the last reference PCR
+  std::uint64_t last_iv_packets = 0;  // of the last timed interval (0: none yet)
+  std::int64_t last_iv_ticks = 0;
+  std::uint64_t intervals = 0, sparse_intervals = 0;  // timed; over 100 ms
+  std::int64_t max_interval = 0;
 
   std::deque<Interval> win;
   std::int64_t win_ticks = 0;
@@ -172,6 +180,7 @@ void BitrateAnalyzer::Impl::decide(std::optional<std::uint16_t> pid, std::string
 void BitrateAnalyzer::Impl::timing(const PreRecord& r) {
   if (ref && r.pid == *ref && r.has_pcr) on_reference_pcr(r);
   if (!have_pcr) return;  // before the first reference PCR: untimed
+  ++cur_total;
   if (cur[r.pid]++ == 0) touched.push_back(r.pid);
 }
 
@@ -179,7 +188,16 @@ void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
   ++pcr_count;
   const std::int64_t unwrapped = unwrap.unwrap(r.pcr_wire);
   const std::int64_t delta = unwrapped - last_pcr;
-  const bool jump = delta <= 0 || static_cast<double>(delta) > cfg.max_pcr_gap_s * kPcrHz;
+  // A step over max_pcr_gap_s is a jump, unless the PCRs are merely sparse:
+  // up to 10 s, at a packet rate within 2x of the interval before (or the first).
+  bool jump = delta <= 0 || static_cast<double>(delta) > cfg.max_pcr_gap_s * kPcrHz;
+  if (jump && delta > 0 && delta <= kSparseGapLimit && have_pcr && !r.discontinuity) {
+    const double rate_now = static_cast<double>(cur_total) / static_cast<double>(delta);
+    const double rate_before =
+        last_iv_packets == 0 ? rate_now
+                             : static_cast<double>(last_iv_packets) / static_cast<double>(last_iv_ticks);
+    jump = !(rate_now > 0 && rate_now <= 2 * rate_before && rate_before <= 2 * rate_now);
+  }
   if (!have_pcr) {
     have_pcr = true;
     ++segments;
@@ -189,11 +207,19 @@ void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
     last_pcr = unwrap.unwrap(r.pcr_wire);
     last_wire = r.pcr_wire;
     cur_first = r.index;
+    cur_total = 0;
+    last_iv_packets = 0;
     return;
   } else {
     if (r.pcr_wire < last_wire) ++wraps;  // small forward step across 2^33 x 300
+    ++intervals;
+    sparse_intervals += delta > kPcrRepetition;
+    max_interval = std::max(max_interval, delta);
+    last_iv_packets = cur_total;
+    last_iv_ticks = delta;
     close_interval(delta);
   }
+  cur_total = 0;
   last_pcr = unwrapped;
   last_wire = r.pcr_wire;
   cur_first = r.index;
@@ -307,6 +333,18 @@ BitrateReport BitrateAnalyzer::Impl::build() {
   rep.pcr_wraps = wraps;
   rep.segments = segments;
   rep.windows = windows;
+  rep.pcr_intervals = intervals;
+  rep.pcr_intervals_over_100ms = sparse_intervals;
+  rep.pcr_interval_max_s = static_cast<double>(max_interval) / kPcrHz;
+  if (sparse_intervals > 0) {
+    char b[240];
+    std::snprintf(b, sizeof b,
+                  "PCR repetition: %llu of %llu PCR intervals on PID 0x%04X are over 100 ms (longest %.3f s; "
+                  "TR 101 290 2.3a); rates are interpolated between the PCRs",
+                  static_cast<unsigned long long>(sparse_intervals),
+                  static_cast<unsigned long long>(intervals), ref.value_or(kNullPid), rep.pcr_interval_max_s);
+    rep.warnings.emplace_back(b);
+  }
   std::uint64_t timed_total = 0;
   for (std::uint16_t pid : seen) timed_total += acc[pid].timed;
   if (timeline > 0) {

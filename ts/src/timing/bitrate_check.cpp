@@ -6,6 +6,7 @@
 #include <deque>
 #include <string>
 
+#include "../mux/pacing.hpp"
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/pes.hpp"
 
@@ -109,35 +110,59 @@ std::vector<Violation> check(const BitrateReport& report, const Limits& limits) 
 Result<MotionCost> predict_motion_cost(std::span<const std::size_t> sizes, double fps) {
   if (!(fps > 0) || sizes.empty())
     return Error(ErrorCode::InvalidArgument, "motion cost needs a positive frame rate and at least one unit");
-  MotionCost c;
-  c.fps = fps;
-  c.units = sizes.size();
-  std::uint64_t payload = 0, packets = 0;
-  std::deque<std::size_t> window;  // packets of the last ceil(fps) units: a 1 s sliding window
-  const auto per_window = static_cast<std::size_t>(std::max(1.0, std::round(fps)));
-  std::uint64_t in_window = 0, peak = 0;
-  for (const std::size_t n : sizes) {
-    if (n > kMaxPesPayloadWithPts)
-      return Error(ErrorCode::InvalidArgument, "a unit of " + std::to_string(n) + " bytes exceeds one PES");
-    const std::size_t k = pes_packet_count(n);
-    payload += n;
-    packets += k;
-    window.push_back(k);
-    in_window += k;
-    if (window.size() > per_window) {
-      in_window -= window.front();
-      window.pop_front();
+  std::vector<UnitCost> units;
+  units.reserve(sizes.size());
+  for (std::size_t i = 0; i < sizes.size(); ++i)
+    units.push_back({sizes[i], std::llround(static_cast<double>(i) * kPtsHz / fps)});
+  return predict_motion_cost(units);
+}
+
+// The packets' ideal times under the mux's pacing (pacing.hpp), then the most
+// packets in any half-open 1 s window of them.
+Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units) {
+  if (units.empty()) return Error(ErrorCode::InvalidArgument, "motion cost needs at least one unit");
+  std::vector<std::int64_t> times;
+  std::uint64_t payload = 0;
+  std::optional<std::int64_t> prev;
+  std::int64_t first_span = 0;
+  for (std::size_t i = 0; i < units.size();) {
+    const std::int64_t off = units[i].pts_offset_90k;
+    std::size_t end = i, packets = 0;
+    for (; end < units.size() && units[end].pts_offset_90k == off; ++end) {
+      if (units[end].size > kMaxPesPayloadWithPts)
+        return Error(ErrorCode::InvalidArgument,
+                     "a unit of " + std::to_string(units[end].size) + " bytes exceeds one PES");
+      payload += units[end].size;
+      packets += pes_packet_count(units[end].size);
     }
-    peak = std::max(peak, in_window);
+    if (end < units.size() && units[end].pts_offset_90k < off)
+      return Error(ErrorCode::InvalidArgument, "motion units go back in time (PTS order)");
+    const std::int64_t pts = off * kPcrPerPts;
+    std::optional<std::int64_t> next;
+    if (end < units.size()) next = units[end].pts_offset_90k * kPcrPerPts;
+    const std::int64_t span = detail::pace_span(prev, next, pts);
+    if (!prev) first_span = span;
+    for (std::size_t j = 0; j < packets; ++j) times.push_back(detail::pace_time(pts, span, j, packets));
+    prev = pts;
+    i = end;
   }
-  const double seconds = static_cast<double>(sizes.size()) / fps;
+  std::size_t peak = 0;
+  for (std::size_t a = 0, b = 0; a < times.size(); ++a) {
+    while (b < times.size() && times[b] < times[a] + kPcrHz) ++b;
+    peak = std::max(peak, b - a);
+  }
+  MotionCost c;
+  const double seconds =
+      static_cast<double>((units.back().pts_offset_90k - units.front().pts_offset_90k) * kPcrPerPts +
+                          first_span) /
+      kPcrHz;
+  c.units = units.size();
+  c.fps = static_cast<double>(units.size()) / seconds;
   c.payload_bps = static_cast<double>(payload) * 8 / seconds;
-  c.pes_bps = static_cast<double>(payload + 14 * sizes.size()) * 8 / seconds;
-  c.ts_bps = static_cast<double>(packets) * 1504 / seconds;
-  c.packets_per_s = static_cast<double>(packets) / seconds;
-  c.peak_ts_bps = sizes.size() >= per_window
-                      ? static_cast<double>(peak) * 1504 * fps / static_cast<double>(per_window)
-                      : c.ts_bps;
+  c.pes_bps = static_cast<double>(payload + 14 * units.size()) * 8 / seconds;
+  c.ts_bps = static_cast<double>(times.size()) * 1504 / seconds;
+  c.packets_per_s = static_cast<double>(times.size()) / seconds;
+  c.peak_ts_bps = static_cast<double>(peak) * 1504;
   return c;
 }
 

@@ -7,8 +7,9 @@
 // READ ME FIRST: time comes only from the reference PCR PID. Between two
 // consecutive reference PCRs the packets are spread evenly (the T-STD model of
 // a constant rate between PCRs), so the rate of an interval is exact:
-// packets x 1504 bit / (PCR delta / 27 MHz). A PCR delta <= 0 or > max_pcr_gap,
-// or a discontinuity_indicator, ends a segment; the packets around the break
+// packets x 1504 bit / (PCR delta / 27 MHz). A PCR delta <= 0 or > max_pcr_gap
+// (unless the PCRs are only sparse: a step up to 10 s at a packet rate within
+// 2x of the interval before), or a discontinuity_indicator, ends a segment; the packets around the break
 // are counted but take no part in any rate. Without any usable PCR there is no
 // time base: the report says so (TimeBase::None) and holds no rate, unless an
 // assumed constant TS rate is given (TimeBase::AssumedRate, labelled as such).
@@ -95,8 +96,12 @@ struct BitrateReport {
   std::uint64_t pcr_wraps = 0;            ///< 2^33 base wrap-arounds crossed
   std::uint64_t segments = 0;
   double window_s = 1;
-  std::uint64_t windows = 0;   ///< sliding windows evaluated (0: stream shorter than one)
-  std::vector<PidStats> pids;  ///< sorted by PID
+  std::uint64_t windows = 0;                   ///< sliding windows evaluated (0: stream shorter than one)
+  std::uint64_t pcr_intervals = 0;             ///< timed intervals between reference PCRs
+  std::uint64_t pcr_intervals_over_100ms = 0;  ///< TR 101 290 2.3a PCR_repetition_error
+  double pcr_interval_max_s = 0;
+  std::vector<std::string> warnings;  ///< stream problems worth a line (PCR repetition)
+  std::vector<PidStats> pids;         ///< sorted by PID
   ReaderStats reader;
   const PidStats* find(std::uint16_t pid) const;
 };
@@ -160,8 +165,18 @@ struct MotionCost {
   double peak_ts_bps = 0;  ///< highest 1 s sliding window of TS packets
   double packets_per_s = 0;
 };
-/// Cost of one PES per access unit, unit i presented at i / fps.
-/// Errors: InvalidArgument (fps <= 0, no units, a unit over one PES).
+/// One unit as carried: its size (one PES) and its PTS offset from frame 0.
+struct UnitCost {
+  std::size_t size = 0;
+  std::int64_t pts_offset_90k = 0;
+};
+/// Cost of one PES per unit, paced as `signts mux` sends them (the units that
+/// share a PTS spread evenly over the time before it, docs/format/ts-carriage.md
+/// §5): peak_ts_bps is the most packets in any 1 s of that schedule, x 1504 bit.
+/// `fps` in the result is units per second. Errors: InvalidArgument (no units,
+/// a unit over one PES, PTS going back).
+Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units);
+/// The same with unit i presented at i / fps. Errors: also fps <= 0.
 Result<MotionCost> predict_motion_cost(std::span<const std::size_t> unit_sizes, double fps);
 
 }  // namespace signts::ts

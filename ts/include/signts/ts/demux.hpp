@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // The motion demux: finds our PID through the PMT's registration descriptor
-// ('SGNT') or takes a given PID, and yields each PES payload with its PTS.
+// ('SGNT'), or by its content when a remux dropped the descriptor (a PES whose
+// payload starts with a stream header unit: type 1, length, 'SGNT'), or takes
+// a given PID, and yields each PES payload with its PTS (a PES without PTS,
+// as an FFmpeg remux leaves them, is yielded with has_pts = false).
 // Starts anywhere, survives CC errors and lost packets (damaged PES are
 // counted and dropped, the next PUSI resynchronises) and unwraps PTS across
 // the 2^33 wrap. Constant memory: one PES in flight.
@@ -9,6 +12,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "signts/ts/packet_reader.hpp"
@@ -23,7 +27,8 @@ struct DemuxConfig {
 /// One access unit as carried, with its PTS unwrapped (may exceed 2^33).
 struct DemuxedUnit {
   std::vector<std::uint8_t> payload;
-  Pts90k pts;
+  Pts90k pts;           ///< without a PTS in the PES: the last PTS seen (0 before any)
+  bool has_pts = true;  ///< false: the PES had no PTS; the receiver rebuilds the time
   std::uint64_t first_packet_index = 0;
   std::uint64_t last_packet_index = 0;
 };
@@ -38,12 +43,19 @@ struct DemuxStats {
   std::uint64_t cc_errors = 0;
   std::uint64_t transport_errors = 0;
   std::uint64_t scrambled = 0;
-  std::uint64_t missing_pts = 0;      ///< PES without PTS (dropped)
+  std::uint64_t missing_pts = 0;  ///< PES without PTS (yielded with has_pts = false)
+  /// How the PID was found: "registration", "content" (no descriptor: by the
+  /// stream header at the start of a PES), "given".
+  std::string found_by;
   std::uint64_t other_stream_id = 0;  ///< PES whose stream_id is not 0xBD (kept)
   std::uint64_t pts_wraps = 0;
   std::optional<Pts90k> first_pts, last_pts;  ///< unwrapped
   ReaderStats reader;
 };
+
+/// True when a PES payload starts with a motion stream header unit
+/// (docs/format/stream.md: unit_type 1, unit_length, magic 'SGNT').
+bool starts_with_stream_header(std::span<const std::uint8_t> pes_payload);
 
 /// Packet-by-packet demuxer (push style).
 class MotionDemuxer {
@@ -68,7 +80,8 @@ class MotionDemuxer {
 using UnitSink = std::function<Result<void>(DemuxedUnit&&)>;
 
 /// Reads everything and hands each unit to `sink`. Errors: NotFound (no
-/// motion PID anywhere and none given), Io, and whatever the sink returns.
+/// motion PID anywhere, by descriptor or content, and none given), Io, and
+/// whatever the sink returns.
 Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, const UnitSink& sink);
 
 }  // namespace signts::ts

@@ -12,13 +12,18 @@
 //    is interpolated between the PCRs around it. A PCR discontinuity keeps
 //    the clock running (the new base is stitched on); PTS are then written on
 //    the new base.
+//  - The clock is the PCR_PID's; when that PID carries no PCR (or is 0x1FFF)
+//    the PCRs found on another PID; without any PCR, a timeline built from
+//    the PTS/DTS of one ES. Each fallback is reported in MuxStats::warnings.
 //  - Unit n has PTS = start + pts_offset_90k; start defaults to the first
-//    video PTS of the programme (else the first PTS of any of its PES).
+//    video PTS of the programme the motion can reach (else the first PTS of
+//    any of its PES; without a readable PTS, 1 s after the first PCR).
 //  - Each PES arrives whole within (PTS - 1 s, PTS] (13818-1 §2.4.2.6, the
-//    1 s T-STD rule), trimmed by small guards for the interpolation. A unit
-//    normally starts at PTS - target_lead_s (0.5 s); earlier when null packets
-//    are scarce. Packets are spread so the 512-byte transport buffer (leak
-//    2 Mbit/s) does not overflow, unless a deadline is near.
+//    1 s T-STD rule), trimmed by small guards for the interpolation. Packets
+//    are paced smoothly: the units that share a PTS are spread over the time
+//    before it, due by PTS - target_lead_s; earlier only when null packets
+//    are scarce. Leading units that can no longer be delivered in time are
+//    skipped up to the next random access unit (MuxStats::units_skipped).
 //  - ReplaceNulls (default) swaps null packets 1:1: the TS rate and every PCR
 //    stay valid. Insert adds packets between input packets: the PCR-implied
 //    rate between two PCRs rises by the inserted share (see the docs).
@@ -26,6 +31,7 @@
 #include <functional>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "signts/ts/packet_reader.hpp"
@@ -36,6 +42,9 @@ namespace signts::ts {
 struct MotionUnit {
   std::vector<std::uint8_t> payload;
   std::int64_t pts_offset_90k = 0;
+  /// A receiver can start decoding here (a stream header). The motion never
+  /// starts on a unit without it when leading units are skipped.
+  bool random_access = true;
 };
 
 /// Pulls the next unit (in non-decreasing PTS order), or nullopt at the end.
@@ -61,9 +70,13 @@ struct MuxConfig {
   std::vector<std::uint16_t> reserved_pids;  ///< PIDs known to be in use (from an earlier scan)
   std::optional<double> early_guard_s;       ///< default 1 ms (replace) / 100 ms (insert)
   std::optional<double> late_guard_s;        ///< default 1 ms (replace) / 100 ms (insert)
-  /// A unit starts at PTS - target_lead_s when free slots are plenty (smooth
-  /// PID rate); earlier, down to PTS - 1 s, when they are scarce.
-  double target_lead_s = 0.5;
+  /// The packets of the units presented at PTS are due by PTS - target_lead_s
+  /// (smooth pacing); earlier, down to PTS - 1 s, only when null packets are scarce.
+  double target_lead_s = 0.25;
+  /// Leading units that can no longer be delivered in time (the first PMT
+  /// comes too late) are skipped up to the next random access unit and
+  /// counted; false (`--strict`): a Timing error instead.
+  bool skip_late_start = true;
   /// When the input ends before every unit is delivered: stop there and count
   /// the rest in MuxStats::units_left (a unit cut short leaves an incomplete
   /// PES that a demuxer drops) instead of failing with NoRoom.
@@ -82,10 +95,17 @@ struct MuxStats {
   std::uint64_t packets_out = 0;
   std::uint64_t motion_packets = 0;
   std::uint64_t nulls_replaced = 0;
-  std::uint64_t pmt_packets = 0;              ///< PMT packets written (in old slots, null slots or inserted)
-  std::uint64_t pmt_versions = 0;             ///< distinct new PMTs generated
-  std::uint64_t pes_count = 0;                ///< PES delivered whole
-  std::uint64_t units_left = 0;               ///< with truncate_at_end: units not (fully) delivered
+  std::uint64_t pmt_packets = 0;    ///< PMT packets written (in old slots, null slots or inserted)
+  std::uint64_t pmt_versions = 0;   ///< distinct new PMTs generated
+  std::uint64_t pes_count = 0;      ///< PES delivered whole
+  std::uint64_t units_left = 0;     ///< with truncate_at_end: units not (fully) delivered
+  std::uint64_t units_skipped = 0;  ///< leading units not sent (too late for the first PMT)
+  /// Where time comes from: "pcr_pid" (the PMT's PCR_PID), "pcr_other_pid"
+  /// (PCRs found on another PID), "pts" (no PCR anywhere: PTS/DTS of `pcr_pid`).
+  std::string clock = "pcr_pid";
+  /// Where frame 0 comes from: "given", "video_pts", "audio_pts", "pts", "pcr" (no readable PTS).
+  std::string start_from = "given";
+  std::vector<std::string> warnings;          ///< fallbacks taken, one line each (no file name)
   Pts90k start;                               ///< wire PTS of offset 0
   std::optional<Pts90k> first_pts, last_pts;  ///< wire values written
   double min_margin_s = 0;                    ///< smallest PTS - arrival of a PES's last packet

@@ -1,0 +1,206 @@
+// SPDX-License-Identifier: MIT
+// The fallbacks of mux and bitrate on imperfect real input, each on a file
+// made from samples/broadcast_cbr.ts: the first PMT late, scrambled services,
+// the PCR on another PID or missing, sparse PCRs, and the degenerate
+// 54-packet stream with two equal PCRs.
+#include <gtest/gtest.h>
+
+#include "mux_check.hpp"
+#include "signts/ts/bitrate.hpp"
+#include "ts_edit.hpp"
+
+using namespace signts::ts;
+using namespace signts::ts::test;
+
+namespace {
+constexpr std::uint16_t kPmtPid = 0x1000, kVideo = 0x100, kAudio = 0x101;
+
+// 25 fps units for 4 s; every 25th one (a stream header, as signts mux
+// sends them) is a random access unit and shares the PTS of the unit after it.
+std::vector<MotionUnit> rap_units(std::size_t frames = 100) {
+  std::vector<MotionUnit> out;
+  for (std::size_t f = 0; f < frames; ++f) {
+    const std::int64_t pts = static_cast<std::int64_t>(f) * 3600;
+    if (f % 25 == 0) out.push_back({std::vector<std::uint8_t>(400, 0x55), pts, true});
+    out.push_back({std::vector<std::uint8_t>(100 + f % 60, static_cast<std::uint8_t>(f)), pts, false});
+  }
+  return out;
+}
+
+MuxConfig replace_cfg() {
+  MuxConfig c;
+  c.truncate_at_end = true;
+  c.max_bitrate_bps = 100'000;
+  return c;
+}
+
+bool has_warning(const MuxStats& s, const std::string& part) {
+  for (const std::string& w : s.warnings)
+    if (w.find(part) != std::string::npos) return true;
+  return false;
+}
+
+#define NEED_SAMPLE(ts) \
+  if ((ts).empty()) GTEST_SKIP() << "samples/broadcast_cbr.ts missing"
+}  // namespace
+
+TEST(MuxFallback, TwoEqualPcrsGiveALocatedErrorNotACrash) {
+  // 54 packets: PAT, PMT, two packets with the same PCR on the PCR PID, nulls.
+  std::vector<std::uint8_t> ts;
+  std::uint8_t cc_pat = 0, cc_pmt = 0;
+  append(ts, section_packets(0, *generate_pat(synth_pat()), cc_pat)[0]);
+  append(ts, section_packets(0x1000, *generate_pmt(synth_pmt(false)), cc_pmt)[0]);
+  for (int k = 0; k < 2; ++k) {
+    PacketFields f{.pid = 0x100, .cc = static_cast<std::uint8_t>(k)};
+    f.pcr = Pcr27M{27'000'000};
+    std::size_t taken = 0;
+    append(ts, build_packet(f, std::vector<std::uint8_t>(170, 0), taken));
+  }
+  while (ts.size() < 54 * kPacketSize) append(ts, null_packet());
+  auto r = run_mux(ts, make_units(10, 25), replace_cfg());
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, signts::core::ErrorCode::NoPcr);
+  EXPECT_NE(r.error().message().find("packet 2"), std::string::npos) << r.error().message();
+  EXPECT_NE(r.error().message().find("PID 0x0100"), std::string::npos) << r.error().message();
+}
+
+TEST(MuxFallback, PcrPidNoneUsesThePcrsThatExistAndWarns) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  ASSERT_TRUE(rewrite_pmt(ts, kPmtPid, [](PmtTable& t) { t.pcr_pid = kNullPid; }));
+  const auto units = rap_units();
+  auto r = run_mux(ts, units, replace_cfg());
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->stats.pcr_pid, kVideo);
+  EXPECT_EQ(r->stats.clock, "pcr_other_pid");
+  EXPECT_TRUE(has_warning(r->stats, "PCR_PID is 0x1FFF"))
+      << (r->stats.warnings.empty() ? "" : r->stats.warnings[0]);
+  EXPECT_GT(r->stats.pes_count, 50u);
+  expect_round_trip(r->bytes, units, r->stats, "pcr none");
+  expect_untouched(ts, r->bytes, r->stats, false, "pcr none");
+  expect_arrival_window(r->bytes, r->stats, 0.0, "pcr none");
+}
+
+TEST(MuxFallback, PcrPidWithoutPcrsUsesAnotherPid) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  ASSERT_TRUE(rewrite_pmt(ts, kPmtPid, [](PmtTable& t) { t.pcr_pid = kAudio; }));
+  const auto units = rap_units();
+  auto r = run_mux(ts, units, replace_cfg());
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->stats.pcr_pid, kVideo);
+  EXPECT_TRUE(has_warning(r->stats, "PCR_PID 0x0101 carries no PCR"));
+  expect_round_trip(r->bytes, units, r->stats, "pcr moved");
+}
+
+TEST(MuxFallback, NoPcrAnywhereFallsBackToAPtsTimeline) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  strip_pcrs(ts, [](std::size_t, std::uint16_t) { return true; });
+  const auto units = rap_units();
+  auto r = run_mux(ts, units, replace_cfg());
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->stats.clock, "pts");
+  EXPECT_TRUE(has_warning(r->stats, "no PID of the input carries a PCR"));
+  EXPECT_GT(r->stats.pes_count, 50u);
+  expect_round_trip(r->bytes, units, r->stats, "no pcr");
+  expect_untouched(ts, r->bytes, r->stats, false, "no pcr");
+}
+
+TEST(MuxFallback, NoPcrAndNoPtsStopsNamingWhatIsMissing) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  strip_pcrs(ts, [](std::size_t, std::uint16_t) { return true; });
+  scramble(ts, {kVideo, kAudio});
+  auto r = run_mux(ts, rap_units(), replace_cfg());
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, signts::core::ErrorCode::NoPcr);
+  EXPECT_NE(r.error().message().find("no PID carries a PCR"), std::string::npos) << r.error().message();
+  EXPECT_NE(r.error().message().find("PTS or DTS"), std::string::npos);
+}
+
+TEST(MuxFallback, ScrambledServiceStartsOnThePcrTimeline) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  scramble(ts, {kVideo, kAudio});
+  const auto units = rap_units();
+  auto r = run_mux(ts, units, replace_cfg());
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->stats.start_from, "pcr");
+  EXPECT_TRUE(has_warning(r->stats, "no readable PTS"));
+  const std::int64_t pcr0 = *first_pcr(ts, kVideo) / 300;
+  EXPECT_GE(wrap_delta(pcr0, r->stats.start.ticks, kPtsWrap), 90'000);  // at least first PCR + 1 s
+  EXPECT_LE(wrap_delta(pcr0, r->stats.start.ticks, kPtsWrap), 90'000 + 45'000);
+  expect_round_trip(r->bytes, units, r->stats, "scrambled");
+  expect_arrival_window(r->bytes, r->stats, 0.0, "scrambled");
+  // --start still wins.
+  MuxConfig given = replace_cfg();
+  given.start = Pts90k{wrap_mod(pcr0 + 120'000, kPtsWrap)};
+  auto g = run_mux(ts, units, given);
+  ASSERT_TRUE(g) << g.error().message();
+  EXPECT_EQ(g->stats.start_from, "given");
+  EXPECT_EQ(g->stats.start.ticks, given.start->ticks);
+  EXPECT_FALSE(has_warning(g->stats, "no readable PTS"));
+}
+
+TEST(MuxFallback, LatePmtSkipsLeadingFramesToTheNextHeaderOrFailsWhenStrict) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  const std::int64_t video0 = *first_pts(ts, kVideo);
+  null_out(ts, kPmtPid, 1600);  // the first PMT comes about 2 s into the file
+  const auto units = rap_units();
+  MuxConfig cfg = replace_cfg();
+  cfg.start = Pts90k{video0};  // frame 0 with the first video frame
+  auto r = run_mux(ts, units, cfg);
+  ASSERT_TRUE(r) << r.error().message();
+  ASSERT_GT(r->stats.units_skipped, 0u);
+  ASSERT_LT(r->stats.units_skipped, units.size());
+  EXPECT_TRUE(units[r->stats.units_skipped].random_access) << "the motion starts at a stream header";
+  auto d = run_demux(r->bytes);
+  ASSERT_TRUE(d);
+  ASSERT_FALSE(d->units.empty());
+  EXPECT_EQ(d->units[0].payload, units[r->stats.units_skipped].payload);
+  EXPECT_EQ(wrap_mod(d->units[0].pts.ticks, kPtsWrap),
+            wrap_mod(video0 + units[r->stats.units_skipped].pts_offset_90k, kPtsWrap));
+  EXPECT_EQ(d->units.size() + r->stats.units_skipped + r->stats.units_left, units.size());
+  expect_arrival_window(r->bytes, r->stats, 0.0, "late pmt");
+  cfg.skip_late_start = false;  // --strict
+  auto strict = run_mux(ts, units, cfg);
+  ASSERT_FALSE(strict);
+  EXPECT_EQ(strict.error().code, signts::core::ErrorCode::Timing);
+}
+
+TEST(BitrateFallback, SparsePcrIsMeasuredByInterpolationWithAWarning) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  MemorySource s0(ts);
+  auto r0 = PacketReader::open(s0);
+  ASSERT_TRUE(r0);
+  auto clean = analyze_bitrate(*r0, {});
+  ASSERT_TRUE(clean);
+  EXPECT_TRUE(clean->warnings.empty());
+  // Keep one PCR every 2 s (the file runs at 1.2 Mbit/s: 1595 packets per 2 s).
+  std::size_t last_kept = 0;
+  bool first = true;
+  strip_pcrs(ts, [&](std::size_t i, std::uint16_t) {
+    if (first || i >= last_kept + 1595) {
+      first = false;
+      last_kept = i;
+      return false;
+    }
+    return true;
+  });
+  MemorySource s1(ts);
+  auto r1 = PacketReader::open(s1);
+  ASSERT_TRUE(r1);
+  auto sparse = analyze_bitrate(*r1, {});
+  ASSERT_TRUE(sparse);
+  ASSERT_EQ(sparse->time_base, TimeBase::Pcr);
+  EXPECT_GE(sparse->pcr_intervals, 1u);
+  EXPECT_EQ(sparse->pcr_intervals_over_100ms, sparse->pcr_intervals);
+  EXPECT_GT(sparse->pcr_interval_max_s, 1.9);
+  ASSERT_EQ(sparse->warnings.size(), 1u);
+  EXPECT_NE(sparse->warnings[0].find("PCR repetition"), std::string::npos);
+  EXPECT_NEAR(sparse->ts_bps, clean->ts_bps, clean->ts_bps * 0.01);
+  EXPECT_EQ(sparse->segments, 1u);
+}
