@@ -12,6 +12,8 @@ namespace {
 constexpr std::int64_t kMaxLead = kPcrHz;  // 1 s: §2.4.2.6 end-to-end delay for non-14496 data
 constexpr double kTbSize = 512;            // TB_n bytes
 constexpr double kTbLeakBytesPerTick = 2e6 / 8 / kPcrHz;  // our leak rate Rx: 2 Mbit/s
+constexpr std::int64_t kCapSpan = kPcrHz * 104 / 100;     // the cap holds over windows up to 1.04 s
+constexpr std::int64_t kCapGivesWay = kPcrHz * 3 / 20;    // 150 ms before a deadline
 
 std::string kbps(double bps) {
   char b[32];
@@ -113,13 +115,31 @@ bool MotionScheduler::tb_allows(std::int64_t t) const {
   return drained + kPacketSize <= kTbSize;
 }
 
+// No window of length L in [1 s, 1.04 s] (a bitrate analyser's 1 s window runs
+// to the end of a PCR interval) may hold more than cap / 1504 bit x L
+// packets: for each packet sent in the last 1.04 s, the packets from it to the
+// candidate at `t` must fit into max(1 s, their span) at the capped rate.
+bool MotionScheduler::cap_allows(std::int64_t t) {
+  if (cfg_.cap_bps <= 0) return true;
+  while (!sent_.empty() && sent_.front() <= t - kCapSpan) sent_.pop_front();
+  const double per_tick = cfg_.cap_bps / 1504 / kPcrHz;
+  std::size_t count = 1;  // the candidate
+  for (auto it = sent_.rbegin(); it != sent_.rend(); ++it) {
+    ++count;
+    const auto span = static_cast<double>(std::max<std::int64_t>(kPcrHz, t - *it));
+    if (static_cast<double>(count) > per_tick * span) return false;
+  }
+  return static_cast<double>(count) <= per_tick * kPcrHz;
+}
+
 bool MotionScheduler::room_is_plenty() const {
   std::size_t need = 0;
   for (const auto& [pts, n] : recent_units_) need += n;
-  return 2 * free_slots_.size() >= 3 * need;
+  return 2 * std::max(free_slots_.size(), free_ahead_) >= 3 * need;
 }
 
-void MotionScheduler::note_free_slot(std::int64_t t) {
+void MotionScheduler::note_free_slot(std::int64_t t, std::size_t ahead) {
+  free_ahead_ = ahead;
   free_slots_.push_back(t);
   while (free_slots_.front() <= t - kMaxLead) free_slots_.pop_front();
 }
@@ -129,11 +149,15 @@ Result<const Packet*> MotionScheduler::offer(std::int64_t t, std::int64_t offset
   if (!have) return static_cast<const Packet*>(nullptr);
   Current& c = *current_;
   if (t <= c.pts - kMaxLead + cfg_.early_guard) return static_cast<const Packet*>(nullptr);  // too early
-  // Not yet due: wait, unless room is scarce or the end of the input is in view
-  // (the last second then carries what the rules allow before the end).
-  if (t < due(c.next) && room_is_plenty() && !end_) return static_cast<const Packet*>(nullptr);
+  // Not yet due: wait, unless room is scarce or the group could not finish on
+  // its pacing before the end of the input (then it goes as early as allowed).
+  const bool past_end = end_ && due(group_.packets - 1 - c.group_first) > *end_ - cfg_.late_guard;
+  if (t < due(c.next) && room_is_plenty() && !past_end) return static_cast<const Packet*>(nullptr);
   const bool urgent = t >= c.pts - kMaxLead / 2;
   if (!urgent && !tb_allows(t)) return static_cast<const Packet*>(nullptr);
+  if (t < c.pts - cfg_.late_guard - kCapGivesWay && !cap_allows(t))
+    return static_cast<const Packet*>(nullptr);
+  sent_.push_back(t);
   if (c.packets.empty()) {  // packetise on first use, on the PTS base of this segment
     const Pts90k wire{wrap_mod(c.pts - offset, kPcrWrap) / kPcrPerPts};
     SIGNTS_RETURN_IF_ERROR(packetizer_.packetize(c.unit.payload, wire, c.packets));
@@ -186,10 +210,12 @@ std::string MotionScheduler::room_message(std::int64_t t) {
 
 Result<void> MotionScheduler::check_deadline(std::int64_t t, std::uint64_t index, bool pmt_out) {
   SIGNTS_ASSIGN_OR_RETURN(bool have, load());  // a unit is due even if no free slot asked for it
-  // Nothing sent yet: skip the groups that can no longer go out smoothly, up to
-  // a random access unit (a receiver decodes from a stream header on).
+  if (pmt_out && !pmt_out_at_) pmt_out_at_ = t;
+  // Nothing sent yet: skip the groups whose pacing would have to start before
+  // the first new PMT is out, up to a random access unit (a receiver decodes
+  // from a stream header on).
   while (have && cfg_.skip_late_start && stats_.motion_packets == 0 && current_->next == 0 &&
-         (!group_.random_access || (!pmt_out && t >= due(0)))) {
+         (!group_.random_access || (!pmt_out && t >= due(0)) || (pmt_out_at_ && due(0) < *pmt_out_at_))) {
     SIGNTS_RETURN_IF_ERROR(skip_group());
     SIGNTS_ASSIGN_OR_RETURN(have, load());
   }

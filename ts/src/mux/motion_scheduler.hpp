@@ -2,21 +2,27 @@
 #pragma once
 // Decides, slot by slot, whether a motion packet goes out now. Units are
 // sent in order; unit n may start once t > PTS - 1 s + early guard and must
-// be complete by PTS - late guard. Packets follow the smooth pacing of
-// pacing.hpp (each group of units that share a PTS spread over the time
-// before it); a packet behind its ideal time goes at the next free slot. Only
-// when free slots are scarce (less than 1.5 times what the last second of
-// motion needed) may a packet go ahead of its ideal time; so may every packet
-// in the last second of the input, so that what can still fit before its end
-// goes out. A transport-buffer model (512 bytes, leak 2 Mbit/s; 13818-1
-// §2.4.2.3 TB_n) spreads the packets unless the deadline is less than half
-// the window away.
-//
-// Before the first packet, a group that cannot be delivered smoothly any more
-// (its ideal start passed while the new PMT was not yet out) is skipped, and
-// so is every group up to the next random access unit (a stream header): the
-// motion starts with the first group a receiver can decode that can still be
-// delivered in time (SchedulerConfig::skip_late_start; off: a Timing error).
+// be complete by PTS - late guard.
+//  - Pacing: packets follow pacing.hpp (each group of units that share a PTS
+//    spread over the time before it); a packet behind its ideal time goes at
+//    the next free slot. A packet goes ahead of its ideal time only when free
+//    slots are scarce (in the last second and in the look-ahead of the next,
+//    fewer than 1.5 times what the last second of motion needed), or when its
+//    group could not finish on its pacing before the end of the input (known
+//    about 1 s ahead).
+//  - Cap: the announced maximum bitrate (the PMT's maximum_bitrate_descriptor)
+//    is kept: no window of 1 to 1.04 s holds more motion packets than it
+//    allows, as a packet that a stretch without nulls delayed would otherwise
+//    bunch with the ones after it. Within 150 ms of a deadline the cap gives way.
+//  - Buffer: a transport-buffer model (512 bytes, leak 2 Mbit/s; 13818-1
+//    §2.4.2.3 TB_n) spreads the packets unless the deadline is less than half
+//    the window away.
+//  - Start: before the first packet, a group that cannot be delivered smoothly
+//    (its pacing would start before the first new PMT is out) is skipped, and
+//    so is every group up to the next random access unit (a stream header):
+//    the motion starts with the first group a receiver can decode that can
+//    still be delivered in time (SchedulerConfig::skip_late_start; off: a
+//    Timing error).
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -36,6 +42,7 @@ struct SchedulerConfig {
   bool insert = false;           ///< free slots are packet boundaries, not nulls (wording of errors)
   std::int64_t lead = 0;         ///< a group's packets are due by PTS - lead
   bool skip_late_start = true;   ///< skip leading groups that can no longer be delivered in time
+  double cap_bps = 0;            ///< the announced maximum bitrate (0: none), kept over every 1 s
 };
 
 class MotionScheduler {
@@ -48,7 +55,9 @@ class MotionScheduler {
   Result<void> check_deadline(std::int64_t t, std::uint64_t packet_index, bool pmt_out);
   /// End of input: fails if units are left, unless `truncate` (then they are counted).
   Result<void> finish(std::int64_t t_end, bool truncate);
-  void note_free_slot(std::int64_t t);  // for the needed/available figures
+  /// A free slot at `t` (for the needed/available figures); `ahead`: free
+  /// slots known to follow within about a second (replace mode's look-ahead).
+  void note_free_slot(std::int64_t t, std::size_t ahead = 0);
   /// The input ends at `t` (known about 1 s ahead): packets may go ahead of their pacing.
   void set_end(std::int64_t t) { end_ = t; }
   bool done();
@@ -75,6 +84,7 @@ class MotionScheduler {
   Result<void> skip_group();
   std::int64_t due(std::size_t j) const;  // ideal time of packet j of the current group
   bool tb_allows(std::int64_t t) const;
+  bool cap_allows(std::int64_t t);
   bool room_is_plenty() const;
   std::string room_message(std::int64_t t);  // consumes units: only on the error path
   double seconds(std::int64_t ticks) const { return static_cast<double>(ticks - cfg_.start_ticks) / kPcrHz; }
@@ -88,8 +98,11 @@ class MotionScheduler {
   Group group_;
   std::size_t group_next_packet_ = 0;  // packets of the group loaded so far
   std::optional<std::int64_t> prev_group_pts_;
-  std::optional<std::int64_t> end_;  // time of the last input packet, once known
-  std::vector<Packet> finished_;  // packets of the unit just completed
+  std::optional<std::int64_t> end_;
+  std::optional<std::int64_t> pmt_out_at_;  // when the first new PMT was out
+  std::size_t free_ahead_ = 0;              // free slots in the next second, as last told
+  std::deque<std::int64_t> sent_;           // times of the motion packets of the last 1.1 s
+  std::vector<Packet> finished_;            // packets of the unit just completed
   bool exhausted_ = false;
   std::int64_t last_offset_90k_ = INT64_MIN;
   std::uint64_t unit_index_ = 0;  // index of the current unit

@@ -34,7 +34,8 @@ constexpr std::int64_t kReachExtra = detail::kPaceMaxSpan / 2;
 constexpr std::int64_t kPtsClockDelay = kPcrHz / 2;  // PTS timeline: clock = DTS (else PTS) - 0.5 s
 constexpr std::int64_t kNoPtsStartDelay = kPcrHz;    // no readable PTS: frame 0 at first PCR + 1 s
 constexpr std::uint32_t kPcrsElsewhere = 16;
-constexpr std::int64_t kEndLookahead = kPcrHz;  // packets held back to see the end of the input coming         // PCRs seen on another PID before we trust it
+constexpr std::int64_t kEndLookahead = kPcrHz;  // packets held back to see the end of the input coming //
+                                                // PCRs seen on another PID before we trust it
 
 std::string hex_pid(std::uint16_t pid) {
   char b[8];
@@ -135,7 +136,8 @@ class MuxEngine {
   bool start_from_pcr_ = false;             // no readable PTS: frame 0 on the PCR timeline
   std::pair<std::uint16_t, std::size_t> clock_checked_{kNullPid, 0};  // (PID, stamps) last checked
   bool clock_ok_ = false;
-  bool end_known_ = false;                                             // and its outcome
+  bool end_known_ = false;
+  std::size_t nulls_ahead_ = 0;  // null packets in the window (about the next second) // and its outcome
   std::unique_ptr<PmtRewriter> pmt_;
   std::unique_ptr<MotionScheduler> sched_;
   detail::MotionEs es_;
@@ -157,6 +159,7 @@ Result<bool> MuxEngine::read_one() {
   s.byte_offset = p->byte_offset;
   std::copy(p->record.begin(), p->record.end(), s.rec.begin());
   SIGNTS_RETURN_IF_ERROR(on_read(s));
+  nulls_ahead_ += s.pid() == kNullPid;
   window_.push_back(s);
   return true;
 }
@@ -448,7 +451,7 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   sched_ = std::make_unique<MotionScheduler>(
       std::move(units_), detail::SchedulerConfig{pid_, start, static_cast<std::int64_t>(early * kPcrHz),
                                                  static_cast<std::int64_t>(late * kPcrHz), insert, cfg_lead(),
-                                                 cfg_.skip_late_start});
+                                                 cfg_.skip_late_start, cfg_.max_bitrate_bps});
   stats_.program = program_;
   stats_.pid = pid_;
   stats_.pmt_pid = pmt_pid_;
@@ -507,6 +510,7 @@ Result<void> MuxEngine::emit_front(SlotTime t) {
     ~PopFront() { w.pop_front(); }
   } pop{window_};
   const Slot& s = window_.front();
+  nulls_ahead_ -= s.pid() == kNullPid;
   last_time_ = t.ticks;
   SIGNTS_RETURN_IF_ERROR(sched_->check_deadline(t.ticks, s.index, pmt_->first_out()));
   const std::uint16_t pid = s.pid();
@@ -534,7 +538,7 @@ Result<void> MuxEngine::emit_front(SlotTime t) {
     return write(s, nullptr);
   }
   if (pid != kNullPid) return write(s, nullptr);
-  sched_->note_free_slot(t.ticks);
+  sched_->note_free_slot(t.ticks, nulls_ahead_);
   if (pmt_->has_extra()) {
     const Packet p = pmt_->take_extra();
     ++stats_.pmt_packets;

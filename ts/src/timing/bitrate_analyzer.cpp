@@ -78,6 +78,7 @@ struct BitrateAnalyzer::Impl {
   std::deque<Interval> win;
   std::int64_t win_ticks = 0;
   std::array<std::uint64_t, kMaxPid + 1> win_counts{};
+  std::array<double, kMaxPid + 1> front_counts{};  // the cut interval's counts, during evaluate_window
   std::int64_t window_ticks = 0;
 
   Interval tumble;  // counts merged into a dense map on emit
@@ -90,7 +91,7 @@ struct BitrateAnalyzer::Impl {
   void close_interval(std::int64_t ticks);
   void segment_break();
   void push_window(Interval iv);
-  void evaluate_window();
+  void evaluate_window(const Interval& partial, double cut, double start_ticks, bool count_window);
   void add_tumble(const Interval& iv);
   void emit_tumble();
   void maybe_decide(bool force);
@@ -262,18 +263,35 @@ void BitrateAnalyzer::Impl::push_window(Interval iv) {
     for (const auto& [pid, n] : win.front().counts) win_counts[pid] -= n;
     win.pop_front();
   }
-  if (win_ticks >= window_ticks) evaluate_window();
+  if (win_ticks < window_ticks) return;
+  // The window ending at this PCR (it starts inside the first interval), and
+  // the one starting at the first PCR when it ends inside the last interval:
+  // the busiest 1 s of piecewise-even packets lies at one of these positions.
+  const Interval& front = win.front();
+  const Interval& back = win.back();
+  const std::int64_t excess = win_ticks - window_ticks;
+  evaluate_window(front,
+                  front.ticks > 0 ? static_cast<double>(excess) / static_cast<double>(front.ticks) : 0.0,
+                  static_cast<double>(front.start_ticks + excess), true);
+  if (win.size() > 1 && excess > 0 && excess < back.ticks)
+    evaluate_window(back, static_cast<double>(excess) / static_cast<double>(back.ticks),
+                    static_cast<double>(front.start_ticks), false);
 }
 
-void BitrateAnalyzer::Impl::evaluate_window() {
-  ++windows;
-  WindowRef w{static_cast<double>(win.front().start_ticks) / kPcrHz,
-              static_cast<double>(win.back().start_ticks + win.back().ticks) / kPcrHz,
+// The window is exactly window_s long: it ends with the last interval and
+// starts inside the first, whose packets count in proportion (they are spread
+// evenly between its PCRs, as everywhere else).
+void BitrateAnalyzer::Impl::evaluate_window(const Interval& partial, double cut, double start_ticks,
+                                            bool count_window) {
+  windows += count_window;
+  for (const auto& [pid, n] : partial.counts) front_counts[pid] = n;
+  WindowRef w{start_ticks / kPcrHz, (start_ticks + static_cast<double>(window_ticks)) / kPcrHz,
               win.front().first_packet, 0};
   for (std::uint16_t pid : seen) {
     PidAcc& a = acc[pid];
-    w.bps = rate(win_counts[pid], win_ticks);
-    ++a.windows;
+    const double in_window = std::max(0.0, static_cast<double>(win_counts[pid]) - cut * front_counts[pid]);
+    w.bps = in_window * kBitsPerPacket * kPcrHz / static_cast<double>(window_ticks);
+    a.windows += count_window;
     if (a.max_bps < 0 || w.bps < a.min_bps) a.min_bps = w.bps;
     if (w.bps > a.max_bps) {
       a.max_bps = w.bps;
@@ -286,6 +304,7 @@ void BitrateAnalyzer::Impl::evaluate_window() {
       if (!a.first_over) a.first_over = w;
     }
   }
+  for (const auto& [pid, n] : partial.counts) front_counts[pid] = 0;
 }
 
 void BitrateAnalyzer::Impl::add_tumble(const Interval& iv) {

@@ -117,6 +117,8 @@ Result<MotionCost> predict_motion_cost(std::span<const std::size_t> sizes, doubl
   return predict_motion_cost(units);
 }
 
+constexpr double kPeakHeadroom = 1.02;
+
 // The packets' ideal times under the mux's pacing (pacing.hpp), then the most
 // packets in any half-open 1 s window of them.
 Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units) {
@@ -162,7 +164,10 @@ Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units) {
   c.pes_bps = static_cast<double>(payload + 14 * units.size()) * 8 / seconds;
   c.ts_bps = static_cast<double>(times.size()) * 1504 / seconds;
   c.packets_per_s = static_cast<double>(times.size()) / seconds;
-  c.peak_ts_bps = static_cast<double>(peak) * 1504;
+  // With 2 % headroom (what lets the mux, which keeps this as its cap, catch
+  // up after a stretch without null packets), in the maximum_bitrate_
+  // descriptor's unit of 400 bit/s, rounded up.
+  c.peak_ts_bps = std::ceil(static_cast<double>(peak) * 1504 * kPeakHeadroom / 400) * 400;
   return c;
 }
 

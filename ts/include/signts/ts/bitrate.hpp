@@ -172,7 +172,9 @@ struct UnitCost {
 };
 /// Cost of one PES per unit, paced as `signts mux` sends them (the units that
 /// share a PTS spread evenly over the time before it, docs/format/ts-carriage.md
-/// §5): peak_ts_bps is the most packets in any 1 s of that schedule, x 1504 bit.
+/// §5): peak_ts_bps is the most packets in any 1 s of that schedule, x 1504 bit,
+/// plus 2 % (the catch-up room of the mux, which keeps it as a cap), rounded
+/// up to the maximum_bitrate_descriptor's unit of 400 bit/s.
 /// `fps` in the result is units per second. Errors: InvalidArgument (no units,
 /// a unit over one PES, PTS going back).
 Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units);
