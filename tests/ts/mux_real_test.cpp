@@ -36,8 +36,15 @@ Prepared prepare(const std::string& path) {
   auto reader = PacketReader::open(src);
   if (!reader) return p.skip = "not a TS: " + reader.error().detail, p;
   auto rep = analyze_bitrate(*reader, {});
-  if (!rep || rep->time_base != TimeBase::Pcr) return p.skip = "no usable PCR: no clock to time motion", p;
+  if (!rep) return p.skip = rep.error().message(), p;
   const double fps = 25;
+  if (rep->time_base != TimeBase::Pcr) {  // no PCR: mux times it on PTS/DTS; size unknown, so insert
+    p.units = make_units(60, fps, 150);
+    p.cfg.mode = MuxMode::Insert;
+    p.cfg.truncate_at_end = true;
+    p.cfg.max_bitrate_bps = 100'000;
+    return p;
+  }
   const bool insert = rep->null_bps < 60'000;
   const double room_bps = insert ? 200'000 : rep->null_bps * 0.5;
   const double packets_per_unit = std::max(1.0, room_bps / 1504 / fps);
@@ -111,7 +118,8 @@ TEST_P(RealMux, RoundTripLeavesEverythingElseAndMeetsTiming) {
   const bool insert = p.cfg.mode == MuxMode::Insert;
   expect_round_trip(r->bytes, p.units, r->stats, name);
   expect_untouched(p.input, r->bytes, r->stats, insert, name);
-  expect_arrival_window(r->bytes, r->stats, insert ? 0.1 : 0.0, name);
+  if (r->stats.clock != "pts")  // without PCR in the output there is no arrival time to check
+    expect_arrival_window(r->bytes, r->stats, insert ? 0.1 : 0.0, name);
   RecordProperty("mode", insert ? "insert" : "replace");
 }
 
@@ -161,3 +169,36 @@ std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
 }  // namespace
 
 INSTANTIATE_TEST_SUITE_P(SharedData, RealMux, ::testing::ValuesIn(real_files()), test_name);
+
+// Issue 10 item 7: how many of the real captures carry motion end to end, and
+// why each of the others cannot (printed; the reasons must be real limits).
+TEST(RealMuxSummary, CountsTheFilesThatCarryMotionAndWhyOthersCannot) {
+  const auto files = shared_ts_files();
+  if (files.empty()) GTEST_SKIP() << "no ../shared/data/ts";
+  int carried = 0;
+  std::string others;
+  for (const std::string& path : files) {
+    const std::string name = fs::path(path).filename().string();
+    Prepared p = prepare(path);
+    std::string why = p.skip;
+    if (why.empty()) {
+      auto r = run_mux(p.input, p.units, p.cfg);
+      if (!r)
+        why = r.error().message();
+      else if (r->stats.pes_count == 0)
+        why = "the file ends before its first reachable frame can be delivered";
+      else if (auto d = run_demux(r->bytes); d && d->units.size() == r->stats.pes_count)
+        ++carried;
+      else
+        why = "demux did not give the units back";
+    }
+    if (!why.empty()) {
+      others += "\n  " + name + ": " + why;
+      EXPECT_EQ(why.find("demux did not"), std::string::npos) << name;
+    }
+  }
+  std::printf("%d of %zu files carry motion through mux and demux; the others:%s\n", carried, files.size(),
+              others.c_str());
+  RecordProperty("carried", carried);
+  EXPECT_GE(carried, static_cast<int>(files.size()) - 6);
+}
