@@ -289,11 +289,19 @@ Result<bool> MuxEngine::try_probe(bool forced) {
       return Error(ErrorCode::NotFound, "programme " + std::to_string(*cfg_.program) + " not found");
     return Error(ErrorCode::NotFound, "no PMT of any programme in the PAT was found");
   }
-  const PmtTable pmt = *psi_.pmt(*program);
-  const auto clock = choose_clock(pmt, forced);
+  PmtTable pmt = *psi_.pmt(*program);
+  auto clock = choose_clock(pmt, forced);
+  if (!clock && forced && !cfg_.program && psi_.pat())  // another programme may have a clock
+    for (const PatProgram& p : psi_.pat()->programs)
+      if (const PmtTable* other = p.program_number ? psi_.pmt(p.program_number) : nullptr)
+        if (auto c = choose_clock(*other, true)) {
+          pmt = *other;
+          clock = c;
+          break;
+        }
   if (!clock) {
     if (!forced) return false;
-    return Error(ErrorCode::NoPcr, "programme " + std::to_string(*program) +
+    return Error(ErrorCode::NoPcr, "programme " + std::to_string(pmt.program_number) +
                                        ": no PID carries a PCR and no PES of the programme has a "
                                        "readable PTS or DTS: no clock to time the motion");
   }
@@ -310,7 +318,7 @@ Result<bool> MuxEngine::try_probe(bool forced) {
   }
   if (!clock_ok_) return false;
   clock_src_ = *clock;
-  program_ = *program;
+  program_ = pmt.program_number;
   start_from_pcr_ = !start.has_value();
   if (start && !cfg_.start && !forced) {  // wait until a frame the motion can reach is in view
     std::size_t logged = 0;
