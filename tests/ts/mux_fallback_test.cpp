@@ -204,3 +204,28 @@ TEST(BitrateFallback, SparsePcrIsMeasuredByInterpolationWithAWarning) {
   EXPECT_NEAR(sparse->ts_bps, clean->ts_bps, clean->ts_bps * 0.01);
   EXPECT_EQ(sparse->segments, 1u);
 }
+
+TEST(DemuxFallback, FindsTheMotionPidByContentWhenTheDescriptorIsGone) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  std::vector<MotionUnit> units = rap_units();
+  for (MotionUnit& u : units)  // the stream units as signts mux carries them: type, length, payload
+    if (u.random_access) {
+      const std::vector<std::uint8_t> magic = {0x01, 0x01, 0x8D, 'S', 'G', 'N', 'T'};
+      std::copy(magic.begin(), magic.end(), u.payload.begin());
+    }
+  auto r = run_mux(ts, units, replace_cfg());
+  ASSERT_TRUE(r) << r.error().message();
+  ASSERT_TRUE(rewrite_pmt(r->bytes, kPmtPid, [&](PmtTable& t) {
+    for (PmtStream& es : t.streams)
+      if (es.pid == r->stats.pid) es.descriptors.clear();
+  }));
+  auto d = run_demux(r->bytes);
+  ASSERT_TRUE(d) << d.error().message();
+  EXPECT_EQ(d->stats.found_by, "content");
+  EXPECT_EQ(d->stats.pid, r->stats.pid);
+  ASSERT_EQ(d->units.size(), r->stats.pes_count);
+  for (std::size_t i = 0; i < d->units.size(); ++i) EXPECT_EQ(d->units[i].payload, units[i].payload) << i;
+  auto none = run_demux(ts);  // the input has no motion at all
+  EXPECT_FALSE(none);
+}
