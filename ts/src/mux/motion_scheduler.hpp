@@ -2,12 +2,27 @@
 #pragma once
 // Decides, slot by slot, whether a motion packet goes out now. Units are
 // sent in order; unit n may start once t > PTS - 1 s + early guard and must
-// be complete by PTS - late guard. A transport-buffer model (512 bytes,
-// leak 2 Mbit/s; 13818-1 §2.4.2.3 TB_n) spreads the packets unless the
-// deadline is less than half the window away. When free slots are plentiful
-// (at least twice what the last second of motion needed) a unit waits until
-// PTS - target_lead, so the PID's rate stays smooth instead of running a
-// second ahead; when they are scarce it goes as early as the rules allow.
+// be complete by PTS - late guard.
+//  - Pacing: packets follow pacing.hpp (each group of units that share a PTS
+//    spread over the time before it); a packet behind its ideal time goes at
+//    the next free slot. A packet goes ahead of its ideal time only when free
+//    slots are scarce (in the last second and in the look-ahead of the next,
+//    fewer than 1.5 times what the last second of motion needed), or when its
+//    group could not finish on its pacing before the end of the input (known
+//    about 1 s ahead).
+//  - Cap: the announced maximum bitrate (the PMT's maximum_bitrate_descriptor)
+//    is kept: no window of 1 to 1.04 s holds more motion packets than it
+//    allows, as a packet that a stretch without nulls delayed would otherwise
+//    bunch with the ones after it. Within 150 ms of a deadline the cap gives way.
+//  - Buffer: a transport-buffer model (512 bytes, leak 2 Mbit/s; 13818-1
+//    §2.4.2.3 TB_n) spreads the packets unless the deadline is less than half
+//    the window away.
+//  - Start: before the first packet, a group that cannot be delivered smoothly
+//    (its pacing would start before the first new PMT is out) is skipped, and
+//    so is every group up to the next random access unit (a stream header):
+//    the motion starts with the first group a receiver can decode that can
+//    still be delivered in time (SchedulerConfig::skip_late_start; off: a
+//    Timing error).
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -25,7 +40,9 @@ struct SchedulerConfig {
   std::int64_t early_guard = 0;  ///< ticks
   std::int64_t late_guard = 0;   ///< ticks
   bool insert = false;           ///< free slots are packet boundaries, not nulls (wording of errors)
-  std::int64_t target_lead = 0;  ///< preferred start of a unit: PTS - target_lead (when room is plenty)
+  std::int64_t lead = 0;         ///< a group's packets are due by PTS - lead
+  bool skip_late_start = true;   ///< skip leading groups that can no longer be delivered in time
+  double cap_bps = 0;            ///< the announced maximum bitrate (0: none), kept over every 1 s
 };
 
 class MotionScheduler {
@@ -38,7 +55,11 @@ class MotionScheduler {
   Result<void> check_deadline(std::int64_t t, std::uint64_t packet_index, bool pmt_out);
   /// End of input: fails if units are left, unless `truncate` (then they are counted).
   Result<void> finish(std::int64_t t_end, bool truncate);
-  void note_free_slot(std::int64_t t);  // for the needed/available figures
+  /// A free slot at `t` (for the needed/available figures); `ahead`: free
+  /// slots known to follow within about a second (replace mode's look-ahead).
+  void note_free_slot(std::int64_t t, std::size_t ahead = 0);
+  /// The input ends at `t` (known about 1 s ahead): packets may go ahead of their pacing.
+  void set_end(std::int64_t t) { end_ = t; }
   bool done();
   MuxStats& stats() { return stats_; }
 
@@ -48,10 +69,22 @@ class MotionScheduler {
     std::int64_t pts = 0;  // continuous ticks
     std::vector<Packet> packets;
     std::size_t next = 0;
+    std::size_t group_first = 0;  // index of this unit's first packet in its group
     std::int64_t first_arrival = 0;
   };
-  Result<bool> load();  // next unit into current_; false at end
+  struct Group {
+    std::int64_t pts = 0;
+    std::int64_t span = 0;
+    std::size_t packets = 0;
+    bool random_access = true;
+  };
+  Result<std::optional<MotionUnit>> pull();  // next unit from the source, checked
+  Result<bool> load_group();                 // the next group into group_units_; false at end
+  Result<bool> load();                       // next unit into current_; false at end
+  Result<void> skip_group();
+  std::int64_t due(std::size_t j) const;  // ideal time of packet j of the current group
   bool tb_allows(std::int64_t t) const;
+  bool cap_allows(std::int64_t t);
   bool room_is_plenty() const;
   std::string room_message(std::int64_t t);  // consumes units: only on the error path
   double seconds(std::int64_t ticks) const { return static_cast<double>(ticks - cfg_.start_ticks) / kPcrHz; }
@@ -60,10 +93,20 @@ class MotionScheduler {
   SchedulerConfig cfg_;
   PesPacketizer packetizer_;
   std::optional<Current> current_;
-  std::vector<Packet> finished_;  // packets of the unit just completed
+  std::deque<MotionUnit> group_units_;  // the current group's units not yet loaded
+  std::optional<MotionUnit> peek_;      // first unit of the next group
+  Group group_;
+  std::size_t group_next_packet_ = 0;  // packets of the group loaded so far
+  std::optional<std::int64_t> prev_group_pts_;
+  std::optional<std::int64_t> end_;
+  std::optional<std::int64_t> pmt_out_at_;  // when the first new PMT was out
+  std::size_t free_ahead_ = 0;              // free slots in the next second, as last told
+  std::deque<std::int64_t> sent_;           // times of the motion packets of the last 1.1 s
+  std::vector<Packet> finished_;            // packets of the unit just completed
   bool exhausted_ = false;
   std::int64_t last_offset_90k_ = INT64_MIN;
-  std::uint64_t unit_index_ = 0;
+  std::uint64_t unit_index_ = 0;  // index of the current unit
+  std::uint64_t pulled_ = 0;
   double tb_fill_ = 0;  // bytes
   std::int64_t tb_time_ = 0;
   std::deque<std::int64_t> free_slots_;                            // times of free slots in the last second

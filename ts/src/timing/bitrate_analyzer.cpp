@@ -2,6 +2,7 @@
 // BitrateAnalyzer: see the READ ME FIRST block in signts/ts/bitrate.hpp.
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <deque>
 
 #include "signts/ts/bitrate.hpp"
@@ -12,6 +13,8 @@ namespace {
 constexpr std::size_t kPrerollLimit = std::size_t{1} << 20;
 constexpr std::uint64_t kPatSectionsBeforeDecision = 5;  // PSI has repeated a few times by then
 constexpr double kBitsPerPacket = 188.0 * 8.0;
+constexpr std::int64_t kPcrRepetition = kPcrHz / 10;   // TR 101 290 2.3a: a PCR at least every 100 ms
+constexpr std::int64_t kSparseGapLimit = 10 * kPcrHz;  // sparse PCRs: steps up to 10 s may be interpolated
 
 double rate(std::uint64_t packets, std::int64_t ticks) {
   return ticks <= 0 ? 0.0
@@ -66,10 +69,16 @@ struct BitrateAnalyzer::Impl {
   std::uint64_t cur_first = 0;
   std::int64_t timeline = 0;  // timed ticks so far
   std::uint64_t pcr_count = 0, breaks = 0, wraps = 0, segments = 0, windows = 0;
+  std::uint64_t cur_total = 0;        // packets since the last reference PCR
+  std::uint64_t last_iv_packets = 0;  // of the last timed interval (0: none yet)
+  std::int64_t last_iv_ticks = 0;
+  std::uint64_t intervals = 0, sparse_intervals = 0;  // timed; over 100 ms
+  std::int64_t max_interval = 0;
 
   std::deque<Interval> win;
   std::int64_t win_ticks = 0;
   std::array<std::uint64_t, kMaxPid + 1> win_counts{};
+  std::array<double, kMaxPid + 1> front_counts{};  // the cut interval's counts, during evaluate_window
   std::int64_t window_ticks = 0;
 
   Interval tumble;  // counts merged into a dense map on emit
@@ -82,7 +91,7 @@ struct BitrateAnalyzer::Impl {
   void close_interval(std::int64_t ticks);
   void segment_break();
   void push_window(Interval iv);
-  void evaluate_window();
+  void evaluate_window(const Interval& partial, double cut, double start_ticks, bool count_window);
   void add_tumble(const Interval& iv);
   void emit_tumble();
   void maybe_decide(bool force);
@@ -172,6 +181,7 @@ void BitrateAnalyzer::Impl::decide(std::optional<std::uint16_t> pid, std::string
 void BitrateAnalyzer::Impl::timing(const PreRecord& r) {
   if (ref && r.pid == *ref && r.has_pcr) on_reference_pcr(r);
   if (!have_pcr) return;  // before the first reference PCR: untimed
+  ++cur_total;
   if (cur[r.pid]++ == 0) touched.push_back(r.pid);
 }
 
@@ -179,7 +189,16 @@ void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
   ++pcr_count;
   const std::int64_t unwrapped = unwrap.unwrap(r.pcr_wire);
   const std::int64_t delta = unwrapped - last_pcr;
-  const bool jump = delta <= 0 || static_cast<double>(delta) > cfg.max_pcr_gap_s * kPcrHz;
+  // A step over max_pcr_gap_s is a jump, unless the PCRs are merely sparse:
+  // up to 10 s, at a packet rate within 2x of the interval before (or the first).
+  bool jump = delta <= 0 || static_cast<double>(delta) > cfg.max_pcr_gap_s * kPcrHz;
+  if (jump && delta > 0 && delta <= kSparseGapLimit && have_pcr && !r.discontinuity) {
+    const double rate_now = static_cast<double>(cur_total) / static_cast<double>(delta);
+    const double rate_before =
+        last_iv_packets == 0 ? rate_now
+                             : static_cast<double>(last_iv_packets) / static_cast<double>(last_iv_ticks);
+    jump = !(rate_now > 0 && rate_now <= 2 * rate_before && rate_before <= 2 * rate_now);
+  }
   if (!have_pcr) {
     have_pcr = true;
     ++segments;
@@ -189,11 +208,19 @@ void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
     last_pcr = unwrap.unwrap(r.pcr_wire);
     last_wire = r.pcr_wire;
     cur_first = r.index;
+    cur_total = 0;
+    last_iv_packets = 0;
     return;
   } else {
     if (r.pcr_wire < last_wire) ++wraps;  // small forward step across 2^33 x 300
+    ++intervals;
+    sparse_intervals += delta > kPcrRepetition;
+    max_interval = std::max(max_interval, delta);
+    last_iv_packets = cur_total;
+    last_iv_ticks = delta;
     close_interval(delta);
   }
+  cur_total = 0;
   last_pcr = unwrapped;
   last_wire = r.pcr_wire;
   cur_first = r.index;
@@ -236,18 +263,35 @@ void BitrateAnalyzer::Impl::push_window(Interval iv) {
     for (const auto& [pid, n] : win.front().counts) win_counts[pid] -= n;
     win.pop_front();
   }
-  if (win_ticks >= window_ticks) evaluate_window();
+  if (win_ticks < window_ticks) return;
+  // The window ending at this PCR (it starts inside the first interval), and
+  // the one starting at the first PCR when it ends inside the last interval:
+  // the busiest 1 s of piecewise-even packets lies at one of these positions.
+  const Interval& front = win.front();
+  const Interval& back = win.back();
+  const std::int64_t excess = win_ticks - window_ticks;
+  evaluate_window(front,
+                  front.ticks > 0 ? static_cast<double>(excess) / static_cast<double>(front.ticks) : 0.0,
+                  static_cast<double>(front.start_ticks + excess), true);
+  if (win.size() > 1 && excess > 0 && excess < back.ticks)
+    evaluate_window(back, static_cast<double>(excess) / static_cast<double>(back.ticks),
+                    static_cast<double>(front.start_ticks), false);
 }
 
-void BitrateAnalyzer::Impl::evaluate_window() {
-  ++windows;
-  WindowRef w{static_cast<double>(win.front().start_ticks) / kPcrHz,
-              static_cast<double>(win.back().start_ticks + win.back().ticks) / kPcrHz,
+// The window is exactly window_s long: it ends with the last interval and
+// starts inside the first, whose packets count in proportion (they are spread
+// evenly between its PCRs, as everywhere else).
+void BitrateAnalyzer::Impl::evaluate_window(const Interval& partial, double cut, double start_ticks,
+                                            bool count_window) {
+  windows += count_window;
+  for (const auto& [pid, n] : partial.counts) front_counts[pid] = n;
+  WindowRef w{start_ticks / kPcrHz, (start_ticks + static_cast<double>(window_ticks)) / kPcrHz,
               win.front().first_packet, 0};
   for (std::uint16_t pid : seen) {
     PidAcc& a = acc[pid];
-    w.bps = rate(win_counts[pid], win_ticks);
-    ++a.windows;
+    const double in_window = std::max(0.0, static_cast<double>(win_counts[pid]) - cut * front_counts[pid]);
+    w.bps = in_window * kBitsPerPacket * kPcrHz / static_cast<double>(window_ticks);
+    a.windows += count_window;
     if (a.max_bps < 0 || w.bps < a.min_bps) a.min_bps = w.bps;
     if (w.bps > a.max_bps) {
       a.max_bps = w.bps;
@@ -260,6 +304,7 @@ void BitrateAnalyzer::Impl::evaluate_window() {
       if (!a.first_over) a.first_over = w;
     }
   }
+  for (const auto& [pid, n] : partial.counts) front_counts[pid] = 0;
 }
 
 void BitrateAnalyzer::Impl::add_tumble(const Interval& iv) {
@@ -307,6 +352,18 @@ BitrateReport BitrateAnalyzer::Impl::build() {
   rep.pcr_wraps = wraps;
   rep.segments = segments;
   rep.windows = windows;
+  rep.pcr_intervals = intervals;
+  rep.pcr_intervals_over_100ms = sparse_intervals;
+  rep.pcr_interval_max_s = static_cast<double>(max_interval) / kPcrHz;
+  if (sparse_intervals > 0) {
+    char b[240];
+    std::snprintf(b, sizeof b,
+                  "PCR repetition: %llu of %llu PCR intervals on PID 0x%04X are over 100 ms (longest %.3f s; "
+                  "TR 101 290 2.3a); rates are interpolated between the PCRs",
+                  static_cast<unsigned long long>(sparse_intervals),
+                  static_cast<unsigned long long>(intervals), ref.value_or(kNullPid), rep.pcr_interval_max_s);
+    rep.warnings.emplace_back(b);
+  }
   std::uint64_t timed_total = 0;
   for (std::uint16_t pid : seen) timed_total += acc[pid].timed;
   if (timeline > 0) {
