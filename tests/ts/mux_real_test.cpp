@@ -173,7 +173,11 @@ TEST_P(RealMux, FfprobeSeesTheSameStreamsPlusOursAndIdenticalAudioVideo) {
       if (++compared == 4) break;
     }
   }
-  EXPECT_GT(compared, 0) << name << ": FFmpeg compared no stream";
+  // Some captures hold no audio/video packet FFmpeg can copy (a teletext PID
+  // only, say); the bundled sample has both.
+  if (must_carry(path)) {
+    EXPECT_GT(compared, 0) << name << ": FFmpeg compared no stream";
+  }
   RecordProperty("framemd5_compared", compared);
   fs::remove(out);
 }
