@@ -9,8 +9,10 @@ ASAN_BUILD ?= build-asan
 JOBS      ?= $(shell nproc)
 WERROR    ?= $(if $(CI),ON,OFF)
 CMAKE_ARGS ?=
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
 
-.PHONY: all deps configure build test test-asan demo bench format clean
+.PHONY: all deps configure build test test-asan demo bench fuzz fuzz-build fuzz-merge format clean
 
 all: build
 
@@ -46,8 +48,27 @@ bench: deps
 	@cmake --build build-bench -j $(JOBS)
 	@bash scripts/bench.sh build-bench
 
+# libFuzzer targets (clang, ASan + UBSan, _GLIBCXX_ASSERTIONS), FUZZ_SECONDS each, one
+# at a time (docs/design/fuzzing.md). Only the libraries the targets need are built.
+fuzz-build:
+	@bash scripts/install-deps.sh --fuzz
+	@cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+	  -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link -D_GLIBCXX_ASSERTIONS" \
+	  -DSIGNTS_SANITIZE="address;undefined" -DSIGNTS_BUILD_FUZZERS=ON -DSIGNTS_BUILD_TOOLS=OFF \
+	  -DSIGNTS_SKIP_AREAS=render -DSIGNTS_SKIP_TEST_AREAS="core;codec;ts;import;render;tools" \
+	  $(CMAKE_ARGS) >/dev/null
+	@cmake --build $(FUZZ_BUILD) -j $(JOBS)
+
+fuzz: fuzz-build
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) bash scripts/fuzz.sh $(FUZZ_BUILD)
+
+# Minimizes the committed corpus (libFuzzer -merge=1); regress-* and hostile-* files stay.
+fuzz-merge: fuzz-build
+	@bash scripts/fuzz.sh --merge $(FUZZ_BUILD)
+
 format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) build-bench
+	rm -rf $(BUILD) $(ASAN_BUILD) build-bench $(FUZZ_BUILD)

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: MIT
 # Installs the Debian 12 packages signts needs. Idempotent, non-interactive,
 # works as root (or through sudo). Installs only what is missing.
+# --fuzz: the packages of `make fuzz` instead (clang, libFuzzer).
 set -euo pipefail
 
 packages=(
@@ -15,6 +16,11 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
 )
+# `make fuzz` only: clang and its libFuzzer/sanitizer runtimes (the normal
+# build needs neither).
+if [ "${1:-}" = "--fuzz" ]; then
+  packages=(clang libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

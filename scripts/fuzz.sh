@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Runs every libFuzzer target of a fuzz build for FUZZ_SECONDS each, one after
+# the other in a single process (docs/design/fuzzing.md).
+#   scripts/fuzz.sh BUILD_DIR [TARGET...]
+#   scripts/fuzz.sh --merge BUILD_DIR [TARGET...]   minimize tests/fuzz/corpus/<target>/
+# Each target starts from a scratch copy of its committed corpus
+# (BUILD_DIR/fuzz-corpus/<target>), so new inputs never land in the tree;
+# crashes, leaks, timeouts and OOMs are written to BUILD_DIR/fuzz-artifacts/<target>/.
+# Exits 1 when any target found something.
+set -uo pipefail
+merge=0
+if [ "${1:-}" = "--merge" ]; then merge=1; shift; fi
+build=${1:?usage: fuzz.sh BUILD_DIR [TARGET...]}
+shift
+seconds=${FUZZ_SECONDS:-60}
+src=$(cd "$(dirname "$0")/.." && pwd)
+targets=("$@")
+if [ ${#targets[@]} -eq 0 ]; then
+  for exe in "$build"/bin/*_fuzz; do targets+=("$(basename "${exe%_fuzz}")"); done
+fi
+if [ $merge -eq 1 ]; then
+  # Keeps the inputs that add coverage, renamed by content; regression inputs
+  # (regress-*) and hand-made hostile inputs (hostile-*) keep their names.
+  for t in "${targets[@]}"; do
+    corpus="$src/tests/fuzz/corpus/$t"
+    rm -rf "$build/merge/$t" && mkdir -p "$build/merge/$t/in" "$build/merge/$t/out"
+    find "$corpus" -maxdepth 1 -type f ! -name 'regress-*' ! -name 'hostile-*' -exec mv {} "$build/merge/$t/in/" \;
+    cp "$corpus"/* "$build/merge/$t/out/" 2>/dev/null || true  # already kept: merge adds to them
+    "$build/bin/${t}_fuzz" -merge=1 "$build/merge/$t/out" "$build/merge/$t/in" 2>"$build/merge/$t.log" || {
+      echo "fuzz: merge of $t failed, inputs left in $build/merge/$t/in" >&2
+      exit 1
+    }
+    find "$build/merge/$t/out" -type f ! -name 'regress-*' ! -name 'hostile-*' -exec cp {} "$corpus/" \;
+    echo "fuzz: $t: $(ls "$corpus" | wc -l) files, $(du -cb "$corpus"/* | tail -1 | cut -f1) bytes" >&2
+  done
+  exit 0
+fi
+failed=()
+for t in "${targets[@]}"; do
+  work="$build/fuzz-corpus/$t"
+  art="$build/fuzz-artifacts/$t"
+  mkdir -p "$work" "$art"
+  cp -n "$src/tests/fuzz/corpus/$t/"* "$work/" 2>/dev/null || true
+  echo "fuzz: $t for ${seconds} s" >&2
+  if ! "$build/bin/${t}_fuzz" "$work" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+      -malloc_limit_mb=1024 -print_final_stats=1 -artifact_prefix="$art/" 2>"$build/fuzz-$t.log"; then
+    failed+=("$t")
+    echo "fuzz: $t FAILED, see $build/fuzz-$t.log and $art/" >&2
+  fi
+  grep -E '^stat::number_of_executed_units' "$build/fuzz-$t.log" >&2 || true
+done
+if [ ${#failed[@]} -ne 0 ]; then
+  echo "fuzz: findings in ${failed[*]}" >&2
+  exit 1
+fi

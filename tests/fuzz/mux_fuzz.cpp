@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: MIT
+// A mutated input TS and a fixed motion stream -> mux_motion(). When the mux
+// succeeds, nulls were replaced 1:1 and demuxing its output gives back every
+// PES it says it delivered, byte for byte.
+#include "fuzz_target.hpp"
+#include "signts/ts/demux.hpp"
+#include "signts/ts/mux.hpp"
+
+using namespace signts::ts;
+
+namespace {
+struct VectorSink final : PacketSink {
+  std::vector<std::uint8_t> bytes;
+  Result<void> write(std::span<const std::uint8_t> record) override {
+    bytes.insert(bytes.end(), record.begin(), record.end());
+    return {};
+  }
+};
+
+std::vector<MotionUnit> fixed_units() {
+  std::vector<MotionUnit> units;
+  for (int i = 0; i < 4; ++i) {
+    MotionUnit u;
+    u.payload.assign(static_cast<std::size_t>(150 + 90 * i), static_cast<std::uint8_t>(0x30 + i));
+    u.pts_offset_90k = 3600 * i;  // 25 frames/s
+    units.push_back(std::move(u));
+  }
+  return units;
+}
+
+std::uint64_t packets_on(std::span<const std::uint8_t> ts, std::uint16_t pid) {
+  MemorySource src(ts);
+  auto reader = PacketReader::open(src);
+  std::uint64_t n = 0;
+  if (!reader) return n;
+  for (auto p = reader->next(); p && *p; p = reader->next()) n += raw_pid((*p)->packet()) == pid;
+  return n;
+}
+
+void check_round_trip(std::span<const std::uint8_t> input, const std::vector<std::uint8_t>& out,
+                      const MuxStats& st, const std::vector<MotionUnit>& units) {
+  if (packets_on(input, st.pid) != 0) return;  // the PID was taken later in the input: no claim
+  MemorySource src(out);
+  auto reader = PacketReader::open(src, st.format);
+  FUZZ_CHECK(reader);
+  std::vector<std::vector<std::uint8_t>> got;
+  auto demuxed = demux_motion(*reader, DemuxConfig{.pid = st.pid}, [&](DemuxedUnit&& u) -> Result<void> {
+    got.push_back(std::move(u.payload));
+    return {};
+  });
+  FUZZ_CHECK(demuxed);
+  FUZZ_CHECK(got.size() == st.pes_count);
+  for (std::size_t i = 0; i < got.size(); ++i) FUZZ_CHECK(got[i] == units[i].payload);
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const std::vector<MotionUnit> units = fixed_units();
+  const auto input = signts::fuzz::bytes(data, size);
+  MemorySource src(input);
+  auto reader = PacketReader::open(src);
+  if (!reader) return 0;
+  VectorSink sink;
+  MuxConfig config;
+  config.truncate_at_end = true;
+  auto st = mux_motion(*reader, units_from(units), sink, config);
+  if (!st) return 0;
+  FUZZ_CHECK(st->packets_out == st->packets_in);
+  FUZZ_CHECK(sink.bytes.size() == st->packets_out * st->format.record_size);
+  FUZZ_CHECK(st->pes_count + st->units_left == units.size());
+  check_round_trip(input, sink.bytes, *st, units);
+  return 0;
+}
