@@ -49,12 +49,13 @@ bench: deps
 	@bash scripts/bench.sh build-bench
 
 # libFuzzer targets (clang, ASan + UBSan, _GLIBCXX_ASSERTIONS), FUZZ_SECONDS each, one
-# at a time (docs/design/fuzzing.md). Only the libraries the targets need are built.
+# at a time (docs/design/fuzzing.md). Only the libraries the targets need are built;
+# -O1 and line tables only keep the sanitized build quick.
 fuzz-build:
 	@bash scripts/install-deps.sh --fuzz
-	@cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	@cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Fuzz \
 	  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-	  -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link -D_GLIBCXX_ASSERTIONS" \
+	  -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only -fsanitize=fuzzer-no-link -D_GLIBCXX_ASSERTIONS" \
 	  -DSIGNTS_SANITIZE="address;undefined" -DSIGNTS_BUILD_FUZZERS=ON -DSIGNTS_BUILD_TOOLS=OFF \
 	  -DSIGNTS_SKIP_AREAS=render -DSIGNTS_SKIP_TEST_AREAS="core;codec;ts;import;render;tools" \
 	  $(CMAKE_ARGS) >/dev/null

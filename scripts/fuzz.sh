@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Runs every libFuzzer target of a fuzz build for FUZZ_SECONDS each, one after
-# the other in a single process (docs/design/fuzzing.md).
+# Runs every libFuzzer target of a fuzz build for FUZZ_SECONDS each (or until
+# FUZZ_RUNS executions), one after the other in a single process
+# (docs/design/fuzzing.md).
 #   scripts/fuzz.sh BUILD_DIR [TARGET...]
-#   scripts/fuzz.sh --merge BUILD_DIR [TARGET...]   minimize tests/fuzz/corpus/<target>/
+#   scripts/fuzz.sh --merge BUILD_DIR [TARGET...]   minimize tests/fuzz/corpus/<target>/, adding
+#       the inputs of earlier runs under FUZZ_MERGE_MAX_BYTES (512) that add coverage
 # Each target starts from a scratch copy of its committed corpus
 # (BUILD_DIR/fuzz-corpus/<target>), so new inputs never land in the tree;
 # crashes, leaks, timeouts and OOMs are written to BUILD_DIR/fuzz-artifacts/<target>/.
@@ -14,6 +16,7 @@ if [ "${1:-}" = "--merge" ]; then merge=1; shift; fi
 build=${1:?usage: fuzz.sh BUILD_DIR [TARGET...]}
 shift
 seconds=${FUZZ_SECONDS:-60}
+runs=${FUZZ_RUNS:--1}  # stop after this many executions (-1: only the time budget)
 src=$(cd "$(dirname "$0")/.." && pwd)
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
@@ -26,6 +29,11 @@ if [ $merge -eq 1 ]; then
     corpus="$src/tests/fuzz/corpus/$t"
     rm -rf "$build/merge/$t" && mkdir -p "$build/merge/$t/in" "$build/merge/$t/out"
     find "$corpus" -maxdepth 1 -type f ! -name 'regress-*' ! -name 'hostile-*' -exec mv {} "$build/merge/$t/in/" \;
+    # Small inputs found by earlier runs are offered too (the committed corpus stays small).
+    if [ -d "$build/fuzz-corpus/$t" ]; then
+      find "$build/fuzz-corpus/$t" -maxdepth 1 -type f -size -"${FUZZ_MERGE_MAX_BYTES:-512}"c \
+        -exec cp -n {} "$build/merge/$t/in/" \;
+    fi
     cp "$corpus"/* "$build/merge/$t/out/" 2>/dev/null || true  # already kept: merge adds to them
     "$build/bin/${t}_fuzz" -merge=1 "$build/merge/$t/out" "$build/merge/$t/in" 2>"$build/merge/$t.log" || {
       echo "fuzz: merge of $t failed, inputs left in $build/merge/$t/in" >&2
@@ -43,7 +51,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$work" "$art"
   cp -n "$src/tests/fuzz/corpus/$t/"* "$work/" 2>/dev/null || true
   echo "fuzz: $t for ${seconds} s" >&2
-  if ! "$build/bin/${t}_fuzz" "$work" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if ! "$build/bin/${t}_fuzz" "$work" -max_total_time="$seconds" -runs="$runs" -timeout=10 -rss_limit_mb=2048 \
       -malloc_limit_mb=1024 -print_final_stats=1 -artifact_prefix="$art/" 2>"$build/fuzz-$t.log"; then
     failed+=("$t")
     echo "fuzz: $t FAILED, see $build/fuzz-$t.log and $art/" >&2

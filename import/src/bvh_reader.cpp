@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // BVH reader: docs/format/import.md §BVH. Recursive descent over the
 // HIERARCHY, then one data line per frame. Every error has line:column.
+#include <algorithm>
 #include <cmath>
 #include <glm/mat3x3.hpp>
 
@@ -21,7 +22,8 @@ constexpr int kMaxDepth = 256;
 
 class BvhParser {
  public:
-  explicit BvhParser(std::string_view text) : tok_(text) {}
+  explicit BvhParser(std::string_view text)
+      : tok_(text), lines_(1 + static_cast<std::uint64_t>(std::count(text.begin(), text.end(), '\n'))) {}
   core::Result<BvhData> run();
 
  private:
@@ -36,6 +38,7 @@ class BvhParser {
   Tokenizer tok_;
   BvhData out_;
   std::uint64_t declared_frames_ = 0;
+  std::uint64_t lines_;  // lines in the text: bounds the frames of a hierarchy without channels
 };
 
 core::Result<void> BvhParser::expect(std::string_view word) {
@@ -166,6 +169,13 @@ core::Result<void> BvhParser::read_motion_header() {
 
 core::Result<void> BvhParser::read_frames() {
   const std::size_t n = out_.channel_count;
+  // Without channels a frame line holds nothing, but it is still one line per
+  // frame: a count beyond the lines left is not trusted (importers allocate per frame).
+  if (n == 0 && declared_frames_ > lines_ - std::min<std::uint64_t>(lines_, tok_.line()) + 1)
+    return error_at(ErrorCode::Truncated, Token{{}, tok_.line(), tok_.column()},
+                    "'Frames: " + std::to_string(declared_frames_) + "' but only " +
+                        std::to_string(lines_ - std::min<std::uint64_t>(lines_, tok_.line()) + 1) +
+                        " lines follow (a hierarchy without channels still has one line per frame)");
   while (!tok_.at_end()) {
     Token first = tok_.peek();
     if (out_.frame_count >= declared_frames_)

@@ -97,6 +97,10 @@ for target in ("ts_psi", "pes_assembler", "bitrate", "mux", "motion_demux"):
         put(target, "broadcast-" + name, data if target != "pes_assembler" else b"\x00" + data)
     for name, data in ts_variants(mwindow, False).items():
         put(target, "muxed-" + name, data if target != "pes_assembler" else b"\x01" + data)
+# issue 11: PAT, PMT, two equal PCRs, nulls (54 packets): an empty optional in the mux
+pcr2 = bytearray(pk[336])
+pcr2[6:12] = pk[322][6:12]
+put("mux", "regress-mux-equal-pcrs", pk[320] + pk[321] + pk[322] + bytes(pcr2) + pk[330] * 50)
 # PES header with PES_header_data_length past the packet
 bad_pes = bytearray(188)
 bad_pes[0:4] = b"\x47\x41\x02\x10"
@@ -199,8 +203,11 @@ small_bvh = ("HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 100 0\n"
 put("bvh", "small", small_bvh)
 put("bvh", "hostile-frames", small_bvh.replace("Frames:\t2", "Frames: 4000000000"))
 put("bvh", "hostile-channels", small_bvh.replace("CHANNELS 3", "CHANNELS 4000000000"))
-put("bvh", "no-channels", small_bvh.replace("CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation", "CHANNELS 0")
-    .replace("CHANNELS 3 Yrotation Xrotation Zrotation", "CHANNELS 0").replace("1 2 3 0 0 0 0 0 90\n4 5 6 0 0 0 10 20 30   \n", ""))
+no_ch = (small_bvh.replace("CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation", "CHANNELS 0")
+         .replace("CHANNELS 3 Yrotation Xrotation Zrotation", "CHANNELS 0")
+         .replace("1 2 3 0 0 0 0 0 90\n4 5 6 0 0 0 10 20 30   \n", "\n\n"))
+put("bvh", "no-channels", no_ch)
+put("bvh", "hostile-no-channels-frames", no_ch.replace("Frames:\t2", "Frames: 100000000"))
 put("bvh", "deep-nesting", "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\n" + "JOINT j\n{\nOFFSET 0 0 0\nCHANNELS 0\n" * 300)
 put("bvh", "truncated", small_bvh[:150])
 bvh_path = os.path.join(TMP, "clip.bvh")

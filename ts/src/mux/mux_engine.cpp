@@ -288,13 +288,18 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
     if (s.pid() == pcr_pid_)
       if (auto v = PacketView::parse(s.packet()); v && v->pcr())
         clock_.add(s.index, v->pcr()->ticks, v->discontinuity_indicator());
+  // Two PCRs that do not advance (equal values) give no rate: no clock (issue 11).
+  const auto t0 = clock_.time_of(window_.front().index, true);
+  const auto reachable = cfg_.start ? std::nullopt : reachable_start(clock_, *start_wire, true);
+  if (!t0 || (!cfg_.start && !reachable))
+    return Error(ErrorCode::NoPcr,
+                 "the PCRs on PCR PID " + hex_pid(pcr_pid_) + " do not advance: no clock to time the motion",
+                 core::Location::at_packet(window_.front().index, window_.front().byte_offset));
   std::int64_t start = 0;
   if (cfg_.start) {
-    const auto t0 = clock_.time_of(window_.front().index, true);
     start = clock_.continuous_pts(*start_wire, t0->ticks, t0->offset);
   } else {
-    start = *reachable_start(clock_, *start_wire, true);
-    const auto t0 = clock_.time_of(window_.front().index, true);
+    start = *reachable;
     start_wire = wrap_mod(start - t0->offset, kPcrWrap) / kPcrPerPts;
   }
   const bool insert = cfg_.mode == MuxMode::Insert;
