@@ -10,7 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto bvh = parse_bvh(signts::fuzz::text(data, size));
   if (!bvh) return 0;
   FUZZ_CHECK(bvh->values.size() == bvh->frame_count * bvh->channel_count);
-  FUZZ_CHECK(bvh->values.size() <= size);  // every value takes at least one byte
+  FUZZ_CHECK(bvh->values.size() <= size);    // every value takes at least one byte
   FUZZ_CHECK(bvh->frame_count <= size + 1);  // one line per frame, even without channels
   std::size_t channels = 0;
   for (std::size_t j = 0; j < bvh->joints.size(); ++j) {
