@@ -36,6 +36,14 @@ core::Result<json> parse_json(std::string_view text) {
     const std::size_t byte = e.byte > 0 ? e.byte - 1 : 0;
     const auto code = byte + 1 >= text.size() ? ErrorCode::Truncated : ErrorCode::Syntax;
     return core::Error(code, "JSON " + what, line_col(text, byte));
+  } catch (const json::out_of_range& e) {  // a number too large for a double (error 406)
+    std::string what = e.what();
+    const auto quote = what.find('\'');
+    const auto token =
+        quote == std::string::npos ? std::string() : what.substr(quote + 1, what.size() - quote - 2);
+    const auto at = token.empty() ? std::string_view::npos : text.find(token);
+    return core::Error(ErrorCode::Syntax, "JSON number out of range",
+                       line_col(text, at == std::string_view::npos ? 0 : at));
   }
 }
 
