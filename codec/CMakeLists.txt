@@ -21,7 +21,17 @@ add_library(signts_codec
   src/v2/v2_training.cpp
   src/v3/lzfg.cpp
   src/v3/v3_codec.cpp
+  src/v4/range_coder.cpp
+  src/v4/v4_decoder.cpp
+  src/v4/v4_encoder.cpp
+  src/v4/v4_model.cpp
+  src/v4/v4_params.cpp
+  src/v4/v4_rate.cpp
   )
+# docs/format/v4.md §6: the v4 reconstruction is exact IEEE binary32
+# arithmetic; no fused multiply-add may change it between encoder and decoder.
+set_source_files_properties(src/v4/v4_decoder.cpp src/v4/v4_encoder.cpp src/v4/v4_model.cpp
+                            PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 add_library(signts::codec ALIAS signts_codec)
 target_compile_features(signts_codec PUBLIC cxx_std_20)
 target_include_directories(signts_codec PUBLIC

@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "signts/codec/v4_params.hpp"
+
 #include "v1/v1_codec.hpp"
 #include "v2/v2_codec.hpp"
 #include "v3/v3_codec.hpp"
+#include "v4/v4_codec.hpp"
 
 namespace signts::codec {
 namespace {
@@ -17,8 +20,14 @@ using core::Location;
 }  // namespace
 
 core::Result<void> EncoderConfig::validate() const {
-  if (codec != CodecId::V1 && codec != CodecId::V2 && codec != CodecId::V3)
+  if (codec != CodecId::V1 && codec != CodecId::V2 && codec != CodecId::V3 && codec != CodecId::V4)
     return Error(ErrorCode::InvalidConfig, "unknown codec");
+  if (!(max_error_mm >= 0.001f && max_error_mm <= 65.0f))
+    return Error(ErrorCode::InvalidConfig, "max error must be in [0.001, 65] mm");
+  if (!(target_kbps >= 0 && target_kbps <= 6500))
+    return Error(ErrorCode::InvalidConfig, "rate target must be in (0, 6500] kbit/s");
+  if (key_interval < 0 || key_interval > 255)
+    return Error(ErrorCode::InvalidConfig, "key interval must be 1..255 frames");
   if (!(stddev_threshold >= 0 && stddev_threshold <= 1))
     return Error(ErrorCode::InvalidConfig, "threshold must be in [0, 1]");
   if (!(zero_interval >= 0 && zero_interval < 1))
@@ -40,6 +49,8 @@ core::Result<std::unique_ptr<Encoder>> create_encoder(const Clip& clip, const En
       return v2::make_encoder(std::move(h), clip, config);
     case CodecId::V3:
       return v3::make_encoder(std::move(h), clip, config);
+    case CodecId::V4:
+      return v4::make_encoder(std::move(h), config);
     default:
       break;
   }
@@ -59,6 +70,8 @@ core::Result<std::unique_ptr<Decoder>> create_decoder(const StreamHeader& header
       return v2::make_decoder(header);
     case CodecId::V3:
       return v3::make_decoder(header);
+    case CodecId::V4:
+      return v4::make_decoder(header);
     default:
       break;
   }
@@ -72,7 +85,28 @@ std::size_t frames_in_access_unit(const StreamHeader& header, core::ByteSpan au)
   return header.frames_per_au;
 }
 
-core::Result<EncodedStream> encode_clip(const Clip& clip, const EncoderConfig& config) {
+std::size_t header_interval_frames(const StreamHeader& header) {
+  if (header.codec == CodecId::V4)
+    if (auto p = v4_parameters(header)) return p->key_interval;
+  return static_cast<std::size_t>(std::max(1.0, std::ceil(header.rate.fps())));
+}
+
+std::size_t stream_payload_bytes(const EncodedStream& s, std::size_t header_interval_frames) {
+  const std::size_t header = write_stream_header(s.header).size();
+  std::size_t bytes = header;  // the first header
+  std::size_t next_header = header_interval_frames;
+  for (std::size_t i = 0; i < s.units.size(); ++i) {
+    if (header_interval_frames != 0 && i > 0 && s.first_frame[i] >= next_header) {
+      bytes += header;
+      while (next_header <= s.first_frame[i]) next_header += header_interval_frames;
+    }
+    bytes += s.units[i].size();
+  }
+  return bytes;
+}
+
+core::Result<EncodedStream> encode_clip(const Clip& clip, const EncoderConfig& requested) {
+  SIGNTS_ASSIGN_OR_RETURN(const EncoderConfig config, resolve_rate_target(clip, requested));
   SIGNTS_ASSIGN_OR_RETURN(auto enc, create_encoder(clip, config));
   EncodedStream s;
   s.header = enc->header();

@@ -3,6 +3,8 @@
 // reader of each element sit side by side and follow the tables there.
 #include "signts/codec/stream.hpp"
 
+#include <array>
+#include <bit>
 #include <cmath>
 #include <string>
 
@@ -28,6 +30,7 @@ std::optional<CodecId> parse_codec_id(const std::string& name) {
   if (name == "v1") return CodecId::V1;
   if (name == "v2") return CodecId::V2;
   if (name == "v3") return CodecId::V3;
+  if (name == "v4") return CodecId::V4;
   return std::nullopt;
 }
 
@@ -48,6 +51,36 @@ const CodecTable* StreamHeader::table(std::uint8_t tag) const {
   return nullptr;
 }
 
+namespace {
+// The four constants of a bone that skeleton_delta() can carry: length, position x, y, z.
+std::array<float, 4> constants(float length, const glm::vec3& p) { return {length, p.x, p.y, p.z}; }
+bool same_bits(float a, float b) { return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b); }
+}  // namespace
+
+// skeleton_delta()                              docs/format/stream.md §3.1
+//   delta_count 8, { bone_index 8, delta_mask 8, delta_value[popcount(mask)] f32 } * delta_count
+void append_skeleton_delta(std::vector<std::uint8_t>& out, const StreamHeader& h) {
+  SIGNTS_ASSERT(h.lengths.size() == kBoneCount && h.positions.size() == kBoneCount, "78 bone constants");
+  const Skeleton& std_skel = Skeleton::standard();
+  std::vector<std::uint8_t> entries;
+  std::size_t count = 0;
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    const auto want = constants(h.lengths[b], h.positions[b]);
+    const auto def = constants(std_skel.rest[b].length, std_skel.rest[b].position);
+    std::uint8_t mask = 0;
+    for (std::size_t i = 0; i < 4; ++i)
+      if (!same_bits(want[i], def[i])) mask = static_cast<std::uint8_t>(mask | (1u << i));
+    if (mask == 0) continue;
+    ++count;
+    core::put_u8(entries, static_cast<std::uint8_t>(b));
+    core::put_u8(entries, mask);
+    for (std::size_t i = 0; i < 4; ++i)
+      if (mask & (1u << i)) core::put_f32(entries, want[i]);
+  }
+  core::put_u8(out, static_cast<std::uint8_t>(count));
+  out.insert(out.end(), entries.begin(), entries.end());
+}
+
 // stream_header()                               docs/format/stream.md §3
 //   magic 'SGNT' 32, format_version 8, codec_id 8, header_flags 8,
 //   fps_num 16, fps_den 16, frames_per_au 8, skeleton_id 8, bone_count 8,
@@ -65,12 +98,16 @@ std::vector<std::uint8_t> write_stream_header(const StreamHeader& h) {
   core::put_u16(b, static_cast<std::uint16_t>(h.rate.den));
   core::put_u8(b, h.frames_per_au);
   core::put_u8(b, h.skeleton_id);
-  core::put_u8(b, static_cast<std::uint8_t>(h.lengths.size()));
-  for (float l : h.lengths) core::put_f32(b, l);
-  for (const auto& p : h.positions) {
-    core::put_f32(b, p.x);
-    core::put_f32(b, p.y);
-    core::put_f32(b, p.z);
+  if (h.codec == CodecId::V4) {
+    append_skeleton_delta(b, h);
+  } else {
+    core::put_u8(b, static_cast<std::uint8_t>(h.lengths.size()));
+    for (float l : h.lengths) core::put_f32(b, l);
+    for (const auto& p : h.positions) {
+      core::put_f32(b, p.x);
+      core::put_f32(b, p.y);
+      core::put_f32(b, p.z);
+    }
   }
   append_table_list(b, h.tables);
   core::put_u32(b, core::crc32_mpeg2(b));
@@ -106,7 +143,7 @@ core::Result<void> parse_fixed_part(ByteReader& r, StreamHeader& h) {
   h.frames_per_au = r.u8();
   h.skeleton_id = r.u8();
   if (r.error()) return at(ErrorCode::Truncated, r.position(), "stream header ends inside its fixed fields");
-  if (codec < 1 || codec > 3) return at(ErrorCode::BadValue, 5, "unknown codec_id " + std::to_string(codec));
+  if (codec < 1 || codec > 4) return at(ErrorCode::BadValue, 5, "unknown codec_id " + std::to_string(codec));
   h.codec = static_cast<CodecId>(codec);
   if (!h.rate.valid() || h.rate.fps() > 1000)
     return at(
@@ -139,6 +176,42 @@ core::Result<void> parse_bones(ByteReader& r, StreamHeader& h) {
   return {};
 }
 
+core::Result<void> parse_skeleton_delta(ByteReader& r, StreamHeader& h) {
+  const Skeleton& std_skel = Skeleton::standard();
+  for (const Bone& b : std_skel.rest) {
+    h.lengths.push_back(b.length);
+    h.positions.push_back(b.position);
+  }
+  const std::size_t count_at = r.position();
+  const std::uint8_t n = r.u8();
+  if (r.error()) return at(ErrorCode::Truncated, count_at, "stream header ends before delta_count");
+  if (n > kBoneCount)
+    return at(ErrorCode::BadCount, count_at, "delta_count is " + std::to_string(n) + ", at most 78");
+  int last = -1;
+  for (std::uint8_t i = 0; i < n; ++i) {
+    const std::size_t entry_at = r.position();
+    const std::uint8_t bone = r.u8();
+    const std::uint8_t mask = r.u8();
+    if (r.error()) return at(ErrorCode::Truncated, entry_at, "stream header ends inside skeleton delta " + std::to_string(i));
+    if (bone >= kBoneCount || static_cast<int>(bone) <= last)
+      return at(ErrorCode::BadValue, entry_at, "skeleton delta " + std::to_string(i) + ": bone_index " +
+                                                   std::to_string(bone) + " is out of order or past 77");
+    if (mask == 0 || (mask & 0xF0) != 0)
+      return at(ErrorCode::BadValue, entry_at + 1, "skeleton delta " + std::to_string(i) + ": delta_mask " +
+                                                       std::to_string(mask) + " is not 1..15");
+    last = bone;
+    float v[4] = {h.lengths[bone], h.positions[bone].x, h.positions[bone].y, h.positions[bone].z};
+    for (std::size_t k = 0; k < 4; ++k)
+      if (mask & (1u << k)) v[k] = r.f32();
+    if (r.error()) return at(ErrorCode::Truncated, entry_at + 2, "stream header ends inside skeleton delta " + std::to_string(i));
+    if (!std::isfinite(v[0]) || v[0] < 0 || !std::isfinite(v[1] + v[2] + v[3]))
+      return at(ErrorCode::BadValue, entry_at + 2, "bone " + std::to_string(bone) + " has a non-finite or negative constant");
+    h.lengths[bone] = v[0];
+    h.positions[bone] = {v[1], v[2], v[3]};
+  }
+  return {};
+}
+
 core::Result<void> parse_tables(ByteReader& r, StreamHeader& h) {
   const std::size_t count_at = r.position();
   const std::uint8_t n = r.u8();
@@ -165,7 +238,10 @@ core::Result<StreamHeader> parse_stream_header(core::ByteSpan payload) {
   ByteReader r(payload);
   StreamHeader h;
   SIGNTS_RETURN_IF_ERROR(parse_fixed_part(r, h));
-  SIGNTS_RETURN_IF_ERROR(parse_bones(r, h));
+  if (h.codec == CodecId::V4)
+    SIGNTS_RETURN_IF_ERROR(parse_skeleton_delta(r, h));
+  else
+    SIGNTS_RETURN_IF_ERROR(parse_bones(r, h));
   SIGNTS_RETURN_IF_ERROR(parse_tables(r, h));
   const std::size_t crc_at = r.position();
   const std::uint32_t crc = r.u32();

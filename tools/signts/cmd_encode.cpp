@@ -29,7 +29,7 @@ int cmd_encode(int argc, char** argv) {
   if (!clip) return fail("encode", clip.error(), kExitBadInput);
   auto stream = codec::encode_clip(*clip, *config);
   if (!stream) return fail("encode", stream.error().in_file(args.positionals()[0]), kExitBadInput);
-  std::size_t interval = header_interval(clip->rate);
+  std::size_t interval = header_interval(stream->header);
   if (auto hi = args.get("header-interval")) {
     auto v = parse_int(*hi);
     if (!v || *v < 0) return fail("encode", "--header-interval needs a frame count >= 0", kExitUsage);

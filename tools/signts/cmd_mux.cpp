@@ -52,7 +52,7 @@ std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) 
 void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus,
                const std::vector<std::size_t>& first_frame) {
   const auto header = as_unit(codec::UnitType::StreamHeader, codec::write_stream_header(m.header));
-  const std::size_t interval = header_interval(m.header.rate);
+  const std::size_t interval = header_interval(m.header);
   std::size_t next_header_frame = 0;
   for (std::size_t i = 0; i < aus.size(); ++i) {
     const std::int64_t pts = frame_pts(first_frame[i], m.header.rate);

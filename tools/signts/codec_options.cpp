@@ -11,12 +11,15 @@
 namespace signts::tools {
 
 void add_codec_options(ArgParser& args) {
-  args.option("codec", 'c', "NAME", "codec: v1, v2 or v3 (default v1)")
+  args.option("codec", 'c', "NAME", "codec: v1, v2, v3 or v4 (default v1)")
       .option("threshold", 0, "SD",
               "v2/v3: components with a standard deviation below SD are not sent (default 0.02)")
       .option("zero-interval", 0, "X", "v2/v3: |value| < X is coded as 0.0 (default 0.1)")
       .option("one-interval", 0, "X", "v2/v3: value > X is coded as 1.0, < -X as -1.0 (default 0.9)")
-      .option("tables", 0, "FILE", "v2/v3: tables from `signts train` (default: computed from the clip)");
+      .option("tables", 0, "FILE", "v2/v3: tables from `signts train` (default: computed from the clip)")
+      .option("max-error-mm", 0, "MM", "v4: object-space tolerance in mm (default 1.0)")
+      .option("kbps", 0, "RATE", "v4: target rate in kbit/s, headers included; the tolerance is searched")
+      .option("key-interval", 0, "FRAMES", "v4: frames between key frames (default: 1 s of frames)");
 }
 
 core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
@@ -25,7 +28,7 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
   codec::EncoderConfig c;
   const std::string name = args.get_or("codec", "v1");
   auto id = codec::parse_codec_id(name);
-  if (!id) return Error(ErrorCode::InvalidArgument, "unknown codec '" + name + "' (v1, v2, v3)");
+  if (!id) return Error(ErrorCode::InvalidArgument, "unknown codec '" + name + "' (v1, v2, v3, v4)");
   c.codec = *id;
   auto number = [&](const char* opt, float& slot) -> core::Result<void> {
     if (auto v = args.get(opt)) {
@@ -40,6 +43,19 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
   SIGNTS_RETURN_IF_ERROR(number("threshold", c.stddev_threshold));
   SIGNTS_RETURN_IF_ERROR(number("zero-interval", c.zero_interval));
   SIGNTS_RETURN_IF_ERROR(number("one-interval", c.one_interval));
+  SIGNTS_RETURN_IF_ERROR(number("max-error-mm", c.max_error_mm));
+  SIGNTS_RETURN_IF_ERROR(number("kbps", c.target_kbps));
+  if (auto v = args.get("key-interval")) {
+    auto k = parse_int(*v);
+    if (!k || *k < 1 || *k > 255)
+      return Error(ErrorCode::InvalidArgument, "--key-interval needs a frame count 1..255, got '" + *v + "'");
+    c.key_interval = static_cast<int>(*k);
+  }
+  const bool v4_only = args.get("max-error-mm") || args.get("kbps") || args.get("key-interval");
+  if (v4_only && c.codec != codec::CodecId::V4)
+    return Error(ErrorCode::InvalidArgument, "--max-error-mm, --kbps and --key-interval apply to v4 only");
+  if (args.get("kbps") && !(c.target_kbps > 0))
+    return Error(ErrorCode::InvalidArgument, "--kbps needs a rate above 0");
   SIGNTS_RETURN_IF_ERROR(c.validate());
   if (auto path = args.get("tables")) {
     if (c.codec == codec::CodecId::V1)
@@ -78,5 +94,7 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
 std::size_t header_interval(const codec::FrameRate& rate) {
   return static_cast<std::size_t>(std::max(1.0, std::ceil(rate.fps())));
 }
+
+std::size_t header_interval(const codec::StreamHeader& header) { return codec::header_interval_frames(header); }
 
 }  // namespace signts::tools

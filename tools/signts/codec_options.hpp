@@ -20,5 +20,8 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args);
 core::Result<codec::Clip> load_clip(const std::string& path);
 /// Frames between repeated stream headers: one second of frames, rounded up.
 std::size_t header_interval(const codec::FrameRate& rate);
+/// Frames between repeated stream headers of a stream: before every v4 key
+/// frame, once a second for the other codecs.
+std::size_t header_interval(const codec::StreamHeader& header);
 
 }  // namespace signts::tools

@@ -25,6 +25,13 @@ struct EncoderConfig {
   /// v2/v3: tables to put in the header. Empty: computed from the clip given to create_encoder().
   std::vector<CodecTable> tables;
   bool tables_trained = false;  ///< `tables` came from `signts train`
+  /// v4: object-space tolerance at fingertips, shell vertices and face points, mm.
+  float max_error_mm = 1.0f;
+  /// v4: a rate target in kbit/s (elementary stream, headers included); 0 = use max_error_mm.
+  /// resolve_rate_target() turns it into a tolerance.
+  float target_kbps = 0;
+  /// v4: frames between key frames; 0 = one second of frames.
+  int key_interval = 0;
 
   /// Ranges and combinations; InvalidConfig with a reason.
   core::Result<void> validate() const;
@@ -72,6 +79,15 @@ core::Result<std::unique_ptr<Decoder>> create_decoder(const StreamHeader& header
 /// (v3: its frame_count field; otherwise frames_per_au). 0 for an empty v3 unit.
 std::size_t frames_in_access_unit(const StreamHeader& header, core::ByteSpan au);
 
+/// For a v4 config with a rate target: the config with the largest precision
+/// (smallest max_error_mm, searched by bisection over whole-clip encodes) whose
+/// stream, headers included, stays within target_kbps. Other configs unchanged.
+core::Result<EncoderConfig> resolve_rate_target(const Clip& clip, const EncoderConfig& config);
+
+/// Frames between repeated stream headers: v4 repeats it before every key
+/// frame; the other codecs once per second of frames (rounded up).
+std::size_t header_interval_frames(const StreamHeader& header);
+
 /// Encodes a whole clip into a stream (.sgn bytes): a header, then access units,
 /// with the header repeated before every access unit that starts a new second.
 struct EncodedStream {
@@ -79,7 +95,11 @@ struct EncodedStream {
   std::vector<AccessUnit> units;         ///< access units in order
   std::vector<std::size_t> first_frame;  ///< index of each unit's first frame
 };
+/// A v4 rate target is resolved first (resolve_rate_target()).
 core::Result<EncodedStream> encode_clip(const Clip& clip, const EncoderConfig& config);
+/// Stream-header and access-unit payload bytes of serialize_stream(s, interval)
+/// without the unit framing: the elementary-stream size, headers included.
+std::size_t stream_payload_bytes(const EncodedStream& s, std::size_t header_interval_frames);
 /// Serialises to .sgn bytes: header unit, then AU units, the header unit
 /// repeated at least once a second of frames (`header_interval_frames`, 0 = once).
 std::vector<std::uint8_t> serialize_stream(const EncodedStream& s, std::size_t header_interval_frames);

@@ -21,8 +21,8 @@
 namespace signts::codec {
 
 /// Codec identifiers, serialised in the stream header. Never renumbered.
-enum class CodecId : std::uint8_t { V1 = 1, V2 = 2, V3 = 3 };
-/// "v1", "v2", "v3"; parse_codec_id() is the inverse.
+enum class CodecId : std::uint8_t { V1 = 1, V2 = 2, V3 = 3, V4 = 4 };
+/// "v1" .. "v4"; parse_codec_id() is the inverse.
 std::string codec_name(CodecId id);
 std::optional<CodecId> parse_codec_id(const std::string& name);
 
@@ -66,6 +66,9 @@ struct StreamHeader {
 /// per table: the table list of the stream header and of tables files.
 void append_table_list(std::vector<std::uint8_t>& out, const std::vector<CodecTable>& tables);
 
+/// skeleton_delta() of a v4 header: the bones whose length or joint position
+/// differs from the built-in skeleton (docs/format/stream.md §3.1).
+void append_skeleton_delta(std::vector<std::uint8_t>& out, const StreamHeader& h);
 /// stream_header() payload bytes, CRC included.
 std::vector<std::uint8_t> write_stream_header(const StreamHeader& h);
 /// Parses a stream_header() payload. Errors: Truncated, BadMagic,

@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Codec v4 parameters carried in the stream header (docs/format/v4.md §2.2):
+// the object-space tolerance, the key-frame interval, the quantiser step scales
+// and the rate target the tolerance was searched for.
+#include <cstdint>
+#include <string>
+
+#include "signts/codec/stream.hpp"
+#include "signts/core/result.hpp"
+
+namespace signts::codec {
+
+inline constexpr std::uint8_t kTableV4Parameters = 0x40;
+inline constexpr std::size_t kV4ParametersBytes = 10;
+
+struct V4Parameters {
+  std::uint16_t max_error_um = 1000;  ///< object-space tolerance T, micrometres (1..65535)
+  std::uint8_t key_interval = 25;     ///< frames from one key frame to the next (1..255)
+  /// Quantiser step scales in 1/32 (docs/format/v4.md §5): rotation steps of
+  /// body, face and hand bones, and the face-point position step.
+  std::uint8_t body_scale = 20;
+  std::uint8_t face_scale = 20;
+  std::uint8_t hand_scale = 20;
+  std::uint8_t face_position_scale = 22;
+  std::uint16_t target_kbps_x10 = 0;  ///< 0: error-bounded; else the --kbps target x 10 (informative)
+  std::uint8_t flags = 0;             ///< reserved, 0
+
+  double max_error_mm() const { return max_error_um / 1000.0; }
+  double target_kbps() const { return target_kbps_x10 / 10.0; }
+  bool operator==(const V4Parameters&) const = default;
+};
+
+CodecTable make_v4_table(const V4Parameters& p);
+/// Errors: BadCount (length), BadValue (a zero tolerance, interval or scale; flags set).
+core::Result<V4Parameters> parse_v4_parameters(const CodecTable& t);
+/// The parameters of a v4 stream header. Errors: NotFound, and those above.
+core::Result<V4Parameters> v4_parameters(const StreamHeader& h);
+/// One line for `signts info`.
+std::string describe_v4_parameters(const V4Parameters& p);
+
+}  // namespace signts::codec

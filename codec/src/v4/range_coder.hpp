@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Adaptive binary range coder of codec v4 (docs/format/v4.md §4).
+//
+// READ ME FIRST
+// - The coder is the LZMA binary range coder (32-bit range, carry through a
+//   cached byte) with two changes: the always-zero leading byte is not written,
+//   and the final value is the one of the last interval with the most trailing
+//   zero bits, whose trailing zero bytes are then dropped. A decoder reads
+//   zero bytes past the end of its buffer (counted, never out of bounds), so an
+//   access unit is as short as its information allows; a frame in which
+//   nothing moved can be a single byte.
+// - Probabilities are 15-bit (kProbOne = 32768) and give the chance of a 0.
+// - Adaptation (BitModel): the first observations are counted (Krichevsky-
+//   Trofimov-like, p += (target - p) / (n + 2)), later ones are weighted by
+//   1/(kMaxCount + 2), so a context learns within a few frames after a reset.
+// - Every operation is integer arithmetic: encoder and decoder agree on every
+//   platform, bit for bit.
+#include <cstdint>
+#include <vector>
+
+#include "signts/core/bytes.hpp"
+
+namespace signts::codec::v4 {
+
+inline constexpr unsigned kProbBits = 15;
+inline constexpr std::uint32_t kProbOne = 1u << kProbBits;
+inline constexpr std::uint8_t kMaxCount = 30;
+
+/// One adaptive binary context: the probability of a 0 and a confidence count.
+struct BitModel {
+  std::uint16_t p0 = kProbOne / 2;
+  std::uint8_t count = 0;
+  void update(unsigned bit);
+};
+
+class RangeEncoder {
+ public:
+  void encode(BitModel& m, unsigned bit);
+  /// `n` equiprobable bits of `value`, most significant first (n <= 24).
+  void encode_bypass(std::uint32_t value, unsigned n);
+  /// Terminates and returns the bytes; the encoder is left empty.
+  std::vector<std::uint8_t> finish();
+
+ private:
+  void shift_low();
+  void normalize();
+  std::vector<std::uint8_t> out_;
+  std::uint64_t low_ = 0;
+  std::uint32_t range_ = 0xFFFFFFFFu;
+  std::uint8_t cache_ = 0;
+  std::uint64_t cache_size_ = 1;
+};
+
+class RangeDecoder {
+ public:
+  /// `data` must outlive the decoder.
+  explicit RangeDecoder(core::ByteSpan data);
+  unsigned decode(BitModel& m);
+  std::uint32_t decode_bypass(unsigned n);
+  /// The first four bytes form a value no encoder can produce.
+  bool bad_start() const { return bad_start_; }
+  /// Bytes of the buffer not yet read (a valid unit has none left at its end).
+  std::size_t unread() const { return data_.size() - pos_; }
+  /// Zero bytes supplied past the end of the buffer.
+  std::size_t overrun() const { return overrun_; }
+
+ private:
+  std::uint8_t next_byte() {
+    if (pos_ < data_.size()) return data_[pos_++];
+    ++overrun_;
+    return 0;
+  }
+  void normalize();
+  core::ByteSpan data_;
+  std::size_t pos_ = 0;
+  std::size_t overrun_ = 0;
+  std::uint32_t range_ = 0xFFFFFFFFu;
+  std::uint32_t code_ = 0;
+  bool bad_start_ = false;
+};
+
+}  // namespace signts::codec::v4

@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: MIT
+// Codec v4 decoder: v4_access_unit() of docs/format/v4.md §3, with the loss
+// rule of §7 (a unit that depends on a missing one is not decoded; the last
+// pose is held until the next key frame).
+#include <cmath>
+
+#include "signts/core/assert.hpp"
+#include "v4_codec.hpp"
+#include "v4_model.hpp"
+
+namespace signts::codec::v4 {
+namespace {
+using core::Error;
+using core::ErrorCode;
+using core::Location;
+
+inline constexpr float kMaxFacePositionMm = 10000.0f;
+
+Bone bone_from(Q q, float length, V3 p) {
+  // Columns of the rotation matrix of q: the bone's X', Y', Z' axes.
+  const float xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;
+  const float xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z;
+  const float wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
+  Bone b;
+  b.length = length;
+  b.x_axis = {1.0f - 2.0f * (yy + zz), 2.0f * (xy + wz), 2.0f * (xz - wy)};
+  b.y_axis = {2.0f * (xy - wz), 1.0f - 2.0f * (xx + zz), 2.0f * (yz + wx)};
+  b.z_axis = {2.0f * (xz + wy), 2.0f * (yz - wx), 1.0f - 2.0f * (xx + yy)};
+  b.position = {p.x, p.y, p.z};
+  return b;
+}
+
+class V4Decoder final : public Decoder {
+ public:
+  V4Decoder(StreamHeader h, const V4Parameters& p) : Decoder(std::move(h)), model_(header_, p) {}
+  core::Result<void> decode(core::ByteSpan au, std::vector<Frame>& out) override;
+
+ private:
+  core::Result<void> decode_frame(RangeDecoder& rc, bool key, Frame& f);
+  core::Result<void> decode_bone(RangeDecoder& rc, bool key, std::size_t b, Frame& f);
+  Model model_;
+  Frame last_;
+  bool have_last_ = false;
+  bool synced_ = false;
+  std::uint32_t expected_seq_ = 0;
+};
+
+Error at(ErrorCode c, std::string what) { return Error(c, std::move(what), Location::at_byte(0)); }
+
+core::Result<void> V4Decoder::decode(core::ByteSpan au, std::vector<Frame>& out) {
+  RangeDecoder rc(au);
+  if (rc.bad_start()) {
+    synced_ = false;
+    return at(ErrorCode::CorruptPrefixCode, "v4 access unit starts with an impossible range-coder value");
+  }
+  // v4_access_unit(): key_frame bp(1), frame_seq bp(6)    docs/format/v4.md §3.1
+  const bool key = rc.decode_bypass(1) != 0;
+  const std::uint32_t seq = rc.decode_bypass(kSeqBits);
+  const bool follows = synced_ && seq == expected_seq_;
+  expected_seq_ = (seq + 1) & ((1u << kSeqBits) - 1);
+  if (!key && !follows) {  // depends on a unit this decoder does not have: hold (§7)
+    synced_ = false;
+    if (have_last_) out.push_back(last_);
+    return {};
+  }
+  Frame f;
+  f.bones.resize(kBoneCount);
+  auto r = decode_frame(rc, key, f);
+  if (r && rc.unread() != 0)
+    r = Error(ErrorCode::BadCount,
+              std::to_string(rc.unread()) + " bytes after the last symbol of the v4 access unit",
+              Location::at_byte(au.size() - rc.unread()));
+  if (r && !au.empty() && au.back() == 0)
+    r = Error(ErrorCode::BadValue, "v4 access unit ends with a zero byte", Location::at_byte(au.size() - 1));
+  if (!r) {
+    synced_ = false;
+    return r.error();
+  }
+  synced_ = true;
+  last_ = f;
+  have_last_ = true;
+  out.push_back(std::move(f));
+  return {};
+}
+
+core::Result<void> V4Decoder::decode_frame(RangeDecoder& rc, bool key, Frame& f) {
+  if (key) model_.reset_key();
+  Contexts& c = model_.contexts();
+  std::uint8_t valid = 0;
+  for (unsigned g = 0; g < kGroupCount; ++g) {
+    const unsigned prev = (model_.prev_valid() >> g) & 1u;
+    valid = static_cast<std::uint8_t>(valid | (rc.decode(c.valid[g][prev]) << g));
+  }
+  model_.set_prev_valid(valid);
+  f.valid = valid;
+  const Skeleton& skel = Skeleton::standard();
+  const std::uint8_t coded = coded_groups(valid);
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    if (((coded >> static_cast<unsigned>(skel.bones[b].group)) & 1u) == 0) {
+      model_.interrupt(b);
+      const Track& t = model_.track(b);
+      f.bones[b] = bone_from(t.q1, header_.lengths[b], is_face(b) ? t.p1 : V3{header_.positions[b].x, header_.positions[b].y, header_.positions[b].z});
+      continue;
+    }
+    SIGNTS_RETURN_IF_ERROR(decode_bone(rc, key, b, f));
+  }
+  return {};
+}
+
+core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_t b, Frame& f) {
+  Contexts& c = model_.contexts();
+  Track& t = model_.track(b);
+  std::int32_t code[3];
+  V3 p{header_.positions[b].x, header_.positions[b].y, header_.positions[b].z};
+  if (is_face(b)) {
+    const V3 pred = model_.predict_position(b, key);
+    for (std::size_t k = 0; k < 3; ++k)
+      if (!read_residual(rc, c, key, b, 3 + k, t.prev_state[3 + k], code[k]))
+        return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": position code too large");
+    p = model_.reconstruct_position(pred, code);
+    if (!(std::fabs(p.x) <= kMaxFacePositionMm && std::fabs(p.y) <= kMaxFacePositionMm &&
+          std::fabs(p.z) <= kMaxFacePositionMm))
+      return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": face point more than 10 m from the head");
+  }
+  const Q pred = model_.predict_rotation(b, key);
+  for (std::size_t k = 0; k < 3; ++k)
+    if (!read_residual(rc, c, key, b, k, t.prev_state[k], code[k]))
+      return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": rotation code too large");
+  Q q;
+  if (!model_.reconstruct_rotation(b, pred, code, q))
+    return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": rotation residual beyond a half turn");
+  model_.commit(b, q, p);
+  f.bones[b] = bone_from(q, header_.lengths[b], p);
+  return {};
+}
+}  // namespace
+
+core::Result<std::unique_ptr<Decoder>> make_decoder(const StreamHeader& header) {
+  if (header.frames_per_au != 1) return Error(ErrorCode::BadValue, "v4 streams carry one frame per access unit");
+  SIGNTS_ASSIGN_OR_RETURN(const V4Parameters p, v4_parameters(header));
+  return std::unique_ptr<Decoder>(std::make_unique<V4Decoder>(header, p));
+}
+
+}  // namespace signts::codec::v4

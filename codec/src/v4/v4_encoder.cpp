@@ -1,0 +1,277 @@
+// SPDX-License-Identifier: MIT
+// Codec v4 encoder (docs/format/v4.md §8, informative): closed-loop and
+// error-bounded. Bones are coded parents first. For each bone the encoder
+// knows the decoder's reconstruction of the parent, so it aims the bone from
+// the *reconstructed* joint at the original's control points (end point,
+// children's joints, shell vertices): errors do not add up down the arm. It
+// then picks, among the codes near the rounded residual, the cheapest whose
+// object-space errors stay within the tolerance (zero first: a bone that stays
+// within tolerance of its prediction costs a fraction of a bit).
+#include <algorithm>
+#include <cmath>
+
+#include "signts/codec/rotation.hpp"
+#include "signts/core/assert.hpp"
+#include "v4_codec.hpp"
+#include "v4_model.hpp"
+
+namespace signts::codec::v4 {
+namespace {
+
+// Error budgets as fractions of the tolerance T (encoder choices, not syntax).
+inline constexpr float kJointBudget = 0.5f;  // end points and children's joints
+inline constexpr float kShellBudget = 0.95f;  // shell vertices
+inline constexpr float kFaceBudget = 0.6f;   // face points
+inline constexpr float kShellWeight = 0.3f;  // weight of shell vertices when aiming
+
+struct ControlPoint {
+  V3 v;        // in the bone's frame
+  float inv;   // 1 / allowed error
+  float w;     // weight when aiming
+};
+
+struct BoneControl {
+  std::array<ControlPoint, 8> pts{};
+  std::size_t n = 0;
+};
+
+V3 to_v3(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+
+std::int32_t round_code(float t) {
+  const float c = std::clamp(t, -16000000.0f, 16000000.0f);
+  return static_cast<std::int32_t>(std::lround(c));
+}
+
+class V4Encoder final : public Encoder {
+ public:
+  V4Encoder(StreamHeader h, const V4Parameters& p) : Encoder(std::move(h)), params_(p), model_(header_, p) {
+    tol_ = static_cast<float>(p.max_error_um) / 1000.0f;
+    const Skeleton& skel = Skeleton::standard();
+    for (std::size_t b = 0; b < kBoneCount; ++b) {
+      BoneControl& c = control_[b];
+      c.pts[c.n++] = {{0, header_.lengths[b], 0}, 1.0f / (kJointBudget * tol_), 1.0f};
+      for (std::size_t k = b + 1; k < kBoneCount; ++k)
+        if (skel.bones[k].parent == static_cast<int>(b) && !is_face(k)) {
+          const V3 o = to_v3(header_.positions[k]);
+          if (norm2(o) > 1e-6f && c.n < c.pts.size()) c.pts[c.n++] = {o, 1.0f / (kJointBudget * tol_), 1.0f};
+        }
+      for (V3 s : {V3{kShellMm, 0, 0}, V3{0, kShellMm, 0}, V3{0, 0, kShellMm}})
+        if (c.n < c.pts.size()) c.pts[c.n++] = {s, 1.0f / (kShellBudget * tol_), kShellWeight};
+      parent_[b] = skel.bones[b].parent;
+    }
+  }
+  void encode(const Frame& frame, std::vector<AccessUnit>& out) override;
+
+ private:
+  void original_globals(const Frame& f);
+  void code_bone(RangeEncoder& rc, bool key, std::size_t b, const Frame& f);
+  V3 code_position(RangeEncoder& rc, bool key, std::size_t b, Q rgp, V3 rpp);
+  Q aim(std::size_t b, V3 joint) const;
+  float max_error(std::size_t b, Q rg, V3 joint) const;
+
+  V4Parameters params_;
+  Model model_;
+  float tol_ = 1;
+  std::array<BoneControl, kBoneCount> control_{};
+  std::array<int, kBoneCount> parent_{};
+  std::array<Q, kBoneCount> og_{};  // original global rotations
+  std::array<V3, kBoneCount> op_{}; // original global joint positions
+  std::array<Q, kBoneCount> rg_{};  // reconstructed global rotations
+  std::array<V3, kBoneCount> rp_{}; // reconstructed global joint positions
+  std::uint64_t frame_index_ = 0;
+};
+
+void V4Encoder::original_globals(const Frame& f) {
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    const Bone& bone = f.bones[b];
+    const glm::quat g = quat_from_matrix(glm::mat3(bone.x_axis, bone.y_axis, bone.z_axis));
+    const Q q = normalize_pos(Q{g.w, g.x, g.y, g.z});
+    const V3 pos = to_v3(bone.position);
+    const int p = parent_[b];
+    if (p < 0) {
+      og_[b] = q;
+      op_[b] = pos;
+    } else {
+      const auto pi = static_cast<std::size_t>(p);
+      og_[b] = normalize_pos(mul(og_[pi], q));
+      op_[b] = op_[pi] + rotate(og_[pi], pos);
+    }
+  }
+}
+
+// The global rotation that best places the bone's control points, seen from
+// the reconstructed joint: a small rotation delta applied to the original,
+// from the normal equations sum w ([u]x^T [u]x) delta = sum w (e x u).
+Q V4Encoder::aim(std::size_t b, V3 joint) const {
+  const V3 e = joint - op_[b];
+  if (norm2(e) < 1e-8f) return og_[b];
+  float a[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  V3 rhs{};
+  const BoneControl& c = control_[b];
+  for (std::size_t i = 0; i < c.n; ++i) {
+    const V3 u = rotate(og_[b], c.pts[i].v);
+    const float w = c.pts[i].w, uu = norm2(u);
+    const float uv[3] = {u.x, u.y, u.z};
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) a[r][k] += w * ((r == k ? uu : 0.0f) - uv[r] * uv[k]);
+    rhs = rhs + w * cross(e, u);
+  }
+  const float det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+                    a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+                    a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+  if (!(std::fabs(det) > 1e-12f)) return og_[b];
+  auto solve = [&](int col) {  // Cramer's rule
+    float m[3][3];
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) m[r][k] = a[r][k];
+    const float v[3] = {rhs.x, rhs.y, rhs.z};
+    for (int r = 0; r < 3; ++r) m[r][col] = v[r];
+    return (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+            m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])) /
+           det;
+  };
+  const V3 d{solve(0), solve(1), solve(2)};
+  return normalize_pos(mul(Q{1.0f, 0.5f * d.x, 0.5f * d.y, 0.5f * d.z}, og_[b]));
+}
+
+// The largest control-point error of a candidate, relative to its budget (<= 1 passes).
+float V4Encoder::max_error(std::size_t b, Q rg, V3 joint) const {
+  const BoneControl& c = control_[b];
+  float worst = 0;
+  for (std::size_t i = 0; i < c.n; ++i) {
+    const V3 want = op_[b] + rotate(og_[b], c.pts[i].v);
+    const V3 got = joint + rotate(rg, c.pts[i].v);
+    worst = std::max(worst, norm2(got - want) * c.pts[i].inv * c.pts[i].inv);
+  }
+  return std::sqrt(worst);
+}
+
+V3 V4Encoder::code_position(RangeEncoder& rc, bool key, std::size_t b, Q rgp, V3 rpp) {
+  const V3 target = rotate(conj(rgp), op_[b] - rpp);
+  const V3 pred = model_.predict_position(b, key);
+  const float step = model_.steps().pos;
+  const V3 d = target - pred;
+  std::int32_t code[3] = {round_code(d.x / step), round_code(d.y / step), round_code(d.z / step)};
+  const float budget2 = (kFaceBudget * tol_) * (kFaceBudget * tol_);
+  for (int k = 0; k < 3; ++k) {  // toward the prediction while the point stays within budget
+    if (code[k] == 0) continue;
+    const std::int32_t keep = code[k];
+    code[k] = 0;
+    if (norm2(model_.reconstruct_position(pred, code) - target) > budget2) code[k] = keep;
+  }
+  Track& t = model_.track(b);
+  for (std::size_t k = 0; k < 3; ++k) write_residual(rc, model_.contexts(), key, b, 3 + k, t.prev_state[3 + k], code[k]);
+  return model_.reconstruct_position(pred, code);
+}
+
+void V4Encoder::code_bone(RangeEncoder& rc, bool key, std::size_t b, const Frame& f) {
+  const int p = parent_[b];
+  const Q rgp = p < 0 ? Q{} : rg_[static_cast<std::size_t>(p)];
+  const V3 rpp = p < 0 ? V3{} : rp_[static_cast<std::size_t>(p)];
+  V3 local = to_v3(header_.positions[b]);
+  (void)f;
+  if (is_face(b)) local = code_position(rc, key, b, rgp, rpp);
+  const V3 joint = rpp + rotate(rgp, local);
+  const Q target = normalize_pos(mul(conj(rgp), aim(b, joint)));
+  const Q pred = model_.predict_rotation(b, key);
+  const Q r = normalize_pos(mul(conj(pred), target));
+  const auto& step = model_.steps().rot[b];
+  const float mrp = 4.0f / (1.0f + r.w);  // modified Rodrigues parameters, in code units below
+  std::int32_t code[3] = {round_code(mrp * r.x / step[0]), round_code(mrp * r.y / step[1]),
+                          round_code(mrp * r.z / step[2])};
+  Q q;
+  auto score = [&](const std::int32_t* k) {
+    Q c;
+    if (!model_.reconstruct_rotation(b, pred, k, c)) return 1e30f;
+    return max_error(b, mul(rgp, c), joint);
+  };
+  float best = score(code);
+  if (best <= 1.0f) {
+    const std::int32_t zero[3] = {0, 0, 0};
+    if ((code[0] | code[1] | code[2]) != 0 && score(zero) <= 1.0f) {
+      code[0] = code[1] = code[2] = 0;
+    } else {
+      for (int k = 0; k < 3; ++k) {  // one step toward the prediction, while within budget
+        if (code[k] == 0) continue;
+        const std::int32_t keep = code[k];
+        code[k] -= keep > 0 ? 1 : -1;
+        if (score(code) > 1.0f) code[k] = keep;
+      }
+    }
+  } else {  // rounding is not within budget (inherited error): try the neighbours
+    std::int32_t best_code[3] = {code[0], code[1], code[2]};
+    for (int k = 0; k < 3; ++k)
+      for (int s = -1; s <= 1; s += 2) {
+        std::int32_t c[3] = {code[0], code[1], code[2]};
+        c[k] += s;
+        const float e = score(c);
+        if (e < best) {
+          best = e;
+          best_code[0] = c[0], best_code[1] = c[1], best_code[2] = c[2];
+        }
+      }
+    code[0] = best_code[0], code[1] = best_code[1], code[2] = best_code[2];
+  }
+  const bool ok = model_.reconstruct_rotation(b, pred, code, q);
+  SIGNTS_ASSERT(ok, "v4 encoder chose an invalid rotation code");
+  Track& t = model_.track(b);
+  for (std::size_t k = 0; k < 3; ++k) write_residual(rc, model_.contexts(), key, b, k, t.prev_state[k], code[k]);
+  model_.commit(b, q, local);
+  rg_[b] = normalize_pos(mul(rgp, q));
+  rp_[b] = joint;
+}
+
+// v4_access_unit()                                  docs/format/v4.md §3.1
+void V4Encoder::encode(const Frame& frame, std::vector<AccessUnit>& out) {
+  SIGNTS_ASSERT(frame.bones.size() == kBoneCount, "v4 frames have 78 bones");
+  const bool key = frame_index_ % params_.key_interval == 0;
+  if (key) model_.reset_key();
+  RangeEncoder rc;
+  rc.encode_bypass(key ? 1 : 0, 1);
+  rc.encode_bypass(static_cast<std::uint32_t>(frame_index_ & ((1u << kSeqBits) - 1)), kSeqBits);
+  Contexts& c = model_.contexts();
+  const std::uint8_t valid = frame.valid & kAllGroupsValid;
+  for (unsigned g = 0; g < kGroupCount; ++g) rc.encode(c.valid[g][(model_.prev_valid() >> g) & 1u], (valid >> g) & 1u);
+  model_.set_prev_valid(valid);
+  original_globals(frame);
+  const Skeleton& skel = Skeleton::standard();
+  const std::uint8_t coded = coded_groups(valid);
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    if (((coded >> static_cast<unsigned>(skel.bones[b].group)) & 1u) != 0) {
+      code_bone(rc, key, b, frame);
+      continue;
+    }
+    model_.interrupt(b);  // not coded: the decoder keeps its value
+    const Track& t = model_.track(b);
+    const int p = parent_[b];
+    const Q rgp = p < 0 ? Q{} : rg_[static_cast<std::size_t>(p)];
+    const V3 rpp = p < 0 ? V3{} : rp_[static_cast<std::size_t>(p)];
+    rg_[b] = normalize_pos(mul(rgp, t.q1));
+    rp_[b] = rpp + rotate(rgp, is_face(b) ? t.p1 : to_v3(header_.positions[b]));
+  }
+  out.push_back(rc.finish());
+  ++frame_index_;
+}
+
+}  // namespace
+
+V4Parameters parameters_for(const EncoderConfig& config, FrameRate rate) {
+  V4Parameters p;
+  const double um = std::clamp(std::round(static_cast<double>(config.max_error_mm) * 1000.0), 1.0, 65535.0);
+  p.max_error_um = static_cast<std::uint16_t>(um);
+  const int interval = config.key_interval > 0 ? config.key_interval
+                                               : static_cast<int>(std::max(1.0, std::round(rate.fps())));
+  p.key_interval = static_cast<std::uint8_t>(std::clamp(interval, 1, 255));
+  p.target_kbps_x10 = static_cast<std::uint16_t>(std::clamp(std::round(config.target_kbps * 10.0), 0.0, 65535.0));
+  return p;
+}
+
+core::Result<std::unique_ptr<Encoder>> make_encoder(StreamHeader header, const EncoderConfig& config) {
+  header.codec = CodecId::V4;
+  header.frames_per_au = 1;
+  const V4Parameters p = parameters_for(config, header.rate);
+  header.tables = {make_v4_table(p)};
+  return std::unique_ptr<Encoder>(std::make_unique<V4Encoder>(std::move(header), p));
+}
+
+}  // namespace signts::codec::v4

@@ -1,0 +1,107 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The state that encoder and decoder of codec v4 share (docs/format/v4.md §5-6):
+// quantiser steps derived from the header, adaptive contexts, and per bone the
+// last reconstructions with the backward-adaptive choice of predictor.
+// The encoder runs the same Model as the decoder, so it predicts from exactly
+// what the decoder will reconstruct.
+#include <array>
+#include <cstdint>
+
+#include "quat.hpp"
+#include "range_coder.hpp"
+#include "signts/codec/skeleton.hpp"
+#include "signts/codec/stream.hpp"
+#include "signts/codec/v4_params.hpp"
+
+namespace signts::codec::v4 {
+
+inline constexpr std::size_t kComps = 6;      // 0..2 rotation (x, y, z), 3..5 face position
+inline constexpr unsigned kMaxExponent = 24;  // |code| < 2^24
+inline constexpr unsigned kSeqBits = 6;
+inline constexpr std::size_t kBoneExpBins = 4;  // exponent bins with per-bone contexts
+inline constexpr float kShellMm = 30.0f;        // the shell distance of docs/format/v4.md §5
+
+bool is_face(std::size_t bone);
+/// Key-frame context class of a bone (docs/format/v4.md §4.3): 0 body, 1 face,
+/// 2 wrist, 3..6 finger segment 1..4.
+std::size_t bone_class(std::size_t bone);
+/// The bone whose reconstruction predicts `bone` in a key frame (the same
+/// segment of the previous finger), or -1 for the rest pose.
+int intra_neighbour(std::size_t bone);
+
+/// Groups whose bones an access unit codes (docs/format/v4.md §3.2): the valid
+/// groups and the body whenever a face or a hand is valid, since their place in
+/// object space hangs on it. Bit (1 << group), as the valid flags.
+std::uint8_t coded_groups(std::uint8_t valid);
+
+/// Quantiser steps (docs/format/v4.md §5): rotation code unit per bone and
+/// axis (radians of rotation per code), and the face-position step (mm).
+struct Steps {
+  std::array<std::array<float, 3>, kBoneCount> rot{};
+  float pos = 1;
+  static Steps derive(const StreamHeader& h, const V4Parameters& p);
+};
+
+struct Contexts {
+  std::array<std::array<BitModel, 2>, kGroupCount> valid;
+  // [set][bone or class][component][state]; set 0 = inter, 1 = key frame.
+  BitModel zero[2][kBoneCount][kComps][2];
+  BitModel sign[2][kBoneCount][kComps][3];
+  BitModel exp_bone[2][kBoneCount][kComps][kBoneExpBins];
+  BitModel exp_comp[2][kComps][kMaxExponent];
+  void reset();
+};
+
+/// What is remembered per bone between frames.
+struct Track {
+  Q q1, q2;      // last two reconstructed local rotations
+  V3 p1, p2;     // last two reconstructed face positions
+  float err_hold = 0, err_lin = 0, perr_hold = 0, perr_lin = 0;
+  std::uint8_t depth = 0;  // reconstructions since the last key frame or gap (0..2)
+  std::array<std::uint8_t, kComps> prev_state{};  // 0 zero, 1 positive, 2 negative
+};
+
+class Model {
+ public:
+  Model(const StreamHeader& h, const V4Parameters& p);
+  /// Key frame: contexts re-seeded, history cleared, every bone at its rest value.
+  void reset_key();
+  const Steps& steps() const { return steps_; }
+  Contexts& contexts() { return ctx_; }
+  Track& track(std::size_t b) { return tracks_[b]; }
+  const Track& track(std::size_t b) const { return tracks_[b]; }
+  std::uint8_t prev_valid() const { return prev_valid_; }
+  void set_prev_valid(std::uint8_t v) { prev_valid_ = v; }
+
+  Q predict_rotation(std::size_t b, bool key) const;
+  V3 predict_position(std::size_t b, bool key) const;
+  /// pred (x) the rotation of modified Rodrigues parameters code * step / 4, normalised;
+  /// false beyond a half turn.
+  bool reconstruct_rotation(std::size_t b, Q pred, const std::int32_t code[3], Q& out) const;
+  V3 reconstruct_position(V3 pred, const std::int32_t code[3]) const;
+  /// Records a bone's new reconstruction (rotation, and position for face bones).
+  void commit(std::size_t b, Q q, V3 p);
+  /// A group that was not coded in a frame: its bones restart their prediction.
+  void interrupt(std::size_t b) {
+    if (tracks_[b].depth > 1) tracks_[b].depth = 1;
+  }
+
+ private:
+  Steps steps_;
+  Contexts ctx_;
+  Contexts ctx_init_;
+  std::array<Track, kBoneCount> tracks_{};
+  std::array<Q, kBoneCount> rest_q_{};
+  std::array<V3, kBoneCount> rest_p_{};
+  std::uint8_t prev_valid_ = kAllGroupsValid;
+};
+
+/// v4_residual() (docs/format/v4.md §3.3), writer and reader side by side.
+void write_residual(RangeEncoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
+                    std::uint8_t& state, std::int32_t code);
+/// Returns false when the exponent reaches kMaxExponent (not a valid code).
+bool read_residual(RangeDecoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
+                   std::uint8_t& state, std::int32_t& code);
+
+}  // namespace signts::codec::v4
