@@ -17,7 +17,12 @@ signts_add_test_binary(signts_codec_tests
   v3_codec_test.cpp
   v3_golden_test.cpp
   v3_lzfg_test.cpp
-  v3_malformed_test.cpp)
+  v3_malformed_test.cpp
+  v4_codec_test.cpp
+  v4_golden_test.cpp
+  v4_loss_test.cpp
+  v4_malformed_test.cpp
+  v4_range_coder_test.cpp)
 target_link_libraries(signts_codec_tests PRIVATE signts::codec)
 # The v2/v3 tests reach the internal frame syntax and the LZFG coder.
 target_include_directories(signts_codec_tests PRIVATE ${PROJECT_SOURCE_DIR}/codec/src)

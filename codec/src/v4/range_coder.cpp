@@ -76,24 +76,22 @@ void RangeEncoder::encode_bypass(std::uint32_t value, unsigned n) {
 }
 
 std::vector<std::uint8_t> RangeEncoder::finish() {
-  // The value in [low, low + range) with the most trailing zero bits.
-  const std::uint64_t hi = low_ + range_ - 1;
-  std::uint64_t v = low_;
-  for (unsigned k = 40; k-- > 0;) {
-    const std::uint64_t mask = (std::uint64_t{1} << k) - 1;
-    const std::uint64_t c = (low_ + mask) & ~mask;
-    if (c <= hi) {
-      v = c;
-      break;
-    }
-  }
+  // The smallest multiple of 2^24 in [low, low + range): it exists because
+  // range >= 2^24 after normalisation. Its three low bytes are 0 and are not
+  // sent, so a decoder reads exactly kTerminationZeros bytes past the end of a
+  // valid unit: a unit that is longer or shorter is detected (docs/format/v4.md §4.2).
+  const std::uint64_t v = (low_ + (kTop - 1)) & ~std::uint64_t{kTop - 1};
+  SIGNTS_ASSERT(v <= low_ + range_ - 1, "range coder termination");
   low_ = v;
   for (int i = 0; i < 5; ++i) shift_low();
   std::vector<std::uint8_t> out = std::move(out_);
   // The first byte is always 0 (the coded value is below 1): not sent.
-  SIGNTS_ASSERT(!out.empty() && out[0] == 0, "range coder leading byte");
+  SIGNTS_ASSERT(out.size() >= 1 + kTerminationZeros && out[0] == 0, "range coder leading byte");
+  for (std::size_t i = 0; i < kTerminationZeros; ++i) {
+    SIGNTS_ASSERT(out.back() == 0, "range coder termination bytes");
+    out.pop_back();
+  }
   out.erase(out.begin());
-  while (!out.empty() && out.back() == 0) out.pop_back();
   *this = RangeEncoder();
   return out;
 }

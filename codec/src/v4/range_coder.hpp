@@ -5,11 +5,11 @@
 // READ ME FIRST
 // - The coder is the LZMA binary range coder (32-bit range, carry through a
 //   cached byte) with two changes: the always-zero leading byte is not written,
-//   and the final value is the one of the last interval with the most trailing
-//   zero bits, whose trailing zero bytes are then dropped. A decoder reads
-//   zero bytes past the end of its buffer (counted, never out of bounds), so an
-//   access unit is as short as its information allows; a frame in which
-//   nothing moved can be a single byte.
+//   and the final value is the smallest multiple of 2^24 in the last interval,
+//   whose three zero low bytes are not written either. A decoder reads zero
+//   bytes past the end of its buffer (counted, never out of bounds): exactly
+//   three for a valid unit, so a unit cut short or extended is detected. A
+//   frame in which nothing moved is a single byte.
 // - Probabilities are 15-bit (kProbOne = 32768) and give the chance of a 0.
 // - Adaptation (BitModel): the first observations are counted (Krichevsky-
 //   Trofimov-like, p += (target - p) / (n + 2)), later ones are weighted by
@@ -26,6 +26,8 @@ namespace signts::codec::v4 {
 inline constexpr unsigned kProbBits = 15;
 inline constexpr std::uint32_t kProbOne = 1u << kProbBits;
 inline constexpr std::uint8_t kMaxCount = 30;
+/// Zero bytes a decoder reads past the end of a valid unit.
+inline constexpr std::size_t kTerminationZeros = 3;
 
 /// One adaptive binary context: the probability of a 0 and a confidence count.
 struct BitModel {
@@ -60,7 +62,8 @@ class RangeDecoder {
   std::uint32_t decode_bypass(unsigned n);
   /// The first four bytes form a value no encoder can produce.
   bool bad_start() const { return bad_start_; }
-  /// Bytes of the buffer not yet read (a valid unit has none left at its end).
+  /// Bytes of the buffer not yet read (a valid unit has none left at its end,
+  /// and overrun() is then exactly kTerminationZeros).
   std::size_t unread() const { return data_.size() - pos_; }
   /// Zero bytes supplied past the end of the buffer.
   std::size_t overrun() const { return overrun_; }

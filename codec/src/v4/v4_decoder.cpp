@@ -37,7 +37,10 @@ class V4Decoder final : public Decoder {
 
  private:
   core::Result<void> decode_frame(RangeDecoder& rc, bool key, Frame& f);
-  core::Result<void> decode_bone(RangeDecoder& rc, bool key, std::size_t b, Frame& f);
+  core::Result<void> decode_bone(RangeDecoder& rc, bool key, std::size_t b, bool group_moves, Frame& f);
+  V3 header_position(std::size_t b) const {
+    return {header_.positions[b].x, header_.positions[b].y, header_.positions[b].z};
+  }
   Model model_;
   Frame last_;
   bool have_last_ = false;
@@ -66,12 +69,17 @@ core::Result<void> V4Decoder::decode(core::ByteSpan au, std::vector<Frame>& out)
   Frame f;
   f.bones.resize(kBoneCount);
   auto r = decode_frame(rc, key, f);
-  if (r && rc.unread() != 0)
+  // docs/format/v4.md §4.2: a valid unit is read to its end plus exactly 3 zero bytes.
+  if (r && (rc.unread() != 0 || rc.overrun() < kTerminationZeros))
     r = Error(ErrorCode::BadCount,
-              std::to_string(rc.unread()) + " bytes after the last symbol of the v4 access unit",
+              std::to_string(rc.unread() + kTerminationZeros - rc.overrun()) +
+                  " bytes after the last symbol of the v4 access unit",
               Location::at_byte(au.size() - rc.unread()));
-  if (r && !au.empty() && au.back() == 0)
-    r = Error(ErrorCode::BadValue, "v4 access unit ends with a zero byte", Location::at_byte(au.size() - 1));
+  if (r && rc.overrun() > kTerminationZeros)
+    r = Error(ErrorCode::Truncated,
+              "v4 access unit ends " + std::to_string(rc.overrun() - kTerminationZeros) +
+                  " bytes before its last symbol",
+              Location::at_byte(au.size()));
   if (!r) {
     synced_ = false;
     return r.error();
@@ -86,6 +94,7 @@ core::Result<void> V4Decoder::decode(core::ByteSpan au, std::vector<Frame>& out)
 core::Result<void> V4Decoder::decode_frame(RangeDecoder& rc, bool key, Frame& f) {
   if (key) model_.reset_key();
   Contexts& c = model_.contexts();
+  const unsigned set = key ? 1 : 0;
   std::uint8_t valid = 0;
   for (unsigned g = 0; g < kGroupCount; ++g) {
     const unsigned prev = (model_.prev_valid() >> g) & 1u;
@@ -93,41 +102,58 @@ core::Result<void> V4Decoder::decode_frame(RangeDecoder& rc, bool key, Frame& f)
   }
   model_.set_prev_valid(valid);
   f.valid = valid;
-  const Skeleton& skel = Skeleton::standard();
   const std::uint8_t coded = coded_groups(valid);
+  std::uint8_t moves = 0;
+  for (unsigned g = 0; g < kGroupCount; ++g) {
+    if (((coded >> g) & 1u) == 0) continue;
+    std::uint8_t& prev = model_.prev_group_moves(g);
+    prev = static_cast<std::uint8_t>(rc.decode(c.group_moves[set][g][prev]));
+    moves = static_cast<std::uint8_t>(moves | (prev << g));
+  }
+  const Skeleton& skel = Skeleton::standard();
   for (std::size_t b = 0; b < kBoneCount; ++b) {
-    if (((coded >> static_cast<unsigned>(skel.bones[b].group)) & 1u) == 0) {
+    const unsigned g = static_cast<unsigned>(skel.bones[b].group);
+    if (((coded >> g) & 1u) == 0) {
       model_.interrupt(b);
       const Track& t = model_.track(b);
-      f.bones[b] = bone_from(t.q1, header_.lengths[b], is_face(b) ? t.p1 : V3{header_.positions[b].x, header_.positions[b].y, header_.positions[b].z});
+      f.bones[b] = bone_from(t.q1, header_.lengths[b], is_face(b) ? t.p1 : header_position(b));
       continue;
     }
-    SIGNTS_RETURN_IF_ERROR(decode_bone(rc, key, b, f));
+    SIGNTS_RETURN_IF_ERROR(decode_bone(rc, key, b, ((moves >> g) & 1u) != 0, f));
   }
   return {};
 }
 
-core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_t b, Frame& f) {
+// v4_bone(b)                                        docs/format/v4.md §3.2
+core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_t b, bool group_moves,
+                                          Frame& f) {
   Contexts& c = model_.contexts();
   Track& t = model_.track(b);
-  std::int32_t code[3];
-  V3 p{header_.positions[b].x, header_.positions[b].y, header_.positions[b].z};
-  if (is_face(b)) {
-    const V3 pred = model_.predict_position(b, key);
+  std::int32_t pcode[3] = {0, 0, 0}, rcode[3] = {0, 0, 0};
+  bool moves = false;
+  if (group_moves) {
+    moves = rc.decode(c.bone_moves[key ? 1 : 0][key ? bone_class(b) : b][t.prev_moves]) != 0;
+    t.prev_moves = moves ? 1 : 0;
+  }
+  if (!moves) mark_still(t);
+  const bool face = is_face(b);
+  if (moves && face)
     for (std::size_t k = 0; k < 3; ++k)
-      if (!read_residual(rc, c, key, b, 3 + k, t.prev_state[3 + k], code[k]))
+      if (!read_residual(rc, c, key, b, 3 + k, t.prev_state[3 + k], pcode[k]))
         return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": position code too large");
-    p = model_.reconstruct_position(pred, code);
+  if (moves)
+    for (std::size_t k = 0; k < 3; ++k)
+      if (!read_residual(rc, c, key, b, k, t.prev_state[k], rcode[k]))
+        return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": rotation code too large");
+  V3 p = header_position(b);
+  if (face) {
+    p = model_.reconstruct_position(model_.predict_position(b, key), pcode);
     if (!(std::fabs(p.x) <= kMaxFacePositionMm && std::fabs(p.y) <= kMaxFacePositionMm &&
           std::fabs(p.z) <= kMaxFacePositionMm))
       return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": face point more than 10 m from the head");
   }
-  const Q pred = model_.predict_rotation(b, key);
-  for (std::size_t k = 0; k < 3; ++k)
-    if (!read_residual(rc, c, key, b, k, t.prev_state[k], code[k]))
-      return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": rotation code too large");
   Q q;
-  if (!model_.reconstruct_rotation(b, pred, code, q))
+  if (!model_.reconstruct_rotation(b, model_.predict_rotation(b, key), rcode, q))
     return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": rotation residual beyond a half turn");
   model_.commit(b, q, p);
   f.bones[b] = bone_from(q, header_.lengths[b], p);

@@ -64,8 +64,9 @@ class V4Encoder final : public Encoder {
 
  private:
   void original_globals(const Frame& f);
-  void code_bone(RangeEncoder& rc, bool key, std::size_t b, const Frame& f);
-  V3 code_position(RangeEncoder& rc, bool key, std::size_t b, Q rgp, V3 rpp);
+  void code_bone(bool key, std::size_t b);
+  V3 code_position(bool key, std::size_t b, Q rgp, V3 rpp);
+  void write_bones(RangeEncoder& rc, bool key, std::uint8_t coded);
   Q aim(std::size_t b, V3 joint) const;
   float max_error(std::size_t b, Q rg, V3 joint) const;
 
@@ -78,6 +79,7 @@ class V4Encoder final : public Encoder {
   std::array<V3, kBoneCount> op_{}; // original global joint positions
   std::array<Q, kBoneCount> rg_{};  // reconstructed global rotations
   std::array<V3, kBoneCount> rp_{}; // reconstructed global joint positions
+  std::array<std::array<std::int32_t, kComps>, kBoneCount> codes_{};  // this frame's residual codes
   std::uint64_t frame_index_ = 0;
 };
 
@@ -146,7 +148,7 @@ float V4Encoder::max_error(std::size_t b, Q rg, V3 joint) const {
   return std::sqrt(worst);
 }
 
-V3 V4Encoder::code_position(RangeEncoder& rc, bool key, std::size_t b, Q rgp, V3 rpp) {
+V3 V4Encoder::code_position(bool key, std::size_t b, Q rgp, V3 rpp) {
   const V3 target = rotate(conj(rgp), op_[b] - rpp);
   const V3 pred = model_.predict_position(b, key);
   const float step = model_.steps().pos;
@@ -159,18 +161,16 @@ V3 V4Encoder::code_position(RangeEncoder& rc, bool key, std::size_t b, Q rgp, V3
     code[k] = 0;
     if (norm2(model_.reconstruct_position(pred, code) - target) > budget2) code[k] = keep;
   }
-  Track& t = model_.track(b);
-  for (std::size_t k = 0; k < 3; ++k) write_residual(rc, model_.contexts(), key, b, 3 + k, t.prev_state[3 + k], code[k]);
+  for (std::size_t k = 0; k < 3; ++k) codes_[b][3 + k] = code[k];
   return model_.reconstruct_position(pred, code);
 }
 
-void V4Encoder::code_bone(RangeEncoder& rc, bool key, std::size_t b, const Frame& f) {
+void V4Encoder::code_bone(bool key, std::size_t b) {
   const int p = parent_[b];
   const Q rgp = p < 0 ? Q{} : rg_[static_cast<std::size_t>(p)];
   const V3 rpp = p < 0 ? V3{} : rp_[static_cast<std::size_t>(p)];
   V3 local = to_v3(header_.positions[b]);
-  (void)f;
-  if (is_face(b)) local = code_position(rc, key, b, rgp, rpp);
+  if (is_face(b)) local = code_position(key, b, rgp, rpp);
   const V3 joint = rpp + rotate(rgp, local);
   const Q target = normalize_pos(mul(conj(rgp), aim(b, joint)));
   const Q pred = model_.predict_rotation(b, key);
@@ -214,11 +214,47 @@ void V4Encoder::code_bone(RangeEncoder& rc, bool key, std::size_t b, const Frame
   }
   const bool ok = model_.reconstruct_rotation(b, pred, code, q);
   SIGNTS_ASSERT(ok, "v4 encoder chose an invalid rotation code");
-  Track& t = model_.track(b);
-  for (std::size_t k = 0; k < 3; ++k) write_residual(rc, model_.contexts(), key, b, k, t.prev_state[k], code[k]);
+  for (std::size_t k = 0; k < 3; ++k) codes_[b][k] = code[k];
   model_.commit(b, q, local);
   rg_[b] = normalize_pos(mul(rgp, q));
   rp_[b] = joint;
+}
+
+// group_moves, then v4_bone() per coded bone (docs/format/v4.md §3.1-3.2), from
+// the codes the closed loop chose for the whole frame.
+void V4Encoder::write_bones(RangeEncoder& rc, bool key, std::uint8_t coded) {
+  Contexts& c = model_.contexts();
+  const unsigned set = key ? 1 : 0;
+  const Skeleton& skel = Skeleton::standard();
+  std::array<bool, kBoneCount> moves{};
+  std::uint8_t group_moves = 0;
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    for (std::int32_t k : codes_[b]) moves[b] = moves[b] || k != 0;
+    if (moves[b]) group_moves = static_cast<std::uint8_t>(group_moves | (1u << static_cast<unsigned>(skel.bones[b].group)));
+  }
+  for (unsigned g = 0; g < kGroupCount; ++g) {
+    if (((coded >> g) & 1u) == 0) continue;
+    std::uint8_t& prev = model_.prev_group_moves(g);
+    const unsigned bit = (group_moves >> g) & 1u;
+    rc.encode(c.group_moves[set][g][prev], bit);
+    prev = static_cast<std::uint8_t>(bit);
+  }
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    const unsigned g = static_cast<unsigned>(skel.bones[b].group);
+    if (((coded >> g) & 1u) == 0) continue;
+    Track& t = model_.track(b);
+    if (((group_moves >> g) & 1u) != 0) {
+      rc.encode(c.bone_moves[set][key ? bone_class(b) : b][t.prev_moves], moves[b] ? 1u : 0u);
+      t.prev_moves = moves[b] ? 1 : 0;
+    }
+    if (!moves[b]) {
+      mark_still(t);
+      continue;
+    }
+    if (is_face(b))
+      for (std::size_t k = 3; k < 6; ++k) write_residual(rc, c, key, b, k, t.prev_state[k], codes_[b][k]);
+    for (std::size_t k = 0; k < 3; ++k) write_residual(rc, c, key, b, k, t.prev_state[k], codes_[b][k]);
+  }
 }
 
 // v4_access_unit()                                  docs/format/v4.md §3.1
@@ -236,9 +272,10 @@ void V4Encoder::encode(const Frame& frame, std::vector<AccessUnit>& out) {
   original_globals(frame);
   const Skeleton& skel = Skeleton::standard();
   const std::uint8_t coded = coded_groups(valid);
+  for (auto& k : codes_) k.fill(0);
   for (std::size_t b = 0; b < kBoneCount; ++b) {
     if (((coded >> static_cast<unsigned>(skel.bones[b].group)) & 1u) != 0) {
-      code_bone(rc, key, b, frame);
+      code_bone(key, b);
       continue;
     }
     model_.interrupt(b);  // not coded: the decoder keeps its value
@@ -249,6 +286,7 @@ void V4Encoder::encode(const Frame& frame, std::vector<AccessUnit>& out) {
     rg_[b] = normalize_pos(mul(rgp, t.q1));
     rp_[b] = rpp + rotate(rgp, is_face(b) ? t.p1 : to_v3(header_.positions[b]));
   }
+  write_bones(rc, key, coded);
   out.push_back(rc.finish());
   ++frame_index_;
 }

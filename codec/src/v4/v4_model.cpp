@@ -72,6 +72,10 @@ Steps Steps::derive(const StreamHeader& h, const V4Parameters& p) {
 // docs/format/v4.md §4.4: initial context states, restored at every key frame.
 void Contexts::reset() {
   for (auto& g : valid) g = {BitModel{}, BitModel{}};
+  for (auto& set : group_moves)
+    for (auto& g : set) std::fill(std::begin(g), std::end(g), BitModel{});
+  for (auto& set : bone_moves)
+    for (auto& b : set) std::fill(std::begin(b), std::end(b), BitModel{});
   for (auto& set : zero)
     for (auto& bone : set)
       for (auto& comp : bone) {
@@ -109,6 +113,7 @@ void Model::reset_key() {
     t.p1 = t.p2 = rest_p_[b];
   }
   prev_valid_ = kAllGroupsValid;
+  prev_group_moves_.fill(1);
 }
 
 Q Model::predict_rotation(std::size_t b, bool key) const {

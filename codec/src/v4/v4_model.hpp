@@ -45,6 +45,8 @@ struct Steps {
 
 struct Contexts {
   std::array<std::array<BitModel, 2>, kGroupCount> valid;
+  BitModel group_moves[2][kGroupCount][2];  // [set][group][previous flag]
+  BitModel bone_moves[2][kBoneCount][2];    // [set][bone or class][previous flag]
   // [set][bone or class][component][state]; set 0 = inter, 1 = key frame.
   BitModel zero[2][kBoneCount][kComps][2];
   BitModel sign[2][kBoneCount][kComps][3];
@@ -60,6 +62,7 @@ struct Track {
   float err_hold = 0, err_lin = 0, perr_hold = 0, perr_lin = 0;
   std::uint8_t depth = 0;  // reconstructions since the last key frame or gap (0..2)
   std::array<std::uint8_t, kComps> prev_state{};  // 0 zero, 1 positive, 2 negative
+  std::uint8_t prev_moves = 1;                    // bone_moves of the last coded frame
 };
 
 class Model {
@@ -73,6 +76,7 @@ class Model {
   const Track& track(std::size_t b) const { return tracks_[b]; }
   std::uint8_t prev_valid() const { return prev_valid_; }
   void set_prev_valid(std::uint8_t v) { prev_valid_ = v; }
+  std::uint8_t& prev_group_moves(std::size_t g) { return prev_group_moves_[g]; }
 
   Q predict_rotation(std::size_t b, bool key) const;
   V3 predict_position(std::size_t b, bool key) const;
@@ -95,7 +99,14 @@ class Model {
   std::array<Q, kBoneCount> rest_q_{};
   std::array<V3, kBoneCount> rest_p_{};
   std::uint8_t prev_valid_ = kAllGroupsValid;
+  std::array<std::uint8_t, kGroupCount> prev_group_moves_{1, 1, 1, 1};
 };
+
+/// A bone coded as still (bone_moves or group_moves 0): its component states become 0.
+inline void mark_still(Track& t) {
+  t.prev_moves = 0;
+  t.prev_state.fill(0);
+}
 
 /// v4_residual() (docs/format/v4.md §3.3), writer and reader side by side.
 void write_residual(RangeEncoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,

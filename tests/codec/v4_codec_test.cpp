@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: MIT
+// Codec v4 round trips, the object-space error bound, header size, static and
+// invalid groups, key frames, the rate target (docs/format/v4.md).
+#include <gtest/gtest.h>
+
+#include "signts/codec/codec.hpp"
+#include "signts/codec/evaluate.hpp"
+#include "signts/codec/generator.hpp"
+#include "signts/codec/v4_params.hpp"
+
+namespace signts::codec {
+namespace {
+
+EncoderConfig v4_config(float max_error_mm = 1.0f) {
+  EncoderConfig c;
+  c.codec = CodecId::V4;
+  c.max_error_mm = max_error_mm;
+  return c;
+}
+
+struct RoundTrip {
+  EncodedStream stream;
+  DecodedStream decoded;
+};
+
+RoundTrip round_trip(const Clip& clip, const EncoderConfig& config) {
+  auto s = encode_clip(clip, config);
+  SIGNTS_ASSERT(s.ok(), "encode");
+  const auto bytes = serialize_stream(*s, header_interval_frames(s->header));
+  auto d = decode_stream(bytes);
+  SIGNTS_ASSERT(d.ok(), "decode");
+  return {std::move(*s), std::move(*d)};
+}
+
+double kbps(const EncodedStream& s, const Clip& clip) {
+  return static_cast<double>(stream_payload_bytes(s, header_interval_frames(s.header))) * 8 /
+         clip.duration_s() / 1000;
+}
+
+TEST(V4Codec, RoundTripStaysWithinTheTolerance) {
+  const Clip clip = generate_motion({8, {25, 1}, 3});
+  for (float tol : {0.5f, 1.0f, 2.0f}) {
+    const RoundTrip rt = round_trip(clip, v4_config(tol));
+    ASSERT_EQ(rt.decoded.frames.size(), clip.frames.size());
+    Clip decoded = clip;
+    decoded.frames = rt.decoded.frames;
+    const ErrorReport e = compare_clips(clip, decoded);
+    EXPECT_LE(e.overall.tip_mm.p99, tol) << tol;
+    EXPECT_LE(e.overall.tip_mm.max, 2 * tol) << tol;
+    EXPECT_LE(e.overall.shell_mm.p99, tol) << tol;
+    EXPECT_LE(e.overall.face_mm.max, tol) << tol;
+  }
+}
+
+TEST(V4Codec, FinerToleranceCostsMore) {
+  const Clip clip = generate_motion({4, {25, 1}, 5});
+  double last = 1e9;
+  for (float tol : {0.25f, 0.5f, 1.0f, 2.0f, 4.0f}) {
+    const double r = kbps(round_trip(clip, v4_config(tol)).stream, clip);
+    EXPECT_LT(r, last) << tol;
+    last = r;
+  }
+}
+
+TEST(V4Codec, DeterministicAndDecoderMatchesEncoderReconstruction) {
+  const Clip clip = generate_motion({3, {25, 1}, 9});
+  auto a = encode_clip(clip, v4_config());
+  auto b = encode_clip(clip, v4_config());
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->units, b->units);
+  // Decoding twice with fresh decoders gives identical frames (no hidden state).
+  const auto bytes = serialize_stream(*a, 25);
+  auto d1 = decode_stream(bytes), d2 = decode_stream(bytes);
+  ASSERT_TRUE(d1 && d2);
+  EXPECT_EQ(d1->frames, d2->frames);
+}
+
+TEST(V4Codec, CompactHeaderRepeatedBeforeEveryKeyFrame) {
+  const Clip clip = generate_motion({3, {25, 1}, 1});
+  auto s = encode_clip(clip, v4_config());
+  ASSERT_TRUE(s);
+  const auto header = write_stream_header(s->header);
+  EXPECT_EQ(header.size(), 32u);
+  EXPECT_EQ(header_interval_frames(s->header), 25u);
+  auto p = v4_parameters(s->header);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->max_error_um, 1000);
+  EXPECT_EQ(p->key_interval, 25);
+  const auto bytes = serialize_stream(*s, header_interval_frames(s->header));
+  auto d = decode_stream(bytes);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->headers, 3u);  // frames 0, 25, 50
+}
+
+TEST(V4Codec, SkeletonDeltaRoundTripsAndStaysSmall) {
+  Clip clip = generate_motion({1, {25, 1}, 1});
+  clip.skeleton.rest[7].length = 301.5f;
+  clip.skeleton.rest[44].position.y = 21.25f;
+  for (auto& f : clip.frames) {
+    f.bones[7].length = 301.5f;
+    f.bones[44].position.y = 21.25f;
+  }
+  auto s = encode_clip(clip, v4_config());
+  ASSERT_TRUE(s);
+  const auto header = write_stream_header(s->header);
+  EXPECT_EQ(header.size(), 32u + 2 * 6);  // two bones: index, mask, one f32 each
+  auto h = parse_stream_header(header);
+  ASSERT_TRUE(h) << h.error().message();
+  EXPECT_EQ(*h, s->header);
+  EXPECT_EQ(h->lengths[7], 301.5f);
+  EXPECT_EQ(h->positions[44].y, 21.25f);
+}
+
+TEST(V4Codec, StaticBonesCostAlmostNothing) {
+  Clip clip;
+  clip.frames.assign(100, rest_frame(clip.skeleton));
+  auto s = encode_clip(clip, v4_config());
+  ASSERT_TRUE(s);
+  std::size_t inter = 0;
+  for (std::size_t i = 0; i < s->units.size(); ++i)
+    if (i % 25 != 0) inter += s->units[i].size();
+  EXPECT_LE(static_cast<double>(inter) / 96, 1.5) << "bytes per inter frame of a still avatar";
+}
+
+TEST(V4Codec, InvalidGroupsCostNothing) {
+  Clip clip = generate_motion({2, {25, 1}, 4});
+  Clip no_hands = clip;
+  for (auto& f : no_hands.frames) f.valid = 0x03;  // body and face only
+  Clip nothing = clip;
+  for (auto& f : nothing.frames) f.valid = 0;
+  auto all = encode_clip(clip, v4_config());
+  auto partial = encode_clip(no_hands, v4_config());
+  auto none = encode_clip(nothing, v4_config());
+  ASSERT_TRUE(all && partial && none);
+  EXPECT_LT(kbps(*partial, clip), kbps(*all, clip) * 0.6);
+  for (const auto& u : none->units) EXPECT_LE(u.size(), 2u);
+  auto d = decode_stream(serialize_stream(*partial, 25));
+  ASSERT_TRUE(d);
+  for (const auto& f : d->frames) EXPECT_EQ(f.valid, 0x03);
+}
+
+TEST(V4Codec, KeyIntervalIsConfigurable) {
+  const Clip clip = generate_motion({2, {25, 1}, 2});
+  EncoderConfig c = v4_config();
+  c.key_interval = 10;
+  auto s = encode_clip(clip, c);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(header_interval_frames(s->header), 10u);
+  auto d = decode_stream(serialize_stream(*s, 10));
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->headers, 5u);
+}
+
+TEST(V4Codec, RateTargetIsMetAndRecorded) {
+  const Clip clip = generate_motion({4, {25, 1}, 6});
+  EncoderConfig c = v4_config();
+  c.target_kbps = 6.0f;
+  auto resolved = resolve_rate_target(clip, c);
+  ASSERT_TRUE(resolved);
+  auto s = encode_clip(clip, c);
+  ASSERT_TRUE(s);
+  EXPECT_LE(kbps(*s, clip), 6.0);
+  EXPECT_GT(kbps(*s, clip), 5.0) << "the search should use most of the budget";
+  auto p = v4_parameters(s->header);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->target_kbps_x10, 60);
+  EXPECT_NEAR(p->max_error_mm(), resolved->max_error_mm, 0.001);
+}
+
+TEST(V4Codec, InvalidConfigsAreRejected) {
+  EncoderConfig c = v4_config(0.0f);
+  EXPECT_FALSE(c.validate());
+  c = v4_config();
+  c.key_interval = 300;
+  EXPECT_FALSE(c.validate());
+  c = v4_config();
+  c.target_kbps = -1;
+  EXPECT_FALSE(c.validate());
+}
+
+}  // namespace
+}  // namespace signts::codec
