@@ -50,7 +50,9 @@ struct Crafted {
     SIGNTS_ASSERT(d.ok(), "decoder");
     std::vector<Frame> out;
     auto r = (*d)->decode(au, out);
-    if (!r) EXPECT_TRUE(out.empty());
+    if (!r) {
+      EXPECT_TRUE(out.empty());
+    }
     return r;
   }
 };
@@ -168,7 +170,9 @@ TEST(V4Malformed, UnitsCutShortOrExtended) {
     for (std::size_t i = 0; i < index; ++i) SIGNTS_ASSERT((*d)->decode(s.units[i], out).ok(), "prefix");
     const std::size_t before = out.size();
     auto r = (*d)->decode(au, out);
-    if (!r) EXPECT_EQ(out.size(), before) << "no partial output";
+    if (!r) {
+      EXPECT_EQ(out.size(), before) << "no partial output";
+    }
     return r;
   };
   std::size_t caught = 0, total = 0, extended_caught = 0;
@@ -212,7 +216,9 @@ TEST(V4Malformed, CorruptedBytesNeverCrash) {
   }
   for (std::size_t n = 0; n < sgn.size(); n += 3) {  // every cut of the file is a located error or a prefix
     auto d = decode_stream(Bytes(sgn.begin(), sgn.begin() + static_cast<std::ptrdiff_t>(n)));
-    if (!d) EXPECT_NE(d.error().where.byte_offset, core::Location::kUnset) << n;
+    if (!d) {
+      EXPECT_NE(d.error().where.byte_offset, core::Location::kUnset) << n;
+    }
   }
 }
 

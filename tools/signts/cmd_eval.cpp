@@ -10,6 +10,7 @@
 #include "progress.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/codec/evaluate.hpp"
+#include "signts/codec/v4_params.hpp"
 
 namespace signts::tools {
 namespace {
@@ -24,7 +25,8 @@ struct Run {
   std::size_t header_bytes = 0;
 };
 
-core::Result<Run> run_codec(const codec::Clip& clip, const codec::EncoderConfig& config, bool progress) {
+core::Result<Run> run_codec(const codec::Clip& clip, const codec::EncoderConfig& requested, bool progress) {
+  SIGNTS_ASSIGN_OR_RETURN(const codec::EncoderConfig config, codec::resolve_rate_target(clip, requested));
   Run run;
   SIGNTS_ASSIGN_OR_RETURN(auto enc, codec::create_encoder(clip, config));
   run.stream.header = enc->header();
@@ -87,6 +89,23 @@ Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorRepo
   j["es_kbps_peak"] = round_to(r.kbps_peak, 3);
   j["header_bytes"] = run.header_bytes;
   j["header_kbps_at_1s_repeat"] = round_to(static_cast<double>(run.header_bytes) * 8 / 1000, 3);
+  // The stream as serialised: access units and the header repeated at the
+  // codec's interval (before every v4 key frame, else once a second), no unit framing.
+  const std::size_t interval = codec::header_interval_frames(run.stream.header);
+  const std::size_t total = codec::stream_payload_bytes(run.stream, interval);
+  j["header_interval_frames"] = interval;
+  j["es_total_bytes"] = total;
+  j["es_kbps_total_mean"] =
+      round_to(clip.frames.empty() ? 0.0 : static_cast<double>(total) * 8 / clip.duration_s() / 1000, 3);
+  if (auto p = codec::v4_parameters(run.stream.header)) {
+    Json v4;
+    v4["max_error_mm"] = round_to(p->max_error_mm(), 4);
+    v4["target_kbps"] = p->target_kbps_x10 ? Json(p->target_kbps()) : Json(nullptr);
+    v4["mode"] = p->target_kbps_x10 ? "rate" : "error";
+    v4["key_interval"] = p->key_interval;
+    v4["step_scales"] = {p->body_scale, p->face_scale, p->hand_scale, p->face_position_scale};
+    j["v4"] = v4;
+  }
   const Json overall = stats_json(e.overall);
   j.update(overall);
   j["encode_us_per_frame"] = round_to(run.encode_us, 3);
@@ -105,6 +124,14 @@ void print_text(const std::string& in, const Json& j) {
   std::printf("  elementary stream: %.3f kbit/s mean, %.3f kbit/s peak (1 s), header %zu bytes\n",
               j["es_kbps_mean"].get<double>(), j["es_kbps_peak"].get<double>(),
               j["header_bytes"].get<std::size_t>());
+  std::printf("  with the header every %zu frames: %.3f kbit/s mean\n", j["header_interval_frames"].get<std::size_t>(),
+              j["es_kbps_total_mean"].get<double>());
+  if (j.contains("v4"))
+    std::printf("  v4: tolerance %.3f mm (%s), key frame every %d frames\n", j["v4"]["max_error_mm"].get<double>(),
+                j["v4"]["mode"].get<std::string>() == "rate"
+                    ? ("searched for " + std::to_string(j["v4"]["target_kbps"].get<double>()).substr(0, 5) + " kbit/s").c_str()
+                    : "as asked",
+                j["v4"]["key_interval"].get<int>());
   std::printf("  time: encode %.2f us/frame, decode %.2f us/frame\n", j["encode_us_per_frame"].get<double>(),
               j["decode_us_per_frame"].get<double>());
   std::printf("  %-11s %9s %9s %9s %9s %9s %9s %9s %9s\n", "group", "orient°max", "orient°rms", "end mm max",

@@ -9,6 +9,7 @@
 #include "signts/codec/codec.hpp"
 #include "signts/codec/evaluate.hpp"
 #include "signts/codec/v2_tables.hpp"
+#include "signts/codec/v4_params.hpp"
 #include "signts/import/importer.hpp"
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/packet_reader.hpp"
@@ -74,10 +75,11 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
     h.error().where.byte_offset += first_header->offset + codec::kUnitHeaderSize;
     return h.error();
   }
-  std::size_t headers = 0, aus = 0, au_bytes = 0, frames = 0;
+  std::size_t headers = 0, aus = 0, au_bytes = 0, frames = 0, header_bytes = 0;
   for (const auto& u : units) {
     if (u.type == codec::UnitType::StreamHeader) {
       ++headers;
+      header_bytes += u.payload.size();
     } else {
       ++aus;
       au_bytes += u.payload.size();
@@ -97,8 +99,21 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
                       std::to_string(first_header->payload.size()) + " bytes; " +
                       std::to_string(h->tables.size()) + " codec tables (" +
                       ((h->flags & codec::kHeaderTablesTrained) ? "trained" : "from the clip") + ")");
-  d.details.push_back("elementary stream " + fmt("%.3f", kbps) + " kbit/s (access units only)");
-  if (h->codec != codec::CodecId::V1) {
+  const double total_kbps = seconds > 0 ? static_cast<double>(au_bytes + header_bytes) * 8 / seconds / 1000 : 0;
+  d.details.push_back("elementary stream " + fmt("%.3f", kbps) + " kbit/s (access units only), " +
+                      fmt("%.3f", total_kbps) + " kbit/s with the stream headers");
+  if (h->codec == codec::CodecId::V4) {
+    auto p = codec::v4_parameters(*h);
+    if (!p) return p.error();
+    d.details.push_back(codec::describe_v4_parameters(*p));
+    Json v4;
+    v4["max_error_mm"] = round_to(p->max_error_mm(), 4);
+    v4["target_kbps"] = p->target_kbps_x10 ? Json(p->target_kbps()) : Json(nullptr);
+    v4["mode"] = p->target_kbps_x10 ? "rate" : "error";
+    v4["key_interval"] = p->key_interval;
+    v4["step_scales"] = {p->body_scale, p->face_scale, p->hand_scale, p->face_position_scale};
+    d.json["v4"] = v4;
+  } else if (h->codec != codec::CodecId::V1) {
     const std::string tables = codec::describe_tables(*h);
     std::size_t start = 0;
     while (start < tables.size()) {
@@ -132,6 +147,7 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
   d.json["access_units"] = aus;
   d.json["frames"] = frames;
   d.json["es_kbps_mean"] = round_to(kbps, 3);
+  d.json["es_kbps_total_mean"] = round_to(total_kbps, 3);
   return d;
 }
 

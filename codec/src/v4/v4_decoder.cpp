@@ -153,7 +153,7 @@ core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_
       return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": face point more than 10 m from the head");
   }
   Q q;
-  if (!model_.reconstruct_rotation(b, model_.predict_rotation(b, key), rcode, q))
+  if (!model_.reconstruct_rotation(b, key, model_.predict_rotation(b, key), rcode, q))
     return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": rotation residual beyond a half turn");
   model_.commit(b, q, p);
   f.bones[b] = bone_from(q, header_.lengths[b], p);

@@ -19,10 +19,10 @@ namespace signts::codec::v4 {
 namespace {
 
 // Error budgets as fractions of the tolerance T (encoder choices, not syntax).
-inline constexpr float kJointBudget = 0.5f;  // end points and children's joints
-inline constexpr float kShellBudget = 0.95f;  // shell vertices
-inline constexpr float kFaceBudget = 0.6f;   // face points
-inline constexpr float kShellWeight = 0.3f;  // weight of shell vertices when aiming
+inline constexpr float kJointBudget = 0.55f;  // end points and children's joints
+inline constexpr float kShellBudget = 0.9f;   // shell vertices (joint error included)
+inline constexpr float kFaceBudget = 0.6f;    // face points
+inline constexpr float kShellWeight = 0.3f;   // weight of shell vertices when aiming
 
 struct ControlPoint {
   V3 v;        // in the bone's frame
@@ -172,17 +172,19 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
   V3 local = to_v3(header_.positions[b]);
   if (is_face(b)) local = code_position(key, b, rgp, rpp);
   const V3 joint = rpp + rotate(rgp, local);
-  const Q target = normalize_pos(mul(conj(rgp), aim(b, joint)));
+  // Face points have no children and their position is coded on its own:
+  // aiming them would only make their rotation chase the position's rounding.
+  const Q target = normalize_pos(mul(conj(rgp), is_face(b) ? og_[b] : aim(b, joint)));
   const Q pred = model_.predict_rotation(b, key);
   const Q r = normalize_pos(mul(conj(pred), target));
-  const auto& step = model_.steps().rot[b];
+  const auto& step = model_.steps().rotation(b, key);
   const float mrp = 4.0f / (1.0f + r.w);  // modified Rodrigues parameters, in code units below
   std::int32_t code[3] = {round_code(mrp * r.x / step[0]), round_code(mrp * r.y / step[1]),
                           round_code(mrp * r.z / step[2])};
   Q q;
   auto score = [&](const std::int32_t* k) {
     Q c;
-    if (!model_.reconstruct_rotation(b, pred, k, c)) return 1e30f;
+    if (!model_.reconstruct_rotation(b, key, pred, k, c)) return 1e30f;
     return max_error(b, mul(rgp, c), joint);
   };
   float best = score(code);
@@ -191,11 +193,21 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
     if ((code[0] | code[1] | code[2]) != 0 && score(zero) <= 1.0f) {
       code[0] = code[1] = code[2] = 0;
     } else {
-      for (int k = 0; k < 3; ++k) {  // one step toward the prediction, while within budget
+      for (int k = 0; k < 3; ++k) {  // toward the prediction while within budget (bisection)
         if (code[k] == 0) continue;
-        const std::int32_t keep = code[k];
-        code[k] -= keep > 0 ? 1 : -1;
-        if (score(code) > 1.0f) code[k] = keep;
+        const std::int32_t sign = code[k] > 0 ? 1 : -1;
+        std::int32_t ok_mag = sign * code[k], bad_mag = 0;  // |code| = ok_mag passes; 0 is known to fail or untested
+        code[k] = 0;
+        if (score(code) <= 1.0f) continue;
+        while (ok_mag - bad_mag > 1) {
+          const std::int32_t mid = (ok_mag + bad_mag) / 2;
+          code[k] = sign * mid;
+          if (score(code) <= 1.0f)
+            ok_mag = mid;
+          else
+            bad_mag = mid;
+        }
+        code[k] = sign * ok_mag;
       }
     }
   } else {  // rounding is not within budget (inherited error): try the neighbours
@@ -212,7 +224,7 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
       }
     code[0] = best_code[0], code[1] = best_code[1], code[2] = best_code[2];
   }
-  const bool ok = model_.reconstruct_rotation(b, pred, code, q);
+  const bool ok = model_.reconstruct_rotation(b, key, pred, code, q);
   SIGNTS_ASSERT(ok, "v4 encoder chose an invalid rotation code");
   for (std::size_t k = 0; k < 3; ++k) codes_[b][k] = code[k];
   model_.commit(b, q, local);

@@ -64,6 +64,8 @@ Steps Steps::derive(const StreamHeader& h, const V4Parameters& p) {
         g == Group::Body ? p.body_scale : (g == Group::Face ? p.face_scale : p.hand_scale);
     const float k = static_cast<float>(scale) / 32.0f * tol;
     for (int a = 0; a < 3; ++a) s.rot[b][static_cast<std::size_t>(a)] = k / reach[a];
+    const float finest = std::min(std::min(s.rot[b][0], s.rot[b][1]), s.rot[b][2]);
+    s.key_rot[b] = {finest, finest, finest};
   }
   s.pos = static_cast<float>(p.face_position_scale) / 32.0f * tol;
   return s;
@@ -135,12 +137,12 @@ V3 Model::predict_position(std::size_t b, bool key) const {
   return t.p1 + (t.p1 - t.p2);
 }
 
-bool Model::reconstruct_rotation(std::size_t b, Q pred, const std::int32_t code[3], Q& out) const {
+bool Model::reconstruct_rotation(std::size_t b, bool key, Q pred, const std::int32_t code[3], Q& out) const {
+  const auto& step = steps_.rotation(b, key);
   // Modified Rodrigues parameters s = axis * tan(angle / 4), one code = step / 4:
   // q = ((1 - |s|^2), 2 s) / (1 + |s|^2), well conditioned up to a half turn.
-  const V3 s{static_cast<float>(code[0]) * (steps_.rot[b][0] * 0.25f),
-             static_cast<float>(code[1]) * (steps_.rot[b][1] * 0.25f),
-             static_cast<float>(code[2]) * (steps_.rot[b][2] * 0.25f)};
+  const V3 s{static_cast<float>(code[0]) * (step[0] * 0.25f), static_cast<float>(code[1]) * (step[1] * 0.25f),
+             static_cast<float>(code[2]) * (step[2] * 0.25f)};
   const float n2 = norm2(s);
   if (!(n2 <= 1.0f)) return false;
   const float k = 1.0f / (1.0f + n2);

@@ -39,7 +39,9 @@ std::uint8_t coded_groups(std::uint8_t valid);
 /// axis (radians of rotation per code), and the face-position step (mm).
 struct Steps {
   std::array<std::array<float, 3>, kBoneCount> rot{};
+  std::array<std::array<float, 3>, kBoneCount> key_rot{};  // key frames: the finest of the three
   float pos = 1;
+  const std::array<float, 3>& rotation(std::size_t b, bool key) const { return key ? key_rot[b] : rot[b]; }
   static Steps derive(const StreamHeader& h, const V4Parameters& p);
 };
 
@@ -82,7 +84,7 @@ class Model {
   V3 predict_position(std::size_t b, bool key) const;
   /// pred (x) the rotation of modified Rodrigues parameters code * step / 4, normalised;
   /// false beyond a half turn.
-  bool reconstruct_rotation(std::size_t b, Q pred, const std::int32_t code[3], Q& out) const;
+  bool reconstruct_rotation(std::size_t b, bool key, Q pred, const std::int32_t code[3], Q& out) const;
   V3 reconstruct_position(V3 pred, const std::int32_t code[3]) const;
   /// Records a bone's new reconstruction (rotation, and position for face bones).
   void commit(std::size_t b, Q q, V3 p);

@@ -19,9 +19,9 @@ struct V4Parameters {
   std::uint8_t key_interval = 25;     ///< frames from one key frame to the next (1..255)
   /// Quantiser step scales in 1/32 (docs/format/v4.md §5): rotation steps of
   /// body, face and hand bones, and the face-point position step.
-  std::uint8_t body_scale = 20;
-  std::uint8_t face_scale = 20;
-  std::uint8_t hand_scale = 20;
+  std::uint8_t body_scale = 22;
+  std::uint8_t face_scale = 22;
+  std::uint8_t hand_scale = 22;
   std::uint8_t face_position_scale = 22;
   std::uint16_t target_kbps_x10 = 0;  ///< 0: error-bounded; else the --kbps target x 10 (informative)
   std::uint8_t flags = 0;             ///< reserved, 0
