@@ -25,12 +25,13 @@ void StreamDecoder::push(core::ByteSpan payload, std::optional<std::int64_t> pts
       take_header(u.payload);
       continue;
     }
-    const std::size_t before = out.size();
     take_access_unit(u.payload, pts, out);
-    // A further access unit in the same payload starts one frame after the last one.
-    if (pts && out.size() > before) {
+    // A further access unit in the same payload starts where this one's frames end,
+    // whether or not this one could be decoded (docs/format/ts-carriage.md §1.1).
+    if (pts && decoder_) {
       const FrameRate rate = decoder_->header().rate;
-      pts = *out.back().pts_90k + static_cast<std::int64_t>(std::llround(90000.0 * rate.den / rate.num));
+      const auto frames = static_cast<double>(frames_in_access_unit(decoder_->header(), u.payload));
+      pts = *pts + static_cast<std::int64_t>(std::llround(frames * 90000.0 * rate.den / rate.num));
     }
   }
 }

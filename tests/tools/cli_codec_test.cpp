@@ -136,3 +136,34 @@ TEST(Cli, InfoDescribesTransportStreamsAndMotionFiles) {
   ASSERT_EQ(p.exit_code, 0) << p.err;
   EXPECT_EQ(Json::parse(p.out)["frames"], 73);
 }
+
+TEST(Cli, V4EverywhereACodecIsAccepted) {
+  ScratchDir d("cli_v4");
+  ASSERT_EQ(run_signts(d, "generate --seconds 3 -o clip.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode --codec v4 --max-error-mm 0.5 --key-interval 10 clip.baf -o clip.sgn").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "decode clip.sgn -o out.baf").exit_code, 0);
+  auto i = run_signts(d, "info --json clip.sgn");
+  ASSERT_EQ(i.exit_code, 0) << i.err;
+  const Json info = Json::parse(i.out);
+  EXPECT_EQ(info["codec"], "v4");
+  EXPECT_EQ(info["header_bytes"], 32);
+  EXPECT_EQ(info["stream_headers"], 8);  // before every key frame: 75 frames, one every 10
+  EXPECT_DOUBLE_EQ(info["v4"]["max_error_mm"].get<double>(), 0.5);
+  EXPECT_EQ(info["v4"]["key_interval"], 10);
+  EXPECT_EQ(info["v4"]["mode"], "error");
+  auto e = run_signts(d, "eval --codec v4 --kbps 12 --json clip.baf");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const Json j = Json::parse(e.out);
+  EXPECT_EQ(j["codec"], "v4");
+  EXPECT_EQ(j["delay_frames"], 0);
+  EXPECT_LE(j["es_kbps_total_mean"].get<double>(), 12.0);
+  EXPECT_EQ(j["v4"]["mode"], "rate");
+  EXPECT_DOUBLE_EQ(j["v4"]["target_kbps"].get<double>(), 12.0);
+  EXPECT_GT(j["v4"]["max_error_mm"].get<double>(), 0.0);
+  auto t = run_signts(d, "eval --codec v4 clip.baf");
+  EXPECT_EQ(t.exit_code, 0);
+  EXPECT_NE(t.out.find("v4: tolerance 1.000 mm (as asked)"), std::string::npos) << t.out;
+  EXPECT_EQ(run_signts(d, "eval --codec v1 --max-error-mm 2 clip.baf").exit_code, 2);
+  EXPECT_EQ(run_signts(d, "eval --codec v4 --max-error-mm 0 clip.baf").exit_code, 2);
+  EXPECT_EQ(run_signts(d, "eval --codec v4 --kbps -3 clip.baf").exit_code, 2);
+}

@@ -41,6 +41,9 @@ std::int64_t frame_pts(std::size_t frame, const codec::FrameRate& r) {
   return std::llround(static_cast<double>(frame) * 90000.0 * r.den / r.num);
 }
 
+inline constexpr std::size_t kMaxPackedPayload = 60000;  // under the PES_packet_length limit
+inline constexpr double kDefaultPackMs = 120;
+
 std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) {
   std::vector<std::uint8_t> out;
   codec::append_unit(out, type, payload);
@@ -65,6 +68,25 @@ void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus
   m.access_units = aus.size();
   m.fps = m.header.rate.fps();
   m.frames = aus.empty() ? 0 : first_frame.back() + m.header.frames_per_au;
+}
+
+// docs/format/ts-carriage.md §1.1: consecutive v4 units share one PES, which
+// keeps the PTS of its first unit, while the last access unit added is due at
+// most `max_delay_ms` after the first (the packing delay of a live muxer).
+void pack_units(MotionUnits& m, double max_delay_ms) {
+  if (m.header.codec != codec::CodecId::V4 || max_delay_ms <= 0 || m.units.empty()) return;
+  const std::int64_t max_ticks = std::llround(max_delay_ms * 90.0);
+  std::vector<ts::MotionUnit> packed;
+  for (ts::MotionUnit& u : m.units) {
+    const bool fits = !packed.empty() && u.pts_offset_90k - packed.back().pts_offset_90k <= max_ticks &&
+                      packed.back().payload.size() + u.payload.size() <= kMaxPackedPayload;
+    if (fits) {
+      packed.back().payload.insert(packed.back().payload.end(), u.payload.begin(), u.payload.end());
+    } else {
+      packed.push_back(std::move(u));
+    }
+  }
+  m.units = std::move(packed);
 }
 
 core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
@@ -94,11 +116,19 @@ core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
 
 core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgParser& args) {
   SIGNTS_ASSIGN_OR_RETURN(const auto bytes, core::read_file(path));
+  double pack_ms = kDefaultPackMs;
+  if (auto v = args.get("pack-ms")) {
+    auto d = parse_double(*v);
+    if (!d || *d < 0 || *d > 1000)
+      return core::Error(core::ErrorCode::InvalidConfig, "--pack-ms needs a delay 0..1000 ms");
+    pack_ms = *d;
+  }
   const std::string_view head(reinterpret_cast<const char*>(bytes.data()),
                               std::min<std::size_t>(bytes.size(), 256));
   if (!codec::looks_like_baf(head)) {
     auto m = from_sgn(bytes);
     if (!m) return m.error().in_file(path);
+    pack_units(*m, pack_ms);
     return m;
   }
   SIGNTS_ASSIGN_OR_RETURN(const codec::EncoderConfig config, codec_config_from(args));
@@ -108,6 +138,7 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
   MotionUnits m;
   m.header = stream->header;
   add_units(m, stream->units, stream->first_frame);
+  pack_units(m, pack_ms);
   return m;
 }
 
@@ -224,6 +255,7 @@ int cmd_mux(int argc, char** argv) {
       .option("program", 0, "N", "programme number (default: first in the PAT with a PCR)")
       .option("start", 0, "PTS", "PTS (90 kHz) of frame 0 (default: first video PTS)")
       .option("budget", 0, "RATE", "maximum_bitrate_descriptor value, e.g. 200k (default: the motion's peak)")
+      .option("pack-ms", 0, "MS", "v4: pack units into one PES up to MS of delay (default 120; 0: one per PES)")
       .flag("insert", 0, "add packets instead of replacing null packets")
       .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")
       .flag("json", 0, "print a JSON report on stdout")

@@ -42,7 +42,7 @@ class V4Decoder final : public Decoder {
     return {header_.positions[b].x, header_.positions[b].y, header_.positions[b].z};
   }
   Model model_;
-  Frame last_;
+  Frame last_, work_;
   bool have_last_ = false;
   bool synced_ = false;
   std::uint32_t expected_seq_ = 0;
@@ -66,7 +66,7 @@ core::Result<void> V4Decoder::decode(core::ByteSpan au, std::vector<Frame>& out)
     if (have_last_) out.push_back(last_);
     return {};
   }
-  Frame f;
+  Frame& f = work_;  // decoded into a scratch frame: the held one stays intact on error
   f.bones.resize(kBoneCount);
   auto r = decode_frame(rc, key, f);
   // docs/format/v4.md §4.2: a valid unit is read to its end plus exactly 3 zero bytes.
@@ -85,9 +85,9 @@ core::Result<void> V4Decoder::decode(core::ByteSpan au, std::vector<Frame>& out)
     return r.error();
   }
   synced_ = true;
-  last_ = f;
+  std::swap(last_, work_);
   have_last_ = true;
-  out.push_back(std::move(f));
+  out.push_back(last_);
   return {};
 }
 

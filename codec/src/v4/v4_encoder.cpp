@@ -26,7 +26,7 @@ inline constexpr float kShellWeight = 0.3f;   // weight of shell vertices when a
 
 struct ControlPoint {
   V3 v;        // in the bone's frame
-  float inv;   // 1 / allowed error
+  float inv2;  // 1 / allowed error^2
   float w;     // weight when aiming
 };
 
@@ -49,14 +49,16 @@ class V4Encoder final : public Encoder {
     const Skeleton& skel = Skeleton::standard();
     for (std::size_t b = 0; b < kBoneCount; ++b) {
       BoneControl& c = control_[b];
-      c.pts[c.n++] = {{0, header_.lengths[b], 0}, 1.0f / (kJointBudget * tol_), 1.0f};
+      const float joint2 = 1.0f / ((kJointBudget * tol_) * (kJointBudget * tol_));
+      const float shell2 = 1.0f / ((kShellBudget * tol_) * (kShellBudget * tol_));
+      c.pts[c.n++] = {{0, header_.lengths[b], 0}, joint2, 1.0f};
       for (std::size_t k = b + 1; k < kBoneCount; ++k)
         if (skel.bones[k].parent == static_cast<int>(b) && !is_face(k)) {
           const V3 o = to_v3(header_.positions[k]);
-          if (norm2(o) > 1e-6f && c.n < c.pts.size()) c.pts[c.n++] = {o, 1.0f / (kJointBudget * tol_), 1.0f};
+          if (norm2(o) > 1e-6f && c.n < c.pts.size()) c.pts[c.n++] = {o, joint2, 1.0f};
         }
       for (V3 s : {V3{kShellMm, 0, 0}, V3{0, kShellMm, 0}, V3{0, 0, kShellMm}})
-        if (c.n < c.pts.size()) c.pts[c.n++] = {s, 1.0f / (kShellBudget * tol_), kShellWeight};
+        if (c.n < c.pts.size()) c.pts[c.n++] = {s, shell2, kShellWeight};
       parent_[b] = skel.bones[b].parent;
     }
   }
@@ -75,6 +77,7 @@ class V4Encoder final : public Encoder {
   float tol_ = 1;
   std::array<BoneControl, kBoneCount> control_{};
   std::array<int, kBoneCount> parent_{};
+  std::array<V3, 8> want_{};         // the current bone's control points in the original
   std::array<Q, kBoneCount> og_{};  // original global rotations
   std::array<V3, kBoneCount> op_{}; // original global joint positions
   std::array<Q, kBoneCount> rg_{};  // reconstructed global rotations
@@ -141,11 +144,10 @@ float V4Encoder::max_error(std::size_t b, Q rg, V3 joint) const {
   const BoneControl& c = control_[b];
   float worst = 0;
   for (std::size_t i = 0; i < c.n; ++i) {
-    const V3 want = op_[b] + rotate(og_[b], c.pts[i].v);
     const V3 got = joint + rotate(rg, c.pts[i].v);
-    worst = std::max(worst, norm2(got - want) * c.pts[i].inv * c.pts[i].inv);
+    worst = std::max(worst, norm2(got - want_[i]) * c.pts[i].inv2);
   }
-  return std::sqrt(worst);
+  return worst;  // squared: compared with 1
 }
 
 V3 V4Encoder::code_position(bool key, std::size_t b, Q rgp, V3 rpp) {
@@ -187,28 +189,18 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
     if (!model_.reconstruct_rotation(b, key, pred, k, c)) return 1e30f;
     return max_error(b, mul(rgp, c), joint);
   };
-  float best = score(code);
-  if (best <= 1.0f) {
-    const std::int32_t zero[3] = {0, 0, 0};
-    if ((code[0] | code[1] | code[2]) != 0 && score(zero) <= 1.0f) {
-      code[0] = code[1] = code[2] = 0;
-    } else {
-      for (int k = 0; k < 3; ++k) {  // toward the prediction while within budget (bisection)
-        if (code[k] == 0) continue;
-        const std::int32_t sign = code[k] > 0 ? 1 : -1;
-        std::int32_t ok_mag = sign * code[k], bad_mag = 0;  // |code| = ok_mag passes; 0 is known to fail or untested
-        code[k] = 0;
-        if (score(code) <= 1.0f) continue;
-        while (ok_mag - bad_mag > 1) {
-          const std::int32_t mid = (ok_mag + bad_mag) / 2;
-          code[k] = sign * mid;
-          if (score(code) <= 1.0f)
-            ok_mag = mid;
-          else
-            bad_mag = mid;
-        }
-        code[k] = sign * ok_mag;
-      }
+  const BoneControl& ctl = control_[b];
+  for (std::size_t i = 0; i < ctl.n; ++i) want_[i] = op_[b] + rotate(og_[b], ctl.pts[i].v);
+  const std::int32_t zero[3] = {0, 0, 0};
+  float best = 0;
+  if ((code[0] | code[1] | code[2]) != 0 && score(zero) <= 1.0f) {  // the prediction is within budget
+    code[0] = code[1] = code[2] = 0;
+  } else if ((best = score(code)) <= 1.0f) {
+    for (int k = 0; k < 3; ++k) {  // one step toward the prediction, while within budget
+      if (code[k] == 0) continue;
+      const std::int32_t keep = code[k];
+      code[k] -= keep > 0 ? 1 : -1;
+      if (score(code) > 1.0f) code[k] = keep;
     }
   } else {  // rounding is not within budget (inherited error): try the neighbours
     std::int32_t best_code[3] = {code[0], code[1], code[2]};

@@ -127,7 +127,7 @@ Q Model::predict_rotation(std::size_t b, bool key) const {
     return normalize_pos(mul(rest_q_[b], mul(conj(rest_q_[n]), tracks_[n].q1)));
   }
   if (t.depth == 1 || !(t.err_lin < t.err_hold)) return t.q1;
-  return normalize_pos(mul(t.q1, mul(conj(t.q2), t.q1)));
+  return t.lin;
 }
 
 V3 Model::predict_position(std::size_t b, bool key) const {
@@ -158,9 +158,8 @@ V3 Model::reconstruct_position(V3 pred, const std::int32_t code[3]) const {
 void Model::commit(std::size_t b, Q q, V3 p) {
   Track& t = tracks_[b];
   if (t.depth >= 2) {
-    const Q lin = normalize_pos(mul(t.q1, mul(conj(t.q2), t.q1)));
     t.err_hold = t.err_hold * 0.75f + qdistance(t.q1, q);
-    t.err_lin = t.err_lin * 0.75f + qdistance(lin, q);
+    t.err_lin = t.err_lin * 0.75f + qdistance(t.lin, q);
     if (is_face(b)) {
       const V3 plin = t.p1 + (t.p1 - t.p2);
       t.perr_hold = t.perr_hold * 0.75f + norm2(p - t.p1);
@@ -172,6 +171,7 @@ void Model::commit(std::size_t b, Q q, V3 p) {
   t.p2 = t.p1;
   t.p1 = p;
   if (t.depth < 2) ++t.depth;
+  if (t.depth == 2) t.lin = normalize_pos(mul(t.q1, mul(conj(t.q2), t.q1)));
 }
 
 namespace {

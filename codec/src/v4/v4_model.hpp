@@ -60,6 +60,7 @@ struct Contexts {
 /// What is remembered per bone between frames.
 struct Track {
   Q q1, q2;      // last two reconstructed local rotations
+  Q lin;         // constant-velocity extrapolation of q2, q1 (valid when depth == 2)
   V3 p1, p2;     // last two reconstructed face positions
   float err_hold = 0, err_lin = 0, perr_hold = 0, perr_lin = 0;
   std::uint8_t depth = 0;  // reconstructions since the last key frame or gap (0..2)

@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: MIT
+// Codec v4 speed (Google Benchmark), one core, on generated motion at the
+// default tolerance (1 mm): frame encode and decode, and the v1 decoder beside
+// it as a yardstick on the same machine. Targets (issue 14): encode >= 25 000
+// and decode >= 100 000 frames/s, i.e. <= 40 us and <= 10 us a frame.
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "signts/codec/codec.hpp"
+#include "signts/codec/generator.hpp"
+
+namespace {
+using namespace signts::codec;
+
+const Clip& bench_clip() {
+  static const Clip clip = generate_motion({8, {25, 1}, 1});
+  return clip;
+}
+
+EncoderConfig config_for(CodecId id) {
+  EncoderConfig c;
+  c.codec = id;
+  return c;
+}
+
+void BM_V4EncodeFrame(benchmark::State& state) {
+  auto enc = create_encoder(bench_clip(), config_for(CodecId::V4)).value();
+  std::vector<AccessUnit> out;
+  std::size_t i = 0, bytes = 0;
+  for (auto _ : state) {
+    out.clear();
+    enc->encode(bench_clip().frames[i++ % bench_clip().frames.size()], out);
+    bytes += out[0].size();
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["bytes_per_frame"] = static_cast<double>(bytes) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_V4EncodeFrame)->Unit(benchmark::kMicrosecond);
+
+void decode_bench(benchmark::State& state, CodecId id) {
+  static const EncodedStream v4 = *encode_clip(bench_clip(), config_for(CodecId::V4));
+  static const EncodedStream v1 = *encode_clip(bench_clip(), config_for(CodecId::V1));
+  const EncodedStream& s = id == CodecId::V4 ? v4 : v1;
+  auto dec = create_decoder(s.header).value();
+  std::vector<Frame> out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    // The whole stream in order (a v4 decoder needs every unit), one frame per iteration.
+    if (i % s.units.size() == 0) dec = create_decoder(s.header).value();
+    out.clear();
+    auto r = dec->decode(s.units[i++ % s.units.size()], out);
+    benchmark::DoNotOptimize(r);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+void BM_V4DecodeFrame(benchmark::State& state) { decode_bench(state, CodecId::V4); }
+void BM_V1DecodeFrame(benchmark::State& state) { decode_bench(state, CodecId::V1); }
+BENCHMARK(BM_V4DecodeFrame)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_V1DecodeFrame)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
