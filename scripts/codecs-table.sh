@@ -25,21 +25,25 @@ while IFS= read -r f; do
 done < <(find "$shared" -type f \( -name '*.bvh' -o -name '*.pose' -o -name '*.json' \) | sort)
 
 for c in "${clips[@]}"; do
-  for codec in v1 v2 v3; do
-    "$signts" eval -q --codec "$codec" "$@" --json "$c" > "$work/$(basename "$c" .baf).$codec.json"
+  n=$(basename "$c" .baf)
+  for codec in v1 v2 v3 v4; do
+    "$signts" eval -q --codec "$codec" "$@" --json "$c" > "$work/$n.$codec.json"
+    # TS rate as `signts mux` carries it (v4: packed PES, 120 ms)
+    "$signts" bitrate -q --stream "$c" --codec "$codec" --json > "$work/$n.$codec.ts.json"
   done
 done
 
 python3 - "$work" "${clips[@]}" <<'PY'
 import json, os, sys
 work, clips = sys.argv[1], sys.argv[2:]
-print("| clip | frames | codec | es kbit/s mean | peak | orient° max | orient° rms | tip mm max | tip mm p99 | shell mm max | shell mm p99 | face mm max | enc µs/f | dec µs/f |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+print("| clip | frames | codec | es kbit/s mean | with headers | TS kbit/s | peak | orient° max | orient° rms | tip mm max | tip mm p99 | shell mm max | shell mm p99 | face mm max | enc µs/f | dec µs/f |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for c in clips:
     name = os.path.basename(c)[:-4]
-    for codec in ("v1", "v2", "v3"):
+    for codec in ("v1", "v2", "v3", "v4"):
         j = json.load(open(f"{work}/{name}.{codec}.json"))
-        print(f"| {name} | {j['frames']} | {codec} | {j['es_kbps_mean']:.1f} | {j['es_kbps_peak']:.1f} | "
+        t = json.load(open(f"{work}/{name}.{codec}.ts.json"))
+        print(f"| {name} | {j['frames']} | {codec} | {j['es_kbps_mean']:.1f} | {j['es_kbps_total_mean']:.1f} | {t['ts_kbps']:.1f} | {j['es_kbps_peak']:.1f} | "
               f"{j['orient_deg_max']:.2f} | {j['orient_deg_rms']:.2f} | {j['tip_mm_max']:.1f} | {j['tip_mm_p99']:.1f} | "
               f"{j['shell_mm_max']:.1f} | {j['shell_mm_p99']:.1f} | {j['face_mm_max']:.1f} | "
               f"{j['encode_us_per_frame']:.1f} | {j['decode_us_per_frame']:.1f} |")
