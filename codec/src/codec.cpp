@@ -6,7 +6,6 @@
 #include <cmath>
 
 #include "signts/codec/v4_params.hpp"
-
 #include "v1/v1_codec.hpp"
 #include "v2/v2_codec.hpp"
 #include "v3/v3_codec.hpp"

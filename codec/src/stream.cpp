@@ -54,7 +54,9 @@ const CodecTable* StreamHeader::table(std::uint8_t tag) const {
 namespace {
 // The four constants of a bone that skeleton_delta() can carry: length, position x, y, z.
 std::array<float, 4> constants(float length, const glm::vec3& p) { return {length, p.x, p.y, p.z}; }
-bool same_bits(float a, float b) { return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b); }
+bool same_bits(float a, float b) {
+  return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
+}
 }  // namespace
 
 // skeleton_delta()                              docs/format/stream.md §3.1
@@ -192,20 +194,27 @@ core::Result<void> parse_skeleton_delta(ByteReader& r, StreamHeader& h) {
     const std::size_t entry_at = r.position();
     const std::uint8_t bone = r.u8();
     const std::uint8_t mask = r.u8();
-    if (r.error()) return at(ErrorCode::Truncated, entry_at, "stream header ends inside skeleton delta " + std::to_string(i));
+    if (r.error())
+      return at(ErrorCode::Truncated, entry_at,
+                "stream header ends inside skeleton delta " + std::to_string(i));
     if (bone >= kBoneCount || static_cast<int>(bone) <= last)
-      return at(ErrorCode::BadValue, entry_at, "skeleton delta " + std::to_string(i) + ": bone_index " +
-                                                   std::to_string(bone) + " is out of order or past 77");
+      return at(ErrorCode::BadValue, entry_at,
+                "skeleton delta " + std::to_string(i) + ": bone_index " + std::to_string(bone) +
+                    " is out of order or past 77");
     if (mask == 0 || (mask & 0xF0) != 0)
-      return at(ErrorCode::BadValue, entry_at + 1, "skeleton delta " + std::to_string(i) + ": delta_mask " +
-                                                       std::to_string(mask) + " is not 1..15");
+      return at(
+          ErrorCode::BadValue, entry_at + 1,
+          "skeleton delta " + std::to_string(i) + ": delta_mask " + std::to_string(mask) + " is not 1..15");
     last = bone;
     float v[4] = {h.lengths[bone], h.positions[bone].x, h.positions[bone].y, h.positions[bone].z};
     for (std::size_t k = 0; k < 4; ++k)
       if (mask & (1u << k)) v[k] = r.f32();
-    if (r.error()) return at(ErrorCode::Truncated, entry_at + 2, "stream header ends inside skeleton delta " + std::to_string(i));
+    if (r.error())
+      return at(ErrorCode::Truncated, entry_at + 2,
+                "stream header ends inside skeleton delta " + std::to_string(i));
     if (!std::isfinite(v[0]) || v[0] < 0 || !std::isfinite(v[1] + v[2] + v[3]))
-      return at(ErrorCode::BadValue, entry_at + 2, "bone " + std::to_string(bone) + " has a non-finite or negative constant");
+      return at(ErrorCode::BadValue, entry_at + 2,
+                "bone " + std::to_string(bone) + " has a non-finite or negative constant");
     h.lengths[bone] = v[0];
     h.positions[bone] = {v[1], v[2], v[3]};
   }

@@ -28,7 +28,8 @@ TEST(V4Golden, GeneratedSecondDecodesToTheSameFrames) {
   EXPECT_EQ(p->max_error_um, 1000);
   // The decoded frames are normative (docs/format/v4.md §6.4): kept as BAF text.
   const std::string baf = format_baf(clip_from_stream(*d));
-  test::expect_matches_golden("v4/generated_1s_decoded.baf", std::vector<std::uint8_t>(baf.begin(), baf.end()));
+  test::expect_matches_golden("v4/generated_1s_decoded.baf",
+                              std::vector<std::uint8_t>(baf.begin(), baf.end()));
 }
 
 }  // namespace

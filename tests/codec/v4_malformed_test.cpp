@@ -107,15 +107,15 @@ TEST(V4Malformed, HostileSkeletonDeltas) {
     core::put_u32(h, core::crc32_mpeg2(h));
     return h;
   };
-  EXPECT_EQ(header_error(with_delta({1, 7, 1, 0x43, 0x96, 0, 0})), ErrorCode::Ok);       // bone 7 length 300
-  EXPECT_EQ(header_error(with_delta({79})), ErrorCode::BadCount);                         // hostile count
-  EXPECT_EQ(header_error(with_delta({1, 78, 1, 0x43, 0x96, 0, 0})), ErrorCode::BadValue); // bone past 77
-  EXPECT_EQ(header_error(with_delta({1, 7, 0})), ErrorCode::BadValue);                    // empty mask
+  EXPECT_EQ(header_error(with_delta({1, 7, 1, 0x43, 0x96, 0, 0})), ErrorCode::Ok);  // bone 7 length 300
+  EXPECT_EQ(header_error(with_delta({79})), ErrorCode::BadCount);                   // hostile count
+  EXPECT_EQ(header_error(with_delta({1, 78, 1, 0x43, 0x96, 0, 0})), ErrorCode::BadValue);  // bone past 77
+  EXPECT_EQ(header_error(with_delta({1, 7, 0})), ErrorCode::BadValue);                     // empty mask
   EXPECT_EQ(header_error(with_delta({1, 7, 0x11, 0x43, 0x96, 0, 0})), ErrorCode::BadValue);
   EXPECT_EQ(header_error(with_delta({1, 7, 1, 0x7F, 0xC0, 0, 0})), ErrorCode::BadValue);  // NaN
   EXPECT_EQ(header_error(with_delta({1, 7, 1, 0xC3, 0x96, 0, 0})), ErrorCode::BadValue);  // negative length
   EXPECT_EQ(header_error(with_delta({2, 7, 1, 0x43, 0x96, 0, 0, 7, 1, 0x43, 0x96, 0, 0})),
-            ErrorCode::BadValue);  // not increasing
+            ErrorCode::BadValue);                                  // not increasing
   EXPECT_NE(header_error(with_delta({3, 7, 15})), ErrorCode::Ok);  // entries run into the table list
   for (std::size_t n = 0; n < good.size(); ++n)
     EXPECT_NE(header_error(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n))), ErrorCode::Ok)
@@ -129,7 +129,9 @@ TEST(V4Malformed, CraftedAccessUnits) {
     c.rc.encode(c.model.contexts().zero[1][0][0][0], 1);
     c.rc.encode(c.model.contexts().sign[1][0][0][0], 0);
     for (unsigned e = 0; e < v4::kMaxExponent; ++e)
-      c.rc.encode(e < v4::kBoneExpBins ? c.model.contexts().exp_bone[1][0][0][e] : c.model.contexts().exp_comp[1][0][e], 1);
+      c.rc.encode(e < v4::kBoneExpBins ? c.model.contexts().exp_bone[1][0][0][e]
+                                       : c.model.contexts().exp_comp[1][0][e],
+                  1);
     auto r = c.decode();
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, ErrorCode::BadValue);

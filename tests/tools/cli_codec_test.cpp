@@ -140,7 +140,9 @@ TEST(Cli, InfoDescribesTransportStreamsAndMotionFiles) {
 TEST(Cli, V4EverywhereACodecIsAccepted) {
   ScratchDir d("cli_v4");
   ASSERT_EQ(run_signts(d, "generate --seconds 3 -o clip.baf").exit_code, 0);
-  ASSERT_EQ(run_signts(d, "encode --codec v4 --max-error-mm 0.5 --key-interval 10 clip.baf -o clip.sgn").exit_code, 0);
+  ASSERT_EQ(
+      run_signts(d, "encode --codec v4 --max-error-mm 0.5 --key-interval 10 clip.baf -o clip.sgn").exit_code,
+      0);
   ASSERT_EQ(run_signts(d, "decode clip.sgn -o out.baf").exit_code, 0);
   auto i = run_signts(d, "info --json clip.sgn");
   ASSERT_EQ(i.exit_code, 0) << i.err;

@@ -124,12 +124,15 @@ void print_text(const std::string& in, const Json& j) {
   std::printf("  elementary stream: %.3f kbit/s mean, %.3f kbit/s peak (1 s), header %zu bytes\n",
               j["es_kbps_mean"].get<double>(), j["es_kbps_peak"].get<double>(),
               j["header_bytes"].get<std::size_t>());
-  std::printf("  with the header every %zu frames: %.3f kbit/s mean\n", j["header_interval_frames"].get<std::size_t>(),
-              j["es_kbps_total_mean"].get<double>());
+  std::printf("  with the header every %zu frames: %.3f kbit/s mean\n",
+              j["header_interval_frames"].get<std::size_t>(), j["es_kbps_total_mean"].get<double>());
   if (j.contains("v4"))
-    std::printf("  v4: tolerance %.3f mm (%s), key frame every %d frames\n", j["v4"]["max_error_mm"].get<double>(),
+    std::printf("  v4: tolerance %.3f mm (%s), key frame every %d frames\n",
+                j["v4"]["max_error_mm"].get<double>(),
                 j["v4"]["mode"].get<std::string>() == "rate"
-                    ? ("searched for " + std::to_string(j["v4"]["target_kbps"].get<double>()).substr(0, 5) + " kbit/s").c_str()
+                    ? ("searched for " + std::to_string(j["v4"]["target_kbps"].get<double>()).substr(0, 5) +
+                       " kbit/s")
+                          .c_str()
                     : "as asked",
                 j["v4"]["key_interval"].get<int>());
   std::printf("  time: encode %.2f us/frame, decode %.2f us/frame\n", j["encode_us_per_frame"].get<double>(),

@@ -255,7 +255,8 @@ int cmd_mux(int argc, char** argv) {
       .option("program", 0, "N", "programme number (default: first in the PAT with a PCR)")
       .option("start", 0, "PTS", "PTS (90 kHz) of frame 0 (default: first video PTS)")
       .option("budget", 0, "RATE", "maximum_bitrate_descriptor value, e.g. 200k (default: the motion's peak)")
-      .option("pack-ms", 0, "MS", "v4: pack units into one PES up to MS of delay (default 120; 0: one per PES)")
+      .option("pack-ms", 0, "MS",
+              "v4: pack units into one PES up to MS of delay (default 120; 0: one per PES)")
       .flag("insert", 0, "add packets instead of replacing null packets")
       .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")
       .flag("json", 0, "print a JSON report on stdout")

@@ -95,6 +95,8 @@ std::size_t header_interval(const codec::FrameRate& rate) {
   return static_cast<std::size_t>(std::max(1.0, std::ceil(rate.fps())));
 }
 
-std::size_t header_interval(const codec::StreamHeader& header) { return codec::header_interval_frames(header); }
+std::size_t header_interval(const codec::StreamHeader& header) {
+  return codec::header_interval_frames(header);
+}
 
 }  // namespace signts::tools

@@ -99,7 +99,8 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
                       std::to_string(first_header->payload.size()) + " bytes; " +
                       std::to_string(h->tables.size()) + " codec tables (" +
                       ((h->flags & codec::kHeaderTablesTrained) ? "trained" : "from the clip") + ")");
-  const double total_kbps = seconds > 0 ? static_cast<double>(au_bytes + header_bytes) * 8 / seconds / 1000 : 0;
+  const double total_kbps =
+      seconds > 0 ? static_cast<double>(au_bytes + header_bytes) * 8 / seconds / 1000 : 0;
   d.details.push_back("elementary stream " + fmt("%.3f", kbps) + " kbit/s (access units only), " +
                       fmt("%.3f", total_kbps) + " kbit/s with the stream headers");
   if (h->codec == codec::CodecId::V4) {

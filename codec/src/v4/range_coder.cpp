@@ -26,7 +26,8 @@ void BitModel::update(unsigned bit) {
   const std::int32_t p = p0;
   // Arithmetic shift of a negative product rounds toward minus infinity; the
   // result is the same on every two's-complement platform (C++20).
-  std::int32_t next = p + static_cast<std::int32_t>((static_cast<std::int64_t>(target - p) * kRecip[count]) >> 16);
+  std::int32_t next =
+      p + static_cast<std::int32_t>((static_cast<std::int64_t>(target - p) * kRecip[count]) >> 16);
   if (next < kProbMin) next = kProbMin;
   if (next > kProbMax) next = kProbMax;
   p0 = static_cast<std::uint16_t>(next);

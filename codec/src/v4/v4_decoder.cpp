@@ -150,7 +150,8 @@ core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_
     p = model_.reconstruct_position(model_.predict_position(b, key), pcode);
     if (!(std::fabs(p.x) <= kMaxFacePositionMm && std::fabs(p.y) <= kMaxFacePositionMm &&
           std::fabs(p.z) <= kMaxFacePositionMm))
-      return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": face point more than 10 m from the head");
+      return at(ErrorCode::BadValue,
+                "bone " + std::to_string(b) + ": face point more than 10 m from the head");
   }
   Q q;
   if (!model_.reconstruct_rotation(b, key, model_.predict_rotation(b, key), rcode, q))
@@ -162,7 +163,8 @@ core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_
 }  // namespace
 
 core::Result<std::unique_ptr<Decoder>> make_decoder(const StreamHeader& header) {
-  if (header.frames_per_au != 1) return Error(ErrorCode::BadValue, "v4 streams carry one frame per access unit");
+  if (header.frames_per_au != 1)
+    return Error(ErrorCode::BadValue, "v4 streams carry one frame per access unit");
   SIGNTS_ASSIGN_OR_RETURN(const V4Parameters p, v4_parameters(header));
   return std::unique_ptr<Decoder>(std::make_unique<V4Decoder>(header, p));
 }

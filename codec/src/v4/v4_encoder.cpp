@@ -78,10 +78,10 @@ class V4Encoder final : public Encoder {
   std::array<BoneControl, kBoneCount> control_{};
   std::array<int, kBoneCount> parent_{};
   std::array<V3, 8> want_{};         // the current bone's control points in the original
-  std::array<Q, kBoneCount> og_{};  // original global rotations
-  std::array<V3, kBoneCount> op_{}; // original global joint positions
-  std::array<Q, kBoneCount> rg_{};  // reconstructed global rotations
-  std::array<V3, kBoneCount> rp_{}; // reconstructed global joint positions
+  std::array<Q, kBoneCount> og_{};   // original global rotations
+  std::array<V3, kBoneCount> op_{};  // original global joint positions
+  std::array<Q, kBoneCount> rg_{};   // reconstructed global rotations
+  std::array<V3, kBoneCount> rp_{};  // reconstructed global joint positions
   std::array<std::array<std::int32_t, kComps>, kBoneCount> codes_{};  // this frame's residual codes
   std::uint64_t frame_index_ = 0;
 };
@@ -131,7 +131,8 @@ Q V4Encoder::aim(std::size_t b, V3 joint) const {
       for (int k = 0; k < 3; ++k) m[r][k] = a[r][k];
     const float v[3] = {rhs.x, rhs.y, rhs.z};
     for (int r = 0; r < 3; ++r) m[r][col] = v[r];
-    return (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+    return (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+            m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
             m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])) /
            det;
   };
@@ -234,7 +235,9 @@ void V4Encoder::write_bones(RangeEncoder& rc, bool key, std::uint8_t coded) {
   std::uint8_t group_moves = 0;
   for (std::size_t b = 0; b < kBoneCount; ++b) {
     for (std::int32_t k : codes_[b]) moves[b] = moves[b] || k != 0;
-    if (moves[b]) group_moves = static_cast<std::uint8_t>(group_moves | (1u << static_cast<unsigned>(skel.bones[b].group)));
+    if (moves[b])
+      group_moves =
+          static_cast<std::uint8_t>(group_moves | (1u << static_cast<unsigned>(skel.bones[b].group)));
   }
   for (unsigned g = 0; g < kGroupCount; ++g) {
     if (((coded >> g) & 1u) == 0) continue;
@@ -271,7 +274,8 @@ void V4Encoder::encode(const Frame& frame, std::vector<AccessUnit>& out) {
   rc.encode_bypass(static_cast<std::uint32_t>(frame_index_ & ((1u << kSeqBits) - 1)), kSeqBits);
   Contexts& c = model_.contexts();
   const std::uint8_t valid = frame.valid & kAllGroupsValid;
-  for (unsigned g = 0; g < kGroupCount; ++g) rc.encode(c.valid[g][(model_.prev_valid() >> g) & 1u], (valid >> g) & 1u);
+  for (unsigned g = 0; g < kGroupCount; ++g)
+    rc.encode(c.valid[g][(model_.prev_valid() >> g) & 1u], (valid >> g) & 1u);
   model_.set_prev_valid(valid);
   original_globals(frame);
   const Skeleton& skel = Skeleton::standard();
@@ -301,10 +305,11 @@ V4Parameters parameters_for(const EncoderConfig& config, FrameRate rate) {
   V4Parameters p;
   const double um = std::clamp(std::round(static_cast<double>(config.max_error_mm) * 1000.0), 1.0, 65535.0);
   p.max_error_um = static_cast<std::uint16_t>(um);
-  const int interval = config.key_interval > 0 ? config.key_interval
-                                               : static_cast<int>(std::max(1.0, std::round(rate.fps())));
+  const int interval =
+      config.key_interval > 0 ? config.key_interval : static_cast<int>(std::max(1.0, std::round(rate.fps())));
   p.key_interval = static_cast<std::uint8_t>(std::clamp(interval, 1, 255));
-  p.target_kbps_x10 = static_cast<std::uint16_t>(std::clamp(std::round(config.target_kbps * 10.0), 0.0, 65535.0));
+  p.target_kbps_x10 =
+      static_cast<std::uint16_t>(std::clamp(std::round(config.target_kbps * 10.0), 0.0, 65535.0));
   return p;
 }
 

@@ -59,11 +59,11 @@ struct Contexts {
 
 /// What is remembered per bone between frames.
 struct Track {
-  Q q1, q2;      // last two reconstructed local rotations
-  Q lin;         // constant-velocity extrapolation of q2, q1 (valid when depth == 2)
-  V3 p1, p2;     // last two reconstructed face positions
+  Q q1, q2;   // last two reconstructed local rotations
+  Q lin;      // constant-velocity extrapolation of q2, q1 (valid when depth == 2)
+  V3 p1, p2;  // last two reconstructed face positions
   float err_hold = 0, err_lin = 0, perr_hold = 0, perr_lin = 0;
-  std::uint8_t depth = 0;  // reconstructions since the last key frame or gap (0..2)
+  std::uint8_t depth = 0;                         // reconstructions since the last key frame or gap (0..2)
   std::array<std::uint8_t, kComps> prev_state{};  // 0 zero, 1 positive, 2 negative
   std::uint8_t prev_moves = 1;                    // bone_moves of the last coded frame
 };

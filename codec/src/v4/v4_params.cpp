@@ -48,8 +48,7 @@ core::Result<V4Parameters> parse_v4_parameters(const CodecTable& t) {
   if (p.key_interval == 0) return Error(ErrorCode::BadValue, "v4 key_interval is 0", Location::at_byte(2));
   if (p.body_scale == 0 || p.face_scale == 0 || p.hand_scale == 0 || p.face_position_scale == 0)
     return Error(ErrorCode::BadValue, "a v4 step scale is 0", Location::at_byte(3));
-  if (p.flags != 0)
-    return Error(ErrorCode::BadValue, "reserved v4_flags are set", Location::at_byte(9));
+  if (p.flags != 0) return Error(ErrorCode::BadValue, "reserved v4_flags are set", Location::at_byte(9));
   return p;
 }
 
@@ -68,8 +67,9 @@ std::string describe_v4_parameters(const V4Parameters& p) {
                 "face-position %u (/32)%s",
                 p.max_error_mm(), p.key_interval, p.body_scale, p.face_scale, p.hand_scale,
                 p.face_position_scale,
-                p.target_kbps_x10 ? (", rate target " + std::to_string(p.target_kbps()).substr(0, 6) + " kbit/s").c_str()
-                                  : ", error-bounded");
+                p.target_kbps_x10
+                    ? (", rate target " + std::to_string(p.target_kbps()).substr(0, 6) + " kbit/s").c_str()
+                    : ", error-bounded");
   return buf;
 }
 
