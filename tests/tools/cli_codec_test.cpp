@@ -169,3 +169,25 @@ TEST(Cli, V4EverywhereACodecIsAccepted) {
   EXPECT_EQ(run_signts(d, "eval --codec v4 --max-error-mm 0 clip.baf").exit_code, 2);
   EXPECT_EQ(run_signts(d, "eval --codec v4 --kbps -3 clip.baf").exit_code, 2);
 }
+
+TEST(Cli, V4UnitsArePackedIntoFewerPesAndDemuxTheSame) {
+  ScratchDir d("cli_v4_pack");
+  const std::string ts = "'" + std::string(SIGNTS_SOURCE_DIR) + "/samples/broadcast_cbr.ts'";
+  ASSERT_EQ(run_signts(d, "generate --seconds 3 -o clip.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode --codec v4 clip.baf -o clip.sgn").exit_code, 0);
+  auto one = run_signts(d, "mux " + ts + " --motion clip.sgn --pack-ms 0 -o one.ts --json");
+  auto packed = run_signts(d, "mux " + ts + " --motion clip.sgn -o packed.ts --json");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  ASSERT_EQ(packed.exit_code, 0) << packed.err;
+  const Json a = Json::parse(one.out), b = Json::parse(packed.out);
+  EXPECT_EQ(a["pes_count"], 75 + 3);                 // every unit its own PES: 75 access units, 3 headers
+  EXPECT_LE(b["pes_count"].get<int>(), 75 / 4 + 4);  // 120 ms: four frames a PES
+  EXPECT_LT(b["motion_packets"].get<int>(), a["motion_packets"].get<int>());
+  ASSERT_EQ(run_signts(d, "demux one.ts -o one.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "demux packed.ts -o packed.baf").exit_code, 0);
+  EXPECT_EQ(signts::test::slurp(d.file("one.baf")), signts::test::slurp(d.file("packed.baf")))
+      << "the same frames with the same PTS";
+  auto p = run_signts(d, "bitrate --stream clip.sgn --json");
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_LT(Json::parse(p.out)["ts_kbps"].get<double>(), 30.0);
+}
