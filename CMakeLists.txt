@@ -31,11 +31,10 @@ include(cmake/signts_dependencies.cmake)
 
 add_subdirectory(core)
 add_subdirectory(codec)
-add_subdirectory(live)
 # SIGNTS_SKIP_AREAS: a developer's escape hatch to build without some areas
 # while they are being rewritten (also skips their tests). CI leaves it empty.
-set(SIGNTS_SKIP_AREAS "" CACHE STRING "areas (ts, import, render) not to build")
-foreach(area ts import render)
+set(SIGNTS_SKIP_AREAS "" CACHE STRING "areas (ts, import, render, live) not to build")
+foreach(area ts import render live)
   if(NOT area IN_LIST SIGNTS_SKIP_AREAS)
     add_subdirectory(${area})
   endif()

@@ -13,7 +13,7 @@ set(SIGNTS_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
 set(SIGNTS_FUZZ_AS_LIMIT_KB 262144)
 # Codecs with a .sgn decoder target sgn_v<N> (codec_id N, corpus/sgn_v<N>/).
 # A new codec adds its id here and a seed corpus directory.
-set(SIGNTS_FUZZ_CODECS 1 2 3)
+set(SIGNTS_FUZZ_CODECS 1 2 3 4)
 
 # signts_add_fuzz_target(<target> SOURCE <file> LIBS <libs...> [DEFINES <defs...>])
 function(signts_add_fuzz_target target)

@@ -132,7 +132,7 @@ def with_crc(h):
     return h[:-4] + struct.pack(">I", crc32_mpeg2(h[:-4]))
 
 
-for codec in ("v1", "v2", "v3"):
+for codec in ("v1", "v2", "v3", "v4"):
     sgn_path = os.path.join(TMP, codec + ".sgn")
     run("encode", "--codec", codec, clip, "-o", sgn_path)
     us = units(open(sgn_path, "rb").read())
