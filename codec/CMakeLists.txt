@@ -29,3 +29,8 @@ target_include_directories(signts_codec PUBLIC
 target_include_directories(signts_codec PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(signts_codec PUBLIC signts::core glm::glm
                       PRIVATE $<BUILD_INTERFACE:signts_warnings>)
+signts_install_library(signts_codec codec)
+# The version of project(), in one place: only version.cpp sees it.
+target_sources(signts_codec PRIVATE src/version.cpp)
+set_source_files_properties(src/version.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SIGNTS_VERSION=\"${PROJECT_VERSION}\"")

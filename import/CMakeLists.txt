@@ -22,3 +22,4 @@ target_include_directories(signts_import PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(signts_import PUBLIC signts::codec
                       PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:signts_warnings>)
+signts_install_library(signts_import import)

@@ -22,3 +22,4 @@ target_include_directories(signts_render PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(signts_render PUBLIC signts::codec
                       PRIVATE PkgConfig::OSMESA PkgConfig::FFMPEG PNG::PNG $<BUILD_INTERFACE:signts_warnings>)
+signts_install_library(signts_render render)

@@ -14,6 +14,9 @@ packages=(
   nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
+  python3-pybind11 python3-numpy python3-pytest python3-matplotlib
+  help2man
+  libcairo2-dev
 )
 
 missing=()

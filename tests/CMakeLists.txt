@@ -27,3 +27,9 @@ foreach(area core codec ts import render tools)
     add_subdirectory(${area})
   endif()
 endforeach()
+# The install test: the package as users get it (tests/install/).
+add_subdirectory(install)
+# The Python module's pytest suite, with Debian's interpreter (tests/python/).
+if(TARGET signts_python)
+  add_subdirectory(python)
+endif()

@@ -28,3 +28,4 @@ target_include_directories(signts_ts PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(signts_ts PUBLIC signts::core
   PRIVATE PkgConfig::DVBPSI PNG::PNG $<BUILD_INTERFACE:signts_warnings>)
+signts_install_library(signts_ts ts)

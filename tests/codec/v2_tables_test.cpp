@@ -193,27 +193,30 @@ TEST(V2Tables, TablesFileOnDisk) {
   EXPECT_EQ(missing.error().code, ErrorCode::Io);
 }
 
-TEST(V2Tables, DescribeSaysSourceThresholdAndCounts) {
+TEST(V2Tables, SummarySaysSourceThresholdAndCounts) {
   EncoderConfig config;
   config.codec = CodecId::V2;
   auto enc = create_encoder(short_clip(), config);
   ASSERT_TRUE(enc) << enc.error().message();
-  const std::string text = describe_tables((*enc)->header());
-  EXPECT_NE(text.find("computed from the clip itself"), std::string::npos) << text;
-  EXPECT_NE(text.find("stddev threshold 0.02"), std::string::npos) << text;
-  EXPECT_NE(text.find("left_hand"), std::string::npos) << text;
   auto s = summarize_tables((*enc)->header());
-  ASSERT_TRUE(s);
+  ASSERT_TRUE(s) << s.error().message();
   EXPECT_FALSE(s->trained);
+  EXPECT_FLOAT_EQ(s->parameters.stddev_threshold, 0.02f);
+  EXPECT_EQ(s->parameters.defaults, DefaultSource::Mean);
   EXPECT_EQ(s->components[1], 80u);
+  EXPECT_LE(s->transmitted[1], s->components[1]);
 
   config.tables = {make_table(clip_statistics(short_clip(2, 7)))};
   config.tables_trained = true;
   auto trained = create_encoder(short_clip(), config);
   ASSERT_TRUE(trained);
   EXPECT_NE((*trained)->header().flags & kHeaderTablesTrained, 0);
-  EXPECT_NE(describe_tables((*trained)->header()).find("trained"), std::string::npos);
-  EXPECT_EQ(describe_tables(StreamHeader{}), "no v2 tables (v1 stream)");
+  auto st = summarize_tables((*trained)->header());
+  ASSERT_TRUE(st) << st.error().message();
+  EXPECT_TRUE(st->trained);
+  auto none = summarize_tables(StreamHeader{});
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code, ErrorCode::NotFound);
 }
 
 TEST(V2Tables, ThresholdWithTrainedStatisticsIsAppliedAtEncodeTime) {

@@ -11,6 +11,10 @@
 
 namespace signts::ts::test {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 struct MuxRun {
   std::vector<std::uint8_t> bytes;
   MuxStats stats;

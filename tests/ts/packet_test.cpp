@@ -6,6 +6,7 @@
 #include "ts_test_util.hpp"
 
 using namespace signts::ts;
+using signts::core::ErrorCode;
 
 namespace {
 std::vector<std::uint8_t> golden_pcr_packet() {

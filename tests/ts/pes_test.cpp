@@ -6,6 +6,7 @@
 #include "ts_test_util.hpp"
 
 using namespace signts::ts;
+using signts::core::ErrorCode;
 
 namespace {
 std::vector<PesPacket> reassemble(const std::vector<Packet>& packets, PesAssembler& a) {

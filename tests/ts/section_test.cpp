@@ -7,6 +7,7 @@
 #include "ts_test_util.hpp"
 
 using namespace signts::ts;
+using signts::core::ErrorCode;
 
 namespace {
 // A long-form section with `body` bytes between the 8-byte header and the CRC.

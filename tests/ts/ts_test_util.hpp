@@ -12,6 +12,10 @@
 
 namespace signts::ts::test {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 /// Path of a real capture in ../shared/data/ts, or "" when the folder is absent.
 inline std::string shared_ts(const std::string& name) {
   const std::filesystem::path p = std::filesystem::path(signts::test::shared_dir()) / "data" / "ts" / name;

@@ -31,3 +31,17 @@ add_executable(signts-render render_main.cpp cmd_render.cpp)
 target_link_libraries(signts-render PRIVATE signts_commands signts::render $<BUILD_INTERFACE:signts_warnings>)
 # Building signts builds its sibling too, so `signts render` always finds it.
 add_dependencies(signts signts-render)
+
+install(TARGETS signts signts-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# signts(1), generated from the --help texts with help2man (when installed).
+find_program(SIGNTS_HELP2MAN help2man)
+if(SIGNTS_HELP2MAN)
+  set(_man ${CMAKE_CURRENT_BINARY_DIR}/signts.1)
+  add_custom_command(OUTPUT ${_man}
+    COMMAND ${CMAKE_COMMAND} -DSIGNTS_BIN=$<TARGET_FILE:signts> -DHELP2MAN=${SIGNTS_HELP2MAN}
+            -DOUT=${_man} -P ${PROJECT_SOURCE_DIR}/cmake/signts_manpage.cmake
+    DEPENDS signts signts-render ${PROJECT_SOURCE_DIR}/cmake/signts_manpage.cmake
+    COMMENT "signts.1 (help2man)" VERBATIM)
+  add_custom_target(signts_manpage ALL DEPENDS ${_man})
+  install(FILES ${_man} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+endif()

@@ -25,6 +25,29 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
+// Three human lines about a v2/v3 header's tables, from the codec's summary.
+std::vector<std::string> describe_tables(const codec::StreamHeader& header) {
+  auto s = codec::summarize_tables(header);
+  if (!s) return {"v2 tables unreadable: " + s.error().message()};
+  const codec::V2Parameters& p = s->parameters;
+  std::vector<std::string> lines;
+  lines.push_back(std::string("tables: ") +
+                  (s->trained ? "trained on other clips" : "computed from the clip itself") +
+                  ", defaults from the " + (p.defaults == codec::DefaultSource::Mean ? "mean" : "rest pose"));
+  lines.push_back("coding: stddev threshold " + fmt("%g", p.stddev_threshold) + ", zero interval " +
+                  fmt("%g", p.zero_interval) + ", one interval " + fmt("%g", p.one_interval));
+  std::string out = "transmitted components:";
+  std::size_t sent = 0, all = 0;
+  for (std::size_t g = 0; g < codec::kGroupCount; ++g) {
+    out += std::string(g ? ", " : " ") + std::string(codec::group_name(static_cast<codec::Group>(g))) + " " +
+           std::to_string(s->transmitted[g]) + "/" + std::to_string(s->components[g]);
+    sent += s->transmitted[g];
+    all += s->components[g];
+  }
+  lines.push_back(out + " (total " + std::to_string(sent) + "/" + std::to_string(all) + ")");
+  return lines;
+}
+
 core::Result<Description> describe_baf(std::string_view text) {
   SIGNTS_ASSIGN_OR_RETURN(const codec::Clip clip, codec::parse_baf(text));
   Description d;
@@ -99,13 +122,7 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
                       ((h->flags & codec::kHeaderTablesTrained) ? "trained" : "from the clip") + ")");
   d.details.push_back("elementary stream " + fmt("%.3f", kbps) + " kbit/s (access units only)");
   if (h->codec != codec::CodecId::V1) {
-    const std::string tables = codec::describe_tables(*h);
-    std::size_t start = 0;
-    while (start < tables.size()) {
-      const std::size_t end = std::min(tables.find('\n', start), tables.size());
-      d.details.push_back(tables.substr(start, end - start));
-      start = end + 1;
-    }
+    for (std::string& line : describe_tables(*h)) d.details.push_back(std::move(line));
     if (auto sum = codec::summarize_tables(*h)) {
       Json tj;
       tj["threshold"] = round_to(sum->parameters.stddev_threshold, 6);

@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "--version" || cmd == "-V") {
-    std::printf("signts %s (stream format %u, BAF format %u)\n", signts::codec::kVersionString,
+    std::printf("signts %s (stream format %u, BAF format %u)\n", signts::codec::version_string(),
                 signts::codec::kStreamFormatVersion, signts::codec::kBafFormatVersion);
     return 0;
   }

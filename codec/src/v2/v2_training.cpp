@@ -20,11 +20,6 @@ std::uint16_t code_of(double value, std::size_t bone) {
   return static_cast<std::uint16_t>(quantize_quat_component(static_cast<float>(value), v1::quat_bits(bone)));
 }
 
-std::string format_float(float f) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", static_cast<double>(f));
-  return buf;
-}
 }  // namespace
 
 V2StatisticsBuilder::V2StatisticsBuilder(const Skeleton& skeleton) {
@@ -104,27 +99,6 @@ core::Result<V2TablesSummary> summarize_tables(const StreamHeader& header) {
     s.components[g] = 4 * group_range(static_cast<Group>(g)).count;
   }
   return s;
-}
-
-std::string describe_tables(const StreamHeader& header) {
-  if (header.codec == CodecId::V1) return "no v2 tables (v1 stream)";
-  auto s = summarize_tables(header);
-  if (!s) return "v2 tables unreadable: " + s.error().message();
-  const V2Parameters& p = s->parameters;
-  std::string out =
-      std::string("tables: ") + (s->trained ? "trained on other clips" : "computed from the clip itself") +
-      ", defaults from the " + (p.defaults == DefaultSource::Mean ? "mean" : "rest pose") + "\n";
-  out += "coding: stddev threshold " + format_float(p.stddev_threshold) + ", zero interval " +
-         format_float(p.zero_interval) + ", one interval " + format_float(p.one_interval) + "\n";
-  out += "transmitted components:";
-  std::size_t sent = 0, all = 0;
-  for (std::size_t g = 0; g < kGroupCount; ++g) {
-    out += std::string(g ? ", " : " ") + std::string(group_name(static_cast<Group>(g))) + " " +
-           std::to_string(s->transmitted[g]) + "/" + std::to_string(s->components[g]);
-    sent += s->transmitted[g];
-    all += s->components[g];
-  }
-  return out + " (total " + std::to_string(sent) + "/" + std::to_string(all) + ")";
 }
 
 }  // namespace signts::codec

@@ -7,6 +7,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 struct MotionDemuxer::Impl {
   DemuxConfig cfg;
   ProgramMap psi;

@@ -6,6 +6,10 @@
 
 namespace signts::ts::detail {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 namespace {
 constexpr std::int64_t kMaxLead = kPcrHz;  // 1 s: §2.4.2.6 end-to-end delay for non-14496 data
 constexpr double kTbSize = 512;            // TB_n bytes

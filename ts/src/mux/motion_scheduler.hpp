@@ -19,6 +19,10 @@
 
 namespace signts::ts::detail {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 struct SchedulerConfig {
   std::uint16_t pid = 0;
   std::int64_t start_ticks = 0;  ///< continuous 27 MHz time of offset 0

@@ -17,6 +17,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 namespace {
 using detail::MotionScheduler;
 using detail::PcrClock;

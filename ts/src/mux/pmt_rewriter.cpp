@@ -6,6 +6,10 @@
 
 namespace signts::ts::detail {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 Result<PmtTable> add_motion_stream(const PmtTable& input, const MotionEs& es) {
   for (const PmtStream& s : input.streams)
     if (s.pid == es.pid) {

@@ -13,6 +13,10 @@
 
 namespace signts::ts::detail {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 struct MotionEs {
   std::uint16_t pid = 0;
   double max_bitrate_bps = 0;  ///< 0: no maximum_bitrate_descriptor

@@ -5,6 +5,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 bool has_optional_pes_header(std::uint8_t id) {
   // §2.4.3.7: program_stream_map, padding, private_stream_2, ECM, EMM,
   // program_stream_directory, DSMCC and H.222.1 type E have no optional header.

@@ -3,6 +3,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 std::size_t pes_packet_count(std::size_t payload_size) {
   const std::size_t pes = 14 + payload_size;  // 6 + 3 + 5 header bytes
   return (pes + kMaxPayload - 1) / kMaxPayload;

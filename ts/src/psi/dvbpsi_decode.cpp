@@ -26,6 +26,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 namespace {
 constexpr std::uint16_t kScratchPid = 0x0100;  // any PID: the decoder never sees another
 

@@ -24,6 +24,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 namespace {
 struct HandleDeleter {
   void operator()(dvbpsi_t* h) const { dvbpsi_delete(h); }

@@ -6,6 +6,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 Result<void> validate_section(std::span<const std::uint8_t> s) {
   if (s.size() < 3) return Error(ErrorCode::Truncated, "section header");
   const std::size_t len = section_length_field(s);

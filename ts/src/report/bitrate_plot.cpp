@@ -11,6 +11,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 void PlotCollector::add(const WindowSample& w) {
   for (const auto& [pid, bps] : w.pid_bps)
     if (std::none_of(pids_.begin(), pids_.end(), [p = pid](const auto& e) { return e.first == p; }))

@@ -8,6 +8,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 namespace {
 constexpr std::size_t kPrerollLimit = std::size_t{1} << 20;
 constexpr std::uint64_t kPatSectionsBeforeDecision = 5;  // PSI has repeated a few times by then

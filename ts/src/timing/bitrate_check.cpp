@@ -11,6 +11,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 namespace {
 using core::Error;
 using core::ErrorCode;

@@ -6,6 +6,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 namespace {
 constexpr std::uint8_t kPcrFlag = 0x10;
 constexpr std::uint8_t kOpcrFlag = 0x08;

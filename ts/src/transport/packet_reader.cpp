@@ -6,6 +6,10 @@
 
 namespace signts::ts {
 
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+
 namespace {
 constexpr std::size_t kBufferSize = std::size_t{1} << 20;
 constexpr std::size_t kDetectBytes = 64 * 1024;

@@ -118,7 +118,7 @@ core::Result<std::vector<CodecTable>> parse_tables_file(core::ByteSpan bytes);
 core::Result<void> write_tables_file(const std::string& path, const std::vector<CodecTable>& tables);
 core::Result<std::vector<CodecTable>> read_tables_file(const std::string& path);
 
-/// What a v2/v3 stream header says about its tables, for `signts info`.
+/// What a v2/v3 stream header says about its tables (`signts info` formats it).
 struct V2TablesSummary {
   bool trained = false;  ///< header_flags kHeaderTablesTrained
   V2Parameters parameters;
@@ -127,7 +127,5 @@ struct V2TablesSummary {
 };
 /// Errors: NotFound (a table is missing), and the table parsers' errors.
 core::Result<V2TablesSummary> summarize_tables(const StreamHeader& header);
-/// Two or three human lines (no trailing newline); "no v2 tables" for v1 streams.
-std::string describe_tables(const StreamHeader& header);
 
 }  // namespace signts::codec

@@ -34,11 +34,11 @@ struct Budget {
 };
 
 /// "0x101=200k", "257=1.5M", "motion=64000". Errors: Syntax.
-Result<Budget> parse_budget(std::string_view text);
+core::Result<Budget> parse_budget(std::string_view text);
 /// One budget per line, '#' starts a comment, blank lines ignored. Errors: Syntax (with line).
-Result<std::vector<Budget>> parse_budget_file(std::string_view text);
+core::Result<std::vector<Budget>> parse_budget_file(std::string_view text);
 /// "200k" -> 200000, "1.5M" -> 1500000 (bit/s). Errors: Syntax.
-Result<double> parse_rate_text(std::string_view text);
+core::Result<double> parse_rate_text(std::string_view text);
 
 enum class TimeBase : std::uint8_t {
   Pcr,          ///< from the PCRs of `pcr_pid`
@@ -54,7 +54,7 @@ struct BitrateConfig {
   double max_pcr_gap_s = 1.0;            ///< larger PCR steps start a new segment (TR 101 290 allows 0.1 s)
   std::optional<double> assumed_ts_bps;  ///< fallback when there is no usable PCR
   std::vector<Budget> budgets;           ///< if known up front, windows over budget are counted
-  Result<void> validate() const;
+  core::Result<void> validate() const;
 };
 
 /// One window of time on the reference clock.
@@ -128,8 +128,8 @@ class BitrateAnalyzer {
 };
 
 /// Reads everything from `reader` and analyses it. Errors: Io, InvalidConfig.
-Result<BitrateReport> analyze_bitrate(PacketReader& reader, const BitrateConfig& config,
-                                      WindowSink sink = {});
+core::Result<BitrateReport> analyze_bitrate(PacketReader& reader, const BitrateConfig& config,
+                                            WindowSink sink = {});
 
 /// One budget not held.
 struct Violation {
@@ -162,6 +162,6 @@ struct MotionCost {
 };
 /// Cost of one PES per access unit, unit i presented at i / fps.
 /// Errors: InvalidArgument (fps <= 0, no units, a unit over one PES).
-Result<MotionCost> predict_motion_cost(std::span<const std::size_t> unit_sizes, double fps);
+core::Result<MotionCost> predict_motion_cost(std::span<const std::size_t> unit_sizes, double fps);
 
 }  // namespace signts::ts

@@ -52,6 +52,6 @@ struct RgbImage {
 RgbImage render_bitrate_plot(const std::vector<PlotSeries>& series, const std::string& title,
                              int width = 1000, int height = 560);
 /// PNG bytes of an image (8-bit RGB, no interlace). Errors: Io (libpng failure).
-Result<std::vector<std::uint8_t>> encode_png(const RgbImage& image);
+core::Result<std::vector<std::uint8_t>> encode_png(const RgbImage& image);
 
 }  // namespace signts::ts

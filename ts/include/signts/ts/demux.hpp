@@ -65,10 +65,10 @@ class MotionDemuxer {
 };
 
 /// Receives each unit; an error stops the demux and is returned.
-using UnitSink = std::function<Result<void>(DemuxedUnit&&)>;
+using UnitSink = std::function<core::Result<void>(DemuxedUnit&&)>;
 
 /// Reads everything and hands each unit to `sink`. Errors: NotFound (no
 /// motion PID anywhere and none given), Io, and whatever the sink returns.
-Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, const UnitSink& sink);
+core::Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, const UnitSink& sink);
 
 }  // namespace signts::ts

@@ -45,7 +45,7 @@ using UnitSource = std::function<std::optional<MotionUnit>()>;
 class PacketSink {
  public:
   virtual ~PacketSink() = default;
-  virtual Result<void> write(std::span<const std::uint8_t> record) = 0;
+  virtual core::Result<void> write(std::span<const std::uint8_t> record) = 0;
 };
 
 enum class MuxMode : std::uint8_t { ReplaceNulls, Insert };
@@ -69,7 +69,7 @@ struct MuxConfig {
   /// PES that a demuxer drops) instead of failing with NoRoom.
   bool truncate_at_end = false;
   /// Errors: InvalidConfig (PID outside 0x0020-0x1FFA, negative rate or guard).
-  Result<void> validate() const;
+  core::Result<void> validate() const;
 };
 
 struct MuxStats {
@@ -101,8 +101,8 @@ struct MuxStats {
 /// InvalidArgument (a unit over one PES), InvalidConfig, Unsupported (PMT
 /// PID shared by several programmes), Io. On error the sink holds a partial
 /// stream: write through core::AtomicFile and do not commit.
-Result<MuxStats> mux_motion(PacketReader& input, UnitSource units, PacketSink& output,
-                            const MuxConfig& config);
+core::Result<MuxStats> mux_motion(PacketReader& input, UnitSource units, PacketSink& output,
+                                  const MuxConfig& config);
 
 /// UnitSource over a vector (the vector must outlive the source).
 UnitSource units_from(const std::vector<MotionUnit>& units);

@@ -13,10 +13,6 @@
 
 namespace signts::ts {
 
-using core::Error;
-using core::ErrorCode;
-using core::Result;
-
 inline constexpr std::size_t kPacketSize = 188;
 inline constexpr std::size_t kHeaderSize = 4;
 inline constexpr std::size_t kMaxPayload = kPacketSize - kHeaderSize;  ///< 184
@@ -38,7 +34,7 @@ inline std::uint16_t raw_pid(std::span<const std::uint8_t, kPacketSize> b) {
 class PacketView {
  public:
   /// Errors: Truncated (< 188 bytes), BadSyncByte, BadAdaptationField.
-  static Result<PacketView> parse(std::span<const std::uint8_t> bytes);
+  static core::Result<PacketView> parse(std::span<const std::uint8_t> bytes);
 
   std::uint16_t pid() const { return raw_pid(b_); }                ///< PID, 13 bits
   bool pusi() const { return (b_[1] & 0x40) != 0; }                ///< payload_unit_start_indicator

@@ -37,21 +37,21 @@ struct DetectedFormat {
 /// Looks for a run of sync bytes at one of the known spacings in the first
 /// bytes of a stream (5 in a row, or as many as the data holds).
 /// Errors: NotTransportStream.
-Result<DetectedFormat> detect_packet_format(std::span<const std::uint8_t> head);
+core::Result<DetectedFormat> detect_packet_format(std::span<const std::uint8_t> head);
 
 /// Source of bytes for PacketReader. read() returns 0 at the end.
 class ByteSource {
  public:
   virtual ~ByteSource() = default;
   /// Reads up to `out.size()` bytes; returns how many (0 = end), or an Io error.
-  virtual Result<std::size_t> read(std::span<std::uint8_t> out) = 0;
+  virtual core::Result<std::size_t> read(std::span<std::uint8_t> out) = 0;
 };
 
 /// Reads from a caller-owned memory buffer (it must outlive the source).
 class MemorySource final : public ByteSource {
  public:
   explicit MemorySource(std::span<const std::uint8_t> data) : data_(data) {}
-  Result<std::size_t> read(std::span<std::uint8_t> out) override;
+  core::Result<std::size_t> read(std::span<std::uint8_t> out) override;
 
  private:
   std::span<const std::uint8_t> data_;
@@ -61,11 +61,11 @@ class MemorySource final : public ByteSource {
 /// Reads a file ("-" = standard input). open() errors: Io.
 class FileSource final : public ByteSource {
  public:
-  static Result<std::unique_ptr<FileSource>> open(const std::string& path);
+  static core::Result<std::unique_ptr<FileSource>> open(const std::string& path);
   ~FileSource() override;
   FileSource(const FileSource&) = delete;
   FileSource& operator=(const FileSource&) = delete;
-  Result<std::size_t> read(std::span<std::uint8_t> out) override;
+  core::Result<std::size_t> read(std::span<std::uint8_t> out) override;
 
  private:
   FileSource(std::FILE* f, std::string path) : f_(f), path_(std::move(path)) {}
@@ -99,18 +99,18 @@ struct ReaderStats {
 class PacketReader {
  public:
   /// Errors: NotTransportStream (no sync pattern in the first 64 KiB), Io.
-  static Result<PacketReader> open(ByteSource& source);
-  static Result<PacketReader> open(ByteSource& source, PacketFormat format);
+  static core::Result<PacketReader> open(ByteSource& source);
+  static core::Result<PacketReader> open(ByteSource& source, PacketFormat format);
 
   /// The next packet, or nullptr at the end of input. Errors: Io.
-  Result<const RawPacket*> next();
+  core::Result<const RawPacket*> next();
   PacketFormat format() const { return format_; }
   const ReaderStats& stats() const { return stats_; }
 
  private:
   explicit PacketReader(ByteSource& source) : source_(&source) {}
-  Result<bool> fill(std::size_t want);  // ensure `want` bytes after pos_; false at end
-  Result<bool> resync();
+  core::Result<bool> fill(std::size_t want);  // ensure `want` bytes after pos_; false at end
+  core::Result<bool> resync();
   bool sync_at(std::size_t pos, int count) const;
 
   ByteSource* source_;

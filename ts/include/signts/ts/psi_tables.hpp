@@ -14,8 +14,6 @@
 
 namespace signts::ts {
 
-using core::Result;
-
 /// One descriptor: tag and payload (without the tag and length bytes).
 struct Descriptor {
   std::uint8_t tag = 0;
@@ -57,16 +55,16 @@ struct PmtTable {
 
 /// Decodes one complete PAT section (table_id 0x00, CRC checked first).
 /// Errors: BadSection, CrcMismatch.
-Result<PatTable> decode_pat(std::span<const std::uint8_t> section);
+core::Result<PatTable> decode_pat(std::span<const std::uint8_t> section);
 /// Decodes one complete PMT section (table_id 0x02). Errors: BadSection, CrcMismatch.
-Result<PmtTable> decode_pmt(std::span<const std::uint8_t> section);
+core::Result<PmtTable> decode_pmt(std::span<const std::uint8_t> section);
 
 /// One PAT section with CRC. Errors: SectionTooLong.
-Result<std::vector<std::uint8_t>> generate_pat(const PatTable& pat);
+core::Result<std::vector<std::uint8_t>> generate_pat(const PatTable& pat);
 /// One PMT section with CRC, descriptors byte for byte. Errors:
 /// SectionTooLong when the table needs more than one 1024-byte section,
 /// InvalidArgument for a descriptor over 255 bytes.
-Result<std::vector<std::uint8_t>> generate_pmt(const PmtTable& pmt);
+core::Result<std::vector<std::uint8_t>> generate_pmt(const PmtTable& pmt);
 /// Size in bytes of the PMT section `pmt` would generate.
 std::size_t pmt_section_size(const PmtTable& pmt);
 

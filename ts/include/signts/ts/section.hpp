@@ -35,7 +35,7 @@ inline std::size_t section_length_field(std::span<const std::uint8_t> b) {
 
 /// Checks a complete long-form section: length field against the buffer, the
 /// 1021/4093 limits and the CRC_32. Errors: Truncated, BadSection, CrcMismatch.
-Result<void> validate_section(std::span<const std::uint8_t> section);
+core::Result<void> validate_section(std::span<const std::uint8_t> section);
 
 /// Counters of what the assembler saw and dropped.
 struct SectionAssemblerStats {

@@ -1,0 +1,14 @@
+# SPDX-License-Identifier: MIT
+# install.samples_cpp: installs this build into a fresh prefix, builds
+# samples/cpp against that prefix alone (find_package(signts CONFIG)) and runs
+# the three programs on the bundled samples/ data.
+add_test(NAME install.samples_cpp
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX=${CMAKE_CXX_COMPILER}
+    -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install.samples_cpp PROPERTIES TIMEOUT 300 LABELS install)

@@ -1,0 +1,62 @@
+# SPDX-License-Identifier: MIT
+# Run by ctest (tests/install/CMakeLists.txt). Every step must succeed; the
+# programs' output is checked for what the sample data must give.
+function(step what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "install test: ${what} failed (${rc})\n${out}\n${err}")
+  endif()
+  set(step_out "${out}" PARENT_SCOPE)
+endfunction()
+function(expect text regex)
+  if(NOT "${text}" MATCHES "${regex}")
+    message(FATAL_ERROR "install test: expected /${regex}/ in:\n${text}")
+  endif()
+endfunction()
+
+set(prefix ${WORK_DIR}/prefix)
+set(samples_build ${WORK_DIR}/samples)
+file(REMOVE_RECURSE ${WORK_DIR})
+file(MAKE_DIRECTORY ${WORK_DIR})
+
+step("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+foreach(f bin/signts bin/signts-render include/signts/ts/mux.hpp
+          lib/cmake/signts/signtsConfig.cmake lib/pkgconfig/signts.pc share/man/man1/signts.1
+          share/doc/signts/README.md)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "install test: ${f} is not installed")
+  endif()
+endforeach()
+# No private header and no libdvbpsi type in what is installed.
+file(GLOB_RECURSE headers ${prefix}/include/*.hpp)
+foreach(h IN LISTS headers)
+  file(READ ${h} text)
+  if(text MATCHES "<dvbpsi/|dvbpsi_[a-z_]+_t[^a-z_]|#include \"[^s]|#include \"s[^i]|#include \"signts/[a-z]+/src/")
+    message(FATAL_ERROR "install test: ${h} includes a private header or names libdvbpsi")
+  endif()
+endforeach()
+step("installed signts --version" ${prefix}/bin/signts --version)
+expect("${step_out}" "^signts [0-9]+\\.[0-9]+\\.[0-9]+")
+
+# Configure against the prefix only: no package registry, no build tree.
+set(launcher "")
+if(LAUNCHER)
+  set(launcher -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
+endif()
+step("configure samples/cpp" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/samples/cpp -B ${samples_build} -G ${GENERATOR}
+     -DCMAKE_CXX_COMPILER=${CXX} ${launcher} -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix}
+     -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
+file(READ ${samples_build}/CMakeCache.txt cache)
+expect("${cache}" "signts_DIR:PATH=${prefix}/lib/cmake/signts")
+step("build samples/cpp" ${CMAKE_COMMAND} --build ${samples_build})
+
+step("01_encode" ${samples_build}/01_encode ${SOURCE_DIR}/samples/sgg_essen.pose v2)
+expect("${step_out}" "codec v2: [1-9][0-9]* access units")
+expect("${step_out}" "rate: [0-9.]+ kbit/s")
+step("02_mux_to_ts" ${samples_build}/02_mux_to_ts ${SOURCE_DIR}/samples/broadcast_cbr.ts
+     ${SOURCE_DIR}/samples/sgg_essen.pose ${WORK_DIR}/signed.ts)
+expect("${step_out}" "motion on PID 0x[0-9A-F]+, [1-9][0-9]* PES")
+step("03_demux_decode" ${samples_build}/03_demux_decode ${WORK_DIR}/signed.ts)
+expect("${step_out}" "^# [1-9][0-9]* frames from PID")
+expect("${step_out}" "\n0 [0-9.]+ (-|-?[0-9.]+ -?[0-9.]+ -?[0-9.]+)\n")
+file(REMOVE_RECURSE ${WORK_DIR})
