@@ -10,5 +10,6 @@ add_test(NAME install.samples_cpp
     -DGENERATOR=${CMAKE_GENERATOR}
     -DCXX=${CMAKE_CXX_COMPILER}
     -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+    -DPYTHON=$<$<TARGET_EXISTS:signts_python>:${Python_EXECUTABLE}>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install.samples_cpp PROPERTIES TIMEOUT 300 LABELS install)

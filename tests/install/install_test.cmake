@@ -35,6 +35,14 @@ foreach(h IN LISTS headers)
     message(FATAL_ERROR "install test: ${h} includes a private header or names libdvbpsi")
   endif()
 endforeach()
+if(PYTHON)  # the module is installed with the package and imports from there alone
+  file(GLOB_RECURSE module ${prefix}/lib/python3/dist-packages/signts*.so)
+  if(NOT module)
+    message(FATAL_ERROR "install test: the Python module is not installed")
+  endif()
+  step("import the installed module" ${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/lib/python3/dist-packages
+       ${PYTHON} -c "import signts, sys; assert signts.__file__.startswith(sys.argv[1]), signts.__file__; print(signts.__version__)" ${prefix})
+endif()
 step("installed signts --version" ${prefix}/bin/signts --version)
 expect("${step_out}" "^signts [0-9]+\\.[0-9]+\\.[0-9]+")
 

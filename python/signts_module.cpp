@@ -1,0 +1,543 @@
+// SPDX-License-Identifier: MIT
+// The Python module `signts`: a thin layer over the public headers. Errors
+// become signts.Error carrying the same located message as the CLI.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "signts/codec/baf.hpp"
+#include "signts/codec/bone_set.hpp"
+#include "signts/codec/clip.hpp"
+#include "signts/codec/codec.hpp"
+#include "signts/codec/evaluate.hpp"
+#include "signts/codec/generator.hpp"
+#include "signts/codec/rotation.hpp"
+#include "signts/codec/stream.hpp"
+#include "signts/codec/stream_decoder.hpp"
+#include "signts/codec/v2_tables.hpp"
+#include "signts/codec/version.hpp"
+#include "signts/core/file.hpp"
+#include "signts/import/importer.hpp"
+#include "signts/ts/bitrate.hpp"
+#include "signts/ts/demux.hpp"
+#include "signts/ts/mux.hpp"
+#include "signts/ts/packet_reader.hpp"
+
+namespace py = pybind11;
+namespace codec = signts::codec;
+namespace core = signts::core;
+namespace ts = signts::ts;
+
+namespace {
+
+// Raised as signts.Error; the message is core::Error::message() (with the file).
+struct SigntsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+[[noreturn]] void raise(const core::Error& e, const std::string& path = {}) {
+  throw SigntsError(path.empty() ? e.message() : e.in_file(path).message());
+}
+template <class T>
+T take(core::Result<T> r, const std::string& path = {}) {
+  if (!r) raise(r.error(), path);
+  return std::move(*r);
+}
+void check(core::Result<void> r, const std::string& path = {}) {
+  if (!r) raise(r.error(), path);
+}
+
+codec::CodecId codec_id(const std::string& name) {
+  const auto id = codec::parse_codec_id(name);
+  if (!id) throw SigntsError("unknown codec '" + name + "' (signts.codecs() lists them)");
+  return *id;
+}
+
+// Every codec the library knows, asked of the library itself (ids are a u8).
+std::vector<std::string> codec_names() {
+  std::vector<std::string> names;
+  for (int i = 1; i < 256; ++i) {
+    const std::string name = codec::codec_name(static_cast<codec::CodecId>(i));
+    if (codec::parse_codec_id(name)) names.push_back(name);
+  }
+  return names;
+}
+
+const char* group_label(std::size_t g) {
+  static const char* const kNames[] = {"body", "face", "left_hand", "right_hand"};
+  return kNames[g];
+}
+
+glm::quat bone_quat(const codec::Bone& b) {
+  return codec::quat_from_matrix(glm::mat3(b.x_axis, b.y_axis, b.z_axis));
+}
+
+// Global (object space) or local bones of every frame, by value.
+std::vector<codec::Bone> frame_bones(const codec::Clip& clip, const codec::Frame& f, bool global) {
+  if (!global) return f.bones;
+  codec::BoneSet set(clip.skeleton, f.bones);
+  set.to_global();
+  return {set.bones().begin(), set.bones().end()};
+}
+
+bool is_global(const std::string& space) {
+  if (space == "global" || space == "object") return true;
+  if (space == "local") return false;
+  throw py::value_error("space must be 'global' or 'local', not '" + space + "'");
+}
+
+py::array_t<float> positions(const codec::Clip& clip, const std::string& space) {
+  const bool global = is_global(space);
+  const auto n = static_cast<py::ssize_t>(clip.frames.size());
+  const auto bones = static_cast<py::ssize_t>(clip.skeleton.size());
+  py::array_t<float> out({n, bones, py::ssize_t{3}});
+  auto a = out.mutable_unchecked<3>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const auto b = frame_bones(clip, clip.frames[static_cast<std::size_t>(i)], global);
+    for (py::ssize_t k = 0; k < bones; ++k)
+      for (py::ssize_t c = 0; c < 3; ++c) a(i, k, c) = b[static_cast<std::size_t>(k)].position[c];
+  }
+  return out;
+}
+
+py::array_t<float> quaternions(const codec::Clip& clip, const std::string& space) {
+  const bool global = is_global(space);
+  const auto n = static_cast<py::ssize_t>(clip.frames.size());
+  const auto bones = static_cast<py::ssize_t>(clip.skeleton.size());
+  py::array_t<float> out({n, bones, py::ssize_t{4}});
+  auto a = out.mutable_unchecked<3>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const auto b = frame_bones(clip, clip.frames[static_cast<std::size_t>(i)], global);
+    for (py::ssize_t k = 0; k < bones; ++k) {
+      const glm::quat q = codec::canonical(bone_quat(b[static_cast<std::size_t>(k)]));
+      a(i, k, 0) = q.x;
+      a(i, k, 1) = q.y;
+      a(i, k, 2) = q.z;
+      a(i, k, 3) = q.w;
+    }
+  }
+  return out;
+}
+
+py::array_t<bool> valid_mask(const codec::Clip& clip) {
+  const auto n = static_cast<py::ssize_t>(clip.frames.size());
+  py::array_t<bool> out({n, static_cast<py::ssize_t>(codec::kGroupCount)});
+  auto a = out.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < n; ++i)
+    for (std::size_t g = 0; g < codec::kGroupCount; ++g)
+      a(i, static_cast<py::ssize_t>(g)) =
+          clip.frames[static_cast<std::size_t>(i)].group_valid(static_cast<codec::Group>(g));
+  return out;
+}
+
+// 4x4 homogeneous transforms (columns X', Y', Z', position) of a bone set.
+py::array_t<float> transforms(const codec::BoneSet& set) {
+  const auto n = static_cast<py::ssize_t>(set.bone_count());
+  py::array_t<float> out({n, py::ssize_t{4}, py::ssize_t{4}});
+  auto a = out.mutable_unchecked<3>();
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const codec::Bone& b = set.bone(static_cast<std::size_t>(k));
+    const glm::vec3 cols[4] = {b.x_axis, b.y_axis, b.z_axis, b.position};
+    for (int c = 0; c < 4; ++c) {
+      for (int r = 0; r < 3; ++r) a(k, r, c) = cols[c][r];
+      a(k, 3, c) = c == 3 ? 1.0f : 0.0f;
+    }
+  }
+  return out;
+}
+
+py::dict stats_dict(const codec::ErrorStats& s) {
+  py::dict d;
+  d["max"] = s.max;
+  d["p99"] = s.p99;
+  d["rms"] = s.rms;
+  d["samples"] = s.samples;
+  return d;
+}
+py::dict group_dict(const codec::GroupErrors& g) {
+  py::dict d;
+  d["orient_deg"] = stats_dict(g.orient_deg);
+  d["end_mm"] = stats_dict(g.end_mm);
+  d["tip_mm"] = stats_dict(g.tip_mm);
+  d["shell_mm"] = stats_dict(g.shell_mm);
+  d["face_mm"] = stats_dict(g.face_mm);
+  return d;
+}
+py::dict error_dict(const codec::ErrorReport& e) {
+  py::dict d;
+  d["frames_compared"] = e.frames_compared;
+  d["overall"] = group_dict(e.overall);
+  py::dict groups;
+  for (std::size_t g = 0; g < codec::kGroupCount; ++g) groups[group_label(g)] = group_dict(e.groups[g]);
+  d["groups"] = groups;
+  return d;
+}
+
+codec::EncoderConfig encoder_config(const std::string& name, std::optional<float> stddev_threshold,
+                                    std::optional<float> zero_interval, std::optional<float> one_interval,
+                                    const std::optional<std::string>& tables) {
+  codec::EncoderConfig c;
+  c.codec = codec_id(name);
+  if (stddev_threshold) c.stddev_threshold = *stddev_threshold;
+  if (zero_interval) c.zero_interval = *zero_interval;
+  if (one_interval) c.one_interval = *one_interval;
+  if (tables) {
+    c.tables = take(codec::read_tables_file(*tables), *tables);
+    c.tables_trained = true;
+  }
+  check(c.validate());
+  return c;
+}
+
+std::size_t header_interval(const codec::Clip& clip) {
+  return static_cast<std::size_t>(std::max(1.0, std::round(clip.rate.fps())));
+}
+
+py::bytes encode(const codec::Clip& clip, const std::string& name, std::optional<float> stddev_threshold,
+                 std::optional<float> zero_interval, std::optional<float> one_interval,
+                 const std::optional<std::string>& tables) {
+  const auto config = encoder_config(name, stddev_threshold, zero_interval, one_interval, tables);
+  const auto stream = take(codec::encode_clip(clip, config));
+  const auto bytes = codec::serialize_stream(stream, header_interval(clip));
+  return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+
+codec::Clip decode(const py::bytes& data) {
+  const std::string s = data;
+  const auto* p = reinterpret_cast<const std::uint8_t*>(s.data());
+  return codec::clip_from_stream(take(codec::decode_stream(core::ByteSpan(p, s.size()))));
+}
+
+py::dict evaluate(const codec::Clip& clip, const std::string& name, std::optional<float> stddev_threshold,
+                  std::optional<float> zero_interval, std::optional<float> one_interval,
+                  const std::optional<std::string>& tables) {
+  const auto config = encoder_config(name, stddev_threshold, zero_interval, one_interval, tables);
+  const auto stream = take(codec::encode_clip(clip, config));
+  auto decoder = take(codec::create_decoder(stream.header));
+  codec::Clip decoded = clip;
+  decoded.frames.clear();
+  for (const auto& au : stream.units) check(decoder->decode(au, decoded.frames));
+  std::vector<std::size_t> sizes;
+  for (const auto& au : stream.units) sizes.push_back(au.size());
+  const auto rate = codec::es_rate(sizes, stream.first_frame, clip.rate, clip.frames.size());
+  py::dict d = error_dict(codec::compare_clips(clip, decoded));
+  d["codec"] = codec::codec_name(stream.header.codec);
+  d["frames"] = clip.frames.size();
+  d["fps"] = clip.rate.fps();
+  d["access_units"] = stream.units.size();
+  d["es_bytes"] = rate.bytes;
+  d["es_kbps_mean"] = rate.kbps_mean;
+  d["es_kbps_peak"] = rate.kbps_peak;
+  d["header_bytes"] = codec::write_stream_header(stream.header).size();
+  return d;
+}
+
+struct FileSink final : ts::PacketSink {
+  core::AtomicFile& file;
+  explicit FileSink(core::AtomicFile& f) : file(f) {}
+  core::Result<void> write(std::span<const std::uint8_t> r) override {
+    return file.write(r.data(), r.size());
+  }
+};
+
+std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) {
+  std::vector<std::uint8_t> out;
+  codec::append_unit(out, type, payload);
+  return out;
+}
+
+py::dict mux(const std::string& input, const codec::Clip& clip, const std::string& output,
+             const std::string& name, std::optional<std::uint16_t> pid, std::optional<std::uint16_t> program,
+             const std::string& mode) {
+  codec::EncoderConfig config;
+  config.codec = codec_id(name);
+  const auto stream = take(codec::encode_clip(clip, config));
+  const auto header = as_unit(codec::UnitType::StreamHeader, codec::write_stream_header(stream.header));
+  const std::size_t interval = header_interval(clip);
+  std::vector<ts::MotionUnit> units;
+  std::size_t next_header = 0;
+  for (std::size_t i = 0; i < stream.units.size(); ++i) {
+    const std::size_t f = stream.first_frame[i];
+    const auto pts = std::llround(static_cast<double>(f) * 90000.0 * clip.rate.den / clip.rate.num);
+    if (f >= next_header) {  // a header before AU 0 and before each AU starting a new second
+      units.push_back({header, pts});
+      next_header = (f / interval + 1) * interval;
+    }
+    units.push_back({as_unit(codec::UnitType::AccessUnit, stream.units[i]), pts});
+  }
+  ts::MuxConfig mc;
+  mc.pid = pid;
+  mc.program = program;
+  if (mode == "insert")
+    mc.mode = ts::MuxMode::Insert;
+  else if (mode != "replace")
+    throw py::value_error("mode must be 'replace' or 'insert', not '" + mode + "'");
+  auto source = take(ts::FileSource::open(input), input);
+  auto reader = take(ts::PacketReader::open(*source), input);
+  auto file = take(core::AtomicFile::create(output), output);
+  FileSink sink(file);
+  const auto stats = take(ts::mux_motion(reader, ts::units_from(units), sink, mc), input);
+  check(file.commit(), output);
+  py::dict d;
+  d["program"] = stats.program;
+  d["pid"] = stats.pid;
+  d["pmt_pid"] = stats.pmt_pid;
+  d["pcr_pid"] = stats.pcr_pid;
+  d["packets_in"] = stats.packets_in;
+  d["packets_out"] = stats.packets_out;
+  d["motion_packets"] = stats.motion_packets;
+  d["nulls_replaced"] = stats.nulls_replaced;
+  d["pes_count"] = stats.pes_count;
+  d["min_margin_s"] = stats.min_margin_s;
+  d["max_lead_s"] = stats.max_lead_s;
+  return d;
+}
+
+codec::Clip demux(const std::string& input, std::optional<std::uint16_t> pid,
+                  std::optional<std::uint16_t> program) {
+  auto source = take(ts::FileSource::open(input), input);
+  auto reader = take(ts::PacketReader::open(*source), input);
+  codec::StreamDecoder decoder;
+  std::vector<codec::Frame> frames;
+  ts::DemuxConfig dc;
+  dc.pid = pid;
+  dc.program = program;
+  const auto stats = take(ts::demux_motion(reader, dc,
+                                           [&](ts::DemuxedUnit&& u) -> core::Result<void> {
+                                             decoder.push(u.payload, u.pts.ticks, frames);
+                                             return {};
+                                           }),
+                          input);
+  if (!decoder.header())
+    throw SigntsError(input + ": no signts stream header on PID " + std::to_string(stats.pid.value_or(0)));
+  codec::DecodedStream d;
+  d.header = *decoder.header();
+  d.frames = std::move(frames);
+  codec::Clip clip = codec::clip_from_stream(d);
+  clip.set_meta("source", input);
+  return clip;
+}
+
+py::dict window_dict(const ts::WindowRef& w) {
+  py::dict d;
+  d["start_s"] = w.start_s;
+  d["end_s"] = w.end_s;
+  d["first_packet"] = w.first_packet;
+  d["bps"] = w.bps;
+  return d;
+}
+
+py::dict bitrate(const std::string& input, double window_s, const std::vector<std::string>& budgets) {
+  ts::BitrateConfig config;
+  config.window_s = window_s;
+  for (const auto& b : budgets) config.budgets.push_back(take(ts::parse_budget(b)));
+  check(config.validate());
+  auto source = take(ts::FileSource::open(input), input);
+  auto reader = take(ts::PacketReader::open(*source), input);
+  const auto r = take(ts::analyze_bitrate(reader, config), input);
+  py::dict d;
+  d["time_base"] = std::string(ts::to_string(r.time_base));
+  d["pcr_pid"] = r.pcr_pid;
+  d["program"] = r.program;
+  d["packets"] = r.packets;
+  d["duration_s"] = r.duration_s;
+  d["ts_bps"] = r.ts_bps;
+  d["null_bps"] = r.null_bps;
+  d["null_share"] = r.null_share;
+  d["pcr_count"] = r.pcr_count;
+  d["window_s"] = r.window_s;
+  d["windows"] = r.windows;
+  py::list pids;
+  for (const auto& p : r.pids) {
+    py::dict e;
+    e["pid"] = p.pid;
+    e["kind"] = std::string(ts::to_string(p.kind));
+    e["program"] = p.program;
+    e["packets"] = p.packets;
+    e["share"] = p.share;
+    e["avg_bps"] = p.avg_bps;
+    e["min_bps"] = p.min_bps;
+    e["max_bps"] = p.max_bps;
+    e["max_window"] = window_dict(p.max_window);
+    e["cc_errors"] = p.cc_errors;
+    e["windows_over_budget"] = p.windows_over_budget;
+    pids.append(e);
+  }
+  d["pids"] = pids;
+  py::list violations;
+  for (const auto& v : ts::check(r, ts::Limits{config.budgets, false})) {
+    py::dict e;
+    e["pid"] = v.pid;
+    e["budget_bps"] = v.budget_bps;
+    e["measured_bps"] = v.measured_bps;
+    e["average"] = v.average;
+    e["where"] = window_dict(v.where);
+    e["windows_over"] = v.windows_over;
+    violations.append(e);
+  }
+  d["violations"] = violations;
+  return d;
+}
+
+std::string clip_repr(const codec::Clip& c) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "<signts.Clip %zu frames at %u/%u fps (%.2f s), %zu bones>", c.frames.size(),
+                c.rate.num, c.rate.den, c.duration_s(), c.skeleton.size());
+  return buf;
+}
+
+std::vector<std::string> bone_names(const codec::Skeleton& s) {
+  std::vector<std::string> names;
+  for (const auto& b : s.bones) names.push_back(b.name);
+  return names;
+}
+std::vector<int> parents(const codec::Skeleton& s) {
+  std::vector<int> p;
+  for (const auto& b : s.bones) p.push_back(b.parent);
+  return p;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(signts, m) {
+  m.doc() =
+      "signts: sign-language avatar motion in MPEG-2 transport streams.\n\n"
+      "Read and write BAF, import BVH/.pose/OpenPose/MMPose, get clips as numpy arrays,\n"
+      "encode and decode with every codec, mux motion into a TS and demux it, and\n"
+      "analyse a TS's bitrate. Errors raise signts.Error with the CLI's located message.";
+  m.attr("__version__") = codec::version_string();
+  py::register_exception<SigntsError>(m, "Error", PyExc_RuntimeError);
+
+  m.attr("BONE_COUNT") = codec::kBoneCount;
+  m.attr("GROUPS") = py::make_tuple("body", "face", "left_hand", "right_hand");
+  m.def("codecs", &codec_names, "Names of the codecs this build knows, e.g. ['v1', 'v2', 'v3'].");
+  m.def(
+      "bone_names", [] { return bone_names(codec::Skeleton::standard()); },
+      "Names of the 78 bones of the standard skeleton, in bitstream order.");
+  m.def(
+      "hierarchy", [] { return parents(codec::Skeleton::standard()); },
+      "Parent index of every bone of the standard skeleton (-1 for the root).");
+  m.def(
+      "fingertips",
+      [] {
+        const auto t = codec::fingertip_bones();
+        return std::vector<std::size_t>(t.begin(), t.end());
+      },
+      "Indices of the ten fingertip bones: left thumb..little, then right thumb..little.");
+
+  py::class_<codec::BoneSet>(m, "BoneSet",
+                             "Bone values of one pose with their hierarchy, in local (parent) or global "
+                             "(object) space.")
+      .def(py::init([] { return codec::BoneSet(); }), "The rest pose of the standard skeleton.")
+      .def_property_readonly("bone_count", &codec::BoneSet::bone_count)
+      .def_property_readonly(
+          "space",
+          [](const codec::BoneSet& b) { return b.space() == codec::Space::Global ? "global" : "local"; })
+      .def_property_readonly("hierarchy", &codec::BoneSet::hierarchy,
+                             "Parent index of every bone (-1: root).")
+      .def("parent", &codec::BoneSet::parent, py::arg("index"))
+      .def("to_global", &codec::BoneSet::to_global, "Converts every bone to object space.")
+      .def("to_local", &codec::BoneSet::to_local, "Converts every bone to its parent's frame.")
+      .def("transforms", &transforms,
+           "bone_count x 4 x 4 float32 transforms: columns X', Y', Z' axes and the joint position.")
+      .def("__len__", &codec::BoneSet::bone_count)
+      .def("__repr__", [](const codec::BoneSet& b) {
+        return "<signts.BoneSet " + std::to_string(b.bone_count()) + " bones, " +
+               (b.space() == codec::Space::Global ? "global" : "local") + ">";
+      });
+
+  py::class_<codec::Clip>(m, "Clip",
+                          "A motion clip: skeleton, frame rate, notes and frames (local bone values).")
+      .def_property_readonly("frame_count", [](const codec::Clip& c) { return c.frames.size(); })
+      .def_property_readonly("fps", [](const codec::Clip& c) { return c.rate.fps(); })
+      .def_property_readonly(
+          "rate", [](const codec::Clip& c) { return py::make_tuple(c.rate.num, c.rate.den); },
+          "(numerator, denominator) of the frame rate.")
+      .def_property_readonly("duration_s", &codec::Clip::duration_s)
+      .def_property_readonly(
+          "meta", [](const codec::Clip& c) { return c.meta; },
+          "Ordered (key, value) notes, as in the BAF header.")
+      .def_property_readonly("bone_names", [](const codec::Clip& c) { return bone_names(c.skeleton); })
+      .def_property_readonly("hierarchy", [](const codec::Clip& c) { return parents(c.skeleton); })
+      .def("positions", &positions, py::arg("space") = "global",
+           "frames x bones x 3 float32 joint positions ('global': object space, or 'local').")
+      .def("quaternions", &quaternions, py::arg("space") = "global",
+           "frames x bones x 4 float32 unit quaternions (x, y, z, w), w >= 0.")
+      .def("valid", &valid_mask, "frames x 4 bool: whether each group (signts.GROUPS) was captured.")
+      .def(
+          "pts_90k",
+          [](const codec::Clip& c) {
+            std::vector<std::optional<std::int64_t>> p;
+            for (const auto& f : c.frames) p.push_back(f.pts_90k);
+            return p;
+          },
+          "Presentation time of every frame (90 kHz) when it came from a TS, else None.")
+      .def(
+          "bone_set",
+          [](const codec::Clip& c, std::size_t i) {
+            if (i >= c.frames.size())
+              throw py::index_error("frame " + std::to_string(i) + " of " + std::to_string(c.frames.size()));
+            return codec::BoneSet(c.skeleton, c.frames[i].bones);
+          },
+          py::arg("frame"), "The bones of one frame (local space) as a BoneSet.")
+      .def("__len__", [](const codec::Clip& c) { return c.frames.size(); })
+      .def("__repr__", &clip_repr);
+
+  m.def(
+      "generate",
+      [](double seconds, std::uint32_t seed) {
+        codec::GeneratorOptions o;
+        o.seconds = seconds;
+        o.seed = seed;
+        return codec::generate_motion(o);
+      },
+      py::arg("seconds") = 10.0, py::arg("seed") = 1, "Synthetic signing-like motion at 25 fps.");
+  m.def(
+      "read_baf", [](const std::string& path) { return take(codec::read_baf(path), path); }, py::arg("path"),
+      "Reads a BAF file.");
+  m.def(
+      "write_baf",
+      [](const std::string& path, const codec::Clip& clip) { check(codec::write_baf(path, clip), path); },
+      py::arg("path"), py::arg("clip"), "Writes a clip as BAF (atomically).");
+  m.def(
+      "import_motion",
+      [](const std::string& path, double fps) {
+        signts::import::ImportOptions o;
+        o.fps = fps;
+        return take(signts::import::import_file(path, o));
+      },
+      py::arg("path"), py::arg("fps") = 0.0,
+      "Imports BVH, MediaPipe .pose, OpenPose or MMPose JSON (what `signts import` reads); "
+      "fps > 0 resamples.");
+
+  const char* codec_doc =
+      "codec: a name from signts.codecs(); stddev_threshold, zero_interval, one_interval: v2/v3 "
+      "options; tables: a tables file from `signts train`.";
+  m.def("encode", &encode, py::arg("clip"), py::arg("codec") = "v1", py::kw_only(),
+        py::arg("stddev_threshold") = py::none(), py::arg("zero_interval") = py::none(),
+        py::arg("one_interval") = py::none(), py::arg("tables") = py::none(),
+        (std::string("Encodes a clip to .sgn stream bytes. ") + codec_doc).c_str());
+  m.def("decode", &decode, py::arg("data"), "Decodes .sgn stream bytes to a clip.");
+  m.def("eval", &evaluate, py::arg("clip"), py::arg("codec") = "v1", py::kw_only(),
+        py::arg("stddev_threshold") = py::none(), py::arg("zero_interval") = py::none(),
+        py::arg("one_interval") = py::none(), py::arg("tables") = py::none(),
+        (std::string("Encodes and decodes a clip; returns rate and error as a dict (like `signts eval "
+                     "--json`). ") +
+         codec_doc)
+            .c_str());
+  m.def("mux", &mux, py::arg("input"), py::arg("clip"), py::arg("output"), py::kw_only(),
+        py::arg("codec") = "v1", py::arg("pid") = py::none(), py::arg("program") = py::none(),
+        py::arg("mode") = "replace",
+        "Encodes a clip and injects it into the TS `input`, writing `output`; returns the mux statistics.");
+  m.def("demux", &demux, py::arg("input"), py::kw_only(), py::arg("pid") = py::none(),
+        py::arg("program") = py::none(), "Reads and decodes the motion of a TS; returns a clip with PTS.");
+  m.def("bitrate", &bitrate, py::arg("input"), py::kw_only(), py::arg("window_s") = 1.0,
+        py::arg("budgets") = std::vector<std::string>{},
+        "Bitrate report of a TS as a dict; budgets like ['motion=64k', '0x100=5M'] are checked.");
+}
