@@ -67,4 +67,16 @@ expect("${step_out}" "motion on PID 0x[0-9A-F]+, [1-9][0-9]* PES")
 step("03_demux_decode" ${samples_build}/03_demux_decode ${WORK_DIR}/signed.ts)
 expect("${step_out}" "^# [1-9][0-9]* frames from PID")
 expect("${step_out}" "\n0 [0-9.]+ (-|-?[0-9.]+ -?[0-9.]+ -?[0-9.]+)\n")
+
+# The pkg-config file alone is enough to build and link a program too.
+find_program(PKG_CONFIG pkg-config)
+if(PKG_CONFIG)
+  step("pkg-config signts" ${CMAKE_COMMAND} -E env PKG_CONFIG_PATH=${prefix}/lib/pkgconfig
+       ${PKG_CONFIG} --cflags --libs signts)
+  string(STRIP "${step_out}" flags)
+  separate_arguments(flags UNIX_COMMAND "${flags}")
+  step("build 01_encode with pkg-config" ${CXX} ${SOURCE_DIR}/samples/cpp/01_encode.cpp -o ${WORK_DIR}/01_pc ${flags})
+  step("01_encode (pkg-config)" ${WORK_DIR}/01_pc)
+  expect("${step_out}" "250 frames .*codec v3")
+endif()
 file(REMOVE_RECURSE ${WORK_DIR})
