@@ -16,6 +16,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
   libglfw3-dev xvfb xauth xdotool
+  python3-pybind11 python3-numpy python3-pytest python3-matplotlib
+  help2man
+  libcairo2-dev
 )
 # `make fuzz` only: clang and its libFuzzer/sanitizer runtimes (the normal
 # build needs neither).
