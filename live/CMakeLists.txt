@@ -19,3 +19,4 @@ target_include_directories(signts_live PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(signts_live PUBLIC signts::codec Threads::Threads
                       PRIVATE $<BUILD_INTERFACE:signts_warnings>)
+signts_install_library(signts_live live)

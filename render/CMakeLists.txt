@@ -20,6 +20,7 @@ target_compile_features(signts_render_gl PUBLIC cxx_std_20)
 target_include_directories(signts_render_gl PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(signts_render_gl PUBLIC signts::codec PNG::PNG PRIVATE $<BUILD_INTERFACE:signts_warnings>)
+signts_install_library(signts_render_gl render_gl)
 
 add_library(signts_render
   src/frame_sink.cpp

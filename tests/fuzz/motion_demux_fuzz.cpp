@@ -5,6 +5,7 @@
 #include "signts/ts/demux.hpp"
 
 using namespace signts::ts;
+using signts::core::Result;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   MemorySource src(signts::fuzz::bytes(data, size));

@@ -7,6 +7,7 @@
 #include "signts/ts/mux.hpp"
 
 using namespace signts::ts;
+using signts::core::Result;
 
 namespace {
 struct VectorSink final : PacketSink {
