@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,9 @@ bool make_inputs() {
   }();
   return made;
 }
+
+// Names the case in test listings (instead of the struct's bytes).
+void PrintTo(const Writer& w, std::ostream* os) { *os << w.name; }
 
 std::vector<Writer> writers() {
   const std::string in = input_dir() + "/";
