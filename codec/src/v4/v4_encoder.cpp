@@ -91,7 +91,11 @@ void V4Encoder::original_globals(const Frame& f) {
     const Bone& bone = f.bones[b];
     const glm::quat g = quat_from_matrix(glm::mat3(bone.x_axis, bone.y_axis, bone.z_axis));
     const Q q = normalize_pos(Q{g.w, g.x, g.y, g.z});
-    const V3 pos = to_v3(bone.position);
+    // v4 carries positions for face points only; every other bone sits where the
+    // header puts it (its rest position), root included. Aiming at the frame's
+    // own positions would make rotations chase an offset the stream cannot
+    // carry (a root that walks away), so the target is the posture as carried.
+    const V3 pos = is_face(b) ? to_v3(bone.position) : to_v3(header_.positions[b]);
     const int p = parent_[b];
     if (p < 0) {
       og_[b] = q;
