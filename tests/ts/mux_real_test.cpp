@@ -122,15 +122,20 @@ class RealMux : public ::testing::TestWithParam<std::string> {};
     GTEST_SKIP() << (why);                 \
   } while (0)
 
+// Declares `p` (the prepared input) and `r` (the mux run) for `path`, or skips
+// for a documented reason ("cannot carry"); any other mux error fails.
+#define MUX_OR_SKIP(path, name, p, r)                                                   \
+  Prepared p = prepare(path);                                                           \
+  if (!p.skip.empty()) SKIP_UNLESS_REQUIRED(path, name + ": " + p.skip);                \
+  auto r = run_mux(p.input, p.units, p.cfg);                                            \
+  if (!r && cannot_carry(r.error()))                                                    \
+    SKIP_UNLESS_REQUIRED(path, name + ": cannot carry motion: " + r.error().message()); \
+  ASSERT_TRUE(r) << name << ": " << r.error().message()
+
 TEST_P(RealMux, RoundTripLeavesEverythingElseAndMeetsTiming) {
   const std::string path = GetParam();
   const std::string name = fs::path(path).filename().string();
-  Prepared p = prepare(path);
-  if (!p.skip.empty()) SKIP_UNLESS_REQUIRED(path, name + ": " + p.skip);
-  auto r = run_mux(p.input, p.units, p.cfg);
-  if (!r && cannot_carry(r.error()))
-    SKIP_UNLESS_REQUIRED(path, name + ": cannot carry motion: " + r.error().message());
-  ASSERT_TRUE(r) << name << ": " << r.error().message();
+  MUX_OR_SKIP(path, name, p, r);
   if (r->stats.pes_count == 0)
     SKIP_UNLESS_REQUIRED(path, name +
                                    ": the file ends before PTS - 1 s of its first video frame (video PTS "
@@ -148,12 +153,7 @@ TEST_P(RealMux, FfprobeSeesTheSameStreamsPlusOursAndIdenticalAudioVideo) {
   const std::string path = GetParam();
   const std::string name = fs::path(path).filename().string();
   if (std::system("ffprobe -version >/dev/null 2>&1") != 0) GTEST_SKIP() << "ffprobe not installed";
-  Prepared p = prepare(path);
-  if (!p.skip.empty()) SKIP_UNLESS_REQUIRED(path, name + ": " + p.skip);
-  auto r = run_mux(p.input, p.units, p.cfg);
-  if (!r && cannot_carry(r.error()))
-    SKIP_UNLESS_REQUIRED(path, name + ": cannot carry motion: " + r.error().message());
-  ASSERT_TRUE(r) << name << ": " << r.error().message();
+  MUX_OR_SKIP(path, name, p, r);
   const fs::path out = scratch(name);
   ASSERT_TRUE(signts::core::write_file_atomic(out.string(), r->bytes));
   auto before = probe_streams(path), after = probe_streams(out);
@@ -205,12 +205,7 @@ INSTANTIATE_TEST_SUITE_P(SharedData, RealMux, ::testing::ValuesIn(real_files()),
 TEST_P(RealMux, AddsNoTr101290ErrorTheInputDidNotHave) {
   const std::string path = GetParam();
   const std::string name = fs::path(path).filename().string();
-  Prepared p = prepare(path);
-  if (!p.skip.empty()) SKIP_UNLESS_REQUIRED(path, name + ": " + p.skip);
-  auto r = run_mux(p.input, p.units, p.cfg);
-  if (!r && cannot_carry(r.error()))
-    SKIP_UNLESS_REQUIRED(path, name + ": cannot carry motion: " + r.error().message());
-  ASSERT_TRUE(r) << name << ": " << r.error().message();
+  MUX_OR_SKIP(path, name, p, r);
   const std::size_t rec = r->stats.format.record_size, pre = r->stats.format.prefix;
   const auto before = check_tr101290(p.input, rec, pre);
   const auto after = check_tr101290(r->bytes, rec, pre);
