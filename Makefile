@@ -43,10 +43,11 @@ test-no-shared: build
 
 test-asan: deps
 	@cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug \
-	  -DSIGNTS_WERROR=$(WERROR) -DSIGNTS_SANITIZE="address;undefined" $(CMAKE_ARGS) >/dev/null
+	  -DSIGNTS_WERROR=$(WERROR) -DSIGNTS_SANITIZE="address;undefined" -DSIGNTS_BUILD_PYTHON=OFF \
+	  $(CMAKE_ARGS) >/dev/null
 	@cmake --build $(ASAN_BUILD) -j $(JOBS)
 	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE slow
 
 demo: build

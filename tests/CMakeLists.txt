@@ -27,8 +27,11 @@ foreach(area core codec ts import render tools live fuzz)
     add_subdirectory(${area})
   endif()
 endforeach()
-# The install test: the package as users get it (tests/install/).
-add_subdirectory(install)
+# The install test: the package as users get it (tests/install/). Not in
+# sanitizer builds, whose libraries need the sanitizer runtime in every consumer.
+if(NOT SIGNTS_SANITIZE)
+  add_subdirectory(install)
+endif()
 # The Python module's pytest suite, with Debian's interpreter (tests/python/).
 if(TARGET signts_python)
   add_subdirectory(python)

@@ -38,7 +38,9 @@ TEST(LiveView, WindowScreenshotAfterMouseOrbitEqualsHeadlessRender) {
   const std::string cmd =
       "cd '" + dir.path().string() + "' && (Xvfb " + display +
       " -screen 0 800x600x24 -nolisten tcp >xvfb.log 2>&1 & X=$!; sleep 0.5; export DISPLAY=" + display +
-      "; timeout 20 '" + view +
+      // Under ASan the viewer's GLX/Mesa stack keeps per-process allocations it
+      // never frees: leak checking is off for that one process.
+      "; ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" timeout 20 '" + view +
       "' clip.baf --frames 60 --screenshot shot.png --json >v.json 2>v.err & V=$!;" +
       " W=$(timeout 5 xdotool search --sync --name 'signts view' | head -1); sleep 0.3;" +
       " xdotool mousemove --window $W 320 240 sleep 0.15 mousedown 1 sleep 0.15" +
