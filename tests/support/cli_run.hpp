@@ -45,11 +45,12 @@ inline std::string slurp(const std::string& path) {
   return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
 }
 
-/// Runs `signts ARGS` (ARGS is passed to /bin/sh, quote as needed).
-inline CliResult run_signts(const ScratchDir& dir, const std::string& args) {
+/// Runs `signts ARGS` (ARGS is passed to /bin/sh, quote as needed), after
+/// `prefix` when given (a command that runs it, e.g. setpriv as another user).
+inline CliResult run_signts(const ScratchDir& dir, const std::string& args, const std::string& prefix = {}) {
   const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
-  const std::string cmd = "cd '" + dir.path().string() + "' && '" SIGNTS_BIN "' " + args + " >'" + out +
-                          "' 2>'" + err + "' </dev/null";
+  const std::string cmd = "cd '" + dir.path().string() + "' && " + prefix + "'" SIGNTS_BIN "' " + args +
+                          " >'" + out + "' 2>'" + err + "' </dev/null";
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

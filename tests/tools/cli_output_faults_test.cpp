@@ -76,22 +76,9 @@ std::string with_out(std::string args, const std::string& out) {
   return args.replace(at, 3, "'" + out + "'");
 }
 
-// Runs signts in `dir`, as user nobody when `as_nobody` (root ignores
-// directory permissions, so that is how root tests an unwritable folder).
-CliResult run_as(const ScratchDir& dir, const std::string& args, bool as_nobody) {
-  const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
-  const std::string who = as_nobody ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
-  const std::string cmd = "cd '" + dir.path().string() + "' && " + who + "'" SIGNTS_BIN "' " + args + " >'" +
-                          out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = signts::test::slurp(out);
-  r.err = signts::test::slurp(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
+// Root ignores directory permissions, so root tests an unwritable folder as
+// user nobody.
+const char* const kAsNobody = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
 
 void expect_output_error(const CliResult& r, const std::string& what) {
   EXPECT_EQ(r.exit_code, 4) << what << ": " << r.err;
@@ -138,7 +125,7 @@ TEST_P(OutputFaults, UnwritableDirectoryExitsFourAndLeavesNothing) {
   if (root && std::system("setpriv --version >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "running as root without setpriv: directory permissions cannot be tested";
   const std::string out = (ro / (std::string("out") + w.ext)).string();
-  const CliResult r = run_as(dir, with_out(w.args, out), root);
+  const CliResult r = signts::test::run_signts(dir, with_out(w.args, out), root ? kAsNobody : "");
   expect_output_error(r, w.name);
   EXPECT_NE(r.err.find(out), std::string::npos) << w.name << ": " << r.err;
   EXPECT_TRUE(fs::is_empty(ro)) << w.name;

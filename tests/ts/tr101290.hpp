@@ -240,7 +240,6 @@ inline Tr101290Counts check_tr101290(std::span<const std::uint8_t> bytes, std::s
   // Per-packet indicators.
   std::map<std::uint16_t, int> last_cc, dup;
   std::map<std::uint16_t, double> last_pts_arrival;
-  std::map<std::uint16_t, double> last_seen;
   std::map<std::uint16_t, std::optional<std::int64_t>> last_pcr;
   std::map<std::uint16_t, double> last_pcr_arrival;
   int bad_run = 0;
@@ -258,7 +257,6 @@ inline Tr101290Counts check_tr101290(std::span<const std::uint8_t> bytes, std::s
     }
     const std::uint16_t pid = p.pid();
     if (pid == 0x1FFF) continue;
-    last_seen[pid] = t[i];
     if (p.has_payload()) {  // 1.4 continuity
       if (auto it = last_cc.find(pid); it != last_cc.end() && !p.discontinuity()) {
         const int want = (it->second + 1) & 15;
