@@ -22,12 +22,6 @@ inline std::string shared_dir() {
 /// `relative` under the shared folder (it may not exist: check before reading).
 inline std::string shared_path(const std::string& relative) { return shared_dir() + "/" + relative; }
 
-/// True when `relative` exists under the shared folder.
-inline bool have_shared(const std::string& relative) {
-  std::error_code ec;
-  return std::filesystem::exists(shared_path(relative), ec);
-}
-
 /// A file bundled in the repository's samples/ folder (always present).
 inline std::string sample_path(const std::string& name) {
   return std::string(SIGNTS_SOURCE_DIR) + "/samples/" + name;
