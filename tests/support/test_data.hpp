@@ -8,7 +8,6 @@
 // at an empty folder). Tests that need shared data skip when it is absent; tests
 // that only need some TS use the bundled samples/ instead.
 #include <cstdlib>
-#include <filesystem>
 #include <string>
 
 namespace signts::test {
