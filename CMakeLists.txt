@@ -34,8 +34,8 @@ add_subdirectory(core)
 add_subdirectory(codec)
 # SIGNTS_SKIP_AREAS: a developer's escape hatch to build without some areas
 # while they are being rewritten (also skips their tests). CI leaves it empty.
-set(SIGNTS_SKIP_AREAS "" CACHE STRING "areas (ts, import, render, live) not to build")
-foreach(area ts import render live)
+set(SIGNTS_SKIP_AREAS "" CACHE STRING "areas (ts, report, import, render, live) not to build")
+foreach(area ts report import render live)
   if(NOT area IN_LIST SIGNTS_SKIP_AREAS)
     add_subdirectory(${area})
   endif()

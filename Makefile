@@ -67,7 +67,7 @@ fuzz-build:
 	  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
 	  -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only -fsanitize=fuzzer-no-link -D_GLIBCXX_ASSERTIONS" \
 	  -DSIGNTS_SANITIZE="address;undefined" -DSIGNTS_BUILD_FUZZERS=ON -DSIGNTS_BUILD_TOOLS=OFF \
-	  -DSIGNTS_SKIP_AREAS="render;live" -DSIGNTS_SKIP_TEST_AREAS="core;codec;ts;import;render;tools;live" \
+	  -DSIGNTS_SKIP_AREAS="report;render;live" -DSIGNTS_SKIP_TEST_AREAS="core;codec;ts;import;render;tools;live" \
 	  $(CMAKE_ARGS) >/dev/null
 	@cmake --build $(FUZZ_BUILD) -j $(JOBS)
 

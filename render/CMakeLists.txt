@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
-# Headless avatar renderer (OSMesa) and video/PNG output (libavcodec, libpng).
+# Headless avatar renderer (OSMesa) and video/PNG output (libavcodec; PNG and the
+# captions through cairo).
 # No GL, OSMesa or FFmpeg type appears in a public header.
 #
 # signts_render_gl: the avatar mesh and its GL 1.x drawing (GlAvatar), images and
@@ -8,8 +9,8 @@
 # executable: both export the gl* entry points.
 add_library(signts_render_gl STATIC
   src/avatar.cpp
+  src/caption.cpp
   src/face.cpp
-  src/font.cpp
   src/gl_avatar.cpp
   src/gl_lights.cpp
   src/hand.cpp
@@ -19,7 +20,7 @@ add_library(signts_render_gl STATIC
 target_compile_features(signts_render_gl PUBLIC cxx_std_20)
 target_include_directories(signts_render_gl PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(signts_render_gl PUBLIC signts::codec PNG::PNG PRIVATE $<BUILD_INTERFACE:signts_warnings>)
+target_link_libraries(signts_render_gl PUBLIC signts::codec PRIVATE PkgConfig::CAIRO $<BUILD_INTERFACE:signts_warnings>)
 signts_install_library(signts_render_gl render_gl)
 
 add_library(signts_render
@@ -34,5 +35,5 @@ target_compile_features(signts_render PUBLIC cxx_std_20)
 target_include_directories(signts_render PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(signts_render PUBLIC signts::codec signts_render_gl
-                      PRIVATE PkgConfig::OSMESA PkgConfig::FFMPEG PNG::PNG $<BUILD_INTERFACE:signts_warnings>)
+                      PRIVATE PkgConfig::OSMESA PkgConfig::FFMPEG $<BUILD_INTERFACE:signts_warnings>)
 signts_install_library(signts_render render)

@@ -21,7 +21,7 @@ endfunction()
 # SIGNTS_SKIP_TEST_AREAS: a developer's escape hatch to build without some
 # areas' tests (e.g. while they are being rewritten). CI leaves it empty.
 set(SIGNTS_SKIP_TEST_AREAS "" CACHE STRING "test areas not to build")
-foreach(area core codec ts import render tools live fuzz)
+foreach(area core codec ts report import render tools live fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt AND NOT area IN_LIST SIGNTS_SKIP_TEST_AREAS
      AND NOT area IN_LIST SIGNTS_SKIP_AREAS)
     add_subdirectory(${area})

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 # signts::ts - MPEG-2 TS library: packets, PES, PSI (through libdvbpsi),
-# timing, bitrate analysis, motion mux and demux. Knows nothing of the codec.
+# timing, bitrate analysis, motion mux and demux. Knows nothing of the codec,
+# and links neither libpng nor cairo (charts are in signts::report).
 add_library(signts_ts
   src/transport/packet.cpp
   src/transport/packet_reader.cpp
@@ -19,13 +20,11 @@ add_library(signts_ts
   src/mux/motion_scheduler.cpp
   src/mux/pmt_rewriter.cpp
   src/mux/mux_engine.cpp
-  src/demux/motion_demuxer.cpp
-  src/report/bitmap_font.cpp
-  src/report/bitrate_plot.cpp)
+  src/demux/motion_demuxer.cpp)
 add_library(signts::ts ALIAS signts_ts)
 target_compile_features(signts_ts PUBLIC cxx_std_20)
 target_include_directories(signts_ts PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(signts_ts PUBLIC signts::core
-  PRIVATE PkgConfig::DVBPSI PNG::PNG $<BUILD_INTERFACE:signts_warnings>)
+  PRIVATE PkgConfig::DVBPSI $<BUILD_INTERFACE:signts_warnings>)
 signts_install_library(signts_ts ts)

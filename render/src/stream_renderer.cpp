@@ -33,12 +33,12 @@ class HeldPose {
   std::vector<codec::Bone> bones_;
 };
 
+// A view's caption, top left, about 1/24 of the height (20 px at 480 lines).
 void label(Image& image, int x0, const std::string& text) {
   if (text.empty()) return;
-  const int scale = std::max(1, image.height / 240);
-  const int x = x0 + 6 * scale, y = 6 * scale;
-  draw_label(image, x + scale, y + scale, text, Colour{0, 0, 0, 1}, scale);  // shadow
-  draw_label(image, x, y, text, Colour{1, 1, 1, 1}, scale);
+  const double size = std::max(10.0, image.height / 24.0);
+  draw_caption(image, x0 + static_cast<int>(size * 0.6), static_cast<int>(size * 0.4), text,
+               CaptionStyle{.size_px = size});
 }
 
 }  // namespace

@@ -69,15 +69,34 @@ TEST(Image, SideBySidePutsTheSecondImageOnTheRight) {
   EXPECT_EQ(c.pixel(4, 1)[0], 0);
 }
 
-TEST(Image, LabelsDrawInsideTheirBoxAndClipAtTheEdge) {
-  Image img(60, 20, {0, 0, 0, 1});
-  draw_label(img, 2, 2, "OK 1", {1, 1, 1, 1}, 1);
-  const auto box = test::diff_box(img, Image(60, 20, {0, 0, 0, 1}), 0);
-  EXPECT_GT(box.count, 10);
+TEST(Image, CaptionsDrawInsideTheirBoxAntialiasedAndClipAtTheEdge) {
+  const Image black(80, 24, {0, 0, 0, 1});
+  Image img = black;
+  draw_caption(img, 2, 2, "OK 1", {.size_px = 12, .shadow = false});
+  const auto box = test::diff_box(img, black, 0);
+  EXPECT_GT(box.count, 20);
   EXPECT_GE(box.x0, 2);
-  EXPECT_LE(box.x1, 2 + 4 * 6);
-  EXPECT_LE(box.y1, 2 + 7);
-  draw_label(img, 55, 15, "WWW", {1, 1, 1, 1}, 3);  // mostly outside: must not write out of bounds
+  EXPECT_LE(box.x1, 2 + 40);  // four characters of a 12 px font
+  EXPECT_GE(box.y0, 2);
+  EXPECT_LE(box.y1, 2 + 16);
+  // Real antialiasing: edge pixels between background and text colour.
+  int grey = 0, white = 0;
+  for (std::size_t i = 0; i < img.rgb.size(); i += 3) {
+    grey += img.rgb[i] > 20 && img.rgb[i] < 235;
+    white += img.rgb[i] >= 235;
+    EXPECT_TRUE(img.rgb[i] == img.rgb[i + 1] && img.rgb[i] == img.rgb[i + 2]);  // grey levels of white
+  }
+  EXPECT_GT(grey, 10);
+  EXPECT_GT(white, 10);
+  // A shadow darkens a light background below and right of the text.
+  Image light(80, 24, {0.9f, 0.9f, 0.9f, 1});
+  draw_caption(light, 2, 2, "OK", {.size_px = 12, .colour = {0.9f, 0.9f, 0.9f, 1}});
+  EXPECT_GT(test::diff_box(light, Image(80, 24, {0.9f, 0.9f, 0.9f, 1}), 24).count, 10);
+  // Mostly or wholly outside: clipped, never written out of bounds.
+  draw_caption(img, 70, 15, "WWW", {.size_px = 30});
+  draw_caption(img, -500, -500, "WWW", {.size_px = 30});
+  draw_caption(img, 500, 5, "WWW");
+  draw_caption(img, 2, 2, "", {});
 }
 
 TEST(FramePath, FormatsOneIntegerConversion) {

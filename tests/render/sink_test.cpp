@@ -14,7 +14,7 @@ namespace {
 
 Image frame_image(int w, int h, int n) {
   Image img(w, h, {0.2f, 0.3f, 0.4f, 1});
-  draw_label(img, 4, 4, std::to_string(n), {1, 1, 1, 1}, 2);
+  draw_caption(img, 4, 4, std::to_string(n), {.size_px = 14});
   return img;
 }
 

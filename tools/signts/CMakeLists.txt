@@ -22,7 +22,8 @@ add_library(signts_commands STATIC
   live_common.cpp cmd_send.cpp cmd_receive.cpp
 )
 target_include_directories(signts_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(signts_commands PUBLIC signts::codec signts::ts signts::import signts::live signts_tools_common
+target_link_libraries(signts_commands PUBLIC signts::codec signts::ts signts::report signts::import signts::live
+  signts_tools_common
   PRIVATE $<BUILD_INTERFACE:signts_warnings>)
 
 add_executable(signts main.cpp)

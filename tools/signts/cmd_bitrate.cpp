@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // signts bitrate: per-PID bitrates on the PCR time base, budget checks,
-// CSV and PNG output, and the TS cost of a motion stream (docs/tools/bitrate.md).
+// CSV output, a PNG or SVG chart, and the TS cost of a motion stream (docs/tools/bitrate.md).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -11,8 +11,8 @@
 #include "json_out.hpp"
 #include "motion_cost.hpp"
 #include "signts/core/file.hpp"
+#include "signts/report/bitrate_chart.hpp"
 #include "signts/ts/bitrate.hpp"
-#include "signts/ts/bitrate_plot.hpp"
 #include "signts/ts/mux.hpp"
 
 namespace signts::tools {
@@ -182,7 +182,7 @@ void print_violations(const std::vector<ts::Violation>& v) {
 // Streams the tumbling windows to CSV and into the plot collector.
 struct WindowOutputs {
   std::optional<core::AtomicFile> csv;
-  std::optional<ts::PlotCollector> plot;
+  std::optional<report::WindowCollector> plot;
   core::Result<void> status;
   void operator()(const ts::WindowSample& w) {
     if (plot) plot->add(w);
@@ -225,11 +225,10 @@ core::Result<ts::BitrateConfig> config_from(const ArgParser& args) {
 
 int write_plot(WindowOutputs& out, const ts::BitrateReport& r, const std::vector<ts::Budget>& budgets,
                const std::string& path, const std::string& in) {
-  const auto series = out.plot->series(r, budgets);
-  const std::string title = "BITRATE " + std::string(std::filesystem::path(in).filename().string());
-  auto png = ts::encode_png(ts::render_bitrate_plot(series, title));
-  if (!png) return fail("bitrate", png.error(), kExitOutput);
-  if (auto w = core::write_file_atomic(path, *png); !w) return fail("bitrate", w.error(), kExitOutput);
+  report::ChartOptions o;
+  o.title = "Bitrate of " + std::filesystem::path(in).filename().string();
+  if (auto w = report::write_bitrate_chart(path, out.plot->series(r, budgets), o); !w)
+    return fail("bitrate", w.error(), kExitOutput);
   return kExitOk;
 }
 }  // namespace
@@ -245,7 +244,8 @@ int cmd_bitrate(int argc, char** argv) {
       .flag("average", 0, "judge budgets on the average instead of every window")
       .option("ts-rate", 0, "RATE", "without PCR: assume this constant TS rate (labelled as assumed)")
       .option("csv", 0, "FILE", "write the windows as CSV (start_s,end_s,first_packet,pid,kbps)")
-      .option("plot", 0, "FILE.png", "draw each PID's bitrate over time with its budget")
+      .option("plot", 0, "FILE.png|.svg",
+              "chart of each PID's bitrate over time: average, peak window, budget")
       .option("stream", 0, "FILE", "predict the TS cost of a motion stream (.sgn, or BAF with --codec)")
       .flag("json", 0, "print a JSON report on stdout")
       .epilog(
@@ -267,7 +267,10 @@ int cmd_bitrate(int argc, char** argv) {
     out.csv.emplace(std::move(*f));
     out.status = out.csv->write(std::string("start_s,end_s,first_packet,pid,kbps\n"));
   }
-  if (args.has("plot")) out.plot.emplace();
+  if (auto p = args.get("plot")) {
+    if (auto f = report::chart_format_for(*p); !f) return fail("bitrate", f.error(), kExitUsage);
+    out.plot.emplace();
+  }
   auto src = ts::FileSource::open(in);
   if (!src) return fail("bitrate", src.error(), kExitBadInput);
   auto reader = ts::PacketReader::open(**src);

@@ -176,10 +176,10 @@ core::Result<void> ViewWindow::draw(const codec::BoneSet& pose, render::Scene sc
                                     const std::string& label) {
   scene.camera = orbit_.camera();
   SIGNTS_RETURN_IF_ERROR(impl_->avatar.draw(pose, scene, width_, height_, width_, height_));
-  // The label band: the 5x7 font into an image, copied over the top rows.
+  // The label band: a cairo caption into an image, copied over the top rows.
   constexpr int kBand = 22;
   render::Image band(width_, kBand, {0.08f, 0.08f, 0.10f, 1});
-  render::draw_label(band, 6, 4, label, {1, 1, 1, 1}, 2);
+  render::draw_caption(band, 6, 1, label, {.size_px = 15, .shadow = false});
   std::vector<std::uint8_t> flipped(band.rgb.size());
   const std::size_t row = static_cast<std::size_t>(width_) * 3;
   for (int y = 0; y < kBand; ++y)

@@ -30,12 +30,12 @@ struct Image {
 };
 
 /// PNG bytes (8-bit RGB, no time or text chunks, so identical images give
-/// identical files).
+/// identical files). Written by cairo's PNG writer, the one PNG writer of signts.
 core::Result<std::vector<std::uint8_t>> encode_png(const Image& image);
 /// Writes a PNG atomically (temporary name, rename on success).
 core::Result<void> write_png(const std::string& path, const Image& image);
-/// Decodes any PNG libpng reads into 8-bit RGB (alpha dropped). Bad data
-/// gives BadValue, never a crash.
+/// Decodes any PNG cairo reads (grey, palette, 16-bit, alpha) into 8-bit RGB;
+/// alpha is composed over black. Bad data gives BadValue, never a crash.
 core::Result<Image> decode_png(std::span<const std::uint8_t> bytes);
 core::Result<Image> read_png(const std::string& path);
 
@@ -45,8 +45,17 @@ core::Result<double> psnr(const Image& a, const Image& b);
 
 /// `a` and `b` next to each other (b on the right); heights must match.
 Image side_by_side(const Image& a, const Image& b);
-/// Draws `text` (A-Z, 0-9, space and . : - / %) with a 5x7 pixel font scaled
-/// by `scale`, top-left corner at (x, y), clipped to the image.
-void draw_label(Image& image, int x, int y, std::string_view text, Colour colour, int scale = 2);
+/// How a caption looks.
+struct CaptionStyle {
+  double size_px = 14;        ///< font size in pixels (the em; capitals are about 0.73 of it)
+  Colour colour{1, 1, 1, 1};  ///< alpha blends the text over the image
+  bool shadow = true;         ///< a dark copy down and right, readable on light and dark parts
+  bool bold = true;
+};
+/// Draws `text` (UTF-8) with cairo: DejaVu Sans through fontconfig (which
+/// substitutes another face when it is missing), antialiased, composited over
+/// the image. (x, y) is the top-left corner of the line; the text is clipped
+/// to the image.
+void draw_caption(Image& image, int x, int y, std::string_view text, const CaptionStyle& style = {});
 
 }  // namespace signts::render

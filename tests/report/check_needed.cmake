@@ -1,0 +1,33 @@
+# SPDX-License-Identifier: MIT
+# report.ts_only_links_no_png_or_cairo: the dynamic section (readelf -d) and
+# the resolved libraries (ldd) of a program linked only against signts::ts
+# name neither libpng nor cairo, and do name libdvbpsi (so the check reads the
+# right thing). The program also has to run on the bundled sample.
+foreach(tool READELF LDD)
+  if(NOT ${tool})
+    message(FATAL_ERROR "${tool} not found")
+  endif()
+endforeach()
+execute_process(COMMAND ${READELF} -d ${PROGRAM} RESULT_VARIABLE rc OUTPUT_VARIABLE needed)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "readelf -d ${PROGRAM} failed: ${rc}")
+endif()
+execute_process(COMMAND ${LDD} ${PROGRAM} RESULT_VARIABLE rc OUTPUT_VARIABLE resolved)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "ldd ${PROGRAM} failed: ${rc}")
+endif()
+if(NOT needed MATCHES "NEEDED[^\n]*libdvbpsi")
+  message(FATAL_ERROR "readelf -d shows no libdvbpsi: not the program expected\n${needed}")
+endif()
+foreach(text IN ITEMS "${needed}" "${resolved}")
+  if(text MATCHES "libpng|libcairo")
+    message(FATAL_ERROR "a signts::ts program links libpng or cairo:\n${text}")
+  endif()
+endforeach()
+if(SAMPLE)
+  execute_process(COMMAND ${PROGRAM} ${SAMPLE} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "0x[0-9A-F]+ [0-9.]+ kbit/s")
+    message(FATAL_ERROR "${PROGRAM} ${SAMPLE}: ${rc}\n${out}${err}")
+  endif()
+endif()
+message(STATUS "no libpng or cairo in ${PROGRAM}")
