@@ -20,7 +20,7 @@ file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
 
 step("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
-foreach(f bin/signts bin/signts-render include/signts/ts/mux.hpp
+foreach(f bin/signts bin/signts-render include/signts/ts/mux.hpp include/signts/report/bitrate_chart.hpp
           lib/cmake/signts/signtsConfig.cmake lib/pkgconfig/signts.pc share/man/man1/signts.1
           share/doc/signts/README.md)
   if(NOT EXISTS ${prefix}/${f})
@@ -67,6 +67,22 @@ expect("${step_out}" "motion on PID 0x[0-9A-F]+, [1-9][0-9]* PES")
 step("03_demux_decode" ${samples_build}/03_demux_decode ${WORK_DIR}/signed.ts)
 expect("${step_out}" "^# [1-9][0-9]* frames from PID")
 expect("${step_out}" "\n0 [0-9.]+ (-|-?[0-9.]+ -?[0-9.]+ -?[0-9.]+)\n")
+
+# signts::ts alone brings neither libpng nor cairo; signts::report brings cairo.
+set(consumer_build ${WORK_DIR}/consumer)
+step("configure tests/install/consumer" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/consumer -B ${consumer_build}
+     -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX} ${launcher} -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix}
+     -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
+step("build tests/install/consumer" ${CMAKE_COMMAND} --build ${consumer_build})
+step("signts::ts program needs no libpng or cairo" ${CMAKE_COMMAND} -DPROGRAM=${consumer_build}/ts_only
+     -DREADELF=${READELF} -DLDD=${LDD} -DSAMPLE=${SOURCE_DIR}/samples/broadcast_cbr.ts
+     -P ${SOURCE_DIR}/tests/report/check_needed.cmake)
+step("chart through signts::report" ${consumer_build}/chart ${SOURCE_DIR}/samples/broadcast_cbr.ts ${WORK_DIR}/c.svg)
+expect("${step_out}" "[1-9][0-9]* series in ")
+file(READ ${WORK_DIR}/c.svg svg LIMIT 4000)
+expect("${svg}" "<desc>0x[0-9A-F]+ [a-z]+: average [0-9.]+ kbit/s")
+execute_process(COMMAND ${READELF} -d ${consumer_build}/chart OUTPUT_VARIABLE chart_needed)
+expect("${chart_needed}" "NEEDED[^\n]*libcairo")
 
 # The pkg-config file alone is enough to build and link a program too.
 find_program(PKG_CONFIG pkg-config)
