@@ -12,6 +12,7 @@
 
 #include "signts/codec/generator.hpp"
 #include "signts/render/frame_sink.hpp"
+#include "signts/render/image.hpp"
 #include "signts/render/renderer.hpp"
 #include "signts/render/stream_renderer.hpp"
 
@@ -69,6 +70,34 @@ void BM_RenderClipToMp4(benchmark::State& state) {
                                              benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderClipToMp4)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+/// One rendered 640x480 frame to PNG bytes (cairo's PNG writer, decision 0010).
+void BM_EncodePng(benchmark::State& state) {
+  auto r = render::Renderer::create({640, 480, 1});
+  render::Image img;
+  if (!r || !r->render(clip().skeleton, clip().frames[30], render::Scene::standard(), img)) {
+    state.SkipWithError("render failed");
+    return;
+  }
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    auto png = render::encode_png(img);
+    bytes = png ? png->size() : 0;
+    benchmark::DoNotOptimize(bytes);
+  }
+  state.counters["KB"] = static_cast<double>(bytes) / 1000;
+}
+BENCHMARK(BM_EncodePng)->Unit(benchmark::kMillisecond);
+
+/// One "ORIGINAL" caption at 20 px onto a 640x480 frame (cairo text + composite).
+void BM_DrawCaption(benchmark::State& state) {
+  render::Image img(640, 480, {0.5f, 0.55f, 0.6f, 1});
+  for (auto _ : state) {
+    render::draw_caption(img, 12, 8, "ORIGINAL", {.size_px = 20});
+    benchmark::DoNotOptimize(img.rgb.data());
+  }
+}
+BENCHMARK(BM_DrawCaption)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
