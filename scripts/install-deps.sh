@@ -11,14 +11,14 @@ packages=(
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev ffmpeg
   libglm-dev
   libosmesa6-dev
-  libpng-dev zlib1g-dev
+  zlib1g-dev
   nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
   libglfw3-dev xvfb xauth xdotool
   python3-pybind11 python3-numpy python3-pytest python3-matplotlib
   help2man
-  libcairo2-dev
+  libcairo2-dev fonts-dejavu-core
 )
 # `make fuzz` only: clang and its libFuzzer/sanitizer runtimes (the normal
 # build needs neither).
