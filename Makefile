@@ -50,8 +50,10 @@ test-asan: deps
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE slow
 
-demo: build
-	@bash scripts/demo.sh $(BUILD)
+# One line per step (deps, configure, build, each job) with its time; the full log,
+# apt's and ninja's included, goes to out/demo/demo.log (scripts/demo.sh).
+demo:
+	@JOBS=$(JOBS) WERROR=$(WERROR) CMAKE_ARGS='$(CMAKE_ARGS)' bash scripts/demo.sh $(BUILD)
 
 bench: deps
 	@cmake -S . -B build-bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DSIGNTS_BUILD_BENCH=ON >/dev/null

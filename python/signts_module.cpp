@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -385,6 +386,101 @@ py::dict bitrate(const std::string& input, double window_s, const std::vector<st
   return d;
 }
 
+// A TS opened for reading packet by packet: the Python file-like object over
+// FileSource + PacketReader (M2TS and other record sizes are detected).
+class TsReader {
+ public:
+  explicit TsReader(std::string path) : path_(std::move(path)) {
+    source_ = take(ts::FileSource::open(path_), path_);
+    reader_.emplace(take(ts::PacketReader::open(*source_), path_));
+  }
+  const std::string& path() const { return path_; }
+  bool closed() const { return !reader_; }
+  std::uint64_t packets_read() const { return packets_; }
+  std::optional<std::uint64_t> last_offset() const { return last_offset_; }
+  // The next 188-byte packet, or None at the end of the file.
+  std::optional<py::bytes> read() {
+    if (!reader_) throw py::value_error("I/O operation on a closed TsReader (" + path_ + ")");
+    const ts::RawPacket* p = take(reader_->next(), path_);
+    if (p == nullptr) return std::nullopt;
+    ++packets_;
+    last_offset_ = p->byte_offset;
+    return py::bytes(reinterpret_cast<const char*>(p->data), ts::kPacketSize);
+  }
+  py::bytes next() {
+    auto p = read();
+    if (!p) throw py::stop_iteration();
+    return *p;
+  }
+  void close() {
+    reader_.reset();
+    source_.reset();
+  }
+  std::string repr() const {
+    return "<signts.TsReader '" + path_ + "' " + (closed() ? "closed" : "open") + ", " +
+           std::to_string(packets_) + " packets read>";
+  }
+
+ private:
+  std::string path_;
+  std::unique_ptr<ts::FileSource> source_;
+  std::optional<ts::PacketReader> reader_;
+  std::uint64_t packets_ = 0;
+  std::optional<std::uint64_t> last_offset_;
+};
+
+// A TS written atomically (core::AtomicFile): nothing appears under the final
+// name until close()/commit(); leaving a `with` block by an exception discards it.
+class TsWriter {
+ public:
+  explicit TsWriter(std::string path) : path_(std::move(path)) {
+    file_.emplace(take(core::AtomicFile::create(path_), path_));
+  }
+  const std::string& path() const { return path_; }
+  bool closed() const { return !file_; }
+  bool committed() const { return committed_; }
+  std::uint64_t packets_written() const { return packets_; }
+  // Whole packets only: a multiple of 188 bytes, each starting with 0x47.
+  std::uint64_t write(const py::bytes& data) {
+    if (!file_) throw py::value_error("I/O operation on a closed TsWriter (" + path_ + ")");
+    const std::string s = data;
+    if (s.size() % ts::kPacketSize != 0)
+      throw py::value_error("TsWriter.write takes whole 188-byte packets, not " + std::to_string(s.size()) +
+                            " bytes");
+    for (std::size_t i = 0; i < s.size(); i += ts::kPacketSize)
+      if (static_cast<std::uint8_t>(s[i]) != 0x47)
+        throw py::value_error("packet " + std::to_string(packets_ + i / ts::kPacketSize) +
+                              " does not start with the sync byte 0x47");
+    check(file_->write(s), path_);
+    packets_ += s.size() / ts::kPacketSize;
+    return s.size() / ts::kPacketSize;
+  }
+  void commit() {
+    if (!file_) {
+      if (committed_) return;
+      throw py::value_error("TsWriter (" + path_ + ") was discarded");
+    }
+    auto r = file_->commit();
+    file_.reset();
+    check(r, path_);
+    committed_ = true;
+  }
+  void discard() { file_.reset(); }
+  std::string repr() const {
+    return "<signts.TsWriter '" + path_ + "' " +
+           (committed_ ? "committed"
+            : closed() ? "discarded"
+                       : "open") +
+           ", " + std::to_string(packets_) + " packets written>";
+  }
+
+ private:
+  std::string path_;
+  std::optional<core::AtomicFile> file_;
+  bool committed_ = false;
+  std::uint64_t packets_ = 0;
+};
+
 std::string clip_repr(const codec::Clip& c) {
   char buf[160];
   std::snprintf(buf, sizeof buf, "<signts.Clip %zu frames at %u/%u fps (%.2f s), %zu bones>", c.frames.size(),
@@ -412,7 +508,10 @@ PYBIND11_MODULE(signts, m) {
       "encode and decode with every codec, mux motion into a TS and demux it, and\n"
       "analyse a TS's bitrate. Errors raise signts.Error with the CLI's located message.";
   m.attr("__version__") = codec::version_string();
-  py::register_exception<SigntsError>(m, "Error", PyExc_RuntimeError);
+  auto& error = py::register_exception<SigntsError>(m, "Error", PyExc_RuntimeError);
+  error.attr("__doc__") =
+      "Raised by every signts function on bad input or a failed output, with the located message the "
+      "command line prints (file, byte offset, packet index or line).";
 
   m.attr("BONE_COUNT") = codec::kBoneCount;
   m.attr("GROUPS") = py::make_tuple("body", "face", "left_hand", "right_hand");
@@ -435,18 +534,19 @@ PYBIND11_MODULE(signts, m) {
                              "Bone values of one pose with their hierarchy, in local (parent) or global "
                              "(object) space.")
       .def(py::init([] { return codec::BoneSet(); }), "The rest pose of the standard skeleton.")
-      .def_property_readonly("bone_count", &codec::BoneSet::bone_count)
+      .def_property_readonly("bone_count", &codec::BoneSet::bone_count, "Number of bones (78).")
       .def_property_readonly(
           "space",
-          [](const codec::BoneSet& b) { return b.space() == codec::Space::Global ? "global" : "local"; })
+          [](const codec::BoneSet& b) { return b.space() == codec::Space::Global ? "global" : "local"; },
+          "'local' (each bone in its parent's frame) or 'global' (object space).")
       .def_property_readonly("hierarchy", &codec::BoneSet::hierarchy,
                              "Parent index of every bone (-1: root).")
-      .def("parent", &codec::BoneSet::parent, py::arg("index"))
+      .def("parent", &codec::BoneSet::parent, py::arg("index"), "Parent index of bone `index` (-1: root).")
       .def("to_global", &codec::BoneSet::to_global, "Converts every bone to object space.")
       .def("to_local", &codec::BoneSet::to_local, "Converts every bone to its parent's frame.")
       .def("transforms", &transforms,
            "bone_count x 4 x 4 float32 transforms: columns X', Y', Z' axes and the joint position.")
-      .def("__len__", &codec::BoneSet::bone_count)
+      .def("__len__", &codec::BoneSet::bone_count, "Number of bones.")
       .def("__repr__", [](const codec::BoneSet& b) {
         return "<signts.BoneSet " + std::to_string(b.bone_count()) + " bones, " +
                (b.space() == codec::Space::Global ? "global" : "local") + ">";
@@ -454,17 +554,23 @@ PYBIND11_MODULE(signts, m) {
 
   py::class_<codec::Clip>(m, "Clip",
                           "A motion clip: skeleton, frame rate, notes and frames (local bone values).")
-      .def_property_readonly("frame_count", [](const codec::Clip& c) { return c.frames.size(); })
-      .def_property_readonly("fps", [](const codec::Clip& c) { return c.rate.fps(); })
+      .def_property_readonly(
+          "frame_count", [](const codec::Clip& c) { return c.frames.size(); }, "Number of frames.")
+      .def_property_readonly(
+          "fps", [](const codec::Clip& c) { return c.rate.fps(); }, "Frames per second (a float).")
       .def_property_readonly(
           "rate", [](const codec::Clip& c) { return py::make_tuple(c.rate.num, c.rate.den); },
           "(numerator, denominator) of the frame rate.")
-      .def_property_readonly("duration_s", &codec::Clip::duration_s)
+      .def_property_readonly("duration_s", &codec::Clip::duration_s, "frame_count / fps, in seconds.")
       .def_property_readonly(
           "meta", [](const codec::Clip& c) { return c.meta; },
           "Ordered (key, value) notes, as in the BAF header.")
-      .def_property_readonly("bone_names", [](const codec::Clip& c) { return bone_names(c.skeleton); })
-      .def_property_readonly("hierarchy", [](const codec::Clip& c) { return parents(c.skeleton); })
+      .def_property_readonly(
+          "bone_names", [](const codec::Clip& c) { return bone_names(c.skeleton); },
+          "Names of the clip's bones, in bitstream order.")
+      .def_property_readonly(
+          "hierarchy", [](const codec::Clip& c) { return parents(c.skeleton); },
+          "Parent index of every bone (-1: root).")
       .def("positions", &positions, py::arg("space") = "global",
            "frames x bones x 3 float32 joint positions ('global': object space, or 'local').")
       .def("quaternions", &quaternions, py::arg("space") = "global",
@@ -486,7 +592,8 @@ PYBIND11_MODULE(signts, m) {
             return codec::BoneSet(c.skeleton, c.frames[i].bones);
           },
           py::arg("frame"), "The bones of one frame (local space) as a BoneSet.")
-      .def("__len__", [](const codec::Clip& c) { return c.frames.size(); })
+      .def(
+          "__len__", [](const codec::Clip& c) { return c.frames.size(); }, "Number of frames.")
       .def("__repr__", &clip_repr);
 
   m.def(
@@ -537,6 +644,54 @@ PYBIND11_MODULE(signts, m) {
         "Encodes a clip and injects it into the TS `input`, writing `output`; returns the mux statistics.");
   m.def("demux", &demux, py::arg("input"), py::kw_only(), py::arg("pid") = py::none(),
         py::arg("program") = py::none(), "Reads and decodes the motion of a TS; returns a clip with PTS.");
+  py::class_<TsReader>(m, "TsReader",
+                       "A transport stream opened for reading, packet by packet (also M2TS). Use it in a "
+                       "`with` block or close() it; iterating yields each 188-byte packet as bytes.")
+      .def(py::init<std::string>(), py::arg("path"), "Opens `path`; errors raise signts.Error.")
+      .def_property_readonly("path", &TsReader::path, "The file name given.")
+      .def_property_readonly("closed", &TsReader::closed, "True after close().")
+      .def_property_readonly("packets_read", &TsReader::packets_read, "Packets returned so far.")
+      .def_property_readonly("last_offset", &TsReader::last_offset,
+                             "Byte offset of the last packet's sync byte in the file, or None.")
+      .def("read", &TsReader::read, "The next 188-byte packet as bytes, or None at the end of the file.")
+      .def("close", &TsReader::close, "Closes the file; further reads raise ValueError. Safe to repeat.")
+      .def(
+          "__iter__", [](TsReader& r) -> TsReader& { return r; },
+          "The reader itself (an iterator of packets).")
+      .def("__next__", &TsReader::next, "The next packet; StopIteration at the end.")
+      .def(
+          "__enter__", [](TsReader& r) -> TsReader& { return r; }, "Returns the reader.")
+      .def(
+          "__exit__", [](TsReader& r, const py::args&) { r.close(); }, "Closes the reader.")
+      .def("__repr__", &TsReader::repr);
+
+  py::class_<TsWriter>(m, "TsWriter",
+                       "A transport stream written atomically: packets go to a temporary file that "
+                       "close() renames to `path`. A `with` block commits on success and discards the "
+                       "file when it ends by an exception.")
+      .def(py::init<std::string>(), py::arg("path"), "Creates the temporary file beside `path`.")
+      .def_property_readonly("path", &TsWriter::path, "The final file name.")
+      .def_property_readonly("closed", &TsWriter::closed, "True after close(), commit() or discard().")
+      .def_property_readonly("committed", &TsWriter::committed, "True once the file is under its final name.")
+      .def_property_readonly("packets_written", &TsWriter::packets_written, "Packets written so far.")
+      .def("write", &TsWriter::write, py::arg("data"),
+           "Writes whole packets (a multiple of 188 bytes, each starting with 0x47); returns how many.")
+      .def("commit", &TsWriter::commit, "Renames the file to its final name. Safe to repeat.")
+      .def("close", &TsWriter::commit, "The same as commit(), as for a Python file.")
+      .def("discard", &TsWriter::discard, "Removes the temporary file; nothing is written under `path`.")
+      .def(
+          "__enter__", [](TsWriter& w) -> TsWriter& { return w; }, "Returns the writer.")
+      .def(
+          "__exit__",
+          [](TsWriter& w, const py::object& type, const py::object&, const py::object&) {
+            if (type.is_none())
+              w.commit();
+            else
+              w.discard();
+          },
+          "Commits, or discards when the block raised.")
+      .def("__repr__", &TsWriter::repr);
+
   m.def("bitrate", &bitrate, py::arg("input"), py::kw_only(), py::arg("window_s") = 1.0,
         py::arg("budgets") = std::vector<std::string>{},
         "Bitrate report of a TS as a dict; budgets like ['motion=64k', '0x100=5M'] are checked.");

@@ -126,3 +126,131 @@ def test_mux_demux_bitrate(tmp_path, samples, clip):
         signts.demux(str(samples / "broadcast_cbr.ts"))  # no motion PID in the original
     with pytest.raises(signts.Error):
         signts.bitrate(str(samples / "sgg_essen.pose"))  # not a transport stream
+
+
+def test_ts_reader_is_a_context_manager_and_an_iterator(samples):
+    path = samples / "broadcast_cbr.ts"
+    with signts.TsReader(str(path)) as r:
+        assert "open" in repr(r) and not r.closed
+        first = r.read()
+        rest = list(r)
+        assert r.read() is None  # the end stays the end
+        assert r.packets_read == 1 + len(rest) == path.stat().st_size // 188
+        assert r.last_offset == path.stat().st_size - 188
+    assert len(first) == 188 and all(p[0] == 0x47 and len(p) == 188 for p in rest)
+    assert r.closed and "closed" in repr(r)
+    with pytest.raises(ValueError, match="closed"):
+        r.read()
+    r.close()  # again: harmless
+    with pytest.raises(signts.Error, match="missing.ts"):
+        signts.TsReader(str(samples / "missing.ts"))
+
+
+def test_ts_writer_commits_on_success_and_discards_on_error(tmp_path, samples):
+    src = samples / "broadcast_cbr.ts"
+    out = tmp_path / "copy.ts"
+    with signts.TsReader(str(src)) as r, signts.TsWriter(str(out)) as w:
+        for p in r:
+            w.write(p)
+        assert not out.exists()  # atomic: nothing under the final name before the end
+    assert w.committed and "committed" in repr(w) and w.packets_written == r.packets_read
+    assert out.read_bytes() == src.read_bytes()
+
+    failed = tmp_path / "failed.ts"
+    with pytest.raises(RuntimeError, match="stop"):
+        with signts.TsWriter(str(failed)) as w:
+            w.write(src.read_bytes()[: 188 * 4])
+            raise RuntimeError("stop")
+    assert not failed.exists() and "discarded" in repr(w)
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["copy.ts"]  # no temporary left
+
+    with signts.TsWriter(str(tmp_path / "bad.ts")) as w:
+        with pytest.raises(ValueError, match="188-byte"):
+            w.write(b"\x47" * 100)
+        with pytest.raises(ValueError, match="sync byte"):
+            w.write(b"\x00" * 188)
+        assert w.write(src.read_bytes()[:376]) == 2
+    with pytest.raises(ValueError, match="closed"):
+        w.write(src.read_bytes()[:188])
+    with pytest.raises(signts.Error, match="nodir"):
+        signts.TsWriter(str(tmp_path / "nodir" / "x.ts"))
+
+
+def _cli_message(command, *args):
+    """The located message the CLI prints for a failing command (stderr minus 'signts CMD: ')."""
+    import os
+    import subprocess
+
+    binary = os.environ.get("SIGNTS_BIN")
+    if not binary:
+        pytest.skip("SIGNTS_BIN not set (ctest sets it)")
+    r = subprocess.run([binary, command, *map(str, args)], capture_output=True, text=True, timeout=60)
+    assert r.returncode not in (0, 1), r
+    line = r.stderr.strip().splitlines()[-1]
+    prefix = f"signts {command}: "
+    assert line.startswith(prefix), line
+    return line[len(prefix):]
+
+
+def test_errors_carry_the_same_located_message_as_the_cli(tmp_path, samples):
+    junk = tmp_path / "junk.ts"
+    junk.write_bytes(bytes(range(256)) * 8)
+    with pytest.raises(signts.Error) as e:
+        signts.bitrate(str(junk))
+    assert str(e.value) == _cli_message("bitrate", junk)
+    assert "junk.ts" in str(e.value)
+
+    bad = tmp_path / "bad.baf"
+    bad.write_text("BAF 1\nfps 25/1\nframes 2\nbogus line\n")
+    with pytest.raises(signts.Error) as e:
+        signts.read_baf(str(bad))
+    assert str(e.value) == _cli_message("info", bad)
+    assert "bad.baf" in str(e.value)
+
+    with pytest.raises(signts.Error) as e:
+        signts.demux(str(samples / "broadcast_cbr.ts"))
+    assert str(e.value) == _cli_message("demux", samples / "broadcast_cbr.ts", "-o", tmp_path / "x.baf")
+
+
+def _documented(obj):
+    import re
+
+    doc = (obj.__doc__ or "").strip()
+    # pybind11 starts a function's docstring with its signature; a description must follow.
+    first, _, rest = doc.partition("\n")
+    if re.match(r"^\w+\(.*\)( -> .*)?$", first):
+        doc = rest.strip()
+    return bool(doc)
+
+
+def test_every_public_function_class_and_method_has_a_docstring():
+    import inspect
+
+    assert _documented(signts)
+    missing = []
+    for name, obj in vars(signts).items():
+        if name.startswith("_") or not (callable(obj) or inspect.isclass(obj)):
+            continue
+        if not _documented(obj):
+            missing.append(name)
+        if inspect.isclass(obj) and not issubclass(obj, BaseException):
+            for m, member in vars(obj).items():
+                if m.startswith("_") and m not in ("__enter__", "__exit__", "__iter__", "__next__", "__len__"):
+                    continue
+                if isinstance(member, property):
+                    ok = bool((member.__doc__ or "").strip())
+                else:
+                    ok = _documented(member)
+                if not ok:
+                    missing.append(f"{name}.{m}")
+    assert missing == []
+
+
+def test_public_classes_have_a_repr(tmp_path, samples, clip):
+    assert repr(clip).startswith("<signts.Clip 50 frames")
+    assert repr(clip.bone_set(0)) == "<signts.BoneSet 78 bones, local>"
+    with signts.TsReader(str(samples / "broadcast_cbr.ts")) as r:
+        assert repr(r).startswith("<signts.TsReader '") and "0 packets read" in repr(r)
+    w = signts.TsWriter(str(tmp_path / "x.ts"))
+    assert "open, 0 packets written" in repr(w)
+    w.discard()
