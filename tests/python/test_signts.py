@@ -177,7 +177,7 @@ def test_ts_writer_commits_on_success_and_discards_on_error(tmp_path, samples):
 
 
 def _cli_message(command, *args):
-    """The located message the CLI prints for a failing command (stderr minus 'signts CMD: ')."""
+    """The located message the CLI prints for a failing command (stderr minus "signts CMD: error: ")."""
     import os
     import subprocess
 
@@ -187,7 +187,7 @@ def _cli_message(command, *args):
     r = subprocess.run([binary, command, *map(str, args)], capture_output=True, text=True, timeout=60)
     assert r.returncode not in (0, 1), r
     line = r.stderr.strip().splitlines()[-1]
-    prefix = f"signts {command}: "
+    prefix = f"signts {command}: error: "
     assert line.startswith(prefix), line
     return line[len(prefix):]
 
