@@ -41,10 +41,19 @@ if(PYTHON)  # the module is installed with the package and imports from there al
     message(FATAL_ERROR "install test: the Python module is not installed")
   endif()
   step("import the installed module" ${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/lib/python3/dist-packages
-       ${PYTHON} -c "import signts, sys; assert signts.__file__.startswith(sys.argv[1]), signts.__file__; print(signts.__version__)" ${prefix})
+       ${PYTHON} -c "import signts, sys\nassert signts.__file__.startswith(sys.argv[1]), signts.__file__\nprint(signts.__version__)"
+       ${prefix})  # newlines, not ';': step() passes its arguments on as a CMake list
+  string(STRIP "${step_out}" py_version)
 endif()
 step("installed signts --version" ${prefix}/bin/signts --version)
 expect("${step_out}" "^signts [0-9]+\\.[0-9]+\\.[0-9]+")
+string(REGEX MATCH "^signts ([0-9.]+)" _ "${step_out}")
+set(cli_version ${CMAKE_MATCH_1})
+file(READ ${prefix}/lib/pkgconfig/signts.pc pc)
+expect("${pc}" "\nVersion: ${cli_version}\n")  # one version: project() in CMakeLists.txt
+if(PYTHON AND NOT py_version STREQUAL cli_version)
+  message(FATAL_ERROR "install test: the module says ${py_version}, signts --version ${cli_version}")
+endif()
 
 # Configure against the prefix only: no package registry, no build tree.
 set(launcher "")

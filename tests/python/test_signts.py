@@ -1,5 +1,7 @@
 # SPDX-License-Identifier: MIT
 # The Python module against the bundled samples and generated clips.
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -8,6 +10,16 @@ import signts
 
 def test_version_and_codecs():
     assert signts.__version__.count(".") == 2
+    # One version, from project() in CMakeLists.txt: the module and the CLI agree.
+    import os
+    import re
+    import subprocess
+
+    cmake = (pathlib.Path(os.environ.get("SIGNTS_SOURCE_DIR", ".")) / "CMakeLists.txt").read_text()
+    assert re.search(r"project\(signts VERSION (\S+) ", cmake).group(1) == signts.__version__
+    if os.environ.get("SIGNTS_BIN"):
+        out = subprocess.run([os.environ["SIGNTS_BIN"], "--version"], capture_output=True, text=True).stdout
+        assert out.startswith(f"signts {signts.__version__} ")
     names = signts.codecs()
     assert {"v1", "v2", "v3"} <= set(names)
     assert len(signts.bone_names()) == signts.BONE_COUNT == 78
