@@ -80,12 +80,13 @@ TEST(V4Codec, CompactHeaderRepeatedBeforeEveryKeyFrame) {
   auto s = encode_clip(clip, v4_config());
   ASSERT_TRUE(s);
   const auto header = write_stream_header(s->header);
-  EXPECT_EQ(header.size(), 32u);
+  EXPECT_EQ(header.size(), 33u);
   EXPECT_EQ(header_interval_frames(s->header), 25u);
   auto p = v4_parameters(s->header);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->max_error_um, 1000);
   EXPECT_EQ(p->key_interval, 25);
+  EXPECT_EQ(p->revision, kV4Revision);
   const auto bytes = serialize_stream(*s, header_interval_frames(s->header));
   auto d = decode_stream(bytes);
   ASSERT_TRUE(d);
@@ -103,7 +104,7 @@ TEST(V4Codec, SkeletonDeltaRoundTripsAndStaysSmall) {
   auto s = encode_clip(clip, v4_config());
   ASSERT_TRUE(s);
   const auto header = write_stream_header(s->header);
-  EXPECT_EQ(header.size(), 32u + 2 * 6);  // two bones: index, mask, one f32 each
+  EXPECT_EQ(header.size(), 33u + 2 * 6);  // two bones: index, mask, one f32 each
   auto h = parse_stream_header(header);
   ASSERT_TRUE(h) << h.error().message();
   EXPECT_EQ(*h, s->header);

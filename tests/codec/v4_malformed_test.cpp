@@ -3,6 +3,7 @@
 // units, truncations and corrupted bytes. Specific errors, never a crash.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <random>
 
 #include "signts/codec/codec.hpp"
@@ -40,9 +41,15 @@ struct Crafted {
     for (unsigned g = 0; g < kGroupCount; ++g)
       if ((coded >> g) & 1u) rc.encode(model.contexts().group_moves[1][g][1], (moving >> g) & 1u);
   }
-  void bone_moves(std::size_t bone) { rc.encode(model.contexts().bone_moves[1][v4::bone_class(bone)][1], 1); }
+  std::array<unsigned, kBoneCount> before{};  // a component of the bone coded so far is non-zero
+  /// bone_moves = 1; `parent_moves`: the parent's bone_moves in this unit (1 for the root).
+  void bone_moves(std::size_t bone, unsigned parent_moves) {
+    rc.encode(model.contexts().bone_moves[1][v4::bone_class(bone)][1][parent_moves], 1);
+  }
   void residual(std::size_t bone, std::size_t comp, std::int32_t code) {
-    v4::write_residual(rc, model.contexts(), true, bone, comp, model.track(bone).prev_state[comp], code);
+    v4::write_residual(rc, model.contexts(), true, bone, comp, model.track(bone).prev_state[comp], code,
+                       before[bone]);
+    before[bone] |= code != 0 ? 1u : 0u;
   }
   core::Result<void> decode() {
     const Bytes au = rc.finish();
@@ -87,7 +94,17 @@ TEST(V4Malformed, HostileHeaders) {
   p[9] = 1;  // reserved flags
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::BadValue);
   p = good;
+  p[10] = 1;  // syntax revision 1 (never released) or any other than 2
+  EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
+  p[10] = 3;
+  EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
+  p = good;
+  p.pop_back();  // the 10-byte table of revision 1
+  EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
   p.pop_back();
+  EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::BadCount);
+  p = good;
+  p.push_back(0);
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::BadCount);
   StreamHeader h = fixture().header;
   h.tables.clear();
@@ -125,11 +142,11 @@ TEST(V4Malformed, HostileSkeletonDeltas) {
 TEST(V4Malformed, CraftedAccessUnits) {
   {
     Crafted c(0x01, 0x01);  // body only; bone 0, x: the exponent runs to 24
-    c.bone_moves(0);
-    c.rc.encode(c.model.contexts().zero[1][0][0][0], 1);
+    c.bone_moves(0, 1);
+    c.rc.encode(c.model.contexts().zero[1][0][0][0][0], 1);
     c.rc.encode(c.model.contexts().sign[1][0][0][0], 0);
     for (unsigned e = 0; e < v4::kMaxExponent; ++e)
-      c.rc.encode(e < v4::kBoneExpBins ? c.model.contexts().exp_bone[1][0][0][e]
+      c.rc.encode(e < v4::kBoneExpBins ? c.model.contexts().exp_bone[1][0][0][0][e]
                                        : c.model.contexts().exp_comp[1][0][e],
                   1);
     auto r = c.decode();
@@ -139,7 +156,7 @@ TEST(V4Malformed, CraftedAccessUnits) {
   }
   {
     Crafted c(0x01, 0x01);  // a rotation residual far beyond a half turn
-    c.bone_moves(0);
+    c.bone_moves(0, 1);
     c.residual(0, 0, 1 << 23);
     c.residual(0, 1, 0);
     c.residual(0, 2, 0);
@@ -149,7 +166,7 @@ TEST(V4Malformed, CraftedAccessUnits) {
   }
   {
     Crafted c(0x03, 0x02);  // body still, then a face point kilometres away
-    c.bone_moves(16);
+    c.bone_moves(16, 0);
     c.residual(16, 3, 1 << 23);
     c.residual(16, 4, 0);
     c.residual(16, 5, 0);

@@ -103,6 +103,7 @@ Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorRepo
     v4["target_kbps"] = p->target_kbps_x10 ? Json(p->target_kbps()) : Json(nullptr);
     v4["mode"] = p->target_kbps_x10 ? "rate" : "error";
     v4["key_interval"] = p->key_interval;
+    v4["revision"] = p->revision;
     v4["step_scales"] = {p->body_scale, p->face_scale, p->hand_scale, p->face_position_scale};
     j["v4"] = v4;
   }

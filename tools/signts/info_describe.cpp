@@ -135,6 +135,7 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
     v4["target_kbps"] = p->target_kbps_x10 ? Json(p->target_kbps()) : Json(nullptr);
     v4["mode"] = p->target_kbps_x10 ? "rate" : "error";
     v4["key_interval"] = p->key_interval;
+    v4["revision"] = p->revision;
     v4["step_scales"] = {p->body_scale, p->face_scale, p->hand_scale, p->face_position_scale};
     d.json["v4"] = v4;
   } else if (h->codec != codec::CodecId::V1) {

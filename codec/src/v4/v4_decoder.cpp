@@ -2,6 +2,7 @@
 // Codec v4 decoder: v4_access_unit() of docs/format/v4.md §3, with the loss
 // rule of §7 (a unit that depends on a missing one is not decoded; the last
 // pose is held until the next key frame).
+#include <array>
 #include <cmath>
 
 #include "signts/core/assert.hpp"
@@ -42,6 +43,7 @@ class V4Decoder final : public Decoder {
     return {header_.positions[b].x, header_.positions[b].y, header_.positions[b].z};
   }
   Model model_;
+  std::array<bool, kBoneCount> moved_{};  // bone_moves of this unit (contexts of the children)
   Frame last_, work_;
   bool have_last_ = false;
   bool synced_ = false;
@@ -93,6 +95,8 @@ core::Result<void> V4Decoder::decode(core::ByteSpan au, std::vector<Frame>& out)
 
 core::Result<void> V4Decoder::decode_frame(RangeDecoder& rc, bool key, Frame& f) {
   if (key) model_.reset_key();
+  model_.begin_frame();
+  moved_.fill(false);
   Contexts& c = model_.contexts();
   const unsigned set = key ? 1 : 0;
   std::uint8_t valid = 0;
@@ -132,19 +136,27 @@ core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_
   std::int32_t pcode[3] = {0, 0, 0}, rcode[3] = {0, 0, 0};
   bool moves = false;
   if (group_moves) {
-    moves = rc.decode(c.bone_moves[key ? 1 : 0][key ? bone_class(b) : b][t.prev_moves]) != 0;
+    const int parent = Skeleton::standard().bones[b].parent;
+    const unsigned pm = parent < 0 ? 1u : (moved_[static_cast<std::size_t>(parent)] ? 1u : 0u);
+    moves = rc.decode(c.bone_moves[key ? 1 : 0][key ? bone_class(b) : inter_index(b)][t.prev_moves][pm]) != 0;
     t.prev_moves = moves ? 1 : 0;
   }
+  moved_[b] = moves;
   if (!moves) mark_still(t);
+  unsigned before = 0;
   const bool face = is_face(b);
   if (moves && face)
-    for (std::size_t k = 0; k < 3; ++k)
-      if (!read_residual(rc, c, key, b, 3 + k, t.prev_state[3 + k], pcode[k]))
+    for (std::size_t k = 0; k < 3; ++k) {
+      if (!read_residual(rc, c, key, b, 3 + k, t.prev_state[3 + k], pcode[k], before))
         return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": position code too large");
+      before |= pcode[k] != 0 ? 1u : 0u;
+    }
   if (moves)
-    for (std::size_t k = 0; k < 3; ++k)
-      if (!read_residual(rc, c, key, b, k, t.prev_state[k], rcode[k]))
+    for (std::size_t k = 0; k < 3; ++k) {
+      if (!read_residual(rc, c, key, b, k, t.prev_state[k], rcode[k], before))
         return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": rotation code too large");
+      before |= rcode[k] != 0 ? 1u : 0u;
+    }
   V3 p = header_position(b);
   if (face) {
     p = model_.reconstruct_position(model_.predict_position(b, key), pcode);

@@ -255,16 +255,25 @@ void V4Encoder::write_bones(RangeEncoder& rc, bool key, std::uint8_t coded) {
     if (((coded >> g) & 1u) == 0) continue;
     Track& t = model_.track(b);
     if (((group_moves >> g) & 1u) != 0) {
-      rc.encode(c.bone_moves[set][key ? bone_class(b) : b][t.prev_moves], moves[b] ? 1u : 0u);
+      const unsigned pm = parent_[b] < 0 ? 1u : (moves[static_cast<std::size_t>(parent_[b])] ? 1u : 0u);
+      rc.encode(c.bone_moves[set][key ? bone_class(b) : inter_index(b)][t.prev_moves][pm],
+                moves[b] ? 1u : 0u);
       t.prev_moves = moves[b] ? 1 : 0;
     }
     if (!moves[b]) {
       mark_still(t);
       continue;
     }
+    unsigned before = 0;  // a component of this bone coded before is non-zero
     if (is_face(b))
-      for (std::size_t k = 3; k < 6; ++k) write_residual(rc, c, key, b, k, t.prev_state[k], codes_[b][k]);
-    for (std::size_t k = 0; k < 3; ++k) write_residual(rc, c, key, b, k, t.prev_state[k], codes_[b][k]);
+      for (std::size_t k = 3; k < 6; ++k) {
+        write_residual(rc, c, key, b, k, t.prev_state[k], codes_[b][k], before);
+        before |= codes_[b][k] != 0 ? 1u : 0u;
+      }
+    for (std::size_t k = 0; k < 3; ++k) {
+      write_residual(rc, c, key, b, k, t.prev_state[k], codes_[b][k], before);
+      before |= codes_[b][k] != 0 ? 1u : 0u;
+    }
   }
 }
 
@@ -273,6 +282,7 @@ void V4Encoder::encode(const Frame& frame, std::vector<AccessUnit>& out) {
   SIGNTS_ASSERT(frame.bones.size() == kBoneCount, "v4 frames have 78 bones");
   const bool key = frame_index_ % params_.key_interval == 0;
   if (key) model_.reset_key();
+  model_.begin_frame();
   RangeEncoder rc;
   rc.encode_bypass(key ? 1 : 0, 1);
   rc.encode_bypass(static_cast<std::uint32_t>(frame_index_ & ((1u << kSeqBits) - 1)), kSeqBits);

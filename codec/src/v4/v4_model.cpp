@@ -77,21 +77,35 @@ void Contexts::reset() {
   for (auto& set : group_moves)
     for (auto& g : set) std::fill(std::begin(g), std::end(g), BitModel{});
   for (auto& set : bone_moves)
-    for (auto& b : set) std::fill(std::begin(b), std::end(b), BitModel{});
+    for (auto& b : set)
+      for (auto& pm : b) std::fill(std::begin(pm), std::end(pm), BitModel{});
   for (auto& set : zero)
     for (auto& bone : set)
       for (auto& comp : bone) {
-        comp[0] = BitModel{static_cast<std::uint16_t>(kProbOne * 3 / 4), 1};  // after a zero: likely zero
-        comp[1] = BitModel{};
+        for (auto& m : comp[0])
+          m = BitModel{static_cast<std::uint16_t>(kProbOne * 3 / 4), 1};  // after a zero
+        for (std::size_t k = 1; k < 3; ++k) comp[k][0] = comp[k][1] = BitModel{};
       }
   for (auto& set : sign)
     for (auto& bone : set)
       for (auto& comp : bone) std::fill(std::begin(comp), std::end(comp), BitModel{});
   for (auto& set : exp_bone)
     for (auto& bone : set)
-      for (auto& comp : bone) std::fill(std::begin(comp), std::end(comp), BitModel{});
+      for (auto& comp : bone)
+        for (auto& mag : comp) std::fill(std::begin(mag), std::end(mag), BitModel{});
+  for (auto& set : mant)
+    for (auto& comp : set) std::fill(std::begin(comp), std::end(comp), BitModel{});
   for (auto& set : exp_comp)
     for (auto& comp : set) std::fill(std::begin(comp), std::end(comp), BitModel{});
+}
+
+// docs/format/v4.md §4.3: inter-frame contexts are shared by the mirrored
+// body bones, by all face points and by the same segment of every finger.
+std::size_t inter_index(std::size_t bone) {
+  if (bone >= kBodyBones) return kBodyBones + bone_class(bone);
+  if (bone >= 9 && bone <= 11) return bone - 3;  // right clavicle, upper arm, forearm: as the left
+  if (bone >= 14) return bone - 2;               // right thigh, shin: as the left
+  return bone;
 }
 
 Model::Model(const StreamHeader& h, const V4Parameters& p) : steps_(Steps::derive(h, p)) {
@@ -118,23 +132,49 @@ void Model::reset_key() {
   prev_group_moves_.fill(1);
 }
 
-Q Model::predict_rotation(std::size_t b, bool key) const {
+Q Model::predict_rotation(std::size_t b, bool key) {
   const Track& t = tracks_[b];
+  Q base;
   if (key || t.depth == 0) {
     const int nb = intra_neighbour(b);
-    if (nb < 0 || tracks_[static_cast<std::size_t>(nb)].depth == 0) return rest_q_[b];
-    const auto n = static_cast<std::size_t>(nb);
-    return normalize_pos(mul(rest_q_[b], mul(conj(rest_q_[n]), tracks_[n].q1)));
+    if (nb < 0 || tracks_[static_cast<std::size_t>(nb)].depth == 0) {
+      base = rest_q_[b];
+    } else {
+      const auto n = static_cast<std::size_t>(nb);
+      base = normalize_pos(mul(rest_q_[b], mul(conj(rest_q_[n]), tracks_[n].q1)));
+    }
+  } else if (t.depth == 1) {
+    base = t.q1;
+  } else if (!(t.err_lin < t.err_hold)) {
+    base = t.q1;
+  } else {
+    base = t.lin;
   }
-  if (t.depth == 1 || !(t.err_lin < t.err_hold)) return t.q1;
-  return t.lin;
+  base_q_[b] = base;
+  // Face points share the head's frame: the mean innovation (in that frame) of
+  // the face points already coded in this unit is applied to this one.
+  if (!is_face(b)) return base;
+  has_common_[b] = face_n_ > 0;
+  if (face_n_ == 0) return base;
+  common_q_[b] = normalize_pos(mul(normalize_pos(face_dq_), base));
+  return t.cq_off < t.cq_on ? base : common_q_[b];
 }
 
-V3 Model::predict_position(std::size_t b, bool key) const {
+V3 Model::predict_position(std::size_t b, bool key) {
   const Track& t = tracks_[b];
-  if (key || t.depth == 0) return rest_p_[b];
-  if (t.depth == 1 || !(t.perr_lin < t.perr_hold)) return t.p1;
-  return t.p1 + (t.p1 - t.p2);
+  V3 base;
+  if (key || t.depth == 0)
+    base = rest_p_[b];
+  else if (t.depth == 1)
+    base = t.p1;
+  else if (!(t.perr_lin < t.perr_hold))
+    base = t.p1;
+  else
+    base = t.p1 + (t.p1 - t.p2);
+  base_p_[b] = base;
+  if (face_n_ == 0) return base;
+  const float inv = 1.0f / static_cast<float>(face_n_);
+  return base + V3{face_dp_.x * inv, face_dp_.y * inv, face_dp_.z * inv};
 }
 
 bool Model::reconstruct_rotation(std::size_t b, bool key, Q pred, const std::int32_t code[3], Q& out) const {
@@ -157,6 +197,16 @@ V3 Model::reconstruct_position(V3 pred, const std::int32_t code[3]) const {
 
 void Model::commit(std::size_t b, Q q, V3 p) {
   Track& t = tracks_[b];
+  if (is_face(b)) {
+    face_dp_ = face_dp_ + (p - base_p_[b]);
+    const Q d = normalize_pos(mul(q, conj(base_q_[b])));
+    face_dq_ = Q{face_dq_.w + d.w, face_dq_.x + d.x, face_dq_.y + d.y, face_dq_.z + d.z};
+    ++face_n_;
+    if (has_common_[b]) {
+      t.cq_on = t.cq_on * 0.75f + qdistance(common_q_[b], q);
+      t.cq_off = t.cq_off * 0.75f + qdistance(base_q_[b], q);
+    }
+  }
   if (t.depth >= 2) {
     t.err_hold = t.err_hold * 0.75f + qdistance(t.q1, q);
     t.err_lin = t.err_lin * 0.75f + qdistance(t.lin, q);
@@ -175,9 +225,11 @@ void Model::commit(std::size_t b, Q q, V3 p) {
 }
 
 namespace {
-BitModel& exp_ctx(Contexts& c, unsigned set, std::size_t idx, std::size_t comp, unsigned bin) {
-  return bin < kBoneExpBins ? c.exp_bone[set][idx][comp][bin] : c.exp_comp[set][comp][bin];
+BitModel& exp_ctx(Contexts& c, unsigned set, std::size_t idx, std::size_t comp, unsigned mag, unsigned bin) {
+  return bin < kBoneExpBins ? c.exp_bone[set][idx][comp][mag][bin] : c.exp_comp[set][comp][bin];
 }
+constexpr std::uint8_t kZeroCtx[5] = {0, 1, 1, 2, 2};
+constexpr std::uint8_t kSignCtx[5] = {0, 1, 2, 1, 2};
 }  // namespace
 
 // v4_residual(b, c) {                               docs/format/v4.md §3.3
@@ -189,42 +241,51 @@ BitModel& exp_ctx(Contexts& c, unsigned set, std::size_t idx, std::size_t comp, 
 //   }
 // }
 void write_residual(RangeEncoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
-                    std::uint8_t& state, std::int32_t code) {
+                    std::uint8_t& state, std::int32_t code, unsigned before) {
   const unsigned set = key ? 1 : 0;
-  const std::size_t idx = key ? bone_class(bone) : bone;
-  rc.encode(c.zero[set][idx][comp][state != 0], code != 0);
+  const std::size_t idx = key ? bone_class(bone) : inter_index(bone);
+  rc.encode(c.zero[set][idx][comp][kZeroCtx[state]][before], code != 0);
   if (code == 0) {
     state = 0;
     return;
   }
   const bool neg = code < 0;
-  rc.encode(c.sign[set][idx][comp][state], neg);
+  rc.encode(c.sign[set][bone_class(bone)][comp][kSignCtx[state]], neg);
+  const unsigned mag = state >= 3 ? 1 : 0;
   const auto m = static_cast<std::uint32_t>(neg ? -static_cast<std::int64_t>(code) : code);
   unsigned e = 0;
   while ((m >> (e + 1)) != 0) ++e;
   SIGNTS_ASSERT(e < kMaxExponent, "v4 residual code out of range");
-  for (unsigned i = 0; i < e; ++i) rc.encode(exp_ctx(c, set, idx, comp, i), 1);
-  rc.encode(exp_ctx(c, set, idx, comp, e), 0);
-  rc.encode_bypass(m - (1u << e), e);
-  state = neg ? 2 : 1;
+  for (unsigned i = 0; i < e; ++i) rc.encode(exp_ctx(c, set, idx, comp, mag, i), 1);
+  rc.encode(exp_ctx(c, set, idx, comp, mag, e), 0);
+  if (e > 0) {
+    rc.encode(c.mant[set][comp][e], (m >> (e - 1)) & 1u);
+    rc.encode_bypass(m & ((1u << (e - 1)) - 1u), e - 1);
+  }
+  state = static_cast<std::uint8_t>((neg ? 2 : 1) + (m > 1 ? 2 : 0));
 }
 
 bool read_residual(RangeDecoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
-                   std::uint8_t& state, std::int32_t& code) {
+                   std::uint8_t& state, std::int32_t& code, unsigned before) {
   const unsigned set = key ? 1 : 0;
-  const std::size_t idx = key ? bone_class(bone) : bone;
-  if (rc.decode(c.zero[set][idx][comp][state != 0]) == 0) {
+  const std::size_t idx = key ? bone_class(bone) : inter_index(bone);
+  if (rc.decode(c.zero[set][idx][comp][kZeroCtx[state]][before]) == 0) {
     code = 0;
     state = 0;
     return true;
   }
-  const bool neg = rc.decode(c.sign[set][idx][comp][state]) != 0;
+  const bool neg = rc.decode(c.sign[set][bone_class(bone)][comp][kSignCtx[state]]) != 0;
+  const unsigned mag = state >= 3 ? 1 : 0;
   unsigned e = 0;
-  while (rc.decode(exp_ctx(c, set, idx, comp, e)) != 0)
+  while (rc.decode(exp_ctx(c, set, idx, comp, mag, e)) != 0)
     if (++e >= kMaxExponent) return false;
-  const std::uint32_t m = (1u << e) + rc.decode_bypass(e);
+  std::uint32_t m = 1;
+  if (e > 0) {
+    m = (2u + rc.decode(c.mant[set][comp][e])) << (e - 1);
+    m += rc.decode_bypass(e - 1);
+  }
   code = neg ? -static_cast<std::int32_t>(m) : static_cast<std::int32_t>(m);
-  state = neg ? 2 : 1;
+  state = static_cast<std::uint8_t>((neg ? 2 : 1) + (m > 1 ? 2 : 0));
   return true;
 }
 

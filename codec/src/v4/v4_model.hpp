@@ -29,6 +29,8 @@ std::size_t bone_class(std::size_t bone);
 /// The bone whose reconstruction predicts `bone` in a key frame (the same
 /// segment of the previous finger), or -1 for the rest pose.
 int intra_neighbour(std::size_t bone);
+/// Context index of a bone in inter frames (docs/format/v4.md §4.3).
+std::size_t inter_index(std::size_t bone);
 
 /// Groups whose bones an access unit codes (docs/format/v4.md §3.2): the valid
 /// groups and the body whenever a face or a hand is valid, since their place in
@@ -47,12 +49,16 @@ struct Steps {
 
 struct Contexts {
   std::array<std::array<BitModel, 2>, kGroupCount> valid;
-  BitModel group_moves[2][kGroupCount][2];  // [set][group][previous flag]
-  BitModel bone_moves[2][kBoneCount][2];    // [set][bone or class][previous flag]
+  BitModel group_moves[2][kGroupCount][2];   // [set][group][previous flag]
+  BitModel bone_moves[2][kBoneCount][2][2];  // [set][bone or class][previous flag][parent moves]
   // [set][bone or class][component][state]; set 0 = inter, 1 = key frame.
-  BitModel zero[2][kBoneCount][kComps][2];
-  BitModel sign[2][kBoneCount][kComps][3];
-  BitModel exp_bone[2][kBoneCount][kComps][kBoneExpBins];
+  // [set][bone or class][component][...]; set 0 = inter, 1 = key frame. The
+  // component's last code: state 0 zero, 1/2 +/-1, 3/4 larger (+/-).
+  // zero: [..][zero, |1|, larger][a component of this bone coded before is non-zero]
+  BitModel zero[2][kBoneCount][kComps][3][2];
+  BitModel sign[2][kBoneCount][kComps][3];                    // [..][last sign: none, +, -]
+  BitModel exp_bone[2][kBoneCount][kComps][2][kBoneExpBins];  // [..][last |code| > 1][bin]
+  BitModel mant[2][kComps][kMaxExponent];                     // most significant mantissa bit
   BitModel exp_comp[2][kComps][kMaxExponent];
   void reset();
 };
@@ -64,8 +70,11 @@ struct Track {
   V3 p1, p2;  // last two reconstructed face positions
   float err_hold = 0, err_lin = 0, perr_hold = 0, perr_lin = 0;
   std::uint8_t depth = 0;                         // reconstructions since the last key frame or gap (0..2)
-  std::array<std::uint8_t, kComps> prev_state{};  // 0 zero, 1 positive, 2 negative
+  std::array<std::uint8_t, kComps> prev_state{};  // 0 zero, 1 +1, 2 -1, 3 > 1, 4 < -1
   std::uint8_t prev_moves = 1;                    // bone_moves of the last coded frame
+  // Face points: decayed errors of the rotation prediction with and without
+  // the face's common innovation, for the backward-adaptive choice (§6.2).
+  float cq_on = 0, cq_off = 0;
 };
 
 class Model {
@@ -81,8 +90,14 @@ class Model {
   void set_prev_valid(std::uint8_t v) { prev_valid_ = v; }
   std::uint8_t& prev_group_moves(std::size_t g) { return prev_group_moves_[g]; }
 
-  Q predict_rotation(std::size_t b, bool key) const;
-  V3 predict_position(std::size_t b, bool key) const;
+  /// Start of an access unit: the face's common innovation is cleared (§6.2).
+  void begin_frame() {
+    face_dp_ = V3{};
+    face_dq_ = Q{0, 0, 0, 0};
+    face_n_ = 0;
+  }
+  Q predict_rotation(std::size_t b, bool key);
+  V3 predict_position(std::size_t b, bool key);
   /// pred (x) the rotation of modified Rodrigues parameters code * step / 4, normalised;
   /// false beyond a half turn.
   bool reconstruct_rotation(std::size_t b, bool key, Q pred, const std::int32_t code[3], Q& out) const;
@@ -103,6 +118,15 @@ class Model {
   std::array<V3, kBoneCount> rest_p_{};
   std::uint8_t prev_valid_ = kAllGroupsValid;
   std::array<std::uint8_t, kGroupCount> prev_group_moves_{1, 1, 1, 1};
+  // Face points coded so far in this unit: the sums of their innovations
+  // (reconstruction against the per-point prediction) and their count.
+  std::array<Q, kBoneCount> base_q_{};
+  std::array<V3, kBoneCount> base_p_{};
+  std::array<Q, kBoneCount> common_q_{};  // base with the common innovation (face points)
+  std::array<bool, kBoneCount> has_common_{};
+  V3 face_dp_{};
+  Q face_dq_{0, 0, 0, 0};
+  std::uint32_t face_n_ = 0;
 };
 
 /// A bone coded as still (bone_moves or group_moves 0): its component states become 0.
@@ -113,9 +137,9 @@ inline void mark_still(Track& t) {
 
 /// v4_residual() (docs/format/v4.md §3.3), writer and reader side by side.
 void write_residual(RangeEncoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
-                    std::uint8_t& state, std::int32_t code);
+                    std::uint8_t& state, std::int32_t code, unsigned before);
 /// Returns false when the exponent reaches kMaxExponent (not a valid code).
 bool read_residual(RangeDecoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
-                   std::uint8_t& state, std::int32_t& code);
+                   std::uint8_t& state, std::int32_t& code, unsigned before);
 
 }  // namespace signts::codec::v4

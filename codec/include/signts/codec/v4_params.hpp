@@ -12,7 +12,10 @@
 namespace signts::codec {
 
 inline constexpr std::uint8_t kTableV4Parameters = 0x40;
-inline constexpr std::size_t kV4ParametersBytes = 10;
+inline constexpr std::size_t kV4ParametersBytes = 11;
+/// The v4 syntax revision this code writes and reads (docs/format/v4.md §2.2).
+/// Revision 1 (a 10-byte table without the field) was never released.
+inline constexpr std::uint8_t kV4Revision = 2;
 
 struct V4Parameters {
   std::uint16_t max_error_um = 1000;  ///< object-space tolerance T, micrometres (1..65535)
@@ -23,8 +26,9 @@ struct V4Parameters {
   std::uint8_t face_scale = 22;
   std::uint8_t hand_scale = 22;
   std::uint8_t face_position_scale = 22;
-  std::uint16_t target_kbps_x10 = 0;  ///< 0: error-bounded; else the --kbps target x 10 (informative)
-  std::uint8_t flags = 0;             ///< reserved, 0
+  std::uint16_t target_kbps_x10 = 0;    ///< 0: error-bounded; else the --kbps target x 10 (informative)
+  std::uint8_t flags = 0;               ///< reserved, 0
+  std::uint8_t revision = kV4Revision;  ///< v4 syntax revision
 
   double max_error_mm() const { return max_error_um / 1000.0; }
   double target_kbps() const { return target_kbps_x10 / 10.0; }
@@ -32,7 +36,8 @@ struct V4Parameters {
 };
 
 CodecTable make_v4_table(const V4Parameters& p);
-/// Errors: BadCount (length), BadValue (a zero tolerance, interval or scale; flags set).
+/// Errors: BadCount (length), BadValue (a zero tolerance, interval or scale; flags set),
+/// UnsupportedVersion (another syntax revision, or the 10-byte table of revision 1).
 core::Result<V4Parameters> parse_v4_parameters(const CodecTable& t);
 /// The parameters of a v4 stream header. Errors: NotFound, and those above.
 core::Result<V4Parameters> v4_parameters(const StreamHeader& h);
