@@ -7,32 +7,7 @@
 #include "signts/core/assert.hpp"
 
 namespace signts::codec::v4 {
-namespace {
-inline constexpr std::uint32_t kTop = 1u << 24;
-inline constexpr std::uint16_t kProbMin = 31;
-inline constexpr std::uint16_t kProbMax = kProbOne - 31;
-
-// recip[n] = floor(65536 / (n + 2)): the adaptation weight after n observations.
-constexpr std::array<std::uint32_t, kMaxCount + 1> make_recip() {
-  std::array<std::uint32_t, kMaxCount + 1> r{};
-  for (std::uint32_t n = 0; n <= kMaxCount; ++n) r[n] = 65536u / (n + 2);
-  return r;
-}
-constexpr auto kRecip = make_recip();
-}  // namespace
-
-void BitModel::update(unsigned bit) {
-  const std::int32_t target = bit ? 0 : static_cast<std::int32_t>(kProbOne);
-  const std::int32_t p = p0;
-  // Arithmetic shift of a negative product rounds toward minus infinity; the
-  // result is the same on every two's-complement platform (C++20).
-  std::int32_t next =
-      p + static_cast<std::int32_t>((static_cast<std::int64_t>(target - p) * kRecip[count]) >> 16);
-  if (next < kProbMin) next = kProbMin;
-  if (next > kProbMax) next = kProbMax;
-  p0 = static_cast<std::uint16_t>(next);
-  if (count < kMaxCount) ++count;
-}
+namespace {}  // namespace
 
 void RangeEncoder::shift_low() {
   if (static_cast<std::uint32_t>(low_) < 0xFF000000u || (low_ >> 32) != 0) {
@@ -46,25 +21,6 @@ void RangeEncoder::shift_low() {
   }
   ++cache_size_;
   low_ = (low_ & 0x00FFFFFFu) << 8;
-}
-
-void RangeEncoder::normalize() {
-  while (range_ < kTop) {
-    range_ <<= 8;
-    shift_low();
-  }
-}
-
-void RangeEncoder::encode(BitModel& m, unsigned bit) {
-  const std::uint32_t bound = (range_ >> kProbBits) * m.p0;
-  if (bit == 0) {
-    range_ = bound;
-  } else {
-    low_ += bound;
-    range_ -= bound;
-  }
-  m.update(bit);
-  normalize();
 }
 
 void RangeEncoder::encode_bypass(std::uint32_t value, unsigned n) {
@@ -100,29 +56,6 @@ std::vector<std::uint8_t> RangeEncoder::finish() {
 RangeDecoder::RangeDecoder(core::ByteSpan data) : data_(data) {
   for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | next_byte();
   bad_start_ = code_ >= range_;
-}
-
-void RangeDecoder::normalize() {
-  while (range_ < kTop) {
-    range_ <<= 8;
-    code_ = (code_ << 8) | next_byte();
-  }
-}
-
-unsigned RangeDecoder::decode(BitModel& m) {
-  const std::uint32_t bound = (range_ >> kProbBits) * m.p0;
-  unsigned bit;
-  if (code_ < bound) {
-    range_ = bound;
-    bit = 0;
-  } else {
-    code_ -= bound;
-    range_ -= bound;
-    bit = 1;
-  }
-  m.update(bit);
-  normalize();
-  return bit;
 }
 
 std::uint32_t RangeDecoder::decode_bypass(unsigned n) {

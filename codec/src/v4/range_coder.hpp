@@ -16,6 +16,7 @@
 //   1/(kMaxCount + 2), so a context learns within a few frames after a reset.
 // - Every operation is integer arithmetic: encoder and decoder agree on every
 //   platform, bit for bit.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -28,6 +29,19 @@ inline constexpr std::uint32_t kProbOne = 1u << kProbBits;
 inline constexpr std::uint8_t kMaxCount = 30;
 /// Zero bytes a decoder reads past the end of a valid unit.
 inline constexpr std::size_t kTerminationZeros = 3;
+inline constexpr std::uint32_t kTop = 1u << 24;
+inline constexpr std::uint16_t kProbMin = 31;
+inline constexpr std::uint16_t kProbMax = kProbOne - 31;
+
+namespace detail {
+// recip[n] = floor(65536 / (n + 2)): the adaptation weight after n observations.
+constexpr std::array<std::uint32_t, 256> make_recip() {
+  std::array<std::uint32_t, 256> r{};
+  for (std::uint32_t n = 0; n < 256; ++n) r[n] = 65536u / (n + 2);
+  return r;
+}
+inline constexpr auto kRecip = make_recip();
+}  // namespace detail
 
 /// One adaptive binary context: the probability of a 0 and a confidence count.
 struct BitModel {
@@ -82,5 +96,61 @@ class RangeDecoder {
   std::uint32_t code_ = 0;
   bool bad_start_ = false;
 };
+
+// Hot paths, inline (docs/format/v4.md §4: the arithmetic is normative).
+inline void BitModel::update(unsigned bit) {
+  const std::int32_t target = bit ? 0 : static_cast<std::int32_t>(kProbOne);
+  const std::int32_t p = p0;
+  // Arithmetic shift of a negative product rounds toward minus infinity; the
+  // result is the same on every two's-complement platform (C++20).
+  std::int32_t next =
+      p + static_cast<std::int32_t>((static_cast<std::int64_t>(target - p) * detail::kRecip[count]) >> 16);
+  if (next < kProbMin) next = kProbMin;
+  if (next > kProbMax) next = kProbMax;
+  p0 = static_cast<std::uint16_t>(next);
+  if (count < kMaxCount) ++count;
+}
+
+inline void RangeEncoder::normalize() {
+  while (range_ < kTop) {
+    range_ <<= 8;
+    shift_low();
+  }
+}
+
+inline void RangeEncoder::encode(BitModel& m, unsigned bit) {
+  const std::uint32_t bound = (range_ >> kProbBits) * m.p0;
+  if (bit == 0) {
+    range_ = bound;
+  } else {
+    low_ += bound;
+    range_ -= bound;
+  }
+  m.update(bit);
+  normalize();
+}
+
+inline void RangeDecoder::normalize() {
+  while (range_ < kTop) {
+    range_ <<= 8;
+    code_ = (code_ << 8) | next_byte();
+  }
+}
+
+inline unsigned RangeDecoder::decode(BitModel& m) {
+  const std::uint32_t bound = (range_ >> kProbBits) * m.p0;
+  unsigned bit;
+  if (code_ < bound) {
+    range_ = bound;
+    bit = 0;
+  } else {
+    code_ -= bound;
+    range_ -= bound;
+    bit = 1;
+  }
+  m.update(bit);
+  normalize();
+  return bit;
+}
 
 }  // namespace signts::codec::v4

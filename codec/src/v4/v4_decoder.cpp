@@ -43,7 +43,12 @@ class V4Decoder final : public Decoder {
     return {header_.positions[b].x, header_.positions[b].y, header_.positions[b].z};
   }
   Model model_;
-  std::array<bool, kBoneCount> moved_{};  // bone_moves of this unit (contexts of the children)
+  std::array<bool, kBoneCount> moved_{};
+  std::array<int, kBoneCount> parent_ = [] {
+    std::array<int, kBoneCount> p{};
+    for (std::size_t b = 0; b < kBoneCount; ++b) p[b] = Skeleton::standard().bones[b].parent;
+    return p;
+  }();  // bone_moves of this unit (contexts of the children)
   Frame last_, work_;
   bool have_last_ = false;
   bool synced_ = false;
@@ -136,7 +141,7 @@ core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_
   std::int32_t pcode[3] = {0, 0, 0}, rcode[3] = {0, 0, 0};
   bool moves = false;
   if (group_moves) {
-    const int parent = Skeleton::standard().bones[b].parent;
+    const int parent = parent_[b];
     const unsigned pm = parent < 0 ? 1u : (moved_[static_cast<std::size_t>(parent)] ? 1u : 0u);
     moves = rc.decode(c.bone_moves[key ? 1 : 0][key ? bone_class(b) : inter_index(b)][t.prev_moves][pm]) != 0;
     t.prev_moves = moves ? 1 : 0;

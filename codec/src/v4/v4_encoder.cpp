@@ -179,15 +179,8 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
   V3 local = to_v3(header_.positions[b]);
   if (is_face(b)) local = code_position(key, b, rgp, rpp);
   const V3 joint = rpp + rotate(rgp, local);
-  // Face points have no children and their position is coded on its own:
-  // aiming them would only make their rotation chase the position's rounding.
-  const Q target = normalize_pos(mul(conj(rgp), is_face(b) ? og_[b] : aim(b, joint)));
   const Q pred = model_.predict_rotation(b, key);
-  const Q r = normalize_pos(mul(conj(pred), target));
   const auto& step = model_.steps().rotation(b, key);
-  const float mrp = 4.0f / (1.0f + r.w);  // modified Rodrigues parameters, in code units below
-  std::int32_t code[3] = {round_code(mrp * r.x / step[0]), round_code(mrp * r.y / step[1]),
-                          round_code(mrp * r.z / step[2])};
   Q q;
   auto score = [&](const std::int32_t* k) {
     Q c;
@@ -196,30 +189,40 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
   };
   const BoneControl& ctl = control_[b];
   for (std::size_t i = 0; i < ctl.n; ++i) want_[i] = op_[b] + rotate(og_[b], ctl.pts[i].v);
-  const std::int32_t zero[3] = {0, 0, 0};
+  std::int32_t code[3] = {0, 0, 0};
   float best = 0;
-  if ((code[0] | code[1] | code[2]) != 0 && score(zero) <= 1.0f) {  // the prediction is within budget
-    code[0] = code[1] = code[2] = 0;
-  } else if ((best = score(code)) <= 1.0f) {
-    for (int k = 0; k < 3; ++k) {  // one step toward the prediction, while within budget
-      if (code[k] == 0) continue;
-      const std::int32_t keep = code[k];
-      code[k] -= keep > 0 ? 1 : -1;
-      if (score(code) > 1.0f) code[k] = keep;
-    }
-  } else {  // rounding is not within budget (inherited error): try the neighbours
-    std::int32_t best_code[3] = {code[0], code[1], code[2]};
-    for (int k = 0; k < 3; ++k)
-      for (int s = -1; s <= 1; s += 2) {
-        std::int32_t c[3] = {code[0], code[1], code[2]};
-        c[k] += s;
-        const float e = score(c);
-        if (e < best) {
-          best = e;
-          best_code[0] = c[0], best_code[1] = c[1], best_code[2] = c[2];
-        }
+  if (score(code) <= 1.0f) {
+    // The prediction is within budget: nothing to aim or round.
+  } else {
+    // Face points have no children and their position is coded on its own:
+    // aiming them would only make their rotation chase the position's rounding.
+    const Q target = normalize_pos(mul(conj(rgp), is_face(b) ? og_[b] : aim(b, joint)));
+    const Q r = normalize_pos(mul(conj(pred), target));
+    const float mrp = 4.0f / (1.0f + r.w);  // modified Rodrigues parameters, in code units below
+    code[0] = round_code(mrp * r.x / step[0]);
+    code[1] = round_code(mrp * r.y / step[1]);
+    code[2] = round_code(mrp * r.z / step[2]);
+    if ((best = score(code)) <= 1.0f) {
+      for (int k = 0; k < 3; ++k) {  // one step toward the prediction, while within budget
+        if (code[k] == 0) continue;
+        const std::int32_t keep = code[k];
+        code[k] -= keep > 0 ? 1 : -1;
+        if (score(code) > 1.0f) code[k] = keep;
       }
-    code[0] = best_code[0], code[1] = best_code[1], code[2] = best_code[2];
+    } else {  // rounding is not within budget (inherited error): try the neighbours
+      std::int32_t best_code[3] = {code[0], code[1], code[2]};
+      for (int k = 0; k < 3; ++k)
+        for (int s = -1; s <= 1; s += 2) {
+          std::int32_t c[3] = {code[0], code[1], code[2]};
+          c[k] += s;
+          const float e = score(c);
+          if (e < best) {
+            best = e;
+            best_code[0] = c[0], best_code[1] = c[1], best_code[2] = c[2];
+          }
+        }
+      code[0] = best_code[0], code[1] = best_code[1], code[2] = best_code[2];
+    }
   }
   const bool ok = model_.reconstruct_rotation(b, key, pred, code, q);
   SIGNTS_ASSERT(ok, "v4 encoder chose an invalid rotation code");

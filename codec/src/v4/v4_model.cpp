@@ -12,12 +12,35 @@ namespace signts::codec::v4 {
 
 bool is_face(std::size_t bone) { return bone >= kBodyBones && bone < kBodyBones + kFaceBones; }
 
-std::size_t bone_class(std::size_t bone) {
+namespace {
+std::size_t bone_class_of(std::size_t bone) {
   if (bone < kBodyBones) return 0;
   if (is_face(bone)) return 1;
   const std::size_t i = (bone - kBodyBones - kFaceBones) % kHandBones;
   return i == 0 ? 2 : 3 + (i - 1) % 4;
 }
+// docs/format/v4.md §4.3: inter-frame contexts are shared by the mirrored
+// body bones, by all face points and by the same segment of every finger.
+std::size_t inter_index_of(std::size_t bone) {
+  if (bone >= kBodyBones) return kBodyBones + bone_class_of(bone);
+  if (bone >= 9 && bone <= 11) return bone - 3;  // right clavicle, upper arm, forearm: as the left
+  if (bone >= 14) return bone - 2;               // right thigh, shin: as the left
+  return bone;
+}
+struct IndexTables {
+  std::array<std::uint8_t, kBoneCount> cls{}, inter{};
+  IndexTables() {
+    for (std::size_t b = 0; b < kBoneCount; ++b) {
+      cls[b] = static_cast<std::uint8_t>(bone_class_of(b));
+      inter[b] = static_cast<std::uint8_t>(inter_index_of(b));
+    }
+  }
+};
+const IndexTables kIndex;
+}  // namespace
+
+std::size_t bone_class(std::size_t bone) { return kIndex.cls[bone]; }
+std::size_t inter_index(std::size_t bone) { return kIndex.inter[bone]; }
 
 int intra_neighbour(std::size_t bone) {
   if (bone < kBodyBones + kFaceBones) return -1;
@@ -99,15 +122,6 @@ void Contexts::reset() {
     for (auto& comp : set) std::fill(std::begin(comp), std::end(comp), BitModel{});
 }
 
-// docs/format/v4.md §4.3: inter-frame contexts are shared by the mirrored
-// body bones, by all face points and by the same segment of every finger.
-std::size_t inter_index(std::size_t bone) {
-  if (bone >= kBodyBones) return kBodyBones + bone_class(bone);
-  if (bone >= 9 && bone <= 11) return bone - 3;  // right clavicle, upper arm, forearm: as the left
-  if (bone >= 14) return bone - 2;               // right thigh, shin: as the left
-  return bone;
-}
-
 Model::Model(const StreamHeader& h, const V4Parameters& p) : steps_(Steps::derive(h, p)) {
   ctx_init_.reset();
   const Skeleton& skel = Skeleton::standard();
@@ -178,6 +192,10 @@ V3 Model::predict_position(std::size_t b, bool key) {
 }
 
 bool Model::reconstruct_rotation(std::size_t b, bool key, Q pred, const std::int32_t code[3], Q& out) const {
+  if ((code[0] | code[1] | code[2]) == 0) {  // §5.2: a zero residual is the prediction itself
+    out = pred;
+    return true;
+  }
   const auto& step = steps_.rotation(b, key);
   // Modified Rodrigues parameters s = axis * tan(angle / 4), one code = step / 4:
   // q = ((1 - |s|^2), 2 s) / (1 + |s|^2), well conditioned up to a half turn.
@@ -221,7 +239,10 @@ void Model::commit(std::size_t b, Q q, V3 p) {
   t.p2 = t.p1;
   t.p1 = p;
   if (t.depth < 2) ++t.depth;
-  if (t.depth == 2) t.lin = normalize_pos(mul(t.q1, mul(conj(t.q2), t.q1)));
+  if (t.depth == 2) {  // §6.2: a bone that did not turn extrapolates to where it is
+    const bool still = t.q1.w == t.q2.w && t.q1.x == t.q2.x && t.q1.y == t.q2.y && t.q1.z == t.q2.z;
+    t.lin = still ? t.q1 : normalize_pos(mul(t.q1, mul(conj(t.q2), t.q1)));
+  }
 }
 
 namespace {
