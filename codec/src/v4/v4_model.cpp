@@ -33,6 +33,7 @@ struct IndexTables {
     for (std::size_t b = 0; b < kBoneCount; ++b) {
       cls[b] = static_cast<std::uint8_t>(bone_class_of(b));
       inter[b] = static_cast<std::uint8_t>(inter_index_of(b));
+      SIGNTS_ASSERT(cls[b] < kCtxIndices && inter[b] < kCtxIndices, "v4 context index out of range");
     }
   }
 };

@@ -21,6 +21,8 @@ inline constexpr unsigned kMaxExponent = 24;  // |code| < 2^24
 inline constexpr unsigned kSeqBits = 6;
 inline constexpr std::size_t kBoneExpBins = 4;  // exponent bins with per-bone contexts
 inline constexpr float kShellMm = 30.0f;        // the shell distance of docs/format/v4.md §5
+/// Context indices (docs/format/v4.md §4.3): class(b) < 7, inter(b) < 16 + 7.
+inline constexpr std::size_t kCtxIndices = 23;
 
 bool is_face(std::size_t bone);
 /// Key-frame context class of a bone (docs/format/v4.md §4.3): 0 body, 1 face,
@@ -49,16 +51,16 @@ struct Steps {
 
 struct Contexts {
   std::array<std::array<BitModel, 2>, kGroupCount> valid;
-  BitModel group_moves[2][kGroupCount][2];   // [set][group][previous flag]
-  BitModel bone_moves[2][kBoneCount][2][2];  // [set][bone or class][previous flag][parent moves]
+  BitModel group_moves[2][kGroupCount][2];    // [set][group][previous flag]
+  BitModel bone_moves[2][kCtxIndices][2][2];  // [set][bone or class][previous flag][parent moves]
   // [set][bone or class][component][state]; set 0 = inter, 1 = key frame.
   // [set][bone or class][component][...]; set 0 = inter, 1 = key frame. The
   // component's last code: state 0 zero, 1/2 +/-1, 3/4 larger (+/-).
   // zero: [..][zero, |1|, larger][a component of this bone coded before is non-zero]
-  BitModel zero[2][kBoneCount][kComps][3][2];
-  BitModel sign[2][kBoneCount][kComps][3];                    // [..][last sign: none, +, -]
-  BitModel exp_bone[2][kBoneCount][kComps][2][kBoneExpBins];  // [..][last |code| > 1][bin]
-  BitModel mant[2][kComps][kMaxExponent];                     // most significant mantissa bit
+  BitModel zero[2][kCtxIndices][kComps][3][2];
+  BitModel sign[2][kCtxIndices][kComps][3];                    // [..][last sign: none, +, -]
+  BitModel exp_bone[2][kCtxIndices][kComps][2][kBoneExpBins];  // [..][last |code| > 1][bin]
+  BitModel mant[2][kComps][kMaxExponent];                      // most significant mantissa bit
   BitModel exp_comp[2][kComps][kMaxExponent];
   void reset();
 };
