@@ -105,11 +105,8 @@ void Contexts::reset() {
       for (auto& pm : b) std::fill(std::begin(pm), std::end(pm), BitModel{});
   for (auto& set : zero)
     for (auto& bone : set)
-      for (auto& comp : bone) {
-        for (auto& m : comp[0])
-          m = BitModel{static_cast<std::uint16_t>(kProbOne * 3 / 4), 1};  // after a zero
-        for (std::size_t k = 1; k < 3; ++k) comp[k][0] = comp[k][1] = BitModel{};
-      }
+      for (auto& comp : bone)
+        for (auto& z : comp) std::fill(std::begin(z), std::end(z), BitModel{});
   for (auto& set : sign)
     for (auto& bone : set)
       for (auto& comp : bone) std::fill(std::begin(comp), std::end(comp), BitModel{});
