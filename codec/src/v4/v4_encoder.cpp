@@ -19,7 +19,7 @@ namespace signts::codec::v4 {
 namespace {
 
 // Error budgets as fractions of the tolerance T (encoder choices, not syntax).
-inline constexpr float kJointBudget = 0.55f;  // end points and children's joints
+inline constexpr float kJointBudget = 0.6f;  // end points and children's joints
 inline constexpr float kShellBudget = 0.9f;   // shell vertices (joint error included)
 inline constexpr float kFaceBudget = 0.6f;    // face points
 inline constexpr float kShellWeight = 0.3f;   // weight of shell vertices when aiming
