@@ -10,6 +10,7 @@ signts_add_test_binary(signts_ts_tests
   mux_test.cpp
   mux_real_test.cpp
   mux_fallback_test.cpp
+  mux_live_test.cpp
   bitrate_plot_test.cpp
   robustness_test.cpp
   cli_ts_test.cpp

@@ -165,7 +165,7 @@ class FileSink final : public ts::PacketSink {
     buf_.insert(buf_.end(), record.begin(), record.end());
     return buf_.size() >= kBlock ? flush() : core::Result<void>{};
   }
-  core::Result<void> flush() {
+  core::Result<void> flush() override {
     auto r = f_.write(buf_.data(), buf_.size());
     buf_.clear();
     return r;

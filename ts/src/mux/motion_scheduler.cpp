@@ -33,7 +33,7 @@ Result<std::optional<MotionUnit>> MotionScheduler::pull() {
   if (exhausted_) return std::optional<MotionUnit>();
   std::optional<MotionUnit> u = source_();
   if (!u) {
-    exhausted_ = true;
+    exhausted_ = !cfg_.live || live_ended_;
     return u;
   }
   const std::uint64_t n = pulled_++;
@@ -237,7 +237,7 @@ Result<void> MotionScheduler::check_deadline(std::int64_t t, std::uint64_t index
 Result<void> MotionScheduler::finish(std::int64_t t_end, bool truncate) {
   SIGNTS_ASSIGN_OR_RETURN(const bool left, load());
   if (!left) {
-    if (stats_.pes_count == 0 && stats_.units_skipped > 0)
+    if (!cfg_.live && stats_.pes_count == 0 && stats_.units_skipped > 0)
       return Error(ErrorCode::Timing, "no motion unit can be delivered in time: the input ends (at " +
                                           std::to_string(seconds(t_end)).substr(0, 6) +
                                           " s) before the first PMT that could announce the stream");

@@ -47,6 +47,8 @@ struct SchedulerConfig {
   std::int64_t lead = 0;         ///< a group's packets are due by PTS - lead
   bool skip_late_start = true;   ///< skip leading groups that can no longer be delivered in time
   double cap_bps = 0;            ///< the announced maximum bitrate (0: none), kept over every 1 s
+  /// Live source: an empty pull means "nothing yet", not the end (see source_ended()).
+  bool live = false;
 };
 
 class MotionScheduler {
@@ -65,6 +67,8 @@ class MotionScheduler {
   /// The input ends at `t` (known about 1 s ahead): packets may go ahead of their pacing.
   void set_end(std::int64_t t) { end_ = t; }
   bool done();
+  /// Live: the source will give no more units (an empty pull is now the end).
+  void source_ended() { live_ended_ = true; }
   MuxStats& stats() { return stats_; }
 
  private:
@@ -108,6 +112,7 @@ class MotionScheduler {
   std::deque<std::int64_t> sent_;           // times of the motion packets of the last 1.1 s
   std::vector<Packet> finished_;            // packets of the unit just completed
   bool exhausted_ = false;
+  bool live_ended_ = false;
   std::int64_t last_offset_90k_ = INT64_MIN;
   std::uint64_t unit_index_ = 0;  // index of the current unit
   std::uint64_t pulled_ = 0;

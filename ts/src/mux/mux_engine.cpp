@@ -93,6 +93,16 @@ class MuxEngine {
  public:
   MuxEngine(PacketReader& in, UnitSource units, PacketSink& out, const MuxConfig& cfg)
       : in_(in), out_(out), cfg_(cfg), units_(std::move(units)) {}
+  MuxEngine(PacketReader& in, LiveUnitSource& live, PacketSink& out, const MuxConfig& cfg,
+            const LiveConfig& live_cfg)
+      : in_(in), out_(out), cfg_(cfg), live_(&live), live_cfg_(live_cfg) {
+    units_ = [this]() -> std::optional<MotionUnit> {
+      if (live_q_.empty()) return std::nullopt;
+      MotionUnit u = std::move(live_q_.front());
+      live_q_.pop_front();
+      return u;
+    };
+  }
   Result<MuxStats> run();
 
  private:
@@ -114,6 +124,11 @@ class MuxEngine {
   Result<void> emit_front(SlotTime t);
   Result<void> write(const Slot& s, const Packet* replacement);
   Result<void> on_pmt_change();
+  void poll_live(std::int64_t now);
+  void queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access);
+  bool stop_requested() const {
+    return live_cfg_.stop != nullptr && live_cfg_.stop->load(std::memory_order_relaxed);
+  }
   std::int64_t cfg_lead() const { return static_cast<std::int64_t>(cfg_.target_lead_s * kPcrHz); }
 
   PacketReader& in_;
@@ -148,7 +163,58 @@ class MuxEngine {
   PmtTable last_input_pmt_;
   MuxStats stats_;
   std::int64_t last_time_ = 0;
+  // Live mode (mux_live): the polled source, the units stamped but not yet
+  // pulled by the scheduler, the latest stream header and when one was last queued.
+  LiveUnitSource* live_ = nullptr;
+  LiveConfig live_cfg_;
+  std::deque<MotionUnit> live_q_;
+  std::optional<std::vector<std::uint8_t>> live_header_;
+  std::optional<std::int64_t> last_header_at_;
+  std::int64_t last_poll_ = INT64_MIN;
+  std::int64_t start_ticks_ = 0;
 };
+
+constexpr std::int64_t kLivePollTicks = kPcrHz / 1000;  // poll the live source at most every 1 ms
+
+void MuxEngine::queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access) {
+  live_q_.push_back(MotionUnit{std::move(payload), (pts - start_ticks_) / kPcrPerPts, random_access});
+}
+
+// Takes what arrived from the live source and stamps it with `now` (the
+// programme time of the packet going out) + the delay; repeats the header.
+void MuxEngine::poll_live(std::int64_t now) {
+  if (now - last_poll_ < kLivePollTicks && last_poll_ != INT64_MIN) return;
+  last_poll_ = now;
+  const bool ready = pmt_->first_out();
+  const std::int64_t pts = now + static_cast<std::int64_t>(live_cfg_.delay_s * kPcrHz);
+  const auto repeat = static_cast<std::int64_t>(live_cfg_.header_repeat_s * kPcrHz);
+  auto header_due = [&] { return live_header_ && (!last_header_at_ || pts - *last_header_at_ >= repeat); };
+  while (auto u = live_->poll()) {
+    ++stats_.live_units;
+    if (u->is_header) live_header_ = u->payload;
+    if (!ready || u->payload.size() > kMaxPesPayloadWithPts) {
+      ++stats_.units_dropped;
+      continue;
+    }
+    if (u->is_header) {
+      last_header_at_ = pts;
+    } else if (header_due()) {  // the first unit after the PMT, or a header is late
+      queue_live(*live_header_, pts, true);
+      last_header_at_ = pts;
+      ++stats_.header_repeats;
+    }
+    queue_live(std::move(u->payload), pts, u->random_access || u->is_header);
+  }
+  if (live_->ended()) {
+    sched_->source_ended();
+    return;
+  }
+  if (ready && header_due()) {  // quiet source: keep the header going
+    queue_live(*live_header_, pts, true);
+    last_header_at_ = pts;
+    ++stats_.header_repeats;
+  }
+}
 
 Result<bool> MuxEngine::read_one() {
   SIGNTS_ASSIGN_OR_RETURN(const RawPacket* p, in_.next());
@@ -309,8 +375,9 @@ Result<bool> MuxEngine::try_probe(bool forced) {
                                        ": no PID carries a PCR and no PES of the programme has a "
                                        "readable PTS or DTS: no clock to time the motion");
   }
-  std::optional<std::int64_t> start =
-      cfg_.start ? std::optional<std::int64_t>(cfg_.start->wire_value()) : first_pts_of(pmt, forced);
+  std::optional<std::int64_t> start = live_ != nullptr ? std::optional<std::int64_t>(0)
+                                      : cfg_.start     ? std::optional<std::int64_t>(cfg_.start->wire_value())
+                                                       : first_pts_of(pmt, forced);
   if (!start && !forced) return false;
   // Scanning the window is costly: check the clock again only when it has more stamps.
   const std::size_t stamps = clock->from_pts ? pts_log_[clock->pid].size() : pcrs_seen_[clock->pid];
@@ -324,7 +391,8 @@ Result<bool> MuxEngine::try_probe(bool forced) {
   clock_src_ = *clock;
   program_ = pmt.program_number;
   start_from_pcr_ = !start.has_value();
-  if (start && !cfg_.start && !forced) {  // wait until a frame the motion can reach is in view
+  if (start && !cfg_.start && !forced &&
+      live_ == nullptr) {  // wait until a frame the motion can reach is in view
     std::size_t logged = 0;
     for (const auto& [pid, log] : pts_log_) logged += log.size();
     if (logged == pts_checked_) return false;
@@ -441,7 +509,11 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
     return Error(ErrorCode::NoPcr, "no clock for the first packet",
                  core::Location::at_packet(window_.front().index, window_.front().byte_offset));
   std::int64_t start = 0;
-  if (cfg_.start) {
+  if (live_ != nullptr) {  // offset 0 at the first packet; units are stamped as they arrive
+    start = t0->ticks;
+    start_wire = wrap_mod(start - t0->offset, kPcrWrap) / kPcrPerPts;
+    stats_.start_from = "live";
+  } else if (cfg_.start) {
     start = clock_.continuous_pts(*start_wire, t0->ticks, t0->offset);
   } else if (start_from_pcr_) {
     const std::int64_t ready = ready_time(clock_).value_or(t0->ticks) + cfg_lead() + kReachExtra;
@@ -463,7 +535,9 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   sched_ = std::make_unique<MotionScheduler>(
       std::move(units_), detail::SchedulerConfig{pid_, start, static_cast<std::int64_t>(early * kPcrHz),
                                                  static_cast<std::int64_t>(late * kPcrHz), insert, cfg_lead(),
-                                                 cfg_.skip_late_start, cfg_.max_bitrate_bps});
+                                                 live_ != nullptr || cfg_.skip_late_start,
+                                                 cfg_.max_bitrate_bps, live_ != nullptr});
+  start_ticks_ = start;
   stats_.program = program_;
   stats_.pid = pid_;
   stats_.pmt_pid = pmt_pid_;
@@ -524,6 +598,7 @@ Result<void> MuxEngine::emit_front(SlotTime t) {
   const Slot& s = window_.front();
   nulls_ahead_ -= s.pid() == kNullPid;
   last_time_ = t.ticks;
+  if (live_ != nullptr) poll_live(t.ticks);
   SIGNTS_RETURN_IF_ERROR(sched_->check_deadline(t.ticks, s.index, pmt_->first_out()));
   const std::uint16_t pid = s.pid();
   const bool insert = cfg_.mode == MuxMode::Insert;
@@ -567,18 +642,33 @@ Result<MuxStats> MuxEngine::run() {
   SIGNTS_RETURN_IF_ERROR(cfg_.validate());
   stats_.format = in_.format();
   for (;;) {
+    if (live_ != nullptr && !eof_ && stop_requested()) {
+      eof_ = true;
+      stats_.ended_by = "stop";
+    }
     if (!eof_ && (window_.size() < kMaxLookahead)) {
       SIGNTS_ASSIGN_OR_RETURN(const bool got, read_one());
       if (got && !probed_) SIGNTS_RETURN_IF_ERROR(try_probe(false));
       if (got && probed_) {
         // Emit whatever has a known time, holding back the last second so
         // that the end of the input is known a second before it is written.
+        // Live: no hold-back (the end is not known ahead); packets go out
+        // as soon as the next PCR gives them a time.
         while (!window_.empty()) {
           const auto t = clock_.time_of(window_.front().index, false);
-          if (!t || (clock_.last_ticks() - t->ticks < kEndLookahead && window_.size() < kMaxLookahead / 2))
+          if (!t || (live_ == nullptr && clock_.last_ticks() - t->ticks < kEndLookahead &&
+                     window_.size() < kMaxLookahead / 2))
             break;
+          if (live_ != nullptr && live_cfg_.duration_s &&
+              t->ticks - start_ticks_ >= static_cast<std::int64_t>(*live_cfg_.duration_s * kPcrHz)) {
+            eof_ = true;
+            stats_.ended_by = "duration";
+            window_.clear();
+            break;
+          }
           SIGNTS_RETURN_IF_ERROR(emit_front(*t));
         }
+        if (live_ != nullptr && window_.empty()) SIGNTS_RETURN_IF_ERROR(out_.flush());
         clock_.forget_before(window_.empty() ? 0 : window_.front().index);
       }
       if (got) continue;
@@ -589,7 +679,7 @@ Result<MuxStats> MuxEngine::run() {
       (void)ok;
     }
     if (window_.empty()) break;
-    if (!end_known_) {  // the input ends: units due after its end may go early
+    if (!end_known_ && live_ == nullptr) {  // the input ends: units due after its end may go early
       end_known_ = true;
       if (const auto end = clock_.time_of(window_.back().index, true)) sched_->set_end(end->ticks);
     }
@@ -600,7 +690,9 @@ Result<MuxStats> MuxEngine::run() {
     SIGNTS_RETURN_IF_ERROR(emit_front(*t));
     clock_.forget_before(window_.empty() ? 0 : window_.front().index);
   }
-  SIGNTS_RETURN_IF_ERROR(sched_->finish(last_time_, cfg_.truncate_at_end));
+  if (live_ != nullptr) sched_->source_ended();
+  SIGNTS_RETURN_IF_ERROR(sched_->finish(last_time_, cfg_.truncate_at_end || live_ != nullptr));
+  SIGNTS_RETURN_IF_ERROR(out_.flush());
   const MuxStats& s = sched_->stats();
   stats_.motion_packets = s.motion_packets;
   stats_.pes_count = s.pes_count;
@@ -633,6 +725,23 @@ Result<void> MuxConfig::validate() const {
 Result<MuxStats> mux_motion(PacketReader& input, UnitSource units, PacketSink& output,
                             const MuxConfig& config) {
   MuxEngine engine(input, std::move(units), output, config);
+  return engine.run();
+}
+
+Result<void> LiveConfig::validate() const {
+  if (!(delay_s >= 0.35 && delay_s <= 0.99))
+    return Error(ErrorCode::InvalidConfig, "the live delay must be between 0.35 and 0.99 s");
+  if (!(header_repeat_s > 0 && header_repeat_s <= 1.0))
+    return Error(ErrorCode::InvalidConfig, "the header repetition must be above 0 and at most 1 s");
+  if (duration_s && !(*duration_s > 0))
+    return Error(ErrorCode::InvalidConfig, "the duration must be above 0 s");
+  return {};
+}
+
+Result<MuxStats> mux_live(PacketReader& input, LiveUnitSource& units, PacketSink& output,
+                          const MuxConfig& config, const LiveConfig& live) {
+  SIGNTS_RETURN_IF_ERROR(live.validate());
+  MuxEngine engine(input, units, output, config, live);
   return engine.run();
 }
 

@@ -27,6 +27,7 @@
 //  - ReplaceNulls (default) swaps null packets 1:1: the TS rate and every PCR
 //    stay valid. Insert adds packets between input packets: the PCR-implied
 //    rate between two PCRs rises by the inserted share (see the docs).
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -34,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "signts/ts/live_units.hpp"
 #include "signts/ts/packet_reader.hpp"
 
 namespace signts::ts {
@@ -50,11 +52,17 @@ struct MotionUnit {
 /// Pulls the next unit (in non-decreasing PTS order), or nullopt at the end.
 using UnitSource = std::function<std::optional<MotionUnit>()>;
 
-/// Writes one output record (188/192/204 bytes, the input's format).
+/// Receives the output: each write() carries one or more whole records
+/// (188/192/204 bytes each, the input's format), in order. The engine may
+/// hand over large blocks (hundreds of KB) or single records.
 class PacketSink {
  public:
   virtual ~PacketSink() = default;
-  virtual core::Result<void> write(std::span<const std::uint8_t> record) = 0;
+  virtual core::Result<void> write(std::span<const std::uint8_t> records) = 0;
+  /// Called when the engine has nothing more to write for a while (after
+  /// the last block of a run, and in live mode whenever the input paused):
+  /// a buffering sink writes what it holds. Default: nothing to do.
+  virtual core::Result<void> flush() { return {}; }
 };
 
 enum class MuxMode : std::uint8_t { ReplaceNulls, Insert };
@@ -111,6 +119,12 @@ struct MuxStats {
   double min_margin_s = 0;                    ///< smallest PTS - arrival of a PES's last packet
   double max_lead_s = 0;                      ///< largest PTS - arrival of a PES's first packet
   std::uint64_t pcr_discontinuities = 0;
+  /// Why the run ended: "input_end" (the TS input ended), "stop" (the stop
+  /// flag of LiveConfig was raised) or "duration" (LiveConfig::duration_s reached).
+  std::string ended_by = "input_end";
+  std::uint64_t live_units = 0;      ///< live mode: units received from the LiveUnitSource
+  std::uint64_t header_repeats = 0;  ///< live mode: stream headers repeated by the engine
+  std::uint64_t units_dropped = 0;   ///< live mode: units received but not carried (see mux_live)
   ReaderStats reader;
 };
 
@@ -123,6 +137,41 @@ struct MuxStats {
 /// stream: write through core::AtomicFile and do not commit.
 core::Result<MuxStats> mux_motion(PacketReader& input, UnitSource units, PacketSink& output,
                                   const MuxConfig& config);
+
+/// Live mode (issue 13 item 6): the motion arrives while the TS streams through.
+struct LiveConfig {
+  /// PTS of a unit = programme clock of the packet going out when it was
+  /// polled + delay_s. 0.8 s: a typical broadcast video delay (the PTS - PCR
+  /// distance of an MPEG-2/H.264 video PES in a CBR multiplex is 0.4-1 s), so
+  /// the signer shows about as late as the picture being played out. Must
+  /// leave room for the pacing: 0.35 s <= delay_s <= 0.99 s.
+  double delay_s = 0.8;
+  /// The latest stream header is carried again when none went out for this
+  /// long (programme clock), whether or not units arrive. At most 1 s.
+  double header_repeat_s = 1.0;
+  /// Raised by another thread (a signal handler's flag): the run ends at the
+  /// next packet, with what is in flight written (ended_by "stop").
+  const std::atomic<bool>* stop = nullptr;
+  /// End after this much programme time of output (ended_by "duration").
+  std::optional<double> duration_s;
+  /// Errors: InvalidConfig.
+  core::Result<void> validate() const;
+};
+
+/// Runs the mux with live motion. The TS passes through as in mux_motion()
+/// (same probe, PMT rewrite, null replacement or insertion, pacing, cap of
+/// config.max_bitrate_bps, which should be given: there is no clip to
+/// measure). `units` is polled (never blocking) as packets go out; each unit
+/// is stamped on the programme clock (LiveConfig::delay_s). Units that arrive
+/// before the new PMT is out are not carried (counted in units_dropped; the
+/// latest header among them is kept and sent first), nor units over one PES.
+/// The latest header repeats every LiveConfig::header_repeat_s. The motion
+/// PID and its PMT entry stay while the source is quiet or after it ended.
+/// Units still in flight at the end are counted in units_left (no error).
+/// config.start, truncate_at_end and skip_late_start are not used.
+/// Errors: as mux_motion() (NoRoom when the nulls cannot carry a unit in time).
+core::Result<MuxStats> mux_live(PacketReader& input, LiveUnitSource& units, PacketSink& output,
+                                const MuxConfig& config, const LiveConfig& live);
 
 /// UnitSource over a vector (the vector must outlive the source).
 UnitSource units_from(const std::vector<MotionUnit>& units);

@@ -1,0 +1,254 @@
+// SPDX-License-Identifier: MIT
+// Live mode of the mux (mux_live): a real TS (samples/broadcast_cbr.ts) read
+// at twice real time through a MemorySource, motion units pushed by a feeder
+// thread into a queue, the output demuxed and checked: units in order, PTS
+// stamped on arrival plus the delay, header repeated during a quiet spell,
+// every PES in its 1 s window, untouched packets identical. Every loop is
+// bounded in count and the feeder in time.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include "mux_check.hpp"
+#include "signts/core/file.hpp"
+#include "test_data.hpp"
+
+using namespace signts::ts;
+using namespace signts::ts::test;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// A queue fed by the test's thread; poll() never blocks.
+class QueueSource final : public LiveUnitSource {
+ public:
+  void push(LiveUnit u) {
+    std::lock_guard<std::mutex> lock(m_);
+    q_.push_back(std::move(u));
+  }
+  void close() { ended_ = true; }
+  std::optional<LiveUnit> poll() override {
+    std::lock_guard<std::mutex> lock(m_);
+    if (q_.empty()) return std::nullopt;
+    LiveUnit u = std::move(q_.front());
+    q_.pop_front();
+    return u;
+  }
+  bool ended() const override {
+    std::lock_guard<std::mutex> lock(m_);
+    return ended_ && q_.empty();
+  }
+
+ private:
+  mutable std::mutex m_;
+  std::deque<LiveUnit> q_;
+  std::atomic<bool> ended_{false};
+};
+
+// Hands out the bytes of a MemorySource no faster than `speed` x the TS rate
+// (1316 bytes per read), so that the engine sees the input arrive over time.
+class PacedSource final : public ByteSource {
+ public:
+  PacedSource(std::span<const std::uint8_t> data, double bytes_per_s)
+      : inner_(data), bytes_per_s_(bytes_per_s), start_(Clock::now()) {}
+  signts::core::Result<std::size_t> read(std::span<std::uint8_t> out) override {
+    const auto due = start_ + std::chrono::duration_cast<Clock::duration>(
+                                  std::chrono::duration<double>(static_cast<double>(done_) / bytes_per_s_));
+    std::this_thread::sleep_until(due);
+    auto n = inner_.read(out.first(std::min<std::size_t>(out.size(), 1316)));
+    if (n) done_ += *n;
+    return n;
+  }
+
+ private:
+  MemorySource inner_;
+  double bytes_per_s_;
+  Clock::time_point start_;
+  std::uint64_t done_ = 0;
+};
+
+const std::vector<std::uint8_t>& sample() {
+  static const auto b = signts::core::read_file(signts::test::sample_path("broadcast_cbr.ts")).value();
+  return b;
+}
+
+constexpr double kSpeed = 2.0;           // the TS goes at twice real time
+constexpr double kTsBps = 1.2e6;         // broadcast_cbr.ts
+constexpr double kUnitProgS = 0.04;      // one unit per 40 ms of programme time
+constexpr std::size_t kUnitBytes = 150;  // one TS packet per unit
+
+std::vector<std::uint8_t> header_payload() {
+  std::vector<std::uint8_t> h = {0x01, 0x00, 0x08, 'S', 'G', 'N', 'T', 0x04, 0x00, 0x19, 0x00};
+  return h;
+}
+std::vector<std::uint8_t> unit_payload(std::uint32_t n) {
+  std::vector<std::uint8_t> p(kUnitBytes);
+  for (std::size_t k = 0; k < p.size(); ++k) p[k] = static_cast<std::uint8_t>(n * 7 + k);
+  p[0] = 0x02;
+  p[1] = static_cast<std::uint8_t>(n >> 8);
+  p[2] = static_cast<std::uint8_t>(n);
+  return p;
+}
+
+struct Fed {
+  std::vector<std::vector<std::uint8_t>> units;  // access units pushed, in order
+};
+
+// Pushes a header then units every kUnitProgS of programme time (wall time
+// divided by kSpeed); goes quiet for `quiet_prog_s` after `quiet_after`
+// units; stops after `count` units or `max_wall` and closes the source.
+void feed(QueueSource& q, Fed& fed, const std::atomic<bool>& mux_done, std::size_t count,
+          std::size_t quiet_after, double quiet_prog_s, std::atomic<bool>* stop_after = nullptr,
+          std::size_t stop_at = 0) {
+  const auto t0 = Clock::now();
+  const auto max_wall = std::chrono::seconds(20);
+  auto wall = [](double prog_s) {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(prog_s / kSpeed));
+  };
+  q.push(LiveUnit{header_payload(), true, true, Clock::now()});
+  double at = 0.3;  // the engine needs the PAT, PMT and two PCRs first
+  for (std::size_t i = 0; i < count && !mux_done && Clock::now() - t0 < max_wall; ++i) {
+    if (i == quiet_after) at += quiet_prog_s;
+    std::this_thread::sleep_until(t0 + wall(at));
+    fed.units.push_back(unit_payload(static_cast<std::uint32_t>(i)));
+    q.push(LiveUnit{fed.units.back(), false, false, Clock::now()});
+    if (stop_after != nullptr && i + 1 == stop_at) stop_after->store(true);
+    at += kUnitProgS;
+  }
+  q.close();
+}
+
+MuxConfig live_cfg() {
+  MuxConfig c;
+  c.max_bitrate_bps = 120'000;
+  return c;
+}
+
+struct LiveRun {
+  std::vector<std::uint8_t> out;
+  MuxStats stats;
+  Fed fed;
+  DemuxRun demux;
+};
+
+LiveRun run_live(std::size_t count, std::size_t quiet_after, double quiet_s, const LiveConfig& lc,
+                 std::atomic<bool>* stop = nullptr, std::size_t stop_at = 0) {
+  LiveRun r;
+  PacedSource src(sample(), kTsBps / 8 * kSpeed);
+  auto reader = PacketReader::open(src);
+  EXPECT_TRUE(reader);
+  QueueSource q;
+  std::atomic<bool> done{false};
+  std::thread feeder([&] { feed(q, r.fed, done, count, quiet_after, quiet_s, stop, stop_at); });
+  VectorSink sink;
+  auto st = mux_live(*reader, q, sink, live_cfg(), lc);
+  done = true;
+  feeder.join();
+  EXPECT_TRUE(st) << (st ? "" : st.error().message());
+  if (!st) return r;
+  r.stats = *st;
+  r.out = std::move(sink.bytes);
+  auto d = run_demux(r.out);
+  EXPECT_TRUE(d) << (d ? "" : d.error().message());
+  if (d) r.demux = std::move(*d);
+  return r;
+}
+
+bool is_header(const DemuxedUnit& u) { return u.payload == header_payload(); }
+
+}  // namespace
+
+TEST(MuxLive, StampsArrivingUnitsAndRepeatsTheHeaderWhileQuiet) {
+  LiveConfig lc;  // delay 0.8 s, header every 1 s
+  // 70 units at 40 ms = 2.8 s of programme, with a 1.6 s quiet spell after 30.
+  auto r = run_live(70, 30, 1.6, lc);
+  ASSERT_FALSE(r.out.empty());
+  EXPECT_EQ(r.stats.ended_by, "input_end");
+  EXPECT_EQ(r.stats.start_from, "live");
+  expect_untouched(sample(), r.out, r.stats, false, "live");
+  expect_new_pmt(r.out, r.stats, 0, "live");
+  expect_arrival_window(r.out, r.stats, 0, "live");
+  // Units come out in the order they were pushed, none invented; the ones
+  // before the new PMT are dropped, at most those at the very end are left.
+  std::vector<const DemuxedUnit*> aus, headers;
+  for (const DemuxedUnit& u : r.demux.units) (is_header(u) ? headers : aus).push_back(&u);
+  ASSERT_GE(aus.size(), 40u);
+  ASSERT_FALSE(headers.empty());
+  EXPECT_TRUE(is_header(r.demux.units.front())) << "the motion starts with a stream header";
+  const auto first = std::find(r.fed.units.begin(), r.fed.units.end(), aus.front()->payload);
+  ASSERT_NE(first, r.fed.units.end());
+  const auto k0 = static_cast<std::size_t>(first - r.fed.units.begin());
+  for (std::size_t i = 0; i < aus.size(); ++i) {
+    ASSERT_LT(k0 + i, r.fed.units.size());
+    EXPECT_EQ(aus[i]->payload, r.fed.units[k0 + i]) << "unit " << i;
+  }
+  EXPECT_LE(r.stats.live_units, r.fed.units.size() + 1);
+  // live_units = 1 header + the access units; units_dropped may hold that
+  // header, units_left repeated headers still queued at the end.
+  const std::uint64_t aus_in = r.stats.live_units - 1;
+  EXPECT_LE(aus.size(), aus_in);
+  EXPECT_GE(aus.size() + r.stats.units_dropped + r.stats.units_left, aus_in)
+      << "dropped " << r.stats.units_dropped << " left " << r.stats.units_left;
+  // PTS follow the arrivals: increasing, spaced about 40 ms (the thread's
+  // pace mapped onto the programme clock), with the quiet spell visible.
+  std::vector<double> gaps;
+  for (std::size_t i = 1; i < aus.size(); ++i)
+    gaps.push_back(static_cast<double>(aus[i]->pts.ticks - aus[i - 1]->pts.ticks) / kPtsHz);
+  EXPECT_GE(*std::min_element(gaps.begin(), gaps.end()), 0.0);
+  const double longest = *std::max_element(gaps.begin(), gaps.end());
+  EXPECT_GT(longest, 1.3);
+  EXPECT_LT(longest, 1.9);
+  std::vector<double> sorted = gaps;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_NEAR(sorted[sorted.size() / 2], kUnitProgS, 0.015) << "median PTS spacing";
+  // The header keeps coming at least once a second (PTS), quiet spell included.
+  for (std::size_t i = 1; i < headers.size(); ++i)
+    EXPECT_LE(headers[i]->pts.ticks - headers[i - 1]->pts.ticks, kPtsHz * 102 / 100) << "header " << i;
+  EXPECT_GE(headers.size(), 3u);
+  EXPECT_GE(r.stats.header_repeats, 2u);
+  // The delay: a unit's PTS is about 0.8 s after the programme time at which
+  // its packets could first go (the output's own PCRs say when that was).
+  EXPECT_LE(r.stats.max_lead_s, 0.81);
+  EXPECT_GE(r.stats.min_margin_s, 0.0);
+}
+
+TEST(MuxLive, StopFlagEndsTheRunWithWhatIsInFlightWritten) {
+  std::atomic<bool> stop{false};
+  LiveConfig lc;
+  lc.stop = &stop;
+  auto r = run_live(200, 1000, 0, lc, &stop, 40);
+  ASSERT_FALSE(r.out.empty());
+  EXPECT_EQ(r.stats.ended_by, "stop");
+  EXPECT_LT(r.out.size(), sample().size());
+  EXPECT_EQ(r.out.size() % 188, 0u);
+  EXPECT_GE(r.demux.units.size(), 10u);
+}
+
+TEST(MuxLive, DurationEndsTheRunOnTheProgrammeClock) {
+  LiveConfig lc;
+  lc.duration_s = 2.0;
+  auto r = run_live(200, 1000, 0, lc);
+  ASSERT_FALSE(r.out.empty());
+  EXPECT_EQ(r.stats.ended_by, "duration");
+  // 2 s of a 4.98 s file: between 35 % and 45 % of its packets.
+  EXPECT_GT(r.out.size(), sample().size() * 35 / 100);
+  EXPECT_LT(r.out.size(), sample().size() * 45 / 100);
+}
+
+TEST(MuxLive, RejectsADelayOutsideThePacingRoom) {
+  MemorySource src(sample());
+  auto reader = PacketReader::open(src);
+  ASSERT_TRUE(reader);
+  QueueSource q;
+  VectorSink sink;
+  LiveConfig lc;
+  lc.delay_s = 0.1;
+  auto st = mux_live(*reader, q, sink, live_cfg(), lc);
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().code, signts::core::ErrorCode::InvalidConfig);
+}
