@@ -161,11 +161,16 @@ namespace {
 class FileSink final : public ts::PacketSink {
  public:
   explicit FileSink(core::AtomicFile& f) : f_(f) { buf_.reserve(kBlock); }
-  core::Result<void> write(std::span<const std::uint8_t> record) override {
-    buf_.insert(buf_.end(), record.begin(), record.end());
+  core::Result<void> write(std::span<const std::uint8_t> records) override {
+    if (records.size() >= kBlock / 2) {  // a large block from the engine: no copy
+      SIGNTS_RETURN_IF_ERROR(flush());
+      return f_.write(records.data(), records.size());
+    }
+    buf_.insert(buf_.end(), records.begin(), records.end());
     return buf_.size() >= kBlock ? flush() : core::Result<void>{};
   }
   core::Result<void> flush() override {
+    if (buf_.empty()) return {};
     auto r = f_.write(buf_.data(), buf_.size());
     buf_.clear();
     return r;

@@ -126,14 +126,11 @@ bool MotionScheduler::tb_allows(std::int64_t t) const {
 bool MotionScheduler::cap_allows(std::int64_t t) {
   if (cfg_.cap_bps <= 0) return true;
   while (!sent_.empty() && sent_.front() <= t - kCapSpan) sent_.pop_front();
+  // For a packet sent s before t, the k packets from it to the candidate must
+  // fit into max(1 s, s) at the capped rate. All of them lie within the last
+  // 1.04 s, so the binding case is all of them in 1 s: one comparison.
   const double per_tick = cfg_.cap_bps / 1504 / kPcrHz;
-  std::size_t count = 1;  // the candidate
-  for (auto it = sent_.rbegin(); it != sent_.rend(); ++it) {
-    ++count;
-    const auto span = static_cast<double>(std::max<std::int64_t>(kPcrHz, t - *it));
-    if (static_cast<double>(count) > per_tick * span) return false;
-  }
-  return static_cast<double>(count) <= per_tick * kPcrHz;
+  return static_cast<double>(sent_.size() + 1) <= per_tick * kPcrHz;
 }
 
 bool MotionScheduler::room_is_plenty() const {

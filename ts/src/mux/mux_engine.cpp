@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <map>
 #include <memory>
@@ -28,7 +29,9 @@ using detail::PcrClock;
 using detail::PmtRewriter;
 using detail::SlotTime;
 
-constexpr std::size_t kMaxLookahead = std::size_t{1} << 16;  // packets held ahead at most
+// Packets held ahead at most: the ring less the room for a write block.
+constexpr std::size_t kWriteBlock = 2048;  // records handed to the sink at once (about 385 KB)
+constexpr std::size_t kMaxLookahead = (std::size_t{1} << 16) - kWriteBlock;
 constexpr std::uint64_t kPatRepeatsBeforeChoice = 5;
 constexpr int kMaxInsertsPerSlot = 16;
 constexpr std::size_t kPtsLogSize = 512;  // PES starts remembered per PID during start-up
@@ -47,16 +50,63 @@ std::string hex_pid(std::uint16_t pid) {
   return b;
 }
 
+// One record of the window, as a view into the ring.
 struct Slot {
-  std::array<std::uint8_t, 204> rec{};
+  std::uint8_t* rec = nullptr;
   std::uint16_t size = 0;
   std::uint8_t prefix = 0;
   std::uint64_t index = 0;
   std::uint64_t byte_offset = 0;
   std::span<const std::uint8_t, kPacketSize> packet() const {
-    return std::span<const std::uint8_t, kPacketSize>(rec.data() + prefix, kPacketSize);
+    return std::span<const std::uint8_t, kPacketSize>(rec + prefix, kPacketSize);
   }
-  std::uint16_t pid() const { return raw_pid(packet()); }
+  std::uint16_t pid() const {
+    return static_cast<std::uint16_t>(((rec[prefix + 1] & 0x1F) << 8) | rec[prefix + 2]);
+  }
+};
+
+// The look-ahead window and the records written but not yet handed to the
+// sink, in one ring of whole records indexed by packet index: records
+// [out, front) are done (rewritten in place where they changed) and go to
+// the sink in large blocks; [front, tail) is the window. It starts small
+// (tiny inputs cost little) and doubles up to kRingMax records.
+class RecordRing {
+ public:
+  void init(std::uint16_t record_size) {
+    rs_ = record_size;
+    grow_to(kRingStart, 0, 0);
+  }
+  std::uint8_t* at(std::uint64_t k) { return buf_.get() + static_cast<std::size_t>(k & mask_) * rs_; }
+  std::uint64_t& offset(std::uint64_t k) { return offs_[static_cast<std::size_t>(k & mask_)]; }
+  std::size_t capacity() const { return mask_ + 1; }
+  bool can_grow() const { return capacity() < kRingMax; }
+  // Doubles the ring, keeping records [from, to).
+  void grow(std::uint64_t from, std::uint64_t to) { grow_to(capacity() * 2, from, to); }
+  // Contiguous bytes of records [k, k + n) that do not cross the ring's end: how many.
+  std::size_t contiguous(std::uint64_t k, std::size_t n) const {
+    return std::min<std::size_t>(n, capacity() - static_cast<std::size_t>(k & mask_));
+  }
+  std::uint16_t record_size() const { return rs_; }
+
+  static constexpr std::size_t kRingStart = 1024;
+  static constexpr std::size_t kRingMax = std::size_t{1} << 16;
+
+ private:
+  void grow_to(std::size_t cap, std::uint64_t from, std::uint64_t to) {
+    std::unique_ptr<std::uint8_t[]> nb(new std::uint8_t[cap * rs_]);
+    std::unique_ptr<std::uint64_t[]> no(new std::uint64_t[cap]);
+    for (std::uint64_t k = from; k < to; ++k) {
+      std::memcpy(nb.get() + static_cast<std::size_t>(k & (cap - 1)) * rs_, at(k), rs_);
+      no[static_cast<std::size_t>(k & (cap - 1))] = offset(k);
+    }
+    buf_ = std::move(nb);
+    offs_ = std::move(no);
+    mask_ = cap - 1;
+  }
+  std::unique_ptr<std::uint8_t[]> buf_;
+  std::unique_ptr<std::uint64_t[]> offs_;
+  std::size_t mask_ = 0;
+  std::uint16_t rs_ = 188;
 };
 
 struct PmtSeen {
@@ -106,23 +156,31 @@ class MuxEngine {
   Result<MuxStats> run();
 
  private:
-  Result<bool> read_one();
+  Result<bool> read_block();
+  Result<void> add_record(const std::uint8_t* rec, std::uint64_t byte_offset);
+  Result<void> emit_ready();
+  Result<void> emit_through(std::uint64_t limit, bool final);
+  Result<void> write_out(std::uint64_t until);
+  Slot slot(std::uint64_t k) {
+    return Slot{ring_.at(k), ring_.record_size(), stats_.format.prefix, k, ring_.offset(k)};
+  }
+  std::size_t window_size() const { return static_cast<std::size_t>(tail_ - front_); }
   Result<void> on_read(const Slot& s);
   Result<bool> try_probe(bool forced);
   Result<void> finish_probe(const PmtTable& pmt, std::optional<std::int64_t> start_wire);
   std::optional<std::uint16_t> choose_program(bool forced) const;
   std::optional<ClockChoice> choose_clock(const PmtTable& pmt, bool forced) const;
-  Result<void> check_clock(const PmtTable& pmt, const ClockChoice& c) const;
+  Result<void> check_clock(const PmtTable& pmt, const ClockChoice& c);
   void note_clock(const PmtTable& pmt, const ClockChoice& c);
   std::optional<std::int64_t> first_pts_of(const PmtTable& pmt, bool forced);
-  std::optional<std::int64_t> reachable_start(const PcrClock& clock, std::int64_t first_wire,
-                                              bool forced) const;
-  std::optional<std::int64_t> ready_time(const PcrClock& clock) const;
-  PcrClock window_clock(const ClockChoice& c) const;
+  std::optional<std::int64_t> reachable_start(const PcrClock& clock, std::int64_t first_wire, bool forced);
+  std::optional<std::int64_t> ready_time(const PcrClock& clock);
+  PcrClock window_clock(const ClockChoice& c);
   Result<std::uint16_t> choose_pid(const PmtTable& pmt) const;
   bool pid_used(std::uint16_t pid) const;
-  Result<void> emit_front(SlotTime t);
-  Result<void> write(const Slot& s, const Packet* replacement);
+  Result<void> emit_slot(const Slot& s, SlotTime t);
+  void put(const Slot& s, const Packet& p);
+  Result<void> insert(const Slot& s, const Packet& p);
   Result<void> on_pmt_change();
   void poll_live(std::int64_t now);
   void queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access);
@@ -135,14 +193,21 @@ class MuxEngine {
   PacketSink& out_;
   MuxConfig cfg_;
   UnitSource units_;
-  std::deque<Slot> window_;
+  RecordRing ring_;
+  std::uint64_t done_ = 0;                // first record not yet handed to the sink
+  std::uint64_t front_ = 0;               // first record of the window (not yet emitted)
+  std::uint64_t tail_ = 0;                // one past the last record read
+  std::array<bool, kMaxPid + 1> slow_{};  // after the probe: PIDs whose slots the emitter looks at
+  std::uint64_t clock_version_ = 0;       // clock_.version() at the last emit pass
+  bool check_next_ = false;               // the slot after a PMT packet is looked at too
   bool eof_ = false;
   ProgramMap psi_;
   ContinuityChecker cc_;
   PcrClock clock_;
   std::array<bool, kMaxPid + 1> seen_{};
-  std::array<std::uint32_t, kMaxPid + 1> pcrs_seen_{};                         // before the probe ends
-  std::array<bool, kMaxPid + 1> scrambled_{};                                  // a PES start seen scrambled
+  std::array<std::uint32_t, kMaxPid + 1> pcrs_seen_{};  // before the probe ends
+  std::vector<std::uint16_t> pcr_pids_;                 // PIDs with a PCR, as first seen
+  std::array<bool, kMaxPid + 1> scrambled_{};           // a PES start seen scrambled
   std::map<std::uint16_t, std::pair<std::uint64_t, std::int64_t>> first_pts_;  // PID -> (index, wire PTS)
   std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::int64_t>>>
       pts_log_;                  // first PES PTS per PID
@@ -216,22 +281,53 @@ void MuxEngine::poll_live(std::int64_t now) {
   }
 }
 
-Result<bool> MuxEngine::read_one() {
-  SIGNTS_ASSIGN_OR_RETURN(const RawPacket* p, in_.next());
-  if (p == nullptr) {
+// Reads the next block of records into the ring, each checked as it comes
+// and emitted as soon as its time is known (as one packet at a time would).
+Result<bool> MuxEngine::read_block() {
+  const std::size_t room = kMaxLookahead - window_size();
+  SIGNTS_ASSIGN_OR_RETURN(const RecordBlock b, in_.next_block(room));
+  if (b.count == 0) {
     eof_ = true;
     return false;
   }
-  Slot s;
-  s.size = static_cast<std::uint16_t>(p->record.size());
-  s.prefix = in_.format().prefix;
-  s.index = p->index;
-  s.byte_offset = p->byte_offset;
-  std::copy(p->record.begin(), p->record.end(), s.rec.begin());
+  const std::uint16_t rs = ring_.record_size();
+  for (std::size_t i = 0; i < b.count; ++i) {
+    SIGNTS_RETURN_IF_ERROR(add_record(b.bytes.data() + i * rs, b.first_byte_offset + i * rs));
+    if (!probed_) {
+      SIGNTS_RETURN_IF_ERROR(try_probe(false));
+      if (!probed_) continue;
+    }
+    if (clock_.version() != clock_version_ || window_size() >= kMaxLookahead / 2 || live_ != nullptr)
+      SIGNTS_RETURN_IF_ERROR(emit_ready());
+    if (eof_) break;  // live: the duration was reached
+  }
+  return true;
+}
+
+Result<void> MuxEngine::add_record(const std::uint8_t* rec, std::uint64_t byte_offset) {
+  const std::uint16_t rs = ring_.record_size();
+  if (tail_ - done_ >= ring_.capacity()) {
+    SIGNTS_RETURN_IF_ERROR(write_out(front_));
+    if (tail_ - done_ >= ring_.capacity()) ring_.grow(done_, tail_);
+  }
+  std::memcpy(ring_.at(tail_), rec, rs);
+  ring_.offset(tail_) = byte_offset;
+  const Slot s = slot(tail_);
   SIGNTS_RETURN_IF_ERROR(on_read(s));
   nulls_ahead_ += s.pid() == kNullPid;
-  window_.push_back(s);
-  return true;
+  ++tail_;
+  return {};
+}
+
+// Hands records [done_, until) to the sink: at most two writes (the ring's end).
+Result<void> MuxEngine::write_out(std::uint64_t until) {
+  while (done_ < until) {
+    const std::size_t n = ring_.contiguous(done_, static_cast<std::size_t>(until - done_));
+    SIGNTS_RETURN_IF_ERROR(
+        out_.write(std::span<const std::uint8_t>(ring_.at(done_), n * ring_.record_size())));
+    done_ += n;
+  }
+  return {};
 }
 
 Result<void> MuxEngine::on_read(const Slot& s) {
@@ -247,10 +343,11 @@ Result<void> MuxEngine::on_read(const Slot& s) {
   if (!view) return {};
   const bool changed = psi_pid && psi_.feed(*view, s.index, cc_.check(*view));
   for (const Section& sec : psi_.last_sections())
-    if (sec.table_id() == 0x02) pmt_seen_.push_back({sec.first_packet_index, pid, sec.table_id_extension()});
+    if (!probed_ && sec.table_id() == 0x02)
+      pmt_seen_.push_back({sec.first_packet_index, pid, sec.table_id_extension()});
   if (probed_ && changed) SIGNTS_RETURN_IF_ERROR(on_pmt_change());
   if (probed_) feed_clock(clock_, s, clock_src_, last_stamp_);
-  if (!probed_ && view->pcr()) ++pcrs_seen_[pid];
+  if (!probed_ && view->pcr() && pcrs_seen_[pid]++ == 0) pcr_pids_.push_back(pid);
   if (!probed_ && view->pusi() && view->scrambling() != 0) scrambled_[pid] = true;
   if (!probed_ && view->pusi() && !first_pts_.count(pid) && !view->transport_error() &&
       view->scrambling() == 0) {
@@ -410,17 +507,21 @@ Result<bool> MuxEngine::try_probe(bool forced) {
 std::optional<ClockChoice> MuxEngine::choose_clock(const PmtTable& pmt, bool forced) const {
   const bool declared = pmt.pcr_pid != kNullPid;
   if (declared && pcrs_seen_[pmt.pcr_pid] >= 2) return ClockChoice{false, pmt.pcr_pid};
-  auto most = [&](auto&& pids) {
+  // The PID with most PCRs; among equals the first in `pids` (own: PMT
+  // order; all: the lowest PID).
+  auto most = [&](auto&& pids, bool lowest_first) {
     std::uint16_t best = kNullPid;
     for (const std::uint16_t pid : pids)
-      if (pid != kNullPid && pcrs_seen_[pid] >= 2 && (best == kNullPid || pcrs_seen_[pid] > pcrs_seen_[best]))
+      if (pid != kNullPid && pcrs_seen_[pid] >= 2 &&
+          (best == kNullPid || pcrs_seen_[pid] > pcrs_seen_[best] ||
+           (lowest_first && pcrs_seen_[pid] == pcrs_seen_[best] && pid < best)))
         best = pid;
     return best;
   };
-  std::vector<std::uint16_t> own, all;
+  std::vector<std::uint16_t> own;
   for (const PmtStream& es : pmt.streams) own.push_back(es.pid);
-  for (std::uint16_t pid = 0; pid < kNullPid; ++pid) all.push_back(pid);
-  for (const std::uint16_t best : {most(own), most(all)})
+  const std::uint16_t best_own = most(own, false), best_all = most(pcr_pids_, true);
+  for (const std::uint16_t best : {best_own, best_all})
     if (best != kNullPid && (forced || pcrs_seen_[best] >= kPcrsElsewhere)) return ClockChoice{false, best};
   if (!forced) return std::nullopt;
   std::uint16_t best = kNullPid;
@@ -435,11 +536,11 @@ std::optional<ClockChoice> MuxEngine::choose_clock(const PmtTable& pmt, bool for
 }
 
 // The chosen clock must give a time to the first packet (two increasing stamps).
-Result<void> MuxEngine::check_clock(const PmtTable& pmt, const ClockChoice& c) const {
-  if (window_clock(c).time_of(window_.front().index, true)) return {};
-  std::uint64_t at = window_.back().index, byte = window_.back().byte_offset;
-  for (const Slot& s : window_)
-    if (s.pid() == c.pid) {
+Result<void> MuxEngine::check_clock(const PmtTable& pmt, const ClockChoice& c) {
+  if (window_clock(c).time_of(front_, true)) return {};
+  std::uint64_t at = tail_ - 1, byte = ring_.offset(tail_ - 1);
+  for (std::uint64_t k = front_; k < tail_; ++k)
+    if (const Slot s = slot(k); s.pid() == c.pid) {
       at = s.index;
       byte = s.byte_offset;
       break;
@@ -472,10 +573,11 @@ void MuxEngine::note_clock(const PmtTable& pmt, const ClockChoice& c) {
 
 // Continuous time at which the first new PMT can be out (the PMT after the
 // first PAT in the window).
-std::optional<std::int64_t> MuxEngine::ready_time(const PcrClock& clock) const {
+std::optional<std::int64_t> MuxEngine::ready_time(const PcrClock& clock) {
   std::optional<std::uint64_t> pat_at, pmt_at;
   const auto pmt_pid = psi_.pmt_pid(program_);
-  for (const Slot& s : window_) {
+  for (std::uint64_t k = front_; k < tail_; ++k) {
+    const Slot s = slot(k);
     const bool pusi = (s.packet()[1] & 0x40) != 0;
     if (!pat_at && s.pid() == kPatPid && pusi) pat_at = s.index;
     if (pat_at && pmt_pid && s.pid() == *pmt_pid && pusi) {
@@ -483,7 +585,7 @@ std::optional<std::int64_t> MuxEngine::ready_time(const PcrClock& clock) const {
       break;
     }
   }
-  const auto t = clock.time_of(pmt_at.value_or(window_.front().index), true);
+  const auto t = clock.time_of(pmt_at.value_or(front_), true);
   if (!t) return std::nullopt;
   return t->ticks;
 }
@@ -503,11 +605,11 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   pmt_ = std::make_unique<PmtRewriter>(pmt_pid_);
   last_input_pmt_ = pmt;
   SIGNTS_RETURN_IF_ERROR(pmt_->set_input(pmt, es_));
-  for (const Slot& s : window_) feed_clock(clock_, s, clock_src_, last_stamp_);
-  const auto t0 = clock_.time_of(window_.front().index, true);
+  for (std::uint64_t k = front_; k < tail_; ++k) feed_clock(clock_, slot(k), clock_src_, last_stamp_);
+  const auto t0 = clock_.time_of(front_, true);
   if (!t0)  // check_clock() passed, so this is a bug; still no crash on odd input
     return Error(ErrorCode::NoPcr, "no clock for the first packet",
-                 core::Location::at_packet(window_.front().index, window_.front().byte_offset));
+                 core::Location::at_packet(front_, ring_.offset(front_)));
   std::int64_t start = 0;
   if (live_ != nullptr) {  // offset 0 at the first packet; units are stamped as they arrive
     start = t0->ticks;
@@ -545,8 +647,13 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   stats_.start = Pts90k{*start_wire};
   stats_.pmt_versions = pmt_->versions();
   probed_ = true;
-  for (const Slot& s : window_)
-    if (s.pid() == pid_)
+  // From now on the emitter looks only at the slots it may change (nulls,
+  // the PMT PID, the PAT); in insert mode and live every slot is a boundary.
+  slow_[kNullPid] = slow_[kPatPid] = slow_[pmt_pid_] = true;
+  if (cfg_.mode == MuxMode::Insert || live_ != nullptr) slow_.fill(true);
+  clock_version_ = clock_.version() - 1;  // an emit pass is due
+  for (std::uint64_t k = front_; k < tail_; ++k)
+    if (const Slot s = slot(k); s.pid() == pid_)
       return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid_) + " already carries packets in the input",
                    core::Location::at_packet(s.index, s.byte_offset));
   return {};
@@ -558,7 +665,7 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
 // not get their motion in time, so starting there would only fail. nullopt:
 // no such frame in the window yet (with `forced`: the first frame then).
 std::optional<std::int64_t> MuxEngine::reachable_start(const PcrClock& clock, std::int64_t first_wire,
-                                                       bool forced) const {
+                                                       bool forced) {
   const auto t_ready = ready_time(clock);
   if (!t_ready) return std::nullopt;
   std::optional<std::int64_t> first;
@@ -575,44 +682,49 @@ std::optional<std::int64_t> MuxEngine::reachable_start(const PcrClock& clock, st
   return forced ? first : std::nullopt;
 }
 
-PcrClock MuxEngine::window_clock(const ClockChoice& src) const {
+PcrClock MuxEngine::window_clock(const ClockChoice& src) {
   PcrClock c;
   std::optional<std::int64_t> last;
-  for (const Slot& s : window_) feed_clock(c, s, src, last);
+  for (std::uint64_t k = front_; k < tail_; ++k) feed_clock(c, slot(k), src, last);
   return c;
 }
 
-Result<void> MuxEngine::write(const Slot& s, const Packet* replacement) {
+void MuxEngine::put(const Slot& s, const Packet& p) {
+  std::memcpy(s.rec + s.prefix, p.bytes.data(), kPacketSize);  // in place: prefix/trailer stay
+}
+
+// A packet that goes in before `s` (insert mode): the records before `s`
+// go to the sink first, then this one (with the slot's prefix or trailer).
+Result<void> MuxEngine::insert(const Slot& s, const Packet& p) {
+  SIGNTS_RETURN_IF_ERROR(write_out(s.index));
+  std::array<std::uint8_t, 204> rec{};
+  std::memcpy(rec.data(), s.rec, s.size);
+  std::memcpy(rec.data() + s.prefix, p.bytes.data(), kPacketSize);
   ++stats_.packets_out;
-  if (replacement == nullptr) return out_.write(std::span<const std::uint8_t>(s.rec.data(), s.size));
-  std::array<std::uint8_t, 204> rec = s.rec;  // keep the slot's M2TS prefix or 204-byte trailer
-  std::copy(replacement->bytes.begin(), replacement->bytes.end(), rec.begin() + s.prefix);
   return out_.write(std::span<const std::uint8_t>(rec.data(), s.size));
 }
 
-Result<void> MuxEngine::emit_front(SlotTime t) {
-  struct PopFront {  // the slot leaves the window however this returns
-    std::deque<Slot>& w;
-    ~PopFront() { w.pop_front(); }
-  } pop{window_};
-  const Slot& s = window_.front();
-  nulls_ahead_ -= s.pid() == kNullPid;
+// One slot the emitter looks at: a null packet (free for motion or PMT
+// extras), a PMT or PAT packet, or in insert mode any packet boundary.
+Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
+  check_next_ = false;
+  const std::uint16_t pid = s.pid();
+  nulls_ahead_ -= pid == kNullPid;
   last_time_ = t.ticks;
   if (live_ != nullptr) poll_live(t.ticks);
   SIGNTS_RETURN_IF_ERROR(sched_->check_deadline(t.ticks, s.index, pmt_->first_out()));
-  const std::uint16_t pid = s.pid();
-  const bool insert = cfg_.mode == MuxMode::Insert;
+  const bool insert_mode = cfg_.mode == MuxMode::Insert;
   if (pid == kPatPid && (s.packet()[1] & 0x40)) pmt_->pat_sent();
   if (pid == pmt_pid_) {
-    const Packet p = pmt_->replace(s.packet());
+    put(s, pmt_->replace(s.packet()));
     ++stats_.pmt_packets;
-    return write(s, &p);
+    check_next_ = true;  // the scheduler notes when the new PMT is out at the next slot
+    return {};
   }
-  if (insert) {  // new packets go in before this one
+  if (insert_mode) {  // new packets go in before this one
     while (pmt_->has_extra()) {
-      const Packet p = pmt_->take_extra();
       ++stats_.pmt_packets;
-      SIGNTS_RETURN_IF_ERROR(write(s, &p));
+      SIGNTS_RETURN_IF_ERROR(insert(s, pmt_->take_extra()));
     }
     // Several packets may go in at one boundary (a low-rate input has few);
     // the transport-buffer model in offer() still spreads them out.
@@ -620,76 +732,113 @@ Result<void> MuxEngine::emit_front(SlotTime t) {
       sched_->note_free_slot(t.ticks);
       SIGNTS_ASSIGN_OR_RETURN(const Packet* m, sched_->offer(t.ticks, t.offset));
       if (m == nullptr) break;
-      SIGNTS_RETURN_IF_ERROR(write(s, m));
+      SIGNTS_RETURN_IF_ERROR(insert(s, *m));
     }
-    return write(s, nullptr);
+    return {};
   }
-  if (pid != kNullPid) return write(s, nullptr);
+  if (pid != kNullPid) return {};
   sched_->note_free_slot(t.ticks, nulls_ahead_);
   if (pmt_->has_extra()) {
-    const Packet p = pmt_->take_extra();
+    put(s, pmt_->take_extra());
     ++stats_.pmt_packets;
     ++stats_.nulls_replaced;
-    return write(s, &p);
+    return {};
   }
-  if (!pmt_->first_out()) return write(s, nullptr);
+  if (!pmt_->first_out()) return {};
   SIGNTS_ASSIGN_OR_RETURN(const Packet* m, sched_->offer(t.ticks, t.offset));
-  if (m != nullptr) ++stats_.nulls_replaced;
-  return write(s, m);
+  if (m != nullptr) {
+    put(s, *m);
+    ++stats_.nulls_replaced;
+  }
+  return {};
+}
+
+// Emits the window up to `limit` (exclusive). Untouched packets are only
+// looked at by PID; they stay in the ring and go out in large blocks.
+Result<void> MuxEngine::emit_through(std::uint64_t limit, bool final) {
+  const std::uint64_t first = front_;
+  const std::uint8_t prefix = stats_.format.prefix;
+  for (; front_ < limit; ++front_) {
+    const std::uint8_t* p = ring_.at(front_) + prefix;
+    const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
+    if (slow_[pid] || check_next_) {
+      const auto t = clock_.time_of(front_, final);
+      if (!t)
+        return Error(ErrorCode::NoPcr,
+                     "no PCR after packet " + std::to_string(front_) + " to time the motion");
+      if (live_ != nullptr && live_cfg_.duration_s &&
+          t->ticks - start_ticks_ >= static_cast<std::int64_t>(*live_cfg_.duration_s * kPcrHz)) {
+        stats_.packets_out += front_ - first;
+        SIGNTS_RETURN_IF_ERROR(write_out(front_));
+        eof_ = true;
+        stats_.ended_by = "duration";
+        done_ = front_ = tail_;  // the rest of the window is not written
+        return {};
+      }
+      SIGNTS_RETURN_IF_ERROR(emit_slot(slot(front_), *t));
+    }
+    if (front_ + 1 - done_ >= kWriteBlock) SIGNTS_RETURN_IF_ERROR(write_out(front_ + 1));
+  }
+  stats_.packets_out += front_ - first;
+  if (front_ > first)
+    if (const auto t = clock_.time_of(front_ - 1, final)) last_time_ = std::max(last_time_, t->ticks);
+  clock_.forget_before(front_ < tail_ ? front_ : 0);
+  return {};
+}
+
+// Emits whatever has a known time, holding back the last second so that the
+// end of the input is known a second before it is written (unless the window
+// is half full). Live: no hold-back (the end is not known ahead); packets go
+// out as soon as the next PCR gives them a time, and straight to the sink.
+Result<void> MuxEngine::emit_ready() {
+  clock_version_ = clock_.version();
+  std::uint64_t limit = std::min(clock_.known_end(), tail_);
+  if (limit > front_ && live_ == nullptr) {
+    const std::size_t size = window_size();
+    const std::uint64_t forced =
+        size >= kMaxLookahead / 2 ? front_ + (size - (kMaxLookahead / 2 - 1)) : front_;
+    const std::uint64_t held = clock_.first_after(clock_.last_ticks() - kEndLookahead, front_, limit);
+    limit = std::min(limit, std::max(forced, held));
+  }
+  if (limit > front_) SIGNTS_RETURN_IF_ERROR(emit_through(limit, false));
+  if (live_ != nullptr) {
+    SIGNTS_RETURN_IF_ERROR(write_out(front_));
+    if (front_ == tail_) SIGNTS_RETURN_IF_ERROR(out_.flush());
+  }
+  return {};
 }
 
 Result<MuxStats> MuxEngine::run() {
   SIGNTS_RETURN_IF_ERROR(cfg_.validate());
   stats_.format = in_.format();
-  for (;;) {
-    if (live_ != nullptr && !eof_ && stop_requested()) {
+  ring_.init(stats_.format.record_size);
+  while (!eof_) {
+    if (live_ != nullptr && stop_requested()) {
       eof_ = true;
       stats_.ended_by = "stop";
+      break;
     }
-    if (!eof_ && (window_.size() < kMaxLookahead)) {
-      SIGNTS_ASSIGN_OR_RETURN(const bool got, read_one());
-      if (got && !probed_) SIGNTS_RETURN_IF_ERROR(try_probe(false));
-      if (got && probed_) {
-        // Emit whatever has a known time, holding back the last second so
-        // that the end of the input is known a second before it is written.
-        // Live: no hold-back (the end is not known ahead); packets go out
-        // as soon as the next PCR gives them a time.
-        while (!window_.empty()) {
-          const auto t = clock_.time_of(window_.front().index, false);
-          if (!t || (live_ == nullptr && clock_.last_ticks() - t->ticks < kEndLookahead &&
-                     window_.size() < kMaxLookahead / 2))
-            break;
-          if (live_ != nullptr && live_cfg_.duration_s &&
-              t->ticks - start_ticks_ >= static_cast<std::int64_t>(*live_cfg_.duration_s * kPcrHz)) {
-            eof_ = true;
-            stats_.ended_by = "duration";
-            window_.clear();
-            break;
-          }
-          SIGNTS_RETURN_IF_ERROR(emit_front(*t));
-        }
-        if (live_ != nullptr && window_.empty()) SIGNTS_RETURN_IF_ERROR(out_.flush());
-        clock_.forget_before(window_.empty() ? 0 : window_.front().index);
-      }
-      if (got) continue;
+    if (window_size() >= kMaxLookahead) {  // full: no time for the front yet; extrapolate
+      if (!probed_) SIGNTS_RETURN_IF_ERROR(try_probe(true));
+      SIGNTS_RETURN_IF_ERROR(emit_through(front_ + 1, true));
+      continue;
     }
-    if (!probed_) {
-      if (window_.empty()) return Error(ErrorCode::NotFound, "the input holds no packets");
-      SIGNTS_ASSIGN_OR_RETURN(const bool ok, try_probe(true));
-      (void)ok;
-    }
-    if (window_.empty()) break;
-    if (!end_known_ && live_ == nullptr) {  // the input ends: units due after its end may go early
-      end_known_ = true;
-      if (const auto end = clock_.time_of(window_.back().index, true)) sched_->set_end(end->ticks);
-    }
-    const auto t = clock_.time_of(window_.front().index, true);
-    if (!t)
-      return Error(ErrorCode::NoPcr,
-                   "no PCR after packet " + std::to_string(window_.front().index) + " to time the motion");
-    SIGNTS_RETURN_IF_ERROR(emit_front(*t));
-    clock_.forget_before(window_.empty() ? 0 : window_.front().index);
+    SIGNTS_RETURN_IF_ERROR(read_block());
   }
+  if (!probed_) {
+    if (front_ == tail_) return Error(ErrorCode::NotFound, "the input holds no packets");
+    SIGNTS_RETURN_IF_ERROR(try_probe(true));
+  }
+  if (front_ < tail_) {
+    if (live_ == nullptr) {  // the input ends: units due after its end may go early
+      end_known_ = true;
+      if (const auto end = clock_.time_of(tail_ - 1, true)) sched_->set_end(end->ticks);
+    }
+    if (!clock_.time_of(front_, true))
+      return Error(ErrorCode::NoPcr, "no PCR after packet " + std::to_string(front_) + " to time the motion");
+    SIGNTS_RETURN_IF_ERROR(emit_through(tail_, true));
+  }
+  SIGNTS_RETURN_IF_ERROR(write_out(front_));
   if (live_ != nullptr) sched_->source_ended();
   SIGNTS_RETURN_IF_ERROR(sched_->finish(last_time_, cfg_.truncate_at_end || live_ != nullptr));
   SIGNTS_RETURN_IF_ERROR(out_.flush());

@@ -12,6 +12,7 @@ double PcrClock::rate_at(std::size_t i) const {
 }
 
 void PcrClock::add(std::uint64_t index, std::int64_t wire, bool discontinuity) {
+  ++version_;
   if (anchors_.empty() && breaks_ == 0 && !unwrap_.started()) {
     last_unwrapped_ = unwrap_.unwrap(wire);
     anchors_.push_back({index, last_unwrapped_, 0});
@@ -67,6 +68,18 @@ std::optional<SlotTime> PcrClock::time_of(std::uint64_t index, bool final) const
   const double r = rate_at(after - 1);
   return SlotTime{a.ticks + static_cast<std::int64_t>(std::llround(r * static_cast<double>(index - a.index))),
                   a.offset};
+}
+
+std::uint64_t PcrClock::first_after(std::int64_t ticks, std::uint64_t from, std::uint64_t to) const {
+  while (from < to) {  // times grow with the index: bisect
+    const std::uint64_t mid = from + (to - from) / 2;
+    const auto t = time_of(mid, false);
+    if (t && t->ticks > ticks)
+      to = mid;
+    else
+      from = mid + 1;
+  }
+  return from;
 }
 
 void PcrClock::forget_before(std::uint64_t index) {

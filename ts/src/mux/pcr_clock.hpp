@@ -34,6 +34,13 @@ class PcrClock {
   /// Continuous time of the newest anchor (0 when there is none).
   std::int64_t last_ticks() const { return anchors_.empty() ? 0 : anchors_.back().ticks; }
   std::uint64_t discontinuities() const { return breaks_; }
+  /// Bumped whenever an anchor is added: the packets with a known time may have grown.
+  std::uint64_t version() const { return version_; }
+  /// Packets with an index below this have a time with final = false.
+  std::uint64_t known_end() const { return anchors_.size() >= 2 ? anchors_.back().index : 0; }
+  /// The first index in [from, to) whose time (final = false) is above
+  /// `ticks`, else `to`; all of [from, to) must have a known time.
+  std::uint64_t first_after(std::int64_t ticks, std::uint64_t from, std::uint64_t to) const;
   /// Continuous time for a wire PTS seen near the first anchor (PTS and PCR closer than 2^32 ticks).
   std::int64_t continuous_pts(std::int64_t pts_wire_90k, std::int64_t near_ticks, std::int64_t offset) const;
 
@@ -49,6 +56,7 @@ class PcrClock {
   std::int64_t last_unwrapped_ = 0;
   std::int64_t max_gap_;
   std::uint64_t breaks_ = 0;
+  std::uint64_t version_ = 0;
   double last_rate_ = 0;
 };
 

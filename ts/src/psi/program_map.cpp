@@ -81,7 +81,10 @@ void ProgramMap::on_pat(const Section& s) {
   pat_ = std::move(*pat);
   ++stats_.pat_versions;
   for (const PatProgram& prog : pat_->programs)
-    if (prog.program_number != 0 && !psi_.count(prog.pid)) psi_[prog.pid] = std::make_unique<PidState>();
+    if (prog.program_number != 0 && !psi_.count(prog.pid)) {
+      psi_[prog.pid] = std::make_unique<PidState>();
+      psi_pid_[prog.pid & kMaxPid] = true;
+    }
   rebuild_kinds();
 }
 
@@ -112,7 +115,7 @@ std::optional<std::uint16_t> ProgramMap::pmt_pid(std::uint16_t program_number) c
   return std::nullopt;
 }
 
-bool ProgramMap::is_pmt_pid(std::uint16_t pid) const { return pid != kPatPid && psi_.count(pid) != 0; }
+bool ProgramMap::is_pmt_pid(std::uint16_t pid) const { return pid != kPatPid && psi_pid_[pid & kMaxPid]; }
 PidKind ProgramMap::kind(std::uint16_t pid) const { return kinds_[pid & kMaxPid]; }
 std::uint16_t ProgramMap::program_of(std::uint16_t pid) const { return programs_[pid & kMaxPid]; }
 

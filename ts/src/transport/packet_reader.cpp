@@ -180,4 +180,22 @@ Result<const RawPacket*> PacketReader::next() {
   return static_cast<const RawPacket*>(&current_);
 }
 
+Result<RecordBlock> PacketReader::next_block(std::size_t max_records) {
+  SIGNTS_ASSIGN_OR_RETURN(const RawPacket* first, next());
+  if (first == nullptr) return RecordBlock{};
+  const std::size_t rs = format_.record_size;
+  const std::size_t start = pos_ - rs;
+  std::size_t n = 1;
+  // Extend over the records already in the buffer that are in sync (the
+  // same test next() makes); a record out of sync ends the block and is
+  // left for next(), which resynchronises.
+  while (n < max_records && end_ - pos_ >= rs && buf_[pos_ + format_.prefix] == kSyncByte) {
+    pos_ += rs;
+    ++n;
+  }
+  packets_ += n - 1;
+  return RecordBlock{std::span<const std::uint8_t>(buf_.data() + start, n * rs), n, first->index,
+                     first->byte_offset};
+}
+
 }  // namespace signts::ts

@@ -6,6 +6,7 @@
 //  - one duplicate packet (same CC, same payload) is legal;
 //  - any other jump is an error unless discontinuity_indicator is set;
 //  - null packets (PID 0x1FFF) are not checked.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -29,19 +30,27 @@ class ContinuityChecker {
   ContinuityChecker() : state_(kMaxPid + 1) {}
   CcStatus check(const PacketView& packet);
   /// Forgets a PID (the next packet counts as First).
-  void reset(std::uint16_t pid) { state_[pid] = State{}; }
+  void reset(std::uint16_t pid) {
+    const std::uint32_t slot = state_[pid].payload_slot;
+    state_[pid] = State{};
+    state_[pid].payload_slot = slot;
+  }
   std::uint64_t errors() const { return errors_; }
   std::uint64_t duplicates() const { return duplicates_; }
 
  private:
   struct State {
-    std::uint64_t payload_hash = 0;
+    std::uint32_t payload_slot = 0;  // 1 + index into payloads_ (0: none yet)
+    std::uint8_t payload_size = 0;
     std::uint8_t last_cc = 0;
     bool seen = false;
     bool duplicate_seen = false;
     bool discontinuity_pending = false;  // set by an AF-only packet with discontinuity_indicator
   };
   std::vector<State> state_;
+  // The last payload of each PID seen (duplicate detection compares bytes;
+  // one slot per PID that carries payload, allocated on first sight).
+  std::vector<std::array<std::uint8_t, kPacketSize>> payloads_;
   std::uint64_t errors_ = 0;
   std::uint64_t duplicates_ = 0;
 };

@@ -86,6 +86,15 @@ struct RawPacket {
   }
 };
 
+/// Consecutive whole records as read, all in sync: `count` records of the
+/// reader's format back to back in `bytes`. Valid until the next call.
+struct RecordBlock {
+  std::span<const std::uint8_t> bytes;
+  std::size_t count = 0;
+  std::uint64_t first_index = 0;        ///< index of the first record's packet
+  std::uint64_t first_byte_offset = 0;  ///< input offset of its sync byte (record i: + i x record size)
+};
+
 /// Anomalies the reader stepped over (stream anomalies, not errors).
 struct ReaderStats {
   std::uint64_t sync_losses = 0;     ///< times the sync byte was not where expected
@@ -104,6 +113,10 @@ class PacketReader {
 
   /// The next packet, or nullptr at the end of input. Errors: Io.
   core::Result<const RawPacket*> next();
+  /// The next packets, up to `max_records` (at least 1), as one block
+  /// straight out of the read buffer: the same packets, anomalies and stats
+  /// as calling next() as often, without a call per packet. count 0 at the end.
+  core::Result<RecordBlock> next_block(std::size_t max_records);
   PacketFormat format() const { return format_; }
   const ReaderStats& stats() const { return stats_; }
 
@@ -115,7 +128,20 @@ class PacketReader {
 
   ByteSource* source_;
   PacketFormat format_;
-  std::vector<std::uint8_t> buf_;
+  // The read buffer: allocated, not zeroed (the kernel hands out pages as
+  // they are first written, so a tiny input costs no 1 MiB memset).
+  struct Buffer {
+    std::unique_ptr<std::uint8_t[]> p;
+    std::size_t n = 0;
+    void resize(std::size_t size) {
+      p.reset(new std::uint8_t[size]);
+      n = size;
+    }
+    std::uint8_t* data() const { return p.get(); }
+    std::size_t size() const { return n; }
+    std::uint8_t& operator[](std::size_t i) const { return p[i]; }
+  };
+  Buffer buf_;
   std::size_t pos_ = 0;         // start of the next record in buf_
   std::size_t end_ = 0;         // bytes valid in buf_
   std::uint64_t buf_base_ = 0;  // input offset of buf_[0]

@@ -85,6 +85,7 @@ class ProgramMap {
   std::map<std::uint16_t, PmtTable> pmts_;
   std::map<std::uint16_t, std::vector<std::uint8_t>> pmt_bytes_;
   std::array<PidKind, kMaxPid + 1> kinds_{};
+  std::array<bool, kMaxPid + 1> psi_pid_{};  // a key of psi_ other than PID 0 (O(1) is_pmt_pid)
   std::array<std::uint16_t, kMaxPid + 1> programs_{};
   std::vector<Section> scratch_;
   ProgramMapStats stats_;
