@@ -1,49 +1,125 @@
 #!/usr/bin/env bash
-# Side-by-side throughput of signts mux/demux/bitrate and of FFmpeg's
-# stream copy (ffmpeg -i in.ts -map 0 -c copy out.ts) on the big constant-rate
-# file made by ../shared/bench/make-bench-ts.sh. Wall-clock seconds of the
-# best of N runs (page cache warm after the first), MB/s = input MB / s.
-# Usage: scripts/bench-ts.sh [BUILD_DIR] [SECONDS] [RUNS]
+# Side-by-side wall times of whole processes on one large TS (issue 13):
+# cp, cat and dd (the copy floors: cp copies inside the kernel with
+# copy_file_range, cat through user space with read + write; dd reads only), signts mux / demux / bitrate, and
+# ffmpeg -c copy. Each repetition runs every tool once, in turn, so that a
+# busy spell of the machine hits all of them; the table gives the median (and
+# min) over the repetitions, the ratios the goals are stated in, and the peak
+# memory of signts mux.
+#
+# Usage: scripts/bench-ts.sh [--json] [--reps N] [--signts BIN] [--motion FILE] [BUILD_DIR] [IN.ts]
+#   IN.ts defaults to /tmp/signts-bench/bench.ts, made with
+#   ../shared/bench/make-bench-ts.sh when missing (about 120 MB; never in the repo).
+#   --motion defaults to a generated 55 s clip encoded with v1.
 set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
-build=$(cd "${1:-$root/build}" && pwd)
-secs=${2:-60}
-runs=${3:-3}
-signts=$build/bin/signts
-make_ts=$root/../shared/bench/make-bench-ts.sh
-[[ -x $signts ]] || { echo "bench-ts: no $signts (build first)" >&2; exit 2; }
-[[ -x $make_ts ]] || { echo "bench-ts: no $make_ts" >&2; exit 2; }
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work"
-echo "making a ${secs} s bench stream..." >&2
-"$make_ts" in.ts "$secs"
-"$signts" generate -o clip.baf --seconds $((secs > 3 ? secs - 2 : 1)) >/dev/null  # frame 0 is at the first video PTS
-"$signts" encode --codec v1 clip.baf -o clip.sgn
-"$signts" mux in.ts --motion clip.sgn -o muxed.ts
-size=$(stat -c %s in.ts)
 
-best() {  # best wall time of $runs runs of "$@"
-  local best_s=
-  for ((i = 0; i < runs; i++)); do
-    local t0 t1
-    t0=$(date +%s.%N)
-    "$@" >/dev/null 2>&1
-    t1=$(date +%s.%N)
-    best_s=$(awk -v a="$t0" -v b="$t1" -v c="${best_s:-1e9}" 'BEGIN { d = b - a; print (d < c ? d : c) }')
-  done
-  echo "$best_s"
+here=$(cd "$(dirname "$0")/.." && pwd)
+json=0
+reps=7
+signts="$here/build/bin/signts"
+motion=""
+input=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --json) json=1 ;;
+    --reps) reps=$2; shift ;;
+    --signts) signts=$2; shift ;;
+    --motion) motion=$2; shift ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -*) echo "bench-ts.sh: unknown option $1" >&2; exit 2 ;;
+    *) if [[ -d "$1" ]]; then signts="$1/bin/signts"; else input=$1; fi ;;  # a build folder (scripts/bench.sh)
+  esac
+  shift
+done
+[[ -x "$signts" ]] || { echo "bench-ts.sh: no signts at $signts (build first)" >&2; exit 2; }
+work=${TMPDIR:-/tmp}/signts-bench
+mkdir -p "$work"
+if [[ -z "$input" ]]; then
+  input="$work/bench.ts"
+  if [[ ! -s "$input" ]]; then
+    maker="$here/../shared/bench/make-bench-ts.sh"
+    [[ -f "$maker" ]] || maker=/work/shared/bench/make-bench-ts.sh
+    echo "bench-ts.sh: making $input with $maker ..." >&2
+    bash "$maker" "$input"
+  fi
+fi
+[[ -s "$input" ]] || { echo "bench-ts.sh: $input: no such file" >&2; exit 3; }
+if [[ -z "$motion" ]]; then
+  motion="$work/motion-v1.sgn"
+  if [[ ! -s "$motion" ]]; then
+    "$signts" generate -q -s 55 -o "$work/motion.baf"
+    "$signts" encode -q "$work/motion.baf" --codec v1 -o "$motion"
+  fi
+fi
+have_ffmpeg=0
+command -v ffmpeg > /dev/null && have_ffmpeg=1
+
+now_ns() { date +%s%N; }
+# run NAME CMD...: appends "NAME seconds" to $work/times
+run() {
+  local name=$1
+  shift
+  local t0 t1
+  t0=$(now_ns)
+  "$@" > /dev/null 2>&1 || { echo "bench-ts.sh: $name failed: $*" >&2; exit 1; }
+  t1=$(now_ns)
+  echo "$name $(( (t1 - t0) / 1000 ))" >> "$work/times"
 }
 
-row() {  # name seconds
-  awk -v n="$1" -v s="$2" -v b="$size" 'BEGIN { printf "%-44s %8.3f s %9.1f MB/s\n", n, s, b / 1e6 / s }'
-}
+: > "$work/times"
+muxed="$work/muxed.ts"
+"$signts" mux -q "$input" --motion "$motion" -o "$muxed"  # warm the page cache and make the demux input
+for ((r = 0; r < reps; ++r)); do
+  run cp cp "$input" "$work/copy.ts"
+  run dd dd if="$input" of=/dev/null bs=1M
+  run cat sh -c 'cat "$1" > "$2"' sh "$input" "$work/copy.ts"
+  run mux "$signts" mux -q "$input" --motion "$motion" -o "$work/mux-out.ts"
+  run demux "$signts" demux -q "$muxed" --es "$work/demux.sgn"
+  run bitrate "$signts" bitrate -q "$muxed"
+  if ((have_ffmpeg)); then
+    run ffmpeg_copy ffmpeg -v error -y -i "$input" -map 0 -c copy -f mpegts "$work/ffmpeg-copy.ts"
+  fi
+done
+mux_rss_kb=$(/usr/bin/time -f %M "$signts" mux -q "$input" --motion "$motion" -o "$work/mux-out.ts" 2>&1 >/dev/null | tail -1)
+rm -f "$work/copy.ts" "$work/mux-out.ts" "$work/ffmpeg-copy.ts"
 
-printf "input: %.1f MB, %s s, best of %s runs, %s\n" "$(awk -v b="$size" 'BEGIN{print b/1e6}')" "$secs" "$runs" \
-  "$(nproc) cores"
-row "ffmpeg -i in.ts -map 0 -c copy out.ts" "$(best ffmpeg -v error -y -i in.ts -map 0 -c copy ff.ts)"
-row "signts mux in.ts --motion clip.sgn" "$(best "$signts" mux in.ts --motion clip.sgn -o out.ts)"
-row "signts demux muxed.ts --es back.sgn" "$(best "$signts" demux muxed.ts --es back.sgn)"
-row "signts bitrate in.ts" "$(best "$signts" bitrate in.ts)"
-startup=$(best "$signts" --help)
-awk -v s="$startup" 'BEGIN { printf "%-44s %8.3f s   (process start-up, included above)\n", "signts --help", s }'
+size=$(stat -L -c %s "$input")
+cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
+cores=$(nproc)
+load=$(cut -d' ' -f1-3 /proc/loadavg)
+awk -v json="$json" -v size="$size" -v reps="$reps" -v cpu="$cpu" -v cores="$cores" -v load="$load" \
+    -v rss="$mux_rss_kb" -v input="$input" '
+  { t[$1] = t[$1] " " $2; n[$1]++ }
+  function median(name,   a, k, i, j, x) {
+    k = split(substr(t[name], 2), a, " ")
+    for (i = 2; i <= k; i++) { x = a[i]; for (j = i - 1; j >= 1 && a[j] > x; j--) a[j + 1] = a[j]; a[j + 1] = x }
+    mn[name] = a[1] / 1e6
+    return (k % 2 ? a[(k + 1) / 2] : (a[k / 2] + a[k / 2 + 1]) / 2) / 1e6
+  }
+  END {
+    split("cp cat dd mux demux bitrate ffmpeg_copy", order, " ")
+    for (i = 1; i <= 7; i++) if (order[i] in n) med[order[i]] = median(order[i])
+    r_mux = med["mux"] / med["cp"]; r_dm = med["demux"] / med["dd"]; r_br = med["bitrate"] / med["dd"]
+    if (json) {
+      printf "{\"input\":\"%s\",\"bytes\":%d,\"repetitions\":%d,\"cpu\":\"%s\",\"cores\":%d,\"load\":\"%s\",\"tools\":{", input, size, reps, cpu, cores, load
+      sep = ""
+      for (i = 1; i <= 7; i++) if (order[i] in med) {
+        printf "%s\"%s\":{\"median_s\":%.4f,\"min_s\":%.4f,\"mb_per_s\":%.1f}", sep, order[i], med[order[i]], mn[order[i]], size / 1e6 / med[order[i]]
+        sep = ","
+      }
+      printf "},\"mux_over_cat\":%.3f,\"mux_over_cp\":%.3f,\"demux_over_dd\":%.3f,\"bitrate_over_dd\":%.3f,\"mux_peak_rss_kb\":%d", med["mux"] / med["cat"], r_mux, r_dm, r_br, rss
+      if ("ffmpeg_copy" in med) printf ",\"mux_over_ffmpeg_copy\":%.3f", med["mux"] / med["ffmpeg_copy"]
+      printf "}\n"
+      exit
+    }
+    printf "input %s (%.1f MB), %d repetitions, %s, %d cores, load %s\n", input, size / 1e6, reps, cpu, cores, load
+    printf "%-12s %10s %10s %10s\n", "tool", "median s", "min s", "MB/s"
+    for (i = 1; i <= 7; i++) if (order[i] in med)
+      printf "%-12s %10.3f %10.3f %10.1f\n", order[i], med[order[i]], mn[order[i]], size / 1e6 / med[order[i]]
+    printf "mux / cp          %.2f  (goal <= 1.4)\n", r_mux
+    printf "mux / cat         %.2f  (cat: read() + write(), the floor of a tool that looks at every byte)\n", med["mux"] / med["cat"]
+    printf "demux / dd        %.2f  (goal <= 1.5)\n", r_dm
+    printf "bitrate / dd      %.2f  (goal <= 1.5)\n", r_br
+    if ("ffmpeg_copy" in med) printf "mux / ffmpeg copy %.2f\n", med["mux"] / med["ffmpeg_copy"]
+    printf "mux peak RSS      %.1f MB (goal < 32)\n", rss / 1024
+  }' "$work/times"

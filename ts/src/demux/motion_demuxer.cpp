@@ -11,6 +11,10 @@ using core::Error;
 using core::ErrorCode;
 using core::Result;
 
+namespace {
+constexpr std::size_t kBlockRecords = std::size_t{1} << 14;  // records per read block at most
+}  // namespace
+
 struct MotionDemuxer::Impl {
   DemuxConfig cfg;
   ProgramMap psi;
@@ -110,6 +114,11 @@ void MotionDemuxer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std::
                          std::vector<DemuxedUnit>& out) {
   Impl& m = *impl_;
   ++m.stats.packets_in;
+  // Once the PID is known, packets of other PIDs matter only as PSI.
+  if (m.stats.pid && m.stats.program != 0) {
+    const auto pid = static_cast<std::uint16_t>(((bytes[1] & 0x1F) << 8) | bytes[2]);
+    if (pid != *m.stats.pid && pid != kPatPid && !m.psi.is_pmt_pid(pid)) return;
+  }
   auto view = PacketView::parse(bytes);
   if (!view) return;
   const CcStatus cc = m.cc.check(*view);
@@ -131,12 +140,17 @@ void MotionDemuxer::finish(std::vector<DemuxedUnit>& out) {
 Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, const UnitSink& sink) {
   MotionDemuxer d(config);
   std::vector<DemuxedUnit> out;
-  for (;;) {
-    SIGNTS_ASSIGN_OR_RETURN(const RawPacket* p, input.next());
-    if (p == nullptr) break;
-    d.feed(p->packet(), p->index, out);
-    for (DemuxedUnit& u : out) SIGNTS_RETURN_IF_ERROR(sink(std::move(u)));
-    out.clear();
+  const PacketFormat f = input.format();
+  for (;;) {  // large blocks straight from the read buffer
+    SIGNTS_ASSIGN_OR_RETURN(const RecordBlock b, input.next_block(kBlockRecords));
+    if (b.count == 0) break;
+    for (std::size_t i = 0; i < b.count; ++i) {
+      const std::uint8_t* rec = b.bytes.data() + i * f.record_size + f.prefix;
+      d.feed(std::span<const std::uint8_t, kPacketSize>(rec, kPacketSize), b.first_index + i, out);
+      if (out.empty()) continue;
+      for (DemuxedUnit& u : out) SIGNTS_RETURN_IF_ERROR(sink(std::move(u)));
+      out.clear();
+    }
   }
   d.finish(out);
   for (DemuxedUnit& u : out) SIGNTS_RETURN_IF_ERROR(sink(std::move(u)));

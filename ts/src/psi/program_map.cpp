@@ -53,6 +53,7 @@ ProgramMap& ProgramMap::operator=(ProgramMap&&) noexcept = default;
 
 bool ProgramMap::feed(const PacketView& p, std::uint64_t index, CcStatus cc) {
   scratch_.clear();
+  if (p.pid() != kPatPid && !psi_pid_[p.pid() & kMaxPid]) return false;  // not a PSI PID: the common case
   auto it = psi_.find(p.pid());
   if (it == psi_.end()) return false;
   const std::uint64_t before = stats_.pat_versions + stats_.pmt_versions;

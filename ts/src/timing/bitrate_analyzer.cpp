@@ -433,10 +433,14 @@ Result<void> BitrateConfig::validate() const {
 Result<BitrateReport> analyze_bitrate(PacketReader& reader, const BitrateConfig& config, WindowSink sink) {
   SIGNTS_RETURN_IF_ERROR(config.validate());
   BitrateAnalyzer a(config, std::move(sink));
-  for (;;) {
-    SIGNTS_ASSIGN_OR_RETURN(const RawPacket* p, reader.next());
-    if (p == nullptr) break;
-    a.feed(p->packet(), p->index);
+  const PacketFormat f = reader.format();
+  for (;;) {  // large blocks straight from the read buffer
+    SIGNTS_ASSIGN_OR_RETURN(const RecordBlock b, reader.next_block(std::size_t{1} << 14));
+    if (b.count == 0) break;
+    for (std::size_t i = 0; i < b.count; ++i)
+      a.feed(std::span<const std::uint8_t, kPacketSize>(b.bytes.data() + i * f.record_size + f.prefix,
+                                                        kPacketSize),
+             b.first_index + i);
   }
   BitrateReport r = a.report();
   r.reader = reader.stats();
