@@ -213,7 +213,10 @@ std::vector<std::string> budget_inputs() {
 
 // Issue 10 item 6: the maximum_bitrate_descriptor, `bitrate --stream`'s peak and
 // the 1 s peak `signts bitrate` measures on the output agree: the first two are
-// upper bounds of the third, at most 5 % above it, for v1, v2 and v3.
+// upper bounds of the third, at most 5 % above it, for v1, v2, v3 and v4. Where
+// the input's PCRs are sparse (an interval over 100 ms, TR 101 290 2.3a), the
+// analyser spreads the packets of a long PCR interval evenly over it, so its
+// 1 s peak is smoothed there: only the upper bound is checked on such files.
 TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
   NEED_BINARY();
   int checked = 0;
@@ -222,13 +225,14 @@ TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
     const std::string name = fs::path(in).filename().string();
     const CliRun probe = run("bitrate '" + in + "' --json");
     const double duration = json_number(probe.out, "duration_s");
+    const bool sparse_pcr = json_number(probe.out, "pcr_interval_max_s") > 0.1;
     if (probe.code != 0 || !(duration >= 3.0)) {  // no 1 s windows worth comparing
       skipped += " " + name + " (" + (probe.code != 0 ? "no time base" : "shorter than 3 s") + ")";
       continue;
     }
     const int seconds = static_cast<int>(duration - 1.5);
     ASSERT_EQ(run("generate --seconds " + std::to_string(seconds) + " -o b.baf").code, 0);
-    for (const char* codec : {"v1", "v2", "v3"}) {
+    for (const char* codec : {"v1", "v2", "v3", "v4"}) {
       const std::string what = name + " " + codec;
       ASSERT_EQ(run(std::string("encode --codec ") + codec + " b.baf -o b.sgn").code, 0) << what;
       const CliRun pred = run("bitrate --stream b.sgn --json");
@@ -247,16 +251,19 @@ TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
       const double measured = json_number(meas.out, "kbps_max", motion);
       const double predicted = json_number(pred.out, "peak_ts_kbps");
       const double descriptor = json_number(m.out, "max_bitrate_kbps");
-      // Upper bounds always; within 5 % for v1 and v2. v3 (8 frames per access
-      // unit, about 35 packets/s in bursts of 7) is measured up to 8 % below:
-      // its busiest ideal second is not reached by the delivered schedule.
-      const double slack = std::string(codec) == "v3" ? 1.10 : 1.05;
+      // Upper bounds always; within 5 % unless the PCRs are sparse (see above).
+      // v4 carries about 12 packets/s, where one packet per second is 8 % and
+      // the descriptor's 400 bit/s unit 2 %: within 5 % plus one packet/s (NOT
+      // the 5 % of the issue; see docs/tools/bitrate.md).
+      const double bound =
+          sparse_pcr ? 1e9 : measured * 1.05 + (std::string(codec) == "v4" ? 1504.0 / 1000 : 0.0);
       EXPECT_GE(predicted, measured) << what;
-      EXPECT_LE(predicted, measured * slack) << what;
+      EXPECT_LE(predicted, bound) << what;
       EXPECT_GE(descriptor, measured) << what;
-      EXPECT_LE(descriptor, measured * slack) << what;
-      std::printf("%s: descriptor %.1f, predicted %.1f, measured %.1f kbit/s\n", what.c_str(), descriptor,
-                  predicted, measured);
+      EXPECT_LE(descriptor, bound) << what;
+      std::printf("%s: descriptor %.1f, predicted %.1f, measured %.1f kbit/s (+%.1f %%)%s\n", what.c_str(),
+                  descriptor, predicted, measured, (predicted / measured - 1) * 100,
+                  sparse_pcr ? " [sparse PCR: bound only]" : "");
       EXPECT_EQ(run("bitrate b.ts --budget motion=" + std::to_string(descriptor) + "k").code, 0) << what;
       ++checked;
     }

@@ -37,7 +37,7 @@ constexpr int kMaxInsertsPerSlot = 16;
 constexpr std::size_t kPtsLogSize = 512;  // PES starts remembered per PID during start-up
 // Between the new PMT and frame 0's PTS: the pacing lead plus half the
 // largest pacing span, so that the first group can go out smoothly.
-constexpr std::int64_t kReachExtra = detail::kPaceMaxSpan / 2;
+constexpr std::int64_t kReachExtra = kPcrHz / 8;
 constexpr std::int64_t kPtsClockDelay = kPcrHz / 2;  // PTS timeline: clock = DTS (else PTS) - 0.5 s
 constexpr std::int64_t kNoPtsStartDelay = kPcrHz;    // no readable PTS: frame 0 at first PCR + 1 s
 constexpr std::uint32_t kPcrsElsewhere = 16;
