@@ -243,3 +243,15 @@ TEST(BitrateReal, EveryRealFileGivesRatesThatAddUpOrSaysThereIsNoClock) {
     EXPECT_GT(r->duration_s, 0.0) << f;
   }
 }
+
+// The one rate parser (options of mux and bitrate, budget files) knows k, M and G.
+TEST(Bitrate, RateParserTakesKMAndGSuffixes) {
+  EXPECT_EQ(signts::ts::parse_rate_text("64000").value(), 64000);
+  EXPECT_EQ(signts::ts::parse_rate_text("200k").value(), 200e3);
+  EXPECT_EQ(signts::ts::parse_rate_text("1.5M").value(), 1.5e6);
+  EXPECT_EQ(signts::ts::parse_rate_text("1G").value(), 1e9);
+  EXPECT_EQ(signts::ts::parse_rate_text("2g").value(), 2e9);
+  EXPECT_FALSE(signts::ts::parse_rate_text("1T"));
+  EXPECT_FALSE(signts::ts::parse_rate_text("-5k"));
+  EXPECT_FALSE(signts::ts::parse_rate_text(""));
+}

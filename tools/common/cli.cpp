@@ -205,18 +205,8 @@ std::optional<std::int64_t> parse_int(const std::string& text) {
   return v;
 }
 
-std::optional<double> parse_rate(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  double mult = 1;
-  std::string num = text;
-  const char last = text.back();
-  if (last == 'k' || last == 'K') mult = 1e3;
-  if (last == 'm' || last == 'M') mult = 1e6;
-  if (last == 'g' || last == 'G') mult = 1e9;
-  if (mult != 1) num.pop_back();
-  auto v = parse_double(num);
-  if (!v || *v < 0) return std::nullopt;
-  return *v * mult;
+int exit_code_for(const core::Error& error) {
+  return error.code == core::ErrorCode::Io ? kExitOutput : kExitBadInput;
 }
 
 }  // namespace signts::tools

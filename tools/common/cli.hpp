@@ -81,7 +81,11 @@ void warn(const std::string& command, const std::string& message);
 /// Parses numbers with a clear error for the option name.
 std::optional<double> parse_double(const std::string& text);
 std::optional<std::int64_t> parse_int(const std::string& text);  ///< decimal or 0x hex
-/// "200k" -> 200000, "1.5M" -> 1500000, "64000" -> 64000 (bits per second).
-std::optional<double> parse_rate(const std::string& text);
+/// Rates: signts::ts::parse_rate_text (the one rate parser).
+
+/// The exit code of a library error from a command's main work (decision
+/// 0001): Io (the output, or reading failing midway) -> kExitOutput, every
+/// other code (the input) -> kExitBadInput. Usage errors are found before.
+int exit_code_for(const core::Error& error);
 
 }  // namespace signts::tools

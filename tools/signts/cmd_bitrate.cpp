@@ -214,7 +214,7 @@ core::Result<ts::BitrateConfig> config_from(const ArgParser& args) {
     cfg.program = static_cast<std::uint16_t>(*p);
   }
   if (auto v = args.get("ts-rate")) {
-    auto r = parse_rate(*v);
+    auto r = ts::parse_rate_text(*v);
     if (!r || *r <= 0) return bad("--ts-rate needs a rate like 15M");
     cfg.assumed_ts_bps = *r;
   }

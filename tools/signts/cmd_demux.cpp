@@ -194,9 +194,7 @@ int cmd_demux(int argc, char** argv) {
   c.es = *es_file ? &**es_file : nullptr;
   c.baf = *baf_file ? &**baf_file : nullptr;
   auto stats = ts::demux_motion(*reader, cfg, [&](ts::DemuxedUnit&& u) { return c.take(std::move(u)); });
-  if (!stats)
-    return fail("demux", stats.error().in_file(in),
-                stats.error().code == core::ErrorCode::Io ? kExitOutput : kExitBadInput);
+  if (!stats) return fail("demux", stats.error().in_file(in), exit_code_for(stats.error()));
   if (c.decoder.header() == nullptr)
     return fail("demux", in + ": no usable stream header in the motion PID: nothing to decode",
                 kExitBadInput);

@@ -41,7 +41,8 @@ bool parse_options(const ArgParser& args, import::ImportOptions& opt, std::strin
   return true;
 }
 
-int exit_code_for(const core::Error& e) {
+// An InvalidArgument from the importer comes from an option (--map, --smooth): usage.
+int import_exit_code(const core::Error& e) {
   using core::ErrorCode;
   if (e.code == ErrorCode::InvalidArgument) return kExitUsage;
   return kExitBadInput;
@@ -98,7 +99,7 @@ int cmd_import(int argc, char** argv) {
   const std::string& input = args.positionals()[0];
   import::ImportDetails details;
   auto clip = import::import_file(input, opt, &details);
-  if (!clip) return fail("import", clip.error(), exit_code_for(clip.error()));
+  if (!clip) return fail("import", clip.error(), import_exit_code(clip.error()));
   if (map_out && !details.has_rig)
     return fail("import", "--print-map: " + input + " is not a BVH file (only BVH rigs have a bone map)",
                 kExitUsage);

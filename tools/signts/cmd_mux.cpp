@@ -256,16 +256,13 @@ core::Result<ts::MuxConfig> config_from(const ArgParser& args) {
     cfg.start = ts::Pts90k{*p};
   }
   if (auto v = args.get("budget")) {
-    auto r = parse_rate(*v);
+    auto r = ts::parse_rate_text(*v);
     if (!r || *r <= 0) return bad("--budget needs a rate like 200k");
     cfg.max_bitrate_bps = *r;
   }
   return cfg;
 }
 
-int exit_code_for(const core::Error& e) {
-  return e.code == core::ErrorCode::Io ? kExitOutput : kExitBadInput;
-}
 }  // namespace
 
 int cmd_mux(int argc, char** argv) {

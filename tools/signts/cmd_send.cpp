@@ -125,8 +125,7 @@ int cmd_send(int argc, char** argv) {
     if (loop && remaining == 0) requeue = true;
   });
   install_stop_signals();
-  if (auto r = tx.start(); !r)
-    return fail("send", r.error(), r.error().code == core::ErrorCode::Io ? kExitOutput : kExitBadInput);
+  if (auto r = tx.start(); !r) return fail("send", r.error(), exit_code_for(r.error()));
 
   StatusLine status(args.verbosity() >= 0);
   const auto t_start = std::chrono::steady_clock::now();

@@ -44,12 +44,13 @@ Result<double> parse_rate_text(std::string_view text) {
     const char last = t.back();
     if (last == 'k' || last == 'K') mult = 1e3;
     if (last == 'm' || last == 'M') mult = 1e6;
+    if (last == 'g' || last == 'G') mult = 1e9;
     if (mult != 1) t.pop_back();
   }
   char* end = nullptr;
   const double v = t.empty() ? -1 : std::strtod(t.c_str(), &end);
   if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(v) || v < 0)
-    return Error(ErrorCode::Syntax, "bad rate '" + std::string(text) + "' (like 64000, 200k, 1.5M)");
+    return Error(ErrorCode::Syntax, "bad rate '" + std::string(text) + "' (like 64000, 200k, 1.5M, 1G)");
   return v * mult;
 }
 

@@ -38,7 +38,8 @@ struct Budget {
 core::Result<Budget> parse_budget(std::string_view text);
 /// One budget per line, '#' starts a comment, blank lines ignored. Errors: Syntax (with line).
 core::Result<std::vector<Budget>> parse_budget_file(std::string_view text);
-/// "200k" -> 200000, "1.5M" -> 1500000 (bit/s). Errors: Syntax.
+/// "200k" -> 200000, "1.5M" -> 1500000, "1G" -> 1e9 (bit/s; k/M/G in either
+/// case). The one rate parser of the project (options and budget files). Errors: Syntax.
 core::Result<double> parse_rate_text(std::string_view text);
 
 enum class TimeBase : std::uint8_t {
