@@ -69,9 +69,15 @@ run() {
 : > "$work/times"
 muxed="$work/muxed.ts"
 "$signts" mux -q "$input" --motion "$motion" -o "$muxed"  # warm the page cache and make the demux input
+# Every output is removed before its run (outside the timing): writing over an
+# existing file makes ext4 flush the new data on close/rename (auto_da_alloc),
+# a cost of the file system, not of the tool.
+outs=("$work/copy.ts" "$work/mux-out.ts" "$work/ffmpeg-copy.ts" "$work/demux.sgn")
 for ((r = 0; r < reps; ++r)); do
+  rm -f "${outs[@]}"
   run cp cp "$input" "$work/copy.ts"
   run dd dd if="$input" of=/dev/null bs=1M
+  rm -f "$work/copy.ts"
   run cat sh -c 'cat "$1" > "$2"' sh "$input" "$work/copy.ts"
   run mux "$signts" mux -q "$input" --motion "$motion" -o "$work/mux-out.ts"
   run demux "$signts" demux -q "$muxed" --es "$work/demux.sgn"
