@@ -18,6 +18,7 @@ add_library(signts_ts
   src/mux/pcr_clock.cpp
   src/mux/motion_scheduler.cpp
   src/mux/pmt_rewriter.cpp
+  src/mux/carriage.cpp
   src/mux/mux_engine.cpp
   src/demux/motion_demuxer.cpp
   src/report/bitmap_font.cpp

@@ -11,6 +11,7 @@ signts_add_test_binary(signts_ts_tests
   mux_real_test.cpp
   mux_fallback_test.cpp
   mux_live_test.cpp
+  carriage_test.cpp
   bitrate_plot_test.cpp
   robustness_test.cpp
   cli_ts_test.cpp

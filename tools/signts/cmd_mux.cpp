@@ -11,7 +11,8 @@
 #include "motion_cost.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/core/file.hpp"
-#include "signts/ts/bitrate.hpp"  // predict_motion_cost
+#include "signts/ts/bitrate.hpp"  // parse_rate_text
+#include "signts/ts/carriage.hpp"
 #include "signts/ts/mux.hpp"
 
 namespace signts::tools {
@@ -36,57 +37,31 @@ struct MotionUnits {
 core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgParser& args);
 
 namespace {
-std::int64_t frame_pts(std::size_t frame, const codec::FrameRate& r) {
-  // PTS offset of frame n = n / fps in 90 kHz ticks, rounded to the nearest tick.
-  return std::llround(static_cast<double>(frame) * 90000.0 * r.den / r.num);
-}
-
-inline constexpr std::size_t kMaxPackedPayload = 60000;  // under the PES_packet_length limit
-inline constexpr double kDefaultPackMs = 120;
-
 std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) {
   std::vector<std::uint8_t> out;
   codec::append_unit(out, type, payload);
   return out;
 }
 
-// Interleaves header units: before AU 0 and before each AU that starts a new
-// second of frames (header_interval frames).
+// The carriage rules live in signts/ts/carriage.hpp; this only supplies what
+// the codec knows (the header bytes, its cadence, the frame rate).
 void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus,
                const std::vector<std::size_t>& first_frame) {
   const auto header = as_unit(codec::UnitType::StreamHeader, codec::write_stream_header(m.header));
-  const std::size_t interval = header_interval(m.header);
-  std::size_t next_header_frame = 0;
-  for (std::size_t i = 0; i < aus.size(); ++i) {
-    const std::int64_t pts = frame_pts(first_frame[i], m.header.rate);
-    if (first_frame[i] >= next_header_frame) {
-      m.units.push_back({header, pts, true});
-      next_header_frame = (first_frame[i] / interval + 1) * interval;
-    }
-    m.units.push_back({as_unit(codec::UnitType::AccessUnit, aus[i]), pts, false});
-  }
+  std::vector<std::vector<std::uint8_t>> framed;
+  framed.reserve(aus.size());
+  for (const auto& au : aus) framed.push_back(as_unit(codec::UnitType::AccessUnit, au));
+  const ts::CarriageRules rules{m.header.rate.num, m.header.rate.den, header_interval(m.header), 0};
+  m.units = ts::carry_units(header, framed, first_frame, rules);
   m.access_units = aus.size();
   m.fps = m.header.rate.fps();
   m.frames = aus.empty() ? 0 : first_frame.back() + m.header.frames_per_au;
 }
 
-// docs/format/ts-carriage.md §1.1: consecutive v4 units share one PES, which
-// keeps the PTS of its first unit, while the last access unit added is due at
-// most `max_delay_ms` after the first (the packing delay of a live muxer).
+// docs/format/ts-carriage.md §1.1: v4 units are packed (ts::pack_units).
 void pack_units(MotionUnits& m, double max_delay_ms) {
-  if (m.header.codec != codec::CodecId::V4 || max_delay_ms <= 0 || m.units.empty()) return;
-  const std::int64_t max_ticks = std::llround(max_delay_ms * 90.0);
-  std::vector<ts::MotionUnit> packed;
-  for (ts::MotionUnit& u : m.units) {
-    const bool fits = !packed.empty() && u.pts_offset_90k - packed.back().pts_offset_90k <= max_ticks &&
-                      packed.back().payload.size() + u.payload.size() <= kMaxPackedPayload;
-    if (fits) {
-      packed.back().payload.insert(packed.back().payload.end(), u.payload.begin(), u.payload.end());
-    } else {
-      packed.push_back(std::move(u));
-    }
-  }
-  m.units = std::move(packed);
+  if (m.header.codec != codec::CodecId::V4) return;
+  ts::pack_units(m.units, max_delay_ms);
 }
 
 core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
@@ -116,7 +91,7 @@ core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
 
 core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgParser& args) {
   SIGNTS_ASSIGN_OR_RETURN(const auto bytes, core::read_file(path));
-  double pack_ms = kDefaultPackMs;
+  double pack_ms = ts::kDefaultPackMs;
   if (auto v = args.get("pack-ms")) {
     auto d = parse_double(*v);
     if (!d || *d < 0 || *d > 1000)
@@ -184,12 +159,7 @@ class FileSink final : public ts::PacketSink {
 
 // The maximum_bitrate_descriptor value when --budget is not given: the
 // motion's highest 1 s TS rate, rounded up to the descriptor's 400 bit/s unit.
-core::Result<double> default_budget(const MotionUnits& m) {
-  std::vector<ts::UnitCost> units;
-  for (const ts::MotionUnit& u : m.units) units.push_back({u.payload.size(), u.pts_offset_90k});
-  SIGNTS_ASSIGN_OR_RETURN(const ts::MotionCost cost, ts::predict_motion_cost(units));
-  return std::ceil(cost.peak_ts_bps / 400) * 400;
-}
+core::Result<double> default_budget(const MotionUnits& m) { return ts::announced_bitrate(m.units); }
 
 // Frames of the access units among the first `units` stream units (the ones skipped).
 std::size_t frames_in(const MotionUnits& m, std::uint64_t units) {

@@ -147,7 +147,8 @@ struct LiveConfig {
   /// leave room for the pacing: 0.35 s <= delay_s <= 0.99 s.
   double delay_s = 0.8;
   /// The latest stream header is carried again when none went out for this
-  /// long (programme clock), whether or not units arrive. At most 1 s.
+  /// long (programme clock), whether or not units arrive. At most 1 s
+  /// (kHeaderRepeatS in signts/ts/carriage.hpp).
   double header_repeat_s = 1.0;
   /// Raised by another thread (a signal handler's flag): the run ends at the
   /// next packet, with what is in flight written (ended_by "stop").

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The carriage rules (docs/format/ts-carriage.md §1, §1.1, §5): how a motion
+// stream becomes the timed units the mux carries, and what that costs. One
+// module for `signts mux`, `signts bitrate --stream` (which must predict what
+// the mux will send) and the live path (header repetition). It knows nothing of
+// the codec: the caller gives the units as framed stream units
+// (docs/format/stream.md) and the frame each access unit starts at.
+//  - PTS per unit: frame n is presented at n / fps (90 kHz, rounded).
+//  - Header repetition: the stream header unit goes before access unit 0 and
+//    before every access unit that starts a new interval of frames (once a
+//    second for v1-v3, every key frame for v4), with the PTS of that unit.
+//  - Packing (v4): consecutive units share one PES (the PTS of its first unit)
+//    while the last one added is due at most `pack_ms` after the first.
+//  - Cost: the PMT's maximum_bitrate_descriptor value is the peak 1 s TS rate of
+//    the paced schedule (predict_motion_cost), rounded up to 400 bit/s.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "signts/ts/mux.hpp"
+
+namespace signts::ts {
+
+/// Default packing delay of v4 units (ms); 0 = one unit per PES.
+inline constexpr double kDefaultPackMs = 120;
+/// A packed PES holds at most this many payload bytes (under the 65 527 limit).
+inline constexpr std::size_t kMaxPackedPayload = 60000;
+/// The live path repeats the latest header at least this often (s).
+inline constexpr double kHeaderRepeatS = 1.0;
+
+struct CarriageRules {
+  std::uint32_t rate_num = 25;  ///< frame rate num / den
+  std::uint32_t rate_den = 1;
+  std::size_t header_interval_frames = 25;  ///< 0: the header only before the first unit
+  double pack_ms = 0;                       ///< > 0: pack consecutive units (v4)
+};
+
+/// PTS offset of frame n (90 kHz ticks, rounded to the nearest tick).
+std::int64_t frame_pts_offset(std::size_t frame, std::uint32_t rate_num, std::uint32_t rate_den);
+
+/// The units to carry: the header unit interleaved at its cadence, every access
+/// unit with the PTS of its first frame, packed when the rules say so.
+/// `access_units[i]` starts at frame `first_frame[i]` (non-decreasing).
+std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
+                                    const std::vector<std::vector<std::uint8_t>>& access_units,
+                                    const std::vector<std::size_t>& first_frame, const CarriageRules& rules);
+
+/// Packs consecutive units into one PES (docs/format/ts-carriage.md §1.1).
+void pack_units(std::vector<MotionUnit>& units, double max_delay_ms);
+
+/// The maximum_bitrate_descriptor value for these units: the peak 1 s TS rate
+/// of the mux's schedule (predict_motion_cost), in the descriptor's 400 bit/s
+/// unit rounded up. Errors: InvalidArgument (no units, a unit over one PES).
+core::Result<double> announced_bitrate(std::span<const MotionUnit> units);
+
+}  // namespace signts::ts
