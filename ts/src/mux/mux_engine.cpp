@@ -349,15 +349,17 @@ Result<void> MuxEngine::on_read(const Slot& s) {
   if (probed_) feed_clock(clock_, s, clock_src_, last_stamp_);
   if (!probed_ && view->pcr() && pcrs_seen_[pid]++ == 0) pcr_pids_.push_back(pid);
   if (!probed_ && view->pusi() && view->scrambling() != 0) scrambled_[pid] = true;
-  if (!probed_ && view->pusi() && !first_pts_.count(pid) && !view->transport_error() &&
-      view->scrambling() == 0) {
-    auto h = parse_pes_header(view->payload());
-    if (h && h->pts) first_pts_[pid] = {s.index, h->pts->ticks};
-  }
-  if (!probed_ && view->pusi() && !view->transport_error() && view->scrambling() == 0 &&
-      pts_log_[pid].size() < kPtsLogSize) {
-    auto h = parse_pes_header(view->payload());
-    if (h && h->pts) pts_log_[pid].emplace_back(s.index, h->pts->ticks);
+  if (!probed_ && view->pusi() && !view->transport_error() && view->scrambling() == 0) {
+    const bool want_first = first_pts_.count(pid) == 0;
+    auto& log = pts_log_[pid];
+    const bool want_log = log.size() < kPtsLogSize;
+    if (want_first || want_log) {  // the probe parses each PES header once
+      auto h = parse_pes_header(view->payload());
+      if (h && h->pts) {
+        if (want_first) first_pts_[pid] = {s.index, h->pts->ticks};
+        if (want_log) log.emplace_back(s.index, h->pts->ticks);
+      }
+    }
   }
   return {};
 }
