@@ -23,7 +23,7 @@
 namespace signts::ts::detail {
 
 inline constexpr std::int64_t kPaceMaxSpan = kPcrHz * 7 / 10;  ///< 700 ms
-inline constexpr std::int64_t kPaceFirstSpan = kPcrHz / 25;  ///< 40 ms: a lone group
+inline constexpr std::int64_t kPaceFirstSpan = kPcrHz / 25;    ///< 40 ms: a lone group
 
 /// Span of the group at `pts` (ticks), given the previous group's PTS, or
 /// (for the first group) the next one's.

@@ -8,6 +8,12 @@
 //  - Streaming, constant memory: packets go through a bounded look-ahead
 //    window (enough to see the next PCR, and at the start the PAT, the PMT,
 //    a PCR pair and the first video PTS). Units are pulled one at a time.
+//  - Probe, plan, emit (decision 0010): the probe reads the head of the input
+//    record by record; the plan fixes programme, clock, PID, PMT rewrite, start
+//    and schedule; the emitter then looks at a packet beyond its PID only where
+//    it may change it (nulls, PMT PID, PAT), rewrites it in place in a ring of
+//    records and hands the records to the sink in large blocks.
+//  - Live mode (mux_live): the same engine with units polled as they arrive.
 //  - Time is the programme clock rebuilt from the PCR PID: a packet's time
 //    is interpolated between the PCRs around it. A PCR discontinuity keeps
 //    the clock running (the new base is stitched on); PTS are then written on
