@@ -19,6 +19,7 @@ add_library(signts_ts
   src/mux/pcr_clock.cpp
   src/mux/motion_scheduler.cpp
   src/mux/pmt_rewriter.cpp
+  src/mux/carriage.cpp
   src/mux/mux_engine.cpp
   src/demux/motion_demuxer.cpp)
 add_library(signts::ts ALIAS signts_ts)

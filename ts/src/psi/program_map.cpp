@@ -53,6 +53,7 @@ ProgramMap& ProgramMap::operator=(ProgramMap&&) noexcept = default;
 
 bool ProgramMap::feed(const PacketView& p, std::uint64_t index, CcStatus cc) {
   scratch_.clear();
+  if (p.pid() != kPatPid && !psi_pid_[p.pid() & kMaxPid]) return false;  // not a PSI PID: the common case
   auto it = psi_.find(p.pid());
   if (it == psi_.end()) return false;
   const std::uint64_t before = stats_.pat_versions + stats_.pmt_versions;
@@ -81,7 +82,10 @@ void ProgramMap::on_pat(const Section& s) {
   pat_ = std::move(*pat);
   ++stats_.pat_versions;
   for (const PatProgram& prog : pat_->programs)
-    if (prog.program_number != 0 && !psi_.count(prog.pid)) psi_[prog.pid] = std::make_unique<PidState>();
+    if (prog.program_number != 0 && !psi_.count(prog.pid)) {
+      psi_[prog.pid] = std::make_unique<PidState>();
+      psi_pid_[prog.pid & kMaxPid] = true;
+    }
   rebuild_kinds();
 }
 
@@ -112,7 +116,7 @@ std::optional<std::uint16_t> ProgramMap::pmt_pid(std::uint16_t program_number) c
   return std::nullopt;
 }
 
-bool ProgramMap::is_pmt_pid(std::uint16_t pid) const { return pid != kPatPid && psi_.count(pid) != 0; }
+bool ProgramMap::is_pmt_pid(std::uint16_t pid) const { return pid != kPatPid && psi_pid_[pid & kMaxPid]; }
 PidKind ProgramMap::kind(std::uint16_t pid) const { return kinds_[pid & kMaxPid]; }
 std::uint16_t ProgramMap::program_of(std::uint16_t pid) const { return programs_[pid & kMaxPid]; }
 
