@@ -19,6 +19,8 @@ add_library(signts_ts
   src/mux/motion_scheduler.cpp
   src/mux/pmt_rewriter.cpp
   src/mux/mux_engine.cpp
+  src/io/udp.cpp
+  src/io/pacing.cpp
   src/demux/motion_demuxer.cpp
   src/report/bitmap_font.cpp
   src/report/bitrate_plot.cpp)

@@ -14,6 +14,7 @@
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/bitrate_plot.hpp"
 #include "signts/ts/mux.hpp"
+#include "ts_io_options.hpp"
 
 namespace signts::tools {
 
@@ -238,6 +239,7 @@ int cmd_bitrate(int argc, char** argv) {
   ArgParser args("bitrate", "IN.ts [options] | --stream STREAM.sgn|CLIP.baf",
                  "Per-PID bitrates on the PCR time base, budget checks, or the TS cost of a motion stream.");
   add_codec_options(args);
+  add_ts_input_options(args);
   args.option("window", 'w', "SECONDS", "sliding window for min/max (default 1)")
       .option("program", 0, "N", "programme whose PCR PID is the time base (default: first in the PAT)")
       .option("budget", 'b', "PID=RATE", "budget, e.g. 0x101=200k or motion=64k (repeatable)", true)
@@ -268,10 +270,10 @@ int cmd_bitrate(int argc, char** argv) {
     out.status = out.csv->write(std::string("start_s,end_s,first_packet,pid,kbps\n"));
   }
   if (args.has("plot")) out.plot.emplace();
-  auto src = ts::FileSource::open(in);
-  if (!src) return fail("bitrate", src.error(), kExitBadInput);
-  auto reader = ts::PacketReader::open(**src);
-  if (!reader) return fail("bitrate", reader.error().in_file(in), kExitBadInput);
+  auto src = open_ts_input(in, args);
+  if (!src) return fail("bitrate", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
+  auto reader = ts::PacketReader::open(*src->source);
+  if (!reader) return fail("bitrate", src->explain(reader.error()), kExitBadInput);
   auto rep = ts::analyze_bitrate(*reader, *cfg, [&out](const ts::WindowSample& w) { out(w); });
   if (!rep) return fail("bitrate", rep.error().in_file(in), kExitBadInput);
   if (rep->time_base == ts::TimeBase::None)
@@ -286,13 +288,16 @@ int cmd_bitrate(int argc, char** argv) {
   const auto violations = ts::check(*rep, ts::Limits{cfg->budgets, args.has("average")});
   if (args.verbosity() >= 0)
     for (const std::string& w : rep->warnings) warn("bitrate", in + ": " + w);
+  src->report("bitrate", args.verbosity());
   for (const ts::Budget& b : cfg->budgets)
     if (b.motion && std::none_of(rep->pids.begin(), rep->pids.end(),
                                  [](const ts::PidStats& p) { return p.kind == ts::PidKind::Motion; }))
       if (args.verbosity() >= 0)
         warn("bitrate", "--budget motion: no motion PID ('SGNT' registration) in the stream");
   if (args.has("json")) {
-    print_json(json_of(*rep, in, cfg->budgets, violations));
+    Json j = json_of(*rep, in, cfg->budgets, violations);
+    j["udp_input"] = src->json();
+    print_json(j);
   } else {
     print_table(*rep, in, cfg->budgets);
     print_violations(violations);

@@ -12,6 +12,7 @@
 #include "signts/codec/stream_decoder.hpp"
 #include "signts/core/file.hpp"
 #include "signts/ts/demux.hpp"
+#include "ts_io_options.hpp"
 
 namespace signts::tools {
 
@@ -170,7 +171,10 @@ int cmd_demux(int argc, char** argv) {
       .option("pid", 0, "PID", "motion PID (default: found by its 'SGNT' registration descriptor)")
       .option("program", 0, "N", "look only in this programme")
       .flag("json", 0, "print a JSON report on stdout")
-      .epilog("Example:\n  signts demux out.ts -o clip.baf --render signer.mp4");
+      .epilog(
+          "IN.ts: a file, - (standard input) or udp://[@][ADDRESS]:PORT[?options]\n"
+          "Example:\n  signts demux out.ts -o clip.baf --render signer.mp4");
+  add_ts_input_options(args);
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
   if (args.positionals().size() != 1) return fail("demux", "give exactly one input TS", kExitUsage);
   const std::string in = args.positionals()[0];
@@ -182,10 +186,13 @@ int cmd_demux(int argc, char** argv) {
   cfg.pid = parse_u16_option(args, "pid", 0, 0x1FFF, bad);
   cfg.program = parse_u16_option(args, "program", 1, 0xFFFF, bad);
   if (bad != kExitOk) return bad;
-  auto src = ts::FileSource::open(in);
-  if (!src) return fail("demux", src.error(), kExitBadInput);
-  auto reader = ts::PacketReader::open(**src);
-  if (!reader) return fail("demux", reader.error().in_file(in), kExitBadInput);
+  if (render && (in == "-" || ts::is_udp_url(in)))
+    return fail("demux", "--render reads the input a second time: give a file (or demux -o, then render)",
+                kExitUsage);
+  auto src = open_ts_input(in, args);
+  if (!src) return fail("demux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
+  auto reader = ts::PacketReader::open(*src->source);
+  if (!reader) return fail("demux", src->explain(reader.error()), kExitBadInput);
   auto es_file = open_output(es);
   if (!es_file) return fail("demux", es_file.error(), kExitOutput);
   auto baf_file = open_output(baf);
@@ -206,7 +213,12 @@ int cmd_demux(int argc, char** argv) {
     if (f != nullptr)
       if (auto r = f->commit(); !r) return fail("demux", r.error(), kExitOutput);
   if (args.verbosity() >= 0) summary(*stats, c, in);
-  if (args.has("json")) print_json(report(*stats, c));
+  src->report("demux", args.verbosity());
+  if (args.has("json")) {
+    Json j = report(*stats, c);
+    j["udp_input"] = src->json();
+    print_json(j);
+  }
   if (render) return render_from_ts(in, *render, *stats, args.verbosity());
   return kExitOk;
 }

@@ -13,6 +13,7 @@
 #include "signts/core/file.hpp"
 #include "signts/ts/bitrate.hpp"  // predict_motion_cost
 #include "signts/ts/mux.hpp"
+#include "ts_io_options.hpp"
 
 namespace signts::tools {
 
@@ -157,26 +158,6 @@ core::Result<MotionCostInput> motion_cost_input(const std::string& path, const A
 }
 
 namespace {
-// Collects records into 256 KiB blocks before they reach the file.
-class FileSink final : public ts::PacketSink {
- public:
-  explicit FileSink(core::AtomicFile& f) : f_(f) { buf_.reserve(kBlock); }
-  core::Result<void> write(std::span<const std::uint8_t> record) override {
-    buf_.insert(buf_.end(), record.begin(), record.end());
-    return buf_.size() >= kBlock ? flush() : core::Result<void>{};
-  }
-  core::Result<void> flush() {
-    auto r = f_.write(buf_.data(), buf_.size());
-    buf_.clear();
-    return r;
-  }
-
- private:
-  static constexpr std::size_t kBlock = 256 * 1024;
-  core::AtomicFile& f_;
-  std::vector<std::uint8_t> buf_;
-};
-
 // The maximum_bitrate_descriptor value when --budget is not given: the
 // motion's highest 1 s TS rate, rounded up to the descriptor's 400 bit/s unit.
 core::Result<double> default_budget(const MotionUnits& m) {
@@ -267,6 +248,8 @@ int cmd_mux(int argc, char** argv) {
   ArgParser args("mux", "IN.ts --motion CLIP.baf|STREAM.sgn -o OUT.ts",
                  "Carry a motion stream in a transport stream as a new private-data PID.");
   add_codec_options(args);
+  add_ts_input_options(args);
+  add_ts_output_options(args);
   args.option("motion", 'm', "FILE", "motion clip (BAF, encoded with --codec) or stream (.sgn)")
       .option("output", 'o', "FILE", "output transport stream")
       .option("pid", 0, "PID", "PID for the motion (default: first free from 0x0100)")
@@ -279,7 +262,10 @@ int cmd_mux(int argc, char** argv) {
       .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")
       .flag("strict", 0, "fail instead of skipping leading frames that the first PMT comes too late for")
       .flag("json", 0, "print a JSON report on stdout")
-      .epilog("Example:\n  signts mux in.ts --motion clip.baf --codec v1 -o out.ts");
+      .epilog(
+          "IN.ts and OUT.ts: a file, - (standard input/output) or udp://[@][ADDRESS]:PORT[?options]\n"
+          "Example:\n  signts mux in.ts --motion clip.baf --codec v1 -o out.ts\n"
+          "  cat in.ts | signts mux - --motion c.sgn -o udp://239.1.1.1:1234 --ttl 2");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
   if (args.positionals().size() != 1) return fail("mux", "give exactly one input TS", kExitUsage);
   const std::string in = args.positionals()[0];
@@ -297,17 +283,20 @@ int cmd_mux(int argc, char** argv) {
     if (!b) return fail("mux", b.error().in_file(*motion), kExitBadInput);
     cfg->max_bitrate_bps = *b;
   }
-  auto src = ts::FileSource::open(in);
-  if (!src) return fail("mux", src.error(), kExitBadInput);
-  auto reader = ts::PacketReader::open(**src);
-  if (!reader) return fail("mux", reader.error().in_file(in), kExitBadInput);
-  auto file = core::AtomicFile::create(*out);
-  if (!file) return fail("mux", file.error(), kExitOutput);
-  FileSink sink(*file);
-  auto stats = ts::mux_motion(*reader, ts::units_from(units->units), sink, *cfg);
+  if (*out == "-" && args.has("json"))
+    return fail("mux", "--json and -o - would both write standard output", kExitUsage);
+  auto src = open_ts_input(in, args);
+  if (!src) return fail("mux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
+  if (src->live || args.has("realtime")) cfg->truncate_at_end = true;  // the input may stop at any time
+  auto reader = ts::PacketReader::open(*src->source);
+  if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
+  auto output = open_ts_output(*out, args, reader->format());
+  if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
+  auto stats = ts::mux_motion(*reader, ts::units_from(units->units), output->sink(), *cfg);
   if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
-  if (auto r = sink.flush(); !r) return fail("mux", r.error(), kExitOutput);
-  if (auto r = file->commit(); !r) return fail("mux", r.error(), kExitOutput);
+  if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
+  src->report("mux", args.verbosity());
+  output->report("mux", args.verbosity());
   const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);
   if (args.verbosity() >= 0) {
     for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
@@ -319,7 +308,12 @@ int cmd_mux(int argc, char** argv) {
       warn("mux", std::to_string(stats->units_left) +
                       " motion units did not fit before the end of the input (--truncate)");
   }
-  if (args.has("json")) print_json(report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps));
+  if (args.has("json")) {
+    Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
+    j["udp_input"] = src->json();
+    j["udp_output"] = output->json();
+    print_json(j);
+  }
   return kExitOk;
 }
 

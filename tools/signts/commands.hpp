@@ -18,5 +18,6 @@ int cmd_import(int argc, char** argv);
 int cmd_train(int argc, char** argv);
 int cmd_send(int argc, char** argv);
 int cmd_receive(int argc, char** argv);
+int cmd_relay(int argc, char** argv);
 int cmd_view(int argc, char** argv);  // in signts-view
 }  // namespace signts::tools

@@ -1,0 +1,198 @@
+// SPDX-License-Identifier: MIT
+#include "ts_io_options.hpp"
+
+#include "cli.hpp"
+#include "live_common.hpp"
+
+namespace signts::tools {
+
+namespace {
+core::Error usage(const std::string& m) { return core::Error(core::ErrorCode::InvalidArgument, m); }
+
+// A file or pipe input that ends (reads 0) once `stop` says so.
+class StoppableSource final : public ts::ByteSource {
+ public:
+  StoppableSource(std::unique_ptr<ts::ByteSource> inner, std::function<bool()> stop)
+      : inner_(std::move(inner)), stop_(std::move(stop)) {}
+  core::Result<std::size_t> read(std::span<std::uint8_t> out) override {
+    if (stop_()) return std::size_t{0};
+    return inner_->read(out);
+  }
+
+ private:
+  std::unique_ptr<ts::ByteSource> inner_;
+  std::function<bool()> stop_;
+};
+
+void warn_ignored(const std::string& command, const ts::UdpUrl& u) {
+  for (const std::string& k : u.ignored)
+    warn(command, u.text + ": option '" + k + "' does not apply here, ignored");
+}
+}  // namespace
+
+void add_ts_input_options(ArgParser& args) {
+  args.option("udp-timeout", 0, "S",
+              "udp:// input: end after S seconds without a datagram (default 10; 0: wait for ever)")
+      .option("duration", 0, "S", "stop reading the input after S seconds (a live input)");
+}
+
+void add_ts_output_options(ArgParser& args) {
+  args.option("ttl", 0, "N", "udp:// output: IP TTL (multicast TTL for a group; default: the system's, 1)")
+      .flag("realtime", 0, "pace the output by the PCR of the input, as a live playout")
+      .option("realtime-rate", 0, "RATE", "--realtime without PCR: send at this TS rate (default 5M)");
+}
+
+core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& args) {
+  TsInput in;
+  in.name = spec;
+  double duration = 0;
+  if (args.get("duration") && !number_option(args, "duration", 0, 1e7, duration))
+    return usage("--duration needs seconds > 0");
+  double timeout = 10;
+  if (auto t = args.get("udp-timeout")) {
+    auto v = parse_double(*t);
+    if (!v || *v < 0 || *v > 1e7) return usage("--udp-timeout needs seconds >= 0");
+    timeout = *v;
+  }
+  std::function<bool()> stop = stop_requested;
+  if (duration > 0) {
+    const auto end =
+        std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::duration<double>(duration));
+    stop = [end] { return stop_requested() || std::chrono::steady_clock::now() >= end; };
+  }
+  if (ts::is_udp_url(spec)) {
+    SIGNTS_ASSIGN_OR_RETURN(const ts::UdpUrl url, ts::parse_udp_url(spec));
+    warn_ignored(args.command(), url);
+    ts::UdpInputOptions o;
+    o.timeout_s = timeout;
+    o.stop = stop;
+    SIGNTS_ASSIGN_OR_RETURN(auto src, ts::UdpSource::open(url, o));
+    in.udp = src.get();
+    in.source = std::move(src);
+    in.live = true;
+  } else {
+    SIGNTS_ASSIGN_OR_RETURN(auto src, ts::FileSource::open(spec));
+    if (duration > 0) {
+      in.source = std::make_unique<StoppableSource>(std::move(src), stop);
+      in.live = true;
+    } else {
+      in.source = std::move(src);
+    }
+  }
+  if (in.live) install_stop_signals();
+  return in;
+}
+
+void TsInput::report(const std::string& command, int verbosity) const {
+  if (udp == nullptr || verbosity < 0) return;
+  const ts::UdpInputStats& s = udp->stats();
+  if (s.cc_errors > 0)
+    warn(command, name + ": " + std::to_string(s.cc_errors) + " continuity errors in " +
+                      std::to_string(s.packets) + " packets (datagrams lost or reordered)");
+  if (s.foreign > 0)
+    warn(command, name + ": " + std::to_string(s.foreign) + " datagrams from other senders than " +
+                      udp->url().source + " dropped");
+  if (s.odd_datagrams > 0)
+    warn(command,
+         name + ": " + std::to_string(s.odd_datagrams) + " datagrams were not whole 188-byte packets");
+  if (const std::string r = udp->end_reason(); !r.empty() && s.datagrams > 0) warn(command, r);
+}
+
+core::Error TsInput::explain(const core::Error& e) const {
+  if (udp != nullptr && udp->stats().datagrams == 0 && !udp->end_reason().empty())
+    return core::Error(core::ErrorCode::Io, udp->end_reason());
+  return e.in_file(name);
+}
+
+Json TsInput::json() const {
+  if (udp == nullptr) return Json(nullptr);
+  const ts::UdpInputStats& s = udp->stats();
+  Json j;
+  j["url"] = name;
+  j["datagrams"] = s.datagrams;
+  j["bytes"] = s.bytes;
+  j["packets"] = s.packets;
+  j["cc_errors"] = s.cc_errors;
+  j["duplicates"] = s.duplicates;
+  j["foreign"] = s.foreign;
+  j["rtp"] = s.rtp;
+  j["odd_datagrams"] = s.odd_datagrams;
+  j["max_datagram"] = s.max_datagram;
+  j["longest_gap_s"] = round_to(s.longest_gap_s, 6);
+  j["ended"] = s.timed_out ? "timeout" : (s.stopped ? "stopped" : "open");
+  return j;
+}
+
+core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgParser& args,
+                                           ts::PacketFormat format) {
+  TsOutputChain c;
+  c.name = spec;
+  std::optional<int> ttl;
+  if (auto t = args.get("ttl")) {
+    auto v = parse_int(*t);
+    if (!v || *v < 0 || *v > 255) return usage("--ttl must be 0..255");
+    ttl = static_cast<int>(*v);
+  }
+  if (ts::is_udp_url(spec)) {
+    SIGNTS_ASSIGN_OR_RETURN(const ts::UdpUrl url, ts::parse_udp_url(spec));
+    warn_ignored(args.command(), url);
+    ts::UdpOutputOptions o;
+    o.ttl = ttl;
+    o.format = format;
+    SIGNTS_ASSIGN_OR_RETURN(auto out, ts::UdpOutput::open(url, o));
+    c.udp = out.get();
+    c.base = std::move(out);
+  } else {
+    if (ttl) return usage("--ttl applies to a udp:// output");
+    SIGNTS_ASSIGN_OR_RETURN(auto out, ts::FileOutput::create(spec));
+    c.base = std::move(out);
+  }
+  if (args.has("realtime")) {
+    ts::PacingOptions p;
+    p.format = format;
+    if (auto r = args.get("realtime-rate")) {
+      auto v = parse_rate(*r);
+      if (!v || *v <= 0) return usage("--realtime-rate needs a rate like 5M");
+      p.fallback_bps = *v;
+    }
+    c.paced = std::make_unique<ts::PacedOutput>(*c.base, p);
+    install_stop_signals();
+  } else if (args.get("realtime-rate")) {
+    return usage("--realtime-rate goes with --realtime");
+  }
+  return c;
+}
+
+void TsOutputChain::report(const std::string& command, int verbosity) const {
+  if (!paced || verbosity < 0) return;
+  for (const std::string& w : paced->warnings()) warn(command, name + ": --realtime: " + w);
+}
+
+Json TsOutputChain::json() const {
+  if (!udp && !paced) return Json(nullptr);
+  Json j;
+  j["url"] = name;
+  if (udp != nullptr) {
+    j["datagrams"] = udp->stats().datagrams;
+    j["packets"] = udp->stats().packets;
+    j["short_datagrams"] = udp->stats().short_datagrams;
+  }
+  if (paced) {
+    const ts::PacingStats& p = paced->stats();
+    j["realtime"] = Json{{"pcr_pid", p.pcr_pid},
+                         {"pcrs", p.pcrs},
+                         {"discontinuities", p.discontinuities},
+                         {"fallback_packets", p.fallback_packets},
+                         {"late_groups", p.late_groups},
+                         {"max_late_s", round_to(p.max_late_s, 6)},
+                         {"paced_s", round_to(p.paced_s, 6)}};
+  }
+  return j;
+}
+
+int ts_io_exit_code(const core::Error& e, int otherwise) {
+  return e.code == core::ErrorCode::InvalidArgument ? kExitUsage : otherwise;
+}
+
+}  // namespace signts::tools

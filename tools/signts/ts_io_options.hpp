@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// TS inputs and outputs of mux, demux, bitrate and relay: a file, "-"
+// (standard input or output) or udp://ADDRESS:PORT (ts/include/signts/ts/io.hpp),
+// the options that go with them, and what they report at the end.
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "json_out.hpp"
+#include "signts/ts/io.hpp"
+
+namespace signts::tools {
+
+class ArgParser;
+
+/// --udp-timeout S, --duration S.
+void add_ts_input_options(ArgParser& args);
+/// --ttl N, --realtime, --realtime-rate RATE.
+void add_ts_output_options(ArgParser& args);
+
+/// An opened TS input.
+struct TsInput {
+  std::unique_ptr<ts::ByteSource> source;
+  ts::UdpSource* udp = nullptr;  ///< set for udp:// (owned by `source`)
+  std::string name;              ///< as given
+  bool live = false;             ///< udp://, or --duration: SIGINT/SIGTERM end the input cleanly
+  /// Warnings (ignored URL keys, loss) and why a live input ended, on stderr.
+  void report(const std::string& command, int verbosity) const;
+  /// An error opening the reader, named: for udp:// with nothing received, why.
+  core::Error explain(const core::Error& e) const;
+  /// The "input" member of a --json report (null for a file).
+  Json json() const;
+};
+
+/// Opens IN (file, "-", udp://). Live inputs install the SIGINT/SIGTERM
+/// handlers so that a signal ends the input (the run then finishes normally).
+/// Errors: InvalidArgument (bad URL or option: usage), Io.
+core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& args);
+
+/// An opened TS output: a file (AtomicFile), "-" or udp://, paced by the PCR with --realtime.
+struct TsOutputChain {
+  std::unique_ptr<ts::TsOutput> base;
+  std::unique_ptr<ts::PacedOutput> paced;
+  ts::UdpOutput* udp = nullptr;
+  std::string name;
+  ts::TsOutput& sink() { return paced ? static_cast<ts::TsOutput&>(*paced) : *base; }
+  void report(const std::string& command, int verbosity) const;
+  Json json() const;
+};
+
+/// Opens OUT for records of `format`. Errors: InvalidArgument (usage), Io.
+core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgParser& args,
+                                           ts::PacketFormat format);
+
+/// Exit code for an open error: 2 for InvalidArgument, else `otherwise`.
+int ts_io_exit_code(const core::Error& e, int otherwise);
+
+}  // namespace signts::tools

@@ -1,0 +1,164 @@
+// SPDX-License-Identifier: MIT
+// Real-time playout paced by the PCR (ts/include/signts/ts/io.hpp, PacedOutput).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+#include "signts/ts/io.hpp"
+#include "signts/ts/packet.hpp"
+
+namespace signts::ts {
+
+using core::Result;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+constexpr std::int64_t kMaxPcrStep = kPcrHz;  // more than 1 s between PCRs: a new time base
+constexpr double kResyncLateS = 0.5;          // this far behind: restart the time base
+constexpr std::int64_t kHalfWrap = kPcrWrap / 2;
+
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+std::string rate_text(double bps) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.3f Mbit/s", bps / 1e6);
+  return b;
+}
+}  // namespace
+
+PacedOutput::PacedOutput(TsOutput& inner, PacingOptions options)
+    : inner_(inner), options_(std::move(options)) {
+  if (options_.group == 0) options_.group = 1;
+  if (!(options_.fallback_bps > 0)) options_.fallback_bps = 5e6;
+}
+
+void PacedOutput::sleep_until(TimePoint t) {
+  if (options_.sleep_until) {
+    options_.sleep_until(t);
+  } else {
+    std::this_thread::sleep_until(t);
+  }
+}
+
+Result<void> PacedOutput::release_over(TimePoint from, TimePoint to) {
+  const std::size_t rs = options_.format.record_size;
+  const std::size_t n = pending_.size() / rs;
+  if (n == 0) return {};
+  const auto span = to - from;
+  for (std::size_t i = 0; i < n; i += options_.group) {
+    const std::size_t k = std::min(options_.group, n - i);
+    // The group leaves when its last packet is due (packets evenly spread between the two PCR times).
+    const TimePoint due = from + span * static_cast<Clock::rep>(i + k) / static_cast<Clock::rep>(n);
+    const TimePoint now = Clock::now();
+    if (due > now) {
+      sleep_until(due);
+    } else if (now - due > std::chrono::milliseconds(1)) {
+      ++stats_.late_groups;
+      stats_.max_late_s = std::max(stats_.max_late_s, std::chrono::duration<double>(now - due).count());
+    }
+    SIGNTS_RETURN_IF_ERROR(inner_.write(std::span<const std::uint8_t>(pending_.data() + i * rs, k * rs)));
+    SIGNTS_RETURN_IF_ERROR(inner_.flush());
+  }
+  pending_.clear();
+  last_time_ = to;
+  return {};
+}
+
+Result<void> PacedOutput::release_at_rate(double bps) {
+  const std::size_t n = pending_.size() / options_.format.record_size;
+  const TimePoint from = anchored_ ? last_time_ : Clock::now();
+  stats_.fallback_packets += n;
+  const TimePoint to = from + seconds(static_cast<double>(n * kPacketSize * 8) / bps);
+  // The PCR time base stays: the next PCR is due where it belongs (or, more
+  // than 1 s on, starts a new base).
+  return release_over(from, to);
+}
+
+Result<void> PacedOutput::on_pcr(std::int64_t pcr, bool discontinuity) {
+  ++stats_.pcrs;
+  if (!anchored_) {
+    anchored_ = true;
+    pcr_anchor_ = last_pcr_ = pcr;
+    wall_anchor_ = last_time_ = Clock::now();
+    return release_over(last_time_, last_time_);  // what came before the first PCR goes now
+  }
+  std::int64_t step = (pcr - last_pcr_ % kPcrWrap + kPcrWrap) % kPcrWrap;  // wire values wrap at 2^33 × 300
+  if (step > kHalfWrap) step -= kPcrWrap;
+  const std::size_t n = pending_.size() / options_.format.record_size;
+  if (discontinuity || step <= 0 || step > kMaxPcrStep) {
+    // A new time base: the packets since the last PCR go at the last rate,
+    // and the clock restarts at this PCR.
+    ++stats_.discontinuities;
+    if (warnings_.size() < 8)
+      warnings_.push_back("PCR discontinuity on PID " + std::to_string(stats_.pcr_pid) + " after " +
+                          std::to_string(stats_.paced_s) + " s: pacing restarts on the new time base");
+    const double bps = rate_bps_ > 0 ? rate_bps_ : options_.fallback_bps;
+    const TimePoint to = last_time_ + seconds(static_cast<double>(n * kPacketSize * 8) / bps);
+    SIGNTS_RETURN_IF_ERROR(release_over(last_time_, to));
+    pcr_anchor_ = last_pcr_ = pcr;
+    wall_anchor_ = to;
+    return {};
+  }
+  const std::int64_t unwrapped = last_pcr_ + step;
+  stats_.paced_s += static_cast<double>(step) / kPcrHz;
+  rate_bps_ = static_cast<double>(n * kPacketSize * 8) * kPcrHz / static_cast<double>(step);
+  last_pcr_ = unwrapped;
+  TimePoint due = wall_anchor_ + seconds(static_cast<double>(unwrapped - pcr_anchor_) / kPcrHz);
+  const TimePoint now = Clock::now();
+  if (now - due > seconds(kResyncLateS)) {  // the writer fell far behind: do not burst to catch up
+    ++stats_.discontinuities;
+    pcr_anchor_ = unwrapped;
+    wall_anchor_ = due = now;
+    last_time_ = std::min(last_time_, now);
+  }
+  return release_over(last_time_, due);
+}
+
+Result<void> PacedOutput::write(std::span<const std::uint8_t> records) {
+  const std::size_t rs = options_.format.record_size;
+  if (records.size() % rs != 0)
+    return core::Error(core::ErrorCode::InvalidArgument,
+                       "paced write of " + std::to_string(records.size()) + " bytes is not whole records");
+  for (std::size_t o = 0; o < records.size(); o += rs) {
+    pending_.insert(pending_.end(), records.begin() + static_cast<std::ptrdiff_t>(o),
+                    records.begin() + static_cast<std::ptrdiff_t>(o + rs));
+    const std::uint8_t* p = records.data() + o + options_.format.prefix;
+    auto view = PacketView::parse(std::span<const std::uint8_t>(p, kPacketSize));
+    if (view) {
+      const std::optional<Pcr27M> pcr = view->pcr();
+      if (pcr && stats_.pcr_pid == kNullPid && view->pid() != kNullPid) stats_.pcr_pid = view->pid();
+      if (pcr && view->pid() == stats_.pcr_pid) {
+        SIGNTS_RETURN_IF_ERROR(on_pcr(pcr->wire_value(), view->discontinuity_indicator()));
+        continue;
+      }
+    }
+    if (pending_.size() / rs >= options_.max_pending) {
+      const double bps = rate_bps_ > 0 ? rate_bps_ : options_.fallback_bps;
+      if (!warned_no_pcr_) {
+        warned_no_pcr_ = true;
+        warnings_.push_back(std::string(stats_.pcr_pid == kNullPid ? "no PCR" : "no PCR for a while") +
+                            " in " + std::to_string(options_.max_pending) + " packets: paced at " +
+                            rate_text(bps) +
+                            (rate_bps_ > 0 ? " (the last measured rate)" : " (--realtime-rate)"));
+      }
+      SIGNTS_RETURN_IF_ERROR(release_at_rate(bps));
+    }
+  }
+  return {};
+}
+
+Result<void> PacedOutput::flush() {
+  if (!pending_.empty())
+    SIGNTS_RETURN_IF_ERROR(release_at_rate(rate_bps_ > 0 ? rate_bps_ : options_.fallback_bps));
+  return inner_.flush();
+}
+
+Result<void> PacedOutput::finish() {
+  SIGNTS_RETURN_IF_ERROR(flush());
+  return inner_.finish();
+}
+
+}  // namespace signts::ts
