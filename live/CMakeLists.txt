@@ -9,7 +9,8 @@ add_library(signts_live
   src/reassembly.cpp
   src/receiver.cpp
   src/transmitter.cpp
-  src/udp_socket.cpp)
+  src/udp_socket.cpp
+  src/unit_source.cpp)
 add_library(signts::live ALIAS signts_live)
 find_package(Threads REQUIRED)
 target_compile_features(signts_live PUBLIC cxx_std_20)
@@ -17,6 +18,6 @@ target_include_directories(signts_live PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/render/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(signts_live PUBLIC signts::codec Threads::Threads
+target_link_libraries(signts_live PUBLIC signts::codec signts::ts Threads::Threads
                       PRIVATE $<BUILD_INTERFACE:signts_warnings>)
 signts_install_library(signts_live live)
