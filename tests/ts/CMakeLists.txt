@@ -13,5 +13,16 @@ signts_add_test_binary(signts_ts_tests
   bitrate_plot_test.cpp
   robustness_test.cpp
   cli_ts_test.cpp
-  tr101290_test.cpp)
+  tr101290_test.cpp
+  pacing_test.cpp)
 target_link_libraries(signts_ts_tests PRIVATE signts::ts)
+
+# Pipes and TS over UDP, real processes and sockets on 127.0.0.1 (ctest -L net).
+add_executable(signts_net_tests net_io_test.cpp)
+target_link_libraries(signts_net_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+                      $<BUILD_INTERFACE:signts_warnings>)
+target_compile_definitions(signts_net_tests PRIVATE ${SIGNTS_TEST_DEFS})
+target_include_directories(signts_net_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+add_dependencies(signts_net_tests signts)
+gtest_discover_tests(signts_net_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 120 LABELS net)

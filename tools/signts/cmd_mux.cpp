@@ -312,6 +312,7 @@ int cmd_mux(int argc, char** argv) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
     j["udp_input"] = src->json();
     j["udp_output"] = output->json();
+    j["realtime"] = output->realtime_json();
     print_json(j);
   }
   return kExitOk;

@@ -58,6 +58,7 @@ int cmd_relay(int argc, char** argv) {
                        {"trailing_bytes", reader->stats().trailing_bytes}};
     j["udp_input"] = in->json();
     j["udp_output"] = out->json();
+    j["realtime"] = out->realtime_json();
     print_json(j);
   }
   return kExitOk;

@@ -36,7 +36,8 @@ constexpr Command kCommands[] = {
      "measure v2/v3 component statistics on clips and write a tables file"},
     {"send", signts::tools::cmd_send, "send motion clips live over UDP (512-byte datagrams)"},
     {"receive", signts::tools::cmd_receive, "receive a live UDP motion stream into BAF, .sgn or video"},
-    {"relay", signts::tools::cmd_relay, "copy a TS between files, pipes and UDP; --realtime paces it by its PCR"},
+    {"relay", signts::tools::cmd_relay,
+     "copy a TS between files, pipes and UDP; --realtime paces it by its PCR"},
     {"view", nullptr, "play the avatar in a window (clip, .sgn, TS or udp://:PORT)"},
 };
 

@@ -170,24 +170,26 @@ void TsOutputChain::report(const std::string& command, int verbosity) const {
 }
 
 Json TsOutputChain::json() const {
-  if (!udp && !paced) return Json(nullptr);
+  if (udp == nullptr) return Json(nullptr);
   Json j;
   j["url"] = name;
-  if (udp != nullptr) {
-    j["datagrams"] = udp->stats().datagrams;
-    j["packets"] = udp->stats().packets;
-    j["short_datagrams"] = udp->stats().short_datagrams;
-  }
-  if (paced) {
-    const ts::PacingStats& p = paced->stats();
-    j["realtime"] = Json{{"pcr_pid", p.pcr_pid},
-                         {"pcrs", p.pcrs},
-                         {"discontinuities", p.discontinuities},
-                         {"fallback_packets", p.fallback_packets},
-                         {"late_groups", p.late_groups},
-                         {"max_late_s", round_to(p.max_late_s, 6)},
-                         {"paced_s", round_to(p.paced_s, 6)}};
-  }
+  j["datagrams"] = udp->stats().datagrams;
+  j["packets"] = udp->stats().packets;
+  j["short_datagrams"] = udp->stats().short_datagrams;
+  return j;
+}
+
+Json TsOutputChain::realtime_json() const {
+  if (!paced) return Json(nullptr);
+  const ts::PacingStats& p = paced->stats();
+  Json j;
+  j["pcr_pid"] = p.pcr_pid;
+  j["pcrs"] = p.pcrs;
+  j["discontinuities"] = p.discontinuities;
+  j["fallback_packets"] = p.fallback_packets;
+  j["late_groups"] = p.late_groups;
+  j["max_late_s"] = round_to(p.max_late_s, 6);
+  j["paced_s"] = round_to(p.paced_s, 6);
   return j;
 }
 

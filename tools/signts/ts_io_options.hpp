@@ -47,7 +47,10 @@ struct TsOutputChain {
   std::string name;
   ts::TsOutput& sink() { return paced ? static_cast<ts::TsOutput&>(*paced) : *base; }
   void report(const std::string& command, int verbosity) const;
+  /// The "udp_output" member of a --json report (null unless udp://).
   Json json() const;
+  /// The "realtime" member (null without --realtime).
+  Json realtime_json() const;
 };
 
 /// Opens OUT for records of `format`. Errors: InvalidArgument (usage), Io.

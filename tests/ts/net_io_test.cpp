@@ -1,0 +1,281 @@
+// SPDX-License-Identifier: MIT
+// Pipes and TS over UDP for mux, demux, bitrate and relay, run as real
+// processes (shell pipes, sockets on 127.0.0.1 only). Every run is bounded by
+// `timeout` and by --udp-timeout; ctest label `net`.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli_run.hpp"
+#include "test_data.hpp"
+
+namespace {
+using signts::test::CliResult;
+using signts::test::run_signts;
+using signts::test::sample_path;
+using signts::test::ScratchDir;
+using signts::test::slurp;
+using Json = nlohmann::json;
+
+const std::string kBin = SIGNTS_BIN;
+
+// A free UDP port on 127.0.0.1 (bound, read back, released).
+std::uint16_t free_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t len = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+std::string udp(std::uint16_t port) { return "udp://127.0.0.1:" + std::to_string(port); }
+
+// Runs a shell line in `dir`, bounded to 60 s; returns the exit status.
+int sh(const ScratchDir& dir, const std::string& line) {
+  const std::string cmd = "cd '" + dir.path().string() + "' && timeout 60 sh -c '" + line + "'";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The first `packets` packets of the bundled sample (about 1.2 Mbit/s).
+std::string cut_sample(const ScratchDir& dir, std::size_t packets) {
+  const std::string all = slurp(sample_path("broadcast_cbr.ts"));
+  const std::string path = dir.file("cut.ts");
+  std::ofstream(path, std::ios::binary) << all.substr(0, std::min(all.size(), packets * 188));
+  return path;
+}
+
+// A v1 motion stream of `seconds`.
+std::string motion(const ScratchDir& dir, double seconds) {
+  EXPECT_EQ(run_signts(dir, "generate -o clip.baf --seconds " + std::to_string(seconds)).exit_code, 0);
+  EXPECT_EQ(run_signts(dir, "encode clip.baf -o clip.sgn --codec v1").exit_code, 0);
+  return dir.file("clip.sgn");
+}
+
+// ------------------------------------------------------------------ pipes
+
+TEST(NetPipes, MuxThroughPipesEqualsFileToFile) {
+  ScratchDir dir("net_pipe_mux");
+  const std::string in = sample_path("broadcast_cbr.ts");
+  motion(dir, 2);
+  ASSERT_EQ(run_signts(dir, "mux '" + in + "' --motion clip.sgn -o file.ts").exit_code, 0);
+  ASSERT_EQ(sh(dir, "cat \"" + in + "\" | \"" + kBin + "\" mux - --motion clip.sgn -o - > pipe.ts"), 0);
+  const std::string a = slurp(dir.file("file.ts")), b = slurp(dir.file("pipe.ts"));
+  ASSERT_GT(a.size(), 100000u);
+  EXPECT_TRUE(a == b) << "pipe output differs from the file output (" << a.size() << " vs " << b.size()
+                      << ")";
+  // --json would share standard output with the stream: refused.
+  EXPECT_EQ(run_signts(dir, "mux '" + in + "' --motion clip.sgn -o - --json").exit_code, 2);
+}
+
+TEST(NetPipes, DemuxAndBitrateReadStandardInput) {
+  ScratchDir dir("net_pipe_demux");
+  motion(dir, 2);
+  ASSERT_EQ(
+      run_signts(dir, "mux '" + sample_path("broadcast_cbr.ts") + "' --motion clip.sgn -o m.ts").exit_code,
+      0);
+  ASSERT_EQ(run_signts(dir, "demux m.ts --es file.sgn -o file.baf").exit_code, 0);
+  ASSERT_EQ(sh(dir, "cat m.ts | \"" + kBin + "\" demux - --es pipe.sgn -o pipe.baf"), 0);
+  EXPECT_EQ(slurp(dir.file("file.sgn")), slurp(dir.file("pipe.sgn")));
+  EXPECT_EQ(slurp(dir.file("file.baf")), slurp(dir.file("pipe.baf")));
+  EXPECT_EQ(slurp(dir.file("file.sgn")),
+            slurp(dir.file("clip.sgn")).substr(0, slurp(dir.file("file.sgn")).size()));
+  // bitrate: the same report but for the input's name.
+  const CliResult f = run_signts(dir, "bitrate m.ts --json");
+  ASSERT_EQ(sh(dir, "cat m.ts | \"" + kBin + "\" bitrate - --json > pipe.json"), 0);
+  ASSERT_EQ(f.exit_code, 0);
+  Json jf = Json::parse(f.out), jp = Json::parse(slurp(dir.file("pipe.json")));
+  EXPECT_EQ(jp["input"], "-");
+  jf.erase("input");
+  jp.erase("input");
+  EXPECT_EQ(jf, jp);
+  // --render reads its input twice: not from a pipe.
+  EXPECT_EQ(sh(dir, "cat m.ts | \"" + kBin + "\" demux - --render r.mp4 2>/dev/null"), 2);
+}
+
+// ------------------------------------------------------------------ UDP
+
+// relay file -> UDP -> relay UDP -> file: the same bytes, 7 packets per datagram.
+TEST(NetUdp, RelayCarriesTheFileByteForByte) {
+  ScratchDir dir("net_udp_relay");
+  const std::string in = cut_sample(dir, 1400);  // 263 200 bytes, ~1.8 s
+  const std::uint16_t port = free_port();
+  const std::string recv =
+      "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 1.5 --json > rx.json";
+  const std::string send = "\"" + kBin + "\" relay cut.ts --realtime -o " + udp(port) + " --json > tx.json";
+  ASSERT_EQ(sh(dir, recv + " & sleep 0.3; " + send + "; wait $!"), 0);
+  EXPECT_TRUE(slurp(in) == slurp(dir.file("got.ts")));
+  const Json rx = Json::parse(slurp(dir.file("rx.json"))), tx = Json::parse(slurp(dir.file("tx.json")));
+  EXPECT_EQ(rx["udp_input"]["cc_errors"], 0);
+  EXPECT_EQ(rx["udp_input"]["max_datagram"], 1316);
+  EXPECT_EQ(rx["udp_input"]["ended"], "timeout");
+  EXPECT_EQ(rx["udp_input"]["datagrams"], tx["udp_output"]["datagrams"]);
+  EXPECT_EQ(tx["udp_output"]["packets"], 1400);
+  EXPECT_EQ(tx["realtime"]["pcr_pid"], 0x100);
+  EXPECT_EQ(tx["realtime"]["discontinuities"], 0);
+}
+
+// mux file -> UDP, demux UDP -> the motion that the file-to-file mux carries.
+TEST(NetUdp, MuxToUdpThenDemuxFromUdpGivesTheMotion) {
+  ScratchDir dir("net_udp_mux");
+  motion(dir, 2);
+  const std::string in = sample_path("broadcast_cbr.ts");
+  ASSERT_EQ(run_signts(dir, "mux '" + in + "' --motion clip.sgn -o m.ts").exit_code, 0);
+  ASSERT_EQ(run_signts(dir, "demux m.ts --es file.sgn").exit_code, 0);
+  const std::uint16_t port = free_port();
+  const std::string recv =
+      "\"" + kBin + "\" demux " + udp(port) + " --es udp.sgn --udp-timeout 1.5 --json > rx.json";
+  const std::string send = "\"" + kBin + "\" mux \"" + in + "\" --motion clip.sgn --realtime -o " + udp(port);
+  ASSERT_EQ(sh(dir, recv + " & sleep 0.3; " + send + "; wait $!"), 0);
+  EXPECT_EQ(slurp(dir.file("file.sgn")), slurp(dir.file("udp.sgn")));
+  const Json rx = Json::parse(slurp(dir.file("rx.json")));
+  EXPECT_EQ(rx["udp_input"]["cc_errors"], 0);
+  EXPECT_GT(rx["frames"].get<int>(), 40);
+}
+
+// bitrate over UDP measures what the file measures (same PCR time base).
+TEST(NetUdp, BitrateFromUdp) {
+  ScratchDir dir("net_udp_bitrate");
+  cut_sample(dir, 1400);
+  const std::uint16_t port = free_port();
+  const std::string recv = "\"" + kBin + "\" bitrate " + udp(port) + " --udp-timeout 1.5 --json > rx.json";
+  const std::string send = "\"" + kBin + "\" relay cut.ts --realtime -o " + udp(port);
+  ASSERT_EQ(sh(dir, recv + " & sleep 0.3; " + send + "; wait $!"), 0);
+  const CliResult f = run_signts(dir, "bitrate cut.ts --json");
+  ASSERT_EQ(f.exit_code, 0);
+  Json jf = Json::parse(f.out), ju = Json::parse(slurp(dir.file("rx.json")));
+  EXPECT_EQ(ju["udp_input"]["packets"], 1400);
+  ju.erase("input");
+  ju.erase("udp_input");
+  jf.erase("input");
+  jf.erase("udp_input");
+  EXPECT_EQ(jf, ju);
+}
+
+// Loss: every 10th datagram dropped by a sender in the test. The input counts
+// the continuity errors, keeps going and ends on its timeout with exit 0.
+TEST(NetUdp, InputToleratesLossAndCountsContinuityErrors) {
+  ScratchDir dir("net_udp_loss");
+  const std::string ts = slurp(cut_sample(dir, 1400));
+  const std::uint16_t port = free_port();
+  const std::string recv =
+      "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 1 --json > rx.json 2> rx.err";
+  const std::string cmd = "cd '" + dir.path().string() + "' && timeout 30 sh -c '" + recv + "'";
+  std::thread rx([&] { EXPECT_EQ(std::system(cmd.c_str()), 0); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  to.sin_port = htons(port);
+  std::size_t sent = 0, dropped = 0;
+  for (std::size_t o = 0, n = 0; o < ts.size(); o += 1316, ++n) {
+    if (n % 10 == 5) {
+      ++dropped;
+      continue;
+    }
+    const std::size_t len = std::min<std::size_t>(1316, ts.size() - o);
+    ::sendto(fd, ts.data() + o, len, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    ++sent;
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  ::close(fd);
+  rx.join();
+  const Json j = Json::parse(slurp(dir.file("rx.json")));
+  EXPECT_EQ(j["udp_input"]["datagrams"], sent);
+  // The same count as bitrate's per-PID checker finds in what arrived; at
+  // least the 9 drops that cut video packets (PID 0x100) out of the middle.
+  const std::size_t cc = j["udp_input"]["cc_errors"].get<std::size_t>();
+  EXPECT_GE(cc, 9u);
+  const CliResult b = run_signts(dir, "bitrate got.ts --json");
+  std::size_t per_pid = 0;
+  const Json report = Json::parse(b.out);
+  for (const auto& p : report["pids"]) per_pid += p["cc_errors"].get<std::size_t>();
+  EXPECT_EQ(cc, per_pid) << b.err;
+  EXPECT_EQ(slurp(dir.file("got.ts")).size(), ts.size() - dropped * 1316);
+  EXPECT_NE(slurp(dir.file("rx.err")).find("continuity errors"), std::string::npos);
+  EXPECT_NE(slurp(dir.file("rx.err")).find("the TS source stopped"), std::string::npos);
+}
+
+TEST(NetUdp, SilentInputEndsWithAClearMessage) {
+  ScratchDir dir("net_udp_silent");
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliResult r = run_signts(dir, "bitrate " + udp(free_port()) + " --udp-timeout 0.5");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("no datagram arrived on udp://127.0.0.1:"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+  EXPECT_LT(s, 10.0);
+}
+
+// source=: datagrams from another sender are dropped (and counted).
+TEST(NetUdp, SourceFilterDropsOtherSenders) {
+  ScratchDir dir("net_udp_source");
+  cut_sample(dir, 300);
+  const std::uint16_t port = free_port();
+  const std::string recv = "\"" + kBin + "\" relay \"udp://@:" + std::to_string(port) +
+                           "?source=127.0.0.2\" -o got.ts --udp-timeout 1 2> rx.err; echo $? > rc";
+  ASSERT_EQ(sh(dir, recv + " & sleep 0.3; \"" + kBin + "\" relay cut.ts -o " + udp(port) + "; wait"), 0);
+  EXPECT_EQ(slurp(dir.file("rc")), "3\n");
+  EXPECT_NE(slurp(dir.file("rx.err")).find("no datagram arrived"), std::string::npos);
+}
+
+// SIGINT ends a live input cleanly: exit 0, the output committed.
+TEST(NetUdp, SigintEndsALiveInputCleanly) {
+  ScratchDir dir("net_udp_sigint");
+  cut_sample(dir, 2000);
+  const std::uint16_t port = free_port();
+  const std::string line =
+      "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 0 & rx=$!; sleep 0.3; \"" + kBin +
+      "\" relay cut.ts -o " + udp(port) + " --realtime --duration 0.8; kill -INT $rx; wait $rx";
+  ASSERT_EQ(sh(dir, line), 0);
+  const std::string got = slurp(dir.file("got.ts"));
+  EXPECT_GT(got.size(), 20u * 1316);
+  EXPECT_EQ(got.size() % 188, 0u);
+  EXPECT_TRUE(got == slurp(dir.file("cut.ts")).substr(0, got.size()));
+}
+
+TEST(NetUdp, BadUrlsAreUsageErrors) {
+  ScratchDir dir("net_udp_bad");
+  for (const char* u : {"udp://127.0.0.1", "udp://127.0.0.1:0", "udp://300.1.1.1:1234", "udp://:1234?ttl=999",
+                        "udp://:1234?pkt_size=1000"}) {
+    const CliResult r = run_signts(dir, std::string("bitrate '") + u + "'");
+    EXPECT_EQ(r.exit_code, 2) << u << ": " << r.err;
+    EXPECT_NE(r.err.find(u), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(run_signts(dir, "relay '" + sample_path("broadcast_cbr.ts") + "' -o udp://:1234").exit_code, 2);
+  EXPECT_EQ(run_signts(dir, "relay '" + sample_path("broadcast_cbr.ts") + "' -o x.ts --ttl 3").exit_code, 2);
+}
+
+// --realtime: a stream never leaves before its PCR says (the lower bound is
+// exact; the upper bound is loose, for a loaded machine). Figures in docs/benchmarks.md.
+TEST(NetRealtime, PlayoutTakesTheStreamDuration) {
+  ScratchDir dir("net_realtime");
+  cut_sample(dir, 1600);  // PCR span about 2.0 s
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliResult r = run_signts(dir, "relay cut.ts --realtime -o paced.ts --json");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  const double paced = j["realtime"]["paced_s"].get<double>();
+  EXPECT_GT(paced, 1.8);
+  EXPECT_GE(s, paced);
+  EXPECT_LT(s, paced * 3 + 1);
+  EXPECT_EQ(slurp(dir.file("paced.ts")), slurp(dir.file("cut.ts")));
+}
+
+}  // namespace

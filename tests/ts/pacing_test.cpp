@@ -1,0 +1,155 @@
+// SPDX-License-Identifier: MIT
+// PacedOutput (--realtime): the schedule it computes, checked without
+// sleeping (PacingOptions::sleep_until records the deadlines instead).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <vector>
+
+#include "signts/ts/io.hpp"
+#include "signts/ts/packet.hpp"
+
+namespace signts::ts {
+namespace {
+using Clock = std::chrono::steady_clock;
+
+// An in-memory TsOutput that keeps every write and when it came.
+class MemoryOutput final : public TsOutput {
+ public:
+  core::Result<void> write(std::span<const std::uint8_t> r) override {
+    bytes.insert(bytes.end(), r.begin(), r.end());
+    writes.push_back(r.size() / kPacketSize);
+    return {};
+  }
+  core::Result<void> flush() override {
+    ++flushes;
+    return {};
+  }
+  core::Result<void> finish() override {
+    finished = true;
+    return {};
+  }
+  std::vector<std::uint8_t> bytes;
+  std::vector<std::size_t> writes;
+  int flushes = 0;
+  bool finished = false;
+};
+
+// PID 0x100 carries a PCR every `every` packets, stepping `step_27m`; nulls between.
+std::vector<std::uint8_t> stream(int intervals, int every, std::int64_t step_27m, int jump_at = -1,
+                                 std::int64_t jump_27m = 0) {
+  std::vector<std::uint8_t> out;
+  std::int64_t pcr = 27'000'000;
+  std::uint8_t cc = 0;
+  for (int i = 0; i <= intervals; ++i) {
+    if (i == jump_at) pcr += jump_27m;
+    PacketFields f;
+    f.pid = 0x100;
+    f.cc = cc++ & 0x0F;
+    f.pcr = Pcr27M{pcr};
+    std::size_t taken = 0;
+    const std::vector<std::uint8_t> payload(100, 0xAB);
+    const Packet p = build_packet(f, payload, taken);
+    out.insert(out.end(), p.bytes.begin(), p.bytes.end());
+    if (i < intervals)
+      for (int k = 1; k < every; ++k) {
+        const Packet n = null_packet();
+        out.insert(out.end(), n.bytes.begin(), n.bytes.end());
+      }
+    pcr += step_27m;
+  }
+  return out;
+}
+
+struct PaceRun {
+  MemoryOutput inner;
+  std::vector<Clock::time_point> deadlines;
+  PacingStats stats;
+  std::vector<std::string> warnings;
+};
+
+void pace(PaceRun& run, const std::vector<std::uint8_t>& ts, PacingOptions o, std::size_t chunk_packets) {
+  o.sleep_until = [&run](Clock::time_point t) { run.deadlines.push_back(t); };
+  PacedOutput paced(run.inner, o);
+  for (std::size_t at = 0; at < ts.size(); at += chunk_packets * kPacketSize) {
+    const std::size_t n = std::min(chunk_packets * kPacketSize, ts.size() - at);
+    ASSERT_TRUE(paced.write(std::span<const std::uint8_t>(ts.data() + at, n)));
+  }
+  ASSERT_TRUE(paced.finish());
+  run.stats = paced.stats();
+  run.warnings = paced.warnings();
+}
+
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// 100 PCR intervals of 10 packets, 10 ms each (1.504 Mbit/s): every packet
+// goes out unchanged, in groups of at most 7, each group once its last packet
+// is due, the packets of an interval spread evenly, the PCR packet last.
+TEST(PacedOutput, ReleasesPacketsOnThePcrSchedule) {
+  const auto ts = stream(100, 10, 270'000);
+  PaceRun run;
+  pace(run, ts, PacingOptions{}, 13);  // writes of 13 records: not aligned with anything
+  EXPECT_EQ(run.inner.bytes, ts);
+  EXPECT_TRUE(run.inner.finished);
+  for (std::size_t w : run.inner.writes) EXPECT_LE(w, 7u);
+  EXPECT_EQ(run.stats.pcr_pid, 0x100);
+  EXPECT_EQ(run.stats.pcrs, 101u);
+  EXPECT_EQ(run.stats.discontinuities, 0u);
+  EXPECT_NEAR(run.stats.paced_s, 1.0, 1e-9);
+  // Per interval: 10 packets = groups of 7 and 3; the second group holds the PCR packet.
+  ASSERT_EQ(run.deadlines.size(), 200u);
+  for (std::size_t k = 0; k < 100; ++k) {
+    const double pcr_due = seconds(run.deadlines[2 * k + 1] - run.deadlines[1]);
+    EXPECT_NEAR(pcr_due, 0.010 * static_cast<double>(k), 1e-6) << "interval " << k;
+    const double first = seconds(run.deadlines[2 * k] - run.deadlines[1]);
+    EXPECT_NEAR(first, 0.010 * (static_cast<double>(k) - 1) + 0.007, 1e-6) << "interval " << k;
+  }
+}
+
+// A PCR jump back by 5 s: one discontinuity, a new time base; the schedule
+// keeps going forward at the last rate with no pause and no burst.
+TEST(PacedOutput, PcrDiscontinuityStartsANewTimeBase) {
+  const auto ts = stream(60, 10, 270'000, 30, -5 * 27'000'000);
+  PaceRun run;
+  pace(run, ts, PacingOptions{}, 7);
+  EXPECT_EQ(run.inner.bytes, ts);
+  EXPECT_EQ(run.stats.discontinuities, 1u);
+  EXPECT_EQ(run.warnings.size(), 1u);
+  for (std::size_t i = 1; i < run.deadlines.size(); ++i) {
+    const double gap = seconds(run.deadlines[i] - run.deadlines[i - 1]);
+    EXPECT_GT(gap, 0.002);
+    EXPECT_LT(gap, 0.008);
+  }
+  EXPECT_NEAR(seconds(run.deadlines.back() - run.deadlines.front()), 0.6 - 0.007, 1e-6);
+}
+
+// No PCR at all: after max_pending packets the fallback rate, with a warning.
+TEST(PacedOutput, WithoutPcrFallsBackToTheNominalRate) {
+  std::vector<std::uint8_t> ts;
+  for (int i = 0; i < 5000; ++i) {
+    const Packet n = null_packet();
+    ts.insert(ts.end(), n.bytes.begin(), n.bytes.end());
+  }
+  PacingOptions o;
+  o.max_pending = 1000;
+  o.fallback_bps = 1000 * 188 * 8;  // 1000 packets a second
+  PaceRun run;
+  pace(run, ts, o, 100);
+  EXPECT_EQ(run.inner.bytes, ts);
+  EXPECT_EQ(run.stats.pcr_pid, kNullPid);
+  EXPECT_EQ(run.stats.fallback_packets, 5000u);
+  ASSERT_EQ(run.warnings.size(), 1u);
+  EXPECT_NE(run.warnings[0].find("no PCR"), std::string::npos);
+  ASSERT_FALSE(run.deadlines.empty());
+  EXPECT_NEAR(seconds(run.deadlines.back() - run.deadlines.front()), 5.0 - 0.007, 1e-6);
+}
+
+TEST(PacedOutput, RefusesPartialRecords) {
+  MemoryOutput inner;
+  PacedOutput paced(inner, PacingOptions{});
+  const std::vector<std::uint8_t> half(100, 0x47);
+  EXPECT_FALSE(paced.write(half));
+}
+
+}  // namespace
+}  // namespace signts::ts
