@@ -20,7 +20,7 @@ target_link_libraries(signts_ts_tests PRIVATE signts::ts)
 
 # Pipes and TS over UDP, real processes and sockets on 127.0.0.1 (ctest -L net).
 add_executable(signts_net_tests net_io_test.cpp)
-target_link_libraries(signts_net_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+target_link_libraries(signts_net_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json signts::codec
                       $<BUILD_INTERFACE:signts_warnings>)
 target_compile_definitions(signts_net_tests PRIVATE ${SIGNTS_TEST_DEFS})
 target_include_directories(signts_net_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)

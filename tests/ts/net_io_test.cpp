@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "cli_run.hpp"
+#include "signts/codec/stream.hpp"
 #include "test_data.hpp"
 
 namespace {
@@ -276,6 +277,67 @@ TEST(NetRealtime, PlayoutTakesTheStreamDuration) {
   EXPECT_GE(s, paced);
   EXPECT_LT(s, paced * 3 + 1);
   EXPECT_EQ(slurp(dir.file("paced.ts")), slurp(dir.file("cut.ts")));
+}
+
+// ------------------------------------------------------------------ the chain
+
+// Access unit payloads of a .sgn file, in order.
+std::vector<std::vector<std::uint8_t>> access_units(const std::string& path) {
+  const std::string s = slurp(path);
+  const std::vector<std::uint8_t> bytes(s.begin(), s.end());
+  std::vector<std::vector<std::uint8_t>> out;
+  auto units = signts::codec::split_units(bytes);
+  EXPECT_TRUE(units) << path << ": " << (units ? "" : units.error().message());
+  if (!units) return out;
+  for (const auto& u : *units)
+    if (u.type == signts::codec::UnitType::AccessUnit) out.emplace_back(u.payload.begin(), u.payload.end());
+  return out;
+}
+
+// Issue 13's "done when", on loopback: the bundled 5 s TS played out in real
+// time into UDP; `signts mux udp:// --motion udp:// -o udp://` with the motion
+// from `signts send` (the live transmitter); `signts demux udp://` on the far
+// side. Every frame of the clip that was sent comes out, unchanged and in
+// order (v1: one access unit per frame, the transmitter sends a clip's own
+// frames unchanged between its rest-pose frames).
+TEST(NetChain, RealtimeFileToLiveMuxToDemuxGivesTheMotionSent) {
+  ScratchDir dir("net_chain");
+  ASSERT_EQ(run_signts(dir, "generate -o clip.baf --seconds 1.6").exit_code, 0);
+  ASSERT_EQ(run_signts(dir, "encode clip.baf -o ref.sgn --codec v1").exit_code, 0);
+  const std::string in = sample_path("broadcast_cbr.ts");
+  const std::uint16_t ts_in = free_port(), motion = free_port(), ts_out = free_port();
+  const std::string b = "\"" + kBin + "\"";
+  const std::string line =
+      b + " demux " + udp(ts_out) +
+      " --udp-timeout 3 --es got.sgn -o got.baf --json > demux.json 2> demux.err & d=$!; " + b + " mux " +
+      udp(ts_in) + " --motion " + udp(motion) + " -o " + udp(ts_out) +
+      " --udp-timeout 3 --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b + " relay \"" + in +
+      "\" --realtime -o " + udp(ts_in) + " & r=$!; sleep 1.2; " + b +
+      " send clip.baf --to 127.0.0.1:" + std::to_string(motion) +
+      " --codec v1 --duration 2.6 -q; wait $r; wait $m || exit 10; wait $d || exit 11";
+  ASSERT_EQ(sh(dir, line), 0) << slurp(dir.file("mux.err")) << slurp(dir.file("demux.err"));
+  const Json mux = Json::parse(slurp(dir.file("mux.json")));
+  EXPECT_EQ(mux["live"], true);
+  EXPECT_EQ(mux["ended_by"], "input_end");
+  EXPECT_EQ(mux["receiver"]["datagrams_lost"], 0);
+  EXPECT_EQ(mux["udp_input"]["cc_errors"], 0);
+  EXPECT_NE(slurp(dir.file("mux.err")).find("the TS source stopped"), std::string::npos);
+  const Json demux = Json::parse(slurp(dir.file("demux.json")));
+  EXPECT_EQ(demux["udp_input"]["cc_errors"], 0);
+  EXPECT_EQ(demux["pid"], mux["pid"]);
+
+  const auto sent = access_units(dir.file("ref.sgn"));
+  const auto got = access_units(dir.file("got.sgn"));
+  ASSERT_EQ(sent.size(), 40u);
+  ASSERT_GE(got.size(), sent.size());
+  // The clip's 40 frames appear as one contiguous run among the rest-pose frames.
+  std::size_t at = 0;
+  while (at < got.size() && got[at] != sent[0]) ++at;
+  ASSERT_LT(at, got.size()) << "the clip's first frame never came out";
+  ASSERT_LE(at + sent.size(), got.size()) << "the clip was cut off at the end of the TS";
+  for (std::size_t k = 0; k < sent.size(); ++k) EXPECT_EQ(got[at + k], sent[k]) << "clip frame " << k;
+  // Decoded: as many BAF frames as access units, none damaged.
+  EXPECT_EQ(demux["frames"].get<std::size_t>(), got.size());
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ add_library(signts_commands STATIC
   cmd_train.cpp
   # more command files are listed below by their owners (keep one line each)
   live_common.cpp cmd_send.cpp cmd_receive.cpp
-  ts_io_options.cpp cmd_relay.cpp
+  ts_io_options.cpp cmd_relay.cpp mux_live_cli.cpp
 )
 target_include_directories(signts_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(signts_commands PUBLIC signts::codec signts::ts signts::import signts::live signts_tools_common

@@ -250,7 +250,9 @@ int cmd_mux(int argc, char** argv) {
   add_codec_options(args);
   add_ts_input_options(args);
   add_ts_output_options(args);
-  args.option("motion", 'm', "FILE", "motion clip (BAF, encoded with --codec) or stream (.sgn)")
+  add_mux_live_options(args);
+  args.option("motion", 'm', "FILE",
+              "motion clip (BAF, encoded with --codec) or stream (.sgn), or udp://:PORT (live, signts send)")
       .option("output", 'o', "FILE", "output transport stream")
       .option("pid", 0, "PID", "PID for the motion (default: first free from 0x0100)")
       .option("program", 0, "N", "programme number (default: first in the PAT with a PCR)")
@@ -265,7 +267,8 @@ int cmd_mux(int argc, char** argv) {
       .epilog(
           "IN.ts and OUT.ts: a file, - (standard input/output) or udp://[@][ADDRESS]:PORT[?options]\n"
           "Example:\n  signts mux in.ts --motion clip.baf --codec v1 -o out.ts\n"
-          "  cat in.ts | signts mux - --motion c.sgn -o udp://239.1.1.1:1234 --ttl 2");
+          "  cat in.ts | signts mux - --motion c.sgn -o udp://239.1.1.1:1234 --ttl 2\n"
+          "  signts mux udp://@:1234 --motion udp://:5000 -o udp://127.0.0.1:1235   (live)");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
   if (args.positionals().size() != 1) return fail("mux", "give exactly one input TS", kExitUsage);
   const std::string in = args.positionals()[0];
@@ -274,6 +277,8 @@ int cmd_mux(int argc, char** argv) {
   if (!out || !motion) return fail("mux", "give --motion FILE and -o OUT.ts", kExitUsage);
   auto cfg = config_from(args);
   if (!cfg) return fail("mux", cfg.error().detail, kExitUsage);
+  if (ts::is_udp_url(*motion)) return mux_live_command(args, in, *out, *motion, *cfg);
+  if (args.get("delay")) return fail("mux", "--delay goes with a live --motion udp://", kExitUsage);
   auto units = load_motion_units(*motion, args);
   if (!units)
     return fail("mux", units.error(),

@@ -1,12 +1,18 @@
 // SPDX-License-Identifier: MIT
 #include "ts_io_options.hpp"
 
+#include <csignal>
+
 #include "cli.hpp"
-#include "live_common.hpp"
+#include "live_common.hpp"  // number_option
 
 namespace signts::tools {
 
 namespace {
+std::atomic<bool> g_io_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+extern "C" void on_io_stop_signal(int) { g_io_stop.store(true); }
+
 core::Error usage(const std::string& m) { return core::Error(core::ErrorCode::InvalidArgument, m); }
 
 // A file or pipe input that ends (reads 0) once `stop` says so.
@@ -29,6 +35,17 @@ void warn_ignored(const std::string& command, const ts::UdpUrl& u) {
     warn(command, u.text + ": option '" + k + "' does not apply here, ignored");
 }
 }  // namespace
+
+void install_io_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_io_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);  // no SA_RESTART: a blocking poll() returns EINTR
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool io_stop_requested() { return g_io_stop.load(); }
+const std::atomic<bool>* io_stop_flag() { return &g_io_stop; }
 
 void add_ts_input_options(ArgParser& args) {
   args.option("udp-timeout", 0, "S",
@@ -54,12 +71,12 @@ core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& ar
     if (!v || *v < 0 || *v > 1e7) return usage("--udp-timeout needs seconds >= 0");
     timeout = *v;
   }
-  std::function<bool()> stop = stop_requested;
+  std::function<bool()> stop = io_stop_requested;
   if (duration > 0) {
     const auto end =
         std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                std::chrono::duration<double>(duration));
-    stop = [end] { return stop_requested() || std::chrono::steady_clock::now() >= end; };
+    stop = [end] { return io_stop_requested() || std::chrono::steady_clock::now() >= end; };
   }
   if (ts::is_udp_url(spec)) {
     SIGNTS_ASSIGN_OR_RETURN(const ts::UdpUrl url, ts::parse_udp_url(spec));
@@ -73,14 +90,14 @@ core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& ar
     in.live = true;
   } else {
     SIGNTS_ASSIGN_OR_RETURN(auto src, ts::FileSource::open(spec));
-    if (duration > 0) {
+    if (duration > 0 || args.has("realtime")) {  // a playout: a signal ends it cleanly
       in.source = std::make_unique<StoppableSource>(std::move(src), stop);
       in.live = true;
     } else {
       in.source = std::move(src);
     }
   }
-  if (in.live) install_stop_signals();
+  if (in.live) install_io_stop_signals();
   return in;
 }
 
@@ -157,7 +174,6 @@ core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgPar
       p.fallback_bps = *v;
     }
     c.paced = std::make_unique<ts::PacedOutput>(*c.base, p);
-    install_stop_signals();
   } else if (args.get("realtime-rate")) {
     return usage("--realtime-rate goes with --realtime");
   }

@@ -3,6 +3,7 @@
 // TS inputs and outputs of mux, demux, bitrate and relay: a file, "-"
 // (standard input or output) or udp://ADDRESS:PORT (ts/include/signts/ts/io.hpp),
 // the options that go with them, and what they report at the end.
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -10,6 +11,7 @@
 
 #include "json_out.hpp"
 #include "signts/ts/io.hpp"
+#include "signts/ts/mux.hpp"
 
 namespace signts::tools {
 
@@ -56,6 +58,19 @@ struct TsOutputChain {
 /// Opens OUT for records of `format`. Errors: InvalidArgument (usage), Io.
 core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgParser& args,
                                            ts::PacketFormat format);
+
+/// SIGINT/SIGTERM set a flag (lock-free, so a handler may set it) that
+/// live inputs, --realtime and the live mux look at. Installed by the
+/// open_ts_* functions for live use; idempotent.
+void install_io_stop_signals();
+bool io_stop_requested();
+const std::atomic<bool>* io_stop_flag();
+
+/// `signts mux --motion udp://...` (mux_live_cli.cpp): --delay MS.
+void add_mux_live_options(ArgParser& args);
+/// Runs the live mux; returns the exit code.
+int mux_live_command(const ArgParser& args, const std::string& in, const std::string& out,
+                     const std::string& motion, ts::MuxConfig cfg);
 
 /// Exit code for an open error: 2 for InvalidArgument, else `otherwise`.
 int ts_io_exit_code(const core::Error& e, int otherwise);

@@ -1,0 +1,134 @@
+// SPDX-License-Identifier: MIT
+// signts mux IN --motion udp://[@][ADDRESS]:PORT: live signing into a live
+// multiplex (issue 13 item 6). The live Receiver (docs/format/udp.md) feeds
+// ts::mux_live through live::ReceiverUnitSource; the TS comes from a file, a
+// pipe or udp:// (see ts_io_options.hpp), the output goes anywhere a TS can.
+#include <cmath>
+
+#include "cli.hpp"
+#include "json_out.hpp"
+#include "signts/live/receiver.hpp"
+#include "signts/live/unit_source.hpp"
+#include "signts/ts/mux.hpp"
+#include "ts_io_options.hpp"
+
+namespace signts::tools {
+
+namespace {
+// The live budget when --budget is not given: v1 at 25 fps peaks at about
+// 126 kbit/s of TS (the largest codec; `signts bitrate --stream` measures a
+// clip), so 256 kbit/s leaves room for 50 fps v1 or header repeats.
+constexpr double kDefaultLiveBudget = 256'000;
+
+
+core::Result<live::ReceiverSettings> receiver_settings(const std::string& url_text) {
+  SIGNTS_ASSIGN_OR_RETURN(const ts::UdpUrl url, ts::parse_udp_url(url_text));
+  live::ReceiverSettings s;
+  s.port = url.port;
+  if (url.multicast()) {
+    s.group = url.address;
+  } else {
+    s.bind_address = url.address;
+  }
+  if (!url.source.empty()) s.address = url.source;
+  if (!url.localaddr.empty() && !url.multicast()) s.bind_address = url.localaddr;
+  for (const std::string& k : url.ignored)
+    warn("mux", url_text + ": option '" + k + "' does not apply to the motion input, ignored");
+  return s;
+}
+}  // namespace
+
+void add_mux_live_options(ArgParser& args) {
+  args.option("delay", 0, "MS",
+              "--motion udp://: PTS = programme clock at arrival + MS (default 800, 350..990)");
+}
+
+int mux_live_command(const ArgParser& args, const std::string& in, const std::string& out,
+                     const std::string& motion, ts::MuxConfig cfg) {
+  ts::LiveConfig lc;
+  if (auto d = args.get("delay")) {
+    auto v = parse_double(*d);
+    if (!v) return fail("mux", "--delay needs milliseconds", kExitUsage);
+    lc.delay_s = *v / 1000;
+  }
+  if (auto d = args.get("duration")) {
+    auto v = parse_double(*d);
+    if (!v || !(*v > 0)) return fail("mux", "--duration needs seconds > 0", kExitUsage);
+    lc.duration_s = *v;
+  }
+  if (auto v = lc.validate(); !v) return fail("mux", v.error().detail, kExitUsage);
+  lc.stop = io_stop_flag();
+  if (cfg.max_bitrate_bps == 0) cfg.max_bitrate_bps = kDefaultLiveBudget;
+  if (out == "-" && args.has("json"))
+    return fail("mux", "--json and -o - would both write standard output", kExitUsage);
+  auto rs = receiver_settings(motion);
+  if (!rs) return fail("mux", rs.error(), kExitUsage);
+  live::Receiver rx;
+  if (auto r = rx.set_settings(*rs); !r) return fail("mux", motion + ": " + r.error().detail, kExitUsage);
+  live::ReceiverUnitSource units(rx);
+  if (auto r = rx.start(); !r) return fail("mux", motion + ": " + r.error().detail, kExitBadInput);
+
+  auto src = open_ts_input(in, args);
+  if (!src) return fail("mux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
+  install_io_stop_signals();
+  auto reader = ts::PacketReader::open(*src->source);
+  if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
+  auto output = open_ts_output(out, args, reader->format());
+  if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
+  auto stats = ts::mux_live(*reader, units, output->sink(), cfg, lc);
+  rx.stop();
+  units.close();
+  if (!stats)
+    return fail("mux", stats.error().in_file(in),
+                stats.error().code == core::ErrorCode::Io ? kExitOutput : kExitBadInput);
+  if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
+  const live::ReceiverStats rxs = rx.stats();
+  if (args.verbosity() >= 0) {
+    for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
+    src->report("mux", args.verbosity());
+    output->report("mux", args.verbosity());
+    if (stats->ended_by == "input_end" && (src->udp == nullptr || src->udp->end_reason().empty()))
+      warn("mux", "the TS source stopped: " + in + " ended");
+    if (rxs.datagrams == 0) warn("mux", motion + ": no motion datagram arrived");
+    if (rxs.datagrams_lost > 0 || units.dropped() > 0 || stats->units_dropped > 0)
+      warn("mux", motion + ": " + std::to_string(rxs.datagrams_lost) + " motion datagrams lost, " +
+                      std::to_string(units.dropped() + stats->units_dropped) + " units not carried");
+  }
+  if (args.has("json")) {
+    Json j = json_report("mux");
+    j["input"] = in;
+    j["output"] = out;
+    j["motion"] = motion;
+    j["live"] = true;
+    j["ended_by"] = stats->ended_by;
+    j["program"] = stats->program;
+    j["pid"] = stats->pid;
+    j["pmt_pid"] = stats->pmt_pid;
+    j["pcr_pid"] = stats->pcr_pid;
+    j["delay_ms"] = round_to(lc.delay_s * 1000, 3);
+    j["max_bitrate_kbps"] = round_to(cfg.max_bitrate_bps / 1000, 3);
+    j["packets_in"] = stats->packets_in;
+    j["packets_written"] = stats->packets_out;
+    j["motion_packets"] = stats->motion_packets;
+    j["pes_count"] = stats->pes_count;
+    j["live_units"] = stats->live_units;
+    j["header_repeats"] = stats->header_repeats;
+    j["units_dropped"] = stats->units_dropped + units.dropped();
+    j["units_left"] = stats->units_left;
+    j["first_pts"] = stats->first_pts ? Json(stats->first_pts->ticks) : Json(nullptr);
+    j["last_pts"] = stats->last_pts ? Json(stats->last_pts->ticks) : Json(nullptr);
+    j["receiver"] = Json{{"datagrams", rxs.datagrams},
+                         {"datagrams_lost", rxs.datagrams_lost},
+                         {"headers", rxs.headers},
+                         {"access_units", rxs.access_units},
+                         {"frames", rxs.frames}};
+    j["warnings"] = Json(stats->warnings);
+    j["udp_input"] = src->json();
+    j["udp_output"] = output->json();
+    j["realtime"] = output->realtime_json();
+    print_json(j);
+  }
+  return kExitOk;
+}
+
+}  // namespace signts::tools
