@@ -340,4 +340,26 @@ TEST(NetChain, RealtimeFileToLiveMuxToDemuxGivesTheMotionSent) {
   EXPECT_EQ(demux["frames"].get<std::size_t>(), got.size());
 }
 
+// The live mux ends cleanly on SIGINT: exit 0, the output file committed and
+// carrying the motion received so far.
+TEST(NetChain, LiveMuxStopsCleanlyOnSigint) {
+  ScratchDir dir("net_chain_sigint");
+  ASSERT_EQ(run_signts(dir, "generate -o clip.baf --seconds 4").exit_code, 0);
+  const std::uint16_t ts_in = free_port(), motion = free_port();
+  const std::string b = "\"" + kBin + "\"";
+  const std::string line =
+      b + " mux " + udp(ts_in) + " --motion " + udp(motion) +
+      " -o live.ts --udp-timeout 0 --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b +
+      " send clip.baf --to 127.0.0.1:" + std::to_string(motion) + " --codec v1 --duration 4 -q & s=$!; " + b +
+      " relay \"" + sample_path("broadcast_cbr.ts") + "\" --realtime -o " + udp(ts_in) +
+      " --duration 2.5; kill -INT $m; wait $m || exit 10; kill -TERM $s; wait $s; exit 0";
+  ASSERT_EQ(sh(dir, line), 0) << slurp(dir.file("mux.err"));
+  const Json mux = Json::parse(slurp(dir.file("mux.json")));
+  EXPECT_EQ(mux["ended_by"], "stop");
+  EXPECT_GT(mux["pes_count"].get<int>(), 10);
+  const CliResult d = run_signts(dir, "demux live.ts -o back.baf --json");
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_GT(Json::parse(d.out)["frames"].get<int>(), 10);
+}
+
 }  // namespace

@@ -20,7 +20,6 @@ namespace {
 // clip), so 256 kbit/s leaves room for 50 fps v1 or header repeats.
 constexpr double kDefaultLiveBudget = 256'000;
 
-
 core::Result<live::ReceiverSettings> receiver_settings(const std::string& url_text) {
   SIGNTS_ASSIGN_OR_RETURN(const ts::UdpUrl url, ts::parse_udp_url(url_text));
   live::ReceiverSettings s;
@@ -71,6 +70,9 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
   auto src = open_ts_input(in, args);
   if (!src) return fail("mux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
   install_io_stop_signals();
+  if (src->udp == nullptr && in != "-" && !args.has("realtime") && args.verbosity() >= 0)
+    warn("mux", in + ": a file is read at full speed, so live motion is carried only while it lasts; "
+                     "--realtime plays it out in real time");
   auto reader = ts::PacketReader::open(*src->source);
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
   auto output = open_ts_output(out, args, reader->format());
@@ -83,6 +85,8 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
                 stats.error().code == core::ErrorCode::Io ? kExitOutput : kExitBadInput);
   if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
   const live::ReceiverStats rxs = rx.stats();
+  if (stats->ended_by == "input_end" && src->stopped())
+    stats->ended_by = "stop";  // the signal reached the input first
   if (args.verbosity() >= 0) {
     for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
     src->report("mux", args.verbosity());

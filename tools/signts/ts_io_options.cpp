@@ -21,13 +21,18 @@ class StoppableSource final : public ts::ByteSource {
   StoppableSource(std::unique_ptr<ts::ByteSource> inner, std::function<bool()> stop)
       : inner_(std::move(inner)), stop_(std::move(stop)) {}
   core::Result<std::size_t> read(std::span<std::uint8_t> out) override {
-    if (stop_()) return std::size_t{0};
+    if (stopped_ || stop_()) {
+      stopped_ = true;
+      return std::size_t{0};
+    }
     return inner_->read(out);
   }
+  bool stopped() const { return stopped_; }
 
  private:
   std::unique_ptr<ts::ByteSource> inner_;
   std::function<bool()> stop_;
+  bool stopped_ = false;
 };
 
 void warn_ignored(const std::string& command, const ts::UdpUrl& u) {
@@ -86,12 +91,16 @@ core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& ar
     o.stop = stop;
     SIGNTS_ASSIGN_OR_RETURN(auto src, ts::UdpSource::open(url, o));
     in.udp = src.get();
+    in.stopped = [u = src.get()] { return u->stats().stopped; };
     in.source = std::move(src);
     in.live = true;
   } else {
     SIGNTS_ASSIGN_OR_RETURN(auto src, ts::FileSource::open(spec));
     if (duration > 0 || args.has("realtime")) {  // a playout: a signal ends it cleanly
-      in.source = std::make_unique<StoppableSource>(std::move(src), stop);
+      auto s = std::make_unique<StoppableSource>(std::move(src), stop);
+      const StoppableSource* raw = s.get();
+      in.stopped = [raw] { return raw->stopped(); };
+      in.source = std::move(s);
       in.live = true;
     } else {
       in.source = std::move(src);

@@ -28,6 +28,8 @@ struct TsInput {
   ts::UdpSource* udp = nullptr;  ///< set for udp:// (owned by `source`)
   std::string name;              ///< as given
   bool live = false;             ///< udp://, or --duration: SIGINT/SIGTERM end the input cleanly
+  /// True once a signal or --duration ended the input (not its own end).
+  std::function<bool()> stopped = [] { return false; };
   /// Warnings (ignored URL keys, loss) and why a live input ended, on stderr.
   void report(const std::string& command, int verbosity) const;
   /// An error opening the reader, named: for udp:// with nothing received, why.
