@@ -15,7 +15,8 @@ signts_add_test_binary(signts_ts_tests
   robustness_test.cpp
   cli_ts_test.cpp
   tr101290_test.cpp
-  pacing_test.cpp)
+  pacing_test.cpp
+  udp_io_test.cpp)
 target_link_libraries(signts_ts_tests PRIVATE signts::ts)
 
 # Pipes and TS over UDP, real processes and sockets on 127.0.0.1 (ctest -L net).

@@ -27,12 +27,19 @@ constexpr std::size_t kMaxDatagram = 65536;
 constexpr std::size_t kRtpHeader = 12;
 constexpr std::size_t kMaxPacketsPerDatagram = 348;  // 348 × 188 = 65424 < 65507
 
+// Errors name the URL as their file ("udp://...: detail").
+Error url_error(ErrorCode code, const std::string& url, const std::string& detail) {
+  Error e(code, detail);
+  e.file = url;
+  return e;
+}
+
 Error bad_url(const std::string& url, const std::string& why) {
-  return Error(ErrorCode::InvalidArgument, url + ": " + why);
+  return url_error(ErrorCode::InvalidArgument, url, why);
 }
 
 Error sys_error(const std::string& url, const std::string& what) {
-  return Error(ErrorCode::Io, url + ": " + what + ": " + std::strerror(errno));
+  return url_error(ErrorCode::Io, url, what + ": " + std::strerror(errno));
 }
 
 Result<std::uint32_t> ipv4(const std::string& url, const std::string& address, const char* what) {
@@ -377,7 +384,7 @@ Result<void> UdpOutput::send() {
     const ssize_t n =
         ::sendto(fd_, dgram_.data(), dgram_.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
     if (n == static_cast<ssize_t>(dgram_.size())) break;
-    if (n >= 0) return Error(ErrorCode::Io, url_.text + ": sendto: short datagram");
+    if (n >= 0) return url_error(ErrorCode::Io, url_.text, "sendto: short datagram");
     // A full interface queue (ENOBUFS) or a refused port reported by an
     // earlier ICMP (ECONNREFUSED): try again briefly; UDP gives no delivery promise.
     if (errno == EINTR) continue;
@@ -397,8 +404,8 @@ Result<void> UdpOutput::send() {
 Result<void> UdpOutput::write(std::span<const std::uint8_t> records) {
   const std::size_t rs = options_.format.record_size;
   if (records.size() % rs != 0)
-    return Error(ErrorCode::InvalidArgument,
-                 url_.text + ": write of " + std::to_string(records.size()) + " bytes is not whole records");
+    return url_error(ErrorCode::InvalidArgument, url_.text,
+                     "write of " + std::to_string(records.size()) + " bytes is not whole records");
   const std::size_t full = options_.packets_per_datagram * kPacketSize;
   for (std::size_t o = 0; o < records.size(); o += rs) {
     const std::uint8_t* p = records.data() + o + options_.format.prefix;
