@@ -230,9 +230,41 @@ TEST(NetUdp, SourceFilterDropsOtherSenders) {
   const std::uint16_t port = free_port();
   const std::string recv = "\"" + kBin + "\" relay \"udp://@:" + std::to_string(port) +
                            "?source=127.0.0.2\" -o got.ts --udp-timeout 1 2> rx.err; echo $? > rc";
-  ASSERT_EQ(sh(dir, recv + " & sleep 0.3; \"" + kBin + "\" relay cut.ts -o " + udp(port) + "; wait"), 0);
+  ASSERT_EQ(
+      sh(dir, "{ " + recv + "; } & sleep 0.3; \"" + kBin + "\" relay cut.ts -o " + udp(port) + "; wait"), 0);
   EXPECT_EQ(slurp(dir.file("rc")), "3\n");
   EXPECT_NE(slurp(dir.file("rx.err")).find("no datagram arrived"), std::string::npos);
+  EXPECT_NE(slurp(dir.file("rx.err")).find("43 datagrams from other senders dropped"), std::string::npos)
+      << slurp(dir.file("rx.err"));
+}
+
+// A multicast group on the loopback interface (localaddr=127.0.0.1): the join
+// (IP_ADD_MEMBERSHIP), and a source-specific join (source=) that takes the
+// sender 127.0.0.1 and not 127.0.0.2. Skipped where the system has no
+// multicast on loopback.
+TEST(NetUdp, MulticastJoinAndSourceSpecificJoinOnLoopback) {
+  ScratchDir dir("net_udp_multicast");
+  cut_sample(dir, 700);
+  const std::uint16_t port = free_port();
+  const std::string group = "udp://239.255.77.1:" + std::to_string(port) + "?localaddr=127.0.0.1";
+  const std::string listen = "\"udp://@239.255.77.1:" + std::to_string(port) + "?localaddr=127.0.0.1";
+  const std::string send =
+      "sleep 0.3; \"" + kBin + "\" relay cut.ts -o \"" + group + "\" --ttl 0 --realtime; wait";
+  const auto receive = [&](const std::string& extra, const std::string& out) {
+    return "{ \"" + kBin + "\" relay " + listen + extra + "\" -o " + out + " --udp-timeout 1 2> " + out +
+           ".err; echo $? > " + out + ".rc; } & ";
+  };
+  ASSERT_EQ(sh(dir, receive("", "any.ts") + send), 0);
+  if (slurp(dir.file("any.ts.err")).find("IP_ADD_MEMBERSHIP") != std::string::npos)
+    GTEST_SKIP() << "no multicast on loopback here: " << slurp(dir.file("any.ts.err"));
+  EXPECT_EQ(slurp(dir.file("any.ts.rc")), "0\n") << slurp(dir.file("any.ts.err"));
+  EXPECT_TRUE(slurp(dir.file("any.ts")) == slurp(dir.file("cut.ts")));
+  ASSERT_EQ(sh(dir, receive("&source=127.0.0.1", "ssm.ts") + receive("&source=127.0.0.2", "other.ts") + send),
+            0);
+  EXPECT_EQ(slurp(dir.file("ssm.ts.rc")), "0\n") << slurp(dir.file("ssm.ts.err"));
+  EXPECT_TRUE(slurp(dir.file("ssm.ts")) == slurp(dir.file("cut.ts")));
+  EXPECT_EQ(slurp(dir.file("other.ts.rc")), "3\n");
+  EXPECT_NE(slurp(dir.file("other.ts.err")).find("no datagram arrived"), std::string::npos);
 }
 
 // SIGINT ends a live input cleanly: exit 0, the output committed.

@@ -313,7 +313,10 @@ std::string UdpSource::end_reason() const {
   if (stats_.timed_out) {
     if (stats_.datagrams == 0)
       return "no datagram arrived on " + url_.text + " in " + seconds_text(options_.timeout_s) +
-             " s (--udp-timeout)";
+             " s (--udp-timeout" +
+             (stats_.foreign > 0
+                  ? "; " + std::to_string(stats_.foreign) + " datagrams from other senders dropped)"
+                  : std::string(")"));
     return "the TS source stopped: no datagram on " + url_.text + " for " + seconds_text(options_.timeout_s) +
            " s, after " + count + " (--udp-timeout)";
   }
