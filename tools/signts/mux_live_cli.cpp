@@ -80,9 +80,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
   auto stats = ts::mux_live(*reader, units, output->sink(), cfg, lc);
   rx.stop();
   units.close();
-  if (!stats)
-    return fail("mux", stats.error().in_file(in),
-                stats.error().code == core::ErrorCode::Io ? kExitOutput : kExitBadInput);
+  if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
   if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
   const live::ReceiverStats rxs = rx.stats();
   if (stats->ended_by == "input_end" && src->stopped())

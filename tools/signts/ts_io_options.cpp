@@ -4,7 +4,8 @@
 #include <csignal>
 
 #include "cli.hpp"
-#include "live_common.hpp"  // number_option
+#include "live_common.hpp"        // number_option
+#include "signts/ts/bitrate.hpp"  // parse_rate_text
 
 namespace signts::tools {
 
@@ -178,7 +179,7 @@ core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgPar
     ts::PacingOptions p;
     p.format = format;
     if (auto r = args.get("realtime-rate")) {
-      auto v = parse_rate(*r);
+      auto v = ts::parse_rate_text(*r);
       if (!v || *v <= 0) return usage("--realtime-rate needs a rate like 5M");
       p.fallback_bps = *v;
     }

@@ -429,7 +429,10 @@ Result<std::unique_ptr<FileOutput>> FileOutput::create(const std::string& path) 
 
 Result<void> FileOutput::write(std::span<const std::uint8_t> records) {
   constexpr std::size_t kBlock = 256 * 1024;
-  if (buf_.empty() && records.size() >= kBlock) return file_.write(records.data(), records.size());
+  if (records.size() >= kBlock / 2) {  // a large block from the engine: no copy
+    SIGNTS_RETURN_IF_ERROR(flush_buffer());
+    return file_.write(records.data(), records.size());
+  }
   buf_.insert(buf_.end(), records.begin(), records.end());
   if (buf_.size() < kBlock) return {};
   auto r = file_.write(buf_.data(), buf_.size());
@@ -437,12 +440,15 @@ Result<void> FileOutput::write(std::span<const std::uint8_t> records) {
   return r;
 }
 
+Result<void> FileOutput::flush_buffer() {
+  if (buf_.empty()) return {};
+  auto r = file_.write(buf_.data(), buf_.size());
+  buf_.clear();
+  return r;
+}
+
 Result<void> FileOutput::flush() {
-  if (!buf_.empty()) {
-    auto r = file_.write(buf_.data(), buf_.size());
-    buf_.clear();
-    SIGNTS_RETURN_IF_ERROR(r);
-  }
+  SIGNTS_RETURN_IF_ERROR(flush_buffer());
   if (file_.handle() != nullptr && std::fflush(file_.handle()) != 0) {
     Error e(ErrorCode::Io, std::string("write failed: ") + std::strerror(errno));
     e.file = file_.path();

@@ -159,6 +159,7 @@ class FileOutput final : public TsOutput {
 
  private:
   explicit FileOutput(core::AtomicFile f) : file_(std::move(f)) {}
+  core::Result<void> flush_buffer();
   core::AtomicFile file_;
   std::vector<std::uint8_t> buf_;
 };
