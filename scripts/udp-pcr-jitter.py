@@ -42,6 +42,7 @@ def main():
     ap.add_argument("--bind", default="127.0.0.1")
     ap.add_argument("--timeout", type=float, default=3.0, help="end after S seconds without a datagram")
     ap.add_argument("--max-seconds", type=float, default=600.0)
+    ap.add_argument("--dump", help="write 'pcr_s deviation_ms' per PCR packet to this file")
     a = ap.parse_args()
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
@@ -105,6 +106,13 @@ def main():
         return flat
 
     flat = centred(devs)
+    if a.dump:
+        with open(a.dump, "w") as f:
+            k = 0
+            for seg in devs:
+                for _ in seg:
+                    f.write(f"{k} {1000 * flat[k]:.3f}\n")
+                    k += 1
     absd = sorted(abs(d) for d in flat)
     user_abs = sorted(abs(d) for d in centred(user_devs))
 
