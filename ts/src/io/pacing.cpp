@@ -71,7 +71,8 @@ Result<void> PacedOutput::release_at_rate(double bps) {
   const std::size_t n = pending_.size() / options_.format.record_size;
   // Carry on from the last release unless that is long past (the stream paused).
   const TimePoint now = Clock::now();
-  const TimePoint from = last_time_ != TimePoint{} && now - last_time_ < seconds(kResyncLateS) ? last_time_ : now;
+  const TimePoint from =
+      last_time_ != TimePoint{} && now - last_time_ < seconds(kResyncLateS) ? last_time_ : now;
   stats_.fallback_packets += n;
   const TimePoint to = from + seconds(static_cast<double>(n * kPacketSize * 8) / bps);
   // The PCR time base stays: the next PCR is due where it belongs (or, more

@@ -16,7 +16,8 @@
 //    the continuity_counter jumps are counted (UdpInputStats::cc_errors).
 //  - UdpOutput sends a datagram as soon as it holds `packets_per_datagram`
 //    packets; flush() sends what is left (PacedOutput flushes after every
-//    PCR packet, so the PCR packet ends its datagram and leaves on time).
+//    group it releases, and a group ends at a PCR packet, so the PCR packet
+//    ends its datagram and leaves on time).
 //  - PacedOutput holds the records since the last PCR of the PCR PID (the
 //    first PID seen with a PCR), and when the next PCR comes releases them
 //    spread linearly between the two PCR times, one datagram-sized group at a
