@@ -394,4 +394,24 @@ TEST(NetChain, LiveMuxStopsCleanlyOnSigint) {
   EXPECT_GT(Json::parse(d.out)["frames"].get<int>(), 10);
 }
 
+// --duration in live mode is programme time, counted by the engine.
+TEST(NetChain, LiveMuxEndsAfterItsDuration) {
+  ScratchDir dir("net_chain_duration");
+  ASSERT_EQ(run_signts(dir, "generate -o clip.baf --seconds 3").exit_code, 0);
+  const std::uint16_t ts_in = free_port(), motion = free_port();
+  const std::string b = "\"" + kBin + "\"";
+  const std::string line =
+      b + " mux " + udp(ts_in) + " --motion " + udp(motion) +
+      " -o live.ts --udp-timeout 5 --duration 1.5 --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b +
+      " send clip.baf --to 127.0.0.1:" + std::to_string(motion) + " --codec v1 --duration 3 -q & s=$!; " + b +
+      " relay \"" + sample_path("broadcast_cbr.ts") + "\" --realtime -o " + udp(ts_in) +
+      "; wait $m || exit 10; wait $s; exit 0";
+  ASSERT_EQ(sh(dir, line), 0) << slurp(dir.file("mux.err"));
+  const Json mux = Json::parse(slurp(dir.file("mux.json")));
+  EXPECT_EQ(mux["ended_by"], "duration");
+  // 1.5 s of the 1.2 Mbit/s programme, not the whole 5 s file.
+  EXPECT_LT(mux["packets_in"].get<int>(), 3988 * 6 / 10);
+  EXPECT_GT(mux["packets_in"].get<int>(), 3988 / 5);
+}
+
 }  // namespace

@@ -67,7 +67,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
   live::ReceiverUnitSource units(rx);
   if (auto r = rx.start(); !r) return fail("mux", motion + ": " + r.error().detail, kExitBadInput);
 
-  auto src = open_ts_input(in, args);
+  auto src = open_ts_input(in, args, false);  // --duration: programme time, in the engine
   if (!src) return fail("mux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
   install_io_stop_signals();
   if (src->udp == nullptr && in != "-" && !args.has("realtime") && args.verbosity() >= 0)

@@ -65,12 +65,13 @@ void add_ts_output_options(ArgParser& args) {
       .option("realtime-rate", 0, "RATE", "--realtime without PCR: send at this TS rate (default 5M)");
 }
 
-core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& args) {
+core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& args, bool duration_on_input) {
   TsInput in;
   in.name = spec;
   double duration = 0;
   if (args.get("duration") && !number_option(args, "duration", 0, 1e7, duration))
     return usage("--duration needs seconds > 0");
+  if (!duration_on_input) duration = 0;
   double timeout = 10;
   if (auto t = args.get("udp-timeout")) {
     auto v = parse_double(*t);

@@ -41,7 +41,10 @@ struct TsInput {
 /// Opens IN (file, "-", udp://). Live inputs install the SIGINT/SIGTERM
 /// handlers so that a signal ends the input (the run then finishes normally).
 /// Errors: InvalidArgument (bad URL or option: usage), Io.
-core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& args);
+/// `duration_on_input` false: --duration is left to the caller (the live mux
+/// counts it in programme time).
+core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& args,
+                                    bool duration_on_input = true);
 
 /// An opened TS output: a file (AtomicFile), "-" or udp://, paced by the PCR with --realtime.
 struct TsOutputChain {
