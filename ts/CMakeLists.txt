@@ -21,6 +21,8 @@ add_library(signts_ts
   src/mux/pmt_rewriter.cpp
   src/mux/carriage.cpp
   src/mux/mux_engine.cpp
+  src/io/udp.cpp
+  src/io/pacing.cpp
   src/demux/motion_demuxer.cpp)
 add_library(signts::ts ALIAS signts_ts)
 target_compile_features(signts_ts PUBLIC cxx_std_20)

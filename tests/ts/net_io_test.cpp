@@ -1,0 +1,417 @@
+// SPDX-License-Identifier: MIT
+// Pipes and TS over UDP for mux, demux, bitrate and relay, run as real
+// processes (shell pipes, sockets on 127.0.0.1 only). Every run is bounded by
+// `timeout` and by --udp-timeout; ctest label `net`.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli_run.hpp"
+#include "signts/codec/stream.hpp"
+#include "test_data.hpp"
+
+namespace {
+using signts::test::CliResult;
+using signts::test::run_signts;
+using signts::test::sample_path;
+using signts::test::ScratchDir;
+using signts::test::slurp;
+using Json = nlohmann::json;
+
+const std::string kBin = SIGNTS_BIN;
+
+// A free UDP port on 127.0.0.1 (bound, read back, released).
+std::uint16_t free_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t len = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+std::string udp(std::uint16_t port) { return "udp://127.0.0.1:" + std::to_string(port); }
+
+// Runs a shell line in `dir`, bounded to 60 s; returns the exit status.
+int sh(const ScratchDir& dir, const std::string& line) {
+  const std::string cmd = "cd '" + dir.path().string() + "' && timeout 60 sh -c '" + line + "'";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The first `packets` packets of the bundled sample (about 1.2 Mbit/s).
+std::string cut_sample(const ScratchDir& dir, std::size_t packets) {
+  const std::string all = slurp(sample_path("broadcast_cbr.ts"));
+  const std::string path = dir.file("cut.ts");
+  std::ofstream(path, std::ios::binary) << all.substr(0, std::min(all.size(), packets * 188));
+  return path;
+}
+
+// A v1 motion stream of `seconds`.
+std::string motion(const ScratchDir& dir, double seconds) {
+  EXPECT_EQ(run_signts(dir, "generate -o clip.baf --seconds " + std::to_string(seconds)).exit_code, 0);
+  EXPECT_EQ(run_signts(dir, "encode clip.baf -o clip.sgn --codec v1").exit_code, 0);
+  return dir.file("clip.sgn");
+}
+
+// ------------------------------------------------------------------ pipes
+
+TEST(NetPipes, MuxThroughPipesEqualsFileToFile) {
+  ScratchDir dir("net_pipe_mux");
+  const std::string in = sample_path("broadcast_cbr.ts");
+  motion(dir, 2);
+  ASSERT_EQ(run_signts(dir, "mux '" + in + "' --motion clip.sgn -o file.ts").exit_code, 0);
+  ASSERT_EQ(sh(dir, "cat \"" + in + "\" | \"" + kBin + "\" mux - --motion clip.sgn -o - > pipe.ts"), 0);
+  const std::string a = slurp(dir.file("file.ts")), b = slurp(dir.file("pipe.ts"));
+  ASSERT_GT(a.size(), 100000u);
+  EXPECT_TRUE(a == b) << "pipe output differs from the file output (" << a.size() << " vs " << b.size()
+                      << ")";
+  // --json would share standard output with the stream: refused.
+  EXPECT_EQ(run_signts(dir, "mux '" + in + "' --motion clip.sgn -o - --json").exit_code, 2);
+}
+
+TEST(NetPipes, DemuxAndBitrateReadStandardInput) {
+  ScratchDir dir("net_pipe_demux");
+  motion(dir, 2);
+  ASSERT_EQ(
+      run_signts(dir, "mux '" + sample_path("broadcast_cbr.ts") + "' --motion clip.sgn -o m.ts").exit_code,
+      0);
+  ASSERT_EQ(run_signts(dir, "demux m.ts --es file.sgn -o file.baf").exit_code, 0);
+  ASSERT_EQ(sh(dir, "cat m.ts | \"" + kBin + "\" demux - --es pipe.sgn -o pipe.baf"), 0);
+  EXPECT_EQ(slurp(dir.file("file.sgn")), slurp(dir.file("pipe.sgn")));
+  EXPECT_EQ(slurp(dir.file("file.baf")), slurp(dir.file("pipe.baf")));
+  EXPECT_EQ(slurp(dir.file("file.sgn")),
+            slurp(dir.file("clip.sgn")).substr(0, slurp(dir.file("file.sgn")).size()));
+  // bitrate: the same report but for the input's name.
+  const CliResult f = run_signts(dir, "bitrate m.ts --json");
+  ASSERT_EQ(sh(dir, "cat m.ts | \"" + kBin + "\" bitrate - --json > pipe.json"), 0);
+  ASSERT_EQ(f.exit_code, 0);
+  Json jf = Json::parse(f.out), jp = Json::parse(slurp(dir.file("pipe.json")));
+  EXPECT_EQ(jp["input"], "-");
+  jf.erase("input");
+  jp.erase("input");
+  EXPECT_EQ(jf, jp);
+  // --render reads its input twice: not from a pipe.
+  EXPECT_EQ(sh(dir, "cat m.ts | \"" + kBin + "\" demux - --render r.mp4 2>/dev/null"), 2);
+}
+
+// ------------------------------------------------------------------ UDP
+
+// relay file -> UDP -> relay UDP -> file: the same bytes, 7 packets per datagram.
+TEST(NetUdp, RelayCarriesTheFileByteForByte) {
+  ScratchDir dir("net_udp_relay");
+  const std::string in = cut_sample(dir, 1400);  // 263 200 bytes, ~1.8 s
+  const std::uint16_t port = free_port();
+  const std::string recv =
+      "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 1.5 --json > rx.json";
+  const std::string send = "\"" + kBin + "\" relay cut.ts --realtime -o " + udp(port) + " --json > tx.json";
+  ASSERT_EQ(sh(dir, recv + " & sleep 0.3; " + send + "; wait $!"), 0);
+  EXPECT_TRUE(slurp(in) == slurp(dir.file("got.ts")));
+  const Json rx = Json::parse(slurp(dir.file("rx.json"))), tx = Json::parse(slurp(dir.file("tx.json")));
+  EXPECT_EQ(rx["udp_input"]["cc_errors"], 0);
+  EXPECT_EQ(rx["udp_input"]["max_datagram"], 1316);
+  EXPECT_EQ(rx["udp_input"]["ended"], "timeout");
+  EXPECT_EQ(rx["udp_input"]["datagrams"], tx["udp_output"]["datagrams"]);
+  EXPECT_EQ(tx["udp_output"]["packets"], 1400);
+  EXPECT_EQ(tx["realtime"]["pcr_pid"], 0x100);
+  EXPECT_EQ(tx["realtime"]["discontinuities"], 0);
+}
+
+// mux file -> UDP, demux UDP -> the motion that the file-to-file mux carries.
+TEST(NetUdp, MuxToUdpThenDemuxFromUdpGivesTheMotion) {
+  ScratchDir dir("net_udp_mux");
+  motion(dir, 2);
+  const std::string in = sample_path("broadcast_cbr.ts");
+  ASSERT_EQ(run_signts(dir, "mux '" + in + "' --motion clip.sgn -o m.ts").exit_code, 0);
+  ASSERT_EQ(run_signts(dir, "demux m.ts --es file.sgn").exit_code, 0);
+  const std::uint16_t port = free_port();
+  const std::string recv =
+      "\"" + kBin + "\" demux " + udp(port) + " --es udp.sgn --udp-timeout 1.5 --json > rx.json";
+  const std::string send = "\"" + kBin + "\" mux \"" + in + "\" --motion clip.sgn --realtime -o " + udp(port);
+  ASSERT_EQ(sh(dir, recv + " & sleep 0.3; " + send + "; wait $!"), 0);
+  EXPECT_EQ(slurp(dir.file("file.sgn")), slurp(dir.file("udp.sgn")));
+  const Json rx = Json::parse(slurp(dir.file("rx.json")));
+  EXPECT_EQ(rx["udp_input"]["cc_errors"], 0);
+  EXPECT_GT(rx["frames"].get<int>(), 40);
+}
+
+// bitrate over UDP measures what the file measures (same PCR time base).
+TEST(NetUdp, BitrateFromUdp) {
+  ScratchDir dir("net_udp_bitrate");
+  cut_sample(dir, 1400);
+  const std::uint16_t port = free_port();
+  const std::string recv = "\"" + kBin + "\" bitrate " + udp(port) + " --udp-timeout 1.5 --json > rx.json";
+  const std::string send = "\"" + kBin + "\" relay cut.ts --realtime -o " + udp(port);
+  ASSERT_EQ(sh(dir, recv + " & sleep 0.3; " + send + "; wait $!"), 0);
+  const CliResult f = run_signts(dir, "bitrate cut.ts --json");
+  ASSERT_EQ(f.exit_code, 0);
+  Json jf = Json::parse(f.out), ju = Json::parse(slurp(dir.file("rx.json")));
+  EXPECT_EQ(ju["udp_input"]["packets"], 1400);
+  ju.erase("input");
+  ju.erase("udp_input");
+  jf.erase("input");
+  jf.erase("udp_input");
+  EXPECT_EQ(jf, ju);
+}
+
+// Loss: every 10th datagram dropped by a sender in the test. The input counts
+// the continuity errors, keeps going and ends on its timeout with exit 0.
+TEST(NetUdp, InputToleratesLossAndCountsContinuityErrors) {
+  ScratchDir dir("net_udp_loss");
+  const std::string ts = slurp(cut_sample(dir, 1400));
+  const std::uint16_t port = free_port();
+  const std::string recv =
+      "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 1 --json > rx.json 2> rx.err";
+  const std::string cmd = "cd '" + dir.path().string() + "' && timeout 30 sh -c '" + recv + "'";
+  std::thread rx([&] { EXPECT_EQ(std::system(cmd.c_str()), 0); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  to.sin_port = htons(port);
+  std::size_t sent = 0, dropped = 0;
+  for (std::size_t o = 0, n = 0; o < ts.size(); o += 1316, ++n) {
+    if (n % 10 == 5) {
+      ++dropped;
+      continue;
+    }
+    const std::size_t len = std::min<std::size_t>(1316, ts.size() - o);
+    ::sendto(fd, ts.data() + o, len, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    ++sent;
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  ::close(fd);
+  rx.join();
+  const Json j = Json::parse(slurp(dir.file("rx.json")));
+  EXPECT_EQ(j["udp_input"]["datagrams"], sent);
+  // The same count as bitrate's per-PID checker finds in what arrived; at
+  // least the 9 drops that cut video packets (PID 0x100) out of the middle.
+  const std::size_t cc = j["udp_input"]["cc_errors"].get<std::size_t>();
+  EXPECT_GE(cc, 9u);
+  const CliResult b = run_signts(dir, "bitrate got.ts --json");
+  std::size_t per_pid = 0;
+  const Json report = Json::parse(b.out);
+  for (const auto& p : report["pids"]) per_pid += p["cc_errors"].get<std::size_t>();
+  EXPECT_EQ(cc, per_pid) << b.err;
+  EXPECT_EQ(slurp(dir.file("got.ts")).size(), ts.size() - dropped * 1316);
+  EXPECT_NE(slurp(dir.file("rx.err")).find("continuity errors"), std::string::npos);
+  EXPECT_NE(slurp(dir.file("rx.err")).find("the TS source stopped"), std::string::npos);
+}
+
+TEST(NetUdp, SilentInputEndsWithAClearMessage) {
+  ScratchDir dir("net_udp_silent");
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliResult r = run_signts(dir, "bitrate " + udp(free_port()) + " --udp-timeout 0.5");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("no datagram arrived on udp://127.0.0.1:"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+  EXPECT_LT(s, 10.0);
+}
+
+// source=: datagrams from another sender are dropped (and counted).
+TEST(NetUdp, SourceFilterDropsOtherSenders) {
+  ScratchDir dir("net_udp_source");
+  cut_sample(dir, 300);
+  const std::uint16_t port = free_port();
+  const std::string recv = "\"" + kBin + "\" relay \"udp://@:" + std::to_string(port) +
+                           "?source=127.0.0.2\" -o got.ts --udp-timeout 1 2> rx.err; echo $? > rc";
+  ASSERT_EQ(
+      sh(dir, "{ " + recv + "; } & sleep 0.3; \"" + kBin + "\" relay cut.ts -o " + udp(port) + "; wait"), 0);
+  EXPECT_EQ(slurp(dir.file("rc")), "3\n");
+  EXPECT_NE(slurp(dir.file("rx.err")).find("no datagram arrived"), std::string::npos);
+  EXPECT_NE(slurp(dir.file("rx.err")).find("43 datagrams from other senders dropped"), std::string::npos)
+      << slurp(dir.file("rx.err"));
+}
+
+// A multicast group on the loopback interface (localaddr=127.0.0.1): the join
+// (IP_ADD_MEMBERSHIP), and a source-specific join (source=) that takes the
+// sender 127.0.0.1 and not 127.0.0.2. Skipped where the system has no
+// multicast on loopback.
+TEST(NetUdp, MulticastJoinAndSourceSpecificJoinOnLoopback) {
+  ScratchDir dir("net_udp_multicast");
+  cut_sample(dir, 700);
+  const std::uint16_t port = free_port();
+  const std::string group = "udp://239.255.77.1:" + std::to_string(port) + "?localaddr=127.0.0.1";
+  const std::string listen = "\"udp://@239.255.77.1:" + std::to_string(port) + "?localaddr=127.0.0.1";
+  const std::string send =
+      "sleep 0.3; \"" + kBin + "\" relay cut.ts -o \"" + group + "\" --ttl 0 --realtime; wait";
+  const auto receive = [&](const std::string& extra, const std::string& out) {
+    return "{ \"" + kBin + "\" relay " + listen + extra + "\" -o " + out + " --udp-timeout 1 2> " + out +
+           ".err; echo $? > " + out + ".rc; } & ";
+  };
+  ASSERT_EQ(sh(dir, receive("", "any.ts") + send), 0);
+  if (slurp(dir.file("any.ts.err")).find("IP_ADD_MEMBERSHIP") != std::string::npos)
+    GTEST_SKIP() << "no multicast on loopback here: " << slurp(dir.file("any.ts.err"));
+  EXPECT_EQ(slurp(dir.file("any.ts.rc")), "0\n") << slurp(dir.file("any.ts.err"));
+  EXPECT_TRUE(slurp(dir.file("any.ts")) == slurp(dir.file("cut.ts")));
+  ASSERT_EQ(sh(dir, receive("&source=127.0.0.1", "ssm.ts") + receive("&source=127.0.0.2", "other.ts") + send),
+            0);
+  EXPECT_EQ(slurp(dir.file("ssm.ts.rc")), "0\n") << slurp(dir.file("ssm.ts.err"));
+  EXPECT_TRUE(slurp(dir.file("ssm.ts")) == slurp(dir.file("cut.ts")));
+  EXPECT_EQ(slurp(dir.file("other.ts.rc")), "3\n");
+  EXPECT_NE(slurp(dir.file("other.ts.err")).find("no datagram arrived"), std::string::npos);
+}
+
+// SIGINT ends a live input cleanly: exit 0, the output committed.
+TEST(NetUdp, SigintEndsALiveInputCleanly) {
+  ScratchDir dir("net_udp_sigint");
+  cut_sample(dir, 2000);
+  const std::uint16_t port = free_port();
+  const std::string line =
+      "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 0 & rx=$!; sleep 0.3; \"" + kBin +
+      "\" relay cut.ts -o " + udp(port) + " --realtime --duration 0.8; kill -INT $rx; wait $rx";
+  ASSERT_EQ(sh(dir, line), 0);
+  const std::string got = slurp(dir.file("got.ts"));
+  EXPECT_GT(got.size(), 20u * 1316);
+  EXPECT_EQ(got.size() % 188, 0u);
+  EXPECT_TRUE(got == slurp(dir.file("cut.ts")).substr(0, got.size()));
+}
+
+TEST(NetUdp, BadUrlsAreUsageErrors) {
+  ScratchDir dir("net_udp_bad");
+  for (const char* u : {"udp://127.0.0.1", "udp://127.0.0.1:0", "udp://300.1.1.1:1234", "udp://:1234?ttl=999",
+                        "udp://:1234?pkt_size=1000"}) {
+    const CliResult r = run_signts(dir, std::string("bitrate '") + u + "'");
+    EXPECT_EQ(r.exit_code, 2) << u << ": " << r.err;
+    EXPECT_NE(r.err.find(u), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(run_signts(dir, "relay '" + sample_path("broadcast_cbr.ts") + "' -o udp://:1234").exit_code, 2);
+  EXPECT_EQ(run_signts(dir, "relay '" + sample_path("broadcast_cbr.ts") + "' -o x.ts --ttl 3").exit_code, 2);
+}
+
+// --realtime: a stream never leaves before its PCR says (the lower bound is
+// exact; the upper bound is loose, for a loaded machine). Figures in docs/benchmarks.md.
+TEST(NetRealtime, PlayoutTakesTheStreamDuration) {
+  ScratchDir dir("net_realtime");
+  cut_sample(dir, 1600);  // PCR span about 2.0 s
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliResult r = run_signts(dir, "relay cut.ts --realtime -o paced.ts --json");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  const double paced = j["realtime"]["paced_s"].get<double>();
+  EXPECT_GT(paced, 1.8);
+  EXPECT_GE(s, paced);
+  EXPECT_LT(s, paced * 3 + 1);
+  EXPECT_EQ(slurp(dir.file("paced.ts")), slurp(dir.file("cut.ts")));
+}
+
+// ------------------------------------------------------------------ the chain
+
+// Access unit payloads of a .sgn file, in order.
+std::vector<std::vector<std::uint8_t>> access_units(const std::string& path) {
+  const std::string s = slurp(path);
+  const std::vector<std::uint8_t> bytes(s.begin(), s.end());
+  std::vector<std::vector<std::uint8_t>> out;
+  auto units = signts::codec::split_units(bytes);
+  EXPECT_TRUE(units) << path << ": " << (units ? "" : units.error().message());
+  if (!units) return out;
+  for (const auto& u : *units)
+    if (u.type == signts::codec::UnitType::AccessUnit) out.emplace_back(u.payload.begin(), u.payload.end());
+  return out;
+}
+
+// Issue 13's "done when", on loopback: the bundled 5 s TS played out in real
+// time into UDP; `signts mux udp:// --motion udp:// -o udp://` with the motion
+// from `signts send` (the live transmitter); `signts demux udp://` on the far
+// side. Every frame of the clip that was sent comes out, unchanged and in
+// order (v1: one access unit per frame, the transmitter sends a clip's own
+// frames unchanged between its rest-pose frames).
+TEST(NetChain, RealtimeFileToLiveMuxToDemuxGivesTheMotionSent) {
+  ScratchDir dir("net_chain");
+  ASSERT_EQ(run_signts(dir, "generate -o clip.baf --seconds 1.6").exit_code, 0);
+  ASSERT_EQ(run_signts(dir, "encode clip.baf -o ref.sgn --codec v1").exit_code, 0);
+  const std::string in = sample_path("broadcast_cbr.ts");
+  const std::uint16_t ts_in = free_port(), motion = free_port(), ts_out = free_port();
+  const std::string b = "\"" + kBin + "\"";
+  const std::string line =
+      b + " demux " + udp(ts_out) +
+      " --udp-timeout 3 --es got.sgn -o got.baf --json > demux.json 2> demux.err & d=$!; " + b + " mux " +
+      udp(ts_in) + " --motion " + udp(motion) + " -o " + udp(ts_out) +
+      " --udp-timeout 3 --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b + " relay \"" + in +
+      "\" --realtime -o " + udp(ts_in) + " & r=$!; sleep 1.2; " + b +
+      " send clip.baf --to 127.0.0.1:" + std::to_string(motion) +
+      " --codec v1 --duration 2.6 -q; wait $r; wait $m || exit 10; wait $d || exit 11";
+  ASSERT_EQ(sh(dir, line), 0) << slurp(dir.file("mux.err")) << slurp(dir.file("demux.err"));
+  const Json mux = Json::parse(slurp(dir.file("mux.json")));
+  EXPECT_EQ(mux["live"], true);
+  EXPECT_EQ(mux["ended_by"], "input_end");
+  EXPECT_EQ(mux["receiver"]["datagrams_lost"], 0);
+  EXPECT_EQ(mux["udp_input"]["cc_errors"], 0);
+  EXPECT_NE(slurp(dir.file("mux.err")).find("the TS source stopped"), std::string::npos);
+  const Json demux = Json::parse(slurp(dir.file("demux.json")));
+  EXPECT_EQ(demux["udp_input"]["cc_errors"], 0);
+  EXPECT_EQ(demux["pid"], mux["pid"]);
+
+  const auto sent = access_units(dir.file("ref.sgn"));
+  const auto got = access_units(dir.file("got.sgn"));
+  ASSERT_EQ(sent.size(), 40u);
+  ASSERT_GE(got.size(), sent.size());
+  // The clip's 40 frames appear as one contiguous run among the rest-pose frames.
+  std::size_t at = 0;
+  while (at < got.size() && got[at] != sent[0]) ++at;
+  ASSERT_LT(at, got.size()) << "the clip's first frame never came out";
+  ASSERT_LE(at + sent.size(), got.size()) << "the clip was cut off at the end of the TS";
+  for (std::size_t k = 0; k < sent.size(); ++k) EXPECT_EQ(got[at + k], sent[k]) << "clip frame " << k;
+  // Decoded: as many BAF frames as access units, none damaged.
+  EXPECT_EQ(demux["frames"].get<std::size_t>(), got.size());
+}
+
+// The live mux ends cleanly on SIGINT: exit 0, the output file committed and
+// carrying the motion received so far.
+TEST(NetChain, LiveMuxStopsCleanlyOnSigint) {
+  ScratchDir dir("net_chain_sigint");
+  ASSERT_EQ(run_signts(dir, "generate -o clip.baf --seconds 4").exit_code, 0);
+  const std::uint16_t ts_in = free_port(), motion = free_port();
+  const std::string b = "\"" + kBin + "\"";
+  const std::string line =
+      b + " mux " + udp(ts_in) + " --motion " + udp(motion) +
+      " -o live.ts --udp-timeout 0 --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b +
+      " send clip.baf --to 127.0.0.1:" + std::to_string(motion) + " --codec v1 --duration 4 -q & s=$!; " + b +
+      " relay \"" + sample_path("broadcast_cbr.ts") + "\" --realtime -o " + udp(ts_in) +
+      " --duration 2.5; kill -INT $m; wait $m || exit 10; kill -TERM $s; wait $s; exit 0";
+  ASSERT_EQ(sh(dir, line), 0) << slurp(dir.file("mux.err"));
+  const Json mux = Json::parse(slurp(dir.file("mux.json")));
+  EXPECT_EQ(mux["ended_by"], "stop");
+  EXPECT_GT(mux["pes_count"].get<int>(), 10);
+  const CliResult d = run_signts(dir, "demux live.ts -o back.baf --json");
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_GT(Json::parse(d.out)["frames"].get<int>(), 10);
+}
+
+// --duration in live mode is programme time, counted by the engine.
+TEST(NetChain, LiveMuxEndsAfterItsDuration) {
+  ScratchDir dir("net_chain_duration");
+  ASSERT_EQ(run_signts(dir, "generate -o clip.baf --seconds 3").exit_code, 0);
+  const std::uint16_t ts_in = free_port(), motion = free_port();
+  const std::string b = "\"" + kBin + "\"";
+  const std::string line =
+      b + " mux " + udp(ts_in) + " --motion " + udp(motion) +
+      " -o live.ts --udp-timeout 5 --duration 1.5 --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b +
+      " send clip.baf --to 127.0.0.1:" + std::to_string(motion) + " --codec v1 --duration 3 -q & s=$!; " + b +
+      " relay \"" + sample_path("broadcast_cbr.ts") + "\" --realtime -o " + udp(ts_in) +
+      "; wait $m || exit 10; wait $s; exit 0";
+  ASSERT_EQ(sh(dir, line), 0) << slurp(dir.file("mux.err"));
+  const Json mux = Json::parse(slurp(dir.file("mux.json")));
+  EXPECT_EQ(mux["ended_by"], "duration");
+  // 1.5 s of the 1.2 Mbit/s programme, not the whole 5 s file.
+  EXPECT_LT(mux["packets_in"].get<int>(), 3988 * 6 / 10);
+  EXPECT_GT(mux["packets_in"].get<int>(), 3988 / 5);
+}
+
+}  // namespace

@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// TS inputs and outputs of mux, demux, bitrate and relay: a file, "-"
+// (standard input or output) or udp://ADDRESS:PORT (ts/include/signts/ts/io.hpp),
+// the options that go with them, and what they report at the end.
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "json_out.hpp"
+#include "signts/ts/io.hpp"
+#include "signts/ts/mux.hpp"
+
+namespace signts::tools {
+
+class ArgParser;
+
+/// --udp-timeout S, --duration S.
+void add_ts_input_options(ArgParser& args);
+/// --ttl N, --realtime, --realtime-rate RATE.
+void add_ts_output_options(ArgParser& args);
+
+/// An opened TS input.
+struct TsInput {
+  std::unique_ptr<ts::ByteSource> source;
+  ts::UdpSource* udp = nullptr;  ///< set for udp:// (owned by `source`)
+  std::string name;              ///< as given
+  bool live = false;             ///< udp://, or --duration: SIGINT/SIGTERM end the input cleanly
+  /// True once a signal or --duration ended the input (not its own end).
+  std::function<bool()> stopped = [] { return false; };
+  /// Warnings (ignored URL keys, loss) and why a live input ended, on stderr.
+  void report(const std::string& command, int verbosity) const;
+  /// An error opening the reader, named: for udp:// with nothing received, why.
+  core::Error explain(const core::Error& e) const;
+  /// The "input" member of a --json report (null for a file).
+  Json json() const;
+};
+
+/// Opens IN (file, "-", udp://). Live inputs install the SIGINT/SIGTERM
+/// handlers so that a signal ends the input (the run then finishes normally).
+/// Errors: InvalidArgument (bad URL or option: usage), Io.
+/// `duration_on_input` false: --duration is left to the caller (the live mux
+/// counts it in programme time).
+core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& args,
+                                    bool duration_on_input = true);
+
+/// An opened TS output: a file (AtomicFile), "-" or udp://, paced by the PCR with --realtime.
+struct TsOutputChain {
+  std::unique_ptr<ts::TsOutput> base;
+  std::unique_ptr<ts::PacedOutput> paced;
+  ts::UdpOutput* udp = nullptr;
+  std::string name;
+  ts::TsOutput& sink() { return paced ? static_cast<ts::TsOutput&>(*paced) : *base; }
+  void report(const std::string& command, int verbosity) const;
+  /// The "udp_output" member of a --json report (null unless udp://).
+  Json json() const;
+  /// The "realtime" member (null without --realtime).
+  Json realtime_json() const;
+};
+
+/// Opens OUT for records of `format`. Errors: InvalidArgument (usage), Io.
+core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgParser& args,
+                                           ts::PacketFormat format);
+
+/// SIGINT/SIGTERM set a flag (lock-free, so a handler may set it) that
+/// live inputs, --realtime and the live mux look at. Installed by the
+/// open_ts_* functions for live use; idempotent.
+void install_io_stop_signals();
+bool io_stop_requested();
+const std::atomic<bool>* io_stop_flag();
+
+/// `signts mux --motion udp://...` (mux_live_cli.cpp): --delay MS.
+void add_mux_live_options(ArgParser& args);
+/// Runs the live mux; returns the exit code.
+int mux_live_command(const ArgParser& args, const std::string& in, const std::string& out,
+                     const std::string& motion, ts::MuxConfig cfg);
+
+/// Exit code for an open error: 2 for InvalidArgument, else `otherwise`.
+int ts_io_exit_code(const core::Error& e, int otherwise);
+
+}  // namespace signts::tools
