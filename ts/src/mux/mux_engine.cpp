@@ -88,7 +88,7 @@ class RecordRing {
   }
   std::uint16_t record_size() const { return rs_; }
 
-  static constexpr std::size_t kRingStart = std::size_t{1} << 14;  // pages are touched only as used
+  static constexpr std::size_t kRingStart = std::size_t{1} << 9;  // 96 KB: a tiny input costs little
   static constexpr std::size_t kRingMax = std::size_t{1} << 16;
 
  private:

@@ -55,7 +55,25 @@ struct BitrateAnalyzer::Impl {
   WindowSink sink;
   ProgramMap psi;
   ContinuityChecker cc;
-  std::array<PidAcc, kMaxPid + 1> acc{};
+  // Per-PID state, one row for each PID seen, found through a 16 KB index
+  // (a tiny input does not pay for 8192 rows; rows are made only in feed()).
+  struct PidRow {
+    PidAcc acc;
+    std::uint64_t preroll_pcrs = 0;
+    std::uint32_t cur = 0;
+    std::uint64_t win_counts = 0;
+    double front_counts = 0;  // the cut interval's counts, during evaluate_window
+    std::uint64_t tumble_counts = 0;
+  };
+  std::array<std::uint16_t, kMaxPid + 1> row_of{};  // 1 + index into rows (0: not seen)
+  std::vector<PidRow> rows;
+  void make_row(std::uint16_t pid) {
+    if (row_of[pid] != 0) return;
+    rows.emplace_back();
+    row_of[pid] = static_cast<std::uint16_t>(rows.size());
+  }
+  PidRow& at(std::uint16_t pid) { return rows[row_of[pid] - 1u]; }
+  const PidRow& at(std::uint16_t pid) const { return rows[row_of[pid] - 1u]; }
   std::vector<std::uint16_t> seen;
   std::uint64_t packets = 0;
 
@@ -63,12 +81,10 @@ struct BitrateAnalyzer::Impl {
   bool decided = false;
   std::string reason;
   std::vector<PreRecord> preroll;
-  std::array<std::uint64_t, kMaxPid + 1> preroll_pcrs{};
 
   Unwrapper unwrap{kPcrWrap};
   bool have_pcr = false;
   std::int64_t last_pcr = 0, last_wire = 0;
-  std::array<std::uint32_t, kMaxPid + 1> cur{};
   std::vector<std::uint16_t> touched;
   std::uint64_t cur_first = 0;
   std::int64_t timeline = 0;  // timed ticks so far
@@ -81,12 +97,9 @@ struct BitrateAnalyzer::Impl {
 
   std::deque<Interval> win;
   std::int64_t win_ticks = 0;
-  std::array<std::uint64_t, kMaxPid + 1> win_counts{};
-  std::array<double, kMaxPid + 1> front_counts{};  // the cut interval's counts, during evaluate_window
   std::int64_t window_ticks = 0;
 
   Interval tumble;  // counts merged into a dense map on emit
-  std::array<std::uint64_t, kMaxPid + 1> tumble_counts{};
   std::vector<std::uint16_t> tumble_touched;
 
   void count(std::uint16_t pid, std::uint64_t index);
@@ -117,26 +130,27 @@ void BitrateAnalyzer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std
   Impl& m = *impl_;
   ++m.packets;
   PreRecord r{index, 0, raw_pid(bytes), false, false};
+  m.make_row(r.pid);
   auto view = PacketView::parse(bytes);
   if (view) {
-    if (m.cc.check(*view) == CcStatus::Error) ++m.acc[r.pid].cc_errors;
+    if (m.cc.check(*view) == CcStatus::Error) ++m.at(r.pid).acc.cc_errors;
     if (m.psi.feed(*view, index, CcStatus::Ok) && !m.decided) m.maybe_decide(false);
     if (auto pcr = view->pcr()) {
       r.has_pcr = true;
       r.pcr_wire = pcr->ticks;
       r.discontinuity = view->discontinuity_indicator();
-      ++m.acc[r.pid].pcr_count;
+      ++m.at(r.pid).acc.pcr_count;
     }
   }
   m.count(r.pid, index);
   if (m.decided) return m.timing(r);
-  if (r.has_pcr) ++m.preroll_pcrs[r.pid];
+  if (r.has_pcr) ++m.at(r.pid).preroll_pcrs;
   m.preroll.push_back(r);
   if (m.preroll.size() >= kPrerollLimit) m.maybe_decide(true);
 }
 
 void BitrateAnalyzer::Impl::count(std::uint16_t pid, std::uint64_t) {
-  PidAcc& a = acc[pid];
+  PidAcc& a = at(pid).acc;
   if (!a.seen) {
     a.seen = true;
     seen.push_back(pid);
@@ -164,8 +178,12 @@ void BitrateAnalyzer::Impl::maybe_decide(bool force) {
           return decide(pmt->pcr_pid, "PCR_PID of programme " + std::to_string(p.program_number));
   }
   std::uint16_t best = kNullPid;
-  for (std::uint16_t pid = 0; pid < kMaxPid; ++pid)
-    if (preroll_pcrs[pid] > (best == kNullPid ? 0 : preroll_pcrs[best])) best = pid;
+  for (std::uint16_t pid : seen) {  // most PCRs; the lowest PID on a tie
+    const std::uint64_t n = at(pid).preroll_pcrs;
+    if (pid == kNullPid || n == 0) continue;
+    if (best == kNullPid || n > at(best).preroll_pcrs || (n == at(best).preroll_pcrs && pid < best))
+      best = pid;
+  }
   if (best != kNullPid)
     return decide(best, "the PID with most PCRs (no programme declares a usable PCR_PID)");
   if (force) decide(std::nullopt, "no PCR seen");
@@ -186,7 +204,7 @@ void BitrateAnalyzer::Impl::timing(const PreRecord& r) {
   if (ref && r.pid == *ref && r.has_pcr) on_reference_pcr(r);
   if (!have_pcr) return;  // before the first reference PCR: untimed
   ++cur_total;
-  if (cur[r.pid]++ == 0) touched.push_back(r.pid);
+  if (at(r.pid).cur++ == 0) touched.push_back(r.pid);
 }
 
 void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
@@ -237,9 +255,9 @@ void BitrateAnalyzer::Impl::close_interval(std::int64_t ticks) {
   iv.first_packet = cur_first;
   iv.counts.reserve(touched.size());
   for (std::uint16_t pid : touched) {
-    iv.counts.emplace_back(pid, cur[pid]);
-    acc[pid].timed += cur[pid];
-    cur[pid] = 0;
+    iv.counts.emplace_back(pid, at(pid).cur);
+    at(pid).acc.timed += at(pid).cur;
+    at(pid).cur = 0;
   }
   touched.clear();
   timeline += ticks;
@@ -250,21 +268,21 @@ void BitrateAnalyzer::Impl::close_interval(std::int64_t ticks) {
 void BitrateAnalyzer::Impl::segment_break() {
   ++breaks;
   ++segments;
-  for (std::uint16_t pid : touched) cur[pid] = 0;  // the interval across the break has no time
+  for (std::uint16_t pid : touched) at(pid).cur = 0;  // the interval across the break has no time
   touched.clear();
   win.clear();
-  win_counts.fill(0);
+  for (PidRow& row : rows) row.win_counts = 0;
   win_ticks = 0;
   emit_tumble();
 }
 
 void BitrateAnalyzer::Impl::push_window(Interval iv) {
   win_ticks += iv.ticks;
-  for (const auto& [pid, n] : iv.counts) win_counts[pid] += n;
+  for (const auto& [pid, n] : iv.counts) at(pid).win_counts += n;
   win.push_back(std::move(iv));
   while (win.size() > 1 && win_ticks - win.front().ticks >= window_ticks) {
     win_ticks -= win.front().ticks;
-    for (const auto& [pid, n] : win.front().counts) win_counts[pid] -= n;
+    for (const auto& [pid, n] : win.front().counts) at(pid).win_counts -= n;
     win.pop_front();
   }
   if (win_ticks < window_ticks) return;
@@ -288,12 +306,13 @@ void BitrateAnalyzer::Impl::push_window(Interval iv) {
 void BitrateAnalyzer::Impl::evaluate_window(const Interval& partial, double cut, double start_ticks,
                                             bool count_window) {
   windows += count_window;
-  for (const auto& [pid, n] : partial.counts) front_counts[pid] = n;
+  for (const auto& [pid, n] : partial.counts) at(pid).front_counts = n;
   WindowRef w{start_ticks / kPcrHz, (start_ticks + static_cast<double>(window_ticks)) / kPcrHz,
               win.front().first_packet, 0};
   for (std::uint16_t pid : seen) {
-    PidAcc& a = acc[pid];
-    const double in_window = std::max(0.0, static_cast<double>(win_counts[pid]) - cut * front_counts[pid]);
+    PidAcc& a = at(pid).acc;
+    const double in_window =
+        std::max(0.0, static_cast<double>(at(pid).win_counts) - cut * at(pid).front_counts);
     w.bps = in_window * kBitsPerPacket * kPcrHz / static_cast<double>(window_ticks);
     a.windows += count_window;
     if (a.max_bps < 0 || w.bps < a.min_bps) a.min_bps = w.bps;
@@ -308,7 +327,7 @@ void BitrateAnalyzer::Impl::evaluate_window(const Interval& partial, double cut,
       if (!a.first_over) a.first_over = w;
     }
   }
-  for (const auto& [pid, n] : partial.counts) front_counts[pid] = 0;
+  for (const auto& [pid, n] : partial.counts) at(pid).front_counts = 0;
 }
 
 void BitrateAnalyzer::Impl::add_tumble(const Interval& iv) {
@@ -318,8 +337,8 @@ void BitrateAnalyzer::Impl::add_tumble(const Interval& iv) {
   }
   tumble.ticks += iv.ticks;
   for (const auto& [pid, n] : iv.counts) {
-    if (tumble_counts[pid] == 0) tumble_touched.push_back(pid);
-    tumble_counts[pid] += n;
+    if (at(pid).tumble_counts == 0) tumble_touched.push_back(pid);
+    at(pid).tumble_counts += n;
   }
   if (tumble.ticks >= window_ticks) emit_tumble();
 }
@@ -333,13 +352,13 @@ void BitrateAnalyzer::Impl::emit_tumble() {
     std::sort(tumble_touched.begin(), tumble_touched.end());
     std::uint64_t total = 0;
     for (std::uint16_t pid : tumble_touched) {
-      s.pid_bps.emplace_back(pid, rate(tumble_counts[pid], tumble.ticks));
-      total += tumble_counts[pid];
+      s.pid_bps.emplace_back(pid, rate(at(pid).tumble_counts, tumble.ticks));
+      total += at(pid).tumble_counts;
     }
     s.span.bps = rate(total, tumble.ticks);
     sink(s);
   }
-  for (std::uint16_t pid : tumble_touched) tumble_counts[pid] = 0;
+  for (std::uint16_t pid : tumble_touched) at(pid).tumble_counts = 0;
   tumble_touched.clear();
   tumble = Interval{};
 }
@@ -369,7 +388,7 @@ BitrateReport BitrateAnalyzer::Impl::build() {
     rep.warnings.emplace_back(b);
   }
   std::uint64_t timed_total = 0;
-  for (std::uint16_t pid : seen) timed_total += acc[pid].timed;
+  for (std::uint16_t pid : seen) timed_total += at(pid).acc.timed;
   if (timeline > 0) {
     rep.time_base = TimeBase::Pcr;
     rep.duration_s = static_cast<double>(timeline) / kPcrHz;
@@ -381,7 +400,7 @@ BitrateReport BitrateAnalyzer::Impl::build() {
   }
   std::sort(seen.begin(), seen.end());
   for (std::uint16_t pid : seen) {
-    const PidAcc& a = acc[pid];
+    const PidAcc& a = at(pid).acc;
     PidStats p;
     p.pid = pid;
     p.kind = psi.kind(pid);

@@ -11,8 +11,12 @@ using core::ErrorCode;
 using core::Result;
 
 namespace {
-constexpr std::size_t kBufferSize = std::size_t{1} << 20;
 constexpr std::size_t kDetectBytes = 64 * 1024;
+// The read buffer starts small enough for format detection and doubles, up
+// to kBufferSize, while reads keep filling it: a short input (a fuzz case, a
+// datagram-sized test) costs no 1 MiB allocation, a long one reads in large blocks.
+constexpr std::size_t kBufferStart = kDetectBytes + 16 * 1024;
+constexpr std::size_t kBufferSize = std::size_t{1} << 20;
 constexpr int kDetectRun = 5;  // sync bytes in a row that prove a format
 constexpr int kResyncRun = 3;  // sync bytes in a row that end a resync
 constexpr PacketFormat kCandidates[] = {kFormat188, kFormat204, kFormat192};
@@ -92,7 +96,7 @@ Result<std::size_t> FileSource::read(std::span<std::uint8_t> out) {
 
 Result<PacketReader> PacketReader::open(ByteSource& source) {
   PacketReader r(source);
-  r.buf_.resize(kBufferSize);
+  r.buf_.resize(kBufferStart);
   SIGNTS_RETURN_IF_ERROR(r.fill(kDetectBytes));
   SIGNTS_ASSIGN_OR_RETURN(const DetectedFormat d,
                           detect_packet_format(std::span<const std::uint8_t>(r.buf_.data(), r.end_)));
@@ -104,7 +108,7 @@ Result<PacketReader> PacketReader::open(ByteSource& source) {
 
 Result<PacketReader> PacketReader::open(ByteSource& source, PacketFormat format) {
   PacketReader r(source);
-  r.buf_.resize(kBufferSize);
+  r.buf_.resize(kBufferStart);
   r.format_ = format;
   return r;
 }
@@ -118,9 +122,15 @@ Result<bool> PacketReader::fill(std::size_t want) {
     pos_ = 0;
   }
   while (!eof_ && end_ < want) {
+    if (grow_ && buf_.size() < kBufferSize) {
+      buf_.grow(std::min(kBufferSize, buf_.size() * 2), end_);
+      grow_ = false;
+    }
+    const std::size_t room = buf_.size() - end_;
     SIGNTS_ASSIGN_OR_RETURN(const std::size_t n,
-                            source_->read(std::span<std::uint8_t>(buf_.data() + end_, buf_.size() - end_)));
+                            source_->read(std::span<std::uint8_t>(buf_.data() + end_, room)));
     if (n == 0) eof_ = true;
+    grow_ = n == room;  // the source had at least a buffer full: read more at once next time
     end_ += n;
   }
   return end_ - pos_ >= want;

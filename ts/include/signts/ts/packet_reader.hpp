@@ -4,6 +4,7 @@
 // (188, 192-byte M2TS/BDAV with a 4-byte TP_extra_header before the packet,
 // 204 with a 16-byte trailer after it), resynchronisation after lost sync, and
 // constant memory (a fixed read buffer, whatever the input size).
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -102,9 +103,9 @@ struct ReaderStats {
   std::uint64_t trailing_bytes = 0;  ///< incomplete record at the end of the input
 };
 
-/// Streams packets out of a ByteSource with a fixed 1 MiB buffer. The format
-/// is detected from the first bytes unless given. After lost sync it scans
-/// for the next place where 3 sync bytes follow at the record spacing.
+/// Streams packets out of a ByteSource with a bounded buffer (80 KiB, doubling up to 1 MiB while the input
+/// keeps it full). The format is detected from the first bytes unless given. After lost sync it scans for the
+/// next place where 3 sync bytes follow at the record spacing.
 class PacketReader {
  public:
   /// Errors: NotTransportStream (no sync pattern in the first 64 KiB), Io.
@@ -137,6 +138,12 @@ class PacketReader {
       p.reset(new std::uint8_t[size]);
       n = size;
     }
+    void grow(std::size_t size, std::size_t keep) {  // keeps the first `keep` bytes
+      std::unique_ptr<std::uint8_t[]> q(new std::uint8_t[size]);
+      std::copy(p.get(), p.get() + keep, q.get());
+      p = std::move(q);
+      n = size;
+    }
     std::uint8_t* data() const { return p.get(); }
     std::size_t size() const { return n; }
     std::uint8_t& operator[](std::size_t i) const { return p[i]; }
@@ -146,6 +153,7 @@ class PacketReader {
   std::size_t end_ = 0;         // bytes valid in buf_
   std::uint64_t buf_base_ = 0;  // input offset of buf_[0]
   bool eof_ = false;
+  bool grow_ = false;  // the last read filled the buffer: double it before the next one
   std::uint64_t packets_ = 0;
   RawPacket current_;
   ReaderStats stats_;
