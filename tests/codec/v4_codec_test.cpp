@@ -3,6 +3,8 @@
 // invalid groups, key frames, the rate target (docs/format/v4.md).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "signts/codec/codec.hpp"
 #include "signts/codec/evaluate.hpp"
 #include "signts/codec/generator.hpp"
@@ -80,7 +82,7 @@ TEST(V4Codec, CompactHeaderRepeatedBeforeEveryKeyFrame) {
   auto s = encode_clip(clip, v4_config());
   ASSERT_TRUE(s);
   const auto header = write_stream_header(s->header);
-  EXPECT_EQ(header.size(), 33u);
+  EXPECT_EQ(header.size(), 34u);
   EXPECT_EQ(header_interval_frames(s->header), 25u);
   auto p = v4_parameters(s->header);
   ASSERT_TRUE(p);
@@ -104,7 +106,7 @@ TEST(V4Codec, SkeletonDeltaRoundTripsAndStaysSmall) {
   auto s = encode_clip(clip, v4_config());
   ASSERT_TRUE(s);
   const auto header = write_stream_header(s->header);
-  EXPECT_EQ(header.size(), 33u + 2 * 6);  // two bones: index, mask, one f32 each
+  EXPECT_EQ(header.size(), 34u + 2 * 6);  // two bones: index, mask, one f32 each
   auto h = parse_stream_header(header);
   ASSERT_TRUE(h) << h.error().message();
   EXPECT_EQ(*h, s->header);
@@ -121,6 +123,63 @@ TEST(V4Codec, StaticBonesCostAlmostNothing) {
   for (std::size_t i = 0; i < s->units.size(); ++i)
     if (i % 25 != 0) inter += s->units[i].size();
   EXPECT_LE(static_cast<double>(inter) / 96, 1.5) << "bytes per inter frame of a still avatar";
+}
+
+// Revision 3 carries the root bone's position: a signer who walks 2 m and leans
+// decodes with the root within its share of T and the fingertips within 2 T.
+TEST(V4Codec, WalkingRootIsCarried) {
+  Clip clip = generate_motion({6, {25, 1}, 7});
+  const std::size_t n = clip.frames.size();
+  const glm::vec3 start = clip.frames[0].bones[0].position;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float t = static_cast<float>(i) / static_cast<float>(n - 1);
+    glm::vec3& p = clip.frames[i].bones[0].position;
+    // 2 m forward with an easing start and stop, a sway and a bob.
+    p = start + glm::vec3{40.0f * std::sin(12.0f * t), 15.0f * std::sin(25.0f * t),
+                          2000.0f * (t - std::sin(6.2831853f * t) / 6.2831853f)};
+  }
+  for (float tol : {0.5f, 1.0f}) {
+    const RoundTrip rt = round_trip(clip, v4_config(tol));
+    ASSERT_EQ(rt.decoded.frames.size(), n);
+    double root_max = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const glm::vec3 d = rt.decoded.frames[i].bones[0].position - clip.frames[i].bones[0].position;
+      root_max = std::max(root_max, static_cast<double>(std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z)));
+    }
+    EXPECT_LE(root_max, 0.2 * tol) << tol;
+    Clip decoded = clip;
+    decoded.frames = rt.decoded.frames;
+    const ErrorReport e = compare_clips(clip, decoded);
+    EXPECT_LE(e.overall.tip_mm.p99, tol) << tol;
+    EXPECT_LE(e.overall.tip_mm.max, 2 * tol) << tol;
+    EXPECT_LE(e.overall.face_mm.max, tol) << tol;
+    // The walk costs bits, but far less than the motion itself.
+    Clip still = clip;
+    for (std::size_t i = 0; i < n; ++i) still.frames[i].bones[0].position = start;
+    EXPECT_LT(kbps(rt.stream, clip), 1.5 * kbps(round_trip(still, v4_config(tol)).stream, clip)) << tol;
+  }
+}
+
+// A root that does not move costs what it cost before revision 3: nothing per frame.
+TEST(V4Codec, StillRootCostsNothingExtra) {
+  Clip at_rest;
+  at_rest.frames.assign(50, rest_frame(at_rest.skeleton));
+  Clip moved = at_rest;  // the root stands still, away from its rest place
+  for (auto& f : moved.frames) f.bones[0].position += glm::vec3{120.0f, -30.0f, 500.0f};
+  auto a = encode_clip(at_rest, v4_config());
+  auto s = encode_clip(moved, v4_config());
+  ASSERT_TRUE(a && s);
+  ASSERT_EQ(a->units.size(), s->units.size());
+  for (std::size_t i = 0; i < s->units.size(); ++i)
+    if (i % 25 != 0) {
+      EXPECT_EQ(s->units[i].size(), a->units[i].size()) << "inter frame " << i;
+    }
+  auto d = decode_stream(serialize_stream(*s, 25));
+  ASSERT_TRUE(d);
+  for (const auto& f : d->frames) {
+    const glm::vec3 e = f.bones[0].position - moved.frames[0].bones[0].position;
+    EXPECT_LE(std::fabs(e.x) + std::fabs(e.y) + std::fabs(e.z), 0.3f);
+  }
 }
 
 TEST(V4Codec, InvalidGroupsCostNothing) {

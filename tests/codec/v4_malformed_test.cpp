@@ -94,11 +94,18 @@ TEST(V4Malformed, HostileHeaders) {
   p[9] = 1;  // reserved flags
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::BadValue);
   p = good;
-  p[10] = 1;  // syntax revision 1 (never released) or any other than 2
+  p[10] = 1;  // syntax revisions 1 and 2 (never released) or any other than 3
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
-  p[10] = 3;
+  p[10] = 2;
+  EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
+  p[10] = 4;
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
   p = good;
+  p[11] = 0;  // root position step 0
+  EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::BadValue);
+  p = good;
+  p.pop_back();  // the 11-byte table of revision 2
+  EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
   p.pop_back();  // the 10-byte table of revision 1
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
   p.pop_back();
@@ -141,8 +148,9 @@ TEST(V4Malformed, HostileSkeletonDeltas) {
 
 TEST(V4Malformed, CraftedAccessUnits) {
   {
-    Crafted c(0x01, 0x01);  // body only; bone 0, x: the exponent runs to 24
+    Crafted c(0x01, 0x01);  // body only; bone 0 still in place, rotation x: the exponent runs to 24
     c.bone_moves(0, 1);
+    for (std::size_t k = 3; k < 6; ++k) c.residual(0, k, 0);  // the root position (revision 3)
     c.rc.encode(c.model.contexts().zero[1][0][0][0][0], 1);
     c.rc.encode(c.model.contexts().sign[1][0][0][0], 0);
     for (unsigned e = 0; e < v4::kMaxExponent; ++e)
@@ -157,12 +165,25 @@ TEST(V4Malformed, CraftedAccessUnits) {
   {
     Crafted c(0x01, 0x01);  // a rotation residual far beyond a half turn
     c.bone_moves(0, 1);
+    for (std::size_t k = 3; k < 6; ++k) c.residual(0, k, 0);
     c.residual(0, 0, 1 << 23);
     c.residual(0, 1, 0);
     c.residual(0, 2, 0);
     auto r = c.decode();
     ASSERT_FALSE(r);
     EXPECT_NE(r.error().detail.find("half turn"), std::string::npos) << r.error().detail;
+  }
+  {
+    Crafted c(0x01, 0x01);  // the root more than 1 km from the origin
+    c.bone_moves(0, 1);
+    c.residual(0, 3, 1 << 23);  // 2^23 root steps of T / 8
+    c.residual(0, 4, 0);
+    c.residual(0, 5, 0);
+    for (std::size_t k = 0; k < 3; ++k) c.residual(0, k, 0);
+    auto r = c.decode();
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::BadValue);
+    EXPECT_NE(r.error().detail.find("1 km"), std::string::npos) << r.error().detail;
   }
   {
     Crafted c(0x03, 0x02);  // body still, then a face point kilometres away

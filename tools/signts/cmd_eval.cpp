@@ -105,6 +105,7 @@ Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorRepo
     v4["key_interval"] = p->key_interval;
     v4["revision"] = p->revision;
     v4["step_scales"] = {p->body_scale, p->face_scale, p->hand_scale, p->face_position_scale};
+    v4["root_position_scale"] = p->root_position_scale;
     j["v4"] = v4;
   }
   const Json overall = stats_json(e.overall);

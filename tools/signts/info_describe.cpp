@@ -137,6 +137,7 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
     v4["key_interval"] = p->key_interval;
     v4["revision"] = p->revision;
     v4["step_scales"] = {p->body_scale, p->face_scale, p->hand_scale, p->face_position_scale};
+    v4["root_position_scale"] = p->root_position_scale;
     d.json["v4"] = v4;
   } else if (h->codec != codec::CodecId::V1) {
     for (std::string& line : describe_tables(*h)) d.details.push_back(std::move(line));

@@ -16,6 +16,7 @@ using core::ErrorCode;
 using core::Location;
 
 inline constexpr float kMaxFacePositionMm = 10000.0f;
+inline constexpr float kMaxRootPositionMm = 1.0e6f;  // 1 km from the origin
 
 Bone bone_from(Q q, float length, V3 p) {
   // Columns of the rotation matrix of q: the bone's X', Y', Z' axes.
@@ -125,7 +126,7 @@ core::Result<void> V4Decoder::decode_frame(RangeDecoder& rc, bool key, Frame& f)
     if (((coded >> g) & 1u) == 0) {
       model_.interrupt(b);
       const Track& t = model_.track(b);
-      f.bones[b] = bone_from(t.q1, header_.lengths[b], is_face(b) ? t.p1 : header_position(b));
+      f.bones[b] = bone_from(t.q1, header_.lengths[b], has_position(b) ? t.p1 : header_position(b));
       continue;
     }
     SIGNTS_RETURN_IF_ERROR(decode_bone(rc, key, b, ((moves >> g) & 1u) != 0, f));
@@ -149,8 +150,8 @@ core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_
   moved_[b] = moves;
   if (!moves) mark_still(t);
   unsigned before = 0;
-  const bool face = is_face(b);
-  if (moves && face)
+  const bool face = is_face(b), positioned = has_position(b);
+  if (moves && positioned)
     for (std::size_t k = 0; k < 3; ++k) {
       if (!read_residual(rc, c, key, b, 3 + k, t.prev_state[3 + k], pcode[k], before))
         return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": position code too large");
@@ -163,12 +164,13 @@ core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_
       before |= rcode[k] != 0 ? 1u : 0u;
     }
   V3 p = header_position(b);
-  if (face) {
-    p = model_.reconstruct_position(model_.predict_position(b, key), pcode);
-    if (!(std::fabs(p.x) <= kMaxFacePositionMm && std::fabs(p.y) <= kMaxFacePositionMm &&
-          std::fabs(p.z) <= kMaxFacePositionMm))
+  if (positioned) {
+    p = model_.reconstruct_position(b, model_.predict_position(b, key), pcode);
+    const float limit = face ? kMaxFacePositionMm : kMaxRootPositionMm;
+    if (!(std::fabs(p.x) <= limit && std::fabs(p.y) <= limit && std::fabs(p.z) <= limit))
       return at(ErrorCode::BadValue,
-                "bone " + std::to_string(b) + ": face point more than 10 m from the head");
+                face ? "bone " + std::to_string(b) + ": face point more than 10 m from the head"
+                     : std::string("root position more than 1 km from the origin"));
   }
   Q q;
   if (!model_.reconstruct_rotation(b, key, model_.predict_rotation(b, key), rcode, q))

@@ -20,9 +20,12 @@ namespace {
 
 // Error budgets as fractions of the tolerance T (encoder choices, not syntax).
 inline constexpr float kJointBudget = 0.6f;  // end points and children's joints
-inline constexpr float kShellBudget = 0.9f;   // shell vertices (joint error included)
-inline constexpr float kFaceBudget = 0.6f;    // face points
-inline constexpr float kShellWeight = 0.3f;   // weight of shell vertices when aiming
+inline constexpr float kShellBudget = 0.9f;  // shell vertices (joint error included)
+inline constexpr float kFaceBudget = 0.6f;   // face points
+// The root's position error moves every point of the body: it takes a small
+// share of T, and the bones below aim from the reconstructed root (§8).
+inline constexpr float kRootBudget = 0.15f;
+inline constexpr float kShellWeight = 0.3f;  // weight of shell vertices when aiming
 
 struct ControlPoint {
   V3 v;        // in the bone's frame
@@ -91,11 +94,11 @@ void V4Encoder::original_globals(const Frame& f) {
     const Bone& bone = f.bones[b];
     const glm::quat g = quat_from_matrix(glm::mat3(bone.x_axis, bone.y_axis, bone.z_axis));
     const Q q = normalize_pos(Q{g.w, g.x, g.y, g.z});
-    // v4 carries positions for face points only; every other bone sits where the
-    // header puts it (its rest position), root included. Aiming at the frame's
-    // own positions would make rotations chase an offset the stream cannot
-    // carry (a root that walks away), so the target is the posture as carried.
-    const V3 pos = is_face(b) ? to_v3(bone.position) : to_v3(header_.positions[b]);
+    // v4 carries positions for face points and the root (revision 3); every
+    // other bone sits where the header puts it. Aiming at the frame's own joint
+    // offsets would make rotations chase offsets the stream cannot carry, so
+    // the target is the posture as carried.
+    const V3 pos = has_position(b) ? to_v3(bone.position) : to_v3(header_.positions[b]);
     const int p = parent_[b];
     if (p < 0) {
       og_[b] = q;
@@ -158,18 +161,19 @@ float V4Encoder::max_error(std::size_t b, Q rg, V3 joint) const {
 V3 V4Encoder::code_position(bool key, std::size_t b, Q rgp, V3 rpp) {
   const V3 target = rotate(conj(rgp), op_[b] - rpp);
   const V3 pred = model_.predict_position(b, key);
-  const float step = model_.steps().pos;
+  const float step = model_.steps().position(b);
   const V3 d = target - pred;
   std::int32_t code[3] = {round_code(d.x / step), round_code(d.y / step), round_code(d.z / step)};
-  const float budget2 = (kFaceBudget * tol_) * (kFaceBudget * tol_);
+  const float budget = (b == kRootBone ? kRootBudget : kFaceBudget) * tol_;
+  const float budget2 = budget * budget;
   for (int k = 0; k < 3; ++k) {  // toward the prediction while the point stays within budget
     if (code[k] == 0) continue;
     const std::int32_t keep = code[k];
     code[k] = 0;
-    if (norm2(model_.reconstruct_position(pred, code) - target) > budget2) code[k] = keep;
+    if (norm2(model_.reconstruct_position(b, pred, code) - target) > budget2) code[k] = keep;
   }
   for (std::size_t k = 0; k < 3; ++k) codes_[b][3 + k] = code[k];
-  return model_.reconstruct_position(pred, code);
+  return model_.reconstruct_position(b, pred, code);
 }
 
 void V4Encoder::code_bone(bool key, std::size_t b) {
@@ -177,7 +181,7 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
   const Q rgp = p < 0 ? Q{} : rg_[static_cast<std::size_t>(p)];
   const V3 rpp = p < 0 ? V3{} : rp_[static_cast<std::size_t>(p)];
   V3 local = to_v3(header_.positions[b]);
-  if (is_face(b)) local = code_position(key, b, rgp, rpp);
+  if (has_position(b)) local = code_position(key, b, rgp, rpp);
   const V3 joint = rpp + rotate(rgp, local);
   const Q pred = model_.predict_rotation(b, key);
   const auto& step = model_.steps().rotation(b, key);
@@ -268,7 +272,7 @@ void V4Encoder::write_bones(RangeEncoder& rc, bool key, std::uint8_t coded) {
       continue;
     }
     unsigned before = 0;  // a component of this bone coded before is non-zero
-    if (is_face(b))
+    if (has_position(b))
       for (std::size_t k = 3; k < 6; ++k) {
         write_residual(rc, c, key, b, k, t.prev_state[k], codes_[b][k], before);
         before |= codes_[b][k] != 0 ? 1u : 0u;
@@ -309,7 +313,7 @@ void V4Encoder::encode(const Frame& frame, std::vector<AccessUnit>& out) {
     const Q rgp = p < 0 ? Q{} : rg_[static_cast<std::size_t>(p)];
     const V3 rpp = p < 0 ? V3{} : rp_[static_cast<std::size_t>(p)];
     rg_[b] = normalize_pos(mul(rgp, t.q1));
-    rp_[b] = rpp + rotate(rgp, is_face(b) ? t.p1 : to_v3(header_.positions[b]));
+    rp_[b] = rpp + rotate(rgp, has_position(b) ? t.p1 : to_v3(header_.positions[b]));
   }
   write_bones(rc, key, coded);
   out.push_back(rc.finish());

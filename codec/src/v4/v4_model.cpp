@@ -92,6 +92,7 @@ Steps Steps::derive(const StreamHeader& h, const V4Parameters& p) {
     s.key_rot[b] = {finest, finest, finest};
   }
   s.pos = static_cast<float>(p.face_position_scale) / 32.0f * tol;
+  s.root_pos = static_cast<float>(p.root_position_scale) / 32.0f * tol;
   return s;
 }
 
@@ -184,7 +185,7 @@ V3 Model::predict_position(std::size_t b, bool key) {
   else
     base = t.p1 + (t.p1 - t.p2);
   base_p_[b] = base;
-  if (face_n_ == 0) return base;
+  if (!is_face(b) || face_n_ == 0) return base;
   const float inv = 1.0f / static_cast<float>(face_n_);
   return base + V3{face_dp_.x * inv, face_dp_.y * inv, face_dp_.z * inv};
 }
@@ -206,9 +207,10 @@ bool Model::reconstruct_rotation(std::size_t b, bool key, Q pred, const std::int
   return true;
 }
 
-V3 Model::reconstruct_position(V3 pred, const std::int32_t code[3]) const {
-  return pred + V3{static_cast<float>(code[0]) * steps_.pos, static_cast<float>(code[1]) * steps_.pos,
-                   static_cast<float>(code[2]) * steps_.pos};
+V3 Model::reconstruct_position(std::size_t b, V3 pred, const std::int32_t code[3]) const {
+  const float step = steps_.position(b);
+  return pred + V3{static_cast<float>(code[0]) * step, static_cast<float>(code[1]) * step,
+                   static_cast<float>(code[2]) * step};
 }
 
 void Model::commit(std::size_t b, Q q, V3 p) {
@@ -226,7 +228,7 @@ void Model::commit(std::size_t b, Q q, V3 p) {
   if (t.depth >= 2) {
     t.err_hold = t.err_hold * 0.75f + qdistance(t.q1, q);
     t.err_lin = t.err_lin * 0.75f + qdistance(t.lin, q);
-    if (is_face(b)) {
+    if (has_position(b)) {
       const V3 plin = t.p1 + (t.p1 - t.p2);
       t.perr_hold = t.perr_hold * 0.75f + norm2(p - t.p1);
       t.perr_lin = t.perr_lin * 0.75f + norm2(p - plin);

@@ -16,7 +16,7 @@
 
 namespace signts::codec::v4 {
 
-inline constexpr std::size_t kComps = 6;      // 0..2 rotation (x, y, z), 3..5 face position
+inline constexpr std::size_t kComps = 6;      // 0..2 rotation (x, y, z), 3..5 position (face, root)
 inline constexpr unsigned kMaxExponent = 24;  // |code| < 2^24
 inline constexpr unsigned kSeqBits = 6;
 inline constexpr std::size_t kBoneExpBins = 4;  // exponent bins with per-bone contexts
@@ -25,6 +25,10 @@ inline constexpr float kShellMm = 30.0f;        // the shell distance of docs/fo
 inline constexpr std::size_t kCtxIndices = 23;
 
 bool is_face(std::size_t bone);
+/// The root bone (bone 0), whose position the stream carries since revision 3.
+inline constexpr std::size_t kRootBone = 0;
+/// Bones whose position the stream carries (components 3..5): face points and the root.
+inline bool has_position(std::size_t bone) { return bone == kRootBone || is_face(bone); }
 /// Key-frame context class of a bone (docs/format/v4.md §4.3): 0 body, 1 face,
 /// 2 wrist, 3..6 finger segment 1..4.
 std::size_t bone_class(std::size_t bone);
@@ -44,7 +48,9 @@ std::uint8_t coded_groups(std::uint8_t valid);
 struct Steps {
   std::array<std::array<float, 3>, kBoneCount> rot{};
   std::array<std::array<float, 3>, kBoneCount> key_rot{};  // key frames: the finest of the three
-  float pos = 1;
+  float pos = 1;                                           // face points (mm)
+  float root_pos = 1;                                      // the root bone (mm), docs/format/v4.md §5.3
+  float position(std::size_t b) const { return b == kRootBone ? root_pos : pos; }
   const std::array<float, 3>& rotation(std::size_t b, bool key) const { return key ? key_rot[b] : rot[b]; }
   static Steps derive(const StreamHeader& h, const V4Parameters& p);
 };
@@ -69,7 +75,7 @@ struct Contexts {
 struct Track {
   Q q1, q2;   // last two reconstructed local rotations
   Q lin;      // constant-velocity extrapolation of q2, q1 (valid when depth == 2)
-  V3 p1, p2;  // last two reconstructed face positions
+  V3 p1, p2;  // last two reconstructed positions (face points, root)
   float err_hold = 0, err_lin = 0, perr_hold = 0, perr_lin = 0;
   std::uint8_t depth = 0;                         // reconstructions since the last key frame or gap (0..2)
   std::array<std::uint8_t, kComps> prev_state{};  // 0 zero, 1 +1, 2 -1, 3 > 1, 4 < -1
@@ -103,8 +109,8 @@ class Model {
   /// pred (x) the rotation of modified Rodrigues parameters code * step / 4, normalised;
   /// false beyond a half turn.
   bool reconstruct_rotation(std::size_t b, bool key, Q pred, const std::int32_t code[3], Q& out) const;
-  V3 reconstruct_position(V3 pred, const std::int32_t code[3]) const;
-  /// Records a bone's new reconstruction (rotation, and position for face bones).
+  V3 reconstruct_position(std::size_t b, V3 pred, const std::int32_t code[3]) const;
+  /// Records a bone's new reconstruction (rotation, and position for face points and the root).
   void commit(std::size_t b, Q q, V3 p);
   /// A group that was not coded in a frame: its bones restart their prediction.
   void interrupt(std::size_t b) {

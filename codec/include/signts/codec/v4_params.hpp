@@ -12,10 +12,10 @@
 namespace signts::codec {
 
 inline constexpr std::uint8_t kTableV4Parameters = 0x40;
-inline constexpr std::size_t kV4ParametersBytes = 11;
+inline constexpr std::size_t kV4ParametersBytes = 12;
 /// The v4 syntax revision this code writes and reads (docs/format/v4.md §2.2).
-/// Revision 1 (a 10-byte table without the field) was never released.
-inline constexpr std::uint8_t kV4Revision = 2;
+/// Revisions 1 (a 10-byte table) and 2 (11 bytes, no root position) were never released.
+inline constexpr std::uint8_t kV4Revision = 3;
 
 struct V4Parameters {
   std::uint16_t max_error_um = 1000;  ///< object-space tolerance T, micrometres (1..65535)
@@ -29,6 +29,8 @@ struct V4Parameters {
   std::uint16_t target_kbps_x10 = 0;    ///< 0: error-bounded; else the --kbps target x 10 (informative)
   std::uint8_t flags = 0;               ///< reserved, 0
   std::uint8_t revision = kV4Revision;  ///< v4 syntax revision
+  /// Step of the root bone's position in 1/32 of T (revision 3, docs/format/v4.md §5.3).
+  std::uint8_t root_position_scale = 4;
 
   double max_error_mm() const { return max_error_um / 1000.0; }
   double target_kbps() const { return target_kbps_x10 / 10.0; }
@@ -37,7 +39,7 @@ struct V4Parameters {
 
 CodecTable make_v4_table(const V4Parameters& p);
 /// Errors: BadCount (length), BadValue (a zero tolerance, interval or scale; flags set),
-/// UnsupportedVersion (another syntax revision, or the 10-byte table of revision 1).
+/// UnsupportedVersion (another syntax revision, or the 10- and 11-byte tables of revisions 1 and 2).
 core::Result<V4Parameters> parse_v4_parameters(const CodecTable& t);
 /// The parameters of a v4 stream header. Errors: NotFound, and those above.
 core::Result<V4Parameters> v4_parameters(const StreamHeader& h);
