@@ -216,6 +216,26 @@ bl = open(bvh_path, encoding="utf-8").read().splitlines(keepends=True)
 m = next(i for i, l in enumerate(bl) if l.startswith("MOTION"))
 put("bvh", "signts-78-2-frames", "".join(bl[:m]) + "MOTION\nFrames: 2\nFrame Time: 0.04\n" + "".join(bl[m + 3:m + 5]))
 
+# ---- sgn_v4 with a walking root (revision 3 codes the root's position) ------------
+# The exported clip with its root moved 1 m forward over the frames, imported back
+# and encoded in v4 with a key frame every 10 frames.
+walk = []
+for i, l in enumerate(bl[m + 3:]):
+    v = l.split()
+    if len(v) < 3:
+        continue
+    v[0] = "%.3f" % (20.0 * i)
+    v[1] = "%.3f" % (float(v[1]) + 5.0 * (i % 7))
+    walk.append(" ".join(v) + "\n")
+walk_bvh = os.path.join(TMP, "walk.bvh")
+with open(walk_bvh, "w", encoding="utf-8") as f:
+    f.write("".join(bl[:m]) + "MOTION\nFrames: %d\nFrame Time: 0.04\n" % len(walk) + "".join(walk))
+walk_baf = os.path.join(TMP, "walk.baf")
+run("import", "--fps", "25", walk_bvh, "-o", walk_baf)
+walk_sgn = os.path.join(TMP, "walk.sgn")
+run("encode", "--codec", "v4", "--key-interval", "10", walk_baf, "-o", walk_sgn)
+put("sgn_v4", "clip-walking-root-key10", open(walk_sgn, "rb").read())
+
 # ---- .pose -------------------------------------------------------------------------
 
 
