@@ -126,7 +126,7 @@ TEST(V4Codec, StaticBonesCostAlmostNothing) {
 }
 
 // Revision 3 carries the root bone's position: a signer who walks 2 m and leans
-// decodes with the root within its share of T and the fingertips within 2 T.
+// decodes with the root within its share of T (a quarter-T step) and the fingertips within 2 T.
 TEST(V4Codec, WalkingRootIsCarried) {
   Clip clip = generate_motion({6, {25, 1}, 7});
   const std::size_t n = clip.frames.size();
@@ -146,7 +146,7 @@ TEST(V4Codec, WalkingRootIsCarried) {
       const glm::vec3 d = rt.decoded.frames[i].bones[0].position - clip.frames[i].bones[0].position;
       root_max = std::max(root_max, static_cast<double>(std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z)));
     }
-    EXPECT_LE(root_max, 0.2 * tol) << tol;
+    EXPECT_LE(root_max, 0.22 * tol) << tol;  // rounding to T / 4: at most sqrt(3) / 8 T
     Clip decoded = clip;
     decoded.frames = rt.decoded.frames;
     const ErrorReport e = compare_clips(clip, decoded);

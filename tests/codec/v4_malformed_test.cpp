@@ -176,7 +176,7 @@ TEST(V4Malformed, CraftedAccessUnits) {
   {
     Crafted c(0x01, 0x01);  // the root more than 1 km from the origin
     c.bone_moves(0, 1);
-    c.residual(0, 3, 1 << 23);  // 2^23 root steps of T / 8
+    c.residual(0, 3, 1 << 23);  // 2^23 root steps of T / 4
     c.residual(0, 4, 0);
     c.residual(0, 5, 0);
     for (std::size_t k = 0; k < 3; ++k) c.residual(0, k, 0);

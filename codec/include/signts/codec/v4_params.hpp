@@ -29,8 +29,8 @@ struct V4Parameters {
   std::uint16_t target_kbps_x10 = 0;    ///< 0: error-bounded; else the --kbps target x 10 (informative)
   std::uint8_t flags = 0;               ///< reserved, 0
   std::uint8_t revision = kV4Revision;  ///< v4 syntax revision
-  /// Step of the root bone's position in 1/32 of T (revision 3, docs/format/v4.md §5.3).
-  std::uint8_t root_position_scale = 4;
+  /// Step of the root bone's position in 1/32 of T (revision 3, docs/format/v4.md §5.3): T / 4.
+  std::uint8_t root_position_scale = 8;
 
   double max_error_mm() const { return max_error_um / 1000.0; }
   double target_kbps() const { return target_kbps_x10 / 10.0; }
