@@ -23,7 +23,13 @@ const Fixture& fixture() {
   static const Fixture f = [] {
     EncoderConfig c;
     c.codec = CodecId::V4;
-    auto s = encode_clip(generate_motion({4, {25, 1}, 11}), c);  // 100 frames, keys at 0, 25, 50, 75
+    Clip clip = generate_motion({4, {25, 1}, 11});  // 100 frames, keys at 0, 25, 50, 75
+    // The signer walks (revision 3 codes the root position): recovery at a key
+    // frame must be exact for the root too.
+    for (std::size_t i = 0; i < clip.frames.size(); ++i)
+      clip.frames[i].bones[0].position +=
+          glm::vec3{0.5f * static_cast<float>(i), 0, 15.0f * static_cast<float>(i)};
+    auto s = encode_clip(clip, c);
     SIGNTS_ASSERT(s.ok(), "encode");
     auto d = decode_stream(serialize_stream(*s, 25));
     SIGNTS_ASSERT(d.ok() && d->frames.size() == 100, "decode");
