@@ -9,6 +9,8 @@
 #include <filesystem>
 
 #include "import_test_util.hpp"
+#include "signts/codec/codec.hpp"
+#include "signts/codec/evaluate.hpp"
 #include "signts/codec/skeleton.hpp"
 #include "signts/import/importer.hpp"
 #include "test_data.hpp"
@@ -117,6 +119,41 @@ TEST(RealData, CmuClipsKeepTheirRootMotion) {
   auto fixed = import_file(p.string(), o);
   ASSERT_TRUE(fixed.ok());
   for (const auto& f : fixed->frames) ASSERT_EQ(f.bones[0].position, rest);
+}
+
+// v4 revision 3 carries the root position (docs/format/v4.md §5.3): the CMU walks,
+// imported as `signts import --fps 25` does, decode within the tolerance.
+TEST(RealData, CmuWalksDecodeWithinTheToleranceInV4) {
+  int found = 0;
+  for (const char* name : {"002_01", "002_03", "006_09", "007_12"}) {
+    const fs::path p =
+        fs::path(signts::test::shared_dir()) / "data/motion/cmu-iclone" / (std::string(name) + ".bvh");
+    if (!fs::exists(p)) continue;
+    ++found;
+    ImportOptions o;
+    o.fps = 25;
+    auto clip = import_file(p.string(), o);
+    ASSERT_TRUE(clip.ok()) << clip.error().message();
+    codec::EncoderConfig c;
+    c.codec = codec::CodecId::V4;  // 1 mm
+    auto s = codec::encode_clip(*clip, c);
+    ASSERT_TRUE(s.ok()) << name;
+    auto d = codec::decode_stream(codec::serialize_stream(*s, codec::header_interval_frames(s->header)));
+    ASSERT_TRUE(d.ok()) << name;
+    ASSERT_EQ(d->frames.size(), clip->frames.size()) << name;
+    float root_max = 0;
+    for (std::size_t i = 0; i < clip->frames.size(); ++i)
+      root_max =
+          std::max(root_max, glm::length(d->frames[i].bones[0].position - clip->frames[i].bones[0].position));
+    codec::Clip decoded = *clip;
+    decoded.frames = d->frames;
+    const codec::ErrorReport e = codec::compare_clips(*clip, decoded);
+    EXPECT_LE(root_max, 0.22f) << name;
+    EXPECT_LE(e.overall.tip_mm.p99, 1.0) << name;
+    EXPECT_LE(e.overall.tip_mm.max, 2.0) << name;
+    EXPECT_LE(e.overall.shell_mm.p99, 1.0) << name;
+  }
+  if (found == 0) GTEST_SKIP() << "no shared/data/motion/cmu-iclone";
 }
 
 }  // namespace
