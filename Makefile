@@ -26,7 +26,12 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
+# The shared-data tests are listed at ctest time (gtest discovery) and the list
+# depends on the data folder, so each run lists them anew.
+FORGET_TEST_LISTS = find $(BUILD)/tests -name '*_tests.cmake' -delete 2>/dev/null || true
+
 test: build
+	@$(FORGET_TEST_LISTS)
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 ifneq ($(CI),)
 	@$(MAKE) --no-print-directory test-no-shared
@@ -37,9 +42,10 @@ endif
 # folder points at an empty directory, so shared-data tests must skip and
 # sample-based ones must pass (tests/support/test_data.hpp).
 test-no-shared: build
+	@$(FORGET_TEST_LISTS)
 	@empty=$$(mktemp -d) && echo "test-no-shared: SIGNTS_SHARED_DIR=$$empty" && \
 	  SIGNTS_SHARED_DIR=$$empty ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS); \
-	  rc=$$?; rmdir "$$empty"; exit $$rc
+	  rc=$$?; rmdir "$$empty"; $(FORGET_TEST_LISTS); exit $$rc
 
 test-asan: deps
 	@cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug \
