@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "cli_run.hpp"
+#include "free_port.hpp"
 #include "signts/codec/stream.hpp"
 #include "test_data.hpp"
 
@@ -30,18 +31,7 @@ using Json = nlohmann::json;
 
 const std::string kBin = SIGNTS_BIN;
 
-// A free UDP port on 127.0.0.1 (bound, read back, released).
-std::uint16_t free_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  ::close(fd);
-  return ntohs(a.sin_port);
-}
+std::uint16_t free_port() { return signts::test::free_udp_port(); }
 
 std::string udp(std::uint16_t port) { return "udp://127.0.0.1:" + std::to_string(port); }
 

@@ -9,6 +9,7 @@
 
 #include <vector>
 
+#include "free_port.hpp"
 #include "signts/ts/io.hpp"
 #include "signts/ts/packet.hpp"
 
@@ -71,18 +72,7 @@ std::vector<std::uint8_t> packets(std::size_t n, std::size_t record = 188, std::
   return out;
 }
 
-// A free UDP port on 127.0.0.1 (bound, read back, released).
-std::uint16_t free_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  ::close(fd);
-  return ntohs(a.sin_port);
-}
+std::uint16_t free_port() { return signts::test::free_udp_port(); }
 
 struct Loopback {
   std::unique_ptr<UdpSource> in;

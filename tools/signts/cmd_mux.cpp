@@ -282,9 +282,7 @@ int cmd_mux(int argc, char** argv) {
   }
   if (args.has("json")) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
-    j["udp_input"] = src->json();
-    j["udp_output"] = output->json();
-    j["realtime"] = output->realtime_json();
+    add_io_json(j, *src, *output);
     print_json(j);
   }
   return kExitOk;

@@ -56,9 +56,7 @@ int cmd_relay(int argc, char** argv) {
     j["errors"] = Json{{"sync_losses", reader->stats().sync_losses},
                        {"bytes_skipped", reader->stats().bytes_skipped},
                        {"trailing_bytes", reader->stats().trailing_bytes}};
-    j["udp_input"] = in->json();
-    j["udp_output"] = out->json();
-    j["realtime"] = out->realtime_json();
+    add_io_json(j, *in, *out);
     print_json(j);
   }
   return kExitOk;

@@ -125,9 +125,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
                          {"access_units", rxs.access_units},
                          {"frames", rxs.frames}};
     j["warnings"] = Json(stats->warnings);
-    j["udp_input"] = src->json();
-    j["udp_output"] = output->json();
-    j["realtime"] = output->realtime_json();
+    add_io_json(j, *src, *output);
     print_json(j);
   }
   return kExitOk;

@@ -224,4 +224,10 @@ int ts_io_exit_code(const core::Error& e, int otherwise) {
   return e.code == core::ErrorCode::InvalidArgument ? kExitUsage : otherwise;
 }
 
+void add_io_json(Json& j, const TsInput& in, const TsOutputChain& out) {
+  j["udp_input"] = in.json();
+  j["udp_output"] = out.json();
+  j["realtime"] = out.realtime_json();
+}
+
 }  // namespace signts::tools

@@ -67,6 +67,9 @@ core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgPar
 /// SIGINT/SIGTERM set a flag (lock-free, so a handler may set it) that
 /// live inputs, --realtime and the live mux look at. Installed by the
 /// open_ts_* functions for live use; idempotent.
+/// The `udp_input`, `udp_output` and `realtime` members of a command's --json report.
+void add_io_json(Json& j, const TsInput& in, const TsOutputChain& out);
+
 void install_io_stop_signals();
 bool io_stop_requested();
 const std::atomic<bool>* io_stop_flag();

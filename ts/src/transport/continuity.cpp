@@ -7,7 +7,7 @@ namespace signts::ts {
 
 CcStatus ContinuityChecker::check(const PacketView& p) {
   if (p.pid() == kNullPid) return CcStatus::NotChecked;
-  State& s = state_[p.pid()];
+  State& s = state(p.pid());
   if (!p.has_payload()) {  // §2.4.3.3: afc 10 does not increment
     if (p.discontinuity_indicator()) s.discontinuity_pending = true;
     return CcStatus::NotChecked;

@@ -24,16 +24,19 @@ enum class CcStatus : std::uint8_t {
   Error,          ///< unexpected jump (lost or reordered packets)
 };
 
-/// Tracks the continuity_counter of every PID (constant memory: 8192 slots).
+/// Tracks the continuity_counter of every PID (constant memory: a 16 KB
+/// index and one state for each PID seen, at most 8192).
 class ContinuityChecker {
  public:
-  ContinuityChecker() : state_(kMaxPid + 1) {}
+  ContinuityChecker() : index_(kMaxPid + 1, 0) {}
   CcStatus check(const PacketView& packet);
   /// Forgets a PID (the next packet counts as First).
   void reset(std::uint16_t pid) {
-    const std::uint32_t slot = state_[pid].payload_slot;
-    state_[pid] = State{};
-    state_[pid].payload_slot = slot;
+    if (index_[pid & kMaxPid] == 0) return;
+    State& s = states_[index_[pid & kMaxPid] - 1u];
+    const std::uint32_t slot = s.payload_slot;
+    s = State{};
+    s.payload_slot = slot;
   }
   std::uint64_t errors() const { return errors_; }
   std::uint64_t duplicates() const { return duplicates_; }
@@ -47,7 +50,16 @@ class ContinuityChecker {
     bool duplicate_seen = false;
     bool discontinuity_pending = false;  // set by an AF-only packet with discontinuity_indicator
   };
-  std::vector<State> state_;
+  State& state(std::uint16_t pid) {
+    std::uint16_t& i = index_[pid & kMaxPid];
+    if (i == 0) {
+      states_.emplace_back();
+      i = static_cast<std::uint16_t>(states_.size());
+    }
+    return states_[i - 1u];
+  }
+  std::vector<std::uint16_t> index_;  // 1 + index into states_ (0: PID not seen)
+  std::vector<State> states_;
   // The last payload of each PID seen (duplicate detection compares bytes;
   // one slot per PID that carries payload, allocated on first sight).
   std::vector<std::array<std::uint8_t, kPacketSize>> payloads_;
