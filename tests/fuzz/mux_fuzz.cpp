@@ -51,7 +51,7 @@ void check_round_trip(std::span<const std::uint8_t> input, const std::vector<std
   });
   FUZZ_CHECK(demuxed);
   FUZZ_CHECK(got.size() == st.pes_count);
-  for (std::size_t i = 0; i < got.size(); ++i) FUZZ_CHECK(got[i] == units[i].payload);
+  for (std::size_t i = 0; i < got.size(); ++i) FUZZ_CHECK(got[i] == units[st.units_skipped + i].payload);
 }
 }  // namespace
 
@@ -68,7 +68,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!st) return 0;
   FUZZ_CHECK(st->packets_out == st->packets_in);
   FUZZ_CHECK(sink.bytes.size() == st->packets_out * st->format.record_size);
-  FUZZ_CHECK(st->pes_count + st->units_left == units.size());
+  // Every unit is delivered, left at the end (truncate_at_end) or skipped at
+  // the start (too late for the first PMT that can announce the PID).
+  FUZZ_CHECK(st->units_skipped + st->pes_count + st->units_left == units.size());
   check_round_trip(input, sink.bytes, *st, units);
   return 0;
 }

@@ -167,7 +167,7 @@ TEST(NetUdp, InputToleratesLossAndCountsContinuityErrors) {
       "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 1 --json > rx.json 2> rx.err";
   const std::string cmd = "cd '" + dir.path().string() + "' && timeout 30 sh -c '" + recv + "'";
   std::thread rx([&] { EXPECT_EQ(std::system(cmd.c_str()), 0); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_TRUE(signts::test::wait_udp_bound(port));
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
   sockaddr_in to{};
   to.sin_family = AF_INET;
@@ -182,7 +182,9 @@ TEST(NetUdp, InputToleratesLossAndCountsContinuityErrors) {
     const std::size_t len = std::min<std::size_t>(1316, ts.size() - o);
     ::sendto(fd, ts.data() + o, len, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
     ++sent;
-    std::this_thread::sleep_for(std::chrono::microseconds(500));
+    // 500 datagrams/s: a slow receiver (a sanitizer build on a loaded machine)
+    // must not lose more to its socket buffer than the test drops on purpose.
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   ::close(fd);
   rx.join();

@@ -248,7 +248,7 @@ void MuxEngine::queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, 
 // Takes what arrived from the live source and stamps it with `now` (the
 // programme time of the packet going out) + the delay; repeats the header.
 void MuxEngine::poll_live(std::int64_t now) {
-  if (now - last_poll_ < kLivePollTicks && last_poll_ != INT64_MIN) return;
+  if (last_poll_ != INT64_MIN && now - last_poll_ < kLivePollTicks) return;
   last_poll_ = now;
   const bool ready = pmt_->first_out();
   const std::int64_t pts = now + static_cast<std::int64_t>(live_cfg_.delay_s * kPcrHz);
