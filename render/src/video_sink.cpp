@@ -121,6 +121,11 @@ core::Result<void> VideoSink::open_encoder(int width, int height) {
   if ((fmt_->oformat->flags & AVFMT_GLOBALHEADER) != 0) enc_->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   av_opt_set(enc_->priv_data, "preset", "veryfast", 0);
   av_opt_set(enc_->priv_data, "crf", std::to_string(options_.crf).c_str(), 0);
+  // x264's macroblock-tree rate control reads memory it has not written
+  // (seen with x264 r3095: one encode in seven of the same frames in one
+  // process gave other bytes for the same pictures); off, the same frames
+  // always give the same file.
+  av_opt_set_int(enc_->priv_data, "mbtree", 0, 0);
   if (int r = avcodec_open2(enc_, codec, nullptr); r < 0) return av_error("cannot open the H.264 encoder", r);
   return {};
 }

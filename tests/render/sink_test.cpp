@@ -90,14 +90,19 @@ TEST(VideoSink, UnfinishedOrFailedOutputLeavesNoFile) {
 }
 
 TEST(VideoSink, SameFramesGiveIdenticalBytes) {
+  // Several encoders in one process: a read of memory the encoder did not
+  // write shows as a different file once the heap holds old frames (x264's
+  // mbtree did, one run in seven, with two files).
   test::ScratchDir dir("det");
-  for (const char* name : {"a.mp4", "b.mp4"}) {
+  const std::vector<std::string> names{"a.mp4", "b.mp4", "c.mp4", "d.mp4", "e.mp4", "f.mp4"};
+  for (const auto& name : names) {
     auto sink = open_frame_sink(dir.file(name), {});
     ASSERT_TRUE(sink);
     write_frames(**sink, 10, {25, 1});
     ASSERT_TRUE((*sink)->finish());
   }
-  EXPECT_EQ(*core::read_file(dir.file("a.mp4")), *core::read_file(dir.file("b.mp4")));
+  const auto first = *core::read_file(dir.file(names[0]));
+  for (const auto& name : names) EXPECT_EQ(*core::read_file(dir.file(name)), first) << name;
 }
 
 TEST(PngSequenceSink, WritesOneNumberedFilePerFrame) {
