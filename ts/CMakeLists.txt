@@ -16,6 +16,7 @@ add_library(signts_ts
   src/psi/program_map.cpp
   src/timing/bitrate_analyzer.cpp
   src/timing/bitrate_check.cpp
+  src/timing/pcr_timeline.cpp
   src/mux/pcr_clock.cpp
   src/mux/motion_scheduler.cpp
   src/mux/pmt_rewriter.cpp

@@ -7,6 +7,7 @@ signts_add_test_binary(signts_ts_tests
   section_test.cpp
   psi_tables_test.cpp
   bitrate_test.cpp
+  pcr_timeline_test.cpp
   mux_test.cpp
   mux_real_test.cpp
   mux_fallback_test.cpp

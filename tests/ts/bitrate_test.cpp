@@ -19,8 +19,11 @@ constexpr double kTsRate = 10'000'000;  // bit/s
 struct Synth {
   std::vector<std::uint8_t> bytes;
   std::int64_t pcr_start = 0;
-  std::int64_t pcr_jump_at_period = -1;  // adds 1 h to the PCR from this period on
+  std::int64_t pcr_jump_at_period = -1;      // adds 1 h to the PCR from this period on
+  std::vector<std::size_t> corrupt_periods;  // the PCR of these periods is garbage
   std::int64_t pcr_for(std::size_t index, std::size_t period) const {
+    for (std::size_t c : corrupt_periods)
+      if (c == period) return wrap_mod(static_cast<std::int64_t>(period) * 987'654'321'987, kPcrWrap);
     double t = static_cast<double>(index) * 1504.0 * kPcrHz / kTsRate;
     std::int64_t v = pcr_start + static_cast<std::int64_t>(std::llround(t));
     if (pcr_jump_at_period >= 0 && static_cast<std::int64_t>(period) >= pcr_jump_at_period)
@@ -30,13 +33,17 @@ struct Synth {
 };
 
 Synth make_synth(std::size_t periods, std::int64_t pcr_start = 0, std::function<int(std::size_t)> motion = {},
-                 bool pcr = true, std::int64_t jump_at = -1) {
+                 bool pcr = true, std::int64_t jump_at = -1, std::vector<std::size_t> corrupt = {},
+                 std::uint16_t declared_pcr_pid = 0x100) {
   Synth s;
+  s.corrupt_periods = std::move(corrupt);
   s.pcr_start = pcr_start;
   s.pcr_jump_at_period = jump_at;
   std::uint8_t cc_pat = 0, cc_pmt = 0, cc[3] = {0, 0, 0};
   const auto pat = *generate_pat(synth_pat());
-  const auto pmt = *generate_pmt(synth_pmt());
+  PmtTable table = synth_pmt();
+  table.pcr_pid = declared_pcr_pid;
+  const auto pmt = *generate_pmt(table);
   std::size_t index = 0;
   for (std::size_t p = 0; p < periods; ++p) {
     const int m = motion ? motion(p) : 5;
@@ -132,6 +139,37 @@ TEST(Bitrate, PcrJumpStartsNewSegmentAndRatesStayRight) {
   EXPECT_NEAR(r.ts_bps, kTsRate, kTsRate * 0.001);
   expect_rate(r, 0x101, 1'000'000, "audio across the jump");
   EXPECT_NEAR(r.duration_s, 398 * 100 * 1504 / kTsRate, 1e-6);  // the interval across the jump is dropped
+}
+
+TEST(Bitrate, IsolatedCorruptPcrsAreRejectedAndTheRatesStayExact) {
+  // A damaged capture: PCRs of a few packets are garbage (bit errors); the
+  // timeline that the PCRs around them agree on goes on, as without them.
+  const auto clean = analyze(make_synth(400).bytes);
+  const auto s = make_synth(400, 0, {}, true, -1, {30, 31, 150, 333});
+  const auto r = analyze(s.bytes);
+  EXPECT_EQ(r.pcr_outliers, 4u);
+  EXPECT_EQ(r.segments, 1u);
+  EXPECT_EQ(r.pcr_discontinuities, 0u);
+  EXPECT_NEAR(r.duration_s, clean.duration_s, 1e-9);
+  EXPECT_NEAR(r.ts_bps, kTsRate, kTsRate * 0.001);
+  expect_rate(r, 0x101, 1'000'000, "audio across the outliers");
+  EXPECT_NEAR(r.find(0x100)->max_bps, clean.find(0x100)->max_bps, 1e-6 * clean.find(0x100)->max_bps);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.back().find("4 PCR(s) on PID 0x0100 rejected as isolated outliers"), std::string::npos)
+      << r.warnings.back();
+}
+
+TEST(Bitrate, APcrPidThatCarriesNoPcrGivesWayToThePidThatDoes) {
+  // The muxer's rule (choose_pcr_pid): PCR_PID 0x1FFF, or one naming the
+  // audio PID, which carries no PCR; the PCRs are on the video PID.
+  for (const std::uint16_t declared : {std::uint16_t{0x1FFF}, std::uint16_t{0x101}}) {
+    const auto r = analyze(make_synth(100, 0, {}, true, -1, {}, declared).bytes);
+    EXPECT_EQ(r.time_base, TimeBase::Pcr);
+    EXPECT_EQ(r.pcr_pid, 0x100);
+    EXPECT_EQ(r.pcr_pid_reason, std::string("the PID of programme 1 with most PCRs (its PCR_PID ") +
+                                    (declared == 0x1FFF ? "is 0x1FFF)" : "carries no PCR)"));
+    EXPECT_NEAR(r.ts_bps, kTsRate, kTsRate * 0.001);
+  }
 }
 
 TEST(Bitrate, NoPcrMeansNoRateUnlessOneIsAssumed) {

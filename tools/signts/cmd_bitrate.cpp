@@ -98,6 +98,7 @@ Json json_of(const ts::BitrateReport& r, const std::string& in, const std::vecto
   j["windows"] = r.windows;
   j["segments"] = r.segments;
   j["pcr_discontinuities"] = r.pcr_discontinuities;
+  j["pcr_outliers"] = r.pcr_outliers;
   j["pcr_wraps"] = r.pcr_wraps;
   j["pcr_intervals"] = r.pcr_intervals;
   j["pcr_intervals_over_100ms"] = r.pcr_intervals_over_100ms;

@@ -175,7 +175,8 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
   j["errors"] = Json{{"sync_losses", s.reader.sync_losses},
                      {"bytes_skipped", s.reader.bytes_skipped},
                      {"trailing_bytes", s.reader.trailing_bytes},
-                     {"pcr_discontinuities", s.pcr_discontinuities}};
+                     {"pcr_discontinuities", s.pcr_discontinuities},
+                     {"pcr_outliers", s.pcr_outliers}};
   return j;
 }
 

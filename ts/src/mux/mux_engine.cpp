@@ -507,24 +507,9 @@ Result<bool> MuxEngine::try_probe(bool forced) {
 // programme's ES with most PES starts. nullopt: not decided yet (or, with
 // `forced`, no clock at all).
 std::optional<ClockChoice> MuxEngine::choose_clock(const PmtTable& pmt, bool forced) const {
-  const bool declared = pmt.pcr_pid != kNullPid;
-  if (declared && pcrs_seen_[pmt.pcr_pid] >= 2) return ClockChoice{false, pmt.pcr_pid};
-  // The PID with most PCRs; among equals the first in `pids` (own: PMT
-  // order; all: the lowest PID).
-  auto most = [&](auto&& pids, bool lowest_first) {
-    std::uint16_t best = kNullPid;
-    for (const std::uint16_t pid : pids)
-      if (pid != kNullPid && pcrs_seen_[pid] >= 2 &&
-          (best == kNullPid || pcrs_seen_[pid] > pcrs_seen_[best] ||
-           (lowest_first && pcrs_seen_[pid] == pcrs_seen_[best] && pid < best)))
-        best = pid;
-    return best;
-  };
-  std::vector<std::uint16_t> own;
-  for (const PmtStream& es : pmt.streams) own.push_back(es.pid);
-  const std::uint16_t best_own = most(own, false), best_all = most(pcr_pids_, true);
-  for (const std::uint16_t best : {best_own, best_all})
-    if (best != kNullPid && (forced || pcrs_seen_[best] >= kPcrsElsewhere)) return ClockChoice{false, best};
+  if (auto c = choose_pcr_pid(
+          &pmt, pcr_pids_, [&](std::uint16_t pid) { return pcrs_seen_[pid]; }, forced, kPcrsElsewhere))
+    return ClockChoice{false, c->pid};
   if (!forced) return std::nullopt;
   std::uint16_t best = kNullPid;
   for (const PmtStream& es : pmt.streams) {
@@ -854,6 +839,11 @@ Result<MuxStats> MuxEngine::run() {
   stats_.min_margin_s = s.min_margin_s;
   stats_.max_lead_s = s.max_lead_s;
   stats_.pcr_discontinuities = clock_.discontinuities();
+  stats_.pcr_outliers = clock_.outliers();
+  if (stats_.pcr_outliers > 0)
+    stats_.warnings.push_back(
+        std::to_string(stats_.pcr_outliers) + " PCR(s) of PID " + hex_pid(clock_src_.pid) +
+        " rejected as isolated outliers (off the timeline the PCRs around them agree on)");
   stats_.reader = in_.stats();
   return stats_;
 }

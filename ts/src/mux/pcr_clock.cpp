@@ -13,37 +13,29 @@ double PcrClock::rate_at(std::size_t i) const {
 
 void PcrClock::add(std::uint64_t index, std::int64_t wire, bool discontinuity) {
   ++version_;
-  if (anchors_.empty() && breaks_ == 0 && !unwrap_.started()) {
-    last_unwrapped_ = unwrap_.unwrap(wire);
-    anchors_.push_back({index, last_unwrapped_, 0});
+  for (const PcrStep& s : timeline_.add(index, wire, discontinuity)) apply(s);
+}
+
+void PcrClock::apply(const PcrStep& s) {
+  if (s.kind == PcrStep::Kind::First) {
+    anchors_.push_back({s.index, s.wire, 0});
     return;
   }
   const Anchor last = anchors_.back();
-  if (index <= last.index) return;
-  const std::int64_t unwrapped = unwrap_.unwrap(wire);
-  const std::int64_t delta = unwrapped - last_unwrapped_;
-  if (discontinuity || delta <= 0 || delta > max_gap_) {
-    // §2.4.3.5 discontinuity (or a jump): keep time running at the last rate.
+  if (s.kind == PcrStep::Kind::Break) {  // §2.4.3.5 discontinuity (or a jump): time runs on at the last rate
     ++breaks_;
     if (last_rate_ <= 0) {  // no rate known yet: the old anchor cannot be extended, start over
       anchors_.clear();
-      unwrap_.reset();
-      last_unwrapped_ = unwrap_.unwrap(wire);
-      anchors_.push_back({index, last_unwrapped_, 0});
+      anchors_.push_back({s.index, s.wire, 0});
       return;
     }
-    const double rate = last_rate_;
-    const auto ticks =
-        last.ticks + static_cast<std::int64_t>(std::llround(rate * static_cast<double>(index - last.index)));
-    unwrap_.reset();
-    last_unwrapped_ = unwrap_.unwrap(wire);
-    anchors_.push_back({index, ticks, ticks - last_unwrapped_});
+    const auto ticks = last.ticks + static_cast<std::int64_t>(
+                                        std::llround(last_rate_ * static_cast<double>(s.index - last.index)));
+    anchors_.push_back({s.index, ticks, ticks - s.wire});
     return;
   }
-  last_unwrapped_ = unwrapped;
-  const std::int64_t ticks = last.ticks + delta;
-  last_rate_ = static_cast<double>(delta) / static_cast<double>(index - last.index);
-  anchors_.push_back({index, ticks, last.offset});
+  last_rate_ = static_cast<double>(s.delta) / static_cast<double>(s.index - last.index);
+  anchors_.push_back({s.index, last.ticks + s.delta, last.offset});
 }
 
 std::optional<SlotTime> PcrClock::time_of(std::uint64_t index, bool final) const {

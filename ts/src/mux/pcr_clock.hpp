@@ -2,14 +2,16 @@
 #pragma once
 // Programme clock rebuilt from the PCRs of one PID, as a continuous timeline
 // in 27 MHz ticks: between two PCRs a packet's time is interpolated by its
-// index. A forward step, even a long one, is time passing (a receiver locks
-// to the PCR as it is); only a discontinuity_indicator, a step back or a
-// jump over max_gap starts a new base, stitched on at the previous rate.
+// index. Which PCR continues the timeline and which starts a new base is
+// PcrTimeline's rule (signts/ts/pcr_timeline.hpp, the bitrate analyser's
+// too, isolated outliers rejected); a new base is stitched on at the
+// previous rate, so time never runs backwards.
 #include <cstdint>
 #include <deque>
 #include <optional>
 
 #include "signts/ts/clock.hpp"
+#include "signts/ts/pcr_timeline.hpp"
 
 namespace signts::ts::detail {
 
@@ -20,7 +22,7 @@ struct SlotTime {
 
 class PcrClock {
  public:
-  explicit PcrClock(double max_gap_s = 60.0) : max_gap_(static_cast<std::int64_t>(max_gap_s * kPcrHz)) {}
+  explicit PcrClock(PcrTimelineRules rules = {}) : timeline_(rules) {}
   /// A PCR of the reference PID at packet `index`.
   void add(std::uint64_t index, std::int64_t wire, bool discontinuity);
   /// Time of packet `index`: needs an anchor after it, or `final` (end of
@@ -34,6 +36,7 @@ class PcrClock {
   /// Continuous time of the newest anchor (0 when there is none).
   std::int64_t last_ticks() const { return anchors_.empty() ? 0 : anchors_.back().ticks; }
   std::uint64_t discontinuities() const { return breaks_; }
+  std::uint64_t outliers() const { return timeline_.outliers(); }
   /// Bumped whenever an anchor is added: the packets with a known time may have grown.
   std::uint64_t version() const { return version_; }
   /// Packets with an index below this have a time with final = false.
@@ -51,10 +54,9 @@ class PcrClock {
     std::int64_t offset;
   };
   double rate_at(std::size_t i) const;  // ticks per packet of the interval starting at anchor i
+  void apply(const PcrStep& s);
+  PcrTimeline timeline_;
   std::deque<Anchor> anchors_;
-  Unwrapper unwrap_{kPcrWrap};
-  std::int64_t last_unwrapped_ = 0;
-  std::int64_t max_gap_;
   std::uint64_t breaks_ = 0;
   std::uint64_t version_ = 0;
   double last_rate_ = 0;

@@ -6,6 +6,7 @@
 #include <deque>
 
 #include "signts/ts/bitrate.hpp"
+#include "signts/ts/pcr_timeline.hpp"
 
 namespace signts::ts {
 
@@ -17,8 +18,7 @@ namespace {
 constexpr std::size_t kPrerollLimit = std::size_t{1} << 20;
 constexpr std::uint64_t kPatSectionsBeforeDecision = 5;  // PSI has repeated a few times by then
 constexpr double kBitsPerPacket = 188.0 * 8.0;
-constexpr std::int64_t kPcrRepetition = kPcrHz / 10;   // TR 101 290 2.3a: a PCR at least every 100 ms
-constexpr std::int64_t kSparseGapLimit = 10 * kPcrHz;  // sparse PCRs: steps up to 10 s may be interpolated
+constexpr std::int64_t kPcrRepetition = kPcrHz / 10;  // TR 101 290 2.3a: a PCR at least every 100 ms
 
 double rate(std::uint64_t packets, std::int64_t ticks) {
   return ticks <= 0 ? 0.0
@@ -82,16 +82,19 @@ struct BitrateAnalyzer::Impl {
   std::string reason;
   std::vector<PreRecord> preroll;
 
-  Unwrapper unwrap{kPcrWrap};
+  PcrTimeline pcrs;  // the PCR rules the muxer's clock uses too
   bool have_pcr = false;
-  std::int64_t last_pcr = 0, last_wire = 0;
   std::vector<std::uint16_t> touched;
+  // While the timeline holds a suspect PCR, the counts before it wait here:
+  // they join the next interval when it is rejected, and are dropped (the
+  // interval across a break has no time) when it is confirmed.
+  bool held = false;
+  std::vector<std::pair<std::uint16_t, std::uint32_t>> held_counts;
+  std::uint64_t held_total = 0;
   std::uint64_t cur_first = 0;
   std::int64_t timeline = 0;  // timed ticks so far
   std::uint64_t pcr_count = 0, breaks = 0, wraps = 0, segments = 0, windows = 0;
-  std::uint64_t cur_total = 0;        // packets since the last reference PCR
-  std::uint64_t last_iv_packets = 0;  // of the last timed interval (0: none yet)
-  std::int64_t last_iv_ticks = 0;
+  std::uint64_t cur_total = 0;                        // packets since the last reference PCR
   std::uint64_t intervals = 0, sparse_intervals = 0;  // timed; over 100 ms
   std::int64_t max_interval = 0;
 
@@ -105,8 +108,11 @@ struct BitrateAnalyzer::Impl {
   void count(std::uint16_t pid, std::uint64_t index);
   void timing(const PreRecord& r);
   void on_reference_pcr(const PreRecord& r);
+  void on_step(const PcrStep& s, bool keep_current);
+  void hold_current();
+  void release_held();
   void close_interval(std::int64_t ticks);
-  void segment_break();
+  void segment_break(bool drop_current);
   void push_window(Interval iv);
   void evaluate_window(const Interval& partial, double cut, double start_ticks, bool count_window);
   void add_tumble(const Interval& iv);
@@ -120,6 +126,7 @@ BitrateAnalyzer::BitrateAnalyzer(BitrateConfig config, WindowSink sink) : impl_(
   impl_->cfg = std::move(config);
   impl_->sink = std::move(sink);
   impl_->window_ticks = static_cast<std::int64_t>(impl_->cfg.window_s * kPcrHz);
+  impl_->pcrs = PcrTimeline(PcrTimelineRules{.max_step_s = impl_->cfg.max_pcr_gap_s});
   if (impl_->cfg.pcr_pid) impl_->decide(impl_->cfg.pcr_pid, "given");
 }
 BitrateAnalyzer::~BitrateAnalyzer() = default;
@@ -158,12 +165,31 @@ void BitrateAnalyzer::Impl::count(std::uint16_t pid, std::uint64_t) {
   ++a.packets;
 }
 
+// The reference PID by the rules the muxer's clock uses (choose_pcr_pid):
+// the PCR_PID of the chosen (or first) programme when it carries PCRs, else
+// the PID that carries them. Waits for the PSI and a few PCRs, or `force`.
 void BitrateAnalyzer::Impl::maybe_decide(bool force) {
+  std::vector<std::uint16_t> pcr_pids;
+  for (std::uint16_t pid : seen)
+    if (at(pid).preroll_pcrs > 0) pcr_pids.push_back(pid);
+  const auto count = [&](std::uint16_t pid) { return row_of[pid] == 0 ? 0 : at(pid).preroll_pcrs; };
+  auto take = [&](const PcrPidChoice& c, const PmtTable* pmt) {
+    using From = PcrPidChoice::From;
+    if (c.from == From::Declared)
+      return decide(c.pid, "PCR_PID of programme " + std::to_string(pmt->program_number));
+    if (c.from == From::Input || pmt == nullptr)
+      return decide(c.pid, "the PID with most PCRs (no programme declares a usable PCR_PID)");
+    char b[160];
+    std::snprintf(b, sizeof b, "the PID of programme %u with most PCRs (its PCR_PID %s)",
+                  static_cast<unsigned>(pmt->program_number),
+                  pmt->pcr_pid == kNullPid ? "is 0x1FFF" : "carries no PCR");
+    decide(c.pid, b);
+  };
+  std::vector<const PmtTable*> pmts;
   if (cfg.program) {
     const PmtTable* pmt = psi.pmt(*cfg.program);
-    if (pmt != nullptr && pmt->pcr_pid != kNullPid)
-      return decide(pmt->pcr_pid, "PCR_PID of programme " + std::to_string(*cfg.program));
     if (pmt == nullptr && !force) return;
+    pmts.push_back(pmt);
   } else {
     const auto& pat = psi.pat();
     if (!pat && !force) return;
@@ -174,18 +200,14 @@ void BitrateAnalyzer::Impl::maybe_decide(bool force) {
     if (!all_seen && !force && psi.stats().pat_sections < kPatSectionsBeforeDecision) return;
     if (pat)
       for (const PatProgram& p : pat->programs)
-        if (const PmtTable* pmt = psi.pmt(p.program_number); pmt != nullptr && pmt->pcr_pid != kNullPid)
-          return decide(pmt->pcr_pid, "PCR_PID of programme " + std::to_string(p.program_number));
+        if (const PmtTable* pmt = p.program_number ? psi.pmt(p.program_number) : nullptr) pmts.push_back(pmt);
+    if (pmts.empty()) pmts.push_back(nullptr);
   }
-  std::uint16_t best = kNullPid;
-  for (std::uint16_t pid : seen) {  // most PCRs; the lowest PID on a tie
-    const std::uint64_t n = at(pid).preroll_pcrs;
-    if (pid == kNullPid || n == 0) continue;
-    if (best == kNullPid || n > at(best).preroll_pcrs || (n == at(best).preroll_pcrs && pid < best))
-      best = pid;
-  }
-  if (best != kNullPid)
-    return decide(best, "the PID with most PCRs (no programme declares a usable PCR_PID)");
+  for (const PmtTable* pmt : pmts)  // a programme's declared PCR_PID first, in PAT order
+    if (pmt != nullptr && pmt->pcr_pid != kNullPid && count(pmt->pcr_pid) >= 2)
+      return take(PcrPidChoice{pmt->pcr_pid, PcrPidChoice::From::Declared}, pmt);
+  for (const PmtTable* pmt : pmts)
+    if (auto c = choose_pcr_pid(pmt, pcr_pids, count, force)) return take(*c, pmt);
   if (force) decide(std::nullopt, "no PCR seen");
 }
 
@@ -209,43 +231,72 @@ void BitrateAnalyzer::Impl::timing(const PreRecord& r) {
 
 void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
   ++pcr_count;
-  const std::int64_t unwrapped = unwrap.unwrap(r.pcr_wire);
-  const std::int64_t delta = unwrapped - last_pcr;
-  // A step over max_pcr_gap_s is a jump, unless the PCRs are merely sparse:
-  // up to 10 s, at a packet rate within 2x of the interval before (or the first).
-  bool jump = delta <= 0 || static_cast<double>(delta) > cfg.max_pcr_gap_s * kPcrHz;
-  if (jump && delta > 0 && delta <= kSparseGapLimit && have_pcr && !r.discontinuity) {
-    const double rate_now = static_cast<double>(cur_total) / static_cast<double>(delta);
-    const double rate_before =
-        last_iv_packets == 0 ? rate_now
-                             : static_cast<double>(last_iv_packets) / static_cast<double>(last_iv_ticks);
-    jump = !(rate_now > 0 && rate_now <= 2 * rate_before && rate_before <= 2 * rate_now);
-  }
-  if (!have_pcr) {
-    have_pcr = true;
-    ++segments;
-  } else if (r.discontinuity || jump) {  // a new segment starts at this PCR
-    segment_break();
-    unwrap.reset();
-    last_pcr = unwrap.unwrap(r.pcr_wire);
-    last_wire = r.pcr_wire;
-    cur_first = r.index;
-    cur_total = 0;
-    last_iv_packets = 0;
+  const bool was_held = held;
+  const PcrSteps steps = pcrs.add(r.index, r.pcr_wire, r.discontinuity);
+  if (was_held) {
+    if (steps.count == 0) {  // the suspect was replaced by this PCR: all counts so far wait
+      hold_current();
+      return;
+    }
+    if (steps.count == 1) {  // rejected: its packets belong to the interval that goes on
+      release_held();
+    } else {  // confirmed: the counts before it cross the break and have no time
+      held_counts.clear();
+      held_total = 0;
+      held = false;
+    }
+    for (const PcrStep& s : steps) on_step(s, steps.count == 2);
     return;
-  } else {
-    if (r.pcr_wire < last_wire) ++wraps;  // small forward step across 2^33 x 300
-    ++intervals;
-    sparse_intervals += delta > kPcrRepetition;
-    max_interval = std::max(max_interval, delta);
-    last_iv_packets = cur_total;
-    last_iv_ticks = delta;
-    close_interval(delta);
   }
+  for (const PcrStep& s : steps) on_step(s, false);
+  if (pcrs.holding()) hold_current();
+}
+
+void BitrateAnalyzer::Impl::hold_current() {
+  for (std::uint16_t pid : touched) {
+    held_counts.emplace_back(pid, at(pid).cur);
+    at(pid).cur = 0;
+  }
+  touched.clear();
+  held_total += cur_total;
   cur_total = 0;
-  last_pcr = unwrapped;
-  last_wire = r.pcr_wire;
-  cur_first = r.index;
+  held = true;
+}
+
+void BitrateAnalyzer::Impl::release_held() {
+  for (const auto& [pid, n] : held_counts) {
+    if (at(pid).cur == 0) touched.push_back(pid);
+    at(pid).cur += n;
+  }
+  cur_total += held_total;
+  held_counts.clear();
+  held_total = 0;
+  held = false;
+}
+
+// `keep_current`: the packets counted so far are already the next
+// interval's (a confirmed break, known one PCR late).
+void BitrateAnalyzer::Impl::on_step(const PcrStep& s, bool keep_current) {
+  switch (s.kind) {
+    case PcrStep::Kind::First:
+      have_pcr = true;
+      ++segments;
+      cur_total = 0;
+      break;
+    case PcrStep::Kind::Break:  // a new segment starts at this PCR
+      segment_break(!keep_current);
+      if (!keep_current) cur_total = 0;
+      break;
+    case PcrStep::Kind::Continue:
+      wraps += s.wrapped;  // small forward step across 2^33 x 300
+      ++intervals;
+      sparse_intervals += s.delta > kPcrRepetition;
+      max_interval = std::max(max_interval, s.delta);
+      close_interval(s.delta);
+      cur_total = 0;
+      break;
+  }
+  cur_first = s.index;
 }
 
 void BitrateAnalyzer::Impl::close_interval(std::int64_t ticks) {
@@ -265,11 +316,13 @@ void BitrateAnalyzer::Impl::close_interval(std::int64_t ticks) {
   push_window(std::move(iv));
 }
 
-void BitrateAnalyzer::Impl::segment_break() {
+void BitrateAnalyzer::Impl::segment_break(bool drop_current) {
   ++breaks;
   ++segments;
-  for (std::uint16_t pid : touched) at(pid).cur = 0;  // the interval across the break has no time
-  touched.clear();
+  if (drop_current) {
+    for (std::uint16_t pid : touched) at(pid).cur = 0;  // the interval across the break has no time
+    touched.clear();
+  }
   win.clear();
   for (PidRow& row : rows) row.win_counts = 0;
   win_ticks = 0;
@@ -372,6 +425,7 @@ BitrateReport BitrateAnalyzer::Impl::build() {
   rep.pcr_pid_reason = reason;
   rep.pcr_count = pcr_count;
   rep.pcr_discontinuities = breaks;
+  rep.pcr_outliers = pcrs.outliers();
   rep.pcr_wraps = wraps;
   rep.segments = segments;
   rep.windows = windows;
@@ -385,6 +439,14 @@ BitrateReport BitrateAnalyzer::Impl::build() {
                   "TR 101 290 2.3a); rates are interpolated between the PCRs",
                   static_cast<unsigned long long>(sparse_intervals),
                   static_cast<unsigned long long>(intervals), ref.value_or(kNullPid), rep.pcr_interval_max_s);
+    rep.warnings.emplace_back(b);
+  }
+  if (rep.pcr_outliers > 0) {
+    char b[240];
+    std::snprintf(b, sizeof b,
+                  "PCR: %llu PCR(s) on PID 0x%04X rejected as isolated outliers (off the timeline that the "
+                  "PCRs before and after agree on: damaged packets)",
+                  static_cast<unsigned long long>(rep.pcr_outliers), ref.value_or(kNullPid));
     rep.warnings.emplace_back(b);
   }
   std::uint64_t timed_total = 0;
@@ -429,6 +491,7 @@ BitrateReport BitrateAnalyzer::Impl::build() {
 
 BitrateReport BitrateAnalyzer::report() {
   if (!impl_->decided) impl_->maybe_decide(true);
+  if (impl_->pcrs.finish()) impl_->release_held();  // nothing confirmed the last suspect
   impl_->emit_tumble();
   return impl_->build();
 }

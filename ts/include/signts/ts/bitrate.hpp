@@ -94,6 +94,7 @@ struct BitrateReport {
   double null_share = 0;
   std::uint64_t pcr_count = 0;            ///< PCRs on the reference PID
   std::uint64_t pcr_discontinuities = 0;  ///< segment breaks (indicator, jump or step back)
+  std::uint64_t pcr_outliers = 0;         ///< isolated PCRs rejected (signts/ts/pcr_timeline.hpp)
   std::uint64_t pcr_wraps = 0;            ///< 2^33 base wrap-arounds crossed
   std::uint64_t segments = 0;
   double window_s = 1;
