@@ -89,6 +89,53 @@ TEST(SectionAssembler, ReadsSeveralSectionsInOnePacketAndOneAfterPointer) {
   EXPECT_EQ(out[2].bytes, s3);
 }
 
+namespace {
+// Copies of `s`, each damaged in other bytes (as bit errors in a weak signal do); {} is a good copy.
+std::vector<Packet> damaged_copies(const std::vector<std::uint8_t>& s,
+                                   const std::vector<std::vector<std::size_t>>& flips) {
+  SectionPacketizer sp(0x100);
+  std::vector<Packet> pk;
+  for (const auto& positions : flips) {
+    auto copy = s;
+    for (std::size_t p : positions) copy[p] ^= 0x5A;
+    sp.packetize(copy, pk);
+  }
+  return pk;
+}
+}  // namespace
+
+TEST(SectionAssembler, RebuildsATableFromDamagedCopiesByMajorityAndCrc) {
+  const auto s = make_section(0x02, 300, 0x3C);
+  // Every copy fails its CRC; no byte is damaged in more than one copy.
+  SectionAssembler a;
+  auto out = assemble(damaged_copies(s, {{20}, {56, 63, 250}, {9, 300}}), a);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE(out[0].repaired);
+  EXPECT_EQ(out[0].bytes, s);
+  EXPECT_EQ(a.stats().crc_errors, 3u);
+  EXPECT_EQ(a.stats().repaired, 1u);
+}
+
+TEST(SectionAssembler, RepairNeedsThreeCopiesAndAMajorityThatPassesTheCrc) {
+  const auto s = make_section(0x02, 100);
+  {
+    SectionAssembler a;  // two copies: no vote
+    EXPECT_TRUE(assemble(damaged_copies(s, {{20}, {30}}), a).empty());
+  }
+  {
+    SectionAssembler
+        a;  // the same byte damaged the same way in 2 of 3: the majority is wrong, CRC refuses it
+    EXPECT_TRUE(assemble(damaged_copies(s, {{20}, {20}, {30}}), a).empty());
+    EXPECT_EQ(a.stats().repaired, 0u);
+  }
+  {
+    SectionAssembler a;  // a good copy (no flips) in between forgets the damaged ones
+    auto out = assemble(damaged_copies(s, {{20}, {30}, {}, {40}, {50}}), a);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_FALSE(out[0].repaired);
+  }
+}
+
 TEST(SectionAssembler, CountsBadCrcAndDropsTheSection) {
   auto s = make_section(0x02, 20);
   s[12] ^= 0x01;

@@ -56,9 +56,10 @@ bool ProgramMap::feed(const PacketView& p, std::uint64_t index, CcStatus cc) {
   auto it = psi_.find(p.pid());
   if (it == psi_.end()) return false;
   const std::uint64_t before = stats_.pat_versions + stats_.pmt_versions;
-  const auto crc_before = it->second->assembler.stats().crc_errors;
+  const SectionAssemblerStats before_stats = it->second->assembler.stats();
   it->second->assembler.feed(p, index, cc, scratch_);
-  stats_.crc_errors += it->second->assembler.stats().crc_errors - crc_before;
+  stats_.crc_errors += it->second->assembler.stats().crc_errors - before_stats.crc_errors;
+  stats_.repaired_sections += it->second->assembler.stats().repaired - before_stats.repaired;
   for (const Section& s : scratch_) on_section(p.pid(), s);
   return stats_.pat_versions + stats_.pmt_versions != before;
 }

@@ -31,14 +31,52 @@ void SectionAssembler::drop() {
   buf_.clear();
 }
 
+bool SectionAssembler::repair(std::vector<Section>& out) {
+  const std::size_t size = damaged_.back().size();
+  std::vector<const std::vector<std::uint8_t>*> copies;
+  for (const auto& d : damaged_)
+    if (d.size() == size) copies.push_back(&d);
+  if (copies.size() < kRepairMinCopies) return false;
+  std::vector<std::uint8_t> vote(size);
+  for (std::size_t i = 0; i < size; ++i) {
+    // Boyer-Moore majority, then a count: the byte needs more than half the votes.
+    std::uint8_t candidate = 0;
+    std::size_t weight = 0;
+    for (const auto* c : copies) {
+      if (weight == 0) candidate = (*c)[i];
+      if ((*c)[i] == candidate)
+        ++weight;
+      else
+        --weight;
+    }
+    std::size_t votes = 0;
+    for (const auto* c : copies) votes += (*c)[i] == candidate;
+    if (2 * votes <= copies.size()) return false;
+    vote[i] = candidate;
+  }
+  if (!validate_section(vote)) return false;
+  ++stats_.repaired;
+  ++stats_.sections;
+  out.push_back(Section{std::move(vote), first_index_, true});
+  damaged_.clear();
+  return true;
+}
+
 void SectionAssembler::complete(std::vector<Section>& out) {
   auto ok = validate_section(buf_);
   active_ = false;
   if (!ok) {
-    ++(ok.error().code == ErrorCode::CrcMismatch ? stats_.crc_errors : stats_.bad_sections);
+    const bool crc = ok.error().code == ErrorCode::CrcMismatch;
+    ++(crc ? stats_.crc_errors : stats_.bad_sections);
+    if (crc) {
+      if (damaged_.size() == kRepairCopies) damaged_.erase(damaged_.begin());
+      damaged_.push_back(std::move(buf_));
+      repair(out);
+    }
     buf_.clear();
     return;
   }
+  damaged_.clear();
   ++stats_.sections;
   out.push_back(Section{std::move(buf_), first_index_});
   buf_.clear();

@@ -42,6 +42,9 @@ struct ProgramMapStats {
   std::uint64_t pmt_versions = 0;  ///< distinct PMTs decoded
   std::uint64_t bad_tables = 0;    ///< sections with a good CRC that libdvbpsi refused
   std::uint64_t crc_errors = 0;
+  /// PAT/PMT sections rebuilt by majority vote from copies that all failed
+  /// their CRC (SectionAssembler); a damaged capture, reported as a warning.
+  std::uint64_t repaired_sections = 0;
 };
 
 /// Watches PID 0 and the PMT PIDs the PAT lists. Decodes a table only when

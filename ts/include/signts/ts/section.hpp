@@ -18,6 +18,8 @@ inline constexpr std::size_t kMaxPrivateSectionSize = 4096;  ///< section_length
 struct Section {
   std::vector<std::uint8_t> bytes;
   std::uint64_t first_packet_index = 0;  ///< packet holding its first byte
+  /// Rebuilt by majority vote from damaged copies (SectionAssembler), CRC verified.
+  bool repaired = false;
   std::uint8_t table_id() const { return bytes[0]; }
   bool syntax_indicator() const { return (bytes[1] & 0x80) != 0; }
   /// table_id_extension (program_number for a PMT, transport_stream_id for a PAT); long form only.
@@ -43,11 +45,25 @@ struct SectionAssemblerStats {
   std::uint64_t crc_errors = 0;
   std::uint64_t bad_sections = 0;  ///< impossible length or pointer_field
   std::uint64_t dropped = 0;       ///< partial sections lost to CC errors or damaged packets
+  std::uint64_t repaired = 0;      ///< sections rebuilt from damaged copies (see SectionAssembler)
 };
 
 /// Rebuilds sections from the TS packets of one PID. Sections with a bad CRC
-/// or length are counted and dropped, never returned.
+/// or length are counted and dropped, never returned as they are.
+///
+/// Repair of damaged repetitions: a capture with bit errors (a weak satellite
+/// or terrestrial signal) can damage every copy of a table, each in other
+/// bytes. The assembler keeps the last kRepairCopies long-form sections that
+/// failed their CRC; once kRepairMinCopies of them have the same length, it
+/// takes the byte-wise majority of those copies and returns it, marked
+/// `repaired`, when that majority passes the CRC_32 (so a wrong repair is as
+/// unlikely as an undetected CRC error). Copies are forgotten once a good
+/// section arrives.
 class SectionAssembler {
+ public:
+  static constexpr std::size_t kRepairCopies = 7;
+  static constexpr std::size_t kRepairMinCopies = 3;
+
  public:
   void feed(const PacketView& packet, std::uint64_t packet_index, CcStatus cc, std::vector<Section>& out);
   const SectionAssemblerStats& stats() const { return stats_; }
@@ -56,11 +72,13 @@ class SectionAssembler {
   bool consume(std::span<const std::uint8_t>& data, std::vector<Section>& out);  // false: give up on packet
   void complete(std::vector<Section>& out);
   void drop();
+  bool repair(std::vector<Section>& out);  // true: a majority of the damaged copies passed the CRC
 
   std::vector<std::uint8_t> buf_;
   bool active_ = false;
   std::uint64_t first_index_ = 0;
   std::uint64_t index_ = 0;
+  std::vector<std::vector<std::uint8_t>> damaged_;  // last sections that failed their CRC, oldest first
   SectionAssemblerStats stats_;
 };
 
