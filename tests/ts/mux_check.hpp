@@ -6,6 +6,7 @@
 
 #include "signts/ts/demux.hpp"
 #include "signts/ts/mux.hpp"
+#include "signts/ts/pcr_timeline.hpp"
 #include "signts/ts/program_map.hpp"
 #include "ts_test_util.hpp"
 
@@ -138,14 +139,20 @@ inline void expect_new_pmt(const std::vector<std::uint8_t>& out, const MuxStats&
 
 /// Rebuilds arrival times from the output's PCRs and checks every motion PES
 /// lies in (PTS - 1 s, PTS]. `slack_s` allows for insert-mode rate changes.
+/// A damaged capture's isolated corrupt PCRs are left out as a receiver
+/// would leave them out (signts/ts/pcr_timeline.hpp); on a clean stream every
+/// PCR is used.
 inline void expect_arrival_window(const std::vector<std::uint8_t>& out, const MuxStats& st, double slack_s,
                                   const std::string& what) {
   const auto recs = records(out, st.format.record_size);
   std::vector<std::pair<std::uint64_t, std::int64_t>> pcrs;  // (index, unwrapped)
   Unwrapper uw(kPcrWrap);
+  PcrTimeline timeline;
   for (std::size_t i = 0; i < recs.size(); ++i) {
     auto v = PacketView::parse(recs[i].subspan(st.format.prefix, 188));
-    if (v && v->pid() == st.pcr_pid && v->pcr()) pcrs.emplace_back(i, uw.unwrap(v->pcr()->ticks));
+    if (v && v->pid() == st.pcr_pid && v->pcr())
+      for (const PcrStep& s : timeline.add(i, v->pcr()->ticks, v->discontinuity_indicator()))
+        pcrs.emplace_back(s.index, uw.unwrap(s.wire));
   }
   ASSERT_GE(pcrs.size(), 2u) << what;
   auto time_at = [&](std::uint64_t i) {

@@ -91,8 +91,10 @@ std::set<std::string> probe_streams(const fs::path& f) {
 
 // FFmpeg's view of the audio and video packets ("-map 0:v? -map 0:a?", or
 // one stream by PID when FFmpeg cannot copy some stream of the input at all).
-std::string framemd5(const fs::path& f, const std::string& map = "-map 0:v? -map 0:a?") {
-  return run_capture("ffmpeg -v error -i '" + f.string() + "' " + map + " -c copy -f framemd5 - 2>/dev/null");
+std::string framemd5(const fs::path& f, const std::string& map = "-map 0:v? -map 0:a?",
+                     const std::string& input_options = "") {
+  return run_capture("ffmpeg -v error " + input_options + "-i '" + f.string() + "' " + map +
+                     " -c copy -f framemd5 - 2>/dev/null");
 }
 
 std::vector<std::string> av_pids(const fs::path& f) {
@@ -160,18 +162,32 @@ TEST_P(RealMux, FfprobeSeesTheSameStreamsPlusOursAndIdenticalAudioVideo) {
   char ours[32];
   std::snprintf(ours, sizeof ours, "data,0x%x", r->stats.pid);
   before.insert(ours);
-  EXPECT_EQ(after, before) << name;
+  // A damaged capture whose every PMT copy fails its CRC (mux rebuilt it by
+  // majority, psi_repaired): FFmpeg guesses the input's streams from its
+  // packets, ghosts from damaged headers included, and takes its start time
+  // from them. The output carries the repaired PMT, so FFmpeg sees no stream
+  // the input lacked, and the same packets at their own timestamps (-copyts).
+  const bool damaged_psi = r->stats.psi_repaired > 0;
+  if (damaged_psi) {
+    for (const std::string& s : after) EXPECT_TRUE(before.count(s)) << name << ": new stream " << s;
+  } else {
+    EXPECT_EQ(after, before) << name;
+  }
   int compared = 0;
-  if (const std::string md5_in = framemd5(path); !md5_in.empty()) {
+  if (const std::string md5_in = damaged_psi ? std::string() : framemd5(path); !md5_in.empty()) {
     EXPECT_EQ(framemd5(out), md5_in) << name << ": FFmpeg demuxes different audio/video packets";
     ++compared;
   } else {  // FFmpeg refuses some stream of this input: compare stream by stream (first 4)
-    for (const std::string& pid : av_pids(path)) {
-      const std::string in_md5 = framemd5(path, "-map 0:i:" + pid);
+    const std::string opts = damaged_psi ? "-copyts " : "";
+    for (const std::string& pid : av_pids(out)) {
+      const std::string in_md5 = framemd5(path, "-map 0:i:" + pid, opts);
       if (in_md5.empty()) continue;
-      EXPECT_EQ(framemd5(out, "-map 0:i:" + pid), in_md5) << name << " PID " << pid;
+      EXPECT_EQ(framemd5(out, "-map 0:i:" + pid, opts), in_md5) << name << " PID " << pid;
       if (++compared == 4) break;
     }
+  }
+  if (damaged_psi) {
+    EXPECT_GT(compared, 0) << name;
   }
   // Some captures hold no audio/video packet FFmpeg can copy (a teletext PID
   // only, say); the bundled sample has both.

@@ -37,6 +37,8 @@
 #include <vector>
 
 #include "signts/core/crc32.hpp"
+#include "signts/ts/clock.hpp"
+#include "signts/ts/pcr_timeline.hpp"
 
 namespace signts::ts::test {
 
@@ -206,10 +208,22 @@ inline Tr101290Counts check_tr101290(std::span<const std::uint8_t> bytes, std::s
                 })->first;
   }
 
-  // Packet times (seconds) from the clock PID, piecewise linear.
+  // Packet times (seconds) from the clock PID, piecewise linear. A PCR that
+  // the PCRs before and after it contradict (a damaged packet) is no time
+  // (signts/ts/pcr_timeline.hpp); the PCR indicators below still see it.
   std::vector<double> t(pk.size(), 0.0);
-  if (clock_pid && pcrs[*clock_pid].size() >= 2) {
-    const auto& ref = pcrs[*clock_pid];
+  std::vector<std::pair<std::size_t, std::int64_t>> ref;
+  if (clock_pid) {
+    PcrTimeline timeline;
+    std::int64_t unwrapped = 0;
+    for (const auto& [i, p] : pcrs[*clock_pid])
+      for (const PcrStep& s : timeline.add(i, wrap_mod(p, kPcrWrap), pk[i].discontinuity())) {
+        unwrapped =
+            s.kind == PcrStep::Kind::First ? s.wire : unwrapped + wrap_delta(unwrapped, s.wire, kPcrWrap);
+        ref.emplace_back(static_cast<std::size_t>(s.index), unwrapped);
+      }
+  }
+  if (ref.size() >= 2) {
     c.timed = true;
     std::size_t seg = 0;
     for (std::size_t i = 0; i < pk.size(); ++i) {

@@ -176,7 +176,8 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
                      {"bytes_skipped", s.reader.bytes_skipped},
                      {"trailing_bytes", s.reader.trailing_bytes},
                      {"pcr_discontinuities", s.pcr_discontinuities},
-                     {"pcr_outliers", s.pcr_outliers}};
+                     {"pcr_outliers", s.pcr_outliers},
+                     {"psi_repaired", s.psi_repaired}};
   return j;
 }
 

@@ -844,6 +844,11 @@ Result<MuxStats> MuxEngine::run() {
     stats_.warnings.push_back(
         std::to_string(stats_.pcr_outliers) + " PCR(s) of PID " + hex_pid(clock_src_.pid) +
         " rejected as isolated outliers (off the timeline the PCRs around them agree on)");
+  stats_.psi_repaired = psi_.stats().repaired_sections;
+  if (stats_.psi_repaired > 0)
+    stats_.warnings.push_back(std::to_string(stats_.psi_repaired) +
+                              " PAT/PMT section(s) rebuilt from damaged copies (every copy failed its CRC; "
+                              "byte-wise majority of the copies, CRC verified): a damaged capture");
   stats_.reader = in_.stats();
   return stats_;
 }

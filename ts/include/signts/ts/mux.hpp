@@ -125,7 +125,9 @@ struct MuxStats {
   double min_margin_s = 0;                    ///< smallest PTS - arrival of a PES's last packet
   double max_lead_s = 0;                      ///< largest PTS - arrival of a PES's first packet
   std::uint64_t pcr_discontinuities = 0;
-  std::uint64_t pcr_outliers = 0;  ///< isolated PCRs of the clock PID rejected (pcr_timeline.hpp)
+  std::uint64_t pcr_outliers = 0;
+  std::uint64_t psi_repaired = 0;  ///< PAT/PMT sections rebuilt from damaged copies (SectionAssembler)  ///<
+                                   ///< isolated PCRs of the clock PID rejected (pcr_timeline.hpp)
   /// Why the run ended: "input_end" (the TS input ended), "stop" (the stop
   /// flag of LiveConfig was raised) or "duration" (LiveConfig::duration_s reached).
   std::string ended_by = "input_end";
