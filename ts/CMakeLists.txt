@@ -22,12 +22,14 @@ add_library(signts_ts
   src/mux/carriage.cpp
   src/mux/mux_engine.cpp
   src/io/udp.cpp
+  src/io/file_output.cpp
   src/io/pacing.cpp
   src/demux/motion_demuxer.cpp)
 add_library(signts::ts ALIAS signts_ts)
 target_compile_features(signts_ts PUBLIC cxx_std_20)
 target_include_directories(signts_ts PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+find_package(Threads REQUIRED)
 target_link_libraries(signts_ts PUBLIC signts::core
-  PRIVATE PkgConfig::DVBPSI $<BUILD_INTERFACE:signts_warnings>)
+  PRIVATE PkgConfig::DVBPSI Threads::Threads $<BUILD_INTERFACE:signts_warnings>)
 signts_install_library(signts_ts ts)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "signts/core/file.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -20,6 +21,11 @@ Result<std::vector<std::uint8_t>> read_file(const std::string& path) {
   std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
   if (f == nullptr) return io_error(path, "cannot open");
   std::vector<std::uint8_t> out;
+  // A regular file is read into memory of its size: growing the vector by
+  // doubling would touch (and fault in) twice the pages and copy each byte again.
+  struct stat st {};
+  if (::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
+    out.reserve(static_cast<std::size_t>(st.st_size));
   std::uint8_t buf[1 << 16];
   std::size_t n;
   while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.insert(out.end(), buf, buf + n);

@@ -16,7 +16,8 @@ signts_add_test_binary(signts_ts_tests
   cli_ts_test.cpp
   tr101290_test.cpp
   pacing_test.cpp
-  udp_io_test.cpp)
+  udp_io_test.cpp
+  file_output_test.cpp)
 target_link_libraries(signts_ts_tests PRIVATE signts::ts)
 
 # Pipes and TS over UDP, real processes and sockets on 127.0.0.1 (ctest -L net).

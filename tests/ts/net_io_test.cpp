@@ -8,8 +8,10 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -71,6 +73,64 @@ TEST(NetPipes, MuxThroughPipesEqualsFileToFile) {
                       << ")";
   // --json would share standard output with the stream: refused.
   EXPECT_EQ(run_signts(dir, "mux '" + in + "' --motion clip.sgn -o - --json").exit_code, 2);
+}
+
+// File to file takes the copy path (copy_file_range for untouched packets,
+// decision 0011); a pipe and --no-copy take the block path: same bytes. On the
+// bundled sample, in insert mode, and on the shared captures when present.
+TEST(NetPipes, MuxCopyPathEqualsThePipeAndBlockPaths) {
+  ScratchDir dir("net_copy_path");
+  motion(dir, 2);
+  std::vector<std::string> inputs = {sample_path("broadcast_cbr.ts")};
+  std::error_code ec;  // the shared captures, when ../shared is there
+  for (const auto& e : std::filesystem::directory_iterator(signts::test::shared_path("data/ts"), ec))
+    if (e.path().extension() == ".ts") inputs.push_back(e.path().string());
+  std::sort(inputs.begin() + 1, inputs.end());
+  std::size_t compared = 0;
+  for (const std::string& in : inputs) {
+    for (const std::string mode : {"", " --insert"}) {
+      SCOPED_TRACE(in + mode);
+      std::filesystem::remove(dir.file("file.ts"));
+      const CliResult f =
+          run_signts(dir, "mux '" + in + "' --motion clip.sgn --truncate -o file.ts --json" + mode);
+      const CliResult b =
+          run_signts(dir, "mux '" + in + "' --motion clip.sgn --truncate -o block.ts --no-copy" + mode);
+      const int p =
+          sh(dir, "cat \"" + in + "\" | \"" + kBin + "\" mux - --motion clip.sgn --truncate -o - -q" + mode +
+                      " > pipe.ts 2> /dev/null");
+      EXPECT_EQ(f.exit_code, b.exit_code) << f.err << b.err;
+      EXPECT_EQ(f.exit_code, p);
+      if (f.exit_code != 0) continue;  // a capture the mux cannot take (no PCR, no room): refused alike
+      const Json j = Json::parse(f.out);
+      EXPECT_EQ(j["copy_path"]["on"], true) << f.out;
+      EXPECT_GT(j["copy_path"]["copied_bytes"].get<std::uint64_t>(), 0u);
+      const std::string a = slurp(dir.file("file.ts"));
+      EXPECT_TRUE(a == slurp(dir.file("pipe.ts"))) << "copy path differs from the pipe";
+      EXPECT_TRUE(a == slurp(dir.file("block.ts"))) << "copy path differs from --no-copy";
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 2u);  // the bundled sample, both modes
+}
+
+// An output that is not a regular file (a FIFO) is written in place through
+// the block path, and -v says why the copy path is off.
+TEST(NetPipes, MuxIntoAFifoFallsBackToTheBlockPath) {
+  ScratchDir dir("net_copy_fifo");
+  const std::string in = sample_path("broadcast_cbr.ts");
+  motion(dir, 2);
+  ASSERT_EQ(run_signts(dir, "mux '" + in + "' --motion clip.sgn -o file.ts").exit_code, 0);
+  ASSERT_EQ(sh(dir, "mkfifo out.fifo"), 0);
+  ASSERT_EQ(sh(dir, "(cat out.fifo > got.ts &) ; \"" + kBin + "\" mux \"" + in +
+                        "\" --motion clip.sgn -o out.fifo -v 2> err.txt; s=$?; sleep 0.2; exit $s"),
+            0)
+      << slurp(dir.file("err.txt"));
+  for (int i = 0; i < 50 && slurp(dir.file("got.ts")).size() < slurp(dir.file("file.ts")).size(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the background cat drains the FIFO
+  EXPECT_TRUE(slurp(dir.file("got.ts")) == slurp(dir.file("file.ts")));
+  EXPECT_NE(slurp(dir.file("err.txt")).find("copy path off: the output is not a regular file"),
+            std::string::npos)
+      << slurp(dir.file("err.txt"));
 }
 
 TEST(NetPipes, DemuxAndBitrateReadStandardInput) {

@@ -230,6 +230,8 @@ int cmd_mux(int argc, char** argv) {
       .flag("insert", 0, "add packets instead of replacing null packets")
       .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")
       .flag("strict", 0, "fail instead of skipping leading frames that the first PMT comes too late for")
+      .flag("no-copy", 0,
+            "file to file: write every byte from memory instead of copying untouched packets in the kernel")
       .flag("json", 0, "print a JSON report on stdout")
       .epilog(
           "IN.ts and OUT.ts: a file, - (standard input/output) or udp://[@][ADDRESS]:PORT[?options]\n"
@@ -264,9 +266,15 @@ int cmd_mux(int argc, char** argv) {
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
   auto output = open_ts_output(*out, args, reader->format());
   if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
+  if (args.has("no-copy"))
+    output->copy_refused = "--no-copy";
+  else
+    enable_copy_path(*src, *output);
   auto stats = ts::mux_motion(*reader, ts::units_from(units->units), output->sink(), *cfg);
   if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
   if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
+  if (const ts::CopyPathStats c = output->copy_path(); args.verbosity() >= 1 && !c.fallback.empty())
+    warn("mux", *out + ": " + (c.on ? "copy path: " : "copy path off: ") + c.fallback);
   src->report("mux", args.verbosity());
   output->report("mux", args.verbosity());
   const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);
@@ -283,6 +291,7 @@ int cmd_mux(int argc, char** argv) {
   if (args.has("json")) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
     add_io_json(j, *src, *output);
+    j["copy_path"] = output->copy_path_json();
     print_json(j);
   }
   return kExitOk;

@@ -220,6 +220,41 @@ Json TsOutputChain::realtime_json() const {
   return j;
 }
 
+void enable_copy_path(TsInput& in, TsOutputChain& out) {
+  auto* file_out = dynamic_cast<ts::FileOutput*>(out.base.get());
+  if (file_out == nullptr) return;  // udp://
+  if (out.paced) {
+    out.copy_refused = "--realtime paces the output";
+    return;
+  }
+  auto* file_in = dynamic_cast<ts::FileSource*>(in.source.get());
+  if (file_in == nullptr) {
+    out.copy_refused = "the input is not a file";
+    return;
+  }
+  file_out->copy_from(file_in->fd(), file_in->start_offset());
+}
+
+ts::CopyPathStats TsOutputChain::copy_path() const {
+  if (const auto* f = dynamic_cast<const ts::FileOutput*>(base.get()); f != nullptr && copy_refused.empty())
+    return f->copy_stats();
+  ts::CopyPathStats s;
+  s.fallback = copy_refused.empty() ? "the output is not a file" : copy_refused;
+  return s;
+}
+
+Json TsOutputChain::copy_path_json() const {
+  const ts::CopyPathStats s = copy_path();
+  Json j;
+  j["on"] = s.on;
+  j["copied_bytes"] = s.copied_bytes;
+  j["literal_bytes"] = s.literal_bytes;
+  j["extents"] = s.extents;
+  j["patches"] = s.patches;
+  j["fallback"] = s.fallback.empty() ? Json(nullptr) : Json(s.fallback);
+  return j;
+}
+
 int ts_io_exit_code(const core::Error& e, int otherwise) {
   return e.code == core::ErrorCode::InvalidArgument ? kExitUsage : otherwise;
 }

@@ -52,13 +52,25 @@ struct TsOutputChain {
   std::unique_ptr<ts::PacedOutput> paced;
   ts::UdpOutput* udp = nullptr;
   std::string name;
+  std::string copy_refused;  ///< enable_copy_path() did not ask the file (why)
   ts::TsOutput& sink() { return paced ? static_cast<ts::TsOutput&>(*paced) : *base; }
   void report(const std::string& command, int verbosity) const;
   /// The "udp_output" member of a --json report (null unless udp://).
   Json json() const;
   /// The "realtime" member (null without --realtime).
   Json realtime_json() const;
+  /// What the copy path did (decision 0011); `fallback` says why it is off.
+  ts::CopyPathStats copy_path() const;
+  /// The "copy_path" member of the mux report.
+  Json copy_path_json() const;
 };
+
+/// File to file (a regular input file, no --realtime, a new regular output
+/// file): turns on the copy path of ts::FileOutput, so that untouched
+/// packets are copied inside the kernel (decision 0011). Otherwise, or when
+/// copy_file_range cannot copy between the two files, the block path stays
+/// and copy_path().fallback says why.
+void enable_copy_path(TsInput& in, TsOutputChain& out);
 
 /// Opens OUT for records of `format`. Errors: InvalidArgument (usage), Io.
 core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgParser& args,

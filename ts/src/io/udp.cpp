@@ -420,46 +420,4 @@ Result<void> UdpOutput::write(std::span<const std::uint8_t> records) {
 
 Result<void> UdpOutput::flush() { return send(); }
 
-// ---------------------------------------------------------------- files
-
-Result<std::unique_ptr<FileOutput>> FileOutput::create(const std::string& path) {
-  SIGNTS_ASSIGN_OR_RETURN(auto f, core::AtomicFile::create(path));
-  return std::unique_ptr<FileOutput>(new FileOutput(std::move(f)));
-}
-
-Result<void> FileOutput::write(std::span<const std::uint8_t> records) {
-  constexpr std::size_t kBlock = 256 * 1024;
-  if (records.size() >= kBlock / 2) {  // a large block from the engine: no copy
-    SIGNTS_RETURN_IF_ERROR(flush_buffer());
-    return file_.write(records.data(), records.size());
-  }
-  buf_.insert(buf_.end(), records.begin(), records.end());
-  if (buf_.size() < kBlock) return {};
-  auto r = file_.write(buf_.data(), buf_.size());
-  buf_.clear();
-  return r;
-}
-
-Result<void> FileOutput::flush_buffer() {
-  if (buf_.empty()) return {};
-  auto r = file_.write(buf_.data(), buf_.size());
-  buf_.clear();
-  return r;
-}
-
-Result<void> FileOutput::flush() {
-  SIGNTS_RETURN_IF_ERROR(flush_buffer());
-  if (file_.handle() != nullptr && std::fflush(file_.handle()) != 0) {
-    Error e(ErrorCode::Io, std::string("write failed: ") + std::strerror(errno));
-    e.file = file_.path();
-    return e;
-  }
-  return {};
-}
-
-Result<void> FileOutput::finish() {
-  SIGNTS_RETURN_IF_ERROR(flush());
-  return file_.commit();
-}
-
 }  // namespace signts::ts

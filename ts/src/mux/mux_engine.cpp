@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 
+#include "../common/big_buffer.hpp"
 #include "motion_scheduler.hpp"
 #include "pacing.hpp"
 #include "pcr_clock.hpp"
@@ -93,7 +94,7 @@ class RecordRing {
 
  private:
   void grow_to(std::size_t cap, std::uint64_t from, std::uint64_t to) {
-    std::unique_ptr<std::uint8_t[]> nb(new std::uint8_t[cap * rs_]);
+    detail::BigBuffer nb = detail::big_buffer(cap * rs_);  // huge pages from 512 KiB on
     std::unique_ptr<std::uint64_t[]> no(new std::uint64_t[cap]);
     for (std::uint64_t k = from; k < to; ++k) {
       std::memcpy(nb.get() + static_cast<std::size_t>(k & (cap - 1)) * rs_, at(k), rs_);
@@ -103,7 +104,7 @@ class RecordRing {
     offs_ = std::move(no);
     mask_ = cap - 1;
   }
-  std::unique_ptr<std::uint8_t[]> buf_;
+  detail::BigBuffer buf_;
   std::unique_ptr<std::uint64_t[]> offs_;
   std::size_t mask_ = 0;
   std::uint16_t rs_ = 188;
@@ -161,6 +162,7 @@ class MuxEngine {
   Result<void> emit_ready();
   Result<void> emit_through(std::uint64_t limit, bool final);
   Result<void> write_out(std::uint64_t until);
+  Result<void> write_ranges(std::uint64_t k, std::size_t n);
   Slot slot(std::uint64_t k) {
     return Slot{ring_.at(k), ring_.record_size(), stats_.format.prefix, k, ring_.offset(k)};
   }
@@ -200,6 +202,10 @@ class MuxEngine {
   std::array<bool, kMaxPid + 1> slow_{};  // after the probe: PIDs whose slots the emitter looks at
   std::uint64_t clock_version_ = 0;       // clock_.version() at the last emit pass
   bool check_next_ = false;               // the slot after a PMT packet is looked at too
+  // Copy path (PacketSink::copies_input): records rewritten in place, in
+  // increasing order, from dirty_head_ on; the others are the input's bytes.
+  std::vector<std::uint64_t> dirty_;
+  std::size_t dirty_head_ = 0;
   bool eof_ = false;
   ProgramMap psi_;
   ContinuityChecker cc_;
@@ -319,13 +325,48 @@ Result<void> MuxEngine::add_record(const std::uint8_t* rec, std::uint64_t byte_o
   return {};
 }
 
-// Hands records [done_, until) to the sink: at most two writes (the ring's end).
+// Hands records [done_, until) to the sink: at most two writes (the ring's
+// end), or with the copy path the untouched stretches as input ranges.
 Result<void> MuxEngine::write_out(std::uint64_t until) {
+  const bool ranges = out_.copies_input();
   while (done_ < until) {
     const std::size_t n = ring_.contiguous(done_, static_cast<std::size_t>(until - done_));
-    SIGNTS_RETURN_IF_ERROR(
-        out_.write(std::span<const std::uint8_t>(ring_.at(done_), n * ring_.record_size())));
+    if (ranges)
+      SIGNTS_RETURN_IF_ERROR(write_ranges(done_, n));
+    else
+      SIGNTS_RETURN_IF_ERROR(
+          out_.write(std::span<const std::uint8_t>(ring_.at(done_), n * ring_.record_size())));
     done_ += n;
+  }
+  return {};
+}
+
+// Records [k, k + n), contiguous in the ring: runs of untouched records that
+// are consecutive in the input go as PacketSink::copy(), the records
+// rewritten in place as write().
+Result<void> MuxEngine::write_ranges(std::uint64_t k, std::size_t n) {
+  const std::uint16_t rs = ring_.record_size();
+  const std::uint64_t end = k + n;
+  while (dirty_head_ < dirty_.size() && dirty_[dirty_head_] < k) ++dirty_head_;
+  while (k < end) {
+    const std::uint64_t dirty = dirty_head_ < dirty_.size() ? std::min(dirty_[dirty_head_], end) : end;
+    if (k == dirty) {  // a rewritten record
+      SIGNTS_RETURN_IF_ERROR(out_.write(std::span<const std::uint8_t>(ring_.at(k), rs)));
+      ++dirty_head_;
+      ++k;
+      continue;
+    }
+    // Untouched up to `dirty`; split where the input offsets jump (a resync).
+    std::uint64_t j = k + 1;
+    const std::uint64_t base = ring_.offset(k);
+    while (j < dirty && ring_.offset(j) == base + (j - k) * rs) ++j;
+    SIGNTS_RETURN_IF_ERROR(
+        out_.copy(std::span<const std::uint8_t>(ring_.at(k), (j - k) * rs), base - stats_.format.prefix));
+    k = j;
+  }
+  if (dirty_head_ == dirty_.size() || dirty_head_ > 4096) {  // keep the list short
+    dirty_.erase(dirty_.begin(), dirty_.begin() + static_cast<std::ptrdiff_t>(dirty_head_));
+    dirty_head_ = 0;
   }
   return {};
 }
@@ -339,6 +380,10 @@ Result<void> MuxEngine::on_read(const Slot& s) {
                  core::Location::at_packet(s.index, s.byte_offset));
   const bool psi_pid = pid == kPatPid || psi_.is_pmt_pid(pid);
   if (!psi_pid && probed_ && pid != clock_src_.pid) return {};  // nothing to learn from this packet
+  if (!psi_pid && probed_ && !clock_src_.from_pts) {            // the clock PID: only a PCR matters
+    const std::uint8_t* b = s.rec + s.prefix;
+    if ((b[3] & 0x20) == 0 || b[4] == 0 || (b[5] & 0x10) == 0) return {};  // no PCR_flag: no PCR
+  }
   auto view = PacketView::parse(s.packet());
   if (!view) return {};
   const bool changed = psi_pid && psi_.feed(*view, s.index, cc_.check(*view));
@@ -693,6 +738,7 @@ PcrClock MuxEngine::window_clock(const ClockChoice& src) {
 
 void MuxEngine::put(const Slot& s, const Packet& p) {
   std::memcpy(s.rec + s.prefix, p.bytes.data(), kPacketSize);  // in place: prefix/trailer stay
+  if (dirty_.empty() || dirty_.back() != s.index) dirty_.push_back(s.index);
 }
 
 // A packet that goes in before `s` (insert mode): the records before `s`

@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "signts/ts/packet_reader.hpp"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
+
+#include "../common/big_buffer.hpp"
 
 namespace signts::ts {
 
@@ -77,8 +81,12 @@ Result<std::unique_ptr<FileSource>> FileSource::open(const std::string& path) {
     e.file = path;
     return e;
   }
-  return std::unique_ptr<FileSource>(new FileSource(f, path));
+  const off_t start = ::lseek(::fileno(f), 0, SEEK_CUR);  // -1 for a pipe
+  return std::unique_ptr<FileSource>(
+      new FileSource(f, path, start > 0 ? static_cast<std::uint64_t>(start) : 0));
 }
+
+int FileSource::fd() const { return ::fileno(f_); }
 
 FileSource::~FileSource() {
   if (f_ != nullptr && f_ != stdin) std::fclose(f_);
@@ -92,6 +100,20 @@ Result<std::size_t> FileSource::read(std::span<std::uint8_t> out) {
     return e;
   }
   return n;
+}
+
+void PacketReader::Free::operator()(std::uint8_t* q) const { detail::BigFree{}(q); }
+
+void PacketReader::Buffer::resize(std::size_t size) {
+  p.reset(detail::big_buffer(size).release());
+  n = size;
+}
+
+void PacketReader::Buffer::grow(std::size_t size, std::size_t keep) {
+  std::unique_ptr<std::uint8_t[], Free> q(detail::big_buffer(size).release());
+  std::copy(p.get(), p.get() + keep, q.get());
+  p = std::move(q);
+  n = size;
 }
 
 Result<PacketReader> PacketReader::open(ByteSource& source) {

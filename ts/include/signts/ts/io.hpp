@@ -149,20 +149,62 @@ class TsOutput : public PacketSink {
   virtual core::Result<void> finish() = 0;
 };
 
+/// What the copy path of a FileOutput did (decision 0011).
+struct CopyPathStats {
+  bool on = false;                  ///< copy_from() accepted the input
+  std::uint64_t copied_bytes = 0;   ///< copied inside the kernel (copy_file_range)
+  std::uint64_t literal_bytes = 0;  ///< written from memory (rewritten or inserted records)
+  std::uint64_t extents = 0;        ///< copy_file_range extents
+  std::uint64_t patches = 0;        ///< pwrite calls for literal bytes
+  /// Why the copy path is off or was left mid-run (copy_file_range failed
+  /// with EXDEV, ENOSYS, EINVAL or EOPNOTSUPP: the rest went through
+  /// pread + pwrite, same bytes). Empty when it ran to the end.
+  std::string fallback;
+};
+
 /// A file or standard output ("-") through core::AtomicFile, in 256 KiB blocks.
+///
+/// Copy path (issue 13): after copy_from() accepted the input, records the
+/// engine hands over with copy() (untouched) are not written from memory:
+/// they become extents copied by copy_file_range(2) from the input file
+/// descriptor to the output's at explicit offsets, and the records given
+/// with write() (rewritten or inserted) are patches, written with pwrite(2)
+/// at their output offset after the extent that spans them. A writer thread
+/// runs the queue of extents in order while the caller reads on (at most
+/// kQueuedExtents extents of at most kExtentBytes queued: memory stays
+/// flat). The bytes are those of the block path.
 class FileOutput final : public TsOutput {
  public:
   /// Errors: Io.
   static core::Result<std::unique_ptr<FileOutput>> create(const std::string& path);
+  ~FileOutput() override;
+  FileOutput(const FileOutput&) = delete;
+  FileOutput& operator=(const FileOutput&) = delete;
+  /// Turns the copy path on: `input_fd` must be a regular file whose offset
+  /// `input_base` is the reader's byte 0, and the output a new regular file
+  /// (not "-", not a device or FIFO), nothing written yet. Returns an empty
+  /// string when on, else why not (the block path stays).
+  std::string copy_from(int input_fd, std::uint64_t input_base);
+  bool copies_input() const override { return copier_ != nullptr; }
+  core::Result<void> copy(std::span<const std::uint8_t> records, std::uint64_t input_offset) override;
   core::Result<void> write(std::span<const std::uint8_t> records) override;
   core::Result<void> flush() override;
   core::Result<void> finish() override;
+  /// After finish() (or a flush()): what the copy path did.
+  CopyPathStats copy_stats() const;
+
+  static constexpr std::size_t kExtentBytes = std::size_t{8} << 20;
+  static constexpr std::size_t kQueuedExtents = 4;
 
  private:
-  explicit FileOutput(core::AtomicFile f) : file_(std::move(f)) {}
+  class Copier;
+  explicit FileOutput(core::AtomicFile f);
   core::Result<void> flush_buffer();
   core::AtomicFile file_;
   std::vector<std::uint8_t> buf_;
+  std::unique_ptr<Copier> copier_;
+  std::string copy_refused_;
+  std::optional<CopyPathStats> kept_stats_;  // the copier's, after finish()
 };
 
 struct UdpOutputOptions {

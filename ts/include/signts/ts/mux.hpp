@@ -69,6 +69,18 @@ class PacketSink {
   /// the last block of a run, and in live mode whenever the input paused):
   /// a buffering sink writes what it holds. Default: nothing to do.
   virtual core::Result<void> flush() { return {}; }
+  /// Copy path (issue 13, decision 0011): true when the sink can take
+  /// untouched records as a range of the input file (copy()) rather than
+  /// their bytes. The engine then hands over untouched stretches with copy()
+  /// and only rewritten or inserted records with write(), in output order.
+  virtual bool copies_input() const { return false; }
+  /// `records` are the input's bytes from `input_offset` on (the first
+  /// record's first byte), unchanged. A sink may copy them from the input
+  /// file instead of writing them. Default: write(records).
+  virtual core::Result<void> copy(std::span<const std::uint8_t> records, std::uint64_t input_offset) {
+    (void)input_offset;
+    return write(records);
+  }
 };
 
 enum class MuxMode : std::uint8_t { ReplaceNulls, Insert };

@@ -67,11 +67,18 @@ class FileSource final : public ByteSource {
   FileSource(const FileSource&) = delete;
   FileSource& operator=(const FileSource&) = delete;
   core::Result<std::size_t> read(std::span<std::uint8_t> out) override;
+  /// The file descriptor, and the file offset of the first byte read()
+  /// returns (0 for a named file; where standard input stood at open()):
+  /// what FileOutput::copy_from() needs for the copy path.
+  int fd() const;
+  std::uint64_t start_offset() const { return start_; }
 
  private:
-  FileSource(std::FILE* f, std::string path) : f_(f), path_(std::move(path)) {}
+  FileSource(std::FILE* f, std::string path, std::uint64_t start)
+      : f_(f), path_(std::move(path)), start_(start) {}
   std::FILE* f_;
   std::string path_;
+  std::uint64_t start_ = 0;
 };
 
 /// One packet as read: the whole on-disk record (with any M2TS prefix or
@@ -131,19 +138,15 @@ class PacketReader {
   PacketFormat format_;
   // The read buffer: allocated, not zeroed (the kernel hands out pages as
   // they are first written, so a tiny input costs no 1 MiB memset).
+  // From 512 KiB on in transparent huge pages (packet_reader.cpp).
+  struct Free {
+    void operator()(std::uint8_t* q) const;
+  };
   struct Buffer {
-    std::unique_ptr<std::uint8_t[]> p;
+    std::unique_ptr<std::uint8_t[], Free> p;
     std::size_t n = 0;
-    void resize(std::size_t size) {
-      p.reset(new std::uint8_t[size]);
-      n = size;
-    }
-    void grow(std::size_t size, std::size_t keep) {  // keeps the first `keep` bytes
-      std::unique_ptr<std::uint8_t[]> q(new std::uint8_t[size]);
-      std::copy(p.get(), p.get() + keep, q.get());
-      p = std::move(q);
-      n = size;
-    }
+    void resize(std::size_t size);
+    void grow(std::size_t size, std::size_t keep);  // keeps the first `keep` bytes
     std::uint8_t* data() const { return p.get(); }
     std::size_t size() const { return n; }
     std::uint8_t& operator[](std::size_t i) const { return p[i]; }
