@@ -135,7 +135,9 @@ void BitrateAnalyzer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std
   if (view) {
     if (m.cc.check(*view) == CcStatus::Error) ++m.at(r.pid).acc.cc_errors;
     if (m.psi.feed(*view, index, CcStatus::Ok) && !m.decided) m.maybe_decide(false);
-    if (auto pcr = view->pcr()) {
+    // PCR_flag straight from the bytes: most packets have no adaptation field.
+    const bool pcr_flag = view->adaptation_field_length() > 0 && (bytes[5] & 0x10) != 0;
+    if (auto pcr = pcr_flag ? view->pcr() : std::nullopt) {
       r.has_pcr = true;
       r.pcr_wire = pcr->ticks;
       r.discontinuity = view->discontinuity_indicator();

@@ -22,7 +22,8 @@ CcStatus ContinuityChecker::check(const PacketView& p) {
     status = CcStatus::Ok;
   } else if (p.cc() == s.last_cc && !s.duplicate_seen && s.payload_slot != 0 &&
              s.payload_size == payload.size() &&
-             std::memcmp(payloads_[s.payload_slot - 1].data(), payload.data(), payload.size()) == 0) {
+             std::memcmp(payloads_[s.payload_slot - 1].data() + (kPacketSize - payload.size()),
+                         payload.data(), payload.size()) == 0) {
     s.duplicate_seen = true;
     ++duplicates_;
     return CcStatus::Duplicate;
@@ -39,7 +40,10 @@ CcStatus ContinuityChecker::check(const PacketView& p) {
     s.payload_slot = static_cast<std::uint32_t>(payloads_.size());
   }
   s.payload_size = static_cast<std::uint8_t>(payload.size());
-  std::memcpy(payloads_[s.payload_slot - 1].data(), payload.data(), payload.size());
+  // The whole packet, a constant 188 bytes (a few vector moves, where a copy
+  // of the payload's variable length was a rep movsb per packet, a sixth of
+  // `signts bitrate`); the payload is its last payload_size bytes.
+  std::memcpy(payloads_[s.payload_slot - 1].data(), p.bytes().data(), kPacketSize);
   return status;
 }
 
