@@ -2,7 +2,8 @@
 # Side-by-side wall times of whole processes on one large TS (issue 13):
 # cp, cat and dd (the copy floors: cp copies inside the kernel with
 # copy_file_range, cat through user space with read + write; dd reads only), signts mux
-# (its copy path, and as mux_block with --no-copy: the block path) / demux / bitrate, and
+# (default --copy-path auto; mux_copy: --copy-path on, untouched packets copied in
+# the kernel; mux_block: --copy-path off, every byte through user space) / demux / bitrate, and
 # ffmpeg -c copy. Each repetition runs every tool once, in turn, so that a
 # busy spell of the machine hits all of them; the table gives the median (and
 # min) over the repetitions, the ratios the goals are stated in, and the peak
@@ -53,8 +54,8 @@ if [[ -z "$motion" ]]; then
   fi
 fi
 have_ffmpeg=0
-have_nocopy=0  # a signts with the copy path (decision 0011) also runs with --no-copy
-"$signts" mux --help 2>&1 | grep -q -- --no-copy && have_nocopy=1
+have_copy=0  # a signts with the copy path (decision 0011) also runs with it on and off
+"$signts" mux --help 2>&1 | grep -q -- --copy-path && have_copy=1
 command -v ffmpeg > /dev/null && have_ffmpeg=1
 
 now_ns() { date +%s%N; }
@@ -83,9 +84,11 @@ for ((r = 0; r < reps; ++r)); do
   rm -f "$work/copy.ts"
   run cat sh -c 'cat "$1" > "$2"' sh "$input" "$work/copy.ts"
   run mux "$signts" mux -q "$input" --motion "$motion" -o "$work/mux-out.ts"
-  if ((have_nocopy)); then  # the block path: every byte through user space (decision 0011)
+  if ((have_copy)); then  # decision 0011: the copy path and the block path, forced
     rm -f "$work/mux-out.ts"
-    run mux_block "$signts" mux -q --no-copy "$input" --motion "$motion" -o "$work/mux-out.ts"
+    run mux_copy "$signts" mux -q --copy-path on "$input" --motion "$motion" -o "$work/mux-out.ts"
+    rm -f "$work/mux-out.ts"
+    run mux_block "$signts" mux -q --copy-path off "$input" --motion "$motion" -o "$work/mux-out.ts"
   fi
   run demux "$signts" demux -q "$muxed" --es "$work/demux.sgn"
   run bitrate "$signts" bitrate -q "$muxed"
@@ -110,13 +113,13 @@ awk -v json="$json" -v size="$size" -v reps="$reps" -v cpu="$cpu" -v cores="$cor
     return (k % 2 ? a[(k + 1) / 2] : (a[k / 2] + a[k / 2 + 1]) / 2) / 1e6
   }
   END {
-    split("cp cat dd mux mux_block demux bitrate ffmpeg_copy", order, " ")
-    for (i = 1; i <= 8; i++) if (order[i] in n) med[order[i]] = median(order[i])
+    split("cp cat dd mux mux_copy mux_block demux bitrate ffmpeg_copy", order, " ")
+    for (i = 1; i <= 9; i++) if (order[i] in n) med[order[i]] = median(order[i])
     r_mux = med["mux"] / med["cp"]; r_dm = med["demux"] / med["dd"]; r_br = med["bitrate"] / med["dd"]
     if (json) {
       printf "{\"input\":\"%s\",\"bytes\":%d,\"repetitions\":%d,\"cpu\":\"%s\",\"cores\":%d,\"load\":\"%s\",\"tools\":{", input, size, reps, cpu, cores, load
       sep = ""
-      for (i = 1; i <= 8; i++) if (order[i] in med) {
+      for (i = 1; i <= 9; i++) if (order[i] in med) {
         printf "%s\"%s\":{\"median_s\":%.4f,\"min_s\":%.4f,\"mb_per_s\":%.1f}", sep, order[i], med[order[i]], mn[order[i]], size / 1e6 / med[order[i]]
         sep = ","
       }
@@ -127,11 +130,12 @@ awk -v json="$json" -v size="$size" -v reps="$reps" -v cpu="$cpu" -v cores="$cor
     }
     printf "input %s (%.1f MB), %d repetitions, %s, %d cores, load %s\n", input, size / 1e6, reps, cpu, cores, load
     printf "%-12s %10s %10s %10s\n", "tool", "median s", "min s", "MB/s"
-    for (i = 1; i <= 8; i++) if (order[i] in med)
+    for (i = 1; i <= 9; i++) if (order[i] in med)
       printf "%-12s %10.3f %10.3f %10.1f\n", order[i], med[order[i]], mn[order[i]], size / 1e6 / med[order[i]]
     printf "mux / cp          %.2f  (goal <= 1.4)\n", r_mux
     printf "mux / cat         %.2f  (cat: read() + write(), the floor of a tool that looks at every byte)\n", med["mux"] / med["cat"]
-    if ("mux_block" in med) printf "mux_block / cp    %.2f  (mux --no-copy: the block path, every byte through user space)\n", med["mux_block"] / med["cp"]
+    if ("mux_copy" in med) printf "mux_copy / cp     %.2f  (--copy-path on: copy_file_range from a writer thread)\n", med["mux_copy"] / med["cp"]
+    if ("mux_block" in med) printf "mux_block / cp    %.2f  (--copy-path off: every byte through user space)\n", med["mux_block"] / med["cp"]
     printf "demux / dd        %.2f  (goal <= 1.5)\n", r_dm
     printf "bitrate / dd      %.2f  (goal <= 1.5)\n", r_br
     if ("ffmpeg_copy" in med) printf "mux / ffmpeg copy %.2f\n", med["mux"] / med["ffmpeg_copy"]

@@ -76,7 +76,7 @@ TEST(NetPipes, MuxThroughPipesEqualsFileToFile) {
 }
 
 // File to file takes the copy path (copy_file_range for untouched packets,
-// decision 0011); a pipe and --no-copy take the block path: same bytes. On the
+// decision 0011); a pipe and --copy-path off take the block path: same bytes. On the
 // bundled sample, in insert mode, and on the shared captures when present.
 TEST(NetPipes, MuxCopyPathEqualsThePipeAndBlockPaths) {
   ScratchDir dir("net_copy_path");
@@ -91,10 +91,10 @@ TEST(NetPipes, MuxCopyPathEqualsThePipeAndBlockPaths) {
     for (const std::string mode : {"", " --insert"}) {
       SCOPED_TRACE(in + mode);
       std::filesystem::remove(dir.file("file.ts"));
-      const CliResult f =
-          run_signts(dir, "mux '" + in + "' --motion clip.sgn --truncate -o file.ts --json" + mode);
+      const CliResult f = run_signts(
+          dir, "mux '" + in + "' --motion clip.sgn --truncate -o file.ts --copy-path on --json" + mode);
       const CliResult b =
-          run_signts(dir, "mux '" + in + "' --motion clip.sgn --truncate -o block.ts --no-copy" + mode);
+          run_signts(dir, "mux '" + in + "' --motion clip.sgn --truncate -o block.ts --copy-path off" + mode);
       const int p =
           sh(dir, "cat \"" + in + "\" | \"" + kBin + "\" mux - --motion clip.sgn --truncate -o - -q" + mode +
                       " > pipe.ts 2> /dev/null");
@@ -106,11 +106,14 @@ TEST(NetPipes, MuxCopyPathEqualsThePipeAndBlockPaths) {
       EXPECT_GT(j["copy_path"]["copied_bytes"].get<std::uint64_t>(), 0u);
       const std::string a = slurp(dir.file("file.ts"));
       EXPECT_TRUE(a == slurp(dir.file("pipe.ts"))) << "copy path differs from the pipe";
-      EXPECT_TRUE(a == slurp(dir.file("block.ts"))) << "copy path differs from --no-copy";
+      EXPECT_TRUE(a == slurp(dir.file("block.ts"))) << "copy path differs from --copy-path off";
       ++compared;
     }
   }
   EXPECT_GE(compared, 2u);  // the bundled sample, both modes
+  EXPECT_EQ(run_signts(dir, "mux '" + inputs[0] + "' --motion clip.sgn -o x.ts --copy-path maybe").exit_code,
+            2);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.ts")));
 }
 
 // An output that is not a regular file (a FIFO) is written in place through
@@ -121,9 +124,10 @@ TEST(NetPipes, MuxIntoAFifoFallsBackToTheBlockPath) {
   motion(dir, 2);
   ASSERT_EQ(run_signts(dir, "mux '" + in + "' --motion clip.sgn -o file.ts").exit_code, 0);
   ASSERT_EQ(sh(dir, "mkfifo out.fifo"), 0);
-  ASSERT_EQ(sh(dir, "(cat out.fifo > got.ts &) ; \"" + kBin + "\" mux \"" + in +
-                        "\" --motion clip.sgn -o out.fifo -v 2> err.txt; s=$?; sleep 0.2; exit $s"),
-            0)
+  ASSERT_EQ(
+      sh(dir, "(cat out.fifo > got.ts &) ; \"" + kBin + "\" mux \"" + in +
+                  "\" --motion clip.sgn -o out.fifo --copy-path on -v 2> err.txt; s=$?; sleep 0.2; exit $s"),
+      0)
       << slurp(dir.file("err.txt"));
   for (int i = 0; i < 50 && slurp(dir.file("got.ts")).size() < slurp(dir.file("file.ts")).size(); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the background cat drains the FIFO

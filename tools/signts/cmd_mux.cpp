@@ -230,8 +230,9 @@ int cmd_mux(int argc, char** argv) {
       .flag("insert", 0, "add packets instead of replacing null packets")
       .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")
       .flag("strict", 0, "fail instead of skipping leading frames that the first PMT comes too late for")
-      .flag("no-copy", 0,
-            "file to file: write every byte from memory instead of copying untouched packets in the kernel")
+      .option("copy-path", 0, "MODE",
+              "file to file: on copies untouched packets inside the kernel (copy_file_range, a writer "
+              "thread), off writes every byte from memory, auto (default) takes on when a CPU is idle")
       .flag("json", 0, "print a JSON report on stdout")
       .epilog(
           "IN.ts and OUT.ts: a file, - (standard input/output) or udp://[@][ADDRESS]:PORT[?options]\n"
@@ -246,6 +247,9 @@ int cmd_mux(int argc, char** argv) {
   if (!out || !motion) return fail("mux", "give --motion FILE and -o OUT.ts", kExitUsage);
   auto cfg = config_from(args);
   if (!cfg) return fail("mux", cfg.error().detail, kExitUsage);
+  const std::string copy_mode = args.get("copy-path").value_or("auto");
+  if (copy_mode != "auto" && copy_mode != "on" && copy_mode != "off")
+    return fail("mux", "--copy-path must be auto, on or off", kExitUsage);
   if (ts::is_udp_url(*motion)) return mux_live_command(args, in, *out, *motion, *cfg);
   if (args.get("delay")) return fail("mux", "--delay goes with a live --motion udp://", kExitUsage);
   auto units = load_motion_units(*motion, args);
@@ -266,10 +270,7 @@ int cmd_mux(int argc, char** argv) {
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
   auto output = open_ts_output(*out, args, reader->format());
   if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
-  if (args.has("no-copy"))
-    output->copy_refused = "--no-copy";
-  else
-    enable_copy_path(*src, *output);
+  enable_copy_path(*src, *output, copy_mode);
   auto stats = ts::mux_motion(*reader, ts::units_from(units->units), output->sink(), *cfg);
   if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
   if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);

@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "ts_io_options.hpp"
 
+#include <unistd.h>
+
 #include <csignal>
+#include <cstdio>
+#include <cstdlib>
 
 #include "cli.hpp"
 #include "live_common.hpp"        // number_option
@@ -220,9 +224,24 @@ Json TsOutputChain::realtime_json() const {
   return j;
 }
 
-void enable_copy_path(TsInput& in, TsOutputChain& out) {
+void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode) {
   auto* file_out = dynamic_cast<ts::FileOutput*>(out.base.get());
   if (file_out == nullptr) return;  // udp://
+  if (mode == "off") {
+    out.copy_refused = "--copy-path off";
+    return;
+  }
+  if (mode == "auto") {
+    const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
+    double load = 0;
+    if (cpus < 2 || ::getloadavg(&load, 1) != 1 || load > static_cast<double>(cpus) - 1) {
+      char why[160];
+      std::snprintf(why, sizeof why,
+                    "no idle CPU for the writer thread (load %.2f on %ld CPUs; --copy-path on)", load, cpus);
+      out.copy_refused = why;
+      return;
+    }
+  }
   if (out.paced) {
     out.copy_refused = "--realtime paces the output";
     return;

@@ -67,10 +67,14 @@ struct TsOutputChain {
 
 /// File to file (a regular input file, no --realtime, a new regular output
 /// file): turns on the copy path of ts::FileOutput, so that untouched
-/// packets are copied inside the kernel (decision 0011). Otherwise, or when
-/// copy_file_range cannot copy between the two files, the block path stays
-/// and copy_path().fallback says why.
-void enable_copy_path(TsInput& in, TsOutputChain& out);
+/// packets are copied inside the kernel by a writer thread (decision 0011).
+/// `mode` "on" always, "off" never, "auto" only when a CPU is idle (the
+/// 1-minute load average is below the CPUs less one): on this kernel the
+/// in-kernel copy costs more CPU than write() from memory, so the copy path
+/// only pays off when the writer thread has a core of its own. Otherwise, or
+/// when copy_file_range cannot copy between the two files, the block path
+/// stays and copy_path().fallback says why.
+void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode);
 
 /// Opens OUT for records of `format`. Errors: InvalidArgument (usage), Io.
 core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgParser& args,
