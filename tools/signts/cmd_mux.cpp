@@ -46,17 +46,23 @@ std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) 
 
 // The carriage rules live in signts/ts/carriage.hpp; this only supplies what
 // the codec knows (the header bytes, its cadence, the frame rate).
+// `framed`: the access units already framed as stream units (as_unit).
+void add_framed_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& framed,
+                      const std::vector<std::size_t>& first_frame) {
+  const auto header = as_unit(codec::UnitType::StreamHeader, codec::write_stream_header(m.header));
+  const ts::CarriageRules rules{m.header.rate.num, m.header.rate.den, header_interval(m.header), 0};
+  m.units = ts::carry_units(header, framed, first_frame, rules);
+  m.access_units = framed.size();
+  m.fps = m.header.rate.fps();
+  m.frames = framed.empty() ? 0 : first_frame.back() + m.header.frames_per_au;
+}
+
 void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus,
                const std::vector<std::size_t>& first_frame) {
-  const auto header = as_unit(codec::UnitType::StreamHeader, codec::write_stream_header(m.header));
   std::vector<std::vector<std::uint8_t>> framed;
   framed.reserve(aus.size());
   for (const auto& au : aus) framed.push_back(as_unit(codec::UnitType::AccessUnit, au));
-  const ts::CarriageRules rules{m.header.rate.num, m.header.rate.den, header_interval(m.header), 0};
-  m.units = ts::carry_units(header, framed, first_frame, rules);
-  m.access_units = aus.size();
-  m.fps = m.header.rate.fps();
-  m.frames = aus.empty() ? 0 : first_frame.back() + m.header.frames_per_au;
+  add_framed_units(m, framed, first_frame);
 }
 
 // docs/format/ts-carriage.md §1.1: v4 units are packed (ts::pack_units).
@@ -69,7 +75,7 @@ core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
   SIGNTS_ASSIGN_OR_RETURN(const auto units, codec::split_units(bytes));
   MotionUnits m;
   bool have_header = false;
-  std::vector<std::vector<std::uint8_t>> aus;
+  std::vector<std::vector<std::uint8_t>> framed;  // framed straight from the file's bytes (one copy)
   std::vector<std::size_t> first;
   std::size_t frame = 0;
   for (const codec::Unit& u : units) {
@@ -80,12 +86,12 @@ core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
       continue;
     }
     if (!have_header) continue;  // access units before the first header cannot be decoded
-    aus.emplace_back(u.payload.begin(), u.payload.end());
+    framed.push_back(as_unit(codec::UnitType::AccessUnit, u.payload));
     first.push_back(frame);
     frame += m.header.frames_per_au;
   }
   if (!have_header) return core::Error(core::ErrorCode::NotFound, "the stream has no stream header unit");
-  add_units(m, aus, first);
+  add_framed_units(m, framed, first);
   return m;
 }
 }  // namespace
@@ -271,7 +277,13 @@ int cmd_mux(int argc, char** argv) {
   auto output = open_ts_output(*out, args, reader->format());
   if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
   enable_copy_path(*src, *output, copy_mode);
-  auto stats = ts::mux_motion(*reader, ts::units_from(units->units), output->sink(), *cfg);
+  // The payloads move into the engine as it pulls them (no copy per unit);
+  // frames_in() below only reads the random_access flags, which stay.
+  ts::UnitSource pull = [&u = units->units, i = std::size_t{0}]() mutable -> std::optional<ts::MotionUnit> {
+    if (i >= u.size()) return std::nullopt;
+    return std::move(u[i++]);
+  };
+  auto stats = ts::mux_motion(*reader, std::move(pull), output->sink(), *cfg);
   if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
   if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
   if (const ts::CopyPathStats c = output->copy_path(); args.verbosity() >= 1 && !c.fallback.empty())
