@@ -738,7 +738,8 @@ PcrClock MuxEngine::window_clock(const ClockChoice& src) {
 
 void MuxEngine::put(const Slot& s, const Packet& p) {
   std::memcpy(s.rec + s.prefix, p.bytes.data(), kPacketSize);  // in place: prefix/trailer stay
-  if (dirty_.empty() || dirty_.back() != s.index) dirty_.push_back(s.index);
+  // Only the copy path reads the list (a block-path or live run would grow it for ever).
+  if (out_.copies_input() && (dirty_.empty() || dirty_.back() != s.index)) dirty_.push_back(s.index);
 }
 
 // A packet that goes in before `s` (insert mode): the records before `s`
