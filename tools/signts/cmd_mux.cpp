@@ -46,17 +46,23 @@ std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) 
 
 // The carriage rules live in signts/ts/carriage.hpp; this only supplies what
 // the codec knows (the header bytes, its cadence, the frame rate).
+// `framed`: the access units already framed as stream units (as_unit).
+void add_framed_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& framed,
+                      const std::vector<std::size_t>& first_frame) {
+  const auto header = as_unit(codec::UnitType::StreamHeader, codec::write_stream_header(m.header));
+  const ts::CarriageRules rules{m.header.rate.num, m.header.rate.den, header_interval(m.header), 0};
+  m.units = ts::carry_units(header, framed, first_frame, rules);
+  m.access_units = framed.size();
+  m.fps = m.header.rate.fps();
+  m.frames = framed.empty() ? 0 : first_frame.back() + m.header.frames_per_au;
+}
+
 void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus,
                const std::vector<std::size_t>& first_frame) {
-  const auto header = as_unit(codec::UnitType::StreamHeader, codec::write_stream_header(m.header));
   std::vector<std::vector<std::uint8_t>> framed;
   framed.reserve(aus.size());
   for (const auto& au : aus) framed.push_back(as_unit(codec::UnitType::AccessUnit, au));
-  const ts::CarriageRules rules{m.header.rate.num, m.header.rate.den, header_interval(m.header), 0};
-  m.units = ts::carry_units(header, framed, first_frame, rules);
-  m.access_units = aus.size();
-  m.fps = m.header.rate.fps();
-  m.frames = aus.empty() ? 0 : first_frame.back() + m.header.frames_per_au;
+  add_framed_units(m, framed, first_frame);
 }
 
 // docs/format/ts-carriage.md §1.1: v4 units are packed (ts::pack_units).
@@ -69,7 +75,7 @@ core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
   SIGNTS_ASSIGN_OR_RETURN(const auto units, codec::split_units(bytes));
   MotionUnits m;
   bool have_header = false;
-  std::vector<std::vector<std::uint8_t>> aus;
+  std::vector<std::vector<std::uint8_t>> framed;  // framed straight from the file's bytes (one copy)
   std::vector<std::size_t> first;
   std::size_t frame = 0;
   for (const codec::Unit& u : units) {
@@ -80,12 +86,12 @@ core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
       continue;
     }
     if (!have_header) continue;  // access units before the first header cannot be decoded
-    aus.emplace_back(u.payload.begin(), u.payload.end());
+    framed.push_back(as_unit(codec::UnitType::AccessUnit, u.payload));
     first.push_back(frame);
     frame += m.header.frames_per_au;
   }
   if (!have_header) return core::Error(core::ErrorCode::NotFound, "the stream has no stream header unit");
-  add_units(m, aus, first);
+  add_framed_units(m, framed, first);
   return m;
 }
 }  // namespace
@@ -232,6 +238,9 @@ int cmd_mux(int argc, char** argv) {
       .flag("insert", 0, "add packets instead of replacing null packets")
       .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")
       .flag("strict", 0, "fail instead of skipping leading frames that the first PMT comes too late for")
+      .option("copy-path", 0, "MODE",
+              "file to file: on copies untouched packets inside the kernel (copy_file_range, a writer "
+              "thread), off writes every byte from memory, auto (default) takes on when a CPU is idle")
       .flag("json", 0, "print a JSON report on stdout")
       .epilog(
           "IN.ts and OUT.ts: a file, - (standard input/output) or udp://[@][ADDRESS]:PORT[?options]\n"
@@ -246,6 +255,9 @@ int cmd_mux(int argc, char** argv) {
   if (!out || !motion) return fail("mux", "give --motion FILE and -o OUT.ts", kExitUsage);
   auto cfg = config_from(args);
   if (!cfg) return fail("mux", cfg.error().detail, kExitUsage);
+  const std::string copy_mode = args.get("copy-path").value_or("auto");
+  if (copy_mode != "auto" && copy_mode != "on" && copy_mode != "off")
+    return fail("mux", "--copy-path must be auto, on or off", kExitUsage);
   if (ts::is_udp_url(*motion)) return mux_live_command(args, in, *out, *motion, *cfg);
   if (args.get("delay")) return fail("mux", "--delay goes with a live --motion udp://", kExitUsage);
   auto units = load_motion_units(*motion, args);
@@ -266,9 +278,18 @@ int cmd_mux(int argc, char** argv) {
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
   auto output = open_ts_output(*out, args, reader->format());
   if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
-  auto stats = ts::mux_motion(*reader, ts::units_from(units->units), output->sink(), *cfg);
+  enable_copy_path(*src, *output, copy_mode);
+  // The payloads move into the engine as it pulls them (no copy per unit);
+  // frames_in() below only reads the random_access flags, which stay.
+  ts::UnitSource pull = [&u = units->units, i = std::size_t{0}]() mutable -> std::optional<ts::MotionUnit> {
+    if (i >= u.size()) return std::nullopt;
+    return std::move(u[i++]);
+  };
+  auto stats = ts::mux_motion(*reader, std::move(pull), output->sink(), *cfg);
   if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
   if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
+  if (const ts::CopyPathStats c = output->copy_path(); args.verbosity() >= 1 && !c.fallback.empty())
+    warn("mux", *out + ": " + (c.on ? "copy path: " : "copy path off: ") + c.fallback);
   src->report("mux", args.verbosity());
   output->report("mux", args.verbosity());
   const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);
@@ -285,6 +306,7 @@ int cmd_mux(int argc, char** argv) {
   if (args.has("json")) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
     add_io_json(j, *src, *output);
+    j["copy_path"] = output->copy_path_json();
     print_json(j);
   }
   return kExitOk;

@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "ts_io_options.hpp"
 
+#include <unistd.h>
+
 #include <csignal>
+#include <cstdio>
+#include <cstdlib>
 
 #include "cli.hpp"
 #include "live_common.hpp"        // number_option
@@ -217,6 +221,56 @@ Json TsOutputChain::realtime_json() const {
   j["late_groups"] = p.late_groups;
   j["max_late_s"] = round_to(p.max_late_s, 6);
   j["paced_s"] = round_to(p.paced_s, 6);
+  return j;
+}
+
+void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode) {
+  auto* file_out = dynamic_cast<ts::FileOutput*>(out.base.get());
+  if (file_out == nullptr) return;  // udp://
+  if (mode == "off") {
+    out.copy_refused = "--copy-path off";
+    return;
+  }
+  if (mode == "auto") {
+    const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
+    double load = 0;
+    if (cpus < 2 || ::getloadavg(&load, 1) != 1 || load > static_cast<double>(cpus) - 1) {
+      char why[160];
+      std::snprintf(why, sizeof why,
+                    "no idle CPU for the writer thread (load %.2f on %ld CPUs; --copy-path on)", load, cpus);
+      out.copy_refused = why;
+      return;
+    }
+  }
+  if (out.paced) {
+    out.copy_refused = "--realtime paces the output";
+    return;
+  }
+  auto* file_in = dynamic_cast<ts::FileSource*>(in.source.get());
+  if (file_in == nullptr) {
+    out.copy_refused = "the input is not a file";
+    return;
+  }
+  file_out->copy_from(file_in->fd(), file_in->start_offset());
+}
+
+ts::CopyPathStats TsOutputChain::copy_path() const {
+  if (const auto* f = dynamic_cast<const ts::FileOutput*>(base.get()); f != nullptr && copy_refused.empty())
+    return f->copy_stats();
+  ts::CopyPathStats s;
+  s.fallback = copy_refused.empty() ? "the output is not a file" : copy_refused;
+  return s;
+}
+
+Json TsOutputChain::copy_path_json() const {
+  const ts::CopyPathStats s = copy_path();
+  Json j;
+  j["on"] = s.on;
+  j["copied_bytes"] = s.copied_bytes;
+  j["literal_bytes"] = s.literal_bytes;
+  j["extents"] = s.extents;
+  j["patches"] = s.patches;
+  j["fallback"] = s.fallback.empty() ? Json(nullptr) : Json(s.fallback);
   return j;
 }
 

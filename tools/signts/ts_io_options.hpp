@@ -52,13 +52,29 @@ struct TsOutputChain {
   std::unique_ptr<ts::PacedOutput> paced;
   ts::UdpOutput* udp = nullptr;
   std::string name;
+  std::string copy_refused;  ///< enable_copy_path() did not ask the file (why)
   ts::TsOutput& sink() { return paced ? static_cast<ts::TsOutput&>(*paced) : *base; }
   void report(const std::string& command, int verbosity) const;
   /// The "udp_output" member of a --json report (null unless udp://).
   Json json() const;
   /// The "realtime" member (null without --realtime).
   Json realtime_json() const;
+  /// What the copy path did (decision 0011); `fallback` says why it is off.
+  ts::CopyPathStats copy_path() const;
+  /// The "copy_path" member of the mux report.
+  Json copy_path_json() const;
 };
+
+/// File to file (a regular input file, no --realtime, a new regular output
+/// file): turns on the copy path of ts::FileOutput, so that untouched
+/// packets are copied inside the kernel by a writer thread (decision 0011).
+/// `mode` "on" always, "off" never, "auto" only when a CPU is idle (the
+/// 1-minute load average is below the CPUs less one): on this kernel the
+/// in-kernel copy costs more CPU than write() from memory, so the copy path
+/// only pays off when the writer thread has a core of its own. Otherwise, or
+/// when copy_file_range cannot copy between the two files, the block path
+/// stays and copy_path().fallback says why.
+void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode);
 
 /// Opens OUT for records of `format`. Errors: InvalidArgument (usage), Io.
 core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgParser& args,
