@@ -3,7 +3,12 @@
 // multiplex (issue 13 item 6). The live Receiver (docs/format/udp.md) feeds
 // ts::mux_live through live::ReceiverUnitSource; the TS comes from a file, a
 // pipe or udp:// (see ts_io_options.hpp), the output goes anywhere a TS can.
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <vector>
 
 #include "cli.hpp"
 #include "json_out.hpp"
@@ -19,6 +24,65 @@ namespace {
 // 126 kbit/s of TS (the largest codec; `signts bitrate --stream` measures a
 // clip), so 256 kbit/s leaves room for 50 fps v1 or header repeats.
 constexpr double kDefaultLiveBudget = 256'000;
+
+// Standard input as a live source: read(2) hands on what the pipe holds
+// (fread would wait for a whole buffer, a burst of up to 1 MiB). A signal
+// (EINTR with the stop flag raised) ends it.
+class PipeSource final : public ts::ByteSource {
+ public:
+  core::Result<std::size_t> read(std::span<std::uint8_t> out) override {
+    for (;;) {
+      const ssize_t n = ::read(STDIN_FILENO, out.data(), out.size());
+      if (n >= 0) return static_cast<std::size_t>(n);
+      if (errno == EINTR && io_stop_requested()) {
+        stopped_ = true;
+        return std::size_t{0};
+      }
+      if (errno != EINTR)
+        return core::Error(core::ErrorCode::Io, std::string("read failed: ") + std::strerror(errno));
+    }
+  }
+  bool stopped() const { return stopped_; }
+
+ private:
+  bool stopped_ = false;
+};
+
+// The head of a live input, for the packet format without the 64 KB that
+// PacketReader::open() reads first (0.44 s of a 1.2 Mbit/s stream, which
+// then went out in one burst): the format is detected on the first reads
+// (at least kLiveDetectBytes, or all there is), and those bytes are handed on first.
+constexpr std::size_t kLiveDetectBytes = 1316;  // one datagram of 7 x 188 (more than 5 records of 204)
+
+class HeadSource final : public ts::ByteSource {
+ public:
+  explicit HeadSource(ts::ByteSource& inner) : inner_(inner) {}
+  core::Result<ts::PacketFormat> detect() {
+    std::vector<std::uint8_t> chunk(64 * 1024);
+    while (head_.size() < kLiveDetectBytes) {
+      SIGNTS_ASSIGN_OR_RETURN(const std::size_t n, inner_.read(chunk));
+      if (n == 0) break;
+      head_.insert(head_.end(), chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(n));
+    }
+    SIGNTS_ASSIGN_OR_RETURN(const ts::DetectedFormat d, ts::detect_packet_format(head_));
+    pos_ = d.first_record;
+    return d.format;
+  }
+  core::Result<std::size_t> read(std::span<std::uint8_t> out) override {
+    if (pos_ < head_.size()) {
+      const std::size_t n = std::min(out.size(), head_.size() - pos_);
+      std::memcpy(out.data(), head_.data() + pos_, n);
+      pos_ += n;
+      return n;
+    }
+    return inner_.read(out);
+  }
+
+ private:
+  ts::ByteSource& inner_;
+  std::vector<std::uint8_t> head_;
+  std::size_t pos_ = 0;
+};
 
 core::Result<live::ReceiverSettings> receiver_settings(const std::string& url_text) {
   SIGNTS_ASSIGN_OR_RETURN(const ts::UdpUrl url, ts::parse_udp_url(url_text));
@@ -40,6 +104,7 @@ core::Result<live::ReceiverSettings> receiver_settings(const std::string& url_te
 void add_mux_live_options(ArgParser& args) {
   args.option("delay", 0, "MS",
               "--motion udp://: PTS = programme clock at arrival + MS (default 800, 350..990)");
+  // --pack-ms (v4 packing) is the file mux's option; the live path reads it too.
 }
 
 int mux_live_command(const ArgParser& args, const std::string& in, const std::string& out,
@@ -54,6 +119,11 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     auto v = parse_double(*d);
     if (!v || !(*v > 0)) return fail("mux", "--duration needs seconds > 0", kExitUsage);
     lc.duration_s = *v;
+  }
+  if (auto d = args.get("pack-ms")) {
+    auto v = parse_double(*d);
+    if (!v || *v < 0 || *v > 1000) return fail("mux", "--pack-ms needs a delay 0..1000 ms", kExitUsage);
+    lc.pack_ms = *v;
   }
   if (auto v = lc.validate(); !v) return fail("mux", v.error().detail, kExitUsage);
   lc.stop = io_stop_flag();
@@ -73,7 +143,15 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
   if (src->udp == nullptr && in != "-" && !args.has("realtime") && args.verbosity() >= 0)
     warn("mux", in + ": a file is read at full speed, so live motion is carried only while it lasts; "
                      "--realtime plays it out in real time");
-  auto reader = ts::PacketReader::open(*src->source);
+  // A live input starts at once: the format from its first datagram(s), and
+  // standard input read as it comes (not in whole buffers).
+  PipeSource pipe;
+  const bool from_pipe = in == "-" && !args.has("realtime");
+  if (from_pipe) src->stopped = [&pipe] { return pipe.stopped(); };
+  HeadSource head(from_pipe ? static_cast<ts::ByteSource&>(pipe) : *src->source);
+  auto format = head.detect();
+  if (!format) return fail("mux", src->explain(format.error()), kExitBadInput);
+  auto reader = ts::PacketReader::open(head, *format);
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
   auto output = open_ts_output(out, args, reader->format());
   if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
@@ -116,6 +194,9 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     j["live_units"] = stats->live_units;
     j["header_repeats"] = stats->header_repeats;
     j["units_dropped"] = stats->units_dropped + units.dropped();
+    j["passed_before_pmt"] = stats->live_passed;
+    j["pack_ms"] = round_to(stats->live_pack_ms, 3);
+    j["packed_pes"] = stats->live_packs;
     j["units_left"] = stats->units_left;
     j["first_pts"] = stats->first_pts ? Json(stats->first_pts->ticks) : Json(nullptr);
     j["last_pts"] = stats->last_pts ? Json(stats->last_pts->ticks) : Json(nullptr);

@@ -14,6 +14,7 @@
 #include "pacing.hpp"
 #include "pcr_clock.hpp"
 #include "pmt_rewriter.hpp"
+#include "signts/ts/carriage.hpp"
 #include "signts/ts/mux.hpp"
 #include "signts/ts/program_map.hpp"
 
@@ -184,6 +185,12 @@ class MuxEngine {
   Result<void> on_pmt_change();
   void poll_live(std::int64_t now);
   void queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access);
+  void carry_live(std::vector<std::uint8_t> payload, std::int64_t now, std::int64_t pts, bool random_access,
+                  bool is_header);
+  void flush_pack();
+  void note_live_header(const std::vector<std::uint8_t>& header);
+  Result<void> pass_unprobed();
+  void skip_passed();
   bool stop_requested() const {
     return live_cfg_.stop != nullptr && live_cfg_.stop->load(std::memory_order_relaxed);
   }
@@ -237,12 +244,69 @@ class MuxEngine {
   std::optional<std::int64_t> last_header_at_;
   std::int64_t last_poll_ = INT64_MIN;
   std::int64_t start_ticks_ = 0;
+  std::int64_t live_last_ticks_ = INT64_MIN;  // slot times handed out, kept non-decreasing
+  // v4 packing (LiveConfig::pack_ms): the PES being filled, when it must be
+  // queued at the latest, its units and frames, the limit and one frame.
+  std::optional<MotionUnit> pack_;
+  std::int64_t pack_due_ = 0;
+  std::size_t pack_units_ = 0, pack_frames_ = 0;
+  std::int64_t pack_ticks_ = 0;   // 0: no packing (not v4, or pack_ms 0)
+  std::int64_t frame_ticks_ = 0;  // one frame of the stream header's rate (27 MHz)
 };
 
 constexpr std::int64_t kLivePollTicks = kPcrHz / 1000;  // poll the live source at most every 1 ms
+constexpr double kLivePackRoomS = 0.35;  // of the live delay, kept for the delivery (the least delay allowed)
 
 void MuxEngine::queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access) {
   live_q_.push_back(MotionUnit{std::move(payload), (pts - start_ticks_) / kPcrPerPts, random_access});
+}
+
+// The codec and frame rate of the latest stream header (docs/format/stream.md
+// §3; `header` is the framed unit): v4 units are packed, others are not.
+void MuxEngine::note_live_header(const std::vector<std::uint8_t>& h) {
+  pack_ticks_ = 0;
+  if (h.size() < 15 || h[0] != 1 || std::memcmp(h.data() + 3, "SGNT", 4) != 0) return;
+  const unsigned codec = h[8], num = (h[10] << 8) | h[11], den = (h[12] << 8) | h[13];
+  if (codec != 4 || num == 0 || den == 0 || num > 1000 * den) return;
+  frame_ticks_ = kPcrHz * den / num;
+  const double room_ms = (live_cfg_.delay_s - kLivePackRoomS) * 1000;
+  const double ms = std::max(0.0, std::min(live_cfg_.pack_ms, room_ms));
+  pack_ticks_ = static_cast<std::int64_t>(ms * kPcrHz / 1000);
+  stats_.live_pack_ms = ms;
+}
+
+void MuxEngine::flush_pack() {
+  if (!pack_) return;
+  stats_.live_packs += pack_units_ > 1;
+  live_q_.push_back(std::move(*pack_));
+  pack_.reset();
+  pack_units_ = pack_frames_ = 0;
+}
+
+// One unit for the scheduler. v4 (pack_ticks_ > 0): consecutive units share
+// a PES with the PTS of its first (ts-carriage.md §1.1): a stream header
+// starts a new PES (a receiver can join there); an access unit joins while
+// it is due at most pack_ticks_ after the first (k-th access unit: k frames
+// later); the PES is queued when full or pack_ticks_ after its first unit.
+void MuxEngine::carry_live(std::vector<std::uint8_t> payload, std::int64_t now, std::int64_t pts,
+                           bool random_access, bool is_header) {
+  if (pack_ticks_ <= 0) {
+    flush_pack();
+    queue_live(std::move(payload), pts, random_access);
+    return;
+  }
+  if (pack_ && (is_header || pack_->payload.size() + payload.size() > kMaxPackedPayload ||
+                static_cast<std::int64_t>(pack_frames_) * frame_ticks_ > pack_ticks_))
+    flush_pack();
+  if (!pack_) {
+    pack_ = MotionUnit{std::move(payload), (pts - start_ticks_) / kPcrPerPts, random_access};
+    pack_due_ = now + pack_ticks_;
+  } else {
+    pack_->payload.insert(pack_->payload.end(), payload.begin(), payload.end());
+  }
+  ++pack_units_;
+  pack_frames_ += !is_header;
+  if (static_cast<std::int64_t>(pack_frames_) * frame_ticks_ > pack_ticks_) flush_pack();  // full
 }
 
 // Takes what arrived from the live source and stamps it with `now` (the
@@ -256,7 +320,10 @@ void MuxEngine::poll_live(std::int64_t now) {
   auto header_due = [&] { return live_header_ && (!last_header_at_ || pts - *last_header_at_ >= repeat); };
   while (auto u = live_->poll()) {
     ++stats_.live_units;
-    if (u->is_header) live_header_ = u->payload;
+    if (u->is_header) {
+      live_header_ = u->payload;
+      note_live_header(u->payload);
+    }
     if (!ready || u->payload.size() > kMaxPesPayloadWithPts) {
       ++stats_.units_dropped;
       continue;
@@ -264,21 +331,43 @@ void MuxEngine::poll_live(std::int64_t now) {
     if (u->is_header) {
       last_header_at_ = pts;
     } else if (header_due()) {  // the first unit after the PMT, or a header is late
-      queue_live(*live_header_, pts, true);
+      carry_live(*live_header_, now, pts, true, true);
       last_header_at_ = pts;
       ++stats_.header_repeats;
     }
-    queue_live(std::move(u->payload), pts, u->random_access || u->is_header);
+    carry_live(std::move(u->payload), now, pts, u->random_access || u->is_header, u->is_header);
   }
+  if (pack_ && now >= pack_due_) flush_pack();
   if (live_->ended()) {
+    flush_pack();
     sched_->source_ended();
     return;
   }
-  if (ready && header_due()) {  // quiet source: keep the header going
+  if (ready && header_due()) {  // quiet source: keep the header going, in a PES of its own
+    flush_pack();
     queue_live(*live_header_, pts, true);
     last_header_at_ = pts;
     ++stats_.header_repeats;
   }
+}
+
+// Live, before the probe could announce the PID: the records read so far go
+// out unchanged at once (a live multiplex gets no start-up burst); the probe
+// still sees them in the window. skip_passed() drops them from the window
+// once the plan is made.
+Result<void> MuxEngine::pass_unprobed() {
+  if (done_ >= tail_) return {};
+  stats_.live_passed += tail_ - done_;
+  SIGNTS_RETURN_IF_ERROR(write_out(tail_));
+  return out_.flush();
+}
+
+void MuxEngine::skip_passed() {
+  if (done_ <= front_) return;
+  for (std::uint64_t k = front_; k < done_; ++k) nulls_ahead_ -= slot(k).pid() == kNullPid;
+  stats_.packets_out += done_ - front_;
+  front_ = done_;
+  clock_.forget_before(front_);
 }
 
 // Reads the next block of records into the ring, each checked as it comes
@@ -297,18 +386,22 @@ Result<bool> MuxEngine::read_block() {
       SIGNTS_RETURN_IF_ERROR(try_probe(false));
       if (!probed_) continue;
     }
-    if (clock_.version() != clock_version_ || window_size() >= kMaxLookahead / 2 || live_ != nullptr)
+    if (live_ != nullptr) continue;  // emitted once per block, below
+    if (clock_.version() != clock_version_ || window_size() >= kMaxLookahead / 2)
       SIGNTS_RETURN_IF_ERROR(emit_ready());
-    if (eof_) break;  // live: the duration was reached
   }
+  // Live: the block (a datagram, or what a pipe had) goes out at once, whole:
+  // unchanged while the probe goes on, else emitted and flushed.
+  if (live_ != nullptr) SIGNTS_RETURN_IF_ERROR(probed_ ? emit_ready() : pass_unprobed());
   return true;
 }
 
 Result<void> MuxEngine::add_record(const std::uint8_t* rec, std::uint64_t byte_offset) {
   const std::uint16_t rs = ring_.record_size();
-  if (tail_ - done_ >= ring_.capacity()) {
+  if (tail_ - std::min(done_, front_) >= ring_.capacity()) {  // live, unprobed: done_ > front_
     SIGNTS_RETURN_IF_ERROR(write_out(front_));
-    if (tail_ - done_ >= ring_.capacity()) ring_.grow(done_, tail_);
+    const std::uint64_t keep = std::min(done_, front_);
+    if (tail_ - keep >= ring_.capacity()) ring_.grow(keep, tail_);
   }
   std::memcpy(ring_.at(tail_), rec, rs);
   ring_.offset(tail_) = byte_offset;
@@ -658,6 +751,7 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
     if (const Slot s = slot(k); s.pid() == pid_)
       return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid_) + " already carries packets in the input",
                    core::Location::at_packet(s.index, s.byte_offset));
+  if (live_ != nullptr) skip_passed();
   return {};
 }
 
@@ -764,10 +858,14 @@ Result<void> MuxEngine::emit_through(std::uint64_t limit, bool final) {
     const std::uint8_t* p = ring_.at(front_) + prefix;
     const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
     if (slow_[pid] || check_next_) {
-      const auto t = clock_.time_of(front_, final);
+      auto t = clock_.time_of(front_, final);
       if (!t)
         return Error(ErrorCode::NoPcr,
                      "no PCR after packet " + std::to_string(front_) + " to time the motion");
+      if (live_ != nullptr) {  // extrapolated times: never back (the next PCR may say slower)
+        t->ticks = std::max(t->ticks, live_last_ticks_);
+        live_last_ticks_ = t->ticks;
+      }
       if (live_ != nullptr && live_cfg_.duration_s &&
           t->ticks - start_ticks_ >= static_cast<std::int64_t>(*live_cfg_.duration_s * kPcrHz)) {
         stats_.packets_out += front_ - first;
@@ -784,16 +882,23 @@ Result<void> MuxEngine::emit_through(std::uint64_t limit, bool final) {
   stats_.packets_out += front_ - first;
   if (front_ > first)
     if (const auto t = clock_.time_of(front_ - 1, final)) last_time_ = std::max(last_time_, t->ticks);
-  clock_.forget_before(front_ < tail_ ? front_ : 0);
+  clock_.forget_before(front_ < tail_ || live_ != nullptr ? front_ : 0);
   return {};
 }
 
 // Emits whatever has a known time, holding back the last second so that the
 // end of the input is known a second before it is written (unless the window
-// is half full). Live: no hold-back (the end is not known ahead); packets go
-// out as soon as the next PCR gives them a time, and straight to the sink.
+// is half full). Live: no hold-back and no wait for the next PCR: every
+// packet read goes out at once, timed by extrapolation from the last PCRs
+// (kept non-decreasing), and straight to the sink; nothing is held when the
+// input goes quiet.
 Result<void> MuxEngine::emit_ready() {
   clock_version_ = clock_.version();
+  if (live_ != nullptr) {
+    if (tail_ > front_) SIGNTS_RETURN_IF_ERROR(emit_through(tail_, true));
+    SIGNTS_RETURN_IF_ERROR(write_out(front_));
+    return out_.flush();
+  }
   std::uint64_t limit = std::min(clock_.known_end(), tail_);
   if (limit > front_ && live_ == nullptr) {
     const std::size_t size = window_size();
@@ -803,10 +908,6 @@ Result<void> MuxEngine::emit_ready() {
     limit = std::min(limit, std::max(forced, held));
   }
   if (limit > front_) SIGNTS_RETURN_IF_ERROR(emit_through(limit, false));
-  if (live_ != nullptr) {
-    SIGNTS_RETURN_IF_ERROR(write_out(front_));
-    if (front_ == tail_) SIGNTS_RETURN_IF_ERROR(out_.flush());
-  }
   return {};
 }
 
@@ -841,7 +942,10 @@ Result<MuxStats> MuxEngine::run() {
     SIGNTS_RETURN_IF_ERROR(emit_through(tail_, true));
   }
   SIGNTS_RETURN_IF_ERROR(write_out(front_));
-  if (live_ != nullptr) sched_->source_ended();
+  if (live_ != nullptr) {
+    flush_pack();
+    sched_->source_ended();
+  }
   SIGNTS_RETURN_IF_ERROR(sched_->finish(last_time_, cfg_.truncate_at_end || live_ != nullptr));
   SIGNTS_RETURN_IF_ERROR(out_.flush());
   const MuxStats& s = sched_->stats();

@@ -131,6 +131,11 @@ struct MuxStats {
   std::uint64_t live_units = 0;      ///< live mode: units received from the LiveUnitSource
   std::uint64_t header_repeats = 0;  ///< live mode: stream headers repeated by the engine
   std::uint64_t units_dropped = 0;   ///< live mode: units received but not carried (see mux_live)
+  /// Live mode: input packets passed on unchanged while the start-up probe
+  /// could not yet announce the motion PID (PAT, PMT and two PCRs not seen).
+  std::uint64_t live_passed = 0;
+  std::uint64_t live_packs = 0;  ///< live mode: PES that carry more than one unit (v4 packing)
+  double live_pack_ms = 0;       ///< live mode: the packing delay used for v4 (0: none)
   ReaderStats reader;
 };
 
@@ -161,6 +166,13 @@ struct LiveConfig {
   const std::atomic<bool>* stop = nullptr;
   /// End after this much programme time of output (ended_by "duration").
   std::optional<double> duration_s;
+  /// v4 packing (docs/format/ts-carriage.md §1.1): consecutive units of a v4
+  /// stream share one PES while the last is due at most pack_ms after the
+  /// first. A PES waits at most this long (programme time) before it is
+  /// queued, so the packing takes its delay out of delay_s: the delay used is
+  /// min(pack_ms, (delay_s - 0.35 s) in ms). 0 = one unit per PES. Streams of
+  /// codecs v1-v3 are never packed.
+  double pack_ms = 120;
   /// Errors: InvalidConfig.
   core::Result<void> validate() const;
 };
