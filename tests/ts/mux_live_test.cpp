@@ -64,6 +64,7 @@ class PacedSource final : public ByteSource {
     if (n) done_ += *n;
     return n;
   }
+  std::uint64_t bytes_read() const { return done_; }
 
  private:
   MemorySource inner_;
@@ -82,11 +83,22 @@ constexpr double kTsBps = 1.2e6;         // broadcast_cbr.ts
 constexpr double kUnitProgS = 0.04;      // one unit per 40 ms of programme time
 constexpr std::size_t kUnitBytes = 150;  // one TS packet per unit
 
+// false: opaque units (no codec the engine knows: never packed); true: framed
+// v4 units (docs/format/stream.md §2, §3: codec 4 at 25/1 fps), 20 bytes each.
+bool g_v4 = false;
+
 std::vector<std::uint8_t> header_payload() {
+  if (g_v4) return {0x01, 0x00, 0x0D, 'S', 'G', 'N', 'T', 1, 4, 0, 0, 25, 0, 1, 1, 1};
   std::vector<std::uint8_t> h = {0x01, 0x00, 0x08, 'S', 'G', 'N', 'T', 0x04, 0x00, 0x19, 0x00};
   return h;
 }
 std::vector<std::uint8_t> unit_payload(std::uint32_t n) {
+  if (g_v4) {
+    std::vector<std::uint8_t> p = {0x02, 0x00, 17, static_cast<std::uint8_t>(n >> 8),
+                                   static_cast<std::uint8_t>(n)};
+    for (std::uint8_t k = 0; p.size() < 20; ++k) p.push_back(static_cast<std::uint8_t>(n * 3 + k));
+    return p;
+  }
   std::vector<std::uint8_t> p(kUnitBytes);
   for (std::size_t k = 0; k < p.size(); ++k) p[k] = static_cast<std::uint8_t>(n * 7 + k);
   p[0] = 0x02;
@@ -129,26 +141,57 @@ MuxConfig live_cfg() {
   return c;
 }
 
+// Records, whenever the engine flushes, how far the output is behind what
+// the source has handed out (bytes): a live mux must not hold packets back.
+class LagSink final : public PacketSink {
+ public:
+  explicit LagSink(const PacedSource* src) : src_(src) {}
+  Result<void> write(std::span<const std::uint8_t> records) override {
+    bytes.insert(bytes.end(), records.begin(), records.end());
+    return {};
+  }
+  Result<void> flush() override {
+    if (src_ != nullptr)
+      max_lag = std::max<std::int64_t>(
+          max_lag, static_cast<std::int64_t>(src_->bytes_read()) - static_cast<std::int64_t>(bytes.size()));
+    ++flushes;
+    return {};
+  }
+  std::vector<std::uint8_t> bytes;
+  std::int64_t max_lag = 0;
+  std::size_t flushes = 0;
+
+ private:
+  const PacedSource* src_;
+};
+
 struct LiveRun {
   std::vector<std::uint8_t> out;
   MuxStats stats;
   Fed fed;
   DemuxRun demux;
+  std::int64_t max_lag = 0;  // with known_format: bytes read but not yet out, at a flush
+  std::size_t flushes = 0;
 };
 
+// `known_format`: the reader is opened as 188-byte packets, as the live
+// command does after its first datagram (PacketReader::open() would first
+// read 64 KB to detect the format).
 LiveRun run_live(std::size_t count, std::size_t quiet_after, double quiet_s, const LiveConfig& lc,
-                 std::atomic<bool>* stop = nullptr, std::size_t stop_at = 0) {
+                 std::atomic<bool>* stop = nullptr, std::size_t stop_at = 0, bool known_format = false) {
   LiveRun r;
   PacedSource src(sample(), kTsBps / 8 * kSpeed);
-  auto reader = PacketReader::open(src);
+  auto reader = known_format ? PacketReader::open(src, kFormat188) : PacketReader::open(src);
   EXPECT_TRUE(reader);
   QueueSource q;
   std::atomic<bool> done{false};
   std::thread feeder([&] { feed(q, r.fed, done, count, quiet_after, quiet_s, stop, stop_at); });
-  VectorSink sink;
+  LagSink sink(known_format ? &src : nullptr);
   auto st = mux_live(*reader, q, sink, live_cfg(), lc);
   done = true;
   feeder.join();
+  r.max_lag = sink.max_lag;
+  r.flushes = sink.flushes;
   EXPECT_TRUE(st) << (st ? "" : st.error().message());
   if (!st) return r;
   r.stats = *st;
@@ -251,4 +294,109 @@ TEST(MuxLive, RejectsADelayOutsideThePacingRoom) {
   auto st = mux_live(*reader, q, sink, live_cfg(), lc);
   ASSERT_FALSE(st);
   EXPECT_EQ(st.error().code, signts::core::ErrorCode::InvalidConfig);
+}
+
+// Issue 13 defect: the live mux held the head of the stream during its probe
+// and let it go in one burst, and held packets until the next PCR. Now the
+// packets before the probe pass unchanged and every block read goes out at
+// once: at every flush the output has everything the source handed out
+// (replace mode: one output packet per input packet). Not a timing assert:
+// the lag is counted in bytes.
+TEST(MuxLive, PassesPacketsOnAsTheyArriveFromTheFirstOn) {
+  LiveConfig lc;
+  auto r = run_live(60, 1000, 0, lc, nullptr, 0, true);
+  ASSERT_FALSE(r.out.empty());
+  EXPECT_EQ(r.out.size(), sample().size());
+  EXPECT_GT(r.stats.live_passed, 0u) << "the first packets wait for no probe";
+  EXPECT_LT(r.stats.live_passed, 800u) << "PAT, PMT and two PCRs are in the first second";
+  EXPECT_EQ(r.max_lag, 0) << "bytes read but not yet written at a flush";
+  EXPECT_GT(r.flushes, 100u) << "one flush per block read";
+  expect_untouched(sample(), r.out, r.stats, false, "live");
+  // The packets passed before the plan (their PMT without the motion PID
+  // included) are the input's; from there on every PMT carries the PID.
+  const auto passed = static_cast<std::ptrdiff_t>(r.stats.live_passed * 188);
+  EXPECT_TRUE(std::equal(r.out.begin(), r.out.begin() + passed, sample().begin()));
+  expect_new_pmt(std::vector<std::uint8_t>(r.out.begin() + passed, r.out.end()), r.stats, 0, "live");
+  expect_arrival_window(r.out, r.stats, 0, "live");
+  EXPECT_GE(r.stats.pes_count, 20u);
+}
+
+// Splits a PES payload of framed units (type, 16-bit length, payload).
+std::vector<std::vector<std::uint8_t>> split(const std::vector<std::uint8_t>& p) {
+  std::vector<std::vector<std::uint8_t>> out;
+  for (std::size_t o = 0; o + 3 <= p.size() && out.size() < 1000;) {
+    const std::size_t n = 3 + ((p[o + 1] << 8) | p[o + 2]);
+    if (o + n > p.size()) break;
+    out.emplace_back(p.begin() + static_cast<std::ptrdiff_t>(o),
+                     p.begin() + static_cast<std::ptrdiff_t>(o + n));
+    o += n;
+  }
+  return out;
+}
+
+// v4 on the live path (issue 14 item 5): consecutive units share a PES with
+// the PTS of its first; the k-th access unit of a PES is presented k frames
+// later, so a PES holds at most 4 access units at 25 fps (120 ms); a stream
+// header starts a PES. The units come out whole and in order.
+TEST(MuxLive, PacksV4UnitsIntoOnePesWithinThePackingDelay) {
+  g_v4 = true;
+  LiveConfig lc;  // pack_ms 120, delay 800 ms
+  auto r = run_live(80, 1000, 0, lc, nullptr, 0, true);
+  g_v4 = false;
+  ASSERT_FALSE(r.out.empty());
+  EXPECT_DOUBLE_EQ(r.stats.live_pack_ms, 120.0);
+  EXPECT_GT(r.stats.live_packs, 0u);
+  expect_untouched(sample(), r.out, r.stats, false, "live v4");
+  expect_arrival_window(r.out, r.stats, 0, "live v4");
+  std::vector<std::vector<std::uint8_t>> aus;
+  std::size_t au_pes = 0, packed = 0;
+  std::int64_t last_pts = -1;
+  for (const DemuxedUnit& pes : r.demux.units) {
+    const auto units = split(pes.payload);
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < units.size(); ++k) {
+      const bool header = units[k][0] == 0x01;
+      EXPECT_TRUE(!header || k == 0) << "a stream header starts its PES";
+      if (!header) {
+        aus.push_back(units[k]);
+        ++n;
+      }
+    }
+    EXPECT_LE(n, 4u) << "at most 120 ms of frames in one PES";
+    au_pes += n > 0;
+    packed += n > 1;
+    EXPECT_GT(pes.pts.ticks, last_pts) << "PTS increase from PES to PES";
+    last_pts = pes.pts.ticks;
+  }
+  ASSERT_GE(aus.size(), 40u);
+  // Packed: far fewer PES than access units (4 a PES when the feeder keeps pace).
+  EXPECT_LE(au_pes * 4, aus.size() * 3) << au_pes << " PES for " << aus.size() << " access units";
+  EXPECT_GT(packed, 0u);
+  const auto first = std::find(r.fed.units.begin(), r.fed.units.end(), aus.front());
+  ASSERT_NE(first, r.fed.units.end());
+  const auto k0 = static_cast<std::size_t>(first - r.fed.units.begin());
+  for (std::size_t i = 0; i < aus.size(); ++i) {
+    ASSERT_LT(k0 + i, r.fed.units.size());
+    EXPECT_EQ(aus[i], r.fed.units[k0 + i]) << "unit " << i;
+  }
+}
+
+// The packing delay comes out of the live delay: at least 0.35 s stays for
+// the delivery, so --delay 400 packs over at most 50 ms; pack_ms 0 packs none.
+TEST(MuxLive, PackingDelayFitsTheLiveDelay) {
+  g_v4 = true;
+  LiveConfig lc;
+  lc.delay_s = 0.4;
+  auto r = run_live(30, 1000, 0, lc, nullptr, 0, true);
+  LiveConfig none;
+  none.pack_ms = 0;
+  auto r0 = run_live(30, 1000, 0, none, nullptr, 0, true);
+  g_v4 = false;
+  EXPECT_NEAR(r.stats.live_pack_ms, 50.0, 1e-6);
+  for (const DemuxedUnit& pes : r.demux.units)
+    EXPECT_LE(split(pes.payload).size(), 3u) << "header + 2 frames";
+  expect_arrival_window(r.out, r.stats, 0, "live v4, 400 ms");
+  EXPECT_EQ(r0.stats.live_packs, 0u);
+  EXPECT_DOUBLE_EQ(r0.stats.live_pack_ms, 0.0);
+  for (const DemuxedUnit& pes : r0.demux.units) EXPECT_EQ(split(pes.payload).size(), 1u);
 }

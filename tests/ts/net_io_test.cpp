@@ -364,6 +364,44 @@ TEST(NetChain, RealtimeFileToLiveMuxToDemuxGivesTheMotionSent) {
   EXPECT_EQ(demux["frames"].get<std::size_t>(), got.size());
 }
 
+// v4 on the live path (issue 14 item 5), on loopback: the transmitter sends
+// v4, the live mux packs consecutive units into one PES (at most 120 ms of
+// frames each), and `signts demux udp://` unpacks them: every access unit
+// decodes, none damaged, with far fewer PES than units.
+TEST(NetChain, LiveMuxPacksV4AndDemuxUnpacksIt) {
+  ScratchDir dir("net_chain_v4");
+  ASSERT_EQ(run_signts(dir, "generate -o clip.baf --seconds 1.6").exit_code, 0);
+  const std::string in = sample_path("broadcast_cbr.ts");
+  const std::uint16_t ts_in = free_port(), motion = free_port(), ts_out = free_port();
+  const std::string b = "\"" + kBin + "\"";
+  const std::string line =
+      b + " demux " + udp(ts_out) +
+      " --udp-timeout 3 --es got.sgn -o got.baf --json > demux.json 2> demux.err & d=$!; " + b + " mux " +
+      udp(ts_in) + " --motion " + udp(motion) + " -o " + udp(ts_out) +
+      " --udp-timeout 2 --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b + " relay \"" + in +
+      "\" --realtime -o " + udp(ts_in) + " & r=$!; sleep 0.8; " + b +
+      " send clip.baf --to 127.0.0.1:" + std::to_string(motion) +
+      " --codec v4 --duration 3.4 -q; wait $r; wait $m || exit 10; wait $d || exit 11";
+  ASSERT_EQ(sh(dir, line), 0) << slurp(dir.file("mux.err")) << slurp(dir.file("demux.err"));
+  const Json mux = Json::parse(slurp(dir.file("mux.json")));
+  const Json demux = Json::parse(slurp(dir.file("demux.json")));
+  EXPECT_EQ(mux["ended_by"], "input_end");
+  EXPECT_EQ(mux["pack_ms"], 120.0);
+  EXPECT_GT(mux["passed_before_pmt"].get<int>(), 0);
+  EXPECT_EQ(demux["pid"], mux["pid"]);
+  EXPECT_EQ(demux["errors"]["damaged_units"], 0);
+  EXPECT_EQ(demux["errors"]["pes_dropped"], 0);
+  const auto aus = demux["access_units"].get<std::size_t>();
+  const auto pes = demux["pes_count"].get<std::size_t>();
+  EXPECT_GE(aus, 40u);
+  EXPECT_GT(mux["packed_pes"].get<std::size_t>(), 0u);
+  EXPECT_LE(pes * 3, aus * 2) << pes << " PES for " << aus << " access units";
+  EXPECT_EQ(access_units(dir.file("got.sgn")).size(), aus);
+  // Decoded from the first key frame on (at most one second of frames before it).
+  EXPECT_GT(demux["frames"].get<std::size_t>(), 0u);
+  EXPECT_GE(demux["frames"].get<std::size_t>() + 26, aus);
+}
+
 // The live mux ends cleanly on SIGINT: exit 0, the output file committed and
 // carrying the motion received so far.
 TEST(NetChain, LiveMuxStopsCleanlyOnSigint) {
