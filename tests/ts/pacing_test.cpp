@@ -3,7 +3,9 @@
 // sleeping (PacingOptions::sleep_until records the deadlines instead).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <thread>
 #include <vector>
 
 #include "signts/ts/io.hpp"
@@ -19,6 +21,7 @@ class MemoryOutput final : public TsOutput {
   core::Result<void> write(std::span<const std::uint8_t> r) override {
     bytes.insert(bytes.end(), r.begin(), r.end());
     writes.push_back(r.size() / kPacketSize);
+    times.push_back(Clock::now());
     return {};
   }
   core::Result<void> flush() override {
@@ -31,6 +34,7 @@ class MemoryOutput final : public TsOutput {
   }
   std::vector<std::uint8_t> bytes;
   std::vector<std::size_t> writes;
+  std::vector<Clock::time_point> times;  // when each write came
   int flushes = 0;
   bool finished = false;
 };
@@ -149,6 +153,47 @@ TEST(PacedOutput, RefusesPartialRecords) {
   PacedOutput paced(inner, PacingOptions{});
   const std::vector<std::uint8_t> half(100, 0x47);
   EXPECT_FALSE(paced.write(half));
+}
+
+// A stall of the sender (the VM lost its CPU for 200 ms, simulated in the
+// sleep hook): the groups that fell behind go at twice the stream's rate,
+// not in one burst. 14 packets per 10 ms PCR interval: a group of 7 every
+// 5 ms, so catching up sends one every 2.5 ms. Real sleeps, 1.2 s; the bound
+// allows for the test itself being descheduled (each such pause lets one
+// more group go at once, and pauses only spread the rest further).
+TEST(PacedOutput, CatchesUpAfterAStallWithoutABurst) {
+  const auto ts = stream(100, 14, 270'000);
+  MemoryOutput inner;
+  PacingOptions o;
+  int calls = 0;
+  Clock::time_point stall_end{};
+  o.sleep_until = [&](Clock::time_point t) {
+    std::this_thread::sleep_until(t);
+    if (++calls == 40) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      stall_end = Clock::now();
+    }
+  };
+  PacedOutput paced(inner, o);
+  for (std::size_t at = 0; at < ts.size(); at += 7 * kPacketSize)
+    ASSERT_TRUE(paced.write(
+        std::span<const std::uint8_t>(ts.data() + at, std::min(7 * kPacketSize, ts.size() - at))));
+  ASSERT_TRUE(paced.finish());
+  EXPECT_EQ(inner.bytes, ts);
+  ASSERT_NE(stall_end, Clock::time_point{});
+  EXPECT_GE(paced.stats().late_groups, 10u);
+  EXPECT_GE(paced.stats().catchup_groups, 10u);
+  // After the stall: no 10 ms holds more than 8 groups (on time: 2, catching up: 4).
+  std::size_t most = 0;
+  for (std::size_t i = 0, j = 0; i < inner.times.size(); ++i) {
+    if (inner.times[i] < stall_end) {
+      j = i + 1;
+      continue;
+    }
+    while (inner.times[i] - inner.times[j] > std::chrono::milliseconds(10)) ++j;
+    most = std::max(most, i - j + 1);
+  }
+  EXPECT_LE(most, 8u) << "groups within 10 ms after the stall";
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "ts_io_options.hpp"
 
+#include <cmath>
 #include <csignal>
 
 #include "cli.hpp"
@@ -62,7 +63,9 @@ void add_ts_input_options(ArgParser& args) {
 void add_ts_output_options(ArgParser& args) {
   args.option("ttl", 0, "N", "udp:// output: IP TTL (multicast TTL for a group; default: the system's, 1)")
       .flag("realtime", 0, "pace the output by the PCR of the input, as a live playout")
-      .option("realtime-rate", 0, "RATE", "--realtime without PCR: send at this TS rate (default 5M)");
+      .option("realtime-rate", 0, "RATE", "--realtime without PCR: send at this TS rate (default 5M)")
+      .option("realtime-fifo", 0, "PRIO",
+              "--realtime: pace under SCHED_FIFO at PRIO 1..99 where permitted (else a warning)");
 }
 
 core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& args, bool duration_on_input) {
@@ -184,9 +187,15 @@ core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgPar
       if (!v || *v <= 0) return usage("--realtime-rate needs a rate like 5M");
       p.fallback_bps = *v;
     }
+    if (auto f = args.get("realtime-fifo")) {
+      auto v = parse_double(*f);
+      if (!v || *v < 1 || *v > 99 || *v != std::floor(*v))
+        return usage("--realtime-fifo needs a priority 1..99");
+      p.fifo_priority = static_cast<int>(*v);
+    }
     c.paced = std::make_unique<ts::PacedOutput>(*c.base, p);
-  } else if (args.get("realtime-rate")) {
-    return usage("--realtime-rate goes with --realtime");
+  } else if (args.get("realtime-rate") || args.get("realtime-fifo")) {
+    return usage("--realtime-rate and --realtime-fifo go with --realtime");
   }
   return c;
 }
@@ -217,6 +226,8 @@ Json TsOutputChain::realtime_json() const {
   j["late_groups"] = p.late_groups;
   j["max_late_s"] = round_to(p.max_late_s, 6);
   j["paced_s"] = round_to(p.paced_s, 6);
+  j["catchup_groups"] = p.catchup_groups;
+  j["scheduling"] = p.scheduling;
   return j;
 }
 

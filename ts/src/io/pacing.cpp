@@ -1,8 +1,15 @@
 // SPDX-License-Identifier: MIT
 // Real-time playout paced by the PCR (ts/include/signts/ts/io.hpp, PacedOutput).
+#include <pthread.h>
+#include <sched.h>
+#include <sys/prctl.h>
+#include <time.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <thread>
 
 #include "signts/ts/io.hpp"
@@ -17,6 +24,23 @@ namespace {
 constexpr std::int64_t kMaxPcrStep = kPcrHz;  // more than 1 s between PCRs: a new time base
 constexpr double kResyncLateS = 0.5;          // this far behind: restart the time base
 constexpr std::int64_t kHalfWrap = kPcrWrap / 2;
+
+// Sleeps to `t - spin` on the absolute monotonic clock (steady_clock is
+// CLOCK_MONOTONIC on Linux): no drift from relative sleeps, and a signal
+// (EINTR) just sleeps on to the same deadline. Then spins to `t`.
+void precise_sleep_until(Clock::time_point t, std::chrono::microseconds spin) {
+  const Clock::time_point wake = t - spin;
+  if (Clock::now() < wake) {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wake.time_since_epoch()).count();
+    timespec ts{};
+    ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
+    ts.tv_nsec = static_cast<long>(ns % 1'000'000'000);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+  }
+  for (int i = 0; i < 10'000'000 && Clock::now() < t; ++i) {  // bounded: a few ms at most
+  }
+}
 
 Clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
@@ -33,13 +57,26 @@ PacedOutput::PacedOutput(TsOutput& inner, PacingOptions options)
     : inner_(inner), options_(std::move(options)) {
   if (options_.group == 0) options_.group = 1;
   if (!(options_.fallback_bps > 0)) options_.fallback_bps = 5e6;
+  options_.spin_us = std::clamp(options_.spin_us, 0, 2000);
+  ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);  // wake-ups within ~1 µs, not the default 50 µs
+  if (options_.fifo_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = std::clamp(options_.fifo_priority, 1, 99);
+    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    if (rc == 0) {
+      stats_.scheduling = "fifo";
+    } else {
+      warnings_.push_back(std::string("SCHED_FIFO not permitted (") + std::strerror(rc) +
+                          "; needs CAP_SYS_NICE or an rtprio limit): normal scheduling");
+    }
+  }
 }
 
 void PacedOutput::sleep_until(TimePoint t) {
   if (options_.sleep_until) {
     options_.sleep_until(t);
   } else {
-    std::this_thread::sleep_until(t);
+    precise_sleep_until(t, std::chrono::microseconds(options_.spin_us));
   }
 }
 
@@ -51,14 +88,22 @@ Result<void> PacedOutput::release_over(TimePoint from, TimePoint to) {
   for (std::size_t i = 0; i < n; i += options_.group) {
     const std::size_t k = std::min(options_.group, n - i);
     // The group leaves when its last packet is due (packets evenly spread between the two PCR times).
-    const TimePoint due = from + span * static_cast<Clock::rep>(i + k) / static_cast<Clock::rep>(n);
+    TimePoint due = from + span * static_cast<Clock::rep>(i + k) / static_cast<Clock::rep>(n);
     const TimePoint now = Clock::now();
-    if (due > now) {
-      sleep_until(due);
-    } else if (now - due > std::chrono::milliseconds(1)) {
+    if (now - due > std::chrono::milliseconds(1)) {
       ++stats_.late_groups;
       stats_.max_late_s = std::max(stats_.max_late_s, std::chrono::duration<double>(now - due).count());
+      // Behind (the process lost the CPU): catch up at twice the stream's
+      // rate, not in one burst; the deadlines stay absolute, so the schedule
+      // is back on time after as long again as the stall.
+      const auto half_gap = span * static_cast<Clock::rep>(k) / static_cast<Clock::rep>(2 * n);
+      if (last_sent_ != TimePoint{} && last_sent_ + half_gap > now) {
+        due = last_sent_ + half_gap;
+        ++stats_.catchup_groups;
+      }
     }
+    if (due > now) sleep_until(due);
+    last_sent_ = std::max(due, Clock::now());
     SIGNTS_RETURN_IF_ERROR(inner_.write(std::span<const std::uint8_t>(pending_.data() + i * rs, k * rs)));
     SIGNTS_RETURN_IF_ERROR(inner_.flush());
   }

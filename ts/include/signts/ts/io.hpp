@@ -209,8 +209,16 @@ struct PacingOptions {
   /// Records held while waiting for the next PCR before the fallback rate is used.
   std::size_t max_pending = 16384;  ///< about 3 MB
   std::size_t group = 7;            ///< records released together (one datagram)
-  /// Tests: where sleeping happens (default: std::this_thread::sleep_until).
+  /// Tests: where sleeping happens (default: an absolute clock_nanosleep on
+  /// CLOCK_MONOTONIC, TIMER_ABSTIME, to spin_us before the deadline, then a
+  /// spin on the clock up to it).
   std::function<void(std::chrono::steady_clock::time_point)> sleep_until;
+  /// The last part of each wait spent spinning instead of sleeping (µs).
+  int spin_us = 50;
+  /// > 0: ask for SCHED_FIFO at this priority (1..99) for the thread that
+  /// paces. Where it is not permitted (no CAP_SYS_NICE, no rtprio limit) the
+  /// thread stays on normal scheduling, with a warning (PacingStats::scheduling).
+  int fifo_priority = 0;
 };
 
 struct PacingStats {
@@ -221,6 +229,10 @@ struct PacingStats {
   std::uint64_t late_groups = 0;       ///< released after their time (the writer was late)
   double max_late_s = 0;               ///< the latest release behind its time
   double paced_s = 0;                  ///< stream time covered
+  /// Groups held back after a stall so that the catch-up goes at most at twice
+  /// the stream's rate (no burst) instead of all at once.
+  std::uint64_t catchup_groups = 0;
+  std::string scheduling = "normal";  ///< "normal" | "fifo" (PacingOptions::fifo_priority granted)
 };
 
 /// Real-time playout: a TsOutput decorator that paces by the PCR (see above).
@@ -249,6 +261,7 @@ class PacedOutput final : public TsOutput {
   std::int64_t last_pcr_ = 0;    // unwrapped
   TimePoint wall_anchor_{};      // wall time of pcr_anchor_
   TimePoint last_time_{};        // time given to the last released record
+  TimePoint last_sent_{};        // when the last group was actually written
   double rate_bps_ = 0;          // last measured rate (0: none yet)
   bool warned_no_pcr_ = false;
   PacingStats stats_;
