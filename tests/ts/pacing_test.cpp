@@ -156,9 +156,9 @@ TEST(PacedOutput, RefusesPartialRecords) {
 }
 
 // A stall of the sender (the VM lost its CPU for 200 ms, simulated in the
-// sleep hook): the groups that fell behind go at twice the stream's rate,
+// sleep hook): the groups that fell behind go at 4 times the stream's rate,
 // not in one burst. 14 packets per 10 ms PCR interval: a group of 7 every
-// 5 ms, so catching up sends one every 2.5 ms. Real sleeps, 1.2 s; the bound
+// 5 ms, so catching up sends one every 1.25 ms. Real sleeps, 1.2 s; the bound
 // allows for the test itself being descheduled (each such pause lets one
 // more group go at once, and pauses only spread the rest further).
 TEST(PacedOutput, CatchesUpAfterAStallWithoutABurst) {
@@ -183,7 +183,7 @@ TEST(PacedOutput, CatchesUpAfterAStallWithoutABurst) {
   ASSERT_NE(stall_end, Clock::time_point{});
   EXPECT_GE(paced.stats().late_groups, 10u);
   EXPECT_GE(paced.stats().catchup_groups, 10u);
-  // After the stall: no 10 ms holds more than 8 groups (on time: 2, catching up: 4).
+  // After the stall: no 10 ms holds more than 12 groups (on time: 2, catching up: 8).
   std::size_t most = 0;
   for (std::size_t i = 0, j = 0; i < inner.times.size(); ++i) {
     if (inner.times[i] < stall_end) {
@@ -193,7 +193,7 @@ TEST(PacedOutput, CatchesUpAfterAStallWithoutABurst) {
     while (inner.times[i] - inner.times[j] > std::chrono::milliseconds(10)) ++j;
     most = std::max(most, i - j + 1);
   }
-  EXPECT_LE(most, 8u) << "groups within 10 ms after the stall";
+  EXPECT_LE(most, 12u) << "groups within 10 ms after the stall";
 }
 
 }  // namespace

@@ -24,6 +24,10 @@ namespace {
 constexpr std::int64_t kMaxPcrStep = kPcrHz;  // more than 1 s between PCRs: a new time base
 constexpr double kResyncLateS = 0.5;          // this far behind: restart the time base
 constexpr std::int64_t kHalfWrap = kPcrWrap / 2;
+// Behind its schedule, the output goes at most this many times the stream's
+// rate: a burst-free catch-up that a receiver's buffer absorbs (4: a stall
+// of 90 ms is made up in 30 ms; 2 would double the time spent late).
+constexpr int kCatchUpRate = 4;
 
 // Sleeps to `t - spin` on the absolute monotonic clock (steady_clock is
 // CLOCK_MONOTONIC on Linux): no drift from relative sleeps, and a signal
@@ -93,12 +97,13 @@ Result<void> PacedOutput::release_over(TimePoint from, TimePoint to) {
     if (now - due > std::chrono::milliseconds(1)) {
       ++stats_.late_groups;
       stats_.max_late_s = std::max(stats_.max_late_s, std::chrono::duration<double>(now - due).count());
-      // Behind (the process lost the CPU): catch up at twice the stream's
-      // rate, not in one burst; the deadlines stay absolute, so the schedule
-      // is back on time after as long again as the stall.
-      const auto half_gap = span * static_cast<Clock::rep>(k) / static_cast<Clock::rep>(2 * n);
-      if (last_sent_ != TimePoint{} && last_sent_ + half_gap > now) {
-        due = last_sent_ + half_gap;
+      // Behind (the process lost the CPU): catch up at kCatchUpRate times the
+      // stream's rate, not in one burst; the deadlines stay absolute, so the
+      // schedule is on time again after a third of the stall.
+      const auto min_gap = span * static_cast<Clock::rep>(k) /
+                           static_cast<Clock::rep>(kCatchUpRate * static_cast<Clock::rep>(n));
+      if (last_sent_ != TimePoint{} && last_sent_ + min_gap > now) {
+        due = last_sent_ + min_gap;
         ++stats_.catchup_groups;
       }
     }

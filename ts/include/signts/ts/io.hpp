@@ -229,8 +229,8 @@ struct PacingStats {
   std::uint64_t late_groups = 0;       ///< released after their time (the writer was late)
   double max_late_s = 0;               ///< the latest release behind its time
   double paced_s = 0;                  ///< stream time covered
-  /// Groups held back after a stall so that the catch-up goes at most at twice
-  /// the stream's rate (no burst) instead of all at once.
+  /// Groups held back after a stall so that the catch-up goes at most at 4
+  /// times the stream's rate (no burst) instead of all at once.
   std::uint64_t catchup_groups = 0;
   std::string scheduling = "normal";  ///< "normal" | "fifo" (PacingOptions::fifo_priority granted)
 };
