@@ -350,7 +350,7 @@ TEST(MuxLive, PacksV4UnitsIntoOnePesWithinThePackingDelay) {
   expect_arrival_window(r.out, r.stats, 0, "live v4");
   std::vector<std::vector<std::uint8_t>> aus;
   std::size_t au_pes = 0, packed = 0;
-  std::int64_t last_pts = -1;
+  std::int64_t last_pts = 0;
   for (const DemuxedUnit& pes : r.demux.units) {
     const auto units = split(pes.payload);
     std::size_t n = 0;
@@ -365,8 +365,9 @@ TEST(MuxLive, PacksV4UnitsIntoOnePesWithinThePackingDelay) {
     EXPECT_LE(n, 4u) << "at most 120 ms of frames in one PES";
     au_pes += n > 0;
     packed += n > 1;
-    EXPECT_GT(pes.pts.ticks, last_pts) << "PTS increase from PES to PES";
-    last_pts = pes.pts.ticks;
+    // A PES starts where the frames of the one before end (40 ms each, ±1 tick).
+    EXPECT_GE(pes.pts.ticks + 1, last_pts) << "PES at PTS " << pes.pts.ticks << " overlaps the one before";
+    last_pts = pes.pts.ticks + static_cast<std::int64_t>(n) * 3600;
   }
   ASSERT_GE(aus.size(), 40u);
   // Packed: far fewer PES than access units (4 a PES when the feeder keeps pace).

@@ -249,6 +249,9 @@ class MuxEngine {
   // queued at the latest, its units and frames, the limit and one frame.
   std::optional<MotionUnit> pack_;
   std::int64_t pack_due_ = 0;
+  std::int64_t pack_pts_ = 0;  // the PES's PTS (continuous 27 MHz)
+  std::int64_t pack_next_pts_ =
+      INT64_MIN;  // where the last PES's frames end: the next PES starts there at the earliest
   std::size_t pack_units_ = 0, pack_frames_ = 0;
   std::int64_t pack_ticks_ = 0;   // 0: no packing (not v4, or pack_ms 0)
   std::int64_t frame_ticks_ = 0;  // one frame of the stream header's rate (27 MHz)
@@ -278,6 +281,7 @@ void MuxEngine::note_live_header(const std::vector<std::uint8_t>& h) {
 void MuxEngine::flush_pack() {
   if (!pack_) return;
   stats_.live_packs += pack_units_ > 1;
+  pack_next_pts_ = pack_pts_ + static_cast<std::int64_t>(pack_frames_) * frame_ticks_;
   live_q_.push_back(std::move(*pack_));
   pack_.reset();
   pack_units_ = pack_frames_ = 0;
@@ -288,6 +292,8 @@ void MuxEngine::flush_pack() {
 // starts a new PES (a receiver can join there); an access unit joins while
 // it is due at most pack_ticks_ after the first (k-th access unit: k frames
 // later); the PES is queued when full or pack_ticks_ after its first unit.
+// A PES never starts before the frames of the one before end (units that
+// arrived in a burst keep the frame rate instead of sharing a PTS).
 void MuxEngine::carry_live(std::vector<std::uint8_t> payload, std::int64_t now, std::int64_t pts,
                            bool random_access, bool is_header) {
   if (pack_ticks_ <= 0) {
@@ -299,7 +305,8 @@ void MuxEngine::carry_live(std::vector<std::uint8_t> payload, std::int64_t now, 
                 static_cast<std::int64_t>(pack_frames_) * frame_ticks_ > pack_ticks_))
     flush_pack();
   if (!pack_) {
-    pack_ = MotionUnit{std::move(payload), (pts - start_ticks_) / kPcrPerPts, random_access};
+    pack_pts_ = std::max(pts, pack_next_pts_);
+    pack_ = MotionUnit{std::move(payload), (pack_pts_ - start_ticks_) / kPcrPerPts, random_access};
     pack_due_ = now + pack_ticks_;
   } else {
     pack_->payload.insert(pack_->payload.end(), payload.begin(), payload.end());
@@ -345,7 +352,7 @@ void MuxEngine::poll_live(std::int64_t now) {
   }
   if (ready && header_due()) {  // quiet source: keep the header going, in a PES of its own
     flush_pack();
-    queue_live(*live_header_, pts, true);
+    queue_live(*live_header_, pack_ticks_ > 0 ? std::max(pts, pack_next_pts_) : pts, true);
     last_header_at_ = pts;
     ++stats_.header_repeats;
   }
