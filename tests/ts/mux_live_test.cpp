@@ -214,7 +214,9 @@ TEST(MuxLive, StampsArrivingUnitsAndRepeatsTheHeaderWhileQuiet) {
   EXPECT_EQ(r.stats.ended_by, "input_end");
   EXPECT_EQ(r.stats.start_from, "live");
   expect_untouched(sample(), r.out, r.stats, false, "live");
-  expect_new_pmt(r.out, r.stats, 0, "live");
+  // The packets passed on before the plan carry the input's PMT (decision 0013).
+  const auto passed = static_cast<std::ptrdiff_t>(r.stats.live_passed * 188);
+  expect_new_pmt(std::vector<std::uint8_t>(r.out.begin() + passed, r.out.end()), r.stats, 0, "live");
   expect_arrival_window(r.out, r.stats, 0, "live");
   // Units come out in the order they were pushed, none invented; the ones
   // before the new PMT are dropped, at most those at the very end are left.

@@ -84,6 +84,18 @@ class HeadSource final : public ts::ByteSource {
   std::size_t pos_ = 0;
 };
 
+// With --realtime the PacedOutput releases by the PCR; the engine's flush
+// after each block (live: "the input paused") would release what it holds
+// at the rate estimate instead. The run's end still flushes (finish()).
+class PacedSink final : public ts::PacketSink {
+ public:
+  explicit PacedSink(ts::PacketSink& inner) : inner_(inner) {}
+  core::Result<void> write(std::span<const std::uint8_t> records) override { return inner_.write(records); }
+
+ private:
+  ts::PacketSink& inner_;
+};
+
 core::Result<live::ReceiverSettings> receiver_settings(const std::string& url_text) {
   SIGNTS_ASSIGN_OR_RETURN(const ts::UdpUrl url, ts::parse_udp_url(url_text));
   live::ReceiverSettings s;
@@ -155,7 +167,9 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
   auto output = open_ts_output(out, args, reader->format());
   if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
-  auto stats = ts::mux_live(*reader, units, output->sink(), cfg, lc);
+  PacedSink paced(output->sink());
+  ts::PacketSink& sink = output->paced ? static_cast<ts::PacketSink&>(paced) : output->sink();
+  auto stats = ts::mux_live(*reader, units, sink, cfg, lc);
   rx.stop();
   units.close();
   if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));

@@ -258,6 +258,7 @@ class MuxEngine {
 };
 
 constexpr std::int64_t kLivePollTicks = kPcrHz / 1000;  // poll the live source at most every 1 ms
+constexpr std::size_t kLiveBlock = 7;                   // records emitted and flushed together in live mode
 constexpr double kLivePackRoomS = 0.35;  // of the live delay, kept for the delivery (the least delay allowed)
 
 void MuxEngine::queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access) {
@@ -380,7 +381,11 @@ void MuxEngine::skip_passed() {
 // Reads the next block of records into the ring, each checked as it comes
 // and emitted as soon as its time is known (as one packet at a time would).
 Result<bool> MuxEngine::read_block() {
-  const std::size_t room = kMaxLookahead - window_size();
+  // Live: at most one datagram's worth at a time, so that a paced output
+  // (a file with --realtime) keeps the engine, and the stamping of arriving
+  // units, within a few packets of the playout.
+  const std::size_t room =
+      live_ != nullptr ? std::min(kLiveBlock, kMaxLookahead - window_size()) : kMaxLookahead - window_size();
   SIGNTS_ASSIGN_OR_RETURN(const RecordBlock b, in_.next_block(room));
   if (b.count == 0) {
     eof_ = true;
