@@ -367,8 +367,11 @@ TEST(MuxLive, PacksV4UnitsIntoOnePesWithinThePackingDelay) {
     EXPECT_LE(n, 4u) << "at most 120 ms of frames in one PES";
     au_pes += n > 0;
     packed += n > 1;
-    // A PES starts where the frames of the one before end (40 ms each, ±1 tick).
-    EXPECT_GE(pes.pts.ticks + 1, last_pts) << "PES at PTS " << pes.pts.ticks << " overlaps the one before";
+    // A PES starts where the frames of the one before end (40 ms each, ±1 tick),
+    // unless that was more than 0.5 s after its arrival (the engine then goes
+    // back to the arrival stamp: only after a stall of the test of > 0.25 s).
+    EXPECT_TRUE(pes.pts.ticks + 1 >= last_pts || last_pts - pes.pts.ticks > kPtsHz * 45 / 100)
+        << "PES at PTS " << pes.pts.ticks << " overlaps the one before (" << last_pts << ")";
     last_pts = pes.pts.ticks + static_cast<std::int64_t>(n) * 3600;
   }
   ASSERT_GE(aus.size(), 40u);

@@ -259,6 +259,11 @@ class MuxEngine {
 
 constexpr std::int64_t kLivePollTicks = kPcrHz / 1000;  // poll the live source at most every 1 ms
 constexpr std::size_t kLiveBlock = 7;                   // records emitted and flushed together in live mode
+// v4 packing: a PES starts where the frames of the one before end, unless
+// that is more than this after its arrival stamp (a transmitter clock faster
+// than the programme's would otherwise make the PTS creep away from the
+// arrival for ever): then it goes back to the arrival stamp.
+constexpr std::int64_t kMaxPackSlip = kPcrHz / 2;
 constexpr double kLivePackRoomS = 0.35;  // of the live delay, kept for the delivery (the least delay allowed)
 
 void MuxEngine::queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access) {
@@ -306,7 +311,7 @@ void MuxEngine::carry_live(std::vector<std::uint8_t> payload, std::int64_t now, 
                 static_cast<std::int64_t>(pack_frames_) * frame_ticks_ > pack_ticks_))
     flush_pack();
   if (!pack_) {
-    pack_pts_ = std::max(pts, pack_next_pts_);
+    pack_pts_ = pack_next_pts_ > pts && pack_next_pts_ - pts <= kMaxPackSlip ? pack_next_pts_ : pts;
     pack_ = MotionUnit{std::move(payload), (pack_pts_ - start_ticks_) / kPcrPerPts, random_access};
     pack_due_ = now + pack_ticks_;
   } else {
@@ -353,7 +358,8 @@ void MuxEngine::poll_live(std::int64_t now) {
   }
   if (ready && header_due()) {  // quiet source: keep the header going, in a PES of its own
     flush_pack();
-    queue_live(*live_header_, pack_ticks_ > 0 ? std::max(pts, pack_next_pts_) : pts, true);
+    const bool follow = pack_ticks_ > 0 && pack_next_pts_ > pts && pack_next_pts_ - pts <= kMaxPackSlip;
+    queue_live(*live_header_, follow ? pack_next_pts_ : pts, true);
     last_header_at_ = pts;
     ++stats_.header_repeats;
   }
