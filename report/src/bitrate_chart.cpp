@@ -365,18 +365,6 @@ std::vector<std::uint8_t> with_svg_text(std::vector<std::uint8_t> svg, const std
 
 }  // namespace
 
-Result<ChartFormat> chart_format_for(std::string_view path) {
-  const std::size_t dot = path.rfind('.');
-  const std::size_t slash = path.find_last_of("/\\");
-  std::string ext;
-  if (dot != std::string_view::npos && (slash == std::string_view::npos || dot > slash))
-    for (char c : path.substr(dot)) ext += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".png") return ChartFormat::Png;
-  if (ext == ".svg") return ChartFormat::Svg;
-  return Error(ErrorCode::InvalidArgument,
-               std::string(path) + ": a chart is written as .png or .svg, chosen by the extension (" +
-                   (ext.empty() ? std::string("none") : "'" + ext + "'") + " given)");
-}
 
 Result<std::vector<std::uint8_t>> draw_bitrate_chart(const std::vector<ChartSeries>& series,
                                                      ChartFormat format, const ChartOptions& options) {

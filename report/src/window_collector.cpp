@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Per-PID series of the tumbling windows, bounded in memory.
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
+#include <string>
 
 #include "signts/report/bitrate_chart.hpp"
 
@@ -55,6 +57,21 @@ std::vector<ChartSeries> WindowCollector::series(const ts::BitrateReport& report
   }
   std::sort(out.begin(), out.end(), [](const ChartSeries& a, const ChartSeries& b) { return a.pid < b.pid; });
   return out;
+}
+
+// Here, not in bitrate_chart.cpp: a program that only checks the name
+// (the signts binary) does not pull in cairo.
+core::Result<ChartFormat> chart_format_for(std::string_view path) {
+  const std::size_t dot = path.rfind('.');
+  const std::size_t slash = path.find_last_of("/\\");
+  std::string ext;
+  if (dot != std::string_view::npos && (slash == std::string_view::npos || dot > slash))
+    for (char c : path.substr(dot)) ext += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".png") return ChartFormat::Png;
+  if (ext == ".svg") return ChartFormat::Svg;
+  return core::Error(core::ErrorCode::InvalidArgument,
+                     std::string(path) + ": a chart is written as .png or .svg, chosen by the extension (" +
+                         (ext.empty() ? std::string("none") : "'" + ext + "'") + " given)");
 }
 
 }  // namespace signts::report

@@ -54,6 +54,11 @@ expect("${pc}" "\nVersion: ${cli_version}\n")  # one version: project() in CMake
 if(PYTHON AND NOT py_version STREQUAL cli_version)
   message(FATAL_ERROR "install test: the module says ${py_version}, signts --version ${cli_version}")
 endif()
+# The chart writer is a plugin under <libdir>/signts, found from the installed binary.
+step("installed signts bitrate --plot" ${prefix}/bin/signts bitrate ${SOURCE_DIR}/samples/broadcast_cbr.ts
+     --plot ${WORK_DIR}/chart.png)
+file(READ ${WORK_DIR}/chart.png png_head LIMIT 8 HEX)
+expect("${png_head}" "^89504e470d0a1a0a$")
 
 # Configure against the prefix only: no package registry, no build tree.
 set(launcher "")

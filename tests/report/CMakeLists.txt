@@ -15,6 +15,14 @@ add_test(NAME report.ts_only_links_no_png_or_cairo
           -DLDD=${SIGNTS_LDD} -DSAMPLE=${PROJECT_SOURCE_DIR}/samples/broadcast_cbr.ts
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_needed.cmake)
 
+# The signts binary itself draws charts through the libsignts-chart.so plugin
+# (tools/signts/chart_loader.cpp): it must not need cairo at start-up either.
+if(TARGET signts)
+  add_test(NAME report.signts_binary_links_no_png_or_cairo
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:signts> -DREADELF=${SIGNTS_READELF}
+            -DLDD=${SIGNTS_LDD} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_needed.cmake)
+endif()
+
 # The chart of a real analysed TS (the bundled broadcast sample after a mux),
 # checked as a file: PNG signature and IHDR size, SVG parsed as XML.
 if(TARGET signts AND EXISTS ${SIGNTS_PYTHON})

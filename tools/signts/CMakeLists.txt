@@ -21,7 +21,22 @@ add_library(signts_commands STATIC
   # more command files are listed below by their owners (keep one line each)
   live_common.cpp cmd_send.cpp cmd_receive.cpp
   ts_io_options.cpp cmd_relay.cpp mux_live_cli.cpp
+  chart_loader.cpp
 )
+# The chart writer of `bitrate --plot` is a plugin loaded on first use, so
+# that signts links no cairo (and none of the X11, fontconfig and freetype
+# libraries behind it): 26 shared libraries at start-up become 6.
+include(GNUInstallDirs)
+file(RELATIVE_PATH _chart_rel ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/signts)
+target_compile_definitions(signts_commands PRIVATE SIGNTS_CHART_PLUGIN_REL="${_chart_rel}")
+add_library(signts-chart MODULE chart_plugin.cpp)
+target_include_directories(signts-chart PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(signts-chart PRIVATE signts::report $<BUILD_INTERFACE:signts_warnings>)
+set_target_properties(signts-chart PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+                      CXX_VISIBILITY_PRESET hidden)
+foreach(lib signts_core signts_ts signts_report)  # static libraries inside a shared object
+  set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endforeach()
 target_include_directories(signts_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(signts_commands PUBLIC signts::codec signts::ts signts::report signts::import signts::live
   signts_tools_common
@@ -29,6 +44,8 @@ target_link_libraries(signts_commands PUBLIC signts::codec signts::ts signts::re
 
 add_executable(signts main.cpp)
 target_link_libraries(signts PRIVATE signts_commands $<BUILD_INTERFACE:signts_warnings>)
+target_link_options(signts PRIVATE -Wl,--as-needed)  # no NEEDED libcairo: nothing in signts calls it
+add_dependencies(signts signts-chart)
 
 add_executable(signts-render render_main.cpp cmd_render.cpp)
 target_link_libraries(signts-render PRIVATE signts_commands signts::render $<BUILD_INTERFACE:signts_warnings>)
@@ -48,6 +65,7 @@ else()
 endif()
 
 install(TARGETS signts signts-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS signts-chart LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/signts)
 if(TARGET signts-view)
   install(TARGETS signts-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "chart_loader.hpp"
 #include "cli.hpp"
 #include "codec_options.hpp"
 #include "commands.hpp"
@@ -229,7 +230,7 @@ int write_plot(WindowOutputs& out, const ts::BitrateReport& r, const std::vector
                const std::string& path, const std::string& in) {
   report::ChartOptions o;
   o.title = "Bitrate of " + std::filesystem::path(in).filename().string();
-  if (auto w = report::write_bitrate_chart(path, out.plot->series(r, budgets), o); !w)
+  if (auto w = write_chart_with_plugin(path, out.plot->series(r, budgets), o); !w)
     return fail("bitrate", w.error(), kExitOutput);
   return kExitOk;
 }
