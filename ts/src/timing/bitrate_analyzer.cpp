@@ -153,8 +153,12 @@ void BitrateAnalyzer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std
   }
   m.count(r.pid, index);
   if (m.decided) return m.timing(r);
-  if (r.has_pcr) ++m.at(r.pid).preroll_pcrs;
   m.preroll.push_back(r);
+  if (r.has_pcr) {  // the choice may wait for PCRs on the PCR_PID (choose_pcr_pid)
+    ++m.at(r.pid).preroll_pcrs;
+    m.maybe_decide(false);
+    if (m.decided) return;
+  }
   if (m.preroll.size() >= kPrerollLimit) m.maybe_decide(true);
 }
 
