@@ -22,6 +22,10 @@ add_library(signts_ts
   src/mux/pmt_rewriter.cpp
   src/mux/carriage.cpp
   src/mux/mux_engine.cpp
+  src/mux/mux_probe.cpp
+  src/mux/mux_plan.cpp
+  src/mux/mux_emit.cpp
+  src/mux/mux_live.cpp
   src/io/udp.cpp
   src/io/file_output.cpp
   src/io/pacing.cpp

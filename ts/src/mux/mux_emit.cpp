@@ -1,0 +1,246 @@
+// SPDX-License-Identifier: MIT
+// Emit: blocks into the ring, each slot decided, blocks out (see mux_engine.hpp).
+#include "mux_engine.hpp"
+
+namespace signts::ts::detail {
+
+// Live, before the probe could announce the PID: the records read so far go
+// out unchanged at once (a live multiplex gets no start-up burst); the probe
+// still sees them in the window. skip_passed() drops them from the window
+// once the plan is made.
+Result<void> MuxEngine::pass_unprobed() {
+  if (done_ >= tail_) return {};
+  stats_.live_passed += tail_ - done_;
+  SIGNTS_RETURN_IF_ERROR(write_out(tail_));
+  return out_.flush();
+}
+
+void MuxEngine::skip_passed() {
+  if (done_ <= front_) return;
+  for (std::uint64_t k = front_; k < done_; ++k) nulls_ahead_ -= slot(k).pid() == kNullPid;
+  stats_.packets_out += done_ - front_;
+  front_ = done_;
+  clock_.forget_before(front_);
+}
+
+// Reads the next block of records into the ring, each checked as it comes
+// and emitted as soon as its time is known (as one packet at a time would).
+Result<bool> MuxEngine::read_block() {
+  // Live: at most one datagram's worth at a time, so that a paced output
+  // (a file with --realtime) keeps the engine, and the stamping of arriving
+  // units, within a few packets of the playout.
+  const std::size_t room =
+      live_ != nullptr ? std::min(kLiveBlock, kMaxLookahead - window_size()) : kMaxLookahead - window_size();
+  SIGNTS_ASSIGN_OR_RETURN(const RecordBlock b, in_.next_block(room));
+  if (b.count == 0) {
+    eof_ = true;
+    return false;
+  }
+  const std::uint16_t rs = ring_.record_size();
+  for (std::size_t i = 0; i < b.count; ++i) {
+    SIGNTS_RETURN_IF_ERROR(add_record(b.bytes.data() + i * rs, b.first_byte_offset + i * rs));
+    if (!probed_) {
+      SIGNTS_RETURN_IF_ERROR(try_probe(false));
+      if (!probed_) continue;
+    }
+    if (live_ != nullptr) continue;  // emitted once per block, below
+    if (clock_.version() != clock_version_ || window_size() >= kMaxLookahead / 2)
+      SIGNTS_RETURN_IF_ERROR(emit_ready());
+  }
+  // Live: the block (a datagram, or what a pipe had) goes out at once, whole:
+  // unchanged while the probe goes on, else emitted and flushed.
+  if (live_ != nullptr) SIGNTS_RETURN_IF_ERROR(probed_ ? emit_ready() : pass_unprobed());
+  return true;
+}
+
+Result<void> MuxEngine::add_record(const std::uint8_t* rec, std::uint64_t byte_offset) {
+  const std::uint16_t rs = ring_.record_size();
+  if (tail_ - std::min(done_, front_) >= ring_.capacity()) {  // live, unprobed: done_ > front_
+    SIGNTS_RETURN_IF_ERROR(write_out(front_));
+    const std::uint64_t keep = std::min(done_, front_);
+    if (tail_ - keep >= ring_.capacity()) ring_.grow(keep, tail_);
+  }
+  std::memcpy(ring_.at(tail_), rec, rs);
+  ring_.offset(tail_) = byte_offset;
+  const Slot s = slot(tail_);
+  SIGNTS_RETURN_IF_ERROR(on_read(s));
+  nulls_ahead_ += s.pid() == kNullPid;
+  ++tail_;
+  return {};
+}
+
+// Hands records [done_, until) to the sink: at most two writes (the ring's
+// end), or with the copy path the untouched stretches as input ranges.
+Result<void> MuxEngine::write_out(std::uint64_t until) {
+  const bool ranges = out_.copies_input();
+  while (done_ < until) {
+    const std::size_t n = ring_.contiguous(done_, static_cast<std::size_t>(until - done_));
+    if (ranges)
+      SIGNTS_RETURN_IF_ERROR(write_ranges(done_, n));
+    else
+      SIGNTS_RETURN_IF_ERROR(
+          out_.write(std::span<const std::uint8_t>(ring_.at(done_), n * ring_.record_size())));
+    done_ += n;
+  }
+  return {};
+}
+
+// Records [k, k + n), contiguous in the ring: runs of untouched records that
+// are consecutive in the input go as PacketSink::copy(), the records
+// rewritten in place as write().
+Result<void> MuxEngine::write_ranges(std::uint64_t k, std::size_t n) {
+  const std::uint16_t rs = ring_.record_size();
+  const std::uint64_t end = k + n;
+  while (dirty_head_ < dirty_.size() && dirty_[dirty_head_] < k) ++dirty_head_;
+  while (k < end) {
+    const std::uint64_t dirty = dirty_head_ < dirty_.size() ? std::min(dirty_[dirty_head_], end) : end;
+    if (k == dirty) {  // a rewritten record
+      SIGNTS_RETURN_IF_ERROR(out_.write(std::span<const std::uint8_t>(ring_.at(k), rs)));
+      ++dirty_head_;
+      ++k;
+      continue;
+    }
+    // Untouched up to `dirty`; split where the input offsets jump (a resync).
+    std::uint64_t j = k + 1;
+    const std::uint64_t base = ring_.offset(k);
+    while (j < dirty && ring_.offset(j) == base + (j - k) * rs) ++j;
+    SIGNTS_RETURN_IF_ERROR(
+        out_.copy(std::span<const std::uint8_t>(ring_.at(k), (j - k) * rs), base - stats_.format.prefix));
+    k = j;
+  }
+  if (dirty_head_ == dirty_.size() || dirty_head_ > 4096) {  // keep the list short
+    dirty_.erase(dirty_.begin(), dirty_.begin() + static_cast<std::ptrdiff_t>(dirty_head_));
+    dirty_head_ = 0;
+  }
+  return {};
+}
+
+void MuxEngine::put(const Slot& s, const Packet& p) {
+  std::memcpy(s.rec + s.prefix, p.bytes.data(), kPacketSize);  // in place: prefix/trailer stay
+  // Only the copy path reads the list (a block-path or live run would grow it for ever).
+  if (out_.copies_input() && (dirty_.empty() || dirty_.back() != s.index)) dirty_.push_back(s.index);
+}
+
+// A packet that goes in before `s` (insert mode): the records before `s`
+// go to the sink first, then this one (with the slot's prefix or trailer).
+Result<void> MuxEngine::insert(const Slot& s, const Packet& p) {
+  SIGNTS_RETURN_IF_ERROR(write_out(s.index));
+  std::array<std::uint8_t, 204> rec{};
+  std::memcpy(rec.data(), s.rec, s.size);
+  std::memcpy(rec.data() + s.prefix, p.bytes.data(), kPacketSize);
+  ++stats_.packets_out;
+  return out_.write(std::span<const std::uint8_t>(rec.data(), s.size));
+}
+
+// One slot the emitter looks at: a null packet (free for motion or PMT
+// extras), a PMT or PAT packet, or in insert mode any packet boundary.
+Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
+  check_next_ = false;
+  const std::uint16_t pid = s.pid();
+  nulls_ahead_ -= pid == kNullPid;
+  last_time_ = t.ticks;
+  if (live_ != nullptr) poll_live(t.ticks);
+  SIGNTS_RETURN_IF_ERROR(sched_->check_deadline(t.ticks, s.index, pmt_->first_out()));
+  const bool insert_mode = cfg_.mode == MuxMode::Insert;
+  if (pid == kPatPid && (s.packet()[1] & 0x40)) pmt_->pat_sent();
+  if (pid == pmt_pid_) {
+    put(s, pmt_->replace(s.packet()));
+    ++stats_.pmt_packets;
+    check_next_ = true;  // the scheduler notes when the new PMT is out at the next slot
+    return {};
+  }
+  if (insert_mode) {  // new packets go in before this one
+    while (pmt_->has_extra()) {
+      ++stats_.pmt_packets;
+      SIGNTS_RETURN_IF_ERROR(insert(s, pmt_->take_extra()));
+    }
+    // Several packets may go in at one boundary (a low-rate input has few);
+    // the transport-buffer model in offer() still spreads them out.
+    for (int k = 0; pmt_->first_out() && k < kMaxInsertsPerSlot; ++k) {
+      sched_->note_free_slot(t.ticks);
+      SIGNTS_ASSIGN_OR_RETURN(const Packet* m, sched_->offer(t.ticks, t.offset));
+      if (m == nullptr) break;
+      SIGNTS_RETURN_IF_ERROR(insert(s, *m));
+    }
+    return {};
+  }
+  if (pid != kNullPid) return {};
+  sched_->note_free_slot(t.ticks, nulls_ahead_);
+  if (pmt_->has_extra()) {
+    put(s, pmt_->take_extra());
+    ++stats_.pmt_packets;
+    ++stats_.nulls_replaced;
+    return {};
+  }
+  if (!pmt_->first_out()) return {};
+  SIGNTS_ASSIGN_OR_RETURN(const Packet* m, sched_->offer(t.ticks, t.offset));
+  if (m != nullptr) {
+    put(s, *m);
+    ++stats_.nulls_replaced;
+  }
+  return {};
+}
+
+// Emits the window up to `limit` (exclusive). Untouched packets are only
+// looked at by PID; they stay in the ring and go out in large blocks.
+Result<void> MuxEngine::emit_through(std::uint64_t limit, bool final) {
+  const std::uint64_t first = front_;
+  const std::uint8_t prefix = stats_.format.prefix;
+  for (; front_ < limit; ++front_) {
+    const std::uint8_t* p = ring_.at(front_) + prefix;
+    const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
+    if (slow_[pid] || check_next_) {
+      auto t = clock_.time_of(front_, final);
+      if (!t)
+        return Error(ErrorCode::NoPcr,
+                     "no PCR after packet " + std::to_string(front_) + " to time the motion");
+      if (live_ != nullptr) {  // extrapolated times: never back (the next PCR may say slower)
+        t->ticks = std::max(t->ticks, live_last_ticks_);
+        live_last_ticks_ = t->ticks;
+      }
+      if (live_ != nullptr && live_cfg_.duration_s &&
+          t->ticks - start_ticks_ >= static_cast<std::int64_t>(*live_cfg_.duration_s * kPcrHz)) {
+        stats_.packets_out += front_ - first;
+        SIGNTS_RETURN_IF_ERROR(write_out(front_));
+        eof_ = true;
+        stats_.ended_by = "duration";
+        done_ = front_ = tail_;  // the rest of the window is not written
+        return {};
+      }
+      SIGNTS_RETURN_IF_ERROR(emit_slot(slot(front_), *t));
+    }
+    if (front_ + 1 - done_ >= kWriteBlock) SIGNTS_RETURN_IF_ERROR(write_out(front_ + 1));
+  }
+  stats_.packets_out += front_ - first;
+  if (front_ > first)
+    if (const auto t = clock_.time_of(front_ - 1, final)) last_time_ = std::max(last_time_, t->ticks);
+  clock_.forget_before(front_ < tail_ || live_ != nullptr ? front_ : 0);
+  return {};
+}
+
+// Emits whatever has a known time, holding back the last second so that the
+// end of the input is known a second before it is written (unless the window
+// is half full). Live: no hold-back and no wait for the next PCR: every
+// packet read goes out at once, timed by extrapolation from the last PCRs
+// (kept non-decreasing), and straight to the sink; nothing is held when the
+// input goes quiet.
+Result<void> MuxEngine::emit_ready() {
+  clock_version_ = clock_.version();
+  if (live_ != nullptr) {
+    if (tail_ > front_) SIGNTS_RETURN_IF_ERROR(emit_through(tail_, true));
+    SIGNTS_RETURN_IF_ERROR(write_out(front_));
+    return out_.flush();
+  }
+  std::uint64_t limit = std::min(clock_.known_end(), tail_);
+  if (limit > front_ && live_ == nullptr) {
+    const std::size_t size = window_size();
+    const std::uint64_t forced =
+        size >= kMaxLookahead / 2 ? front_ + (size - (kMaxLookahead / 2 - 1)) : front_;
+    const std::uint64_t held = clock_.first_after(clock_.last_ticks() - kEndLookahead, front_, limit);
+    limit = std::min(limit, std::max(forced, held));
+  }
+  if (limit > front_) SIGNTS_RETURN_IF_ERROR(emit_through(limit, false));
+  return {};
+}
+
+}  // namespace signts::ts::detail

@@ -1,0 +1,132 @@
+// SPDX-License-Identifier: MIT
+// Live mode: units timed at arrival, v4 packing, nothing held (see mux_engine.hpp).
+#include "mux_engine.hpp"
+
+namespace signts::ts::detail {
+
+void MuxEngine::queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access) {
+  live_q_.push_back(MotionUnit{std::move(payload), (pts - start_ticks_) / kPcrPerPts, random_access});
+}
+
+// The codec and frame rate of the latest stream header (docs/format/stream.md
+// §3; `header` is the framed unit): v4 units are packed, others are not.
+void MuxEngine::note_live_header(const std::vector<std::uint8_t>& h) {
+  pack_ticks_ = 0;
+  if (h.size() < 15 || h[0] != 1 || std::memcmp(h.data() + 3, "SGNT", 4) != 0) return;
+  const unsigned codec = h[8], num = (h[10] << 8) | h[11], den = (h[12] << 8) | h[13];
+  if (codec != 4 || num == 0 || den == 0 || num > 1000 * den) return;
+  frame_ticks_ = kPcrHz * den / num;
+  const double room_ms = (live_cfg_.delay_s - kLivePackRoomS) * 1000;
+  const double ms = std::max(0.0, std::min(live_cfg_.pack_ms, room_ms));
+  pack_ticks_ = static_cast<std::int64_t>(ms * kPcrHz / 1000);
+  stats_.live_pack_ms = ms;
+}
+
+void MuxEngine::flush_pack() {
+  if (!pack_) return;
+  stats_.live_packs += pack_units_ > 1;
+  pack_next_pts_ = pack_pts_ + static_cast<std::int64_t>(pack_frames_) * frame_ticks_;
+  live_q_.push_back(std::move(*pack_));
+  pack_.reset();
+  pack_units_ = pack_frames_ = 0;
+}
+
+// One unit for the scheduler. v4 (pack_ticks_ > 0): consecutive units share
+// a PES with the PTS of its first (ts-carriage.md §1.1): a stream header
+// starts a new PES (a receiver can join there); an access unit joins while
+// it is due at most pack_ticks_ after the first (k-th access unit: k frames
+// later); the PES is queued when full or pack_ticks_ after its first unit.
+// A PES never starts before the frames of the one before end (units that
+// arrived in a burst keep the frame rate instead of sharing a PTS).
+void MuxEngine::carry_live(std::vector<std::uint8_t> payload, std::int64_t now, std::int64_t pts,
+                           bool random_access, bool is_header) {
+  if (pack_ticks_ <= 0) {
+    flush_pack();
+    queue_live(std::move(payload), pts, random_access);
+    return;
+  }
+  if (pack_ && (is_header || pack_->payload.size() + payload.size() > kMaxPackedPayload ||
+                static_cast<std::int64_t>(pack_frames_) * frame_ticks_ > pack_ticks_))
+    flush_pack();
+  if (!pack_) {
+    pack_pts_ = pack_next_pts_ > pts && pack_next_pts_ - pts <= kMaxPackSlip ? pack_next_pts_ : pts;
+    pack_ = MotionUnit{std::move(payload), (pack_pts_ - start_ticks_) / kPcrPerPts, random_access};
+    pack_due_ = now + pack_ticks_;
+  } else {
+    pack_->payload.insert(pack_->payload.end(), payload.begin(), payload.end());
+  }
+  ++pack_units_;
+  pack_frames_ += !is_header;
+  if (static_cast<std::int64_t>(pack_frames_) * frame_ticks_ > pack_ticks_) flush_pack();  // full
+}
+
+// Takes what arrived from the live source and stamps it with `now` (the
+// programme time of the packet going out) + the delay; repeats the header.
+void MuxEngine::poll_live(std::int64_t now) {
+  if (last_poll_ != INT64_MIN && now - last_poll_ < kLivePollTicks) return;
+  last_poll_ = now;
+  const bool ready = pmt_->first_out();
+  const std::int64_t pts = now + static_cast<std::int64_t>(live_cfg_.delay_s * kPcrHz);
+  const auto repeat = static_cast<std::int64_t>(live_cfg_.header_repeat_s * kPcrHz);
+  auto header_due = [&] { return live_header_ && (!last_header_at_ || pts - *last_header_at_ >= repeat); };
+  while (auto u = live_->poll()) {
+    ++stats_.live_units;
+    if (u->is_header) {
+      live_header_ = u->payload;
+      note_live_header(u->payload);
+    }
+    if (!ready || u->payload.size() > kMaxPesPayloadWithPts) {
+      ++stats_.units_dropped;
+      continue;
+    }
+    if (u->is_header) {
+      last_header_at_ = pts;
+    } else if (header_due()) {  // the first unit after the PMT, or a header is late
+      carry_live(*live_header_, now, pts, true, true);
+      last_header_at_ = pts;
+      ++stats_.header_repeats;
+    }
+    carry_live(std::move(u->payload), now, pts, u->random_access || u->is_header, u->is_header);
+  }
+  if (pack_ && now >= pack_due_) flush_pack();
+  if (live_->ended()) {
+    flush_pack();
+    sched_->source_ended();
+    return;
+  }
+  if (ready && header_due()) {  // quiet source: keep the header going, in a PES of its own
+    flush_pack();
+    const bool follow = pack_ticks_ > 0 && pack_next_pts_ > pts && pack_next_pts_ - pts <= kMaxPackSlip;
+    queue_live(*live_header_, follow ? pack_next_pts_ : pts, true);
+    last_header_at_ = pts;
+    ++stats_.header_repeats;
+  }
+}
+
+}  // namespace signts::ts::detail
+
+namespace signts::ts {
+
+using core::Error;
+using core::ErrorCode;
+using core::Result;
+using detail::MuxEngine;
+
+Result<void> LiveConfig::validate() const {
+  if (!(delay_s >= 0.35 && delay_s <= 0.99))
+    return Error(ErrorCode::InvalidConfig, "the live delay must be between 0.35 and 0.99 s");
+  if (!(header_repeat_s > 0 && header_repeat_s <= 1.0))
+    return Error(ErrorCode::InvalidConfig, "the header repetition must be above 0 and at most 1 s");
+  if (duration_s && !(*duration_s > 0))
+    return Error(ErrorCode::InvalidConfig, "the duration must be above 0 s");
+  return {};
+}
+
+Result<MuxStats> mux_live(PacketReader& input, LiveUnitSource& units, PacketSink& output,
+                          const MuxConfig& config, const LiveConfig& live) {
+  SIGNTS_RETURN_IF_ERROR(live.validate());
+  MuxEngine engine(input, units, output, config, live);
+  return engine.run();
+}
+
+}  // namespace signts::ts

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: MIT
+// Plan: the PID, the PMT rewrite, the schedule and the time base (see mux_engine.hpp).
+#include "mux_engine.hpp"
+
+namespace signts::ts::detail {
+
+bool MuxEngine::pid_used(std::uint16_t pid) const {
+  if (seen_[pid] || psi_.kind(pid) != PidKind::Unreferenced) return true;
+  for (std::uint16_t r : cfg_.reserved_pids)
+    if (r == pid) return true;
+  for (const auto& [n, pmt] : psi_.pmts())
+    if (pmt.find_stream(pid) || pmt.pcr_pid == pid) return true;
+  return false;
+}
+
+Result<std::uint16_t> MuxEngine::choose_pid(const PmtTable&) const {
+  if (cfg_.pid) {
+    if (pid_used(*cfg_.pid))
+      return Error(ErrorCode::PidInUse, "PID " + hex_pid(*cfg_.pid) + " is already in use in the input");
+    return *cfg_.pid;
+  }
+  for (std::uint16_t pid = 0x0100; pid <= 0x1FFA; ++pid)
+    if (!pid_used(pid)) return pid;
+  return Error(ErrorCode::PidInUse, "no free PID between 0x0100 and 0x1FFA");
+}
+
+Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int64_t> start_wire) {
+  program_ = pmt.program_number;
+  pmt_pid_ = *psi_.pmt_pid(program_);
+  pcr_pid_ = clock_src_.pid;
+  note_clock(pmt, clock_src_);
+  for (const PmtSeen& p : pmt_seen_)
+    if (p.pid == pmt_pid_ && p.program != program_)
+      return Error(ErrorCode::Unsupported,
+                   "PMT PID " + hex_pid(pmt_pid_) + " also carries the PMT of programme " +
+                       std::to_string(p.program) + "; a shared PMT PID is not supported");
+  SIGNTS_ASSIGN_OR_RETURN(pid_, choose_pid(pmt));
+  es_ = detail::MotionEs{pid_, cfg_.max_bitrate_bps};
+  pmt_ = std::make_unique<PmtRewriter>(pmt_pid_);
+  last_input_pmt_ = pmt;
+  SIGNTS_RETURN_IF_ERROR(pmt_->set_input(pmt, es_));
+  for (std::uint64_t k = front_; k < tail_; ++k) feed_clock(clock_, slot(k), clock_src_, last_stamp_);
+  const auto t0 = clock_.time_of(front_, true);
+  if (!t0)  // check_clock() passed, so this is a bug; still no crash on odd input
+    return Error(ErrorCode::NoPcr, "no clock for the first packet",
+                 core::Location::at_packet(front_, ring_.offset(front_)));
+  std::int64_t start = 0;
+  if (live_ != nullptr) {  // offset 0 at the first packet; units are stamped as they arrive
+    start = t0->ticks;
+    start_wire = wrap_mod(start - t0->offset, kPcrWrap) / kPcrPerPts;
+    stats_.start_from = "live";
+  } else if (cfg_.start) {
+    start = clock_.continuous_pts(*start_wire, t0->ticks, t0->offset);
+  } else if (start_from_pcr_) {
+    const std::int64_t ready = ready_time(clock_).value_or(t0->ticks) + cfg_lead() + kReachExtra;
+    start = std::max(clock_.first_ticks() + kNoPtsStartDelay, ready);
+    start_wire = wrap_mod(start - t0->offset, kPcrWrap) / kPcrPerPts;
+    stats_.start_from = "pcr";
+    stats_.warnings.push_back("programme " + std::to_string(program_) +
+                              ": no readable PTS (scrambled or no PES): frame 0 is placed on the PCR "
+                              "timeline, 1 s after the first PCR (PTS " +
+                              std::to_string(*start_wire) + "); give --start to choose");
+  } else {
+    const auto reach = reachable_start(clock_, *start_wire, true);
+    start = reach ? *reach : clock_.continuous_pts(*start_wire, t0->ticks, t0->offset);
+    start_wire = wrap_mod(start - t0->offset, kPcrWrap) / kPcrPerPts;
+  }
+  const bool insert = cfg_.mode == MuxMode::Insert;
+  const double early = cfg_.early_guard_s.value_or(insert ? 0.1 : 0.001);
+  const double late = cfg_.late_guard_s.value_or(insert ? 0.1 : 0.001);
+  sched_ = std::make_unique<MotionScheduler>(
+      std::move(units_), detail::SchedulerConfig{pid_, start, static_cast<std::int64_t>(early * kPcrHz),
+                                                 static_cast<std::int64_t>(late * kPcrHz), insert, cfg_lead(),
+                                                 live_ != nullptr || cfg_.skip_late_start,
+                                                 cfg_.max_bitrate_bps, live_ != nullptr});
+  start_ticks_ = start;
+  stats_.program = program_;
+  stats_.pid = pid_;
+  stats_.pmt_pid = pmt_pid_;
+  stats_.pcr_pid = pcr_pid_;
+  stats_.start = Pts90k{*start_wire};
+  stats_.pmt_versions = pmt_->versions();
+  probed_ = true;
+  // From now on the emitter looks only at the slots it may change (nulls,
+  // the PMT PID, the PAT); in insert mode and live every slot is a boundary.
+  slow_[kNullPid] = slow_[kPatPid] = slow_[pmt_pid_] = true;
+  if (cfg_.mode == MuxMode::Insert || live_ != nullptr) slow_.fill(true);
+  clock_version_ = clock_.version() - 1;  // an emit pass is due
+  for (std::uint64_t k = front_; k < tail_; ++k)
+    if (const Slot s = slot(k); s.pid() == pid_)
+      return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid_) + " already carries packets in the input",
+                   core::Location::at_packet(s.index, s.byte_offset));
+  if (live_ != nullptr) skip_passed();
+  return {};
+}
+
+}  // namespace signts::ts::detail

@@ -1,0 +1,230 @@
+// SPDX-License-Identifier: MIT
+// Probe: the look-ahead at the head of the input (see mux_engine.hpp).
+#include "mux_engine.hpp"
+
+namespace signts::ts::detail {
+
+// A new input PMT of our programme (a version change): rebuild ours.
+Result<void> MuxEngine::on_pmt_change() {
+  const PmtTable* pmt = psi_.pmt(program_);
+  if (pmt == nullptr || *pmt == last_input_pmt_) return {};
+  last_input_pmt_ = *pmt;
+  SIGNTS_RETURN_IF_ERROR(pmt_->set_input(*pmt, es_));
+  stats_.pmt_versions = pmt_->versions();
+  return {};
+}
+
+std::optional<std::uint16_t> MuxEngine::choose_program(bool forced) const {
+  if (cfg_.program) return psi_.pmt(*cfg_.program) ? cfg_.program : std::nullopt;
+  const auto& pat = psi_.pat();
+  if (!pat) return std::nullopt;
+  bool all = true;
+  for (const PatProgram& p : pat->programs)
+    all &= p.program_number == 0 || psi_.pmt(p.program_number) != nullptr;
+  if (!all && !forced && psi_.stats().pat_sections < kPatRepeatsBeforeChoice) return std::nullopt;
+  auto scrambled_video = [&](const PmtTable& pmt) {
+    return std::any_of(pmt.streams.begin(), pmt.streams.end(), [&](const PmtStream& es) {
+      return classify_stream(es) == StreamKind::Video && scrambled_[es.pid];
+    });
+  };
+  for (const bool allow_scrambled : {false, true})  // a programme in the clear first
+    for (const PatProgram& p : pat->programs) {
+      const PmtTable* pmt = p.program_number ? psi_.pmt(p.program_number) : nullptr;
+      if (pmt != nullptr && pmt->pcr_pid != kNullPid && (allow_scrambled || !scrambled_video(*pmt)))
+        return p.program_number;
+    }
+  for (const PatProgram& p : pat->programs)
+    if (p.program_number && psi_.pmt(p.program_number)) return p.program_number;
+  return std::nullopt;
+}
+
+// Frame 0 goes at the first video PTS. Without a readable video PTS (no
+// video, or video scrambled at TS level) the first audio PTS, then any.
+std::optional<std::int64_t> MuxEngine::first_pts_of(const PmtTable& pmt, bool forced) {
+  bool wait_video = false;
+  std::optional<std::pair<std::uint64_t, std::int64_t>> kind_best[3];  // video, audio, any
+  for (const PmtStream& es : pmt.streams) {
+    const StreamKind k = classify_stream(es);
+    if (k == StreamKind::Video && !scrambled_[es.pid]) wait_video = true;
+    auto it = first_pts_.find(es.pid);
+    if (it == first_pts_.end()) continue;
+    auto keep_earliest = [&](int slot) {
+      if (!kind_best[slot] || it->second.first < kind_best[slot]->first) kind_best[slot] = it->second;
+    };
+    if (k == StreamKind::Video) keep_earliest(0);
+    if (k == StreamKind::Audio) keep_earliest(1);
+    keep_earliest(2);
+  }
+  const char* from[3] = {"video_pts", "audio_pts", "pts"};
+  for (int k = 0; k < 3; ++k) {
+    if (k == 1 && wait_video && !forced) return std::nullopt;
+    if (kind_best[k]) {
+      stats_.start_from = from[k];
+      return kind_best[k]->second;
+    }
+  }
+  return std::nullopt;
+}
+
+// Tries to finish the start-up look-ahead. Returns true when done. With
+// `forced` (end of input or a full window) missing pieces become errors.
+Result<bool> MuxEngine::try_probe(bool forced) {
+  const auto program = choose_program(forced);
+  if (!program) {
+    if (!forced) return false;
+    if (!psi_.pat())
+      return Error(ErrorCode::NotFound, "no PAT found: cannot find a programme to carry the motion");
+    if (cfg_.program)
+      return Error(ErrorCode::NotFound, "programme " + std::to_string(*cfg_.program) + " not found");
+    return Error(ErrorCode::NotFound, "no PMT of any programme in the PAT was found");
+  }
+  PmtTable pmt = *psi_.pmt(*program);
+  auto clock = choose_clock(pmt, forced);
+  if (!clock && forced && !cfg_.program && psi_.pat())  // another programme may have a clock
+    for (const PatProgram& p : psi_.pat()->programs)
+      if (const PmtTable* other = p.program_number ? psi_.pmt(p.program_number) : nullptr)
+        if (auto c = choose_clock(*other, true)) {
+          pmt = *other;
+          clock = c;
+          break;
+        }
+  if (!clock) {
+    if (!forced) return false;
+    return Error(ErrorCode::NoPcr, "programme " + std::to_string(pmt.program_number) +
+                                       ": no PID carries a PCR and no PES of the programme has a "
+                                       "readable PTS or DTS: no clock to time the motion");
+  }
+  std::optional<std::int64_t> start = live_ != nullptr ? std::optional<std::int64_t>(0)
+                                      : cfg_.start     ? std::optional<std::int64_t>(cfg_.start->wire_value())
+                                                       : first_pts_of(pmt, forced);
+  if (!start && !forced) return false;
+  // Scanning the window is costly: check the clock again only when it has more stamps.
+  const std::size_t stamps = clock->from_pts ? pts_log_[clock->pid].size() : pcrs_seen_[clock->pid];
+  if (forced || clock_checked_ != std::pair<std::uint16_t, std::size_t>{clock->pid, stamps}) {
+    clock_checked_ = {clock->pid, stamps};
+    auto usable = check_clock(pmt, *clock);
+    clock_ok_ = usable.ok();
+    if (!usable && forced) return usable.error();
+  }
+  if (!clock_ok_) return false;
+  clock_src_ = *clock;
+  program_ = pmt.program_number;
+  start_from_pcr_ = !start.has_value();
+  if (start && !cfg_.start && !forced &&
+      live_ == nullptr) {  // wait until a frame the motion can reach is in view
+    std::size_t logged = 0;
+    for (const auto& [pid, log] : pts_log_) logged += log.size();
+    if (logged == pts_checked_) return false;
+    pts_checked_ = logged;
+    if (!reachable_start(window_clock(*clock), *start, false)) return false;
+  }
+  SIGNTS_RETURN_IF_ERROR(finish_probe(pmt, start));
+  return true;
+}
+
+// The clock: the PMT's PCR_PID when it carries PCRs; else the PID with most
+// PCRs, the programme's own first; without any PCR, the PTS/DTS of the
+// programme's ES with most PES starts. nullopt: not decided yet (or, with
+// `forced`, no clock at all).
+std::optional<ClockChoice> MuxEngine::choose_clock(const PmtTable& pmt, bool forced) const {
+  if (auto c = choose_pcr_pid(
+          &pmt, pcr_pids_, [&](std::uint16_t pid) { return pcrs_seen_[pid]; }, forced, kPcrsElsewhere))
+    return ClockChoice{false, c->pid};
+  if (!forced) return std::nullopt;
+  std::uint16_t best = kNullPid;
+  for (const PmtStream& es : pmt.streams) {
+    auto it = pts_log_.find(es.pid);
+    if (it != pts_log_.end() && it->second.size() >= 2 &&
+        (best == kNullPid || it->second.size() > pts_log_.at(best).size()))
+      best = es.pid;
+  }
+  if (best == kNullPid) return std::nullopt;
+  return ClockChoice{true, best};
+}
+
+// The chosen clock must give a time to the first packet (two increasing stamps).
+Result<void> MuxEngine::check_clock(const PmtTable& pmt, const ClockChoice& c) {
+  if (window_clock(c).time_of(front_, true)) return {};
+  std::uint64_t at = tail_ - 1, byte = ring_.offset(tail_ - 1);
+  for (std::uint64_t k = front_; k < tail_; ++k)
+    if (const Slot s = slot(k); s.pid() == c.pid) {
+      at = s.index;
+      byte = s.byte_offset;
+      break;
+    }
+  return Error(ErrorCode::NoPcr,
+               std::string(c.from_pts ? "the PTS/DTS" : "the PCRs") + " of PID " + hex_pid(c.pid) +
+                   " (programme " + std::to_string(pmt.program_number) +
+                   ") never increase (fewer than two distinct values): no clock to time the motion",
+               core::Location::at_packet(at, byte));
+}
+
+void MuxEngine::note_clock(const PmtTable& pmt, const ClockChoice& c) {
+  const std::string prog = "programme " + std::to_string(pmt.program_number);
+  if (c.from_pts) {
+    stats_.clock = "pts";
+    stats_.warnings.push_back(
+        "no PID of the input carries a PCR: the motion is timed on the PTS/DTS of PID " + hex_pid(c.pid) +
+        " (clock = DTS - 0.5 s); the output has no PCR either");
+    return;
+  }
+  if (c.pid == pmt.pcr_pid) return;
+  stats_.clock = "pcr_other_pid";
+  stats_.warnings.push_back(prog + ": " +
+                            (pmt.pcr_pid == kNullPid
+                                 ? std::string("PCR_PID is 0x1FFF (none)")
+                                 : "PCR_PID " + hex_pid(pmt.pcr_pid) + " carries no PCR") +
+                            "; the motion is timed on the PCRs of PID " + hex_pid(c.pid) +
+                            (pmt.find_stream(c.pid) ? "" : " (not a PID of the programme)"));
+}
+
+// Continuous time at which the first new PMT can be out (the PMT after the
+// first PAT in the window).
+std::optional<std::int64_t> MuxEngine::ready_time(const PcrClock& clock) {
+  std::optional<std::uint64_t> pat_at, pmt_at;
+  const auto pmt_pid = psi_.pmt_pid(program_);
+  for (std::uint64_t k = front_; k < tail_; ++k) {
+    const Slot s = slot(k);
+    const bool pusi = (s.packet()[1] & 0x40) != 0;
+    if (!pat_at && s.pid() == kPatPid && pusi) pat_at = s.index;
+    if (pat_at && pmt_pid && s.pid() == *pmt_pid && pusi) {
+      pmt_at = s.index;
+      break;
+    }
+  }
+  const auto t = clock.time_of(pmt_at.value_or(front_), true);
+  if (!t) return std::nullopt;
+  return t->ticks;
+}
+
+// Frame 0 goes with the first frame of the reference ES (the one that gave
+// `first_wire`) presented after the first new PMT can be out: the PMT PUSI
+// after the first PAT in the window, plus kReachMargin. Earlier frames could
+// not get their motion in time, so starting there would only fail. nullopt:
+// no such frame in the window yet (with `forced`: the first frame then).
+std::optional<std::int64_t> MuxEngine::reachable_start(const PcrClock& clock, std::int64_t first_wire,
+                                                       bool forced) {
+  const auto t_ready = ready_time(clock);
+  if (!t_ready) return std::nullopt;
+  std::optional<std::int64_t> first;
+  for (const auto& [pid, log] : pts_log_) {
+    if (log.empty() || log.front().second != first_wire) continue;
+    for (const auto& [index, wire] : log) {
+      const auto t = clock.time_of(index, true);
+      if (!t) continue;
+      const std::int64_t cont = clock.continuous_pts(wire, t->ticks, t->offset);
+      if (!first) first = cont;
+      if (cont >= *t_ready + cfg_lead() + kReachExtra) return cont;
+    }
+  }
+  return forced ? first : std::nullopt;
+}
+
+PcrClock MuxEngine::window_clock(const ClockChoice& src) {
+  PcrClock c;
+  std::optional<std::int64_t> last;
+  for (std::uint64_t k = front_; k < tail_; ++k) feed_clock(c, slot(k), src, last);
+  return c;
+}
+
+}  // namespace signts::ts::detail
