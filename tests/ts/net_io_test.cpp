@@ -382,6 +382,36 @@ std::vector<std::vector<std::uint8_t>> access_units(const std::string& path) {
   return out;
 }
 
+// The chain on loopback: `demux udp://` <- `mux udp:// --motion udp://` <-
+// `relay --realtime` of the bundled sample, and `send clip.baf` into the
+// mux's motion port after `send_after_s`; each process's JSON and stderr in
+// the folder (demux.json/err, mux.json/err).
+namespace {
+struct ChainSpec {
+  const char* codec = "v1";
+  double mux_timeout_s = 3;
+  double send_after_s = 1.2;
+  double send_s = 2.6;
+};
+std::string chain_line(const ChainSpec& c) {
+  const std::string in = sample_path("broadcast_cbr.ts");
+  const std::uint16_t ts_in = free_port(), motion = free_port(), ts_out = free_port();
+  const std::string b = "\"" + kBin + "\"";
+  auto num = [](double v) {
+    char t[32];
+    std::snprintf(t, sizeof t, "%g", v);
+    return std::string(t);
+  };
+  return b + " demux " + udp(ts_out) +
+         " --udp-timeout 3 --es got.sgn -o got.baf --json > demux.json 2> demux.err & d=$!; " + b + " mux " +
+         udp(ts_in) + " --motion " + udp(motion) + " -o " + udp(ts_out) + " --udp-timeout " +
+         num(c.mux_timeout_s) + " --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b + " relay \"" + in +
+         "\" --realtime -o " + udp(ts_in) + " & r=$!; sleep " + num(c.send_after_s) + "; " + b +
+         " send clip.baf --to 127.0.0.1:" + std::to_string(motion) + " --codec " + c.codec + " --duration " +
+         num(c.send_s) + " -q; wait $r; wait $m || exit 10; wait $d || exit 11";
+}
+}  // namespace
+
 // Issue 13's "done when", on loopback: the bundled 5 s TS played out in real
 // time into UDP; `signts mux udp:// --motion udp:// -o udp://` with the motion
 // from `signts send` (the live transmitter); `signts demux udp://` on the far
@@ -392,18 +422,8 @@ TEST(NetChain, RealtimeFileToLiveMuxToDemuxGivesTheMotionSent) {
   ScratchDir dir("net_chain");
   ASSERT_EQ(run_signts(dir, "generate -o clip.baf --seconds 1.6").exit_code, 0);
   ASSERT_EQ(run_signts(dir, "encode clip.baf -o ref.sgn --codec v1").exit_code, 0);
-  const std::string in = sample_path("broadcast_cbr.ts");
-  const std::uint16_t ts_in = free_port(), motion = free_port(), ts_out = free_port();
-  const std::string b = "\"" + kBin + "\"";
-  const std::string line =
-      b + " demux " + udp(ts_out) +
-      " --udp-timeout 3 --es got.sgn -o got.baf --json > demux.json 2> demux.err & d=$!; " + b + " mux " +
-      udp(ts_in) + " --motion " + udp(motion) + " -o " + udp(ts_out) +
-      " --udp-timeout 3 --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b + " relay \"" + in +
-      "\" --realtime -o " + udp(ts_in) + " & r=$!; sleep 1.2; " + b +
-      " send clip.baf --to 127.0.0.1:" + std::to_string(motion) +
-      " --codec v1 --duration 2.6 -q; wait $r; wait $m || exit 10; wait $d || exit 11";
-  ASSERT_EQ(sh(dir, line), 0) << slurp(dir.file("mux.err")) << slurp(dir.file("demux.err"));
+  ASSERT_EQ(sh(dir, chain_line({.codec = "v1", .mux_timeout_s = 3, .send_after_s = 1.2, .send_s = 2.6})), 0)
+      << slurp(dir.file("mux.err")) << slurp(dir.file("demux.err"));
   const Json mux = Json::parse(slurp(dir.file("mux.json")));
   EXPECT_EQ(mux["live"], true);
   EXPECT_EQ(mux["ended_by"], "input_end");
@@ -435,18 +455,8 @@ TEST(NetChain, RealtimeFileToLiveMuxToDemuxGivesTheMotionSent) {
 TEST(NetChain, LiveMuxPacksV4AndDemuxUnpacksIt) {
   ScratchDir dir("net_chain_v4");
   ASSERT_EQ(run_signts(dir, "generate -o clip.baf --seconds 1.6").exit_code, 0);
-  const std::string in = sample_path("broadcast_cbr.ts");
-  const std::uint16_t ts_in = free_port(), motion = free_port(), ts_out = free_port();
-  const std::string b = "\"" + kBin + "\"";
-  const std::string line =
-      b + " demux " + udp(ts_out) +
-      " --udp-timeout 3 --es got.sgn -o got.baf --json > demux.json 2> demux.err & d=$!; " + b + " mux " +
-      udp(ts_in) + " --motion " + udp(motion) + " -o " + udp(ts_out) +
-      " --udp-timeout 2 --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b + " relay \"" + in +
-      "\" --realtime -o " + udp(ts_in) + " & r=$!; sleep 0.8; " + b +
-      " send clip.baf --to 127.0.0.1:" + std::to_string(motion) +
-      " --codec v4 --duration 3.4 -q; wait $r; wait $m || exit 10; wait $d || exit 11";
-  ASSERT_EQ(sh(dir, line), 0) << slurp(dir.file("mux.err")) << slurp(dir.file("demux.err"));
+  ASSERT_EQ(sh(dir, chain_line({.codec = "v4", .mux_timeout_s = 2, .send_after_s = 0.8, .send_s = 3.4})), 0)
+      << slurp(dir.file("mux.err")) << slurp(dir.file("demux.err"));
   const Json mux = Json::parse(slurp(dir.file("mux.json")));
   const Json demux = Json::parse(slurp(dir.file("demux.json")));
   EXPECT_EQ(mux["ended_by"], "input_end");
