@@ -365,7 +365,6 @@ std::vector<std::uint8_t> with_svg_text(std::vector<std::uint8_t> svg, const std
 
 }  // namespace
 
-
 Result<std::vector<std::uint8_t>> draw_bitrate_chart(const std::vector<ChartSeries>& series,
                                                      ChartFormat format, const ChartOptions& options) {
   if (options.width < 200 || options.width > 8000 || options.plot_height < 100 || options.plot_height > 8000)

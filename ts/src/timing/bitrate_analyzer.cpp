@@ -448,9 +448,10 @@ BitrateReport BitrateAnalyzer::Impl::build() {
     rep.warnings.emplace_back(b);
   }
   if (const std::uint64_t n = psi.stats().repaired_sections; n > 0)
-    rep.warnings.push_back(std::to_string(n) +
-                           " PAT/PMT section(s) rebuilt from damaged copies (every copy failed its CRC; byte-wise "
-                           "majority of the copies, CRC verified): a damaged capture");
+    rep.warnings.push_back(
+        std::to_string(n) +
+        " PAT/PMT section(s) rebuilt from damaged copies (every copy failed its CRC; byte-wise "
+        "majority of the copies, CRC verified): a damaged capture");
   if (rep.pcr_outliers > 0) {
     char b[240];
     std::snprintf(b, sizeof b,
