@@ -34,7 +34,7 @@ struct Synth {
 
 Synth make_synth(std::size_t periods, std::int64_t pcr_start = 0, std::function<int(std::size_t)> motion = {},
                  bool pcr = true, std::int64_t jump_at = -1, std::vector<std::size_t> corrupt = {},
-                 std::uint16_t declared_pcr_pid = 0x100) {
+                 std::uint16_t declared_pcr_pid = 0x100, std::size_t pcr_every = 1) {
   Synth s;
   s.corrupt_periods = std::move(corrupt);
   s.pcr_start = pcr_start;
@@ -53,7 +53,7 @@ Synth make_synth(std::size_t periods, std::int64_t pcr_start = 0, std::function<
     for (int k = 0; k < 60; ++k, ++index) {
       PacketFields f{.pid = 0x100, .cc = cc[0]};
       cc[0] = (cc[0] + 1) & 15;
-      if (k == 0 && pcr) f.pcr = Pcr27M{s.pcr_for(index, p)};
+      if (k == 0 && pcr && p % pcr_every == 0) f.pcr = Pcr27M{s.pcr_for(index, p)};
       std::vector<std::uint8_t> pl(170, 0x11);
       std::size_t taken = 0;
       append(s.bytes, build_packet(f, pl, taken));
@@ -170,6 +170,23 @@ TEST(Bitrate, APcrPidThatCarriesNoPcrGivesWayToThePidThatDoes) {
                                     (declared == 0x1FFF ? "is 0x1FFF)" : "carries no PCR)"));
     EXPECT_NEAR(r.ts_bps, kTsRate, kTsRate * 0.001);
   }
+}
+
+TEST(Bitrate, SparsePcrIntervalsAreTimedPacketByPacket) {
+  // A PCR every 2 s (133 periods of 15 ms): the motion PID sends 20 packets
+  // per period in the first 1.2 s of each interval, none in the rest. Timed
+  // by index, as the muxer's clock does, the busiest second is the burst
+  // (2 Mbit/s); spread evenly over each 2 s interval it would be 1.2 Mbit/s.
+  auto motion = [](std::size_t p) { return p % 133 < 80 ? 20 : 0; };
+  const auto r = analyze(make_synth(800, 0, motion, true, -1, {}, 0x100, 133).bytes);
+  EXPECT_EQ(r.segments, 1u);
+  EXPECT_GT(r.pcr_intervals_over_100ms, 0u);
+  EXPECT_NEAR(r.ts_bps, kTsRate, kTsRate * 0.001);
+  const PidStats* m = r.find(0x102);
+  ASSERT_NE(m, nullptr);
+  EXPECT_NEAR(m->max_bps, 2'000'000, 2'000'000 * 0.03);
+  EXPECT_NEAR(m->min_bps, 400'000, 400'000 * 0.05);  // 0.8 s quiet: a 1 s window holds 0.2 s of burst
+  expect_rate(r, 0x101, 1'000'000, "audio");
 }
 
 TEST(Bitrate, NoPcrMeansNoRateUnlessOneIsAssumed) {

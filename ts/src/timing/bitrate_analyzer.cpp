@@ -19,6 +19,7 @@ constexpr std::size_t kPrerollLimit = std::size_t{1} << 20;
 constexpr std::uint64_t kPatSectionsBeforeDecision = 5;  // PSI has repeated a few times by then
 constexpr double kBitsPerPacket = 188.0 * 8.0;
 constexpr std::int64_t kPcrRepetition = kPcrHz / 10;  // TR 101 290 2.3a: a PCR at least every 100 ms
+constexpr std::size_t kMaxIntervalPids = std::size_t{1} << 21;  // 4 MB of PIDs: a 10 s interval at 300 Mbit/s
 
 double rate(std::uint64_t packets, std::int64_t ticks) {
   return ticks <= 0 ? 0.0
@@ -64,6 +65,7 @@ struct BitrateAnalyzer::Impl {
     std::uint64_t win_counts = 0;
     double front_counts = 0;  // the cut interval's counts, during evaluate_window
     std::uint64_t tumble_counts = 0;
+    std::uint32_t sub = 0;  // counts of one piece of a sparse interval (close_interval)
   };
   std::array<std::uint16_t, kMaxPid + 1> row_of{};  // 1 + index into rows (0: not seen)
   std::vector<PidRow> rows;
@@ -91,6 +93,12 @@ struct BitrateAnalyzer::Impl {
   bool held = false;
   std::vector<std::pair<std::uint16_t, std::uint32_t>> held_counts;
   std::uint64_t held_total = 0;
+  // The PID of each packet of the current interval, in order, so that a long
+  // (sparse) interval is timed packet by packet, by index, as the muxer's
+  // clock times it, not as if each PID's packets were spread evenly over it.
+  // Bounded: past kMaxIntervalPids packets an interval falls back to the even spread.
+  std::vector<std::uint16_t> cur_pids, held_pids;
+  bool pids_overflow = false;
   std::uint64_t cur_first = 0;
   std::int64_t timeline = 0;  // timed ticks so far
   std::uint64_t pcr_count = 0, breaks = 0, wraps = 0, segments = 0, windows = 0;
@@ -232,6 +240,10 @@ void BitrateAnalyzer::Impl::timing(const PreRecord& r) {
   if (ref && r.pid == *ref && r.has_pcr) on_reference_pcr(r);
   if (!have_pcr) return;  // before the first reference PCR: untimed
   ++cur_total;
+  if (cur_pids.size() < kMaxIntervalPids)
+    cur_pids.push_back(r.pid);
+  else
+    pids_overflow = true;
   if (at(r.pid).cur++ == 0) touched.push_back(r.pid);
 }
 
@@ -248,6 +260,7 @@ void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
       release_held();
     } else {  // confirmed: the counts before it cross the break and have no time
       held_counts.clear();
+      held_pids.clear();
       held_total = 0;
       held = false;
     }
@@ -259,6 +272,8 @@ void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
 }
 
 void BitrateAnalyzer::Impl::hold_current() {
+  held_pids.insert(held_pids.end(), cur_pids.begin(), cur_pids.end());
+  cur_pids.clear();
   for (std::uint16_t pid : touched) {
     held_counts.emplace_back(pid, at(pid).cur);
     at(pid).cur = 0;
@@ -270,6 +285,9 @@ void BitrateAnalyzer::Impl::hold_current() {
 }
 
 void BitrateAnalyzer::Impl::release_held() {
+  held_pids.insert(held_pids.end(), cur_pids.begin(), cur_pids.end());
+  cur_pids.swap(held_pids);
+  held_pids.clear();
   for (const auto& [pid, n] : held_counts) {
     if (at(pid).cur == 0) touched.push_back(pid);
     at(pid).cur += n;
@@ -306,6 +324,46 @@ void BitrateAnalyzer::Impl::on_step(const PcrStep& s, bool keep_current) {
 }
 
 void BitrateAnalyzer::Impl::close_interval(std::int64_t ticks) {
+  const bool by_packet =
+      ticks > kPcrRepetition && !pids_overflow && cur_pids.size() == cur_total && cur_pids.size() >= 2;
+  if (by_packet) {  // sparse PCRs: pieces of at most 100 ms, each packet at its index's time
+    const auto pieces = static_cast<std::size_t>((ticks + kPcrRepetition - 1) / kPcrRepetition);
+    const std::size_t n = cur_pids.size();
+    std::int64_t done_ticks = 0;
+    for (std::size_t k = 0; k < pieces; ++k) {
+      const std::size_t a = n * k / pieces, b = n * (k + 1) / pieces;
+      const std::int64_t end_ticks =
+          k + 1 == pieces ? ticks
+                          : static_cast<std::int64_t>(static_cast<double>(ticks) * static_cast<double>(b) /
+                                                      static_cast<double>(n));
+      Interval piece;
+      piece.ticks = end_ticks - done_ticks;
+      piece.start_ticks = timeline + done_ticks;
+      piece.first_packet = cur_first + a;
+      std::vector<std::uint16_t> pids;
+      for (std::size_t i = a; i < b; ++i)
+        if (at(cur_pids[i]).sub++ == 0) pids.push_back(cur_pids[i]);
+      piece.counts.reserve(pids.size());
+      for (std::uint16_t pid : pids) {
+        piece.counts.emplace_back(pid, at(pid).sub);
+        at(pid).sub = 0;
+      }
+      done_ticks = end_ticks;
+      if (piece.ticks <= 0) continue;
+      add_tumble(piece);
+      push_window(std::move(piece));
+    }
+    for (std::uint16_t pid : touched) {
+      at(pid).acc.timed += at(pid).cur;
+      at(pid).cur = 0;
+    }
+    touched.clear();
+    timeline += ticks;
+    cur_pids.clear();
+    return;
+  }
+  cur_pids.clear();
+  pids_overflow = false;
   Interval iv;
   iv.ticks = ticks;
   iv.start_ticks = timeline;
@@ -328,6 +386,8 @@ void BitrateAnalyzer::Impl::segment_break(bool drop_current) {
   if (drop_current) {
     for (std::uint16_t pid : touched) at(pid).cur = 0;  // the interval across the break has no time
     touched.clear();
+    cur_pids.clear();
+    pids_overflow = false;
   }
   win.clear();
   for (PidRow& row : rows) row.win_counts = 0;
