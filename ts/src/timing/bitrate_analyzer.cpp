@@ -90,7 +90,6 @@ struct BitrateAnalyzer::Impl {
   // While the timeline holds a suspect PCR, the counts before it wait here:
   // they join the next interval when it is rejected, and are dropped (the
   // interval across a break has no time) when it is confirmed.
-  bool held = false;
   std::vector<std::pair<std::uint16_t, std::uint32_t>> held_counts;
   std::uint64_t held_total = 0;
   // The PID of each packet of the current interval, in order, so that a long
@@ -249,7 +248,7 @@ void BitrateAnalyzer::Impl::timing(const PreRecord& r) {
 
 void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
   ++pcr_count;
-  const bool was_held = held;
+  const bool was_held = pcrs.holding();  // the counts before the suspect wait in held_*
   const PcrSteps steps = pcrs.add(r.index, r.pcr_wire, r.discontinuity);
   if (was_held) {
     if (steps.count == 0) {  // the suspect was replaced by this PCR: all counts so far wait
@@ -262,7 +261,6 @@ void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {
       held_counts.clear();
       held_pids.clear();
       held_total = 0;
-      held = false;
     }
     for (const PcrStep& s : steps) on_step(s, steps.count == 2);
     return;
@@ -281,7 +279,6 @@ void BitrateAnalyzer::Impl::hold_current() {
   touched.clear();
   held_total += cur_total;
   cur_total = 0;
-  held = true;
 }
 
 void BitrateAnalyzer::Impl::release_held() {
@@ -295,7 +292,6 @@ void BitrateAnalyzer::Impl::release_held() {
   cur_total += held_total;
   held_counts.clear();
   held_total = 0;
-  held = false;
 }
 
 // `keep_current`: the packets counted so far are already the next

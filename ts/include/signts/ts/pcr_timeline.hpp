@@ -59,14 +59,9 @@ class PcrTimeline {
   PcrSteps add(std::uint64_t index, std::int64_t wire, bool discontinuity);
   /// A PCR is held: the time after the last accepted one is not yet settled.
   bool holding() const { return suspect_.has_value(); }
-  /// Index of the held suspect, if any.
-  std::optional<std::uint64_t> held_index() const {
-    return suspect_ ? std::optional<std::uint64_t>(suspect_->index) : std::nullopt;
-  }
   /// End of input: a suspect nothing confirmed is rejected. Returns true when one was.
   bool finish();
   std::uint64_t outliers() const { return outliers_; }  ///< PCRs rejected as isolated outliers
-  const PcrTimelineRules& rules() const { return rules_; }
 
  private:
   struct Seen {
