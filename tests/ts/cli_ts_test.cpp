@@ -213,19 +213,19 @@ std::vector<std::string> budget_inputs() {
 
 // Issue 10 item 6: the maximum_bitrate_descriptor, `bitrate --stream`'s peak and
 // the 1 s peak `signts bitrate` measures on the output agree: the first two are
-// upper bounds of the third, at most 5 % above it, for v1, v2, v3 and v4. Where
-// the input's PCRs are sparse (an interval over 100 ms, TR 101 290 2.3a), the
-// analyser spreads the packets of a long PCR interval evenly over it, so its
-// 1 s peak is smoothed there: only the upper bound is checked on such files.
+// upper bounds of the third, at most 5 % above it, for v1, v2, v3 (and v4, see
+// below), on every file, sparse PCRs included (muxjs__sintel-captions.ts has a
+// 2.9 s PCR interval; the mux times inserted packets by output position).
 TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
   NEED_BINARY();
-  int checked = 0;
+  int checked = 0, sparse_files = 0;
   std::string skipped;
   for (const std::string& in : budget_inputs()) {
     const std::string name = fs::path(in).filename().string();
     const CliRun probe = run("bitrate '" + in + "' --json");
     const double duration = json_number(probe.out, "duration_s");
     const bool sparse_pcr = json_number(probe.out, "pcr_interval_max_s") > 0.1;
+    sparse_files += sparse_pcr;
     if (probe.code != 0 || !(duration >= 3.0)) {  // no 1 s windows worth comparing
       skipped += " " + name + " (" + (probe.code != 0 ? "no time base" : "shorter than 3 s") + ")";
       continue;
@@ -251,24 +251,23 @@ TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
       const double measured = json_number(meas.out, "kbps_max", motion);
       const double predicted = json_number(pred.out, "peak_ts_kbps");
       const double descriptor = json_number(m.out, "max_bitrate_kbps");
-      // Upper bounds always; within 5 % unless the PCRs are sparse (see above).
-      // v4 carries about 12 packets/s, where one packet per second is 8 % and
+      // Upper bounds, within 5 %. v4 carries about 12 packets/s, where one packet per second is 8 % and
       // the descriptor's 400 bit/s unit 2 %: within 5 % plus one packet/s (NOT
       // the 5 % of the issue; see docs/tools/bitrate.md).
-      const double bound =
-          sparse_pcr ? 1e9 : measured * 1.05 + (std::string(codec) == "v4" ? 1504.0 / 1000 : 0.0);
+      const double bound = measured * 1.05 + (std::string(codec) == "v4" ? 1504.0 / 1000 : 0.0);
       EXPECT_GE(predicted, measured) << what;
       EXPECT_LE(predicted, bound) << what;
       EXPECT_GE(descriptor, measured) << what;
       EXPECT_LE(descriptor, bound) << what;
       std::printf("%s: descriptor %.1f, predicted %.1f, measured %.1f kbit/s (+%.1f %%)%s\n", what.c_str(),
                   descriptor, predicted, measured, (predicted / measured - 1) * 100,
-                  sparse_pcr ? " [sparse PCR: bound only]" : "");
+                  sparse_pcr ? " [sparse PCR]" : "");
       EXPECT_EQ(run("bitrate b.ts --budget motion=" + std::to_string(descriptor) + "k").code, 0) << what;
       ++checked;
     }
   }
-  std::printf("budgets checked on %d file x codec pairs; skipped:%s\n", checked, skipped.c_str());
+  std::printf("budgets checked on %d file x codec pairs (%d files with sparse PCRs); skipped:%s\n", checked,
+              sparse_files, skipped.c_str());
   EXPECT_GE(checked, 3);
 }
 

@@ -7,6 +7,7 @@
 
 #include "mux_check.hpp"
 #include "signts/ts/bitrate.hpp"
+#include "signts/ts/carriage.hpp"
 #include "ts_edit.hpp"
 
 using namespace signts::ts;
@@ -228,4 +229,43 @@ TEST(DemuxFallback, FindsTheMotionPidByContentWhenTheDescriptorIsGone) {
   for (std::size_t i = 0; i < d->units.size(); ++i) EXPECT_EQ(d->units[i].payload, units[i].payload) << i;
   auto none = run_demux(ts);  // the input has no motion at all
   EXPECT_FALSE(none);
+}
+
+// Issue 10 item 6 on a sparse clock: a PCR every 2 s, 50 packets/s, and large
+// motion units every 320 ms (v3-like: 6-11 packets each) inserted at half the
+// input's packet rate. An analyser times each output packet by its output
+// index between two PCRs, so the mux must time its slots the same way (by
+// output position): timed by input index, the inserted packets stretch the
+// interval they are in, and the measured peak falls 8 % or more below the
+// announced one. The descriptor stays a true upper bound, within 5 %.
+TEST(MuxFallback, InsertedMotionKeepsItsAnnouncedPeakUnderSparsePcr) {
+  CbrSpec spec;
+  spec.ts_bps = 75'200;  // 100-packet periods of 2 s, one PCR each
+  spec.periods = 12;
+  auto ts = make_cbr_stream(spec);
+  std::vector<MotionUnit> units(60);
+  for (std::size_t i = 0; i < units.size(); ++i) {
+    units[i].payload.assign(1000 + (i * 389) % 1000, static_cast<std::uint8_t>(i));
+    units[i].pts_offset_90k = static_cast<std::int64_t>(i) * 28'800;  // 320 ms
+  }
+  MuxConfig cfg;
+  cfg.mode = MuxMode::Insert;
+  cfg.truncate_at_end = true;
+  const auto announced = announced_bitrate(units);
+  ASSERT_TRUE(announced);
+  cfg.max_bitrate_bps = *announced;
+  auto r = run_mux(ts, units, cfg);
+  ASSERT_TRUE(r) << r.error().message();
+  ASSERT_GT(r->stats.pes_count, 30u);
+  MemorySource src(r->bytes);
+  auto reader = PacketReader::open(src);
+  ASSERT_TRUE(reader);
+  auto rep = analyze_bitrate(*reader, {});
+  ASSERT_TRUE(rep);
+  EXPECT_GT(rep->pcr_interval_max_s, 1.9);
+  const PidStats* m = rep->find(r->stats.pid);
+  ASSERT_NE(m, nullptr);
+  EXPECT_LE(m->max_bps, *announced);
+  EXPECT_GE(m->max_bps * 1.05, *announced) << "measured " << m->max_bps << ", announced " << *announced;
+  expect_arrival_window(r->bytes, r->stats, 0.1, "sparse insert");
 }

@@ -30,6 +30,20 @@ MotionScheduler::MotionScheduler(UnitSource source, SchedulerConfig cfg)
     : source_(std::move(source)), cfg_(cfg), packetizer_(cfg.pid) {}
 
 Result<std::optional<MotionUnit>> MotionScheduler::pull() {
+  if (!ahead_.empty()) {
+    std::optional<MotionUnit> u = std::move(ahead_.front());
+    ahead_.pop_front();
+    return u;
+  }
+  if (ahead_error_) {
+    Error e = *ahead_error_;
+    ahead_error_.reset();
+    return e;
+  }
+  return fetch();
+}
+
+Result<std::optional<MotionUnit>> MotionScheduler::fetch() {
   if (exhausted_) return std::optional<MotionUnit>();
   std::optional<MotionUnit> u = source_();
   if (!u) {
@@ -108,7 +122,51 @@ Result<void> MotionScheduler::skip_group() {
   return {};
 }
 
-bool MotionScheduler::done() { return !current_ && group_units_.empty() && !peek_ && exhausted_; }
+bool MotionScheduler::done() {
+  return !current_ && group_units_.empty() && !peek_ && ahead_.empty() && !ahead_error_ && exhausted_;
+}
+
+const MotionUnit* MotionScheduler::future_unit(std::size_t k) {
+  if (!peek_) return nullptr;  // no unit after the current group
+  if (k == 0) return &*peek_;
+  while (ahead_.size() < k && !ahead_error_ && !cfg_.live) {
+    Result<std::optional<MotionUnit>> u = fetch();
+    if (!u) {
+      ahead_error_ = u.error();
+      break;
+    }
+    if (!*u) break;
+    ahead_.push_back(std::move(**u));
+  }
+  return k <= ahead_.size() ? &ahead_[k - 1] : nullptr;
+}
+
+std::size_t MotionScheduler::expected_before(std::int64_t t) {
+  std::size_t n = 0;
+  std::optional<std::int64_t> prev = prev_group_pts_;
+  if (current_ || !group_units_.empty()) {  // the rest of the current group
+    const std::size_t from = current_ ? current_->group_first + current_->next : group_next_packet_;
+    for (std::size_t j = from; j < group_.packets; ++j)
+      n += pace_time(group_.pts - cfg_.lead, group_.span, j, group_.packets) < t;
+  }
+  // The groups after it, as load_group() will pace them.
+  for (std::size_t k = 0;;) {
+    const MotionUnit* u = future_unit(k);
+    if (u == nullptr) break;
+    const std::int64_t offset = u->pts_offset_90k;
+    const std::int64_t pts = cfg_.start_ticks + offset * kPcrPerPts;
+    if (pts - cfg_.lead - kPaceMaxSpan >= t) break;  // this group and the later ones start after t
+    std::size_t packets = 0;
+    for (; u != nullptr && u->pts_offset_90k == offset; u = future_unit(++k))
+      packets += pes_packet_count(u->payload.size());
+    std::optional<std::int64_t> next;
+    if (u != nullptr) next = cfg_.start_ticks + u->pts_offset_90k * kPcrPerPts;
+    const std::int64_t span = pace_span(prev, next, pts);
+    for (std::size_t j = 0; j < packets; ++j) n += pace_time(pts - cfg_.lead, span, j, packets) < t;
+    prev = pts;
+  }
+  return n;
+}
 
 std::int64_t MotionScheduler::due(std::size_t j) const {
   return pace_time(group_.pts - cfg_.lead, group_.span, current_->group_first + j, group_.packets);
@@ -127,13 +185,19 @@ bool MotionScheduler::cap_allows(std::int64_t t) {
   if (cfg_.cap_bps <= 0) return true;
   while (!sent_.empty() && sent_.front() <= t - kCapSpan) sent_.pop_front();
   // For a packet sent s before t, the k packets from it to the candidate must
-  // fit into max(1 s, s) at the capped rate. All of them lie within the last
-  // 1.04 s, so the binding case is all of them in 1 s: one comparison.
+  // fit into max(1 s, s) at the capped rate.
   const double per_tick = cfg_.cap_bps / 1504 / kPcrHz;
-  return static_cast<double>(sent_.size() + 1) <= per_tick * kPcrHz;
+  std::size_t k = 1;
+  for (auto it = sent_.rbegin(); it != sent_.rend(); ++it) {
+    ++k;
+    if (static_cast<double>(k) > per_tick * static_cast<double>(std::max<std::int64_t>(kPcrHz, t - *it)))
+      return false;
+  }
+  return true;
 }
 
 bool MotionScheduler::room_is_plenty() const {
+  if (cfg_.insert) return true;  // every packet boundary is a slot: nothing to send early for
   std::size_t need = 0;
   for (const auto& [pts, n] : recent_units_) need += n;
   return 2 * std::max(free_slots_.size(), free_ahead_) >= 3 * need;
@@ -156,7 +220,11 @@ Result<const Packet*> MotionScheduler::offer(std::int64_t t, std::int64_t offset
   if (t < due(c.next) && room_is_plenty() && !past_end) return static_cast<const Packet*>(nullptr);
   const bool urgent = t >= c.pts - kMaxLead / 2;
   if (!urgent && !tb_allows(t)) return static_cast<const Packet*>(nullptr);
-  if (t < c.pts - cfg_.late_guard - kCapGivesWay && !cap_allows(t))
+  // The cap gives way kCapGivesWay before the deadline of replace mode (1 ms
+  // before PTS), in insert mode too: its late guard of 100 ms would otherwise
+  // leave a late packet (a sparse PCR interval has few slots) uncapped from
+  // PTS - 250 ms on, the time it is due, and the catch-up would bunch.
+  if (t < c.pts - std::min<std::int64_t>(cfg_.late_guard, kPcrHz / 1000) - kCapGivesWay && !cap_allows(t))
     return static_cast<const Packet*>(nullptr);
   sent_.push_back(t);
   if (c.packets.empty()) {  // packetise on first use, on the PTS base of this segment

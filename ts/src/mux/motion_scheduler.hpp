@@ -7,13 +7,16 @@
 //    spread over the time before it); a packet behind its ideal time goes at
 //    the next free slot. A packet goes ahead of its ideal time only when free
 //    slots are scarce (in the last second and in the look-ahead of the next,
-//    fewer than 1.5 times what the last second of motion needed), or when its
-//    group could not finish on its pacing before the end of the input (known
-//    about 1 s ahead).
+//    fewer than 1.5 times what the last second of motion needed; never in
+//    insert mode, where every packet boundary is a slot), or when its group
+//    could not finish on its pacing before the end of the input (known about
+//    1 s ahead).
 //  - Cap: the announced maximum bitrate (the PMT's maximum_bitrate_descriptor)
-//    is kept: no window of 1 to 1.04 s holds more motion packets than it
-//    allows, as a packet that a stretch without nulls delayed would otherwise
-//    bunch with the ones after it. Within 150 ms of a deadline the cap gives way.
+//    is kept: no window of length L in [1 s, 1.04 s] holds more motion packets
+//    than the rate allows in max(1 s, L), as a packet that a stretch without
+//    nulls delayed would otherwise bunch with the ones after it. The cap gives
+//    way 151 ms before PTS (150 ms before replace mode's deadline; insert mode
+//    too, whose deadline is PTS - 100 ms).
 //  - Buffer: a transport-buffer model (512 bytes, leak 2 Mbit/s; 13818-1
 //    §2.4.2.3 TB_n) spreads the packets unless the deadline is less than half
 //    the window away.
@@ -64,6 +67,11 @@ class MotionScheduler {
   /// A free slot at `t` (for the needed/available figures); `ahead`: free
   /// slots known to follow within about a second (replace mode's look-ahead).
   void note_free_slot(std::int64_t t, std::size_t ahead = 0);
+  /// Motion packets not yet sent whose ideal time (the pacing) is before `t`:
+  /// what the mux expects to insert up to then (insert mode times its slots
+  /// by output position, MuxEngine::insert_time). Reads units ahead from a
+  /// file source (never from a live one: 0 beyond what is loaded).
+  std::size_t expected_before(std::int64_t t);
   /// The input ends at `t` (known about 1 s ahead): packets may go ahead of their pacing.
   void set_end(std::int64_t t) { end_ = t; }
   bool done();
@@ -86,9 +94,11 @@ class MotionScheduler {
     std::size_t packets = 0;
     bool random_access = true;
   };
-  Result<std::optional<MotionUnit>> pull();  // next unit from the source, checked
-  Result<bool> load_group();                 // the next group into group_units_; false at end
-  Result<bool> load();                       // next unit into current_; false at end
+  Result<std::optional<MotionUnit>> pull();      // next unit (read ahead first), checked
+  Result<std::optional<MotionUnit>> fetch();     // next unit from the source, checked
+  const MotionUnit* future_unit(std::size_t k);  // k-th unit after the loaded ones (peek_ is 0)
+  Result<bool> load_group();                     // the next group into group_units_; false at end
+  Result<bool> load();                           // next unit into current_; false at end
   Result<void> skip_group();
   std::int64_t due(std::size_t j) const;  // ideal time of packet j of the current group
   bool tb_allows(std::int64_t t) const;
@@ -103,6 +113,8 @@ class MotionScheduler {
   std::optional<Current> current_;
   std::deque<MotionUnit> group_units_;  // the current group's units not yet loaded
   std::optional<MotionUnit> peek_;      // first unit of the next group
+  std::deque<MotionUnit> ahead_;        // units read ahead after peek_ (expected_before)
+  std::optional<Error> ahead_error_;    // a read-ahead that failed: returned by pull() in turn
   Group group_;
   std::size_t group_next_packet_ = 0;  // packets of the group loaded so far
   std::optional<std::int64_t> prev_group_pts_;

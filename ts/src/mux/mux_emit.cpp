@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Emit: blocks into the ring, each slot decided, blocks out (see mux_engine.hpp).
+#include <cmath>
+
 #include "mux_engine.hpp"
 
 namespace signts::ts::detail {
@@ -129,7 +131,45 @@ Result<void> MuxEngine::insert(const Slot& s, const Packet& p) {
   std::memcpy(rec.data(), s.rec, s.size);
   std::memcpy(rec.data() + s.prefix, p.bytes.data(), kPacketSize);
   ++stats_.packets_out;
+  ++inserted_;
   return out_.write(std::span<const std::uint8_t>(rec.data(), s.size));
+}
+
+// Insert mode: the time of a slot by its position in the output. Between two
+// PCRs an analyser of the output (`signts bitrate`, the checkers of the tests)
+// times each packet by its output index, so N input packets and the M
+// inserted ones share the interval: timing the slots by input index would put
+// the motion earlier than planned, and over a long (sparse) PCR interval
+// spread it thinner than the announced peak (issue 10 item 6). M is not known
+// until the interval is emitted: it is estimated as the motion packets the
+// pacing has due in the interval, and never below the inserts so far.
+std::int64_t MuxEngine::insert_time(std::uint64_t index, std::int64_t input_time) {
+  const auto iv = clock_.interval_of(index);
+  if (!iv || index == iv->a_index) {  // inserts at a PCR packet go before it
+    ins_interval_ = UINT64_MAX;
+    return input_time;
+  }
+  if (iv->a_index != ins_interval_) {  // the PCR packet `a` went out just before
+    ins_interval_ = iv->a_index;
+    ins_last_pos_ = iv->a_index + inserted_;
+    ins_last_ticks_ = iv->a_ticks;
+    ins_estimated_at_ = UINT64_MAX;
+  }
+  if (ins_estimated_at_ != inserted_) {  // what is still to come in this interval
+    ins_expected_ = sched_->expected_before(iv->b_ticks);
+    ins_estimated_at_ = inserted_;
+  }
+  const std::uint64_t pos = index + inserted_;
+  if (pos <= ins_last_pos_) return ins_last_ticks_;
+  // The positions from the last one timed to the next PCR packet share the
+  // time left: this one is `steps` of them, then the input packets before the
+  // PCR and the inserts expected.
+  const auto steps = static_cast<double>(pos - ins_last_pos_);
+  const double left = steps + static_cast<double>(iv->b_index - index + ins_expected_);
+  ins_last_ticks_ += static_cast<std::int64_t>(
+      std::llround(static_cast<double>(iv->b_ticks - ins_last_ticks_) * steps / left));
+  ins_last_pos_ = pos;
+  return ins_last_ticks_;
 }
 
 // One slot the emitter looks at: a null packet (free for motion or PMT
@@ -157,8 +197,9 @@ Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
     // Several packets may go in at one boundary (a low-rate input has few);
     // the transport-buffer model in offer() still spreads them out.
     for (int k = 0; pmt_->first_out() && k < kMaxInsertsPerSlot; ++k) {
-      sched_->note_free_slot(t.ticks);
-      SIGNTS_ASSIGN_OR_RETURN(const Packet* m, sched_->offer(t.ticks, t.offset));
+      const std::int64_t at = live_ == nullptr ? insert_time(s.index, t.ticks) : t.ticks;
+      sched_->note_free_slot(at);
+      SIGNTS_ASSIGN_OR_RETURN(const Packet* m, sched_->offer(at, t.offset));
       if (m == nullptr) break;
       SIGNTS_RETURN_IF_ERROR(insert(s, *m));
     }
@@ -207,6 +248,7 @@ Result<void> MuxEngine::emit_through(std::uint64_t limit, bool final) {
         done_ = front_ = tail_;  // the rest of the window is not written
         return {};
       }
+      if (cfg_.mode == MuxMode::Insert && live_ == nullptr) t->ticks = insert_time(front_, t->ticks);
       SIGNTS_RETURN_IF_ERROR(emit_slot(slot(front_), *t));
     }
     if (front_ + 1 - done_ >= kWriteBlock) SIGNTS_RETURN_IF_ERROR(write_out(front_ + 1));

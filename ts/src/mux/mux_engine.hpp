@@ -187,6 +187,7 @@ class MuxEngine {
   Result<void> emit_slot(const Slot& s, SlotTime t);
   void put(const Slot& s, const Packet& p);
   Result<void> insert(const Slot& s, const Packet& p);
+  std::int64_t insert_time(std::uint64_t index, std::int64_t input_time);
   Result<void> on_pmt_change();
   void poll_live(std::int64_t now);
   void queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access);
@@ -244,6 +245,16 @@ class MuxEngine {
   PmtTable last_input_pmt_;
   MuxStats stats_;
   std::int64_t last_time_ = 0;
+  // Insert mode (file input): slots timed by their output position
+  // (insert_time): packets inserted so far, the PCR interval being emitted
+  // (its first anchor's index), the last output position timed and its time,
+  // the inserts still expected in the interval and when they were estimated.
+  std::uint64_t inserted_ = 0;
+  std::uint64_t ins_interval_ = UINT64_MAX;
+  std::uint64_t ins_last_pos_ = 0;
+  std::int64_t ins_last_ticks_ = 0;
+  std::uint64_t ins_expected_ = 0;
+  std::uint64_t ins_estimated_at_ = UINT64_MAX;
   // Live mode (mux_live): the polled source, the units stamped but not yet
   // pulled by the scheduler, the latest stream header and when one was last queued.
   LiveUnitSource* live_ = nullptr;

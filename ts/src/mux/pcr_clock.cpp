@@ -62,6 +62,15 @@ std::optional<SlotTime> PcrClock::time_of(std::uint64_t index, bool final) const
                   a.offset};
 }
 
+std::optional<PcrClock::Interval> PcrClock::interval_of(std::uint64_t index) const {
+  std::size_t after = 0;
+  while (after < anchors_.size() && anchors_[after].index <= index) ++after;
+  if (after == 0 || after == anchors_.size()) return std::nullopt;
+  const Anchor& a = anchors_[after - 1];
+  const Anchor& b = anchors_[after];
+  return Interval{a.index, b.index, a.ticks, b.ticks};
+}
+
 std::uint64_t PcrClock::first_after(std::int64_t ticks, std::uint64_t from, std::uint64_t to) const {
   while (from < to) {  // times grow with the index: bisect
     const std::uint64_t mid = from + (to - from) / 2;

@@ -28,6 +28,12 @@ class PcrClock {
   /// Time of packet `index`: needs an anchor after it, or `final` (end of
   /// input) and two anchors to extrapolate. nullopt when not yet known.
   std::optional<SlotTime> time_of(std::uint64_t index, bool final) const;
+  /// The two anchors around packet `index` (a.index <= index < b.index), when both are known.
+  struct Interval {
+    std::uint64_t a_index = 0, b_index = 0;
+    std::int64_t a_ticks = 0, b_ticks = 0;
+  };
+  std::optional<Interval> interval_of(std::uint64_t index) const;
   /// Drops anchors no longer needed for packets at or after `index`.
   void forget_before(std::uint64_t index);
   std::size_t anchors() const { return anchors_.size(); }
