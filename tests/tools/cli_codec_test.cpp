@@ -182,8 +182,11 @@ TEST(Cli, V4UnitsArePackedIntoFewerPesAndDemuxTheSame) {
   ASSERT_EQ(one.exit_code, 0) << one.err;
   ASSERT_EQ(packed.exit_code, 0) << packed.err;
   const Json a = Json::parse(one.out), b = Json::parse(packed.out);
-  EXPECT_EQ(a["pes_count"], 75 + 3);                 // every unit its own PES: 75 access units, 3 headers
-  EXPECT_LE(b["pes_count"].get<int>(), 75 / 4 + 4);  // 120 ms: four frames a PES
+  EXPECT_EQ(a["pes_count"], 75 + 3);  // every unit its own PES: 75 access units, 3 headers
+  // 120 ms: at most four frames a PES (75 frames: at least 19 PES), cut where
+  // the fewest TS packets are needed, so some PES hold fewer.
+  EXPECT_GE(b["pes_count"].get<int>(), (75 + 3) / 4);
+  EXPECT_LE(b["pes_count"].get<int>(), 75 / 2 + 3);
   EXPECT_LT(b["motion_packets"].get<int>(), a["motion_packets"].get<int>());
   ASSERT_EQ(run_signts(d, "demux one.ts -o one.baf").exit_code, 0);
   ASSERT_EQ(run_signts(d, "demux packed.ts -o packed.baf").exit_code, 0);

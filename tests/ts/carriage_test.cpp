@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "signts/ts/pes.hpp"
+
 using namespace signts::ts;
 
 namespace {
@@ -61,4 +63,41 @@ TEST(Carriage, AnnouncedRateIsTheSchedulePeakInUnitsOf400) {
   EXPECT_GE(*r, 76 * 1504.0);
   EXPECT_LE(*r, 78 * 1504.0 * 1.02 + 400);
   EXPECT_FALSE(announced_bitrate(std::vector<MotionUnit>{}));
+}
+
+// Where v4 packing cuts (docs/format/ts-carriage.md §1.1): the fewest TS
+// packets under the delay limit. 55-byte units (11 kbit/s at 25 fps): cutting
+// by time alone puts four in a PES (14 + 220 bytes: two packets per 160 ms);
+// three fill one packet (179 of 184 bytes: one packet per 120 ms).
+TEST(Carriage, PackingCutsWhereItNeedsTheFewestPackets) {
+  const auto sizes = aus(48, 55);
+  auto u = carry_units(kHeader, sizes, frames(48, 1), CarriageRules{25, 1, 0, 120});
+  std::size_t packets = 0, bytes = 0;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    packets += pes_packet_count(u[i].payload.size());
+    bytes += u[i].payload.size();
+    if (i > 0) {
+      EXPECT_GT(u[i].pts_offset_90k, u[i - 1].pts_offset_90k);
+    }
+    const std::int64_t next = i + 1 < u.size() ? u[i + 1].pts_offset_90k : 48 * 3600;
+    EXPECT_LE(next - u[i].pts_offset_90k, 4 * 3600) << "a PES spans at most 120 ms of frames (" << i << ")";
+  }
+  EXPECT_EQ(bytes, kHeader.size() + 48 * 55u);
+  // By time alone: 12 PES of four frames, two packets each.
+  EXPECT_EQ(packets, 17u) << "the header and frames 0-1 (one packet), then 46 frames three or two to a PES";
+  // Never more packets than cutting by time alone, on irregular sizes too.
+  std::vector<std::vector<std::uint8_t>> irregular;
+  for (std::size_t i = 0; i < 200; ++i) irregular.emplace_back(20 + (i * 53) % 160, 0);
+  auto dp = carry_units(kHeader, irregular, frames(200, 1), CarriageRules{25, 1, 25, 120});
+  std::size_t dp_packets = 0, time_packets = 0;
+  for (const MotionUnit& m : dp) dp_packets += pes_packet_count(m.payload.size());
+  auto unpacked = carry_units(kHeader, irregular, frames(200, 1), CarriageRules{25, 1, 25, 0});
+  for (std::size_t i = 0; i < unpacked.size();) {  // greedy by time
+    std::size_t b = 0, j = i;
+    for (; j < unpacked.size() && unpacked[j].pts_offset_90k - unpacked[i].pts_offset_90k <= 4 * 3600; ++j)
+      b += unpacked[j].payload.size();
+    time_packets += pes_packet_count(b);
+    i = j;
+  }
+  EXPECT_LT(dp_packets, time_packets);
 }

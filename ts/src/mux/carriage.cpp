@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "signts/ts/bitrate.hpp"
+#include "signts/ts/pes.hpp"
 
 namespace signts::ts {
 
@@ -32,18 +33,48 @@ std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
   return out;
 }
 
+// The fewest TS packets under the delay limit: best[i] is the cheapest packing
+// of units i.. (packets, then the fewest PES), cut[i] where its first PES ends
+// (on a tie the longest first PES, as cutting by time alone would). A PES
+// holds consecutive units whose PTS are at most max_ticks after its first and
+// at most kMaxPackedPayload bytes (a larger unit goes alone), and never ends
+// with a stream header that has an access unit after it (they share a PTS).
 void pack_units(std::vector<MotionUnit>& units, double max_delay_ms) {
   if (max_delay_ms <= 0 || units.empty()) return;
   const std::int64_t max_ticks = std::llround(max_delay_ms * 90.0);
-  std::vector<MotionUnit> packed;
-  for (MotionUnit& u : units) {
-    const bool fits = !packed.empty() && u.pts_offset_90k - packed.back().pts_offset_90k <= max_ticks &&
-                      packed.back().payload.size() + u.payload.size() <= kMaxPackedPayload;
-    if (fits) {
-      packed.back().payload.insert(packed.back().payload.end(), u.payload.begin(), u.payload.end());
-    } else {
-      packed.push_back(std::move(u));
+  const std::size_t n = units.size();
+  constexpr std::size_t kNone = SIZE_MAX;
+  std::vector<std::pair<std::size_t, std::size_t>> best(n + 1, {kNone, kNone});
+  best[n] = {0, 0};
+  std::vector<std::size_t> cut(n + 1, n);
+  for (std::size_t i = n; i-- > 0;) {
+    std::size_t bytes = 0;
+    for (std::size_t j = i; j < n; ++j) {
+      if (j > i && units[j].pts_offset_90k - units[i].pts_offset_90k > max_ticks) break;
+      bytes += units[j].payload.size();
+      if (j > i && bytes > kMaxPackedPayload) break;
+      if (units[j].random_access && j + 1 < n) continue;  // a header stays with its AU
+
+      const std::pair<std::size_t, std::size_t> c{pes_packet_count(bytes) + best[j + 1].first,
+                                                  best[j + 1].second + 1};
+      if (best[i].first == kNone || c.first < best[i].first ||
+          (c.first == best[i].first && c.second <= best[i].second)) {
+        best[i] = c;
+        cut[i] = j + 1;
+      }
     }
+    if (best[i].first == kNone) {  // a header whose AU cannot join it (over kMaxPackedPayload)
+      best[i] = {pes_packet_count(units[i].payload.size()) + best[i + 1].first, best[i + 1].second + 1};
+      cut[i] = i + 1;
+    }
+  }
+  std::vector<MotionUnit> packed;
+  packed.reserve(best[0].second);
+  for (std::size_t i = 0; i < n; i = cut[i]) {
+    packed.push_back(std::move(units[i]));
+    for (std::size_t j = i + 1; j < cut[i]; ++j)
+      packed.back().payload.insert(packed.back().payload.end(), units[j].payload.begin(),
+                                   units[j].payload.end());
   }
   units = std::move(packed);
 }

@@ -11,7 +11,8 @@
 //    before every access unit that starts a new interval of frames (once a
 //    second for v1-v3, every key frame for v4), with the PTS of that unit.
 //  - Packing (v4): consecutive units share one PES (the PTS of its first unit)
-//    while the last one added is due at most `pack_ms` after the first.
+//    while the last one added is due at most `pack_ms` after the first; the
+//    cuts are chosen to need the fewest TS packets (pack_units).
 //  - Cost: the PMT's maximum_bitrate_descriptor value is the peak 1 s TS rate of
 //    the paced schedule (predict_motion_cost), rounded up to 400 bit/s.
 #include <cstdint>
@@ -46,7 +47,9 @@ std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
                                     const std::vector<std::vector<std::uint8_t>>& access_units,
                                     const std::vector<std::size_t>& first_frame, const CarriageRules& rules);
 
-/// Packs consecutive units into one PES (docs/format/ts-carriage.md §1.1).
+/// Packs consecutive units into PES (docs/format/ts-carriage.md §1.1): each
+/// PES holds units due at most `max_delay_ms` after its first, and where to
+/// cut is chosen to need the fewest TS packets in all (on a tie, more PES).
 void pack_units(std::vector<MotionUnit>& units, double max_delay_ms);
 
 /// The maximum_bitrate_descriptor value for these units: the peak 1 s TS rate
