@@ -141,8 +141,10 @@ Result<void> MuxEngine::insert(const Slot& s, const Packet& p) {
 // inserted ones share the interval: timing the slots by input index would put
 // the motion earlier than planned, and over a long (sparse) PCR interval
 // spread it thinner than the announced peak (issue 10 item 6). M is not known
-// until the interval is emitted: it is estimated as the motion packets the
-// pacing has due in the interval, and never below the inserts so far.
+// until the interval is emitted: each position takes its share of the time
+// left to the next PCR, counting the input packets still before it and the
+// motion packets the pacing has due by then (re-counted after every insert),
+// so an estimate that was off corrects itself and time never runs backwards.
 std::int64_t MuxEngine::insert_time(std::uint64_t index, std::int64_t input_time) {
   const auto iv = clock_.interval_of(index);
   if (!iv || index == iv->a_index) {  // inserts at a PCR packet go before it
