@@ -185,13 +185,16 @@ bool MotionScheduler::cap_allows(std::int64_t t) {
   if (cfg_.cap_bps <= 0) return true;
   while (!sent_.empty() && sent_.front() <= t - kCapSpan) sent_.pop_front();
   // For a packet sent s before t, the k packets from it to the candidate must
-  // fit into max(1 s, s) at the capped rate.
+  // fit into max(1 s, s) at the capped rate. Within the last second the oldest
+  // binds (all of them in 1 s); the few sent 1 to 1.04 s ago each in its own s.
   const double per_tick = cfg_.cap_bps / 1504 / kPcrHz;
-  std::size_t k = 1;
-  for (auto it = sent_.rbegin(); it != sent_.rend(); ++it) {
+  const auto recent = std::lower_bound(sent_.begin(), sent_.end(), t - kPcrHz);
+  std::size_t k = static_cast<std::size_t>(sent_.end() - recent) + 1;
+  if (static_cast<double>(k) > per_tick * kPcrHz) return false;
+  for (auto it = recent; it != sent_.begin();) {
+    --it;
     ++k;
-    if (static_cast<double>(k) > per_tick * static_cast<double>(std::max<std::int64_t>(kPcrHz, t - *it)))
-      return false;
+    if (static_cast<double>(k) > per_tick * static_cast<double>(t - *it)) return false;
   }
   return true;
 }
