@@ -5,6 +5,7 @@
 add_library(signts_ts
   src/transport/packet.cpp
   src/transport/packet_reader.cpp
+  src/transport/read_ahead.cpp
   src/transport/continuity.cpp
   src/pes/pes_header.cpp
   src/pes/pes_packetizer.cpp

@@ -2,6 +2,7 @@
 signts_add_test_binary(signts_ts_tests
   packet_test.cpp
   packet_reader_test.cpp
+  read_ahead_test.cpp
   continuity_test.cpp
   pes_test.cpp
   section_test.cpp

@@ -74,6 +74,10 @@ Result<std::size_t> MemorySource::read(std::span<std::uint8_t> out) {
   return n;
 }
 
+Result<std::span<const std::uint8_t>> ByteSource::lend(std::span<const std::uint8_t>) {
+  return Error(ErrorCode::InvalidArgument, "this byte source does not lend its buffers");
+}
+
 Result<std::unique_ptr<FileSource>> FileSource::open(const std::string& path) {
   std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
@@ -88,11 +92,9 @@ Result<std::unique_ptr<FileSource>> FileSource::open(const std::string& path) {
 
 int FileSource::fd() const { return ::fileno(f_); }
 
-FileSource::~FileSource() {
-  if (f_ != nullptr && f_ != stdin) std::fclose(f_);
-}
-
 Result<std::size_t> FileSource::read(std::span<std::uint8_t> out) {
+  started_ = true;
+  if (ahead_) return read_lent(out);
   const std::size_t n = std::fread(out.data(), 1, out.size(), f_);
   if (n == 0 && std::ferror(f_) != 0) {
     Error e(ErrorCode::Io, std::string("read failed: ") + std::strerror(errno));
@@ -116,12 +118,19 @@ void PacketReader::Buffer::grow(std::size_t size, std::size_t keep) {
   n = size;
 }
 
+PacketReader::PacketReader(ByteSource& source) : source_(&source) {
+  lending_ = source.lend_headroom() >= kDetectBytes;  // any carry fits (fill() wants at most kDetectBytes)
+  if (!lending_) {
+    buf_.resize(kBufferStart);
+    d_ = buf_.data();
+  }
+}
+
 Result<PacketReader> PacketReader::open(ByteSource& source) {
   PacketReader r(source);
-  r.buf_.resize(kBufferStart);
   SIGNTS_RETURN_IF_ERROR(r.fill(kDetectBytes));
   SIGNTS_ASSIGN_OR_RETURN(const DetectedFormat d,
-                          detect_packet_format(std::span<const std::uint8_t>(r.buf_.data(), r.end_)));
+                          detect_packet_format(std::span<const std::uint8_t>(r.d_, r.end_)));
   r.format_ = d.format;
   r.pos_ = d.first_record;
   r.stats_.bytes_skipped = d.first_record;
@@ -130,13 +139,13 @@ Result<PacketReader> PacketReader::open(ByteSource& source) {
 
 Result<PacketReader> PacketReader::open(ByteSource& source, PacketFormat format) {
   PacketReader r(source);
-  r.buf_.resize(kBufferStart);
   r.format_ = format;
   return r;
 }
 
 Result<bool> PacketReader::fill(std::size_t want) {
   if (end_ - pos_ >= want) return true;
+  if (lending_) return fill_lent(want);
   if (pos_ > 0) {  // compact: keep the unread tail at the front
     std::memmove(buf_.data(), buf_.data() + pos_, end_ - pos_);
     buf_base_ += pos_;
@@ -146,6 +155,7 @@ Result<bool> PacketReader::fill(std::size_t want) {
   while (!eof_ && end_ < want) {
     if (grow_ && buf_.size() < kBufferSize) {
       buf_.grow(std::min(kBufferSize, buf_.size() * 2), end_);
+      d_ = buf_.data();
       grow_ = false;
     }
     const std::size_t room = buf_.size() - end_;
@@ -158,8 +168,26 @@ Result<bool> PacketReader::fill(std::size_t want) {
   return end_ - pos_ >= want;
 }
 
+// The source's blocks are read in place; the unread end of one (a record cut
+// by the block boundary, a resync's tail) goes with the next, copied in front of it.
+Result<bool> PacketReader::fill_lent(std::size_t want) {
+  while (!eof_ && end_ - pos_ < want) {
+    SIGNTS_ASSIGN_OR_RETURN(const std::span<const std::uint8_t> b,
+                            source_->lend(std::span<const std::uint8_t>(d_ + pos_, end_ - pos_)));
+    if (b.empty()) {
+      eof_ = true;
+      break;
+    }
+    buf_base_ += pos_;  // b[0] is the byte that was at pos_
+    d_ = b.data();
+    end_ = b.size();
+    pos_ = 0;
+  }
+  return end_ - pos_ >= want;
+}
+
 bool PacketReader::sync_at(std::size_t pos, int count) const {
-  const std::span<const std::uint8_t> d(buf_.data(), end_);
+  const std::span<const std::uint8_t> d(d_, end_);
   const int avail = records_available(d, pos, format_);
   const int want = std::min(count, avail);
   return want > 0 && sync_run(d, pos, format_, want) == want;
@@ -173,7 +201,7 @@ Result<bool> PacketReader::resync() {
     (void)more;
     const std::size_t last = end_ >= rs ? end_ - rs : 0;  // last start holding a whole record
     for (std::size_t q = pos_ + 1; q <= last; ++q) {
-      if (buf_[q + format_.prefix] == kSyncByte && sync_at(q, kResyncRun)) {
+      if (d_[q + format_.prefix] == kSyncByte && sync_at(q, kResyncRun)) {
         stats_.bytes_skipped += q - pos_;
         pos_ = q;
         return true;
@@ -198,14 +226,14 @@ Result<const RawPacket*> PacketReader::next() {
     pos_ = end_;
     return static_cast<const RawPacket*>(nullptr);
   }
-  if (buf_[pos_ + format_.prefix] != kSyncByte) {
+  if (d_[pos_ + format_.prefix] != kSyncByte) {
     SIGNTS_ASSIGN_OR_RETURN(const bool found, resync());
     if (!found) return static_cast<const RawPacket*>(nullptr);
     SIGNTS_ASSIGN_OR_RETURN(have, fill(rs));
     if (!have) return static_cast<const RawPacket*>(nullptr);
   }
-  current_.record = std::span<const std::uint8_t>(buf_.data() + pos_, rs);
-  current_.data = buf_.data() + pos_ + format_.prefix;
+  current_.record = std::span<const std::uint8_t>(d_ + pos_, rs);
+  current_.data = d_ + pos_ + format_.prefix;
   current_.byte_offset = buf_base_ + pos_ + format_.prefix;
   pos_ += rs;
   current_.index = packets_++;
@@ -221,13 +249,12 @@ Result<RecordBlock> PacketReader::next_block(std::size_t max_records) {
   // Extend over the records already in the buffer that are in sync (the
   // same test next() makes); a record out of sync ends the block and is
   // left for next(), which resynchronises.
-  while (n < max_records && end_ - pos_ >= rs && buf_[pos_ + format_.prefix] == kSyncByte) {
+  while (n < max_records && end_ - pos_ >= rs && d_[pos_ + format_.prefix] == kSyncByte) {
     pos_ += rs;
     ++n;
   }
   packets_ += n - 1;
-  return RecordBlock{std::span<const std::uint8_t>(buf_.data() + start, n * rs), n, first->index,
-                     first->byte_offset};
+  return RecordBlock{std::span<const std::uint8_t>(d_ + start, n * rs), n, first->index, first->byte_offset};
 }
 
 }  // namespace signts::ts

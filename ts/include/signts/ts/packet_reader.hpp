@@ -46,6 +46,18 @@ class ByteSource {
   virtual ~ByteSource() = default;
   /// Reads up to `out.size()` bytes; returns how many (0 = end), or an Io error.
   virtual core::Result<std::size_t> read(std::span<std::uint8_t> out) = 0;
+
+  /// Zero-copy reading: a source that reads into buffers of its own (a
+  /// FileSource reading ahead) lends them instead of copying out. Non-zero:
+  /// lend() works, with up to this many bytes of carry. 0 (the default): use read().
+  virtual std::size_t lend_headroom() const { return 0; }
+  /// The next bytes of the input as one span that starts with a copy of
+  /// `carry` (at most lend_headroom() bytes; it may lie in the block lent
+  /// before, which this call then releases) followed by at least one new byte.
+  /// At the end of the input: an empty span, and the block lent before stays
+  /// valid. Errors: Io (the block lent before stays valid); InvalidArgument
+  /// when the source does not lend.
+  virtual core::Result<std::span<const std::uint8_t>> lend(std::span<const std::uint8_t> carry);
 };
 
 /// Reads from a caller-owned memory buffer (it must outlive the source).
@@ -57,6 +69,14 @@ class MemorySource final : public ByteSource {
  private:
   std::span<const std::uint8_t> data_;
   std::size_t pos_ = 0;
+};
+
+/// Read-ahead of a FileSource (decision 0015): a thread reads the file in
+/// blocks into a fixed ring, `blocks` x `block_bytes` (plus a carry area of
+/// 64 KiB per block), in transparent huge pages.
+struct ReadAheadOptions {
+  std::size_t block_bytes = (std::size_t{1} << 20) - (std::size_t{64} << 10);  ///< bytes per read, >= 4 KiB
+  std::size_t blocks = 4;                                                      ///< ring slots, >= 3
 };
 
 /// Reads a file ("-" = standard input). open() errors: Io.
@@ -73,12 +93,29 @@ class FileSource final : public ByteSource {
   int fd() const;
   std::uint64_t start_offset() const { return start_; }
 
+  /// Starts the read-ahead thread (decision 0015), before anything was read:
+  /// from then on the source lends its ring's blocks to PacketReader (no
+  /// copy), read() copies out of them. Regular files only (a pipe, a terminal
+  /// or a socket stays as it is: no latency is added to a live input).
+  /// Returns "" when on, else why not. The thread stops when the source is
+  /// destroyed, whether or not the input was read to its end.
+  std::string read_ahead(const ReadAheadOptions& options = {});
+  bool reading_ahead() const { return ahead_ != nullptr; }
+
+  std::size_t lend_headroom() const override;
+  core::Result<std::span<const std::uint8_t>> lend(std::span<const std::uint8_t> carry) override;
+
+  class ReadAhead;  // ts/src/transport/read_ahead.cpp
+
  private:
-  FileSource(std::FILE* f, std::string path, std::uint64_t start)
-      : f_(f), path_(std::move(path)), start_(start) {}
+  FileSource(std::FILE* f, std::string path, std::uint64_t start);
+  core::Result<std::size_t> read_lent(std::span<std::uint8_t> out);
   std::FILE* f_;
   std::string path_;
   std::uint64_t start_ = 0;
+  bool started_ = false;  // read() was called: too late for read_ahead()
+  std::unique_ptr<ReadAhead> ahead_;
+  std::span<const std::uint8_t> copy_out_;  // read() with read-ahead: the lent bytes not yet copied out
 };
 
 /// One packet as read: the whole on-disk record (with any M2TS prefix or
@@ -111,7 +148,8 @@ struct ReaderStats {
 };
 
 /// Streams packets out of a ByteSource with a bounded buffer (80 KiB, doubling up to 1 MiB while the input
-/// keeps it full). The format is detected from the first bytes unless given. After lost sync it scans for the
+/// keeps it full), or straight out of the blocks a lending source (a FileSource reading ahead) lends.
+/// The format is detected from the first bytes unless given. After lost sync it scans for the
 /// next place where 3 sync bytes follow at the record spacing.
 class PacketReader {
  public:
@@ -129,8 +167,9 @@ class PacketReader {
   const ReaderStats& stats() const { return stats_; }
 
  private:
-  explicit PacketReader(ByteSource& source) : source_(&source) {}
+  explicit PacketReader(ByteSource& source);
   core::Result<bool> fill(std::size_t want);  // ensure `want` bytes after pos_; false at end
+  core::Result<bool> fill_lent(std::size_t want);
   core::Result<bool> resync();
   bool sync_at(std::size_t pos, int count) const;
 
@@ -152,9 +191,12 @@ class PacketReader {
     std::uint8_t& operator[](std::size_t i) const { return p[i]; }
   };
   Buffer buf_;
-  std::size_t pos_ = 0;         // start of the next record in buf_
-  std::size_t end_ = 0;         // bytes valid in buf_
-  std::uint64_t buf_base_ = 0;  // input offset of buf_[0]
+  // The bytes read: buf_.data(), or a block lent by the source (lend_headroom() > 0).
+  const std::uint8_t* d_ = nullptr;
+  bool lending_ = false;
+  std::size_t pos_ = 0;         // start of the next record in d_
+  std::size_t end_ = 0;         // bytes valid in d_
+  std::uint64_t buf_base_ = 0;  // input offset of d_[0]
   bool eof_ = false;
   bool grow_ = false;  // the last read filled the buffer: double it before the next one
   std::uint64_t packets_ = 0;
