@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -315,4 +316,53 @@ TEST(CliTs, MuxReportsSkippedFramesAndStrictRefuses) {
   EXPECT_EQ(strict.code, 3);
   EXPECT_EQ(lines(strict.err), 1u) << strict.err;
   EXPECT_FALSE(fs::exists(scratch() / "late2.ts"));
+}
+
+// Decision 0015: --read-ahead on (a thread reads the file, the reader parses
+// its blocks in place) gives the same reports and files as off; a pipe is
+// read as before (-v says why), and a bad mode is a usage error.
+TEST(CliTs, ReadAheadOnAndOffGiveTheSameResults) {
+  NEED_BINARY();
+  ASSERT_EQ(run("encode --codec v1 " + clip() + " -o ra.sgn").code, 0);
+  std::vector<std::string> ins = {kSample};
+  if (const std::string s = shared_ts("tsduck-test__test-064.ts"); !s.empty()) ins.push_back(s);
+  for (const std::string& in : ins) {
+    std::string outs[2], files[2][2];
+    const char* modes[2] = {"on", "off"};
+    for (int i = 0; i < 2; ++i) {
+      const std::string m = std::string(" --read-ahead ") + modes[i];
+      const CliRun mux = run("mux '" + in + "' --motion ra.sgn --insert --truncate --copy-path off -o ra" +
+                             modes[i] + ".ts --json" + m);
+      ASSERT_EQ(mux.code, 0) << mux.err;
+      const CliRun br = run("bitrate ra" + std::string(modes[i]) + ".ts --json" + m);
+      ASSERT_EQ(br.code, 0) << br.err;
+      const CliRun dm =
+          run("demux ra" + std::string(modes[i]) + ".ts --es ra" + modes[i] + ".sgn --json" + m);
+      ASSERT_EQ(dm.code, 0) << dm.err;
+      outs[i] = mux.out + br.out + dm.out;
+      for (int k = 0; k < 2; ++k) {
+        const auto f = signts::core::read_file(
+            (scratch() / (std::string("ra") + modes[i] + (k == 0 ? ".ts" : ".sgn"))).string());
+        ASSERT_TRUE(f);
+        files[i][k].assign(f->begin(), f->end());
+      }
+    }
+    const auto strip = [](std::string s) {  // the output names differ
+      for (const char* from : {"raon", "raoff"})
+        for (std::size_t p; (p = s.find(from)) != std::string::npos;) s.replace(p, std::strlen(from), "ra");
+      return s;
+    };
+    EXPECT_EQ(strip(outs[0]), strip(outs[1])) << in;
+    EXPECT_TRUE(files[0][0] == files[1][0]) << in << ": mux output differs with --read-ahead on";
+    EXPECT_TRUE(files[0][1] == files[1][1]) << in << ": demuxed stream differs with --read-ahead on";
+  }
+  const CliRun piped = run("bitrate - --read-ahead on -v < '" + kSample + "'");
+  EXPECT_EQ(piped.code, 0) << piped.err;  // a redirected regular file: read ahead
+  EXPECT_EQ(piped.err.find("read-ahead off"), std::string::npos) << piped.err;
+  // (run() redirects the last command of the line: the pipe's reader)
+  const CliRun pipe =
+      run("--version > /dev/null; cat '" + kSample + "' | '" + SIGNTS_BIN + "' bitrate - --read-ahead on -v");
+  EXPECT_EQ(pipe.code, 0) << pipe.err;
+  EXPECT_NE(pipe.err.find("read-ahead off: the input is a pipe"), std::string::npos) << pipe.err;
+  EXPECT_EQ(run("bitrate '" + kSample + "' --read-ahead maybe").code, 2);
 }

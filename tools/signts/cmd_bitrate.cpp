@@ -241,6 +241,7 @@ int cmd_bitrate(int argc, char** argv) {
                  "Per-PID bitrates on the PCR time base, budget checks, or the TS cost of a motion stream.");
   add_codec_options(args);
   add_ts_input_options(args);
+  add_read_ahead_option(args);
   args.option("window", 'w', "SECONDS", "sliding window for min/max (default 1)")
       .option("program", 0, "N", "programme whose PCR PID is the time base (default: first in the PAT)")
       .option("budget", 'b', "PID=RATE", "budget, e.g. 0x101=200k or motion=64k (repeatable)", true)
@@ -256,6 +257,9 @@ int cmd_bitrate(int argc, char** argv) {
           "Exit codes: 0 all budgets held, 1 a budget was broken, 2 usage, 3 bad input, 4 output error.\n"
           "Example:\n  signts bitrate in.ts --budget motion=100k --plot rates.png");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
+  std::string read_ahead;
+  if (const std::string e = read_ahead_mode(args, read_ahead); !e.empty())
+    return fail("bitrate", e, kExitUsage);
   if (auto s = args.get("stream")) return predict(args, *s);
   if (args.positionals().size() != 1)
     return fail("bitrate", "give exactly one input TS (or --stream FILE)", kExitUsage);
@@ -277,6 +281,7 @@ int cmd_bitrate(int argc, char** argv) {
   }
   auto src = open_ts_input(in, args);
   if (!src) return fail("bitrate", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
+  enable_read_ahead(*src, read_ahead);
   auto reader = ts::PacketReader::open(*src->source);
   if (!reader) return fail("bitrate", src->explain(reader.error()), kExitBadInput);
   auto rep = ts::analyze_bitrate(*reader, *cfg, [&out](const ts::WindowSample& w) { out(w); });

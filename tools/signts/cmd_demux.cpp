@@ -175,7 +175,11 @@ int cmd_demux(int argc, char** argv) {
           "IN.ts: a file, - (standard input) or udp://[@][ADDRESS]:PORT[?options]\n"
           "Example:\n  signts demux out.ts -o clip.baf --render signer.mp4");
   add_ts_input_options(args);
+  add_read_ahead_option(args);
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
+  std::string read_ahead;
+  if (const std::string e = read_ahead_mode(args, read_ahead); !e.empty())
+    return fail("demux", e, kExitUsage);
   if (args.positionals().size() != 1) return fail("demux", "give exactly one input TS", kExitUsage);
   const std::string in = args.positionals()[0];
   const auto baf = args.get("output"), es = args.get("es"), render = args.get("render");
@@ -191,6 +195,7 @@ int cmd_demux(int argc, char** argv) {
                 kExitUsage);
   auto src = open_ts_input(in, args);
   if (!src) return fail("demux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
+  enable_read_ahead(*src, read_ahead);
   auto reader = ts::PacketReader::open(*src->source);
   if (!reader) return fail("demux", src->explain(reader.error()), kExitBadInput);
   auto es_file = open_output(es);

@@ -224,6 +224,7 @@ int cmd_mux(int argc, char** argv) {
                  "Carry a motion stream in a transport stream as a new private-data PID.");
   add_codec_options(args);
   add_ts_input_options(args);
+  add_read_ahead_option(args);
   add_ts_output_options(args);
   add_mux_live_options(args);
   args.option("motion", 'm', "FILE",
@@ -248,6 +249,8 @@ int cmd_mux(int argc, char** argv) {
           "  cat in.ts | signts mux - --motion c.sgn -o udp://239.1.1.1:1234 --ttl 2\n"
           "  signts mux udp://@:1234 --motion udp://:5000 -o udp://127.0.0.1:1235   (live)");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
+  std::string read_ahead;
+  if (const std::string e = read_ahead_mode(args, read_ahead); !e.empty()) return fail("mux", e, kExitUsage);
   if (args.positionals().size() != 1) return fail("mux", "give exactly one input TS", kExitUsage);
   const std::string in = args.positionals()[0];
   const auto out = args.get("output");
@@ -273,6 +276,11 @@ int cmd_mux(int argc, char** argv) {
     return fail("mux", "--json and -o - would both write standard output", kExitUsage);
   auto src = open_ts_input(in, args);
   if (!src) return fail("mux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
+  // File to file with an idle CPU the copy path's writer thread gains more
+  // from the second CPU than the read-ahead does; both lose (decision 0015).
+  enable_read_ahead(
+      *src, read_ahead,
+      copy_path_planned(*out, args, copy_mode) ? "the copy path's writer thread has the second CPU" : "");
   if (src->live || args.has("realtime")) cfg->truncate_at_end = true;  // the input may stop at any time
   auto reader = ts::PacketReader::open(*src->source);
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);

@@ -41,6 +41,18 @@ class StoppableSource final : public ts::ByteSource {
   bool stopped_ = false;
 };
 
+// "" when a CPU is idle (the 1-minute load average is below the CPUs less
+// one), else why not, for `who` ("the writer thread").
+std::string no_idle_cpu(const char* who, const char* option) {
+  const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
+  double load = 0;
+  if (cpus >= 2 && ::getloadavg(&load, 1) == 1 && load <= static_cast<double>(cpus) - 1) return "";
+  char why[160];
+  std::snprintf(why, sizeof why, "no idle CPU for %s (load %.2f on %ld CPUs; %s on)", who, load, cpus,
+                option);
+  return why;
+}
+
 void warn_ignored(const std::string& command, const ts::UdpUrl& u) {
   for (const std::string& k : u.ignored)
     warn(command, u.text + ": option '" + k + "' does not apply here, ignored");
@@ -119,7 +131,49 @@ core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& ar
   return in;
 }
 
+void add_read_ahead_option(ArgParser& args) {
+  args.option("read-ahead", 0, "MODE",
+              "a file input: on reads it in a second thread (1 MiB blocks parsed in place), off in the "
+              "main thread, auto (default) takes on with 2 CPUs or more (mux: unless the copy path runs)");
+}
+
+std::string read_ahead_mode(const ArgParser& args, std::string& mode) {
+  mode = args.get("read-ahead").value_or("auto");
+  if (mode != "auto" && mode != "on" && mode != "off") return "--read-ahead must be auto, on or off";
+  return "";
+}
+
+void enable_read_ahead(TsInput& in, const std::string& mode, const std::string& second_cpu_taken) {
+  if (mode == "off") {
+    in.read_ahead_refused = "--read-ahead off";
+    return;
+  }
+  auto* file = dynamic_cast<ts::FileSource*>(in.source.get());
+  if (file == nullptr) {  // udp://, or a playout (--realtime, --duration)
+    in.read_ahead_refused = in.live ? "a live input" : "the input is not a file";
+    return;
+  }
+  if (mode == "auto") {  // whatever the load: decision 0015
+    if (::sysconf(_SC_NPROCESSORS_ONLN) < 2) {
+      in.read_ahead_refused = "one CPU (--read-ahead on)";
+      return;
+    }
+    if (!second_cpu_taken.empty()) {
+      in.read_ahead_refused = second_cpu_taken + " (--read-ahead on)";
+      return;
+    }
+  }
+  in.read_ahead_refused = file->read_ahead();
+}
+
+bool copy_path_planned(const std::string& out, const ArgParser& args, const std::string& mode) {
+  if (mode == "off" || out == "-" || ts::is_udp_url(out) || args.has("realtime")) return false;
+  return mode == "on" || no_idle_cpu("", "").empty();
+}
+
 void TsInput::report(const std::string& command, int verbosity) const {
+  if (verbosity >= 1 && !read_ahead_refused.empty())
+    warn(command, name + ": read-ahead off: " + read_ahead_refused);
   if (udp == nullptr || verbosity < 0) return;
   const ts::UdpInputStats& s = udp->stats();
   if (s.cc_errors > 0)
@@ -243,15 +297,8 @@ void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode) 
     return;
   }
   if (mode == "auto") {
-    const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
-    double load = 0;
-    if (cpus < 2 || ::getloadavg(&load, 1) != 1 || load > static_cast<double>(cpus) - 1) {
-      char why[160];
-      std::snprintf(why, sizeof why,
-                    "no idle CPU for the writer thread (load %.2f on %ld CPUs; --copy-path on)", load, cpus);
-      out.copy_refused = why;
-      return;
-    }
+    out.copy_refused = no_idle_cpu("the writer thread", "--copy-path");
+    if (!out.copy_refused.empty()) return;
   }
   if (out.paced) {
     out.copy_refused = "--realtime paces the output";

@@ -25,9 +25,10 @@ void add_ts_output_options(ArgParser& args);
 /// An opened TS input.
 struct TsInput {
   std::unique_ptr<ts::ByteSource> source;
-  ts::UdpSource* udp = nullptr;  ///< set for udp:// (owned by `source`)
-  std::string name;              ///< as given
-  bool live = false;             ///< udp://, or --duration: SIGINT/SIGTERM end the input cleanly
+  ts::UdpSource* udp = nullptr;    ///< set for udp:// (owned by `source`)
+  std::string name;                ///< as given
+  bool live = false;               ///< udp://, or --duration: SIGINT/SIGTERM end the input cleanly
+  std::string read_ahead_refused;  ///< enable_read_ahead() left the input as it was (why)
   /// True once a signal or --duration ended the input (not its own end).
   std::function<bool()> stopped = [] { return false; };
   /// Warnings (ignored URL keys, loss) and why a live input ended, on stderr.
@@ -75,6 +76,22 @@ struct TsOutputChain {
 /// when copy_file_range cannot copy between the two files, the block path
 /// stays and copy_path().fallback says why.
 void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode);
+
+/// --read-ahead MODE (bitrate, demux, mux: the commands that read a whole file).
+void add_read_ahead_option(ArgParser& args);
+/// Checks --read-ahead; "" or why it is wrong (usage).
+std::string read_ahead_mode(const ArgParser& args, std::string& mode);
+/// Before the reader opens: a file input (not live, not a pipe or socket) is
+/// read by a read-ahead thread into a ring of 1 MiB blocks that the reader
+/// parses in place (ts::FileSource::read_ahead, decision 0015). `mode` "on"
+/// always, "off" never, "auto" whenever there are two CPUs or more, whatever
+/// the load (measured: no loss with both cores busy), unless
+/// `second_cpu_taken` says why not (mux: the copy path's writer thread gains
+/// more from it). Otherwise in.read_ahead_refused says why (reported with -v).
+void enable_read_ahead(TsInput& in, const std::string& mode, const std::string& second_cpu_taken = "");
+/// mux: whether enable_copy_path() will try the copy path for output `out`
+/// (a file, no --realtime, `mode` on, or auto with an idle CPU).
+bool copy_path_planned(const std::string& out, const ArgParser& args, const std::string& mode);
 
 /// Opens OUT for records of `format`. Errors: InvalidArgument (usage), Io.
 core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgParser& args,
