@@ -4,10 +4,12 @@
 # copy_file_range, cat through user space with read + write; dd reads only), signts mux
 # (default --copy-path auto; mux_copy: --copy-path on, untouched packets copied in
 # the kernel; mux_block: --copy-path off, every byte through user space) / demux / bitrate, and
-# ffmpeg -c copy. Each repetition runs every tool once, in turn, so that a
-# busy spell of the machine hits all of them; the table gives the median (and
-# min) over the repetitions, the ratios the goals are stated in, and the peak
-# memory of signts mux.
+# ffmpeg -c copy. A signts with --read-ahead (decision 0015) also runs mux_ra (--copy-path off
+# --read-ahead on), and demux and bitrate with --read-ahead on (*_ra) and off (*_plain);
+# mux_copy and mux_block then run with --read-ahead off. Each repetition runs every
+# tool once, in turn, so that a busy spell of the machine hits all of them; the
+# table gives the median (and min) over the repetitions, the ratios the goals are
+# stated in, and the peak memory of signts mux.
 #
 # Usage: scripts/bench-ts.sh [--json] [--reps N] [--signts BIN] [--motion FILE] [BUILD_DIR] [IN.ts]
 #   IN.ts defaults to /tmp/signts-bench/bench.ts, made with
@@ -27,7 +29,7 @@ while [[ $# -gt 0 ]]; do
     --reps) reps=$2; shift ;;
     --signts) signts=$2; shift ;;
     --motion) motion=$2; shift ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     -*) echo "bench-ts.sh: unknown option $1" >&2; exit 2 ;;
     *) if [[ -d "$1" ]]; then signts="$1/bin/signts"; else input=$1; fi ;;  # a build folder (scripts/bench.sh)
   esac
@@ -56,6 +58,10 @@ fi
 have_ffmpeg=0
 have_copy=0  # a signts with the copy path (decision 0011) also runs with it on and off
 "$signts" mux --help 2>&1 | grep -q -- --copy-path && have_copy=1
+have_ra=0  # a signts with --read-ahead (decision 0015)
+"$signts" mux --help 2>&1 | grep -q -- --read-ahead && have_ra=1
+ra_off=()
+((have_ra)) && ra_off=(--read-ahead off)
 command -v ffmpeg > /dev/null && have_ffmpeg=1
 
 now_ns() { date +%s%N; }
@@ -86,12 +92,22 @@ for ((r = 0; r < reps; ++r)); do
   run mux "$signts" mux -q "$input" --motion "$motion" -o "$work/mux-out.ts"
   if ((have_copy)); then  # decision 0011: the copy path and the block path, forced
     rm -f "$work/mux-out.ts"
-    run mux_copy "$signts" mux -q --copy-path on "$input" --motion "$motion" -o "$work/mux-out.ts"
+    run mux_copy "$signts" mux -q --copy-path on "${ra_off[@]}" "$input" --motion "$motion" -o "$work/mux-out.ts"
     rm -f "$work/mux-out.ts"
-    run mux_block "$signts" mux -q --copy-path off "$input" --motion "$motion" -o "$work/mux-out.ts"
+    run mux_block "$signts" mux -q --copy-path off "${ra_off[@]}" "$input" --motion "$motion" -o "$work/mux-out.ts"
+  fi
+  if ((have_ra)); then
+    rm -f "$work/mux-out.ts"
+    run mux_ra "$signts" mux -q --copy-path off --read-ahead on "$input" --motion "$motion" -o "$work/mux-out.ts"
   fi
   run demux "$signts" demux -q "$muxed" --es "$work/demux.sgn"
   run bitrate "$signts" bitrate -q "$muxed"
+  if ((have_ra)); then
+    run demux_ra "$signts" demux -q --read-ahead on "$muxed" --es "$work/demux.sgn"
+    run demux_plain "$signts" demux -q --read-ahead off "$muxed" --es "$work/demux.sgn"
+    run bitrate_ra "$signts" bitrate -q --read-ahead on "$muxed"
+    run bitrate_plain "$signts" bitrate -q --read-ahead off "$muxed"
+  fi
   if ((have_ffmpeg)); then
     run ffmpeg_copy ffmpeg -v error -y -i "$input" -map 0 -c copy -f mpegts "$work/ffmpeg-copy.ts"
   fi
@@ -113,13 +129,13 @@ awk -v json="$json" -v size="$size" -v reps="$reps" -v cpu="$cpu" -v cores="$cor
     return (k % 2 ? a[(k + 1) / 2] : (a[k / 2] + a[k / 2 + 1]) / 2) / 1e6
   }
   END {
-    split("cp cat dd mux mux_copy mux_block demux bitrate ffmpeg_copy", order, " ")
-    for (i = 1; i <= 9; i++) if (order[i] in n) med[order[i]] = median(order[i])
+    no = split("cp cat dd mux mux_copy mux_block mux_ra demux demux_ra demux_plain bitrate bitrate_ra bitrate_plain ffmpeg_copy", order, " ")
+    for (i = 1; i <= no; i++) if (order[i] in n) med[order[i]] = median(order[i])
     r_mux = med["mux"] / med["cp"]; r_dm = med["demux"] / med["dd"]; r_br = med["bitrate"] / med["dd"]
     if (json) {
       printf "{\"input\":\"%s\",\"bytes\":%d,\"repetitions\":%d,\"cpu\":\"%s\",\"cores\":%d,\"load\":\"%s\",\"tools\":{", input, size, reps, cpu, cores, load
       sep = ""
-      for (i = 1; i <= 9; i++) if (order[i] in med) {
+      for (i = 1; i <= no; i++) if (order[i] in med) {
         printf "%s\"%s\":{\"median_s\":%.4f,\"min_s\":%.4f,\"mb_per_s\":%.1f}", sep, order[i], med[order[i]], mn[order[i]], size / 1e6 / med[order[i]]
         sep = ","
       }
@@ -129,15 +145,18 @@ awk -v json="$json" -v size="$size" -v reps="$reps" -v cpu="$cpu" -v cores="$cor
       exit
     }
     printf "input %s (%.1f MB), %d repetitions, %s, %d cores, load %s\n", input, size / 1e6, reps, cpu, cores, load
-    printf "%-12s %10s %10s %10s\n", "tool", "median s", "min s", "MB/s"
-    for (i = 1; i <= 9; i++) if (order[i] in med)
-      printf "%-12s %10.3f %10.3f %10.1f\n", order[i], med[order[i]], mn[order[i]], size / 1e6 / med[order[i]]
+    printf "%-13s %10s %10s %10s\n", "tool", "median s", "min s", "MB/s"
+    for (i = 1; i <= no; i++) if (order[i] in med)
+      printf "%-13s %10.3f %10.3f %10.1f\n", order[i], med[order[i]], mn[order[i]], size / 1e6 / med[order[i]]
     printf "mux / cp          %.2f  (goal <= 1.4)\n", r_mux
     printf "mux / cat         %.2f  (cat: read() + write(), the floor of a tool that looks at every byte)\n", med["mux"] / med["cat"]
     if ("mux_copy" in med) printf "mux_copy / cp     %.2f  (--copy-path on: copy_file_range from a writer thread)\n", med["mux_copy"] / med["cp"]
     if ("mux_block" in med) printf "mux_block / cp    %.2f  (--copy-path off: every byte through user space)\n", med["mux_block"] / med["cp"]
+    if ("mux_ra" in med) printf "mux_ra / cp       %.2f  (--copy-path off --read-ahead on: the read in a thread)\n", med["mux_ra"] / med["cp"]
     printf "demux / dd        %.2f  (goal <= 1.5)\n", r_dm
+    if ("demux_ra" in med) printf "demux_ra / dd     %.2f  demux_plain / dd %.2f  (--read-ahead on / off)\n", med["demux_ra"] / med["dd"], med["demux_plain"] / med["dd"]
     printf "bitrate / dd      %.2f  (goal <= 1.5)\n", r_br
+    if ("bitrate_ra" in med) printf "bitrate_ra / dd   %.2f  bitrate_plain / dd %.2f  (--read-ahead on / off)\n", med["bitrate_ra"] / med["dd"], med["bitrate_plain"] / med["dd"]
     if ("ffmpeg_copy" in med) printf "mux / ffmpeg copy %.2f\n", med["mux"] / med["ffmpeg_copy"]
     printf "mux peak RSS      %.1f MB (goal < 32)\n", rss / 1024
   }' "$work/times"
