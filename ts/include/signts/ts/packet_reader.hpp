@@ -75,8 +75,9 @@ class MemorySource final : public ByteSource {
 /// blocks into a fixed ring, `blocks` x `block_bytes` (plus a carry area of
 /// 64 KiB per block), in transparent huge pages.
 struct ReadAheadOptions {
-  std::size_t block_bytes = (std::size_t{1} << 20) - (std::size_t{64} << 10);  ///< bytes per read, >= 4 KiB
-  std::size_t blocks = 4;                                                      ///< ring slots, >= 3
+  /// Bytes per read (at least 1): 960 KiB, so that a slot with its carry area is 1 MiB.
+  std::size_t block_bytes = (std::size_t{1} << 20) - (std::size_t{64} << 10);
+  std::size_t blocks = 4;  ///< ring slots (at least 3)
 };
 
 /// Reads a file ("-" = standard input). open() errors: Io.
@@ -95,8 +96,9 @@ class FileSource final : public ByteSource {
 
   /// Starts the read-ahead thread (decision 0015), before anything was read:
   /// from then on the source lends its ring's blocks to PacketReader (no
-  /// copy), read() copies out of them. Regular files only (a pipe, a terminal
-  /// or a socket stays as it is: no latency is added to a live input).
+  /// copy), read() copies out of them. Regular files and block devices only
+  /// (a pipe, FIFO, terminal or socket stays as it is: a block is filled before
+  /// it is lent, which would hold back a live input).
   /// Returns "" when on, else why not. The thread stops when the source is
   /// destroyed, whether or not the input was read to its end.
   std::string read_ahead(const ReadAheadOptions& options = {});
