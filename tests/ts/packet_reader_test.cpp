@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <tuple>
+
 #include "ts_test_util.hpp"
 
 using namespace signts::ts;
@@ -110,4 +113,61 @@ TEST(PacketReader, Reads204BytePacketsOfRealIsdbCapture) {
   }
   EXPECT_EQ(n, 329);
   EXPECT_EQ(r->stats().sync_losses, 0u);
+}
+
+namespace {
+// A live source: one datagram per read, then an error if read again before
+// `allowed` reads (it stands for a socket that has nothing more yet).
+class DatagramSource final : public ByteSource {
+ public:
+  DatagramSource(std::vector<std::uint8_t> data, std::size_t size, std::size_t allowed)
+      : data_(std::move(data)), size_(size), allowed_(allowed) {}
+  signts::core::Result<std::size_t> read(std::span<std::uint8_t> out) override {
+    if (reads_ >= allowed_) return signts::core::Error(signts::core::ErrorCode::Io, "no more datagrams yet");
+    ++reads_;
+    const std::size_t n = std::min({out.size(), size_, data_.size() - pos_});
+    std::copy_n(data_.begin() + static_cast<std::ptrdiff_t>(pos_), n, out.begin());
+    pos_ += n;
+    return n;
+  }
+  std::size_t reads() const { return reads_; }
+
+ private:
+  std::vector<std::uint8_t> data_;
+  std::size_t size_, allowed_, pos_ = 0, reads_ = 0;
+};
+}  // namespace
+
+// TS over UDP: the format comes from the first datagram (7 packets), not from
+// 64 KiB of input, and it is the format and first record that 64 KiB give.
+TEST(PacketReader, DetectsALiveSourceOnItsFirstDatagram) {
+  for (const auto& [prefix, suffix, size] :
+       {std::tuple<std::size_t, std::size_t, std::size_t>{0, 0, 1316}, {4, 0, 7 * 192}, {0, 16, 7 * 204}}) {
+    DatagramSource one(stream(400, prefix, suffix), size, 1);
+    auto r = PacketReader::open(one);
+    ASSERT_TRUE(r) << r.error().detail;
+    EXPECT_EQ(one.reads(), 1u);
+    EXPECT_EQ(r->format().record_size, 188 + prefix + suffix);
+  }
+  // Garbage ahead of the packets in the first datagram: the same first record
+  // as detection on the whole head.
+  auto data = stream(400, 0, 0);
+  data.insert(data.begin(), {0x47, 0x00, 0x47, 0x11, 0x22});
+  DatagramSource live(data, 1316, 2);
+  auto a = PacketReader::open(live);
+  ASSERT_TRUE(a) << a.error().detail;
+  MemorySource whole(data);
+  auto b = PacketReader::open(whole);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(a->stats().bytes_skipped, 5u);
+  EXPECT_EQ(a->stats().bytes_skipped, b->stats().bytes_skipped);
+  auto pa = a->next();
+  auto pb = b->next();
+  ASSERT_TRUE(pa && pb && *pa && *pb);
+  EXPECT_EQ((*pa)->byte_offset, (*pb)->byte_offset);
+  // Fewer than five packets in a datagram: it reads on until a run stands.
+  DatagramSource small(stream(400, 0, 0), 2 * 188, 10);
+  auto c = PacketReader::open(small);
+  ASSERT_TRUE(c) << c.error().detail;
+  EXPECT_EQ(small.reads(), 3u);
 }

@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <optional>
 
 #include "../common/big_buffer.hpp"
 
@@ -50,7 +51,14 @@ std::size_t first_record(std::span<const std::uint8_t> d, std::size_t proven, Pa
 }
 }  // namespace
 
-Result<DetectedFormat> detect_packet_format(std::span<const std::uint8_t> head) {
+namespace {
+struct Proven {
+  PacketFormat format;
+  std::size_t at = 0;  // where the run of sync bytes that proves it starts
+};
+// The first offset (and format) where kDetectRun records in a row, or as many
+// as the data holds, start with a sync byte.
+std::optional<Proven> find_format(std::span<const std::uint8_t> head) {
   const std::size_t limit = std::min(head.size(), kDetectBytes);
   for (std::size_t start = 0; start < limit; ++start) {
     for (const PacketFormat f : kCandidates) {
@@ -60,9 +68,16 @@ Result<DetectedFormat> detect_packet_format(std::span<const std::uint8_t> head) 
       if (avail == 0) continue;
       const int want = std::min(kDetectRun, avail);
       if (sync_run(head, start, f, want) != want || (want < 2 && head.size() != f.record_size)) continue;
-      return DetectedFormat{f, first_record(head, start, f)};
+      return Proven{f, start};
     }
   }
+  return std::nullopt;
+}
+}  // namespace
+
+Result<DetectedFormat> detect_packet_format(std::span<const std::uint8_t> head) {
+  if (const auto p = find_format(head))
+    return DetectedFormat{p->format, first_record(head, p->at, p->format)};
   return Error(ErrorCode::NotTransportStream,
                "not a transport stream: no run of sync bytes (0x47) at 188, 192 or 204-byte spacing");
 }
@@ -128,7 +143,19 @@ PacketReader::PacketReader(ByteSource& source) : source_(&source) {
 
 Result<PacketReader> PacketReader::open(ByteSource& source) {
   PacketReader r(source);
-  SIGNTS_RETURN_IF_ERROR(r.fill(kDetectBytes));
+  // A source that gives little per read (TS over UDP: a datagram of 7 packets;
+  // a pipe written slowly) is detected as soon as what it gave holds a whole
+  // run of kDetectRun records: the same format and first record as the first
+  // 64 KiB would give (detection looks at offsets in order, and one that holds
+  // the run proves the same whatever follows), without waiting for 64 KiB
+  // (0.4 s of a 1.2 Mbit/s stream, 2.6 s at 200 kbit/s). A file fills the
+  // 64 KiB with its first read.
+  while (!r.eof_ && r.end_ < kDetectBytes) {
+    SIGNTS_RETURN_IF_ERROR(r.fill(r.end_ + 1));
+    if (r.end_ >= kDetectBytes) break;
+    const std::span<const std::uint8_t> head(r.d_, r.end_);
+    if (const auto p = find_format(head); p && records_available(head, p->at, p->format) >= kDetectRun) break;
+  }
   SIGNTS_ASSIGN_OR_RETURN(const DetectedFormat d,
                           detect_packet_format(std::span<const std::uint8_t>(r.d_, r.end_)));
   r.format_ = d.format;
