@@ -143,8 +143,8 @@ PacketReader::PacketReader(ByteSource& source) : source_(&source) {
 
 Result<PacketReader> PacketReader::open(ByteSource& source) {
   PacketReader r(source);
-  // A source that gives little per read (TS over UDP: a datagram of 7 packets;
-  // a pipe written slowly) is detected as soon as what it gave holds a whole
+  // A source that gives little per read (TS over UDP: a datagram of 7 packets)
+  // is detected as soon as what it gave holds a whole
   // run of kDetectRun records: the same format and first record as the first
   // 64 KiB would give (detection looks at offsets in order, and one that holds
   // the run proves the same whatever follows), without waiting for 64 KiB
