@@ -276,17 +276,20 @@ int cmd_mux(int argc, char** argv) {
     return fail("mux", "--json and -o - would both write standard output", kExitUsage);
   auto src = open_ts_input(in, args);
   if (!src) return fail("mux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
-  // File to file with an idle CPU the copy path's writer thread gains more
-  // from the second CPU than the read-ahead does; both lose (decision 0015).
-  enable_read_ahead(
-      *src, read_ahead,
-      copy_path_planned(*out, args, copy_mode) ? "the copy path's writer thread has the second CPU" : "");
+  // One helper thread for the second CPU: the read-ahead (53 against 57 ms for
+  // the copy path's writer on the bench TS, quiet 2-CPU machine); both at once
+  // lose (decision 0015 and its addendum). --copy-path on gives it the writer.
+  enable_read_ahead(*src, read_ahead,
+                    copy_mode == "on" && copy_path_planned(*out, args, copy_mode)
+                        ? "--copy-path on: the copy path's writer thread has the second CPU"
+                        : "");
   if (src->live || args.has("realtime")) cfg->truncate_at_end = true;  // the input may stop at any time
   auto reader = ts::PacketReader::open(*src->source);
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
   auto output = open_ts_output(*out, args, reader->format());
   if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
-  enable_copy_path(*src, *output, copy_mode);
+  enable_copy_path(*src, *output, copy_mode,
+                   src->read_ahead_refused.empty() ? "the read-ahead has the second CPU" : "");
   // The payloads move into the engine as it pulls them (no copy per unit);
   // frames_in() below only reads the random_access flags, which stay.
   ts::UnitSource pull = [&u = units->units, i = std::size_t{0}]() mutable -> std::optional<ts::MotionUnit> {

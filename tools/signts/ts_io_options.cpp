@@ -289,7 +289,8 @@ Json TsOutputChain::realtime_json() const {
   return j;
 }
 
-void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode) {
+void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode,
+                      const std::string& second_cpu_taken) {
   auto* file_out = dynamic_cast<ts::FileOutput*>(out.base.get());
   if (file_out == nullptr) return;  // udp://
   if (mode == "off") {
@@ -297,6 +298,10 @@ void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode) 
     return;
   }
   if (mode == "auto") {
+    if (!second_cpu_taken.empty()) {
+      out.copy_refused = second_cpu_taken + " (--copy-path on)";
+      return;
+    }
     out.copy_refused = no_idle_cpu("the writer thread", "--copy-path");
     if (!out.copy_refused.empty()) return;
   }

@@ -74,8 +74,10 @@ struct TsOutputChain {
 /// in-kernel copy costs more CPU than write() from memory, so the copy path
 /// only pays off when the writer thread has a core of its own. Otherwise, or
 /// when copy_file_range cannot copy between the two files, the block path
-/// stays and copy_path().fallback says why.
-void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode);
+/// stays and copy_path().fallback says why. "auto" also stays off when
+/// `second_cpu_taken` says another thread has the second CPU (the read-ahead).
+void enable_copy_path(TsInput& in, TsOutputChain& out, const std::string& mode,
+                      const std::string& second_cpu_taken = "");
 
 /// --read-ahead MODE (bitrate, demux, mux: the commands that read a whole file).
 void add_read_ahead_option(ArgParser& args);
@@ -86,8 +88,8 @@ std::string read_ahead_mode(const ArgParser& args, std::string& mode);
 /// parses in place (ts::FileSource::read_ahead, decision 0015). `mode` "on"
 /// always, "off" never, "auto" whenever there are two CPUs or more, whatever
 /// the load (measured: no loss with both cores busy), unless
-/// `second_cpu_taken` says why not (mux: the copy path's writer thread gains
-/// more from it). Otherwise in.read_ahead_refused says why (reported with -v).
+/// `second_cpu_taken` says why not (mux with --copy-path on: the copy path's
+/// writer thread has it). Otherwise in.read_ahead_refused says why (reported with -v).
 void enable_read_ahead(TsInput& in, const std::string& mode, const std::string& second_cpu_taken = "");
 /// mux: whether enable_copy_path() will try the copy path for output `out`
 /// (a file, no --realtime, `mode` on, or auto with an idle CPU).
