@@ -5,6 +5,8 @@
 // 54-packet stream with two equal PCRs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "mux_check.hpp"
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/carriage.hpp"
@@ -169,6 +171,38 @@ TEST(MuxFallback, LatePmtSkipsLeadingFramesToTheNextHeaderOrFailsWhenStrict) {
   auto strict = run_mux(ts, units, cfg);
   ASSERT_FALSE(strict);
   EXPECT_EQ(strict.error().code, signts::core::ErrorCode::Timing);
+}
+
+// v4 packing with a late first PMT: every stream header starts a packed PES
+// (pack_units), so the mux can begin at the first header it can still
+// deliver, a second after frame 0 here, not at whichever header happens to
+// start a PES (cut by time alone, 4 s in: every fourth header).
+TEST(MuxFallback, LatePmtWithPackedUnitsStartsAtTheNextHeader) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  const std::int64_t video0 = *first_pts(ts, kVideo);
+  null_out(ts, kPmtPid, 800);  // the first PMT comes about 1 s into the file
+  std::vector<std::vector<std::uint8_t>> aus;
+  std::vector<std::size_t> first_frame;
+  for (std::size_t f = 0; f < 110; ++f) {
+    aus.emplace_back(30 + (f * 7) % 40, static_cast<std::uint8_t>(0x80 | f));
+    first_frame.push_back(f);
+  }
+  const std::vector<std::uint8_t> header(40, 0x55);
+  auto units = carry_units(header, aus, first_frame, CarriageRules{25, 1, 25, 120});
+  const auto starts =
+      std::count_if(units.begin(), units.end(), [](const MotionUnit& u) { return u.random_access; });
+  EXPECT_EQ(starts, 5) << "each of the 5 headers (frames 0, 25, 50, 75, 100) starts a PES";
+  MuxConfig cfg = replace_cfg();
+  cfg.start = Pts90k{video0};
+  auto r = run_mux(ts, units, cfg);
+  ASSERT_TRUE(r) << r.error().message();
+  ASSERT_GT(r->stats.units_skipped, 0u);
+  ASSERT_LT(r->stats.units_skipped, units.size());
+  const MotionUnit& first = units[r->stats.units_skipped];
+  EXPECT_TRUE(first.random_access);
+  EXPECT_LE(first.pts_offset_90k, 2 * 90'000) << "begins at the header of second 1 or 2, not later";
+  expect_arrival_window(r->bytes, r->stats, 0.0, "late pmt, packed");
 }
 
 TEST(BitrateFallback, SparsePcrIsMeasuredByInterpolationWithAWarning) {

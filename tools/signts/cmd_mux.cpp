@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // signts mux: put a motion stream into an existing TS as a new private-data
 // PID of one programme (docs/tools/mux.md, docs/format/ts-carriage.md).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -143,11 +144,15 @@ namespace {
 // motion's highest 1 s TS rate, rounded up to the descriptor's 400 bit/s unit.
 core::Result<double> default_budget(const MotionUnits& m) { return ts::announced_bitrate(m.units); }
 
-// Frames of the access units among the first `units` stream units (the ones skipped).
+// Frames in the first `units` carried units (the ones skipped): up to the PTS
+// of the first unit sent (a packed v4 unit holds several frames), or all of
+// them when none was sent.
 std::size_t frames_in(const MotionUnits& m, std::uint64_t units) {
-  std::size_t aus = 0;
-  for (std::uint64_t i = 0; i < units && i < m.units.size(); ++i) aus += !m.units[i].random_access;
-  return aus * m.header.frames_per_au;
+  if (units == 0 || m.units.empty()) return 0;
+  if (units >= m.units.size()) return m.frames;
+  const double frames =
+      static_cast<double>(m.units[units].pts_offset_90k - m.units[0].pts_offset_90k) * m.fps / 90000;
+  return std::min(m.frames, static_cast<std::size_t>(std::llround(frames)));
 }
 
 Json report(const ts::MuxStats& s, const std::string& in, const std::string& out, std::size_t skipped_frames,

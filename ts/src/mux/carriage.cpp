@@ -37,8 +37,10 @@ std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
 // of units i.. (packets, then the fewest PES), cut[i] where its first PES ends
 // (on a tie the longest first PES, as cutting by time alone would). A PES
 // holds consecutive units whose PTS are at most max_ticks after its first and
-// at most kMaxPackedPayload bytes (a larger unit goes alone), and never ends
-// with a stream header that has an access unit after it (they share a PTS).
+// at most kMaxPackedPayload bytes (a larger unit goes alone); a stream header
+// starts a PES (as in the live path: every header is a random access point at
+// the start of a PES, where a late first PMT lets the mux begin) and never ends
+// one when its access unit follows (they share a PTS).
 void pack_units(std::vector<MotionUnit>& units, double max_delay_ms) {
   if (max_delay_ms <= 0 || units.empty()) return;
   const std::int64_t max_ticks = std::llround(max_delay_ms * 90.0);
@@ -50,7 +52,8 @@ void pack_units(std::vector<MotionUnit>& units, double max_delay_ms) {
   for (std::size_t i = n; i-- > 0;) {
     std::size_t bytes = 0;
     for (std::size_t j = i; j < n; ++j) {
-      if (j > i && units[j].pts_offset_90k - units[i].pts_offset_90k > max_ticks) break;
+      if (j > i && (units[j].random_access || units[j].pts_offset_90k - units[i].pts_offset_90k > max_ticks))
+        break;  // a stream header starts a PES: a random access point a receiver and the mux's start can use
       bytes += units[j].payload.size();
       if (j > i && bytes > kMaxPackedPayload) break;
       if (units[j].random_access && j + 1 < n) continue;  // a header stays with its AU

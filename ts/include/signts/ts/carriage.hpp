@@ -11,8 +11,9 @@
 //    before every access unit that starts a new interval of frames (once a
 //    second for v1-v3, every key frame for v4), with the PTS of that unit.
 //  - Packing (v4): consecutive units share one PES (the PTS of its first unit)
-//    while the last one added is due at most `pack_ms` after the first; the
-//    cuts are chosen to need the fewest TS packets (pack_units).
+//    while the last one added is due at most `pack_ms` after the first; a
+//    stream header starts a PES; the cuts are chosen to need the fewest TS
+//    packets (pack_units).
 //  - Cost: the PMT's maximum_bitrate_descriptor value is the peak 1 s TS rate of
 //    the paced schedule (predict_motion_cost), rounded up to 400 bit/s.
 #include <cstdint>
