@@ -233,6 +233,7 @@ TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
     }
     const int seconds = static_cast<int>(duration - 1.5);
     ASSERT_EQ(run("generate --seconds " + std::to_string(seconds) + " -o b.baf").code, 0);
+    int carried_here = 0;
     for (const char* codec : {"v1", "v2", "v3", "v4"}) {
       const std::string what = name + " " + codec;
       ASSERT_EQ(run(std::string("encode --codec ") + codec + " b.baf -o b.sgn").code, 0) << what;
@@ -241,9 +242,13 @@ TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
       CliRun m = run("mux '" + in + "' --motion b.sgn -o b.ts --json -q");
       if (m.code != 0) m = run("mux '" + in + "' --motion b.sgn --insert -o b.ts --json -q");
       if (m.code != 0) {
+        // A file that carries one codec carries them all: a codec it cannot
+        // carry is a regression (a packing change once left v4 no start).
+        EXPECT_EQ(carried_here, 0) << what << ": " << m.err;
         skipped += " " + what + " (" + m.err.substr(0, m.err.find('\n')) + ")";
         continue;
       }
+      ++carried_here;
       ASSERT_EQ(json_number(m.out, "units_left"), 0) << what;
       const CliRun meas = run("bitrate b.ts --json");
       ASSERT_EQ(meas.code, 0) << what << meas.err;
