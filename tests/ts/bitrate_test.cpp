@@ -250,6 +250,20 @@ TEST(MotionCost, CountsPesAndTsOverhead) {
   EXPECT_FALSE(predict_motion_cost(sizes, 0));
 }
 
+// The mean rates over the time the units cover, when the caller knows it: a
+// 5-frame clip packed into two PES (frames 0-1 and 2-4 at 25 fps) lasts 0.2 s,
+// where the span of the PES PTS plus the first one's spacing says 0.16 s.
+TEST(MotionCost, MeanRatesOverTheGivenDuration) {
+  const std::vector<UnitCost> units = {{300, 0}, {400, 7200}};  // 2 + 3 packets
+  auto by_pts = predict_motion_cost(units);
+  auto given = predict_motion_cost(units, 0.2);
+  ASSERT_TRUE(by_pts && given);
+  EXPECT_NEAR(by_pts->ts_bps, 5 * 1504 / 0.16, 1e-6);
+  EXPECT_NEAR(given->ts_bps, 5 * 1504 / 0.2, 1e-6);
+  EXPECT_NEAR(given->payload_bps, 700 * 8 / 0.2, 1e-6);
+  EXPECT_EQ(given->peak_ts_bps, by_pts->peak_ts_bps);  // the 1 s peak does not depend on it
+}
+
 TEST(BitrateReal, CbrContributionFeedMatchesAnalyticCount) {
   const std::string path = shared_ts("libltntstools__demo.ts");
   if (path.empty()) GTEST_SKIP() << "shared data not present";

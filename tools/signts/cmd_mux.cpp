@@ -136,6 +136,7 @@ core::Result<MotionCostInput> motion_cost_input(const std::string& path, const A
   }
   c.units_per_second = m.units_per_second();
   c.fps = m.fps;
+  if (m.fps > 0) c.duration_s = static_cast<double>(m.frames) / m.fps;
   return c;
 }
 

@@ -15,6 +15,7 @@ struct MotionCostInput {
   std::vector<std::int64_t> pts_offsets_90k;  ///< each unit's PTS offset from frame 0
   double units_per_second = 0;
   double fps = 0;
+  double duration_s = 0;  ///< the time the access units cover (frames / fps)
 };
 /// Unit sizes and rate of a motion stream or BAF clip, as `signts mux` would carry them (cmd_mux.cpp).
 core::Result<MotionCostInput> motion_cost_input(const std::string& path, const ArgParser& args);

@@ -126,7 +126,7 @@ constexpr double kPeakHeadroom = 1.02;
 
 // The packets' ideal times under the mux's pacing (pacing.hpp), then the most
 // packets in any half-open 1 s window of them.
-Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units) {
+Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units, std::optional<double> duration_s) {
   if (units.empty()) return Error(ErrorCode::InvalidArgument, "motion cost needs at least one unit");
   std::vector<std::int64_t> times;
   std::uint64_t payload = 0;
@@ -160,9 +160,11 @@ Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units) {
   }
   MotionCost c;
   const double seconds =
-      static_cast<double>((units.back().pts_offset_90k - units.front().pts_offset_90k) * kPcrPerPts +
-                          first_span) /
-      kPcrHz;
+      duration_s && *duration_s > 0
+          ? *duration_s
+          : static_cast<double>((units.back().pts_offset_90k - units.front().pts_offset_90k) * kPcrPerPts +
+                                first_span) /
+                kPcrHz;
   c.units = units.size();
   c.fps = static_cast<double>(units.size()) / seconds;
   c.payload_bps = static_cast<double>(payload) * 8 / seconds;

@@ -177,9 +177,13 @@ struct UnitCost {
 /// §5): peak_ts_bps is the most packets in any 1 s of that schedule, x 1504 bit,
 /// plus 2 % (the catch-up room of the mux, which keeps it as a cap), rounded
 /// up to the maximum_bitrate_descriptor's unit of 400 bit/s.
-/// `fps` in the result is units per second. Errors: InvalidArgument (no units,
-/// a unit over one PES, PTS going back).
-core::Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units);
+/// `fps` in the result is units per second. The mean rates are over
+/// `duration_s` when given (the time the units cover: a clip's frames / fps),
+/// else over the span of their PTS plus the first group's spacing (which a
+/// short clip of packed or multi-frame units gets wrong). Errors:
+/// InvalidArgument (no units, a unit over one PES, PTS going back).
+core::Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units,
+                                             std::optional<double> duration_s = std::nullopt);
 /// The same with unit i presented at i / fps. Errors: also fps <= 0.
 core::Result<MotionCost> predict_motion_cost(std::span<const std::size_t> unit_sizes, double fps);
 
