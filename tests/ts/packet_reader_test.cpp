@@ -9,21 +9,9 @@
 #include "ts_test_util.hpp"
 
 using namespace signts::ts;
-using signts::ts::test::append;
-using signts::ts::test::make_packet;
+using signts::ts::test::record_stream;
 
 namespace {
-std::vector<std::uint8_t> stream(int packets, std::size_t prefix, std::size_t suffix) {
-  std::vector<std::uint8_t> out;
-  for (int i = 0; i < packets; ++i) {
-    for (std::size_t k = 0; k < prefix; ++k) out.push_back(static_cast<std::uint8_t>(0x10 + k));
-    append(out,
-           make_packet(static_cast<std::uint16_t>(0x100 + i % 0x1000), static_cast<std::uint8_t>(i & 15)));
-    out.insert(out.end(), suffix, 0x00);
-  }
-  return out;
-}
-
 std::vector<std::uint16_t> read_pids(std::span<const std::uint8_t> data, ReaderStats* stats = nullptr,
                                      PacketFormat* fmt = nullptr) {
   MemorySource src(data);
@@ -49,7 +37,7 @@ TEST(PacketReader, DetectsEachKnownRecordSize) {
     PacketFormat want;
   } cases[] = {{0, 0, kFormat188}, {4, 0, kFormat192}, {0, 16, kFormat204}};
   for (const auto& c : cases) {
-    const auto data = stream(12, c.prefix, c.suffix);
+    const auto data = record_stream(12, c.prefix, c.suffix);
     PacketFormat fmt;
     const auto pids = read_pids(data, nullptr, &fmt);
     EXPECT_EQ(fmt, c.want) << "record " << c.want.record_size;
@@ -61,7 +49,7 @@ TEST(PacketReader, DetectsEachKnownRecordSize) {
 }
 
 TEST(PacketReader, ResyncsAfterGarbageAndCountsTheLoss) {
-  auto data = stream(10, 0, 0);
+  auto data = record_stream(10, 0, 0);
   data.insert(data.begin() + 188 * 4, {0x00, 0x11, 0x22});  // 3 stray bytes after packet 3
   ReaderStats stats;
   const auto pids = read_pids(data, &stats);
@@ -72,7 +60,7 @@ TEST(PacketReader, ResyncsAfterGarbageAndCountsTheLoss) {
 }
 
 TEST(PacketReader, SkipsLeadingGarbageAndReportsTrailingBytes) {
-  auto data = stream(8, 0, 0);
+  auto data = record_stream(8, 0, 0);
   data.insert(data.begin(), 50, 0x00);
   data.resize(data.size() - 100);  // last packet cut short
   ReaderStats stats;
@@ -91,7 +79,7 @@ TEST(PacketReader, RefusesBytesThatAreNotTransportStream) {
 }
 
 TEST(PacketReader, ReadsFilesLargerThanItsBuffer) {
-  const auto data = stream(8000, 0, 0);  // 1.5 MB > 1 MiB buffer
+  const auto data = record_stream(8000, 0, 0);  // 1.5 MB > 1 MiB buffer
   const auto pids = read_pids(data);
   EXPECT_EQ(pids.size(), 8000u);
 }
@@ -143,7 +131,7 @@ class DatagramSource final : public ByteSource {
 TEST(PacketReader, DetectsALiveSourceOnItsFirstDatagram) {
   for (const auto& [prefix, suffix, size] :
        {std::tuple<std::size_t, std::size_t, std::size_t>{0, 0, 1316}, {4, 0, 7 * 192}, {0, 16, 7 * 204}}) {
-    DatagramSource one(stream(400, prefix, suffix), size, 1);
+    DatagramSource one(record_stream(400, prefix, suffix), size, 1);
     auto r = PacketReader::open(one);
     ASSERT_TRUE(r) << r.error().detail;
     EXPECT_EQ(one.reads(), 1u);
@@ -151,7 +139,7 @@ TEST(PacketReader, DetectsALiveSourceOnItsFirstDatagram) {
   }
   // Garbage ahead of the packets in the first datagram: the same first record
   // as detection on the whole head.
-  auto data = stream(400, 0, 0);
+  auto data = record_stream(400, 0, 0);
   data.insert(data.begin(), {0x47, 0x00, 0x47, 0x11, 0x22});
   DatagramSource live(data, 1316, 2);
   auto a = PacketReader::open(live);
@@ -166,7 +154,7 @@ TEST(PacketReader, DetectsALiveSourceOnItsFirstDatagram) {
   ASSERT_TRUE(pa && pb && *pa && *pb);
   EXPECT_EQ((*pa)->byte_offset, (*pb)->byte_offset);
   // Fewer than five packets in a datagram: it reads on until a run stands.
-  DatagramSource small(stream(400, 0, 0), 2 * 188, 10);
+  DatagramSource small(record_stream(400, 0, 0), 2 * 188, 10);
   auto c = PacketReader::open(small);
   ASSERT_TRUE(c) << c.error().detail;
   EXPECT_EQ(small.reads(), 3u);

@@ -19,25 +19,13 @@
 
 using namespace signts::ts;
 using signts::test::ScratchDir;
-using signts::ts::test::append;
-using signts::ts::test::make_packet;
+using signts::ts::test::record_stream;
 
 namespace {
 
 void write_bytes(const std::string& path, const std::vector<std::uint8_t>& b) {
   std::ofstream(path, std::ios::binary)
       .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
-}
-
-std::vector<std::uint8_t> stream(int packets, std::size_t prefix, std::size_t suffix) {
-  std::vector<std::uint8_t> out;
-  for (int i = 0; i < packets; ++i) {
-    for (std::size_t k = 0; k < prefix; ++k) out.push_back(static_cast<std::uint8_t>(0x10 + k));
-    append(out,
-           make_packet(static_cast<std::uint16_t>(0x100 + i % 0x1000), static_cast<std::uint8_t>(i & 15)));
-    out.insert(out.end(), suffix, 0x00);
-  }
-  return out;
 }
 
 // What a reader gave: one line per packet, the stats, the error.
@@ -155,7 +143,7 @@ TEST(ReadAhead, SameRecordsAndResyncsAcrossBlockBoundaries) {
   ScratchDir dir("read_ahead_sync");
   int n = 0;
   for (const auto& [prefix, suffix] : {std::pair<std::size_t, std::size_t>{0, 0}, {4, 0}, {0, 16}}) {
-    auto data = stream(3000, prefix, suffix);
+    auto data = record_stream(3000, prefix, suffix);
     // Garbage where blocks of 1000, 4096 and 569 bytes end, a lost byte, leading and trailing bytes.
     for (const std::size_t at :
          {std::size_t{4090}, std::size_t{8190}, std::size_t{100000}, std::size_t{2000}})
@@ -177,13 +165,13 @@ TEST(ReadAhead, ShortFiles) {
   const std::vector<std::vector<std::uint8_t>> cases = {
       {},                                    // empty: not a transport stream
       std::vector<std::uint8_t>(100, 0x47),  // less than a packet
-      stream(1, 0, 0),                       // one packet
-      stream(2, 0, 0),                       // two
-      stream(7, 4, 0),                       // 192-byte records, a few
-      stream(400, 0, 0),                     // 75 KB: more than format detection reads
-      stream(5000, 0, 0),                    // 940 KB: less than one default block
-      stream(5300, 0, 0),                    // 996 400 bytes: just over one default block
-      stream(5, 0, 0)};                      // the 5 packets detection wants
+      record_stream(1, 0, 0),                // one packet
+      record_stream(2, 0, 0),                // two
+      record_stream(7, 4, 0),                // 192-byte records, a few
+      record_stream(400, 0, 0),              // 75 KB: more than format detection reads
+      record_stream(5000, 0, 0),             // 940 KB: less than one default block
+      record_stream(5300, 0, 0),             // 996 400 bytes: just over one default block
+      record_stream(5, 0, 0)};               // the 5 packets detection wants
   int n = 0;
   for (auto data : cases) {
     const std::string path = dir.file("c" + std::to_string(n++) + ".ts");
@@ -194,7 +182,7 @@ TEST(ReadAhead, ShortFiles) {
   for (const std::size_t blocks : {1u, 2u}) {
     ReadAheadOptions o{188 * 50, 3};
     const std::string path = dir.file("exact" + std::to_string(blocks) + ".ts");
-    write_bytes(path, stream(static_cast<int>(50 * blocks), 0, 0));
+    write_bytes(path, record_stream(static_cast<int>(50 * blocks), 0, 0));
     const Trace want = plain(path, Mode::Packets);
     EXPECT_TRUE(ahead(path, Mode::Packets, o) == want);
     EXPECT_EQ(want.items.size(), 50 * blocks);
@@ -204,7 +192,7 @@ TEST(ReadAhead, ShortFiles) {
 TEST(ReadAhead, StoppingEarlyEndsTheThread) {
   ScratchDir dir("read_ahead_stop");
   const std::string path = dir.file("in.ts");
-  write_bytes(path, stream(20000, 0, 0));  // 3.8 MB: the thread fills the ring and waits
+  write_bytes(path, record_stream(20000, 0, 0));  // 3.8 MB: the thread fills the ring and waits
   for (const ReadAheadOptions& o : kRings) {
     const Trace want = plain(path, Mode::Packets, 10);
     EXPECT_TRUE(ahead(path, Mode::Packets, o, 10) == want);  // the source goes, with blocks still unread
@@ -242,7 +230,7 @@ TEST(ReadAhead, RefusedForAPipeAndAfterTheFirstRead) {
   ::close(keep);
 
   const std::string path = dir.file("in.ts");
-  write_bytes(path, stream(10, 0, 0));
+  write_bytes(path, record_stream(10, 0, 0));
   auto file = FileSource::open(path);
   ASSERT_TRUE(file);
   std::uint8_t b[10];
@@ -253,7 +241,7 @@ TEST(ReadAhead, RefusedForAPipeAndAfterTheFirstRead) {
 TEST(ReadAhead, ReadCopiesOutTheSameBytes) {
   ScratchDir dir("read_ahead_read");
   const std::string path = dir.file("in.ts");
-  auto data = stream(3000, 0, 0);
+  auto data = record_stream(3000, 0, 0);
   data.push_back(0x12);
   write_bytes(path, data);
   auto src = FileSource::open(path);

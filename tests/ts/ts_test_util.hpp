@@ -155,6 +155,19 @@ inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
   return out;
 }
 
+/// `packets` records of distinct PIDs and counters, each 188-byte packet with
+/// `prefix` bytes before it (192-byte M2TS: 4) and `suffix` after it (204: 16).
+inline std::vector<std::uint8_t> record_stream(int packets, std::size_t prefix, std::size_t suffix) {
+  std::vector<std::uint8_t> out;
+  for (int i = 0; i < packets; ++i) {
+    for (std::size_t k = 0; k < prefix; ++k) out.push_back(static_cast<std::uint8_t>(0x10 + k));
+    append(out,
+           make_packet(static_cast<std::uint16_t>(0x100 + i % 0x1000), static_cast<std::uint8_t>(i & 15)));
+    out.insert(out.end(), suffix, 0x00);
+  }
+  return out;
+}
+
 /// Units of varying size at `fps`, offsets n / fps.
 inline std::vector<MotionUnit> make_units(std::size_t count, double fps, std::size_t max_size = 300) {
   std::vector<MotionUnit> u(count);

@@ -35,8 +35,7 @@ int predict(const ArgParser& args, const std::string& path) {
                 in.error().code == core::ErrorCode::InvalidConfig ? kExitUsage : kExitBadInput);
   std::vector<ts::UnitCost> units;
   for (std::size_t i = 0; i < in->sizes.size(); ++i) units.push_back({in->sizes[i], in->pts_offsets_90k[i]});
-  auto c = ts::predict_motion_cost(units,
-                                   in->duration_s > 0 ? std::optional<double>(in->duration_s) : std::nullopt);
+  auto c = ts::predict_motion_cost(units, in->duration_s);  // 0 (unknown): the span of the PTS
   if (!c) return fail("bitrate", c.error().in_file(path), kExitBadInput);
   if (args.has("json")) {
     Json j = json_report("bitrate");

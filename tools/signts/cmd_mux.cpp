@@ -297,7 +297,7 @@ int cmd_mux(int argc, char** argv) {
   enable_copy_path(*src, *output, copy_mode,
                    src->read_ahead_refused.empty() ? "the read-ahead has the second CPU" : "");
   // The payloads move into the engine as it pulls them (no copy per unit);
-  // frames_in() below only reads the random_access flags, which stay.
+  // frames_in() below only reads the PTS offsets, which stay.
   ts::UnitSource pull = [&u = units->units, i = std::size_t{0}]() mutable -> std::optional<ts::MotionUnit> {
     if (i >= u.size()) return std::nullopt;
     return std::move(u[i++]);

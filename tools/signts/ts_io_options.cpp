@@ -134,7 +134,7 @@ core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& ar
 void add_read_ahead_option(ArgParser& args) {
   args.option("read-ahead", 0, "MODE",
               "a file input: on reads it in a second thread (1 MiB blocks parsed in place), off in the "
-              "main thread, auto (default) takes on with 2 CPUs or more (mux: unless the copy path runs)");
+              "main thread, auto (default) takes on with 2 CPUs or more (mux: unless --copy-path on)");
 }
 
 std::string read_ahead_mode(const ArgParser& args, std::string& mode) {

@@ -57,7 +57,6 @@ void pack_units(std::vector<MotionUnit>& units, double max_delay_ms) {
       bytes += units[j].payload.size();
       if (j > i && bytes > kMaxPackedPayload) break;
       if (units[j].random_access && j + 1 < n) continue;  // a header stays with its AU
-
       const std::pair<std::size_t, std::size_t> c{pes_packet_count(bytes) + best[j + 1].first,
                                                   best[j + 1].second + 1};
       if (best[i].first == kNone || c.first < best[i].first ||

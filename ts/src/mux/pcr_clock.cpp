@@ -5,6 +5,12 @@
 
 namespace signts::ts::detail {
 
+std::size_t PcrClock::anchor_after(std::uint64_t index) const {
+  std::size_t after = 0;
+  while (after < anchors_.size() && anchors_[after].index <= index) ++after;
+  return after;
+}
+
 double PcrClock::rate_at(std::size_t i) const {
   const Anchor& a = anchors_[i];
   const Anchor& b = anchors_[i + 1];
@@ -40,8 +46,7 @@ void PcrClock::apply(const PcrStep& s) {
 
 std::optional<SlotTime> PcrClock::time_of(std::uint64_t index, bool final) const {
   if (anchors_.empty()) return std::nullopt;
-  std::size_t after = 0;  // first anchor with index > `index`
-  while (after < anchors_.size() && anchors_[after].index <= index) ++after;
+  const std::size_t after = anchor_after(index);
   if (after == 0) {  // before the first PCR: extrapolate backwards
     if (anchors_.size() < 2) return std::nullopt;
     const Anchor& a = anchors_[0];
@@ -63,8 +68,7 @@ std::optional<SlotTime> PcrClock::time_of(std::uint64_t index, bool final) const
 }
 
 std::optional<PcrClock::Interval> PcrClock::interval_of(std::uint64_t index) const {
-  std::size_t after = 0;
-  while (after < anchors_.size() && anchors_[after].index <= index) ++after;
+  const std::size_t after = anchor_after(index);
   if (after == 0 || after == anchors_.size()) return std::nullopt;
   const Anchor& a = anchors_[after - 1];
   const Anchor& b = anchors_[after];

@@ -59,6 +59,7 @@ class PcrClock {
     std::int64_t ticks;
     std::int64_t offset;
   };
+  std::size_t anchor_after(std::uint64_t index) const;  // first anchor with an index above `index`
   double rate_at(std::size_t i) const;  // ticks per packet of the interval starting at anchor i
   void apply(const PcrStep& s);
   PcrTimeline timeline_;

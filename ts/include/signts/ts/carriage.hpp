@@ -50,7 +50,8 @@ std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
 
 /// Packs consecutive units into PES (docs/format/ts-carriage.md §1.1): each
 /// PES holds units due at most `max_delay_ms` after its first, and where to
-/// cut is chosen to need the fewest TS packets in all (on a tie, more PES).
+/// cut is chosen to need the fewest TS packets in all (on a tie, the fewest
+/// PES); a stream header starts a PES.
 void pack_units(std::vector<MotionUnit>& units, double max_delay_ms);
 
 /// The maximum_bitrate_descriptor value for these units: the peak 1 s TS rate
