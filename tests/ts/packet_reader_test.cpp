@@ -1,9 +1,16 @@
 // SPDX-License-Identifier: MIT
 #include "signts/ts/packet_reader.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <thread>
 #include <tuple>
 
 #include "ts_test_util.hpp"
@@ -158,4 +165,41 @@ TEST(PacketReader, DetectsALiveSourceOnItsFirstDatagram) {
   auto c = PacketReader::open(small);
   ASSERT_TRUE(c) << c.error().detail;
   EXPECT_EQ(small.reads(), 3u);
+}
+
+// A live pipe (tsp, ffmpeg -re or a --realtime playout on the other end) is
+// read as it comes: the packets written so far are returned while the writer
+// keeps the pipe open and silent (fread() would wait for a full buffer, or the
+// end). Bounded: the writer closes after 5 s whatever happens.
+TEST(PacketReader, ReadsAPipeAsItComes) {
+  const std::string fifo =
+      (std::filesystem::temp_directory_path() / ("signts_fifo_" + std::to_string(::getpid()))).string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto data = record_stream(20, 0, 0);
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    const int fd = ::open(fifo.c_str(), O_WRONLY);
+    if (fd < 0) return;
+    EXPECT_EQ(::write(fd, data.data(), data.size()), static_cast<ssize_t>(data.size()));
+    for (int i = 0; i < 500 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ::close(fd);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  auto src = FileSource::open(fifo);
+  ASSERT_TRUE(src);
+  auto r = PacketReader::open(**src);
+  ASSERT_TRUE(r) << r.error().detail;
+  int n = 0;
+  while (n < 20) {
+    auto p = r->next();
+    ASSERT_TRUE(p);
+    if (*p == nullptr) break;
+    ++n;
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  done = true;
+  writer.join();
+  ::unlink(fifo.c_str());
+  EXPECT_EQ(n, 20);
+  EXPECT_LT(s, 2.0) << "the packets waited for the writer to close the pipe";
 }

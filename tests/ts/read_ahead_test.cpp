@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <deque>
 #include <filesystem>
 #include <fstream>
 
@@ -44,6 +45,29 @@ std::string hex_of(std::span<const std::uint8_t> b) {
 
 enum class Mode { Packets, Blocks };
 
+// Pinned lending: the blocks a reader handed out, held as the mux engine
+// holds its window, each rewritten in place (the last byte of every record
+// flipped) and checked when it is given back: the thread must not have
+// written into it meanwhile, nor the rewrite have reached later blocks (the
+// records of those are compared with the plain reader's).
+struct Held {
+  std::span<std::uint8_t> bytes;
+  std::string digest;       // after the rewrite
+  std::uint64_t start = 0;  // input offset of the first record (prefix included)
+};
+
+void rewrite(std::span<std::uint8_t> b, std::size_t rs) {
+  for (std::size_t i = rs - 1; i < b.size(); i += rs) b[i] ^= 0xFF;
+}
+
+void give_back(PacketReader& r, std::deque<Held>& held, std::size_t keep) {
+  while (held.size() > keep) {
+    EXPECT_EQ(hex_of(held.front().bytes), held.front().digest) << "a pinned block changed while held";
+    held.pop_front();
+  }
+  r.release(held.empty() ? UINT64_MAX : held.front().start);
+}
+
 Trace trace(ByteSource& src, Mode mode, std::size_t max_packets = SIZE_MAX) {
   Trace t;
   auto r = PacketReader::open(src);
@@ -54,6 +78,7 @@ Trace trace(ByteSource& src, Mode mode, std::size_t max_packets = SIZE_MAX) {
   }
   t.format = std::to_string(r->format().record_size);
   std::size_t n = 0, k = 0;
+  std::deque<Held> held;
   while (n < max_packets) {
     if (mode == Mode::Packets) {
       auto p = r->next();
@@ -64,14 +89,18 @@ Trace trace(ByteSource& src, Mode mode, std::size_t max_packets = SIZE_MAX) {
       if (*p == nullptr) break;
       t.items.push_back(std::to_string((*p)->index) + "@" + std::to_string((*p)->byte_offset) + " " +
                         hex_of((*p)->record) + " " + std::to_string((*p)->data - (*p)->record.data()));
+      if (r->pinned()) r->release((*p)->byte_offset - r->format().prefix);
       ++n;
     } else {
+      // Pinned: about 2000 records held; all given back when the source asks.
+      if (r->pinned()) give_back(*r, held, r->must_release() ? 0 : 1 + 2000 / (1 + (k * 37) % 700));
       auto b = r->next_block(1 + (k++ * 37) % 700);  // block sizes that fall anywhere in the ring's blocks
       if (!b) {
         t.error = b.error().detail + " " + b.error().file;
         break;
       }
       if (b->count == 0) break;
+      EXPECT_EQ(b->pinned, r->pinned());
       // Where blocks end depends on the buffer: the records in them must not.
       const std::size_t rs = r->format().record_size;
       EXPECT_EQ(b->bytes.size(), b->count * rs);
@@ -79,9 +108,15 @@ Trace trace(ByteSource& src, Mode mode, std::size_t max_packets = SIZE_MAX) {
         t.items.push_back(std::to_string(b->first_index + i) + "@" +
                           std::to_string(b->first_byte_offset + i * rs) + " " +
                           hex_of(b->bytes.subspan(i * rs, rs)) + " " + std::to_string(r->format().prefix));
+      if (b->pinned) {
+        std::span<std::uint8_t> mine(const_cast<std::uint8_t*>(b->bytes.data()), b->bytes.size());
+        rewrite(mine, rs);
+        held.push_back({mine, hex_of(mine), b->first_byte_offset - r->format().prefix});
+      }
       n += b->count;
     }
   }
+  if (r->pinned()) give_back(*r, held, 0);
   const ReaderStats& s = r->stats();
   t.stats = std::to_string(s.sync_losses) + "/" + std::to_string(s.bytes_skipped) + "/" +
             std::to_string(s.trailing_bytes);
@@ -110,6 +145,11 @@ const ReadAheadOptions kRings[] = {
     ReadAheadOptions{4096, 3},
     ReadAheadOptions{1000, 3},  // not a multiple of any record size
     ReadAheadOptions{188 * 3 + 5, 5},
+    // Pinned (decision 0016): as mux uses it, and so small that the held
+    // records fill the ring and the reader must give everything back.
+    ReadAheadOptions{(std::size_t{1} << 20) - (std::size_t{64} << 10), 4, 20},
+    ReadAheadOptions{4096, 3, 12},
+    ReadAheadOptions{1000, 4, 6},
 };
 
 void expect_same_as_plain(const std::string& path) {
@@ -118,11 +158,13 @@ void expect_same_as_plain(const std::string& path) {
   for (const Mode mode : {Mode::Packets, Mode::Blocks}) {
     for (const ReadAheadOptions& o : kRings) {
       const Trace got = ahead(path, mode, o);
-      EXPECT_EQ(got.format, want.format) << path << " block " << o.block_bytes;
+      EXPECT_EQ(got.format, want.format)
+          << path << " block " << o.block_bytes << " pinned " << o.pinned_slots;
       EXPECT_EQ(got.stats, want.stats) << path << " block " << o.block_bytes;
       EXPECT_EQ(got.error, want.error) << path << " block " << o.block_bytes;
       EXPECT_EQ(got.items.size(), want.items.size()) << path << " block " << o.block_bytes;
-      EXPECT_TRUE(got == want) << path << " block " << o.block_bytes << " mode " << static_cast<int>(mode);
+      EXPECT_TRUE(got == want) << path << " block " << o.block_bytes << " pinned " << o.pinned_slots
+                               << " mode " << static_cast<int>(mode);
     }
   }
 }
@@ -256,4 +298,43 @@ TEST(ReadAhead, ReadCopiesOutTheSameBytes) {
     got.insert(got.end(), chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(*n));
   }
   EXPECT_TRUE(got == data);
+}
+
+TEST(ReadAhead, PinnedBlocksAskToBeGivenBackBeforeTheRingRunsOut) {
+  ScratchDir dir("read_ahead_pinned");
+  const std::string path = dir.file("in.ts");
+  write_bytes(path, record_stream(3000, 0, 0));  // 564 000 bytes: 139 blocks of 4096
+  for (const bool heed : {true, false}) {
+    auto src = FileSource::open(path);
+    ASSERT_TRUE(src);
+    ASSERT_EQ((*src)->read_ahead(ReadAheadOptions{4096, 3, 8}), "");
+    EXPECT_TRUE((*src)->pins());
+    auto r = PacketReader::open(**src);
+    ASSERT_TRUE(r);
+    ASSERT_TRUE(r->pinned());
+    std::size_t records = 0, asked = 0;
+    std::string error;
+    for (;;) {
+      if (r->must_release()) {
+        ++asked;
+        if (heed) r->release(UINT64_MAX);  // everything handed out is done with
+      }
+      auto b = r->next_block(50);
+      if (!b) {
+        error = b.error().detail;
+        break;
+      }
+      if (b->count == 0) break;
+      records += b->count;
+    }
+    if (heed) {  // the whole file, in rings of 8 blocks
+      EXPECT_EQ(error, "");
+      EXPECT_EQ(records, 3000u);
+      EXPECT_GT(asked, 10u);
+    } else {  // holding everything: a clear error, not a wait for ever
+      EXPECT_NE(error.find("all 8 blocks are held"), std::string::npos) << error;
+      EXPECT_LT(records, 3000u);
+      EXPECT_GT(asked, 0u);
+    }
+  }
 }

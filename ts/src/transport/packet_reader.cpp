@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "signts/ts/packet_reader.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -101,8 +102,14 @@ Result<std::unique_ptr<FileSource>> FileSource::open(const std::string& path) {
     return e;
   }
   const off_t start = ::lseek(::fileno(f), 0, SEEK_CUR);  // -1 for a pipe
-  return std::unique_ptr<FileSource>(
-      new FileSource(f, path, start > 0 ? static_cast<std::uint64_t>(start) : 0));
+  auto src =
+      std::unique_ptr<FileSource>(new FileSource(f, path, start > 0 ? static_cast<std::uint64_t>(start) : 0));
+  // fread() waits until it has the whole request; a live pipe (tsp, ffmpeg -re,
+  // a --realtime playout) must be read as it comes: read(2) returns what is there.
+  struct stat st {};
+  src->stream_ =
+      ::fstat(::fileno(f), &st) == 0 && (S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode) || S_ISCHR(st.st_mode));
+  return src;
 }
 
 int FileSource::fd() const { return ::fileno(f_); }
@@ -110,6 +117,16 @@ int FileSource::fd() const { return ::fileno(f_); }
 Result<std::size_t> FileSource::read(std::span<std::uint8_t> out) {
   started_ = true;
   if (ahead_) return read_lent(out);
+  if (stream_) {  // a pipe, FIFO, socket or terminal: what is there now, not a full buffer
+    for (;;) {
+      const ssize_t r = ::read(fd(), out.data(), out.size());
+      if (r >= 0) return static_cast<std::size_t>(r);
+      if (errno == EINTR) continue;
+      Error e(ErrorCode::Io, std::string("read failed: ") + std::strerror(errno));
+      e.file = path_;
+      return e;
+    }
+  }
   const std::size_t n = std::fread(out.data(), 1, out.size(), f_);
   if (n == 0 && std::ferror(f_) != 0) {
     Error e(ErrorCode::Io, std::string("read failed: ") + std::strerror(errno));
@@ -209,6 +226,9 @@ Result<bool> PacketReader::fill_lent(std::size_t want) {
     d_ = b.data();
     end_ = b.size();
     pos_ = 0;
+    // Pinned: the blocks stepped over since the last record handed out (a
+    // resync, the format detection) hold nothing the caller has.
+    source_->release_from(given_end_);
   }
   return end_ - pos_ >= want;
 }
@@ -263,6 +283,7 @@ Result<const RawPacket*> PacketReader::next() {
   current_.data = d_ + pos_ + format_.prefix;
   current_.byte_offset = buf_base_ + pos_ + format_.prefix;
   pos_ += rs;
+  given_end_ = buf_base_ + pos_;
   current_.index = packets_++;
   return static_cast<const RawPacket*>(&current_);
 }
@@ -277,11 +298,15 @@ Result<RecordBlock> PacketReader::next_block(std::size_t max_records) {
   // same test next() makes); a record out of sync ends the block and is
   // left for next(), which resynchronises.
   while (n < max_records && end_ - pos_ >= rs && d_[pos_ + format_.prefix] == kSyncByte) {
+    // The records' first bytes were just written by the read-ahead core: ask for them early.
+    if (end_ - pos_ > 16 * rs) __builtin_prefetch(d_ + pos_ + 16 * rs);
     pos_ += rs;
     ++n;
   }
   packets_ += n - 1;
-  return RecordBlock{std::span<const std::uint8_t>(d_ + start, n * rs), n, first->index, first->byte_offset};
+  given_end_ = buf_base_ + pos_;
+  return RecordBlock{std::span<const std::uint8_t>(d_ + start, n * rs), n, first->index, first->byte_offset,
+                     pinned()};
 }
 
 }  // namespace signts::ts

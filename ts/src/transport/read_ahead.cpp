@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <condition_variable>
 #include <cstring>
+#include <deque>
 #include <mutex>
 #include <optional>
 #include <system_error>
@@ -38,19 +39,24 @@ Error read_error(const std::string& path, int err) {
 }
 }  // namespace
 
-// The ring: `n_` slots of [headroom | block]. The thread fills block p into
-// slot p % n_ once the consumer has released block p - n_; the consumer holds
-// one block (the last lent) and releases it when it takes the next.
+// The ring: `n_` slots of [headroom | block]. The thread fills the lowest
+// free slot (so that a ring used shallowly touches few pages) while fewer than
+// `ahead_` blocks wait to be lent. Classic lending: the consumer holds one
+// block (the last lent) and the one before goes back when it takes the next.
+// Pinned lending (ReadAheadOptions::pinned_slots): the blocks lent stay the
+// consumer's until it releases them by offset (release(), release_from()).
 class FileSource::ReadAhead {
  public:
   ReadAhead(int fd, std::string path, const ReadAheadOptions& o)
       : fd_(fd),
         path_(std::move(path)),
         block_(std::max<std::size_t>(o.block_bytes, 1)),
-        n_(std::max<std::size_t>(o.blocks, 3)),
+        pinned_(o.pinned_slots > 0),
+        n_(pinned_ ? std::max<std::size_t>(o.pinned_slots, 4) : std::max<std::size_t>(o.blocks, 3)),
+        ahead_(pinned_ ? std::max<std::size_t>(o.blocks, 3) - 1 : n_ - 1),
         stride_((kHeadroom + block_ + kAlign - 1) / kAlign * kAlign),
         mem_(detail::big_buffer(n_ * stride_)),
-        sizes_(n_, 0) {
+        free_(n_, true) {
     thread_ = std::thread([this] { run(); });  // throws std::system_error: no read-ahead
   }
   ~ReadAhead() {
@@ -64,47 +70,81 @@ class FileSource::ReadAhead {
   ReadAhead(const ReadAhead&) = delete;
   ReadAhead& operator=(const ReadAhead&) = delete;
 
+  bool pinned() const { return pinned_; }
+
   Result<std::span<const std::uint8_t>> lend(std::span<const std::uint8_t> carry) {
     if (carry.size() > kHeadroom)
       return Error(ErrorCode::InvalidArgument, "read-ahead: carry of " + std::to_string(carry.size()) +
                                                    " bytes is more than the " + std::to_string(kHeadroom) +
                                                    " in front of a block");
-    std::size_t slot = 0, size = 0;
+    Block b;
     {
       std::unique_lock<std::mutex> lock(m_);
-      data_cv_.wait(lock, [&] { return produced_ > taken_ || eof_ || error_; });
-      if (produced_ == taken_) {  // everything lent: the end, or the error after the last block
+      // Pinned: with every slot held and none filled, nothing can come (the
+      // consumer must release first: must_release() tells it in time).
+      data_cv_.wait(lock, [&] { return !ready_.empty() || eof_ || error_ || (pinned_ && exhausted()); });
+      if (ready_.empty()) {  // everything lent: the end, or the error after the last block
         if (error_) return *error_;
+        if (!eof_)
+          return Error(ErrorCode::Io, "read-ahead: all " + std::to_string(n_) +
+                                          " blocks are held by the reader of " + path_);
         return std::span<const std::uint8_t>();
       }
-      slot = static_cast<std::size_t>(taken_ % n_);
-      size = sizes_[slot];
-      ++taken_;
+      b = ready_.front();
+      ready_.pop_front();
     }
-    std::uint8_t* to = data(slot) - carry.size();
+    space_cv_.notify_one();  // one fewer waits to be lent: the thread may read on
+    b.lo = b.start - carry.size();
+    std::uint8_t* to = data(b.slot) - carry.size();
     if (!carry.empty()) std::memcpy(to, carry.data(), carry.size());
-    if (holding_) {  // the carry is out of it: the block before goes back to the thread
-      {
-        std::lock_guard<std::mutex> lock(m_);
-        ++released_;
-      }
-      space_cv_.notify_one();
-    }
-    holding_ = true;
-    return std::span<const std::uint8_t>(to, carry.size() + size);
+    held_.push_back(b);
+    if (!pinned_ && held_.size() > 1) free_held(0);  // the carry is out of it: the block before goes back
+    return std::span<const std::uint8_t>(to, carry.size() + b.size);
   }
 
+  // Pinned: gives back the held blocks, but the last lent, that end at or
+  // before `below` / that start (with their carry) at or after `from`.
+  void release(std::uint64_t below) {
+    while (held_.size() > 1 && held_.front().start + held_.front().size <= below) free_held(0);
+  }
+  void release_from(std::uint64_t from) {
+    if (held_.empty()) return;
+    for (std::size_t i = held_.size() - 1; i-- > 0;)  // the last lent stays
+      if (held_[i].lo >= from) free_held(i);
+  }
+  // Pinned: so many blocks are held that the reader may soon have no slot to fill.
+  bool must_release() const { return pinned_ && held_.size() + 2 >= n_; }
+
  private:
+  struct Block {
+    std::size_t slot = 0, size = 0;
+    std::uint64_t start = 0;  // source offset of the block's first byte
+    std::uint64_t lo = 0;     // ... of the first byte of its carry (consumer side)
+  };
   std::uint8_t* data(std::size_t slot) const { return mem_.get() + slot * stride_ + kHeadroom; }
+  bool no_free_slot() const { return std::find(free_.begin(), free_.end(), true) == free_.end(); }  // (m_)
+  bool exhausted() const { return !filling_ && no_free_slot(); }  // (m_) nothing is coming until a release
+  void free_held(std::size_t i) {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      free_[held_[i].slot] = true;
+    }
+    held_.erase(held_.begin() + static_cast<std::ptrdiff_t>(i));
+    space_cv_.notify_one();
+  }
 
   void run() {
-    for (std::uint64_t p = 0;; ++p) {
+    std::uint64_t offset = 0;
+    for (;;) {
+      std::size_t slot = 0;
       {
         std::unique_lock<std::mutex> lock(m_);
-        space_cv_.wait(lock, [&] { return stop_ || p - released_ < n_; });
+        space_cv_.wait(lock, [&] { return stop_ || (ready_.size() < ahead_ && !no_free_slot()); });
         if (stop_) return;
+        slot = static_cast<std::size_t>(std::find(free_.begin(), free_.end(), true) - free_.begin());
+        free_[slot] = false;
+        filling_ = true;
       }
-      const std::size_t slot = static_cast<std::size_t>(p % n_);
       std::uint8_t* to = data(slot);
       std::size_t got = 0;
       int err = 0;
@@ -117,11 +157,15 @@ class FileSource::ReadAhead {
       }
       {
         std::lock_guard<std::mutex> lock(m_);
-        sizes_[slot] = got;
-        if (got > 0) produced_ = p + 1;  // the bytes before an error are lent first
+        if (got > 0)
+          ready_.push_back({slot, got, offset, offset});  // the bytes before an error are lent first
+        else
+          free_[slot] = true;
+        filling_ = false;
         if (err != 0) error_ = read_error(path_, err);
         if (got < block_ && err == 0) eof_ = true;
       }
+      offset += got;
       data_cv_.notify_one();
       if (got < block_) return;
     }
@@ -129,16 +173,18 @@ class FileSource::ReadAhead {
 
   const int fd_;
   const std::string path_;
-  const std::size_t block_, n_, stride_;
+  const std::size_t block_;
+  const bool pinned_;
+  const std::size_t n_, ahead_, stride_;
   detail::BigBuffer mem_;
-  std::vector<std::size_t> sizes_;  // bytes in each slot's block (m_)
   std::mutex m_;
   std::condition_variable space_cv_, data_cv_;
-  std::uint64_t produced_ = 0, released_ = 0;  // blocks filled, blocks given back (m_)
-  bool eof_ = false, stop_ = false;            // (m_)
-  std::optional<Error> error_;                 // (m_)
-  std::uint64_t taken_ = 0;                    // blocks lent (consumer side; read under m_)
-  bool holding_ = false;                       // consumer side
+  std::vector<bool> free_;           // slots the thread may fill (m_)
+  std::deque<Block> ready_;          // filled, not yet lent (m_)
+  bool eof_ = false, stop_ = false;  // (m_)
+  bool filling_ = false;             // the thread is reading into a slot (m_)
+  std::optional<Error> error_;       // (m_)
+  std::deque<Block> held_;           // lent, not yet given back (consumer side)
   std::thread thread_;
 };
 
@@ -170,6 +216,14 @@ std::string FileSource::read_ahead(const ReadAheadOptions& options) {
 }
 
 std::size_t FileSource::lend_headroom() const { return ahead_ ? kHeadroom : 0; }
+bool FileSource::pins() const { return ahead_ && ahead_->pinned(); }
+void FileSource::release(std::uint64_t below) {
+  if (pins()) ahead_->release(below);
+}
+void FileSource::release_from(std::uint64_t from) {
+  if (pins()) ahead_->release_from(from);
+}
+bool FileSource::must_release() const { return pins() && ahead_->must_release(); }
 
 Result<std::span<const std::uint8_t>> FileSource::lend(std::span<const std::uint8_t> carry) {
   started_ = true;
@@ -180,6 +234,7 @@ Result<std::span<const std::uint8_t>> FileSource::lend(std::span<const std::uint
 Result<std::size_t> FileSource::read_lent(std::span<std::uint8_t> out) {
   if (copy_out_.empty()) {
     SIGNTS_ASSIGN_OR_RETURN(copy_out_, ahead_->lend({}));
+    ahead_->release(UINT64_MAX);  // pinned: nothing of the blocks before is referenced
     if (copy_out_.empty()) return std::size_t{0};
   }
   const std::size_t n = std::min(out.size(), copy_out_.size());

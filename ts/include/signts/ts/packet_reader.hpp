@@ -58,6 +58,19 @@ class ByteSource {
   /// valid. Errors: Io (the block lent before stays valid); InvalidArgument
   /// when the source does not lend.
   virtual core::Result<std::span<const std::uint8_t>> lend(std::span<const std::uint8_t> carry);
+
+  /// Pinned lending (a FileSource reading ahead with ReadAheadOptions::pinned_slots):
+  /// the blocks lent stay valid, and the borrower's to change in place, until it
+  /// gives them back: release(below) gives back those, other than the block
+  /// lent last, whose bytes all lie before source offset `below`;
+  /// release_from(from) those whose bytes (carry included) all lie at or after
+  /// `from` (PacketReader: blocks it stepped over without handing out a record).
+  /// must_release(): so many are held that the next lend() could wait for ever
+  /// (it then fails instead): give back, or copy out and give back, first.
+  virtual bool pins() const { return false; }
+  virtual void release(std::uint64_t /*below*/) {}
+  virtual void release_from(std::uint64_t /*from*/) {}
+  virtual bool must_release() const { return false; }
 };
 
 /// Reads from a caller-owned memory buffer (it must outlive the source).
@@ -77,10 +90,15 @@ class MemorySource final : public ByteSource {
 struct ReadAheadOptions {
   /// Bytes per read (at least 1): 960 KiB, so that a slot with its carry area is 1 MiB.
   std::size_t block_bytes = (std::size_t{1} << 20) - (std::size_t{64} << 10);
-  std::size_t blocks = 4;  ///< ring slots (at least 3)
+  std::size_t blocks = 4;  ///< ring slots (at least 3); pinned: blocks read ahead of the consumer + 1
+  /// Non-zero: pinned lending (ByteSource::pins), with at most this many slots
+  /// (at least 4) held or read ahead; the thread fills the lowest free slot.
+  std::size_t pinned_slots = 0;
 };
 
-/// Reads a file ("-" = standard input). open() errors: Io.
+/// Reads a file ("-" = standard input). A pipe, FIFO, socket or terminal is
+/// read as it comes (read(2): what is there, at least a byte), a file in full
+/// reads. open() errors: Io.
 class FileSource final : public ByteSource {
  public:
   static core::Result<std::unique_ptr<FileSource>> open(const std::string& path);
@@ -106,6 +124,10 @@ class FileSource final : public ByteSource {
 
   std::size_t lend_headroom() const override;
   core::Result<std::span<const std::uint8_t>> lend(std::span<const std::uint8_t> carry) override;
+  bool pins() const override;
+  void release(std::uint64_t below) override;
+  void release_from(std::uint64_t from) override;
+  bool must_release() const override;
 
   class ReadAhead;  // ts/src/transport/read_ahead.cpp
 
@@ -116,6 +138,7 @@ class FileSource final : public ByteSource {
   std::string path_;
   std::uint64_t start_ = 0;
   bool started_ = false;  // read() was called: too late for read_ahead()
+  bool stream_ = false;   // a pipe, FIFO, socket or terminal: read(2), not fread()
   std::unique_ptr<ReadAhead> ahead_;
   std::span<const std::uint8_t> copy_out_;  // read() with read-ahead: the lent bytes not yet copied out
 };
@@ -134,12 +157,15 @@ struct RawPacket {
 };
 
 /// Consecutive whole records as read, all in sync: `count` records of the
-/// reader's format back to back in `bytes`. Valid until the next call.
+/// reader's format back to back in `bytes`. Valid until the next call, or,
+/// when `pinned`, until PacketReader::release() passes them (and the caller's
+/// to rewrite in place until then).
 struct RecordBlock {
   std::span<const std::uint8_t> bytes;
   std::size_t count = 0;
   std::uint64_t first_index = 0;        ///< index of the first record's packet
   std::uint64_t first_byte_offset = 0;  ///< input offset of its sync byte (record i: + i x record size)
+  bool pinned = false;                  ///< in a block the source pins (ByteSource::pins)
 };
 
 /// Anomalies the reader stepped over (stream anomalies, not errors).
@@ -167,6 +193,14 @@ class PacketReader {
   core::Result<RecordBlock> next_block(std::size_t max_records);
   PacketFormat format() const { return format_; }
   const ReaderStats& stats() const { return stats_; }
+  /// Pinned lending (ByteSource::pins): blocks from next_block() stay valid
+  /// until release() is given an offset past their records: the input offset
+  /// of the first record still needed (its first byte, prefix included).
+  bool pinned() const { return lending_ && source_->pins(); }
+  void release(std::uint64_t below) { source_->release(below); }
+  /// So many blocks are held that the next read could not go on: copy what is
+  /// still needed out of them and release() first.
+  bool must_release() const { return source_->must_release(); }
 
  private:
   explicit PacketReader(ByteSource& source);
@@ -196,9 +230,10 @@ class PacketReader {
   // The bytes read: buf_.data(), or a block lent by the source (lend_headroom() > 0).
   const std::uint8_t* d_ = nullptr;
   bool lending_ = false;
-  std::size_t pos_ = 0;         // start of the next record in d_
-  std::size_t end_ = 0;         // bytes valid in d_
-  std::uint64_t buf_base_ = 0;  // input offset of d_[0]
+  std::size_t pos_ = 0;          // start of the next record in d_
+  std::size_t end_ = 0;          // bytes valid in d_
+  std::uint64_t buf_base_ = 0;   // input offset of d_[0]
+  std::uint64_t given_end_ = 0;  // input offset after the last record handed out (pinned lending)
   bool eof_ = false;
   bool grow_ = false;  // the last read filled the buffer: double it before the next one
   std::uint64_t packets_ = 0;
