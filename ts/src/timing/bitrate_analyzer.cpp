@@ -141,13 +141,22 @@ BitrateAnalyzer::BitrateAnalyzer(BitrateAnalyzer&&) noexcept = default;
 BitrateAnalyzer& BitrateAnalyzer::operator=(BitrateAnalyzer&&) noexcept = default;
 
 void BitrateAnalyzer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std::uint64_t index) {
+  feed_packet(bytes, index, false);
+}
+void BitrateAnalyzer::feed_borrowed(std::span<const std::uint8_t, kPacketSize> bytes, std::uint64_t index) {
+  feed_packet(bytes, index, true);
+}
+void BitrateAnalyzer::keep_borrowed() { impl_->cc.keep_borrowed(); }
+
+void BitrateAnalyzer::feed_packet(std::span<const std::uint8_t, kPacketSize> bytes, std::uint64_t index,
+                                  bool borrowed) {
   Impl& m = *impl_;
   ++m.packets;
   PreRecord r{index, 0, raw_pid(bytes), false, false};
   m.make_row(r.pid);
   auto view = PacketView::parse(bytes);
   if (view) {
-    if (m.cc.check(*view) == CcStatus::Error) ++m.at(r.pid).acc.cc_errors;
+    if (m.cc.check(*view, borrowed) == CcStatus::Error) ++m.at(r.pid).acc.cc_errors;
     if (m.psi.feed(*view, index, CcStatus::Ok) && !m.decided) m.maybe_decide(false);
     // PCR_flag straight from the bytes: most packets have no adaptation field.
     const bool pcr_flag = view->adaptation_field_length() > 0 && (bytes[5] & 0x10) != 0;
@@ -583,13 +592,14 @@ Result<BitrateReport> analyze_bitrate(PacketReader& reader, const BitrateConfig&
   SIGNTS_RETURN_IF_ERROR(config.validate());
   BitrateAnalyzer a(config, std::move(sink));
   const PacketFormat f = reader.format();
-  for (;;) {  // large blocks straight from the read buffer
+  for (;;) {            // large blocks straight from the read buffer
+    a.keep_borrowed();  // the block before is valid until this call
     SIGNTS_ASSIGN_OR_RETURN(const RecordBlock b, reader.next_block(std::size_t{1} << 14));
     if (b.count == 0) break;
     for (std::size_t i = 0; i < b.count; ++i)
-      a.feed(std::span<const std::uint8_t, kPacketSize>(b.bytes.data() + i * f.record_size + f.prefix,
-                                                        kPacketSize),
-             b.first_index + i);
+      a.feed_borrowed(std::span<const std::uint8_t, kPacketSize>(
+                          b.bytes.data() + i * f.record_size + f.prefix, kPacketSize),
+                      b.first_index + i);
   }
   BitrateReport r = a.report();
   r.reader = reader.stats();

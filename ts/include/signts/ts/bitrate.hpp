@@ -126,10 +126,17 @@ class BitrateAnalyzer {
   BitrateAnalyzer& operator=(BitrateAnalyzer&&) noexcept;
   /// One 188-byte packet (validated or not: unparsable packets count by PID).
   void feed(std::span<const std::uint8_t, kPacketSize> packet, std::uint64_t packet_index);
+  /// The same for a packet whose bytes stay where they are until
+  /// keep_borrowed() (a block read in place: no copy for the continuity check).
+  void feed_borrowed(std::span<const std::uint8_t, kPacketSize> packet, std::uint64_t packet_index);
+  /// Call before the memory of packets fed with feed_borrowed() changes.
+  void keep_borrowed();
   /// Finishes and returns the report. Call once.
   BitrateReport report();
 
  private:
+  void feed_packet(std::span<const std::uint8_t, kPacketSize> packet, std::uint64_t packet_index,
+                   bool borrowed);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

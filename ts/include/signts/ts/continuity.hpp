@@ -29,7 +29,13 @@ enum class CcStatus : std::uint8_t {
 class ContinuityChecker {
  public:
   ContinuityChecker() : index_(kMaxPid + 1, 0) {}
-  CcStatus check(const PacketView& packet);
+  /// `borrow`: the packet's bytes stay where they are until keep_borrowed()
+  /// (a caller that reads blocks in place: the checker points at the packet
+  /// instead of copying it, for the duplicate test of the next one); call
+  /// keep_borrowed() before that memory changes.
+  CcStatus check(const PacketView& packet, bool borrow = false);
+  /// Copies the packets check(..., true) only pointed at.
+  void keep_borrowed();
   /// Forgets a PID (the next packet counts as First).
   void reset(std::uint16_t pid) {
     if (index_[pid & kMaxPid] == 0) return;
@@ -48,7 +54,8 @@ class ContinuityChecker {
     std::uint8_t last_cc = 0;
     bool seen = false;
     bool duplicate_seen = false;
-    bool discontinuity_pending = false;  // set by an AF-only packet with discontinuity_indicator
+    bool discontinuity_pending = false;      // set by an AF-only packet with discontinuity_indicator
+    const std::uint8_t* borrowed = nullptr;  // the last packet where the caller keeps it, else payloads_
   };
   State& state(std::uint16_t pid) {
     std::uint16_t& i = index_[pid & kMaxPid];
@@ -63,6 +70,7 @@ class ContinuityChecker {
   // The last payload of each PID seen (duplicate detection compares bytes;
   // one slot per PID that carries payload, allocated on first sight).
   std::vector<std::array<std::uint8_t, kPacketSize>> payloads_;
+  std::vector<std::uint32_t> borrowing_;  // states (1 + index) with a borrowed packet
   std::uint64_t errors_ = 0;
   std::uint64_t duplicates_ = 0;
 };
