@@ -70,6 +70,62 @@ void expect_same_as_block_path(const std::vector<std::uint8_t>& input, const std
   EXPECT_GE(copy->copy.extents, 1u) << what;
 }
 
+// Muxes `input` from a file read ahead with pinned blocks (decision 0016:
+// the engine keeps the records where they were read and rewrites them there),
+// into memory, or with `copy_path` into a file through the copy path.
+Result<CopyRun> pinned_mux(const ScratchDir& dir, const std::vector<std::uint8_t>& input,
+                           const std::vector<MotionUnit>& units, const MuxConfig& cfg,
+                           const ReadAheadOptions& o, bool copy_path) {
+  write_bytes(dir.file("in.ts"), input);
+  SIGNTS_ASSIGN_OR_RETURN(auto src, FileSource::open(dir.file("in.ts")));
+  EXPECT_EQ(src->read_ahead(o), "");
+  SIGNTS_ASSIGN_OR_RETURN(PacketReader reader, PacketReader::open(*src));
+  EXPECT_TRUE(reader.pinned());
+  if (!copy_path) {
+    VectorSink sink;
+    SIGNTS_ASSIGN_OR_RETURN(MuxStats st, mux_motion(reader, units_from(units), sink, cfg));
+    return CopyRun{std::move(sink.bytes), st, {}};
+  }
+  SIGNTS_ASSIGN_OR_RETURN(auto out, FileOutput::create(dir.file("out.ts")));
+  EXPECT_EQ(out->copy_from(src->fd(), src->start_offset()), "");
+  SIGNTS_ASSIGN_OR_RETURN(MuxStats st, mux_motion(reader, units_from(units), *out, cfg));
+  SIGNTS_RETURN_IF_ERROR(out->finish());
+  return CopyRun{read_bytes(dir.file("out.ts")), st, out->copy_stats()};
+}
+
+// The rings: as mux uses it (never runs short), and tiny ones that make the
+// engine copy its window out of the pinned blocks (MuxEngine::unpin) again and again.
+struct PinnedRing {
+  ReadAheadOptions options;
+  bool runs_short;
+};
+const PinnedRing kPinnedRings[] = {
+    {ReadAheadOptions{(std::size_t{1} << 20) - (std::size_t{64} << 10), 4, 20}, false},
+    {ReadAheadOptions{4096, 3, 12}, true},
+    {ReadAheadOptions{1000, 4, 6}, true},
+};
+
+void expect_pinned_same_as_memory(const std::vector<std::uint8_t>& input,
+                                  const std::vector<MotionUnit>& units, const MuxConfig& cfg,
+                                  const char* what) {
+  ScratchDir dir(std::string("pinned_") + what);
+  auto want = run_mux(input, units, cfg);
+  ASSERT_TRUE(want) << what << ": " << want.error().message();
+  for (const PinnedRing& ring : kPinnedRings)
+    for (const bool copy_path : {false, true}) {
+      auto got = pinned_mux(dir, input, units, cfg, ring.options, copy_path);
+      ASSERT_TRUE(got) << what << ": " << got.error().message();
+      EXPECT_TRUE(got->bytes == want->bytes)
+          << what << ", blocks of " << ring.options.block_bytes << (copy_path ? ", copy path" : "")
+          << ": pinned input changed the output";
+      EXPECT_EQ(got->stats.packets_out, want->stats.packets_out) << what;
+      if (ring.runs_short)
+        EXPECT_GT(got->stats.unpinned, 0u) << what << ": the tiny ring should run short";
+      else
+        EXPECT_EQ(got->stats.unpinned, 0u) << what << ": the default ring holds the window";
+    }
+}
+
 const std::vector<std::uint8_t>& cbr() {
   static const auto s = make_cbr_stream(CbrSpec{});  // 10 Mbit/s, 3 s, 28 % nulls
   return s;
@@ -201,4 +257,30 @@ TEST(CopyPath, AnAbandonedRunLeavesNoFileAndStopsTheWriter) {
     EXPECT_EQ(st.error().code, signts::core::ErrorCode::NoRoom);
   }
   EXPECT_EQ(dir.entries(), 1u) << "only in.ts is left";
+}
+
+TEST(PinnedInput, ReplaceInsertM2tsAndResyncGiveTheBytesOfAMemoryInput) {
+  expect_pinned_same_as_memory(cbr(), make_units(50, 25), MuxConfig{}, "replace");
+  CbrSpec spec;
+  spec.null_per_period = 0;
+  MuxConfig insert;
+  insert.mode = MuxMode::Insert;
+  expect_pinned_same_as_memory(make_cbr_stream(spec), make_units(50, 25), insert, "insert");
+  CbrSpec m2ts;
+  m2ts.record_prefix = 4;
+  expect_pinned_same_as_memory(make_cbr_stream(m2ts), make_units(50, 25), MuxConfig{}, "m2ts");
+  std::vector<std::uint8_t> junk(100, 0x00);  // junk before the first packet and in the middle
+  const auto& s = cbr();
+  const std::size_t cut = 188 * 4321;
+  junk.insert(junk.end(), s.begin(), s.begin() + static_cast<std::ptrdiff_t>(cut));
+  junk.insert(junk.end(), 5000, 0x47);  // longer than a tiny block: the reader steps over whole blocks
+  junk.insert(junk.end(), s.begin() + static_cast<std::ptrdiff_t>(cut), s.end());
+  expect_pinned_same_as_memory(junk, make_units(50, 25), MuxConfig{}, "resync");
+}
+
+TEST(PinnedInput, TheBundledSampleGivesTheBytesOfAMemoryInput) {
+  const std::string s = signts::test::slurp(signts::test::sample_path("broadcast_cbr.ts"));
+  MuxConfig cfg;
+  cfg.truncate_at_end = true;
+  expect_pinned_same_as_memory({s.begin(), s.end()}, make_units(100, 25), cfg, "sample");
 }

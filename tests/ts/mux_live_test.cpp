@@ -283,6 +283,7 @@ TEST(MuxLive, DurationEndsTheRunOnTheProgrammeClock) {
   // 2 s of a 4.98 s file: between 35 % and 45 % of its packets.
   EXPECT_GT(r.out.size(), sample().size() * 35 / 100);
   EXPECT_LT(r.out.size(), sample().size() * 45 / 100);
+  EXPECT_EQ(r.stats.packets_out * 188, r.out.size()) << "packets_out counts what was written, not the window";
 }
 
 TEST(MuxLive, RejectsADelayOutsideThePacingRoom) {

@@ -1,9 +1,15 @@
 // SPDX-License-Identifier: MIT
 // signts mux: put a motion stream into an existing TS as a new private-data
 // PID of one programme (docs/tools/mux.md, docs/format/ts-carriage.md).
+#include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 
 #include "cli.hpp"
 #include "codec_options.hpp"
@@ -48,14 +54,14 @@ std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) 
 // The carriage rules live in signts/ts/carriage.hpp; this only supplies what
 // the codec knows (the header bytes, its cadence, the frame rate).
 // `framed`: the access units already framed as stream units (as_unit).
-void add_framed_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& framed,
+void add_framed_units(MotionUnits& m, std::vector<std::vector<std::uint8_t>> framed,
                       const std::vector<std::size_t>& first_frame) {
   const auto header = as_unit(codec::UnitType::StreamHeader, codec::write_stream_header(m.header));
   const ts::CarriageRules rules{m.header.rate.num, m.header.rate.den, header_interval(m.header), 0};
-  m.units = ts::carry_units(header, framed, first_frame, rules);
   m.access_units = framed.size();
   m.fps = m.header.rate.fps();
   m.frames = framed.empty() ? 0 : first_frame.back() + m.header.frames_per_au;
+  m.units = ts::carry_units(header, std::move(framed), first_frame, rules);
 }
 
 void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus,
@@ -63,7 +69,7 @@ void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus
   std::vector<std::vector<std::uint8_t>> framed;
   framed.reserve(aus.size());
   for (const auto& au : aus) framed.push_back(as_unit(codec::UnitType::AccessUnit, au));
-  add_framed_units(m, framed, first_frame);
+  add_framed_units(m, std::move(framed), first_frame);
 }
 
 // docs/format/ts-carriage.md §1.1: v4 units are packed (ts::pack_units).
@@ -92,7 +98,7 @@ core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
     frame += m.header.frames_per_au;
   }
   if (!have_header) return core::Error(core::ErrorCode::NotFound, "the stream has no stream header unit");
-  add_framed_units(m, framed, first);
+  add_framed_units(m, std::move(framed), first);
   return m;
 }
 }  // namespace
@@ -225,7 +231,37 @@ core::Result<ts::MuxConfig> config_from(const ArgParser& args) {
 
 }  // namespace
 
+namespace {
+// The motion units are one heap allocation each (and the file read before
+// them): on this VM a 4 KiB page fault costs about 9 us, 400-odd of them some
+// 3 ms of mux's run. glibc's heap is grown once by `bytes` and advised into
+// transparent huge pages (honoured under the common "madvise" policy): a
+// fault per 2 MiB. Process-wide, as the renderer's tuning (decision 0006);
+// every step may fail harmlessly (the heap then grows as before).
+void prefer_huge_heap(std::size_t bytes) {
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // the default threshold would mmap large vectors page by page
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_TOP_PAD, static_cast<int>(bytes));
+  // The heap grows by 1 MiB + the pad, and keeps it (volatile: a malloc/free
+  // pair with nothing between may be elided by the compiler).
+  void* volatile grow = std::malloc(1 << 20);
+  std::free(grow);
+  mallopt(M_TOP_PAD, 128 << 10);
+  std::FILE* maps = std::fopen("/proc/self/maps", "r");
+  if (maps == nullptr) return;
+  char line[512];
+  unsigned long lo = 0, hi = 0;
+  while (std::fgets(line, sizeof line, maps) != nullptr)
+    if (std::strstr(line, "[heap]") != nullptr) std::sscanf(line, "%lx-%lx", &lo, &hi);
+  std::fclose(maps);
+  const std::uintptr_t a = (lo + kHuge - 1) & ~(kHuge - 1), b = hi & ~(kHuge - 1);
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
+}
+}  // namespace
+
 int cmd_mux(int argc, char** argv) {
+  prefer_huge_heap(std::size_t{16} << 20);  // before the motion is loaded
   ArgParser args("mux", "IN.ts --motion CLIP.baf|STREAM.sgn -o OUT.ts",
                  "Carry a motion stream in a transport stream as a new private-data PID.");
   add_codec_options(args);
@@ -285,10 +321,17 @@ int cmd_mux(int argc, char** argv) {
   // One helper thread for the second CPU: the read-ahead (53 against 57 ms for
   // the copy path's writer on the bench TS, quiet 2-CPU machine); both at once
   // lose (decision 0015 and its addendum). --copy-path on gives it the writer.
+  // Pinned: the engine keeps the records in the blocks they were read into
+  // (no copy into its ring; decision 0016). 20 slots of 1 MiB hold the largest
+  // window (kMaxLookahead + kWriteBlock records of 204 bytes, 13.4 MB) and the
+  // blocks read ahead; a 16 Mbit/s input uses about 8.
+  ts::ReadAheadOptions pinned;
+  pinned.pinned_slots = 20;
   enable_read_ahead(*src, read_ahead,
                     copy_mode == "on" && copy_path_planned(*out, args, copy_mode)
                         ? "--copy-path on: the copy path's writer thread has the second CPU"
-                        : "");
+                        : "",
+                    pinned);
   if (src->live || args.has("realtime")) cfg->truncate_at_end = true;  // the input may stop at any time
   auto reader = ts::PacketReader::open(*src->source);
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);

@@ -143,7 +143,8 @@ std::string read_ahead_mode(const ArgParser& args, std::string& mode) {
   return "";
 }
 
-void enable_read_ahead(TsInput& in, const std::string& mode, const std::string& second_cpu_taken) {
+void enable_read_ahead(TsInput& in, const std::string& mode, const std::string& second_cpu_taken,
+                       const ts::ReadAheadOptions& options) {
   if (mode == "off") {
     in.read_ahead_refused = "--read-ahead off";
     return;
@@ -163,7 +164,7 @@ void enable_read_ahead(TsInput& in, const std::string& mode, const std::string& 
       return;
     }
   }
-  in.read_ahead_refused = file->read_ahead();
+  in.read_ahead_refused = file->read_ahead(options);
 }
 
 bool copy_path_planned(const std::string& out, const ArgParser& args, const std::string& mode) {

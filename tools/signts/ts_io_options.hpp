@@ -90,7 +90,8 @@ std::string read_ahead_mode(const ArgParser& args, std::string& mode);
 /// the load (measured: no loss with both cores busy), unless
 /// `second_cpu_taken` says why not (mux with --copy-path on: the copy path's
 /// writer thread has it). Otherwise in.read_ahead_refused says why (reported with -v).
-void enable_read_ahead(TsInput& in, const std::string& mode, const std::string& second_cpu_taken = "");
+void enable_read_ahead(TsInput& in, const std::string& mode, const std::string& second_cpu_taken = "",
+                       const ts::ReadAheadOptions& options = {});
 /// mux: whether enable_copy_path() will try the copy path for output `out`
 /// (a file, no --realtime, `mode` on, or auto with an idle CPU).
 bool copy_path_planned(const std::string& out, const ArgParser& args, const std::string& mode);

@@ -13,9 +13,10 @@ std::int64_t frame_pts_offset(std::size_t frame, std::uint32_t rate_num, std::ui
 }
 
 std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
-                                    const std::vector<std::vector<std::uint8_t>>& access_units,
+                                    std::vector<std::vector<std::uint8_t>> access_units,
                                     const std::vector<std::size_t>& first_frame, const CarriageRules& rules) {
   std::vector<MotionUnit> out;
+  out.reserve(access_units.size() + access_units.size() / 8 + 1);
   const std::vector<std::uint8_t> header(header_unit.begin(), header_unit.end());
   const std::size_t interval = rules.header_interval_frames;
   std::size_t next_header_frame = 0;
@@ -27,7 +28,7 @@ std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
       header_sent = true;
       next_header_frame = interval > 0 ? (first_frame[i] / interval + 1) * interval : SIZE_MAX;
     }
-    out.push_back({access_units[i], pts, false});
+    out.push_back({std::move(access_units[i]), pts, false});
   }
   pack_units(out, rules.pack_ms);
   return out;

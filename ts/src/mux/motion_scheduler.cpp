@@ -107,7 +107,11 @@ Result<bool> MotionScheduler::load() {
   group_next_packet_ += pes_packet_count(c.unit.payload.size());
   current_ = std::move(c);
   recent_units_.emplace_back(current_->pts, pes_packet_count(current_->unit.payload.size()));
-  while (recent_units_.front().first < current_->pts - kMaxLead) recent_units_.pop_front();
+  recent_packets_ += recent_units_.back().second;
+  while (recent_units_.front().first < current_->pts - kMaxLead) {
+    recent_packets_ -= recent_units_.front().second;
+    recent_units_.pop_front();
+  }
   return true;
 }
 
@@ -116,7 +120,10 @@ Result<void> MotionScheduler::skip_group() {
   const std::size_t n = 1 + group_units_.size();
   current_.reset();
   group_units_.clear();
-  if (!recent_units_.empty()) recent_units_.pop_back();
+  if (!recent_units_.empty()) {
+    recent_packets_ -= recent_units_.back().second;
+    recent_units_.pop_back();
+  }
   stats_.units_skipped += n;
   unit_index_ += n;
   return {};
@@ -188,22 +195,36 @@ bool MotionScheduler::cap_allows(std::int64_t t) {
   // fit into max(1 s, s) at the capped rate. Within the last second the oldest
   // binds (all of them in 1 s); the few sent 1 to 1.04 s ago each in its own s.
   const double per_tick = cfg_.cap_bps / 1504 / kPcrHz;
+  if (t < cap_wait_until_) return false;  // nothing sent since: still refused (see below)
   const auto recent = std::lower_bound(sent_.begin(), sent_.end(), t - kPcrHz);
   std::size_t k = static_cast<std::size_t>(sent_.end() - recent) + 1;
-  if (static_cast<double>(k) > per_tick * kPcrHz) return false;
-  for (auto it = recent; it != sent_.begin();) {
+  bool ok = static_cast<double>(k) <= per_tick * kPcrHz;
+  for (auto it = recent; ok && it != sent_.begin();) {
     --it;
     ++k;
-    if (static_cast<double>(k) > per_tick * static_cast<double>(t - *it)) return false;
+    if (static_cast<double>(k) > per_tick * static_cast<double>(t - *it)) ok = false;
   }
-  return true;
+  if (ok) return true;
+  // Refused: until another packet is sent, each free slot would ask again.
+  // Packet i (sent at s_i, k_i counting it, those after it and the
+  // candidate) refuses while k_i > cap x max(1 s, t - s_i) and t < s_i + span:
+  // for k_i above a second's worth, until min(s_i + k_i / cap, s_i + span).
+  // Until the latest of these (less a margin for rounding) the answer stays no.
+  std::int64_t until = INT64_MIN;
+  std::size_t ki = sent_.size() + 1;
+  for (const std::int64_t si : sent_) {
+    if (static_cast<double>(ki) > per_tick * kPcrHz + 1)
+      until = std::max(
+          until, std::min(si + static_cast<std::int64_t>(static_cast<double>(ki) / per_tick), si + kCapSpan));
+    --ki;
+  }
+  cap_wait_until_ = until == INT64_MIN ? INT64_MIN : until - 2;
+  return false;
 }
 
 bool MotionScheduler::room_is_plenty() const {
   if (cfg_.insert) return true;  // every packet boundary is a slot: nothing to send early for
-  std::size_t need = 0;
-  for (const auto& [pts, n] : recent_units_) need += n;
-  return 2 * std::max(free_slots_.size(), free_ahead_) >= 3 * need;
+  return 2 * std::max(free_slots_.size(), free_ahead_) >= 3 * recent_packets_;
 }
 
 void MotionScheduler::note_free_slot(std::int64_t t, std::size_t ahead) {
@@ -219,8 +240,12 @@ Result<const Packet*> MotionScheduler::offer(std::int64_t t, std::int64_t offset
   if (t <= c.pts - kMaxLead + cfg_.early_guard) return static_cast<const Packet*>(nullptr);  // too early
   // Not yet due: wait, unless room is scarce or the group could not finish on
   // its pacing before the end of the input (then it goes as early as allowed).
+  if (c.due_for != c.next) {  // asked at every free slot: the division once per packet
+    c.due_next = due(c.next);
+    c.due_for = c.next;
+  }
   const bool past_end = end_ && due(group_.packets - 1 - c.group_first) > *end_ - cfg_.late_guard;
-  if (t < due(c.next) && room_is_plenty() && !past_end) return static_cast<const Packet*>(nullptr);
+  if (t < c.due_next && room_is_plenty() && !past_end) return static_cast<const Packet*>(nullptr);
   const bool urgent = t >= c.pts - kMaxLead / 2;
   if (!urgent && !tb_allows(t)) return static_cast<const Packet*>(nullptr);
   // The cap gives way kCapGivesWay before the deadline of replace mode (1 ms
@@ -230,6 +255,7 @@ Result<const Packet*> MotionScheduler::offer(std::int64_t t, std::int64_t offset
   if (t < c.pts - std::min<std::int64_t>(cfg_.late_guard, kPcrHz / 1000) - kCapGivesWay && !cap_allows(t))
     return static_cast<const Packet*>(nullptr);
   sent_.push_back(t);
+  cap_wait_until_ = INT64_MIN;
   if (c.packets.empty()) {  // packetise on first use, on the PTS base of this segment
     const Pts90k wire{wrap_mod(c.pts - offset, kPcrWrap) / kPcrPerPts};
     SIGNTS_RETURN_IF_ERROR(packetizer_.packetize(c.unit.payload, wire, c.packets));

@@ -87,6 +87,8 @@ class MotionScheduler {
     std::size_t next = 0;
     std::size_t group_first = 0;  // index of this unit's first packet in its group
     std::int64_t first_arrival = 0;
+    std::int64_t due_next = 0;  // due(next), computed for next == due_for
+    std::size_t due_for = SIZE_MAX;
   };
   struct Group {
     std::int64_t pts = 0;
@@ -119,10 +121,11 @@ class MotionScheduler {
   std::size_t group_next_packet_ = 0;  // packets of the group loaded so far
   std::optional<std::int64_t> prev_group_pts_;
   std::optional<std::int64_t> end_;
-  std::optional<std::int64_t> pmt_out_at_;  // when the first new PMT was out
-  std::size_t free_ahead_ = 0;              // free slots in the next second, as last told
-  std::deque<std::int64_t> sent_;           // times of the motion packets of the last 1.1 s
-  std::vector<Packet> finished_;            // packets of the unit just completed
+  std::optional<std::int64_t> pmt_out_at_;   // when the first new PMT was out
+  std::size_t free_ahead_ = 0;               // free slots in the next second, as last told
+  std::deque<std::int64_t> sent_;            // times of the motion packets of the last 1.1 s
+  std::int64_t cap_wait_until_ = INT64_MIN;  // cap_allows: refused before this (until the next send)
+  std::vector<Packet> finished_;             // packets of the unit just completed
   bool exhausted_ = false;
   bool live_ended_ = false;
   std::int64_t last_offset_90k_ = INT64_MIN;
@@ -132,6 +135,7 @@ class MotionScheduler {
   std::int64_t tb_time_ = 0;
   std::deque<std::int64_t> free_slots_;                            // times of free slots in the last second
   std::deque<std::pair<std::int64_t, std::size_t>> recent_units_;  // (pts, packets) of the last second
+  std::size_t recent_packets_ = 0;                                 // their packets, summed
   MuxStats stats_;
 };
 

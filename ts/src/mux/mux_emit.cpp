@@ -33,21 +33,42 @@ Result<bool> MuxEngine::read_block() {
   // units, within a few packets of the playout.
   const std::size_t room =
       live_ != nullptr ? std::min(kLiveBlock, kMaxLookahead - window_size()) : kMaxLookahead - window_size();
+  if (in_.must_release()) unpin();
   SIGNTS_ASSIGN_OR_RETURN(const RecordBlock b, in_.next_block(room));
   if (b.count == 0) {
     eof_ = true;
     return false;
   }
   const std::uint16_t rs = ring_.record_size();
-  for (std::size_t i = 0; i < b.count; ++i) {
-    SIGNTS_RETURN_IF_ERROR(add_record(b.bytes.data() + i * rs, b.first_byte_offset + i * rs));
-    if (!probed_) {
-      SIGNTS_RETURN_IF_ERROR(try_probe(false));
-      if (!probed_) continue;
+  // The block's records join the ring where they are (a pinned block: no
+  // copy; decision 0016) or copied in contiguous runs; then each record is
+  // checked, and emitted as soon as its time is known.
+  for (std::size_t i = 0; i < b.count;) {
+    SIGNTS_RETURN_IF_ERROR(make_room());
+    const std::size_t free = ring_.capacity() - static_cast<std::size_t>(tail_ - std::min(done_, front_));
+    std::size_t n = std::min(b.count - i, free);
+    // A pinned block is the engine's until released: its records may be rewritten in place.
+    auto* from = const_cast<std::uint8_t*>(b.bytes.data()) + i * rs;
+    if (!b.pinned) {
+      n = ring_.contiguous(tail_, n);
+      std::memcpy(ring_.own(tail_), from, n * rs);
+      from = ring_.own(tail_);
     }
-    if (live_ != nullptr) continue;  // emitted once per block, below
-    if (clock_.version() != clock_version_ || window_size() >= kMaxLookahead / 2)
-      SIGNTS_RETURN_IF_ERROR(emit_ready());
+    for (std::size_t j = 0; j < n; ++j) {
+      ring_.set(tail_ + j, from + j * rs);
+      ring_.offset(tail_ + j) = b.first_byte_offset + (i + j) * rs;
+    }
+    i += n;
+    for (const std::uint64_t end = tail_ + n; tail_ < end;) {
+      SIGNTS_RETURN_IF_ERROR(add_record());
+      if (!probed_) {
+        SIGNTS_RETURN_IF_ERROR(try_probe(false));
+        if (!probed_) continue;
+      }
+      if (live_ != nullptr) continue;  // emitted once per block, below
+      if (clock_.version() != clock_version_ || window_size() >= kMaxLookahead / 2)
+        SIGNTS_RETURN_IF_ERROR(emit_ready());
+    }
   }
   // Live: the block (a datagram, or what a pipe had) goes out at once, whole:
   // unchanged while the probe goes on, else emitted and flushed.
@@ -55,28 +76,47 @@ Result<bool> MuxEngine::read_block() {
   return true;
 }
 
-Result<void> MuxEngine::add_record(const std::uint8_t* rec, std::uint64_t byte_offset) {
-  const std::uint16_t rs = ring_.record_size();
-  if (tail_ - std::min(done_, front_) >= ring_.capacity()) {  // live, unprobed: done_ > front_
-    SIGNTS_RETURN_IF_ERROR(write_out(front_));
-    const std::uint64_t keep = std::min(done_, front_);
-    if (tail_ - keep >= ring_.capacity()) ring_.grow(keep, tail_);
-  }
-  std::memcpy(ring_.at(tail_), rec, rs);
-  ring_.offset(tail_) = byte_offset;
-  const Slot s = slot(tail_);
-  SIGNTS_RETURN_IF_ERROR(on_read(s));
-  nulls_ahead_ += s.pid() == kNullPid;
-  ++tail_;
+// Room in the ring for one more record: a live run before the probe (done_
+// > front_: records passed on but still in the window) writes out or grows.
+Result<void> MuxEngine::make_room() {
+  if (tail_ - std::min(done_, front_) < ring_.capacity()) return {};
+  SIGNTS_RETURN_IF_ERROR(write_out(front_));
+  const std::uint64_t keep = std::min(done_, front_);
+  if (tail_ - keep >= ring_.capacity()) ring_.grow(keep, tail_);
   return {};
 }
 
-// Hands records [done_, until) to the sink: at most two writes (the ring's
-// end), or with the copy path the untouched stretches as input ranges.
+// The record at tail_, already in the ring, joins the window. Before the
+// probe every record is looked at; after it most teach nothing, and on_read
+// sees only the PSI PIDs, the motion PID (an error) and, on the clock PID,
+// the packets with a PCR (adaptation field, PCR_flag); the slots the emitter
+// may change are marked.
+Result<void> MuxEngine::add_record() {
+  const std::uint8_t* p = ring_.at(tail_) + stats_.format.prefix;
+  const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
+  ++stats_.packets_in;
+  seen_[pid] = true;
+  nulls_ahead_ += pid == kNullPid;
+  bool look = true;
+  if (probed_) {
+    if (slow_[pid] && !all_slow_) marks_.push_back(tail_);
+    const std::uint8_t w = watch_[pid];
+    look = w == kWatchAll || (w == kWatchPcr && (p[3] & 0x20) && p[4] != 0 && (p[5] & 0x10)) ||
+           psi_.is_pmt_pid(pid);
+  }
+  ++tail_;
+  return look ? on_read(slot(tail_ - 1)) : Result<void>{};
+}
+
+// Hands records [done_, until) to the sink: one write per stretch of records
+// back to back in memory (the ring's end, or a pinned block's, ends one), or
+// with the copy path the untouched stretches as input ranges. Then gives the
+// source back the pinned blocks nothing refers to any more.
 Result<void> MuxEngine::write_out(std::uint64_t until) {
   const bool ranges = out_.copies_input();
   while (done_ < until) {
-    const std::size_t n = ring_.contiguous(done_, static_cast<std::size_t>(until - done_));
+    const auto left = static_cast<std::size_t>(until - done_);
+    const std::size_t n = ranges ? ring_.contiguous(done_, left) : ring_.adjacent(done_, left);
     if (ranges)
       SIGNTS_RETURN_IF_ERROR(write_ranges(done_, n));
     else
@@ -84,7 +124,33 @@ Result<void> MuxEngine::write_out(std::uint64_t until) {
           out_.write(std::span<const std::uint8_t>(ring_.at(done_), n * ring_.record_size())));
     done_ += n;
   }
+  release_pins();
   return {};
+}
+
+// Pinned blocks: what lies before the oldest record still held goes back.
+void MuxEngine::release_pins() {
+  if (!in_.pinned()) return;
+  const std::uint64_t keep = std::min(done_, front_);
+  if (keep < tail_)
+    in_.release(ring_.offset(keep) - stats_.format.prefix);
+  else if (tail_ > 0)
+    in_.release(ring_.offset(tail_ - 1) - stats_.format.prefix + ring_.record_size());
+}
+
+// The source holds so many blocks for the window that it could not read on:
+// the window's records still in pinned blocks are copied into the ring's own
+// storage and every block but the last goes back (never with the default
+// ring, which holds more than the largest window: a safety net).
+void MuxEngine::unpin() {
+  const std::uint16_t rs = ring_.record_size();
+  for (std::uint64_t k = std::min(done_, front_); k < tail_; ++k)
+    if (!ring_.is_own(k)) {
+      std::memcpy(ring_.own(k), ring_.at(k), rs);
+      ring_.set(k, ring_.own(k));
+    }
+  in_.release(UINT64_MAX);
+  ++stats_.unpinned;
 }
 
 // Records [k, k + n), contiguous in the ring: runs of untouched records that
@@ -105,7 +171,8 @@ Result<void> MuxEngine::write_ranges(std::uint64_t k, std::size_t n) {
     // Untouched up to `dirty`; split where the input offsets jump (a resync).
     std::uint64_t j = k + 1;
     const std::uint64_t base = ring_.offset(k);
-    while (j < dirty && ring_.offset(j) == base + (j - k) * rs) ++j;
+    while (j < dirty && ring_.offset(j) == base + (j - k) * rs && ring_.at(j) == ring_.at(k) + (j - k) * rs)
+      ++j;
     SIGNTS_RETURN_IF_ERROR(
         out_.copy(std::span<const std::uint8_t>(ring_.at(k), (j - k) * rs), base - stats_.format.prefix));
     k = j;
@@ -224,42 +291,59 @@ Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
   return {};
 }
 
-// Emits the window up to `limit` (exclusive). Untouched packets are only
-// looked at by PID; they stay in the ring and go out in large blocks.
+// Emits the window up to `limit` (exclusive). Untouched packets are not
+// looked at: with the marks (replace mode) only the slots it may change are
+// visited; they stay in the ring and go out in large blocks.
 Result<void> MuxEngine::emit_through(std::uint64_t limit, bool final) {
   const std::uint64_t first = front_;
-  const std::uint8_t prefix = stats_.format.prefix;
-  for (; front_ < limit; ++front_) {
-    const std::uint8_t* p = ring_.at(front_) + prefix;
-    const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
-    if (slow_[pid] || check_next_) {
-      auto t = clock_.time_of(front_, final);
-      if (!t)
-        return Error(ErrorCode::NoPcr,
-                     "no PCR after packet " + std::to_string(front_) + " to time the motion");
-      if (live_ != nullptr) {  // extrapolated times: never back (the next PCR may say slower)
-        t->ticks = std::max(t->ticks, live_last_ticks_);
-        live_last_ticks_ = t->ticks;
-      }
-      if (live_ != nullptr && live_cfg_.duration_s &&
-          t->ticks - start_ticks_ >= static_cast<std::int64_t>(*live_cfg_.duration_s * kPcrHz)) {
-        stats_.packets_out += front_ - first;
-        SIGNTS_RETURN_IF_ERROR(write_out(front_));
-        eof_ = true;
-        stats_.ended_by = "duration";
-        done_ = front_ = tail_;  // the rest of the window is not written
-        return {};
-      }
-      if (cfg_.mode == MuxMode::Insert && live_ == nullptr) t->ticks = insert_time(front_, t->ticks);
-      SIGNTS_RETURN_IF_ERROR(emit_slot(slot(front_), *t));
+  while (front_ < limit) {
+    if (!all_slow_ && !check_next_) {  // skip to the next mark
+      while (mark_head_ < marks_.size() && marks_[mark_head_] < front_) ++mark_head_;
+      const std::uint64_t next = mark_head_ < marks_.size() ? std::min(marks_[mark_head_], limit) : limit;
+      while (next - done_ >= kWriteBlock) SIGNTS_RETURN_IF_ERROR(write_out(done_ + kWriteBlock));
+      front_ = next;
+      if (front_ == limit) break;
     }
-    if (front_ + 1 - done_ >= kWriteBlock) SIGNTS_RETURN_IF_ERROR(write_out(front_ + 1));
+    SIGNTS_ASSIGN_OR_RETURN(const bool go_on, look_at_front(final));
+    if (!go_on) {  // written up to front_; the rest of the window is not
+      stats_.packets_out += front_ - first;
+      done_ = front_ = tail_;
+      return {};
+    }
+    ++front_;
+    if (front_ - done_ >= kWriteBlock) SIGNTS_RETURN_IF_ERROR(write_out(front_));
+  }
+  if (mark_head_ > 4096 && mark_head_ * 2 > marks_.size()) {  // keep the list short
+    marks_.erase(marks_.begin(), marks_.begin() + static_cast<std::ptrdiff_t>(mark_head_));
+    mark_head_ = 0;
   }
   stats_.packets_out += front_ - first;
   if (front_ > first)
     if (const auto t = clock_.time_of(front_ - 1, final)) last_time_ = std::max(last_time_, t->ticks);
   clock_.forget_before(front_ < tail_ || live_ != nullptr ? front_ : 0);
   return {};
+}
+
+// The slot at front_, one the emitter looks at: timed and decided. False:
+// the run ends here (live --duration reached; the rest is not written).
+Result<bool> MuxEngine::look_at_front(bool final) {
+  auto t = clock_.time_of(front_, final);
+  if (!t)
+    return Error(ErrorCode::NoPcr, "no PCR after packet " + std::to_string(front_) + " to time the motion");
+  if (live_ != nullptr) {  // extrapolated times: never back (the next PCR may say slower)
+    t->ticks = std::max(t->ticks, live_last_ticks_);
+    live_last_ticks_ = t->ticks;
+  }
+  if (live_ != nullptr && live_cfg_.duration_s &&
+      t->ticks - start_ticks_ >= static_cast<std::int64_t>(*live_cfg_.duration_s * kPcrHz)) {
+    SIGNTS_RETURN_IF_ERROR(write_out(front_));
+    eof_ = true;
+    stats_.ended_by = "duration";
+    return false;
+  }
+  if (cfg_.mode == MuxMode::Insert && live_ == nullptr) t->ticks = insert_time(front_, t->ticks);
+  SIGNTS_RETURN_IF_ERROR(emit_slot(slot(front_), *t));
+  return true;
 }
 
 // Emits whatever has a known time, holding back the last second so that the

@@ -5,9 +5,7 @@
 namespace signts::ts::detail {
 
 Result<void> MuxEngine::on_read(const Slot& s) {
-  ++stats_.packets_in;
   const std::uint16_t pid = s.pid();
-  seen_[pid] = true;
   if (probed_ && pid == pid_)
     return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid) + " already carries packets in the input",
                  core::Location::at_packet(s.index, s.byte_offset));

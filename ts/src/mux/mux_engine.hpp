@@ -34,7 +34,8 @@ using core::ErrorCode;
 using core::Result;
 
 // Packets held ahead at most: the ring less the room for a write block.
-constexpr std::size_t kWriteBlock = 2048;  // records handed to the sink at once (about 385 KB)
+// Records handed to the sink at once (about 1.5 MB: larger writes cost the kernel less).
+constexpr std::size_t kWriteBlock = 8192;
 constexpr std::size_t kMaxLookahead = (std::size_t{1} << 16) - kWriteBlock;
 constexpr std::uint64_t kPatRepeatsBeforeChoice = 5;
 constexpr int kMaxInsertsPerSlot = 16;
@@ -72,21 +73,42 @@ struct Slot {
 // The look-ahead window and the records written but not yet handed to the
 // sink, in one ring of whole records indexed by packet index: records
 // [out, front) are done (rewritten in place where they changed) and go to
-// the sink in large blocks; [front, tail) is the window. It starts small
-// (tiny inputs cost little) and doubles up to kRingMax records.
+// the sink in large blocks; [front, tail) is the window. Each record is a
+// pointer: into the ring's own storage (a copy), or, from a source that pins
+// its blocks (PacketReader::pinned), straight into the block it was read into
+// (no copy: the block stays until the engine releases it). The own storage is
+// allocated at the first copy. The ring starts small (tiny inputs cost little)
+// and doubles up to kRingMax records.
 class RecordRing {
  public:
   void init(std::uint16_t record_size) {
     rs_ = record_size;
     grow_to(kRingStart, 0, 0);
   }
-  std::uint8_t* at(std::uint64_t k) { return buf_.get() + static_cast<std::size_t>(k & mask_) * rs_; }
+  std::uint8_t* at(std::uint64_t k) const { return ptr_[static_cast<std::size_t>(k & mask_)]; }
+  void set(std::uint64_t k, std::uint8_t* rec) { ptr_[static_cast<std::size_t>(k & mask_)] = rec; }
+  // Record k's place in the own storage (allocated on first use).
+  std::uint8_t* own(std::uint64_t k) {
+    if (!buf_) buf_ = detail::big_buffer(capacity() * rs_);  // huge pages from 512 KiB on
+    return buf_.get() + static_cast<std::size_t>(k & mask_) * rs_;
+  }
+  bool is_own(std::uint64_t k) const {
+    const std::uint8_t* p = at(k);
+    return buf_ && p >= buf_.get() && p < buf_.get() + capacity() * rs_;
+  }
   std::uint64_t& offset(std::uint64_t k) { return offs_[static_cast<std::size_t>(k & mask_)]; }
   std::size_t capacity() const { return mask_ + 1; }
   bool can_grow() const { return capacity() < kRingMax; }
   // Doubles the ring, keeping records [from, to).
   void grow(std::uint64_t from, std::uint64_t to) { grow_to(capacity() * 2, from, to); }
-  // Contiguous bytes of records [k, k + n) that do not cross the ring's end: how many.
+  // Of records [k, k + n) (n >= 1), how many from k on lie back to back in memory.
+  std::size_t adjacent(std::uint64_t k, std::size_t n) const {
+    const std::uint8_t* p = at(k);
+    std::size_t i = 1;
+    while (i < n && at(k + i) == p + i * rs_) ++i;
+    return i;
+  }
+  // Contiguous slots of records [k, k + n) that do not cross the ring's end: how many.
   std::size_t contiguous(std::uint64_t k, std::size_t n) const {
     return std::min<std::size_t>(n, capacity() - static_cast<std::size_t>(k & mask_));
   }
@@ -97,16 +119,25 @@ class RecordRing {
 
  private:
   void grow_to(std::size_t cap, std::uint64_t from, std::uint64_t to) {
-    detail::BigBuffer nb = detail::big_buffer(cap * rs_);  // huge pages from 512 KiB on
+    std::unique_ptr<std::uint8_t*[]> np(new std::uint8_t*[cap]);
     std::unique_ptr<std::uint64_t[]> no(new std::uint64_t[cap]);
+    detail::BigBuffer nb;
     for (std::uint64_t k = from; k < to; ++k) {
-      std::memcpy(nb.get() + static_cast<std::size_t>(k & (cap - 1)) * rs_, at(k), rs_);
-      no[static_cast<std::size_t>(k & (cap - 1))] = offset(k);
+      const auto j = static_cast<std::size_t>(k & (cap - 1));
+      np[j] = at(k);
+      if (is_own(k)) {  // copies move to the new storage
+        if (!nb) nb = detail::big_buffer(cap * rs_);
+        np[j] = nb.get() + j * rs_;
+        std::memcpy(np[j], at(k), rs_);
+      }
+      no[j] = offset(k);
     }
-    buf_ = std::move(nb);
+    ptr_ = std::move(np);
     offs_ = std::move(no);
+    buf_ = std::move(nb);
     mask_ = cap - 1;
   }
+  std::unique_ptr<std::uint8_t*[]> ptr_;
   detail::BigBuffer buf_;
   std::unique_ptr<std::uint64_t[]> offs_;
   std::size_t mask_ = 0;
@@ -162,11 +193,15 @@ class MuxEngine {
 
  private:
   Result<bool> read_block();
-  Result<void> add_record(const std::uint8_t* rec, std::uint64_t byte_offset);
+  Result<void> make_room();
+  Result<void> add_record();
   Result<void> emit_ready();
   Result<void> emit_through(std::uint64_t limit, bool final);
+  Result<bool> look_at_front(bool final);
   Result<void> write_out(std::uint64_t until);
   Result<void> write_ranges(std::uint64_t k, std::size_t n);
+  void release_pins();
+  void unpin();
   Slot slot(std::uint64_t k) {
     return Slot{ring_.at(k), ring_.record_size(), stats_.format.prefix, k, ring_.offset(k)};
   }
@@ -211,8 +246,13 @@ class MuxEngine {
   std::uint64_t front_ = 0;               // first record of the window (not yet emitted)
   std::uint64_t tail_ = 0;                // one past the last record read
   std::array<bool, kMaxPid + 1> slow_{};  // after the probe: PIDs whose slots the emitter looks at
-  std::uint64_t clock_version_ = 0;       // clock_.version() at the last emit pass
-  bool check_next_ = false;               // the slot after a PMT packet is looked at too
+  bool all_slow_ = false;                 // insert mode and live: every slot is looked at
+  std::vector<std::uint64_t> marks_;      // else: the records of slow_ PIDs, from mark_head_ on
+  std::size_t mark_head_ = 0;
+  std::array<std::uint8_t, kMaxPid + 1> watch_{};  // after the probe: PIDs on_read looks at (and PMT PIDs)
+  static constexpr std::uint8_t kWatchAll = 1, kWatchPcr = 2;
+  std::uint64_t clock_version_ = 0;  // clock_.version() at the last emit pass
+  bool check_next_ = false;          // the slot after a PMT packet is looked at too
   // Copy path (PacketSink::copies_input): records rewritten in place, in
   // increasing order, from dirty_head_ on; the others are the input's bytes.
   std::vector<std::uint64_t> dirty_;

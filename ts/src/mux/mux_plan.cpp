@@ -84,12 +84,20 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   // From now on the emitter looks only at the slots it may change (nulls,
   // the PMT PID, the PAT); in insert mode and live every slot is a boundary.
   slow_[kNullPid] = slow_[kPatPid] = slow_[pmt_pid_] = true;
-  if (cfg_.mode == MuxMode::Insert || live_ != nullptr) slow_.fill(true);
-  clock_version_ = clock_.version() - 1;  // an emit pass is due
-  for (std::uint64_t k = front_; k < tail_; ++k)
-    if (const Slot s = slot(k); s.pid() == pid_)
+  all_slow_ = cfg_.mode == MuxMode::Insert || live_ != nullptr;
+  if (all_slow_) slow_.fill(true);
+  // What on_read still looks at: the PAT, the clock (its PCRs, or its PES
+  // headers), the motion PID (an error) and the PMT PIDs.
+  watch_[clock_src_.pid] = clock_src_.from_pts ? kWatchAll : kWatchPcr;
+  watch_[kPatPid] = watch_[pid_] = kWatchAll;
+  clock_version_ = clock_.version() - 1;            // an emit pass is due
+  for (std::uint64_t k = front_; k < tail_; ++k) {  // the window read so far: as add_record() from now on
+    const Slot s = slot(k);
+    if (s.pid() == pid_)
       return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid_) + " already carries packets in the input",
                    core::Location::at_packet(s.index, s.byte_offset));
+    if (!all_slow_ && slow_[s.pid()]) marks_.push_back(k);
+  }
   if (live_ != nullptr) skip_passed();
   return {};
 }

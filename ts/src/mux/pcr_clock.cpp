@@ -1,14 +1,19 @@
 // SPDX-License-Identifier: MIT
 #include "pcr_clock.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace signts::ts::detail {
 
 std::size_t PcrClock::anchor_after(std::uint64_t index) const {
-  std::size_t after = 0;
-  while (after < anchors_.size() && anchors_[after].index <= index) ++after;
-  return after;
+  // Mostly the first or second anchor (the emitter times the window's front),
+  // else bisect: the window holds a second or more of PCRs.
+  if (anchors_.empty() || anchors_[0].index > index) return 0;
+  if (anchors_.size() < 2 || anchors_[1].index > index) return 1;
+  const auto it = std::upper_bound(anchors_.begin() + 2, anchors_.end(), index,
+                                   [](std::uint64_t i, const Anchor& a) { return i < a.index; });
+  return static_cast<std::size_t>(it - anchors_.begin());
 }
 
 double PcrClock::rate_at(std::size_t i) const {
@@ -45,6 +50,12 @@ void PcrClock::apply(const PcrStep& s) {
 }
 
 std::optional<SlotTime> PcrClock::time_of(std::uint64_t index, bool final) const {
+  // The emitter times runs of slots between the same two anchors: the interval
+  // of the last interior answer is kept (the same arithmetic, so the same result).
+  if (memo_.version == version_ && index >= memo_.a_index && index < memo_.b_index)
+    return SlotTime{memo_.a_ticks + static_cast<std::int64_t>(std::llround(
+                                        memo_.rate * static_cast<double>(index - memo_.a_index))),
+                    memo_.offset};
   if (anchors_.empty()) return std::nullopt;
   const std::size_t after = anchor_after(index);
   if (after == 0) {  // before the first PCR: extrapolate backwards
@@ -62,9 +73,8 @@ std::optional<SlotTime> PcrClock::time_of(std::uint64_t index, bool final) const
         a.ticks + static_cast<std::int64_t>(std::llround(last_rate_ * static_cast<double>(index - a.index))),
         a.offset};
   }
-  const double r = rate_at(after - 1);
-  return SlotTime{a.ticks + static_cast<std::int64_t>(std::llround(r * static_cast<double>(index - a.index))),
-                  a.offset};
+  memo_ = {version_, a.index, anchors_[after].index, a.ticks, a.offset, rate_at(after - 1)};
+  return time_of(index, final);  // from the interval just kept
 }
 
 std::optional<PcrClock::Interval> PcrClock::interval_of(std::uint64_t index) const {
@@ -88,7 +98,10 @@ std::uint64_t PcrClock::first_after(std::int64_t ticks, std::uint64_t from, std:
 }
 
 void PcrClock::forget_before(std::uint64_t index) {
-  while (anchors_.size() > 2 && anchors_[1].index <= index) anchors_.pop_front();
+  while (anchors_.size() > 2 && anchors_[1].index <= index) {
+    anchors_.pop_front();
+    memo_.version = UINT64_MAX;  // an index before the first anchor is now extrapolated
+  }
 }
 
 std::int64_t PcrClock::continuous_pts(std::int64_t pts_wire, std::int64_t near_ticks,

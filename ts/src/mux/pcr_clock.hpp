@@ -64,6 +64,13 @@ class PcrClock {
   void apply(const PcrStep& s);
   PcrTimeline timeline_;
   std::deque<Anchor> anchors_;
+  struct Memo {  // time_of's last interval (valid while version_ is unchanged)
+    std::uint64_t version = UINT64_MAX;
+    std::uint64_t a_index = 0, b_index = 0;
+    std::int64_t a_ticks = 0, offset = 0;
+    double rate = 0;
+  };
+  mutable Memo memo_;
   std::uint64_t breaks_ = 0;
   std::uint64_t version_ = 0;
   double last_rate_ = 0;

@@ -117,7 +117,6 @@ std::optional<std::uint16_t> ProgramMap::pmt_pid(std::uint16_t program_number) c
   return std::nullopt;
 }
 
-bool ProgramMap::is_pmt_pid(std::uint16_t pid) const { return pid != kPatPid && psi_pid_[pid & kMaxPid]; }
 PidKind ProgramMap::kind(std::uint16_t pid) const { return kinds_[pid & kMaxPid]; }
 std::uint16_t ProgramMap::program_of(std::uint16_t pid) const { return programs_[pid & kMaxPid]; }
 

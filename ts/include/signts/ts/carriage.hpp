@@ -44,8 +44,9 @@ std::int64_t frame_pts_offset(std::size_t frame, std::uint32_t rate_num, std::ui
 /// The units to carry: the header unit interleaved at its cadence, every access
 /// unit with the PTS of its first frame, packed when the rules say so.
 /// `access_units[i]` starts at frame `first_frame[i]` (non-decreasing).
+/// (Taken by value: a caller that moves them in saves a copy of every unit.)
 std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
-                                    const std::vector<std::vector<std::uint8_t>>& access_units,
+                                    std::vector<std::vector<std::uint8_t>> access_units,
                                     const std::vector<std::size_t>& first_frame, const CarriageRules& rules);
 
 /// Packs consecutive units into PES (docs/format/ts-carriage.md §1.1): each

@@ -149,6 +149,7 @@ struct MuxStats {
   /// Live mode: input packets passed on unchanged while the start-up probe
   /// could not yet announce the motion PID (PAT, PMT and two PCRs not seen).
   std::uint64_t live_passed = 0;
+  std::uint64_t unpinned = 0;  ///< times the window was copied out of pinned input blocks (MuxEngine::unpin)
   std::uint64_t live_packs = 0;  ///< live mode: PES that carry more than one unit (v4 packing)
   double live_pack_ms = 0;       ///< live mode: the packing delay used for v4 (0: none)
   ReaderStats reader;

@@ -66,7 +66,7 @@ class ProgramMap {
   const std::map<std::uint16_t, PmtTable>& pmts() const { return pmts_; }
   /// PMT PID of a programme according to the PAT, if listed.
   std::optional<std::uint16_t> pmt_pid(std::uint16_t program_number) const;
-  bool is_pmt_pid(std::uint16_t pid) const;
+  bool is_pmt_pid(std::uint16_t pid) const { return pid != kPatPid && psi_pid_[pid & kMaxPid]; }
   /// Kind of a PID from PSI seen so far.
   PidKind kind(std::uint16_t pid) const;
   /// Programme that references a PID (ES, PCR or PMT), or 0.
