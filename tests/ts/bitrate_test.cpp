@@ -324,3 +324,98 @@ TEST(Bitrate, RateParserTakesKMAndGSuffixes) {
   EXPECT_FALSE(signts::ts::parse_rate_text("-5k"));
   EXPECT_FALSE(signts::ts::parse_rate_text(""));
 }
+
+namespace {
+// The report of feeding every packet alone (feed(): no fast path), to hold
+// the block path (analyze_bitrate: BitrateAnalyzer::feed_block) against.
+BitrateReport analyze_packet_by_packet(const std::vector<std::uint8_t>& bytes, WindowSink sink = {}) {
+  BitrateAnalyzer a(BitrateConfig{}, std::move(sink));
+  MemorySource src(bytes);
+  auto reader = PacketReader::open(src);
+  EXPECT_TRUE(reader);
+  for (;;) {  // the reader's packets, resynchronised after a broken sync byte as in analyze_bitrate
+    auto p = reader->next();
+    EXPECT_TRUE(p);
+    if (!p || *p == nullptr) break;
+    a.feed((*p)->packet(), (*p)->index);
+  }
+  return a.report();
+}
+
+void expect_same_report(const BitrateReport& a, const BitrateReport& b, const std::string& what) {
+  EXPECT_EQ(a.time_base, b.time_base) << what;
+  EXPECT_EQ(a.pcr_pid, b.pcr_pid) << what;
+  EXPECT_EQ(a.packets, b.packets) << what;
+  EXPECT_EQ(a.duration_s, b.duration_s) << what;
+  EXPECT_EQ(a.ts_bps, b.ts_bps) << what;
+  EXPECT_EQ(a.pcr_count, b.pcr_count) << what;
+  EXPECT_EQ(a.pcr_discontinuities, b.pcr_discontinuities) << what;
+  EXPECT_EQ(a.pcr_outliers, b.pcr_outliers) << what;
+  EXPECT_EQ(a.segments, b.segments) << what;
+  EXPECT_EQ(a.windows, b.windows) << what;
+  EXPECT_EQ(a.pcr_intervals, b.pcr_intervals) << what;
+  ASSERT_EQ(a.pids.size(), b.pids.size()) << what;
+  for (std::size_t i = 0; i < a.pids.size(); ++i) {
+    const PidStats &p = a.pids[i], &q = b.pids[i];
+    const std::string pid = what + ", PID " + std::to_string(p.pid);
+    EXPECT_EQ(p.pid, q.pid) << pid;
+    EXPECT_EQ(p.kind, q.kind) << pid;
+    EXPECT_EQ(p.packets, q.packets) << pid;
+    EXPECT_EQ(p.timed_packets, q.timed_packets) << pid;
+    EXPECT_EQ(p.cc_errors, q.cc_errors) << pid;
+    EXPECT_EQ(p.pcr_count, q.pcr_count) << pid;
+    EXPECT_EQ(p.avg_bps, q.avg_bps) << pid;
+    EXPECT_EQ(p.min_bps, q.min_bps) << pid;
+    EXPECT_EQ(p.max_bps, q.max_bps) << pid;
+    EXPECT_EQ(p.max_window.first_packet, q.max_window.first_packet) << pid;
+  }
+}
+
+// Damage a stream as a bad link does: drop, repeat, flip the adaptation
+// field control, turn a packet into another PID, break the sync byte.
+std::vector<std::uint8_t> damage(const std::vector<std::uint8_t>& in, unsigned seed) {
+  std::vector<std::uint8_t> out;
+  std::uint32_t x = seed;
+  const auto next = [&x] { return x = x * 1664525u + 1013904223u; };
+  for (std::size_t i = 0; i + kPacketSize <= in.size(); i += kPacketSize) {
+    std::vector<std::uint8_t> pk(in.begin() + static_cast<std::ptrdiff_t>(i),
+                                 in.begin() + static_cast<std::ptrdiff_t>(i + kPacketSize));
+    const std::uint32_t r = (next() >> 8) % 1000;
+    if (r < 10) continue;
+    if (r < 20) out.insert(out.end(), pk.begin(), pk.end());
+    if (r >= 20 && r < 30) pk[3] ^= 0x20;
+    if (r >= 30 && r < 35) pk[2] ^= 0x05;
+    if (r >= 35 && r < 38) pk[0] = 0x48;
+    out.insert(out.end(), pk.begin(), pk.end());
+  }
+  return out;
+}
+}  // namespace
+
+// analyze_bitrate reads blocks and takes most packets through a fused loop
+// (BitrateAnalyzer::feed_block); the report must be the one of the full path
+// for every packet, on clean and damaged streams, with jumps and bad PCRs.
+TEST(Bitrate, BlockFastPathGivesTheReportOfThePacketByPacketPath) {
+  std::vector<std::pair<std::string, std::vector<std::uint8_t>>> cases;
+  cases.emplace_back("clean", make_synth(400).bytes);
+  cases.emplace_back("PCR jump, corrupt PCRs", make_synth(400, 0, {}, true, 150, {40, 41, 300}).bytes);
+  cases.emplace_back("sparse PCRs", make_synth(400, 0, {}, true, -1, {}, 0x100, 30).bytes);
+  cases.emplace_back("no PCR", make_synth(100, 0, {}, false).bytes);
+  for (unsigned seed : {1u, 2u, 3u})
+    cases.emplace_back("damaged " + std::to_string(seed), damage(make_synth(400).bytes, seed));
+  if (const std::string path = shared_ts("libltntstools__demo.ts"); !path.empty()) {
+    cases.emplace_back("libltntstools__demo.ts", *signts::core::read_file(path));
+    cases.emplace_back("libltntstools__demo.ts damaged", damage(cases.back().second, 9));
+  }
+  for (const auto& [what, bytes] : cases) {
+    std::vector<std::uint64_t> block_windows, packet_windows;
+    const BitrateReport block =
+        analyze(bytes, {}, [&](const WindowSample& w) { block_windows.push_back(w.span.first_packet); });
+    const BitrateReport packet = analyze_packet_by_packet(
+        bytes, [&](const WindowSample& w) { packet_windows.push_back(w.span.first_packet); });
+    expect_same_report(block, packet, what);
+    EXPECT_EQ(block_windows, packet_windows) << what;
+  }
+  // The damage reaches the continuity check, so the fast path's fallbacks run.
+  EXPECT_GT(analyze(cases[4].second).find(0x100)->cc_errors, 0u);
+}

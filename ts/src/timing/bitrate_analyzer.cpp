@@ -148,6 +148,35 @@ void BitrateAnalyzer::feed_borrowed(std::span<const std::uint8_t, kPacketSize> b
 }
 void BitrateAnalyzer::keep_borrowed() { impl_->cc.keep_borrowed(); }
 
+// What feed_packet() does for most packets of a broadcast, fused into one
+// loop (its calls were three quarters of `signts bitrate`'s main thread):
+// sync byte, afc 01 (so no PCR and nothing to validate), a PID with a row
+// that PSI does not watch, the next CC; then count and time it. Anything
+// else, and everything before the reference PID is decided, takes the full path.
+void BitrateAnalyzer::feed_block(const RecordBlock& block, PacketFormat format) {
+  Impl& m = *impl_;
+  const std::uint8_t* p = block.bytes.data() + format.prefix;
+  for (std::size_t i = 0; i < block.count; ++i, p += format.record_size) {
+    const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
+    const std::uint16_t row = m.row_of[pid];
+    if (p[0] != kSyncByte || (p[3] & 0x30) != 0x10 || row == 0 || !m.decided || pid == kPatPid ||
+        m.psi.is_pmt_pid(pid) || (pid != kNullPid && !m.cc.advance_borrowed(pid, p))) {
+      feed_packet(std::span<const std::uint8_t, kPacketSize>(p, kPacketSize), block.first_index + i, true);
+      continue;
+    }
+    ++m.packets;
+    Impl::PidRow& r = m.rows[row - 1u];
+    ++r.acc.packets;  // a row is made by the first packet's count(): seen
+    if (!m.have_pcr) continue;
+    ++m.cur_total;
+    if (m.cur_pids.size() < kMaxIntervalPids)
+      m.cur_pids.push_back(pid);
+    else
+      m.pids_overflow = true;
+    if (r.cur++ == 0) m.touched.push_back(pid);
+  }
+}
+
 void BitrateAnalyzer::feed_packet(std::span<const std::uint8_t, kPacketSize> bytes, std::uint64_t index,
                                   bool borrowed) {
   Impl& m = *impl_;
@@ -596,10 +625,7 @@ Result<BitrateReport> analyze_bitrate(PacketReader& reader, const BitrateConfig&
     a.keep_borrowed();  // the block before is valid until this call
     SIGNTS_ASSIGN_OR_RETURN(const RecordBlock b, reader.next_block(std::size_t{1} << 14));
     if (b.count == 0) break;
-    for (std::size_t i = 0; i < b.count; ++i)
-      a.feed_borrowed(std::span<const std::uint8_t, kPacketSize>(
-                          b.bytes.data() + i * f.record_size + f.prefix, kPacketSize),
-                      b.first_index + i);
+    a.feed_block(b, f);
   }
   BitrateReport r = a.report();
   r.reader = reader.stats();

@@ -131,6 +131,10 @@ class BitrateAnalyzer {
   void feed_borrowed(std::span<const std::uint8_t, kPacketSize> packet, std::uint64_t packet_index);
   /// Call before the memory of packets fed with feed_borrowed() changes.
   void keep_borrowed();
+  /// Every packet of a block, borrowed (as feed_borrowed() of each in turn,
+  /// with the same report), through a fused loop for the common packet: a
+  /// payload without adaptation field on a PID already seen that is not PSI.
+  void feed_block(const RecordBlock& block, PacketFormat format);
   /// Finishes and returns the report. Call once.
   BitrateReport report();
 

@@ -36,6 +36,24 @@ class ContinuityChecker {
   CcStatus check(const PacketView& packet, bool borrow = false);
   /// Copies the packets check(..., true) only pointed at.
   void keep_borrowed();
+  /// The common case of check(packet, true) in a few instructions, for a
+  /// caller's per-packet fast path: a packet of a PID already seen, with a
+  /// payload and no adaptation field (afc 01), the next CC and no
+  /// discontinuity pending. True: done, as check() would have (status Ok).
+  /// False: nothing changed; call check(). Not for the null PID.
+  bool advance_borrowed(std::uint16_t pid, const std::uint8_t* packet) {
+    const std::uint16_t i = index_[pid & kMaxPid];
+    if (i == 0) return false;
+    State& s = states_[i - 1u];
+    const auto cc = static_cast<std::uint8_t>(packet[3] & 0x0F);
+    if (!s.seen || s.discontinuity_pending || cc != ((s.last_cc + 1) & 0x0F)) return false;
+    s.last_cc = cc;
+    s.duplicate_seen = false;
+    s.payload_size = kPacketSize - kHeaderSize;
+    if (s.borrowed == nullptr) borrowing_.push_back(i);
+    s.borrowed = packet;
+    return true;
+  }
   /// Forgets a PID (the next packet counts as First).
   void reset(std::uint16_t pid) {
     if (index_[pid & kMaxPid] == 0) return;
