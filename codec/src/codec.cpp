@@ -57,6 +57,12 @@ core::Result<std::unique_ptr<Encoder>> create_encoder(const Clip& clip, const En
                "codec " + codec_name(config.codec) + " is not available in this build");
 }
 
+core::Result<std::size_t> Decoder::check(core::ByteSpan au) {
+  std::vector<Frame> frames;
+  SIGNTS_RETURN_IF_ERROR(decode(au, frames));
+  return frames.size();
+}
+
 core::Result<std::unique_ptr<Decoder>> create_decoder(const StreamHeader& header) {
   if (header.lengths.size() != kBoneCount || header.positions.size() != kBoneCount)
     return Error(ErrorCode::BadCount, "stream header does not hold 78 bone constants");

@@ -12,6 +12,14 @@ void StreamDecoder::note(const std::string& problem) {
 
 void StreamDecoder::push(core::ByteSpan payload, std::optional<std::int64_t> pts_90k,
                          std::vector<Frame>& out) {
+  feed(payload, pts_90k, &out);
+}
+
+void StreamDecoder::check(core::ByteSpan payload) { feed(payload, std::nullopt, nullptr); }
+
+// out == nullptr: check the access units only.
+void StreamDecoder::feed(core::ByteSpan payload, std::optional<std::int64_t> pts_90k,
+                         std::vector<Frame>* out) {
   ++stats_.payloads;
   auto units = split_units(payload);
   if (!units) {
@@ -58,17 +66,28 @@ void StreamDecoder::take_header(core::ByteSpan payload) {
 }
 
 void StreamDecoder::take_access_unit(core::ByteSpan payload, std::optional<std::int64_t> pts_90k,
-                                     std::vector<Frame>& out) {
+                                     std::vector<Frame>* frames) {
   if (!decoder_) {
     ++stats_.skipped_before_header;
     return;
   }
+  const auto damaged = [&](const core::Error& e) {
+    ++stats_.damaged_units;
+    note("access unit " + std::to_string(stats_.access_units + stats_.damaged_units - 1) + ": " +
+         e.message());
+  };
+  if (frames == nullptr) {
+    auto n = decoder_->check(payload);
+    if (!n) return damaged(n.error());
+    ++stats_.access_units;
+    stats_.frames += *n;
+    return;
+  }
+  std::vector<Frame>& out = *frames;
   const std::size_t before = out.size();
   auto r = decoder_->decode(payload, out);
   if (!r) {
-    ++stats_.damaged_units;
-    note("access unit " + std::to_string(stats_.access_units + stats_.damaged_units - 1) + ": " +
-         r.error().message());
+    damaged(r.error());
     out.resize(before);
     return;
   }

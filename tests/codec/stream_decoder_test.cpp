@@ -58,3 +58,39 @@ TEST(StreamDecoder, WaitsForAHeaderAndDropsDamagedUnitsWithoutStopping) {
   EXPECT_FALSE(d.stats().first_problem.empty());
   EXPECT_EQ(frames.front().pts_90k, 900000 + 25 * 3600);
 }
+
+// check() (`signts demux --es`: the units are copied, not decoded into frames)
+// counts what push() counts, with the same first problem, for every codec and
+// every kind of damage: v1 tells without reconstructing, the others decode.
+TEST(StreamDecoder, CheckGivesTheCountsOfPushWithoutMakingFrames) {
+  for (CodecId codec : {CodecId::V1, CodecId::V2, CodecId::V3, CodecId::V4}) {
+    Carried c = carry(codec, 3);
+    const std::size_t n = c.payloads.size();
+    c.payloads[n / 3][c.payloads[n / 3].size() / 2] ^= 0xFF;  // inside an access unit
+    c.payloads[n / 2].resize(c.payloads[n / 2].size() - 7);   // cut short
+    if (codec == CodecId::V1) {                               // reserved code, then all-zero quaternion
+      c.payloads[n - 5][3 + 10] = c.payloads[n - 5][3 + 11] = 0xFF;
+      const std::uint8_t zero[5] = {0x7F, 0xDF, 0xF7, 0xFD, 0xFF};  // 4 x code 511 of 10 bits: 0.0
+      std::copy(zero, zero + 5, c.payloads[n - 3].begin() + 3);
+    }
+    StreamDecoder pushed, checked;
+    std::vector<Frame> frames;
+    for (std::size_t i = 3; i < n; ++i) {
+      pushed.push(c.payloads[i], c.pts[i], frames);
+      checked.check(c.payloads[i]);
+    }
+    const StreamDecoderStats &p = pushed.stats(), &k = checked.stats();
+    const std::string what = codec_name(codec);
+    EXPECT_EQ(k.access_units, p.access_units) << what;
+    EXPECT_EQ(k.frames, p.frames) << what;
+    EXPECT_EQ(k.frames, frames.size()) << what;
+    EXPECT_EQ(k.damaged_units, p.damaged_units) << what;
+    EXPECT_EQ(k.bad_framing, p.bad_framing) << what;
+    EXPECT_EQ(k.skipped_before_header, p.skipped_before_header) << what;
+    EXPECT_EQ(k.first_problem, p.first_problem) << what;
+    EXPECT_EQ(p.bad_framing, 1u) << what;  // the unit cut short
+    if (codec == CodecId::V1) {
+      EXPECT_EQ(p.damaged_units, 2u) << what;  // reserved code, zero quaternion
+    }
+  }
+}

@@ -57,7 +57,10 @@ struct Collector {
   core::Result<void> take(ts::DemuxedUnit&& u) {
     frames.clear();
     const std::int64_t pts = time_of(u);
-    decoder.push(u.payload, pts, frames);
+    if (baf == nullptr)
+      decoder.check(u.payload);  // --es only: the same counts, no frames made
+    else
+      decoder.push(u.payload, pts, frames);
     if (decoder.header() == nullptr) return {};  // still waiting for a stream header
     if (es != nullptr) SIGNTS_RETURN_IF_ERROR(es->write(u.payload));
     if (baf == nullptr || frames.empty()) return {};

@@ -25,16 +25,28 @@ class V1Decoder final : public Decoder {
  public:
   explicit V1Decoder(StreamHeader h) : Decoder(std::move(h)) {}
   core::Result<void> decode(core::ByteSpan au, std::vector<Frame>& out) override {
+    SIGNTS_ASSIGN_OR_RETURN(const QuantFrame q, read(au));
+    Frame f;
+    SIGNTS_RETURN_IF_ERROR(dequantize_frame(q, header_, f));
+    out.push_back(std::move(f));
+    return {};
+  }
+  // Every frame is on its own: the syntax and the code ranges say all that
+  // decode() could find, at a third of its cost (no quaternion to matrix).
+  core::Result<std::size_t> check(core::ByteSpan au) override {
+    SIGNTS_ASSIGN_OR_RETURN(const QuantFrame q, read(au));
+    SIGNTS_RETURN_IF_ERROR(check_frame(q));
+    return std::size_t{1};
+  }
+
+ private:
+  static core::Result<QuantFrame> read(core::ByteSpan au) {
     if (au.size() != kFrameBytes)
       return Error(ErrorCode::BadCount,
                    "v1 access unit is " + std::to_string(au.size()) + " bytes, expected 500",
                    Location::at_byte(0));
     core::BitReader r(au);
-    SIGNTS_ASSIGN_OR_RETURN(const QuantFrame q, read_frame(r));
-    Frame f;
-    SIGNTS_RETURN_IF_ERROR(dequantize_frame(q, header_, f));
-    out.push_back(std::move(f));
-    return {};
+    return read_frame(r);
   }
 };
 }  // namespace

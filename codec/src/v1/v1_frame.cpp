@@ -54,6 +54,23 @@ core::Result<void> dequantize_frame(const QuantFrame& q, const StreamHeader& h, 
   return reconstruct_frame(v, q.face_pos, h, out);
 }
 
+core::Result<void> check_frame(const QuantFrame& q) {
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    const unsigned bits = quat_bits(b);
+    std::array<float, 4> v{};
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (q.quat[b][k] > quat_max_code(bits))
+        return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": reserved quaternion code " +
+                                              std::to_string(q.quat[b][k]));
+      v[k] = dequantize_quat_component(q.quat[b][k], bits);
+    }
+    const glm::quat r(v[3], v[0], v[1], v[2]);
+    if (glm::dot(r, r) == 0.0f)
+      return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": all-zero quaternion");
+  }
+  return {};
+}
+
 core::Result<void> reconstruct_frame(const ComponentValues& v,
                                      const std::array<std::array<std::uint16_t, 3>, kFaceBones>& face_pos,
                                      const StreamHeader& h, Frame& out) {

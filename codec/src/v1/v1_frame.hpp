@@ -34,6 +34,9 @@ QuantFrame quantize_frame(const Frame& frame);
 /// Codes back to bone values; lengths and untransmitted positions from the header.
 /// Errors: BadValue for the reserved top code or an all-zero quaternion.
 core::Result<void> dequantize_frame(const QuantFrame& q, const StreamHeader& h, Frame& out);
+/// The checks of dequantize_frame() and reconstruct_frame(), with the same
+/// errors, without building the frame: reserved codes, all-zero quaternions.
+core::Result<void> check_frame(const QuantFrame& q);
 
 /// Quaternion components (qx qy qz qw) of every bone, after dequantisation.
 using ComponentValues = std::array<std::array<float, 4>, kBoneCount>;

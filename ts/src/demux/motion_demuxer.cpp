@@ -131,6 +131,26 @@ void MotionDemuxer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std::
   m.deliver(out);
 }
 
+void MotionDemuxer::feed_block(const RecordBlock& block, PacketFormat format, std::vector<DemuxedUnit>& out) {
+  Impl& m = *impl_;
+  const std::uint8_t* p = block.bytes.data() + format.prefix;
+  for (std::size_t i = 0; i < block.count;) {
+    if (m.stats.pid && m.stats.program != 0) {  // the test of feed(), without a call per packet
+      const std::uint16_t motion = *m.stats.pid;
+      const std::size_t from = i;
+      for (; i < block.count; ++i, p += format.record_size) {
+        const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
+        if (pid == motion || pid == kPatPid || m.psi.is_pmt_pid(pid)) break;
+      }
+      m.stats.packets_in += i - from;
+      if (i == block.count) break;
+    }
+    feed(std::span<const std::uint8_t, kPacketSize>(p, kPacketSize), block.first_index + i, out);
+    ++i;
+    p += format.record_size;
+  }
+}
+
 void MotionDemuxer::finish(std::vector<DemuxedUnit>& out) {
   impl_->pes.flush(impl_->done);
   impl_->sync_stats();
@@ -144,13 +164,9 @@ Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, 
   for (;;) {  // large blocks straight from the read buffer
     SIGNTS_ASSIGN_OR_RETURN(const RecordBlock b, input.next_block(kBlockRecords));
     if (b.count == 0) break;
-    for (std::size_t i = 0; i < b.count; ++i) {
-      const std::uint8_t* rec = b.bytes.data() + i * f.record_size + f.prefix;
-      d.feed(std::span<const std::uint8_t, kPacketSize>(rec, kPacketSize), b.first_index + i, out);
-      if (out.empty()) continue;
-      for (DemuxedUnit& u : out) SIGNTS_RETURN_IF_ERROR(sink(std::move(u)));
-      out.clear();
-    }
+    d.feed_block(b, f, out);  // the units of one block at most: bounded
+    for (DemuxedUnit& u : out) SIGNTS_RETURN_IF_ERROR(sink(std::move(u)));
+    out.clear();
   }
   d.finish(out);
   for (DemuxedUnit& u : out) SIGNTS_RETURN_IF_ERROR(sink(std::move(u)));

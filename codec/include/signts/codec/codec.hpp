@@ -63,6 +63,11 @@ class Decoder {
   /// outside `au`; malformed input gives an Error (byte offset within the AU)
   /// and leaves `out` as it was.
   virtual core::Result<void> decode(core::ByteSpan au, std::vector<Frame>& out) = 0;
+  /// Whether one access unit decodes, with the error decode() would give, and
+  /// how many frames it carries, for a caller that only copies the units
+  /// (`signts demux --es`). The decoder's state moves on as with decode().
+  /// The default decodes; a codec may tell without reconstructing the frames (v1).
+  virtual core::Result<std::size_t> check(core::ByteSpan au);
 
  protected:
   explicit Decoder(StreamHeader header) : header_(std::move(header)) {}

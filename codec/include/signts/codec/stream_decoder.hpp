@@ -33,13 +33,17 @@ class StreamDecoder {
   /// its first access unit; the k-th frame of an access unit gets
   /// pts + k / fps. Decoded frames are appended to `out`.
   void push(core::ByteSpan payload, std::optional<std::int64_t> pts_90k, std::vector<Frame>& out);
+  /// Feeds a payload as push() does, with the same stats, without making the
+  /// frames (Decoder::check): for a caller that only copies the units.
+  void check(core::ByteSpan payload);
   /// The current stream header, or null before the first one.
   const StreamHeader* header() const { return decoder_ ? &decoder_->header() : nullptr; }
   const StreamDecoderStats& stats() const { return stats_; }
 
  private:
   void take_header(core::ByteSpan payload);
-  void take_access_unit(core::ByteSpan payload, std::optional<std::int64_t> pts_90k, std::vector<Frame>& out);
+  void feed(core::ByteSpan payload, std::optional<std::int64_t> pts_90k, std::vector<Frame>* out);
+  void take_access_unit(core::ByteSpan payload, std::optional<std::int64_t> pts_90k, std::vector<Frame>* out);
   void note(const std::string& problem);
   std::unique_ptr<Decoder> decoder_;
   std::vector<std::uint8_t> header_bytes_;

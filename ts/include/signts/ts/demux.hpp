@@ -67,6 +67,9 @@ class MotionDemuxer {
   /// Feeds one packet; appends the units it completes to `out`.
   void feed(std::span<const std::uint8_t, kPacketSize> packet, std::uint64_t packet_index,
             std::vector<DemuxedUnit>& out);
+  /// Feeds every packet of a block, as feed() of each in turn, stepping over
+  /// the packets of other PIDs in a tight loop once the PID is known.
+  void feed_block(const RecordBlock& block, PacketFormat format, std::vector<DemuxedUnit>& out);
   /// End of input.
   void finish(std::vector<DemuxedUnit>& out);
   const DemuxStats& stats() const;
