@@ -60,6 +60,11 @@ Result<bool> MuxEngine::read_block() {
     }
     i += n;
     for (const std::uint64_t end = tail_ + n; tail_ < end;) {
+      if (probed_ &&
+          live_ == nullptr) {  // the records that teach nothing, up to where the window asks for an emit
+        skim(std::min(end, front_ + kMaxLookahead / 2 - 1));
+        if (tail_ == end) break;
+      }
       SIGNTS_RETURN_IF_ERROR(add_record());
       if (!probed_) {
         SIGNTS_RETURN_IF_ERROR(try_probe(false));
@@ -106,6 +111,28 @@ Result<void> MuxEngine::add_record() {
   }
   ++tail_;
   return look ? on_read(slot(tail_ - 1)) : Result<void>{};
+}
+
+// add_record() after the probe for the records on_read would not look at, in
+// one tight loop: from tail_ up to `stop` or the first record it would look at.
+// The clock learns only in on_read, so nothing in between asks for an emit.
+void MuxEngine::skim(std::uint64_t stop) {
+  const std::uint8_t prefix = stats_.format.prefix;
+  const bool mark = !all_slow_;
+  std::uint64_t k = tail_;
+  for (; k < stop; ++k) {
+    const std::uint8_t* p = ring_.at(k) + prefix;
+    const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
+    const std::uint8_t w = watch_[pid];
+    if (w == kWatchAll || (w == kWatchPcr && (p[3] & 0x20) && p[4] != 0 && (p[5] & 0x10)) ||
+        psi_.is_pmt_pid(pid))
+      break;
+    seen_[pid] = true;
+    nulls_ahead_ += pid == kNullPid;
+    if (mark && slow_[pid]) marks_.push_back(k);
+  }
+  stats_.packets_in += k - tail_;
+  tail_ = k;
 }
 
 // Hands records [done_, until) to the sink: one write per stretch of records

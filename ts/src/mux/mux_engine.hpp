@@ -195,6 +195,7 @@ class MuxEngine {
   Result<bool> read_block();
   Result<void> make_room();
   Result<void> add_record();
+  void skim(std::uint64_t stop);
   Result<void> emit_ready();
   Result<void> emit_through(std::uint64_t limit, bool final);
   Result<bool> look_at_front(bool final);
