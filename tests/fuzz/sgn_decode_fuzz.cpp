@@ -5,7 +5,8 @@
 // codec and rewrites the header crc32, so mutations reach the codec's
 // table parsing and access-unit decoder instead of stopping at the CRC.
 // Properties: a strict decode that succeeds gives the same frames as the
-// lenient decoder, and no access unit yields more than 64 frames.
+// lenient decoder, StreamDecoder::check() counts what push() counts, and no
+// access unit yields more than 64 frames.
 #include <vector>
 
 #include "fuzz_target.hpp"
@@ -48,6 +49,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto& st = lenient.stats();
   FUZZ_CHECK(st.frames == frames.size());
   FUZZ_CHECK(st.frames <= 64 * st.access_units);
+  StreamDecoder checked;  // check() (demux --es): the counts of push(), no frames made
+  checked.check(sgn);
+  const auto& ck = checked.stats();
+  FUZZ_CHECK(ck.frames == st.frames && ck.access_units == st.access_units &&
+             ck.damaged_units == st.damaged_units && ck.first_problem == st.first_problem);
   if (!strict) return 0;
   FUZZ_CHECK(strict->header.codec == static_cast<CodecId>(SIGNTS_FUZZ_CODEC));
   FUZZ_CHECK(strict->frames.size() <= 64 * strict->access_units);
