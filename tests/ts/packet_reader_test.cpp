@@ -203,3 +203,42 @@ TEST(PacketReader, ReadsAPipeAsItComes) {
   EXPECT_EQ(n, 20);
   EXPECT_LT(s, 2.0) << "the packets waited for the writer to close the pipe";
 }
+
+// After lost sync, a start is proven by three records in sync wherever the
+// reads cut the input: the end of one read (a datagram, a read-ahead block)
+// must not prove a false start with the one or two records it holds. Garbage
+// with stray sync bytes at record spacing, read whole and in reads of every
+// size from 100 to 1000 bytes: the same packets and the same stats. (Found by
+// the mux fuzz target reading its input through tiny read-ahead blocks.)
+TEST(PacketReader, ResyncGivesTheSamePacketsWhateverTheReadSizes) {
+  auto data = record_stream(30, 0, 0);
+  std::vector<std::uint8_t> garbage(1500, 0x00);
+  for (const std::size_t o : {7u, 400u, 900u})
+    garbage[o] = garbage[o + 188] = 0x47;  // two in a row, then a miss
+  data.insert(data.begin() + 188 * 10, garbage.begin(), garbage.end());
+  data.insert(data.begin() + 188 * 25 + 1500, {0x47, 0x01});
+  const auto packets = [](ByteSource& src) {
+    std::vector<std::uint64_t> offsets;
+    auto r = PacketReader::open(src);
+    EXPECT_TRUE(r);
+    if (!r) return std::make_pair(offsets, ReaderStats{});
+    for (;;) {
+      auto p = r->next();
+      EXPECT_TRUE(p);
+      if (!p || *p == nullptr) break;
+      offsets.push_back((*p)->byte_offset);
+    }
+    return std::make_pair(offsets, r->stats());
+  };
+  MemorySource whole(data);
+  const auto [want, want_stats] = packets(whole);
+  EXPECT_EQ(want.size(), 30u);
+  EXPECT_EQ(want_stats.sync_losses, 2u);
+  for (std::size_t size = 100; size <= 1000; size += 37) {
+    DatagramSource cut(data, size, SIZE_MAX);
+    const auto [got, stats] = packets(cut);
+    EXPECT_EQ(got, want) << "reads of " << size << " bytes";
+    EXPECT_EQ(stats.bytes_skipped, want_stats.bytes_skipped) << "reads of " << size << " bytes";
+    EXPECT_EQ(stats.sync_losses, want_stats.sync_losses) << "reads of " << size << " bytes";
+  }
+}

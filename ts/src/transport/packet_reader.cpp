@@ -242,11 +242,18 @@ bool PacketReader::sync_at(std::size_t pos, int count) const {
 
 Result<bool> PacketReader::resync() {
   const std::size_t rs = format_.record_size;
+  const std::size_t run = rs * kResyncRun;
   ++stats_.sync_losses;
+  std::size_t want = run;
   for (;;) {
-    SIGNTS_ASSIGN_OR_RETURN(const bool more, fill(rs * kResyncRun));
+    SIGNTS_ASSIGN_OR_RETURN(const bool more, fill(want));
     (void)more;
-    const std::size_t last = end_ >= rs ? end_ - rs : 0;  // last start holding a whole record
+    // A start is proven by kResyncRun records in sync, however the input was
+    // cut into reads (the end of a read block must not prove one with fewer:
+    // the fuzzed mux found the packets depend on the block size); at the end
+    // of the input, by the records there are.
+    const std::size_t need = eof_ ? rs : run;
+    const std::size_t last = end_ >= need ? end_ - need : 0;  // last start to test now
     for (std::size_t q = pos_ + 1; q <= last; ++q) {
       if (d_[q + format_.prefix] == kSyncByte && sync_at(q, kResyncRun)) {
         stats_.bytes_skipped += q - pos_;
@@ -262,6 +269,7 @@ Result<bool> PacketReader::resync() {
     const std::size_t keep_from = last > pos_ ? last : pos_;  // rescan the unchecked tail after refill
     stats_.bytes_skipped += keep_from - pos_;
     pos_ = keep_from;
+    want = end_ - pos_ + 1;  // more than is there: read on
   }
 }
 
