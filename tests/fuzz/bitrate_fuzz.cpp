@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Arbitrary bytes -> analyze_bitrate() and check() against a motion budget.
-// Counts add up and every rate is finite and non-negative.
+// Counts add up and every rate is finite and non-negative. The same input
+// read from a file through read-ahead blocks of a few hundred bytes gives the
+// same report.
 #include <cmath>
 
 #include "fuzz_target.hpp"
@@ -10,6 +12,29 @@ using namespace signts::ts;
 
 namespace {
 bool sane(double v) { return std::isfinite(v) && v >= 0; }
+
+void check_same_from_file(std::span<const std::uint8_t> input, const BitrateConfig& config,
+                          const BitrateReport& want) {
+  const signts::fuzz::MemFile file(input);
+  if (file.path().empty()) return;
+  auto src = FileSource::open(file.path());
+  FUZZ_CHECK(src);
+  ReadAheadOptions o;
+  o.block_bytes = signts::fuzz::tiny_block(input.size());
+  FUZZ_CHECK((*src)->read_ahead(o).empty());
+  auto reader = PacketReader::open(**src);
+  FUZZ_CHECK(reader);
+  auto got = analyze_bitrate(*reader, config);
+  FUZZ_CHECK(got);
+  FUZZ_CHECK(got->packets == want.packets && got->pcr_pid == want.pcr_pid && got->segments == want.segments);
+  FUZZ_CHECK(got->ts_bps == want.ts_bps && got->duration_s == want.duration_s &&
+             got->windows == want.windows);
+  FUZZ_CHECK(got->pids.size() == want.pids.size());
+  for (std::size_t i = 0; i < got->pids.size(); ++i)
+    FUZZ_CHECK(got->pids[i].pid == want.pids[i].pid && got->pids[i].packets == want.pids[i].packets &&
+               got->pids[i].cc_errors == want.pids[i].cc_errors &&
+               got->pids[i].max_bps == want.pids[i].max_bps);
+}
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -37,5 +62,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FUZZ_CHECK(sane(report->ts_bps) && sane(report->duration_s) && sane(report->null_bps));
   for (const Violation& v : check(*report, Limits{.budgets = config.budgets}))
     FUZZ_CHECK(sane(v.measured_bps));
+  check_same_from_file(signts::fuzz::bytes(data, size), config, *report);
   return 0;
 }

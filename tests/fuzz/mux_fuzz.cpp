@@ -5,11 +5,6 @@
 // through the pinned read-ahead ring (decision 0016: records rewritten in the
 // lent blocks; tiny blocks, so that records, carries and held blocks cross
 // block ends) gives the same result and the same bytes.
-#include <sys/mman.h>
-#include <unistd.h>
-
-#include <string>
-
 #include "fuzz_target.hpp"
 #include "signts/ts/demux.hpp"
 #include "signts/ts/mux.hpp"
@@ -62,42 +57,30 @@ void check_round_trip(std::span<const std::uint8_t> input, const std::vector<std
   for (std::size_t i = 0; i < got.size(); ++i) FUZZ_CHECK(got[i] == units[st.units_skipped + i].payload);
 }
 
-// The input as a file (an anonymous memory file), muxed through FileSource
-// with pinned read-ahead blocks of a size taken from the input's length.
+// The input as a file, muxed through FileSource with pinned read-ahead blocks.
 void check_pinned_file(std::span<const std::uint8_t> input, const MuxConfig& config,
                        const std::vector<MotionUnit>& units, const Result<MuxStats>& want,
                        const std::vector<std::uint8_t>& want_bytes) {
-  const int fd = ::memfd_create("signts-mux-fuzz", 0);
-  if (fd < 0) return;
-  std::size_t put = 0;
-  while (put < input.size()) {
-    const ssize_t n = ::write(fd, input.data() + put, input.size() - put);
-    if (n <= 0) break;
-    put += static_cast<std::size_t>(n);
+  const signts::fuzz::MemFile file(input);
+  if (file.path().empty()) return;
+  auto src = FileSource::open(file.path());
+  FUZZ_CHECK(src);
+  ReadAheadOptions o;
+  o.block_bytes = signts::fuzz::tiny_block(input.size());
+  o.pinned_slots = 4 + input.size() % 3;
+  FUZZ_CHECK((*src)->read_ahead(o).empty());
+  auto reader = PacketReader::open(**src);
+  FUZZ_CHECK(reader);  // as it opened from memory
+  VectorSink sink;
+  auto st = mux_motion(*reader, units_from(units), sink, config);
+  FUZZ_CHECK(static_cast<bool>(st) == static_cast<bool>(want));
+  if (!st) {
+    FUZZ_CHECK(st.error().code == want.error().code);
+    return;
   }
-  if (put == input.size()) {
-    auto src = FileSource::open("/proc/self/fd/" + std::to_string(fd));
-    FUZZ_CHECK(src);
-    ReadAheadOptions o;
-    o.block_bytes = 188 * (1 + input.size() % 5) + input.size() % 7;
-    o.pinned_slots = 4 + input.size() % 3;
-    FUZZ_CHECK((*src)->read_ahead(o).empty());
-    auto reader = PacketReader::open(**src);
-    FUZZ_CHECK(reader);  // as it opened from memory
-    {
-      VectorSink sink;
-      auto st = mux_motion(*reader, units_from(units), sink, config);
-      FUZZ_CHECK(static_cast<bool>(st) == static_cast<bool>(want));
-      if (st) {
-        FUZZ_CHECK(st->packets_out == want->packets_out && st->pes_count == want->pes_count &&
-                   st->units_skipped == want->units_skipped && st->pid == want->pid);
-        FUZZ_CHECK(sink.bytes == want_bytes);
-      } else {
-        FUZZ_CHECK(st.error().code == want.error().code);
-      }
-    }
-  }
-  ::close(fd);
+  FUZZ_CHECK(st->packets_out == want->packets_out && st->pes_count == want->pes_count &&
+             st->units_skipped == want->units_skipped && st->pid == want->pid);
+  FUZZ_CHECK(sink.bytes == want_bytes);
 }
 }  // namespace
 

@@ -178,7 +178,8 @@ struct ReaderStats {
 /// Streams packets out of a ByteSource with a bounded buffer (80 KiB, doubling up to 1 MiB while the input
 /// keeps it full), or straight out of the blocks a lending source (a FileSource reading ahead) lends.
 /// The format is detected from the first bytes unless given. After lost sync it scans for the
-/// next place where 3 sync bytes follow at the record spacing.
+/// next place where 3 sync bytes follow at the record spacing (fewer only at
+/// the end of the input), however the source cuts its reads.
 class PacketReader {
  public:
   /// Errors: NotTransportStream (no sync pattern in the first 64 KiB), Io.
