@@ -101,3 +101,65 @@ TEST(Carriage, PackingCutsWhereItNeedsTheFewestPackets) {
   }
   EXPECT_LT(dp_packets, time_packets);
 }
+
+// The live packer's cut (ts-carriage.md §1.2): of the window's prefixes, the
+// one that wastes the fewest bytes of TS payload per frame, the longer on a tie.
+TEST(Carriage, LivePackTakeWastesTheFewestBytesPerFrame) {
+  using W = std::vector<PackItem>;
+  // 100-byte units: 1 -> 70 bytes wasted a frame, 2 -> 77, 3 -> 18, 4 -> 34.5.
+  EXPECT_EQ(live_pack_take(W{{100}, {100}, {100}, {100}}, 4), 3u);
+  // A header (0 frames) stays with its access unit: header + AU 40, + 2 AUs 62.
+  EXPECT_EQ(live_pack_take(W{{30, true}, {100}, {100}}, 4), 2u);
+  // 170 + 14 fills one packet, 170 + 184 + 14 two: no waste either way, the longer.
+  EXPECT_EQ(live_pack_take(W{{170}, {184}}, 4), 2u);
+  EXPECT_EQ(live_pack_take(W{{100}, {100}}, 1), 1u);                       // one frame a PES
+  EXPECT_EQ(live_pack_take(W{{50000}, {20000}}, 4), 1u);                   // over kMaxPackedPayload
+  EXPECT_EQ(live_pack_take(W{{100}, {100}, {100}, {100}, {100}}, 4), 3u);  // at most 4 frames looked at
+  EXPECT_EQ(live_pack_take(W{{30, true}}, 4), 1u);                         // a header alone
+}
+
+// pack_units_live: what the live mux sends, cut as the units arrive. Every PES
+// spans at most 120 ms of frames and starts at a header when it holds one; the
+// bytes and their order are kept; it needs no more packets than cutting by time
+// alone (the live rule before), and no fewer than the file path's optimum.
+TEST(Carriage, LivePackingCutsAsTheUnitsArriveNearTheFewestPackets) {
+  std::vector<std::vector<std::uint8_t>> irregular;
+  for (std::size_t i = 0; i < 300; ++i)
+    irregular.emplace_back(15 + (i * 53) % 190, static_cast<std::uint8_t>(i));
+  const auto unpacked = carry_units(kHeader, irregular, frames(300, 1), CarriageRules{25, 1, 25, 0});
+  auto live = unpacked;
+  pack_units_live(live, 120, 3600);
+  auto file = unpacked;
+  pack_units(file, 120);
+  std::vector<std::uint8_t> all_in, all_out;
+  for (const MotionUnit& u : unpacked) all_in.insert(all_in.end(), u.payload.begin(), u.payload.end());
+  std::size_t live_packets = 0, file_packets = 0, time_packets = 0, next_unit = 0;
+  for (std::size_t i = 0; i < live.size(); ++i) {
+    all_out.insert(all_out.end(), live[i].payload.begin(), live[i].payload.end());
+    live_packets += pes_packet_count(live[i].payload.size());
+    const std::int64_t next = i + 1 < live.size() ? live[i + 1].pts_offset_90k : 300 * 3600;
+    EXPECT_LE(next - live[i].pts_offset_90k, 4 * 3600) << "PES " << i << ": at most 4 frames";
+    if (i > 0) {
+      EXPECT_GT(live[i].pts_offset_90k, live[i - 1].pts_offset_90k);
+    }
+    // The units it holds, in order: a header only as the first.
+    for (std::size_t bytes = 0; bytes < live[i].payload.size(); ++next_unit) {
+      ASSERT_LT(next_unit, unpacked.size());
+      EXPECT_TRUE(!unpacked[next_unit].random_access || bytes == 0)
+          << "PES " << i << " holds a header after its start";
+      bytes += unpacked[next_unit].payload.size();
+    }
+  }
+  EXPECT_EQ(all_out, all_in);
+  for (const MotionUnit& u : file) file_packets += pes_packet_count(u.payload.size());
+  for (std::size_t i = 0; i < unpacked.size();) {  // by time: a header starts a PES, at most 4 frames
+    std::size_t b = unpacked[i].payload.size(), f = !unpacked[i].random_access, j = i + 1;
+    for (; j < unpacked.size() && !unpacked[j].random_access && f < 4; ++j, ++f)
+      b += unpacked[j].payload.size();
+    time_packets += pes_packet_count(b);
+    i = j;
+  }
+  EXPECT_LE(live_packets, time_packets);
+  EXPECT_GE(live_packets, file_packets);
+  EXPECT_LT(live_packets, time_packets) << "irregular sizes: a better cut than by time exists";
+}

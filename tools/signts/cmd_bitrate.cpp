@@ -252,6 +252,9 @@ int cmd_bitrate(int argc, char** argv) {
       .option("plot", 0, "FILE.png|.svg",
               "chart of each PID's bitrate over time: average, peak window, budget")
       .option("stream", 0, "FILE", "predict the TS cost of a motion stream (.sgn, or BAF with --codec)")
+      .option("pack-ms", 0, "MS",
+              "with --stream, v4: the packing delay of the mux (default 120, 0: a PES a unit)")
+      .flag("live", 0, "with --stream, v4: cut the PES as the live mux does, as the units arrive")
       .flag("json", 0, "print a JSON report on stdout")
       .epilog(
           "Exit codes: 0 all budgets held, 1 a budget was broken, 2 usage, 3 bad input, 4 output error.\n"

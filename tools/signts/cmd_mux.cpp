@@ -73,9 +73,14 @@ void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus
 }
 
 // docs/format/ts-carriage.md §1.1: v4 units are packed (ts::pack_units).
-void pack_units(MotionUnits& m, double max_delay_ms) {
+// v4: the file mux's fewest-packet packing, or with `live` (bitrate --stream
+// --live) the live mux's cuts as the units arrive.
+void pack_units(MotionUnits& m, double max_delay_ms, bool live) {
   if (m.header.codec != codec::CodecId::V4) return;
-  ts::pack_units(m.units, max_delay_ms);
+  if (!live) return ts::pack_units(m.units, max_delay_ms);
+  const auto frame_90k =
+      static_cast<std::int64_t>(90000 * m.header.rate.den / std::max(1u, m.header.rate.num));
+  ts::pack_units_live(m.units, max_delay_ms, frame_90k);
 }
 
 core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
@@ -117,7 +122,7 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
   if (!codec::looks_like_baf(head)) {
     auto m = from_sgn(bytes);
     if (!m) return m.error().in_file(path);
-    pack_units(*m, pack_ms);
+    pack_units(*m, pack_ms, args.has("live"));
     return m;
   }
   SIGNTS_ASSIGN_OR_RETURN(const codec::EncoderConfig config, codec_config_from(args));
@@ -127,7 +132,7 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
   MotionUnits m;
   m.header = stream->header;
   add_units(m, stream->units, stream->first_frame);
-  pack_units(m, pack_ms);
+  pack_units(m, pack_ms, args.has("live"));
   return m;
 }
 

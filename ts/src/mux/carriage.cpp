@@ -2,6 +2,7 @@
 #include "signts/ts/carriage.hpp"
 
 #include <cmath>
+#include <deque>
 
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/pes.hpp"
@@ -80,6 +81,61 @@ void pack_units(std::vector<MotionUnit>& units, double max_delay_ms) {
                                    units[j].payload.end());
   }
   units = std::move(packed);
+}
+
+std::size_t live_pack_take(std::span<const PackItem> window, std::size_t max_frames) {
+  constexpr std::size_t kPesHeaderWithPts = 14;  // 6 + 3 + 5 bytes, as pes_packet_count() counts
+  std::size_t best = 1, bytes = 0, frames = 0;
+  double best_waste = -1;
+  for (std::size_t k = 0; k < window.size(); ++k) {
+    bytes += window[k].bytes;
+    frames += !window[k].header;
+    if (k > 0 && (frames > max_frames || bytes > kMaxPackedPayload)) break;
+    if (window[k].header && k + 1 < window.size()) continue;  // a header stays with its access unit
+    const double waste =
+        static_cast<double>(pes_packet_count(bytes) * kMaxPayload - bytes - kPesHeaderWithPts) /
+        static_cast<double>(std::max<std::size_t>(frames, 1));
+    if (best_waste < 0 || waste <= best_waste) {
+      best_waste = waste;
+      best = k + 1;
+    }
+  }
+  return best;
+}
+
+void pack_units_live(std::vector<MotionUnit>& units, double max_delay_ms, std::int64_t frame_90k) {
+  if (max_delay_ms <= 0 || units.empty()) return;
+  const std::int64_t max_ticks = std::llround(max_delay_ms * 90.0);
+  const auto max_frames = static_cast<std::size_t>(max_ticks / std::max<std::int64_t>(frame_90k, 1)) + 1;
+  std::vector<MotionUnit> out;
+  std::deque<MotionUnit> window;
+  std::vector<PackItem> items;
+  std::size_t frames = 0, bytes = 0;
+  const auto cut = [&] {
+    items.clear();
+    for (const MotionUnit& u : window) items.push_back({u.payload.size(), u.random_access});
+    const std::size_t take = live_pack_take(items, max_frames);
+    MotionUnit pes = std::move(window.front());
+    for (std::size_t k = 1; k < take; ++k)
+      pes.payload.insert(pes.payload.end(), window[k].payload.begin(), window[k].payload.end());
+    for (std::size_t k = 0; k < take; ++k) {
+      bytes -= items[k].bytes;
+      frames -= !items[k].header;
+    }
+    window.erase(window.begin(), window.begin() + static_cast<std::ptrdiff_t>(take));
+    out.push_back(std::move(pes));
+  };
+  for (MotionUnit& u : units) {
+    while (!window.empty() && u.pts_offset_90k > window.front().pts_offset_90k + max_ticks) cut();  // due
+    if (u.random_access)
+      while (!window.empty()) cut();  // a header starts a PES
+    frames += !u.random_access;
+    bytes += u.payload.size();
+    window.push_back(std::move(u));
+    while (frames >= max_frames || bytes > kMaxPackedPayload) cut();  // full
+  }
+  while (!window.empty()) cut();
+  units = std::move(out);
 }
 
 core::Result<double> announced_bitrate(std::span<const MotionUnit> units) {

@@ -230,6 +230,8 @@ class MuxEngine {
   void carry_live(std::vector<std::uint8_t> payload, std::int64_t now, std::int64_t pts, bool random_access,
                   bool is_header);
   void flush_pack();
+  void cut_pack();
+  std::size_t pack_max_frames() const;
   void note_live_header(const std::vector<std::uint8_t>& header);
   Result<void> pass_unprobed();
   void skip_passed();
@@ -306,15 +308,20 @@ class MuxEngine {
   std::int64_t last_poll_ = INT64_MIN;
   std::int64_t start_ticks_ = 0;
   std::int64_t live_last_ticks_ = INT64_MIN;  // slot times handed out, kept non-decreasing
-  // v4 packing (LiveConfig::pack_ms): the PES being filled, when it must be
-  // queued at the latest, its units and frames, the limit and one frame.
-  std::optional<MotionUnit> pack_;
-  std::int64_t pack_due_ = 0;
-  std::int64_t pack_pts_ = 0;  // the PES's PTS (continuous 27 MHz)
+  // v4 packing (LiveConfig::pack_ms): the units waiting for their PES (the
+  // window), its frames and bytes, the limit and one frame.
+  struct PackUnit {
+    std::vector<std::uint8_t> payload;
+    std::int64_t pts = 0;  // arrival stamp (continuous 27 MHz)
+    std::int64_t due = 0;  // its PES must be queued by then
+    bool random_access = false, header = false;
+  };
+  std::deque<PackUnit> pend_;
+  std::vector<PackItem> pack_items_;  // pend_ as live_pack_take() sees it (kept: no allocation a cut)
+  std::size_t pend_frames_ = 0, pend_bytes_ = 0;
   std::int64_t pack_next_pts_ =
-      INT64_MIN;  // where the last PES's frames end: the next PES starts there at the earliest
-  std::size_t pack_units_ = 0, pack_frames_ = 0;
-  std::int64_t pack_ticks_ = 0;   // 0: no packing (not v4, or pack_ms 0)
+      INT64_MIN;                 // where the last PES's frames end: the next PES starts there at the earliest
+  std::int64_t pack_ticks_ = 0;  // 0: no packing (not v4, or pack_ms 0)
   std::int64_t frame_ticks_ = 0;  // one frame of the stream header's rate (27 MHz)
 };
 

@@ -22,20 +22,50 @@ void MuxEngine::note_live_header(const std::vector<std::uint8_t>& h) {
   stats_.live_pack_ms = ms;
 }
 
+// Frames one PES may hold: the k-th access unit is presented k frames after
+// the first, at most pack_ticks_ later (4 at 25 fps and 120 ms).
+std::size_t MuxEngine::pack_max_frames() const {
+  return static_cast<std::size_t>(pack_ticks_ / std::max<std::int64_t>(frame_ticks_, 1)) + 1;
+}
+
+// Queues one PES made of the first units of the window, as many as
+// live_pack_take() says (the prefix that wastes the fewest bytes of TS payload
+// per frame). Called when the window is full or its first unit is due, so no
+// unit waits longer than when the PES was cut by time alone; with the whole
+// window known this comes within 1 kbit/s of the file path's fewest-packet
+// packing on every real clip (docs/format/ts-carriage.md §1.2).
+void MuxEngine::cut_pack() {
+  if (pend_.empty()) return;
+  pack_items_.clear();
+  for (const PackUnit& p : pend_) pack_items_.push_back({p.payload.size(), p.header});
+  const std::size_t best = live_pack_take(pack_items_, pack_max_frames());
+  const std::int64_t pts = pend_.front().pts;
+  const std::int64_t pes_pts =
+      pack_next_pts_ > pts && pack_next_pts_ - pts <= kMaxPackSlip ? pack_next_pts_ : pts;
+  MotionUnit u{std::move(pend_.front().payload), (pes_pts - start_ticks_) / kPcrPerPts,
+               pend_.front().random_access};
+  std::size_t pes_frames = 0;
+  for (std::size_t k = 0; k < best; ++k) {
+    if (k > 0) u.payload.insert(u.payload.end(), pend_[k].payload.begin(), pend_[k].payload.end());
+    pes_frames += !pend_[k].header;
+    pend_bytes_ -= pend_[k].payload.size();
+  }
+  pend_frames_ -= pes_frames;
+  pend_.erase(pend_.begin(), pend_.begin() + static_cast<std::ptrdiff_t>(best));
+  stats_.live_packs += best > 1;
+  pack_next_pts_ = pes_pts + static_cast<std::int64_t>(pes_frames) * frame_ticks_;
+  live_q_.push_back(std::move(u));
+}
+
 void MuxEngine::flush_pack() {
-  if (!pack_) return;
-  stats_.live_packs += pack_units_ > 1;
-  pack_next_pts_ = pack_pts_ + static_cast<std::int64_t>(pack_frames_) * frame_ticks_;
-  live_q_.push_back(std::move(*pack_));
-  pack_.reset();
-  pack_units_ = pack_frames_ = 0;
+  while (!pend_.empty()) cut_pack();
 }
 
 // One unit for the scheduler. v4 (pack_ticks_ > 0): consecutive units share
 // a PES with the PTS of its first (ts-carriage.md §1.1): a stream header
-// starts a new PES (a receiver can join there); an access unit joins while
-// it is due at most pack_ticks_ after the first (k-th access unit: k frames
-// later); the PES is queued when full or pack_ticks_ after its first unit.
+// starts a new PES (a receiver can join there); a PES holds the access units
+// due at most pack_ticks_ after its first (k-th access unit: k frames later),
+// cut by cut_pack() when the window is full or its first unit is due.
 // A PES never starts before the frames of the one before end (units that
 // arrived in a burst keep the frame rate instead of sharing a PTS).
 void MuxEngine::carry_live(std::vector<std::uint8_t> payload, std::int64_t now, std::int64_t pts,
@@ -45,19 +75,11 @@ void MuxEngine::carry_live(std::vector<std::uint8_t> payload, std::int64_t now, 
     queue_live(std::move(payload), pts, random_access);
     return;
   }
-  if (pack_ && (is_header || pack_->payload.size() + payload.size() > kMaxPackedPayload ||
-                static_cast<std::int64_t>(pack_frames_) * frame_ticks_ > pack_ticks_))
-    flush_pack();
-  if (!pack_) {
-    pack_pts_ = pack_next_pts_ > pts && pack_next_pts_ - pts <= kMaxPackSlip ? pack_next_pts_ : pts;
-    pack_ = MotionUnit{std::move(payload), (pack_pts_ - start_ticks_) / kPcrPerPts, random_access};
-    pack_due_ = now + pack_ticks_;
-  } else {
-    pack_->payload.insert(pack_->payload.end(), payload.begin(), payload.end());
-  }
-  ++pack_units_;
-  pack_frames_ += !is_header;
-  if (static_cast<std::int64_t>(pack_frames_) * frame_ticks_ > pack_ticks_) flush_pack();  // full
+  if (is_header) flush_pack();
+  pend_bytes_ += payload.size();
+  pend_frames_ += !is_header;
+  pend_.push_back(PackUnit{std::move(payload), pts, now + pack_ticks_, random_access, is_header});
+  while (pend_frames_ >= pack_max_frames() || pend_bytes_ > kMaxPackedPayload) cut_pack();  // full
 }
 
 // Takes what arrived from the live source and stamps it with `now` (the
@@ -88,7 +110,7 @@ void MuxEngine::poll_live(std::int64_t now) {
     }
     carry_live(std::move(u->payload), now, pts, u->random_access || u->is_header, u->is_header);
   }
-  if (pack_ && now >= pack_due_) flush_pack();
+  while (!pend_.empty() && now >= pend_.front().due) cut_pack();
   if (live_->ended()) {
     flush_pack();
     sched_->source_ended();

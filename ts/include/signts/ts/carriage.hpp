@@ -13,7 +13,8 @@
 //  - Packing (v4): consecutive units share one PES (the PTS of its first unit)
 //    while the last one added is due at most `pack_ms` after the first; a
 //    stream header starts a PES; the cuts are chosen to need the fewest TS
-//    packets (pack_units).
+//    packets (pack_units) or, live, as the units arrive (live_pack_take,
+//    pack_units_live).
 //  - Cost: the PMT's maximum_bitrate_descriptor value is the peak 1 s TS rate of
 //    the paced schedule (predict_motion_cost), rounded up to 400 bit/s.
 #include <cstdint>
@@ -54,6 +55,28 @@ std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
 /// cut is chosen to need the fewest TS packets in all (on a tie, the fewest
 /// PES); a stream header starts a PES.
 void pack_units(std::vector<MotionUnit>& units, double max_delay_ms);
+
+/// One unit of the live packer's window: its payload bytes, and whether it
+/// is a stream header (0 frames; it starts a PES and stays with the access unit after it).
+struct PackItem {
+  std::size_t bytes = 0;
+  bool header = false;
+};
+
+/// The live packer's cut (docs/format/ts-carriage.md §1.2), made when the
+/// window holds `max_frames` access units or its first unit is due: how many
+/// of the window's first units the next PES takes. Of the prefixes allowed (at
+/// most `max_frames` access units and kMaxPackedPayload bytes, a header not
+/// without its access unit), the one that wastes the fewest bytes of TS payload
+/// per frame in its last packet; on a tie the longer. At least 1.
+std::size_t live_pack_take(std::span<const PackItem> window, std::size_t max_frames);
+
+/// Packs units as the live mux does when they arrive at their PTS (each unit
+/// joins the window at its time; live_pack_take cuts when the window is full,
+/// its first unit is `max_delay_ms` old, or a header comes): what `signts
+/// bitrate --stream --live` predicts for `signts mux udp://... --motion udp://...`.
+/// `frame_90k`: one frame at the stream's rate (90 kHz).
+void pack_units_live(std::vector<MotionUnit>& units, double max_delay_ms, std::int64_t frame_90k);
 
 /// The maximum_bitrate_descriptor value for these units: the peak 1 s TS rate
 /// of the mux's schedule (predict_motion_cost), in the descriptor's 400 bit/s
