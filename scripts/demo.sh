@@ -19,7 +19,7 @@ signts="$build/bin/signts"
 mkdir -p "$out"
 : >"$log"
 n=0
-total=13
+total=14
 [ "${SIGNTS_DEMO_SKIP_BUILD:-}" = 1 ] && total=$((total - 3))
 command -v ffprobe >/dev/null || total=$((total - 1))
 start_all=$(date +%s.%N)
@@ -69,12 +69,12 @@ step "import real signing (samples/sgg_essen.pose)" \
   "$signts" import -q --fps 25 samples/sgg_essen.pose -o "$out/essen.baf"
 note "$("$signts" info "$out/essen.baf" | head -1 | sed "s|^$out/||")"
 
-for c in v1 v2 v3; do
+for c in v1 v2 v3 v4; do
   step "measure codec $c (eval)" sh -c "\"$signts\" eval -q --codec $c --json \"$out/essen.baf\" > \"$out/eval-$c.json\""
   note "$(json "$out/eval-$c.json" "f\"{j['es_kbps_mean']:.1f} kbit/s, worst bone {j['orient_deg_max']:.2f} deg, fingertips {j['tip_mm_max']:.1f} mm\"")"
 done
 
-step "encode v1 and predict its TS cost" sh -c "\"$signts\" encode --codec v1 \"$out/essen.baf\" -o \"$out/essen.sgn\" &&
+step "encode v4 (ours) and predict its TS cost" sh -c "\"$signts\" encode --codec v4 \"$out/essen.baf\" -o \"$out/essen.sgn\" &&
   \"$signts\" bitrate --stream \"$out/essen.sgn\" --json > \"$out/predict.json\""
 note "$(json "$out/predict.json" "f\"{j['ts_kbps']:.1f} kbit/s on the TS, peak {j['peak_ts_kbps']:.1f} kbit/s\"")"
 
@@ -106,6 +106,6 @@ describe "$out/signer.png" "frame 40 of the demuxed signer alone"
 describe "$out/bitrate.png" "each PID's bitrate over time with its average, peak window and budget"
 describe "$out/broadcast_signed.ts" "the broadcast TS with the signing PID (play it: ffplay)"
 describe "$out/essen.baf" "the imported motion (signts info, signts view)"
-describe "$out/bitrate.json" "the bitrate report; eval-v1/v2/v3.json the codec measurements"
+describe "$out/bitrate.json" "the bitrate report; eval-v1/v2/v3/v4.json the codec measurements"
 describe "$log" "everything the steps printed"
 true
