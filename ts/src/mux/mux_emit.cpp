@@ -60,8 +60,8 @@ Result<bool> MuxEngine::read_block() {
     }
     i += n;
     for (const std::uint64_t end = tail_ + n; tail_ < end;) {
-      if (probed_ &&
-          live_ == nullptr) {  // the records that teach nothing, up to where the window asks for an emit
+      // The records that teach nothing, up to where the window asks for an emit.
+      if (probed_ && live_ == nullptr) {
         skim(std::min(end, front_ + kMaxLookahead / 2 - 1));
         if (tail_ == end) break;
       }
