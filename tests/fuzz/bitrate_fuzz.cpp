@@ -7,6 +7,7 @@
 
 #include "fuzz_target.hpp"
 #include "signts/ts/bitrate.hpp"
+#include "ts_file_input.hpp"
 
 using namespace signts::ts;
 
@@ -15,16 +16,9 @@ bool sane(double v) { return std::isfinite(v) && v >= 0; }
 
 void check_same_from_file(std::span<const std::uint8_t> input, const BitrateConfig& config,
                           const BitrateReport& want) {
-  const signts::fuzz::MemFile file(input);
-  if (file.path().empty()) return;
-  auto src = FileSource::open(file.path());
-  FUZZ_CHECK(src);
-  ReadAheadOptions o;
-  o.block_bytes = signts::fuzz::tiny_block(input.size());
-  FUZZ_CHECK((*src)->read_ahead(o).empty());
-  auto reader = PacketReader::open(**src);
-  FUZZ_CHECK(reader);
-  auto got = analyze_bitrate(*reader, config);
+  signts::fuzz::ReadAheadInput file(input);
+  if (file.reader() == nullptr) return;
+  auto got = analyze_bitrate(*file.reader(), config);
   FUZZ_CHECK(got);
   FUZZ_CHECK(got->packets == want.packets && got->pcr_pid == want.pcr_pid && got->segments == want.segments);
   FUZZ_CHECK(got->ts_bps == want.ts_bps && got->duration_s == want.duration_s &&

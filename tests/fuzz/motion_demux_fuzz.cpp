@@ -7,6 +7,7 @@
 
 #include "fuzz_target.hpp"
 #include "signts/ts/demux.hpp"
+#include "ts_file_input.hpp"
 
 using namespace signts::ts;
 using signts::core::Result;
@@ -22,17 +23,10 @@ struct Demuxed {
 
 Demuxed from_file(std::span<const std::uint8_t> input) {
   Demuxed d;
-  const signts::fuzz::MemFile file(input);
-  if (file.path().empty()) return d;
+  signts::fuzz::ReadAheadInput file(input);
+  if (file.reader() == nullptr) return d;
   d.made = true;
-  auto src = FileSource::open(file.path());
-  FUZZ_CHECK(src);
-  ReadAheadOptions o;
-  o.block_bytes = signts::fuzz::tiny_block(input.size());
-  FUZZ_CHECK((*src)->read_ahead(o).empty());
-  auto reader = PacketReader::open(**src);
-  FUZZ_CHECK(reader);
-  auto stats = demux_motion(*reader, DemuxConfig{}, [&](DemuxedUnit&& u) -> Result<void> {
+  auto stats = demux_motion(*file.reader(), DemuxConfig{}, [&](DemuxedUnit&& u) -> Result<void> {
     d.payloads.push_back(std::move(u.payload));
     d.pts.push_back(u.pts.ticks);
     return {};

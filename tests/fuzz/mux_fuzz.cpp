@@ -8,6 +8,7 @@
 #include "fuzz_target.hpp"
 #include "signts/ts/demux.hpp"
 #include "signts/ts/mux.hpp"
+#include "ts_file_input.hpp"
 
 using namespace signts::ts;
 using signts::core::Result;
@@ -61,18 +62,10 @@ void check_round_trip(std::span<const std::uint8_t> input, const std::vector<std
 void check_pinned_file(std::span<const std::uint8_t> input, const MuxConfig& config,
                        const std::vector<MotionUnit>& units, const Result<MuxStats>& want,
                        const std::vector<std::uint8_t>& want_bytes) {
-  const signts::fuzz::MemFile file(input);
-  if (file.path().empty()) return;
-  auto src = FileSource::open(file.path());
-  FUZZ_CHECK(src);
-  ReadAheadOptions o;
-  o.block_bytes = signts::fuzz::tiny_block(input.size());
-  o.pinned_slots = 4 + input.size() % 3;
-  FUZZ_CHECK((*src)->read_ahead(o).empty());
-  auto reader = PacketReader::open(**src);
-  FUZZ_CHECK(reader);  // as it opened from memory
+  signts::fuzz::ReadAheadInput file(input, 4 + input.size() % 3);
+  if (file.reader() == nullptr) return;
   VectorSink sink;
-  auto st = mux_motion(*reader, units_from(units), sink, config);
+  auto st = mux_motion(*file.reader(), units_from(units), sink, config);
   FUZZ_CHECK(static_cast<bool>(st) == static_cast<bool>(want));
   if (!st) {
     FUZZ_CHECK(st.error().code == want.error().code);
