@@ -102,7 +102,7 @@ TEST(Carriage, PackingCutsWhereItNeedsTheFewestPackets) {
   EXPECT_LT(dp_packets, time_packets);
 }
 
-// The live packer's cut (ts-carriage.md §1.2): of the window's prefixes, the
+// The live packer's cut (ts-carriage.md §1.1, where to cut live): of the window's prefixes, the
 // one that wastes the fewest bytes of TS payload per frame, the longer on a tie.
 TEST(Carriage, LivePackTakeWastesTheFewestBytesPerFrame) {
   using W = std::vector<PackItem>;

@@ -372,7 +372,7 @@ TEST(CliTs, ReadAheadOnAndOffGiveTheSameResults) {
 }
 
 // `bitrate --stream --live`: the live mux's packing as the units arrive
-// (ts-carriage.md §1.2), on the bundled real clip encoded with v4: a little
+// (ts-carriage.md §1.1, where to cut live), on the bundled real clip encoded with v4: a little
 // above the file mux's fewest-packet packing (within 1 kbit/s on every real
 // clip), below one PES a unit (--pack-ms 0).
 TEST(CliTs, BitrateStreamLivePredictsTheLivePacking) {

@@ -33,7 +33,7 @@ std::size_t MuxEngine::pack_max_frames() const {
 // per frame). Called when the window is full or its first unit is due, so no
 // unit waits longer than when the PES was cut by time alone; with the whole
 // window known this comes within 1 kbit/s of the file path's fewest-packet
-// packing on every real clip (docs/format/ts-carriage.md §1.2).
+// packing on every real clip (docs/format/ts-carriage.md §1.1, where to cut live).
 void MuxEngine::cut_pack() {
   if (pend_.empty()) return;
   pack_items_.clear();

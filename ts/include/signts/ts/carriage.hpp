@@ -63,7 +63,7 @@ struct PackItem {
   bool header = false;
 };
 
-/// The live packer's cut (docs/format/ts-carriage.md §1.2), made when the
+/// The live packer's cut (docs/format/ts-carriage.md §1.1, where to cut live), made when the
 /// window holds `max_frames` access units or its first unit is due: how many
 /// of the window's first units the next PES takes. Of the prefixes allowed (at
 /// most `max_frames` access units and kMaxPackedPayload bytes, a header not
