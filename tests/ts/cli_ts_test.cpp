@@ -393,4 +393,8 @@ TEST(CliTs, BitrateStreamLivePredictsTheLivePacking) {
   EXPECT_LE(l, f + 1.0);
   EXPECT_LT(l, u * 0.7) << "packing saves a third or more";
   EXPECT_EQ(json_number(live.out, "payload_kbps"), json_number(file.out, "payload_kbps"));
+  // Without --stream they mean nothing: said, not ignored.
+  const CliRun lone = run("bitrate '" + kSample + "' --live");
+  EXPECT_EQ(lone.code, 2);
+  EXPECT_NE(lone.err.find("--live goes with --stream"), std::string::npos) << lone.err;
 }

@@ -264,6 +264,8 @@ int cmd_bitrate(int argc, char** argv) {
   if (const std::string e = read_ahead_mode(args, read_ahead); !e.empty())
     return fail("bitrate", e, kExitUsage);
   if (auto s = args.get("stream")) return predict(args, *s);
+  for (const char* o : {"live", "pack-ms"})
+    if (args.has(o)) return fail("bitrate", std::string("--") + o + " goes with --stream", kExitUsage);
   if (args.positionals().size() != 1)
     return fail("bitrate", "give exactly one input TS (or --stream FILE)", kExitUsage);
   const std::string in = args.positionals()[0];
