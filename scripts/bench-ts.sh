@@ -15,6 +15,9 @@
 #   IN.ts defaults to /tmp/signts-bench/bench.ts, made with
 #   ../shared/bench/make-bench-ts.sh when missing (about 120 MB; never in the repo).
 #   --motion defaults to a generated 55 s clip encoded with v1.
+#   How fast cp and dd read IN.ts depends on how it came into the page cache:
+#   give a fresh copy too (cp bench.ts /tmp/b.ts; scripts/bench-ts.sh build
+#   /tmp/b.ts) to see both states (docs/benchmarks.md, session 8).
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -29,7 +32,7 @@ while [[ $# -gt 0 ]]; do
     --reps) reps=$2; shift ;;
     --signts) signts=$2; shift ;;
     --motion) motion=$2; shift ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     -*) echo "bench-ts.sh: unknown option $1" >&2; exit 2 ;;
     *) if [[ -d "$1" ]]; then signts="$1/bin/signts"; else input=$1; fi ;;  # a build folder (scripts/bench.sh)
   esac
