@@ -78,9 +78,7 @@ void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus
 void pack_units(MotionUnits& m, double max_delay_ms, bool live) {
   if (m.header.codec != codec::CodecId::V4) return;
   if (!live) return ts::pack_units(m.units, max_delay_ms);
-  const auto frame_90k =
-      static_cast<std::int64_t>(90000 * m.header.rate.den / std::max(1u, m.header.rate.num));
-  ts::pack_units_live(m.units, max_delay_ms, frame_90k);
+  ts::pack_units_live(m.units, max_delay_ms, m.header.rate.num, m.header.rate.den);
 }
 
 core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {

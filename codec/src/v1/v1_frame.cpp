@@ -41,16 +41,10 @@ QuantFrame quantize_frame(const Frame& frame) {
 }
 
 core::Result<void> dequantize_frame(const QuantFrame& q, const StreamHeader& h, Frame& out) {
+  SIGNTS_RETURN_IF_ERROR(check_frame(q));
   ComponentValues v{};
-  for (std::size_t b = 0; b < kBoneCount; ++b) {
-    const unsigned bits = quat_bits(b);
-    for (std::size_t k = 0; k < 4; ++k) {
-      if (q.quat[b][k] > quat_max_code(bits))
-        return Error(ErrorCode::BadValue, "bone " + std::to_string(b) + ": reserved quaternion code " +
-                                              std::to_string(q.quat[b][k]));
-      v[b][k] = dequantize_quat_component(q.quat[b][k], bits);
-    }
-  }
+  for (std::size_t b = 0; b < kBoneCount; ++b)
+    for (std::size_t k = 0; k < 4; ++k) v[b][k] = dequantize_quat_component(q.quat[b][k], quat_bits(b));
   return reconstruct_frame(v, q.face_pos, h, out);
 }
 

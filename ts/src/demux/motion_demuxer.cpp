@@ -29,6 +29,11 @@ struct MotionDemuxer::Impl {
   void find_by_content(const PacketView& view);
   void deliver(std::vector<DemuxedUnit>& out);
   void sync_stats();
+  // Once the PID is known, packets of other PIDs matter only as PSI.
+  bool known() const { return stats.pid && stats.program != 0; }
+  bool passes_by(std::uint16_t pid) const {
+    return pid != *stats.pid && pid != kPatPid && !psi.is_pmt_pid(pid);
+  }
 };
 
 MotionDemuxer::MotionDemuxer(DemuxConfig config) : impl_(std::make_unique<Impl>()) {
@@ -114,11 +119,7 @@ void MotionDemuxer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std::
                          std::vector<DemuxedUnit>& out) {
   Impl& m = *impl_;
   ++m.stats.packets_in;
-  // Once the PID is known, packets of other PIDs matter only as PSI.
-  if (m.stats.pid && m.stats.program != 0) {
-    const auto pid = static_cast<std::uint16_t>(((bytes[1] & 0x1F) << 8) | bytes[2]);
-    if (pid != *m.stats.pid && pid != kPatPid && !m.psi.is_pmt_pid(pid)) return;
-  }
+  if (m.known() && m.passes_by(raw_pid(bytes))) return;
   auto view = PacketView::parse(bytes);
   if (!view) return;
   const CcStatus cc = m.cc.check(*view);
@@ -135,12 +136,12 @@ void MotionDemuxer::feed_block(const RecordBlock& block, PacketFormat format, st
   Impl& m = *impl_;
   const std::uint8_t* p = block.bytes.data() + format.prefix;
   for (std::size_t i = 0; i < block.count;) {
-    if (m.stats.pid && m.stats.program != 0) {  // the test of feed(), without a call per packet
-      const std::uint16_t motion = *m.stats.pid;
+    if (m.known()) {  // the test of feed(), without a call per packet
       const std::size_t from = i;
-      for (; i < block.count; ++i, p += format.record_size) {
-        const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
-        if (pid == motion || pid == kPatPid || m.psi.is_pmt_pid(pid)) break;
+      while (i < block.count &&
+             m.passes_by(raw_pid(std::span<const std::uint8_t, kPacketSize>(p, kPacketSize)))) {
+        ++i;
+        p += format.record_size;
       }
       m.stats.packets_in += i - from;
       if (i == block.count) break;

@@ -2,7 +2,6 @@
 #include "signts/ts/carriage.hpp"
 
 #include <cmath>
-#include <deque>
 
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/pes.hpp"
@@ -84,7 +83,6 @@ void pack_units(std::vector<MotionUnit>& units, double max_delay_ms) {
 }
 
 std::size_t live_pack_take(std::span<const PackItem> window, std::size_t max_frames) {
-  constexpr std::size_t kPesHeaderWithPts = 14;  // 6 + 3 + 5 bytes, as pes_packet_count() counts
   std::size_t best = 1, bytes = 0, frames = 0;
   double best_waste = -1;
   for (std::size_t k = 0; k < window.size(); ++k) {
@@ -103,36 +101,49 @@ std::size_t live_pack_take(std::span<const PackItem> window, std::size_t max_fra
   return best;
 }
 
-void pack_units_live(std::vector<MotionUnit>& units, double max_delay_ms, std::int64_t frame_90k) {
+std::size_t live_pack_max_frames(double max_delay_ms, std::uint32_t rate_num, std::uint32_t rate_den) {
+  if (!(max_delay_ms > 0) || rate_num == 0 || rate_den == 0) return 1;
+  const double spans = max_delay_ms * rate_num / (1000.0 * rate_den);  // frame intervals within the delay
+  return static_cast<std::size_t>(std::floor(spans + 1e-9)) + 1;
+}
+
+void LivePackWindow::push(Unit u) {
+  frames_ += !u.header;
+  bytes_ += u.payload.size();
+  units_.push_back(std::move(u));
+}
+
+LivePackWindow::Pes LivePackWindow::cut() {
+  items_.clear();
+  for (const Unit& u : units_) items_.push_back({u.payload.size(), u.header});
+  const std::size_t take = live_pack_take(items_, max_frames_);
+  Pes pes{std::move(units_.front().payload), units_.front().time, units_.front().random_access, take, 0};
+  for (std::size_t k = 0; k < take; ++k) {
+    if (k > 0) pes.payload.insert(pes.payload.end(), units_[k].payload.begin(), units_[k].payload.end());
+    pes.frames += !items_[k].header;
+    bytes_ -= items_[k].bytes;
+  }
+  frames_ -= pes.frames;
+  units_.erase(units_.begin(), units_.begin() + static_cast<std::ptrdiff_t>(take));
+  return pes;
+}
+
+void pack_units_live(std::vector<MotionUnit>& units, double max_delay_ms, std::uint32_t rate_num,
+                     std::uint32_t rate_den) {
   if (max_delay_ms <= 0 || units.empty()) return;
   const std::int64_t max_ticks = std::llround(max_delay_ms * 90.0);
-  const auto max_frames = static_cast<std::size_t>(max_ticks / std::max<std::int64_t>(frame_90k, 1)) + 1;
+  LivePackWindow window(live_pack_max_frames(max_delay_ms, rate_num, rate_den));
   std::vector<MotionUnit> out;
-  std::deque<MotionUnit> window;
-  std::vector<PackItem> items;
-  std::size_t frames = 0, bytes = 0;
   const auto cut = [&] {
-    items.clear();
-    for (const MotionUnit& u : window) items.push_back({u.payload.size(), u.random_access});
-    const std::size_t take = live_pack_take(items, max_frames);
-    MotionUnit pes = std::move(window.front());
-    for (std::size_t k = 1; k < take; ++k)
-      pes.payload.insert(pes.payload.end(), window[k].payload.begin(), window[k].payload.end());
-    for (std::size_t k = 0; k < take; ++k) {
-      bytes -= items[k].bytes;
-      frames -= !items[k].header;
-    }
-    window.erase(window.begin(), window.begin() + static_cast<std::ptrdiff_t>(take));
-    out.push_back(std::move(pes));
+    LivePackWindow::Pes p = window.cut();
+    out.push_back({std::move(p.payload), p.time, p.random_access});
   };
   for (MotionUnit& u : units) {
-    while (!window.empty() && u.pts_offset_90k > window.front().pts_offset_90k + max_ticks) cut();  // due
+    while (!window.empty() && u.pts_offset_90k > window.front_time() + max_ticks) cut();  // due
     if (u.random_access)
       while (!window.empty()) cut();  // a header starts a PES
-    frames += !u.random_access;
-    bytes += u.payload.size();
-    window.push_back(std::move(u));
-    while (frames >= max_frames || bytes > kMaxPackedPayload) cut();  // full
+    window.push({std::move(u.payload), u.pts_offset_90k, u.random_access, u.random_access});
+    while (window.full()) cut();
   }
   while (!window.empty()) cut();
   units = std::move(out);

@@ -105,9 +105,7 @@ Result<void> MuxEngine::add_record() {
   bool look = true;
   if (probed_) {
     if (slow_[pid] && !all_slow_) marks_.push_back(tail_);
-    const std::uint8_t w = watch_[pid];
-    look = w == kWatchAll || (w == kWatchPcr && (p[3] & 0x20) && p[4] != 0 && (p[5] & 0x10)) ||
-           psi_.is_pmt_pid(pid);
+    look = watched(p, pid);
   }
   ++tail_;
   return look ? on_read(slot(tail_ - 1)) : Result<void>{};
@@ -123,10 +121,7 @@ void MuxEngine::skim(std::uint64_t stop) {
   for (; k < stop; ++k) {
     const std::uint8_t* p = ring_.at(k) + prefix;
     const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
-    const std::uint8_t w = watch_[pid];
-    if (w == kWatchAll || (w == kWatchPcr && (p[3] & 0x20) && p[4] != 0 && (p[5] & 0x10)) ||
-        psi_.is_pmt_pid(pid))
-      break;
+    if (watched(p, pid)) break;
     seen_[pid] = true;
     nulls_ahead_ += pid == kNullPid;
     if (mark && slow_[pid]) marks_.push_back(k);

@@ -196,6 +196,12 @@ class MuxEngine {
   Result<void> make_room();
   Result<void> add_record();
   void skim(std::uint64_t stop);
+  // After the probe: on_read must see this packet (PSI, the motion PID, a PCR of the clock PID).
+  bool watched(const std::uint8_t* p, std::uint16_t pid) const {
+    const std::uint8_t w = watch_[pid];
+    return w == kWatchAll || (w == kWatchPcr && (p[3] & 0x20) && p[4] != 0 && (p[5] & 0x10)) ||
+           psi_.is_pmt_pid(pid);
+  }
   Result<void> emit_ready();
   Result<void> emit_through(std::uint64_t limit, bool final);
   Result<bool> look_at_front(bool final);
@@ -227,11 +233,9 @@ class MuxEngine {
   Result<void> on_pmt_change();
   void poll_live(std::int64_t now);
   void queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access);
-  void carry_live(std::vector<std::uint8_t> payload, std::int64_t now, std::int64_t pts, bool random_access,
-                  bool is_header);
+  void carry_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access, bool is_header);
   void flush_pack();
   void cut_pack();
-  std::size_t pack_max_frames() const;
   void note_live_header(const std::vector<std::uint8_t>& header);
   Result<void> pass_unprobed();
   void skip_passed();
@@ -308,17 +312,9 @@ class MuxEngine {
   std::int64_t last_poll_ = INT64_MIN;
   std::int64_t start_ticks_ = 0;
   std::int64_t live_last_ticks_ = INT64_MIN;  // slot times handed out, kept non-decreasing
-  // v4 packing (LiveConfig::pack_ms): the units waiting for their PES (the
-  // window), its frames and bytes, the limit and one frame.
-  struct PackUnit {
-    std::vector<std::uint8_t> payload;
-    std::int64_t pts = 0;  // arrival stamp (continuous 27 MHz)
-    std::int64_t due = 0;  // its PES must be queued by then
-    bool random_access = false, header = false;
-  };
-  std::deque<PackUnit> pend_;
-  std::vector<PackItem> pack_items_;  // pend_ as live_pack_take() sees it (kept: no allocation a cut)
-  std::size_t pend_frames_ = 0, pend_bytes_ = 0;
+  // v4 packing (LiveConfig::pack_ms): the units waiting for their PES, each
+  // with its PTS stamp (arrival + delay, continuous 27 MHz), the limit and one frame.
+  LivePackWindow pack_;
   std::int64_t pack_next_pts_ =
       INT64_MIN;                 // where the last PES's frames end: the next PES starts there at the earliest
   std::int64_t pack_ticks_ = 0;  // 0: no packing (not v4, or pack_ms 0)

@@ -19,13 +19,8 @@ void MuxEngine::note_live_header(const std::vector<std::uint8_t>& h) {
   const double room_ms = (live_cfg_.delay_s - kLivePackRoomS) * 1000;
   const double ms = std::max(0.0, std::min(live_cfg_.pack_ms, room_ms));
   pack_ticks_ = static_cast<std::int64_t>(ms * kPcrHz / 1000);
+  pack_.set_max_frames(live_pack_max_frames(ms, num, den));
   stats_.live_pack_ms = ms;
-}
-
-// Frames one PES may hold: the k-th access unit is presented k frames after
-// the first, at most pack_ticks_ later (4 at 25 fps and 120 ms).
-std::size_t MuxEngine::pack_max_frames() const {
-  return static_cast<std::size_t>(pack_ticks_ / std::max<std::int64_t>(frame_ticks_, 1)) + 1;
 }
 
 // Queues one PES made of the first units of the window, as many as
@@ -35,30 +30,17 @@ std::size_t MuxEngine::pack_max_frames() const {
 // window known this comes within 1 kbit/s of the file path's fewest-packet
 // packing on every real clip (docs/format/ts-carriage.md §1.1, where to cut live).
 void MuxEngine::cut_pack() {
-  if (pend_.empty()) return;
-  pack_items_.clear();
-  for (const PackUnit& p : pend_) pack_items_.push_back({p.payload.size(), p.header});
-  const std::size_t best = live_pack_take(pack_items_, pack_max_frames());
-  const std::int64_t pts = pend_.front().pts;
+  if (pack_.empty()) return;
+  LivePackWindow::Pes p = pack_.cut();
   const std::int64_t pes_pts =
-      pack_next_pts_ > pts && pack_next_pts_ - pts <= kMaxPackSlip ? pack_next_pts_ : pts;
-  MotionUnit u{std::move(pend_.front().payload), (pes_pts - start_ticks_) / kPcrPerPts,
-               pend_.front().random_access};
-  std::size_t pes_frames = 0;
-  for (std::size_t k = 0; k < best; ++k) {
-    if (k > 0) u.payload.insert(u.payload.end(), pend_[k].payload.begin(), pend_[k].payload.end());
-    pes_frames += !pend_[k].header;
-    pend_bytes_ -= pend_[k].payload.size();
-  }
-  pend_frames_ -= pes_frames;
-  pend_.erase(pend_.begin(), pend_.begin() + static_cast<std::ptrdiff_t>(best));
-  stats_.live_packs += best > 1;
-  pack_next_pts_ = pes_pts + static_cast<std::int64_t>(pes_frames) * frame_ticks_;
-  live_q_.push_back(std::move(u));
+      pack_next_pts_ > p.time && pack_next_pts_ - p.time <= kMaxPackSlip ? pack_next_pts_ : p.time;
+  stats_.live_packs += p.units > 1;
+  pack_next_pts_ = pes_pts + static_cast<std::int64_t>(p.frames) * frame_ticks_;
+  live_q_.push_back(MotionUnit{std::move(p.payload), (pes_pts - start_ticks_) / kPcrPerPts, p.random_access});
 }
 
 void MuxEngine::flush_pack() {
-  while (!pend_.empty()) cut_pack();
+  while (!pack_.empty()) cut_pack();
 }
 
 // One unit for the scheduler. v4 (pack_ticks_ > 0): consecutive units share
@@ -68,18 +50,16 @@ void MuxEngine::flush_pack() {
 // cut by cut_pack() when the window is full or its first unit is due.
 // A PES never starts before the frames of the one before end (units that
 // arrived in a burst keep the frame rate instead of sharing a PTS).
-void MuxEngine::carry_live(std::vector<std::uint8_t> payload, std::int64_t now, std::int64_t pts,
-                           bool random_access, bool is_header) {
+void MuxEngine::carry_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access,
+                           bool is_header) {
   if (pack_ticks_ <= 0) {
     flush_pack();
     queue_live(std::move(payload), pts, random_access);
     return;
   }
   if (is_header) flush_pack();
-  pend_bytes_ += payload.size();
-  pend_frames_ += !is_header;
-  pend_.push_back(PackUnit{std::move(payload), pts, now + pack_ticks_, random_access, is_header});
-  while (pend_frames_ >= pack_max_frames() || pend_bytes_ > kMaxPackedPayload) cut_pack();  // full
+  pack_.push({std::move(payload), pts, is_header, random_access});
+  while (pack_.full()) cut_pack();
 }
 
 // Takes what arrived from the live source and stamps it with `now` (the
@@ -88,7 +68,8 @@ void MuxEngine::poll_live(std::int64_t now) {
   if (last_poll_ != INT64_MIN && now - last_poll_ < kLivePollTicks) return;
   last_poll_ = now;
   const bool ready = pmt_->first_out();
-  const std::int64_t pts = now + static_cast<std::int64_t>(live_cfg_.delay_s * kPcrHz);
+  const auto delay = static_cast<std::int64_t>(live_cfg_.delay_s * kPcrHz);
+  const std::int64_t pts = now + delay;
   const auto repeat = static_cast<std::int64_t>(live_cfg_.header_repeat_s * kPcrHz);
   auto header_due = [&] { return live_header_ && (!last_header_at_ || pts - *last_header_at_ >= repeat); };
   while (auto u = live_->poll()) {
@@ -104,13 +85,14 @@ void MuxEngine::poll_live(std::int64_t now) {
     if (u->is_header) {
       last_header_at_ = pts;
     } else if (header_due()) {  // the first unit after the PMT, or a header is late
-      carry_live(*live_header_, now, pts, true, true);
+      carry_live(*live_header_, pts, true, true);
       last_header_at_ = pts;
       ++stats_.header_repeats;
     }
-    carry_live(std::move(u->payload), now, pts, u->random_access || u->is_header, u->is_header);
+    carry_live(std::move(u->payload), pts, u->random_access || u->is_header, u->is_header);
   }
-  while (!pend_.empty() && now >= pend_.front().due) cut_pack();
+  // Due: pack_ticks_ after its first unit arrived (its stamp less the delay).
+  while (!pack_.empty() && now >= pack_.front_time() - delay + pack_ticks_) cut_pack();
   if (live_->ended()) {
     flush_pack();
     sched_->source_ended();

@@ -8,7 +8,7 @@ using core::ErrorCode;
 using core::Result;
 
 std::size_t pes_packet_count(std::size_t payload_size) {
-  const std::size_t pes = 14 + payload_size;  // 6 + 3 + 5 header bytes
+  const std::size_t pes = kPesHeaderWithPts + payload_size;
   return (pes + kMaxPayload - 1) / kMaxPayload;
 }
 

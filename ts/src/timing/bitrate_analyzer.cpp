@@ -114,6 +114,7 @@ struct BitrateAnalyzer::Impl {
 
   void count(std::uint16_t pid, std::uint64_t index);
   void timing(const PreRecord& r);
+  void time_in_interval(PidRow& row, std::uint16_t pid);
   void on_reference_pcr(const PreRecord& r);
   void on_step(const PcrStep& s, bool keep_current);
   void hold_current();
@@ -167,13 +168,7 @@ void BitrateAnalyzer::feed_block(const RecordBlock& block, PacketFormat format) 
     ++m.packets;
     Impl::PidRow& r = m.rows[row - 1u];
     ++r.acc.packets;  // a row is made by the first packet's count(): seen
-    if (!m.have_pcr) continue;
-    ++m.cur_total;
-    if (m.cur_pids.size() < kMaxIntervalPids)
-      m.cur_pids.push_back(pid);
-    else
-      m.pids_overflow = true;
-    if (r.cur++ == 0) m.touched.push_back(pid);
+    if (m.have_pcr) m.time_in_interval(r, pid);
   }
 }
 
@@ -276,12 +271,17 @@ void BitrateAnalyzer::Impl::decide(std::optional<std::uint16_t> pid, std::string
 void BitrateAnalyzer::Impl::timing(const PreRecord& r) {
   if (ref && r.pid == *ref && r.has_pcr) on_reference_pcr(r);
   if (!have_pcr) return;  // before the first reference PCR: untimed
+  time_in_interval(at(r.pid), r.pid);
+}
+
+// The packet counts in the interval the last reference PCR opened.
+void BitrateAnalyzer::Impl::time_in_interval(PidRow& row, std::uint16_t pid) {
   ++cur_total;
   if (cur_pids.size() < kMaxIntervalPids)
-    cur_pids.push_back(r.pid);
+    cur_pids.push_back(pid);
   else
     pids_overflow = true;
-  if (at(r.pid).cur++ == 0) touched.push_back(r.pid);
+  if (row.cur++ == 0) touched.push_back(pid);
 }
 
 void BitrateAnalyzer::Impl::on_reference_pcr(const PreRecord& r) {

@@ -17,7 +17,9 @@
 //    pack_units_live).
 //  - Cost: the PMT's maximum_bitrate_descriptor value is the peak 1 s TS rate of
 //    the paced schedule (predict_motion_cost), rounded up to 400 bit/s.
+#include <algorithm>
 #include <cstdint>
+#include <deque>
 #include <span>
 #include <vector>
 
@@ -71,12 +73,49 @@ struct PackItem {
 /// per frame in its last packet; on a tie the longer. At least 1.
 std::size_t live_pack_take(std::span<const PackItem> window, std::size_t max_frames);
 
+/// Access units one PES may hold within `max_delay_ms` of packing: the k-th
+/// is presented k frames after the first (4 at 25 fps and 120 ms). At least 1.
+std::size_t live_pack_max_frames(double max_delay_ms, std::uint32_t rate_num, std::uint32_t rate_den);
+
+/// The live packer's window: units wait in it until the caller cuts (when
+/// full(), when its first unit is due, before a stream header, at the end),
+/// and cut() takes the prefix live_pack_take() chooses as one PES payload.
+/// The live mux and pack_units_live() both pack through it.
+class LivePackWindow {
+ public:
+  struct Unit {
+    std::vector<std::uint8_t> payload;
+    std::int64_t time = 0;  ///< the caller's stamp (the PES gets its first unit's)
+    bool header = false;    ///< a stream header: 0 frames
+    bool random_access = false;
+  };
+  struct Pes {
+    std::vector<std::uint8_t> payload;  ///< the units, back to back
+    std::int64_t time = 0;              ///< of its first unit
+    bool random_access = false;         ///< of its first unit
+    std::size_t units = 0, frames = 0;
+  };
+  explicit LivePackWindow(std::size_t max_frames = 1) { set_max_frames(max_frames); }
+  void set_max_frames(std::size_t n) { max_frames_ = std::max<std::size_t>(n, 1); }
+  bool empty() const { return units_.empty(); }
+  /// It holds all the access units a PES may, or more bytes than one may.
+  bool full() const { return frames_ >= max_frames_ || bytes_ > kMaxPackedPayload; }
+  std::int64_t front_time() const { return units_.front().time; }  ///< not when empty()
+  void push(Unit u);
+  Pes cut();  ///< not when empty()
+
+ private:
+  std::deque<Unit> units_;
+  std::vector<PackItem> items_;  // units_ as live_pack_take() sees them (kept: no allocation a cut)
+  std::size_t frames_ = 0, bytes_ = 0, max_frames_ = 1;
+};
+
 /// Packs units as the live mux does when they arrive at their PTS (each unit
-/// joins the window at its time; live_pack_take cuts when the window is full,
-/// its first unit is `max_delay_ms` old, or a header comes): what `signts
-/// bitrate --stream --live` predicts for `signts mux udp://... --motion udp://...`.
-/// `frame_90k`: one frame at the stream's rate (90 kHz).
-void pack_units_live(std::vector<MotionUnit>& units, double max_delay_ms, std::int64_t frame_90k);
+/// joins the window at its time; the window is cut when full, when its first
+/// unit is `max_delay_ms` old, or before a header): what `signts bitrate
+/// --stream --live` predicts for `signts mux udp://... --motion udp://...`.
+void pack_units_live(std::vector<MotionUnit>& units, double max_delay_ms, std::uint32_t rate_num,
+                     std::uint32_t rate_den);
 
 /// The maximum_bitrate_descriptor value for these units: the peak 1 s TS rate
 /// of the mux's schedule (predict_motion_cost), in the descriptor's 400 bit/s

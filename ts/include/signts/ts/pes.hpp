@@ -56,6 +56,9 @@ class PesPacketizer {
   std::uint8_t cc_;
 };
 
+/// PES header bytes with a PTS and no DTS: 6 + 3 + 5.
+inline constexpr std::size_t kPesHeaderWithPts = 14;
+
 /// Number of TS packets one PES of `payload_size` bytes (with a PTS) takes.
 std::size_t pes_packet_count(std::size_t payload_size);
 
