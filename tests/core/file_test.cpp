@@ -5,14 +5,16 @@
 
 #include <filesystem>
 
+#include "cli_run.hpp"
+
 using namespace signts::core;
 namespace fs = std::filesystem;
 
 namespace {
+// In a directory removed when the test binary exits.
 fs::path scratch(const char* name) {
-  auto dir = fs::temp_directory_path() / ("signts_file_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
+  static const signts::test::ScratchDir dir("file_test");
+  return dir.path() / name;
 }
 std::size_t entries(const fs::path& dir) {
   return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));

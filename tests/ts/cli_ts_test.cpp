@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli_run.hpp"
 #include "signts/core/file.hpp"
 #include "ts_test_util.hpp"
 
@@ -23,13 +24,10 @@ struct CliRun {
   std::string out, err;
 };
 
+// Removed when the test binary exits.
 fs::path scratch() {
-  static const fs::path dir = [] {
-    auto d = fs::temp_directory_path() / ("signts_cli_ts_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const signts::test::ScratchDir dir("cli_ts");
+  return dir.path();
 }
 
 CliRun run(const std::string& args) {

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "cli_run.hpp"
 #include "mux_check.hpp"
 #include "signts/core/file.hpp"
 #include "signts/ts/bitrate.hpp"
@@ -71,10 +72,10 @@ std::string run_capture(const std::string& cmd) {
   return out;
 }
 
+// In a directory removed when the test binary exits.
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("signts_mux_real_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
+  static const signts::test::ScratchDir dir("mux_real");
+  return dir.path() / name;
 }
 
 // "codec_type,id" of every stream ffprobe sees (programme listings folded in).
