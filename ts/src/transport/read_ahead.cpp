@@ -54,6 +54,7 @@ class FileSource::ReadAhead {
         pinned_(o.pinned_slots > 0),
         n_(pinned_ ? std::max<std::size_t>(o.pinned_slots, 4) : std::max<std::size_t>(o.blocks, 3)),
         ahead_(pinned_ ? std::max<std::size_t>(o.blocks, 3) - 1 : n_ - 1),
+        low_(ahead_ / 2),
         stride_((kHeadroom + block_ + kAlign - 1) / kAlign * kAlign),
         mem_(detail::big_buffer(n_ * stride_)),
         free_(n_, true) {
@@ -78,6 +79,7 @@ class FileSource::ReadAhead {
                                                    " bytes is more than the " + std::to_string(kHeadroom) +
                                                    " in front of a block");
     Block b;
+    bool wake = false;
     {
       std::unique_lock<std::mutex> lock(m_);
       // Pinned: with every slot held and none filled, nothing can come (the
@@ -92,8 +94,9 @@ class FileSource::ReadAhead {
       }
       b = ready_.front();
       ready_.pop_front();
+      wake = reader_may_go();
     }
-    space_cv_.notify_one();  // one fewer waits to be lent: the thread may read on
+    if (wake) space_cv_.notify_one();  // the thread may read on
     b.lo = b.start - carry.size();
     std::uint8_t* to = data(b.slot) - carry.size();
     if (!carry.empty()) std::memcpy(to, carry.data(), carry.size());
@@ -125,13 +128,21 @@ class FileSource::ReadAhead {
   bool no_free_slot() const { return std::find(free_.begin(), free_.end(), true) == free_.end(); }  // (m_)
   bool exhausted() const { return !filling_ && no_free_slot(); }  // (m_) nothing is coming until a release
   void free_held(std::size_t i) {
+    bool wake = false;
     {
       std::lock_guard<std::mutex> lock(m_);
       free_[held_[i].slot] = true;
+      wake = reader_may_go();
     }
     held_.erase(held_.begin() + static_cast<std::ptrdiff_t>(i));
-    space_cv_.notify_one();
+    if (wake) space_cv_.notify_one();
   }
+  // The thread sleeps once it cannot read on (ahead_ blocks wait, or no slot is
+  // free) and is woken only when at most low_ blocks wait and a slot is free:
+  // it then reads a burst of blocks. One wake per burst instead of two per
+  // block (a lend and a release each woke it), which cost the consumer a
+  // futex call and the thread a context switch per block. (m_)
+  bool reader_may_go() const { return sleeping_ && ready_.size() <= low_ && !no_free_slot(); }
 
   void run() {
     std::uint64_t offset = 0;
@@ -139,7 +150,11 @@ class FileSource::ReadAhead {
       std::size_t slot = 0;
       {
         std::unique_lock<std::mutex> lock(m_);
-        space_cv_.wait(lock, [&] { return stop_ || (ready_.size() < ahead_ && !no_free_slot()); });
+        if (!stop_ && !(ready_.size() < ahead_ && !no_free_slot())) {
+          sleeping_ = true;
+          space_cv_.wait(lock, [&] { return stop_ || (ready_.size() <= low_ && !no_free_slot()); });
+          sleeping_ = false;
+        }
         if (stop_) return;
         slot = static_cast<std::size_t>(std::find(free_.begin(), free_.end(), true) - free_.begin());
         free_[slot] = false;
@@ -175,7 +190,7 @@ class FileSource::ReadAhead {
   const std::string path_;
   const std::size_t block_;
   const bool pinned_;
-  const std::size_t n_, ahead_, stride_;
+  const std::size_t n_, ahead_, low_, stride_;
   detail::BigBuffer mem_;
   std::mutex m_;
   std::condition_variable space_cv_, data_cv_;
@@ -183,6 +198,7 @@ class FileSource::ReadAhead {
   std::deque<Block> ready_;          // filled, not yet lent (m_)
   bool eof_ = false, stop_ = false;  // (m_)
   bool filling_ = false;             // the thread is reading into a slot (m_)
+  bool sleeping_ = false;            // the thread waits for low_ (m_)
   std::optional<Error> error_;       // (m_)
   std::deque<Block> held_;           // lent, not yet given back (consumer side)
   std::thread thread_;
