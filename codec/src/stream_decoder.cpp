@@ -15,6 +15,10 @@ void StreamDecoder::push(core::ByteSpan payload, std::optional<std::int64_t> pts
   feed(payload, pts_90k, &out);
 }
 
+void StreamDecoder::push_continued(core::ByteSpan payload, std::vector<Frame>& out) {
+  feed(payload, next_pts_, &out);
+}
+
 void StreamDecoder::check(core::ByteSpan payload) { feed(payload, std::nullopt, nullptr); }
 
 // out == nullptr: check the access units only.
@@ -25,6 +29,7 @@ void StreamDecoder::feed(core::ByteSpan payload, std::optional<std::int64_t> pts
   if (!units) {
     ++stats_.bad_framing;
     note("payload " + std::to_string(stats_.payloads - 1) + ": " + units.error().message());
+    next_pts_.reset();
     return;
   }
   std::optional<std::int64_t> pts = pts_90k;
@@ -42,6 +47,7 @@ void StreamDecoder::feed(core::ByteSpan payload, std::optional<std::int64_t> pts
       pts = *pts + static_cast<std::int64_t>(std::llround(frames * 90000.0 * rate.den / rate.num));
     }
   }
+  next_pts_ = pts;
 }
 
 void StreamDecoder::take_header(core::ByteSpan payload) {

@@ -97,6 +97,20 @@ for target in ("ts_psi", "pes_assembler", "bitrate", "mux", "motion_demux"):
         put(target, "broadcast-" + name, data if target != "pes_assembler" else b"\x00" + data)
     for name, data in ts_variants(mwindow, False).items():
         put(target, "muxed-" + name, data if target != "pes_assembler" else b"\x01" + data)
+# v4 packed into split payloads (ts-carriage.md §1.2): units that flow across PES
+v4sgn = os.path.join(TMP, "clip-v4.sgn")
+run("encode", clip, "--codec", "v4", "-o", v4sgn)
+split_ts = os.path.join(TMP, "split.ts")
+run("mux", os.path.join(ROOT, "samples", "broadcast_cbr.ts"), "--motion", v4sgn, "-o", split_ts)
+spk = packets(open(split_ts, "rb").read())
+spids = [((p[1] & 0x1F) << 8) | p[2] for p in spk]
+smotion = [i for i, p in enumerate(spk) if spids[i] not in (0, 0x11, 0x100, 0x101, 0x1000, 0x1FFF)]
+if smotion:
+    psi = [spk[i] for i in range(len(spk)) if spids[i] in (0, 0x1000)][:2]
+    motion_only = psi + [spk[i] for i in smotion[:24]]  # the motion PID's packets back to back
+    for name, data in ts_variants(b"".join(motion_only), False).items():
+        put("motion_demux", "split-v4-" + name, data)
+        put("pes_assembler", "split-v4-" + name, b"\x01" + data)
 # issue 11: PAT, PMT, two equal PCRs, nulls (54 packets): an empty optional in the mux
 pcr2 = bytearray(pk[336])
 pcr2[6:12] = pk[322][6:12]

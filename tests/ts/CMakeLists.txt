@@ -14,6 +14,7 @@ signts_add_test_binary(signts_ts_tests
   mux_fallback_test.cpp
   mux_live_test.cpp
   carriage_test.cpp
+  split_carriage_test.cpp
   robustness_test.cpp
   cli_ts_test.cpp
   tr101290_test.cpp

@@ -42,7 +42,7 @@ TEST(Carriage, HeaderOncePerIntervalWithThePtsOfItsAccessUnit) {
 }
 
 TEST(Carriage, PackingKeepsTheFirstPtsAndStaysWithinTheDelay) {
-  auto u = carry_units(kHeader, aus(50, 20), frames(50, 1), CarriageRules{25, 1, 25, 120});
+  auto u = carry_units(kHeader, aus(50, 20), frames(50, 1), CarriageRules{25, 1, 25, 120, PackMode::Whole});
   std::size_t bytes = 0;
   for (const MotionUnit& m : u) bytes += m.payload.size();
   EXPECT_EQ(bytes, 50u * 20 + 2 * kHeader.size()) << "nothing lost or added";
@@ -71,7 +71,7 @@ TEST(Carriage, AnnouncedRateIsTheSchedulePeakInUnitsOf400) {
 // three fill one packet (179 of 184 bytes: one packet per 120 ms).
 TEST(Carriage, PackingCutsWhereItNeedsTheFewestPackets) {
   const auto sizes = aus(48, 55);
-  auto u = carry_units(kHeader, sizes, frames(48, 1), CarriageRules{25, 1, 0, 120});
+  auto u = carry_units(kHeader, sizes, frames(48, 1), CarriageRules{25, 1, 0, 120, PackMode::Whole});
   std::size_t packets = 0, bytes = 0;
   for (std::size_t i = 0; i < u.size(); ++i) {
     packets += pes_packet_count(u[i].payload.size());
@@ -88,7 +88,7 @@ TEST(Carriage, PackingCutsWhereItNeedsTheFewestPackets) {
   // Never more packets than cutting by time alone, on irregular sizes too.
   std::vector<std::vector<std::uint8_t>> irregular;
   for (std::size_t i = 0; i < 200; ++i) irregular.emplace_back(20 + (i * 53) % 160, 0);
-  auto dp = carry_units(kHeader, irregular, frames(200, 1), CarriageRules{25, 1, 25, 120});
+  auto dp = carry_units(kHeader, irregular, frames(200, 1), CarriageRules{25, 1, 25, 120, PackMode::Whole});
   std::size_t dp_packets = 0, time_packets = 0;
   for (const MotionUnit& m : dp) dp_packets += pes_packet_count(m.payload.size());
   auto unpacked = carry_units(kHeader, irregular, frames(200, 1), CarriageRules{25, 1, 25, 0});

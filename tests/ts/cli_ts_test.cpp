@@ -371,26 +371,34 @@ TEST(CliTs, ReadAheadOnAndOffGiveTheSameResults) {
 
 // `bitrate --stream --live`: the live mux's packing as the units arrive
 // (ts-carriage.md §1.1, where to cut live), on the bundled real clip encoded with v4: a little
-// above the file mux's fewest-packet packing (within 1 kbit/s on every real
-// clip), below one PES a unit (--pack-ms 0).
+// above the file mux's fewest-packet packing of whole units (within 1 kbit/s on
+// every real clip), below one PES a unit (--pack-ms 0). The file mux's default,
+// split payloads (§1.2), needs fewer packets than either.
 TEST(CliTs, BitrateStreamLivePredictsTheLivePacking) {
   NEED_BINARY();
   const std::string pose = std::string(SIGNTS_SOURCE_DIR) + "/samples/sgg_essen.pose";
   const std::string baf = (scratch() / "essen.baf").string(), sgn = (scratch() / "essen_v4.sgn").string();
   ASSERT_EQ(run("import -q --fps 25 '" + pose + "' -o '" + baf + "'").code, 0);
   ASSERT_EQ(run("encode -q '" + baf + "' --codec v4 -o '" + sgn + "'").code, 0);
-  const CliRun file = run("bitrate --stream '" + sgn + "' --json");
+  const CliRun file = run("bitrate --stream '" + sgn + "' --pack-mode whole --json");
+  const CliRun split = run("bitrate --stream '" + sgn + "' --json");
   const CliRun live = run("bitrate --stream '" + sgn + "' --live --json");
   const CliRun unpacked = run("bitrate --stream '" + sgn + "' --pack-ms 0 --json");
   ASSERT_EQ(file.code, 0) << file.err;
+  ASSERT_EQ(split.code, 0) << split.err;
   ASSERT_EQ(live.code, 0) << live.err;
   ASSERT_EQ(unpacked.code, 0) << unpacked.err;
   const double f = json_number(file.out, "ts_kbps"), l = json_number(live.out, "ts_kbps"),
-               u = json_number(unpacked.out, "ts_kbps");
+               u = json_number(unpacked.out, "ts_kbps"), s = json_number(split.out, "ts_kbps");
   EXPECT_GE(l, f);
   EXPECT_LE(l, f + 1.0);
   EXPECT_LT(l, u * 0.7) << "packing saves a third or more";
   EXPECT_EQ(json_number(live.out, "payload_kbps"), json_number(file.out, "payload_kbps"));
+  EXPECT_LT(s, f * 0.95) << "split payloads fill the packets";
+  // The live mux packs whole units: split is refused there, not ignored.
+  const CliRun live_split = run("bitrate --stream '" + sgn + "' --live --pack-mode split");
+  EXPECT_EQ(live_split.code, 2) << live_split.err;
+  EXPECT_NE(live_split.err.find("packs whole units"), std::string::npos) << live_split.err;
   // Without --stream they mean nothing: said, not ignored.
   const CliRun lone = run("bitrate '" + kSample + "' --live");
   EXPECT_EQ(lone.code, 2);

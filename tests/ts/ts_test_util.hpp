@@ -175,6 +175,9 @@ inline std::vector<MotionUnit> make_units(std::size_t count, double fps, std::si
     u[i].payload.resize(10 + (i * 37) % max_size);
     for (std::size_t k = 0; k < u[i].payload.size(); ++k)
       u[i].payload[k] = static_cast<std::uint8_t>(i + k * 3);
+    // A motion PES payload starts with a unit_type (1 or 2; a first byte with
+    // its top bit set is a split payload, ts-carriage.md §1.2).
+    u[i].payload[0] = 0x02;
     u[i].pts_offset_90k = std::llround(static_cast<double>(i) * kPtsHz / fps);
   }
   return u;

@@ -254,6 +254,8 @@ int cmd_bitrate(int argc, char** argv) {
       .option("stream", 0, "FILE", "predict the TS cost of a motion stream (.sgn, or BAF with --codec)")
       .option("pack-ms", 0, "MS",
               "with --stream, v4: the packing delay of the mux (default 120, 0: a PES a unit)")
+      .option("pack-mode", 0, "MODE",
+              "with --stream, v4: split (default) or whole, as signts mux --pack-mode")
       .flag("live", 0, "with --stream, v4: cut the PES as the live mux does, as the units arrive")
       .flag("json", 0, "print a JSON report on stdout")
       .epilog(
@@ -264,7 +266,7 @@ int cmd_bitrate(int argc, char** argv) {
   if (const std::string e = read_ahead_mode(args, read_ahead); !e.empty())
     return fail("bitrate", e, kExitUsage);
   if (auto s = args.get("stream")) return predict(args, *s);
-  for (const char* o : {"live", "pack-ms"})
+  for (const char* o : {"live", "pack-ms", "pack-mode"})
     if (args.has(o)) return fail("bitrate", std::string("--") + o + " goes with --stream", kExitUsage);
   if (args.positionals().size() != 1)
     return fail("bitrate", "give exactly one input TS (or --stream FILE)", kExitUsage);

@@ -40,14 +40,16 @@ struct Collector {
   }
 
   // A PES without PTS (an FFmpeg remux drops them) gets the time of its
-  // frames from the last PTS carried (0 before any) and the stream's frame rate.
+  // frames from the last PTS carried (0 before any) and the stream's frame rate;
+  // so does a unit a split PES left unfinished (continued), which follows the
+  // units before it.
   std::int64_t time_of(const ts::DemuxedUnit& u) {
     if (u.has_pts) {
       anchor_pts = u.pts.ticks;
       anchor_frames = frames_seen();
       return u.pts.ticks;
     }
-    ++pts_rebuilt;
+    if (!u.continued) ++pts_rebuilt;
     const codec::StreamHeader* h = decoder.header();
     if (h == nullptr) return anchor_pts;
     const double since = static_cast<double>(frames_seen() - anchor_frames);
@@ -88,7 +90,8 @@ Json report(const ts::DemuxStats& s, const Collector& c) {
   j["program"] = s.program;
   j["packets"] = s.packets_in;
   j["pid_packets"] = s.pid_packets;
-  j["pes_count"] = s.units;
+  j["pes_count"] = s.pes;
+  j["split_pes"] = s.split_pes;
   j["stream_headers"] = d.headers;
   j["access_units"] = d.access_units;
   j["frames"] = d.frames;
@@ -99,6 +102,8 @@ Json report(const ts::DemuxStats& s, const Collector& c) {
                      {"transport_errors", s.transport_errors},
                      {"scrambled", s.scrambled},
                      {"missing_pts", s.missing_pts},
+                     {"partial_units_dropped", s.partial_units_dropped},
+                     {"bad_split", s.bad_split},
                      {"damaged_units", d.damaged_units + d.bad_framing + d.bad_headers},
                      {"skipped_before_header", d.skipped_before_header},
                      {"sync_losses", s.reader.sync_losses}};
@@ -120,12 +125,15 @@ void summary(const ts::DemuxStats& s, const Collector& c, const std::string& in)
                       std::to_string(c.decoder.header()->rate.num) + "/" +
                       std::to_string(c.decoder.header()->rate.den) + " fps) and frame counter");
   const std::size_t damaged = d.damaged_units + d.bad_framing + d.bad_headers;
-  if (s.pes_dropped + s.cc_errors + s.transport_errors + damaged + d.skipped_before_header == 0) return;
+  const std::uint64_t partial = s.partial_units_dropped + s.bad_split;
+  if (s.pes_dropped + s.cc_errors + s.transport_errors + damaged + d.skipped_before_header + partial == 0)
+    return;
   std::fprintf(stderr,
-               "signts demux: warning: %llu damaged PES and %zu undecodable units dropped, %llu CC errors, "
-               "%llu transport errors, %zu units before the first stream header skipped%s%s\n",
-               static_cast<unsigned long long>(s.pes_dropped), damaged,
-               static_cast<unsigned long long>(s.cc_errors),
+               "signts demux: warning: %llu damaged PES, %llu units cut by a loss and %zu undecodable units "
+               "dropped, %llu CC errors, %llu transport errors, %zu units before the first stream header "
+               "skipped%s%s\n",
+               static_cast<unsigned long long>(s.pes_dropped), static_cast<unsigned long long>(partial),
+               damaged, static_cast<unsigned long long>(s.cc_errors),
                static_cast<unsigned long long>(s.transport_errors), d.skipped_before_header,
                d.first_problem.empty() ? "" : "; first: ", d.first_problem.c_str());
 }

@@ -72,13 +72,15 @@ void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus
   add_framed_units(m, std::move(framed), first_frame);
 }
 
-// docs/format/ts-carriage.md §1.1: v4 units are packed (ts::pack_units).
-// v4: the file mux's fewest-packet packing, or with `live` (bitrate --stream
-// --live) the live mux's cuts as the units arrive.
-void pack_units(MotionUnits& m, double max_delay_ms, bool live) {
+// docs/format/ts-carriage.md §1.1-1.2: v4 units are packed. v4: the file
+// mux's split payloads (ts::pack_units_split) or whole units cut for the fewest
+// packets (--pack-mode whole), or with `live` (bitrate --stream --live) the
+// live mux's cuts of whole units as the units arrive.
+void pack_units(MotionUnits& m, double max_delay_ms, bool live, ts::PackMode mode) {
   if (m.header.codec != codec::CodecId::V4) return;
-  if (!live) return ts::pack_units(m.units, max_delay_ms);
-  ts::pack_units_live(m.units, max_delay_ms, m.header.rate.num, m.header.rate.den);
+  if (live) return ts::pack_units_live(m.units, max_delay_ms, m.header.rate.num, m.header.rate.den);
+  if (mode == ts::PackMode::Split) return ts::pack_units_split(m.units, max_delay_ms);
+  ts::pack_units(m.units, max_delay_ms);
 }
 
 core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
@@ -115,12 +117,23 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
       return core::Error(core::ErrorCode::InvalidConfig, "--pack-ms needs a delay 0..1000 ms");
     pack_ms = *d;
   }
+  ts::PackMode mode = ts::PackMode::Split;
+  if (auto v = args.get("pack-mode")) {
+    if (*v == "whole")
+      mode = ts::PackMode::Whole;
+    else if (*v != "split")
+      return core::Error(core::ErrorCode::InvalidConfig, "--pack-mode is split or whole, not '" + *v + "'");
+    else if (args.has("live"))
+      return core::Error(
+          core::ErrorCode::InvalidConfig,
+          "--pack-mode split: the live mux packs whole units (--pack-mode whole, or leave it out)");
+  }
   const std::string_view head(reinterpret_cast<const char*>(bytes.data()),
                               std::min<std::size_t>(bytes.size(), 256));
   if (!codec::looks_like_baf(head)) {
     auto m = from_sgn(bytes);
     if (!m) return m.error().in_file(path);
-    pack_units(*m, pack_ms, args.has("live"));
+    pack_units(*m, pack_ms, args.has("live"), mode);
     return m;
   }
   SIGNTS_ASSIGN_OR_RETURN(const codec::EncoderConfig config, codec_config_from(args));
@@ -130,7 +143,7 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
   MotionUnits m;
   m.header = stream->header;
   add_units(m, stream->units, stream->first_frame);
-  pack_units(m, pack_ms, args.has("live"));
+  pack_units(m, pack_ms, args.has("live"), mode);
   return m;
 }
 
@@ -281,6 +294,9 @@ int cmd_mux(int argc, char** argv) {
       .option("budget", 0, "RATE", "maximum_bitrate_descriptor value, e.g. 200k (default: the motion's peak)")
       .option("pack-ms", 0, "MS",
               "v4: pack units into one PES up to MS of delay (default 120; 0: one per PES)")
+      .option("pack-mode", 0, "MODE",
+              "v4 from a file: split (default) lets units flow across PES that fill whole TS packets; "
+              "whole keeps each unit in one PES, for receivers older than split payloads")
       .flag("insert", 0, "add packets instead of replacing null packets")
       .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")
       .flag("strict", 0, "fail instead of skipping leading frames that the first PMT comes too late for")

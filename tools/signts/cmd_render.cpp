@@ -233,7 +233,10 @@ struct TsRender {
 
   core::Result<void> take(ts::DemuxedUnit&& u) {
     frames.clear();
-    decoder.push(u.payload, u.pts.ticks, frames);
+    if (u.continued)
+      decoder.push_continued(u.payload, frames);
+    else
+      decoder.push(u.payload, u.pts.ticks, frames);
     for (const auto& f : frames) {
       const std::size_t n = index++;
       if (n < q.range.first || n >= q.range.end) continue;

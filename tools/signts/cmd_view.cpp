@@ -26,7 +26,10 @@ core::Result<codec::Clip> load_ts(const std::string& path) {
   codec::StreamDecoder decoder;
   codec::Clip clip;
   auto stats = ts::demux_motion(reader, {}, [&](ts::DemuxedUnit&& u) -> core::Result<void> {
-    decoder.push(u.payload, u.pts.ticks, clip.frames);
+    if (u.continued)
+      decoder.push_continued(u.payload, clip.frames);
+    else
+      decoder.push(u.payload, u.pts.ticks, clip.frames);
     return {};
   });
   if (!stats) return stats.error().file.empty() ? stats.error().in_file(path) : stats.error();

@@ -137,6 +137,11 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     if (!v || *v < 0 || *v > 1000) return fail("mux", "--pack-ms needs a delay 0..1000 ms", kExitUsage);
     lc.pack_ms = *v;
   }
+  // The live packer cuts whole units (decision 0017); split payloads are the file mux's.
+  if (auto m = args.get("pack-mode"); m && *m != "whole")
+    return fail("mux",
+                "--pack-mode " + *m + ": the live mux packs whole units (--pack-mode whole, or leave it out)",
+                kExitUsage);
   if (auto v = lc.validate(); !v) return fail("mux", v.error().detail, kExitUsage);
   lc.stop = io_stop_flag();
   if (cfg.max_bitrate_bps == 0) cfg.max_bitrate_bps = kDefaultLiveBudget;

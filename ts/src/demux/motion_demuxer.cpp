@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include <cstdio>
 
+#include "signts/ts/carriage.hpp"
 #include "signts/ts/demux.hpp"
 #include "signts/ts/pes.hpp"
 #include "signts/ts/program_map.hpp"
@@ -24,10 +25,21 @@ struct MotionDemuxer::Impl {
   std::int64_t last_pts = 0;
   std::vector<PesPacket> done;
   DemuxStats stats;
+  // Split payloads (docs/format/ts-carriage.md §1.2): the unit the last PES left unfinished.
+  std::vector<std::uint8_t> pending;
+  std::uint64_t pending_first_packet = 0;
+  std::int64_t pending_pts = 0;
+  std::uint64_t loss_mark = 0;  // damage counters at the last PES delivered
 
   void find_pid();
   void find_by_content(const PacketView& view);
   void deliver(std::vector<DemuxedUnit>& out);
+  void deliver_split(PesPacket& p, std::int64_t pts, bool has_pts, bool lost, std::vector<DemuxedUnit>& out);
+  void drop_pending() {
+    if (pending.empty()) return;
+    ++stats.partial_units_dropped;
+    pending.clear();
+  }
   void sync_stats();
   // Once the PID is known, packets of other PIDs matter only as PSI.
   bool known() const { return stats.pid && stats.program != 0; }
@@ -43,6 +55,12 @@ MotionDemuxer::MotionDemuxer(DemuxConfig config) : impl_(std::make_unique<Impl>(
 }
 
 bool starts_with_stream_header(std::span<const std::uint8_t> p) {
+  if (!p.empty() && (p[0] & kSplitMarker) != 0) {  // a split payload: its first unit
+    if (p.size() < kSplitPrefix) return false;
+    const std::size_t offset = (static_cast<std::size_t>(p[0] & 0x7F) << 8) | p[1];
+    if (offset == kSplitNoUnitStart || offset > p.size() - kSplitPrefix) return false;
+    p = p.subspan(kSplitPrefix + offset);
+  }
   // unit_type u8 = 1 (stream_header), unit_length u16, then the magic.
   return p.size() >= 7 && p[0] == 0x01 && p[3] == 'S' && p[4] == 'G' && p[5] == 'N' && p[6] == 'T';
 }
@@ -94,25 +112,87 @@ void MotionDemuxer::Impl::sync_stats() {
 
 void MotionDemuxer::Impl::deliver(std::vector<DemuxedUnit>& out) {
   for (PesPacket& p : done) {
+    // A PES lost or damaged since the last one delivered (counted by the assembler).
+    const std::uint64_t mark = stats.pes_dropped + stats.cc_errors + stats.transport_errors;
+    const bool lost = mark != loss_mark;
+    loss_mark = mark;
+    ++stats.pes;
     if (p.header.stream_id != kStreamIdPrivate1) ++stats.other_stream_id;
-    if (!p.header.pts) {  // an FFmpeg remux drops them: the receiver rebuilds the time
+    const bool has_pts = p.header.pts.has_value();
+    if (!has_pts) {  // an FFmpeg remux drops them: the receiver rebuilds the time
       ++stats.missing_pts;
-      ++stats.units;
-      out.push_back(DemuxedUnit{std::move(p.payload), Pts90k{last_pts}, false, p.first_packet_index,
-                                p.last_packet_index});
+    } else {
+      const bool started = unwrap.started();
+      const std::int64_t pts = unwrap.unwrap(p.header.pts->ticks);
+      if (started && pts > last_pts && pts / kPtsWrap > last_pts / kPtsWrap) ++stats.pts_wraps;
+      last_pts = pts;
+      if (!stats.first_pts) stats.first_pts = Pts90k{pts};
+      stats.last_pts = Pts90k{pts};
+    }
+    if (!p.payload.empty() && (p.payload[0] & kSplitMarker) != 0) {
+      deliver_split(p, last_pts, has_pts, lost, out);
       continue;
     }
-    const bool started = unwrap.started();
-    const std::int64_t pts = unwrap.unwrap(p.header.pts->ticks);
-    if (started && pts > last_pts && pts / kPtsWrap > last_pts / kPtsWrap) ++stats.pts_wraps;
-    last_pts = pts;
-    if (!stats.first_pts) stats.first_pts = Pts90k{pts};
-    stats.last_pts = Pts90k{pts};
+    drop_pending();  // a PES of whole units: nothing can finish the unit
     ++stats.units;
-    out.push_back(
-        DemuxedUnit{std::move(p.payload), Pts90k{pts}, true, p.first_packet_index, p.last_packet_index});
+    out.push_back(DemuxedUnit{std::move(p.payload), Pts90k{last_pts}, has_pts, p.first_packet_index,
+                              p.last_packet_index});
   }
   done.clear();
+}
+
+// A split payload (docs/format/ts-carriage.md §1.2): the bytes before
+// first_unit_offset finish the pending unit (unless a PES was lost between, or
+// the receiver joined after its start: then they are skipped), the whole units
+// from there are yielded with the PES's PTS, and the last one, if the PES
+// ends inside it, waits for the next PES.
+void MotionDemuxer::Impl::deliver_split(PesPacket& p, std::int64_t pts, bool has_pts, bool lost,
+                                        std::vector<DemuxedUnit>& out) {
+  ++stats.split_pes;
+  const std::span<const std::uint8_t> payload(p.payload);
+  const std::size_t offset =
+      payload.size() < kSplitPrefix ? 0 : (static_cast<std::size_t>(payload[0] & 0x7F) << 8) | payload[1];
+  const std::span<const std::uint8_t> body =
+      payload.size() < kSplitPrefix ? std::span<const std::uint8_t>() : payload.subspan(kSplitPrefix);
+  const bool starts = offset != kSplitNoUnitStart;
+  if (payload.size() < kSplitPrefix || (starts && offset > body.size())) {
+    ++stats.bad_split;
+    drop_pending();
+    return;
+  }
+  if (lost) drop_pending();
+  const std::span<const std::uint8_t> cont = body.first(starts ? offset : body.size());
+  if (!pending.empty()) {
+    pending.insert(pending.end(), cont.begin(), cont.end());
+    const std::size_t need =
+        pending.size() < 3 ? SIZE_MAX : 3 + ((static_cast<std::size_t>(pending[1]) << 8) | pending[2]);
+    if (pending.size() == need) {
+      ++stats.units;
+      out.push_back(DemuxedUnit{std::move(pending), Pts90k{pending_pts}, false, pending_first_packet,
+                                p.last_packet_index, true});
+      pending = {};
+    } else if (starts || pending.size() > need) {
+      ++stats.bad_split;  // the unit does not end where the next one starts
+      drop_pending();
+    }
+  }
+  if (!starts) return;
+  const std::span<const std::uint8_t> units = body.subspan(offset);
+  std::size_t whole = 0;
+  while (units.size() - whole >= 3) {
+    const std::size_t size = 3 + ((static_cast<std::size_t>(units[whole + 1]) << 8) | units[whole + 2]);
+    if (size > units.size() - whole) break;
+    whole += size;
+  }
+  if (whole > 0) {
+    ++stats.units;
+    out.push_back(DemuxedUnit{std::vector<std::uint8_t>(units.begin(), units.begin() + whole), Pts90k{pts},
+                              has_pts, p.first_packet_index, p.last_packet_index});
+  }
+  // The unfinished unit: its time follows the units before it (continued).
+  pending.assign(units.begin() + static_cast<std::ptrdiff_t>(whole), units.end());
+  pending_first_packet = p.first_packet_index;
+  pending_pts = pts;
 }
 
 void MotionDemuxer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std::uint64_t index,
@@ -156,6 +236,7 @@ void MotionDemuxer::finish(std::vector<DemuxedUnit>& out) {
   impl_->pes.flush(impl_->done);
   impl_->sync_stats();
   impl_->deliver(out);
+  impl_->drop_pending();  // cut by the end of the input
 }
 
 Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, const UnitSink& sink) {

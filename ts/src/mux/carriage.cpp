@@ -30,8 +30,58 @@ std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
     }
     out.push_back({std::move(access_units[i]), pts, false});
   }
-  pack_units(out, rules.pack_ms);
+  if (rules.pack_mode == PackMode::Split)
+    pack_units_split(out, rules.pack_ms);
+  else
+    pack_units(out, rules.pack_ms);
   return out;
+}
+
+// Greedy is the fewest packets here: every PES but those cut by the delay
+// limit fills its packets, and a PES that holds more of the stream can only
+// move the next one's first unit later, which never shrinks what that one may take.
+void pack_units_split(std::vector<MotionUnit>& units, double max_delay_ms) {
+  if (max_delay_ms <= 0 || units.empty()) return;
+  const std::int64_t max_ticks = std::llround(max_delay_ms * 90.0);
+  const std::size_t n = units.size();
+  std::vector<std::size_t> start(n + 1, 0);  // of each unit in the stream
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + units[i].payload.size();
+  const std::size_t total = start[n];
+  constexpr std::size_t kOverhead = kPesHeaderWithPts + kSplitPrefix;
+  std::vector<MotionUnit> out;
+  out.reserve(total / (kMaxPayload - kOverhead) + n / 4 + 1);
+  std::size_t pos = 0, u = 0, e = 0;
+  while (pos < total) {
+    while (start[u + 1] <= pos) ++u;  // the unit holding byte pos (an empty unit holds none)
+    e = std::max(e, u);
+    while (e < n && units[e].pts_offset_90k - units[u].pts_offset_90k <= max_ticks) ++e;
+    const std::size_t avail = std::min(start[e] - pos, kMaxSplitStreamBytes);
+    const std::size_t packets = (avail + kOverhead) / kMaxPayload;
+    const std::size_t take = packets > 0 ? packets * kMaxPayload - kOverhead : avail;
+    MotionUnit pes;
+    pes.aligned = false;
+    pes.random_access = false;
+    pes.pts_offset_90k = units[u].pts_offset_90k;
+    std::size_t first = u + (start[u] < pos);  // the first unit starting at or after pos
+    while (first < n && start[first] < pos + take && units[first].payload.empty()) ++first;
+    const bool starts = first < n && start[first] < pos + take;
+    const std::size_t offset = starts ? start[first] - pos : kSplitNoUnitStart;
+    if (starts) pes.pes_pts_delta_90k = units[first].pts_offset_90k - pes.pts_offset_90k;
+    for (std::size_t k = first; k < n && start[k] < pos + take; ++k)
+      pes.random_access |= units[k].random_access;
+    pes.payload.reserve(kSplitPrefix + take);
+    pes.payload.push_back(static_cast<std::uint8_t>(kSplitMarker | (offset >> 8)));
+    pes.payload.push_back(static_cast<std::uint8_t>(offset & 0xFF));
+    for (std::size_t k = u; k < n && start[k] < pos + take; ++k) {  // the bytes [pos, pos + take)
+      const std::size_t from = std::max(pos, start[k]) - start[k];
+      const std::size_t to = std::min(pos + take, start[k + 1]) - start[k];
+      pes.payload.insert(pes.payload.end(), units[k].payload.begin() + static_cast<std::ptrdiff_t>(from),
+                         units[k].payload.begin() + static_cast<std::ptrdiff_t>(to));
+    }
+    out.push_back(std::move(pes));
+    pos += take;
+  }
+  units = std::move(out);
 }
 
 // The fewest TS packets under the delay limit: best[i] is the cheapest packing

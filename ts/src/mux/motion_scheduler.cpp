@@ -257,8 +257,9 @@ Result<const Packet*> MotionScheduler::offer(std::int64_t t, std::int64_t offset
   sent_.push_back(t);
   cap_wait_until_ = INT64_MIN;
   if (c.packets.empty()) {  // packetise on first use, on the PTS base of this segment
-    const Pts90k wire{wrap_mod(c.pts - offset, kPcrWrap) / kPcrPerPts};
-    SIGNTS_RETURN_IF_ERROR(packetizer_.packetize(c.unit.payload, wire, c.packets));
+    const Pts90k wire{wrap_mod(c.pts + c.unit.pes_pts_delta_90k * kPcrPerPts - offset, kPcrWrap) /
+                      kPcrPerPts};
+    SIGNTS_RETURN_IF_ERROR(packetizer_.packetize(c.unit.payload, wire, c.packets, c.unit.aligned));
     c.first_arrival = t;
     if (!stats_.first_pts) stats_.first_pts = wire;
     stats_.last_pts = wire;

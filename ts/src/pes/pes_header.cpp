@@ -67,7 +67,7 @@ Result<PesHeader> parse_pes_header(std::span<const std::uint8_t> b) {
   return h;
 }
 
-Result<std::vector<std::uint8_t>> write_pes(std::span<const std::uint8_t> payload, Pts90k pts) {
+Result<std::vector<std::uint8_t>> write_pes(std::span<const std::uint8_t> payload, Pts90k pts, bool aligned) {
   if (payload.size() > kMaxPesPayloadWithPts)
     return Error(ErrorCode::InvalidArgument, "access unit of " + std::to_string(payload.size()) +
                                                  " bytes exceeds one PES (max " +
@@ -78,8 +78,8 @@ Result<std::vector<std::uint8_t>> write_pes(std::span<const std::uint8_t> payloa
   out.insert(out.end(), {0x00, 0x00, 0x01, kStreamIdPrivate1});  // packet_start_code_prefix, stream_id
   out.push_back(static_cast<std::uint8_t>(length >> 8));
   out.push_back(static_cast<std::uint8_t>(length));
-  out.push_back(
-      0x84);  // '10', scrambling 00, priority 0, data_alignment_indicator 1, copyright 0, original 0
+  // '10', scrambling 00, priority 0, data_alignment_indicator, copyright 0, original 0
+  out.push_back(aligned ? 0x84 : 0x80);
   out.push_back(0x80);  // PTS_DTS_flags '10', no ESCR/ES_rate/trick/copy_info/CRC/extension
   out.push_back(5);     // PES_header_data_length
   put_timestamp(out, 0x2, pts.wire_value());

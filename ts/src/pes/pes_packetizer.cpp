@@ -12,9 +12,9 @@ std::size_t pes_packet_count(std::size_t payload_size) {
   return (pes + kMaxPayload - 1) / kMaxPayload;
 }
 
-Result<void> PesPacketizer::packetize(std::span<const std::uint8_t> au, Pts90k pts,
-                                      std::vector<Packet>& out) {
-  SIGNTS_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> pes, write_pes(au, pts));
+Result<void> PesPacketizer::packetize(std::span<const std::uint8_t> au, Pts90k pts, std::vector<Packet>& out,
+                                      bool aligned) {
+  SIGNTS_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> pes, write_pes(au, pts, aligned));
   std::span<const std::uint8_t> rest(pes);
   bool first = true;
   while (!rest.empty()) {

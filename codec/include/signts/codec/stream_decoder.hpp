@@ -33,6 +33,10 @@ class StreamDecoder {
   /// its first access unit; the k-th frame of an access unit gets
   /// pts + k / fps. Decoded frames are appended to `out`.
   void push(core::ByteSpan payload, std::optional<std::int64_t> pts_90k, std::vector<Frame>& out);
+  /// Feeds a payload whose first unit follows the last access unit fed before
+  /// (a unit a split PES left unfinished, docs/format/ts-carriage.md §1.2): its
+  /// frames are timed on from there (no time when the payload before had none).
+  void push_continued(core::ByteSpan payload, std::vector<Frame>& out);
   /// Feeds a payload as push() does, with the same stats, without making the
   /// frames (Decoder::check): for a caller that only copies the units.
   void check(core::ByteSpan payload);
@@ -47,6 +51,7 @@ class StreamDecoder {
   void note(const std::string& problem);
   std::unique_ptr<Decoder> decoder_;
   std::vector<std::uint8_t> header_bytes_;
+  std::optional<std::int64_t> next_pts_;  // of the access unit after the last one fed
   StreamDecoderStats stats_;
 };
 

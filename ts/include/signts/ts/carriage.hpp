@@ -34,11 +34,30 @@ inline constexpr std::size_t kMaxPackedPayload = 60000;
 /// The live path repeats the latest header at least this often (s).
 inline constexpr double kHeaderRepeatS = 1.0;
 
+/// Split payloads (docs/format/ts-carriage.md §1.2): a PES payload that starts
+/// with this bit set (never a unit_type, which is 1 or 2) is a split payload:
+/// `'1' first_unit_offset(15)`, then bytes of the unit stream, where the bytes
+/// before first_unit_offset end the unit the PES before left unfinished.
+inline constexpr std::uint8_t kSplitMarker = 0x80;
+inline constexpr std::size_t kSplitPrefix = 2;
+/// first_unit_offset when no unit starts in the PES.
+inline constexpr std::uint16_t kSplitNoUnitStart = 0x7FFF;
+/// A split PES holds at most this many bytes of the unit stream (so that the
+/// 15-bit offset can point anywhere in it): 178 TS packets.
+inline constexpr std::size_t kMaxSplitStreamBytes = 178 * 184 - 14 - kSplitPrefix;
+
+/// How packed units are cut into PES (docs/format/ts-carriage.md §1.1, §1.2).
+enum class PackMode {
+  Split,  ///< the unit stream flows through PES that fill whole TS packets (default)
+  Whole,  ///< each PES holds whole units (receivers before split payloads)
+};
+
 struct CarriageRules {
   std::uint32_t rate_num = 25;  ///< frame rate num / den
   std::uint32_t rate_den = 1;
   std::size_t header_interval_frames = 25;  ///< 0: the header only before the first unit
   double pack_ms = 0;                       ///< > 0: pack consecutive units (v4)
+  PackMode pack_mode = PackMode::Split;     ///< with pack_ms > 0
 };
 
 /// PTS offset of frame n (90 kHz ticks, rounded to the nearest tick).
@@ -57,6 +76,15 @@ std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
 /// cut is chosen to need the fewest TS packets in all (on a tie, the fewest
 /// PES); a stream header starts a PES.
 void pack_units(std::vector<MotionUnit>& units, double max_delay_ms);
+
+/// Split packing (docs/format/ts-carriage.md §1.2): the units, back to back,
+/// are cut into PES of split payloads. Each PES takes bytes of units due at
+/// most `max_delay_ms` after the first unit it has a byte of, as many as fill
+/// whole TS packets (the largest number that they fill), or, when they fill
+/// none, all of them. Each PES: pts_offset_90k of the first unit it has a byte
+/// of, the PTS of the first unit starting in it pes_pts_delta_90k later,
+/// random_access when a stream header starts in it, aligned false.
+void pack_units_split(std::vector<MotionUnit>& units, double max_delay_ms);
 
 /// One unit of the live packer's window: its payload bytes, and whether it
 /// is a stream header (0 frames; it starts a PES and stays with the access unit after it).

@@ -31,6 +31,10 @@ struct DemuxedUnit {
   bool has_pts = true;  ///< false: the PES had no PTS; the receiver rebuilds the time
   std::uint64_t first_packet_index = 0;
   std::uint64_t last_packet_index = 0;
+  /// One unit that a split payload left unfinished, finished by the next PES
+  /// (docs/format/ts-carriage.md §1.2): its time follows the units yielded
+  /// before it (has_pts false; pts is that of the PES it started in).
+  bool continued = false;
 };
 
 struct DemuxStats {
@@ -38,12 +42,18 @@ struct DemuxStats {
   std::uint16_t program = 0;  ///< 0 when the PID was given and no PMT lists it
   std::uint64_t packets_in = 0;
   std::uint64_t pid_packets = 0;
-  std::uint64_t units = 0;
+  std::uint64_t units = 0;        ///< payloads yielded (a split PES may yield none, one or two)
+  std::uint64_t pes = 0;          ///< PES delivered (not dropped)
   std::uint64_t pes_dropped = 0;  ///< damaged PES (CC error, TEI, bad header, short)
   std::uint64_t cc_errors = 0;
   std::uint64_t transport_errors = 0;
   std::uint64_t scrambled = 0;
   std::uint64_t missing_pts = 0;  ///< PES without PTS (yielded with has_pts = false)
+  std::uint64_t split_pes = 0;    ///< PES with a split payload (ts-carriage.md §1.2)
+  /// Units begun in a split payload and never finished: a PES lost or damaged
+  /// after it, a PES of whole units next, or the end of the input.
+  std::uint64_t partial_units_dropped = 0;
+  std::uint64_t bad_split = 0;  ///< split payloads too short, or whose offset contradicts the unit before
   /// How the PID was found: "registration", "content" (no descriptor: by the
   /// stream header at the start of a PES), "given".
   std::string found_by;

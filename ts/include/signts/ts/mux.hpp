@@ -53,6 +53,13 @@ struct MotionUnit {
   /// A receiver can start decoding here (a stream header). The motion never
   /// starts on a unit without it when leading units are skipped.
   bool random_access = true;
+  /// Split packing (docs/format/ts-carriage.md §1.2): the payload is a split
+  /// payload (first_unit_offset, then bytes of the unit stream) and the PES
+  /// has data_alignment_indicator 0. pts_offset_90k is then the PTS of the
+  /// first unit with a byte in it (the schedule's deadline), and the PES
+  /// carries the PTS of the first unit that starts in it, pes_pts_delta_90k later.
+  bool aligned = true;
+  std::int64_t pes_pts_delta_90k = 0;
 };
 
 /// Pulls the next unit (in non-decreasing PTS order), or nullopt at the end.

@@ -35,9 +35,11 @@ bool has_optional_pes_header(std::uint8_t stream_id);
 core::Result<PesHeader> parse_pes_header(std::span<const std::uint8_t> bytes);
 
 /// Writes a private_stream_1 PES: start code, stream_id 0xBD, the real
-/// PES_packet_length, data_alignment_indicator=1, PTS only, then `payload`.
+/// PES_packet_length, data_alignment_indicator = `aligned` (0 for a split
+/// payload, docs/format/ts-carriage.md §1.2), PTS only, then `payload`.
 /// Errors: InvalidArgument when payload > kMaxPesPayloadWithPts.
-core::Result<std::vector<std::uint8_t>> write_pes(std::span<const std::uint8_t> payload, Pts90k pts);
+core::Result<std::vector<std::uint8_t>> write_pes(std::span<const std::uint8_t> payload, Pts90k pts,
+                                                  bool aligned = true);
 
 /// One access unit + PTS -> TS packets of one PID. The first packet has PUSI,
 /// the last is filled with adaptation-field stuffing, so no TS packet carries
@@ -47,7 +49,7 @@ class PesPacketizer {
   explicit PesPacketizer(std::uint16_t pid, std::uint8_t first_cc = 0) : pid_(pid), cc_(first_cc & 0x0F) {}
   /// Appends the packets to `out`. Errors: InvalidArgument (payload too big).
   core::Result<void> packetize(std::span<const std::uint8_t> access_unit, Pts90k pts,
-                               std::vector<Packet>& out);
+                               std::vector<Packet>& out, bool aligned = true);
   std::uint16_t pid() const { return pid_; }
   std::uint8_t next_cc() const { return cc_; }
 
