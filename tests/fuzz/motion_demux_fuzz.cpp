@@ -47,9 +47,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto stats = demux_motion(*reader, DemuxConfig{}, [&](DemuxedUnit&& u) -> Result<void> {
     FUZZ_CHECK(u.first_packet_index <= u.last_packet_index);
     FUZZ_CHECK(u.last_packet_index < packets);
-    FUZZ_CHECK(units == 0 || u.first_packet_index > last_index);
+    // Each PES's units after the last PES's; a unit a split PES finished
+    // (continued) began in an earlier PES and ends in a later one.
+    if (u.continued) {
+      FUZZ_CHECK(units == 0 || u.last_packet_index > last_index);
+    } else {
+      FUZZ_CHECK(units == 0 || u.first_packet_index > last_index);
+      last_index = u.last_packet_index;
+    }
     FUZZ_CHECK(u.payload.size() <= 65536);
-    last_index = u.last_packet_index;
     ++units;
     mem.payloads.push_back(u.payload);
     mem.pts.push_back(u.pts.ticks);

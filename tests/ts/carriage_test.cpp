@@ -128,7 +128,7 @@ TEST(Carriage, LivePackingCutsAsTheUnitsArriveNearTheFewestPackets) {
     irregular.emplace_back(15 + (i * 53) % 190, static_cast<std::uint8_t>(i));
   const auto unpacked = carry_units(kHeader, irregular, frames(300, 1), CarriageRules{25, 1, 25, 0});
   auto live = unpacked;
-  pack_units_live(live, 120, 25, 1);
+  pack_units_live(live, 120, 25, 1, PackMode::Whole);
   auto file = unpacked;
   pack_units(file, 120);
   std::vector<std::uint8_t> all_in, all_out;

@@ -382,7 +382,7 @@ TEST(CliTs, BitrateStreamLivePredictsTheLivePacking) {
   ASSERT_EQ(run("encode -q '" + baf + "' --codec v4 -o '" + sgn + "'").code, 0);
   const CliRun file = run("bitrate --stream '" + sgn + "' --pack-mode whole --json");
   const CliRun split = run("bitrate --stream '" + sgn + "' --json");
-  const CliRun live = run("bitrate --stream '" + sgn + "' --live --json");
+  const CliRun live = run("bitrate --stream '" + sgn + "' --live --pack-mode whole --json");
   const CliRun unpacked = run("bitrate --stream '" + sgn + "' --pack-ms 0 --json");
   ASSERT_EQ(file.code, 0) << file.err;
   ASSERT_EQ(split.code, 0) << split.err;
@@ -395,10 +395,14 @@ TEST(CliTs, BitrateStreamLivePredictsTheLivePacking) {
   EXPECT_LT(l, u * 0.7) << "packing saves a third or more";
   EXPECT_EQ(json_number(live.out, "payload_kbps"), json_number(file.out, "payload_kbps"));
   EXPECT_LT(s, f * 0.95) << "split payloads fill the packets";
-  // The live mux packs whole units: split is refused there, not ignored.
-  const CliRun live_split = run("bitrate --stream '" + sgn + "' --live --pack-mode split");
-  EXPECT_EQ(live_split.code, 2) << live_split.err;
-  EXPECT_NE(live_split.err.find("packs whole units"), std::string::npos) << live_split.err;
+  // Live, split payloads too (the default), near the file's split packing.
+  const CliRun live_split = run("bitrate --stream '" + sgn + "' --live --pack-mode split --json");
+  ASSERT_EQ(live_split.code, 0) << live_split.err;
+  const double ls = json_number(live_split.out, "ts_kbps");
+  EXPECT_GE(ls, s);
+  EXPECT_LE(ls, s + 0.5);
+  const CliRun bad = run("bitrate --stream '" + sgn + "' --pack-mode half");
+  EXPECT_EQ(bad.code, 2) << bad.err;
   // Without --stream they mean nothing: said, not ignored.
   const CliRun lone = run("bitrate '" + kSample + "' --live");
   EXPECT_EQ(lone.code, 2);

@@ -139,11 +139,14 @@ inline void expect_new_pmt(const std::vector<std::uint8_t>& out, const MuxStats&
 
 /// Rebuilds arrival times from the output's PCRs and checks every motion PES
 /// lies in (PTS - 1 s, PTS]. `slack_s` allows for insert-mode rate changes.
+/// A unit a split PES finished (continued) is due at the time that follows the
+/// payload before it: its PTS plus one frame of `frame_ticks_90k` for each
+/// access unit (type 2) in it.
 /// A damaged capture's isolated corrupt PCRs are left out as a receiver
 /// would leave them out (signts/ts/pcr_timeline.hpp); on a clean stream every
 /// PCR is used.
 inline void expect_arrival_window(const std::vector<std::uint8_t>& out, const MuxStats& st, double slack_s,
-                                  const std::string& what) {
+                                  const std::string& what, std::int64_t frame_ticks_90k = 3600) {
   const auto recs = records(out, st.format.record_size);
   std::vector<std::pair<std::uint64_t, std::int64_t>> pcrs;  // (index, unwrapped)
   Unwrapper uw(kPcrWrap);
@@ -168,11 +171,17 @@ inline void expect_arrival_window(const std::vector<std::uint8_t>& out, const Mu
   ASSERT_TRUE(demux) << what;
   int late = 0, early = 0;
   double worst_margin = 1e9, worst_lead = 0;
+  std::int64_t next_pts = 0;  // of the unit after the last payload
   for (const DemuxedUnit& u : demux->units) {
+    const std::int64_t pts = u.continued ? next_pts : u.pts.ticks;
+    std::size_t aus = 0;
+    for (std::size_t o = 0; o + 3 <= u.payload.size(); o += 3 + ((u.payload[o + 1] << 8) | u.payload[o + 2]))
+      aus += u.payload[o] == 2;
+    next_pts = pts + static_cast<std::int64_t>(aus) * frame_ticks_90k;
     const auto near = static_cast<std::int64_t>(time_at(u.last_packet_index));
-    const double margin = static_cast<double>(wrap_delta(wrap_mod(near, kPcrWrap),
-                                                         wrap_mod(u.pts.ticks, kPtsWrap) * 300, kPcrWrap)) +
-                          static_cast<double>(near) - time_at(u.last_packet_index);
+    const double margin =
+        static_cast<double>(wrap_delta(wrap_mod(near, kPcrWrap), wrap_mod(pts, kPtsWrap) * 300, kPcrWrap)) +
+        static_cast<double>(near) - time_at(u.last_packet_index);
     const double lead = margin + time_at(u.last_packet_index) - time_at(u.first_packet_index);
     worst_margin = std::min(worst_margin, margin / kPcrHz);
     worst_lead = std::max(worst_lead, lead / kPcrHz);

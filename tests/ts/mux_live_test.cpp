@@ -84,8 +84,9 @@ constexpr double kUnitProgS = 0.04;      // one unit per 40 ms of programme time
 constexpr std::size_t kUnitBytes = 150;  // one TS packet per unit
 
 // false: opaque units (no codec the engine knows: never packed); true: framed
-// v4 units (docs/format/stream.md §2, §3: codec 4 at 25/1 fps), 20 bytes each.
+// v4 units (docs/format/stream.md §2, §3: codec 4 at 25/1 fps), g_v4_bytes each.
 bool g_v4 = false;
+std::size_t g_v4_bytes = 20;
 
 std::vector<std::uint8_t> header_payload() {
   if (g_v4) return {0x01, 0x00, 0x0D, 'S', 'G', 'N', 'T', 1, 4, 0, 0, 25, 0, 1, 1, 1};
@@ -94,9 +95,9 @@ std::vector<std::uint8_t> header_payload() {
 }
 std::vector<std::uint8_t> unit_payload(std::uint32_t n) {
   if (g_v4) {
-    std::vector<std::uint8_t> p = {0x02, 0x00, 17, static_cast<std::uint8_t>(n >> 8),
-                                   static_cast<std::uint8_t>(n)};
-    for (std::uint8_t k = 0; p.size() < 20; ++k) p.push_back(static_cast<std::uint8_t>(n * 3 + k));
+    std::vector<std::uint8_t> p = {0x02, 0x00, static_cast<std::uint8_t>(g_v4_bytes - 3),
+                                   static_cast<std::uint8_t>(n >> 8), static_cast<std::uint8_t>(n)};
+    for (std::uint8_t k = 0; p.size() < g_v4_bytes; ++k) p.push_back(static_cast<std::uint8_t>(n * 3 + k));
     return p;
   }
   std::vector<std::uint8_t> p(kUnitBytes);
@@ -337,13 +338,15 @@ std::vector<std::vector<std::uint8_t>> split(const std::vector<std::uint8_t>& p)
   return out;
 }
 
-// v4 on the live path (issue 14 item 5): consecutive units share a PES with
-// the PTS of its first; the k-th access unit of a PES is presented k frames
-// later, so a PES holds at most 4 access units at 25 fps (120 ms); a stream
-// header starts a PES. The units come out whole and in order.
+// v4 on the live path (issue 14 item 5), whole units (decision 0017):
+// consecutive units share a PES with the PTS of its first; the k-th access
+// unit of a PES is presented k frames later, so a PES holds at most 4 access
+// units at 25 fps (120 ms); a stream header starts a PES. The units come out
+// whole and in order.
 TEST(MuxLive, PacksV4UnitsIntoOnePesWithinThePackingDelay) {
   g_v4 = true;
   LiveConfig lc;  // pack_ms 120, delay 800 ms
+  lc.pack_mode = PackMode::Whole;
   auto r = run_live(80, 1000, 0, lc, nullptr, 0, true);
   g_v4 = false;
   ASSERT_FALSE(r.out.empty());
@@ -388,12 +391,52 @@ TEST(MuxLive, PacksV4UnitsIntoOnePesWithinThePackingDelay) {
   }
 }
 
+// Split payloads on the live path (the default, docs/format/ts-carriage.md
+// §1.2): the unit stream flows across PES that fill whole TS packets; the
+// demuxer gives back the access units that were fed, in order, none lost, each
+// PES (and each unit a PES finished) inside its arrival window.
+TEST(MuxLive, SplitPayloadsCarryTheV4UnitsWhole) {
+  g_v4 = true;
+  g_v4_bytes = 70;  // 4 in 120 ms: 280 bytes, more than one packet holds
+  LiveConfig lc;    // pack_ms 120, delay 800 ms, split
+  auto r = run_live(120, 1000, 0, lc, nullptr, 0, true);
+  g_v4 = false;
+  g_v4_bytes = 20;
+  ASSERT_FALSE(r.out.empty());
+  EXPECT_GT(r.demux.stats.split_pes, 0u);
+  EXPECT_EQ(r.demux.stats.bad_split, 0u);
+  // The input ends with units still to send: the last PES may leave one unfinished.
+  EXPECT_LE(r.demux.stats.partial_units_dropped, r.stats.units_left > 0 ? 1u : 0u);
+  expect_untouched(sample(), r.out, r.stats, false, "live v4 split");
+  expect_arrival_window(r.out, r.stats, 0, "live v4 split");
+  std::vector<std::vector<std::uint8_t>> aus;
+  std::size_t continued = 0;
+  for (const DemuxedUnit& u : r.demux.units) {
+    continued += u.continued;
+    for (auto& unit : split(u.payload))
+      if (unit[0] == 0x02) aus.push_back(std::move(unit));
+  }
+  ASSERT_GE(aus.size(), 60u);
+  EXPECT_GT(continued, 0u) << "units flow across PES";
+  // 70-byte units: 168 bytes of stream fill a one-packet PES, 2.4 units, so
+  // about 10.4 packets a second for 25 units (whole units: 12.5, two a PES).
+  EXPECT_LT(r.stats.motion_packets * 2, aus.size());
+  const auto first = std::find(r.fed.units.begin(), r.fed.units.end(), aus.front());
+  ASSERT_NE(first, r.fed.units.end());
+  const auto k0 = static_cast<std::size_t>(first - r.fed.units.begin());
+  for (std::size_t i = 0; i < aus.size(); ++i) {
+    ASSERT_LT(k0 + i, r.fed.units.size());
+    EXPECT_EQ(aus[i], r.fed.units[k0 + i]) << "unit " << i;
+  }
+}
+
 // The packing delay comes out of the live delay: at least 0.35 s stays for
 // the delivery, so --delay 400 packs over at most 50 ms; pack_ms 0 packs none.
 TEST(MuxLive, PackingDelayFitsTheLiveDelay) {
   g_v4 = true;
   LiveConfig lc;
   lc.delay_s = 0.4;
+  lc.pack_mode = PackMode::Whole;
   auto r = run_live(30, 1000, 0, lc, nullptr, 0, true);
   LiveConfig none;
   none.pack_ms = 0;

@@ -75,10 +75,10 @@ void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus
 // docs/format/ts-carriage.md §1.1-1.2: v4 units are packed. v4: the file
 // mux's split payloads (ts::pack_units_split) or whole units cut for the fewest
 // packets (--pack-mode whole), or with `live` (bitrate --stream --live) the
-// live mux's cuts of whole units as the units arrive.
+// live mux's cuts as the units arrive (either mode).
 void pack_units(MotionUnits& m, double max_delay_ms, bool live, ts::PackMode mode) {
   if (m.header.codec != codec::CodecId::V4) return;
-  if (live) return ts::pack_units_live(m.units, max_delay_ms, m.header.rate.num, m.header.rate.den);
+  if (live) return ts::pack_units_live(m.units, max_delay_ms, m.header.rate.num, m.header.rate.den, mode);
   if (mode == ts::PackMode::Split) return ts::pack_units_split(m.units, max_delay_ms);
   ts::pack_units(m.units, max_delay_ms);
 }
@@ -123,10 +123,6 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
       mode = ts::PackMode::Whole;
     else if (*v != "split")
       return core::Error(core::ErrorCode::InvalidConfig, "--pack-mode is split or whole, not '" + *v + "'");
-    else if (args.has("live"))
-      return core::Error(
-          core::ErrorCode::InvalidConfig,
-          "--pack-mode split: the live mux packs whole units (--pack-mode whole, or leave it out)");
   }
   const std::string_view head(reinterpret_cast<const char*>(bytes.data()),
                               std::min<std::size_t>(bytes.size(), 256));

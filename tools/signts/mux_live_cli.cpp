@@ -137,11 +137,12 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     if (!v || *v < 0 || *v > 1000) return fail("mux", "--pack-ms needs a delay 0..1000 ms", kExitUsage);
     lc.pack_ms = *v;
   }
-  // The live packer cuts whole units (decision 0017); split payloads are the file mux's.
-  if (auto m = args.get("pack-mode"); m && *m != "whole")
-    return fail("mux",
-                "--pack-mode " + *m + ": the live mux packs whole units (--pack-mode whole, or leave it out)",
-                kExitUsage);
+  if (auto m = args.get("pack-mode")) {
+    if (*m == "whole")
+      lc.pack_mode = ts::PackMode::Whole;
+    else if (*m != "split")
+      return fail("mux", "--pack-mode is split or whole, not '" + *m + "'", kExitUsage);
+  }
   if (auto v = lc.validate(); !v) return fail("mux", v.error().detail, kExitUsage);
   lc.stop = io_stop_flag();
   if (cfg.max_bitrate_bps == 0) cfg.max_bitrate_bps = kDefaultLiveBudget;
@@ -215,6 +216,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     j["units_dropped"] = stats->units_dropped + units.dropped();
     j["passed_before_pmt"] = stats->live_passed;
     j["pack_ms"] = round_to(stats->live_pack_ms, 3);
+    j["pack_mode"] = lc.pack_mode == ts::PackMode::Split ? "split" : "whole";
     j["packed_pes"] = stats->live_packs;
     j["units_left"] = stats->units_left;
     j["first_pts"] = stats->first_pts ? Json(stats->first_pts->ticks) : Json(nullptr);

@@ -178,10 +178,75 @@ LivePackWindow::Pes LivePackWindow::cut() {
   return pes;
 }
 
+void LiveSplitWindow::push(Unit u) {
+  bytes_ += u.payload.size();
+  units_.push_back(std::move(u));
+}
+
+LiveSplitWindow::Pes LiveSplitWindow::cut() {
+  constexpr std::size_t kOverhead = kPesHeaderWithPts + kSplitPrefix;
+  const std::size_t avail = std::min(bytes_, kMaxSplitStreamBytes);
+  const std::size_t packets = (avail + kOverhead) / kMaxPayload;
+  const std::size_t take = packets > 0 ? packets * kMaxPayload - kOverhead : avail;
+  Pes pes;
+  pes.first_time = units_.front().time;
+  pes.continues = sent_ > 0;
+  pes.payload.reserve(kSplitPrefix + take);
+  pes.payload.resize(kSplitPrefix);
+  std::size_t left = take;
+  std::size_t offset = kSplitNoUnitStart;
+  while (left > 0 && !units_.empty()) {
+    Unit& u = units_.front();
+    if (sent_ == 0) {  // it starts here
+      if (!pes.starts) {
+        pes.starts = true;
+        pes.start_time = u.time;
+        offset = pes.payload.size() - kSplitPrefix;
+      }
+      pes.random_access |= u.header;
+      pes.frames += !u.header;
+    }
+    const std::size_t n = std::min(left, u.payload.size() - sent_);
+    pes.payload.insert(pes.payload.end(), u.payload.begin() + static_cast<std::ptrdiff_t>(sent_),
+                       u.payload.begin() + static_cast<std::ptrdiff_t>(sent_ + n));
+    left -= n;
+    bytes_ -= n;
+    if (sent_ + n < u.payload.size()) {  // the PES ends inside it
+      if (sent_ == 0) pes.unfinished_after = pes.frames - !u.header;
+      sent_ += n;
+      break;
+    }
+    sent_ = 0;
+    units_.pop_front();
+  }
+  pes.payload[0] = static_cast<std::uint8_t>(kSplitMarker | (offset >> 8));
+  pes.payload[1] = static_cast<std::uint8_t>(offset & 0xFF);
+  return pes;
+}
+
 void pack_units_live(std::vector<MotionUnit>& units, double max_delay_ms, std::uint32_t rate_num,
-                     std::uint32_t rate_den) {
+                     std::uint32_t rate_den, PackMode mode) {
   if (max_delay_ms <= 0 || units.empty()) return;
   const std::int64_t max_ticks = std::llround(max_delay_ms * 90.0);
+  if (mode == PackMode::Split) {  // the live mux's cuts (mux_live.cpp), on the units' own times
+    LiveSplitWindow window;
+    std::vector<MotionUnit> out;
+    const auto cut = [&] {
+      LiveSplitWindow::Pes p = window.cut();
+      MotionUnit m{std::move(p.payload), p.first_time, p.random_access};
+      m.aligned = false;
+      if (p.starts) m.pes_pts_delta_90k = p.start_time - p.first_time;
+      out.push_back(std::move(m));
+    };
+    for (MotionUnit& u : units) {
+      while (!window.empty() && u.pts_offset_90k > window.front_time() + max_ticks) cut();  // due
+      window.push({std::move(u.payload), u.pts_offset_90k, u.random_access});
+      while (window.bytes() >= kMaxSplitStreamBytes) cut();
+    }
+    while (!window.empty()) cut();
+    units = std::move(out);
+    return;
+  }
   LivePackWindow window(live_pack_max_frames(max_delay_ms, rate_num, rate_den));
   std::vector<MotionUnit> out;
   const auto cut = [&] {

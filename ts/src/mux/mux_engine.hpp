@@ -236,6 +236,8 @@ class MuxEngine {
   void carry_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access, bool is_header);
   void flush_pack();
   void cut_pack();
+  void cut_split();
+  bool splits() const { return pack_ticks_ > 0 && live_cfg_.pack_mode == PackMode::Split; }
   void note_live_header(const std::vector<std::uint8_t>& header);
   Result<void> pass_unprobed();
   void skip_passed();
@@ -315,6 +317,12 @@ class MuxEngine {
   // v4 packing (LiveConfig::pack_ms): the units waiting for their PES, each
   // with its PTS stamp (arrival + delay, continuous 27 MHz), the limit and one frame.
   LivePackWindow pack_;
+  // Split payloads (LiveConfig::pack_mode, ts-carriage.md §1.2): the unit
+  // stream waiting for its PES, and the PTS the receiver will give the unit
+  // the last PES left unfinished; the last deadline queued.
+  LiveSplitWindow split_;
+  std::int64_t cont_pts_ = 0;
+  std::int64_t split_deadline_ = INT64_MIN;
   std::int64_t pack_next_pts_ =
       INT64_MIN;                 // where the last PES's frames end: the next PES starts there at the earliest
   std::int64_t pack_ticks_ = 0;  // 0: no packing (not v4, or pack_ms 0)

@@ -39,8 +39,38 @@ void MuxEngine::cut_pack() {
   live_q_.push_back(MotionUnit{std::move(p.payload), (pes_pts - start_ticks_) / kPcrPerPts, p.random_access});
 }
 
+// Split payloads (ts-carriage.md §1.2): the bytes waiting, as many as fill
+// whole TS packets, or all of them when they fill none (called when the first
+// unit with a byte waiting is due, before a unit due more than pack_ticks_
+// after it, when a PES would grow too large, and at the end: the cuts of
+// pack_units_split as the units arrive). The PES carries the PTS of its first
+// starting unit (it starts where the frames of the last PES end, as above);
+// its deadline is the PTS the receiver gives its first byte's unit.
+void MuxEngine::cut_split() {
+  if (split_.empty()) return;
+  LiveSplitWindow::Pes p = split_.cut();
+  std::int64_t start_pts = cont_pts_;
+  if (p.starts)
+    start_pts = pack_next_pts_ > p.start_time && pack_next_pts_ - p.start_time <= kMaxPackSlip
+                    ? pack_next_pts_
+                    : p.start_time;
+  // Never back in time (a transmitter clock slower than the programme's).
+  const std::int64_t deadline = std::max(p.continues ? cont_pts_ : start_pts, split_deadline_);
+  start_pts = std::max(start_pts, deadline);
+  split_deadline_ = deadline;
+  if (p.starts) pack_next_pts_ = start_pts + static_cast<std::int64_t>(p.frames) * frame_ticks_;
+  if (p.unfinished_after)
+    cont_pts_ = start_pts + static_cast<std::int64_t>(*p.unfinished_after) * frame_ticks_;
+  stats_.live_packs += p.frames + p.continues > 1;
+  MotionUnit m{std::move(p.payload), (deadline - start_ticks_) / kPcrPerPts, p.random_access};
+  m.aligned = false;
+  m.pes_pts_delta_90k = (start_pts - start_ticks_) / kPcrPerPts - m.pts_offset_90k;
+  live_q_.push_back(std::move(m));
+}
+
 void MuxEngine::flush_pack() {
   while (!pack_.empty()) cut_pack();
+  while (!split_.empty()) cut_split();
 }
 
 // One unit for the scheduler. v4 (pack_ticks_ > 0): consecutive units share
@@ -55,6 +85,12 @@ void MuxEngine::carry_live(std::vector<std::uint8_t> payload, std::int64_t pts, 
   if (pack_ticks_ <= 0) {
     flush_pack();
     queue_live(std::move(payload), pts, random_access);
+    return;
+  }
+  if (splits()) {  // a header may start anywhere in a split PES
+    while (!split_.empty() && pts > split_.front_time() + pack_ticks_) cut_split();
+    split_.push({std::move(payload), pts, is_header});
+    while (split_.bytes() >= kMaxSplitStreamBytes) cut_split();
     return;
   }
   if (is_header) flush_pack();
@@ -93,6 +129,7 @@ void MuxEngine::poll_live(std::int64_t now) {
   }
   // Due: pack_ticks_ after its first unit arrived (its stamp less the delay).
   while (!pack_.empty() && now >= pack_.front_time() - delay + pack_ticks_) cut_pack();
+  while (!split_.empty() && now >= split_.front_time() - delay + pack_ticks_) cut_split();
   if (live_->ended()) {
     flush_pack();
     sched_->source_ended();

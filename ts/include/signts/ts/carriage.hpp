@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -45,12 +46,6 @@ inline constexpr std::uint16_t kSplitNoUnitStart = 0x7FFF;
 /// A split PES holds at most this many bytes of the unit stream (so that the
 /// 15-bit offset can point anywhere in it): 178 TS packets.
 inline constexpr std::size_t kMaxSplitStreamBytes = 178 * 184 - 14 - kSplitPrefix;
-
-/// How packed units are cut into PES (docs/format/ts-carriage.md §1.1, §1.2).
-enum class PackMode {
-  Split,  ///< the unit stream flows through PES that fill whole TS packets (default)
-  Whole,  ///< each PES holds whole units (receivers before split payloads)
-};
 
 struct CarriageRules {
   std::uint32_t rate_num = 25;  ///< frame rate num / den
@@ -138,12 +133,48 @@ class LivePackWindow {
   std::size_t frames_ = 0, bytes_ = 0, max_frames_ = 1;
 };
 
+/// The live packer of split payloads (docs/format/ts-carriage.md §1.2): the
+/// units, back to back, wait in it; the caller cuts when the first unit with a
+/// byte waiting is `pack` old, when a unit arrives that is due more than `pack`
+/// after it, when bytes() reach kMaxSplitStreamBytes, and at the end. A cut
+/// takes the bytes that fill the most whole TS packets, or all of them when
+/// they fill none: the cuts of pack_units_split, made as the units arrive.
+class LiveSplitWindow {
+ public:
+  struct Unit {
+    std::vector<std::uint8_t> payload;
+    std::int64_t time = 0;  ///< the caller's stamp
+    bool header = false;    ///< a stream header: 0 frames
+  };
+  struct Pes {
+    std::vector<std::uint8_t> payload;  ///< a split payload
+    std::int64_t first_time = 0;        ///< stamp of the first unit with a byte in it
+    bool continues = false;             ///< it begins inside a unit an earlier PES began
+    bool starts = false;                ///< a unit starts in it ...
+    std::int64_t start_time = 0;        ///< ... with this stamp
+    bool random_access = false;         ///< a stream header starts in it
+    std::size_t frames = 0;             ///< access units that start in it
+    /// It ends inside a unit that started in it, after this many access units.
+    std::optional<std::size_t> unfinished_after;
+  };
+  bool empty() const { return units_.empty(); }
+  std::size_t bytes() const { return bytes_; }
+  std::int64_t front_time() const { return units_.front().time; }  ///< not when empty()
+  void push(Unit u);
+  Pes cut();  ///< not when empty()
+
+ private:
+  std::deque<Unit> units_;
+  std::size_t sent_ = 0;  // bytes of the front unit already cut
+  std::size_t bytes_ = 0;
+};
+
 /// Packs units as the live mux does when they arrive at their PTS (each unit
 /// joins the window at its time; the window is cut when full, when its first
 /// unit is `max_delay_ms` old, or before a header): what `signts bitrate
 /// --stream --live` predicts for `signts mux udp://... --motion udp://...`.
 void pack_units_live(std::vector<MotionUnit>& units, double max_delay_ms, std::uint32_t rate_num,
-                     std::uint32_t rate_den);
+                     std::uint32_t rate_den, PackMode mode = PackMode::Split);
 
 /// The maximum_bitrate_descriptor value for these units: the peak 1 s TS rate
 /// of the mux's schedule (predict_motion_cost), in the descriptor's 400 bit/s

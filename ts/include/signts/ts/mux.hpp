@@ -173,6 +173,12 @@ core::Result<MuxStats> mux_motion(PacketReader& input, UnitSource units, PacketS
                                   const MuxConfig& config);
 
 /// Live mode (issue 13 item 6): the motion arrives while the TS streams through.
+/// How packed v4 units are cut into PES (docs/format/ts-carriage.md §1.1, §1.2).
+enum class PackMode {
+  Split,  ///< the unit stream flows through PES that fill whole TS packets (default)
+  Whole,  ///< each PES holds whole units (receivers before split payloads)
+};
+
 struct LiveConfig {
   /// PTS of a unit = programme clock of the packet going out when it was
   /// polled + delay_s. 0.8 s: a typical broadcast video delay (the PTS - PCR
@@ -196,6 +202,9 @@ struct LiveConfig {
   /// min(pack_ms, (delay_s - 0.35 s) in ms). 0 = one unit per PES. Streams of
   /// codecs v1-v3 are never packed.
   double pack_ms = 120;
+  /// Split payloads (§1.2: the units flow across PES that fill whole TS
+  /// packets) or whole units in a PES (§1.1, decision 0017).
+  PackMode pack_mode = PackMode::Split;
   /// Errors: InvalidConfig.
   core::Result<void> validate() const;
 };
