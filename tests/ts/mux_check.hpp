@@ -141,7 +141,8 @@ inline void expect_new_pmt(const std::vector<std::uint8_t>& out, const MuxStats&
 /// lies in (PTS - 1 s, PTS]. `slack_s` allows for insert-mode rate changes.
 /// A unit a split PES finished (continued) is due at the time that follows the
 /// payload before it: its PTS plus one frame of `frame_ticks_90k` for each
-/// access unit (type 2) in it.
+/// access unit (type 2) in it; it must be complete by then (the 1 s before PTS
+/// is a rule of the PES, which the payloads with their PES's PTS check).
 /// A damaged capture's isolated corrupt PCRs are left out as a receiver
 /// would leave them out (signts/ts/pcr_timeline.hpp); on a clean stream every
 /// PCR is used.
@@ -184,8 +185,9 @@ inline void expect_arrival_window(const std::vector<std::uint8_t>& out, const Mu
         static_cast<double>(near) - time_at(u.last_packet_index);
     const double lead = margin + time_at(u.last_packet_index) - time_at(u.first_packet_index);
     worst_margin = std::min(worst_margin, margin / kPcrHz);
-    worst_lead = std::max(worst_lead, lead / kPcrHz);
     late += margin < -slack_s * kPcrHz;
+    if (u.continued) continue;  // it began in a PES checked (by its own PTS) before
+    worst_lead = std::max(worst_lead, lead / kPcrHz);
     early += lead > (1.0 + slack_s) * kPcrHz;
   }
   EXPECT_EQ(late, 0) << what << ": PES complete after PTS (worst margin " << worst_margin << " s)";

@@ -4,6 +4,7 @@
 // skipped with the reason (no PCR, no programme, ...).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "mux_check.hpp"
 #include "signts/core/file.hpp"
 #include "signts/ts/bitrate.hpp"
+#include "signts/ts/carriage.hpp"
 #include "test_data.hpp"
 #include "tr101290.hpp"
 
@@ -214,6 +216,67 @@ std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
   return n;
 }
 }  // namespace
+
+// Split payloads (docs/format/ts-carriage.md §1.2) through every real capture:
+// the clip's units framed as v4 access units (a stream header every 25), their
+// stream cut into PES that fill whole packets. The demuxer gives back a piece of
+// the stream that starts and ends at unit boundaries: all of it, or from the
+// header the mux could begin at (a late first PMT) to the last unit it could
+// send; no unit is cut, and every PES and finished unit is in its window.
+TEST_P(RealMux, SplitPayloadsComeBackWholeAndInTime) {
+  const std::string path = GetParam();
+  const std::string name = fs::path(path).filename().string();
+  Prepared p = prepare(path);
+  if (!p.skip.empty()) SKIP_UNLESS_REQUIRED(path, name + ": " + p.skip);
+  std::vector<MotionUnit> units;
+  std::vector<std::uint8_t> stream;
+  for (std::size_t i = 0; i < p.units.size(); ++i) {
+    const MotionUnit& u = p.units[i];
+    if (i % 25 == 0) {
+      const std::vector<std::uint8_t> header{1, 0, 6, 'S', 'G', 'N', 'T', 4, static_cast<std::uint8_t>(i)};
+      units.push_back({header, u.pts_offset_90k, true});
+    }
+    std::vector<std::uint8_t> au{2, static_cast<std::uint8_t>(u.payload.size() >> 8),
+                                 static_cast<std::uint8_t>(u.payload.size())};
+    au.insert(au.end(), u.payload.begin(), u.payload.end());
+    units.push_back({std::move(au), u.pts_offset_90k, false});
+  }
+  for (const MotionUnit& u : units) stream.insert(stream.end(), u.payload.begin(), u.payload.end());
+  pack_units_split(units, 120);
+  auto r = run_mux(p.input, units, p.cfg);
+  if (!r && cannot_carry(r.error()))
+    SKIP_UNLESS_REQUIRED(path, name + ": cannot carry motion: " + r.error().message());
+  ASSERT_TRUE(r) << name << ": " << r.error().message();
+  if (r->stats.pes_count == 0) GTEST_SKIP() << name << ": no frame can be delivered (see above)";
+  auto d = run_demux(r->bytes);
+  ASSERT_TRUE(d) << name << ": " << d.error().message();
+  std::vector<std::uint8_t> got;
+  for (const DemuxedUnit& u : d->units) got.insert(got.end(), u.payload.begin(), u.payload.end());
+  ASSERT_FALSE(got.empty()) << name;
+  EXPECT_EQ(d->stats.bad_split, 0u) << name;
+  EXPECT_LE(d->stats.partial_units_dropped, r->stats.units_left > 0 ? 1u : 0u) << name;
+  EXPECT_EQ(d->stats.cc_errors, 0u) << name;
+  // The unit boundaries of the stream; `got` is the stream from one to a later one.
+  std::vector<std::size_t> bounds{0};
+  for (std::size_t o = 0; o + 3 <= stream.size();) {
+    o += 3 + ((static_cast<std::size_t>(stream[o + 1]) << 8) | stream[o + 2]);
+    bounds.push_back(o);
+  }
+  const auto at = std::search(stream.begin(), stream.end(), got.begin(), got.end());
+  ASSERT_NE(at, stream.end()) << name << ": the demuxed units are not a piece of the stream";
+  const auto from = static_cast<std::size_t>(at - stream.begin());
+  EXPECT_TRUE(std::binary_search(bounds.begin(), bounds.end(), from)) << name;
+  EXPECT_TRUE(std::binary_search(bounds.begin(), bounds.end(), from + got.size())) << name;
+  if (r->stats.units_skipped == 0) {
+    EXPECT_EQ(from, 0u) << name;
+  }
+  if (r->stats.units_left == 0) {
+    EXPECT_EQ(from + got.size(), stream.size()) << name;
+  }
+  const bool insert = p.cfg.mode == MuxMode::Insert;
+  expect_untouched(p.input, r->bytes, r->stats, insert, name);
+  if (r->stats.clock != "pts") expect_arrival_window(r->bytes, r->stats, insert ? 0.1 : 0.0, name);
+}
 
 INSTANTIATE_TEST_SUITE_P(SharedData, RealMux, ::testing::ValuesIn(real_files()), test_name);
 

@@ -237,7 +237,10 @@ Result<const Packet*> MotionScheduler::offer(std::int64_t t, std::int64_t offset
   SIGNTS_ASSIGN_OR_RETURN(const bool have, load());
   if (!have) return static_cast<const Packet*>(nullptr);
   Current& c = *current_;
-  if (t <= c.pts - kMaxLead + cfg_.early_guard) return static_cast<const Packet*>(nullptr);  // too early
+  // Too early: 1 s before the PTS the PES carries (a split PES: of its first
+  // starting unit, pes_pts_delta_90k after the deadline c.pts).
+  if (t <= c.pts + c.unit.pes_pts_delta_90k * kPcrPerPts - kMaxLead + cfg_.early_guard)
+    return static_cast<const Packet*>(nullptr);
   // Not yet due: wait, unless room is scarce or the group could not finish on
   // its pacing before the end of the input (then it goes as early as allowed).
   if (c.due_for != c.next) {  // asked at every free slot: the division once per packet
