@@ -94,3 +94,30 @@ TEST(StreamDecoder, CheckGivesTheCountsOfPushWithoutMakingFrames) {
     }
   }
 }
+
+// push_continued(): a payload whose first unit follows the last access unit
+// fed (a unit a split PES finished, or a PES without PTS) is timed on from
+// there, for every codec (v3: the frames of its groups); before any time, none.
+TEST(StreamDecoder, ContinuedPayloadsAreTimedOnFromTheLastAccessUnit) {
+  for (CodecId codec : {CodecId::V1, CodecId::V3, CodecId::V4}) {
+    const Carried c = carry(codec, 2);
+    StreamDecoder d;
+    std::vector<Frame> frames;
+    for (std::size_t i = 0; i < c.payloads.size(); ++i) {
+      if (i % 3 == 0)
+        d.push(c.payloads[i], c.pts[i], frames);
+      else
+        d.push_continued(c.payloads[i], frames);
+    }
+    ASSERT_EQ(frames.size(), 50u) << codec_name(codec);
+    for (std::size_t f = 0; f < frames.size(); ++f)
+      EXPECT_EQ(frames[f].pts_90k, 900000 + static_cast<std::int64_t>(f) * 3600)
+          << codec_name(codec) << " " << f;
+  }
+  const Carried c = carry(CodecId::V4, 1);
+  StreamDecoder d;
+  std::vector<Frame> frames;
+  d.push_continued(c.payloads[0], frames);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_FALSE(frames[0].pts_90k.has_value()) << "no time before a payload that had one";
+}
