@@ -55,7 +55,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_CHECK(units == 0 || u.first_packet_index > last_index);
       last_index = u.last_packet_index;
     }
-    FUZZ_CHECK(u.payload.size() <= 65536);
+    FUZZ_CHECK(u.payload.size() <= 3 + 65535);  // a PES payload, or one unit (type, length, payload)
     ++units;
     mem.payloads.push_back(u.payload);
     mem.pts.push_back(u.pts.ticks);
