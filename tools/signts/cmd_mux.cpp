@@ -169,8 +169,11 @@ core::Result<double> default_budget(const MotionUnits& m) { return ts::announced
 std::size_t frames_in(const MotionUnits& m, std::uint64_t units) {
   if (units == 0 || m.units.empty()) return 0;
   if (units >= m.units.size()) return m.frames;
+  // The PTS of the first unit that starts in it (a split PES: after the unit it finishes).
+  const ts::MotionUnit& first = m.units[units];
   const double frames =
-      static_cast<double>(m.units[units].pts_offset_90k - m.units[0].pts_offset_90k) * m.fps / 90000;
+      static_cast<double>(first.pts_offset_90k + first.pes_pts_delta_90k - m.units[0].pts_offset_90k) *
+      m.fps / 90000;
   return std::min(m.frames, static_cast<std::size_t>(std::llround(frames)));
 }
 
@@ -382,6 +385,9 @@ int cmd_mux(int argc, char** argv) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
     add_io_json(j, *src, *output);
     j["copy_path"] = output->copy_path_json();
+    // v4: how the units were cut into PES (docs/format/ts-carriage.md §1.1, §1.2).
+    const bool packed = !units->units.empty() && units->units.size() < units->access_units;
+    j["pack_mode"] = !packed ? Json(nullptr) : Json(units->units.front().aligned ? "whole" : "split");
     print_json(j);
   }
   return kExitOk;
