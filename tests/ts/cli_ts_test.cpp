@@ -281,26 +281,36 @@ TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
 TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
   NEED_BINARY();
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";
-  ASSERT_EQ(run("encode --codec v1 " + clip() + " -o hop.sgn").code, 0);
-  ASSERT_EQ(run("mux '" + kSample + "' --motion hop.sgn -o signed.ts -q").code, 0);
-  const CliRun a = run("demux signed.ts --es a.sgn -o a.baf --json");
-  ASSERT_EQ(a.code, 0) << a.err;
-  ASSERT_EQ(std::system(("ffmpeg -v error -y -copy_unknown -i '" + (scratch() / "signed.ts").string() +
-                         "' -map 0 -c copy '" + (scratch() / "hop.ts").string() + "'")
-                            .c_str()),
-            0);
-  const CliRun b = run("demux hop.ts --es b.sgn -o b.baf --json");
-  ASSERT_EQ(b.code, 0) << b.err;
-  EXPECT_NE(b.out.find("\"found_by\": \"content\""), std::string::npos) << b.out;
-  EXPECT_GT(json_number(b.out, "pts_rebuilt"), 0);
-  EXPECT_NE(b.err.find("found by its stream header"), std::string::npos) << b.err;
-  EXPECT_NE(b.err.find("frame times rebuilt"), std::string::npos) << b.err;
-  EXPECT_EQ(json_number(b.out, "frames"), json_number(a.out, "frames"));
-  const auto es_a = signts::core::read_file((scratch() / "a.sgn").string());
-  const auto es_b = signts::core::read_file((scratch() / "b.sgn").string());
-  ASSERT_TRUE(es_a && es_b);
-  EXPECT_FALSE(es_a->empty());
-  EXPECT_EQ(*es_b, *es_a) << "--es after the FFmpeg hop differs from the stream that was muxed";
+  // v1: a unit a PES; v4: split payloads (ts-carriage.md §1.2), found by the
+  // stream header at first_unit_offset once the remux dropped the descriptor.
+  for (const std::string codec : {"v1", "v4"}) {
+    ASSERT_EQ(run("encode --codec " + codec + " " + clip() + " -o hop.sgn").code, 0);
+    const CliRun m = run("mux '" + kSample + "' --motion hop.sgn -o signed.ts -q --json");
+    ASSERT_EQ(m.code, 0) << m.err;
+    EXPECT_NE(m.out.find(codec == "v4" ? "\"pack_mode\": \"split\"" : "\"pack_mode\": null"),
+              std::string::npos)
+        << m.out;
+    const CliRun a = run("demux signed.ts --es a.sgn -o a.baf --json");
+    ASSERT_EQ(a.code, 0) << a.err;
+    ASSERT_EQ(std::system(("ffmpeg -v error -y -copy_unknown -i '" + (scratch() / "signed.ts").string() +
+                           "' -map 0 -c copy '" + (scratch() / "hop.ts").string() + "'")
+                              .c_str()),
+              0);
+    const CliRun b = run("demux hop.ts --es b.sgn -o b.baf --json");
+    ASSERT_EQ(b.code, 0) << b.err;
+    EXPECT_NE(b.out.find("\"found_by\": \"content\""), std::string::npos) << codec << b.out;
+    EXPECT_GT(json_number(b.out, "pts_rebuilt"), 0) << codec;
+    EXPECT_NE(b.err.find("found by its stream header"), std::string::npos) << b.err;
+    EXPECT_NE(b.err.find("frame times rebuilt"), std::string::npos) << b.err;
+    EXPECT_EQ(json_number(b.out, "frames"), json_number(a.out, "frames")) << codec;
+    EXPECT_EQ(json_number(b.out, "split_pes"), json_number(a.out, "split_pes")) << codec;
+    EXPECT_EQ(json_number(a.out, "split_pes") > 0, codec == "v4");
+    const auto es_a = signts::core::read_file((scratch() / "a.sgn").string());
+    const auto es_b = signts::core::read_file((scratch() / "b.sgn").string());
+    ASSERT_TRUE(es_a && es_b);
+    EXPECT_FALSE(es_a->empty());
+    EXPECT_EQ(*es_b, *es_a) << codec << ": --es after the FFmpeg hop differs from the stream that was muxed";
+  }
 }
 
 // Issue 10 item 1 through the CLI: frames skipped are reported on stderr and in
