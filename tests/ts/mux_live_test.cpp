@@ -338,6 +338,18 @@ std::vector<std::vector<std::uint8_t>> split(const std::vector<std::uint8_t>& p)
   return out;
 }
 
+// The access units demuxed are the ones fed, from the first one demuxed on, in order.
+void expect_fed_in_order(const std::vector<std::vector<std::uint8_t>>& aus, const Fed& fed) {
+  ASSERT_FALSE(aus.empty());
+  const auto first = std::find(fed.units.begin(), fed.units.end(), aus.front());
+  ASSERT_NE(first, fed.units.end());
+  const auto k0 = static_cast<std::size_t>(first - fed.units.begin());
+  for (std::size_t i = 0; i < aus.size(); ++i) {
+    ASSERT_LT(k0 + i, fed.units.size());
+    EXPECT_EQ(aus[i], fed.units[k0 + i]) << "unit " << i;
+  }
+}
+
 // v4 on the live path (issue 14 item 5), whole units (decision 0017):
 // consecutive units share a PES with the PTS of its first; the k-th access
 // unit of a PES is presented k frames later, so a PES holds at most 4 access
@@ -382,13 +394,7 @@ TEST(MuxLive, PacksV4UnitsIntoOnePesWithinThePackingDelay) {
   // Packed: far fewer PES than access units (4 a PES when the feeder keeps pace).
   EXPECT_LE(au_pes * 4, aus.size() * 3) << au_pes << " PES for " << aus.size() << " access units";
   EXPECT_GT(packed, 0u);
-  const auto first = std::find(r.fed.units.begin(), r.fed.units.end(), aus.front());
-  ASSERT_NE(first, r.fed.units.end());
-  const auto k0 = static_cast<std::size_t>(first - r.fed.units.begin());
-  for (std::size_t i = 0; i < aus.size(); ++i) {
-    ASSERT_LT(k0 + i, r.fed.units.size());
-    EXPECT_EQ(aus[i], r.fed.units[k0 + i]) << "unit " << i;
-  }
+  expect_fed_in_order(aus, r.fed);
 }
 
 // Split payloads on the live path (the default, docs/format/ts-carriage.md
@@ -421,13 +427,7 @@ TEST(MuxLive, SplitPayloadsCarryTheV4UnitsWhole) {
   // 70-byte units: 168 bytes of stream fill a one-packet PES, 2.4 units, so
   // about 10.4 packets a second for 25 units (whole units: 12.5, two a PES).
   EXPECT_LT(r.stats.motion_packets * 2, aus.size());
-  const auto first = std::find(r.fed.units.begin(), r.fed.units.end(), aus.front());
-  ASSERT_NE(first, r.fed.units.end());
-  const auto k0 = static_cast<std::size_t>(first - r.fed.units.begin());
-  for (std::size_t i = 0; i < aus.size(); ++i) {
-    ASSERT_LT(k0 + i, r.fed.units.size());
-    EXPECT_EQ(aus[i], r.fed.units[k0 + i]) << "unit " << i;
-  }
+  expect_fed_in_order(aus, r.fed);
 }
 
 // The packing delay comes out of the live delay: at least 0.35 s stays for
