@@ -80,7 +80,7 @@ const std::vector<std::uint8_t>& sample() {
 
 constexpr double kSpeed = 2.0;           // the TS goes at twice real time
 constexpr double kTsBps = 1.2e6;         // broadcast_cbr.ts
-constexpr double kUnitProgS = 0.04;      // one unit per 40 ms of programme time
+double g_unit_prog_s = 0.04;             // one unit per 40 ms of programme time (25 fps)
 constexpr std::size_t kUnitBytes = 150;  // one TS packet per unit
 
 // false: opaque units (no codec the engine knows: never packed); true: framed
@@ -112,7 +112,7 @@ struct Fed {
   std::vector<std::vector<std::uint8_t>> units;  // access units pushed, in order
 };
 
-// Pushes a header then units every kUnitProgS of programme time (wall time
+// Pushes a header then units every g_unit_prog_s of programme time (wall time
 // divided by kSpeed); goes quiet for `quiet_prog_s` after `quiet_after`
 // units; stops after `count` units or `max_wall` and closes the source.
 void feed(QueueSource& q, Fed& fed, const std::atomic<bool>& mux_done, std::size_t count,
@@ -131,7 +131,7 @@ void feed(QueueSource& q, Fed& fed, const std::atomic<bool>& mux_done, std::size
     fed.units.push_back(unit_payload(static_cast<std::uint32_t>(i)));
     q.push(LiveUnit{fed.units.back(), false, false, Clock::now()});
     if (stop_after != nullptr && i + 1 == stop_at) stop_after->store(true);
-    at += kUnitProgS;
+    at += g_unit_prog_s;
   }
   q.close();
 }
@@ -251,7 +251,7 @@ TEST(MuxLive, StampsArrivingUnitsAndRepeatsTheHeaderWhileQuiet) {
   EXPECT_LT(longest, 1.9);
   std::vector<double> sorted = gaps;
   std::sort(sorted.begin(), sorted.end());
-  EXPECT_NEAR(sorted[sorted.size() / 2], kUnitProgS, 0.015) << "median PTS spacing";
+  EXPECT_NEAR(sorted[sorted.size() / 2], g_unit_prog_s, 0.015) << "median PTS spacing";
   // The header keeps coming at least once a second (PTS), quiet spell included.
   for (std::size_t i = 1; i < headers.size(); ++i)
     EXPECT_LE(headers[i]->pts.ticks - headers[i - 1]->pts.ticks, kPtsHz * 102 / 100) << "header " << i;
@@ -428,6 +428,38 @@ TEST(MuxLive, SplitPayloadsCarryTheV4UnitsWhole) {
   // about 10.4 packets a second for 25 units (whole units: 12.5, two a PES).
   EXPECT_LT(r.stats.motion_packets * 2, aus.size());
   expect_fed_in_order(aus, r.fed);
+}
+
+// A transmitter whose clock runs fast (units every 25 ms for a 25 fps stream):
+// each PES starts where the frames of the one before end, which runs ahead of
+// the arrival stamps, until the engine goes back to the arrival stamp (0.5 s
+// ahead: kMaxPackSlip). The PTS it then carries is never before one already
+// queued (the scheduler refuses a unit that goes back in time), in both
+// packings; the units come out whole and in order.
+TEST(MuxLive, FastTransmitterClockNeverSendsPtsBackInTime) {
+  for (const PackMode mode : {PackMode::Whole, PackMode::Split}) {
+    g_v4 = true;
+    g_unit_prog_s = 0.025;
+    LiveConfig lc;
+    lc.pack_mode = mode;
+    auto r = run_live(100, 1000, 0, lc, nullptr, 0, true);
+    g_v4 = false;
+    g_unit_prog_s = 0.04;
+    const char* what = mode == PackMode::Whole ? "whole" : "split";
+    ASSERT_FALSE(r.out.empty()) << what;
+    std::vector<std::vector<std::uint8_t>> aus;
+    for (const DemuxedUnit& u : r.demux.units)
+      for (auto& unit : split(u.payload))
+        if (unit[0] == 0x02) aus.push_back(std::move(unit));
+    ASSERT_GE(aus.size(), 50u) << what;
+    expect_fed_in_order(aus, r.fed);
+    std::int64_t last = INT64_MIN;
+    for (const DemuxedUnit& u : r.demux.units) {
+      if (!u.has_pts) continue;
+      EXPECT_GE(u.pts.ticks, last) << what << ": a PES PTS before the one before";
+      last = u.pts.ticks;
+    }
+  }
 }
 
 // The packing delay comes out of the live delay: at least 0.35 s stays for

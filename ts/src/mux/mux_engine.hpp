@@ -319,10 +319,10 @@ class MuxEngine {
   LivePackWindow pack_;
   // Split payloads (LiveConfig::pack_mode, ts-carriage.md §1.2): the unit
   // stream waiting for its PES, and the PTS the receiver will give the unit
-  // the last PES left unfinished; the last deadline queued.
+  // the last PES left unfinished.
   LiveSplitWindow split_;
   std::int64_t cont_pts_ = 0;
-  std::int64_t split_deadline_ = INT64_MIN;
+  std::int64_t live_floor_ = INT64_MIN;  // the PTS (27 MHz) of the last unit queued
   std::int64_t pack_next_pts_ =
       INT64_MIN;                 // where the last PES's frames end: the next PES starts there at the earliest
   std::int64_t pack_ticks_ = 0;  // 0: no packing (not v4, or pack_ms 0)

@@ -4,7 +4,12 @@
 
 namespace signts::ts::detail {
 
+// Never before a unit already queued (the scheduler refuses a unit that goes
+// back in time): a PES that went back to its arrival stamp after running ahead
+// on the frame rate (kMaxPackSlip) goes no earlier than the last one queued.
 void MuxEngine::queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access) {
+  pts = std::max(pts, live_floor_);
+  live_floor_ = pts;
   live_q_.push_back(MotionUnit{std::move(payload), (pts - start_ticks_) / kPcrPerPts, random_access});
 }
 
@@ -33,10 +38,11 @@ void MuxEngine::cut_pack() {
   if (pack_.empty()) return;
   LivePackWindow::Pes p = pack_.cut();
   const std::int64_t pes_pts =
-      pack_next_pts_ > p.time && pack_next_pts_ - p.time <= kMaxPackSlip ? pack_next_pts_ : p.time;
+      std::max(pack_next_pts_ > p.time && pack_next_pts_ - p.time <= kMaxPackSlip ? pack_next_pts_ : p.time,
+               live_floor_);
   stats_.live_packs += p.units > 1;
   pack_next_pts_ = pes_pts + static_cast<std::int64_t>(p.frames) * frame_ticks_;
-  live_q_.push_back(MotionUnit{std::move(p.payload), (pes_pts - start_ticks_) / kPcrPerPts, p.random_access});
+  queue_live(std::move(p.payload), pes_pts, p.random_access);
 }
 
 // Split payloads (ts-carriage.md §1.2): the bytes waiting, as many as fill
@@ -54,10 +60,10 @@ void MuxEngine::cut_split() {
     start_pts = pack_next_pts_ > p.start_time && pack_next_pts_ - p.start_time <= kMaxPackSlip
                     ? pack_next_pts_
                     : p.start_time;
-  // Never back in time (a transmitter clock slower than the programme's).
-  const std::int64_t deadline = std::max(p.continues ? cont_pts_ : start_pts, split_deadline_);
+  // Never back in time (queue_live).
+  const std::int64_t deadline = std::max(p.continues ? cont_pts_ : start_pts, live_floor_);
   start_pts = std::max(start_pts, deadline);
-  split_deadline_ = deadline;
+  live_floor_ = deadline;
   if (p.starts) pack_next_pts_ = start_pts + static_cast<std::int64_t>(p.frames) * frame_ticks_;
   if (p.unfinished_after)
     cont_pts_ = start_pts + static_cast<std::int64_t>(*p.unfinished_after) * frame_ticks_;
