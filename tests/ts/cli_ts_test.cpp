@@ -405,6 +405,9 @@ TEST(CliTs, BitrateStreamLivePredictsTheLivePacking) {
   EXPECT_LT(l, u * 0.7) << "packing saves a third or more";
   EXPECT_EQ(json_number(live.out, "payload_kbps"), json_number(file.out, "payload_kbps"));
   EXPECT_LT(s, f * 0.95) << "split payloads fill the packets";
+  EXPECT_NE(split.out.find("\"pack_mode\": \"split\""), std::string::npos) << split.out;
+  EXPECT_NE(file.out.find("\"pack_mode\": \"whole\""), std::string::npos) << file.out;
+  EXPECT_NE(unpacked.out.find("\"pack_mode\": null"), std::string::npos) << unpacked.out;
   // Live, split payloads too (the default), near the file's split packing.
   const CliRun live_split = run("bitrate --stream '" + sgn + "' --live --pack-mode split --json");
   ASSERT_EQ(live_split.code, 0) << live_split.err;

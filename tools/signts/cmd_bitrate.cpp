@@ -48,6 +48,7 @@ int predict(const ArgParser& args, const std::string& path) {
     j["ts_kbps"] = kbps(c->ts_bps);
     j["peak_ts_kbps"] = kbps(c->peak_ts_bps);
     j["packets_per_s"] = round_to(c->packets_per_s, 3);
+    j["pack_mode"] = in->pack_mode.empty() ? Json(nullptr) : Json(in->pack_mode);
     print_json(j);
     return kExitOk;
   }

@@ -108,6 +108,14 @@ core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
 }
 }  // namespace
 
+namespace {
+// "split", "whole", or "" when each unit has its own PES.
+std::string pack_mode_of(const MotionUnits& m) {
+  if (m.units.empty() || m.units.size() >= m.access_units) return "";
+  return m.units.front().aligned ? "whole" : "split";
+}
+}  // namespace
+
 core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgParser& args) {
   SIGNTS_ASSIGN_OR_RETURN(const auto bytes, core::read_file(path));
   double pack_ms = ts::kDefaultPackMs;
@@ -155,6 +163,7 @@ core::Result<MotionCostInput> motion_cost_input(const std::string& path, const A
   c.units_per_second = m.units_per_second();
   c.fps = m.fps;
   if (m.fps > 0) c.duration_s = static_cast<double>(m.frames) / m.fps;
+  c.pack_mode = pack_mode_of(m);
   return c;
 }
 
@@ -386,8 +395,8 @@ int cmd_mux(int argc, char** argv) {
     add_io_json(j, *src, *output);
     j["copy_path"] = output->copy_path_json();
     // v4: how the units were cut into PES (docs/format/ts-carriage.md §1.1, §1.2).
-    const bool packed = !units->units.empty() && units->units.size() < units->access_units;
-    j["pack_mode"] = !packed ? Json(nullptr) : Json(units->units.front().aligned ? "whole" : "split");
+    const std::string mode = pack_mode_of(*units);
+    j["pack_mode"] = mode.empty() ? Json(nullptr) : Json(mode);
     print_json(j);
   }
   return kExitOk;

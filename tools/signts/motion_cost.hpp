@@ -16,6 +16,8 @@ struct MotionCostInput {
   double units_per_second = 0;
   double fps = 0;
   double duration_s = 0;  ///< the time the access units cover (frames / fps)
+  /// v4 packing: "split" or "whole" (docs/format/ts-carriage.md §1.1-1.2); empty: a unit a PES.
+  std::string pack_mode;
 };
 /// Unit sizes and rate of a motion stream or BAF clip, as `signts mux` would carry them (cmd_mux.cpp).
 core::Result<MotionCostInput> motion_cost_input(const std::string& path, const ArgParser& args);
