@@ -219,3 +219,46 @@ TEST(SplitCarriage, StreamHeaderIsFoundAtTheFirstUnitOffset) {
   const std::vector<std::uint8_t> past{0x80, 0x40, 1, 0};
   EXPECT_FALSE(starts_with_stream_header(past)) << "an offset past the end";
 }
+
+// Split payloads that contradict themselves are counted once as bad_split and
+// cost only their own units: an offset that starts a unit before the pending
+// one is complete, a payload too short for its offset, one past the end.
+TEST(SplitCarriage, ContradictoryPayloadsAreCountedAndSkipped) {
+  const std::uint16_t pid = 0x102;
+  PesPacketizer pes(pid);
+  std::vector<Packet> packets;
+  auto put = [&](std::vector<std::uint8_t> payload, std::int64_t pts) {
+    ASSERT_TRUE(pes.packetize(payload, Pts90k{pts}, packets, false));
+  };
+  const std::vector<std::uint8_t> unit{2, 0, 5, 'a', 'b', 'c', 'd', 'e'};  // 8 bytes
+  // 1: a whole unit, then 4 bytes of the next.
+  std::vector<std::uint8_t> p1{0x80, 0x00};
+  p1.insert(p1.end(), unit.begin(), unit.end());
+  p1.insert(p1.end(), unit.begin(), unit.begin() + 4);
+  put(p1, 1000);
+  // 2: says a unit starts after 2 bytes, but the pending one needs 4: bad.
+  std::vector<std::uint8_t> p2{0x80, 0x02, 'd', 'e'};
+  p2.insert(p2.end(), unit.begin(), unit.end());
+  put(p2, 4600);
+  put({0x80}, 8200);               // 3: too short for its offset
+  put({0x80, 0x10, 1, 2}, 11800);  // 4: an offset past the end
+  // 5: a whole unit again.
+  std::vector<std::uint8_t> p5{0x80, 0x00};
+  p5.insert(p5.end(), unit.begin(), unit.end());
+  put(p5, 15400);
+  MotionDemuxer d(DemuxConfig{.pid = pid});
+  std::vector<DemuxedUnit> out;
+  for (std::size_t i = 0; i < packets.size(); ++i) d.feed(packets[i].bytes, i, out);
+  d.finish(out);
+  EXPECT_EQ(d.stats().split_pes, 5u);
+  EXPECT_EQ(d.stats().bad_split, 3u);
+  EXPECT_EQ(d.stats().partial_units_dropped, 0u);
+  ASSERT_EQ(out.size(), 3u);  // the units of PES 1, 2 (after its offset) and 5
+  for (const DemuxedUnit& u : out) {
+    EXPECT_EQ(u.payload, unit);
+    EXPECT_FALSE(u.continued);
+  }
+  EXPECT_EQ(out[0].pts.ticks, 1000);
+  EXPECT_EQ(out[1].pts.ticks, 4600);
+  EXPECT_EQ(out[2].pts.ticks, 15400);
+}

@@ -156,8 +156,8 @@ void MotionDemuxer::Impl::deliver_split(PesPacket& p, std::int64_t pts, bool has
       payload.size() < kSplitPrefix ? std::span<const std::uint8_t>() : payload.subspan(kSplitPrefix);
   const bool starts = offset != kSplitNoUnitStart;
   if (payload.size() < kSplitPrefix || (starts && offset > body.size())) {
-    ++stats.bad_split;
-    drop_pending();
+    ++stats.bad_split;  // counted once: the pending unit goes with it
+    pending.clear();
     return;
   }
   if (lost) drop_pending();
@@ -172,8 +172,8 @@ void MotionDemuxer::Impl::deliver_split(PesPacket& p, std::int64_t pts, bool has
                                 p.last_packet_index, true});
       pending = {};
     } else if (starts || pending.size() > need) {
-      ++stats.bad_split;  // the unit does not end where the next one starts
-      drop_pending();
+      ++stats.bad_split;  // the unit does not end where the next one starts (counted once)
+      pending.clear();
     }
   }
   if (!starts) return;
