@@ -81,6 +81,7 @@ const std::vector<std::uint8_t>& sample() {
 constexpr double kSpeed = 2.0;           // the TS goes at twice real time
 constexpr double kTsBps = 1.2e6;         // broadcast_cbr.ts
 double g_unit_prog_s = 0.04;             // one unit per 40 ms of programme time (25 fps)
+std::size_t g_burst = 1;                 // units pushed together (network jitter: bursts)
 constexpr std::size_t kUnitBytes = 150;  // one TS packet per unit
 
 // false: opaque units (no codec the engine knows: never packed); true: framed
@@ -127,7 +128,7 @@ void feed(QueueSource& q, Fed& fed, const std::atomic<bool>& mux_done, std::size
   double at = 0.3;  // the engine needs the PAT, PMT and two PCRs first
   for (std::size_t i = 0; i < count && !mux_done && Clock::now() - t0 < max_wall; ++i) {
     if (i == quiet_after) at += quiet_prog_s;
-    std::this_thread::sleep_until(t0 + wall(at));
+    if (i % g_burst == 0) std::this_thread::sleep_until(t0 + wall(at + (g_burst - 1) * g_unit_prog_s));
     fed.units.push_back(unit_payload(static_cast<std::uint32_t>(i)));
     q.push(LiveUnit{fed.units.back(), false, false, Clock::now()});
     if (stop_after != nullptr && i + 1 == stop_at) stop_after->store(true);
@@ -459,6 +460,43 @@ TEST(MuxLive, FastTransmitterClockNeverSendsPtsBackInTime) {
       EXPECT_GE(u.pts.ticks, last) << what << ": a PES PTS before the one before";
       last = u.pts.ticks;
     }
+  }
+}
+
+// Units that arrive in bursts (network jitter: five at once every 200 ms) keep
+// the frame rate: every PES starts where the frames of the ones before end, not
+// at the burst's shared arrival stamp; the units come out whole and in order,
+// each in its arrival window, in both packings.
+TEST(MuxLive, BurstsOfUnitsKeepTheFrameRateAndTheirOrder) {
+  for (const PackMode mode : {PackMode::Whole, PackMode::Split}) {
+    g_v4 = true;
+    g_burst = 5;
+    LiveConfig lc;
+    lc.pack_mode = mode;
+    auto r = run_live(100, 1000, 0, lc, nullptr, 0, true);
+    g_v4 = false;
+    g_burst = 1;
+    const char* what = mode == PackMode::Whole ? "whole" : "split";
+    ASSERT_FALSE(r.out.empty()) << what;
+    expect_arrival_window(r.out, r.stats, 0, what);
+    std::vector<std::vector<std::uint8_t>> aus;
+    for (const DemuxedUnit& u : r.demux.units)
+      for (auto& unit : split(u.payload))
+        if (unit[0] == 0x02) aus.push_back(std::move(unit));
+    ASSERT_GE(aus.size(), 50u) << what;
+    expect_fed_in_order(aus, r.fed);
+    // Each payload with a PTS starts where the frames of the payloads before end
+    // (one frame a unit, within a tick): bursts keep the frame rate.
+    std::int64_t expected = INT64_MIN;
+    std::size_t early = 0;
+    for (const DemuxedUnit& u : r.demux.units) {
+      if (u.has_pts && !u.continued) {
+        early += expected != INT64_MIN && u.pts.ticks + 1 < expected;
+        expected = u.pts.ticks;
+      }
+      for (const auto& unit : split(u.payload)) expected += unit[0] == 0x02 ? 3600 : 0;
+    }
+    EXPECT_EQ(early, 0u) << what << ": a PES whose frames overlap the ones before";
   }
 }
 
