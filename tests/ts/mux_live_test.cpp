@@ -351,6 +351,31 @@ void expect_fed_in_order(const std::vector<std::vector<std::uint8_t>>& aus, cons
   }
 }
 
+// 100 framed v4 units fed every `unit_s` of programme time, `burst` at a time.
+LiveRun run_live_v4(PackMode mode, double unit_s, std::size_t burst) {
+  g_v4 = true;
+  g_unit_prog_s = unit_s;
+  g_burst = burst;
+  LiveConfig lc;
+  lc.pack_mode = mode;
+  LiveRun r = run_live(100, 1000, 0, lc, nullptr, 0, true);
+  g_v4 = false;
+  g_unit_prog_s = 0.04;
+  g_burst = 1;
+  return r;
+}
+
+// The access units of a run's demuxed payloads (at least `at_least`) are the
+// fed ones, in order.
+void expect_fed_aus_in_order(const LiveRun& r, std::size_t at_least, const std::string& what) {
+  std::vector<std::vector<std::uint8_t>> aus;
+  for (const DemuxedUnit& u : r.demux.units)
+    for (auto& unit : split(u.payload))
+      if (unit[0] == 0x02) aus.push_back(std::move(unit));
+  ASSERT_GE(aus.size(), at_least) << what;
+  expect_fed_in_order(aus, r.fed);
+}
+
 // v4 on the live path (issue 14 item 5), whole units (decision 0017):
 // consecutive units share a PES with the PTS of its first; the k-th access
 // unit of a PES is presented k frames later, so a PES holds at most 4 access
@@ -439,21 +464,10 @@ TEST(MuxLive, SplitPayloadsCarryTheV4UnitsWhole) {
 // packings; the units come out whole and in order.
 TEST(MuxLive, FastTransmitterClockNeverSendsPtsBackInTime) {
   for (const PackMode mode : {PackMode::Whole, PackMode::Split}) {
-    g_v4 = true;
-    g_unit_prog_s = 0.025;
-    LiveConfig lc;
-    lc.pack_mode = mode;
-    auto r = run_live(100, 1000, 0, lc, nullptr, 0, true);
-    g_v4 = false;
-    g_unit_prog_s = 0.04;
+    const LiveRun r = run_live_v4(mode, 0.025, 1);
     const char* what = mode == PackMode::Whole ? "whole" : "split";
     ASSERT_FALSE(r.out.empty()) << what;
-    std::vector<std::vector<std::uint8_t>> aus;
-    for (const DemuxedUnit& u : r.demux.units)
-      for (auto& unit : split(u.payload))
-        if (unit[0] == 0x02) aus.push_back(std::move(unit));
-    ASSERT_GE(aus.size(), 50u) << what;
-    expect_fed_in_order(aus, r.fed);
+    expect_fed_aus_in_order(r, 50, what);
     std::int64_t last = INT64_MIN;
     for (const DemuxedUnit& u : r.demux.units) {
       if (!u.has_pts) continue;
@@ -469,22 +483,11 @@ TEST(MuxLive, FastTransmitterClockNeverSendsPtsBackInTime) {
 // each in its arrival window, in both packings.
 TEST(MuxLive, BurstsOfUnitsKeepTheFrameRateAndTheirOrder) {
   for (const PackMode mode : {PackMode::Whole, PackMode::Split}) {
-    g_v4 = true;
-    g_burst = 5;
-    LiveConfig lc;
-    lc.pack_mode = mode;
-    auto r = run_live(100, 1000, 0, lc, nullptr, 0, true);
-    g_v4 = false;
-    g_burst = 1;
+    const LiveRun r = run_live_v4(mode, 0.04, 5);
     const char* what = mode == PackMode::Whole ? "whole" : "split";
     ASSERT_FALSE(r.out.empty()) << what;
     expect_arrival_window(r.out, r.stats, 0, what);
-    std::vector<std::vector<std::uint8_t>> aus;
-    for (const DemuxedUnit& u : r.demux.units)
-      for (auto& unit : split(u.payload))
-        if (unit[0] == 0x02) aus.push_back(std::move(unit));
-    ASSERT_GE(aus.size(), 50u) << what;
-    expect_fed_in_order(aus, r.fed);
+    expect_fed_aus_in_order(r, 50, what);
     // Each payload with a PTS starts where the frames of the payloads before end
     // (one frame a unit, within a tick): bursts keep the frame rate.
     std::int64_t expected = INT64_MIN;
