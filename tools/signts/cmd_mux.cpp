@@ -112,7 +112,7 @@ namespace {
 // "split", "whole", or "" when each unit has its own PES.
 std::string pack_mode_of(const MotionUnits& m) {
   if (m.units.empty() || m.units.size() >= m.access_units) return "";
-  return m.units.front().aligned ? "whole" : "split";
+  return ts::pack_mode_name(m.units.front().aligned ? ts::PackMode::Whole : ts::PackMode::Split);
 }
 }  // namespace
 
@@ -127,10 +127,10 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
   }
   ts::PackMode mode = ts::PackMode::Split;
   if (auto v = args.get("pack-mode")) {
-    if (*v == "whole")
-      mode = ts::PackMode::Whole;
-    else if (*v != "split")
+    const auto m = ts::parse_pack_mode(*v);
+    if (!m)
       return core::Error(core::ErrorCode::InvalidConfig, "--pack-mode is split or whole, not '" + *v + "'");
+    mode = *m;
   }
   const std::string_view head(reinterpret_cast<const char*>(bytes.data()),
                               std::min<std::size_t>(bytes.size(), 256));
@@ -303,7 +303,7 @@ int cmd_mux(int argc, char** argv) {
       .option("pack-ms", 0, "MS",
               "v4: pack units into one PES up to MS of delay (default 120; 0: one per PES)")
       .option("pack-mode", 0, "MODE",
-              "v4 from a file: split (default) lets units flow across PES that fill whole TS packets; "
+              "v4: split (default) lets units flow across PES that fill whole TS packets; "
               "whole keeps each unit in one PES, for receivers older than split payloads")
       .flag("insert", 0, "add packets instead of replacing null packets")
       .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")

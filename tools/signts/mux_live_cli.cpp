@@ -14,6 +14,7 @@
 #include "json_out.hpp"
 #include "signts/live/receiver.hpp"
 #include "signts/live/unit_source.hpp"
+#include "signts/ts/carriage.hpp"
 #include "signts/ts/mux.hpp"
 #include "ts_io_options.hpp"
 
@@ -138,10 +139,9 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     lc.pack_ms = *v;
   }
   if (auto m = args.get("pack-mode")) {
-    if (*m == "whole")
-      lc.pack_mode = ts::PackMode::Whole;
-    else if (*m != "split")
-      return fail("mux", "--pack-mode is split or whole, not '" + *m + "'", kExitUsage);
+    const auto mode = ts::parse_pack_mode(*m);
+    if (!mode) return fail("mux", "--pack-mode is split or whole, not '" + *m + "'", kExitUsage);
+    lc.pack_mode = *mode;
   }
   if (auto v = lc.validate(); !v) return fail("mux", v.error().detail, kExitUsage);
   lc.stop = io_stop_flag();
@@ -216,7 +216,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     j["units_dropped"] = stats->units_dropped + units.dropped();
     j["passed_before_pmt"] = stats->live_passed;
     j["pack_ms"] = round_to(stats->live_pack_ms, 3);
-    j["pack_mode"] = lc.pack_mode == ts::PackMode::Split ? "split" : "whole";
+    j["pack_mode"] = ts::pack_mode_name(lc.pack_mode);
     j["packed_pes"] = stats->live_packs;
     j["units_left"] = stats->units_left;
     j["first_pts"] = stats->first_pts ? Json(stats->first_pts->ticks) : Json(nullptr);

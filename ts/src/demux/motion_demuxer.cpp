@@ -14,6 +14,8 @@ using core::Result;
 
 namespace {
 constexpr std::size_t kBlockRecords = std::size_t{1} << 14;  // records per read block at most
+// A framed unit's size from its first 3 bytes (docs/format/stream.md §2: type, length).
+std::size_t unit_size(const std::uint8_t* h) { return 3 + ((static_cast<std::size_t>(h[1]) << 8) | h[2]); }
 }  // namespace
 
 struct MotionDemuxer::Impl {
@@ -57,7 +59,7 @@ MotionDemuxer::MotionDemuxer(DemuxConfig config) : impl_(std::make_unique<Impl>(
 bool starts_with_stream_header(std::span<const std::uint8_t> p) {
   if (!p.empty() && (p[0] & kSplitMarker) != 0) {  // a split payload: its first unit
     if (p.size() < kSplitPrefix) return false;
-    const std::size_t offset = (static_cast<std::size_t>(p[0] & 0x7F) << 8) | p[1];
+    const std::size_t offset = split_first_unit_offset(p);
     if (offset == kSplitNoUnitStart || offset > p.size() - kSplitPrefix) return false;
     p = p.subspan(kSplitPrefix + offset);
   }
@@ -150,22 +152,19 @@ void MotionDemuxer::Impl::deliver_split(PesPacket& p, std::int64_t pts, bool has
                                         std::vector<DemuxedUnit>& out) {
   ++stats.split_pes;
   const std::span<const std::uint8_t> payload(p.payload);
-  const std::size_t offset =
-      payload.size() < kSplitPrefix ? 0 : (static_cast<std::size_t>(payload[0] & 0x7F) << 8) | payload[1];
-  const std::span<const std::uint8_t> body =
-      payload.size() < kSplitPrefix ? std::span<const std::uint8_t>() : payload.subspan(kSplitPrefix);
+  const std::size_t offset = payload.size() < kSplitPrefix ? 0 : split_first_unit_offset(payload);
   const bool starts = offset != kSplitNoUnitStart;
-  if (payload.size() < kSplitPrefix || (starts && offset > body.size())) {
+  if (payload.size() < kSplitPrefix || (starts && offset > payload.size() - kSplitPrefix)) {
     ++stats.bad_split;  // counted once: the pending unit goes with it
     pending.clear();
     return;
   }
+  const std::span<const std::uint8_t> body = payload.subspan(kSplitPrefix);
   if (lost) drop_pending();
   const std::span<const std::uint8_t> cont = body.first(starts ? offset : body.size());
   if (!pending.empty()) {
     pending.insert(pending.end(), cont.begin(), cont.end());
-    const std::size_t need =
-        pending.size() < 3 ? SIZE_MAX : 3 + ((static_cast<std::size_t>(pending[1]) << 8) | pending[2]);
+    const std::size_t need = pending.size() < 3 ? SIZE_MAX : unit_size(pending.data());
     if (pending.size() == need) {
       ++stats.units;
       out.push_back(DemuxedUnit{std::move(pending), Pts90k{pending_pts}, false, pending_first_packet,
@@ -180,7 +179,7 @@ void MotionDemuxer::Impl::deliver_split(PesPacket& p, std::int64_t pts, bool has
   const std::span<const std::uint8_t> units = body.subspan(offset);
   std::size_t whole = 0;
   while (units.size() - whole >= 3) {
-    const std::size_t size = 3 + ((static_cast<std::size_t>(units[whole + 1]) << 8) | units[whole + 2]);
+    const std::size_t size = unit_size(units.data() + whole);
     if (size > units.size() - whole) break;
     whole += size;
   }

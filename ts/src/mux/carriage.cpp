@@ -8,6 +8,14 @@
 
 namespace signts::ts {
 
+std::optional<PackMode> parse_pack_mode(std::string_view name) {
+  if (name == "split") return PackMode::Split;
+  if (name == "whole") return PackMode::Whole;
+  return std::nullopt;
+}
+
+const char* pack_mode_name(PackMode mode) { return mode == PackMode::Split ? "split" : "whole"; }
+
 std::int64_t frame_pts_offset(std::size_t frame, std::uint32_t rate_num, std::uint32_t rate_den) {
   return std::llround(static_cast<double>(frame) * 90000.0 * rate_den / rate_num);
 }
@@ -37,50 +45,31 @@ std::vector<MotionUnit> carry_units(std::span<const std::uint8_t> header_unit,
   return out;
 }
 
-// Greedy is the fewest packets here: every PES but those cut by the delay
-// limit fills its packets, and a PES that holds more of the stream can only
-// move the next one's first unit later, which never shrinks what that one may take.
+// Each PES fills the most whole packets the delay allows, or takes all it
+// allows when that fills none (LiveSplitWindow: the window is cut when the
+// next unit is due more than max_delay_ms after its first byte's unit, so it
+// holds exactly what the delay allows). Greedy is the fewest packets here:
+// every PES but those cut by the delay fills its packets, and a PES that holds
+// more of the stream can only move the next one's first unit later, which
+// never shrinks what that one may take. The live mux cuts the same way.
 void pack_units_split(std::vector<MotionUnit>& units, double max_delay_ms) {
   if (max_delay_ms <= 0 || units.empty()) return;
   const std::int64_t max_ticks = std::llround(max_delay_ms * 90.0);
-  const std::size_t n = units.size();
-  std::vector<std::size_t> start(n + 1, 0);  // of each unit in the stream
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + units[i].payload.size();
-  const std::size_t total = start[n];
-  constexpr std::size_t kOverhead = kPesHeaderWithPts + kSplitPrefix;
+  LiveSplitWindow window;
   std::vector<MotionUnit> out;
-  out.reserve(total / (kMaxPayload - kOverhead) + n / 4 + 1);
-  std::size_t pos = 0, u = 0, e = 0;
-  while (pos < total) {
-    while (start[u + 1] <= pos) ++u;  // the unit holding byte pos (an empty unit holds none)
-    e = std::max(e, u);
-    while (e < n && units[e].pts_offset_90k - units[u].pts_offset_90k <= max_ticks) ++e;
-    const std::size_t avail = std::min(start[e] - pos, kMaxSplitStreamBytes);
-    const std::size_t packets = (avail + kOverhead) / kMaxPayload;
-    const std::size_t take = packets > 0 ? packets * kMaxPayload - kOverhead : avail;
-    MotionUnit pes;
-    pes.aligned = false;
-    pes.random_access = false;
-    pes.pts_offset_90k = units[u].pts_offset_90k;
-    std::size_t first = u + (start[u] < pos);  // the first unit starting at or after pos
-    while (first < n && start[first] < pos + take && units[first].payload.empty()) ++first;
-    const bool starts = first < n && start[first] < pos + take;
-    const std::size_t offset = starts ? start[first] - pos : kSplitNoUnitStart;
-    if (starts) pes.pes_pts_delta_90k = units[first].pts_offset_90k - pes.pts_offset_90k;
-    for (std::size_t k = first; k < n && start[k] < pos + take; ++k)
-      pes.random_access |= units[k].random_access;
-    pes.payload.reserve(kSplitPrefix + take);
-    pes.payload.push_back(static_cast<std::uint8_t>(kSplitMarker | (offset >> 8)));
-    pes.payload.push_back(static_cast<std::uint8_t>(offset & 0xFF));
-    for (std::size_t k = u; k < n && start[k] < pos + take; ++k) {  // the bytes [pos, pos + take)
-      const std::size_t from = std::max(pos, start[k]) - start[k];
-      const std::size_t to = std::min(pos + take, start[k + 1]) - start[k];
-      pes.payload.insert(pes.payload.end(), units[k].payload.begin() + static_cast<std::ptrdiff_t>(from),
-                         units[k].payload.begin() + static_cast<std::ptrdiff_t>(to));
-    }
-    out.push_back(std::move(pes));
-    pos += take;
+  const auto cut = [&] {
+    LiveSplitWindow::Pes p = window.cut();
+    MotionUnit m{std::move(p.payload), p.first_time, p.random_access};
+    m.aligned = false;
+    if (p.starts) m.pes_pts_delta_90k = p.start_time - p.first_time;
+    out.push_back(std::move(m));
+  };
+  for (MotionUnit& u : units) {
+    while (!window.empty() && u.pts_offset_90k > window.front_time() + max_ticks) cut();  // due
+    window.push({std::move(u.payload), u.pts_offset_90k, u.random_access});
+    while (window.bytes() >= kMaxSplitStreamBytes) cut();
   }
+  while (!window.empty()) cut();
   units = std::move(out);
 }
 
@@ -226,27 +215,9 @@ LiveSplitWindow::Pes LiveSplitWindow::cut() {
 
 void pack_units_live(std::vector<MotionUnit>& units, double max_delay_ms, std::uint32_t rate_num,
                      std::uint32_t rate_den, PackMode mode) {
+  if (mode == PackMode::Split) return pack_units_split(units, max_delay_ms);  // the same cuts
   if (max_delay_ms <= 0 || units.empty()) return;
   const std::int64_t max_ticks = std::llround(max_delay_ms * 90.0);
-  if (mode == PackMode::Split) {  // the live mux's cuts (mux_live.cpp), on the units' own times
-    LiveSplitWindow window;
-    std::vector<MotionUnit> out;
-    const auto cut = [&] {
-      LiveSplitWindow::Pes p = window.cut();
-      MotionUnit m{std::move(p.payload), p.first_time, p.random_access};
-      m.aligned = false;
-      if (p.starts) m.pes_pts_delta_90k = p.start_time - p.first_time;
-      out.push_back(std::move(m));
-    };
-    for (MotionUnit& u : units) {
-      while (!window.empty() && u.pts_offset_90k > window.front_time() + max_ticks) cut();  // due
-      window.push({std::move(u.payload), u.pts_offset_90k, u.random_access});
-      while (window.bytes() >= kMaxSplitStreamBytes) cut();
-    }
-    while (!window.empty()) cut();
-    units = std::move(out);
-    return;
-  }
   LivePackWindow window(live_pack_max_frames(max_delay_ms, rate_num, rate_den));
   std::vector<MotionUnit> out;
   const auto cut = [&] {

@@ -232,7 +232,9 @@ class MuxEngine {
   std::int64_t insert_time(std::uint64_t index, std::int64_t input_time);
   Result<void> on_pmt_change();
   void poll_live(std::int64_t now);
-  void queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access);
+  std::int64_t queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access,
+                          std::optional<std::int64_t> carried = std::nullopt);
+  std::int64_t follow_pts(std::int64_t stamp) const;
   void carry_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access, bool is_header);
   void flush_pack();
   void cut_pack();

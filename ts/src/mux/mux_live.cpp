@@ -4,13 +4,32 @@
 
 namespace signts::ts::detail {
 
-// Never before a unit already queued (the scheduler refuses a unit that goes
-// back in time): a PES that went back to its arrival stamp after running ahead
-// on the frame rate (kMaxPackSlip) goes no earlier than the last one queued.
-void MuxEngine::queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access) {
+// Queues one PES for the scheduler at `pts`, never before a unit already
+// queued (the scheduler refuses a unit that goes back in time): a PES that
+// went back to its arrival stamp after running ahead on the frame rate
+// (follow_pts) goes no earlier than the last one queued. A split payload
+// (`carried`: the PTS of its first starting unit) has `pts` as its deadline.
+// Returns the PTS the PES carries.
+std::int64_t MuxEngine::queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access,
+                                   std::optional<std::int64_t> carried) {
   pts = std::max(pts, live_floor_);
   live_floor_ = pts;
-  live_q_.push_back(MotionUnit{std::move(payload), (pts - start_ticks_) / kPcrPerPts, random_access});
+  MotionUnit m{std::move(payload), (pts - start_ticks_) / kPcrPerPts, random_access};
+  if (!carried) {
+    live_q_.push_back(std::move(m));
+    return pts;
+  }
+  const std::int64_t at = std::max(*carried, pts);
+  m.aligned = false;
+  m.pes_pts_delta_90k = (at - start_ticks_) / kPcrPerPts - m.pts_offset_90k;
+  live_q_.push_back(std::move(m));
+  return at;
+}
+
+// Where a PES whose first unit arrived at `stamp` starts: where the frames of
+// the last PES end, unless that is more than kMaxPackSlip after the stamp.
+std::int64_t MuxEngine::follow_pts(std::int64_t stamp) const {
+  return pack_next_pts_ > stamp && pack_next_pts_ - stamp <= kMaxPackSlip ? pack_next_pts_ : stamp;
 }
 
 // The codec and frame rate of the latest stream header (docs/format/stream.md
@@ -37,12 +56,9 @@ void MuxEngine::note_live_header(const std::vector<std::uint8_t>& h) {
 void MuxEngine::cut_pack() {
   if (pack_.empty()) return;
   LivePackWindow::Pes p = pack_.cut();
-  const std::int64_t pes_pts =
-      std::max(pack_next_pts_ > p.time && pack_next_pts_ - p.time <= kMaxPackSlip ? pack_next_pts_ : p.time,
-               live_floor_);
   stats_.live_packs += p.units > 1;
+  const std::int64_t pes_pts = queue_live(std::move(p.payload), follow_pts(p.time), p.random_access);
   pack_next_pts_ = pes_pts + static_cast<std::int64_t>(p.frames) * frame_ticks_;
-  queue_live(std::move(p.payload), pes_pts, p.random_access);
 }
 
 // Split payloads (ts-carriage.md §1.2): the bytes waiting, as many as fill
@@ -55,23 +71,12 @@ void MuxEngine::cut_pack() {
 void MuxEngine::cut_split() {
   if (split_.empty()) return;
   LiveSplitWindow::Pes p = split_.cut();
-  std::int64_t start_pts = cont_pts_;
-  if (p.starts)
-    start_pts = pack_next_pts_ > p.start_time && pack_next_pts_ - p.start_time <= kMaxPackSlip
-                    ? pack_next_pts_
-                    : p.start_time;
-  // Never back in time (queue_live).
-  const std::int64_t deadline = std::max(p.continues ? cont_pts_ : start_pts, live_floor_);
-  start_pts = std::max(start_pts, deadline);
-  live_floor_ = deadline;
-  if (p.starts) pack_next_pts_ = start_pts + static_cast<std::int64_t>(p.frames) * frame_ticks_;
-  if (p.unfinished_after)
-    cont_pts_ = start_pts + static_cast<std::int64_t>(*p.unfinished_after) * frame_ticks_;
   stats_.live_packs += p.frames + p.continues > 1;
-  MotionUnit m{std::move(p.payload), (deadline - start_ticks_) / kPcrPerPts, p.random_access};
-  m.aligned = false;
-  m.pes_pts_delta_90k = (start_pts - start_ticks_) / kPcrPerPts - m.pts_offset_90k;
-  live_q_.push_back(std::move(m));
+  const std::int64_t start = p.starts ? follow_pts(p.start_time) : cont_pts_;
+  const std::int64_t carried =
+      queue_live(std::move(p.payload), p.continues ? cont_pts_ : start, p.random_access, start);
+  if (p.starts) pack_next_pts_ = carried + static_cast<std::int64_t>(p.frames) * frame_ticks_;
+  if (p.unfinished_after) cont_pts_ = carried + static_cast<std::int64_t>(*p.unfinished_after) * frame_ticks_;
 }
 
 void MuxEngine::flush_pack() {
@@ -143,8 +148,7 @@ void MuxEngine::poll_live(std::int64_t now) {
   }
   if (ready && header_due()) {  // quiet source: keep the header going, in a PES of its own
     flush_pack();
-    const bool follow = pack_ticks_ > 0 && pack_next_pts_ > pts && pack_next_pts_ - pts <= kMaxPackSlip;
-    queue_live(*live_header_, follow ? pack_next_pts_ : pts, true);
+    queue_live(*live_header_, pack_ticks_ > 0 ? follow_pts(pts) : pts, true);
     last_header_at_ = pts;
     ++stats_.header_repeats;
   }

@@ -22,9 +22,11 @@
 #include <deque>
 #include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "signts/ts/mux.hpp"
+#include "signts/ts/pes.hpp"
 
 namespace signts::ts {
 
@@ -43,9 +45,17 @@ inline constexpr std::uint8_t kSplitMarker = 0x80;
 inline constexpr std::size_t kSplitPrefix = 2;
 /// first_unit_offset when no unit starts in the PES.
 inline constexpr std::uint16_t kSplitNoUnitStart = 0x7FFF;
+/// first_unit_offset of a split payload (at least kSplitPrefix bytes).
+inline std::size_t split_first_unit_offset(std::span<const std::uint8_t> payload) {
+  return (static_cast<std::size_t>(payload[0] & 0x7F) << 8) | payload[1];
+}
 /// A split PES holds at most this many bytes of the unit stream (so that the
 /// 15-bit offset can point anywhere in it): 178 TS packets.
-inline constexpr std::size_t kMaxSplitStreamBytes = 178 * 184 - 14 - kSplitPrefix;
+inline constexpr std::size_t kMaxSplitStreamBytes = 178 * kMaxPayload - kPesHeaderWithPts - kSplitPrefix;
+
+/// "split" or "whole" (`--pack-mode`); nullopt for anything else.
+std::optional<PackMode> parse_pack_mode(std::string_view name);
+const char* pack_mode_name(PackMode mode);
 
 struct CarriageRules {
   std::uint32_t rate_num = 25;  ///< frame rate num / den
@@ -76,9 +86,10 @@ void pack_units(std::vector<MotionUnit>& units, double max_delay_ms);
 /// are cut into PES of split payloads. Each PES takes bytes of units due at
 /// most `max_delay_ms` after the first unit it has a byte of, as many as fill
 /// whole TS packets (the largest number that they fill), or, when they fill
-/// none, all of them. Each PES: pts_offset_90k of the first unit it has a byte
-/// of, the PTS of the first unit starting in it pes_pts_delta_90k later,
-/// random_access when a stream header starts in it, aligned false.
+/// none, all of them (through LiveSplitWindow, as the live mux cuts). Each PES:
+/// pts_offset_90k of the first unit it has a byte of, the PTS of the first
+/// unit starting in it pes_pts_delta_90k later, random_access when a stream
+/// header (a random_access unit) starts in it, aligned false.
 void pack_units_split(std::vector<MotionUnit>& units, double max_delay_ms);
 
 /// One unit of the live packer's window: its payload bytes, and whether it
@@ -173,6 +184,7 @@ class LiveSplitWindow {
 /// joins the window at its time; the window is cut when full, when its first
 /// unit is `max_delay_ms` old, or before a header): what `signts bitrate
 /// --stream --live` predicts for `signts mux udp://... --motion udp://...`.
+/// Split payloads: the cuts of pack_units_split, which the live mux makes too.
 void pack_units_live(std::vector<MotionUnit>& units, double max_delay_ms, std::uint32_t rate_num,
                      std::uint32_t rate_den, PackMode mode = PackMode::Split);
 

@@ -172,13 +172,13 @@ struct MuxStats {
 core::Result<MuxStats> mux_motion(PacketReader& input, UnitSource units, PacketSink& output,
                                   const MuxConfig& config);
 
-/// Live mode (issue 13 item 6): the motion arrives while the TS streams through.
 /// How packed v4 units are cut into PES (docs/format/ts-carriage.md §1.1, §1.2).
 enum class PackMode {
   Split,  ///< the unit stream flows through PES that fill whole TS packets (default)
   Whole,  ///< each PES holds whole units (receivers before split payloads)
 };
 
+/// Live mode (issue 13 item 6): the motion arrives while the TS streams through.
 struct LiveConfig {
   /// PTS of a unit = programme clock of the packet going out when it was
   /// polled + delay_s. 0.8 s: a typical broadcast video delay (the PTS - PCR
