@@ -421,3 +421,39 @@ TEST(CliTs, BitrateStreamLivePredictsTheLivePacking) {
   EXPECT_EQ(lone.code, 2);
   EXPECT_NE(lone.err.find("--live goes with --stream"), std::string::npos) << lone.err;
 }
+
+// A split payload whose first_unit_offset points past its PES (a damaged or
+// hostile stream): demux goes on, skips its units, and says so in one line that
+// names the file and the packet where that PES starts, and in the JSON.
+TEST(CliTs, DemuxNamesTheFileAndPacketOfABadSplitPayload) {
+  NEED_BINARY();
+  ASSERT_EQ(run("encode --codec v4 " + clip() + " -o split.sgn").code, 0);
+  ASSERT_EQ(run("mux '" + kSample + "' --motion split.sgn -o split.ts -q").code, 0);
+  auto ts = signts::core::read_file((scratch() / "split.ts").string());
+  ASSERT_TRUE(ts);
+  const CliRun clean = run("demux split.ts --es clean.sgn --json");
+  ASSERT_EQ(clean.code, 0) << clean.err;
+  const auto pid = static_cast<std::uint16_t>(json_number(clean.out, "pid"));
+  std::size_t starts = 0, hit = 0;
+  for (std::size_t i = 0; i + 188 <= ts->size(); i += 188) {
+    std::uint8_t* p = ts->data() + i;
+    const auto this_pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
+    // The 5th PES start without an adaptation field: the offset follows its 14-byte PES header.
+    if (this_pid != pid || (p[1] & 0x40) == 0 || (p[3] & 0x30) != 0x10 || ++starts != 5) continue;
+    ASSERT_NE(p[4 + 14] & 0x80, 0) << "a split payload";
+    p[4 + 14] = 0xFF;  // offset 0x7FFE: past the end of the PES
+    p[4 + 15] = 0xFE;
+    hit = i / 188;
+    break;
+  }
+  ASSERT_GT(hit, 0u);
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "bad.ts").string(), *ts));
+  const CliRun bad = run("demux bad.ts --es bad.sgn --json");
+  EXPECT_EQ(bad.code, 0) << bad.err;
+  EXPECT_EQ(json_number(bad.out, "bad_split"), 1);
+  EXPECT_EQ(json_number(bad.out, "first_bad_split_packet"), static_cast<double>(hit));
+  const std::string line = "bad.ts: 1 split payloads do not fit the unit before them";
+  EXPECT_NE(bad.err.find(line), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("packet " + std::to_string(hit)), std::string::npos) << bad.err;
+  EXPECT_LT(json_number(bad.out, "frames"), json_number(clean.out, "frames"));
+}

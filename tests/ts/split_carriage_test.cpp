@@ -252,6 +252,8 @@ TEST(SplitCarriage, ContradictoryPayloadsAreCountedAndSkipped) {
   d.finish(out);
   EXPECT_EQ(d.stats().split_pes, 5u);
   EXPECT_EQ(d.stats().bad_split, 3u);
+  ASSERT_TRUE(d.stats().first_bad_split_packet);
+  EXPECT_EQ(*d.stats().first_bad_split_packet, 1u) << "PES 2 starts at packet 1";
   EXPECT_EQ(d.stats().partial_units_dropped, 0u);
   ASSERT_EQ(out.size(), 3u);  // the units of PES 1, 2 (after its offset) and 5
   for (const DemuxedUnit& u : out) {

@@ -97,16 +97,18 @@ Json report(const ts::DemuxStats& s, const Collector& c) {
   j["frames"] = d.frames;
   j["first_pts"] = s.first_pts ? Json(s.first_pts->ticks) : Json(nullptr);
   j["last_pts"] = s.last_pts ? Json(s.last_pts->ticks) : Json(nullptr);
-  j["errors"] = Json{{"pes_dropped", s.pes_dropped},
-                     {"cc_errors", s.cc_errors},
-                     {"transport_errors", s.transport_errors},
-                     {"scrambled", s.scrambled},
-                     {"missing_pts", s.missing_pts},
-                     {"partial_units_dropped", s.partial_units_dropped},
-                     {"bad_split", s.bad_split},
-                     {"damaged_units", d.damaged_units + d.bad_framing + d.bad_headers},
-                     {"skipped_before_header", d.skipped_before_header},
-                     {"sync_losses", s.reader.sync_losses}};
+  j["errors"] = Json{
+      {"pes_dropped", s.pes_dropped},
+      {"cc_errors", s.cc_errors},
+      {"transport_errors", s.transport_errors},
+      {"scrambled", s.scrambled},
+      {"missing_pts", s.missing_pts},
+      {"partial_units_dropped", s.partial_units_dropped},
+      {"bad_split", s.bad_split},
+      {"first_bad_split_packet", s.first_bad_split_packet ? Json(*s.first_bad_split_packet) : Json(nullptr)},
+      {"damaged_units", d.damaged_units + d.bad_framing + d.bad_headers},
+      {"skipped_before_header", d.skipped_before_header},
+      {"sync_losses", s.reader.sync_losses}};
   j["pts_wraps"] = s.pts_wraps;
   j["found_by"] = s.found_by;
   j["pts_rebuilt"] = c.pts_rebuilt;
@@ -124,6 +126,12 @@ void summary(const ts::DemuxStats& s, const Collector& c, const std::string& in)
                       "rate (" +
                       std::to_string(c.decoder.header()->rate.num) + "/" +
                       std::to_string(c.decoder.header()->rate.den) + " fps) and frame counter");
+  if (s.first_bad_split_packet)
+    warn("demux",
+         in + ": " + std::to_string(s.bad_split) +
+             " split payloads do not fit the unit before them (docs/format/ts-carriage.md §1.2), the "
+             "first in the PES from packet " +
+             std::to_string(*s.first_bad_split_packet) + ": their units are skipped");
   const std::size_t damaged = d.damaged_units + d.bad_framing + d.bad_headers;
   const std::uint64_t partial = s.partial_units_dropped + s.bad_split;
   if (s.pes_dropped + s.cc_errors + s.transport_errors + damaged + d.skipped_before_header + partial == 0)

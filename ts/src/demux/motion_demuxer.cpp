@@ -37,6 +37,10 @@ struct MotionDemuxer::Impl {
   void find_by_content(const PacketView& view);
   void deliver(std::vector<DemuxedUnit>& out);
   void deliver_split(PesPacket& p, std::int64_t pts, bool has_pts, bool lost, std::vector<DemuxedUnit>& out);
+  void note_bad_split(const PesPacket& p) {
+    ++stats.bad_split;
+    if (!stats.first_bad_split_packet) stats.first_bad_split_packet = p.first_packet_index;
+  }
   void drop_pending() {
     if (pending.empty()) return;
     ++stats.partial_units_dropped;
@@ -155,7 +159,7 @@ void MotionDemuxer::Impl::deliver_split(PesPacket& p, std::int64_t pts, bool has
   const std::size_t offset = payload.size() < kSplitPrefix ? 0 : split_first_unit_offset(payload);
   const bool starts = offset != kSplitNoUnitStart;
   if (payload.size() < kSplitPrefix || (starts && offset > payload.size() - kSplitPrefix)) {
-    ++stats.bad_split;  // counted once: the pending unit goes with it
+    note_bad_split(p);  // counted once: the pending unit goes with it
     pending.clear();
     return;
   }
@@ -171,7 +175,7 @@ void MotionDemuxer::Impl::deliver_split(PesPacket& p, std::int64_t pts, bool has
                                 p.last_packet_index, true});
       pending = {};
     } else if (starts || pending.size() > need) {
-      ++stats.bad_split;  // the unit does not end where the next one starts (counted once)
+      note_bad_split(p);  // the unit does not end where the next one starts (counted once)
       pending.clear();
     }
   }

@@ -54,6 +54,7 @@ struct DemuxStats {
   /// after it, a PES of whole units next, or the end of the input.
   std::uint64_t partial_units_dropped = 0;
   std::uint64_t bad_split = 0;  ///< split payloads too short, or whose offset contradicts the unit before
+  std::optional<std::uint64_t> first_bad_split_packet;  ///< packet index where the first such PES starts
   /// How the PID was found: "registration", "content" (no descriptor: by the
   /// stream header at the start of a PES), "given".
   std::string found_by;
