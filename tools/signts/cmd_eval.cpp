@@ -25,6 +25,53 @@ struct Run {
   std::size_t header_bytes = 0;
 };
 
+// Codec speed (docs/tools/eval.md): the encoder and the decoder alone, in a
+// steady state. Each pass encodes every frame with a fresh encoder and decodes
+// every unit with a fresh decoder, both made outside the timing, into storage
+// the passes reuse; the fastest pass counts. Passes go on until at least
+// kMinPasses have run and kMinSeconds have gone by (or one pass has taken
+// kMaxSeconds): a clip of a few frames is timed over many passes. The first,
+// measured run's times would also count the clip's output storage (a fresh
+// page for every decoded frame on first touch), which is the caller's.
+constexpr int kMinPasses = 3;
+constexpr int kMaxPasses = 2000;
+constexpr double kMinSeconds = 0.05, kMaxSeconds = 0.5;
+
+core::Result<void> time_codec(const codec::Clip& clip, const codec::EncoderConfig& config, Run& run,
+                              Progress& bar) {
+  const double n = static_cast<double>(std::max<std::size_t>(1, clip.frames.size()));
+  std::vector<codec::AccessUnit> units;
+  units.reserve(run.stream.units.size() + 8);
+  std::vector<codec::Frame> frames;
+  frames.reserve(16);
+  double best_enc = 1e300, best_dec = 1e300, total = 0;
+  for (int pass = 0; pass < kMaxPasses; ++pass) {
+    SIGNTS_ASSIGN_OR_RETURN(auto enc, codec::create_encoder(clip, config));
+    units.clear();
+    const auto t0 = Clock::now();
+    for (const codec::Frame& f : clip.frames) enc->encode(f, units);
+    enc->flush(units);
+    const auto t1 = Clock::now();
+    SIGNTS_ASSIGN_OR_RETURN(auto dec, codec::create_decoder(run.stream.header));
+    const auto t2 = Clock::now();
+    for (const auto& au : run.stream.units) {
+      frames.clear();
+      SIGNTS_RETURN_IF_ERROR(dec->decode(au, frames));
+    }
+    const auto t3 = Clock::now();
+    const double e = std::chrono::duration<double>(t1 - t0).count();
+    const double d = std::chrono::duration<double>(t3 - t2).count();
+    best_enc = std::min(best_enc, e);
+    best_dec = std::min(best_dec, d);
+    total += e + d;
+    bar.update(static_cast<std::uint64_t>(pass) + 1);
+    if ((pass + 1 >= kMinPasses && total >= kMinSeconds) || total >= kMaxSeconds) break;
+  }
+  run.encode_us = best_enc * 1e6 / n;
+  run.decode_us = best_dec * 1e6 / n;
+  return {};
+}
+
 core::Result<Run> run_codec(const codec::Clip& clip, const codec::EncoderConfig& requested, bool progress) {
   SIGNTS_ASSIGN_OR_RETURN(const codec::EncoderConfig config, codec::resolve_rate_target(clip, requested));
   Run run;
@@ -33,7 +80,6 @@ core::Result<Run> run_codec(const codec::Clip& clip, const codec::EncoderConfig&
   run.delay_frames = enc->delay_frames();
   run.header_bytes = codec::write_stream_header(run.stream.header).size() + codec::kUnitHeaderSize;
   Progress bar("encoding", clip.frames.size(), progress);
-  const auto t0 = Clock::now();
   std::size_t first = 0;
   for (std::size_t i = 0; i < clip.frames.size(); ++i) {
     const std::size_t before = run.stream.units.size();
@@ -46,17 +92,16 @@ core::Result<Run> run_codec(const codec::Clip& clip, const codec::EncoderConfig&
   enc->flush(run.stream.units);
   for (std::size_t k = before; k < run.stream.units.size(); ++k, first += run.stream.header.frames_per_au)
     run.stream.first_frame.push_back(first);
-  const auto t1 = Clock::now();
   bar.done();
   SIGNTS_ASSIGN_OR_RETURN(auto dec, codec::create_decoder(run.stream.header));
-  run.decoded = clip;
-  run.decoded.frames.clear();
+  run.decoded.skeleton = clip.skeleton;  // the clip less its frames
+  run.decoded.rate = clip.rate;
+  run.decoded.meta = clip.meta;
   run.decoded.frames.reserve(clip.frames.size());
   for (const auto& au : run.stream.units) SIGNTS_RETURN_IF_ERROR(dec->decode(au, run.decoded.frames));
-  const auto t2 = Clock::now();
-  const double n = static_cast<double>(std::max<std::size_t>(1, clip.frames.size()));
-  run.encode_us = std::chrono::duration<double, std::micro>(t1 - t0).count() / n;
-  run.decode_us = std::chrono::duration<double, std::micro>(t2 - t1).count() / n;
+  Progress timing("timing passes", 0, progress);
+  SIGNTS_RETURN_IF_ERROR(time_codec(clip, config, run, timing));
+  timing.done();
   return run;
 }
 
