@@ -108,7 +108,7 @@ inline void BitModel::update(unsigned bit) {
   if (next < kProbMin) next = kProbMin;
   if (next > kProbMax) next = kProbMax;
   p0 = static_cast<std::uint16_t>(next);
-  if (count < kMaxCount) ++count;
+  count = static_cast<std::uint8_t>(count + (count < kMaxCount ? 1 : 0));
 }
 
 inline void RangeEncoder::normalize() {
@@ -139,15 +139,11 @@ inline void RangeDecoder::normalize() {
 
 inline unsigned RangeDecoder::decode(BitModel& m) {
   const std::uint32_t bound = (range_ >> kProbBits) * m.p0;
-  unsigned bit;
-  if (code_ < bound) {
-    range_ = bound;
-    bit = 0;
-  } else {
-    code_ -= bound;
-    range_ -= bound;
-    bit = 1;
-  }
+  // Branch-free (the bit of a busy context is a coin toss for the branch predictor).
+  const unsigned bit = code_ >= bound ? 1u : 0u;
+  const std::uint32_t mask = 0u - bit;
+  code_ -= bound & mask;
+  range_ = (bound & ~mask) | ((range_ - bound) & mask);
   m.update(bit);
   normalize();
   return bit;

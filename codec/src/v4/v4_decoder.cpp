@@ -39,7 +39,10 @@ class V4Decoder final : public Decoder {
 
  private:
   core::Result<void> decode_frame(RangeDecoder& rc, bool key, Frame& f);
-  core::Result<void> decode_bone(RangeDecoder& rc, bool key, std::size_t b, bool group_moves, Frame& f);
+  enum class Fault : std::uint8_t { None, PositionCode, RotationCode, FaceFar, RootFar, HalfTurn };
+  /// Fault::None, or why the unit is rejected (a plain value: no Result on the hot path).
+  Fault decode_bone(RangeDecoder& rc, bool key, std::size_t b, bool group_moves, Frame& f);
+  [[gnu::cold, gnu::noinline]] static Error fault_error(std::size_t b, Fault f);
   V3 header_position(std::size_t b) const {
     return {header_.positions[b].x, header_.positions[b].y, header_.positions[b].z};
   }
@@ -57,6 +60,28 @@ class V4Decoder final : public Decoder {
 };
 
 Error at(ErrorCode c, std::string what) { return Error(c, std::move(what), Location::at_byte(0)); }
+Error V4Decoder::fault_error(std::size_t b, Fault f) {
+  const char* what = "";
+  switch (f) {
+    case Fault::None:
+      break;
+    case Fault::PositionCode:
+      what = "position code too large";
+      break;
+    case Fault::RotationCode:
+      what = "rotation code too large";
+      break;
+    case Fault::FaceFar:
+      what = "face point more than 10 m from the head";
+      break;
+    case Fault::RootFar:
+      return at(ErrorCode::BadValue, "root position more than 1 km from the origin");
+    case Fault::HalfTurn:
+      what = "rotation residual beyond a half turn";
+      break;
+  }
+  return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": " + what);
+}
 
 core::Result<void> V4Decoder::decode(core::ByteSpan au, std::vector<Frame>& out) {
   RangeDecoder rc(au);
@@ -129,14 +154,15 @@ core::Result<void> V4Decoder::decode_frame(RangeDecoder& rc, bool key, Frame& f)
       f.bones[b] = bone_from(t.q1, header_.lengths[b], has_position(b) ? t.p1 : header_position(b));
       continue;
     }
-    SIGNTS_RETURN_IF_ERROR(decode_bone(rc, key, b, ((moves >> g) & 1u) != 0, f));
+    if (const Fault bad = decode_bone(rc, key, b, ((moves >> g) & 1u) != 0, f); bad != Fault::None)
+      return fault_error(b, bad);
   }
   return {};
 }
 
 // v4_bone(b)                                        docs/format/v4.md §3.2
-core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_t b, bool group_moves,
-                                          Frame& f) {
+V4Decoder::Fault V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_t b, bool group_moves,
+                                        Frame& f) {
   Contexts& c = model_.contexts();
   Track& t = model_.track(b);
   std::int32_t pcode[3] = {0, 0, 0}, rcode[3] = {0, 0, 0};
@@ -154,13 +180,12 @@ core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_
   if (moves && positioned)
     for (std::size_t k = 0; k < 3; ++k) {
       if (!read_residual(rc, c, key, b, 3 + k, t.prev_state[3 + k], pcode[k], before))
-        return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": position code too large");
+        return Fault::PositionCode;
       before |= pcode[k] != 0 ? 1u : 0u;
     }
   if (moves)
     for (std::size_t k = 0; k < 3; ++k) {
-      if (!read_residual(rc, c, key, b, k, t.prev_state[k], rcode[k], before))
-        return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": rotation code too large");
+      if (!read_residual(rc, c, key, b, k, t.prev_state[k], rcode[k], before)) return Fault::RotationCode;
       before |= rcode[k] != 0 ? 1u : 0u;
     }
   V3 p = header_position(b);
@@ -168,16 +193,13 @@ core::Result<void> V4Decoder::decode_bone(RangeDecoder& rc, bool key, std::size_
     p = model_.reconstruct_position(b, model_.predict_position(b, key), pcode);
     const float limit = face ? kMaxFacePositionMm : kMaxRootPositionMm;
     if (!(std::fabs(p.x) <= limit && std::fabs(p.y) <= limit && std::fabs(p.z) <= limit))
-      return at(ErrorCode::BadValue,
-                face ? "bone " + std::to_string(b) + ": face point more than 10 m from the head"
-                     : std::string("root position more than 1 km from the origin"));
+      return face ? Fault::FaceFar : Fault::RootFar;
   }
   Q q;
-  if (!model_.reconstruct_rotation(b, key, model_.predict_rotation(b, key), rcode, q))
-    return at(ErrorCode::BadValue, "bone " + std::to_string(b) + ": rotation residual beyond a half turn");
+  if (!model_.reconstruct_rotation(b, key, model_.predict_rotation(b, key), rcode, q)) return Fault::HalfTurn;
   model_.commit(b, q, p);
   f.bones[b] = bone_from(q, header_.lengths[b], p);
-  return {};
+  return Fault::None;
 }
 }  // namespace
 

@@ -10,39 +10,6 @@
 
 namespace signts::codec::v4 {
 
-bool is_face(std::size_t bone) { return bone >= kBodyBones && bone < kBodyBones + kFaceBones; }
-
-namespace {
-std::size_t bone_class_of(std::size_t bone) {
-  if (bone < kBodyBones) return 0;
-  if (is_face(bone)) return 1;
-  const std::size_t i = (bone - kBodyBones - kFaceBones) % kHandBones;
-  return i == 0 ? 2 : 3 + (i - 1) % 4;
-}
-// docs/format/v4.md §4.3: inter-frame contexts are shared by the mirrored
-// body bones, by all face points and by the same segment of every finger.
-std::size_t inter_index_of(std::size_t bone) {
-  if (bone >= kBodyBones) return kBodyBones + bone_class_of(bone);
-  if (bone >= 9 && bone <= 11) return bone - 3;  // right clavicle, upper arm, forearm: as the left
-  if (bone >= 14) return bone - 2;               // right thigh, shin: as the left
-  return bone;
-}
-struct IndexTables {
-  std::array<std::uint8_t, kBoneCount> cls{}, inter{};
-  IndexTables() {
-    for (std::size_t b = 0; b < kBoneCount; ++b) {
-      cls[b] = static_cast<std::uint8_t>(bone_class_of(b));
-      inter[b] = static_cast<std::uint8_t>(inter_index_of(b));
-      SIGNTS_ASSERT(cls[b] < kCtxIndices && inter[b] < kCtxIndices, "v4 context index out of range");
-    }
-  }
-};
-const IndexTables kIndex;
-}  // namespace
-
-std::size_t bone_class(std::size_t bone) { return kIndex.cls[bone]; }
-std::size_t inter_index(std::size_t bone) { return kIndex.inter[bone]; }
-
 int intra_neighbour(std::size_t bone) {
   if (bone < kBodyBones + kFaceBones) return -1;
   const std::size_t first = bone - (bone - kBodyBones - kFaceBones) % kHandBones;
@@ -245,14 +212,6 @@ void Model::commit(std::size_t b, Q q, V3 p) {
   }
 }
 
-namespace {
-BitModel& exp_ctx(Contexts& c, unsigned set, std::size_t idx, std::size_t comp, unsigned mag, unsigned bin) {
-  return bin < kBoneExpBins ? c.exp_bone[set][idx][comp][mag][bin] : c.exp_comp[set][comp][bin];
-}
-constexpr std::uint8_t kZeroCtx[5] = {0, 1, 1, 2, 2};
-constexpr std::uint8_t kSignCtx[5] = {0, 1, 2, 1, 2};
-}  // namespace
-
 // v4_residual(b, c) {                               docs/format/v4.md §3.3
 //   code_nonzero                          ae(v)
 //   if (code_nonzero) {
@@ -265,49 +224,25 @@ void write_residual(RangeEncoder& rc, Contexts& c, bool key, std::size_t bone, s
                     std::uint8_t& state, std::int32_t code, unsigned before) {
   const unsigned set = key ? 1 : 0;
   const std::size_t idx = key ? bone_class(bone) : inter_index(bone);
-  rc.encode(c.zero[set][idx][comp][kZeroCtx[state]][before], code != 0);
+  rc.encode(c.zero[set][idx][comp][detail::kZeroCtx[state]][before], code != 0);
   if (code == 0) {
     state = 0;
     return;
   }
   const bool neg = code < 0;
-  rc.encode(c.sign[set][bone_class(bone)][comp][kSignCtx[state]], neg);
+  rc.encode(c.sign[set][bone_class(bone)][comp][detail::kSignCtx[state]], neg);
   const unsigned mag = state >= 3 ? 1 : 0;
   const auto m = static_cast<std::uint32_t>(neg ? -static_cast<std::int64_t>(code) : code);
   unsigned e = 0;
   while ((m >> (e + 1)) != 0) ++e;
   SIGNTS_ASSERT(e < kMaxExponent, "v4 residual code out of range");
-  for (unsigned i = 0; i < e; ++i) rc.encode(exp_ctx(c, set, idx, comp, mag, i), 1);
-  rc.encode(exp_ctx(c, set, idx, comp, mag, e), 0);
+  for (unsigned i = 0; i < e; ++i) rc.encode(detail::exp_ctx(c, set, idx, comp, mag, i), 1);
+  rc.encode(detail::exp_ctx(c, set, idx, comp, mag, e), 0);
   if (e > 0) {
     rc.encode(c.mant[set][comp][e], (m >> (e - 1)) & 1u);
     rc.encode_bypass(m & ((1u << (e - 1)) - 1u), e - 1);
   }
   state = static_cast<std::uint8_t>((neg ? 2 : 1) + (m > 1 ? 2 : 0));
-}
-
-bool read_residual(RangeDecoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
-                   std::uint8_t& state, std::int32_t& code, unsigned before) {
-  const unsigned set = key ? 1 : 0;
-  const std::size_t idx = key ? bone_class(bone) : inter_index(bone);
-  if (rc.decode(c.zero[set][idx][comp][kZeroCtx[state]][before]) == 0) {
-    code = 0;
-    state = 0;
-    return true;
-  }
-  const bool neg = rc.decode(c.sign[set][bone_class(bone)][comp][kSignCtx[state]]) != 0;
-  const unsigned mag = state >= 3 ? 1 : 0;
-  unsigned e = 0;
-  while (rc.decode(exp_ctx(c, set, idx, comp, mag, e)) != 0)
-    if (++e >= kMaxExponent) return false;
-  std::uint32_t m = 1;
-  if (e > 0) {
-    m = (2u + rc.decode(c.mant[set][comp][e])) << (e - 1);
-    m += rc.decode_bypass(e - 1);
-  }
-  code = neg ? -static_cast<std::int32_t>(m) : static_cast<std::int32_t>(m);
-  state = static_cast<std::uint8_t>((neg ? 2 : 1) + (m > 1 ? 2 : 0));
-  return true;
 }
 
 }  // namespace signts::codec::v4

@@ -24,19 +24,57 @@ inline constexpr float kShellMm = 30.0f;        // the shell distance of docs/fo
 /// Context indices (docs/format/v4.md §4.3): class(b) < 7, inter(b) < 16 + 7.
 inline constexpr std::size_t kCtxIndices = 23;
 
-bool is_face(std::size_t bone);
+inline constexpr bool is_face(std::size_t bone) {
+  return bone >= kBodyBones && bone < kBodyBones + kFaceBones;
+}
 /// The root bone (bone 0), whose position the stream carries since revision 3.
 inline constexpr std::size_t kRootBone = 0;
 /// Bones whose position the stream carries (components 3..5): face points and the root.
-inline bool has_position(std::size_t bone) { return bone == kRootBone || is_face(bone); }
+inline constexpr bool has_position(std::size_t bone) { return bone == kRootBone || is_face(bone); }
+
+namespace detail {
+constexpr std::size_t bone_class_of(std::size_t bone) {
+  if (bone < kBodyBones) return 0;
+  if (is_face(bone)) return 1;
+  const std::size_t i = (bone - kBodyBones - kFaceBones) % kHandBones;
+  return i == 0 ? 2 : 3 + (i - 1) % 4;
+}
+// docs/format/v4.md §4.3: inter-frame contexts are shared by the mirrored
+// body bones, by all face points and by the same segment of every finger.
+constexpr std::size_t inter_index_of(std::size_t bone) {
+  if (bone >= kBodyBones) return kBodyBones + bone_class_of(bone);
+  if (bone >= 9 && bone <= 11) return bone - 3;  // right clavicle, upper arm, forearm: as the left
+  if (bone >= 14) return bone - 2;               // right thigh, shin: as the left
+  return bone;
+}
+struct IndexTables {
+  std::array<std::uint8_t, kBoneCount> cls{}, inter{};
+};
+constexpr IndexTables make_index_tables() {
+  IndexTables t;
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    t.cls[b] = static_cast<std::uint8_t>(bone_class_of(b));
+    t.inter[b] = static_cast<std::uint8_t>(inter_index_of(b));
+  }
+  return t;
+}
+inline constexpr IndexTables kIndex = make_index_tables();
+constexpr bool indices_fit() {
+  for (std::size_t b = 0; b < kBoneCount; ++b)
+    if (kIndex.cls[b] >= kCtxIndices || kIndex.inter[b] >= kCtxIndices) return false;
+  return true;
+}
+static_assert(indices_fit(), "v4 context index out of range");
+}  // namespace detail
+
 /// Key-frame context class of a bone (docs/format/v4.md §4.3): 0 body, 1 face,
 /// 2 wrist, 3..6 finger segment 1..4.
-std::size_t bone_class(std::size_t bone);
+inline std::size_t bone_class(std::size_t bone) { return detail::kIndex.cls[bone]; }
 /// The bone whose reconstruction predicts `bone` in a key frame (the same
 /// segment of the previous finger), or -1 for the rest pose.
 int intra_neighbour(std::size_t bone);
 /// Context index of a bone in inter frames (docs/format/v4.md §4.3).
-std::size_t inter_index(std::size_t bone);
+inline std::size_t inter_index(std::size_t bone) { return detail::kIndex.inter[bone]; }
 
 /// Groups whose bones an access unit codes (docs/format/v4.md §3.2): the valid
 /// groups and the body whenever a face or a hand is valid, since their place in
@@ -143,11 +181,45 @@ inline void mark_still(Track& t) {
   t.prev_state.fill(0);
 }
 
-/// v4_residual() (docs/format/v4.md §3.3), writer and reader side by side.
+/// v4_residual() (docs/format/v4.md §3.3), writer and reader side by side
+/// (inline: the decoder's hot path).
 void write_residual(RangeEncoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
                     std::uint8_t& state, std::int32_t code, unsigned before);
 /// Returns false when the exponent reaches kMaxExponent (not a valid code).
-bool read_residual(RangeDecoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
-                   std::uint8_t& state, std::int32_t& code, unsigned before);
+inline bool read_residual(RangeDecoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
+                          std::uint8_t& state, std::int32_t& code, unsigned before);
+
+namespace detail {
+inline BitModel& exp_ctx(Contexts& c, unsigned set, std::size_t idx, std::size_t comp, unsigned mag,
+                         unsigned bin) {
+  return bin < kBoneExpBins ? c.exp_bone[set][idx][comp][mag][bin] : c.exp_comp[set][comp][bin];
+}
+inline constexpr std::uint8_t kZeroCtx[5] = {0, 1, 1, 2, 2};
+inline constexpr std::uint8_t kSignCtx[5] = {0, 1, 2, 1, 2};
+}  // namespace detail
+
+inline bool read_residual(RangeDecoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
+                          std::uint8_t& state, std::int32_t& code, unsigned before) {
+  const unsigned set = key ? 1 : 0;
+  const std::size_t idx = key ? bone_class(bone) : inter_index(bone);
+  if (rc.decode(c.zero[set][idx][comp][detail::kZeroCtx[state]][before]) == 0) {
+    code = 0;
+    state = 0;
+    return true;
+  }
+  const bool neg = rc.decode(c.sign[set][bone_class(bone)][comp][detail::kSignCtx[state]]) != 0;
+  const unsigned mag = state >= 3 ? 1 : 0;
+  unsigned e = 0;
+  while (rc.decode(detail::exp_ctx(c, set, idx, comp, mag, e)) != 0)
+    if (++e >= kMaxExponent) return false;
+  std::uint32_t m = 1;
+  if (e > 0) {
+    m = (2u + rc.decode(c.mant[set][comp][e])) << (e - 1);
+    m += rc.decode_bypass(e - 1);
+  }
+  code = neg ? -static_cast<std::int32_t>(m) : static_cast<std::int32_t>(m);
+  state = static_cast<std::uint8_t>((neg ? 2 : 1) + (m > 1 ? 2 : 0));
+  return true;
+}
 
 }  // namespace signts::codec::v4
