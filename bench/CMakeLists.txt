@@ -21,4 +21,5 @@ target_include_directories(signts_codec_v23_bench PRIVATE ${PROJECT_SOURCE_DIR}/
 signts_add_bench(signts_live_bench live_bench.cpp)
 target_link_libraries(signts_live_bench PRIVATE signts::live)
 signts_add_bench(signts_codec_v4_bench codec_v4_bench.cpp)
-target_link_libraries(signts_codec_v4_bench PRIVATE signts::codec)
+target_link_libraries(signts_codec_v4_bench PRIVATE signts::codec signts::import)
+target_compile_definitions(signts_codec_v4_bench PRIVATE SIGNTS_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

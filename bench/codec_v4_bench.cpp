@@ -2,13 +2,16 @@
 // Codec v4 speed (Google Benchmark), one core, on generated motion at the
 // default tolerance (1 mm): frame encode and decode, and the v1 decoder beside
 // it as a yardstick on the same machine. Targets (issue 14): encode >= 25 000
-// and decode >= 100 000 frames/s, i.e. <= 40 us and <= 10 us a frame.
+// and decode >= 100 000 frames/s, i.e. <= 40 us and <= 10 us a frame. The
+// *Real cases run the bundled real keypoint clip (samples/sgg_essen.pose,
+// imported at 25 fps), whose frames cost more bits than the generated ones.
 #include <benchmark/benchmark.h>
 
 #include <vector>
 
 #include "signts/codec/codec.hpp"
 #include "signts/codec/generator.hpp"
+#include "signts/import/importer.hpp"
 
 namespace {
 using namespace signts::codec;
@@ -18,31 +21,44 @@ const Clip& bench_clip() {
   return clip;
 }
 
+const Clip& real_clip() {
+  static const Clip clip = [] {
+    signts::import::ImportOptions o;
+    o.fps = 25;
+    auto c = signts::import::import_file(SIGNTS_SAMPLES_DIR "/sgg_essen.pose", o);
+    return c ? *c : Clip{};
+  }();
+  return clip;
+}
+
 EncoderConfig config_for(CodecId id) {
   EncoderConfig c;
   c.codec = id;
   return c;
 }
 
-void BM_V4EncodeFrame(benchmark::State& state) {
-  auto enc = create_encoder(bench_clip(), config_for(CodecId::V4)).value();
+void encode_bench(benchmark::State& state, const Clip& clip) {
+  if (clip.frames.empty()) return state.SkipWithError("no clip (samples/sgg_essen.pose)");
+  auto enc = create_encoder(clip, config_for(CodecId::V4)).value();
   std::vector<AccessUnit> out;
   std::size_t i = 0, bytes = 0;
   for (auto _ : state) {
     out.clear();
-    enc->encode(bench_clip().frames[i++ % bench_clip().frames.size()], out);
+    enc->encode(clip.frames[i++ % clip.frames.size()], out);
     bytes += out[0].size();
     benchmark::DoNotOptimize(out.data());
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["bytes_per_frame"] = static_cast<double>(bytes) / static_cast<double>(state.iterations());
 }
+void BM_V4EncodeFrame(benchmark::State& state) { encode_bench(state, bench_clip()); }
+void BM_V4EncodeFrameReal(benchmark::State& state) { encode_bench(state, real_clip()); }
 BENCHMARK(BM_V4EncodeFrame)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_V4EncodeFrameReal)->Unit(benchmark::kMicrosecond);
 
-void decode_bench(benchmark::State& state, CodecId id) {
-  static const EncodedStream v4 = *encode_clip(bench_clip(), config_for(CodecId::V4));
-  static const EncodedStream v1 = *encode_clip(bench_clip(), config_for(CodecId::V1));
-  const EncodedStream& s = id == CodecId::V4 ? v4 : v1;
+void decode_bench(benchmark::State& state, CodecId id, const Clip& clip) {
+  if (clip.frames.empty()) return state.SkipWithError("no clip (samples/sgg_essen.pose)");
+  const EncodedStream s = *encode_clip(clip, config_for(id));
   auto dec = create_decoder(s.header).value();
   std::vector<Frame> out;
   std::size_t i = 0;
@@ -55,9 +71,11 @@ void decode_bench(benchmark::State& state, CodecId id) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-void BM_V4DecodeFrame(benchmark::State& state) { decode_bench(state, CodecId::V4); }
-void BM_V1DecodeFrame(benchmark::State& state) { decode_bench(state, CodecId::V1); }
+void BM_V4DecodeFrame(benchmark::State& state) { decode_bench(state, CodecId::V4, bench_clip()); }
+void BM_V4DecodeFrameReal(benchmark::State& state) { decode_bench(state, CodecId::V4, real_clip()); }
+void BM_V1DecodeFrame(benchmark::State& state) { decode_bench(state, CodecId::V1, bench_clip()); }
 BENCHMARK(BM_V4DecodeFrame)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_V4DecodeFrameReal)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_V1DecodeFrame)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
