@@ -32,10 +32,11 @@ add_library(signts_codec
 # arithmetic; no fused multiply-add may change it between encoder and decoder.
 # The v4 coder is also the hottest code of `signts eval` and the receivers: -O3
 # (inlining of the residual and range-coder paths) whatever the build type but
-# Debug. -O3 keeps IEEE semantics (no -ffast-math), so the reconstruction is
-# the same bit for bit (golden vectors).
+# Debug, and -fno-math-errno (sqrt and lround inline: errno is never read).
+# Both keep IEEE semantics (no -ffast-math), so the reconstruction is the same
+# bit for bit (golden vectors).
 set_source_files_properties(src/v4/v4_decoder.cpp src/v4/v4_encoder.cpp src/v4/v4_model.cpp
-                            PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;$<$<NOT:$<CONFIG:Debug>>:-O3>")
+                            PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;$<$<NOT:$<CONFIG:Debug>>:-O3>")
 set_source_files_properties(src/v4/range_coder.cpp src/v4/v4_rate.cpp
                             PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")
 add_library(signts::codec ALIAS signts_codec)
