@@ -175,6 +175,109 @@ class Model {
   std::uint32_t face_n_ = 0;
 };
 
+// The per-bone prediction, reconstruction and state update, inline: the
+// decoder and the encoder call them for every bone of every frame.
+inline Q Model::predict_rotation(std::size_t b, bool key) {
+  const Track& t = tracks_[b];
+  Q base;
+  if (key || t.depth == 0) {
+    const int nb = intra_neighbour(b);
+    if (nb < 0 || tracks_[static_cast<std::size_t>(nb)].depth == 0) {
+      base = rest_q_[b];
+    } else {
+      const auto n = static_cast<std::size_t>(nb);
+      base = normalize_pos(mul(rest_q_[b], mul(conj(rest_q_[n]), tracks_[n].q1)));
+    }
+  } else if (t.depth == 1) {
+    base = t.q1;
+  } else if (!(t.err_lin < t.err_hold)) {
+    base = t.q1;
+  } else {
+    base = t.lin;
+  }
+  base_q_[b] = base;
+  // Face points share the head's frame: the mean innovation (in that frame) of
+  // the face points already coded in this unit is applied to this one.
+  if (!is_face(b)) return base;
+  has_common_[b] = face_n_ > 0;
+  if (face_n_ == 0) return base;
+  common_q_[b] = normalize_pos(mul(normalize_pos(face_dq_), base));
+  return t.cq_off < t.cq_on ? base : common_q_[b];
+}
+
+inline V3 Model::predict_position(std::size_t b, bool key) {
+  const Track& t = tracks_[b];
+  V3 base;
+  if (key || t.depth == 0)
+    base = rest_p_[b];
+  else if (t.depth == 1)
+    base = t.p1;
+  else if (!(t.perr_lin < t.perr_hold))
+    base = t.p1;
+  else
+    base = t.p1 + (t.p1 - t.p2);
+  base_p_[b] = base;
+  if (!is_face(b) || face_n_ == 0) return base;
+  const float inv = 1.0f / static_cast<float>(face_n_);
+  return base + V3{face_dp_.x * inv, face_dp_.y * inv, face_dp_.z * inv};
+}
+
+inline bool Model::reconstruct_rotation(std::size_t b, bool key, Q pred, const std::int32_t code[3],
+                                        Q& out) const {
+  if ((code[0] | code[1] | code[2]) == 0) {  // §5.2: a zero residual is the prediction itself
+    out = pred;
+    return true;
+  }
+  const auto& step = steps_.rotation(b, key);
+  // Modified Rodrigues parameters s = axis * tan(angle / 4), one code = step / 4:
+  // q = ((1 - |s|^2), 2 s) / (1 + |s|^2), well conditioned up to a half turn.
+  const V3 s{static_cast<float>(code[0]) * (step[0] * 0.25f), static_cast<float>(code[1]) * (step[1] * 0.25f),
+             static_cast<float>(code[2]) * (step[2] * 0.25f)};
+  const float n2 = norm2(s);
+  if (!(n2 <= 1.0f)) return false;
+  const float k = 1.0f / (1.0f + n2);
+  out = normalize_pos(mul(pred, Q{(1.0f - n2) * k, 2.0f * s.x * k, 2.0f * s.y * k, 2.0f * s.z * k}));
+  return true;
+}
+
+inline V3 Model::reconstruct_position(std::size_t b, V3 pred, const std::int32_t code[3]) const {
+  const float step = steps_.position(b);
+  return pred + V3{static_cast<float>(code[0]) * step, static_cast<float>(code[1]) * step,
+                   static_cast<float>(code[2]) * step};
+}
+
+inline void Model::commit(std::size_t b, Q q, V3 p) {
+  Track& t = tracks_[b];
+  if (is_face(b)) {
+    face_dp_ = face_dp_ + (p - base_p_[b]);
+    const Q d = normalize_pos(mul(q, conj(base_q_[b])));
+    face_dq_ = Q{face_dq_.w + d.w, face_dq_.x + d.x, face_dq_.y + d.y, face_dq_.z + d.z};
+    ++face_n_;
+    if (has_common_[b]) {
+      t.cq_on = t.cq_on * 0.75f + qdistance(common_q_[b], q);
+      t.cq_off = t.cq_off * 0.75f + qdistance(base_q_[b], q);
+    }
+  }
+  if (t.depth >= 2) {
+    t.err_hold = t.err_hold * 0.75f + qdistance(t.q1, q);
+    t.err_lin = t.err_lin * 0.75f + qdistance(t.lin, q);
+    if (has_position(b)) {
+      const V3 plin = t.p1 + (t.p1 - t.p2);
+      t.perr_hold = t.perr_hold * 0.75f + norm2(p - t.p1);
+      t.perr_lin = t.perr_lin * 0.75f + norm2(p - plin);
+    }
+  }
+  t.q2 = t.q1;
+  t.q1 = q;
+  t.p2 = t.p1;
+  t.p1 = p;
+  if (t.depth < 2) ++t.depth;
+  if (t.depth == 2) {  // §6.2: a bone that did not turn extrapolates to where it is
+    const bool still = t.q1.w == t.q2.w && t.q1.x == t.q2.x && t.q1.y == t.q2.y && t.q1.z == t.q2.z;
+    t.lin = still ? t.q1 : normalize_pos(mul(t.q1, mul(conj(t.q2), t.q1)));
+  }
+}
+
 /// A bone coded as still (bone_moves or group_moves 0): its component states become 0.
 inline void mark_still(Track& t) {
   t.prev_moves = 0;
