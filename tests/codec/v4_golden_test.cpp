@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Golden v4 stream (tests/golden/v4/, kept forever; tests/golden/README.md).
-// SIGNTS_UPDATE_GOLDEN=1 rewrites it; review the diff and say why in the commit.
+// Golden v4 streams (tests/golden/v4/, tests/golden/README.md).
+// SIGNTS_UPDATE_GOLDEN=1 rewrites them; review the diff and say why in the commit.
 #include <gtest/gtest.h>
 
 #include "golden.hpp"
@@ -11,14 +11,10 @@
 namespace signts::codec {
 namespace {
 
-TEST(V4Golden, GeneratedSecondDecodesToTheSameFrames) {
-  auto clip = read_baf(test::golden_path("v1/generated_1s.baf"));
-  ASSERT_TRUE(clip) << clip.error().message();
-  EncoderConfig config;
-  config.codec = CodecId::V4;
-  auto s = encode_clip(*clip, config);
-  ASSERT_TRUE(s);
-  test::expect_matches_golden("v4/generated_1s.sgn", serialize_stream(*s, header_interval_frames(s->header)));
+// Kept forever: the stream the reference encoder made in revision 3 (before
+// session 10's encoder choices) decodes to the same frames, to the bit
+// (docs/format/v4.md §6.4; the frames are kept as BAF text).
+TEST(V4Golden, KeptStreamDecodesToTheSameFrames) {
   auto d = decode_stream(test::read_bytes(test::golden_path("v4/generated_1s.sgn")));
   ASSERT_TRUE(d) << d.error().message();
   EXPECT_EQ(d->header.codec, CodecId::V4);
@@ -26,10 +22,27 @@ TEST(V4Golden, GeneratedSecondDecodesToTheSameFrames) {
   auto p = v4_parameters(d->header);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->max_error_um, 1000);
-  // The decoded frames are normative (docs/format/v4.md §6.4): kept as BAF text.
   const std::string baf = format_baf(clip_from_stream(*d));
   test::expect_matches_golden("v4/generated_1s_decoded.baf",
                               std::vector<std::uint8_t>(baf.begin(), baf.end()));
+}
+
+// What the reference encoder makes today of the same second (its choices are
+// not normative: this file changes, on purpose, when they do; the stream above
+// stays). It must decode, and it is the same on every platform.
+TEST(V4Golden, ReferenceEncoderOutputIsStable) {
+  auto clip = read_baf(test::golden_path("v1/generated_1s.baf"));
+  ASSERT_TRUE(clip) << clip.error().message();
+  EncoderConfig config;
+  config.codec = CodecId::V4;
+  auto s = encode_clip(*clip, config);
+  ASSERT_TRUE(s);
+  const auto bytes = serialize_stream(*s, header_interval_frames(s->header));
+  test::expect_matches_golden("v4/encoded_1s.sgn", bytes);
+  auto d = decode_stream(bytes);
+  ASSERT_TRUE(d) << d.error().message();
+  EXPECT_EQ(d->access_units, 25u);
+  EXPECT_EQ(d->frames.size(), clip->frames.size());
 }
 
 }  // namespace

@@ -21,7 +21,14 @@ namespace {
 // Error budgets as fractions of the tolerance T (encoder choices, not syntax).
 inline constexpr float kJointBudget = 0.6f;  // end points and children's joints
 inline constexpr float kShellBudget = 0.9f;  // shell vertices (joint error included)
-inline constexpr float kFaceBudget = 0.6f;   // face points
+// The head's shell: the face points hang on it, and their 30 mm shell vertices
+// turn with it. With the head at 0.9 T, a face point would spend rotation codes
+// to undo the head's twist (its position codes undo the rest); at 0.6 T the
+// head pays a little more, once, and the 20 face points mostly nothing
+// (session 10: -1.1 % over the 32 real clips, -2 to -4.5 % on most clips with
+// a face; docs/codecs.md).
+inline constexpr float kFaceParentShellBudget = 0.6f;
+inline constexpr float kFaceBudget = 0.6f;  // face points
 // The root's position error moves every point of the body: it takes a small
 // share of T, and the bones below aim from the reconstructed root (§8).
 inline constexpr float kRootBudget = 0.15f;
@@ -53,7 +60,11 @@ class V4Encoder final : public Encoder {
     for (std::size_t b = 0; b < kBoneCount; ++b) {
       BoneControl& c = control_[b];
       const float joint2 = 1.0f / ((kJointBudget * tol_) * (kJointBudget * tol_));
-      const float shell2 = 1.0f / ((kShellBudget * tol_) * (kShellBudget * tol_));
+      bool face_parent = false;
+      for (std::size_t k = b + 1; k < kBoneCount; ++k)
+        face_parent = face_parent || (skel.bones[k].parent == static_cast<int>(b) && is_face(k));
+      const float shell = (face_parent ? kFaceParentShellBudget : kShellBudget) * tol_;
+      const float shell2 = 1.0f / (shell * shell);
       c.pts[c.n++] = {{0, header_.lengths[b], 0}, joint2, 1.0f};
       for (std::size_t k = b + 1; k < kBoneCount; ++k)
         if (skel.bones[k].parent == static_cast<int>(b) && !is_face(k)) {
