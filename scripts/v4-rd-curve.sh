@@ -3,7 +3,7 @@
 # Rate-distortion curve of codec v4 over --max-error-mm 0.25..4 on three
 # representative clips (docs/codecs.md): a keypoint signer (sgg_essen), a long
 # MediaPipe clip (mediapipe_long) and optical hand mocap (cup1_leftHand).
-# Writes docs/v4-rd.dat and, when gnuplot is installed, docs/v4-rd.png.
+# Writes docs/v4-rd.dat and docs/v4-rd.png (gnuplot, else matplotlib).
 # Usage: scripts/v4-rd-curve.sh [BUILD_DIR]
 set -euo pipefail
 build=${1:-build}
@@ -40,5 +40,28 @@ set key top right
 names = "sgg_essen mediapipe_long cup1_leftHand"
 plot for [i=0:2] "$dat" index i using 2:3 with linespoints lw 2 title word(names, i + 1)
 GP
+elif /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  # No gnuplot: the same plot with Debian's matplotlib (python3-matplotlib).
+  MPLBACKEND=Agg /usr/bin/python3 - "$dat" "$root/docs/v4-rd.png" <<'PY'
+import sys
+import matplotlib.pyplot as plt
+curves = {}
+for line in open(sys.argv[1]):
+    f = line.split()
+    if len(f) >= 3 and not line.startswith("#"):
+        curves.setdefault(f[0], []).append((float(f[1]), float(f[2])))
+fig, ax = plt.subplots(figsize=(9, 5.6), dpi=100)
+for name, pts in curves.items():
+    ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", linewidth=2, label=name)
+ax.set_xscale("log", base=2)
+ax.set_title("signts v4: rate against the object-space tolerance (--max-error-mm)")
+ax.set_xlabel("tolerance T (mm, log scale)")
+ax.set_ylabel("elementary stream incl. headers (kbit/s)")
+ax.grid(True)
+ax.legend(loc="upper right")
+fig.savefig(sys.argv[2], metadata={"Software": None})
+PY
+else
+  echo "v4-rd-curve.sh: neither gnuplot nor matplotlib: docs/v4-rd.png not redrawn" >&2
 fi
 echo "wrote $dat"
