@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Side-by-side wall times of whole processes on one large TS (issue 13):
-# cp, cat and dd (the copy floors: cp copies inside the kernel with
-# copy_file_range, cat through user space with read + write; dd reads only), signts mux
+# cp, cat, dd_rw and dd (the copy floors: cp, and cat since coreutils 9, copy
+# inside the kernel with copy_file_range; dd_rw, `dd bs=1M if=IN of=OUT`, through
+# user space with read + write; dd reads only), signts mux
 # (default --copy-path auto; mux_copy: --copy-path on, untouched packets copied in
 # the kernel; mux_block: --copy-path off, every byte through user space) / demux / bitrate, and
 # ffmpeg -c copy. A signts with --read-ahead (decision 0015) also runs mux_ra (--copy-path off
@@ -92,6 +93,8 @@ for ((r = 0; r < reps; ++r)); do
   run dd dd if="$input" of=/dev/null bs=1M
   rm -f "$work/copy.ts"
   run cat sh -c 'cat "$1" > "$2"' sh "$input" "$work/copy.ts"
+  rm -f "$work/copy.ts"
+  run dd_rw dd if="$input" of="$work/copy.ts" bs=1M
   run mux "$signts" mux -q "$input" --motion "$motion" -o "$work/mux-out.ts"
   if ((have_copy)); then  # decision 0011: the copy path and the block path, forced
     rm -f "$work/mux-out.ts"
@@ -132,7 +135,7 @@ awk -v json="$json" -v size="$size" -v reps="$reps" -v cpu="$cpu" -v cores="$cor
     return (k % 2 ? a[(k + 1) / 2] : (a[k / 2] + a[k / 2 + 1]) / 2) / 1e6
   }
   END {
-    no = split("cp cat dd mux mux_copy mux_block mux_ra demux demux_ra demux_plain bitrate bitrate_ra bitrate_plain ffmpeg_copy", order, " ")
+    no = split("cp cat dd_rw dd mux mux_copy mux_block mux_ra demux demux_ra demux_plain bitrate bitrate_ra bitrate_plain ffmpeg_copy", order, " ")
     for (i = 1; i <= no; i++) if (order[i] in n) med[order[i]] = median(order[i])
     r_mux = med["mux"] / med["cp"]; r_dm = med["demux"] / med["dd"]; r_br = med["bitrate"] / med["dd"]
     if (json) {
@@ -142,7 +145,7 @@ awk -v json="$json" -v size="$size" -v reps="$reps" -v cpu="$cpu" -v cores="$cor
         printf "%s\"%s\":{\"median_s\":%.4f,\"min_s\":%.4f,\"mb_per_s\":%.1f}", sep, order[i], med[order[i]], mn[order[i]], size / 1e6 / med[order[i]]
         sep = ","
       }
-      printf "},\"mux_over_cat\":%.3f,\"mux_over_cp\":%.3f,\"demux_over_dd\":%.3f,\"bitrate_over_dd\":%.3f,\"mux_peak_rss_kb\":%d", med["mux"] / med["cat"], r_mux, r_dm, r_br, rss
+      printf "},\"mux_over_cat\":%.3f,\"mux_over_dd_rw\":%.3f,\"mux_over_cp\":%.3f,\"demux_over_dd\":%.3f,\"bitrate_over_dd\":%.3f,\"mux_peak_rss_kb\":%d", med["mux"] / med["cat"], med["mux"] / med["dd_rw"], r_mux, r_dm, r_br, rss
       if ("ffmpeg_copy" in med) printf ",\"mux_over_ffmpeg_copy\":%.3f", med["mux"] / med["ffmpeg_copy"]
       printf "}\n"
       exit
@@ -152,7 +155,8 @@ awk -v json="$json" -v size="$size" -v reps="$reps" -v cpu="$cpu" -v cores="$cor
     for (i = 1; i <= no; i++) if (order[i] in med)
       printf "%-13s %10.3f %10.3f %10.1f\n", order[i], med[order[i]], mn[order[i]], size / 1e6 / med[order[i]]
     printf "mux / cp          %.2f  (goal <= 1.4)\n", r_mux
-    printf "mux / cat         %.2f  (cat: read() + write(), the floor of a tool that looks at every byte)\n", med["mux"] / med["cat"]
+    printf "mux / cat         %.2f  (cat: coreutils 9 copies inside the kernel too, copy_file_range)\n", med["mux"] / med["cat"]
+    printf "mux / dd_rw       %.2f  (dd bs=1M: read() + write(), the floor of a tool that looks at every byte)\n", med["mux"] / med["dd_rw"]
     if ("mux_copy" in med) printf "mux_copy / cp     %.2f  (--copy-path on: copy_file_range from a writer thread)\n", med["mux_copy"] / med["cp"]
     if ("mux_block" in med) printf "mux_block / cp    %.2f  (--copy-path off: every byte through user space)\n", med["mux_block"] / med["cp"]
     if ("mux_ra" in med) printf "mux_ra / cp       %.2f  (--copy-path off --read-ahead on: the read in a thread)\n", med["mux_ra"] / med["cp"]
