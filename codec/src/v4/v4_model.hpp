@@ -149,7 +149,7 @@ class Model {
   bool reconstruct_rotation(std::size_t b, bool key, Q pred, const std::int32_t code[3], Q& out) const;
   V3 reconstruct_position(std::size_t b, V3 pred, const std::int32_t code[3]) const;
   /// Records a bone's new reconstruction (rotation, and position for face points and the root).
-  void commit(std::size_t b, Q q, V3 p);
+  void commit(std::size_t b, const Q& q, const V3& p);
   /// A group that was not coded in a frame: its bones restart their prediction.
   void interrupt(std::size_t b) {
     if (tracks_[b].depth > 1) tracks_[b].depth = 1;
@@ -246,7 +246,7 @@ inline V3 Model::reconstruct_position(std::size_t b, V3 pred, const std::int32_t
                    static_cast<float>(code[2]) * step};
 }
 
-inline void Model::commit(std::size_t b, Q q, V3 p) {
+inline void Model::commit(std::size_t b, const Q& q, const V3& p) {
   Track& t = tracks_[b];
   if (is_face(b)) {
     face_dp_ = face_dp_ + (p - base_p_[b]);
