@@ -26,49 +26,60 @@ struct Run {
 };
 
 // Codec speed (docs/tools/eval.md): the encoder and the decoder alone, in a
-// steady state. Each pass encodes every frame with a fresh encoder and decodes
-// every unit with a fresh decoder, both made outside the timing, into storage
-// the passes reuse; the fastest pass counts. Passes go on until at least
-// kMinPasses have run and kMinSeconds have gone by (or one pass has taken
-// kMaxSeconds): a clip of a few frames is timed over many passes. The first,
+// steady state. The encoder's passes run first, then the decoder's (so that
+// each finds its own state in the caches, as in a sender or a receiver that
+// runs on). Each pass codes the whole clip with a fresh encoder or decoder made
+// outside the timing, into storage the passes reuse; the fastest pass counts.
+// Passes go on until at least kMinPasses have run and kMinSeconds have gone by
+// (or kMaxSeconds): a clip of a few frames is timed over many passes. The
 // measured run's times would also count the clip's output storage (a fresh
 // page for every decoded frame on first touch), which is the caller's.
 constexpr int kMinPasses = 3;
 constexpr int kMaxPasses = 2000;
-constexpr double kMinSeconds = 0.05, kMaxSeconds = 0.5;
+constexpr double kMinSeconds = 0.025, kMaxSeconds = 0.25;
+
+// The fastest of repeated passes of `pass` (returns its seconds), in seconds.
+template <class Pass>
+core::Result<double> fastest_pass(Pass&& pass, Progress& bar) {
+  double best = 1e300, total = 0;
+  for (int k = 0; k < kMaxPasses; ++k) {
+    SIGNTS_ASSIGN_OR_RETURN(const double t, pass());
+    best = std::min(best, t);
+    total += t;
+    bar.update(static_cast<std::uint64_t>(k) + 1);
+    if ((k + 1 >= kMinPasses && total >= kMinSeconds) || total >= kMaxSeconds) break;
+  }
+  return best;
+}
 
 core::Result<void> time_codec(const codec::Clip& clip, const codec::EncoderConfig& config, Run& run,
                               Progress& bar) {
   const double n = static_cast<double>(std::max<std::size_t>(1, clip.frames.size()));
   std::vector<codec::AccessUnit> units;
   units.reserve(run.stream.units.size() + 8);
-  std::vector<codec::Frame> frames;
-  frames.reserve(16);
-  double best_enc = 1e300, best_dec = 1e300, total = 0;
-  for (int pass = 0; pass < kMaxPasses; ++pass) {
+  auto encode_pass = [&]() -> core::Result<double> {
     SIGNTS_ASSIGN_OR_RETURN(auto enc, codec::create_encoder(clip, config));
     units.clear();
     const auto t0 = Clock::now();
     for (const codec::Frame& f : clip.frames) enc->encode(f, units);
     enc->flush(units);
-    const auto t1 = Clock::now();
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  std::vector<codec::Frame> frames;
+  frames.reserve(16);
+  auto decode_pass = [&]() -> core::Result<double> {
     SIGNTS_ASSIGN_OR_RETURN(auto dec, codec::create_decoder(run.stream.header));
-    const auto t2 = Clock::now();
+    const auto t0 = Clock::now();
     for (const auto& au : run.stream.units) {
       frames.clear();
       SIGNTS_RETURN_IF_ERROR(dec->decode(au, frames));
     }
-    const auto t3 = Clock::now();
-    const double e = std::chrono::duration<double>(t1 - t0).count();
-    const double d = std::chrono::duration<double>(t3 - t2).count();
-    best_enc = std::min(best_enc, e);
-    best_dec = std::min(best_dec, d);
-    total += e + d;
-    bar.update(static_cast<std::uint64_t>(pass) + 1);
-    if ((pass + 1 >= kMinPasses && total >= kMinSeconds) || total >= kMaxSeconds) break;
-  }
-  run.encode_us = best_enc * 1e6 / n;
-  run.decode_us = best_dec * 1e6 / n;
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  SIGNTS_ASSIGN_OR_RETURN(const double enc, fastest_pass(encode_pass, bar));
+  SIGNTS_ASSIGN_OR_RETURN(const double dec, fastest_pass(decode_pass, bar));
+  run.encode_us = enc * 1e6 / n;
+  run.decode_us = dec * 1e6 / n;
   return {};
 }
 
