@@ -311,7 +311,7 @@ codec::Clip demux(const std::string& input, std::optional<std::uint16_t> pid,
   dc.program = program;
   const auto stats = take(ts::demux_motion(reader, dc,
                                            [&](ts::DemuxedUnit&& u) -> core::Result<void> {
-                                             if (u.continued || !u.has_pts)
+                                             if (!u.has_pts)
                                                decoder.push_continued(u.payload, frames);
                                              else
                                                decoder.push(u.payload, u.pts.ticks, frames);

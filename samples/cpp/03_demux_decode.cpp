@@ -35,11 +35,11 @@ int main(int argc, char** argv) {
   // Each payload holds whole stream units (the demuxer joins the units that v4
   // carries across PES); the lenient decoder takes them as they come (it waits
   // for the first stream header) and yields frames. A unit that a PES finished,
-  // or a PES without PTS, is timed on from the units before it.
+  // or a PES without PTS, is timed on from the units before it (has_pts false).
   codec::StreamDecoder decoder;
   std::vector<codec::Frame> frames;
   auto stats = ts::demux_motion(*reader, {}, [&](ts::DemuxedUnit&& u) -> signts::core::Result<void> {
-    if (u.continued || !u.has_pts)
+    if (!u.has_pts)
       decoder.push_continued(u.payload, frames);
     else
       decoder.push(u.payload, u.pts.ticks, frames);

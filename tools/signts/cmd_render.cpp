@@ -233,7 +233,7 @@ struct TsRender {
 
   core::Result<void> take(ts::DemuxedUnit&& u) {
     frames.clear();
-    if (u.continued || !u.has_pts)  // timed on from the last access unit
+    if (!u.has_pts)  // timed on from the last access unit
       decoder.push_continued(u.payload, frames);
     else
       decoder.push(u.payload, u.pts.ticks, frames);

@@ -26,7 +26,7 @@ core::Result<codec::Clip> load_ts(const std::string& path) {
   codec::StreamDecoder decoder;
   codec::Clip clip;
   auto stats = ts::demux_motion(reader, {}, [&](ts::DemuxedUnit&& u) -> core::Result<void> {
-    if (u.continued || !u.has_pts)  // timed on from the last access unit
+    if (!u.has_pts)  // timed on from the last access unit
       decoder.push_continued(u.payload, clip.frames);
     else
       decoder.push(u.payload, u.pts.ticks, clip.frames);

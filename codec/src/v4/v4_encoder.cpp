@@ -60,17 +60,19 @@ class V4Encoder final : public Encoder {
     for (std::size_t b = 0; b < kBoneCount; ++b) {
       BoneControl& c = control_[b];
       const float joint2 = 1.0f / ((kJointBudget * tol_) * (kJointBudget * tol_));
+      c.pts[c.n++] = {{0, header_.lengths[b], 0}, joint2, 1.0f};
       bool face_parent = false;
-      for (std::size_t k = b + 1; k < kBoneCount; ++k)
-        face_parent = face_parent || (skel.bones[k].parent == static_cast<int>(b) && is_face(k));
+      for (std::size_t k = b + 1; k < kBoneCount; ++k) {
+        if (skel.bones[k].parent != static_cast<int>(b)) continue;
+        if (is_face(k)) {  // coded on its own: not a control point, but it makes b the head
+          face_parent = true;
+          continue;
+        }
+        const V3 o = to_v3(header_.positions[k]);
+        if (norm2(o) > 1e-6f && c.n < c.pts.size()) c.pts[c.n++] = {o, joint2, 1.0f};
+      }
       const float shell = (face_parent ? kFaceParentShellBudget : kShellBudget) * tol_;
       const float shell2 = 1.0f / (shell * shell);
-      c.pts[c.n++] = {{0, header_.lengths[b], 0}, joint2, 1.0f};
-      for (std::size_t k = b + 1; k < kBoneCount; ++k)
-        if (skel.bones[k].parent == static_cast<int>(b) && !is_face(k)) {
-          const V3 o = to_v3(header_.positions[k]);
-          if (norm2(o) > 1e-6f && c.n < c.pts.size()) c.pts[c.n++] = {o, joint2, 1.0f};
-        }
       for (V3 s : {V3{kShellMm, 0, 0}, V3{0, kShellMm, 0}, V3{0, 0, kShellMm}})
         if (c.n < c.pts.size()) c.pts[c.n++] = {s, shell2, kShellWeight};
       parent_[b] = skel.bones[b].parent;
