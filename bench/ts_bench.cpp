@@ -13,6 +13,7 @@
 #include "signts/ts/section.hpp"
 
 using namespace signts::ts;
+using signts::core::Result;
 
 namespace {
 // 10 Mbit/s CBR, 100-packet periods: PAT, PMT, 60 video (PES + PCR on the

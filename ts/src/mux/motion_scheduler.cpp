@@ -13,11 +13,9 @@ using core::ErrorCode;
 using core::Result;
 
 namespace {
-constexpr std::int64_t kMaxLead = kPcrHz;  // 1 s: §2.4.2.6 end-to-end delay for non-14496 data
-constexpr double kTbSize = 512;            // TB_n bytes
+constexpr double kTbSize = 512;                           // TB_n bytes
 constexpr double kTbLeakBytesPerTick = 2e6 / 8 / kPcrHz;  // our leak rate Rx: 2 Mbit/s
 constexpr std::int64_t kCapSpan = kPcrHz * 104 / 100;     // the cap holds over windows up to 1.04 s
-constexpr std::int64_t kCapGivesWay = kPcrHz * 3 / 20;    // 150 ms before a deadline
 
 std::string kbps(double bps) {
   char b[32];
@@ -95,6 +93,7 @@ Result<bool> MotionScheduler::load_group() {
 
 Result<bool> MotionScheduler::load() {
   if (current_) return true;
+  quiet_.valid = false;
   if (group_units_.empty()) {
     SIGNTS_ASSIGN_OR_RETURN(const bool got, load_group());
     if (!got) return false;
@@ -117,6 +116,7 @@ Result<bool> MotionScheduler::load() {
 
 // Drops the current group before anything of it was sent.
 Result<void> MotionScheduler::skip_group() {
+  quiet_.valid = false;
   const std::size_t n = 1 + group_units_.size();
   current_.reset();
   group_units_.clear();
@@ -222,25 +222,41 @@ bool MotionScheduler::cap_allows(std::int64_t t) {
   return false;
 }
 
-bool MotionScheduler::room_is_plenty() const {
-  if (cfg_.insert) return true;  // every packet boundary is a slot: nothing to send early for
-  return 2 * std::max(free_slots_.size(), free_ahead_) >= 3 * recent_packets_;
+// The inline offer() and check_deadline() answer from quiet_ what these would
+// answer, as long as nothing they look at changed: the current unit (and its
+// next packet), the end of the input, the first PMT, the skipping of a late
+// start (only before the first packet is sent).
+void MotionScheduler::note_quiet() {
+  quiet_.valid = false;
+  if (!current_ || stats_.motion_packets == 0 || !pmt_out_at_) return;
+  Current& c = *current_;
+  if (c.due_for != c.next) {
+    c.due_next = due(c.next);
+    c.due_for = c.next;
+  }
+  quiet_.early = c.pts + c.unit.pes_pts_delta_90k * kPcrPerPts - kMaxLead + cfg_.early_guard;
+  quiet_.due = c.due_next;
+  quiet_.past_end = end_ && due(group_.packets - 1 - c.group_first) > *end_ - cfg_.late_guard;
+  quiet_.deadline = c.pts - cfg_.late_guard;
+  // cap_allows() said no until cap_wait_until_ (nothing sent since): so does offer(), until the cap gives
+  // way.
+  quiet_.capped = cfg_.cap_bps > 0 && cap_wait_until_ != INT64_MIN
+                      ? std::min(cap_wait_until_, cap_gives_way(c))
+                      : INT64_MIN;
+  quiet_.valid = true;
 }
 
-void MotionScheduler::note_free_slot(std::int64_t t, std::size_t ahead) {
-  free_ahead_ = ahead;
-  free_slots_.push_back(t);
-  while (free_slots_.front() <= t - kMaxLead) free_slots_.pop_front();
-}
-
-Result<const Packet*> MotionScheduler::offer(std::int64_t t, std::int64_t offset) {
+Result<const Packet*> MotionScheduler::offer_slow(std::int64_t t, std::int64_t offset) {
+  quiet_.valid = false;
   SIGNTS_ASSIGN_OR_RETURN(const bool have, load());
   if (!have) return static_cast<const Packet*>(nullptr);
   Current& c = *current_;
   // Too early: 1 s before the PTS the PES carries (a split PES: of its first
   // starting unit, pes_pts_delta_90k after the deadline c.pts).
-  if (t <= c.pts + c.unit.pes_pts_delta_90k * kPcrPerPts - kMaxLead + cfg_.early_guard)
+  if (t <= c.pts + c.unit.pes_pts_delta_90k * kPcrPerPts - kMaxLead + cfg_.early_guard) {
+    note_quiet();
     return static_cast<const Packet*>(nullptr);
+  }
   // Not yet due: wait, unless room is scarce or the group could not finish on
   // its pacing before the end of the input (then it goes as early as allowed).
   if (c.due_for != c.next) {  // asked at every free slot: the division once per packet
@@ -248,15 +264,23 @@ Result<const Packet*> MotionScheduler::offer(std::int64_t t, std::int64_t offset
     c.due_for = c.next;
   }
   const bool past_end = end_ && due(group_.packets - 1 - c.group_first) > *end_ - cfg_.late_guard;
-  if (t < c.due_next && room_is_plenty() && !past_end) return static_cast<const Packet*>(nullptr);
+  if (t < c.due_next && room_is_plenty() && !past_end) {
+    note_quiet();
+    return static_cast<const Packet*>(nullptr);
+  }
   const bool urgent = t >= c.pts - kMaxLead / 2;
-  if (!urgent && !tb_allows(t)) return static_cast<const Packet*>(nullptr);
+  if (!urgent && !tb_allows(t)) {
+    note_quiet();
+    return static_cast<const Packet*>(nullptr);
+  }
   // The cap gives way kCapGivesWay before the deadline of replace mode (1 ms
   // before PTS), in insert mode too: its late guard of 100 ms would otherwise
   // leave a late packet (a sparse PCR interval has few slots) uncapped from
   // PTS - 250 ms on, the time it is due, and the catch-up would bunch.
-  if (t < c.pts - std::min<std::int64_t>(cfg_.late_guard, kPcrHz / 1000) - kCapGivesWay && !cap_allows(t))
+  if (t < cap_gives_way(c) && !cap_allows(t)) {
+    note_quiet();
     return static_cast<const Packet*>(nullptr);
+  }
   sent_.push_back(t);
   cap_wait_until_ = INT64_MIN;
   if (c.packets.empty()) {  // packetise on first use, on the PTS base of this segment
@@ -310,7 +334,8 @@ std::string MotionScheduler::room_message(std::int64_t t) {
          kbps(needed) + ", null packets give " + kbps(available) + " (try --insert or a lower rate)";
 }
 
-Result<void> MotionScheduler::check_deadline(std::int64_t t, std::uint64_t index, bool pmt_out) {
+Result<void> MotionScheduler::check_deadline_slow(std::int64_t t, std::uint64_t index, bool pmt_out) {
+  quiet_.valid = false;
   SIGNTS_ASSIGN_OR_RETURN(bool have, load());  // a unit is due even if no free slot asked for it
   if (pmt_out && !pmt_out_at_) pmt_out_at_ = t;
   // Nothing sent yet: skip the groups whose pacing would have to start before
@@ -321,7 +346,11 @@ Result<void> MotionScheduler::check_deadline(std::int64_t t, std::uint64_t index
     SIGNTS_RETURN_IF_ERROR(skip_group());
     SIGNTS_ASSIGN_OR_RETURN(have, load());
   }
-  if (!have || t <= current_->pts - cfg_.late_guard) return {};
+  if (!have) return {};
+  if (t <= current_->pts - cfg_.late_guard) {
+    note_quiet();
+    return {};
+  }
   const auto where = core::Location::at_packet(index, core::Location::kUnset);
   if (!pmt_out)
     return Error(ErrorCode::Timing,
@@ -333,6 +362,7 @@ Result<void> MotionScheduler::check_deadline(std::int64_t t, std::uint64_t index
 }
 
 Result<void> MotionScheduler::finish(std::int64_t t_end, bool truncate) {
+  quiet_.valid = false;
   SIGNTS_ASSIGN_OR_RETURN(const bool left, load());
   if (!left) {
     if (!cfg_.live && stats_.pes_count == 0 && stats_.units_skipped > 0)

@@ -26,6 +26,7 @@
 //    the motion starts with the first group a receiver can decode that can
 //    still be delivered in time (SchedulerConfig::skip_late_start; off: a
 //    Timing error).
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -59,27 +60,47 @@ class MotionScheduler {
   MotionScheduler(UnitSource source, SchedulerConfig cfg);
   /// A slot at continuous time `t` is free: returns the packet to put there,
   /// or nullptr. `offset` converts continuous time to the wire PTS.
-  Result<const Packet*> offer(std::int64_t t, std::int64_t offset);
+  Result<const Packet*> offer(std::int64_t t, std::int64_t offset) {
+    if (quiet_.valid &&
+        (t <= quiet_.early || t < quiet_.capped || (t < quiet_.due && !quiet_.past_end && room_is_plenty())))
+      return static_cast<const Packet*>(nullptr);  // what offer_slow() would say, without its work
+    return offer_slow(t, offset);
+  }
   /// Called for every slot: fails when the current unit missed its deadline.
-  Result<void> check_deadline(std::int64_t t, std::uint64_t packet_index, bool pmt_out);
+  Result<void> check_deadline(std::int64_t t, std::uint64_t packet_index, bool pmt_out) {
+    if (quiet_.valid && pmt_out && t <= quiet_.deadline) return {};
+    return check_deadline_slow(t, packet_index, pmt_out);
+  }
   /// End of input: fails if units are left, unless `truncate` (then they are counted).
   Result<void> finish(std::int64_t t_end, bool truncate);
   /// A free slot at `t` (for the needed/available figures); `ahead`: free
   /// slots known to follow within about a second (replace mode's look-ahead).
-  void note_free_slot(std::int64_t t, std::size_t ahead = 0);
+  void note_free_slot(std::int64_t t, std::size_t ahead = 0) {
+    free_ahead_ = ahead;
+    free_slots_.push_back(t);
+    while (free_slots_.front() <= t - kMaxLead) free_slots_.pop_front();
+  }
   /// Motion packets not yet sent whose ideal time (the pacing) is before `t`:
   /// what the mux expects to insert up to then (insert mode times its slots
   /// by output position, MuxEngine::insert_time). Reads units ahead from a
   /// file source (never from a live one: 0 beyond what is loaded).
   std::size_t expected_before(std::int64_t t);
   /// The input ends at `t` (known about 1 s ahead): packets may go ahead of their pacing.
-  void set_end(std::int64_t t) { end_ = t; }
+  void set_end(std::int64_t t) {
+    end_ = t;
+    quiet_.valid = false;
+  }
   bool done();
   /// Live: the source will give no more units (an empty pull is now the end).
   void source_ended() { live_ended_ = true; }
   MuxStats& stats() { return stats_; }
 
  private:
+  static constexpr std::int64_t kMaxLead = kPcrHz;  // 1 s: §2.4.2.6 end-to-end delay for non-14496 data
+  static constexpr std::int64_t kCapGivesWay = kPcrHz * 3 / 20;  // 150 ms before a deadline
+  Result<const Packet*> offer_slow(std::int64_t t, std::int64_t offset);
+  Result<void> check_deadline_slow(std::int64_t t, std::uint64_t packet_index, bool pmt_out);
+  void note_quiet();  // fills quiet_ from the current unit, when the inline tests may stand in
   struct Current {
     MotionUnit unit;
     std::int64_t pts = 0;  // continuous ticks
@@ -103,9 +124,16 @@ class MotionScheduler {
   Result<bool> load();                           // next unit into current_; false at end
   Result<void> skip_group();
   std::int64_t due(std::size_t j) const;  // ideal time of packet j of the current group
+  // Before this the cap is kept for the current unit (see offer_slow()).
+  std::int64_t cap_gives_way(const Current& c) const {
+    return c.pts - std::min<std::int64_t>(cfg_.late_guard, kPcrHz / 1000) - kCapGivesWay;
+  }
   bool tb_allows(std::int64_t t) const;
   bool cap_allows(std::int64_t t);
-  bool room_is_plenty() const;
+  bool room_is_plenty() const {
+    if (cfg_.insert) return true;  // every packet boundary is a slot: nothing to send early for
+    return 2 * std::max(free_slots_.size(), free_ahead_) >= 3 * recent_packets_;
+  }
   std::string room_message(std::int64_t t);  // consumes units: only on the error path
   double seconds(std::int64_t ticks) const { return static_cast<double>(ticks - cfg_.start_ticks) / kPcrHz; }
 
@@ -137,6 +165,16 @@ class MotionScheduler {
   std::deque<std::pair<std::int64_t, std::size_t>> recent_units_;  // (pts, packets) of the last second
   std::size_t recent_packets_ = 0;                                 // their packets, summed
   MuxStats stats_;
+  // The free slots at which offer() and check_deadline() would change nothing
+  // (the current unit loaded, something already sent, the first PMT out):
+  // offer() returns nullptr for t <= early, or t < due while room is plenty
+  // and the group is not past the end, or t < capped (the cap refuses);
+  // check_deadline() passes for t <= deadline. Computed by note_quiet(), dropped whenever that state changes.
+  struct Quiet {
+    bool valid = false;
+    bool past_end = false;
+    std::int64_t early = 0, due = 0, deadline = 0, capped = INT64_MIN;
+  } quiet_;
 };
 
 }  // namespace signts::ts::detail

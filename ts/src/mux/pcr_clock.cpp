@@ -49,13 +49,7 @@ void PcrClock::apply(const PcrStep& s) {
   anchors_.push_back({s.index, last.ticks + s.delta, last.offset});
 }
 
-std::optional<SlotTime> PcrClock::time_of(std::uint64_t index, bool final) const {
-  // The emitter times runs of slots between the same two anchors: the interval
-  // of the last interior answer is kept (the same arithmetic, so the same result).
-  if (memo_.version == version_ && index >= memo_.a_index && index < memo_.b_index)
-    return SlotTime{memo_.a_ticks + static_cast<std::int64_t>(std::llround(
-                                        memo_.rate * static_cast<double>(index - memo_.a_index))),
-                    memo_.offset};
+std::optional<SlotTime> PcrClock::time_of_slow(std::uint64_t index, bool final) const {
   if (anchors_.empty()) return std::nullopt;
   const std::size_t after = anchor_after(index);
   if (after == 0) {  // before the first PCR: extrapolate backwards

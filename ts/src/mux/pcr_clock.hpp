@@ -27,7 +27,16 @@ class PcrClock {
   void add(std::uint64_t index, std::int64_t wire, bool discontinuity);
   /// Time of packet `index`: needs an anchor after it, or `final` (end of
   /// input) and two anchors to extrapolate. nullopt when not yet known.
-  std::optional<SlotTime> time_of(std::uint64_t index, bool final) const;
+  std::optional<SlotTime> time_of(std::uint64_t index, bool final) const {
+    // The emitter times runs of slots between the same two anchors: the
+    // interval of the last interior answer is kept (the same arithmetic, so
+    // the same result).
+    if (memo_.version == version_ && index >= memo_.a_index && index < memo_.b_index)
+      return SlotTime{
+          memo_.a_ticks + round_half_away(memo_.rate * static_cast<double>(index - memo_.a_index)),
+          memo_.offset};
+    return time_of_slow(index, final);
+  }
   /// The two anchors around packet `index` (a.index <= index < b.index), when both are known.
   struct Interval {
     std::uint64_t a_index = 0, b_index = 0;
@@ -54,6 +63,13 @@ class PcrClock {
   std::int64_t continuous_pts(std::int64_t pts_wire_90k, std::int64_t near_ticks, std::int64_t offset) const;
 
  private:
+  // std::llround, inline: exact for |x| < 2^63 (x minus its truncation is exact).
+  static std::int64_t round_half_away(double x) {
+    const auto i = static_cast<std::int64_t>(x);
+    const double f = x - static_cast<double>(i);
+    return i + (f >= 0.5) - (f <= -0.5);
+  }
+  std::optional<SlotTime> time_of_slow(std::uint64_t index, bool final) const;
   struct Anchor {
     std::uint64_t index;
     std::int64_t ticks;
