@@ -286,6 +286,11 @@ FileOutput::~FileOutput() = default;
 
 Result<std::unique_ptr<FileOutput>> FileOutput::create(const std::string& path) {
   SIGNTS_ASSIGN_OR_RETURN(auto f, core::AtomicFile::create(path));
+  // FileOutput gathers small writes itself (buf_): with stdio's 4 KiB buffer
+  // too, each large block became two write(2)s (the buffer's fill, then the
+  // rest), each a pass through the file system's write path. Standard output
+  // keeps its buffering (other output may share it).
+  if (std::FILE* h = f.handle(); h != nullptr && h != stdout) std::setvbuf(h, nullptr, _IONBF, 0);
   return std::unique_ptr<FileOutput>(new FileOutput(std::move(f)));
 }
 
