@@ -8,6 +8,9 @@ BUILD     ?= build
 ASAN_BUILD ?= build-asan
 JOBS      ?= $(shell nproc)
 WERROR    ?= $(if $(CI),ON,OFF)
+# CI also compiles the benchmarks (never runs them): a bench that no longer
+# builds is found at once (bench/ts_bench.cpp went unbuilt for a while).
+BUILD_BENCH ?= $(if $(CI),ON,OFF)
 CMAKE_ARGS ?=
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
@@ -21,7 +24,7 @@ deps:
 
 configure: deps
 	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DSIGNTS_WERROR=$(WERROR) $(CMAKE_ARGS) >/dev/null
+	  -DSIGNTS_WERROR=$(WERROR) -DSIGNTS_BUILD_BENCH=$(BUILD_BENCH) $(CMAKE_ARGS) >/dev/null
 
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
