@@ -3,9 +3,10 @@
 # program that reads a TS in 960 KiB blocks on a second thread (as mux's
 # read-ahead does) while the main thread touches every packet's PID byte and
 # write()s each block (as mux's main thread does), with WORK microseconds of busy
-# work per block standing in for the engine. With --posted the reader thread
-# also writes each block once the main thread is done with it (the alternative
-# design: the main thread only works). Each repetition runs every command once,
+# work per block standing in for the engine (floor; floor0 without the work).
+# floor_posted: the reader thread also writes each block once the main thread is
+# done with it (the main thread only works). floor_writer: the main thread reads,
+# touches and works, and a writer thread writes. Each repetition runs every command once,
 # output removed before each run; the table gives the median and min wall ms.
 #
 # Usage: scripts/bench-ts-floor.sh [--json] [--reps N] [--work US] [--signts BIN] [IN.ts]
@@ -21,7 +22,7 @@ while [[ $# -gt 0 ]]; do
     --reps) reps=$2; shift ;;
     --work) work=$2; shift ;;
     --signts) signts=$2; shift ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     -*) echo "bench-ts-floor.sh: unknown option $1" >&2; exit 2 ;;
     *) input=$1 ;;
   esac
@@ -48,13 +49,23 @@ cat >"$tmp/floor.c" <<'EOF'
 static char* ring;
 static ssize_t len[SLOTS];
 static atomic_long filled, worked, written;
-static int in, out, posted;
+static int in, out, posted, writer;
 static long work_ns;
 static void busy(long ns) {
   struct timespec a, b;
   clock_gettime(CLOCK_MONOTONIC, &a);
   do clock_gettime(CLOCK_MONOTONIC, &b);
   while ((b.tv_sec - a.tv_sec) * 1000000000L + (b.tv_nsec - a.tv_nsec) < ns);
+}
+static void* write_behind(void* unused) {
+  (void)unused;
+  for (long w = 0;; w++) {
+    while (atomic_load(&worked) <= w) usleep(20);
+    const ssize_t n = len[w % SLOTS];
+    if (n > 0 && write(out, ring + (w % SLOTS) * BLOCK, n) < 0) exit(1);
+    atomic_store(&written, w + 1);
+    if (n < BLOCK) return NULL;
+  }
 }
 static void* reader(void* unused) {
   (void)unused;
@@ -80,20 +91,28 @@ int main(int argc, char** argv) {
   in = open(argv[1], O_RDONLY);
   out = open(argv[2], O_WRONLY | O_CREAT | O_TRUNC, 0644);
   work_ns = atol(argv[3]) * 1000;
-  posted = argc > 4;
+  posted = argc > 4 && argv[4][0] == 'p';
+  writer = argc > 4 && argv[4][0] == 'w';
   if (in < 0 || out < 0) return 2;
   ring = mmap(NULL, (size_t)SLOTS * BLOCK, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   madvise(ring, (size_t)SLOTS * BLOCK, MADV_HUGEPAGE);
   pthread_t t;
-  pthread_create(&t, NULL, reader, NULL);
+  pthread_create(&t, NULL, writer ? write_behind : reader, NULL);
   volatile unsigned sum = 0;
   for (long k = 0;; k++) {
-    while (atomic_load(&filled) <= k) {}
+    char* p = ring + (k % SLOTS) * BLOCK;
+    if (writer) {  // read here, into a slot the writer is done with
+      while (k - atomic_load(&written) >= SLOTS) {}
+      ssize_t got = 0, r;
+      while (got < BLOCK && (r = read(in, p + got, BLOCK - got)) > 0) got += r;
+      len[k % SLOTS] = got;
+    } else {
+      while (atomic_load(&filled) <= k) {}
+    }
     const ssize_t n = len[k % SLOTS];
-    const char* p = ring + (k % SLOTS) * BLOCK;
     for (ssize_t i = 0; i + 188 <= n; i += 188) sum += (unsigned char)p[i + 1];
     busy(work_ns);
-    if (!posted && n > 0 && write(out, p, n) < 0) return 1;
+    if (!posted && !writer && n > 0 && write(out, p, n) < 0) return 1;
     atomic_store(&worked, k + 1);
     if (n < BLOCK) break;
   }
@@ -103,9 +122,10 @@ int main(int argc, char** argv) {
 EOF
 cc -O2 -o "$tmp/floor" "$tmp/floor.c" -lpthread
 out=$tmp/out.ts
-names=(cp floor0 floor floor_posted mux)
+names=(cp floor0 floor floor_posted floor_writer mux)
 cmds=("cp $input $out" "$tmp/floor $input $out 0" "$tmp/floor $input $out $work"
-      "$tmp/floor $input $out $work posted" "$signts mux $input -q --motion $motion -o $out")
+      "$tmp/floor $input $out $work posted" "$tmp/floor $input $out $work writer"
+      "$signts mux $input -q --motion $motion -o $out")
 declare -A t
 for ((r = 0; r < reps; r++)); do
   for i in "${!names[@]}"; do
@@ -121,7 +141,7 @@ if [[ $json == 1 ]]; then
   for n in "${names[@]}"; do read -r med mn <<<"$(stat "${t[$n]}")"; printf '%s"%s": {"median": %s, "min": %s}' "$sep" "$n" "$med" "$mn"; sep=", "; done
   echo "}}"
 else
-  echo "input $input, $reps repetitions, $work us of work per 960 KiB block (floor, floor_posted)"
+  echo "input $input, $reps repetitions, $work us of work per 960 KiB block (floor, floor_posted, floor_writer)"
   printf '%-14s %9s %9s\n' command "median ms" "min ms"
   for n in "${names[@]}"; do read -r med mn <<<"$(stat "${t[$n]}")"; printf '%-14s %9s %9s\n' "$n" "$med" "$mn"; done
 fi
