@@ -238,8 +238,8 @@ void MotionScheduler::note_quiet() {
   quiet_.due = c.due_next;
   quiet_.past_end = end_ && due(group_.packets - 1 - c.group_first) > *end_ - cfg_.late_guard;
   quiet_.deadline = c.pts - cfg_.late_guard;
-  // cap_allows() said no until cap_wait_until_ (nothing sent since): so does offer(), until the cap gives
-  // way.
+  // cap_allows() says no before cap_wait_until_ while nothing is sent: so
+  // does offer(), up to where the cap gives way.
   quiet_.capped = cfg_.cap_bps > 0 && cap_wait_until_ != INT64_MIN
                       ? std::min(cap_wait_until_, cap_gives_way(c))
                       : INT64_MIN;
