@@ -22,6 +22,13 @@ targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   for exe in "$build"/bin/*_fuzz; do targets+=("$(basename "${exe%_fuzz}")"); done
 fi
+for t in "${targets[@]}"; do  # a name the build has no target for is a usage error, not a finding
+  if [ ! -x "$build/bin/${t}_fuzz" ]; then
+    known=$(cd "$build/bin" 2>/dev/null && ls -- *_fuzz 2>/dev/null | sed 's/_fuzz$//' | paste -sd' ')
+    echo "fuzz: no target '$t' in $build (targets: ${known:-none built}; name them without _fuzz)" >&2
+    exit 2
+  fi
+done
 if [ $merge -eq 1 ]; then
   # Keeps the inputs that add coverage, renamed by content; regression inputs
   # (regress-*) and hand-made hostile inputs (hostile-*) keep their names.
