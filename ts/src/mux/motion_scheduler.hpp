@@ -80,6 +80,17 @@ class MotionScheduler {
     free_slots_.push_back(t);
     while (free_slots_.front() <= t - kMaxLead) free_slots_.pop_front();
   }
+  /// A free null slot at `t` (replace mode, the first PMT out): when
+  /// check_deadline() would pass and offer() give nothing, notes the slot as
+  /// note_free_slot(t, ahead) does and returns true; else changes nothing.
+  bool passes_null(std::int64_t t, std::size_t ahead) {
+    if (!quiet_.valid || t > quiet_.deadline) return false;
+    note_free_slot(t, ahead);
+    if (t <= quiet_.early || t < quiet_.capped || (t < quiet_.due && !quiet_.past_end && room_is_plenty()))
+      return true;
+    free_slots_.pop_back();  // the caller's emit_slot() notes it (the older ones it drops, it would drop too)
+    return false;
+  }
   /// Motion packets not yet sent whose ideal time (the pacing) is before `t`:
   /// what the mux expects to insert up to then (insert mode times its slots
   /// by output position, MuxEngine::insert_time). Reads units ahead from a

@@ -326,6 +326,18 @@ Result<void> MuxEngine::emit_through(std::uint64_t limit, bool final) {
       front_ = next;
       if (front_ == limit) break;
     }
+    // A null slot the scheduler passes over (replace mode, a file input): what
+    // look_at_front() and emit_slot() would do, without their calls.
+    if (quick_nulls_ && !check_next_ && slot(front_).pid() == kNullPid && pmt_->first_out() &&
+        !pmt_->has_extra()) {
+      if (const auto t = clock_.time_of(front_, final);
+          t && sched_->passes_null(t->ticks, nulls_ahead_ - 1)) {
+        --nulls_ahead_;
+        last_time_ = t->ticks;
+        if (++front_ - done_ >= kWriteBlock) SIGNTS_RETURN_IF_ERROR(write_out(front_));
+        continue;
+      }
+    }
     SIGNTS_ASSIGN_OR_RETURN(const bool go_on, look_at_front(final));
     if (!go_on) {  // written up to front_; the rest of the window is not
       stats_.packets_out += front_ - first;

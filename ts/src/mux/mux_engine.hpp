@@ -258,6 +258,7 @@ class MuxEngine {
   std::uint64_t tail_ = 0;                // one past the last record read
   std::array<bool, kMaxPid + 1> slow_{};  // after the probe: PIDs whose slots the emitter looks at
   bool all_slow_ = false;                 // insert mode and live: every slot is looked at
+  bool quick_nulls_ = false;              // replace mode, file input: emit_through's null fast path
   std::vector<std::uint64_t> marks_;      // else: the records of slow_ PIDs, from mark_head_ on
   std::size_t mark_head_ = 0;
   std::array<std::uint8_t, kMaxPid + 1> watch_{};  // after the probe: PIDs on_read looks at (and PMT PIDs)
