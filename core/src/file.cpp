@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "signts/core/file.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -33,6 +35,44 @@ Result<std::vector<std::uint8_t>> read_file(const std::string& path) {
   if (f != stdin) std::fclose(f);
   if (bad) return io_error(path, "read failed");
   return out;
+}
+
+Result<FileBytes> FileBytes::open(const std::string& path) {
+  FileBytes f;
+  if (path != "-") {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return io_error(path, "cannot open");
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      const auto size = static_cast<std::size_t>(st.st_size);
+      void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      ::close(fd);
+      if (p != MAP_FAILED) {
+        f.data_ = static_cast<const std::uint8_t*>(p);
+        f.size_ = size;
+        f.mapped_ = true;
+        return f;
+      }
+    } else {
+      ::close(fd);
+    }
+  }
+  SIGNTS_ASSIGN_OR_RETURN(f.read_, read_file(path));  // not mappable: read (an empty file too)
+  f.data_ = f.read_.data();
+  f.size_ = f.read_.size();
+  return f;
+}
+
+FileBytes::FileBytes(FileBytes&& o) noexcept
+    : read_(std::move(o.read_)), data_(o.data_), size_(o.size_), mapped_(o.mapped_) {
+  if (!mapped_) data_ = read_.data();
+  o.data_ = nullptr;
+  o.size_ = 0;
+  o.mapped_ = false;
+}
+
+FileBytes::~FileBytes() {
+  if (mapped_) ::munmap(const_cast<std::uint8_t*>(data_), size_);
 }
 
 Result<std::string> read_text_file(const std::string& path) {

@@ -46,3 +46,37 @@ TEST(ReadFile, MissingFileIsAnIoErrorNamingTheFile) {
   EXPECT_EQ(r.error().code, ErrorCode::Io);
   EXPECT_NE(r.error().message().find("/nonexistent/dir/x.baf"), std::string::npos);
 }
+
+TEST(FileBytes, MapsARegularFileWithTheBytesReadFileReads) {
+  const auto path = scratch("mapped.bin");
+  std::vector<std::uint8_t> bytes(10000);
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<std::uint8_t>(i * 7 + 3);
+  ASSERT_TRUE(write_file_atomic(path.string(), bytes));
+  auto f = FileBytes::open(path.string());
+  ASSERT_TRUE(f);
+  const auto moved = std::move(*f);  // the view survives a move (mapped: same pages)
+  ASSERT_EQ(moved.bytes().size(), bytes.size());
+  EXPECT_TRUE(std::equal(bytes.begin(), bytes.end(), moved.bytes().begin()));
+  EXPECT_EQ(std::vector<std::uint8_t>(moved.bytes().begin(), moved.bytes().end()),
+            read_file(path.string()).value());
+}
+
+TEST(FileBytes, EmptyFileAndDeviceAreReadNotMapped) {
+  const auto empty = scratch("empty.bin");
+  ASSERT_TRUE(write_file_atomic(empty.string(), {}));
+  auto e = FileBytes::open(empty.string());
+  ASSERT_TRUE(e);
+  EXPECT_TRUE(e->bytes().empty());
+  auto d = FileBytes::open("/dev/null");  // not a regular file: read_file's path
+  ASSERT_TRUE(d);
+  EXPECT_TRUE(d->bytes().empty());
+}
+
+TEST(FileBytes, MissingFileAndDirectoryAreIoErrorsNamingThem) {
+  for (const std::string& p : {std::string("/nonexistent/dir/x.sgn"), scratch("").string()}) {
+    auto r = FileBytes::open(p);
+    ASSERT_FALSE(r) << p;
+    EXPECT_EQ(r.error().code, ErrorCode::Io);
+    EXPECT_NE(r.error().message().find(p), std::string::npos) << r.error().message();
+  }
+}

@@ -83,7 +83,7 @@ void pack_units(MotionUnits& m, double max_delay_ms, bool live, ts::PackMode mod
   ts::pack_units(m.units, max_delay_ms);
 }
 
-core::Result<MotionUnits> from_sgn(const std::vector<std::uint8_t>& bytes) {
+core::Result<MotionUnits> from_sgn(core::ByteSpan bytes) {
   SIGNTS_ASSIGN_OR_RETURN(const auto units, codec::split_units(bytes));
   MotionUnits m;
   bool have_header = false;
@@ -117,7 +117,8 @@ std::string pack_mode_of(const MotionUnits& m) {
 }  // namespace
 
 core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgParser& args) {
-  SIGNTS_ASSIGN_OR_RETURN(const auto bytes, core::read_file(path));
+  SIGNTS_ASSIGN_OR_RETURN(const auto file, core::FileBytes::open(path));
+  const core::ByteSpan bytes = file.bytes();
   double pack_ms = ts::kDefaultPackMs;
   if (auto v = args.get("pack-ms")) {
     auto d = parse_double(*v);

@@ -2,6 +2,7 @@
 #pragma once
 #include <cstdint>
 #include <cstdio>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,28 @@ namespace signts::core {
 Result<std::vector<std::uint8_t>> read_file(const std::string& path);
 /// Reads a whole text file.
 Result<std::string> read_text_file(const std::string& path);
+
+/// A whole file's bytes, read-only: a regular file is mapped (its pages are
+/// the page cache's: no copy, and no fresh memory to fault in), anything else
+/// ("-", a pipe, a device) is read as read_file() does. Errors name the file.
+/// For a file read through at once (mux's motion): a file another process
+/// truncates while it is mapped would fault on the pages it lost.
+class FileBytes {
+ public:
+  static Result<FileBytes> open(const std::string& path);
+  FileBytes(FileBytes&& o) noexcept;
+  FileBytes& operator=(FileBytes&&) = delete;
+  FileBytes(const FileBytes&) = delete;
+  ~FileBytes();
+  std::span<const std::uint8_t> bytes() const { return {data_, size_}; }
+
+ private:
+  FileBytes() = default;
+  std::vector<std::uint8_t> read_;  // not mapped
+  const std::uint8_t* data_ = nullptr;
+  std::size_t size_ = 0;
+  bool mapped_ = false;
+};
 
 /// An output file written under a temporary name in the same directory and
 /// renamed to its final name by commit(). If commit() is never called (an
