@@ -284,13 +284,10 @@ inline void mark_still(Track& t) {
   t.prev_state.fill(0);
 }
 
-/// v4_residual() (docs/format/v4.md §3.3), writer and reader side by side
-/// (inline: the decoder's hot path).
+/// v4_residual() (docs/format/v4.md §3.3): the writer (v4_model.cpp), and the
+/// reader below (inline: the decoder's hot path).
 void write_residual(RangeEncoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
                     std::uint8_t& state, std::int32_t code, unsigned before);
-/// Returns false when the exponent reaches kMaxExponent (not a valid code).
-inline bool read_residual(RangeDecoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
-                          std::uint8_t& state, std::int32_t& code, unsigned before);
 
 namespace detail {
 inline BitModel& exp_ctx(Contexts& c, unsigned set, std::size_t idx, std::size_t comp, unsigned mag,
@@ -301,6 +298,7 @@ inline constexpr std::uint8_t kZeroCtx[5] = {0, 1, 1, 2, 2};
 inline constexpr std::uint8_t kSignCtx[5] = {0, 1, 2, 1, 2};
 }  // namespace detail
 
+/// Returns false when the exponent reaches kMaxExponent (not a valid code).
 inline bool read_residual(RangeDecoder& rc, Contexts& c, bool key, std::size_t bone, std::size_t comp,
                           std::uint8_t& state, std::int32_t& code, unsigned before) {
   const unsigned set = key ? 1 : 0;

@@ -61,9 +61,7 @@ class MotionScheduler {
   /// A slot at continuous time `t` is free: returns the packet to put there,
   /// or nullptr. `offset` converts continuous time to the wire PTS.
   Result<const Packet*> offer(std::int64_t t, std::int64_t offset) {
-    if (quiet_.valid &&
-        (t <= quiet_.early || t < quiet_.capped || (t < quiet_.due && !quiet_.past_end && room_is_plenty())))
-      return static_cast<const Packet*>(nullptr);  // what offer_slow() would say, without its work
+    if (offers_nothing(t)) return static_cast<const Packet*>(nullptr);  // what offer_slow() would say
     return offer_slow(t, offset);
   }
   /// Called for every slot: fails when the current unit missed its deadline.
@@ -86,8 +84,7 @@ class MotionScheduler {
   bool passes_null(std::int64_t t, std::size_t ahead) {
     if (!quiet_.valid || t > quiet_.deadline) return false;
     note_free_slot(t, ahead);
-    if (t <= quiet_.early || t < quiet_.capped || (t < quiet_.due && !quiet_.past_end && room_is_plenty()))
-      return true;
+    if (offers_nothing(t)) return true;
     free_slots_.pop_back();  // the caller's emit_slot() notes it (the older ones it drops, it would drop too)
     return false;
   }
@@ -112,6 +109,11 @@ class MotionScheduler {
   Result<const Packet*> offer_slow(std::int64_t t, std::int64_t offset);
   Result<void> check_deadline_slow(std::int64_t t, std::uint64_t packet_index, bool pmt_out);
   void note_quiet();  // fills quiet_ from the current unit, when the inline tests may stand in
+  // From quiet_: offer_slow() would return nullptr at `t` and change nothing.
+  bool offers_nothing(std::int64_t t) const {
+    return quiet_.valid && (t <= quiet_.early || t < quiet_.capped ||
+                            (t < quiet_.due && !quiet_.past_end && room_is_plenty()));
+  }
   struct Current {
     MotionUnit unit;
     std::int64_t pts = 0;  // continuous ticks
