@@ -51,3 +51,10 @@ signts_install_library(signts_codec codec)
 target_sources(signts_codec PRIVATE src/version.cpp)
 set_source_files_properties(src/version.cpp PROPERTIES
   COMPILE_DEFINITIONS "SIGNTS_VERSION=\"${PROJECT_VERSION}\"")
+# The developer tool that measures v4 revision 4's initial context probabilities
+# (codec/src/v4/v4_context_init.inc; scripts/v4-train-contexts.sh runs it).
+if(SIGNTS_BUILD_TOOLS)
+  add_executable(v4-train-contexts tools/v4_train_contexts.cpp)
+  target_include_directories(v4-train-contexts PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(v4-train-contexts PRIVATE signts::codec $<BUILD_INTERFACE:signts_warnings>)
+endif()

@@ -27,6 +27,8 @@ core::Result<void> EncoderConfig::validate() const {
     return Error(ErrorCode::InvalidConfig, "rate target must be in (0, 6500] kbit/s");
   if (key_interval < 0 || key_interval > 255)
     return Error(ErrorCode::InvalidConfig, "key interval must be 1..255 frames");
+  if (v4_revision != 0 && (v4_revision < kV4OldestRevision || v4_revision > kV4Revision))
+    return Error(ErrorCode::InvalidConfig, "v4 syntax revision must be 3 or 4");
   if (!(stddev_threshold >= 0 && stddev_threshold <= 1))
     return Error(ErrorCode::InvalidConfig, "threshold must be in [0, 1]");
   if (!(zero_interval >= 0 && zero_interval < 1))

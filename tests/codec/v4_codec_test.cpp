@@ -9,6 +9,7 @@
 #include "signts/codec/evaluate.hpp"
 #include "signts/codec/generator.hpp"
 #include "signts/codec/v4_params.hpp"
+#include "v4/v4_model.hpp"
 
 namespace signts::codec {
 namespace {
@@ -180,6 +181,62 @@ TEST(V4Codec, StillRootCostsNothingExtra) {
     const glm::vec3 e = f.bones[0].position - moved.frames[0].bones[0].position;
     EXPECT_LE(std::fabs(e.x) + std::fabs(e.y) + std::fabs(e.z), 0.3f);
   }
+}
+
+// Revision 4 starts the contexts from trained probabilities (docs/format/v4.md
+// §4.4); the encoder's choices do not depend on them, so a revision-3 and a
+// revision-4 stream of the same clip decode to the same frames, the second in
+// fewer bytes (tests/import/real_data_test.cpp: on real signing). A decoder
+// still reads revision 3.
+TEST(V4Codec, Revision4DecodesAsRevision3InFewerBytes) {
+  const Clip clip = generate_motion({4, {25, 1}, 11});
+  EncoderConfig r3 = v4_config();
+  r3.v4_revision = 3;
+  const RoundTrip a = round_trip(clip, r3);
+  const RoundTrip b = round_trip(clip, v4_config());
+  auto pa = v4_parameters(a.stream.header);
+  auto pb = v4_parameters(b.stream.header);
+  ASSERT_TRUE(pa && pb);
+  EXPECT_EQ(pa->revision, 3);
+  EXPECT_EQ(pb->revision, kV4Revision);
+  ASSERT_EQ(a.decoded.frames.size(), b.decoded.frames.size());
+  for (std::size_t i = 0; i < a.decoded.frames.size(); ++i)
+    ASSERT_TRUE(a.decoded.frames[i] == b.decoded.frames[i]) << "frame " << i;
+  // The table was trained on real signing; even this generated motion, which
+  // it never saw, is smaller (key frames, unlike real ones, a little larger).
+  EXPECT_LT(kbps(b.stream, clip), 0.99 * kbps(a.stream, clip));
+  EncoderConfig bad = v4_config();
+  bad.v4_revision = 2;
+  EXPECT_FALSE(encode_clip(clip, bad).ok());
+}
+
+// The trained start (docs/format/v4.md §4.4): the listed contexts start at
+// their p0 with a count of 8, every other one as in revision 3. The group flags
+// (valid, group_moves: indices 0..23) are never trained, so that an absent or
+// still signer costs what it cost in revision 3.
+TEST(V4Codec, TrainedStartIsTheTable) {
+  const auto table = v4::trained_contexts();
+  ASSERT_GT(table.size(), 500u);
+  v4::Contexts flat, trained;
+  flat.reset(false);
+  trained.reset(true);
+  std::size_t listed = 0;
+  for (std::size_t i = 0; i < v4::kContextCount; ++i) {
+    const v4::BitModel& f = flat.all()[i];
+    const v4::BitModel& t = trained.all()[i];
+    EXPECT_EQ(f.p0, v4::kProbOne / 2);
+    EXPECT_EQ(f.count, 0);
+    if (listed < table.size() && table[listed].index == i) {
+      EXPECT_GE(i, 24u) << "a group flag is trained";
+      EXPECT_EQ(t.p0, table[listed].p0) << i;
+      EXPECT_EQ(t.count, v4::kTrainedCount) << i;
+      ++listed;
+    } else {
+      EXPECT_EQ(t.p0, f.p0) << i;
+      EXPECT_EQ(t.count, 0) << i;
+    }
+  }
+  EXPECT_EQ(listed, table.size()) << "indices ascending";
 }
 
 TEST(V4Codec, InvalidGroupsCostNothing) {

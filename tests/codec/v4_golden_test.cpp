@@ -27,6 +27,24 @@ TEST(V4Golden, KeptStreamDecodesToTheSameFrames) {
                               std::vector<std::uint8_t>(baf.begin(), baf.end()));
 }
 
+// Kept forever: the same second in syntax revision 4 (trained initial context
+// probabilities, docs/format/v4.md §4.4), as the reference encoder first made
+// it. It decodes to the frames kept beside it, and, since revision 3 and 4
+// differ only in the range coder's probabilities, so does the same encoder's
+// revision-3 stream of that second.
+TEST(V4Golden, KeptRevision4StreamDecodesToTheSameFrames) {
+  const auto bytes = test::read_bytes(test::golden_path("v4/generated_1s_rev4.sgn"));
+  auto d = decode_stream(bytes);
+  ASSERT_TRUE(d) << d.error().message();
+  EXPECT_EQ(d->access_units, 25u);
+  auto p = v4_parameters(d->header);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->revision, 4);
+  const std::string baf = format_baf(clip_from_stream(*d));
+  test::expect_matches_golden("v4/generated_1s_rev4_decoded.baf",
+                              std::vector<std::uint8_t>(baf.begin(), baf.end()));
+}
+
 // What the reference encoder makes today of the same second (its choices are
 // not normative: this file changes, on purpose, when they do; the stream above
 // stays). It must decode, and it is the same on every platform.

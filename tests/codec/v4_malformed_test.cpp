@@ -94,12 +94,16 @@ TEST(V4Malformed, HostileHeaders) {
   p[9] = 1;  // reserved flags
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::BadValue);
   p = good;
-  p[10] = 1;  // syntax revisions 1 and 2 (never released) or any other than 3
+  p[10] = 1;  // syntax revisions 1 and 2 (never released) or any other than 3 and 4
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
   p[10] = 2;
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
-  p[10] = 4;
+  p[10] = 5;
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
+  p[10] = 0;
+  EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::UnsupportedVersion);
+  p[10] = 3;  // revision 3 (every context at 1/2) is still read
+  EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::Ok);
   p = good;
   p[11] = 0;  // root position step 0
   EXPECT_EQ(header_error(header_with_params(p)), ErrorCode::BadValue);

@@ -230,7 +230,7 @@ bl = open(bvh_path, encoding="utf-8").read().splitlines(keepends=True)
 m = next(i for i, l in enumerate(bl) if l.startswith("MOTION"))
 put("bvh", "signts-78-2-frames", "".join(bl[:m]) + "MOTION\nFrames: 2\nFrame Time: 0.04\n" + "".join(bl[m + 3:m + 5]))
 
-# ---- sgn_v4 with a walking root (revision 3 codes the root's position) ------------
+# ---- sgn_v4 with a walking root (revision 3 on codes the root's position) ---------
 # The exported clip with its root moved 1 m forward over the frames, imported back
 # and encoded in v4 with a key frame every 10 frames.
 walk = []
@@ -249,6 +249,10 @@ run("import", "--fps", "25", walk_bvh, "-o", walk_baf)
 walk_sgn = os.path.join(TMP, "walk.sgn")
 run("encode", "--codec", "v4", "--key-interval", "10", walk_baf, "-o", walk_sgn)
 put("sgn_v4", "clip-walking-root-key10", open(walk_sgn, "rb").read())
+# Revision 3 (every context starting at 1/2) is still read; the loop above writes 4.
+r3_sgn = os.path.join(TMP, "walk-r3.sgn")
+run("encode", "--codec", "v4", "--v4-revision", "3", "--key-interval", "10", walk_baf, "-o", r3_sgn)
+put("sgn_v4", "clip-walking-root-key10-revision-3", open(r3_sgn, "rb").read())
 
 # ---- .pose -------------------------------------------------------------------------
 

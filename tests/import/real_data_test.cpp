@@ -156,5 +156,37 @@ TEST(RealData, CmuWalksDecodeWithinTheToleranceInV4) {
   if (found == 0) GTEST_SKIP() << "no shared/data/motion/cmu-iclone";
 }
 
+// v4 revision 4 (docs/format/v4.md §4.4): on real signing (the bundled SLP
+// clip, one of the clips the table was trained on, with 31 others) the trained
+// start makes key frames and inter frames smaller; the decoded frames are
+// revision 3's, to the bit.
+TEST(RealData, V4Revision4IsSmallerOnRealSigning) {
+  ImportOptions o;
+  o.fps = 25;
+  auto clip = import_file(signts::test::sample_path("sgg_essen.pose"), o);
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  codec::EncoderConfig r4;
+  r4.codec = codec::CodecId::V4;
+  codec::EncoderConfig r3 = r4;
+  r3.v4_revision = 3;
+  auto a = codec::encode_clip(*clip, r3);
+  auto b = codec::encode_clip(*clip, r4);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->units.size(), b->units.size());
+  std::size_t key[2] = {0, 0}, inter[2] = {0, 0};
+  for (std::size_t i = 0; i < a->units.size(); ++i) {
+    (i % 25 == 0 ? key : inter)[0] += a->units[i].size();
+    (i % 25 == 0 ? key : inter)[1] += b->units[i].size();
+  }
+  std::printf("sgg_essen: key frames %zu -> %zu bytes, inter frames %zu -> %zu bytes\n", key[0], key[1],
+              inter[0], inter[1]);
+  EXPECT_LT(key[1], key[0] * 0.95);
+  EXPECT_LT(inter[1], inter[0] * 0.97);
+  auto da = codec::decode_stream(codec::serialize_stream(*a, 25));
+  auto db = codec::decode_stream(codec::serialize_stream(*b, 25));
+  ASSERT_TRUE(da.ok() && db.ok());
+  EXPECT_TRUE(da->frames == db->frames);
+}
+
 }  // namespace
 }  // namespace signts::import

@@ -149,7 +149,7 @@ TEST(Cli, V4EverywhereACodecIsAccepted) {
   const Json info = Json::parse(i.out);
   EXPECT_EQ(info["codec"], "v4");
   EXPECT_EQ(info["header_bytes"], 34);
-  EXPECT_EQ(info["v4"]["revision"], 3);
+  EXPECT_EQ(info["v4"]["revision"], 4);
   EXPECT_EQ(info["v4"]["root_position_scale"], 8);
   EXPECT_EQ(info["stream_headers"], 8);  // before every key frame: 75 frames, one every 10
   EXPECT_DOUBLE_EQ(info["v4"]["max_error_mm"].get<double>(), 0.5);

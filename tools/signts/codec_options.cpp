@@ -5,6 +5,7 @@
 
 #include "signts/codec/baf.hpp"
 #include "signts/codec/v2_tables.hpp"
+#include "signts/codec/v4_params.hpp"
 #include "signts/core/file.hpp"
 #include "signts/import/importer.hpp"
 
@@ -19,7 +20,10 @@ void add_codec_options(ArgParser& args) {
       .option("tables", 0, "FILE", "v2/v3: tables from `signts train` (default: computed from the clip)")
       .option("max-error-mm", 0, "MM", "v4: object-space tolerance in mm (default 1.0)")
       .option("kbps", 0, "RATE", "v4: target rate in kbit/s, headers included; the tolerance is searched")
-      .option("key-interval", 0, "FRAMES", "v4: frames between key frames (default: 1 s of frames)");
+      .option("key-interval", 0, "FRAMES", "v4: frames between key frames (default: 1 s of frames)")
+      .option("v4-revision", 0, "N",
+              "v4: syntax revision to write: 4 (default, trained initial probabilities) or 3 (for decoders "
+              "that predate revision 4)");
 }
 
 core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
@@ -51,9 +55,17 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
       return Error(ErrorCode::InvalidArgument, "--key-interval needs a frame count 1..255, got '" + *v + "'");
     c.key_interval = static_cast<int>(*k);
   }
-  const bool v4_only = args.get("max-error-mm") || args.get("kbps") || args.get("key-interval");
+  if (auto v = args.get("v4-revision")) {
+    auto k = parse_int(*v);
+    if (!k || *k < codec::kV4OldestRevision || *k > codec::kV4Revision)
+      return Error(ErrorCode::InvalidArgument, "--v4-revision needs 3 or 4, got '" + *v + "'");
+    c.v4_revision = static_cast<int>(*k);
+  }
+  const bool v4_only =
+      args.get("max-error-mm") || args.get("kbps") || args.get("key-interval") || args.get("v4-revision");
   if (v4_only && c.codec != codec::CodecId::V4)
-    return Error(ErrorCode::InvalidArgument, "--max-error-mm, --kbps and --key-interval apply to v4 only");
+    return Error(ErrorCode::InvalidArgument,
+                 "--max-error-mm, --kbps, --key-interval and --v4-revision apply to v4 only");
   if (args.get("kbps") && !(c.target_kbps > 0))
     return Error(ErrorCode::InvalidArgument, "--kbps needs a rate above 0");
   SIGNTS_RETURN_IF_ERROR(c.validate());

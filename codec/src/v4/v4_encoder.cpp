@@ -344,6 +344,7 @@ V4Parameters parameters_for(const EncoderConfig& config, FrameRate rate) {
   p.key_interval = static_cast<std::uint8_t>(std::clamp(interval, 1, 255));
   p.target_kbps_x10 =
       static_cast<std::uint16_t>(std::clamp(std::round(config.target_kbps * 10.0), 0.0, 65535.0));
+  if (config.v4_revision != 0) p.revision = static_cast<std::uint8_t>(config.v4_revision);
   return p;
 }
 

@@ -7,6 +7,8 @@
 // what the decoder will reconstruct.
 #include <array>
 #include <cstdint>
+#include <span>
+#include <type_traits>
 
 #include "quat.hpp"
 #include "range_coder.hpp"
@@ -106,8 +108,35 @@ struct Contexts {
   BitModel exp_bone[2][kCtxIndices][kComps][2][kBoneExpBins];  // [..][last |code| > 1][bin]
   BitModel mant[2][kComps][kMaxExponent];                      // most significant mantissa bit
   BitModel exp_comp[2][kComps][kMaxExponent];
-  void reset();
+  /// The initial state (docs/format/v4.md §4.4): every context at p0 = 1/2 with
+  /// no observation (revision 3), or, with `trained` (revision 4), the built-in
+  /// table of initial probabilities (v4_context_init.inc) where it has an entry.
+  void reset(bool trained);
+  /// Every context in declaration order, row-major: the index of §4.4's table.
+  BitModel* all() { return reinterpret_cast<BitModel*>(this); }
+  const BitModel* all() const { return reinterpret_cast<const BitModel*>(this); }
 };
+/// Contexts in a Contexts (docs/format/v4.md §4.4): 5 476.
+inline constexpr std::size_t kContextCount = sizeof(Contexts) / sizeof(BitModel);
+static_assert(sizeof(Contexts) == 5476 * sizeof(BitModel), "v4 contexts are a packed array of BitModel");
+static_assert(std::is_standard_layout_v<Contexts>);
+/// The count a trained initial state starts with (revision 4): its probability
+/// weighs as 8 observations, so a context still learns within a few frames.
+inline constexpr std::uint8_t kTrainedCount = 8;
+/// The built-in initial probabilities of revision 4: (context index, p0) pairs,
+/// ascending; contexts not listed start untrained.
+struct TrainedContext {
+  std::uint16_t index;
+  std::uint16_t p0;
+};
+std::span<const TrainedContext> trained_contexts();
+
+/// For the training tool (codec/tools/v4_train_contexts.cpp) only: called with
+/// the contexts a model reached, before each key frame's reset and when the
+/// model is destroyed, if it coded a unit since its last reset. Not thread-safe:
+/// set it before any model exists.
+using ContextObserver = void (*)(const Contexts&);
+void set_context_observer(ContextObserver observer);
 
 /// What is remembered per bone between frames.
 struct Track {
@@ -126,6 +155,9 @@ struct Track {
 class Model {
  public:
   Model(const StreamHeader& h, const V4Parameters& p);
+  ~Model();
+  Model(const Model&) = delete;
+  Model& operator=(const Model&) = delete;
   /// Key frame: contexts re-seeded, history cleared, every bone at its rest value.
   void reset_key();
   const Steps& steps() const { return steps_; }
@@ -138,6 +170,7 @@ class Model {
 
   /// Start of an access unit: the face's common innovation is cleared (§6.2).
   void begin_frame() {
+    coded_ = true;
     face_dp_ = V3{};
     face_dq_ = Q{0, 0, 0, 0};
     face_n_ = 0;
@@ -173,6 +206,7 @@ class Model {
   V3 face_dp_{};
   Q face_dq_{0, 0, 0, 0};
   std::uint32_t face_n_ = 0;
+  bool coded_ = false;  // a unit began since the last reset (for the context observer)
 };
 
 // The per-bone prediction, reconstruction and state update, inline: the

@@ -14,7 +14,7 @@ using core::Location;
 // v4_parameters() {
 //   max_error_um 16, key_interval 8, body_scale 8, face_scale 8, hand_scale 8,
 //   face_position_scale 8, target_kbps_x10 16, v4_flags 8, v4_revision 8,
-//   root_position_scale 8                                  (revision 3)
+//   root_position_scale 8                                  (revision 3; 4 is the same table)
 // }
 CodecTable make_v4_table(const V4Parameters& p) {
   CodecTable t;
@@ -37,7 +37,7 @@ core::Result<V4Parameters> parse_v4_parameters(const CodecTable& t) {
     return Error(ErrorCode::UnsupportedVersion,
                  "v4_parameters of " + std::to_string(t.data.size()) +
                      " bytes: a v4 stream of syntax revision " + std::to_string(t.data.size() - 9) +
-                     ", not supported (revision 3 is)",
+                     ", not supported (revisions 3 and 4 are)",
                  Location::at_byte(0));
   if (t.data.size() != kV4ParametersBytes)
     return Error(ErrorCode::BadCount,
@@ -55,10 +55,11 @@ core::Result<V4Parameters> parse_v4_parameters(const CodecTable& t) {
   p.flags = r.u8();
   p.revision = r.u8();
   p.root_position_scale = r.u8();
-  if (p.revision != kV4Revision)
-    return Error(ErrorCode::UnsupportedVersion,
-                 "v4 syntax revision " + std::to_string(p.revision) + " is not supported (revision 3 is)",
-                 Location::at_byte(10));
+  if (p.revision < kV4OldestRevision || p.revision > kV4Revision)
+    return Error(
+        ErrorCode::UnsupportedVersion,
+        "v4 syntax revision " + std::to_string(p.revision) + " is not supported (revisions 3 and 4 are)",
+        Location::at_byte(10));
   if (p.max_error_um == 0) return Error(ErrorCode::BadValue, "v4 max_error_um is 0", Location::at_byte(0));
   if (p.key_interval == 0) return Error(ErrorCode::BadValue, "v4 key_interval is 0", Location::at_byte(2));
   if (p.body_scale == 0 || p.face_scale == 0 || p.hand_scale == 0 || p.face_position_scale == 0)

@@ -32,6 +32,10 @@ struct EncoderConfig {
   float target_kbps = 0;
   /// v4: frames between key frames; 0 = one second of frames.
   int key_interval = 0;
+  /// v4: the syntax revision to write (docs/format/v4.md §2.2): 0 = the newest
+  /// (kV4Revision, 4); 3 = every context starting at 1/2, for decoders that
+  /// predate revision 4's trained initial probabilities.
+  int v4_revision = 0;
 
   /// Ranges and combinations; InvalidConfig with a reason.
   core::Result<void> validate() const;

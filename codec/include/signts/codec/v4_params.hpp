@@ -13,9 +13,12 @@ namespace signts::codec {
 
 inline constexpr std::uint8_t kTableV4Parameters = 0x40;
 inline constexpr std::size_t kV4ParametersBytes = 12;
-/// The v4 syntax revision this code writes and reads (docs/format/v4.md §2.2).
-/// Revisions 1 (a 10-byte table) and 2 (11 bytes, no root position) were never released.
-inline constexpr std::uint8_t kV4Revision = 3;
+/// The v4 syntax revision this code writes (docs/format/v4.md §2.2): 4, trained
+/// initial context probabilities. It reads revisions 3 and 4. Revisions 1 (a
+/// 10-byte table) and 2 (11 bytes, no root position) were never released.
+inline constexpr std::uint8_t kV4Revision = 4;
+/// The oldest revision a decoder reads: 3 (every context starts at 1/2).
+inline constexpr std::uint8_t kV4OldestRevision = 3;
 
 struct V4Parameters {
   std::uint16_t max_error_um = 1000;  ///< object-space tolerance T, micrometres (1..65535)
@@ -39,7 +42,8 @@ struct V4Parameters {
 
 CodecTable make_v4_table(const V4Parameters& p);
 /// Errors: BadCount (length), BadValue (a zero tolerance, interval or scale; flags set),
-/// UnsupportedVersion (another syntax revision, or the 10- and 11-byte tables of revisions 1 and 2).
+/// UnsupportedVersion (a syntax revision other than 3 and 4, or the 10- and 11-byte tables of revisions 1 and
+/// 2).
 core::Result<V4Parameters> parse_v4_parameters(const CodecTable& t);
 /// The parameters of a v4 stream header. Errors: NotFound, and those above.
 core::Result<V4Parameters> v4_parameters(const StreamHeader& h);
