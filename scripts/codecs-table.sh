@@ -3,11 +3,13 @@
 # Regenerates the figures of docs/codecs.md: imports every real clip in
 # ../shared/data/motion at 25 fps, adds the generator, and runs
 # `signts eval --json` with each codec. Prints Markdown tables on stdout.
-# Usage: scripts/codecs-table.sh [BUILD_DIR] [EXTRA EVAL OPTIONS...]
+# Usage: [CODECS="v4"] scripts/codecs-table.sh [BUILD_DIR] [EXTRA EVAL OPTIONS...]
+# CODECS: the codecs to run (default all four, "v1 v2 v3 v4").
 set -euo pipefail
 build=${1:-build}
 shift || true
 signts="$build/bin/signts"
+codecs=${CODECS:-v1 v2 v3 v4}
 shared="$(cd "$(dirname "$0")/../.." && pwd)/shared/data/motion"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -26,21 +28,21 @@ done < <(find "$shared" -type f \( -name '*.bvh' -o -name '*.pose' -o -name '*.j
 
 for c in "${clips[@]}"; do
   n=$(basename "$c" .baf)
-  for codec in v1 v2 v3 v4; do
+  for codec in $codecs; do
     "$signts" eval -q --codec "$codec" "$@" --json "$c" > "$work/$n.$codec.json"
     # TS rate as `signts mux` carries it (v4: packed PES, 120 ms)
     "$signts" bitrate -q --stream "$c" --codec "$codec" --json > "$work/$n.$codec.ts.json"
   done
 done
 
-python3 - "$work" "${clips[@]}" <<'PY'
+CODECS="$codecs" python3 - "$work" "${clips[@]}" <<'PY'
 import json, os, sys
 work, clips = sys.argv[1], sys.argv[2:]
 print("| clip | frames | codec | es kbit/s mean | with headers | TS kbit/s | peak | orient° max | orient° rms | tip mm max | tip mm p99 | shell mm max | shell mm p99 | face mm max | enc µs/f | dec µs/f |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for c in clips:
     name = os.path.basename(c)[:-4]
-    for codec in ("v1", "v2", "v3", "v4"):
+    for codec in os.environ["CODECS"].split():
         j = json.load(open(f"{work}/{name}.{codec}.json"))
         t = json.load(open(f"{work}/{name}.{codec}.ts.json"))
         print(f"| {name} | {j['frames']} | {codec} | {j['es_kbps_mean']:.1f} | {j['es_kbps_total_mean']:.1f} | {t['ts_kbps']:.1f} | {j['es_kbps_peak']:.1f} | "
