@@ -2,8 +2,8 @@
 // v4-train-contexts: the initial context probabilities of v4 revision 4
 // (docs/format/v4.md §4.4), measured on training clips.
 //
-// Each clip is encoded at the reference encoder's defaults in revision 3
-// (every context starting at 1/2). Before every key frame's reset, and at the
+// Each clip is encoded at the reference encoder's defaults (revision 4) with
+// every context starting at 1/2, as in revision 3. Before every key frame's reset, and at the
 // end of the clip, the state each context reached is recorded; a context's
 // initial probability is the mean of those states, each weighted by the count
 // of observations behind it (at most 30). Contexts with fewer than
@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
   if (out.empty() || clips.empty()) return usage();
 
   set_context_observer(observe);
+  set_untrained_start(true);  // revision 4's syntax, every context starting at 1/2
   std::size_t frames = 0;
   for (const std::string& path : clips) {
     auto clip = read_baf(path);
@@ -84,7 +85,6 @@ int main(int argc, char** argv) {
     EncoderConfig config;
     config.codec = CodecId::V4;
     config.max_error_mm = tol;
-    config.v4_revision = 3;  // train from the untrained start
     auto s = encode_clip(*clip, config);
     if (!s) {
       std::fprintf(stderr, "v4-train-contexts: %s: %s\n", path.c_str(), s.error().message().c_str());

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "signts/codec/codec.hpp"
 #include "signts/codec/evaluate.hpp"
@@ -183,12 +184,13 @@ TEST(V4Codec, StillRootCostsNothingExtra) {
   }
 }
 
-// Revision 4 starts the contexts from trained probabilities (docs/format/v4.md
-// §4.4); the encoder's choices do not depend on them, so a revision-3 and a
-// revision-4 stream of the same clip decode to the same frames, the second in
-// fewer bytes (tests/import/real_data_test.cpp: on real signing). A decoder
-// still reads revision 3.
-TEST(V4Codec, Revision4DecodesAsRevision3InFewerBytes) {
+// Revision 4 (docs/format/v4.md §4.4, §6.2) starts the contexts from trained
+// probabilities and lets the middle, ring and little finger use the innovation
+// of the finger before. Both revisions meet the tolerance; revision 4 needs
+// fewer bytes (tests/import/real_data_test.cpp: on real signing). Key frames
+// predict alike in both, so they decode to the same frames. A decoder still
+// reads revision 3.
+TEST(V4Codec, Revision4MeetsTheToleranceInFewerBytes) {
   const Clip clip = generate_motion({4, {25, 1}, 11});
   EncoderConfig r3 = v4_config();
   r3.v4_revision = 3;
@@ -199,15 +201,76 @@ TEST(V4Codec, Revision4DecodesAsRevision3InFewerBytes) {
   ASSERT_TRUE(pa && pb);
   EXPECT_EQ(pa->revision, 3);
   EXPECT_EQ(pb->revision, kV4Revision);
-  ASSERT_EQ(a.decoded.frames.size(), b.decoded.frames.size());
-  for (std::size_t i = 0; i < a.decoded.frames.size(); ++i)
-    ASSERT_TRUE(a.decoded.frames[i] == b.decoded.frames[i]) << "frame " << i;
-  // The table was trained on real signing; even this generated motion, which
-  // it never saw, is smaller (key frames, unlike real ones, a little larger).
+  ASSERT_EQ(a.decoded.frames.size(), clip.frames.size());
+  ASSERT_EQ(b.decoded.frames.size(), clip.frames.size());
+  for (std::size_t i = 0; i < clip.frames.size(); i += 25)
+    EXPECT_TRUE(a.decoded.frames[i] == b.decoded.frames[i]) << "key frame " << i;
+  for (const RoundTrip* rt : {&a, &b}) {
+    Clip decoded = clip;
+    decoded.frames = rt->decoded.frames;
+    const ErrorReport e = compare_clips(clip, decoded);
+    EXPECT_LE(e.overall.tip_mm.p99, 1.0);
+    EXPECT_LE(e.overall.tip_mm.max, 2.0);
+    EXPECT_LE(e.overall.shell_mm.p99, 1.0);
+    EXPECT_LE(e.overall.face_mm.max, 1.0);
+  }
+  // Trained on real signing; this generated motion, which it never saw, is smaller too.
   EXPECT_LT(kbps(b.stream, clip), 0.99 * kbps(a.stream, clip));
   EncoderConfig bad = v4_config();
   bad.v4_revision = 2;
   EXPECT_FALSE(encode_clip(clip, bad).ok());
+}
+
+// Fingers that bend together: every finger but the thumb flexes, with a jitter
+// from frame to frame as a keypoint tracker's (the body and face still), either
+// the same for every finger or each its own. Revision 4 predicts the middle,
+// ring and little finger from the innovation of the finger before, so the first
+// clip costs it far less than the second, against revision 3.
+TEST(V4Codec, FingersThatBendTogetherCostLessInRevision4) {
+  const Clip base = generate_motion({4, {25, 1}, 11});
+  auto flexing = [&](bool together) {
+    Clip c = base;
+    for (std::size_t i = 0; i < c.frames.size(); ++i) {
+      Frame& f = c.frames[i];
+      for (std::size_t b = 0; b < kBodyBones + kFaceBones; ++b) f.bones[b] = base.frames[0].bones[b];
+      for (std::size_t hand = 0; hand < 2; ++hand) {
+        const std::size_t wrist = kBodyBones + kFaceBones + hand * kHandBones;
+        f.bones[wrist] = base.frames[0].bones[wrist];
+        for (std::size_t finger = 1; finger < 5; ++finger)
+          for (std::size_t seg = 0; seg < 4; ++seg) {
+            const std::size_t b = wrist + 1 + finger * 4 + seg;
+            const Bone& rest = base.frames[0].bones[b];
+            // A jitter of up to 0.06 rad: one draw per frame and segment, or per finger too.
+            std::uint32_t h =
+                static_cast<std::uint32_t>(i * 131 + seg * 7 + (together ? 0 : finger * 1013)) + 1;
+            h ^= h << 13;
+            h ^= h >> 17;
+            h ^= h << 5;
+            const double jitter = 0.06 * (static_cast<double>(h % 2001) / 1000.0 - 1.0);
+            const auto a = static_cast<float>(
+                0.5 + 0.2 * std::sin(2 * 3.14159265 * static_cast<double>(i) / 37) + jitter);
+            const float co = std::cos(a), si = std::sin(a);
+            f.bones[b].x_axis = rest.x_axis;  // flexion about the segment's own x axis
+            f.bones[b].y_axis = co * rest.y_axis + si * rest.z_axis;
+            f.bones[b].z_axis = -si * rest.y_axis + co * rest.z_axis;
+          }
+      }
+    }
+    return c;
+  };
+  auto ratio = [](const Clip& c) {
+    EncoderConfig r3 = v4_config();
+    r3.v4_revision = 3;
+    return kbps(round_trip(c, v4_config()).stream, c) / kbps(round_trip(c, r3).stream, c);
+  };
+  const double apart = ratio(flexing(false)), together = ratio(flexing(true));
+  std::printf("revision 4 / revision 3: %.3f (each finger its own jitter), %.3f (together)\n", apart,
+              together);
+  EXPECT_LT(together, apart - 0.15);
+  // Fingers whose jitter is each their own: the neighbour is rarely taken
+  // (kNeighbourMargin) and this motion, unlike real signing, is not what the
+  // table was trained on: revision 4 may cost a little more here, not much.
+  EXPECT_LT(apart, 1.03);
 }
 
 // The trained start (docs/format/v4.md §4.4): the listed contexts start at

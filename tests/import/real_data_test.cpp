@@ -156,10 +156,10 @@ TEST(RealData, CmuWalksDecodeWithinTheToleranceInV4) {
   if (found == 0) GTEST_SKIP() << "no shared/data/motion/cmu-iclone";
 }
 
-// v4 revision 4 (docs/format/v4.md §4.4): on real signing (the bundled SLP
-// clip, one of the clips the table was trained on, with 31 others) the trained
-// start makes key frames and inter frames smaller; the decoded frames are
-// revision 3's, to the bit.
+// v4 revision 4 (docs/format/v4.md §4.4, §6.2): on real signing (the bundled
+// SLP clip, one of the 32 the table was trained on) the trained start and the
+// neighbouring finger's innovation make key frames and inter frames smaller;
+// key frames decode as in revision 3, and both meet the tolerance.
 TEST(RealData, V4Revision4IsSmallerOnRealSigning) {
   ImportOptions o;
   o.fps = 25;
@@ -185,7 +185,15 @@ TEST(RealData, V4Revision4IsSmallerOnRealSigning) {
   auto da = codec::decode_stream(codec::serialize_stream(*a, 25));
   auto db = codec::decode_stream(codec::serialize_stream(*b, 25));
   ASSERT_TRUE(da.ok() && db.ok());
-  EXPECT_TRUE(da->frames == db->frames);
+  ASSERT_EQ(da->frames.size(), clip->frames.size());
+  ASSERT_EQ(db->frames.size(), clip->frames.size());
+  for (std::size_t i = 0; i < clip->frames.size(); i += 25) EXPECT_TRUE(da->frames[i] == db->frames[i]) << i;
+  codec::Clip decoded = *clip;
+  decoded.frames = db->frames;
+  const codec::ErrorReport e = codec::compare_clips(*clip, decoded);
+  EXPECT_LE(e.overall.tip_mm.p99, 1.0);
+  EXPECT_LE(e.overall.shell_mm.p99, 1.0);
+  EXPECT_LE(e.overall.face_mm.max, 1.0);
 }
 
 }  // namespace

@@ -88,10 +88,12 @@ static_assert(offsetof(Contexts, mant) == 4900 * sizeof(BitModel));
 static_assert(offsetof(Contexts, exp_comp) == 5188 * sizeof(BitModel));
 static_assert(trained_table_ok(), "v4_context_init.inc: indices ascending and in range, p0 within the floor");
 ContextObserver g_observer = nullptr;
+bool g_untrained = false;
 }  // namespace
 
 std::span<const TrainedContext> trained_contexts() { return kTrained; }
 void set_context_observer(ContextObserver observer) { g_observer = observer; }
+void set_untrained_start(bool untrained) { g_untrained = untrained; }
 
 // docs/format/v4.md §4.4: initial context states, restored at every key frame.
 void Contexts::reset(bool trained) {
@@ -102,7 +104,13 @@ void Contexts::reset(bool trained) {
 }
 
 Model::Model(const StreamHeader& h, const V4Parameters& p) : steps_(Steps::derive(h, p)) {
-  ctx_init_.reset(p.revision >= 4);
+  ctx_init_.reset(p.revision >= 4 && !g_untrained);
+  neighbour_innovation_ = p.revision >= 4;
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    neighbour_[b] = intra_neighbour(b);
+    if (neighbour_innovation_ && neighbour_[b] >= 0)
+      innov_source_[static_cast<std::size_t>(neighbour_[b])] = true;
+  }
   const Skeleton& skel = Skeleton::standard();
   for (std::size_t b = 0; b < kBoneCount; ++b) {
     const Bone& r = skel.rest[b];

@@ -120,6 +120,9 @@ struct Contexts {
 inline constexpr std::size_t kContextCount = sizeof(Contexts) / sizeof(BitModel);
 static_assert(sizeof(Contexts) == 5476 * sizeof(BitModel), "v4 contexts are a packed array of BitModel");
 static_assert(std::is_standard_layout_v<Contexts>);
+/// Revision 4 (§6.2): a finger segment uses its neighbour's innovation while
+/// that prediction's decayed error is under this share of its own's.
+inline constexpr float kNeighbourMargin = 0.6f;
 /// The count a trained initial state starts with (revision 4): its probability
 /// weighs as 8 observations, so a context still learns within a few frames.
 inline constexpr std::uint8_t kTrainedCount = 8;
@@ -131,6 +134,9 @@ struct TrainedContext {
 };
 std::span<const TrainedContext> trained_contexts();
 
+/// For the training tool only: models made while it is set start every context
+/// untrained, whatever their revision (the table is measured from that start).
+void set_untrained_start(bool untrained);
 /// For the training tool (codec/tools/v4_train_contexts.cpp) only: called with
 /// the contexts a model reached, before each key frame's reset and when the
 /// model is destroyed, if it coded a unit since its last reset. Not thread-safe:
@@ -150,6 +156,9 @@ struct Track {
   // Face points: decayed errors of the rotation prediction with and without
   // the face's common innovation, for the backward-adaptive choice (§6.2).
   float cq_on = 0, cq_off = 0;
+  // Finger segments with a neighbour (revision 4): the same with and without
+  // the neighbouring finger's innovation (§6.2).
+  float nq_on = 0, nq_off = 0;
 };
 
 class Model {
@@ -171,6 +180,7 @@ class Model {
   /// Start of an access unit: the face's common innovation is cleared (§6.2).
   void begin_frame() {
     coded_ = true;
+    have_innov_.fill(false);
     face_dp_ = V3{};
     face_dq_ = Q{0, 0, 0, 0};
     face_n_ = 0;
@@ -203,6 +213,17 @@ class Model {
   std::array<V3, kBoneCount> base_p_{};
   std::array<Q, kBoneCount> common_q_{};  // base with the common innovation (face points)
   std::array<bool, kBoneCount> has_common_{};
+  // Revision 4, finger segments (§6.2): whether the neighbouring finger's
+  // innovation is used (per the revision), each bone's innovation in this
+  // unit (against its base prediction), and the prediction with the
+  // neighbour's innovation applied.
+  bool neighbour_innovation_ = false;
+  std::array<int, kBoneCount> neighbour_{};
+  std::array<bool, kBoneCount> innov_source_{};  // some bone's neighbour: its innovation is kept
+  std::array<Q, kBoneCount> innov_{};
+  std::array<bool, kBoneCount> have_innov_{};
+  std::array<Q, kBoneCount> nb_q_{};
+  std::array<bool, kBoneCount> has_nb_{};
   V3 face_dp_{};
   Q face_dq_{0, 0, 0, 0};
   std::uint32_t face_n_ = 0;
@@ -230,6 +251,21 @@ inline Q Model::predict_rotation(std::size_t b, bool key) {
     base = t.lin;
   }
   base_q_[b] = base;
+  // Revision 4: the middle, ring and little finger's segments also try the
+  // innovation the same segment of the previous finger had in this unit
+  // (fingers tend to bend together), chosen backward-adaptively.
+  has_nb_[b] = false;
+  if (neighbour_innovation_ && !key && t.depth > 0) {
+    const int nb = neighbour_[b];
+    if (nb >= 0 && have_innov_[static_cast<std::size_t>(nb)]) {
+      has_nb_[b] = true;
+      nb_q_[b] = normalize_pos(mul(base, innov_[static_cast<std::size_t>(nb)]));
+      // Only when clearly better: a neighbour whose jitter is its own must not
+      // be taken on a lucky streak (the 0.6 costs 0.2 % on the 32 real clips
+      // and saves 3 % where fingers jitter independently; V4Codec tests).
+      return t.nq_on < t.nq_off * kNeighbourMargin ? nb_q_[b] : base;
+    }
+  }
   // Face points share the head's frame: the mean innovation (in that frame) of
   // the face points already coded in this unit is applied to this one.
   if (!is_face(b)) return base;
@@ -282,6 +318,14 @@ inline V3 Model::reconstruct_position(std::size_t b, V3 pred, const std::int32_t
 
 inline void Model::commit(std::size_t b, const Q& q, const V3& p) {
   Track& t = tracks_[b];
+  if (innov_source_[b]) {
+    innov_[b] = normalize_pos(mul(conj(base_q_[b]), q));
+    have_innov_[b] = true;
+  }
+  if (has_nb_[b]) {
+    t.nq_on = t.nq_on * 0.75f + qdistance(nb_q_[b], q);
+    t.nq_off = t.nq_off * 0.75f + qdistance(base_q_[b], q);
+  }
   if (is_face(b)) {
     face_dp_ = face_dp_ + (p - base_p_[b]);
     const Q d = normalize_pos(mul(q, conj(base_q_[b])));
