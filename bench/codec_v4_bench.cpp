@@ -4,7 +4,9 @@
 // it as a yardstick on the same machine. Targets (issue 14): encode >= 25 000
 // and decode >= 100 000 frames/s, i.e. <= 40 us and <= 10 us a frame. The
 // *Real cases run the bundled real keypoint clip (samples/sgg_essen.pose,
-// imported at 25 fps), whose frames cost more bits than the generated ones.
+// imported at 25 fps), whose frames cost more bits than the generated ones;
+// *Rev3 the same in syntax revision 3 (no neighbouring-finger prediction), to
+// see what revision 4 costs in time on the same machine in the same run.
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -31,15 +33,16 @@ const Clip& real_clip() {
   return clip;
 }
 
-EncoderConfig config_for(CodecId id) {
+EncoderConfig config_for(CodecId id, int v4_revision = 0) {
   EncoderConfig c;
   c.codec = id;
+  c.v4_revision = v4_revision;
   return c;
 }
 
-void encode_bench(benchmark::State& state, const Clip& clip) {
+void encode_bench(benchmark::State& state, const Clip& clip, int revision = 0) {
   if (clip.frames.empty()) return state.SkipWithError("no clip (samples/sgg_essen.pose)");
-  auto enc = create_encoder(clip, config_for(CodecId::V4)).value();
+  auto enc = create_encoder(clip, config_for(CodecId::V4, revision)).value();
   std::vector<AccessUnit> out;
   std::size_t i = 0, bytes = 0;
   for (auto _ : state) {
@@ -53,12 +56,14 @@ void encode_bench(benchmark::State& state, const Clip& clip) {
 }
 void BM_V4EncodeFrame(benchmark::State& state) { encode_bench(state, bench_clip()); }
 void BM_V4EncodeFrameReal(benchmark::State& state) { encode_bench(state, real_clip()); }
+void BM_V4EncodeFrameRealRev3(benchmark::State& state) { encode_bench(state, real_clip(), 3); }
 BENCHMARK(BM_V4EncodeFrame)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_V4EncodeFrameReal)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_V4EncodeFrameRealRev3)->Unit(benchmark::kMicrosecond);
 
-void decode_bench(benchmark::State& state, CodecId id, const Clip& clip) {
+void decode_bench(benchmark::State& state, CodecId id, const Clip& clip, int revision = 0) {
   if (clip.frames.empty()) return state.SkipWithError("no clip (samples/sgg_essen.pose)");
-  const EncodedStream s = *encode_clip(clip, config_for(id));
+  const EncodedStream s = *encode_clip(clip, config_for(id, revision));
   auto dec = create_decoder(s.header).value();
   std::vector<Frame> out;
   std::size_t i = 0;
@@ -73,9 +78,11 @@ void decode_bench(benchmark::State& state, CodecId id, const Clip& clip) {
 }
 void BM_V4DecodeFrame(benchmark::State& state) { decode_bench(state, CodecId::V4, bench_clip()); }
 void BM_V4DecodeFrameReal(benchmark::State& state) { decode_bench(state, CodecId::V4, real_clip()); }
+void BM_V4DecodeFrameRealRev3(benchmark::State& state) { decode_bench(state, CodecId::V4, real_clip(), 3); }
 void BM_V1DecodeFrame(benchmark::State& state) { decode_bench(state, CodecId::V1, bench_clip()); }
 BENCHMARK(BM_V4DecodeFrame)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_V4DecodeFrameReal)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_V4DecodeFrameRealRev3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_V1DecodeFrame)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
