@@ -11,38 +11,32 @@
 namespace signts::codec {
 namespace {
 
-// Kept forever: the stream the reference encoder made in revision 3 (before
-// session 10's encoder choices) decodes to the same frames, to the bit
+// A kept stream of `revision` decodes to the frames kept beside it, to the bit
 // (docs/format/v4.md §6.4; the frames are kept as BAF text).
-TEST(V4Golden, KeptStreamDecodesToTheSameFrames) {
-  auto d = decode_stream(test::read_bytes(test::golden_path("v4/generated_1s.sgn")));
+void expect_kept_stream(const char* sgn, const char* decoded_baf, unsigned revision) {
+  auto d = decode_stream(test::read_bytes(test::golden_path(sgn)));
   ASSERT_TRUE(d) << d.error().message();
   EXPECT_EQ(d->header.codec, CodecId::V4);
   EXPECT_EQ(d->access_units, 25u);
   auto p = v4_parameters(d->header);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->max_error_um, 1000);
+  EXPECT_EQ(p->revision, revision);
   const std::string baf = format_baf(clip_from_stream(*d));
-  test::expect_matches_golden("v4/generated_1s_decoded.baf",
-                              std::vector<std::uint8_t>(baf.begin(), baf.end()));
+  test::expect_matches_golden(decoded_baf, std::vector<std::uint8_t>(baf.begin(), baf.end()));
+}
+
+// Kept forever: the stream the reference encoder made in revision 3 (before
+// session 10's encoder choices). Revision 3 is still read.
+TEST(V4Golden, KeptStreamDecodesToTheSameFrames) {
+  expect_kept_stream("v4/generated_1s.sgn", "v4/generated_1s_decoded.baf", 3);
 }
 
 // Kept forever: the same second in syntax revision 4 (trained initial context
-// probabilities, docs/format/v4.md §4.4), as the reference encoder first made
-// it. It decodes to the frames kept beside it, and, since revision 3 and 4
-// differ only in the range coder's probabilities, so does the same encoder's
-// revision-3 stream of that second.
+// probabilities, the neighbouring finger's innovation; docs/format/v4.md §4.4,
+// §6.2), as the reference encoder made it when revision 4 was introduced.
 TEST(V4Golden, KeptRevision4StreamDecodesToTheSameFrames) {
-  const auto bytes = test::read_bytes(test::golden_path("v4/generated_1s_rev4.sgn"));
-  auto d = decode_stream(bytes);
-  ASSERT_TRUE(d) << d.error().message();
-  EXPECT_EQ(d->access_units, 25u);
-  auto p = v4_parameters(d->header);
-  ASSERT_TRUE(p);
-  EXPECT_EQ(p->revision, 4);
-  const std::string baf = format_baf(clip_from_stream(*d));
-  test::expect_matches_golden("v4/generated_1s_rev4_decoded.baf",
-                              std::vector<std::uint8_t>(baf.begin(), baf.end()));
+  expect_kept_stream("v4/generated_1s_rev4.sgn", "v4/generated_1s_rev4_decoded.baf", 4);
 }
 
 // What the reference encoder makes today of the same second (its choices are
