@@ -185,11 +185,11 @@ TEST(V4Codec, StillRootCostsNothingExtra) {
 }
 
 // Revision 4 (docs/format/v4.md §4.4, §6.2) starts the contexts from trained
-// probabilities and lets the middle, ring and little finger use the innovation
-// of the finger before. Both revisions meet the tolerance; revision 4 needs
-// fewer bytes (tests/import/real_data_test.cpp: on real signing). Key frames
-// predict alike in both, so they decode to the same frames. A decoder still
-// reads revision 3.
+// probabilities, lets the middle, ring and little finger use the innovation of
+// the finger before, and codes a finger segment's twist against rest on its
+// own. Both revisions meet the tolerance; revision 4 needs fewer bytes
+// (tests/import/real_data_test.cpp: on real signing). A decoder still reads
+// revision 3.
 TEST(V4Codec, Revision4MeetsTheToleranceInFewerBytes) {
   const Clip clip = generate_motion({4, {25, 1}, 11});
   EncoderConfig r3 = v4_config();
@@ -203,8 +203,6 @@ TEST(V4Codec, Revision4MeetsTheToleranceInFewerBytes) {
   EXPECT_EQ(pb->revision, kV4Revision);
   ASSERT_EQ(a.decoded.frames.size(), clip.frames.size());
   ASSERT_EQ(b.decoded.frames.size(), clip.frames.size());
-  for (std::size_t i = 0; i < clip.frames.size(); i += 25)
-    EXPECT_TRUE(a.decoded.frames[i] == b.decoded.frames[i]) << "key frame " << i;
   for (const RoundTrip* rt : {&a, &b}) {
     Clip decoded = clip;
     decoded.frames = rt->decoded.frames;
@@ -268,9 +266,11 @@ TEST(V4Codec, FingersThatBendTogetherCostLessInRevision4) {
               together);
   EXPECT_LT(together, apart - 0.15);
   // Fingers whose jitter is each their own: the neighbour is rarely taken
-  // (kNeighbourMargin) and this motion, unlike real signing, is not what the
-  // table was trained on: revision 4 may cost a little more here, not much.
-  EXPECT_LT(apart, 1.03);
+  // (kNeighbourMargin), and this motion, unlike real signing, is not what the
+  // table was trained on (and it turns each segment about its own x axis from
+  // a generated pose, which against rest is part twist): revision 4 may cost a
+  // little more here, not much.
+  EXPECT_LT(apart, 1.05);
 }
 
 // The trained start (docs/format/v4.md §4.4): the listed contexts start at

@@ -157,9 +157,9 @@ TEST(RealData, CmuWalksDecodeWithinTheToleranceInV4) {
 }
 
 // v4 revision 4 (docs/format/v4.md §4.4, §6.2): on real signing (the bundled
-// SLP clip, one of the 32 the table was trained on) the trained start and the
-// neighbouring finger's innovation make key frames and inter frames smaller;
-// key frames decode as in revision 3, and both meet the tolerance.
+// SLP clip, one of the 32 the table was trained on) the trained start, the
+// neighbouring finger's innovation and the fingers' own twist make key frames
+// and inter frames smaller, and it meets the tolerance.
 TEST(RealData, V4Revision4IsSmallerOnRealSigning) {
   ImportOptions o;
   o.fps = 25;
@@ -181,13 +181,12 @@ TEST(RealData, V4Revision4IsSmallerOnRealSigning) {
   std::printf("sgg_essen: key frames %zu -> %zu bytes, inter frames %zu -> %zu bytes\n", key[0], key[1],
               inter[0], inter[1]);
   EXPECT_LT(key[1], key[0] * 0.95);
-  EXPECT_LT(inter[1], inter[0] * 0.97);
+  EXPECT_LT(inter[1], inter[0] * 0.95);
   auto da = codec::decode_stream(codec::serialize_stream(*a, 25));
   auto db = codec::decode_stream(codec::serialize_stream(*b, 25));
   ASSERT_TRUE(da.ok() && db.ok());
   ASSERT_EQ(da->frames.size(), clip->frames.size());
   ASSERT_EQ(db->frames.size(), clip->frames.size());
-  for (std::size_t i = 0; i < clip->frames.size(); i += 25) EXPECT_TRUE(da->frames[i] == db->frames[i]) << i;
   codec::Clip decoded = *clip;
   decoded.frames = db->frames;
   const codec::ErrorReport e = codec::compare_clips(*clip, decoded);

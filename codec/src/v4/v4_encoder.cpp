@@ -215,10 +215,24 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
     // aiming them would only make their rotation chase the position's rounding.
     const Q target = normalize_pos(mul(conj(rgp), is_face(b) ? og_[b] : aim(b, joint)));
     const Q r = normalize_pos(mul(conj(pred), target));
-    const float mrp = 4.0f / (1.0f + r.w);  // modified Rodrigues parameters, in code units below
-    code[0] = round_code(mrp * r.x / step[0]);
-    code[1] = round_code(mrp * r.y / step[1]);
-    code[2] = round_code(mrp * r.z / step[2]);
+    if (model_.twist_coded(b)) {
+      // Revision 4, finger segments: the swing that turns the predicted
+      // direction onto the target's (the shortest arc from y to r's y axis),
+      // and the target's twist against rest, each against its prediction.
+      const V3 d = rotate(r, V3{0, 1, 0});
+      const Q arc = normalize_pos(Q{1.0f + d.y, d.z, 0.0f, -d.x});
+      const float mrp = 4.0f / (1.0f + arc.w);
+      float tw;
+      (void)swing_of(mul(conj(model_.rest(b)), target), tw);
+      code[0] = round_code(mrp * arc.x / step[0]);
+      code[1] = round_code((tw - model_.predicted_twist(b)) / (step[1] * 0.25f));
+      code[2] = round_code(mrp * arc.z / step[2]);
+    } else {
+      const float mrp = 4.0f / (1.0f + r.w);  // modified Rodrigues parameters, in code units below
+      code[0] = round_code(mrp * r.x / step[0]);
+      code[1] = round_code(mrp * r.y / step[1]);
+      code[2] = round_code(mrp * r.z / step[2]);
+    }
     if ((best = score(code)) <= 1.0f) {
       for (int k = 0; k < 3; ++k) {  // one step toward the prediction, while within budget
         if (code[k] == 0) continue;

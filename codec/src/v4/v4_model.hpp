@@ -159,7 +159,35 @@ struct Track {
   // Finger segments with a neighbour (revision 4): the same with and without
   // the neighbouring finger's innovation (§6.2).
   float nq_on = 0, nq_off = 0;
+  // Finger segments (revision 4): the last two reconstructed twist coordinates
+  // and the decayed errors of holding and extrapolating them (§6.2).
+  float tw1 = 0, tw2 = 0, terr_hold = 0, terr_lin = 0;
 };
+
+/// The swing-twist split of a rotation D against a bone's rest (§6.2):
+/// D = swing ⊗ twist, the twist about the bone's y axis. Returns the swing and
+/// sets `twist` to the twist's modified Rodrigues parameter (tan of a quarter
+/// of its angle, within [-1, 1]). Without a twist part (a half-turn swing) the
+/// twist is the identity.
+inline Q swing_of(Q d, float& twist) {
+  const float tn2 = d.w * d.w + d.y * d.y;
+  Q tw{1, 0, 0, 0};
+  if (tn2 > 1e-12f) {
+    const float k = (d.w < 0 ? -1.0f : 1.0f) / std::sqrt(tn2);
+    tw = Q{d.w * k, 0, d.y * k, 0};
+  }
+  twist = tw.y / (1.0f + tw.w);
+  return mul(d, conj(tw));
+}
+/// The twist of modified Rodrigues parameter t about y.
+inline Q twist_q(float t) {
+  const float t2 = t * t;
+  const float k = 1.0f / (1.0f + t2);
+  return Q{(1.0f - t2) * k, 0.0f, 2.0f * t * k, 0.0f};
+}
+/// Revision 4: a finger segment's twist is coded on its own while the swing of
+/// its prediction from rest is at most 120 degrees (cos^2 of half of it >= 1/4).
+inline constexpr float kSwingLimit = 0.25f;
 
 class Model {
  public:
@@ -190,6 +218,12 @@ class Model {
   /// pred (x) the rotation of modified Rodrigues parameters code * step / 4, normalised;
   /// false beyond a half turn.
   bool reconstruct_rotation(std::size_t b, bool key, Q pred, const std::int32_t code[3], Q& out) const;
+  /// Revision 4 (§6.2): whether bone b's rotation in this unit is coded as a
+  /// swing and a twist against rest (set by predict_rotation), and the twist
+  /// coordinate it predicts.
+  bool twist_coded(std::size_t b) const { return twist_now_[b]; }
+  float predicted_twist(std::size_t b) const { return pred_tw_[b]; }
+  const Q& rest(std::size_t b) const { return rest_q_[b]; }
   V3 reconstruct_position(std::size_t b, V3 pred, const std::int32_t code[3]) const;
   /// Records a bone's new reconstruction (rotation, and position for face points and the root).
   void commit(std::size_t b, const Q& q, const V3& p);
@@ -224,6 +258,12 @@ class Model {
   std::array<bool, kBoneCount> have_innov_{};
   std::array<Q, kBoneCount> nb_q_{};
   std::array<bool, kBoneCount> has_nb_{};
+  // Revision 4, finger segments (§6.2): the twist coded on its own.
+  std::array<bool, kBoneCount> finger_twist_{};  // the bone is a finger segment (per the revision)
+  std::array<bool, kBoneCount> twist_now_{};     // and its prediction in this unit is within the swing limit
+  std::array<float, kBoneCount> pred_tw_{};
+  /// pred with its twist against rest replaced by the predicted twist (§6.2).
+  Q with_predicted_twist(std::size_t b, bool key, Q pred);
   V3 face_dp_{};
   Q face_dq_{0, 0, 0, 0};
   std::uint32_t face_n_ = 0;
@@ -232,8 +272,25 @@ class Model {
 
 // The per-bone prediction, reconstruction and state update, inline: the
 // decoder and the encoder call them for every bone of every frame.
+inline Q Model::with_predicted_twist(std::size_t b, bool key, Q pred) {
+  const Track& t = tracks_[b];
+  const Q d = mul(conj(rest_q_[b]), pred);
+  twist_now_[b] = d.w * d.w + d.y * d.y >= kSwingLimit;
+  if (!twist_now_[b]) return pred;
+  float own;
+  const Q sw = swing_of(d, own);
+  if (key || t.depth == 0) {  // the intra prediction's own twist
+    pred_tw_[b] = own;
+    return pred;
+  }
+  pred_tw_[b] = t.depth == 1 || !(t.terr_lin < t.terr_hold) ? t.tw1 : t.tw1 + (t.tw1 - t.tw2);
+  return normalize_pos(mul(rest_q_[b], mul(sw, twist_q(pred_tw_[b]))));
+}
+
 inline Q Model::predict_rotation(std::size_t b, bool key) {
   const Track& t = tracks_[b];
+  twist_now_[b] = false;
+  const bool twist = finger_twist_[b];
   Q base;
   if (key || t.depth == 0) {
     const int nb = intra_neighbour(b);
@@ -263,9 +320,11 @@ inline Q Model::predict_rotation(std::size_t b, bool key) {
       // Only when clearly better: a neighbour whose jitter is its own must not
       // be taken on a lucky streak (the 0.6 costs 0.2 % on the 32 real clips
       // and saves 3 % where fingers jitter independently; V4Codec tests).
-      return t.nq_on < t.nq_off * kNeighbourMargin ? nb_q_[b] : base;
+      const Q r = t.nq_on < t.nq_off * kNeighbourMargin ? nb_q_[b] : base;
+      return twist ? with_predicted_twist(b, key, r) : r;
     }
   }
+  if (twist) return with_predicted_twist(b, key, base);
   // Face points share the head's frame: the mean innovation (in that frame) of
   // the face points already coded in this unit is applied to this one.
   if (!is_face(b)) return base;
@@ -299,6 +358,19 @@ inline bool Model::reconstruct_rotation(std::size_t b, bool key, Q pred, const s
     return true;
   }
   const auto& step = steps_.rotation(b, key);
+  if (twist_now_[b]) {  // §6.2, revision 4: a swing about x and z, then the twist against rest
+    const V3 sv{static_cast<float>(code[0]) * (step[0] * 0.25f), 0.0f,
+                static_cast<float>(code[2]) * (step[2] * 0.25f)};
+    const float n2 = norm2(sv);
+    const float tw = pred_tw_[b] + static_cast<float>(code[1]) * (step[1] * 0.25f);
+    if (!(n2 <= 1.0f) || !(tw * tw <= 1.0f)) return false;
+    const float k = 1.0f / (1.0f + n2);
+    const Q qs = mul(pred, Q{(1.0f - n2) * k, 2.0f * sv.x * k, 0.0f, 2.0f * sv.z * k});
+    float ignored;
+    const Q sw = swing_of(mul(conj(rest_q_[b]), qs), ignored);
+    out = normalize_pos(mul(rest_q_[b], mul(sw, twist_q(tw))));
+    return true;
+  }
   // Modified Rodrigues parameters s = axis * tan(angle / 4), one code = step / 4:
   // q = ((1 - |s|^2), 2 s) / (1 + |s|^2), well conditioned up to a half turn.
   const V3 s{static_cast<float>(code[0]) * (step[0] * 0.25f), static_cast<float>(code[1]) * (step[1] * 0.25f),
@@ -318,6 +390,17 @@ inline V3 Model::reconstruct_position(std::size_t b, V3 pred, const std::int32_t
 
 inline void Model::commit(std::size_t b, const Q& q, const V3& p) {
   Track& t = tracks_[b];
+  if (finger_twist_[b]) {  // §6.2, revision 4: the twist history of every finger segment
+    float tw;
+    (void)swing_of(mul(conj(rest_q_[b]), q), tw);
+    if (t.depth >= 2) {
+      const float lin = t.tw1 + (t.tw1 - t.tw2);
+      t.terr_hold = t.terr_hold * 0.75f + (tw - t.tw1) * (tw - t.tw1);
+      t.terr_lin = t.terr_lin * 0.75f + (tw - lin) * (tw - lin);
+    }
+    t.tw2 = t.tw1;
+    t.tw1 = tw;
+  }
   if (innov_source_[b]) {
     innov_[b] = normalize_pos(mul(conj(base_q_[b]), q));
     have_innov_[b] = true;
