@@ -222,8 +222,7 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
       const V3 d = rotate(r, V3{0, 1, 0});
       const Q arc = normalize_pos(Q{1.0f + d.y, d.z, 0.0f, -d.x});
       const float mrp = 4.0f / (1.0f + arc.w);
-      float tw;
-      (void)swing_of(mul(conj(model_.rest(b)), target), tw);
+      const float tw = twist_mrp(twist_axis(model_.rest(b), target));
       code[0] = round_code(mrp * arc.x / step[0]);
       code[1] = round_code((tw - model_.predicted_twist(b)) / (step[1] * 0.25f));
       code[2] = round_code(mrp * arc.z / step[2]);

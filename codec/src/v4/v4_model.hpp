@@ -164,26 +164,37 @@ struct Track {
   float tw1 = 0, tw2 = 0, terr_hold = 0, terr_lin = 0;
 };
 
-/// The swing-twist split of a rotation D against a bone's rest (§6.2):
-/// D = swing ⊗ twist, the twist about the bone's y axis. Returns the swing and
-/// sets `twist` to the twist's modified Rodrigues parameter (tan of a quarter
-/// of its angle, within [-1, 1]). Without a twist part (a half-turn swing) the
-/// twist is the identity.
-inline Q swing_of(Q d, float& twist) {
-  const float tn2 = d.w * d.w + d.y * d.y;
-  Q tw{1, 0, 0, 0};
-  if (tn2 > 1e-12f) {
-    const float k = (d.w < 0 ? -1.0f : 1.0f) / std::sqrt(tn2);
-    tw = Q{d.w * k, 0, d.y * k, 0};
-  }
-  twist = tw.y / (1.0f + tw.w);
-  return mul(d, conj(tw));
+/// A bone's rotation q against its rest rotation r, split as D = conj(r) ⊗ q =
+/// swing ⊗ T with T about the bone's y axis (§5.2, §6.2): only D's w and y
+/// components are needed, and T is (dw, 0, dy, 0) scaled to unit length.
+/// n = dw^2 + dy^2 is cos^2 of half the swing angle.
+struct TwistAxis {
+  float dw, dy, n;
+};
+inline TwistAxis twist_axis(const Q& r, const Q& q) {
+  const float dw = r.w * q.w + r.x * q.x + r.y * q.y + r.z * q.z;
+  const float dy = r.w * q.y + r.x * q.z - r.y * q.w - r.z * q.x;
+  return {dw, dy, dw * dw + dy * dy};
 }
-/// The twist of modified Rodrigues parameter t about y.
-inline Q twist_q(float t) {
+/// The modified Rodrigues parameter of T (tan of a quarter of its angle, in
+/// [-1, 1]); 0 without a twist part (a half-turn swing).
+inline float twist_mrp(const TwistAxis& a) {
+  if (!(a.n > 1e-12f)) return 0.0f;
+  return (a.dw < 0 ? -a.dy : a.dy) / (std::sqrt(a.n) + std::fabs(a.dw));
+}
+/// q with its twist T replaced by the twist of modified Rodrigues parameter t:
+/// normalize_pos(q ⊗ conj(T) ⊗ twist(t)), both factors about y. T need not be
+/// unit length here: the normalisation takes its scale and sign.
+inline Q retwist(const Q& q, const TwistAxis& a, float t) {
   const float t2 = t * t;
   const float k = 1.0f / (1.0f + t2);
-  return Q{(1.0f - t2) * k, 0.0f, 2.0f * t * k, 0.0f};
+  const float yw = (1.0f - t2) * k, yy = 2.0f * t * k;  // twist(t)
+  float cw = yw, cy = yy;                               // conj(T) ⊗ twist(t)
+  if (a.n > 1e-12f) {
+    cw = a.dw * yw + a.dy * yy;
+    cy = a.dw * yy - a.dy * yw;
+  }
+  return normalize_pos(Q{q.w * cw - q.y * cy, q.x * cw - q.z * cy, q.w * cy + q.y * cw, q.x * cy + q.z * cw});
 }
 /// Revision 4: a finger segment's twist is coded on its own while the swing of
 /// its prediction from rest is at most 120 degrees (cos^2 of half of it >= 1/4).
@@ -262,6 +273,7 @@ class Model {
   std::array<bool, kBoneCount> finger_twist_{};  // the bone is a finger segment (per the revision)
   std::array<bool, kBoneCount> twist_now_{};     // and its prediction in this unit is within the swing limit
   std::array<float, kBoneCount> pred_tw_{};
+  mutable std::array<float, kBoneCount> last_tw_{};  // the twist of the last reconstruction (§6.2)
   /// pred with its twist against rest replaced by the predicted twist (§6.2).
   Q with_predicted_twist(std::size_t b, bool key, Q pred);
   V3 face_dp_{};
@@ -274,17 +286,15 @@ class Model {
 // decoder and the encoder call them for every bone of every frame.
 inline Q Model::with_predicted_twist(std::size_t b, bool key, Q pred) {
   const Track& t = tracks_[b];
-  const Q d = mul(conj(rest_q_[b]), pred);
-  twist_now_[b] = d.w * d.w + d.y * d.y >= kSwingLimit;
+  const TwistAxis a = twist_axis(rest_q_[b], pred);
+  twist_now_[b] = a.n >= kSwingLimit;
   if (!twist_now_[b]) return pred;
-  float own;
-  const Q sw = swing_of(d, own);
   if (key || t.depth == 0) {  // the intra prediction's own twist
-    pred_tw_[b] = own;
+    pred_tw_[b] = twist_mrp(a);
     return pred;
   }
   pred_tw_[b] = t.depth == 1 || !(t.terr_lin < t.terr_hold) ? t.tw1 : t.tw1 + (t.tw1 - t.tw2);
-  return normalize_pos(mul(rest_q_[b], mul(sw, twist_q(pred_tw_[b]))));
+  return retwist(pred, a, pred_tw_[b]);
 }
 
 inline Q Model::predict_rotation(std::size_t b, bool key) {
@@ -355,6 +365,7 @@ inline bool Model::reconstruct_rotation(std::size_t b, bool key, Q pred, const s
                                         Q& out) const {
   if ((code[0] | code[1] | code[2]) == 0) {  // §5.2: a zero residual is the prediction itself
     out = pred;
+    last_tw_[b] = pred_tw_[b];
     return true;
   }
   const auto& step = steps_.rotation(b, key);
@@ -366,9 +377,8 @@ inline bool Model::reconstruct_rotation(std::size_t b, bool key, Q pred, const s
     if (!(n2 <= 1.0f) || !(tw * tw <= 1.0f)) return false;
     const float k = 1.0f / (1.0f + n2);
     const Q qs = mul(pred, Q{(1.0f - n2) * k, 2.0f * sv.x * k, 0.0f, 2.0f * sv.z * k});
-    float ignored;
-    const Q sw = swing_of(mul(conj(rest_q_[b]), qs), ignored);
-    out = normalize_pos(mul(rest_q_[b], mul(sw, twist_q(tw))));
+    out = retwist(qs, twist_axis(rest_q_[b], qs), tw);
+    last_tw_[b] = tw;
     return true;
   }
   // Modified Rodrigues parameters s = axis * tan(angle / 4), one code = step / 4:
@@ -391,8 +401,8 @@ inline V3 Model::reconstruct_position(std::size_t b, V3 pred, const std::int32_t
 inline void Model::commit(std::size_t b, const Q& q, const V3& p) {
   Track& t = tracks_[b];
   if (finger_twist_[b]) {  // §6.2, revision 4: the twist history of every finger segment
-    float tw;
-    (void)swing_of(mul(conj(rest_q_[b]), q), tw);
+    // The coded twist, or (not coded this unit) the reconstruction's own.
+    const float tw = twist_now_[b] ? last_tw_[b] : twist_mrp(twist_axis(rest_q_[b], q));
     if (t.depth >= 2) {
       const float lin = t.tw1 + (t.tw1 - t.tw2);
       t.terr_hold = t.terr_hold * 0.75f + (tw - t.tw1) * (tw - t.tw1);
