@@ -302,6 +302,17 @@ TEST(V4Codec, TrainedStartIsTheTable) {
   EXPECT_EQ(listed, table.size()) << "indices ascending";
 }
 
+// Coarse tolerances (a --kbps search goes up to 65 mm): a step can carry a
+// code past a half turn (a finger's twist near 180 degrees); the encoder then
+// sends the prediction, never an invalid code, and the stream decodes.
+TEST(V4Codec, CoarseTolerancesEncodeAndDecode) {
+  const Clip clip = generate_motion({3, {25, 1}, 5});
+  for (float tol : {8.0f, 30.0f, 65.0f}) {
+    const RoundTrip rt = round_trip(clip, v4_config(tol));
+    EXPECT_EQ(rt.decoded.frames.size(), clip.frames.size()) << tol;
+  }
+}
+
 TEST(V4Codec, InvalidGroupsCostNothing) {
   Clip clip = generate_motion({2, {25, 1}, 4});
   Clip no_hands = clip;

@@ -254,8 +254,14 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
       code[0] = best_code[0], code[1] = best_code[1], code[2] = best_code[2];
     }
   }
-  const bool ok = model_.reconstruct_rotation(b, key, pred, code, q);
-  SIGNTS_ASSERT(ok, "v4 encoder chose an invalid rotation code");
+  if (!model_.reconstruct_rotation(b, key, pred, code, q)) {
+    // Every candidate is beyond a half turn (a coarse step far from the
+    // prediction, e.g. a finger's twist near 180 degrees at a tolerance of many
+    // mm): the prediction itself is always valid, and the next unit corrects.
+    code[0] = code[1] = code[2] = 0;
+    const bool ok = model_.reconstruct_rotation(b, key, pred, code, q);
+    SIGNTS_ASSERT(ok, "v4 prediction is not a valid rotation");
+  }
   for (std::size_t k = 0; k < 3; ++k) codes_[b][k] = code[k];
   model_.commit(b, q, local);
   rg_[b] = normalize_pos(mul(rgp, q));

@@ -293,7 +293,10 @@ inline Q Model::with_predicted_twist(std::size_t b, bool key, Q pred) {
     pred_tw_[b] = twist_mrp(a);
     return pred;
   }
-  pred_tw_[b] = t.depth == 1 || !(t.terr_lin < t.terr_hold) ? t.tw1 : t.tw1 + (t.tw1 - t.tw2);
+  const bool hold = t.depth == 1 || !(t.terr_lin < t.terr_hold);
+  pred_tw_[b] = hold ? t.tw1 : t.tw1 + (t.tw1 - t.tw2);
+  // Held rotation and held twist: q1 has that twist already (§6.2).
+  if (hold && pred.w == t.q1.w && pred.x == t.q1.x && pred.y == t.q1.y && pred.z == t.q1.z) return pred;
   return retwist(pred, a, pred_tw_[b]);
 }
 
