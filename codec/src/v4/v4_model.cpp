@@ -107,8 +107,7 @@ Model::Model(const StreamHeader& h, const V4Parameters& p) : steps_(Steps::deriv
   ctx_init_.reset(p.revision >= 4 && !g_untrained);
   neighbour_innovation_ = p.revision >= 4;
   for (std::size_t b = 0; b < kBoneCount; ++b) {
-    finger_twist_[b] =
-        p.revision >= 4 && b >= kBodyBones + kFaceBones && (b - kBodyBones - kFaceBones) % kHandBones != 0;
+    finger_twist_[b] = p.revision >= 4 && bone_class(b) >= 3;  // finger segments 1..4 (§4.3)
     neighbour_[b] = intra_neighbour(b);
     if (neighbour_innovation_ && neighbour_[b] >= 0)
       innov_source_[static_cast<std::size_t>(neighbour_[b])] = true;

@@ -306,7 +306,7 @@ inline Q Model::predict_rotation(std::size_t b, bool key) {
   const bool twist = finger_twist_[b];
   Q base;
   if (key || t.depth == 0) {
-    const int nb = intra_neighbour(b);
+    const int nb = neighbour_[b];
     if (nb < 0 || tracks_[static_cast<std::size_t>(nb)].depth == 0) {
       base = rest_q_[b];
     } else {
