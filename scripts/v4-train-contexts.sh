@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: MIT
 # Regenerates codec/src/v4/v4_context_init.inc, the initial context
 # probabilities of v4 syntax revision 4 (docs/format/v4.md §4.4): imports every
-# real clip in ../shared/data/motion at 25 fps (as scripts/codecs-table.sh does)
+# real clip in ../shared/data/motion (or $SIGNTS_SHARED_DIR/data/motion, as the tests
+# find it) at 25 fps (as scripts/codecs-table.sh does)
 # and runs build/bin/v4-train-contexts on them. The generator's synthetic motion
 # is not used. Rebuild afterwards; a changed table is a new syntax revision
 # (keep the old one for the revision it belongs to), never an edit of this one.
@@ -12,7 +13,7 @@ build=${1:-build}
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out=${2:-$root/codec/src/v4/v4_context_init.inc}
 signts="$build/bin/signts"
-shared="$root/../shared/data/motion"
+shared="${SIGNTS_SHARED_DIR:-$root/../shared}/data/motion"  # as the tests find it
 [ -d "$shared" ] || { echo "v4-train-contexts.sh: no $shared" >&2; exit 2; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
