@@ -200,6 +200,21 @@ TEST(V4Malformed, CraftedAccessUnits) {
     EXPECT_NE(r.error().detail.find("10 m"), std::string::npos) << r.error().detail;
   }
   {
+    // Revision 4: a finger segment's twist against rest coded past a half turn
+    // (body still; left hand: the wrist still, the thumb's first segment moves).
+    Crafted c(0x05, 0x04);
+    auto& moves = c.model.contexts().bone_moves;
+    c.rc.encode(moves[1][v4::bone_class(36)][1][0], 0);  // the wrist: still (its forearm is)
+    c.rc.encode(moves[1][v4::bone_class(37)][1][0], 1);  // thumb segment 1: moves
+    c.residual(37, 0, 0);
+    c.residual(37, 1, 1 << 20);  // the twist code
+    c.residual(37, 2, 0);
+    auto r = c.decode();
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::BadValue);
+    EXPECT_NE(r.error().detail.find("half turn"), std::string::npos) << r.error().detail;
+  }
+  {
     Crafted c(0x00, 0x00);  // nothing valid: a valid unit of one or two bytes
     EXPECT_TRUE(c.decode());
   }
