@@ -91,6 +91,51 @@ ErrorReport compare_clips(const Clip& original, const Clip& decoded) {
   return report;
 }
 
+std::array<MotionActivity, kGroupCount> measure_activity(const Clip& clip) {
+  std::array<MotionActivity, kGroupCount> out{};
+  std::array<double, kGroupCount> step2{}, accel2{};
+  std::array<std::size_t, kGroupCount> steps{};
+  std::array<glm::vec3, kBoneCount> p1{}, p2{};  // end points one and two frames back
+  std::array<int, kGroupCount> run{};            // valid frames in a row, up to 3
+  for (const Frame& f : clip.frames) {
+    if (f.bones.size() != kBoneCount) {
+      run.fill(0);
+      continue;
+    }
+    BoneSet set(clip.skeleton, f.bones);
+    set.to_global();
+    for (std::size_t g = 0; g < kGroupCount; ++g) {
+      const auto group = static_cast<Group>(g);
+      if (!f.group_valid(group)) {
+        run[g] = 0;
+        continue;
+      }
+      run[g] = std::min(run[g] + 1, 3);
+      const GroupRange r = group_range(group);
+      for (std::size_t b = r.first; b < r.first + r.count; ++b) {
+        const Bone& bone = set.bone(b);
+        const glm::vec3 e = bone.position + bone.length * bone.y_axis;
+        if (run[g] >= 2) {
+          step2[g] += static_cast<double>(glm::dot(e - p1[b], e - p1[b]));
+          ++steps[g];
+        }
+        if (run[g] >= 3) {
+          const glm::vec3 a = e - 2.0f * p1[b] + p2[b];
+          accel2[g] += static_cast<double>(glm::dot(a, a));
+          ++out[g].samples;
+        }
+        p2[b] = p1[b];
+        p1[b] = e;
+      }
+    }
+  }
+  for (std::size_t g = 0; g < kGroupCount; ++g) {
+    if (steps[g] > 0) out[g].step_mm_rms = std::sqrt(step2[g] / static_cast<double>(steps[g]));
+    if (out[g].samples > 0) out[g].accel_mm_rms = std::sqrt(accel2[g] / static_cast<double>(out[g].samples));
+  }
+  return out;
+}
+
 RateStats es_rate(const std::vector<std::size_t>& unit_bytes, const std::vector<std::size_t>& first_frame,
                   FrameRate rate, std::size_t frames) {
   RateStats r;

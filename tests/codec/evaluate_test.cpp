@@ -65,3 +65,35 @@ TEST(Evaluate, RateCountsBytesOverTheClipAndPeaksOverOneSecond) {
   EXPECT_DOUBLE_EQ(r.kbps_mean, (50 * 500 + 2000) * 8 / 2.0 / 1000);
   EXPECT_DOUBLE_EQ(r.kbps_peak, (25 * 500 + 2000) * 8 / 1000.0);
 }
+
+TEST(Evaluate, ActivityIsTheStepAndWhatAConstantVelocityMisses) {
+  Clip still;
+  still.frames.assign(10, rest_frame(still.skeleton));
+  for (const MotionActivity& a : measure_activity(still)) {
+    EXPECT_EQ(a.step_mm_rms, 0);
+    EXPECT_EQ(a.accel_mm_rms, 0);
+    EXPECT_EQ(a.samples > 0, true);
+  }
+  // The whole avatar glides 2 mm a frame: every point steps 2 mm, and a
+  // constant-velocity predictor misses nothing.
+  Clip glide = still;
+  for (std::size_t f = 0; f < glide.frames.size(); ++f) glide.frames[f].bones[0].position.x += 2.0f * f;
+  for (const MotionActivity& a : measure_activity(glide)) {
+    EXPECT_NEAR(a.step_mm_rms, 2.0, 1e-3);
+    EXPECT_NEAR(a.accel_mm_rms, 0.0, 1e-3);
+  }
+  // Jitter: the face points jump 1 mm back and forth. The step is 2 mm
+  // (after the first), the second difference 4 mm; the other groups stay still.
+  Clip jitter = still;
+  for (std::size_t f = 0; f < jitter.frames.size(); ++f)
+    for (std::size_t b = 16; b < 36; ++b) jitter.frames[f].bones[b].position.y += (f % 2 == 0) ? 1.0f : -1.0f;
+  const auto a = measure_activity(jitter);
+  EXPECT_NEAR(a[1].step_mm_rms, 2.0, 1e-3);
+  EXPECT_NEAR(a[1].accel_mm_rms, 4.0, 1e-3);
+  EXPECT_EQ(a[0].step_mm_rms, 0);
+  EXPECT_EQ(a[2].accel_mm_rms, 0);
+  // Frames with the group invalid break the runs: nothing is counted across them.
+  Clip gaps = jitter;
+  for (std::size_t f = 0; f < gaps.frames.size(); f += 2) gaps.frames[f].valid = 0b1101;
+  EXPECT_EQ(measure_activity(gaps)[1].samples, 0u);
+}

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <glm/gtc/quaternion.hpp>
 
 #include "signts/codec/codec.hpp"
 #include "signts/codec/evaluate.hpp"
@@ -328,6 +329,46 @@ TEST(V4Codec, InvalidGroupsCostNothing) {
   auto d = decode_stream(serialize_stream(*partial, 25));
   ASSERT_TRUE(d);
   for (const auto& f : d->frames) EXPECT_EQ(f.valid, 0x03);
+}
+
+// Where the bits go (eval's es_kbps_split): every bit of the units is counted
+// once, and the group that moves is the one that costs.
+TEST(V4Codec, BitAccountAddsUpAndFollowsTheMotion) {
+  const Clip moving = generate_motion({2, {25, 1}, 4});
+  Clip right_hand = moving;  // only the right hand moves
+  for (auto& f : right_hand.frames)
+    for (std::size_t b = 0; b < 57; ++b) f.bones[b] = moving.frames[0].bones[b];
+  for (const Clip* clip : std::initializer_list<const Clip*>{&moving, &right_hand}) {
+    EncoderConfig config = v4_config();
+    config.key_interval = 50;  // one key frame: the still groups cost little after it
+    auto s = encode_clip(*clip, config);
+    ASSERT_TRUE(s);
+    auto dec = create_decoder(s->header);
+    ASSERT_TRUE(dec);
+    BitAccount account;
+    ASSERT_TRUE((*dec)->account_bits(&account));
+    std::vector<Frame> out;
+    std::size_t bytes = 0;
+    for (const auto& u : s->units) {
+      ASSERT_TRUE((*dec)->decode(u, out));
+      bytes += u.size();
+    }
+    double sum = account.frame_bits;
+    for (double g : account.group_bits) sum += g;
+    EXPECT_NEAR(sum, 8.0 * static_cast<double>(bytes), 1e-6);
+    EXPECT_EQ(account.units, s->units.size());
+    EXPECT_GT(account.frame_bits, 0);
+    if (clip == &right_hand) {
+      for (std::size_t g = 0; g < 3; ++g) EXPECT_GT(account.group_bits[3], 4 * account.group_bits[g]) << g;
+    }
+  }
+  EncoderConfig v1;
+  auto s1 = encode_clip(moving, v1);
+  ASSERT_TRUE(s1);
+  auto d1 = create_decoder(s1->header);
+  ASSERT_TRUE(d1);
+  BitAccount none;
+  EXPECT_FALSE((*d1)->account_bits(&none));
 }
 
 TEST(V4Codec, KeyIntervalIsConfigurable) {

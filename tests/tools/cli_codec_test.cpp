@@ -57,7 +57,12 @@ TEST(Cli, GenerateEncodeDecodeEvalWorkAsWritten) {
   EXPECT_EQ(j["frames"], 250);
   EXPECT_DOUBLE_EQ(j["es_kbps_mean"].get<double>(), 100.0);
   EXPECT_LT(j["orient_deg_max"].get<double>(), 1.0);
-  for (const char* g : {"body", "face", "left_hand", "right_hand"}) EXPECT_TRUE(j["groups"].contains(g)) << g;
+  for (const char* g : {"body", "face", "left_hand", "right_hand"}) {
+    EXPECT_TRUE(j["groups"].contains(g)) << g;
+    EXPECT_GT(j["groups"][g]["input_step_mm_rms"].get<double>(), 0.0) << g;  // the generator moves everything
+    EXPECT_GT(j["groups"][g]["input_accel_mm_rms"].get<double>(), 0.0) << g;
+  }
+  EXPECT_TRUE(j["es_kbps_split"].is_null());  // v1 cannot tell
   auto t = run_signts(d, "eval clip.baf");
   EXPECT_EQ(t.exit_code, 0);
   EXPECT_NE(t.out.find("100.000 kbit/s mean"), std::string::npos);
@@ -164,9 +169,21 @@ TEST(Cli, V4EverywhereACodecIsAccepted) {
   EXPECT_EQ(j["v4"]["mode"], "rate");
   EXPECT_DOUBLE_EQ(j["v4"]["target_kbps"].get<double>(), 12.0);
   EXPECT_GT(j["v4"]["max_error_mm"].get<double>(), 0.0);
+  // Where the bits go: the groups, the rest of the units and the headers add
+  // up to the rate with headers.
+  double parts = 0;
+  for (const char* k : {"body", "face", "left_hand", "right_hand", "unit_flags", "headers"}) {
+    ASSERT_TRUE(j["es_kbps_split"].contains(k)) << k;
+    EXPECT_GT(j["es_kbps_split"][k].get<double>(), 0.0) << k;
+    parts += j["es_kbps_split"][k].get<double>();
+  }
+  EXPECT_NEAR(parts, j["es_kbps_total_mean"].get<double>(), 0.01);
   auto t = run_signts(d, "eval --codec v4 clip.baf");
   EXPECT_EQ(t.exit_code, 0);
   EXPECT_NE(t.out.find("v4: tolerance 1.000 mm (as asked)"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("where the bits go, kbit/s: body "), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("input motion, RMS step / second difference per frame, mm: body "), std::string::npos)
+      << t.out;
   EXPECT_EQ(run_signts(d, "eval --codec v1 --max-error-mm 2 clip.baf").exit_code, 2);
   EXPECT_EQ(run_signts(d, "eval --codec v4 --max-error-mm 0 clip.baf").exit_code, 2);
   EXPECT_EQ(run_signts(d, "eval --codec v4 --kbps -3 clip.baf").exit_code, 2);

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // signts eval: encode and decode a clip, report bitrate and error (docs/tools/eval.md).
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 
@@ -23,6 +25,8 @@ struct Run {
   double encode_us = 0, decode_us = 0;  // per frame
   int delay_frames = 0;
   std::size_t header_bytes = 0;
+  codec::BitAccount bits;  // where the units' bits go (a codec that can tell: v4)
+  bool has_bits = false;
 };
 
 // Codec speed (docs/tools/eval.md): the encoder and the decoder alone, in a
@@ -105,11 +109,13 @@ core::Result<Run> run_codec(const codec::Clip& clip, const codec::EncoderConfig&
     run.stream.first_frame.push_back(first);
   bar.done();
   SIGNTS_ASSIGN_OR_RETURN(auto dec, codec::create_decoder(run.stream.header));
+  run.has_bits = dec->account_bits(&run.bits);
   run.decoded.skeleton = clip.skeleton;  // the clip less its frames
   run.decoded.rate = clip.rate;
   run.decoded.meta = clip.meta;
   run.decoded.frames.reserve(clip.frames.size());
   for (const auto& au : run.stream.units) SIGNTS_RETURN_IF_ERROR(dec->decode(au, run.decoded.frames));
+  dec->account_bits(nullptr);
   Progress timing("timing passes", 0, progress);
   SIGNTS_RETURN_IF_ERROR(time_codec(clip, config, run, timing));
   timing.done();
@@ -132,7 +138,8 @@ Json stats_json(const codec::GroupErrors& g) {
 }
 
 Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorReport& e,
-                 const codec::RateStats& r) {
+                 const codec::RateStats& r,
+                 const std::array<codec::MotionActivity, codec::kGroupCount>& activity) {
   Json j = json_report("eval");
   j["codec"] = codec::codec_name(run.stream.header.codec);
   j["frames"] = clip.frames.size();
@@ -153,6 +160,20 @@ Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorRepo
   j["es_total_bytes"] = total;
   j["es_kbps_total_mean"] =
       round_to(clip.frames.empty() ? 0.0 : static_cast<double>(total) * 8 / clip.duration_s() / 1000, 3);
+  // Where es_kbps_total_mean goes: each group's bones, the rest of the units,
+  // and the headers (docs/tools/eval.md).
+  if (run.has_bits && !clip.frames.empty()) {
+    const double kbit = clip.duration_s() * 1000;
+    Json split;
+    for (std::size_t g = 0; g < codec::kGroupCount; ++g)
+      split[std::string(codec::group_name(static_cast<codec::Group>(g)))] =
+          round_to(run.bits.group_bits[g] / kbit, 3);
+    split["unit_flags"] = round_to(run.bits.frame_bits / kbit, 3);
+    split["headers"] = round_to(static_cast<double>(total - std::min(total, r.bytes)) * 8 / kbit, 3);
+    j["es_kbps_split"] = split;
+  } else {
+    j["es_kbps_split"] = nullptr;
+  }
   if (auto p = codec::v4_parameters(run.stream.header)) {
     Json v4;
     v4["max_error_mm"] = round_to(p->max_error_mm(), 4);
@@ -169,8 +190,12 @@ Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorRepo
   j["encode_us_per_frame"] = round_to(run.encode_us, 3);
   j["decode_us_per_frame"] = round_to(run.decode_us, 3);
   Json groups;
-  for (std::size_t g = 0; g < codec::kGroupCount; ++g)
-    groups[std::string(codec::group_name(static_cast<codec::Group>(g)))] = stats_json(e.groups[g]);
+  for (std::size_t g = 0; g < codec::kGroupCount; ++g) {
+    Json gj = stats_json(e.groups[g]);
+    gj["input_step_mm_rms"] = round_to(activity[g].step_mm_rms, 3);
+    gj["input_accel_mm_rms"] = round_to(activity[g].accel_mm_rms, 3);
+    groups[std::string(codec::group_name(static_cast<codec::Group>(g)))] = gj;
+  }
   j["groups"] = groups;
   return j;
 }
@@ -193,6 +218,16 @@ void print_text(const std::string& in, const Json& j) {
                           .c_str()
                     : "as asked",
                 j["v4"]["key_interval"].get<int>());
+  if (const Json& split = j["es_kbps_split"]; split.is_object()) {
+    std::printf("  where the bits go, kbit/s:");
+    for (auto& [name, v] : split.items()) std::printf(" %s %.3f", name.c_str(), v.get<double>());
+    std::printf("\n");
+  }
+  std::printf("  input motion, RMS step / second difference per frame, mm:");
+  for (auto& [name, g] : j["groups"].items())
+    std::printf(" %s %.2f / %.2f", name.c_str(), g["input_step_mm_rms"].get<double>(),
+                g["input_accel_mm_rms"].get<double>());
+  std::printf("\n");
   std::printf("  time: encode %.2f us/frame, decode %.2f us/frame\n", j["encode_us_per_frame"].get<double>(),
               j["decode_us_per_frame"].get<double>());
   std::printf("  %-11s %9s %9s %9s %9s %9s %9s %9s %9s\n", "group", "orient°max", "orient°rms", "end mm max",
@@ -237,7 +272,7 @@ int cmd_eval(int argc, char** argv) {
   if (auto d = args.get("decoded")) {
     if (auto r = codec::write_baf(*d, run->decoded); !r) return fail("eval", r.error(), kExitOutput);
   }
-  const Json j = report_json(*clip, *run, errors, rate);
+  const Json j = report_json(*clip, *run, errors, rate, codec::measure_activity(*clip));
   if (args.has("json"))
     print_json(j);
   else

@@ -3,6 +3,7 @@
 #include "range_coder.hpp"
 
 #include <array>
+#include <cmath>
 
 #include "signts/core/assert.hpp"
 
@@ -56,6 +57,10 @@ std::vector<std::uint8_t> RangeEncoder::finish() {
 RangeDecoder::RangeDecoder(core::ByteSpan data) : data_(data) {
   for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | next_byte();
   bad_start_ = code_ >= range_;
+}
+
+double RangeDecoder::bits() const {
+  return 8.0 * static_cast<double>(pos_ + overrun_ - 4) + 32.0 - std::log2(static_cast<double>(range_));
 }
 
 std::uint32_t RangeDecoder::decode_bypass(unsigned n) {

@@ -81,6 +81,10 @@ class RangeDecoder {
   std::size_t unread() const { return data_.size() - pos_; }
   /// Zero bytes supplied past the end of the buffer.
   std::size_t overrun() const { return overrun_; }
+  /// The ideal code length of the symbols decoded so far, in bits: the bytes
+  /// taken past the first four, less what the range still holds (an adaptive
+  /// bit of probability p takes -log2 p, a bypass bit 1). Diagnostics only.
+  double bits() const;
 
  private:
   std::uint8_t next_byte() {

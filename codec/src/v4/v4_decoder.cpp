@@ -36,6 +36,10 @@ class V4Decoder final : public Decoder {
  public:
   V4Decoder(StreamHeader h, const V4Parameters& p) : Decoder(std::move(h)), model_(header_, p) {}
   core::Result<void> decode(core::ByteSpan au, std::vector<Frame>& out) override;
+  bool account_bits(BitAccount* account) override {
+    account_ = account;
+    return true;
+  }
 
  private:
   core::Result<void> decode_frame(RangeDecoder& rc, bool key, Frame& f);
@@ -57,6 +61,8 @@ class V4Decoder final : public Decoder {
   bool have_last_ = false;
   bool synced_ = false;
   std::uint32_t expected_seq_ = 0;
+  BitAccount* account_ = nullptr;                // account_bits(): where the bits go
+  std::array<double, kGroupCount> unit_bits_{};  // this unit's, while it decodes
 };
 
 Error at(ErrorCode c, std::string what) { return Error(c, std::move(what), Location::at_byte(0)); }
@@ -97,6 +103,10 @@ core::Result<void> V4Decoder::decode(core::ByteSpan au, std::vector<Frame>& out)
   if (!key && !follows) {  // depends on a unit this decoder does not have: hold (§7)
     synced_ = false;
     if (have_last_) out.push_back(last_);
+    if (account_) {
+      account_->frame_bits += 8.0 * static_cast<double>(au.size());
+      ++account_->units;
+    }
     return {};
   }
   Frame& f = work_;  // decoded into a scratch frame: the held one stays intact on error
@@ -118,6 +128,15 @@ core::Result<void> V4Decoder::decode(core::ByteSpan au, std::vector<Frame>& out)
     return r.error();
   }
   synced_ = true;
+  if (account_) {
+    double coded = 0;
+    for (std::size_t g = 0; g < kGroupCount; ++g) {
+      account_->group_bits[g] += unit_bits_[g];
+      coded += unit_bits_[g];
+    }
+    account_->frame_bits += 8.0 * static_cast<double>(au.size()) - coded;
+    ++account_->units;
+  }
   std::swap(last_, work_);
   have_last_ = true;
   out.push_back(last_);
@@ -128,6 +147,7 @@ core::Result<void> V4Decoder::decode_frame(RangeDecoder& rc, bool key, Frame& f)
   if (key) model_.reset_key();
   model_.begin_frame();
   moved_.fill(false);
+  unit_bits_.fill(0);
   Contexts& c = model_.contexts();
   const unsigned set = key ? 1 : 0;
   std::uint8_t valid = 0;
@@ -142,8 +162,11 @@ core::Result<void> V4Decoder::decode_frame(RangeDecoder& rc, bool key, Frame& f)
   for (unsigned g = 0; g < kGroupCount; ++g) {
     if (((coded >> g) & 1u) == 0) continue;
     std::uint8_t& prev = model_.prev_group_moves(g);
+    const double before = account_ ? rc.bits() : 0;
     prev = static_cast<std::uint8_t>(rc.decode(c.group_moves[set][g][prev]));
     moves = static_cast<std::uint8_t>(moves | (prev << g));
+    if (account_) [[unlikely]]
+      unit_bits_[g] += rc.bits() - before;
   }
   const Skeleton& skel = Skeleton::standard();
   for (std::size_t b = 0; b < kBoneCount; ++b) {
@@ -154,8 +177,11 @@ core::Result<void> V4Decoder::decode_frame(RangeDecoder& rc, bool key, Frame& f)
       f.bones[b] = bone_from(t.q1, header_.lengths[b], has_position(b) ? t.p1 : header_position(b));
       continue;
     }
+    const double before = account_ ? rc.bits() : 0;
     if (const Fault bad = decode_bone(rc, key, b, ((moves >> g) & 1u) != 0, f); bad != Fault::None)
       return fault_error(b, bad);
+    if (account_) [[unlikely]]
+      unit_bits_[g] += rc.bits() - before;
   }
   return {};
 }

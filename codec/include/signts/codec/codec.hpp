@@ -2,6 +2,7 @@
 #pragma once
 // Encoder and decoder interfaces shared by every codec. The codec produces
 // access units and a frame rate; it knows nothing about TS or UDP.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -59,6 +60,17 @@ class Encoder {
   StreamHeader header_;
 };
 
+/// Where the bits of the access units go, for a codec that can tell (v4): the
+/// ideal code length (-log2 p) of the symbols coded for each group's bones and
+/// its group flag, and everything else in the units (frame flags, validity
+/// flags, the coder's termination and byte rounding, units not decoded). The
+/// parts add up to the units' bytes x 8.
+struct BitAccount {
+  std::array<double, kGroupCount> group_bits{};
+  double frame_bits = 0;
+  std::size_t units = 0;  ///< access units counted
+};
+
 class Decoder {
  public:
   virtual ~Decoder() = default;
@@ -72,6 +84,13 @@ class Decoder {
   /// (`signts demux --es`). The decoder's state moves on as with decode().
   /// The default decodes; a codec may tell without reconstructing the frames (v1).
   virtual core::Result<std::size_t> check(core::ByteSpan au);
+  /// Adds where the bits of every unit decode() reads from now on go to
+  /// `*account` (nullptr: stop). False, and nothing counted, for a codec that
+  /// cannot tell (v1-v3: fixed or table codes, not split by group here).
+  virtual bool account_bits(BitAccount* account) {
+    (void)account;
+    return false;
+  }
 
  protected:
   explicit Decoder(StreamHeader header) : header_(std::move(header)) {}

@@ -40,6 +40,20 @@ inline constexpr float kShellDistanceMm = 30.0f;
 /// length wins), using the original's hierarchy and validity flags.
 ErrorReport compare_clips(const Clip& original, const Clip& decoded);
 
+/// How much a group's points move, in object space (the bones' end points):
+/// the RMS of their step from one frame to the next and of the second
+/// difference (p[t] - 2 p[t-1] + p[t-2], what a constant-velocity predictor
+/// misses). Smooth motion has a second difference far below its step; a
+/// tracker's jitter has both alike. Only runs of frames with the group valid count.
+struct MotionActivity {
+  double step_mm_rms = 0;
+  double accel_mm_rms = 0;
+  std::size_t samples = 0;  ///< second differences counted (points x frames)
+};
+
+/// The activity of each group of `clip` (the input of an evaluation).
+std::array<MotionActivity, kGroupCount> measure_activity(const Clip& clip);
+
 struct RateStats {
   double kbps_mean = 0;  ///< all access-unit bytes over the clip duration
   double kbps_peak = 0;  ///< most bytes in any window of one second of frames
