@@ -27,11 +27,13 @@ target_link_libraries(signts_codec_tests PRIVATE signts::codec)
 # The v2/v3 tests reach the internal frame syntax and the LZFG coder.
 target_include_directories(signts_codec_tests PRIVATE ${PROJECT_SOURCE_DIR}/codec/src)
 # The normative table of v4 revision 4 (codec/src/v4/v4_context_init.inc) is
-# what scripts/v4-train-contexts.sh makes from the real clips with this build:
-# a change to the codec that moves the table must regenerate it. Skipped
-# (exit 2) without ../shared/data/motion.
+# frozen (scripts/v4-train-contexts.sh made it at d9715b3; the kept revision-4
+# golden stream guards every entry). This checks that the training still runs
+# on the real clips with this build and that it trains at least 90 % of the
+# same contexts (the encoder has not drifted from what the table fits).
+# Skipped (exit 2) without ../shared/data/motion.
 if(SIGNTS_BUILD_TOOLS)
-  add_test(NAME v4.context_table_is_reproducible
-           COMMAND bash -c "out=$(mktemp) && '${PROJECT_SOURCE_DIR}/scripts/v4-train-contexts.sh' '${CMAKE_BINARY_DIR}' \"$out\" 2>/dev/null; rc=$?; [ $rc -eq 0 ] || exit $rc; cmp \"$out\" '${PROJECT_SOURCE_DIR}/codec/src/v4/v4_context_init.inc'; r=$?; rm -f \"$out\"; exit $r")
-  set_tests_properties(v4.context_table_is_reproducible PROPERTIES SKIP_RETURN_CODE 2 TIMEOUT 300)
+  add_test(NAME v4.context_training_runs_and_agrees
+           COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/v4-train-contexts.sh" --check "${CMAKE_BINARY_DIR}")
+  set_tests_properties(v4.context_training_runs_and_agrees PROPERTIES SKIP_RETURN_CODE 2 TIMEOUT 300)
 endif()

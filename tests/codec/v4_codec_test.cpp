@@ -331,6 +331,44 @@ TEST(V4Codec, InvalidGroupsCostNothing) {
   for (const auto& f : d->frames) EXPECT_EQ(f.valid, 0x03);
 }
 
+// With the body flagged invalid, its bones are coded only for the tracked
+// groups that hang below them: the legs and the arm of an untracked hand cost
+// nothing however they move, while the chain to the tracked hand and face keeps
+// those within the tolerance.
+TEST(V4Codec, InvalidBonesAboveNoValidGroupCostNothing) {
+  Clip calm = generate_motion({2, {25, 1}, 4});
+  for (auto& f : calm.frames) f.valid = 0b1010;  // face and right hand only
+  Clip wild = calm;
+  std::uint32_t seed = 7;
+  auto noise = [&] {
+    seed = seed * 1664525u + 1013904223u;
+    return static_cast<float>(seed >> 8) / 16777216.0f - 0.5f;
+  };
+  for (auto& f : wild.frames)
+    for (std::size_t b : {6, 7, 8, 12, 13, 14, 15}) {  // left arm, legs
+      Bone& bone = f.bones[b];
+      const glm::mat3 m = glm::mat3(bone.x_axis, bone.y_axis, bone.z_axis) *
+                          glm::mat3_cast(glm::angleAxis(
+                              1.5f * noise(), glm::normalize(glm::vec3(noise(), noise(), noise()))));
+      bone.x_axis = m[0];
+      bone.y_axis = m[1];
+      bone.z_axis = m[2];
+    }
+  const RoundTrip c = round_trip(calm, v4_config()), w = round_trip(wild, v4_config());
+  const double kc = kbps(c.stream, calm), kw = kbps(w.stream, wild);
+  EXPECT_NEAR(kw, kc, 0.02 * kc) << "the untracked bones' motion is not sent";
+  Clip got = wild;
+  got.frames = w.decoded.frames;
+  const auto e = compare_clips(wild, got);
+  EXPECT_LE(e.groups[3].tip_mm.max, 1.0);
+  EXPECT_LE(e.groups[1].face_mm.max, 1.0);
+  EXPECT_EQ(e.groups[0].orient_deg.samples, 0u);  // the body is not measured
+  // Flagged valid, the same wild bones cost a lot more.
+  Clip wild_valid = wild;
+  for (auto& f : wild_valid.frames) f.valid = 0b1011;
+  EXPECT_GT(kbps(round_trip(wild_valid, v4_config()).stream, wild_valid), 1.5 * kc);
+}
+
 // Where the bits go (eval's es_kbps_split): every bit of the units is counted
 // once, and the group that moves is the one that costs.
 TEST(V4Codec, BitAccountAddsUpAndFollowsTheMotion) {

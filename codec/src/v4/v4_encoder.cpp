@@ -42,6 +42,7 @@ struct ControlPoint {
 
 struct BoneControl {
   std::array<ControlPoint, 8> pts{};
+  std::array<int, 8> child{};  // the child whose joint a point is, or -1 (end point, shell)
   std::size_t n = 0;
 };
 
@@ -60,6 +61,7 @@ class V4Encoder final : public Encoder {
     for (std::size_t b = 0; b < kBoneCount; ++b) {
       BoneControl& c = control_[b];
       const float joint2 = 1.0f / ((kJointBudget * tol_) * (kJointBudget * tol_));
+      c.child.fill(-1);
       c.pts[c.n++] = {{0, header_.lengths[b], 0}, joint2, 1.0f};
       bool face_parent = false;
       for (std::size_t k = b + 1; k < kBoneCount; ++k) {
@@ -69,13 +71,21 @@ class V4Encoder final : public Encoder {
           continue;
         }
         const V3 o = to_v3(header_.positions[k]);
-        if (norm2(o) > 1e-6f && c.n < c.pts.size()) c.pts[c.n++] = {o, joint2, 1.0f};
+        if (norm2(o) > 1e-6f && c.n < c.pts.size()) {
+          c.child[c.n] = static_cast<int>(k);
+          c.pts[c.n++] = {o, joint2, 1.0f};
+        }
       }
       const float shell = (face_parent ? kFaceParentShellBudget : kShellBudget) * tol_;
       const float shell2 = 1.0f / (shell * shell);
       for (V3 s : {V3{kShellMm, 0, 0}, V3{0, kShellMm, 0}, V3{0, 0, kShellMm}})
         if (c.n < c.pts.size()) c.pts[c.n++] = {s, shell2, kShellWeight};
       parent_[b] = skel.bones[b].parent;
+    }
+    for (std::size_t b = kBoneCount; b-- > 0;) {  // the groups in each bone's subtree
+      subtree_groups_[b] =
+          static_cast<std::uint8_t>(subtree_groups_[b] | (1u << static_cast<unsigned>(skel.bones[b].group)));
+      if (parent_[b] >= 0) subtree_groups_[static_cast<std::size_t>(parent_[b])] |= subtree_groups_[b];
     }
   }
   void encode(const Frame& frame, std::vector<AccessUnit>& out) override;
@@ -93,6 +103,9 @@ class V4Encoder final : public Encoder {
   float tol_ = 1;
   std::array<BoneControl, kBoneCount> control_{};
   std::array<int, kBoneCount> parent_{};
+  std::array<std::uint8_t, kBoneCount> subtree_groups_{};
+  std::array<std::uint8_t, kBoneCount> active_{};  // this frame's control points that count (bit i: pts[i])
+  void choose_active(std::uint8_t valid);
   std::array<V3, 8> want_{};         // the current bone's control points in the original
   std::array<Q, kBoneCount> og_{};   // original global rotations
   std::array<V3, kBoneCount> op_{};  // original global joint positions
@@ -134,6 +147,7 @@ Q V4Encoder::aim(std::size_t b, V3 joint) const {
   V3 rhs{};
   const BoneControl& c = control_[b];
   for (std::size_t i = 0; i < c.n; ++i) {
+    if (((active_[b] >> i) & 1u) == 0) continue;
     const V3 u = rotate(og_[b], c.pts[i].v);
     const float w = c.pts[i].w, uu = norm2(u);
     const float uv[3] = {u.x, u.y, u.z};
@@ -165,6 +179,7 @@ float V4Encoder::max_error(std::size_t b, Q rg, V3 joint) const {
   const BoneControl& c = control_[b];
   float worst = 0;
   for (std::size_t i = 0; i < c.n; ++i) {
+    if (((active_[b] >> i) & 1u) == 0) continue;
     const V3 got = joint + rotate(rg, c.pts[i].v);
     worst = std::max(worst, norm2(got - want_[i]) * c.pts[i].inv2);
   }
@@ -316,6 +331,32 @@ void V4Encoder::write_bones(RangeEncoder& rc, bool key, std::uint8_t coded) {
   }
 }
 
+// A bone of a group the frame flags invalid is coded only for the bones of
+// valid groups that hang below it (the arm above a tracked hand, the neck
+// below a tracked face): its own points are not measured, but they hold the
+// chain steady (dropping them made the valid bones below dearer). So a bone
+// keeps its end point and shell while a valid group hangs below it, and the
+// joint of each child with one below that child; a bone with none (the legs,
+// the arm of an untracked hand) sends its prediction, almost nothing
+// (session 13: -1.7 % over the 32 real clips, -2 to -16 % on the 15 with a
+// group missing; docs/codecs.md).
+void V4Encoder::choose_active(std::uint8_t valid) {
+  const Skeleton& skel = Skeleton::standard();
+  for (std::size_t b = 0; b < kBoneCount; ++b) {
+    const BoneControl& c = control_[b];
+    if (((valid >> static_cast<unsigned>(skel.bones[b].group)) & 1u) != 0) {
+      active_[b] = 0xFF;
+      continue;
+    }
+    std::uint8_t m = 0;
+    for (std::size_t i = 0; i < c.n; ++i) {
+      const std::size_t below = c.child[i] >= 0 ? static_cast<std::size_t>(c.child[i]) : b;
+      if ((subtree_groups_[below] & valid) != 0) m = static_cast<std::uint8_t>(m | (1u << i));
+    }
+    active_[b] = m;
+  }
+}
+
 // v4_access_unit()                                  docs/format/v4.md §3.1
 void V4Encoder::encode(const Frame& frame, std::vector<AccessUnit>& out) {
   SIGNTS_ASSERT(frame.bones.size() == kBoneCount, "v4 frames have 78 bones");
@@ -333,6 +374,7 @@ void V4Encoder::encode(const Frame& frame, std::vector<AccessUnit>& out) {
   original_globals(frame);
   const Skeleton& skel = Skeleton::standard();
   const std::uint8_t coded = coded_groups(valid);
+  choose_active(valid);
   for (auto& k : codes_) k.fill(0);
   for (std::size_t b = 0; b < kBoneCount; ++b) {
     if (((coded >> static_cast<unsigned>(skel.bones[b].group)) & 1u) != 0) {
