@@ -114,7 +114,8 @@ std::array<MotionActivity, kGroupCount> measure_activity(const Clip& clip) {
       const GroupRange r = group_range(group);
       for (std::size_t b = r.first; b < r.first + r.count; ++b) {
         const Bone& bone = set.bone(b);
-        const glm::vec3 e = bone.position + bone.length * bone.y_axis;
+        // A face point is its position (face_mm); any other bone its end point (end_mm).
+        const glm::vec3 e = group == Group::Face ? bone.position : bone.position + bone.length * bone.y_axis;
         if (run[g] >= 2) {
           step2[g] += static_cast<double>(glm::dot(e - p1[b], e - p1[b]));
           ++steps[g];

@@ -40,7 +40,8 @@ inline constexpr float kShellDistanceMm = 30.0f;
 /// length wins), using the original's hierarchy and validity flags.
 ErrorReport compare_clips(const Clip& original, const Clip& decoded);
 
-/// How much a group's points move, in object space (the bones' end points):
+/// How much a group's points move, in object space (the bones' end points, the
+/// face points' positions):
 /// the RMS of their step from one frame to the next and of the second
 /// difference (p[t] - 2 p[t-1] + p[t-2], what a constant-velocity predictor
 /// misses). Smooth motion has a second difference far below its step; a
