@@ -6,7 +6,10 @@
 // table parsing and access-unit decoder instead of stopping at the CRC.
 // Properties: a strict decode that succeeds gives the same frames as the
 // lenient decoder, StreamDecoder::check() counts what push() counts, and no
-// access unit yields more than 64 frames.
+// access unit yields more than 64 frames. A codec that accounts for its bits
+// (v4, eval's es_kbps_split) counts every bit of the units it reads once.
+#include <cmath>
+#include <memory>
 #include <vector>
 
 #include "fuzz_target.hpp"
@@ -59,5 +62,36 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FUZZ_CHECK(strict->frames.size() <= 64 * strict->access_units);
   FUZZ_CHECK(strict->frames.size() == frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) FUZZ_CHECK(strict->frames[i].bones == frames[i].bones);
+  // The bit account (a decoder of the first header, the access units in turn).
+  auto units = split_units(sgn);
+  if (!units) return 0;
+  std::unique_ptr<Decoder> dec;
+  BitAccount account;
+  std::size_t bytes = 0, decoded = 0;
+  std::vector<Frame> out;
+  for (const Unit& u : *units) {
+    if (u.type == UnitType::StreamHeader) {
+      if (dec) continue;
+      auto h = parse_stream_header(u.payload);
+      if (!h) return 0;
+      auto d = create_decoder(*h);
+      if (!d) return 0;
+      dec = std::move(*d);
+      if (!dec->account_bits(&account)) return 0;
+      continue;
+    }
+    if (!dec) continue;
+    out.clear();
+    if (!dec->decode(u.payload, out)) break;
+    bytes += u.payload.size();
+    ++decoded;
+  }
+  double sum = account.frame_bits;
+  for (double g : account.group_bits) {
+    FUZZ_CHECK(g >= -1e-6);
+    sum += g;
+  }
+  FUZZ_CHECK(account.units == decoded);
+  FUZZ_CHECK(std::fabs(sum - 8.0 * static_cast<double>(bytes)) <= 1e-6 * (1.0 + static_cast<double>(bytes)));
   return 0;
 }
