@@ -160,6 +160,10 @@ TEST(Cli, V4EverywhereACodecIsAccepted) {
   EXPECT_DOUBLE_EQ(info["v4"]["max_error_mm"].get<double>(), 0.5);
   EXPECT_EQ(info["v4"]["key_interval"], 10);
   EXPECT_EQ(info["v4"]["mode"], "error");
+  double info_parts = 0;  // info says where the bits go too, from the stream alone
+  for (const char* k : {"body", "face", "left_hand", "right_hand", "unit_flags", "headers"})
+    info_parts += info["es_kbps_split"][k].get<double>();
+  EXPECT_NEAR(info_parts, info["es_kbps_total_mean"].get<double>(), 0.01);
   auto e = run_signts(d, "eval --codec v4 --kbps 12 --json clip.baf");
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const Json j = Json::parse(e.out);

@@ -139,6 +139,41 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
     v4["step_scales"] = {p->body_scale, p->face_scale, p->hand_scale, p->face_position_scale};
     v4["root_position_scale"] = p->root_position_scale;
     d.json["v4"] = v4;
+    // Where the bits go (as `signts eval` says it): decode the access units
+    // with the decoder of the first header and count each group's bits.
+    d.json["es_kbps_split"] = nullptr;
+    auto dec = codec::create_decoder(*h);
+    codec::BitAccount account;
+    if (dec && seconds > 0 && (*dec)->account_bits(&account)) {
+      std::vector<codec::Frame> out;
+      bool ok = true;
+      for (const auto& u : units) {
+        if (u.type == codec::UnitType::StreamHeader) continue;
+        out.clear();
+        if (!(*dec)->decode(u.payload, out)) {
+          ok = false;  // a damaged unit: the split would miss what it holds
+          break;
+        }
+      }
+      if (ok) {
+        const double kbit = seconds * 1000;
+        Json split;
+        std::string line = "where the bits go, kbit/s:";
+        for (std::size_t g = 0; g < codec::kGroupCount; ++g) {
+          const std::string name(codec::group_name(static_cast<codec::Group>(g)));
+          split[name] = round_to(account.group_bits[g] / kbit, 3);
+          line += " " + name + " " + fmt("%.3f", account.group_bits[g] / kbit);
+        }
+        split["unit_flags"] = round_to(account.frame_bits / kbit, 3);
+        split["headers"] = round_to(static_cast<double>(header_bytes) * 8 / kbit, 3);
+        line += " unit_flags " + fmt("%.3f", account.frame_bits / kbit) + " headers " +
+                fmt("%.3f", static_cast<double>(header_bytes) * 8 / kbit);
+        d.details.push_back(line);
+        d.json["es_kbps_split"] = split;
+      } else {
+        d.details.push_back("where the bits go: not told (an access unit does not decode)");
+      }
+    }
   } else if (h->codec != codec::CodecId::V1) {
     for (std::string& line : describe_tables(*h)) d.details.push_back(std::move(line));
     if (auto sum = codec::summarize_tables(*h)) {
