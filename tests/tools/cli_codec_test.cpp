@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
+#include "signts/codec/stream.hpp"
 
 using signts::test::run_signts;
 using signts::test::ScratchDir;
@@ -104,6 +105,37 @@ TEST(Cli, CorruptInputGivesOneLocatedLineAndNoOutputFile) {
   auto m = run_signts(d, "decode missing.sgn -o out.baf");
   EXPECT_EQ(m.exit_code, 3);
   EXPECT_NE(m.err.find("missing.sgn"), std::string::npos);
+}
+
+// signts info tells where the bits of a v4 stream go only when every access
+// unit decodes: a damaged unit would leave its bits out.
+TEST(Cli, InfoSplitsTheBitsOnlyOfAStreamThatDecodes) {
+  ScratchDir d("cli_info_split");
+  ASSERT_EQ(run_signts(d, "generate --seconds 1 -o clip.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode --codec v4 clip.baf -o clip.sgn").exit_code, 0);
+  const std::string good = signts::test::slurp(d.file("clip.sgn"));
+  const auto bytes = std::vector<std::uint8_t>(good.begin(), good.end());
+  auto units = signts::codec::split_units(bytes);
+  ASSERT_TRUE(units);
+  std::vector<std::uint8_t> bad;
+  std::size_t aus = 0;
+  for (const auto& u : *units) {
+    std::vector<std::uint8_t> payload(u.payload.begin(), u.payload.end());
+    if (u.type == signts::codec::UnitType::AccessUnit && ++aus == 3)
+      payload.push_back(0xAB);  // a byte past its end
+    signts::codec::append_unit(bad, u.type, payload);
+  }
+  std::ofstream(d.file("bad.sgn"), std::ios::binary)
+      .write(reinterpret_cast<const char*>(bad.data()), static_cast<std::streamsize>(bad.size()));
+  auto g = run_signts(d, "info --json clip.sgn");
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  EXPECT_TRUE(Json::parse(g.out)["es_kbps_split"].is_object());
+  auto b = run_signts(d, "info --json bad.sgn");
+  ASSERT_EQ(b.exit_code, 0) << b.err;  // info describes it all the same
+  EXPECT_TRUE(Json::parse(b.out)["es_kbps_split"].is_null());
+  auto t = run_signts(d, "info bad.sgn");
+  EXPECT_NE(t.out.find("where the bits go: not told (an access unit does not decode)"), std::string::npos)
+      << t.out;
 }
 
 TEST(Cli, InfoDescribesClipsAndStreams) {
