@@ -13,6 +13,7 @@
 #include "signts/codec/baf.hpp"
 #include "signts/codec/evaluate.hpp"
 #include "signts/codec/v4_params.hpp"
+#include "v4_report.hpp"
 
 namespace signts::tools {
 namespace {
@@ -162,29 +163,11 @@ Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorRepo
       round_to(clip.frames.empty() ? 0.0 : static_cast<double>(total) * 8 / clip.duration_s() / 1000, 3);
   // Where es_kbps_total_mean goes: each group's bones, the rest of the units,
   // and the headers (docs/tools/eval.md).
-  if (run.has_bits && !clip.frames.empty()) {
-    const double kbit = clip.duration_s() * 1000;
-    Json split;
-    for (std::size_t g = 0; g < codec::kGroupCount; ++g)
-      split[std::string(codec::group_name(static_cast<codec::Group>(g)))] =
-          round_to(run.bits.group_bits[g] / kbit, 3);
-    split["unit_flags"] = round_to(run.bits.frame_bits / kbit, 3);
-    split["headers"] = round_to(static_cast<double>(total - std::min(total, r.bytes)) * 8 / kbit, 3);
-    j["es_kbps_split"] = split;
-  } else {
-    j["es_kbps_split"] = nullptr;
-  }
-  if (auto p = codec::v4_parameters(run.stream.header)) {
-    Json v4;
-    v4["max_error_mm"] = round_to(p->max_error_mm(), 4);
-    v4["target_kbps"] = p->target_kbps_x10 ? Json(p->target_kbps()) : Json(nullptr);
-    v4["mode"] = p->target_kbps_x10 ? "rate" : "error";
-    v4["key_interval"] = p->key_interval;
-    v4["revision"] = p->revision;
-    v4["step_scales"] = {p->body_scale, p->face_scale, p->hand_scale, p->face_position_scale};
-    v4["root_position_scale"] = p->root_position_scale;
-    j["v4"] = v4;
-  }
+  j["es_kbps_split"] = run.has_bits && !clip.frames.empty()
+                           ? bit_split_json(run.bits, clip.duration_s(),
+                                            static_cast<double>(total - std::min(total, r.bytes)) * 8)
+                           : Json(nullptr);
+  if (auto p = codec::v4_parameters(run.stream.header)) j["v4"] = v4_parameters_json(*p);
   const Json overall = stats_json(e.overall);
   j.update(overall);
   j["encode_us_per_frame"] = round_to(run.encode_us, 3);
@@ -218,11 +201,8 @@ void print_text(const std::string& in, const Json& j) {
                           .c_str()
                     : "as asked",
                 j["v4"]["key_interval"].get<int>());
-  if (const Json& split = j["es_kbps_split"]; split.is_object()) {
-    std::printf("  where the bits go, kbit/s:");
-    for (auto& [name, v] : split.items()) std::printf(" %s %.3f", name.c_str(), v.get<double>());
-    std::printf("\n");
-  }
+  if (const Json& split = j["es_kbps_split"]; split.is_object())
+    std::printf("  %s\n", bit_split_line(split).c_str());
   std::printf("  input motion, RMS step / second difference per frame, mm:");
   for (auto& [name, g] : j["groups"].items())
     std::printf(" %s %.2f / %.2f", name.c_str(), g["input_step_mm_rms"].get<double>(),

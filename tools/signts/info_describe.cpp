@@ -14,6 +14,7 @@
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/packet_reader.hpp"
 #include "signts/ts/program_map.hpp"
+#include "v4_report.hpp"
 
 namespace signts::tools {
 namespace {
@@ -130,15 +131,7 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
     auto p = codec::v4_parameters(*h);
     if (!p) return p.error();
     d.details.push_back(codec::describe_v4_parameters(*p));
-    Json v4;
-    v4["max_error_mm"] = round_to(p->max_error_mm(), 4);
-    v4["target_kbps"] = p->target_kbps_x10 ? Json(p->target_kbps()) : Json(nullptr);
-    v4["mode"] = p->target_kbps_x10 ? "rate" : "error";
-    v4["key_interval"] = p->key_interval;
-    v4["revision"] = p->revision;
-    v4["step_scales"] = {p->body_scale, p->face_scale, p->hand_scale, p->face_position_scale};
-    v4["root_position_scale"] = p->root_position_scale;
-    d.json["v4"] = v4;
+    d.json["v4"] = v4_parameters_json(*p);
     // Where the bits go (as `signts eval` says it): decode the access units
     // with the decoder of the first header and count each group's bits.
     d.json["es_kbps_split"] = nullptr;
@@ -156,20 +149,8 @@ core::Result<Description> describe_sgn(const std::vector<std::uint8_t>& bytes) {
         }
       }
       if (ok) {
-        const double kbit = seconds * 1000;
-        Json split;
-        std::string line = "where the bits go, kbit/s:";
-        for (std::size_t g = 0; g < codec::kGroupCount; ++g) {
-          const std::string name(codec::group_name(static_cast<codec::Group>(g)));
-          split[name] = round_to(account.group_bits[g] / kbit, 3);
-          line += " " + name + " " + fmt("%.3f", account.group_bits[g] / kbit);
-        }
-        split["unit_flags"] = round_to(account.frame_bits / kbit, 3);
-        split["headers"] = round_to(static_cast<double>(header_bytes) * 8 / kbit, 3);
-        line += " unit_flags " + fmt("%.3f", account.frame_bits / kbit) + " headers " +
-                fmt("%.3f", static_cast<double>(header_bytes) * 8 / kbit);
-        d.details.push_back(line);
-        d.json["es_kbps_split"] = split;
+        d.json["es_kbps_split"] = bit_split_json(account, seconds, static_cast<double>(header_bytes) * 8);
+        d.details.push_back(bit_split_line(d.json["es_kbps_split"]));
       } else {
         d.details.push_back("where the bits go: not told (an access unit does not decode)");
       }
