@@ -429,8 +429,8 @@ TEST(MuxLive, PacksV4UnitsIntoOnePesWithinThePackingDelay) {
 // PES (and each unit a PES finished) inside its arrival window.
 TEST(MuxLive, SplitPayloadsCarryTheV4UnitsWhole) {
   g_v4 = true;
-  g_v4_bytes = 70;  // 4 in 120 ms: 280 bytes, more than one packet holds
-  LiveConfig lc;    // pack_ms 120, delay 800 ms, split
+  g_v4_bytes = 100;  // whole units: one a packet (two are more than a packet holds)
+  LiveConfig lc;     // pack_ms 120, delay 800 ms, split
   auto r = run_live(120, 1000, 0, lc, nullptr, 0, true);
   g_v4 = false;
   g_v4_bytes = 20;
@@ -450,9 +450,13 @@ TEST(MuxLive, SplitPayloadsCarryTheV4UnitsWhole) {
   }
   ASSERT_GE(aus.size(), 60u);
   EXPECT_GT(continued, 0u) << "units flow across PES";
-  // 70-byte units: 168 bytes of stream fill a one-packet PES, 2.4 units, so
-  // about 10.4 packets a second for 25 units (whole units: 12.5, two a PES).
-  EXPECT_LT(r.stats.motion_packets * 2, aus.size());
+  // 100-byte units, 25 a second: whole units would take a packet each (two do
+  // not fit in 184 bytes); split, the 300 bytes that arrive in a 120 ms window
+  // fill 1.8 packets, and a window cut by its deadline sends what it holds in
+  // one: about 65 packets for 100 units on a quiet machine (16 a second). The
+  // bound leaves room for the arrival jitter of a loaded machine (0.75).
+  EXPECT_LT(r.stats.motion_packets * 4, aus.size() * 3)
+      << r.stats.motion_packets << " packets for " << aus.size() << " access units";
   expect_fed_in_order(aus, r.fed);
 }
 
