@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // A mutated input TS and a fixed motion stream -> mux_motion(). When the mux
-// succeeds, nulls were replaced 1:1 and demuxing its output gives back every
+// succeeds, nulls were replaced 1:1 (or, in MuxMode::Auto on an input without
+// nulls, the motion packets inserted) and demuxing its output gives back every
 // PES it says it delivered, byte for byte. The same input read from a file
 // through the pinned read-ahead ring (decision 0016: records rewritten in the
 // lent blocks; tiny blocks, so that records, carries and held blocks cross
@@ -86,10 +87,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   VectorSink sink;
   MuxConfig config;
   config.truncate_at_end = true;
+  // Odd sizes: MuxMode::Auto (signts mux's default), which inserts into an
+  // input without null packets in its first second.
+  if (size % 2 == 1) config.mode = MuxMode::Auto;
   auto st = mux_motion(*reader, units_from(units), sink, config);
   check_pinned_file(input, config, units, st, sink.bytes);
   if (!st) return 0;
-  FUZZ_CHECK(st->packets_out == st->packets_in);
+  FUZZ_CHECK(st->mode == "replace_nulls" || (config.mode == MuxMode::Auto && st->mode == "insert"));
+  FUZZ_CHECK(st->packets_out == st->packets_in + (st->mode == "insert" ? st->motion_packets : 0));
   FUZZ_CHECK(sink.bytes.size() == st->packets_out * st->format.record_size);
   // Every unit is delivered, left at the end (truncate_at_end) or skipped at
   // the start (too late for the first PMT that can announce the PID).

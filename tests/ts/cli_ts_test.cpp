@@ -95,7 +95,8 @@ TEST(CliTs, MuxRefusesPidInUseAndUnknownProgrammeWithoutLeavingAFile) {
   r = run("mux '" + in + "' --motion " + clip() + " --insert --program 77 -o o1.ts");
   EXPECT_EQ(r.code, 3);
   EXPECT_NE(r.err.find("programme 77 not found"), std::string::npos) << r.err;
-  r = run("mux '" + in + "' --motion " + clip() + " -o o1.ts");  // no nulls in this file
+  // No nulls in this file: --replace-nulls refuses (the default inserts).
+  r = run("mux '" + in + "' --motion " + clip() + " --replace-nulls -o o1.ts");
   EXPECT_EQ(r.code, 3);
   EXPECT_NE(r.err.find("kbit/s"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(scratch() / "o1.ts"));
@@ -328,6 +329,70 @@ TEST(CliTs, MuxReportsSkippedFramesAndStrictRefuses) {
   EXPECT_EQ(strict.code, 3);
   EXPECT_EQ(lines(strict.err), 1u) << strict.err;
   EXPECT_FALSE(fs::exists(scratch() / "late2.ts"));
+}
+
+// A variable-rate TS (ffmpeg -c copy without -muxrate writes no null packet):
+// the mux inserts the motion, says so, and reports "mode": "insert"; with
+// nulls it replaces them; --replace-nulls refuses the variable-rate input.
+TEST(CliTs, MuxInsertsIntoAVariableRateInputUnlessReplaceNullsIsGiven) {
+  NEED_BINARY();
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";
+  ASSERT_EQ(std::system(("ffmpeg -v error -y -i '" + kSample + "' -map 0 -c copy '" +
+                         (scratch() / "vbr.ts").string() + "'")
+                            .c_str()),
+            0);
+  ASSERT_EQ(run("encode --codec v4 " + clip() + " -o vbr.sgn").code, 0);
+  const CliRun cbr = run("mux '" + kSample + "' --motion vbr.sgn -o cbr_out.ts --json");
+  ASSERT_EQ(cbr.code, 0) << cbr.err;
+  EXPECT_NE(cbr.out.find("\"mode\": \"replace_nulls\""), std::string::npos) << cbr.out;
+  EXPECT_EQ(cbr.err.find("variable-rate"), std::string::npos) << cbr.err;
+  const CliRun vbr = run("mux vbr.ts --motion vbr.sgn -o vbr_out.ts --json");
+  ASSERT_EQ(vbr.code, 0) << vbr.err;
+  EXPECT_NE(vbr.out.find("\"mode\": \"insert\""), std::string::npos) << vbr.out;
+  EXPECT_EQ(json_number(vbr.out, "nulls_replaced"), 0);
+  EXPECT_GT(json_number(vbr.out, "packets_written"), json_number(vbr.out, "packets_in"));
+  EXPECT_NE(vbr.err.find("vbr.ts: no null packet in the first"), std::string::npos) << vbr.err;
+  EXPECT_NE(vbr.err.find("variable-rate"), std::string::npos) << vbr.err;
+  const CliRun back = run("demux vbr_out.ts --es back.sgn --json");
+  ASSERT_EQ(back.code, 0) << back.err;
+  const auto sent = signts::core::read_file((scratch() / "vbr.sgn").string());
+  const auto got = signts::core::read_file((scratch() / "back.sgn").string());
+  ASSERT_TRUE(sent && got);
+  EXPECT_EQ(*got, *sent);
+  const CliRun strict = run("mux vbr.ts --motion vbr.sgn --replace-nulls -o vbr_refused.ts");
+  EXPECT_EQ(strict.code, 3);
+  EXPECT_EQ(lines(strict.err), 1u) << strict.err;
+  EXPECT_NE(strict.err.find("try --insert"), std::string::npos) << strict.err;
+  EXPECT_FALSE(fs::exists(scratch() / "vbr_refused.ts"));
+  EXPECT_EQ(run("mux vbr.ts --motion vbr.sgn --insert --replace-nulls -o x.ts").code, 2);
+}
+
+// Motion longer than the TS goes in up to the end of the input, with a warning
+// that says how much was left (as ffmpeg and TSDuck's inject); --strict fails.
+TEST(CliTs, MotionLongerThanTheTsIsCarriedToItsEndUnlessStrict) {
+  NEED_BINARY();
+  ASSERT_EQ(run("generate -o long.baf --seconds 8").code, 0);
+  ASSERT_EQ(run("encode --codec v1 long.baf -o long.sgn").code, 0);
+  const CliRun m = run("mux '" + kSample + "' --motion long.sgn -o long.ts --json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  const double left = json_number(m.out, "units_left");
+  EXPECT_GT(left, 25);  // the sample is 5 s long
+  EXPECT_LT(left, 150);
+  EXPECT_NE(m.err.find("the input ends before the last"), std::string::npos) << m.err;
+  EXPECT_NE(m.err.find("of the clip's 8.00 s"), std::string::npos) << m.err;
+  const CliRun d = run("demux long.ts -o long_back.baf --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  // v1: a frame an access unit, none cut; the units left include repeated headers.
+  const double frames = json_number(d.out, "frames");
+  EXPECT_LT(frames, 200);
+  EXPECT_GE(frames + left, 200);
+  EXPECT_LE(frames + left, 208);
+  const CliRun strict = run("mux '" + kSample + "' --motion long.sgn -o long2.ts --strict");
+  EXPECT_EQ(strict.code, 3);
+  EXPECT_EQ(lines(strict.err), 1u) << strict.err;
+  EXPECT_NE(strict.err.find("longer than the TS"), std::string::npos) << strict.err;
+  EXPECT_FALSE(fs::exists(scratch() / "long2.ts"));
+  EXPECT_EQ(run("mux '" + kSample + "' --motion long.sgn -o long3.ts --strict --truncate").code, 2);
 }
 
 // Decision 0015: --read-ahead on (a thread reads the file, the reader parses

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "mux_check.hpp"
 
 using namespace signts::ts;
@@ -95,6 +97,49 @@ TEST(Mux, InsertModeAddsPacketsAndKeepsTheRestInOrder) {
   expect_untouched(in, r->bytes, r->stats, true, "insert");
   expect_round_trip(r->bytes, units, r->stats, "insert");
   expect_arrival_window(r->bytes, r->stats, 0.05, "insert");
+}
+
+// MuxMode::Auto (what `signts mux` uses for a file or pipe): null packets are
+// replaced where the input has them, and a variable-rate input (no null packet
+// in its first second) gets the motion inserted, with a warning; each gives
+// the bytes of the mode it chose. A period of the synthetic stream is 15 ms.
+TEST(Mux, AutoModeReplacesNullsOrInsertsWhereThereAreNone) {
+  const auto units = make_units(50, 25);
+  MuxConfig replace, insert, autom;
+  insert.mode = MuxMode::Insert;
+  autom.mode = MuxMode::Auto;
+  struct Case {
+    std::size_t nulls_from_period;
+    int null_per_period;
+    bool inserts;
+  };
+  for (const Case c : {Case{0, 28, false}, Case{33, 28, false}, Case{0, 0, true}, Case{80, 28, true}}) {
+    CbrSpec spec;
+    spec.null_per_period = c.null_per_period;
+    spec.nulls_from_period = c.nulls_from_period;  // 33: 0.5 s, 80: 1.2 s
+    const auto in = make_cbr_stream(spec);
+    const std::string what = "nulls from period " + std::to_string(c.nulls_from_period) + ", " +
+                             std::to_string(c.null_per_period) + " a period";
+    // Motion from 2 s into the stream (PCR 1 s at its start), so that nulls
+    // from 0.5 s on can carry it.
+    for (MuxConfig* m : {&replace, &insert, &autom}) m->start = Pts90k{3 * 90000};
+    auto a = run_mux(in, units, autom);
+    auto want = run_mux(in, units, c.inserts ? insert : replace);
+    ASSERT_TRUE(a) << what << ": " << a.error().message();
+    ASSERT_TRUE(want) << what << ": " << want.error().message();
+    EXPECT_EQ(a->bytes, want->bytes) << what;
+    EXPECT_EQ(a->stats.mode, c.inserts ? "insert" : "replace_nulls") << what;
+    const bool warned =
+        std::any_of(a->stats.warnings.begin(), a->stats.warnings.end(),
+                    [](const std::string& w) { return w.find("variable-rate") != std::string::npos; });
+    EXPECT_EQ(warned, c.inserts) << what;
+    if (c.inserts) {
+      EXPECT_EQ(a->stats.nulls_replaced, 0u) << what;
+    } else {
+      EXPECT_GT(a->stats.nulls_replaced, 0u) << what;
+    }
+    expect_round_trip(a->bytes, units, a->stats, what);
+  }
 }
 
 TEST(Mux, RefusesPidAlreadyInUse) {

@@ -111,7 +111,8 @@ struct CbrSpec {
   std::int64_t pcr_start = 27'000'000;  ///< PCR of packet 0
   double video_delay_s = 0.5;           ///< PTS - PCR of each video PES
   std::uint8_t pmt_version = 4;
-  std::size_t record_prefix = 0;  ///< 4: write 192-byte M2TS records
+  std::size_t record_prefix = 0;      ///< 4: write 192-byte M2TS records
+  std::size_t nulls_from_period = 0;  ///< periods before it carry data packets in the null slots
 };
 
 inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
@@ -149,8 +150,9 @@ inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
       put(build_packet(f, pl, taken));
     }
     for (int k = 0; k < 10; ++k) put(make_packet(0x101, cc_a++ & 15));
-    for (int k = 0; k < 28 - spec.null_per_period; ++k) put(make_packet(0x103, cc_d++ & 15));
-    for (int k = 0; k < spec.null_per_period; ++k) put(null_packet());
+    const int nulls = period < spec.nulls_from_period ? 0 : spec.null_per_period;
+    for (int k = 0; k < 28 - nulls; ++k) put(make_packet(0x103, cc_d++ & 15));
+    for (int k = 0; k < nulls; ++k) put(null_packet());
   }
   return out;
 }

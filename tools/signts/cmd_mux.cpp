@@ -209,6 +209,7 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
   j["frames_skipped"] = skipped_frames;
   j["clock"] = s.clock;
   j["start_from"] = s.start_from;
+  j["mode"] = s.mode;
   j["warnings"] = Json(s.warnings);
   j["start_pts"] = s.start.ticks;
   j["first_pts"] = s.first_pts ? Json(s.first_pts->ticks) : Json(nullptr);
@@ -228,8 +229,17 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
 core::Result<ts::MuxConfig> config_from(const ArgParser& args) {
   auto bad = [](const char* m) { return core::Error(core::ErrorCode::InvalidArgument, m); };
   ts::MuxConfig cfg;
-  cfg.mode = args.has("insert") ? ts::MuxMode::Insert : ts::MuxMode::ReplaceNulls;
-  cfg.truncate_at_end = args.has("truncate");
+  if (args.has("insert") && args.has("replace-nulls"))
+    return bad("give --insert or --replace-nulls, not both");
+  // Default: replace null packets, or insert into an input that has none
+  // (decided by the probe; a live udp:// input keeps its rate: cmd below).
+  cfg.mode = args.has("insert")          ? ts::MuxMode::Insert
+             : args.has("replace-nulls") ? ts::MuxMode::ReplaceNulls
+                                         : ts::MuxMode::Auto;
+  if (args.has("truncate") && args.has("strict")) return bad("give --truncate or --strict, not both");
+  // Motion longer than the TS: carried up to the end of the input, with a
+  // warning (the default, as ffmpeg and TSDuck's inject do); --strict fails.
+  cfg.truncate_at_end = !args.has("strict");
   cfg.skip_late_start = !args.has("strict");
   if (auto v = args.get("pid")) {
     auto p = parse_int(*v);
@@ -306,9 +316,14 @@ int cmd_mux(int argc, char** argv) {
       .option("pack-mode", 0, "MODE",
               "v4: split (default) lets units flow across PES that fill whole TS packets; "
               "whole keeps each unit in one PES, for receivers older than split payloads")
-      .flag("insert", 0, "add packets instead of replacing null packets")
-      .flag("truncate", 0, "motion longer than the TS: stop at its end and report what was left")
-      .flag("strict", 0, "fail instead of skipping leading frames that the first PMT comes too late for")
+      .flag("insert", 0,
+            "add packets instead of replacing null packets (default: only into an input without nulls)")
+      .flag("replace-nulls", 0, "only replace null packets: fail when the input has too few, never insert")
+      .flag("truncate", 0,
+            "motion longer than the TS: stop at its end and report what was left (the default)")
+      .flag("strict", 0,
+            "fail instead of skipping leading frames that the first PMT comes too late for, or trailing "
+            "ones the input ends before")
       .option("copy-path", 0, "MODE",
               "file to file: on copies untouched packets inside the kernel (copy_file_range, a writer "
               "thread), off writes every byte from memory, auto (default) takes on when a CPU is idle")
@@ -361,6 +376,8 @@ int cmd_mux(int argc, char** argv) {
                         : "",
                     pinned);
   if (src->live || args.has("realtime")) cfg->truncate_at_end = true;  // the input may stop at any time
+  // A live multiplex keeps its rate: only null packets are replaced.
+  if (src->live && cfg->mode == ts::MuxMode::Auto) cfg->mode = ts::MuxMode::ReplaceNulls;
   auto reader = ts::PacketReader::open(*src->source);
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
   auto output = open_ts_output(*out, args, reader->format());
@@ -387,9 +404,18 @@ int cmd_mux(int argc, char** argv) {
       warn("mux", in + ": the first PMT comes too late for the start of the motion: " +
                       std::to_string(skipped_frames) + " frames (" + std::to_string(stats->units_skipped) +
                       " units) skipped; the motion starts at the next stream header (--strict: fail)");
-    if (stats->units_left > 0)
-      warn("mux", std::to_string(stats->units_left) +
-                      " motion units did not fit before the end of the input (--truncate)");
+    if (stats->units_left > 0) {
+      const std::size_t left = units->frames - frames_in(*units, units->units.size() - stats->units_left);
+      char span[96];
+      std::snprintf(span, sizeof span, "%.2f s of the clip's %.2f s",
+                    units->fps > 0 ? left / units->fps : 0.0,
+                    units->fps > 0 ? static_cast<double>(units->frames) / units->fps : 0.0);
+      const std::string what =
+          stats->units_left == 1 ? "motion unit (" : std::to_string(stats->units_left) + " motion units (";
+      warn("mux", in + ": the input ends before the last " + what + span +
+                      "): " + (stats->units_left == 1 ? "it is" : "they are") +
+                      " not carried (--strict: fail instead)");
+    }
   }
   if (args.has("json")) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Plan: the PID, the PMT rewrite, the schedule and the time base (see mux_engine.hpp).
+#include <cstdio>
+
 #include "mux_engine.hpp"
 
 namespace signts::ts::detail {
@@ -25,6 +27,10 @@ Result<std::uint16_t> MuxEngine::choose_pid(const PmtTable&) const {
 }
 
 Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int64_t> start_wire) {
+  // MuxMode::Auto, resolved once, before anything depends on it.
+  const bool auto_insert = cfg_.mode == MuxMode::Auto && live_ == nullptr && !seen_[kNullPid];
+  if (cfg_.mode == MuxMode::Auto) cfg_.mode = auto_insert ? MuxMode::Insert : MuxMode::ReplaceNulls;
+  stats_.mode = cfg_.mode == MuxMode::Insert ? "insert" : "replace_nulls";
   program_ = pmt.program_number;
   pmt_pid_ = *psi_.pmt_pid(program_);
   pcr_pid_ = clock_src_.pid;
@@ -41,6 +47,16 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   SIGNTS_RETURN_IF_ERROR(pmt_->set_input(pmt, es_));
   for (std::uint64_t k = front_; k < tail_; ++k) feed_clock(clock_, slot(k), clock_src_, last_stamp_);
   const auto t0 = clock_.time_of(front_, true);
+  if (auto_insert) {
+    const auto t1 = clock_.time_of(tail_ - 1, true);
+    char span[48];
+    std::snprintf(span, sizeof span, "%.2f s",
+                  t0 && t1 ? static_cast<double>(t1->ticks - t0->ticks) / kPcrHz : 0.0);
+    stats_.warnings.push_back("no null packet in the first " + std::to_string(tail_ - front_) + " packets (" +
+                              span +
+                              ") of the input: a variable-rate TS, so the motion's packets are inserted "
+                              "between its packets, as with --insert (--replace-nulls: fail instead)");
+  }
   if (!t0)  // check_clock() passed, so this is a bug; still no crash on odd input
     return Error(ErrorCode::NoPcr, "no clock for the first packet",
                  core::Location::at_packet(front_, ring_.offset(front_)));

@@ -118,6 +118,16 @@ Result<bool> MuxEngine::try_probe(bool forced) {
     pts_checked_ = logged;
     if (!reachable_start(window_clock(*clock), *start, false)) return false;
   }
+  // MuxMode::Auto without a null packet yet: look at a second of the input
+  // before calling it variable-rate (a CBR stream can open with a burst).
+  if (cfg_.mode == MuxMode::Auto && live_ == nullptr && !seen_[kNullPid] && !forced) {
+    if (stamps == nulls_checked_stamps_) return false;
+    nulls_checked_stamps_ = stamps;
+    const PcrClock c = window_clock(*clock);
+    const auto a = c.time_of(front_, true), b = c.time_of(tail_ - 1, true);
+    if (!a || !b || b->ticks - a->ticks < static_cast<std::int64_t>(kAutoInsertWindowS * kPcrHz))
+      return false;
+  }
   SIGNTS_RETURN_IF_ERROR(finish_probe(pmt, start));
   return true;
 }

@@ -90,7 +90,15 @@ class PacketSink {
   }
 };
 
-enum class MuxMode : std::uint8_t { ReplaceNulls, Insert };
+/// ReplaceNulls and Insert: see the top of this file. Auto (what `signts mux`
+/// uses for a file or pipe input): ReplaceNulls, unless the input holds no null
+/// packet in the start-up window, which the probe then stretches over at least
+/// kAutoInsertWindowS of the programme clock: a variable-rate TS (ffmpeg
+/// without -muxrate, an M2TS) has no null packets to take, so the motion is
+/// inserted instead, with a warning (docs/tools/mux.md).
+enum class MuxMode : std::uint8_t { ReplaceNulls, Insert, Auto };
+/// MuxMode::Auto: how much of the input's start the probe looks at for a null packet.
+inline constexpr double kAutoInsertWindowS = 1.0;
 
 struct MuxConfig {
   /// Default: the first programme in PAT order with a PMT, a PCR and video in
@@ -138,6 +146,8 @@ struct MuxStats {
   std::string clock = "pcr_pid";
   /// Where frame 0 comes from: "given", "video_pts", "audio_pts", "pts", "pcr" (no readable PTS).
   std::string start_from = "given";
+  /// How the motion's packets went in: "replace_nulls" or "insert" (MuxMode::Auto resolved).
+  std::string mode = "replace_nulls";
   std::vector<std::string> warnings;          ///< fallbacks taken, one line each (no file name)
   Pts90k start;                               ///< wire PTS of offset 0
   std::optional<Pts90k> first_pts, last_pts;  ///< wire values written
