@@ -277,8 +277,10 @@ py::dict mux(const std::string& input, const codec::Clip& clip, const std::strin
   mc.program = program;
   if (mode == "insert")
     mc.mode = ts::MuxMode::Insert;
+  else if (mode == "auto")
+    mc.mode = ts::MuxMode::Auto;  // as signts mux (decision 0020)
   else if (mode != "replace")
-    throw py::value_error("mode must be 'replace' or 'insert', not '" + mode + "'");
+    throw py::value_error("mode must be 'auto', 'replace' or 'insert', not '" + mode + "'");
   auto source = take(ts::FileSource::open(input), input);
   auto reader = take(ts::PacketReader::open(*source), input);
   auto file = take(core::AtomicFile::create(output), output);
@@ -294,6 +296,8 @@ py::dict mux(const std::string& input, const codec::Clip& clip, const std::strin
   d["packets_out"] = stats.packets_out;
   d["motion_packets"] = stats.motion_packets;
   d["nulls_replaced"] = stats.nulls_replaced;
+  d["mode"] = stats.mode == "insert" ? "insert" : "replace";
+  d["warnings"] = stats.warnings;
   d["pes_count"] = stats.pes_count;
   d["min_margin_s"] = stats.min_margin_s;
   d["max_lead_s"] = stats.max_lead_s;
@@ -643,8 +647,11 @@ PYBIND11_MODULE(signts, m) {
             .c_str());
   m.def("mux", &mux, py::arg("input"), py::arg("clip"), py::arg("output"), py::kw_only(),
         py::arg("codec") = "v1", py::arg("pid") = py::none(), py::arg("program") = py::none(),
-        py::arg("mode") = "replace",
-        "Encodes a clip and injects it into the TS `input`, writing `output`; returns the mux statistics.");
+        py::arg("mode") = "auto",
+        "Encodes a clip and injects it into the TS `input`, writing `output`; returns the mux statistics. "
+        "mode: 'replace' takes null packets, 'insert' adds packets, 'auto' (default, as `signts mux`) "
+        "replaces unless the input has no null packet in its first second (then inserts, with a warning "
+        "in the result's 'warnings').");
   m.def("demux", &demux, py::arg("input"), py::kw_only(), py::arg("pid") = py::none(),
         py::arg("program") = py::none(), "Reads and decodes the motion of a TS; returns a clip with PTS.");
   py::class_<TsReader>(m, "TsReader",

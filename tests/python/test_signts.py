@@ -123,6 +123,7 @@ def test_mux_demux_bitrate(tmp_path, samples, clip):
     out = tmp_path / "signed.ts"
     stats = signts.mux(str(samples / "broadcast_cbr.ts"), clip, str(out), codec="v1")
     assert stats["pes_count"] > 0 and stats["nulls_replaced"] == stats["motion_packets"]
+    assert stats["mode"] == "replace" and stats["warnings"] == []
     back = signts.demux(str(out))
     assert len(back) == len(clip)
     pts = back.pts_90k()
