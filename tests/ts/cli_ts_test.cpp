@@ -393,6 +393,16 @@ TEST(CliTs, MotionLongerThanTheTsIsCarriedToItsEndUnlessStrict) {
   EXPECT_NE(strict.err.find("longer than the TS"), std::string::npos) << strict.err;
   EXPECT_FALSE(fs::exists(scratch() / "long2.ts"));
   EXPECT_EQ(run("mux '" + kSample + "' --motion long.sgn -o long3.ts --strict --truncate").code, 2);
+  // v4 (split payloads): the unit the end of the input leaves unfinished is not
+  // a loss; demux drops it quietly (-v says so).
+  ASSERT_EQ(run("encode --codec v4 long.baf -o long4.sgn").code, 0);
+  ASSERT_EQ(run("mux '" + kSample + "' --motion long4.sgn -o long4.ts -q").code, 0);
+  const CliRun d4 = run("demux long4.ts -o long4_back.baf --json");
+  ASSERT_EQ(d4.code, 0) << d4.err;
+  EXPECT_EQ(d4.err, "");
+  EXPECT_EQ(json_number(d4.out, "partial_units_dropped"), 0);
+  EXPECT_LE(json_number(d4.out, "units_cut_at_end"), 1);
+  EXPECT_GT(json_number(d4.out, "frames"), 100);
 }
 
 // Decision 0015: --read-ahead on (a thread reads the file, the reader parses

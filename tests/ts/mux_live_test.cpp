@@ -438,7 +438,8 @@ TEST(MuxLive, SplitPayloadsCarryTheV4UnitsWhole) {
   EXPECT_GT(r.demux.stats.split_pes, 0u);
   EXPECT_EQ(r.demux.stats.bad_split, 0u);
   // The input ends with units still to send: the last PES may leave one unfinished.
-  EXPECT_LE(r.demux.stats.partial_units_dropped, r.stats.units_left > 0 ? 1u : 0u);
+  EXPECT_EQ(r.demux.stats.partial_units_dropped, 0u);
+  EXPECT_LE(r.demux.stats.units_cut_at_end, r.stats.units_left > 0 ? 1u : 0u);
   expect_untouched(sample(), r.out, r.stats, false, "live v4 split");
   expect_arrival_window(r.out, r.stats, 0, "live v4 split");
   std::vector<std::vector<std::uint8_t>> aus;

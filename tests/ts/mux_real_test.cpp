@@ -254,7 +254,8 @@ TEST_P(RealMux, SplitPayloadsComeBackWholeAndInTime) {
   for (const DemuxedUnit& u : d->units) got.insert(got.end(), u.payload.begin(), u.payload.end());
   ASSERT_FALSE(got.empty()) << name;
   EXPECT_EQ(d->stats.bad_split, 0u) << name;
-  EXPECT_LE(d->stats.partial_units_dropped, r->stats.units_left > 0 ? 1u : 0u) << name;
+  EXPECT_EQ(d->stats.partial_units_dropped, 0u) << name;
+  EXPECT_LE(d->stats.units_cut_at_end, r->stats.units_left > 0 ? 1u : 0u) << name;
   EXPECT_EQ(d->stats.cc_errors, 0u) << name;
   // The unit boundaries of the stream; `got` is the stream from one to a later one.
   std::vector<std::size_t> bounds{0};

@@ -264,3 +264,50 @@ TEST(SplitCarriage, ContradictoryPayloadsAreCountedAndSkipped) {
   EXPECT_EQ(out[1].pts.ticks, 4600);
   EXPECT_EQ(out[2].pts.ticks, 15400);
 }
+
+// The input ends after a PES that began a unit: that unit is dropped and
+// counted as cut at the end, not as a loss; a PES lost before another one
+// still counts the unit it would have finished as a loss.
+TEST(SplitCarriage, AUnitTheInputEndsInsideIsCutAtTheEndNotLost) {
+  const std::uint16_t pid = 0x102;
+  const std::vector<std::uint8_t> unit{2, 0, 5, 'a', 'b', 'c', 'd', 'e'};  // 8 bytes
+  for (const bool lose_second : {false, true}) {
+    PesPacketizer pes(pid);
+    std::vector<Packet> packets;
+    auto put = [&](std::vector<std::uint8_t> payload, std::int64_t pts) {
+      ASSERT_TRUE(pes.packetize(payload, Pts90k{pts}, packets, false));
+    };
+    // 1: a whole unit and the first 4 bytes of the next; 2: its last 4 and the
+    // first 4 of a third, which the input never finishes.
+    std::vector<std::uint8_t> p1{0x80, 0x00};
+    p1.insert(p1.end(), unit.begin(), unit.end());
+    p1.insert(p1.end(), unit.begin(), unit.begin() + 4);
+    put(p1, 1000);
+    std::vector<std::uint8_t> p2{0x80, 0x04};
+    p2.insert(p2.end(), unit.begin() + 4, unit.end());
+    p2.insert(p2.end(), unit.begin(), unit.begin() + 4);
+    put(p2, 4600);
+    if (lose_second) {  // 3: a whole unit, whose packet shows the loss of PES 2
+      std::vector<std::uint8_t> p3{0x80, 0x00};
+      p3.insert(p3.end(), unit.begin(), unit.end());
+      put(p3, 8200);
+    }
+    MotionDemuxer d(DemuxConfig{.pid = pid});
+    std::vector<DemuxedUnit> out;
+    for (std::size_t i = 0; i < packets.size(); ++i)
+      if (!(lose_second && i == 1)) d.feed(packets[i].bytes, i, out);
+    d.finish(out);
+    const char* what = lose_second ? "second PES lost" : "whole";
+    EXPECT_EQ(d.stats().bad_split, 0u) << what;
+    if (lose_second) {  // the unit PES 1 began is lost with PES 2
+      EXPECT_EQ(out.size(), 2u) << what;
+      EXPECT_EQ(d.stats().partial_units_dropped, 1u) << what;
+      EXPECT_EQ(d.stats().units_cut_at_end, 0u) << what;
+    } else {
+      ASSERT_EQ(out.size(), 2u) << what;
+      EXPECT_EQ(out[1].payload, unit) << what;
+      EXPECT_EQ(d.stats().partial_units_dropped, 0u) << what;
+      EXPECT_EQ(d.stats().units_cut_at_end, 1u) << what;
+    }
+  }
+}

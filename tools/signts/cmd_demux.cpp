@@ -109,6 +109,7 @@ Json report(const ts::DemuxStats& s, const Collector& c) {
       {"damaged_units", d.damaged_units + d.bad_framing + d.bad_headers},
       {"skipped_before_header", d.skipped_before_header},
       {"sync_losses", s.reader.sync_losses}};
+  j["units_cut_at_end"] = s.units_cut_at_end;
   j["pts_wraps"] = s.pts_wraps;
   j["found_by"] = s.found_by;
   j["pts_rebuilt"] = c.pts_rebuilt;
@@ -235,6 +236,8 @@ int cmd_demux(int argc, char** argv) {
     if (f != nullptr)
       if (auto r = f->commit(); !r) return fail("demux", r.error(), kExitOutput);
   if (args.verbosity() >= 0) summary(*stats, c, in);
+  if (args.verbosity() >= 1 && stats->units_cut_at_end > 0)
+    warn("demux", in + ": the input ends inside a motion unit (its PES never came): that unit is dropped");
   src->report("demux", args.verbosity());
   if (args.has("json")) {
     Json j = report(*stats, c);

@@ -239,7 +239,10 @@ void MotionDemuxer::finish(std::vector<DemuxedUnit>& out) {
   impl_->pes.flush(impl_->done);
   impl_->sync_stats();
   impl_->deliver(out);
-  impl_->drop_pending();  // cut by the end of the input
+  if (!impl_->pending.empty()) {  // cut by the end of the input: not a loss
+    ++impl_->stats.units_cut_at_end;
+    impl_->pending.clear();
+  }
 }
 
 Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, const UnitSink& sink) {

@@ -51,8 +51,12 @@ struct DemuxStats {
   std::uint64_t missing_pts = 0;  ///< PES without PTS (yielded with has_pts = false)
   std::uint64_t split_pes = 0;    ///< PES with a split payload (ts-carriage.md §1.2)
   /// Units begun in a split payload and never finished: a PES lost or damaged
-  /// after it, a PES of whole units next, or the end of the input.
+  /// after it, or a PES of whole units next.
   std::uint64_t partial_units_dropped = 0;
+  /// A unit begun in the last split payload of the input, which ends before the
+  /// PES that would finish it (a recording stopped there, or a mux truncated at
+  /// the end of its input): dropped, and not a loss (0 or 1).
+  std::uint64_t units_cut_at_end = 0;
   std::uint64_t bad_split = 0;  ///< split payloads too short, or whose offset contradicts the unit before
   std::optional<std::uint64_t> first_bad_split_packet;  ///< packet index where the first such PES starts
   /// How the PID was found: "registration", "content" (no descriptor: by the
