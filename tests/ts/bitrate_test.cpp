@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "signts/ts/bitrate.hpp"
 
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,6 +100,34 @@ TEST(Bitrate, SyntheticCbrRatesAreExactToOneInAThousand) {
   EXPECT_NEAR(v->min_bps, 6e6, 6e3);
   EXPECT_NEAR(v->max_bps, 6e6, 6e3);
   EXPECT_GT(r.windows, 0u);
+}
+
+// Packets after the last PCR (an M2TS pads its end with nulls there) are in
+// `packets` and the shares, not in the rates: the report counts them, and a
+// PID with no packet on the timeline is named (its rate reads 0).
+TEST(Bitrate, PacketsOutsideTheTimelineAreCountedAndAPidWithNoneInsideIsNamed) {
+  auto s = make_synth(50);  // 5000 packets, the last PCR at packet 4902
+  const auto plain = analyze(s.bytes);
+  std::uint8_t cc = 0;
+  for (int k = 0; k < 40; ++k) append(s.bytes, make_packet(0x1FF0, cc++ & 15));
+  const auto r = analyze(s.bytes);
+  EXPECT_EQ(r.untimed_packets, plain.untimed_packets + 40);
+  EXPECT_EQ(r.packets, plain.packets + 40);
+  const PidStats* tail = r.find(0x1FF0);
+  ASSERT_NE(tail, nullptr);
+  EXPECT_EQ(tail->avg_bps, 0.0);
+  EXPECT_GT(tail->share, 0.0);
+  EXPECT_EQ(std::count_if(r.warnings.begin(), r.warnings.end(),
+                          [](const std::string& w) {
+                            return w.find("0x1FF0") != std::string::npos &&
+                                   w.find("outside the PCR timeline") != std::string::npos;
+                          }),
+            1);
+  EXPECT_EQ(std::count_if(
+                plain.warnings.begin(), plain.warnings.end(),
+                [](const std::string& w) { return w.find("outside the PCR timeline") != std::string::npos; }),
+            0);
+  EXPECT_EQ(r.ts_bps, plain.ts_bps);
 }
 
 TEST(Bitrate, NamesEachPidFromPsi) {

@@ -96,6 +96,7 @@ Json json_of(const ts::BitrateReport& r, const std::string& in, const std::vecto
   j["ts_kbps"] = kbps(r.ts_bps);
   j["null_kbps"] = kbps(r.null_bps);
   j["null_share"] = round_to(r.null_share, 6);
+  j["untimed_packets"] = r.untimed_packets;
   j["window_s"] = r.window_s;
   j["windows"] = r.windows;
   j["segments"] = r.segments;

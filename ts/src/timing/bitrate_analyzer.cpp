@@ -560,6 +560,7 @@ BitrateReport BitrateAnalyzer::Impl::build() {
     rep.time_base = TimeBase::Pcr;
     rep.duration_s = static_cast<double>(timeline) / kPcrHz;
     rep.ts_bps = rate(timed_total, timeline);
+    rep.untimed_packets = packets - std::min(packets, timed_total);
   } else if (cfg.assumed_ts_bps) {
     rep.time_base = TimeBase::AssumedRate;
     rep.ts_bps = *cfg.assumed_ts_bps;
@@ -587,6 +588,19 @@ BitrateReport BitrateAnalyzer::Impl::build() {
     p.first_over_budget = a.first_over;
     rep.pids.push_back(p);
   }
+  // A PID whose packets all lie outside the timeline (an M2TS's padding after
+  // the last PCR) has a share and no rate: say why it reads 0 kbit/s.
+  std::string untimed_pids;
+  for (const PidStats& p : rep.pids)
+    if (rep.time_base == TimeBase::Pcr && p.packets > 0 && p.timed_packets == 0) {
+      char b[16];
+      std::snprintf(b, sizeof b, "%s0x%04X", untimed_pids.empty() ? "" : ", ", p.pid);
+      untimed_pids += b;
+    }
+  if (!untimed_pids.empty())
+    rep.warnings.push_back("PID(s) " + untimed_pids +
+                           ": every packet lies outside the PCR timeline (before the first PCR or after the "
+                           "last): they count in the shares, and their rate reads 0 kbit/s");
   if (const PidStats* n = rep.find(kNullPid)) {
     rep.null_bps = n->avg_bps;
     rep.null_share = n->share;

@@ -88,6 +88,10 @@ struct BitrateReport {
   std::uint16_t program = 0;
   std::string pcr_pid_reason;  ///< "PCR_PID of programme N", "most PCRs", "given"
   std::uint64_t packets = 0;
+  /// PCR time base: packets outside every timed interval (before the first
+  /// reference PCR, after the last, across a discontinuity): in `packets` and
+  /// the shares, not in any rate.
+  std::uint64_t untimed_packets = 0;
   double duration_s = 0;  ///< timed span (sum of segments)
   double ts_bps = 0;
   double null_bps = 0;
