@@ -31,6 +31,7 @@ struct Plan {
   std::vector<int> source;           // per our bone: source joint or -1
   std::vector<glm::dmat3> offset;    // C_b
   std::vector<glm::dvec3> zero_pos;  // source zero-pose joint positions
+  double typical_offset = 1;         // typical_offset(): the rig's length scale
   std::vector<int> root_of;          // per source joint: its root joint
   glm::dmat3 w{1.0};
   glm::dmat3 h{1.0};
@@ -58,10 +59,24 @@ int tip_bone(const Skeleton& sk, const GlobalPose& rest, std::size_t b) {
   return -1;
 }
 
+// The rig's own length scale: the median of its non-zero joint offsets (file units).
+double typical_offset(const BvhData& bvh) {
+  std::vector<double> l;
+  for (const BvhJoint& j : bvh.joints)
+    if (const double v = glm::length(j.offset); v > 0 && std::isfinite(v)) l.push_back(v);
+  if (l.empty()) return 1.0;
+  std::nth_element(l.begin(), l.begin() + static_cast<std::ptrdiff_t>(l.size() / 2), l.end());
+  return l[l.size() / 2];
+}
+
 // Direction of the source segment that starts at joint j, zero pose (source-local = world there).
+// Offsets under kNegligibleOffset of the rig's typical offset point nowhere:
+// exporters write "zero" offsets with rounding noise (CC_Base_Head -> FacialBone,
+// 0.9 um in a rig of 5 cm bones), whose direction is arbitrary.
+constexpr double kNegligibleOffset = 1e-3;
 std::optional<glm::dvec3> source_direction(const BvhData& bvh, const Plan& plan, int j, int tip_joint) {
   const auto ju = static_cast<std::size_t>(j);
-  const double scale = 1e-6 * (1.0 + glm::length(bvh.joints[ju].offset));
+  const double scale = kNegligibleOffset * plan.typical_offset;
   if (tip_joint >= 0) {
     const glm::dvec3 d = plan.zero_pos[static_cast<std::size_t>(tip_joint)] - plan.zero_pos[ju];
     if (glm::length(d) > scale) return glm::normalize(d);
@@ -183,6 +198,7 @@ core::Result<Plan> make_plan(const BvhData& bvh, const RigMap& map) {
   plan.source.assign(sk.size(), -1);
   plan.offset.assign(sk.size(), glm::dmat3(1.0));
   plan.zero_pos = zero_pose_positions(bvh);
+  plan.typical_offset = typical_offset(bvh);
   std::vector<int> tips(sk.size(), -1);
   for (const auto& e : map.entries) {
     const int b = sk.find(e.bone), j = bvh.find(e.joint);

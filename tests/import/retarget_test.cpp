@@ -65,6 +65,65 @@ TEST(Retarget, BonesPointWhereTheSourceBonesPoint) {
   EXPECT_FALSE(clip->frames[0].group_valid(codec::Group::LeftHand));
 }
 
+// A head whose only child sits at a "zero" offset with rounding noise
+// (CC_Base_Head -> CC_Base_FacialBone in the CMU/iClone rigs: 0.9 um in a rig
+// of centimetres): that offset points nowhere, so the head continues its own
+// offset (up from the chest) instead of following the noise. The same rig in
+// metres gives the same clip: what is negligible is judged against the rig's
+// own bone lengths, not in file units.
+std::string head_rig(double unit) {
+  auto v = [unit](double x) { return std::to_string(x * unit); };
+  auto off = [&](double x, double y, double z) { return "OFFSET " + v(x) + " " + v(y) + " " + v(z) + "\n"; };
+  return "HIERARCHY\nROOT Hips\n{\n" + off(0, 100, 0) +
+         "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+         "JOINT Chest\n{\n" +
+         off(0, 40, 0) +
+         "CHANNELS 3 Zrotation Xrotation Yrotation\n"
+         "JOINT Head\n{\n" +
+         off(0, 20, 2) +
+         "CHANNELS 3 Zrotation Xrotation Yrotation\n"
+         "JOINT Facial\n{\n" +
+         off(-7.6e-5, -3.4e-5, 1.6e-5) +
+         "CHANNELS 3 Zrotation Xrotation Yrotation\n"
+         "End Site\n{\n" +
+         off(0, 0, 0) +
+         "}\n}\n}\n"
+         "JOINT LArm\n{\n" +
+         off(18, 2, 0) +
+         "CHANNELS 3 Zrotation Xrotation Yrotation\n"
+         "End Site\n{\n" +
+         off(29, 0, 0) +
+         "}\n}\n}\n}\n"
+         "MOTION\nFrames: 2\nFrame Time: 0.04\n" +
+         v(0) + " " + v(100) + " " + v(0) + " 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n" + v(10) + " " + v(100) + " " +
+         v(5) + " 0 0 0 0 0 20 0 0 0 0 0 0 0 0 0\n";
+}
+
+TEST(Retarget, AnOffsetOfRoundingNoisePointsNowhereInCentimetresAsInMetres) {
+  auto map = parse_rig_map("rig head\nbone chest Chest\nbone head Head\nbone l_upper_arm LArm\n");
+  ASSERT_TRUE(map.ok()) << map.error().message();
+  std::vector<codec::Clip> clips;
+  for (const double unit : {1.0, 0.01}) {
+    auto bvh = parse_bvh(head_rig(unit));
+    ASSERT_TRUE(bvh.ok()) << bvh.error().message();
+    auto clip = detail::retarget_bvh(*bvh, *map);
+    ASSERT_TRUE(clip.ok()) << clip.error().message();
+    // Frame 0 (every channel 0): the head points along its own offset, up.
+    EXPECT_GT(glm::dot(direction(*clip, 0, "head"), glm::normalize(glm::vec3(0, 20, 2))), 0.999f) << unit;
+    clips.push_back(std::move(*clip));
+  }
+  for (std::size_t f = 0; f < 2; ++f) {
+    const auto a = test::joint_positions(clips[0], clips[0].frames[f]);
+    const auto b = test::joint_positions(clips[1], clips[1].frames[f]);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) EXPECT_LT(glm::length(a[k] - b[k]), 0.01f) << f << " " << k;
+    const auto h = static_cast<std::size_t>(clips[0].skeleton.find("head"));
+    EXPECT_LT(glm::length(test::bone_tip(clips[0], clips[0].frames[f], h) -
+                          test::bone_tip(clips[1], clips[1].frames[f], h)),
+              0.01f);
+  }
+}
+
 TEST(Retarget, AMapNamingAMissingJointIsAnError) {
   auto bvh = parse_bvh(kTPose);
   ASSERT_TRUE(bvh.ok());
