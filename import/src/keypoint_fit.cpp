@@ -283,7 +283,11 @@ void fit_frame(Fitter& fit, const CanonicalFrame& cf, std::size_t f, Units& u, T
   u.face.present[f] = fit.face(cf, t);
   for (std::size_t i = 0; i < 20; ++i)
     if (t.face[i]) out.bones[codec::kBodyBones + i].position = *t.face[i];
-  const bool body = u.torso.present[f] && u.head.present[f] && u.larm.present[f] && u.rarm.present[f];
+  // An arm the tracker does not see (out of frame, occluded) is filled like
+  // any gap (docs/format/import.md §9) while the torso, the head and the
+  // other arm are seen: the body stays valid, so the tracked arm carries its
+  // hand where it signs instead of the whole body resting.
+  const bool body = u.torso.present[f] && u.head.present[f] && (u.larm.present[f] || u.rarm.present[f]);
   out.valid = bit(Group::Body, body) | bit(Group::Face, u.face.present[f]) |
               bit(Group::LeftHand, u.lhand.present[f]) | bit(Group::RightHand, u.rhand.present[f]);
 }

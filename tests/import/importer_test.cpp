@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "import_test_util.hpp"
 #include "signts/codec/baf.hpp"
 #include "test_data.hpp"
 
@@ -16,8 +17,10 @@ namespace fs = std::filesystem;
 
 void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
-// An OpenPose frame of a signer facing the camera, arms down, elbows slightly bent.
-std::string frame(int k) {
+// An OpenPose frame of a signer facing the camera, arms down, elbows slightly
+// bent; `raise_right` lifts the right forearm (wrist above the elbow), `drop`
+// leaves out those body points (confidence 0: out of frame).
+std::string frame(int k, bool raise_right = false, std::initializer_list<int> drop = {}) {
   float body[25][3] = {};
   auto set = [&](int i, float x, float y) {
     body[i][0] = x;
@@ -36,6 +39,8 @@ std::string frame(int k) {
   set(16, 520, 185);
   set(17, 460, 195);
   set(18, 540, 195);  // eyes, ears
+  if (raise_right) set(4, 400 + k, 320);
+  for (const int i : drop) body[i][2] = 0;
   std::string pose;
   for (int i = 0; i < 25; ++i)
     for (int c = 0; c < 3; ++c) pose += (i || c ? "," : "") + std::to_string(body[i][c]);
@@ -68,6 +73,43 @@ TEST(Importer, ReadsADirectoryOfOpenPoseFrames) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message().find("take_000000000010_keypoints.json"), std::string::npos)
       << bad.error().message();
+  fs::remove_all(dir);
+}
+
+// docs/format/import.md §9: an arm the tracker does not see (out of frame)
+// is filled like any gap while the torso, the head and the other arm are
+// seen, and the body stays valid, so the tracked arm holds its hand up where
+// it signs (fingerspelling crops show one arm). Without the torso, or with
+// neither arm, the body is invalid.
+TEST(Importer, ABodyWithOneArmOutOfFrameStaysValid) {
+  const fs::path dir = fs::temp_directory_path() / "signts_openpose_one_arm";
+  struct Case {
+    std::initializer_list<int> drop;
+    bool body_valid;
+  };
+  for (const Case c :
+       {Case{{6, 7}, true}, Case{{}, true}, Case{{5, 6, 7}, false}, Case{{3, 4, 6, 7}, false}}) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    for (int k = 0; k < 6; ++k)
+      write(dir / ("take_00000000000" + std::to_string(k) + "_keypoints.json"), frame(k, true, c.drop));
+    ImportOptions o;
+    o.source_fps = 25;
+    auto clip = import_file(dir.string(), o);
+    ASSERT_TRUE(clip.ok()) << clip.error().message();
+    std::string what = "dropped:";
+    for (const int i : c.drop) what += " " + std::to_string(i);
+    for (const auto& fr : clip->frames) EXPECT_EQ(fr.group_valid(codec::Group::Body), c.body_valid) << what;
+    if (!c.body_valid) continue;
+    // The right forearm points up (image y down: the wrist above the elbow).
+    const auto fb = static_cast<std::size_t>(clip->skeleton.find("r_forearm"));
+    const auto pos = test::joint_positions(*clip, clip->frames[3]);
+    EXPECT_GT(test::bone_tip(*clip, clip->frames[3], fb).y, pos[fb].y + 100) << what;
+    const auto lb = static_cast<std::size_t>(clip->skeleton.find("l_forearm"));
+    if (c.drop.size() == 2) {  // the unseen left arm: a leading gap, at rest
+      EXPECT_EQ(clip->frames[3].bones[lb], clip->skeleton.rest[lb]) << what;
+    }
+  }
   fs::remove_all(dir);
 }
 
