@@ -142,6 +142,48 @@ TEST(Mux, AutoModeReplacesNullsOrInsertsWhereThereAreNone) {
   }
 }
 
+// The input's PMT grows mid-stream (a programme adds a stream): the new PMT
+// goes out whole from its next occurrence. The rewriter once measured what
+// was left of the occurrence in flight against the new, longer section, so
+// that after the change it handed out empty PMT packets for ever: insert
+// mode never left the first slot (a fuzz input hung), and replace mode put
+// one into every null slot. Both modes now finish, with about one PMT packet
+// per input PMT packet, and the output ends with the grown PMT plus ours.
+TEST(Mux, AGrowingInputPmtGoesOutWholeInBothModes) {
+  CbrSpec spec;
+  spec.pmt_grows_at_period = 120;  // 1.8 s of 4.5
+  const auto in = make_cbr_stream(spec);
+  const auto units = make_units(50, 25);
+  std::uint64_t input_pmt = 0;
+  for (std::size_t k = 0; k + kPacketSize <= in.size(); k += kPacketSize)
+    input_pmt += (((in[k + 1] & 0x1F) << 8) | in[k + 2]) == 0x1000;
+  for (const MuxMode mode : {MuxMode::ReplaceNulls, MuxMode::Insert}) {
+    MuxConfig cfg;
+    cfg.mode = mode;
+    const char* what = mode == MuxMode::Insert ? "insert" : "replace";
+    auto r = run_mux(in, units, cfg);
+    ASSERT_TRUE(r) << what << ": " << r.error().message();
+    EXPECT_EQ(r->stats.pmt_versions, 2u) << what;
+    EXPECT_LE(r->stats.pmt_packets, input_pmt + 2) << what;
+    EXPECT_GE(r->stats.pmt_packets, input_pmt) << what;
+    expect_round_trip(r->bytes, units, r->stats, what);
+    // The last PMT of the output lists the grown input's streams and ours.
+    MemorySource src(r->bytes);
+    auto reader = PacketReader::open(src);
+    ASSERT_TRUE(reader);
+    ProgramMap psi;
+    ContinuityChecker cc;
+    for (auto pk = reader->next(); pk && *pk; pk = reader->next()) {
+      auto view = PacketView::parse((*pk)->packet());
+      if (view && (view->pid() == 0x1000 || view->pid() == 0)) psi.feed(*view, (*pk)->index, cc.check(*view));
+    }
+    const PmtTable* pmt = psi.pmt(1);
+    ASSERT_NE(pmt, nullptr) << what;
+    EXPECT_TRUE(pmt->find_stream(0x104)) << what;
+    EXPECT_TRUE(pmt->find_stream(r->stats.pid)) << what;
+  }
+}
+
 TEST(Mux, RefusesPidAlreadyInUse) {
   MuxConfig cfg;
   cfg.pid = 0x101;  // audio

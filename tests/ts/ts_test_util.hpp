@@ -113,6 +113,9 @@ struct CbrSpec {
   std::uint8_t pmt_version = 4;
   std::size_t record_prefix = 0;      ///< 4: write 192-byte M2TS records
   std::size_t nulls_from_period = 0;  ///< periods before it carry data packets in the null slots
+  /// From this period on (0: never) the PMT is version + 1 and lists one more
+  /// stream (PID 0x104, a 120-byte descriptor): a larger section.
+  std::size_t pmt_grows_at_period = 0;
 };
 
 inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
@@ -123,6 +126,10 @@ inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
   pmt.streams.push_back(PmtStream{0x06, 0x103, {}});
   const auto pat_s = *generate_pat(synth_pat());
   const auto pmt_s = *generate_pmt(pmt);
+  PmtTable grown = pmt;
+  grown.version = static_cast<std::uint8_t>((pmt.version + 1) & 31);
+  grown.streams.push_back(PmtStream{0x06, 0x104, {Descriptor{0xFE, std::vector<std::uint8_t>(120, 0x55)}}});
+  const auto grown_s = *generate_pmt(grown);
   std::size_t index = 0;
   auto put = [&](const Packet& p) {
     for (std::size_t k = 0; k < spec.record_prefix; ++k)
@@ -132,7 +139,8 @@ inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
   };
   for (std::size_t period = 0; period < spec.periods; ++period) {
     put(section_packets(0, pat_s, cc_pat)[0]);
-    put(section_packets(0x1000, pmt_s, cc_pmt)[0]);
+    const bool grew = spec.pmt_grows_at_period > 0 && period >= spec.pmt_grows_at_period;
+    for (const Packet& p : section_packets(0x1000, grew ? grown_s : pmt_s, cc_pmt)) put(p);
     for (int k = 0; k < 60; ++k) {
       PacketFields f{.pid = 0x100, .pusi = k == 0, .cc = cc_v};
       cc_v = (cc_v + 1) & 15;

@@ -34,7 +34,9 @@ class PmtRewriter {
   /// The packet replacing an input packet of the PMT PID. Packets before the
   /// first section start (the tail of a section begun before the input) pass unchanged.
   Packet replace(std::span<const std::uint8_t, kPacketSize> input);
-  bool has_extra() const { return started_ && pos_ < section_.size(); }
+  /// Bytes of the occurrence being sent remain (a PMT that changed meanwhile
+  /// goes out whole at its next occurrence, not into this one).
+  bool has_extra() const { return started_ && pos_ < current_.size(); }
   Packet take_extra() { return next_packet(); }
   /// Called when a PAT section start has gone out: only a PMT sent after it
   /// counts, since a receiver needs the PAT before it looks at a PMT.
