@@ -365,6 +365,10 @@ TEST(CliTs, MuxInsertsIntoAVariableRateInputUnlessReplaceNullsIsGiven) {
   EXPECT_NE(strict.err.find("try --insert"), std::string::npos) << strict.err;
   EXPECT_FALSE(fs::exists(scratch() / "vbr_refused.ts"));
   EXPECT_EQ(run("mux vbr.ts --motion vbr.sgn --insert --replace-nulls -o x.ts").code, 2);
+  // A file played out in real time is still a file: inserted into the same way.
+  const CliRun rt = run("mux vbr.ts --motion vbr.sgn --realtime -o vbr_rt.ts --json");
+  ASSERT_EQ(rt.code, 0) << rt.err;
+  EXPECT_NE(rt.out.find("\"mode\": \"insert\""), std::string::npos) << rt.out;
 }
 
 // Motion longer than the TS goes in up to the end of the input, with a warning

@@ -376,8 +376,9 @@ int cmd_mux(int argc, char** argv) {
                         : "",
                     pinned);
   if (src->live || args.has("realtime")) cfg->truncate_at_end = true;  // the input may stop at any time
-  // A live multiplex keeps its rate: only null packets are replaced.
-  if (src->live && cfg->mode == ts::MuxMode::Auto) cfg->mode = ts::MuxMode::ReplaceNulls;
+  // A live multiplex (udp://) keeps its rate: only null packets are replaced.
+  // A file played out (--realtime, --duration) is still ours to insert into.
+  if (src->udp != nullptr && cfg->mode == ts::MuxMode::Auto) cfg->mode = ts::MuxMode::ReplaceNulls;
   auto reader = ts::PacketReader::open(*src->source);
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
   auto output = open_ts_output(*out, args, reader->format());
