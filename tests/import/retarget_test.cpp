@@ -74,29 +74,18 @@ TEST(Retarget, BonesPointWhereTheSourceBonesPoint) {
 std::string head_rig(double unit) {
   auto v = [unit](double x) { return std::to_string(x * unit); };
   auto off = [&](double x, double y, double z) { return "OFFSET " + v(x) + " " + v(y) + " " + v(z) + "\n"; };
+  auto joint = [&](const char* name, double x, double y, double z) {
+    return std::string("JOINT ") + name + "\n{\n" + off(x, y, z) +
+           "CHANNELS 3 Zrotation Xrotation Yrotation\n";
+  };
+  auto end_site = [&](double x, double y, double z) { return "End Site\n{\n" + off(x, y, z) + "}\n"; };
   return "HIERARCHY\nROOT Hips\n{\n" + off(0, 100, 0) +
-         "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
-         "JOINT Chest\n{\n" +
-         off(0, 40, 0) +
-         "CHANNELS 3 Zrotation Xrotation Yrotation\n"
-         "JOINT Head\n{\n" +
-         off(0, 20, 2) +
-         "CHANNELS 3 Zrotation Xrotation Yrotation\n"
-         "JOINT Facial\n{\n" +
-         off(-7.6e-5, -3.4e-5, 1.6e-5) +
-         "CHANNELS 3 Zrotation Xrotation Yrotation\n"
-         "End Site\n{\n" +
-         off(0, 0, 0) +
-         "}\n}\n}\n"
-         "JOINT LArm\n{\n" +
-         off(18, 2, 0) +
-         "CHANNELS 3 Zrotation Xrotation Yrotation\n"
-         "End Site\n{\n" +
-         off(29, 0, 0) +
-         "}\n}\n}\n}\n"
-         "MOTION\nFrames: 2\nFrame Time: 0.04\n" +
-         v(0) + " " + v(100) + " " + v(0) + " 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n" + v(10) + " " + v(100) + " " +
-         v(5) + " 0 0 0 0 0 20 0 0 0 0 0 0 0 0 0\n";
+         "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n" +
+         joint("Chest", 0, 40, 0) + joint("Head", 0, 20, 2) + joint("Facial", -7.6e-5, -3.4e-5, 1.6e-5) +
+         end_site(0, 0, 0) + "}\n}\n" + joint("LArm", 18, 2, 0) + end_site(29, 0, 0) + "}\n}\n}\n" +
+         "MOTION\nFrames: 2\nFrame Time: 0.04\n" + v(0) + " " + v(100) + " " + v(0) +
+         " 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n" + v(10) + " " + v(100) + " " + v(5) +
+         " 0 0 0 0 0 20 0 0 0 0 0 0 0 0 0\n";
 }
 
 TEST(Retarget, AnOffsetOfRoundingNoisePointsNowhereInCentimetresAsInMetres) {
