@@ -591,12 +591,13 @@ BitrateReport BitrateAnalyzer::Impl::build() {
   // A PID whose packets all lie outside the timeline (an M2TS's padding after
   // the last PCR) has a share and no rate: say why it reads 0 kbit/s.
   std::string untimed_pids;
-  for (const PidStats& p : rep.pids)
-    if (rep.time_base == TimeBase::Pcr && p.packets > 0 && p.timed_packets == 0) {
-      char b[16];
-      std::snprintf(b, sizeof b, "%s0x%04X", untimed_pids.empty() ? "" : ", ", p.pid);
-      untimed_pids += b;
-    }
+  if (rep.untimed_packets > 0)
+    for (const PidStats& p : rep.pids)
+      if (p.packets > 0 && p.timed_packets == 0) {
+        char b[16];
+        std::snprintf(b, sizeof b, "%s0x%04X", untimed_pids.empty() ? "" : ", ", p.pid);
+        untimed_pids += b;
+      }
   if (!untimed_pids.empty())
     rep.warnings.push_back("PID(s) " + untimed_pids +
                            ": every packet lies outside the PCR timeline (before the first PCR or after the "
