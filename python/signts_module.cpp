@@ -621,14 +621,23 @@ PYBIND11_MODULE(signts, m) {
       py::arg("path"), py::arg("clip"), "Writes a clip as BAF (atomically).");
   m.def(
       "import_motion",
-      [](const std::string& path, double fps) {
+      [](const std::string& path, double fps, const py::object& rotate) {
         signts::import::ImportOptions o;
         o.fps = fps;
+        if (!rotate.is_none()) {
+          if (py::isinstance<py::str>(rotate) && rotate.cast<std::string>() == "auto")
+            o.rotate_cw = -1;
+          else if (py::isinstance<py::int_>(rotate))
+            o.rotate_cw = rotate.cast<int>();
+          else
+            throw py::value_error("rotate: 'auto', 0, 90, 180 or 270");
+        }
         return take(signts::import::import_file(path, o));
       },
-      py::arg("path"), py::arg("fps") = 0.0,
+      py::arg("path"), py::arg("fps") = 0.0, py::kw_only(), py::arg("rotate") = "auto",
       "Imports BVH, MediaPipe .pose, OpenPose or MMPose JSON (what `signts import` reads); "
-      "fps > 0 resamples.");
+      "fps > 0 resamples; rotate: keypoints, the picture turned clockwise first (0, 90, 180, 270; "
+      "'auto' turns a signer whose head points sideways or down; the clip's meta 'upright' says).");
 
   const char* codec_doc =
       "codec: a name from signts.codecs(); stddev_threshold, zero_interval, one_interval: v2/v3 "

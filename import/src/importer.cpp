@@ -156,15 +156,36 @@ core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOption
   return clip;
 }
 
+const char* head_direction(int quarter) {
+  static const char* const kWays[4] = {"up", "to the picture's right", "down", "to the picture's left"};
+  return kWays[quarter & 3];
+}
+
 core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat format,
-                                           const ImportOptions& o) {
+                                           const ImportOptions& o, ImportDetails& details) {
   SIGNTS_ASSIGN_OR_RETURN(const KeypointData data, read_keypoints(path, format));
   double fps = data.fps > 0 ? data.fps : (o.source_fps > 0 ? o.source_fps : 25.0);
   std::string layout;
-  auto clip = detail::fit_keypoints(data, fps, o.gaps, layout);
+  detail::UprightTurn turn;
+  auto clip = detail::fit_keypoints(data, fps, o.gaps, layout, o.rotate_cw, &turn);
   if (!clip) return clip.error().in_file(path);
   const std::string fmt = format == MotionFormat::Pose ? data.format : std::string(format_name(format));
   clip->set_meta("source", base_name(path) + " (" + fmt + ", " + layout + ")");
+  // A picture turned upright (import.md §7.1): in the clip's meta, and said.
+  details.rotated_cw = turn.degrees_cw;
+  if (turn.degrees_cw != 0 || !turn.automatic) {
+    const std::string seen = "the head pointed " + std::string(head_direction(turn.head_quarter)) + " in " +
+                             std::to_string(turn.votes) + " of " + std::to_string(turn.cues) +
+                             " frames with a head";
+    const std::string how = turn.automatic ? "auto: " + seen : "asked for; " + seen;
+    clip->set_meta("upright", std::to_string(turn.degrees_cw) + " degrees clockwise (" + how + ")");
+    if (turn.automatic)
+      details.warnings.push_back(
+          base_name(path) + ": the signer lies " +
+          (turn.head_quarter == 2 ? std::string("upside down") : std::string("on the picture's side")) +
+          " (" + seen + "; a video stored without its rotation?): turned " + std::to_string(turn.degrees_cw) +
+          " degrees clockwise to stand upright (--rotate 0 keeps the picture as it is)");
+  }
   return clip;
 }
 
@@ -243,9 +264,16 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
   if (format == MotionFormat::Unknown) return unknown_format(path);
   if (o.fps < 0 || o.fps > 1000)
     return core::Error(ErrorCode::InvalidArgument, "target frame rate must be in (0, 1000]");
+  if (o.rotate_cw != -1 && o.rotate_cw != 0 && o.rotate_cw != 90 && o.rotate_cw != 180 && o.rotate_cw != 270)
+    return core::Error(ErrorCode::InvalidArgument, "the picture's turn must be 0, 90, 180 or 270 degrees");
   d.format = format;
+  const bool keypoints = format != MotionFormat::Baf && format != MotionFormat::Bvh;
+  if (!keypoints && o.rotate_cw > 0)
+    d.warnings.push_back(base_name(path) +
+                         ": a turn of the picture applies to keypoints (.pose, JSON), not to " +
+                         std::string(format_name(format)) + ": ignored");
   if (format == MotionFormat::Baf) return import_baf(path, o);
-  auto clip = format == MotionFormat::Bvh ? import_bvh(path, o, d) : import_keypoints(path, format, o);
+  auto clip = format == MotionFormat::Bvh ? import_bvh(path, o, d) : import_keypoints(path, format, o, d);
   if (!clip) return clip;
   const std::size_t limited = limit_rotation_steps(*clip);
   clip->set_meta("continuity", std::to_string(limited) +

@@ -295,9 +295,11 @@ void fit_frame(Fitter& fit, const CanonicalFrame& cf, std::size_t f, Units& u, T
 }  // namespace
 
 core::Result<codec::Clip> fit_keypoints(const KeypointData& data, double fps, const GapPolicy& gaps,
-                                        std::string& layout) {
-  SIGNTS_ASSIGN_OR_RETURN(const CanonicalSequence seq, canonicalize(data));
+                                        std::string& layout, int rotate_cw, UprightTurn* turn) {
+  SIGNTS_ASSIGN_OR_RETURN(CanonicalSequence seq, canonicalize(data));
   layout = seq.layout;
+  const UprightTurn upright = turn_upright(seq, rotate_cw);
+  if (turn) *turn = upright;
   Fitter fit;
   fit.seq = &seq;
   fit.measure_palms();

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <optional>
 
 namespace signts::import::detail {
 namespace {
@@ -156,7 +158,76 @@ double median_shoulder_width(const KeypointData& d, const KeypointComponent* c, 
   return w[w.size() / 2];
 }
 
+// The signer's up in the picture (our X, Y: image right, image up) in one
+// frame: chin -> forehead, else mid-shoulders -> nose (or the eyes), else
+// mid-hips -> mid-shoulders; none when the frame shows none of them.
+std::optional<glm::dvec2> up_cue(const CanonicalFrame& f) {
+  const auto& fc = f.face;  // 0 forehead, 1 chin
+  if (fc[0].ok && fc[1].ok && glm::length(glm::dvec2(fc[0].p - fc[1].p)) > 0)
+    return glm::dvec2(fc[0].p - fc[1].p);
+  const auto& b = f.body;
+  if (!b[kLShoulder].ok || !b[kRShoulder].ok) return std::nullopt;
+  const glm::dvec3 sh = 0.5 * (b[kLShoulder].p + b[kRShoulder].p);
+  std::optional<glm::dvec3> head;
+  if (b[kNose].ok)
+    head = b[kNose].p;
+  else if (b[kLEye].ok && b[kREye].ok)
+    head = 0.5 * (b[kLEye].p + b[kREye].p);
+  if (head && glm::length(glm::dvec2(*head - sh)) > 0) return glm::dvec2(*head - sh);
+  const Pt &lh = b[kLHip], &rh = b[kRHip];
+  if (lh.ok && rh.ok && lh.conf >= 0.5f && rh.conf >= 0.5f) {
+    const glm::dvec2 up(sh - 0.5 * (lh.p + rh.p));
+    if (glm::length(up) > 0) return up;
+  }
+  return std::nullopt;
+}
+
+// The picture turned clockwise by `quarters` quarter turns (X right, Y up).
+glm::dvec3 turn_cw(const glm::dvec3& p, int quarters) {
+  switch (quarters) {
+    case 1:
+      return {p.y, -p.x, p.z};
+    case 2:
+      return {-p.x, -p.y, p.z};
+    case 3:
+      return {-p.y, p.x, p.z};
+    default:
+      return p;
+  }
+}
+
 }  // namespace
+
+UprightTurn turn_upright(CanonicalSequence& seq, int requested_cw) {
+  UprightTurn t;
+  std::array<std::size_t, 4> votes{};
+  for (const auto& f : seq.frames)
+    if (const auto up = up_cue(f)) {
+      // Clockwise angle of the head from the picture's up, in quarters.
+      const double a = std::atan2(up->x, up->y) / (std::acos(-1.0) / 2);
+      ++votes[static_cast<std::size_t>(((std::lround(a) % 4) + 4) % 4)];
+      ++t.cues;
+    }
+  const auto best = static_cast<std::size_t>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+  t.head_quarter = static_cast<int>(best);
+  t.votes = votes[best];
+  int quarters = 0;
+  if (requested_cw >= 0) {
+    t.automatic = false;
+    quarters = (requested_cw / 90) % 4;
+  } else if (best != 0 && t.cues >= 3 && 10 * t.votes >= 6 * t.cues) {
+    quarters = static_cast<int>((4 - best) % 4);
+  }
+  t.degrees_cw = quarters * 90;
+  if (quarters == 0) return t;
+  for (auto& f : seq.frames) {
+    for (Pt& p : f.body) p.p = turn_cw(p.p, quarters);
+    for (auto& h : f.hand)
+      for (Pt& p : h) p.p = turn_cw(p.p, quarters);
+    for (Pt& p : f.face) p.p = turn_cw(p.p, quarters);
+  }
+  return t;
+}
 
 core::Result<CanonicalSequence> canonicalize(const KeypointData& d) {
   CanonicalSequence s;

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <utility>
 
 #include "import_test_util.hpp"
 #include "signts/codec/baf.hpp"
@@ -20,7 +21,10 @@ void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::i
 // An OpenPose frame of a signer facing the camera, arms down, elbows slightly
 // bent; `raise_right` lifts the right forearm (wrist above the elbow), `drop`
 // leaves out those body points (confidence 0: out of frame).
-std::string frame(int k, bool raise_right = false, std::initializer_list<int> drop = {}) {
+// `turned`: the picture stored turned clockwise by that many quarter turns
+// (a 1000 x 1000 picture: (x, y) -> (1000 - y, x) per quarter), as a phone's
+// portrait video is when the player's rotation is lost.
+std::string frame(int k, bool raise_right = false, std::initializer_list<int> drop = {}, int turned = 0) {
   float body[25][3] = {};
   auto set = [&](int i, float x, float y) {
     body[i][0] = x;
@@ -41,6 +45,9 @@ std::string frame(int k, bool raise_right = false, std::initializer_list<int> dr
   set(18, 540, 195);  // eyes, ears
   if (raise_right) set(4, 400 + k, 320);
   for (const int i : drop) body[i][2] = 0;
+  for (int q = 0; q < turned; ++q)
+    for (auto& b : body)
+      if (b[2] > 0) b[0] = 1000 - std::exchange(b[1], b[0]);
   std::string pose;
   for (int i = 0; i < 25; ++i)
     for (int c = 0; c < 3; ++c) pose += (i || c ? "," : "") + std::to_string(body[i][c]);
@@ -110,6 +117,61 @@ TEST(Importer, ABodyWithOneArmOutOfFrameStaysValid) {
       EXPECT_EQ(clip->frames[3].bones[lb], clip->skeleton.rest[lb]) << what;
     }
   }
+  fs::remove_all(dir);
+}
+
+// docs/format/import.md §7.1: a picture stored turned (the head points to
+// the side or down in most frames) is turned upright before fitting, by
+// itself or as asked, and the clip says so; an upright one is left alone.
+TEST(Importer, ASignerLyingOnThePicturesSideIsTurnedUpright) {
+  const fs::path dir = fs::temp_directory_path() / "signts_openpose_turned";
+  auto import_turned = [&](int turned, int rotate_cw, ImportDetails* d) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    for (int k = 0; k < 6; ++k)
+      write(dir / ("take_00000000000" + std::to_string(k) + "_keypoints.json"), frame(k, true, {}, turned));
+    ImportOptions o;
+    o.source_fps = 25;
+    o.rotate_cw = rotate_cw;
+    return import_file(dir.string(), o, d);
+  };
+  ImportDetails d;
+  const auto upright = import_turned(0, -1, &d);
+  ASSERT_TRUE(upright.ok()) << upright.error().message();
+  EXPECT_EQ(upright->meta_value("upright"), "");
+  EXPECT_TRUE(d.warnings.empty());
+  EXPECT_EQ(d.rotated_cw, 0);
+  const auto ref = test::joint_positions(*upright, upright->frames[3]);
+  auto max_apart = [&](const codec::Clip& c) {
+    const auto pos = test::joint_positions(c, c.frames[3]);
+    double m = 0;
+    for (std::size_t b = 0; b < pos.size(); ++b) m = std::max(m, double(glm::length(pos[b] - ref[b])));
+    return m;
+  };
+  for (int turned = 1; turned < 4; ++turned) {
+    const int back = (4 - turned) % 4 * 90;
+    const auto automatic = import_turned(turned, -1, &d);
+    ASSERT_TRUE(automatic.ok()) << automatic.error().message();
+    EXPECT_LT(max_apart(*automatic), 1e-3) << "turned " << turned;
+    EXPECT_EQ(d.rotated_cw, back);
+    EXPECT_EQ(automatic->meta_value("upright").rfind(std::to_string(back) + " degrees clockwise (auto: ", 0),
+              0u)
+        << automatic->meta_value("upright");
+    ASSERT_EQ(d.warnings.size(), 1u);
+    EXPECT_NE(d.warnings[0].find("in 6 of 6 frames"), std::string::npos) << d.warnings[0];
+    const auto asked = import_turned(turned, back, &d);
+    ASSERT_TRUE(asked.ok());
+    EXPECT_LT(max_apart(*asked), 1e-3);
+    EXPECT_TRUE(d.warnings.empty());
+    EXPECT_NE(asked->meta_value("upright").find("asked for"), std::string::npos);
+    // Kept as stored, the signer is fitted lying down: the body is far from the upright one.
+    const auto kept = import_turned(turned, 0, &d);
+    ASSERT_TRUE(kept.ok());
+    EXPECT_GT(max_apart(*kept), 100.0) << "turned " << turned;
+  }
+  const auto bad = import_turned(1, 45, &d);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().code, core::ErrorCode::InvalidArgument);
   fs::remove_all(dir);
 }
 

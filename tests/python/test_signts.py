@@ -119,6 +119,19 @@ def test_import_pose(samples):
         signts.import_motion(str(samples / "nothing.pose"))
 
 
+def test_import_turns_the_picture_as_asked(samples):
+    path = str(samples / "sgg_essen.pose")
+    upright = signts.import_motion(path)  # an upright signer: auto leaves it
+    assert "upright" not in dict(upright.meta)
+    turned = signts.import_motion(path, rotate=180)
+    assert dict(turned.meta)["upright"].startswith("180 degrees clockwise (asked for;")
+    assert np.abs(turned.positions() - upright.positions()).max() > 100
+    with pytest.raises(signts.Error, match="0, 90, 180 or 270"):
+        signts.import_motion(path, rotate=45)
+    with pytest.raises(ValueError):
+        signts.import_motion(path, rotate="sideways")
+
+
 def test_mux_demux_bitrate(tmp_path, samples, clip):
     out = tmp_path / "signed.ts"
     stats = signts.mux(str(samples / "broadcast_cbr.ts"), clip, str(out), codec="v1")

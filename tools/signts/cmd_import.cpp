@@ -38,6 +38,18 @@ bool parse_options(const ArgParser& args, import::ImportOptions& opt, std::strin
     return false;
   }
   opt.smoothing = *smoothing;
+  if (auto r = args.get("rotate")) {
+    if (*r == "auto") {
+      opt.rotate_cw = -1;
+    } else {
+      auto v = parse_int(*r);
+      if (!v || (*v != 0 && *v != 90 && *v != 180 && *v != 270)) {
+        error = "--rotate must be auto, 0, 90, 180 or 270 (degrees clockwise)";
+        return false;
+      }
+      opt.rotate_cw = static_cast<int>(*v);
+    }
+  }
   return true;
 }
 
@@ -79,6 +91,10 @@ int cmd_import(int argc, char** argv) {
       .option("source-fps", 0, "RATE",
               "frame rate of sources that store none (OpenPose/MMPose JSON; default 25)")
       .flag("fixed-root", 0, "BVH: keep the pelvis in place (ignore the root translation)")
+      .option("rotate", 0, "DEG",
+              "keypoints: turn the picture DEG degrees clockwise first (0, 90, 180, 270), as a player "
+              "turns a rotated video; auto (default) turns it when the signer's head points sideways or "
+              "down")
       .option("print-map", 0, "FILE",
               "BVH: write the bone map used (built-in, --map or guessed) in the --map format")
       .epilog(
@@ -100,6 +116,8 @@ int cmd_import(int argc, char** argv) {
   import::ImportDetails details;
   auto clip = import::import_file(input, opt, &details);
   if (!clip) return fail("import", clip.error(), import_exit_code(clip.error()));
+  if (args.verbosity() >= 0)
+    for (const auto& w : details.warnings) warn("import", w);
   if (map_out && !details.has_rig)
     return fail("import", "--print-map: " + input + " is not a BVH file (only BVH rigs have a bone map)",
                 kExitUsage);

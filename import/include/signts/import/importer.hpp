@@ -27,6 +27,10 @@ struct ImportOptions {
   GapPolicy gaps;              ///< missing-data policy
   double source_fps = 0;       ///< rate for sources that have none (OpenPose JSON); 0 = 25
   bool fixed_root = false;     ///< BVH: no root translation (as map option fixed_root)
+  /// Keypoints: turn the picture clockwise by 0, 90, 180 or 270 degrees before
+  /// fitting (a video shown turned by its player); -1 (default): turn it when
+  /// the signer's head points sideways or down in most frames (import.md §7.1).
+  int rotate_cw = -1;
 };
 
 /// Detects the format by content (docs/format/import.md §1): BAF magic,
@@ -43,6 +47,8 @@ struct ImportDetails {
   MotionFormat format = MotionFormat::Unknown;
   bool has_rig = false;  ///< BVH: `rig` is the map used (built-in, --map or guessed)
   RigMap rig;
+  int rotated_cw = 0;                 ///< keypoints: the turn applied (0, 90, 180, 270)
+  std::vector<std::string> warnings;  ///< for the user (a picture turned upright by itself)
 };
 
 /// Imports a BAF, BVH, .pose, OpenPose JSON (file or directory) or MMPose JSON
