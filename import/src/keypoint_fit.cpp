@@ -26,6 +26,8 @@ namespace {
 using codec::Group;
 using codec::Skeleton;
 
+constexpr float kMinJoiningElbowConfidence = 0.1f;
+
 struct Targets {
   std::vector<std::optional<glm::dmat3>> global;  // per bone
   std::array<std::optional<glm::vec3>, 20> face;  // head-local positions, mm
@@ -43,6 +45,7 @@ struct Fitter {
   bool torso(const CanonicalFrame& f, Targets& t) const;
   bool head(const CanonicalFrame& f, Targets& t) const;
   bool arm(CanonicalFrame f, int side, Targets& t) const;
+  bool elbow_usable(const Pt& s, const Pt& e, const Pt& w, std::size_t ub, std::size_t fb) const;
   bool hand(const CanonicalFrame& f, int side, Targets& t);
   glm::dvec3 palm_x(const std::array<Pt, 21>& h, int side) const;
   void measure_palms();
@@ -120,12 +123,26 @@ glm::dmat3 limb_frame(const Fitter& fit, std::size_t b, const glm::dvec3& y, con
   return *frame_from_y(y, x, x_swing);
 }
 
+// An elbow the tracker is unsure of (confidence 0.1 to 0.3: at the picture's
+// edge, or hidden by the other arm) between a shoulder and a wrist it sees is
+// taken when both segments are within reach of our arm (a projection is never
+// longer than the bone; 1.5 times for the scale's error): it only joins two
+// seen points, and the wrist carries the hand where the tracker sees it
+// (docs/format/import.md §7).
+bool Fitter::elbow_usable(const Pt& s, const Pt& e, const Pt& w, std::size_t ub, std::size_t fb) const {
+  if (e.ok) return true;
+  if (!s.ok || !w.ok || !(e.conf > kMinJoiningElbowConfidence)) return false;
+  const double mm = seq->world ? 1000.0 : seq->image_mm_per_unit;
+  return glm::length(e.p - s.p) * mm <= 1.5 * sk.rest[ub].length &&
+         glm::length(w.p - e.p) * mm <= 1.5 * sk.rest[fb].length;
+}
+
 bool Fitter::arm(CanonicalFrame f, int side, Targets& t) const {
   const std::string p = side == 0 ? "l_" : "r_";
   const Pt &s = f.body[side == 0 ? kLShoulder : kRShoulder], &e = f.body[side == 0 ? kLElbow : kRElbow];
   const Pt& w = f.body[side == 0 ? kLWrist : kRWrist];
-  if (!s.ok || !e.ok || !w.ok || !t.global[bone("chest")]) return false;
   const std::size_t ub = bone(p + "upper_arm"), fb = bone(p + "forearm");
+  if (!s.ok || !w.ok || !elbow_usable(s, e, w, ub, fb) || !t.global[bone("chest")]) return false;
   if (!seq->body_3d) lift_arm(f, side, seq->image_mm_per_unit, sk.rest[ub].length, sk.rest[fb].length);
   const glm::dvec3 u = e.p - s.p, fo = w.p - e.p;
   if (glm::length(u) < 1e-9 || glm::length(fo) < 1e-9) return false;

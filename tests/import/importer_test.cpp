@@ -24,7 +24,13 @@ void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::i
 // `turned`: the picture stored turned clockwise by that many quarter turns
 // (a 1000 x 1000 picture: (x, y) -> (1000 - y, x) per quarter), as a phone's
 // portrait video is when the player's rotation is lost.
-std::string frame(int k, bool raise_right = false, std::initializer_list<int> drop = {}, int turned = 0) {
+// `points`: body points set to (x, y, confidence) after the rest.
+struct BodyPointSet {
+  int i;
+  float x, y, c;
+};
+std::string frame(int k, bool raise_right = false, std::initializer_list<int> drop = {}, int turned = 0,
+                  std::initializer_list<BodyPointSet> points = {}) {
   float body[25][3] = {};
   auto set = [&](int i, float x, float y) {
     body[i][0] = x;
@@ -45,6 +51,11 @@ std::string frame(int k, bool raise_right = false, std::initializer_list<int> dr
   set(18, 540, 195);  // eyes, ears
   if (raise_right) set(4, 400 + k, 320);
   for (const int i : drop) body[i][2] = 0;
+  for (const auto& b : points) {
+    body[b.i][0] = b.x;
+    body[b.i][1] = b.y;
+    body[b.i][2] = b.c;
+  }
   for (int q = 0; q < turned; ++q)
     for (auto& b : body)
       if (b[2] > 0) b[0] = 1000 - std::exchange(b[1], b[0]);
@@ -115,6 +126,42 @@ TEST(Importer, ABodyWithOneArmOutOfFrameStaysValid) {
     const auto lb = static_cast<std::size_t>(clip->skeleton.find("l_forearm"));
     if (c.drop.size() == 2) {  // the unseen left arm: a leading gap, at rest
       EXPECT_EQ(clip->frames[3].bones[lb], clip->skeleton.rest[lb]) << what;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// docs/format/import.md §8: an elbow the tracker is unsure of (0.1 < c <=
+// 0.3, at the picture's edge) joins a shoulder and a wrist it sees, when both
+// segments are within reach of our arm; a weaker one, or one out of reach,
+// leaves the arm unseen (filled like a gap, at rest here).
+TEST(Importer, AnUnsureElbowJoinsASeenShoulderAndWrist) {
+  const fs::path dir = fs::temp_directory_path() / "signts_openpose_unsure_elbow";
+  struct Case {
+    float c, x, y;
+    bool arm_fitted;
+  };
+  for (const Case c : {Case{0.2f, 400, 420, true}, Case{0.05f, 400, 420, false}, Case{0.2f, 100, 900, false},
+                       Case{0.9f, 400, 420, true}}) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    for (int k = 0; k < 6; ++k)
+      write(dir / ("take_00000000000" + std::to_string(k) + "_keypoints.json"),
+            frame(k, true, {}, 0, {{3, c.x, c.y, c.c}}));
+    ImportOptions o;
+    o.source_fps = 25;
+    auto clip = import_file(dir.string(), o);
+    ASSERT_TRUE(clip.ok()) << clip.error().message();
+    const std::string what =
+        "elbow c " + std::to_string(c.c) + " at " + std::to_string(c.x) + "," + std::to_string(c.y);
+    for (const auto& fr : clip->frames)
+      EXPECT_TRUE(fr.group_valid(codec::Group::Body)) << what;  // the left arm
+    const auto fb = static_cast<std::size_t>(clip->skeleton.find("r_forearm"));
+    const auto pos = test::joint_positions(*clip, clip->frames[3]);
+    const bool raised = test::bone_tip(*clip, clip->frames[3], fb).y > pos[fb].y + 100;  // wrist above elbow
+    EXPECT_EQ(raised, c.arm_fitted) << what;
+    if (!c.arm_fitted) {
+      EXPECT_EQ(clip->frames[3].bones[fb], clip->skeleton.rest[fb]) << what;
     }
   }
   fs::remove_all(dir);
