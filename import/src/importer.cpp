@@ -149,10 +149,12 @@ core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOption
   if (o.fixed_root) map.root_motion = false;
   details.has_rig = true;
   details.rig = map;
-  auto clip = detail::retarget_bvh(bvh, map);
+  std::string up;
+  auto clip = detail::retarget_bvh(bvh, map, &up);
   if (!clip) return clip.error().in_file(path);
   clip->rate = rate_from_fps(1.0 / bvh.frame_time_s);
   clip->set_meta("source", base_name(path) + " (bvh, rig " + map.name + ")");
+  if (!up.empty()) clip->set_meta("up_axis", up);
   return clip;
 }
 

@@ -15,6 +15,7 @@
 #include "retarget.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -291,9 +292,105 @@ codec::Frame retarget_frame(const BvhData& bvh, const Plan& plan, const RigMap& 
   return out;
 }
 
+// The source joint that drives the first of `bones` that the map drives, or -1.
+int mapped_joint(const BvhData& bvh, const RigMap& map, std::initializer_list<const char*> bones) {
+  for (const char* b : bones)
+    for (const auto& e : map.entries)
+      if (e.bone == b) return bvh.find(e.joint);
+  return -1;
+}
+
+// A signed axis: +X 0, +Y 1, +Z 2, -X 3, -Y 4, -Z 5.
+const char* axis_name(int a) {
+  static const char* const kNames[6] = {"+X", "+Y", "+Z", "-X", "-Y", "-Z"};
+  return kNames[a];
+}
+
+// Body rigs: the axis along which the head stands above the pelvis in the
+// animated motion (the mean of head - pelvis over all frames, to the nearest
+// signed axis); +Y (1) when the map drives neither or the motion says nothing.
+int source_up_axis(const BvhData& bvh, const RigMap& map) {
+  const int top = mapped_joint(bvh, map, {"head", "neck", "chest", "spine_upper"});
+  const int bottom = mapped_joint(bvh, map, {"pelvis", "spine_lower"});
+  if (top < 0 || bottom < 0 || top == bottom) return 1;
+  glm::dvec3 sum(0.0);
+  for (std::size_t f = 0; f < bvh.frame_count; ++f) {
+    const glm::dvec3 d = source_position(bvh, top, bvh.frame(f)) - source_position(bvh, bottom, bvh.frame(f));
+    if (const double l = glm::length(d); l > 0 && std::isfinite(l)) sum += d / l;
+  }
+  if (!(glm::length(sum) > 0)) return 1;
+  int best = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::fabs(sum[a]) > std::fabs(sum[best])) best = a;
+  return sum[best] < 0 ? best + 3 : best;
+}
+
+// The same motion in a world whose up is +Y: every offset, end site and root
+// position turned by the quarter turn U taking `up` to +Y, every rotation
+// conjugated (U R Uᵀ). U permutes the axes with signs, so a channel about (or
+// along) axis k becomes one about axis j = U(k) with its value times U's sign:
+// exact, the channel order kept.
+BvhData turned_y_up(const BvhData& in, int up) {
+  // Columns: where +X, +Y, +Z go (U e_k = sign[k] * e_axis[k]).
+  std::array<int, 3> axis{0, 1, 2};
+  std::array<double, 3> sign{1, 1, 1};
+  switch (up) {
+    case 2:  // +Z up: Rx(-90), (x, y, z) -> (x, z, -y)
+      axis = {0, 2, 1}, sign = {1, -1, 1};
+      break;
+    case 5:  // -Z up: Rx(+90), (x, y, z) -> (x, -z, y)
+      axis = {0, 2, 1}, sign = {1, 1, -1};
+      break;
+    case 0:  // +X up: Rz(+90), (x, y, z) -> (-y, x, z)
+      axis = {1, 0, 2}, sign = {1, -1, 1};
+      break;
+    case 3:  // -X up: Rz(-90), (x, y, z) -> (y, -x, z)
+      axis = {1, 0, 2}, sign = {-1, 1, 1};
+      break;
+    case 4:  // -Y up: Rz(180), (x, y, z) -> (-x, -y, z)
+      axis = {0, 1, 2}, sign = {-1, -1, 1};
+      break;
+    default:
+      return in;
+  }
+  auto turn = [&](const glm::dvec3& v) {
+    glm::dvec3 r(0.0);
+    for (int k = 0; k < 3; ++k)
+      r[axis[static_cast<std::size_t>(k)]] += sign[static_cast<std::size_t>(k)] * v[k];
+    return r;
+  };
+  BvhData out = in;
+  std::vector<float> value_sign(in.channel_count, 1.0f);
+  for (BvhJoint& j : out.joints) {
+    j.offset = turn(j.offset);
+    if (j.end_site) j.end_site = turn(*j.end_site);
+    for (std::size_t c = 0; c < j.channels.size(); ++c) {
+      const auto code = static_cast<int>(j.channels[c]);
+      const int k = code % 3, base = code - k;  // XPosition..ZPosition = 0..2, XRotation.. = 3..5
+      j.channels[c] = static_cast<BvhChannel>(base + axis[static_cast<std::size_t>(k)]);
+      value_sign[j.first_channel + c] = static_cast<float>(sign[static_cast<std::size_t>(k)]);
+    }
+  }
+  for (std::size_t i = 0; i < out.values.size(); ++i) out.values[i] *= value_sign[i % in.channel_count];
+  return out;
+}
+
 }  // namespace
 
-core::Result<codec::Clip> retarget_bvh(const BvhData& bvh, const RigMap& map) {
+core::Result<codec::Clip> retarget_bvh(const BvhData& source, const RigMap& map, std::string* up_note) {
+  // A world whose up is not +Y (Z-up mocap: Vicon, 3ds Max) is turned first (import.md §3).
+  BvhData turned;
+  const BvhData* use = &source;
+  if (!map.pin_root && !map.signts_rest && source.frame_count > 0) {
+    if (const int up = source_up_axis(source, map); up != 1) {
+      turned = turned_y_up(source, up);
+      use = &turned;
+      if (up_note)
+        *up_note = std::string(axis_name(up)) + " (the head above the pelvis along " + axis_name(up) +
+                   "): turned to +Y";
+    }
+  }
+  const BvhData& bvh = *use;
   SIGNTS_ASSIGN_OR_RETURN(const Plan plan, make_plan(bvh, map));
   codec::Clip clip;
   std::uint8_t valid = 0;

@@ -5,10 +5,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
+#include <sstream>
 #include <tuple>
 
 #include "golden.hpp"
@@ -675,6 +677,91 @@ TEST(RigGuess, RootTranslationMovesEveryBoneByTheScaledOffset) {
   fs::remove(again);
   ASSERT_TRUE(kept.ok()) << kept.error().message();
   EXPECT_EQ(kept->frames[2].bones[0].position, kept->skeleton.rest[0].position);
+}
+
+// The same BVH in a world turned by the quarter turn V (V e_k = sign[k] e_axis[k]):
+// offsets turned, each channel about or along axis k renamed to axis[k] and
+// its values times sign[k] (V R Vᵀ for the rotations), as a Z-up exporter writes it.
+std::string world_turned(const std::string& text, std::array<int, 3> axis, std::array<double, 3> sign) {
+  std::istringstream in(text);
+  std::string line, out;
+  std::vector<double> value_sign;
+  bool data = false;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string w;
+    words >> w;
+    if (data && !line.empty()) {
+      std::string row;
+      double v = 0;
+      std::istringstream values(line);
+      for (std::size_t i = 0; values >> v; ++i) row += (i ? " " : "") + std::to_string(v * value_sign.at(i));
+      out += row + "\n";
+      continue;
+    }
+    const std::string ind = line.substr(0, line.find_first_not_of(' '));
+    if (w == "OFFSET") {
+      double v[3];
+      words >> v[0] >> v[1] >> v[2];
+      double r[3] = {0, 0, 0};
+      for (int k = 0; k < 3; ++k) r[axis[k]] += sign[k] * v[k];
+      out += ind + "OFFSET " + std::to_string(r[0]) + " " + std::to_string(r[1]) + " " +
+             std::to_string(r[2]) + "\n";
+      continue;
+    }
+    if (w == "CHANNELS") {
+      int n = 0;
+      words >> n;
+      out += ind + "CHANNELS " + std::to_string(n);
+      for (int c = 0; c < n; ++c) {
+        std::string ch;
+        words >> ch;
+        const int k = ch[0] - 'X';
+        ch[0] = static_cast<char>('X' + axis[k]);
+        value_sign.push_back(sign[k]);
+        out += " " + ch;
+      }
+      out += "\n";
+      continue;
+    }
+    if (w == "Frame") data = true;
+    out += line + "\n";
+  }
+  return out;
+}
+
+// docs/format/import.md §3: a body rig whose motion stands along another axis
+// (Z-up mocap) is turned to +Y first, so it imports as its Y-up twin does.
+TEST(RigGuess, AWorldWhoseUpIsNotYImportsAsItsYUpTwin) {
+  const Family f = families()[0];
+  const std::string yup = humanoid_bvh(f, {{0, 100, 0}, {3, 101, -2}, {6, 102, -4}}, {0, 30, 60});
+  const auto path = write_temp("yup.bvh", yup);
+  auto ref = import_file(path.string());
+  ASSERT_TRUE(ref.ok()) << ref.error().message();
+  EXPECT_EQ(ref->meta_value("up_axis"), "");
+  struct Turn {
+    const char* up;
+    std::array<int, 3> axis;
+    std::array<double, 3> sign;
+  };
+  for (const Turn& t : {Turn{"+Z", {0, 2, 1}, {1, 1, -1}}, Turn{"-Z", {0, 2, 1}, {1, -1, 1}},
+                        Turn{"+X", {1, 0, 2}, {-1, 1, 1}}, Turn{"-X", {1, 0, 2}, {1, -1, 1}},
+                        Turn{"-Y", {0, 1, 2}, {-1, -1, 1}}}) {
+    const auto turned = write_temp("turned.bvh", world_turned(yup, t.axis, t.sign));
+    auto clip = import_file(turned.string());
+    fs::remove(turned);
+    ASSERT_TRUE(clip.ok()) << t.up << ": " << clip.error().message();
+    EXPECT_EQ(clip->meta_value("up_axis").rfind(std::string(t.up) + " (", 0), 0u)
+        << clip->meta_value("up_axis");
+    for (std::size_t k = 0; k < ref->frames.size(); ++k) {
+      const auto want = test::joint_positions(*ref, ref->frames[k]);
+      const auto got = test::joint_positions(*clip, clip->frames[k]);
+      for (std::size_t b = 0; b < want.size(); ++b)
+        ASSERT_LT(glm::length(got[b] - want[b]), 0.01f)
+            << t.up << " frame " << k << " " << ref->skeleton.bones[b].name;
+    }
+  }
+  fs::remove(path);
 }
 
 TEST(RigGuess, PrintedMapParsesBackToTheSameMap) {
