@@ -171,7 +171,8 @@ core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat
   detail::UprightTurn turn;
   auto clip = detail::fit_keypoints(data, fps, o.gaps, layout, o.rotate_cw, &turn);
   if (!clip) return clip.error().in_file(path);
-  const std::string fmt = format == MotionFormat::Pose ? data.format : std::string(format_name(format));
+  const std::string fmt =
+      format == MotionFormat::Pose || !data.format.empty() ? data.format : std::string(format_name(format));
   clip->set_meta("source", base_name(path) + " (" + fmt + ", " + layout + ")");
   // A picture turned upright (import.md §7.1): in the clip's meta, and said.
   details.rotated_cw = turn.degrees_cw;

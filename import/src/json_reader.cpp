@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: MIT
-// OpenPose (--write_json, one file per frame) and MMPose predictions JSON
+// OpenPose (--write_json, one file per frame), MMPose predictions and AlphaPose results JSON
 // (docs/format/import.md §JSON). Syntax errors carry line:column; structural
 // errors name the JSON path ("/people/0/pose_keypoints_2d/7").
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "signts/import/keypoints.hpp"
 
@@ -55,6 +59,15 @@ const char* const kBody25[25] = {
     "Nose", "Neck",    "RShoulder", "RElbow", "RWrist",  "LShoulder", "LElbow", "LWrist", "MidHip",
     "RHip", "RKnee",   "RAnkle",    "LHip",   "LKnee",   "LAnkle",    "REye",   "LEye",   "REar",
     "LEar", "LBigToe", "LSmallToe", "LHeel",  "RBigToe", "RSmallToe", "RHeel"};
+// OpenPose's COCO model (18 points) and the MS COCO order (17 points, as
+// tools that write OpenPose's layout with a COCO body model give it).
+const char* const kCoco18[18] = {"Nose",   "Neck",   "RShoulder", "RElbow", "RWrist", "LShoulder",
+                                 "LElbow", "LWrist", "RHip",      "RKnee",  "RAnkle", "LHip",
+                                 "LKnee",  "LAnkle", "REye",      "LEye",   "REar",   "LEar"};
+const char* const kCoco17[17] = {"nose",          "left_eye",       "right_eye",  "left_ear",    "right_ear",
+                                 "left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_wrist",
+                                 "right_wrist",   "left_hip",       "right_hip",  "left_knee",   "right_knee",
+                                 "left_ankle",    "right_ankle"};
 const char* const kOpenPoseArrays[4] = {"pose_keypoints_2d", "face_keypoints_2d", "hand_left_keypoints_2d",
                                         "hand_right_keypoints_2d"};
 
@@ -78,7 +91,11 @@ void make_openpose_components(KeypointData& out, const std::vector<std::size_t>&
   for (int c = 0; c < 4; ++c) {
     KeypointComponent comp{kOpenPoseArrays[c], "XYC", {}, out.point_count};
     for (std::size_t i = 0; i < sizes[static_cast<std::size_t>(c)]; ++i)
-      comp.points.push_back(c == 0 && sizes[0] == 25 ? kBody25[i] : std::to_string(i));
+      comp.points.push_back(c != 0           ? std::to_string(i)
+                            : sizes[0] == 25 ? std::string(kBody25[i])
+                            : sizes[0] == 18 ? std::string(kCoco18[i])
+                            : sizes[0] == 17 ? std::string(kCoco17[i])
+                                             : std::to_string(i));
     out.point_count += comp.points.size();
     out.components.push_back(std::move(comp));
   }
@@ -126,43 +143,155 @@ core::Result<void> parse_openpose_frame(std::string_view text, KeypointData& out
 
 namespace {
 
-void make_wholebody_components(KeypointData& out) {
-  static const char* const kBody[23] = {
-      "nose",           "left_eye",   "right_eye",     "left_ear",        "right_ear",   "left_shoulder",
-      "right_shoulder", "left_elbow", "right_elbow",   "left_wrist",      "right_wrist", "left_hip",
-      "right_hip",      "left_knee",  "right_knee",    "left_ankle",      "right_ankle", "left_big_toe",
-      "left_small_toe", "left_heel",  "right_big_toe", "right_small_toe", "right_heel"};
-  const std::pair<const char*, std::size_t> kParts[4] = {
-      {"BODY", 23}, {"FACE", 68}, {"LEFT_HAND", 21}, {"RIGHT_HAND", 21}};
-  out.format = "mmpose-json";
+// The keypoint sets of an instance, by its number of points: COCO-WholeBody
+// (133: body 23, face 68, hands 21 + 21), Halpe (136: body 26, face 68, hands;
+// 26: the body alone), COCO (17: the body alone). The body's first 17 points are
+// COCO's in every one of them. Empty for another count.
+std::vector<std::pair<const char*, std::size_t>> keypoint_sets(std::size_t n) {
+  switch (n) {
+    case 133:
+      return {{"BODY", 23}, {"FACE", 68}, {"LEFT_HAND", 21}, {"RIGHT_HAND", 21}};
+    case 136:
+      return {{"BODY", 26}, {"FACE", 68}, {"LEFT_HAND", 21}, {"RIGHT_HAND", 21}};
+    case 26:
+      return {{"BODY", 26}};
+    case 17:
+      return {{"BODY", 17}};
+    default:
+      return {};
+  }
+}
+constexpr const char* kKeypointCounts =
+    "133 (COCO-WholeBody), 136 (Halpe), 26 (Halpe body) or 17 (COCO body)";
+
+void make_wholebody_components(KeypointData& out, std::size_t n, const char* format) {
+  out.format = format;
   out.dims = 2;
-  for (const auto& [name, n] : kParts) {
+  out.components.clear();
+  out.point_count = 0;
+  for (const auto& [name, count] : keypoint_sets(n)) {
     KeypointComponent c{name, "XYC", {}, out.point_count};
-    for (std::size_t i = 0; i < n; ++i)
-      c.points.push_back(n == 23 ? kBody[i] : std::string(name) + "_" + std::to_string(i));
-    out.point_count += n;
+    for (std::size_t i = 0; i < count; ++i)
+      c.points.push_back(std::string(name) == "BODY" && i < 17 ? std::string(kCoco17[i])
+                                                               : std::string(name) + "_" + std::to_string(i));
+    out.point_count += count;
     out.components.push_back(std::move(c));
   }
 }
 
-core::Result<void> read_instance(const json& inst, const std::string& path, Keypoint* dst) {
+void put_point(double x, double y, double s, Keypoint& k) {
+  if (!std::isfinite(x + y + s) || std::fabs(x) > 1e30 || std::fabs(y) > 1e30) return;  // stays missing
+  k = {static_cast<float>(x), static_cast<float>(y), 0.0f, static_cast<float>(std::clamp(s, 0.0, 1e6))};
+}
+
+core::Result<void> read_instance(const json& inst, const std::string& path, std::size_t n, Keypoint* dst) {
   if (!inst.is_object() || !inst.contains("keypoints") || !inst.contains("keypoint_scores"))
     return shape_error(path, "has no \"keypoints\" and \"keypoint_scores\"");
   const json& kp = inst["keypoints"];
   const json& sc = inst["keypoint_scores"];
-  if (!kp.is_array() || !sc.is_array() || kp.size() != 133 || sc.size() != 133)
-    return shape_error(path, "keypoints/keypoint_scores are not 133 entries (COCO-WholeBody)");
-  for (std::size_t i = 0; i < 133; ++i) {
+  if (!kp.is_array() || !sc.is_array() || kp.size() != n || sc.size() != n)
+    return shape_error(path, "keypoints/keypoint_scores are not " + std::to_string(n) +
+                                 " entries, as in the first instance");
+  for (std::size_t i = 0; i < n; ++i) {
     const std::string p = path + "/keypoints/" + std::to_string(i);
     if (!kp[i].is_array() || kp[i].size() < 2 || !kp[i][0].is_number() || !kp[i][1].is_number() ||
         !sc[i].is_number())
       return shape_error(p, "is not [x, y] with a numeric score");
-    const double x = kp[i][0].get<double>(), y = kp[i][1].get<double>(), s = sc[i].get<double>();
-    if (!std::isfinite(x + y + s) || std::fabs(x) > 1e30 || std::fabs(y) > 1e30) continue;  // stays missing
-    dst[i] = {static_cast<float>(x), static_cast<float>(y), 0.0f,
-              static_cast<float>(std::clamp(s, 0.0, 1e6))};
+    put_point(kp[i][0].get<double>(), kp[i][1].get<double>(), sc[i].get<double>(), dst[i]);
   }
   return {};
+}
+
+// AlphaPose results (--format default): one entry per detected person,
+// {"image_id", "keypoints": [x, y, score, ...], "score"}. Frames are the
+// images: by the number in their name when every name has one (so images
+// without a person stay as missing frames), else in order of first
+// appearance; in each, the person with the highest "score".
+core::Result<KeypointData> parse_alphapose(const json& doc) {
+  KeypointData out;
+  std::size_t n = 0;
+  struct Pick {
+    std::size_t entry;
+    double score;
+  };
+  std::vector<std::string> ids;               // in order of first appearance
+  std::vector<std::optional<long long>> num;  // the number in each name
+  std::vector<Pick> pick;
+  for (std::size_t e = 0; e < doc.size(); ++e) {
+    const json& d = doc[e];
+    const std::string path = "/" + std::to_string(e);
+    if (!d.is_object() || !d.contains("image_id") || !d.contains("keypoints") || !d["keypoints"].is_array())
+      return shape_error(path, "has no \"image_id\" and \"keypoints\" (AlphaPose results)");
+    const json& kp = d["keypoints"];
+    if (n == 0) {
+      if (kp.size() % 3 != 0 || keypoint_sets(kp.size() / 3).empty())
+        return shape_error(path + "/keypoints",
+                           "holds " + std::to_string(kp.size()) + " numbers, not 3 x " + kKeypointCounts);
+      n = kp.size() / 3;
+    } else if (kp.size() != 3 * n) {
+      return shape_error(path + "/keypoints", "holds " + std::to_string(kp.size()) +
+                                                  " numbers, earlier entries " + std::to_string(3 * n));
+    }
+    const std::string id =
+        d["image_id"].is_string() ? d["image_id"].get<std::string>() : d["image_id"].dump();
+    const double score = d.contains("score") && d["score"].is_number() ? d["score"].get<double>() : 0.0;
+    auto it = std::find(ids.begin(), ids.end(), id);
+    if (it == ids.end()) {
+      ids.push_back(id);
+      std::optional<long long> v;
+      const auto last = id.find_last_of("0123456789");
+      if (last != std::string::npos) {
+        auto first = id.find_last_not_of("0123456789", last);
+        first = first == std::string::npos ? 0 : first + 1;
+        if (last - first < 15) v = std::stoll(id.substr(first, last - first + 1));
+      }
+      num.push_back(v);
+      pick.push_back({e, score});
+    } else if (score > pick[static_cast<std::size_t>(it - ids.begin())].score) {
+      pick[static_cast<std::size_t>(it - ids.begin())] = {e, score};
+    }
+  }
+  make_wholebody_components(out, n == 0 ? 17 : n, "alphapose-json");
+  // Frame of each image: by number when every name has a distinct one (and
+  // the span is sane), else by order.
+  std::vector<std::size_t> frame(ids.size());
+  bool numbered = !ids.empty();
+  long long lo = 0, hi = 0;
+  for (std::size_t i = 0; i < ids.size() && numbered; ++i) {
+    if (!num[i])
+      numbered = false;
+    else if (i == 0)
+      lo = hi = *num[i];
+    else
+      lo = std::min(lo, *num[i]), hi = std::max(hi, *num[i]);
+  }
+  if (numbered && (hi - lo + 1 < static_cast<long long>(ids.size()) || hi - lo > 10'000'000))
+    numbered = false;
+  std::size_t frames = ids.size();
+  if (numbered) {
+    frames = static_cast<std::size_t>(hi - lo + 1);
+    std::vector<bool> used(frames, false);
+    for (std::size_t i = 0; i < ids.size() && numbered; ++i) {
+      frame[i] = static_cast<std::size_t>(*num[i] - lo);
+      if (used[frame[i]]) numbered = false;  // two names, one number: keep the order instead
+      used[frame[i]] = true;
+    }
+    if (!numbered) frames = ids.size();
+  }
+  if (!numbered)
+    for (std::size_t i = 0; i < ids.size(); ++i) frame[i] = i;
+  out.points.assign(frames * out.point_count, Keypoint{});
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const json& kp = doc[pick[i].entry]["keypoints"];
+    const std::string path = "/" + std::to_string(pick[i].entry) + "/keypoints/";
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!kp[3 * k].is_number() || !kp[3 * k + 1].is_number() || !kp[3 * k + 2].is_number())
+        return shape_error(path + std::to_string(3 * k), "is not a number triple (x, y, score)");
+      put_point(kp[3 * k].get<double>(), kp[3 * k + 1].get<double>(), kp[3 * k + 2].get<double>(),
+                out.points[frame[i] * out.point_count + k]);
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -170,8 +299,23 @@ core::Result<void> read_instance(const json& inst, const std::string& path, Keyp
 core::Result<KeypointData> parse_mmpose_json(std::string_view text) {
   SIGNTS_ASSIGN_OR_RETURN(const json doc, parse_json(text));
   if (!doc.is_array()) return shape_error("/", "is not a list of frames");
+  if (!doc.empty() && doc[0].is_object() && doc[0].contains("image_id")) return parse_alphapose(doc);
+  // The instances' size: the first instance's keypoint count.
+  std::size_t n = 133;
+  for (std::size_t f = 0; f < doc.size(); ++f)
+    if (doc[f].is_object() && doc[f].contains("instances") && doc[f]["instances"].is_array() &&
+        !doc[f]["instances"].empty()) {
+      const json& i0 = doc[f]["instances"][0];
+      if (i0.is_object() && i0.contains("keypoints") && i0["keypoints"].is_array()) {
+        n = i0["keypoints"].size();
+        if (keypoint_sets(n).empty())
+          return shape_error("/" + std::to_string(f) + "/instances/0/keypoints",
+                             "holds " + std::to_string(n) + " points, not " + kKeypointCounts);
+      }
+      break;
+    }
   KeypointData out;
-  make_wholebody_components(out);
+  make_wholebody_components(out, n, "mmpose-json");
   out.points.resize(doc.size() * out.point_count);
   for (std::size_t f = 0; f < doc.size(); ++f) {
     const std::string path = "/" + std::to_string(f);
@@ -179,7 +323,8 @@ core::Result<KeypointData> parse_mmpose_json(std::string_view text) {
       return shape_error(path, "has no \"instances\" list");
     const json& inst = doc[f]["instances"];
     if (inst.empty()) continue;
-    SIGNTS_RETURN_IF_ERROR(read_instance(inst[0], path + "/instances/0", &out.points[f * out.point_count]));
+    SIGNTS_RETURN_IF_ERROR(
+        read_instance(inst[0], path + "/instances/0", n, &out.points[f * out.point_count]));
   }
   return out;
 }

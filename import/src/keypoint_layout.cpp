@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <optional>
+#include <vector>
 
 namespace signts::import::detail {
 namespace {
@@ -159,27 +160,33 @@ double median_shoulder_width(const KeypointData& d, const KeypointComponent* c, 
 }
 
 // The signer's up in the picture (our X, Y: image right, image up) in one
-// frame: chin -> forehead, else mid-shoulders -> nose (or the eyes), else
-// mid-hips -> mid-shoulders; none when the frame shows none of them.
-std::optional<glm::dvec2> up_cue(const CanonicalFrame& f) {
+// frame, from each cue it has: chin -> forehead (the face), and mid-shoulders
+// -> nose or the eyes (the body), else mid-hips -> mid-shoulders. Two cues
+// that disagree cancel out in the vote, so a face fitted to the wrong
+// points cannot turn a body that stands upright.
+std::vector<glm::dvec2> up_cues(const CanonicalFrame& f) {
+  std::vector<glm::dvec2> cues;
   const auto& fc = f.face;  // 0 forehead, 1 chin
   if (fc[0].ok && fc[1].ok && glm::length(glm::dvec2(fc[0].p - fc[1].p)) > 0)
-    return glm::dvec2(fc[0].p - fc[1].p);
+    cues.emplace_back(fc[0].p - fc[1].p);
   const auto& b = f.body;
-  if (!b[kLShoulder].ok || !b[kRShoulder].ok) return std::nullopt;
+  if (!b[kLShoulder].ok || !b[kRShoulder].ok) return cues;
   const glm::dvec3 sh = 0.5 * (b[kLShoulder].p + b[kRShoulder].p);
   std::optional<glm::dvec3> head;
   if (b[kNose].ok)
     head = b[kNose].p;
   else if (b[kLEye].ok && b[kREye].ok)
     head = 0.5 * (b[kLEye].p + b[kREye].p);
-  if (head && glm::length(glm::dvec2(*head - sh)) > 0) return glm::dvec2(*head - sh);
-  const Pt &lh = b[kLHip], &rh = b[kRHip];
-  if (lh.ok && rh.ok && lh.conf >= 0.5f && rh.conf >= 0.5f) {
-    const glm::dvec2 up(sh - 0.5 * (lh.p + rh.p));
-    if (glm::length(up) > 0) return up;
+  if (head && glm::length(glm::dvec2(*head - sh)) > 0) {
+    cues.emplace_back(*head - sh);
+    return cues;
   }
-  return std::nullopt;
+  const Pt &lh = b[kLHip], &rh = b[kRHip];
+  if (cues.empty() && lh.ok && rh.ok && lh.conf >= 0.5f && rh.conf >= 0.5f) {
+    const glm::dvec2 up(sh - 0.5 * (lh.p + rh.p));
+    if (glm::length(up) > 0) cues.push_back(up);
+  }
+  return cues;
 }
 
 // The picture turned clockwise by `quarters` quarter turns (X right, Y up).
@@ -200,22 +207,29 @@ glm::dvec3 turn_cw(const glm::dvec3& p, int quarters) {
 
 UprightTurn turn_upright(CanonicalSequence& seq, int requested_cw) {
   UprightTurn t;
-  std::array<std::size_t, 4> votes{};
-  for (const auto& f : seq.frames)
-    if (const auto up = up_cue(f)) {
-      // Clockwise angle of the head from the picture's up, in quarters.
-      const double a = std::atan2(up->x, up->y) / (std::acos(-1.0) / 2);
-      ++votes[static_cast<std::size_t>(((std::lround(a) % 4) + 4) % 4)];
-      ++t.cues;
+  std::array<double, 4> votes{};
+  for (const auto& f : seq.frames) {
+    const auto cues = up_cues(f);
+    if (cues.empty()) continue;
+    ++t.cues;
+    // Clockwise angle of the head from the picture's up, in quarters; each cue
+    // half a vote when the frame has two.
+    std::array<int, 4> frame_votes{};
+    for (const auto& up : cues) {
+      const double a = std::atan2(up.x, up.y) / (std::acos(-1.0) / 2);
+      ++frame_votes[static_cast<std::size_t>(((std::lround(a) % 4) + 4) % 4)];
     }
+    for (std::size_t q = 0; q < 4; ++q)
+      votes[q] += static_cast<double>(frame_votes[q]) / static_cast<double>(cues.size());
+  }
   const auto best = static_cast<std::size_t>(std::max_element(votes.begin(), votes.end()) - votes.begin());
   t.head_quarter = static_cast<int>(best);
-  t.votes = votes[best];
+  t.votes = static_cast<std::size_t>(std::floor(votes[best]));
   int quarters = 0;
   if (requested_cw >= 0) {
     t.automatic = false;
     quarters = (requested_cw / 90) % 4;
-  } else if (best != 0 && t.cues >= 3 && 10 * t.votes >= 6 * t.cues) {
+  } else if (best != 0 && t.cues >= 3 && 10 * votes[best] >= 6 * static_cast<double>(t.cues)) {
     quarters = static_cast<int>((4 - best) % 4);
   }
   t.degrees_cw = quarters * 90;

@@ -57,15 +57,16 @@ core::Result<CanonicalSequence> canonicalize(const KeypointData& data);
 struct UprightTurn {
   int degrees_cw = 0;     ///< 0, 90, 180 or 270: the picture turned clockwise, as a player turns it
   bool automatic = true;  ///< chosen from the clip (else asked for)
-  std::size_t votes = 0;  ///< frames whose head pointed the way that was turned away
+  std::size_t votes = 0;  ///< frames whose head pointed that way (whole votes; a cue of two is half a vote)
   std::size_t cues = 0;   ///< frames with a head or torso direction at all
   int head_quarter = 0;   ///< where the head pointed before: 0 up, 1 right, 2 down, 3 left
 };
 
 /// Turns every point about the camera axis by a quarter turn so that the
 /// signer stands upright: `requested_cw` 0/90/180/270, or -1 to choose from
-/// the clip (the head's direction over the shoulders, frame by frame; a turn
-/// only when at least 60 % of the frames with a direction agree on it).
+/// the clip (the head's direction, frame by frame, from the face and from the
+/// body, each half a vote when both are seen; a turn only when at least 60 %
+/// of the frames with a direction vote for it).
 UprightTurn turn_upright(CanonicalSequence& seq, int requested_cw);
 
 }  // namespace signts::import::detail

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <utility>
@@ -219,6 +220,145 @@ TEST(Importer, ASignerLyingOnThePicturesSideIsTurnedUpright) {
   const auto bad = import_turned(1, 45, &d);
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().code, core::ErrorCode::InvalidArgument);
+  fs::remove_all(dir);
+}
+
+// A signer facing the camera in MS COCO's 17 body points (image x, y),
+// the right forearm raised (wrist above the elbow) when asked.
+std::vector<std::array<float, 2>> coco17(bool raise_right) {
+  return {{500, 200},
+          {520, 185},
+          {480, 185},
+          {540, 195},
+          {460, 195},
+          {590, 300},
+          {410, 300},
+          {600, 420},
+          {400, 420},
+          {580, 520},
+          {raise_right ? 400.0f : 420.0f, raise_right ? 320.0f : 520.0f},
+          {560, 600},
+          {440, 600},
+          {560, 750},
+          {440, 750},
+          {560, 900},
+          {440, 900}};
+}
+
+// The points of an n-point set (17 COCO body, 26 Halpe body, 136 Halpe,
+// 133 COCO-WholeBody): the body first, the rest spread out at score 0.9.
+std::vector<std::array<float, 2>> keypoints_of(std::size_t n, bool raise_right) {
+  auto p = coco17(raise_right);
+  for (std::size_t i = 17; i < n; ++i)
+    p.push_back({300.0f + float(i % 20) * 10, 100.0f + float(i / 20) * 10});
+  return p;
+}
+
+bool right_forearm_raised(const codec::Clip& clip, std::size_t f) {
+  const auto fb = static_cast<std::size_t>(clip.skeleton.find("r_forearm"));
+  const auto pos = test::joint_positions(clip, clip.frames[f]);
+  return test::bone_tip(clip, clip.frames[f], fb).y > pos[fb].y + 100;
+}
+
+// docs/format/import.md §6: MMPose predictions with COCO-WholeBody (133),
+// Halpe (136, 26) or COCO body (17) instances; another count is an error
+// naming the place.
+TEST(Importer, MmposePredictionsOfEveryKeypointSetImport) {
+  const fs::path path = fs::temp_directory_path() / "signts_mmpose_sets.json";
+  for (const std::size_t n : {17u, 26u, 133u, 136u}) {
+    std::string text = "[";
+    for (int f = 0; f < 4; ++f) {
+      std::string kp, sc;
+      for (const auto& p : keypoints_of(n, true)) {
+        kp += (kp.empty() ? "[" : ",[") + std::to_string(p[0]) + "," + std::to_string(p[1]) + "]";
+        sc += (sc.empty() ? "" : ",") + std::string("0.9");
+      }
+      text += (f ? "," : "") + std::string("{\"frame_id\":") + std::to_string(f) +
+              ",\"instances\":[{\"keypoints\":[" + kp + "],\"keypoint_scores\":[" + sc + "]}]}";
+    }
+    write(path, text + "]");
+    auto clip = import_file(path.string());
+    ASSERT_TRUE(clip.ok()) << n << ": " << clip.error().message();
+    ASSERT_EQ(clip->frames.size(), 4u);
+    EXPECT_TRUE(clip->frames[2].group_valid(codec::Group::Body)) << n;
+    EXPECT_TRUE(right_forearm_raised(*clip, 2)) << n;
+    EXPECT_EQ(clip->frames[2].group_valid(codec::Group::LeftHand), n > 100) << n;
+    EXPECT_NE(clip->meta_value("source").find("mmpose-json, coco-wholebody"), std::string::npos);
+  }
+  write(path, "[{\"instances\":[{\"keypoints\":[[1,2],[3,4]],\"keypoint_scores\":[1,1]}]}]");
+  auto bad = import_file(path.string());
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message().find("/0/instances/0/keypoints: holds 2 points, not 133 (COCO-WholeBody)"),
+            std::string::npos)
+      << bad.error().message();
+  fs::remove(path);
+}
+
+// AlphaPose results: one entry per person and image; frames by the number in
+// the image name (an image without a person is a missing frame), the person
+// with the highest score in each; OpenPose's COCO model (18 points) too.
+TEST(Importer, AlphaPoseResultsAndOpenPoseCocoImport) {
+  const fs::path path = fs::temp_directory_path() / "signts_alphapose.json";
+  auto entry = [](const std::string& image, double score, bool raise, std::size_t n) {
+    std::string kp;
+    for (const auto& p : keypoints_of(n, raise))
+      kp += (kp.empty() ? "" : ",") + std::to_string(p[0]) + "," + std::to_string(p[1]) + ",0.9";
+    return "{\"image_id\":\"" + image + "\",\"category_id\":1,\"keypoints\":[" + kp +
+           "],\"score\":" + std::to_string(score) + "}";
+  };
+  for (const std::size_t n : {17u, 136u}) {
+    // Image 2 has no one; image 1 two people, the signer (raised arm) scoring higher.
+    write(path, "[" + entry("frame_0000.jpg", 2.5, true, n) + "," + entry("frame_0001.jpg", 1.0, false, n) +
+                    "," + entry("frame_0001.jpg", 2.9, true, n) + "," +
+                    entry("frame_0003.jpg", 2.7, true, n) + "]");
+    auto clip = import_file(path.string());
+    ASSERT_TRUE(clip.ok()) << clip.error().message();
+    ASSERT_EQ(clip->frames.size(), 4u);
+    EXPECT_NE(clip->meta_value("source").find("alphapose-json"), std::string::npos);
+    EXPECT_TRUE(clip->frames[1].group_valid(codec::Group::Body));
+    EXPECT_TRUE(right_forearm_raised(*clip, 1));
+    EXPECT_FALSE(clip->frames[2].group_valid(codec::Group::Body));  // no one in image 2: a gap
+    EXPECT_EQ(clip->frames[3].group_valid(codec::Group::RightHand), n == 136);
+  }
+  write(path, "[" + entry("a.jpg", 1, true, 17) + ",{\"image_id\":\"b.jpg\",\"keypoints\":[1,2,3]}]");
+  auto bad = import_file(path.string());
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message().find("/1/keypoints: holds 3 numbers, earlier entries 51"),
+            std::string::npos)
+      << bad.error().message();
+  fs::remove(path);
+  // OpenPose JSON from its COCO model: 18 body points.
+  const fs::path dir = fs::temp_directory_path() / "signts_openpose_coco18";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::array<std::array<float, 2>, 18> coco18 = {{{500, 200},
+                                                        {500, 300},
+                                                        {410, 300},
+                                                        {400, 420},
+                                                        {400, 320},
+                                                        {590, 300},
+                                                        {600, 420},
+                                                        {580, 520},
+                                                        {440, 600},
+                                                        {440, 750},
+                                                        {440, 900},
+                                                        {560, 600},
+                                                        {560, 750},
+                                                        {560, 900},
+                                                        {480, 185},
+                                                        {520, 185},
+                                                        {460, 195},
+                                                        {540, 195}}};
+  std::string pose;
+  for (const auto& p : coco18)
+    pose += (pose.empty() ? "" : ",") + std::to_string(p[0]) + "," + std::to_string(p[1]) + ",0.9";
+  for (int k = 0; k < 3; ++k)
+    write(dir / ("take_00000000000" + std::to_string(k) + "_keypoints.json"),
+          "{\"people\":[{\"pose_keypoints_2d\":[" + pose + "]}]}");
+  auto op = import_file(dir.string());
+  ASSERT_TRUE(op.ok()) << op.error().message();
+  EXPECT_TRUE(op->frames[1].group_valid(codec::Group::Body));
+  EXPECT_TRUE(right_forearm_raised(*op, 1));
   fs::remove_all(dir);
 }
 
