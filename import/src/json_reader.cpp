@@ -265,8 +265,11 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
     else
       lo = std::min(lo, *num[i]), hi = std::max(hi, *num[i]);
   }
-  if (numbered && (hi - lo + 1 < static_cast<long long>(ids.size()) || hi - lo > 10'000'000))
-    numbered = false;
+  // The numbers place the frames only while their span stays near the number
+  // of images (gaps of a few seconds at most): memory follows the input's size,
+  // and names that number something else (a take, a date) keep the order.
+  const auto images = static_cast<long long>(ids.size());
+  if (numbered && (hi - lo + 1 < images || hi - lo + 1 > 2 * images + 250)) numbered = false;
   std::size_t frames = ids.size();
   if (numbered) {
     frames = static_cast<std::size_t>(hi - lo + 1);
