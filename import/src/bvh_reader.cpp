@@ -167,9 +167,10 @@ core::Result<void> BvhParser::read_motion_header() {
   if (t.at_end()) return error_at(ErrorCode::Truncated, t, "file ends before the frame time");
   if (!detail::parse_number(t.text, out_.frame_time_s))
     return error_at(ErrorCode::Syntax, t, "frame time " + quoted(t) + " is not a number");
-  if (!(out_.frame_time_s > 1e-6 && out_.frame_time_s < 3600))
+  // At most 1000 fps, as a BAF clip holds (docs/format/baf.md).
+  if (!(out_.frame_time_s >= 0.001 - 1e-12 && out_.frame_time_s < 3600))
     return error_at(ErrorCode::BadValue, t,
-                    "frame time " + quoted(t) + " is not in (0.000001, 3600) seconds");
+                    "frame time " + quoted(t) + " is not in [0.001, 3600) seconds (1000 fps at most)");
   tok_.skip_line();
   return {};
 }

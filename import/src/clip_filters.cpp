@@ -168,8 +168,20 @@ codec::FrameRate rate_from_fps(double fps) {
   const double r = std::round(fps);
   if (std::fabs(fps - r) < 1e-3 && r >= 1) return {static_cast<std::uint32_t>(r), 1};
   const double ntsc = std::round(fps * 1001.0 / 1000.0);
-  if (std::fabs(fps - ntsc * 1000.0 / 1001.0) < 2e-3) return {static_cast<std::uint32_t>(ntsc * 1000), 1001};
+  if (ntsc >= 1 && std::fabs(fps - ntsc * 1000.0 / 1001.0) < 2e-3)
+    return {static_cast<std::uint32_t>(ntsc * 1000), 1001};
+  // Under 1 fps (a frame time of seconds): millionths, so that the rate is never 0.
+  if (fps < 1) return {static_cast<std::uint32_t>(std::max(1.0, std::round(fps * 1e6))), 1000000};
   return {static_cast<std::uint32_t>(std::max(1.0, std::round(fps * 1000))), 1000};
+}
+
+std::size_t resampled_frames(const codec::Clip& clip, double fps) {
+  const std::size_t n = clip.frames.size();
+  if (n == 0 || !(fps > 0)) return 0;
+  const double last = static_cast<double>(n - 1) / clip.rate.fps();
+  const double out_fps = rate_from_fps(fps).fps();
+  const double k = std::floor((last + 1e-9) * out_fps);
+  return k >= 1e15 ? SIZE_MAX : static_cast<std::size_t>(k) + 1;
 }
 
 std::string resample(codec::Clip& clip, double fps) {

@@ -199,6 +199,22 @@ core::Error unknown_format(const std::string& path) {
   return core::Error(ErrorCode::BadMagic, unknown_format_detail(*bytes, lower_ext(path))).in_file(path);
 }
 
+// Resampling that would make more than kMaxResampleGrowth frames per source
+// frame: the source's rate is wrong, and the output would not fit in memory.
+core::Result<void> check_resample(const codec::Clip& clip, double fps, const std::string& path) {
+  if (!(fps > 0)) return {};
+  const std::size_t n = clip.frames.size(), out = resampled_frames(clip, fps);
+  if (out <= kMaxResampleGrowth * n + kMaxResampleGrowth) return {};
+  char buf[256];
+  std::snprintf(
+      buf, sizeof buf,
+      "resampling %zu frames at %g fps to %g fps would make %s frames (over %zu for each): the source's "
+      "frame rate looks wrong",
+      n, clip.rate.fps(), fps, out == SIZE_MAX ? "too many" : std::to_string(out).c_str(),
+      kMaxResampleGrowth);
+  return core::Error(ErrorCode::BadValue, buf).in_file(path);
+}
+
 // A BAF clip passes through; only the asked-for smoothing and resampling apply.
 core::Result<codec::Clip> import_baf(const std::string& path, const ImportOptions& o) {
   SIGNTS_ASSIGN_OR_RETURN(const auto text, core::read_text_file(path));
@@ -208,6 +224,7 @@ core::Result<codec::Clip> import_baf(const std::string& path, const ImportOption
     smooth_one_euro(*clip, o.smoothing);
     clip->set_meta("smoothing", o.smoothing.describe());
   }
+  SIGNTS_RETURN_IF_ERROR(check_resample(*clip, o.fps, path));
   if (o.fps > 0) clip->set_meta("resample", resample(*clip, o.fps));
   return clip;
 }
@@ -285,6 +302,7 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
   clip->set_meta("smoothing", o.smoothing.describe());
   char buf[64];
   std::snprintf(buf, sizeof buf, "none (source rate %g fps)", clip->rate.fps());
+  SIGNTS_RETURN_IF_ERROR(check_resample(*clip, o.fps, path));
   clip->set_meta("resample", o.fps > 0 ? resample(*clip, o.fps) : std::string(buf));
   return clip;
 }

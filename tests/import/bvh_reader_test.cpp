@@ -99,6 +99,8 @@ TEST(BvhReader, MalformedInputGivesPreciseErrors) {
       {"frames negative", replace(ok, "Frames:\t2", "Frames: -2"), ErrorCode::BadCount, 17, 9},
       {"frames line missing", replace(ok, "Frames:\t2\n", ""), ErrorCode::Syntax, 17, 1},
       {"frame time zero", replace(ok, "0.04", "0"), ErrorCode::BadValue, 18, 13},
+      {"frame time over 1000 fps", replace(ok, "0.04", "0.0005"), ErrorCode::BadValue, 18, 13},
+      {"frame time an hour", replace(ok, "0.04", "3600"), ErrorCode::BadValue, 18, 13},
       {"frame time text", replace(ok, "0.04", "fast"), ErrorCode::Syntax, 18, 13},
       {"too few values", replace(ok, "1 2 3 0 0 0 0 0 90", "1 2 3 0 0 0 0 0"), ErrorCode::BadCount, 19, 16},
       {"too many values", replace(ok, "1 2 3 0 0 0 0 0 90", "1 2 3 0 0 0 0 0 90 7"), ErrorCode::BadCount, 19,

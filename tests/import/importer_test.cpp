@@ -362,6 +362,36 @@ TEST(Importer, AlphaPoseResultsAndOpenPoseCocoImport) {
   fs::remove_all(dir);
 }
 
+// A source rate under 1 fps stays a valid rate (millionths) that the BAF
+// reader takes back; resampling it to 25 fps, which would make tens of
+// thousands of frames from three, is refused with the reason.
+TEST(Importer, ASlowSourceRateIsKeptAndItsHugeResamplingRefused) {
+  const fs::path path = fs::temp_directory_path() / "signts_slow.bvh";
+  write(
+      path,
+      "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
+      "Yrotation\n JOINT Head\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n "
+      " "
+      "{\n   OFFSET 0 10 0\n  }\n }\n}\nMOTION\nFrames: 3\nFrame Time: 3599\n0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 "
+      "0 "
+      "0 0\n0 0 0 0 0 0 0 0 0\n");
+  auto clip = import_file(path.string());
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  EXPECT_EQ(clip->rate, (codec::FrameRate{278, 1000000}));
+  auto back = codec::parse_baf(codec::format_baf(*clip));
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  EXPECT_EQ(back->rate, clip->rate);
+  ImportOptions o;
+  o.fps = 25;
+  auto huge = import_file(path.string(), o);
+  ASSERT_FALSE(huge.ok());
+  EXPECT_EQ(huge.error().code, core::ErrorCode::BadValue);
+  EXPECT_NE(huge.error().message().find("signts_slow.bvh: resampling 3 frames at 0.000278 fps to 25 fps"),
+            std::string::npos)
+      << huge.error().message();
+  fs::remove(path);
+}
+
 TEST(Importer, DescribesRealFiles) {
   const fs::path p = fs::path(signts::test::shared_dir()) / "data/motion/manipnet/cup1_leftHand.bvh";
   if (!fs::exists(p)) GTEST_SKIP() << "no shared data";

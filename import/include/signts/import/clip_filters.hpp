@@ -49,6 +49,12 @@ void smooth_one_euro(codec::Clip& clip, const SmoothingOptions& options);
 /// around t. Output validity per group = both neighbours valid. Lengths are
 /// kept. Returns the method text stored in meta "resample".
 std::string resample(codec::Clip& clip, double fps);
+/// The frames resample(clip, fps) would make.
+std::size_t resampled_frames(const codec::Clip& clip, double fps);
+/// At most this many output frames per source frame (plus this many): more
+/// says the source's rate is wrong (a BVH frame time of an hour), and would
+/// take memory no file justifies; import_file() refuses it (BadValue).
+inline constexpr std::size_t kMaxResampleGrowth = 64;
 
 /// Continuity guard: a bone whose local rotation turns by more than
 /// `max_deg` between consecutive frames (a tracking glitch: 80° per frame is
