@@ -300,3 +300,72 @@ put("keypoint_json", "mmpose-2-frames", '[{"frame_id":0,"instances":[%s]},{"fram
 put("keypoint_json", "mmpose-bad-count", '[{"frame_id":0,"instances":[{"keypoints":[[1,2]],"keypoint_scores":[1]}]}]')
 put("keypoint_json", "hostile-many-frames", "[" + ",".join(['{"instances":[]}'] * 500) + "]")
 put("keypoint_json", "deep-nesting", "[" * 5000)
+
+# ---- import (the whole pipeline: detection, readers, retargeting, fitting) ---------
+# Inputs that import: the readers' seeds above that parse, and small files of
+# each format with a plausible signer, so that mutations reach the fitting.
+for src, name in (("bvh", "signts-78-2-frames"), ("bvh", "small"), ("pose", "tiny-v0.2"),
+                  ("keypoint_json", "openpose-frame"), ("keypoint_json", "mmpose-2-frames")):
+    with open(os.path.join(OUT, src, name), "rb") as f:
+        put("import", src + "-" + name, f.read())
+# A Mixamo-named humanoid in a T-pose, three frames, Y-up and its Z-up twin.
+def joint(name, off, kids, depth, end=None):
+    ind = "  " * depth
+    s = "%s%s %s\n%s{\n%s  OFFSET %g %g %g\n%s  CHANNELS 3 Zrotation Xrotation Yrotation\n" % (
+        ind, "JOINT", name, ind, ind, off[0], off[1], off[2], ind)
+    for k in kids:
+        s += k(depth + 1)
+    if not kids:
+        e = end or (0, 5, 0)
+        s += "%s  End Site\n%s  {\n%s    OFFSET %g %g %g\n%s  }\n" % (ind, ind, ind, e[0], e[1], e[2], ind)
+    return s + ind + "}\n"
+def arm(side, x):
+    hand = lambda d: joint("mixamorig:%sHand" % side, (26 * x, 0, 0), [
+        lambda d2, f=f: joint("mixamorig:%sHand%s1" % (side, f), (9 * x, 0, 1), [], d2, (3 * x, 0, 0))
+        for f in ("Thumb", "Index", "Middle", "Ring", "Pinky")], d)
+    fore = lambda d: joint("mixamorig:%sForeArm" % side, (29 * x, 0, 0), [hand], d)
+    up = lambda d: joint("mixamorig:%sArm" % side, (15 * x, 2, -2), [fore], d)
+    return lambda d: joint("mixamorig:%sShoulder" % side, (2.5 * x, 10, 2), [up], d)
+head = lambda d: joint("mixamorig:Head", (0, 10, 0), [], d, (0, 20, 0))
+neck = lambda d: joint("mixamorig:Neck", (0, 13, 0), [head], d)
+spine = lambda d: joint("mixamorig:Spine", (0, 10, 0), [neck, arm("Left", 1), arm("Right", -1)], d)
+body = spine(1)
+rig = ("HIERARCHY\nROOT mixamorig:Hips\n{\n  OFFSET 0 100 0\n"
+       "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n" + body + "}\n")
+n_ch = 6 + 3 * rig.count("JOINT")
+frames = ["0 100 0" + " 0" * (n_ch - 3), "1 100 0" + " 10" * (n_ch - 3), "2 101 1" + " -20" * (n_ch - 3)]
+mixamo = rig + "MOTION\nFrames: 3\nFrame Time: 0.04\n" + "\n".join(frames) + "\n"
+put("import", "bvh-mixamo-3-frames", mixamo)
+zup = []
+signs = []
+for line in mixamo.splitlines():
+    w = line.split()
+    if w and w[0] == "OFFSET":
+        x, y, z = map(float, w[1:4])
+        zup.append(line[: len(line) - len(line.lstrip())] + "OFFSET %g %g %g" % (x, -z, y))
+    elif w and w[0] == "CHANNELS":
+        names = []
+        for c in w[2:]:
+            names.append({"X": "X", "Y": "Z", "Z": "Y"}[c[0].upper()] + c[1:])
+            signs.append(-1 if c[0].upper() == "Z" else 1)
+        zup.append(line[: len(line) - len(line.lstrip())] + "CHANNELS %s %s" % (w[1], " ".join(names)))
+    elif len(w) == n_ch and all(c.lstrip("-").replace(".", "").isdigit() for c in w):
+        zup.append(" ".join("%g" % (float(v) * s) for v, s in zip(w, signs)))
+    else:
+        zup.append(line)
+put("import", "bvh-mixamo-z-up", "\n".join(zup) + "\n")
+# A signer facing the camera: OpenPose BODY_25, MMPose COCO-17, AlphaPose COCO-17.
+coco = [(500, 200), (520, 185), (480, 185), (540, 195), (460, 195), (590, 300), (410, 300), (600, 420),
+        (400, 420), (580, 520), (400, 320), (560, 600), (440, 600), (560, 750), (440, 750), (560, 900), (440, 900)]
+b25 = [(500, 200), (500, 300), (410, 300), (400, 420), (400, 320), (590, 300), (600, 420), (580, 520), (500, 600),
+       (440, 600), (440, 750), (440, 900), (560, 600), (560, 750), (560, 900), (480, 185), (520, 185), (460, 195),
+       (540, 195)] + [(500, 950)] * 6
+hand = [(400 + 5 * (i % 5), 300 - 6 * i) for i in range(21)]
+put("import", "openpose-signer", '{"people":[{"pose_keypoints_2d":[%s],"hand_right_keypoints_2d":[%s]}]}' % (
+    ",".join("%d,%d,0.9" % p for p in b25), ",".join("%d,%d,0.8" % p for p in hand)))
+put("import", "mmpose-coco17", "[" + ",".join(
+    '{"frame_id":%d,"instances":[{"keypoints":[%s],"keypoint_scores":[%s]}]}' % (
+        f, ",".join("[%d,%d]" % (x + f, y) for x, y in coco), ",".join("0.9" for _ in coco)) for f in range(3)) + "]")
+put("import", "alphapose-coco17", "[" + ",".join(
+    '{"image_id":"%d.jpg","category_id":1,"keypoints":[%s],"score":2.5}' % (
+        f, ",".join("%d,%d,0.9" % (x, y + f) for x, y in coco)) for f in (0, 1, 3)) + "]")

@@ -83,7 +83,7 @@ void report_verbose(const codec::Clip& clip, const import::ImportDetails& detail
 
 int cmd_import(int argc, char** argv) {
   ArgParser args("import", "[options] FILE -o OUT.baf",
-                 "Import BVH, .pose (v0.0-0.2) or OpenPose/MMPose JSON motion onto the 78-bone avatar.");
+                 "Import BVH, .pose (v0.0-0.2) or OpenPose/MMPose/AlphaPose JSON motion onto the 78-bone avatar.");
   args.option("output", 'o', "FILE", "output BAF file ('-' for stdout)")
       .option("fps", 0, "RATE",
               "resample to RATE frames per second (slerp per bone); default: keep the source rate")
