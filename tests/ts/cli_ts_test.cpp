@@ -409,6 +409,45 @@ TEST(CliTs, MotionLongerThanTheTsIsCarriedToItsEndUnlessStrict) {
   EXPECT_GT(json_number(d4.out, "frames"), 100);
 }
 
+// A TS muxed twice carries two motion streams: the second mux says it adds
+// one beside the first, demux says there is another and takes the first, and
+// --pid takes the second, which gives back the second clip.
+TEST(CliTs, MuxingASignedTsAgainAddsAStreamAndBothToolsSaySo) {
+  NEED_BINARY();
+  ASSERT_EQ(run("generate -o first.baf --seconds 2 --seed 1").code, 0);
+  ASSERT_EQ(run("generate -o second.baf --seconds 2 --seed 2").code, 0);
+  ASSERT_EQ(run("encode --codec v1 first.baf -o first.sgn").code, 0);
+  ASSERT_EQ(run("encode --codec v1 second.baf -o second.sgn").code, 0);
+  const CliRun m1 = run("mux '" + kSample + "' --motion first.sgn -o once.ts --json");
+  ASSERT_EQ(m1.code, 0) << m1.err;
+  EXPECT_EQ(m1.err.find("already carries"), std::string::npos) << m1.err;
+  const CliRun m2 = run("mux once.ts --motion second.sgn -o twice.ts --json");
+  ASSERT_EQ(m2.code, 0) << m2.err;
+  const int first_pid = static_cast<int>(json_number(m1.out, "pid"));
+  const int second_pid = static_cast<int>(json_number(m2.out, "pid"));
+  EXPECT_NE(first_pid, second_pid);
+  EXPECT_NE(m2.err.find("already carries a motion stream (PID 0x0102"), std::string::npos) << m2.err;
+  const CliRun d = run("demux twice.ts -o back1.baf --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_EQ(static_cast<int>(json_number(d.out, "pid")), first_pid);
+  EXPECT_NE(d.out.find("\"pid\": " + std::to_string(second_pid)), std::string::npos)
+      << d.out;  // other_motion_pids
+  EXPECT_NE(d.err.find("1 more motion PID in the input: 0x0103 (programme 1)"), std::string::npos) << d.err;
+  const CliRun d2 = run("demux twice.ts -o back2.baf --pid " + std::to_string(second_pid));
+  ASSERT_EQ(d2.code, 0) << d2.err;
+  // Each PID gives back its own stream: decoded, the frames the encoder's stream gives.
+  ASSERT_EQ(run("demux twice.ts --es back1.sgn").code, 0);
+  ASSERT_EQ(run("demux twice.ts --es back2.sgn --pid " + std::to_string(second_pid)).code, 0);
+  for (const char* n : {"first", "second", "back1", "back2"})
+    ASSERT_EQ(run(std::string("decode ") + n + ".sgn -o " + n + "_dec.baf").code, 0) << n;
+  auto text = [](const std::string& name) {
+    return signts::core::read_file((scratch() / name).string()).value();
+  };
+  EXPECT_EQ(text("back1_dec.baf"), text("first_dec.baf"));
+  EXPECT_EQ(text("back2_dec.baf"), text("second_dec.baf"));
+  EXPECT_NE(text("back2_dec.baf"), text("first_dec.baf"));
+}
+
 // Decision 0015: --read-ahead on (a thread reads the file, the reader parses
 // its blocks in place) gives the same reports and files as off; a pipe is
 // read as before (-v says why), and a bad mode is a usage error.

@@ -17,6 +17,12 @@
 namespace signts::tools {
 
 namespace {
+
+std::string pid_hex(std::uint16_t pid) {
+  char b[8];
+  std::snprintf(b, sizeof b, "0x%04X", pid);
+  return b;
+}
 // Streams what the demuxer yields: the stream units from the first stream header
 // on go straight to --es (a receiver cannot decode before one), and are decoded
 // on the fly into BAF frames that keep their PTS. Constant memory; damaged
@@ -112,12 +118,24 @@ Json report(const ts::DemuxStats& s, const Collector& c) {
   j["units_cut_at_end"] = s.units_cut_at_end;
   j["pts_wraps"] = s.pts_wraps;
   j["found_by"] = s.found_by;
+  Json others = Json::array();
+  for (const auto& [program, pid] : s.other_motion_pids)
+    others.push_back(Json{{"program", program}, {"pid", pid}});
+  j["other_motion_pids"] = others;
   j["pts_rebuilt"] = c.pts_rebuilt;
   return j;
 }
 
 void summary(const ts::DemuxStats& s, const Collector& c, const std::string& in) {
   const codec::StreamDecoderStats& d = c.decoder.stats();
+  if (!s.other_motion_pids.empty() && s.pid) {
+    std::string list;
+    for (const auto& [program, pid] : s.other_motion_pids)
+      list += (list.empty() ? "" : ", ") + pid_hex(pid) + " (programme " + std::to_string(program) + ")";
+    warn("demux", in + ": " + std::to_string(s.other_motion_pids.size()) + " more motion PID" +
+                      (s.other_motion_pids.size() > 1 ? "s" : "") + " in the input: " + list + "; demuxed " +
+                      pid_hex(*s.pid) + " (" + s.found_by + "); --pid chooses another");
+  }
   if (s.found_by == "content" && s.pid)
     warn("demux", in + ": no PMT registers 'SGNT' (a remux dropped the descriptor): motion PID " +
                       std::to_string(*s.pid) + " found by its stream header");

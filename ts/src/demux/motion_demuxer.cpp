@@ -238,6 +238,12 @@ void MotionDemuxer::feed_block(const RecordBlock& block, PacketFormat format, st
 void MotionDemuxer::finish(std::vector<DemuxedUnit>& out) {
   impl_->pes.flush(impl_->done);
   impl_->sync_stats();
+  auto& others = impl_->stats.other_motion_pids;
+  others.clear();
+  for (const auto& [program, pmt] : impl_->psi.pmts())
+    for (const PmtStream& es : pmt.streams)
+      if (registration_format(es.descriptors) == kMotionFormatId && es.pid != impl_->stats.pid)
+        others.emplace_back(program, es.pid);
   impl_->deliver(out);
   if (!impl_->pending.empty()) {  // cut by the end of the input: not a loss
     ++impl_->stats.units_cut_at_end;

@@ -41,6 +41,13 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
                    "PMT PID " + hex_pid(pmt_pid_) + " also carries the PMT of programme " +
                        std::to_string(p.program) + "; a shared PMT PID is not supported");
   SIGNTS_ASSIGN_OR_RETURN(pid_, choose_pid(pmt));
+  // A TS muxed before: its motion stream stays, and this one goes beside it.
+  for (const PmtStream& es : pmt.streams)
+    if (registration_format(es.descriptors) == kMotionFormatId)
+      stats_.warnings.push_back(
+          "programme " + std::to_string(program_) + " already carries a motion stream (PID " +
+          hex_pid(es.pid) + ", registration 'SGNT'): this one is added beside it on PID " + hex_pid(pid_) +
+          "; a receiver or `signts demux` takes the first unless told the PID");
   es_ = detail::MotionEs{pid_, cfg_.max_bitrate_bps};
   pmt_ = std::make_unique<PmtRewriter>(pmt_pid_);
   last_input_pmt_ = pmt;

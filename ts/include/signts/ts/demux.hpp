@@ -62,6 +62,9 @@ struct DemuxStats {
   /// How the PID was found: "registration", "content" (no descriptor: by the
   /// stream header at the start of a PES), "given".
   std::string found_by;
+  /// Other PIDs that the PMTs register as 'SGNT' (programme, PID), besides
+  /// the one demuxed: a TS muxed twice carries two motion streams.
+  std::vector<std::pair<std::uint16_t, std::uint16_t>> other_motion_pids;
   std::uint64_t other_stream_id = 0;  ///< PES whose stream_id is not 0xBD (kept)
   std::uint64_t pts_wraps = 0;
   std::optional<Pts90k> first_pts, last_pts;  ///< unwrapped
