@@ -3,6 +3,7 @@
 // (docs/format/import.md §JSON). Syntax errors carry line:column; structural
 // errors name the JSON path ("/people/0/pose_keypoints_2d/7").
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -53,6 +54,61 @@ core::Result<json> parse_json(std::string_view text) {
 
 core::Error shape_error(const std::string& path, const std::string& what) {
   return core::Error(ErrorCode::BadValue, "JSON " + path + ": " + what);
+}
+
+// Which person is the signer (docs/format/import.md §6). A keypoint tool does
+// not keep people in the same order from frame to frame (OpenPose lists them
+// as it finds them): the signer is the person whose body is nearest the one
+// taken in the frames before; in the first frame with anyone, the most
+// confident. `bodies[i]` holds person i's body points (x, y, score).
+struct BodyPoints {
+  std::vector<std::array<double, 3>> p;
+  std::optional<std::array<double, 2>> center() const {
+    for (const double min_score : {0.3, 0.0}) {
+      double x = 0, y = 0;
+      int n = 0;
+      for (const auto& q : p)
+        if (q[2] > min_score && std::isfinite(q[0]) && std::isfinite(q[1])) x += q[0], y += q[1], ++n;
+      if (n > 0) return std::array<double, 2>{x / n, y / n};
+    }
+    return std::nullopt;
+  }
+  double score() const {
+    double s = 0;
+    for (const auto& q : p) s += std::isfinite(q[2]) ? std::max(0.0, q[2]) : 0.0;
+    return s;
+  }
+};
+
+std::size_t choose_person(const std::vector<BodyPoints>& bodies,
+                          const std::optional<std::array<double, 2>>& before) {
+  std::size_t best = 0;
+  double best_v = -1;
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    double v = bodies[i].score();  // higher is better
+    if (before) {
+      const auto c = bodies[i].center();
+      v = c ? 1.0 / (1.0 + std::hypot((*c)[0] - (*before)[0], (*c)[1] - (*before)[1])) : 0.0;
+    }
+    if (v > best_v) best = i, best_v = v;
+  }
+  return best;
+}
+
+// The centre of the body component's points in the last frames of `out`
+// (up to a second at 25 fps back), for choose_person().
+std::optional<std::array<double, 2>> last_center(const KeypointData& out, std::size_t frames,
+                                                 const KeypointComponent& body) {
+  for (std::size_t back = 0; back < 25 && back < frames; ++back) {
+    BodyPoints b;
+    const std::size_t f = frames - 1 - back;
+    for (std::size_t i = 0; i < body.points.size(); ++i) {
+      const Keypoint& k = out.points[f * out.point_count + body.first + i];
+      b.p.push_back({k.x, k.y, k.confidence});
+    }
+    if (const auto c = b.center(); c && b.score() > 0) return c;
+  }
+  return std::nullopt;
 }
 
 const char* const kBody25[25] = {
@@ -109,15 +165,29 @@ core::Result<void> parse_openpose_frame(std::string_view text, KeypointData& out
     return shape_error("/", "is not an OpenPose frame (no \"people\" array)");
   std::vector<std::vector<float>> arrays(4);
   const json& people = doc["people"];
-  if (!people.empty()) {
-    if (!people[0].is_object()) return shape_error("/people/0", "is not an object");
+  // Every person's arrays, then the signer's (choose_person).
+  std::vector<std::vector<std::vector<float>>> all(people.size(), std::vector<std::vector<float>>(4));
+  std::vector<BodyPoints> bodies(people.size());
+  for (std::size_t p = 0; p < people.size(); ++p) {
+    const std::string at = "/people/" + std::to_string(p);
+    if (!people[p].is_object()) return shape_error(at, "is not an object");
     for (int c = 0; c < 4; ++c) {
-      const std::string path = std::string("/people/0/") + kOpenPoseArrays[c];
-      if (!people[0].contains(kOpenPoseArrays[c])) continue;
-      SIGNTS_ASSIGN_OR_RETURN(arrays[static_cast<std::size_t>(c)],
-                              flat_numbers(people[0][kOpenPoseArrays[c]], path));
+      if (!people[p].contains(kOpenPoseArrays[c])) continue;
+      SIGNTS_ASSIGN_OR_RETURN(all[p][static_cast<std::size_t>(c)],
+                              flat_numbers(people[p][kOpenPoseArrays[c]], at + "/" + kOpenPoseArrays[c]));
     }
+    const auto& body = all[p][0];
+    for (std::size_t i = 0; i + 2 < body.size(); i += 3)
+      bodies[p].p.push_back({body[i], body[i + 1], body[i + 2]});
   }
+  std::size_t chosen = 0;
+  if (people.size() > 1) {
+    const std::size_t frames = out.frame_count();
+    chosen = choose_person(
+        bodies, out.components.empty() ? std::nullopt : last_center(out, frames, out.components[0]));
+  }
+  if (!people.empty()) arrays = std::move(all[chosen]);
+  const std::string chosen_at = "/people/" + std::to_string(chosen) + "/";
   if (out.components.empty()) {
     std::vector<std::size_t> sizes = {25, 70, 21, 21};
     for (std::size_t c = 0; c < 4; ++c)
@@ -130,9 +200,9 @@ core::Result<void> parse_openpose_frame(std::string_view text, KeypointData& out
     const auto& comp = out.components[c];
     if (arrays[c].empty()) continue;  // absent or empty: all missing
     if (arrays[c].size() != comp.points.size() * 3)
-      return shape_error(std::string("/people/0/") + kOpenPoseArrays[c],
-                         "holds " + std::to_string(arrays[c].size() / 3) + " points, earlier frames " +
-                             std::to_string(comp.points.size()));
+      return shape_error(chosen_at + kOpenPoseArrays[c], "holds " + std::to_string(arrays[c].size() / 3) +
+                                                             " points, earlier frames " +
+                                                             std::to_string(comp.points.size()));
     for (std::size_t i = 0; i < comp.points.size(); ++i) {
       Keypoint& k = out.points[base + comp.first + i];
       k = {arrays[c][3 * i], arrays[c][3 * i + 1], 0.0f, std::max(0.0f, arrays[c][3 * i + 2])};
@@ -213,6 +283,7 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
   struct Pick {
     std::size_t entry;
     double score;
+    std::vector<std::size_t> others;  // the image's other people
   };
   std::vector<std::string> ids;               // in order of first appearance
   std::vector<std::optional<long long>> num;  // the number in each name
@@ -246,9 +317,9 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
         if (last - first < 15) v = std::stoll(id.substr(first, last - first + 1));
       }
       num.push_back(v);
-      pick.push_back({e, score});
-    } else if (score > pick[static_cast<std::size_t>(it - ids.begin())].score) {
-      pick[static_cast<std::size_t>(it - ids.begin())] = {e, score};
+      pick.push_back({e, score, {}});
+    } else {
+      pick[static_cast<std::size_t>(it - ids.begin())].others.push_back(e);
     }
   }
   make_wholebody_components(out, n == 0 ? 17 : n, "alphapose-json");
@@ -284,6 +355,51 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
   if (!numbered)
     for (std::size_t i = 0; i < ids.size(); ++i) frame[i] = i;
   out.points.assign(frames * out.point_count, Keypoint{});
+  // Images in frame order; in each, the signer among its people (choose_person).
+  std::vector<std::size_t> order(ids.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return frame[a] < frame[b]; });
+  auto body_of = [&](std::size_t entry) {
+    BodyPoints b;
+    const json& kp = doc[entry]["keypoints"];
+    for (std::size_t k = 0; k < out.components[0].points.size(); ++k) {
+      const auto value = [&](std::size_t j) { return kp[j].is_number() ? kp[j].get<double>() : 0.0; };
+      b.p.push_back({value(3 * k), value(3 * k + 1), value(3 * k + 2)});
+    }
+    return b;
+  };
+  auto fill = [&](std::size_t i) {
+    const json& kp = doc[pick[i].entry]["keypoints"];
+    for (std::size_t k = 0; k < n; ++k)
+      if (kp[3 * k].is_number() && kp[3 * k + 1].is_number() && kp[3 * k + 2].is_number())
+        put_point(kp[3 * k].get<double>(), kp[3 * k + 1].get<double>(), kp[3 * k + 2].get<double>(),
+                  out.points[frame[i] * out.point_count + k]);
+  };
+  for (const std::size_t i : order) {
+    if (pick[i].others.empty()) {
+      fill(i);
+      continue;
+    }
+    std::vector<std::size_t> entries{pick[i].entry};
+    entries.insert(entries.end(), pick[i].others.begin(), pick[i].others.end());
+    std::vector<BodyPoints> bodies;
+    for (const std::size_t e : entries) bodies.push_back(body_of(e));
+    auto before = last_center(out, frame[i], out.components[0]);
+    if (!before) {  // the first image with people: the highest AlphaPose score
+      std::size_t best = 0;
+      for (std::size_t k = 1; k < entries.size(); ++k)
+        if (doc[entries[k]].contains("score") && doc[entries[k]]["score"].is_number() &&
+            doc[entries[k]]["score"].get<double>() >
+                (doc[entries[best]].contains("score") && doc[entries[best]]["score"].is_number()
+                     ? doc[entries[best]]["score"].get<double>()
+                     : 0.0))
+          best = k;
+      pick[i].entry = entries[best];
+    } else {
+      pick[i].entry = entries[choose_person(bodies, before)];
+    }
+    fill(i);  // now, so that the next image's choice sees it
+  }
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const json& kp = doc[pick[i].entry]["keypoints"];
     const std::string path = "/" + std::to_string(pick[i].entry) + "/keypoints/";
@@ -326,8 +442,21 @@ core::Result<KeypointData> parse_mmpose_json(std::string_view text) {
       return shape_error(path, "has no \"instances\" list");
     const json& inst = doc[f]["instances"];
     if (inst.empty()) continue;
-    SIGNTS_RETURN_IF_ERROR(
-        read_instance(inst[0], path + "/instances/0", n, &out.points[f * out.point_count]));
+    std::size_t chosen = 0;
+    if (inst.size() > 1) {  // several people: the signer (choose_person)
+      std::vector<BodyPoints> bodies(inst.size());
+      std::vector<Keypoint> tmp(out.point_count);
+      for (std::size_t i = 0; i < inst.size(); ++i) {
+        std::fill(tmp.begin(), tmp.end(), Keypoint{});
+        SIGNTS_RETURN_IF_ERROR(
+            read_instance(inst[i], path + "/instances/" + std::to_string(i), n, tmp.data()));
+        for (std::size_t k = 0; k < out.components[0].points.size(); ++k)
+          bodies[i].p.push_back({tmp[k].x, tmp[k].y, tmp[k].confidence});
+      }
+      chosen = choose_person(bodies, last_center(out, f, out.components[0]));
+    }
+    SIGNTS_RETURN_IF_ERROR(read_instance(inst[chosen], path + "/instances/" + std::to_string(chosen), n,
+                                         &out.points[f * out.point_count]));
   }
   return out;
 }

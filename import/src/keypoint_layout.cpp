@@ -172,11 +172,13 @@ std::vector<glm::dvec2> up_cues(const CanonicalFrame& f) {
   const auto& b = f.body;
   if (!b[kLShoulder].ok || !b[kRShoulder].ok) return cues;
   const glm::dvec3 sh = 0.5 * (b[kLShoulder].p + b[kRShoulder].p);
+  // The head: the mean of the nose, eyes and ears seen (one wrong point moves it less).
   std::optional<glm::dvec3> head;
-  if (b[kNose].ok)
-    head = b[kNose].p;
-  else if (b[kLEye].ok && b[kREye].ok)
-    head = 0.5 * (b[kLEye].p + b[kREye].p);
+  glm::dvec3 sum(0.0);
+  int n = 0;
+  for (const std::size_t k : {kNose, kLEye, kREye, kLEar, kREar})
+    if (b[k].ok) sum += b[k].p, ++n;
+  if (n > 0) head = sum / static_cast<double>(n);
   if (head && glm::length(glm::dvec2(*head - sh)) > 0) {
     cues.emplace_back(*head - sh);
     return cues;
@@ -215,9 +217,10 @@ UprightTurn turn_upright(CanonicalSequence& seq, int requested_cw) {
     // Clockwise angle of the head from the picture's up, in quarters; each cue
     // half a vote when the frame has two.
     std::array<int, 4> frame_votes{};
-    for (const auto& up : cues) {
+    for (const auto& up : cues) {  // within 30 degrees of a quarter, else no vote
       const double a = std::atan2(up.x, up.y) / (std::acos(-1.0) / 2);
-      ++frame_votes[static_cast<std::size_t>(((std::lround(a) % 4) + 4) % 4)];
+      if (std::fabs(a - std::round(a)) <= 1.0 / 3.0)
+        ++frame_votes[static_cast<std::size_t>(((std::lround(a) % 4) + 4) % 4)];
     }
     for (std::size_t q = 0; q < 4; ++q)
       votes[q] += static_cast<double>(frame_votes[q]) / static_cast<double>(cues.size());

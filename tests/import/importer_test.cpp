@@ -6,6 +6,7 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <utility>
 
 #include "import_test_util.hpp"
@@ -389,6 +390,63 @@ TEST(Importer, ASlowSourceRateIsKeptAndItsHugeResamplingRefused) {
   EXPECT_NE(huge.error().message().find("signts_slow.bvh: resampling 3 frames at 0.000278 fps to 25 fps"),
             std::string::npos)
       << huge.error().message();
+  fs::remove(path);
+}
+
+// docs/format/import.md §6: a tool lists people in the order it finds them,
+// which changes from frame to frame (OpenPose; MMPose by score). The signer is
+// the person nearest the one taken before; at the start, the most confident.
+// Here the signer (right forearm raised, scores 0.9) and a presenter beside them
+// (arms down, 300 px to the right, scores 0.6) swap places in the lists after
+// frame 2.
+TEST(Importer, TheSignerIsFollowedWhenPeopleChangeOrder) {
+  auto person = [](bool signer) {
+    std::string pose;
+    const std::string frame_text = frame(0, signer);
+    // frame() gives one person's JSON; take its array and shift the presenter.
+    const auto a = frame_text.find("keypoints_2d\":[") + 15, b = frame_text.find(']', a);
+    std::stringstream in(frame_text.substr(a, b - a));
+    std::string v;
+    for (int i = 0; std::getline(in, v, ','); ++i) {
+      double x = std::stod(v);
+      if (!signer && i % 3 == 0 && x > 0) x += 300;
+      if (!signer && i % 3 == 2 && x > 0) x = 0.6;
+      pose += (i ? "," : "") + std::to_string(x);
+    }
+    return "{\"pose_keypoints_2d\":[" + pose + "]}";
+  };
+  const fs::path dir = fs::temp_directory_path() / "signts_openpose_two_people";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (int k = 0; k < 6; ++k)
+    write(dir / ("take_00000000000" + std::to_string(k) + "_keypoints.json"),
+          "{\"people\":[" +
+              (k < 3 ? person(false) + "," + person(true) : person(true) + "," + person(false)) + "]}");
+  ImportOptions o;
+  o.source_fps = 25;
+  auto clip = import_file(dir.string(), o);
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  for (std::size_t f = 0; f < 6; ++f) EXPECT_TRUE(right_forearm_raised(*clip, f)) << "frame " << f;
+  fs::remove_all(dir);
+  // MMPose predictions: the same two people, the order swapped after frame 1.
+  const fs::path path = fs::temp_directory_path() / "signts_mmpose_two_people.json";
+  auto instance = [](bool signer) {
+    std::string kp, sc;
+    for (const auto& p : coco17(signer)) {
+      kp += (kp.empty() ? "[" : ",[") + std::to_string(p[0] + (signer ? 0 : 300)) + "," +
+            std::to_string(p[1]) + "]";
+      sc += (sc.empty() ? "" : ",") + std::string(signer ? "0.9" : "0.6");
+    }
+    return "{\"keypoints\":[" + kp + "],\"keypoint_scores\":[" + sc + "]}";
+  };
+  std::string text = "[";
+  for (int f = 0; f < 4; ++f)
+    text += (f ? "," : "") + std::string("{\"instances\":[") +
+            (f < 2 ? instance(false) + "," + instance(true) : instance(true) + "," + instance(false)) + "]}";
+  write(path, text + "]");
+  auto mm = import_file(path.string());
+  ASSERT_TRUE(mm.ok()) << mm.error().message();
+  for (std::size_t f = 0; f < 4; ++f) EXPECT_TRUE(right_forearm_raised(*mm, f)) << "mmpose frame " << f;
   fs::remove(path);
 }
 
