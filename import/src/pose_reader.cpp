@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "person_choice.hpp"
 #include "signts/import/keypoints.hpp"
 
 namespace signts::import {
@@ -178,19 +179,39 @@ core::Result<void> read_frames_v1(LeReader& r, KeypointData& out, std::size_t de
               "data holds " + std::to_string(r.remaining()) + " bytes, not the " + std::to_string(declared) +
                   " frames × " + std::to_string(frame_bytes) + " bytes the header implies");
   out.points.resize(F * P);
+  if (people == 1) {
+    for (std::size_t f = 0; f < F; ++f)
+      for (std::size_t i = 0; i < P; ++i)
+        for (std::size_t d = 0; d < D; ++d) store(out.points[f * P + i], d, r.f32());
+    for (std::size_t f = 0; f < F; ++f)
+      for (std::size_t i = 0; i < P; ++i) out.points[f * P + i].confidence = r.f32();
+    return {};
+  }
+  // Several people (OpenPose through pose-format: in the order found, which
+  // changes from frame to frame): every person's points, then in each frame
+  // the signer, the person nearest the one taken before (detail::choose_person)
+  // by the first component's points.
+  std::vector<Keypoint> all(F * people * P);
   for (std::size_t f = 0; f < F; ++f)
     for (std::size_t p = 0; p < people; ++p)
       for (std::size_t i = 0; i < P; ++i)
-        for (std::size_t d = 0; d < D; ++d) {
-          const float v = r.f32();
-          if (p == 0) store(out.points[f * P + i], d, v);
-        }
+        for (std::size_t d = 0; d < D; ++d) store(all[(f * people + p) * P + i], d, r.f32());
   for (std::size_t f = 0; f < F; ++f)
     for (std::size_t p = 0; p < people; ++p)
-      for (std::size_t i = 0; i < P; ++i) {
-        const float c = r.f32();
-        if (p == 0) out.points[f * P + i].confidence = c;
+      for (std::size_t i = 0; i < P; ++i) all[(f * people + p) * P + i].confidence = r.f32();
+  const KeypointComponent& body = out.components.front();
+  for (std::size_t f = 0; f < F; ++f) {
+    std::vector<detail::BodyPoints> bodies(people);
+    for (std::size_t p = 0; p < people; ++p)
+      for (std::size_t i = 0; i < body.points.size(); ++i) {
+        const Keypoint& k = all[(f * people + p) * P + body.first + i];
+        const bool ok = std::isfinite(k.x) && std::isfinite(k.y) && std::isfinite(k.confidence);
+        bodies[p].p.push_back({ok ? k.x : 0.0, ok ? k.y : 0.0, ok ? k.confidence : 0.0});
       }
+    const std::size_t chosen = detail::choose_person(bodies, detail::last_center(out, f, body));
+    std::copy_n(all.begin() + static_cast<std::ptrdiff_t>((f * people + chosen) * P), P,
+                out.points.begin() + static_cast<std::ptrdiff_t>(f * P));
+  }
   return {};
 }
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cstdint>
 #include <cstring>
 
 #include "signts/import/keypoints.hpp"
@@ -28,7 +29,10 @@ void str(Bytes& b, const std::string& s) {
 
 // A .pose file with one XYZC component "HAND" of 2 points (one limb, one colour)
 // and `frames` frames; point p of frame f = (f, p, 10 f + p), confidence 0.5 (0 for p = 1 in frame 1).
-Bytes make_pose(int version, std::uint32_t frames, std::uint32_t people = 1) {
+// From frame `swap_from` on, v0.1/v0.2 list the people in reverse order (as
+// OpenPose lists them in the order it finds them).
+Bytes make_pose(int version, std::uint32_t frames, std::uint32_t people = 1,
+                std::uint32_t swap_from = UINT32_MAX) {
   Bytes b;
   f32(b, version == 0 ? 0.0f : version == 1 ? 0.1f : 0.2f);
   u16(b, 640);
@@ -74,8 +78,9 @@ Bytes make_pose(int version, std::uint32_t frames, std::uint32_t people = 1) {
   }
   u16(b, people);
   for (std::uint32_t f = 0; f < frames; ++f)
-    for (std::uint32_t q = 0; q < people; ++q)
+    for (std::uint32_t slot = 0; slot < people; ++slot)
       for (int p = 0; p < 2; ++p) {
+        const std::uint32_t q = f >= swap_from ? people - 1 - slot : slot;
         f32(b, float(f) + float(q) * 100);
         f32(b, float(p));
         f32(b, float(10 * f + p));
@@ -179,6 +184,18 @@ TEST(PoseReader, NonFiniteValuesBecomeMissingPoints) {
 
 namespace signts::import {
 namespace {
+
+// docs/format/import.md §5: with several people (v0.1, v0.2), each frame takes
+// the person nearest the one taken before, so a list whose order changes
+// keeps following the same person (here person 0, at x = frame).
+TEST(PoseReader, SeveralPeopleFollowTheSamePerson) {
+  for (int v = 1; v <= 2; ++v) {
+    auto r = parse_pose(make_pose(v, 5, 2, 2));
+    ASSERT_TRUE(r.ok()) << r.error().message();
+    for (std::size_t f = 0; f < 5; ++f)
+      EXPECT_FLOAT_EQ(r->at(f, 0).x, float(f)) << "v0." << v << " frame " << f;
+  }
+}
 
 TEST(PoseReader, RandomByteCorruptionNeverCrashes) {
   const Bytes base = make_pose(2, 4, 2);
