@@ -337,6 +337,7 @@ core::Result<MotionFileInfo> probe_motion_file(const std::string& path) {
   }
   SIGNTS_ASSIGN_OR_RETURN(const KeypointData data, read_keypoints(path, info.format));
   if (info.format == MotionFormat::Pose) info.version = data.format.substr(6);
+  if (info.format != MotionFormat::Pose && data.format != format_name(info.format)) info.layout = data.format;
   info.frames = data.frame_count();
   info.fps = data.fps;
   info.joints = data.point_count;
@@ -347,7 +348,8 @@ core::Result<MotionFileInfo> probe_motion_file(const std::string& path) {
 
 std::string describe_motion_file(const MotionFileInfo& info) {
   std::ostringstream s;
-  s << "format: " << format_name(info.format) << (info.version.empty() ? "" : " v" + info.version) << "\n";
+  s << "format: " << (info.layout.empty() ? std::string(format_name(info.format)) : info.layout)
+    << (info.version.empty() ? "" : " v" + info.version) << "\n";
   s << "frames: " << info.frames << "\n";
   s << "fps: " << (info.fps > 0 ? std::to_string(info.fps).substr(0, 6) : std::string("unknown")) << "\n";
   if (info.format == MotionFormat::Bvh) {

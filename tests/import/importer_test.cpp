@@ -316,6 +316,9 @@ TEST(Importer, AlphaPoseResultsAndOpenPoseCocoImport) {
     ASSERT_TRUE(clip.ok()) << clip.error().message();
     ASSERT_EQ(clip->frames.size(), 4u);
     EXPECT_NE(clip->meta_value("source").find("alphapose-json"), std::string::npos);
+    const auto info = probe_motion_file(path.string());
+    ASSERT_TRUE(info.ok());
+    EXPECT_NE(describe_motion_file(*info).find("format: alphapose-json"), std::string::npos);
     EXPECT_TRUE(clip->frames[1].group_valid(codec::Group::Body));
     EXPECT_TRUE(right_forearm_raised(*clip, 1));
     EXPECT_FALSE(clip->frames[2].group_valid(codec::Group::Body));  // no one in image 2: a gap

@@ -212,7 +212,8 @@ core::Result<Description> describe_tables_file(const std::vector<std::uint8_t>& 
 core::Result<Description> describe_motion(const std::string& path) {
   SIGNTS_ASSIGN_OR_RETURN(const auto info, import::probe_motion_file(path));
   Description d;
-  const std::string fmt_name(import::format_name(info.format));
+  const std::string fmt_name =
+      info.layout.empty() ? std::string(import::format_name(info.format)) : info.layout;
   d.summary =
       fmt_name + " motion file, " + std::to_string(info.frames) + " frames" +
       (info.fps > 0 ? " at " + fmt("%.3f", info.fps) + " fps" : std::string(" (no frame rate stored)"));

@@ -69,6 +69,7 @@ struct MotionFileInfo {
   std::size_t channels = 0;             ///< BVH channels per frame
   std::vector<std::string> components;  ///< ".pose"/JSON: "NAME N×FORMAT"; BVH: root name
   std::string rig;                      ///< BVH: built-in or guessed map name, or empty
+  std::string layout;                   ///< JSON: what the reader found ("alphapose-json"); else empty
 };
 /// Reads the file's header and counts, without retargeting or fitting.
 core::Result<MotionFileInfo> probe_motion_file(const std::string& path);
