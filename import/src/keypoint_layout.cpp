@@ -78,7 +78,12 @@ Axes axes_for(const KeypointData& d, const KeypointComponent* c) {
       xmin = std::min(xmin, double{k.x}), xmax = std::max(xmax, double{k.x});
     }
   if (zmax < zmin || xmax <= xmin) return a;
-  if (std::max(std::fabs(zmin), std::fabs(zmax)) < 2 && xmax - xmin > 4 && d.width > 0) a.z_scale = d.width;
+  // Normalised z (MediaPipe: about the scale of x / width) is small beside x in
+  // pixels; z in pixels is of x's size. The cut: 2, or 2 % of x's range (a
+  // signer near the camera has wrists at z -2 and more).
+  if (std::max(std::fabs(zmin), std::fabs(zmax)) < std::max(2.0, 0.02 * (xmax - xmin)) && xmax - xmin > 4 &&
+      d.width > 0)
+    a.z_scale = d.width;
   a.use_z = (zmax - zmin) * a.z_scale >= 1e-3 * (xmax - xmin);  // flat (preprocessed) z is dropped
   return a;
 }

@@ -132,6 +132,74 @@ def test_import_turns_the_picture_as_asked(samples):
         signts.import_motion(path, rotate="sideways")
 
 
+def _turned_pose(data, quarters):
+    """A .pose (v0.1/v0.2) of `data` with its picture turned clockwise by `quarters`
+    quarter turns, as a video stored without its rotation: x, y turned, the
+    canvas' width and height swapped, MediaPipe's z (relative to the width) kept."""
+    import struct
+
+    b = bytearray(data)
+    o = 0
+
+    def take(fmt):
+        nonlocal o
+        v = struct.unpack_from("<" + fmt, b, o)
+        o += struct.calcsize("<" + fmt)
+        return v
+
+    def skip_str():
+        nonlocal o
+        (n,) = take("H")
+        o += n
+
+    (version,) = take("f")
+    w, h, _ = take("HHH")
+    (n_comp,) = take("H")
+    points, dims = 0, 0
+    for _ in range(n_comp):
+        skip_str()  # name
+        (n,) = take("H")
+        dims = max(dims, n - 1)  # format, e.g. XYZC
+        o += n
+        n_pts, n_limbs, n_colours = take("HHH")
+        for _ in range(n_pts):
+            skip_str()
+        o += 4 * n_limbs + 6 * n_colours
+        points += n_pts
+    take("fI" if abs(version - 0.2) < 1e-6 else "HH")
+    (people,) = take("H")
+    frames = (len(b) - o) // (people * points * (dims + 1) * 4)
+    xyz = np.frombuffer(bytes(b), dtype="<f4", count=frames * people * points * dims, offset=o)
+    xyz = xyz.reshape(frames, people, points, dims).copy()
+    x, y = xyz[..., 0].copy(), xyz[..., 1].copy()
+    for _ in range(quarters):
+        x, y = h - y, x
+        w, h = h, w
+        if dims > 2:
+            xyz[..., 2] *= h / w  # z stays relative to the width MediaPipe saw
+    xyz[..., 0], xyz[..., 1] = x, y
+    struct.pack_into("<HH", b, 4, w, h)
+    b[o : o + xyz.nbytes] = xyz.astype("<f4").tobytes()
+    return bytes(b)
+
+
+def test_a_real_picture_stored_turned_imports_as_the_upright_one(tmp_path, samples):
+    # docs/format/import.md 7.1, on real signing: the bundled MediaPipe clip with
+    # its picture turned by a quarter, a half and three quarters imports to the
+    # same motion as the clip itself, and says how it was turned back.
+    src = samples / "sgg_essen.pose"
+    upright = signts.import_motion(str(src))
+    for quarters in (1, 2, 3):
+        path = tmp_path / ("turned%d.pose" % quarters)
+        path.write_bytes(_turned_pose(src.read_bytes(), quarters))
+        back = signts.import_motion(str(path))
+        meta = dict(back.meta)
+        assert meta["upright"].startswith("%d degrees clockwise (auto:" % ((4 - quarters) % 4 * 90)), meta
+        np.testing.assert_allclose(back.positions(), upright.positions(), atol=0.01)
+        kept = signts.import_motion(str(path), rotate=0)
+        assert np.abs(kept.positions() - upright.positions()).max() > 100
+
+
 def test_mux_demux_bitrate(tmp_path, samples, clip):
     out = tmp_path / "signed.ts"
     stats = signts.mux(str(samples / "broadcast_cbr.ts"), clip, str(out), codec="v1")
