@@ -137,11 +137,25 @@ core::Result<void> parse_openpose_frame(std::string_view text, KeypointData& out
   }
   if (!people.empty()) arrays = std::move(all[chosen]);
   const std::string chosen_at = "/people/" + std::to_string(chosen) + "/";
-  if (out.components.empty()) {
+  // The layout: the first frame with arrays fixes it (frames before it saw
+  // nobody and are laid out again, all missing).
+  bool resized = false;
+  for (std::size_t c = 0; c < 4 && !out.components.empty(); ++c)
+    resized |= !arrays[c].empty() && arrays[c].size() != out.components[c].points.size() * 3;
+  if (out.components.empty() ||
+      (resized && std::all_of(out.points.begin(), out.points.end(),
+                              [](const Keypoint& k) { return k.confidence <= 0; }))) {
+    const std::size_t frames = out.frame_count();
     std::vector<std::size_t> sizes = {25, 70, 21, 21};
     for (std::size_t c = 0; c < 4; ++c)
-      if (!arrays[c].empty()) sizes[c] = arrays[c].size() / 3;
+      if (!arrays[c].empty())
+        sizes[c] = arrays[c].size() / 3;
+      else if (!out.components.empty())
+        sizes[c] = out.components[c].points.size();
+    out.components.clear();
+    out.point_count = 0;
     make_openpose_components(out, sizes);
+    out.points.assign(frames * out.point_count, Keypoint{});
   }
   const std::size_t base = out.points.size();
   out.points.resize(base + out.point_count);

@@ -453,6 +453,60 @@ TEST(Importer, TheSignerIsFollowedWhenPeopleChangeOrder) {
   fs::remove(path);
 }
 
+// docs/format/import.md §6: OpenPose frame files go by the number in their
+// names (without leading zeros too: take_10 after take_9), a missing file is a
+// missing frame, and a first frame with nobody does not fix the layout (here
+// the COCO model's 18 body points follow it).
+TEST(Importer, OpenPoseFramesGoByTheNumberInTheirNames) {
+  const fs::path dir = fs::temp_directory_path() / "signts_openpose_numbered";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto coco18 = [](bool raised) {
+    const std::array<std::array<float, 2>, 18> p = {{{500, 200},
+                                                     {500, 300},
+                                                     {410, 300},
+                                                     {400, 420},
+                                                     {420, 520},
+                                                     {590, 300},
+                                                     {600, 420},
+                                                     {580, 520},
+                                                     {440, 600},
+                                                     {440, 750},
+                                                     {440, 900},
+                                                     {560, 600},
+                                                     {560, 750},
+                                                     {560, 900},
+                                                     {480, 185},
+                                                     {520, 185},
+                                                     {460, 195},
+                                                     {540, 195}}};
+    std::string pose;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const bool wrist = i == 4 && raised;
+      pose += (pose.empty() ? "" : ",") + std::to_string(p[i][0]) + "," +
+              std::to_string(wrist ? 320.0f : p[i][1]) + ",0.9";
+    }
+    return "{\"people\":[{\"pose_keypoints_2d\":[" + pose + "]}]}";
+  };
+  write(dir / "take_1_keypoints.json", "{\"people\":[]}");
+  for (const int k : {2, 3, 4, 6, 7, 8, 9, 10, 11})
+    write(dir / ("take_" + std::to_string(k) + "_keypoints.json"), coco18(k >= 10));
+  ImportOptions o;
+  o.source_fps = 25;
+  auto clip = import_file(dir.string(), o);
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  ASSERT_EQ(clip->frames.size(), 11u);                            // take_1 .. take_11
+  EXPECT_FALSE(clip->frames[0].group_valid(codec::Group::Body));  // nobody
+  EXPECT_FALSE(clip->frames[4].group_valid(codec::Group::Body));  // take_5 is missing
+  for (const std::size_t f : {1u, 2u, 3u, 5u, 6u, 7u, 8u}) {
+    EXPECT_TRUE(clip->frames[f].group_valid(codec::Group::Body)) << f;
+    EXPECT_FALSE(right_forearm_raised(*clip, f)) << f;
+  }
+  EXPECT_TRUE(right_forearm_raised(*clip, 9));
+  EXPECT_TRUE(right_forearm_raised(*clip, 10));
+  fs::remove_all(dir);
+}
+
 TEST(Importer, DescribesRealFiles) {
   const fs::path p = fs::path(signts::test::shared_dir()) / "data/motion/manipnet/cup1_leftHand.bvh";
   if (!fs::exists(p)) GTEST_SKIP() << "no shared data";
