@@ -127,7 +127,7 @@ constexpr double kPeakHeadroom = 1.02;
 // The packets' ideal times under the mux's pacing (pacing.hpp), then the most
 // packets in any half-open 1 s window of them.
 Result<MotionCost> predict_motion_cost(std::span<const UnitCost> units, std::optional<double> duration_s) {
-  if (units.empty()) return Error(ErrorCode::InvalidArgument, "motion cost needs at least one unit");
+  if (units.empty()) return Error(ErrorCode::InvalidArgument, "the motion has no frames: nothing to carry");
   std::vector<std::int64_t> times;
   std::uint64_t payload = 0;
   std::optional<std::int64_t> prev;
