@@ -224,6 +224,34 @@ TEST(Importer, ASignerLyingOnThePicturesSideIsTurnedUpright) {
   fs::remove_all(dir);
 }
 
+// An OpenPose frame of the signer from its COCO model (18 body points), the
+// right forearm raised (wrist above the elbow) when asked.
+std::string openpose_coco18(bool raise_right) {
+  const std::array<std::array<float, 2>, 18> p = {{{500, 200},
+                                                   {500, 300},
+                                                   {410, 300},
+                                                   {400, 420},
+                                                   {420, 520},
+                                                   {590, 300},
+                                                   {600, 420},
+                                                   {580, 520},
+                                                   {440, 600},
+                                                   {440, 750},
+                                                   {440, 900},
+                                                   {560, 600},
+                                                   {560, 750},
+                                                   {560, 900},
+                                                   {480, 185},
+                                                   {520, 185},
+                                                   {460, 195},
+                                                   {540, 195}}};
+  std::string pose;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    pose += (pose.empty() ? "" : ",") + std::to_string(p[i][0]) + "," +
+            std::to_string(i == 4 && raise_right ? 320.0f : p[i][1]) + ",0.9";
+  return "{\"people\":[{\"pose_keypoints_2d\":[" + pose + "]}]}";
+}
+
 // A signer facing the camera in MS COCO's 17 body points (image x, y),
 // the right forearm raised (wrist above the elbow) when asked.
 std::vector<std::array<float, 2>> coco17(bool raise_right) {
@@ -335,30 +363,8 @@ TEST(Importer, AlphaPoseResultsAndOpenPoseCocoImport) {
   const fs::path dir = fs::temp_directory_path() / "signts_openpose_coco18";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const std::array<std::array<float, 2>, 18> coco18 = {{{500, 200},
-                                                        {500, 300},
-                                                        {410, 300},
-                                                        {400, 420},
-                                                        {400, 320},
-                                                        {590, 300},
-                                                        {600, 420},
-                                                        {580, 520},
-                                                        {440, 600},
-                                                        {440, 750},
-                                                        {440, 900},
-                                                        {560, 600},
-                                                        {560, 750},
-                                                        {560, 900},
-                                                        {480, 185},
-                                                        {520, 185},
-                                                        {460, 195},
-                                                        {540, 195}}};
-  std::string pose;
-  for (const auto& p : coco18)
-    pose += (pose.empty() ? "" : ",") + std::to_string(p[0]) + "," + std::to_string(p[1]) + ",0.9";
   for (int k = 0; k < 3; ++k)
-    write(dir / ("take_00000000000" + std::to_string(k) + "_keypoints.json"),
-          "{\"people\":[{\"pose_keypoints_2d\":[" + pose + "]}]}");
+    write(dir / ("take_00000000000" + std::to_string(k) + "_keypoints.json"), openpose_coco18(true));
   auto op = import_file(dir.string());
   ASSERT_TRUE(op.ok()) << op.error().message();
   EXPECT_TRUE(op->frames[1].group_valid(codec::Group::Body));
@@ -461,36 +467,9 @@ TEST(Importer, OpenPoseFramesGoByTheNumberInTheirNames) {
   const fs::path dir = fs::temp_directory_path() / "signts_openpose_numbered";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  auto coco18 = [](bool raised) {
-    const std::array<std::array<float, 2>, 18> p = {{{500, 200},
-                                                     {500, 300},
-                                                     {410, 300},
-                                                     {400, 420},
-                                                     {420, 520},
-                                                     {590, 300},
-                                                     {600, 420},
-                                                     {580, 520},
-                                                     {440, 600},
-                                                     {440, 750},
-                                                     {440, 900},
-                                                     {560, 600},
-                                                     {560, 750},
-                                                     {560, 900},
-                                                     {480, 185},
-                                                     {520, 185},
-                                                     {460, 195},
-                                                     {540, 195}}};
-    std::string pose;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const bool wrist = i == 4 && raised;
-      pose += (pose.empty() ? "" : ",") + std::to_string(p[i][0]) + "," +
-              std::to_string(wrist ? 320.0f : p[i][1]) + ",0.9";
-    }
-    return "{\"people\":[{\"pose_keypoints_2d\":[" + pose + "]}]}";
-  };
   write(dir / "take_1_keypoints.json", "{\"people\":[]}");
   for (const int k : {2, 3, 4, 6, 7, 8, 9, 10, 11})
-    write(dir / ("take_" + std::to_string(k) + "_keypoints.json"), coco18(k >= 10));
+    write(dir / ("take_" + std::to_string(k) + "_keypoints.json"), openpose_coco18(k >= 10));
   ImportOptions o;
   o.source_fps = 25;
   auto clip = import_file(dir.string(), o);
