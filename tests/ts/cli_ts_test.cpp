@@ -412,6 +412,26 @@ TEST(CliTs, MotionLongerThanTheTsIsCarriedToItsEndUnlessStrict) {
 // A TS muxed twice carries two motion streams: the second mux says it adds
 // one beside the first, demux says there is another and takes the first, and
 // --pid takes the second, which gives back the second clip.
+// docs/tools/mux.md: --motion takes any motion file, as encode does (a .pose
+// of real signing is imported and encoded), and a file that is no motion at
+// all gets one line saying so.
+TEST(CliTs, MuxTakesAnyMotionFileAndNamesOneThatIsNone) {
+  NEED_BINARY();
+  const std::string pose = std::string(SIGNTS_SOURCE_DIR) + "/samples/sgg_essen.pose";
+  const CliRun m = run("mux '" + kSample + "' --motion '" + pose + "' --codec v4 -o pose.ts --json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_GT(json_number(m.out, "pes_count"), 5);
+  const CliRun d = run("demux pose.ts -o pose_back.baf --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_GT(json_number(d.out, "frames"), 60);  // 3 s at 24 fps, all of it inside the 5 s sample
+  const std::string readme = std::string(SIGNTS_SOURCE_DIR) + "/README.md";
+  const CliRun bad = run("mux '" + kSample + "' --motion '" + readme + "' -o none.ts");
+  EXPECT_EQ(bad.code, 3);
+  EXPECT_EQ(lines(bad.err), 1u) << bad.err;
+  EXPECT_NE(bad.err.find("README.md: not a motion file"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(scratch() / "none.ts"));
+}
+
 TEST(CliTs, MuxingASignedTsAgainAddsAStreamAndBothToolsSaySo) {
   NEED_BINARY();
   ASSERT_EQ(run("generate -o first.baf --seconds 2 --seed 1").code, 0);

@@ -25,7 +25,7 @@ int cmd_encode(int argc, char** argv) {
     return config.error().file.empty() ? fail("encode", config.error().detail, kExitUsage)
                                        : fail("encode", config.error(), kExitBadInput);
 
-  auto clip = load_clip(args.positionals()[0]);
+  auto clip = load_clip(args.positionals()[0], "encode", args.verbosity() < 0);
   if (!clip) return fail("encode", clip.error(), kExitBadInput);
   auto stream = codec::encode_clip(*clip, *config);
   if (!stream) return fail("encode", stream.error().in_file(args.positionals()[0]), kExitBadInput);

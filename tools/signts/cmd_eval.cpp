@@ -241,7 +241,7 @@ int cmd_eval(int argc, char** argv) {
     return config.error().file.empty() ? fail("eval", config.error().detail, kExitUsage)
                                        : fail("eval", config.error(), kExitBadInput);
   const std::string& in = args.positionals()[0];
-  auto clip = load_clip(in);
+  auto clip = load_clip(in, "eval", args.verbosity() < 0);
   if (!clip) return fail("eval", clip.error(), kExitBadInput);
   auto run = run_codec(*clip, *config, args.verbosity() >= 0);
   if (!run) return fail("eval", run.error().in_file(in), kExitBadInput);

@@ -82,8 +82,9 @@ void report_verbose(const codec::Clip& clip, const import::ImportDetails& detail
 }  // namespace
 
 int cmd_import(int argc, char** argv) {
-  ArgParser args("import", "[options] FILE -o OUT.baf",
-                 "Import BVH, .pose (v0.0-0.2) or OpenPose/MMPose/AlphaPose JSON motion onto the 78-bone avatar.");
+  ArgParser args(
+      "import", "[options] FILE -o OUT.baf",
+      "Import BVH, .pose (v0.0-0.2) or OpenPose/MMPose/AlphaPose JSON motion onto the 78-bone avatar.");
   args.option("output", 'o', "FILE", "output BAF file ('-' for stdout)")
       .option("fps", 0, "RATE",
               "resample to RATE frames per second (slerp per bone); default: keep the source rate")

@@ -18,6 +18,7 @@
 #include "motion_cost.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/core/file.hpp"
+#include "signts/import/importer.hpp"
 #include "signts/ts/bitrate.hpp"  // parse_rate_text
 #include "signts/ts/carriage.hpp"
 #include "signts/ts/mux.hpp"
@@ -135,14 +136,23 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
   }
   const std::string_view head(reinterpret_cast<const char*>(bytes.data()),
                               std::min<std::size_t>(bytes.size(), 256));
-  if (!codec::looks_like_baf(head)) {
+  // A signts stream (.sgn: a stream header unit first) is carried as it is;
+  // any other motion (BAF, BVH, .pose, keypoint JSON) is loaded and encoded.
+  const bool is_stream = bytes.size() >= 7 && bytes[0] == 1 && head.substr(3, 4) == codec::kStreamMagic;
+  if (is_stream ||
+      (!codec::looks_like_baf(head) && import::detect_format(path) == import::MotionFormat::Unknown)) {
     auto m = from_sgn(bytes);
+    if (!m && !is_stream)  // neither a stream nor any other motion file
+      return core::Error(core::ErrorCode::BadMagic, "not a motion file: not a signts stream (" +
+                                                        m.error().message() +
+                                                        ") nor a BAF, .pose, BVH or JSON file")
+          .in_file(path);
     if (!m) return m.error().in_file(path);
     pack_units(*m, pack_ms, args.has("live"), mode);
     return m;
   }
   SIGNTS_ASSIGN_OR_RETURN(const codec::EncoderConfig config, codec_config_from(args));
-  SIGNTS_ASSIGN_OR_RETURN(const codec::Clip clip, load_clip(path));
+  SIGNTS_ASSIGN_OR_RETURN(const codec::Clip clip, load_clip(path, "mux", args.verbosity() < 0));
   auto stream = codec::encode_clip(clip, config);
   if (!stream) return stream.error().in_file(path);
   MotionUnits m;
@@ -297,7 +307,7 @@ void prefer_huge_heap(std::size_t bytes) {
 
 int cmd_mux(int argc, char** argv) {
   prefer_huge_heap(std::size_t{16} << 20);  // before the motion is loaded
-  ArgParser args("mux", "IN.ts --motion CLIP.baf|STREAM.sgn -o OUT.ts",
+  ArgParser args("mux", "IN.ts --motion STREAM.sgn|CLIP.baf|MOTION.bvh|.pose|.json -o OUT.ts",
                  "Carry a motion stream in a transport stream as a new private-data PID.");
   add_codec_options(args);
   add_ts_input_options(args);
@@ -305,7 +315,8 @@ int cmd_mux(int argc, char** argv) {
   add_ts_output_options(args);
   add_mux_live_options(args);
   args.option("motion", 'm', "FILE",
-              "motion clip (BAF, encoded with --codec) or stream (.sgn), or udp://:PORT (live, signts send)")
+              "motion stream (.sgn), or a motion file (BAF, BVH, .pose, JSON: encoded with --codec), or "
+              "udp://:PORT (live, signts send)")
       .option("output", 'o', "FILE", "output transport stream")
       .option("pid", 0, "PID", "PID for the motion (default: first free from 0x0100)")
       .option("program", 0, "N", "programme number (default: first in the PAT with a PCR)")

@@ -294,7 +294,7 @@ bool is_transport_stream(const std::string& path) {
 
 int run(const Request& q) {
   if (is_transport_stream(q.input)) return run_ts(q);
-  auto clip = load_clip(q.input);
+  auto clip = load_clip(q.input, kCmd, q.verbosity < 0);
   if (!clip) return fail(kCmd, clip.error(), kExitBadInput);
   std::optional<codec::Clip> other;
   if (q.compare) {

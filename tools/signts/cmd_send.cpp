@@ -116,7 +116,7 @@ int cmd_send(int argc, char** argv) {
   const bool loop = args.has("loop");
 
   live::Transmitter tx;
-  tx.set_clip_loader(load_clip);
+  tx.set_clip_loader([](const std::string& p) { return load_clip(p); });
   if (auto r = tx.set_settings(*settings); !r) return fail("send", r.error().detail, kExitUsage);
   for (const auto& path : args.positionals())
     if (auto r = tx.play_animation(path, speed); !r) return fail("send", r.error(), kExitBadInput);

@@ -102,6 +102,17 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
   return import::import_file(path);
 }
 
+core::Result<codec::Clip> load_clip(const std::string& path, const std::string& command, bool quiet) {
+  auto clip = load_clip(path);
+  if (!clip || quiet) return clip;
+  for (const char* key : {"upright", "up_axis"})
+    if (const std::string v = clip->meta_value(key); !v.empty())
+      warn(command, path + ": " +
+                        (std::string(key) == "upright" ? "the picture turned " : "the source's up axis ") +
+                        v);
+  return clip;
+}
+
 std::size_t header_interval(const codec::FrameRate& rate) {
   return static_cast<std::size_t>(std::max(1.0, std::ceil(rate.fps())));
 }

@@ -18,6 +18,9 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args);
 /// Reads motion from any file signts understands: a BAF clip, a signts stream
 /// (.sgn, decoded), or BVH / .pose / keypoint JSON (imported with default options).
 core::Result<codec::Clip> load_clip(const std::string& path);
+/// load_clip(), and what the importer says (a picture turned upright, a Z-up
+/// world turned) as warnings of `command` unless `quiet`.
+core::Result<codec::Clip> load_clip(const std::string& path, const std::string& command, bool quiet);
 /// Frames between repeated stream headers: one second of frames, rounded up.
 std::size_t header_interval(const codec::FrameRate& rate);
 /// Frames between repeated stream headers of a stream: before every v4 key
