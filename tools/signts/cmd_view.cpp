@@ -108,7 +108,7 @@ int open_source(const std::string& in, const ArgParser& args, Playback& pb) {
     if (auto r = pb.live_->start(); !r) return fail(kCmd, r.error(), kExitOutput);
     return kExitOk;
   }
-  auto clip = is_ts(in) ? load_ts(in) : load_clip(in);
+  auto clip = is_ts(in) ? load_ts(in) : load_clip(in, kCmd, args.verbosity() < 0);
   if (!clip) return fail(kCmd, clip.error(), kExitBadInput);
   if (clip->frames.empty()) return fail(kCmd, in + ": the clip has no frames", kExitBadInput);
   pb.clip = std::move(clip).value();
