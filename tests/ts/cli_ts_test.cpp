@@ -412,6 +412,45 @@ TEST(CliTs, MotionLongerThanTheTsIsCarriedToItsEndUnlessStrict) {
 // A TS muxed twice carries two motion streams: the second mux says it adds
 // one beside the first, demux says there is another and takes the first, and
 // --pid takes the second, which gives back the second clip.
+// Decision 0020 addendum: a file whose few null packets cannot carry the
+// motion (here the bundled sample with 49 of every 50 nulls dropped) is muxed
+// again by inserting, with a warning; --replace-nulls still fails, and so does
+// a pipe (it cannot be read twice), naming --insert.
+TEST(CliTs, TooFewNullPacketsMuxAgainByInsertingWhenTheInputIsAFile) {
+  NEED_BINARY();
+  const auto bytes = signts::core::read_file(kSample);
+  ASSERT_TRUE(bytes.ok());
+  std::vector<std::uint8_t> few;
+  std::size_t nulls = 0;
+  for (std::size_t i = 0; i + 188 <= bytes->size(); i += 188) {
+    const std::uint8_t* p = bytes->data() + i;
+    const bool null = ((p[1] & 0x1F) << 8 | p[2]) == 0x1FFF;
+    if (null && nulls++ % 50 != 0) continue;
+    few.insert(few.end(), p, p + 188);
+  }
+  {
+    std::ofstream f(scratch() / "few_nulls.ts", std::ios::binary);
+    f.write(reinterpret_cast<const char*>(few.data()), static_cast<std::streamsize>(few.size()));
+  }
+  ASSERT_EQ(run("encode --codec v1 " + clip() + " -o few.sgn").code, 0);
+  const CliRun m = run("mux few_nulls.ts --motion few.sgn -o few_out.ts --json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_NE(m.out.find("\"mode\": \"insert\""), std::string::npos) << m.out;
+  EXPECT_NE(m.err.find("null packets cannot carry the motion"), std::string::npos) << m.err;
+  EXPECT_NE(m.err.find("muxed again, inserting"), std::string::npos) << m.err;
+  const CliRun d = run("demux few_out.ts --es few_back.sgn --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_NE(d.out.find("\"pes_dropped\": 0"), std::string::npos) << d.out;
+  const CliRun strict = run("mux few_nulls.ts --motion few.sgn -o few_strict.ts --replace-nulls");
+  EXPECT_EQ(strict.code, 3);
+  EXPECT_NE(strict.err.find("not enough null packets"), std::string::npos) << strict.err;
+  EXPECT_FALSE(fs::exists(scratch() / "few_strict.ts"));
+  const CliRun piped = run("mux - --motion few.sgn -o few_pipe.ts < few_nulls.ts");
+  EXPECT_EQ(piped.code, 3);
+  EXPECT_NE(piped.err.find("try --insert"), std::string::npos) << piped.err;
+  EXPECT_FALSE(fs::exists(scratch() / "few_pipe.ts"));
+}
+
 // docs/tools/mux.md: --motion takes any motion file, as encode does (a .pose
 // of real signing is imported and encoded), and a file that is no motion at
 // all gets one line saying so.
