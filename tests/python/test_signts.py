@@ -200,6 +200,29 @@ def test_a_real_picture_stored_turned_imports_as_the_upright_one(tmp_path, sampl
         assert np.abs(kept.positions() - upright.positions()).max() > 100
 
 
+def test_mux_inserts_when_too_few_nulls(tmp_path, samples, clip):
+    # Decision 0020 addendum: the bundled sample with 49 of every 50 null packets
+    # dropped cannot carry v1 in its nulls; 'auto' muxes again by inserting.
+    data = (samples / "broadcast_cbr.ts").read_bytes()
+    kept, nulls = [], 0
+    for i in range(0, len(data) - 187, 188):
+        p = data[i : i + 188]
+        if ((p[1] & 0x1F) << 8 | p[2]) == 0x1FFF:
+            nulls += 1
+            if (nulls - 1) % 50:
+                continue
+        kept.append(p)
+    few = tmp_path / "few.ts"
+    few.write_bytes(b"".join(kept))
+    stats = signts.mux(str(few), clip, str(tmp_path / "out.ts"), codec="v1")
+    assert stats["mode"] == "insert"
+    assert "muxed again, inserting" in stats["warnings"][0]
+    assert len(signts.demux(str(tmp_path / "out.ts"))) == len(clip)
+    with pytest.raises(signts.Error, match="not enough null packets"):
+        signts.mux(str(few), clip, str(tmp_path / "out2.ts"), codec="v1", mode="replace")
+    assert not (tmp_path / "out2.ts").exists()
+
+
 def test_mux_demux_bitrate(tmp_path, samples, clip):
     out = tmp_path / "signed.ts"
     stats = signts.mux(str(samples / "broadcast_cbr.ts"), clip, str(out), codec="v1")
