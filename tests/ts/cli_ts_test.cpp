@@ -451,6 +451,20 @@ TEST(CliTs, TooFewNullPacketsMuxAgainByInsertingWhenTheInputIsAFile) {
   EXPECT_FALSE(fs::exists(scratch() / "few_pipe.ts"));
 }
 
+// A TS that ends before frame 0 is due (tsduck's test-137: 1.2 s of video whose
+// first PTS lies past its last PCR) carries nothing: exit 3 and no output file,
+// not a "signed" file without signing.
+TEST(CliTs, MuxThatCanCarryNothingFailsWithoutAnOutputFile) {
+  NEED_BINARY();
+  const std::string in = shared_ts("tsduck-test__test-137.ts");
+  if (in.empty()) GTEST_SKIP() << "no shared data";
+  ASSERT_EQ(run("encode --codec v4 " + clip() + " -o nothing.sgn").code, 0);
+  const CliRun m = run("mux '" + in + "' --motion nothing.sgn -o nothing.ts");
+  EXPECT_EQ(m.code, 3) << m.err;
+  EXPECT_NE(m.err.find("nothing carried; give --start PTS"), std::string::npos) << m.err;
+  EXPECT_FALSE(fs::exists(scratch() / "nothing.ts"));
+}
+
 // docs/tools/mux.md: --motion takes any motion file, as encode does (a .pose
 // of real signing is imported and encoded), and a file that is no motion at
 // all gets one line saying so.

@@ -422,6 +422,14 @@ int cmd_mux(int argc, char** argv) {
     }
     if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
     if (!retry_note.empty()) stats->warnings.insert(stats->warnings.begin(), retry_note);
+    // Nothing carried (the input ends before frame 0 is due): no output file
+    // that looks signed and is not.
+    if (stats->pes_count == 0 && stats->units_left > 0)
+      return fail("mux",
+                  in + ": the input ends before the motion's first unit could go out (frame 0 at PTS " +
+                      std::to_string(stats->start.wire_value()) + ", from " + stats->start_from +
+                      "): nothing carried; give --start PTS to begin earlier",
+                  kExitBadInput);
     if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
     if (const ts::CopyPathStats c = output->copy_path(); args.verbosity() >= 1 && !c.fallback.empty())
       warn("mux", *out + ": " + (c.on ? "copy path: " : "copy path off: ") + c.fallback);
