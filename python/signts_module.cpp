@@ -26,6 +26,7 @@
 #include "signts/core/file.hpp"
 #include "signts/import/importer.hpp"
 #include "signts/ts/bitrate.hpp"
+#include "signts/ts/carriage.hpp"
 #include "signts/ts/demux.hpp"
 #include "signts/ts/mux.hpp"
 #include "signts/ts/packet_reader.hpp"
@@ -275,33 +276,21 @@ py::dict mux(const std::string& input, const codec::Clip& clip, const std::strin
   ts::MuxConfig mc;
   mc.pid = pid;
   mc.program = program;
+  // As signts mux: the PMT announces the motion's peak rate, and 'auto' weighs
+  // the input's null packets against it (decision 0020 addendum).
+  mc.max_bitrate_bps = take(ts::announced_bitrate(units));
   if (mode == "insert")
     mc.mode = ts::MuxMode::Insert;
   else if (mode == "auto")
     mc.mode = ts::MuxMode::Auto;  // as signts mux (decision 0020)
   else if (mode != "replace")
     throw py::value_error("mode must be 'auto', 'replace' or 'insert', not '" + mode + "'");
-  // As signts mux: in 'auto', a file whose few null packets cannot carry the
-  // motion is muxed again by inserting (decision 0020 addendum).
-  auto run = [&](const ts::MuxConfig& c) {
-    auto source = take(ts::FileSource::open(input), input);
-    auto reader = take(ts::PacketReader::open(*source), input);
-    auto file = take(core::AtomicFile::create(output), output);
-    FileSink sink(file);
-    auto r = ts::mux_motion(reader, ts::units_from(units), sink, c);
-    if (r) check(file.commit(), output);
-    return r;
-  };
-  auto result = run(mc);
-  std::string retried;
-  if (!result && result.error().code == core::ErrorCode::NoRoom && mc.mode == ts::MuxMode::Auto) {
-    retried = "the input's null packets cannot carry the motion (" + result.error().detail +
-              "): muxed again, inserting the motion's packets between the input's, as with mode='insert'";
-    mc.mode = ts::MuxMode::Insert;
-    result = run(mc);
-  }
-  auto stats = take(std::move(result), input);
-  if (!retried.empty()) stats.warnings.insert(stats.warnings.begin(), retried);
+  auto source = take(ts::FileSource::open(input), input);
+  auto reader = take(ts::PacketReader::open(*source), input);
+  auto file = take(core::AtomicFile::create(output), output);
+  FileSink sink(file);
+  const auto stats = take(ts::mux_motion(reader, ts::units_from(units), sink, mc), input);
+  check(file.commit(), output);
   py::dict d;
   d["program"] = stats.program;
   d["pid"] = stats.pid;

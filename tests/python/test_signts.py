@@ -202,7 +202,7 @@ def test_a_real_picture_stored_turned_imports_as_the_upright_one(tmp_path, sampl
 
 def test_mux_inserts_when_too_few_nulls(tmp_path, samples, clip):
     # Decision 0020 addendum: the bundled sample with 49 of every 50 null packets
-    # dropped cannot carry v1 in its nulls; 'auto' muxes again by inserting.
+    # dropped cannot carry v1 in its nulls; 'auto' inserts, and says so.
     data = (samples / "broadcast_cbr.ts").read_bytes()
     kept, nulls = [], 0
     for i in range(0, len(data) - 187, 188):
@@ -216,7 +216,7 @@ def test_mux_inserts_when_too_few_nulls(tmp_path, samples, clip):
     few.write_bytes(b"".join(kept))
     stats = signts.mux(str(few), clip, str(tmp_path / "out.ts"), codec="v1")
     assert stats["mode"] == "insert"
-    assert "muxed again, inserting" in stats["warnings"][0]
+    assert any("under the motion's" in w for w in stats["warnings"]), stats["warnings"]
     assert len(signts.demux(str(tmp_path / "out.ts"))) == len(clip)
     with pytest.raises(signts.Error, match="not enough null packets"):
         signts.mux(str(few), clip, str(tmp_path / "out2.ts"), codec="v1", mode="replace")

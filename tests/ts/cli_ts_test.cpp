@@ -412,11 +412,12 @@ TEST(CliTs, MotionLongerThanTheTsIsCarriedToItsEndUnlessStrict) {
 // A TS muxed twice carries two motion streams: the second mux says it adds
 // one beside the first, demux says there is another and takes the first, and
 // --pid takes the second, which gives back the second clip.
-// Decision 0020 addendum: a file whose few null packets cannot carry the
-// motion (here the bundled sample with 49 of every 50 nulls dropped) is muxed
-// again by inserting, with a warning; --replace-nulls still fails, and so does
-// a pipe (it cannot be read twice), naming --insert.
-TEST(CliTs, TooFewNullPacketsMuxAgainByInsertingWhenTheInputIsAFile) {
+// Decision 0020 addendum: a TS whose few null packets cannot carry the motion
+// (here the bundled sample with 49 of every 50 nulls dropped: fewer null
+// kbit/s in its first second than the motion announces) is inserted into, as
+// one without nulls, and says so; from a pipe it gives the same bytes.
+// --replace-nulls still replaces nulls only, and fails.
+TEST(CliTs, TooFewNullPacketsAreInsertedIntoFromAFileOrAPipe) {
   NEED_BINARY();
   const auto bytes = signts::core::read_file(kSample);
   ASSERT_TRUE(bytes.ok());
@@ -436,19 +437,19 @@ TEST(CliTs, TooFewNullPacketsMuxAgainByInsertingWhenTheInputIsAFile) {
   const CliRun m = run("mux few_nulls.ts --motion few.sgn -o few_out.ts --json");
   ASSERT_EQ(m.code, 0) << m.err;
   EXPECT_NE(m.out.find("\"mode\": \"insert\""), std::string::npos) << m.out;
-  EXPECT_NE(m.err.find("null packets cannot carry the motion"), std::string::npos) << m.err;
-  EXPECT_NE(m.err.find("muxed again, inserting"), std::string::npos) << m.err;
+  EXPECT_NE(m.err.find("null packets in the first"), std::string::npos) << m.err;
+  EXPECT_NE(m.err.find("under the motion's"), std::string::npos) << m.err;
   const CliRun d = run("demux few_out.ts --es few_back.sgn --json");
   ASSERT_EQ(d.code, 0) << d.err;
   EXPECT_NE(d.out.find("\"pes_dropped\": 0"), std::string::npos) << d.out;
+  const CliRun piped = run("mux - --motion few.sgn -o - -q < few_nulls.ts");
+  ASSERT_EQ(piped.code, 0) << piped.err;
+  const auto file_bytes = signts::core::read_file((scratch() / "few_out.ts").string()).value();
+  EXPECT_TRUE(piped.out == std::string(file_bytes.begin(), file_bytes.end())) << "the pipe gives other bytes";
   const CliRun strict = run("mux few_nulls.ts --motion few.sgn -o few_strict.ts --replace-nulls");
   EXPECT_EQ(strict.code, 3);
   EXPECT_NE(strict.err.find("not enough null packets"), std::string::npos) << strict.err;
   EXPECT_FALSE(fs::exists(scratch() / "few_strict.ts"));
-  const CliRun piped = run("mux - --motion few.sgn -o few_pipe.ts < few_nulls.ts");
-  EXPECT_EQ(piped.code, 3);
-  EXPECT_NE(piped.err.find("try --insert"), std::string::npos) << piped.err;
-  EXPECT_FALSE(fs::exists(scratch() / "few_pipe.ts"));
 }
 
 // A TS that ends before frame 0 is due (tsduck's test-137: 1.2 s of video whose

@@ -142,6 +142,39 @@ TEST(Mux, AutoModeReplacesNullsOrInsertsWhereThereAreNone) {
   }
 }
 
+// Decision 0020 addendum: with a rate announced (max_bitrate_bps, as signts mux
+// and signts.mux set it), Auto weighs the nulls of the input's first second
+// against it: 1 null a period (about 99 kbit/s) is too few for 200 kbit/s and
+// Auto inserts, with a warning; 28 a period (2.8 Mbit/s) are replaced.
+TEST(Mux, AutoModeInsertsWhereTheNullsCannotCarryTheAnnouncedRate) {
+  const auto units = make_units(50, 25);
+  MuxConfig replace, insert, autom;
+  insert.mode = MuxMode::Insert;
+  autom.mode = MuxMode::Auto;
+  for (MuxConfig* m : {&replace, &insert, &autom}) {
+    m->start = Pts90k{3 * 90000};
+    m->max_bitrate_bps = 200'000;
+  }
+  for (const int per_period : {1, 28}) {
+    CbrSpec spec;
+    spec.null_per_period = per_period;
+    const auto in = make_cbr_stream(spec);
+    const bool inserts = per_period == 1;
+    const std::string what = std::to_string(per_period) + " nulls a period";
+    auto a = run_mux(in, units, autom);
+    auto want = run_mux(in, units, inserts ? insert : replace);
+    ASSERT_TRUE(a) << what << ": " << a.error().message();
+    ASSERT_TRUE(want) << what << ": " << want.error().message();
+    EXPECT_EQ(a->bytes, want->bytes) << what;
+    EXPECT_EQ(a->stats.mode, inserts ? "insert" : "replace_nulls") << what;
+    const bool warned = std::any_of(
+        a->stats.warnings.begin(), a->stats.warnings.end(),
+        [](const std::string& w) { return w.find("under the motion's 200.0 kbit/s") != std::string::npos; });
+    EXPECT_EQ(warned, inserts) << what;
+    expect_round_trip(a->bytes, units, a->stats, what);
+  }
+}
+
 // The input's PMT grows mid-stream (a programme adds a stream): the new PMT
 // goes out whole from its next occurrence. The rewriter once measured what
 // was left of the occurrence in flight against the new, longer section, so

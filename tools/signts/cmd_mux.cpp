@@ -372,100 +372,83 @@ int cmd_mux(int argc, char** argv) {
   }
   if (*out == "-" && args.has("json"))
     return fail("mux", "--json and -o - would both write standard output", kExitUsage);
-  std::string retry_note;
-  for (int attempt = 0;; ++attempt) {
-    auto src = open_ts_input(in, args);
-    if (!src) return fail("mux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
-    // One helper thread for the second CPU: the read-ahead (53 against 57 ms for
-    // the copy path's writer on the bench TS, quiet 2-CPU machine); both at once
-    // lose (decision 0015 and its addendum). --copy-path on gives it the writer.
-    // Pinned: the engine keeps the records in the blocks they were read into
-    // (no copy into its ring; decision 0016). 20 slots of 1 MiB hold the largest
-    // window (kMaxLookahead + kWriteBlock records of 204 bytes, 13.4 MB) and the
-    // blocks read ahead; a 16 Mbit/s input uses about 8.
-    ts::ReadAheadOptions pinned;
-    pinned.pinned_slots = 20;
-    enable_read_ahead(*src, read_ahead,
-                      copy_mode == "on" && copy_path_planned(*out, args, copy_mode)
-                          ? "--copy-path on: the copy path's writer thread has the second CPU"
-                          : "",
-                      pinned);
-    if (src->live || args.has("realtime")) cfg->truncate_at_end = true;  // the input may stop at any time
-    // A live multiplex (udp://) keeps its rate: only null packets are replaced.
-    // A file played out (--realtime, --duration) is still ours to insert into.
-    if (src->udp != nullptr && cfg->mode == ts::MuxMode::Auto) cfg->mode = ts::MuxMode::ReplaceNulls;
-    auto reader = ts::PacketReader::open(*src->source);
-    if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
-    auto output = open_ts_output(*out, args, reader->format());
-    if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
-    enable_copy_path(*src, *output, copy_mode,
-                     src->read_ahead_refused.empty() ? "the read-ahead has the second CPU" : "");
-    // The payloads move into the engine as it pulls them (no copy per unit);
-    // frames_in() below only reads the PTS offsets, which stay.
-    ts::UnitSource pull = [&u = units->units, i = std::size_t{0}]() mutable -> std::optional<ts::MotionUnit> {
-      if (i >= u.size()) return std::nullopt;
-      return std::move(u[i++]);
-    };
-    auto stats = ts::mux_motion(*reader, std::move(pull), output->sink(), *cfg);
-    // Auto mode on a stream whose few null packets cannot carry the motion: a
-    // file to a file is muxed again, inserting (decision 0020 addendum).
-    if (!stats && stats.error().code == core::ErrorCode::NoRoom && attempt == 0 &&
-        cfg->mode == ts::MuxMode::Auto && src->udp == nullptr && !src->live && !args.has("realtime") &&
-        in != "-" && *out != "-" && !ts::is_udp_url(*out) && fs::is_regular_file(in)) {
-      retry_note = "the input's null packets cannot carry the motion (" + stats.error().detail +
-                   "): muxed again, inserting the motion's packets between the input's, as with --insert "
-                   "(--replace-nulls: fail instead)";
-      cfg->mode = ts::MuxMode::Insert;
-      units = load_motion_units(*motion, args);
-      if (!units) return fail("mux", units.error(), kExitBadInput);
-      continue;  // the output of the first try is not kept (written to a temporary name)
+  auto src = open_ts_input(in, args);
+  if (!src) return fail("mux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
+  // One helper thread for the second CPU: the read-ahead (53 against 57 ms for
+  // the copy path's writer on the bench TS, quiet 2-CPU machine); both at once
+  // lose (decision 0015 and its addendum). --copy-path on gives it the writer.
+  // Pinned: the engine keeps the records in the blocks they were read into
+  // (no copy into its ring; decision 0016). 20 slots of 1 MiB hold the largest
+  // window (kMaxLookahead + kWriteBlock records of 204 bytes, 13.4 MB) and the
+  // blocks read ahead; a 16 Mbit/s input uses about 8.
+  ts::ReadAheadOptions pinned;
+  pinned.pinned_slots = 20;
+  enable_read_ahead(*src, read_ahead,
+                    copy_mode == "on" && copy_path_planned(*out, args, copy_mode)
+                        ? "--copy-path on: the copy path's writer thread has the second CPU"
+                        : "",
+                    pinned);
+  if (src->live || args.has("realtime")) cfg->truncate_at_end = true;  // the input may stop at any time
+  // A live multiplex (udp://) keeps its rate: only null packets are replaced.
+  // A file played out (--realtime, --duration) is still ours to insert into.
+  if (src->udp != nullptr && cfg->mode == ts::MuxMode::Auto) cfg->mode = ts::MuxMode::ReplaceNulls;
+  auto reader = ts::PacketReader::open(*src->source);
+  if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
+  auto output = open_ts_output(*out, args, reader->format());
+  if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
+  enable_copy_path(*src, *output, copy_mode,
+                   src->read_ahead_refused.empty() ? "the read-ahead has the second CPU" : "");
+  // The payloads move into the engine as it pulls them (no copy per unit);
+  // frames_in() below only reads the PTS offsets, which stay.
+  ts::UnitSource pull = [&u = units->units, i = std::size_t{0}]() mutable -> std::optional<ts::MotionUnit> {
+    if (i >= u.size()) return std::nullopt;
+    return std::move(u[i++]);
+  };
+  auto stats = ts::mux_motion(*reader, std::move(pull), output->sink(), *cfg);
+  if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
+  // Nothing carried (the input ends before frame 0 is due): no output file
+  // that looks signed and is not.
+  if (stats->pes_count == 0 && stats->units_left > 0)
+    return fail("mux",
+                in + ": the input ends before the motion's first unit could go out (frame 0 at PTS " +
+                    std::to_string(stats->start.wire_value()) + ", from " + stats->start_from +
+                    "): nothing carried; give --start PTS to begin earlier",
+                kExitBadInput);
+  if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
+  if (const ts::CopyPathStats c = output->copy_path(); args.verbosity() >= 1 && !c.fallback.empty())
+    warn("mux", *out + ": " + (c.on ? "copy path: " : "copy path off: ") + c.fallback);
+  src->report("mux", args.verbosity());
+  output->report("mux", args.verbosity());
+  const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);
+  if (args.verbosity() >= 0) {
+    for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
+    if (stats->units_skipped > 0)
+      warn("mux", in + ": the first PMT comes too late for the start of the motion: " +
+                      std::to_string(skipped_frames) + " frames (" + std::to_string(stats->units_skipped) +
+                      " units) skipped; the motion starts at the next stream header (--strict: fail)");
+    if (stats->units_left > 0) {
+      const std::size_t left = units->frames - frames_in(*units, units->units.size() - stats->units_left);
+      char span[96];
+      std::snprintf(span, sizeof span, "%.2f s of the clip's %.2f s",
+                    units->fps > 0 ? left / units->fps : 0.0,
+                    units->fps > 0 ? static_cast<double>(units->frames) / units->fps : 0.0);
+      const std::string what =
+          stats->units_left == 1 ? "motion unit (" : std::to_string(stats->units_left) + " motion units (";
+      warn("mux", in + ": the input ends before the last " + what + span +
+                      "): " + (stats->units_left == 1 ? "it is" : "they are") +
+                      " not carried (--strict: fail instead)");
     }
-    if (!stats) return fail("mux", stats.error().in_file(in), exit_code_for(stats.error()));
-    if (!retry_note.empty()) stats->warnings.insert(stats->warnings.begin(), retry_note);
-    // Nothing carried (the input ends before frame 0 is due): no output file
-    // that looks signed and is not.
-    if (stats->pes_count == 0 && stats->units_left > 0)
-      return fail("mux",
-                  in + ": the input ends before the motion's first unit could go out (frame 0 at PTS " +
-                      std::to_string(stats->start.wire_value()) + ", from " + stats->start_from +
-                      "): nothing carried; give --start PTS to begin earlier",
-                  kExitBadInput);
-    if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
-    if (const ts::CopyPathStats c = output->copy_path(); args.verbosity() >= 1 && !c.fallback.empty())
-      warn("mux", *out + ": " + (c.on ? "copy path: " : "copy path off: ") + c.fallback);
-    src->report("mux", args.verbosity());
-    output->report("mux", args.verbosity());
-    const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);
-    if (args.verbosity() >= 0) {
-      for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
-      if (stats->units_skipped > 0)
-        warn("mux", in + ": the first PMT comes too late for the start of the motion: " +
-                        std::to_string(skipped_frames) + " frames (" + std::to_string(stats->units_skipped) +
-                        " units) skipped; the motion starts at the next stream header (--strict: fail)");
-      if (stats->units_left > 0) {
-        const std::size_t left = units->frames - frames_in(*units, units->units.size() - stats->units_left);
-        char span[96];
-        std::snprintf(span, sizeof span, "%.2f s of the clip's %.2f s",
-                      units->fps > 0 ? left / units->fps : 0.0,
-                      units->fps > 0 ? static_cast<double>(units->frames) / units->fps : 0.0);
-        const std::string what =
-            stats->units_left == 1 ? "motion unit (" : std::to_string(stats->units_left) + " motion units (";
-        warn("mux", in + ": the input ends before the last " + what + span +
-                        "): " + (stats->units_left == 1 ? "it is" : "they are") +
-                        " not carried (--strict: fail instead)");
-      }
-    }
-    if (args.has("json")) {
-      Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
-      add_io_json(j, *src, *output);
-      j["copy_path"] = output->copy_path_json();
-      // v4: how the units were cut into PES (docs/format/ts-carriage.md §1.1, §1.2).
-      const std::string mode = pack_mode_of(*units);
-      j["pack_mode"] = mode.empty() ? Json(nullptr) : Json(mode);
-      print_json(j);
-    }
-    return kExitOk;
   }
+  if (args.has("json")) {
+    Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
+    add_io_json(j, *src, *output);
+    j["copy_path"] = output->copy_path_json();
+    // v4: how the units were cut into PES (docs/format/ts-carriage.md §1.1, §1.2).
+    const std::string mode = pack_mode_of(*units);
+    j["pack_mode"] = mode.empty() ? Json(nullptr) : Json(mode);
+    print_json(j);
+  }
+  return kExitOk;
 }
 
 }  // namespace signts::tools

@@ -224,6 +224,7 @@ class MuxEngine {
   std::optional<std::int64_t> reachable_start(const PcrClock& clock, std::int64_t first_wire, bool forced);
   std::optional<std::int64_t> ready_time(const PcrClock& clock);
   PcrClock window_clock(const ClockChoice& c);
+  double window_null_bps(const PcrClock& c) const;
   Result<std::uint16_t> choose_pid(const PmtTable& pmt) const;
   bool pid_used(std::uint16_t pid) const;
   Result<void> emit_slot(const Slot& s, SlotTime t);

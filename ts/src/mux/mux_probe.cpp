@@ -118,15 +118,18 @@ Result<bool> MuxEngine::try_probe(bool forced) {
     pts_checked_ = logged;
     if (!reachable_start(window_clock(*clock), *start, false)) return false;
   }
-  // MuxMode::Auto without a null packet yet: look at a second of the input
+  // MuxMode::Auto while the null packets seen cannot carry the motion (none
+  // yet, or fewer than its announced rate): look at a second of the input
   // before calling it variable-rate (a CBR stream can open with a burst).
-  if (cfg_.mode == MuxMode::Auto && live_ == nullptr && !seen_[kNullPid] && !forced) {
-    if (stamps == nulls_checked_stamps_) return false;
-    nulls_checked_stamps_ = stamps;
+  if (cfg_.mode == MuxMode::Auto && live_ == nullptr && !forced) {
     const PcrClock c = window_clock(*clock);
-    const auto a = c.time_of(front_, true), b = c.time_of(tail_ - 1, true);
-    if (!a || !b || b->ticks - a->ticks < static_cast<std::int64_t>(kAutoInsertWindowS * kPcrHz))
-      return false;
+    if (!seen_[kNullPid] || window_null_bps(c) < cfg_.max_bitrate_bps) {
+      if (stamps == nulls_checked_stamps_) return false;
+      nulls_checked_stamps_ = stamps;
+      const auto a = c.time_of(front_, true), b = c.time_of(tail_ - 1, true);
+      if (!a || !b || b->ticks - a->ticks < static_cast<std::int64_t>(kAutoInsertWindowS * kPcrHz))
+        return false;
+    }
   }
   SIGNTS_RETURN_IF_ERROR(finish_probe(pmt, start));
   return true;
@@ -235,6 +238,15 @@ PcrClock MuxEngine::window_clock(const ClockChoice& src) {
   std::optional<std::int64_t> last;
   for (std::uint64_t k = front_; k < tail_; ++k) feed_clock(c, slot(k), src, last);
   return c;
+}
+
+// The null packets of the window as a rate (bit/s), by the clock: what replacing
+// nulls could carry; 0 while the window spans no time.
+double MuxEngine::window_null_bps(const PcrClock& c) const {
+  const auto a = c.time_of(front_, true), b = c.time_of(tail_ - 1, true);
+  if (!a || !b || b->ticks <= a->ticks) return 0;
+  return static_cast<double>(nulls_ahead_) * kPacketSize * 8 * kPcrHz /
+         static_cast<double>(b->ticks - a->ticks);
 }
 
 }  // namespace signts::ts::detail
