@@ -88,8 +88,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   MuxConfig config;
   config.truncate_at_end = true;
   // Odd sizes: MuxMode::Auto (signts mux's default), which inserts into an
-  // input without null packets in its first second.
+  // input without null packets in its first second, or (sizes 3 mod 4, with a
+  // rate announced as signts mux does) with too few to carry that rate.
   if (size % 2 == 1) config.mode = MuxMode::Auto;
+  if (size % 4 == 3) config.max_bitrate_bps = 64'000;
   auto st = mux_motion(*reader, units_from(units), sink, config);
   check_pinned_file(input, config, units, st, sink.bytes);
   if (!st) return 0;
