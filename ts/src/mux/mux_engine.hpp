@@ -275,7 +275,8 @@ class MuxEngine {
   ContinuityChecker cc_;
   PcrClock clock_;
   std::array<bool, kMaxPid + 1> seen_{};
-  std::size_t nulls_checked_stamps_ = 0;  // MuxMode::Auto: clock stamps when the window was last timed
+  std::size_t nulls_checked_stamps_ = SIZE_MAX;  // MuxMode::Auto: clock stamps when the window was last timed
+  bool auto_waits_ = true;                       // MuxMode::Auto: the answer then (wait for more input)
   std::array<std::uint32_t, kMaxPid + 1> pcrs_seen_{};  // before the probe ends
   std::vector<std::uint16_t> pcr_pids_;                 // PIDs with a PCR, as first seen
   std::array<bool, kMaxPid + 1> scrambled_{};           // a PES start seen scrambled

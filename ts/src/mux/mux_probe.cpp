@@ -121,15 +121,19 @@ Result<bool> MuxEngine::try_probe(bool forced) {
   // MuxMode::Auto while the null packets seen cannot carry the motion (none
   // yet, or fewer than its announced rate): look at a second of the input
   // before calling it variable-rate (a CBR stream can open with a burst).
-  if (cfg_.mode == MuxMode::Auto && live_ == nullptr && !forced) {
-    const PcrClock c = window_clock(*clock);
-    if (!seen_[kNullPid] || window_null_bps(c) < cfg_.max_bitrate_bps) {
-      if (stamps == nulls_checked_stamps_) return false;
+  // The window is timed again only when the clock has more stamps (building
+  // it scans the window); in between, the last answer holds.
+  if (cfg_.mode == MuxMode::Auto && live_ == nullptr && !forced &&
+      (!seen_[kNullPid] || cfg_.max_bitrate_bps > 0)) {
+    if (stamps != nulls_checked_stamps_) {
       nulls_checked_stamps_ = stamps;
+      const PcrClock c = window_clock(*clock);
+      const bool few = !seen_[kNullPid] || window_null_bps(c) < cfg_.max_bitrate_bps;
       const auto a = c.time_of(front_, true), b = c.time_of(tail_ - 1, true);
-      if (!a || !b || b->ticks - a->ticks < static_cast<std::int64_t>(kAutoInsertWindowS * kPcrHz))
-        return false;
+      auto_waits_ =
+          few && (!a || !b || b->ticks - a->ticks < static_cast<std::int64_t>(kAutoInsertWindowS * kPcrHz));
     }
+    if (auto_waits_) return false;
   }
   SIGNTS_RETURN_IF_ERROR(finish_probe(pmt, start));
   return true;
