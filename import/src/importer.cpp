@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "keypoint_fit.hpp"
+#include "person_choice.hpp"
 #include "retarget.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/core/file.hpp"
@@ -112,44 +113,22 @@ core::Result<KeypointData> read_keypoints(const std::string& path, MotionFormat 
   if (fs::is_directory(path)) {
     SIGNTS_ASSIGN_OR_RETURN(files, json_files_in(path));
   }
-  // Frame numbers in the names (OpenPose: NAME_000000000012_keypoints.json):
-  // when every file has a distinct one and their span stays near the number
-  // of files, the frames go by number, so names without leading zeros keep
-  // their order and a missing file is a missing frame (import.md §6).
-  std::vector<long long> number(files.size());
-  bool numbered = files.size() > 1;
-  for (std::size_t i = 0; i < files.size() && numbered; ++i) {
-    const std::string stem = fs::path(files[i]).stem().string();
-    const auto last = stem.find_last_of("0123456789");
-    if (last == std::string::npos) {
-      numbered = false;
-      break;
-    }
-    const auto before = stem.find_last_not_of("0123456789", last);
-    const std::size_t first = before == std::string::npos ? 0 : before + 1;
-    if (last - first >= 15)
-      numbered = false;
-    else
-      number[i] = std::stoll(stem.substr(first, last - first + 1));
-  }
+  // Frames by the numbers in the names (OpenPose: NAME_000000000012_keypoints.json),
+  // so that names without leading zeros keep their order and a missing file is a
+  // missing frame (import.md §6); else in name order.
+  std::vector<std::string> stems;
+  for (const auto& f : files) stems.push_back(fs::path(f).stem().string());
+  const auto frame = detail::frames_by_number(stems);
   std::vector<std::size_t> order(files.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  if (numbered) {
+  if (frame)
     std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return number[a] < number[b]; });
-    const long long span = number[order.back()] - number[order.front()] + 1;
-    const auto n = static_cast<long long>(files.size());
-    for (std::size_t k = 1; k < order.size() && numbered; ++k)
-      if (number[order[k]] == number[order[k - 1]]) numbered = false;
-    if (span > 2 * n + 250) numbered = false;
-    if (!numbered)
-      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  }
+              [&](std::size_t a, std::size_t b) { return (*frame)[a] < (*frame)[b]; });
   KeypointData data;
   for (std::size_t k = 0; k < order.size(); ++k) {
     const std::string& f = files[order[k]];
-    if (numbered && k > 0)  // the frames of missing files: nobody seen
-      for (long long gap = number[order[k - 1]] + 1; gap < number[order[k]]; ++gap)
+    if (frame && k > 0)  // the frames of missing files: nobody seen
+      for (std::size_t gap = (*frame)[order[k - 1]] + 1; gap < (*frame)[order[k]]; ++gap)
         if (auto r = parse_openpose_frame("{\"people\":[]}", data); !r) return r.error().in_file(f);
     SIGNTS_ASSIGN_OR_RETURN(const auto text, core::read_text_file(f));
     if (auto r = parse_openpose_frame(text, data); !r) return r.error().in_file(f);

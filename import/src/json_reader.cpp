@@ -237,20 +237,16 @@ core::Result<void> read_instance(const json& inst, const std::string& path, std:
 
 // AlphaPose results (--format default): one entry per detected person,
 // {"image_id", "keypoints": [x, y, score, ...], "score"}. Frames are the
-// images: by the number in their name when every name has one (so images
-// without a person stay as missing frames), else in order of first
-// appearance; in each, the person with the highest "score".
+// images, placed by the numbers in their names (detail::frames_by_number: an
+// image without a person stays a missing frame), else in order of first
+// appearance; in each, the signer (choose_person; in the first image with
+// people, the highest "score").
 core::Result<KeypointData> parse_alphapose(const json& doc) {
   KeypointData out;
   std::size_t n = 0;
-  struct Pick {
-    std::size_t entry;
-    double score;
-    std::vector<std::size_t> others;  // the image's other people
-  };
-  std::vector<std::string> ids;               // in order of first appearance
-  std::vector<std::optional<long long>> num;  // the number in each name
-  std::vector<Pick> pick;
+  std::vector<std::string> ids;                // in order of first appearance
+  std::vector<std::vector<std::size_t>> seen;  // per image: its entries
+  std::vector<double> score(doc.size(), 0.0);  // per entry: AlphaPose's score
   for (std::size_t e = 0; e < doc.size(); ++e) {
     const json& d = doc[e];
     const std::string path = "/" + std::to_string(e);
@@ -268,107 +264,52 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
     }
     const std::string id =
         d["image_id"].is_string() ? d["image_id"].get<std::string>() : d["image_id"].dump();
-    const double score = d.contains("score") && d["score"].is_number() ? d["score"].get<double>() : 0.0;
-    auto it = std::find(ids.begin(), ids.end(), id);
+    if (d.contains("score") && d["score"].is_number()) score[e] = d["score"].get<double>();
+    const auto it = std::find(ids.begin(), ids.end(), id);
     if (it == ids.end()) {
       ids.push_back(id);
-      std::optional<long long> v;
-      const auto last = id.find_last_of("0123456789");
-      if (last != std::string::npos) {
-        auto first = id.find_last_not_of("0123456789", last);
-        first = first == std::string::npos ? 0 : first + 1;
-        if (last - first < 15) v = std::stoll(id.substr(first, last - first + 1));
-      }
-      num.push_back(v);
-      pick.push_back({e, score, {}});
+      seen.push_back({e});
     } else {
-      pick[static_cast<std::size_t>(it - ids.begin())].others.push_back(e);
+      seen[static_cast<std::size_t>(it - ids.begin())].push_back(e);
     }
   }
   make_wholebody_components(out, n == 0 ? 17 : n, "alphapose-json");
-  // Frame of each image: by number when every name has a distinct one (and
-  // the span is sane), else by order.
   std::vector<std::size_t> frame(ids.size());
-  bool numbered = !ids.empty();
-  long long lo = 0, hi = 0;
-  for (std::size_t i = 0; i < ids.size() && numbered; ++i) {
-    if (!num[i])
-      numbered = false;
-    else if (i == 0)
-      lo = hi = *num[i];
-    else
-      lo = std::min(lo, *num[i]), hi = std::max(hi, *num[i]);
-  }
-  // The numbers place the frames only while their span stays near the number
-  // of images (gaps of a few seconds at most): memory follows the input's size,
-  // and names that number something else (a take, a date) keep the order.
-  const auto images = static_cast<long long>(ids.size());
-  if (numbered && (hi - lo + 1 < images || hi - lo + 1 > 2 * images + 250)) numbered = false;
-  std::size_t frames = ids.size();
-  if (numbered) {
-    frames = static_cast<std::size_t>(hi - lo + 1);
-    std::vector<bool> used(frames, false);
-    for (std::size_t i = 0; i < ids.size() && numbered; ++i) {
-      frame[i] = static_cast<std::size_t>(*num[i] - lo);
-      if (used[frame[i]]) numbered = false;  // two names, one number: keep the order instead
-      used[frame[i]] = true;
-    }
-    if (!numbered) frames = ids.size();
-  }
-  if (!numbered)
-    for (std::size_t i = 0; i < ids.size(); ++i) frame[i] = i;
+  for (std::size_t i = 0; i < frame.size(); ++i) frame[i] = i;
+  if (const auto by_number = detail::frames_by_number(ids)) frame = *by_number;
+  const std::size_t frames = ids.empty() ? 0 : *std::max_element(frame.begin(), frame.end()) + 1;
   out.points.assign(frames * out.point_count, Keypoint{});
-  // Images in frame order; in each, the signer among its people (choose_person).
-  std::vector<std::size_t> order(ids.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return frame[a] < frame[b]; });
+  const std::size_t body_points = out.components[0].points.size();
   auto body_of = [&](std::size_t entry) {
     BodyPoints b;
     const json& kp = doc[entry]["keypoints"];
-    for (std::size_t k = 0; k < out.components[0].points.size(); ++k) {
-      const auto value = [&](std::size_t j) { return kp[j].is_number() ? kp[j].get<double>() : 0.0; };
+    const auto value = [&](std::size_t j) { return kp[j].is_number() ? kp[j].get<double>() : 0.0; };
+    for (std::size_t k = 0; k < body_points; ++k)
       b.p.push_back({value(3 * k), value(3 * k + 1), value(3 * k + 2)});
-    }
     return b;
   };
-  auto fill = [&](std::size_t i) {
-    const json& kp = doc[pick[i].entry]["keypoints"];
-    for (std::size_t k = 0; k < n; ++k)
-      if (kp[3 * k].is_number() && kp[3 * k + 1].is_number() && kp[3 * k + 2].is_number())
-        put_point(kp[3 * k].get<double>(), kp[3 * k + 1].get<double>(), kp[3 * k + 2].get<double>(),
-                  out.points[frame[i] * out.point_count + k]);
-  };
+  // Images in frame order, so that each choice sees the frames before it.
+  std::vector<std::size_t> order(ids.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return frame[a] < frame[b]; });
   for (const std::size_t i : order) {
-    if (pick[i].others.empty()) {
-      fill(i);
-      continue;
+    const auto& entries = seen[i];
+    std::size_t chosen = entries.front();
+    if (entries.size() > 1) {
+      if (const auto before = last_center(out, frame[i], out.components[0])) {
+        std::vector<BodyPoints> bodies;
+        for (const std::size_t e : entries) bodies.push_back(body_of(e));
+        chosen = entries[choose_person(bodies, before)];
+      } else {
+        chosen = *std::max_element(entries.begin(), entries.end(),
+                                   [&](std::size_t a, std::size_t b) { return score[a] < score[b]; });
+      }
     }
-    std::vector<std::size_t> entries{pick[i].entry};
-    entries.insert(entries.end(), pick[i].others.begin(), pick[i].others.end());
-    std::vector<BodyPoints> bodies;
-    for (const std::size_t e : entries) bodies.push_back(body_of(e));
-    auto before = last_center(out, frame[i], out.components[0]);
-    if (!before) {  // the first image with people: the highest AlphaPose score
-      std::size_t best = 0;
-      for (std::size_t k = 1; k < entries.size(); ++k)
-        if (doc[entries[k]].contains("score") && doc[entries[k]]["score"].is_number() &&
-            doc[entries[k]]["score"].get<double>() >
-                (doc[entries[best]].contains("score") && doc[entries[best]]["score"].is_number()
-                     ? doc[entries[best]]["score"].get<double>()
-                     : 0.0))
-          best = k;
-      pick[i].entry = entries[best];
-    } else {
-      pick[i].entry = entries[choose_person(bodies, before)];
-    }
-    fill(i);  // now, so that the next image's choice sees it
-  }
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    const json& kp = doc[pick[i].entry]["keypoints"];
-    const std::string path = "/" + std::to_string(pick[i].entry) + "/keypoints/";
+    const json& kp = doc[chosen]["keypoints"];
     for (std::size_t k = 0; k < n; ++k) {
       if (!kp[3 * k].is_number() || !kp[3 * k + 1].is_number() || !kp[3 * k + 2].is_number())
-        return shape_error(path + std::to_string(3 * k), "is not a number triple (x, y, score)");
+        return shape_error("/" + std::to_string(chosen) + "/keypoints/" + std::to_string(3 * k),
+                           "is not a number triple (x, y, score)");
       put_point(kp[3 * k].get<double>(), kp[3 * k + 1].get<double>(), kp[3 * k + 2].get<double>(),
                 out.points[frame[i] * out.point_count + k]);
     }
@@ -405,21 +346,21 @@ core::Result<KeypointData> parse_mmpose_json(std::string_view text) {
       return shape_error(path, "has no \"instances\" list");
     const json& inst = doc[f]["instances"];
     if (inst.empty()) continue;
-    std::size_t chosen = 0;
-    if (inst.size() > 1) {  // several people: the signer (choose_person)
-      std::vector<BodyPoints> bodies(inst.size());
-      std::vector<Keypoint> tmp(out.point_count);
-      for (std::size_t i = 0; i < inst.size(); ++i) {
-        std::fill(tmp.begin(), tmp.end(), Keypoint{});
-        SIGNTS_RETURN_IF_ERROR(
-            read_instance(inst[i], path + "/instances/" + std::to_string(i), n, tmp.data()));
-        for (std::size_t k = 0; k < out.components[0].points.size(); ++k)
-          bodies[i].p.push_back({tmp[k].x, tmp[k].y, tmp[k].confidence});
-      }
-      chosen = choose_person(bodies, last_center(out, f, out.components[0]));
+    Keypoint* dst = &out.points[f * out.point_count];
+    if (inst.size() == 1) {
+      SIGNTS_RETURN_IF_ERROR(read_instance(inst[0], path + "/instances/0", n, dst));
+      continue;
     }
-    SIGNTS_RETURN_IF_ERROR(read_instance(inst[chosen], path + "/instances/" + std::to_string(chosen), n,
-                                         &out.points[f * out.point_count]));
+    // Several people: each read once, then the signer's copied in (choose_person).
+    std::vector<std::vector<Keypoint>> read(inst.size(), std::vector<Keypoint>(out.point_count));
+    std::vector<BodyPoints> bodies;
+    for (std::size_t i = 0; i < inst.size(); ++i) {
+      SIGNTS_RETURN_IF_ERROR(
+          read_instance(inst[i], path + "/instances/" + std::to_string(i), n, read[i].data()));
+      bodies.push_back(BodyPoints::of(read[i].data(), out.components[0].points.size()));
+    }
+    const auto& signer = read[choose_person(bodies, last_center(out, f, out.components[0]))];
+    std::copy(signer.begin(), signer.end(), dst);
   }
   return out;
 }

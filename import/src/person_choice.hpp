@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// Which person of a multi-person keypoint frame is the signer (docs/format/
-// import.md §6), shared by the JSON and .pose readers.
+// Shared by the keypoint readers (JSON, .pose; docs/format/import.md §6): which
+// person of a multi-person frame is the signer, and frames placed by the
+// numbers in file or image names.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "signts/import/keypoints.hpp"
@@ -19,6 +21,15 @@ namespace signts::import::detail {
 // confident. `bodies[i]` holds person i's body points (x, y, score).
 struct BodyPoints {
   std::vector<std::array<double, 3>> p;
+  /// `n` points from `k` (a point with a non-finite value counts as unseen).
+  static BodyPoints of(const Keypoint* k, std::size_t n) {
+    BodyPoints b;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool ok = std::isfinite(k[i].x) && std::isfinite(k[i].y) && std::isfinite(k[i].confidence);
+      b.p.push_back({ok ? k[i].x : 0.0, ok ? k[i].y : 0.0, ok ? k[i].confidence : 0.0});
+    }
+    return b;
+  }
   std::optional<std::array<double, 2>> center() const {
     for (const double min_score : {0.3, 0.0}) {
       double x = 0, y = 0;
@@ -56,15 +67,40 @@ inline std::size_t choose_person(const std::vector<BodyPoints>& bodies,
 inline std::optional<std::array<double, 2>> last_center(const KeypointData& out, std::size_t frames,
                                                         const KeypointComponent& body) {
   for (std::size_t back = 0; back < 25 && back < frames; ++back) {
-    BodyPoints b;
     const std::size_t f = frames - 1 - back;
-    for (std::size_t i = 0; i < body.points.size(); ++i) {
-      const Keypoint& k = out.points[f * out.point_count + body.first + i];
-      b.p.push_back({k.x, k.y, k.confidence});
-    }
+    const BodyPoints b = BodyPoints::of(&out.points[f * out.point_count + body.first], body.points.size());
     if (const auto c = b.center(); c && b.score() > 0) return c;
   }
   return std::nullopt;
+}
+
+// Frames placed by the number in each name (`take_000000000012_keypoints`,
+// `frame_12.jpg`: the last run of digits): frame = number - the smallest, when
+// every name has a distinct one and their span stays near the number of names
+// (at most twice it plus 250: memory follows the input, and names that number
+// something else, a take or a date, keep their order). nullopt: keep the order.
+inline std::optional<std::vector<std::size_t>> frames_by_number(const std::vector<std::string>& names) {
+  if (names.empty()) return std::nullopt;
+  std::vector<long long> number;
+  for (const std::string& name : names) {
+    const auto last = name.find_last_of("0123456789");
+    if (last == std::string::npos) return std::nullopt;
+    const auto before = name.find_last_not_of("0123456789", last);
+    const std::size_t first = before == std::string::npos ? 0 : before + 1;
+    if (last - first >= 15) return std::nullopt;
+    number.push_back(std::stoll(name.substr(first, last - first + 1)));
+  }
+  const auto [lo, hi] = std::minmax_element(number.begin(), number.end());
+  const auto n = static_cast<long long>(names.size());
+  if (*hi - *lo + 1 > 2 * n + 250) return std::nullopt;
+  std::vector<std::size_t> frame(names.size());
+  std::vector<bool> used(static_cast<std::size_t>(*hi - *lo + 1), false);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    frame[i] = static_cast<std::size_t>(number[i] - *lo);
+    if (used[frame[i]]) return std::nullopt;  // two names, one number
+    used[frame[i]] = true;
+  }
+  return frame;
 }
 
 }  // namespace signts::import::detail

@@ -201,13 +201,9 @@ core::Result<void> read_frames_v1(LeReader& r, KeypointData& out, std::size_t de
       for (std::size_t i = 0; i < P; ++i) all[(f * people + p) * P + i].confidence = r.f32();
   const KeypointComponent& body = out.components.front();
   for (std::size_t f = 0; f < F; ++f) {
-    std::vector<detail::BodyPoints> bodies(people);
+    std::vector<detail::BodyPoints> bodies;
     for (std::size_t p = 0; p < people; ++p)
-      for (std::size_t i = 0; i < body.points.size(); ++i) {
-        const Keypoint& k = all[(f * people + p) * P + body.first + i];
-        const bool ok = std::isfinite(k.x) && std::isfinite(k.y) && std::isfinite(k.confidence);
-        bodies[p].p.push_back({ok ? k.x : 0.0, ok ? k.y : 0.0, ok ? k.confidence : 0.0});
-      }
+      bodies.push_back(detail::BodyPoints::of(&all[(f * people + p) * P + body.first], body.points.size()));
     const std::size_t chosen = detail::choose_person(bodies, detail::last_center(out, f, body));
     std::copy_n(all.begin() + static_cast<std::ptrdiff_t>((f * people + chosen) * P), P,
                 out.points.begin() + static_cast<std::ptrdiff_t>(f * P));

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -140,9 +141,13 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
                               std::min<std::size_t>(bytes.size(), 256));
   // A signts stream (.sgn: a stream header unit first) is carried as it is;
   // any other motion (BAF, BVH, .pose, keypoint JSON) is loaded and encoded.
-  const bool is_stream = bytes.size() >= 7 && bytes[0] == 1 && head.substr(3, 4) == codec::kStreamMagic;
-  if (is_stream ||
-      (!codec::looks_like_baf(head) && import::detect_format(path) == import::MotionFormat::Unknown)) {
+  // (By the bytes already mapped: detect_format() would read the file again.)
+  const bool is_stream = codec::looks_like_stream(bytes);
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (is_stream || (!codec::looks_like_baf(head) &&
+                    import::detect_format_bytes(bytes.subspan(0, std::min<std::size_t>(bytes.size(), 64)),
+                                                ext) == import::MotionFormat::Unknown)) {
     auto m = from_sgn(bytes);
     if (!m && !is_stream)  // neither a stream nor any other motion file
       return core::Error(core::ErrorCode::BadMagic, "not a motion file: not a signts stream (" +

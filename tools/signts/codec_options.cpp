@@ -91,7 +91,7 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
     if (!clip) return clip.error().in_file(path);
     return clip;
   }
-  if (bytes->size() >= 7 && (*bytes)[0] == 1 && head.substr(3, 4) == codec::kStreamMagic) {
+  if (codec::looks_like_stream(*bytes)) {
     auto decoded = codec::decode_stream(*bytes);
     if (!decoded) return decoded.error().in_file(path);
     return codec::clip_from_stream(*decoded);
@@ -105,11 +105,9 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
 core::Result<codec::Clip> load_clip(const std::string& path, const std::string& command, bool quiet) {
   auto clip = load_clip(path);
   if (!clip || quiet) return clip;
-  for (const char* key : {"upright", "up_axis"})
-    if (const std::string v = clip->meta_value(key); !v.empty())
-      warn(command, path + ": " +
-                        (std::string(key) == "upright" ? "the picture turned " : "the source's up axis ") +
-                        v);
+  for (const auto& [key, what] :
+       {std::pair{"upright", "the picture turned "}, {"up_axis", "the source's up axis "}})
+    if (const std::string v = clip->meta_value(key); !v.empty()) warn(command, path + ": " + what + v);
   return clip;
 }
 

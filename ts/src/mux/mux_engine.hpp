@@ -225,6 +225,9 @@ class MuxEngine {
   std::optional<std::int64_t> ready_time(const PcrClock& clock);
   PcrClock window_clock(const ClockChoice& c);
   double window_null_bps(const PcrClock& c) const;
+  // MuxMode::Auto's rule: the window's null packets (as `null_bps`) cannot carry
+  // the motion: none at all, or fewer than its announced rate.
+  bool too_few_nulls(double null_bps) const { return !seen_[kNullPid] || null_bps < cfg_.max_bitrate_bps; }
   Result<std::uint16_t> choose_pid(const PmtTable& pmt) const;
   bool pid_used(std::uint16_t pid) const;
   Result<void> emit_slot(const Slot& s, SlotTime t);

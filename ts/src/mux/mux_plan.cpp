@@ -29,10 +29,9 @@ Result<std::uint16_t> MuxEngine::choose_pid(const PmtTable&) const {
 Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int64_t> start_wire) {
   // MuxMode::Auto, resolved once, before anything depends on it: insert when
   // the window has no null packet, or too few to carry the motion's announced rate.
-  const double null_bps =
-      cfg_.mode == MuxMode::Auto && live_ == nullptr ? window_null_bps(window_clock(clock_src_)) : 0.0;
-  const bool few_nulls = seen_[kNullPid] && cfg_.max_bitrate_bps > 0 && null_bps < cfg_.max_bitrate_bps;
-  const bool auto_insert = cfg_.mode == MuxMode::Auto && live_ == nullptr && (!seen_[kNullPid] || few_nulls);
+  const bool decide = cfg_.mode == MuxMode::Auto && live_ == nullptr;
+  const double null_bps = decide ? window_null_bps(window_clock(clock_src_)) : 0.0;
+  const bool auto_insert = decide && too_few_nulls(null_bps);
   if (cfg_.mode == MuxMode::Auto) cfg_.mode = auto_insert ? MuxMode::Insert : MuxMode::ReplaceNulls;
   stats_.mode = cfg_.mode == MuxMode::Insert ? "insert" : "replace_nulls";
   program_ = pmt.program_number;
@@ -63,7 +62,7 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
     char span[48];
     std::snprintf(span, sizeof span, "%.2f s",
                   t0 && t1 ? static_cast<double>(t1->ticks - t0->ticks) / kPcrHz : 0.0);
-    if (few_nulls) {
+    if (seen_[kNullPid]) {  // some, but too few
       char rates[96];
       std::snprintf(rates, sizeof rates, "%.1f kbit/s, under the motion's %.1f kbit/s", null_bps / 1000,
                     cfg_.max_bitrate_bps / 1000);

@@ -128,10 +128,10 @@ Result<bool> MuxEngine::try_probe(bool forced) {
     if (stamps != nulls_checked_stamps_) {
       nulls_checked_stamps_ = stamps;
       const PcrClock c = window_clock(*clock);
-      const bool few = !seen_[kNullPid] || window_null_bps(c) < cfg_.max_bitrate_bps;
       const auto a = c.time_of(front_, true), b = c.time_of(tail_ - 1, true);
       auto_waits_ =
-          few && (!a || !b || b->ticks - a->ticks < static_cast<std::int64_t>(kAutoInsertWindowS * kPcrHz));
+          too_few_nulls(window_null_bps(c)) &&
+          (!a || !b || b->ticks - a->ticks < static_cast<std::int64_t>(kAutoInsertWindowS * kPcrHz));
     }
     if (auto_waits_) return false;
   }

@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "signts/codec/clip.hpp"
@@ -30,6 +31,12 @@ enum class UnitType : std::uint8_t { StreamHeader = 1, AccessUnit = 2 };
 
 inline constexpr char kStreamMagic[5] = "SGNT";
 inline constexpr std::size_t kUnitHeaderSize = 3;
+/// True when `bytes` start with a stream header unit (type 1, length, 'SGNT'):
+/// a signts stream (.sgn) as the encoder writes it.
+inline bool looks_like_stream(core::ByteSpan bytes) {
+  return bytes.size() >= 7 && bytes[0] == static_cast<std::uint8_t>(UnitType::StreamHeader) &&
+         std::string_view(reinterpret_cast<const char*>(bytes.data()) + 3, 4) == kStreamMagic;
+}
 inline constexpr std::size_t kMaxUnitPayload = 0xFFFF;
 
 /// A codec table carried in the stream header (v2 statistics, defaults, ...).
