@@ -178,14 +178,13 @@ std::vector<glm::dvec2> up_cues(const CanonicalFrame& f) {
   if (!b[kLShoulder].ok || !b[kRShoulder].ok) return cues;
   const glm::dvec3 sh = 0.5 * (b[kLShoulder].p + b[kRShoulder].p);
   // The head: the mean of the nose, eyes and ears seen (one wrong point moves it less).
-  std::optional<glm::dvec3> head;
   glm::dvec3 sum(0.0);
   int n = 0;
   for (const std::size_t k : {kNose, kLEye, kREye, kLEar, kREar})
     if (b[k].ok) sum += b[k].p, ++n;
-  if (n > 0) head = sum / static_cast<double>(n);
-  if (head && glm::length(glm::dvec2(*head - sh)) > 0) {
-    cues.emplace_back(*head - sh);
+  if (const glm::dvec3 head = sum / static_cast<double>(std::max(n, 1));
+      n > 0 && glm::length(glm::dvec2(head - sh)) > 0) {
+    cues.emplace_back(head - sh);
     return cues;
   }
   const Pt &lh = b[kLHip], &rh = b[kRHip];
