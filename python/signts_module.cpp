@@ -256,7 +256,7 @@ std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) 
 
 py::dict mux(const std::string& input, const codec::Clip& clip, const std::string& output,
              const std::string& name, std::optional<std::uint16_t> pid, std::optional<std::uint16_t> program,
-             const std::string& mode) {
+             const std::string& mode, bool replace_motion) {
   codec::EncoderConfig config;
   config.codec = codec_id(name);
   const auto stream = take(codec::encode_clip(clip, config));
@@ -276,6 +276,7 @@ py::dict mux(const std::string& input, const codec::Clip& clip, const std::strin
   ts::MuxConfig mc;
   mc.pid = pid;
   mc.program = program;
+  mc.replace_motion = replace_motion;
   // As signts mux: the PMT announces the motion's peak rate, and 'auto' weighs
   // the input's null packets against it (decision 0020 addendum).
   mc.max_bitrate_bps = take(ts::announced_bitrate(units));
@@ -300,6 +301,7 @@ py::dict mux(const std::string& input, const codec::Clip& clip, const std::strin
   d["packets_out"] = stats.packets_out;
   d["motion_packets"] = stats.motion_packets;
   d["nulls_replaced"] = stats.nulls_replaced;
+  d["replaced_pids"] = stats.replaced_pids;
   d["mode"] = stats.mode == "insert" ? "insert" : "replace";
   d["warnings"] = stats.warnings;
   d["pes_count"] = stats.pes_count;
@@ -660,11 +662,13 @@ PYBIND11_MODULE(signts, m) {
             .c_str());
   m.def("mux", &mux, py::arg("input"), py::arg("clip"), py::arg("output"), py::kw_only(),
         py::arg("codec") = "v1", py::arg("pid") = py::none(), py::arg("program") = py::none(),
-        py::arg("mode") = "auto",
+        py::arg("mode") = "auto", py::arg("replace_motion") = false,
         "Encodes a clip and injects it into the TS `input`, writing `output`; returns the mux statistics. "
         "mode: 'replace' takes null packets, 'insert' adds packets, 'auto' (default, as `signts mux`) "
         "replaces unless the input has no null packet in its first second (then inserts, with a warning "
-        "in the result's 'warnings').");
+        "in the result's 'warnings'). replace_motion=True re-signs: the motion stream the programme "
+        "carries is taken out (its packets become null packets) and the new one takes its PID "
+        "('replaced_pids').");
   m.def("demux", &demux, py::arg("input"), py::kw_only(), py::arg("pid") = py::none(),
         py::arg("program") = py::none(), "Reads and decodes the motion of a TS; returns a clip with PTS.");
   py::class_<TsReader>(m, "TsReader",

@@ -5,7 +5,8 @@
 // PES it says it delivered, byte for byte. The same input read from a file
 // through the pinned read-ahead ring (decision 0016: records rewritten in the
 // lent blocks; tiny blocks, so that records, carries and held blocks cross
-// block ends) gives the same result and the same bytes.
+// block ends) gives the same result and the same bytes. Sizes 0 mod 3
+// re-sign (MuxConfig::replace_motion).
 #include "fuzz_target.hpp"
 #include "signts/ts/demux.hpp"
 #include "signts/ts/mux.hpp"
@@ -45,7 +46,9 @@ std::uint64_t packets_on(std::span<const std::uint8_t> ts, std::uint16_t pid) {
 
 void check_round_trip(std::span<const std::uint8_t> input, const std::vector<std::uint8_t>& out,
                       const MuxStats& st, const std::vector<MotionUnit>& units) {
-  if (packets_on(input, st.pid) != 0) return;  // the PID was taken later in the input: no claim
+  // The PID was taken later in the input: no claim (unless it is a motion
+  // stream taken out, whose packets all became null packets).
+  if (packets_on(input, st.pid) != 0 && st.replaced_pids.empty()) return;
   MemorySource src(out);
   auto reader = PacketReader::open(src, st.format);
   FUZZ_CHECK(reader);
@@ -92,11 +95,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // rate announced as signts mux does) with too few to carry that rate.
   if (size % 2 == 1) config.mode = MuxMode::Auto;
   if (size % 4 == 3) config.max_bitrate_bps = 64'000;
+  // Sizes 0 mod 3: re-signing (--replace-motion), which makes the packets of
+  // a motion stream the PMT registers null packets and may take its PID.
+  config.replace_motion = size % 3 == 0;
   auto st = mux_motion(*reader, units_from(units), sink, config);
   check_pinned_file(input, config, units, st, sink.bytes);
   if (!st) return 0;
   FUZZ_CHECK(st->mode == "replace_nulls" || (config.mode == MuxMode::Auto && st->mode == "insert"));
   FUZZ_CHECK(st->packets_out == st->packets_in + (st->mode == "insert" ? st->motion_packets : 0));
+  FUZZ_CHECK(config.replace_motion || (st->replaced_pids.empty() && st->replaced_packets == 0));
   FUZZ_CHECK(sink.bytes.size() == st->packets_out * st->format.record_size);
   // Every unit is delivered, left at the end (truncate_at_end) or skipped at
   // the start (too late for the first PMT that can announce the PID).

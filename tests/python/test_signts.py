@@ -223,6 +223,19 @@ def test_mux_inserts_when_too_few_nulls(tmp_path, samples, clip):
     assert not (tmp_path / "out2.ts").exists()
 
 
+def test_mux_replace_motion_resigns_on_the_same_pid(tmp_path, samples, clip):
+    # Re-signing: the motion stream there is taken out and the new one takes its PID.
+    once = tmp_path / "once.ts"
+    first = signts.mux(str(samples / "broadcast_cbr.ts"), clip, str(once), codec="v1")
+    again = signts.mux(str(once), clip, str(tmp_path / "twice.ts"), codec="v4", replace_motion=True)
+    assert again["pid"] == first["pid"] and again["replaced_pids"] == [first["pid"]]
+    assert not any("already carries" in w for w in again["warnings"]), again["warnings"]
+    back = signts.demux(str(tmp_path / "twice.ts"))
+    np.testing.assert_allclose(back.positions(), signts.decode(signts.encode(clip, "v4")).positions(), atol=1e-4)
+    beside = signts.mux(str(once), clip, str(tmp_path / "beside.ts"), codec="v4")
+    assert beside["pid"] != first["pid"] and beside["replaced_pids"] == []
+
+
 def test_mux_demux_bitrate(tmp_path, samples, clip):
     out = tmp_path / "signed.ts"
     stats = signts.mux(str(samples / "broadcast_cbr.ts"), clip, str(out), codec="v1")

@@ -522,6 +522,69 @@ TEST(CliTs, MuxingASignedTsAgainAddsAStreamAndBothToolsSaySo) {
   EXPECT_NE(text("back2_dec.baf"), text("first_dec.baf"));
 }
 
+// --replace-motion re-signs a signed TS: the old motion stream leaves the PMT,
+// its packets become null packets (free for the new motion), and the new
+// stream takes its PID, so a receiver tuned to it goes on. Every packet of any
+// other PID but the PMT's and the nulls is the input's byte for byte, and the
+// output carries one motion stream: the new one. A TS without motion gets the
+// motion added, with a warning.
+TEST(CliTs, ReplaceMotionReSignsOnTheSamePidAndLeavesTheRestAlone) {
+  NEED_BINARY();
+  ASSERT_EQ(run("generate -o old.baf --seconds 2 --seed 3").code, 0);
+  ASSERT_EQ(run("generate -o new.baf --seconds 2 --seed 4").code, 0);
+  ASSERT_EQ(run("encode --codec v1 old.baf -o old.sgn").code, 0);
+  ASSERT_EQ(run("encode --codec v4 new.baf -o new.sgn").code, 0);
+  ASSERT_EQ(run("decode new.sgn -o new_dec.baf").code, 0);
+  const CliRun m1 = run("mux '" + kSample + "' --motion old.sgn -o signed.ts --json");
+  ASSERT_EQ(m1.code, 0) << m1.err;
+  const int pid = static_cast<int>(json_number(m1.out, "pid"));
+  const int pmt_pid = static_cast<int>(json_number(m1.out, "pmt_pid"));
+  auto bytes = [](const std::string& name) {
+    return signts::core::read_file((scratch() / name).string()).value();
+  };
+  auto pid_of = [](const std::vector<std::uint8_t>& b, std::size_t at) {
+    return ((b[at + 1] & 0x1F) << 8) | b[at + 2];
+  };
+  for (const char* mode : {"", " --insert"}) {
+    SCOPED_TRACE(mode);
+    const CliRun m2 =
+        run(std::string("mux signed.ts --motion new.sgn --replace-motion -o resigned.ts --json") + mode);
+    ASSERT_EQ(m2.code, 0) << m2.err;
+    EXPECT_EQ(static_cast<int>(json_number(m2.out, "pid")), pid);
+    EXPECT_NE(m2.out.find("\"replaced_pids\": [\n    " + std::to_string(pid)), std::string::npos) << m2.out;
+    EXPECT_GT(json_number(m2.out, "replaced_packets"), 10);
+    EXPECT_EQ(m2.err.find("already carries"), std::string::npos) << m2.err;
+    EXPECT_NE(m2.err.find("taken out; the new one goes on its PID"), std::string::npos) << m2.err;
+    const CliRun d = run("demux resigned.ts --es back_new.sgn --json");
+    ASSERT_EQ(d.code, 0) << d.err;
+    EXPECT_EQ(static_cast<int>(json_number(d.out, "pid")), pid);
+    EXPECT_NE(d.out.find("\"other_motion_pids\": []"), std::string::npos) << d.out;
+    EXPECT_EQ(d.err.find("more motion PID"), std::string::npos) << d.err;
+    ASSERT_EQ(run("decode back_new.sgn -o back_new_dec.baf").code, 0);
+    EXPECT_EQ(bytes("back_new_dec.baf"), bytes("new_dec.baf"));
+    // The other packets, in order: the input's, byte for byte.
+    const auto in = bytes("signed.ts"), out = bytes("resigned.ts");
+    auto others = [&](const std::vector<std::uint8_t>& b) {
+      std::vector<std::uint8_t> o;
+      for (std::size_t at = 0; at + 188 <= b.size(); at += 188) {
+        const int p = pid_of(b, at);
+        if (p != pid && p != pmt_pid && p != 0x1FFF) o.insert(o.end(), b.begin() + at, b.begin() + at + 188);
+      }
+      return o;
+    };
+    EXPECT_EQ(others(in), others(out));
+    EXPECT_GT(others(in).size(), 1000u * 188);
+    if (std::string(mode).empty()) {
+      EXPECT_EQ(in.size(), out.size());
+    }
+  }
+  // Nothing to replace: added beside nothing, with a warning.
+  const CliRun m3 = run("mux '" + kSample + "' --motion new.sgn --replace-motion -o plain.ts --json");
+  ASSERT_EQ(m3.code, 0) << m3.err;
+  EXPECT_NE(m3.err.find("carries no motion stream"), std::string::npos) << m3.err;
+  EXPECT_NE(m3.out.find("\"replaced_pids\": []"), std::string::npos) << m3.out;
+}
+
 // Decision 0015: --read-ahead on (a thread reads the file, the reader parses
 // its blocks in place) gives the same reports and files as off; a pipe is
 // read as before (-v says why), and a bad mode is a usage error.

@@ -219,6 +219,8 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
   j["packets_written"] = s.packets_out;
   j["motion_packets"] = s.motion_packets;
   j["nulls_replaced"] = s.nulls_replaced;
+  j["replaced_pids"] = Json(std::vector<Json>(s.replaced_pids.begin(), s.replaced_pids.end()));
+  j["replaced_packets"] = s.replaced_packets;
   j["pmt_packets"] = s.pmt_packets;
   j["pes_count"] = s.pes_count;
   j["units_left"] = s.units_left;
@@ -258,6 +260,7 @@ core::Result<ts::MuxConfig> config_from(const ArgParser& args) {
   // warning (the default, as ffmpeg and TSDuck's inject do); --strict fails.
   cfg.truncate_at_end = !args.has("strict");
   cfg.skip_late_start = !args.has("strict");
+  cfg.replace_motion = args.has("replace-motion");
   if (auto v = args.get("pid")) {
     auto p = parse_int(*v);
     if (!p || *p < 0x20 || *p > 0x1FFA) return bad("--pid must be 0x0020..0x1FFA");
@@ -337,6 +340,10 @@ int cmd_mux(int argc, char** argv) {
       .flag("insert", 0,
             "add packets instead of replacing null packets (default: only into an input without nulls)")
       .flag("replace-nulls", 0, "only replace null packets: fail when the input has too few, never insert")
+      .flag(
+          "replace-motion", 0,
+          "re-sign: take out the motion stream the programme carries (its PMT entry goes, its packets become "
+          "null packets) and carry this one on its PID")
       .flag("truncate", 0,
             "motion longer than the TS: stop at its end and report what was left (the default)")
       .flag("strict", 0,
@@ -427,6 +434,12 @@ int cmd_mux(int argc, char** argv) {
   const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);
   if (args.verbosity() >= 0) {
     for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
+    for (std::uint16_t p : stats->replaced_pids) {
+      char pid[8];
+      std::snprintf(pid, sizeof pid, "0x%04X", p);
+      std::fprintf(stderr, "signts mux: %s: the motion stream on PID %s of programme %u taken out%s\n",
+                   in.c_str(), pid, stats->program, p == stats->pid ? "; the new one goes on its PID" : "");
+    }
     if (stats->units_skipped > 0)
       warn("mux", in + ": the first PMT comes too late for the start of the motion: " +
                       std::to_string(skipped_frames) + " frames (" + std::to_string(stats->units_skipped) +

@@ -19,7 +19,7 @@ Result<void> MuxEngine::pass_unprobed() {
 
 void MuxEngine::skip_passed() {
   if (done_ <= front_) return;
-  for (std::uint64_t k = front_; k < done_; ++k) nulls_ahead_ -= slot(k).pid() == kNullPid;
+  for (std::uint64_t k = front_; k < done_; ++k) nulls_ahead_ -= free_[slot(k).pid()];
   stats_.packets_out += done_ - front_;
   front_ = done_;
   clock_.forget_before(front_);
@@ -101,7 +101,7 @@ Result<void> MuxEngine::add_record() {
   const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
   ++stats_.packets_in;
   seen_[pid] = true;
-  nulls_ahead_ += pid == kNullPid;
+  nulls_ahead_ += free_[pid];
   bool look = true;
   if (probed_) {
     if (slow_[pid] && !all_slow_) marks_.push_back(tail_);
@@ -123,7 +123,7 @@ void MuxEngine::skim(std::uint64_t stop) {
     const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
     if (watched(p, pid)) break;
     seen_[pid] = true;
-    nulls_ahead_ += pid == kNullPid;
+    nulls_ahead_ += free_[pid];
     if (mark && slow_[pid]) marks_.push_back(k);
   }
   stats_.packets_in += k - tail_;
@@ -264,11 +264,17 @@ std::int64_t MuxEngine::insert_time(std::uint64_t index, std::int64_t input_time
 }
 
 // One slot the emitter looks at: a null packet (free for motion or PMT
-// extras), a PMT or PAT packet, or in insert mode any packet boundary.
+// extras; so is a packet of a motion stream taken out, made a null packet
+// here), a PMT or PAT packet, or in insert mode any packet boundary.
 Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
   check_next_ = false;
   const std::uint16_t pid = s.pid();
-  nulls_ahead_ -= pid == kNullPid;
+  if (drop_[pid]) {  // a packet of a motion stream taken out: a null packet from now on
+    put(s, null_packet());
+    ++stats_.replaced_packets;
+  }
+  const bool free = free_[pid];
+  nulls_ahead_ -= free;
   last_time_ = t.ticks;
   if (live_ != nullptr) poll_live(t.ticks);
   SIGNTS_RETURN_IF_ERROR(sched_->check_deadline(t.ticks, s.index, pmt_->first_out()));
@@ -296,7 +302,7 @@ Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
     }
     return {};
   }
-  if (pid != kNullPid) return {};
+  if (!free) return {};
   sched_->note_free_slot(t.ticks, nulls_ahead_);
   if (pmt_->has_extra()) {
     put(s, pmt_->take_extra());

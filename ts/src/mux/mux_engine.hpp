@@ -227,7 +227,13 @@ class MuxEngine {
   double window_null_bps(const PcrClock& c) const;
   // MuxMode::Auto's rule: the window's null packets (as `null_bps`) cannot carry
   // the motion: none at all, or fewer than its announced rate.
-  bool too_few_nulls(double null_bps) const { return !seen_[kNullPid] || null_bps < cfg_.max_bitrate_bps; }
+  bool too_few_nulls(double null_bps) const { return !free_seen() || null_bps < cfg_.max_bitrate_bps; }
+  // A null packet, or one of a motion stream taken out (MuxConfig::replace_motion), was seen.
+  bool free_seen() const {
+    return seen_[kNullPid] || std::any_of(stats_.replaced_pids.begin(), stats_.replaced_pids.end(),
+                                          [&](std::uint16_t p) { return seen_[p]; });
+  }
+  void choose_replaced(const PmtTable& pmt);
   Result<std::uint16_t> choose_pid(const PmtTable& pmt) const;
   bool pid_used(std::uint16_t pid) const;
   Result<void> emit_slot(const Slot& s, SlotTime t);
@@ -278,6 +284,15 @@ class MuxEngine {
   ContinuityChecker cc_;
   PcrClock clock_;
   std::array<bool, kMaxPid + 1> seen_{};
+  // Slots free for the motion: null packets, and after the probe the packets
+  // of the motion streams taken out (drop_, MuxConfig::replace_motion), which
+  // the emitter makes null packets first.
+  std::array<bool, kMaxPid + 1> free_ = [] {
+    std::array<bool, kMaxPid + 1> a{};
+    a[kNullPid] = true;
+    return a;
+  }();
+  std::array<bool, kMaxPid + 1> drop_{};
   std::size_t nulls_checked_stamps_ = SIZE_MAX;  // MuxMode::Auto: clock stamps when the window was last timed
   bool auto_waits_ = true;                       // MuxMode::Auto: the answer then (wait for more input)
   std::array<std::uint32_t, kMaxPid + 1> pcrs_seen_{};  // before the probe ends
@@ -296,7 +311,7 @@ class MuxEngine {
   std::pair<std::uint16_t, std::size_t> clock_checked_{kNullPid, 0};  // (PID, stamps) last checked
   bool clock_ok_ = false;
   bool end_known_ = false;
-  std::size_t nulls_ahead_ = 0;  // null packets in the window (about the next second) // and its outcome
+  std::size_t nulls_ahead_ = 0;  // free slots (free_) in the window (about the next second)
   std::unique_ptr<PmtRewriter> pmt_;
   std::unique_ptr<MotionScheduler> sched_;
   detail::MotionEs es_;

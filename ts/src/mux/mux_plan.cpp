@@ -15,12 +15,31 @@ bool MuxEngine::pid_used(std::uint16_t pid) const {
   return false;
 }
 
+// MuxConfig::replace_motion: the programme's motion streams (registered
+// 'SGNT') are taken out; the window read so far counts their packets as free.
+void MuxEngine::choose_replaced(const PmtTable& pmt) {
+  if (!cfg_.replace_motion) return;
+  for (const PmtStream& es : pmt.streams)
+    if (registration_format(es.descriptors) == kMotionFormatId && es.pid != pmt.pcr_pid && !drop_[es.pid]) {
+      drop_[es.pid] = free_[es.pid] = true;
+      stats_.replaced_pids.push_back(es.pid);
+    }
+  if (stats_.replaced_pids.empty()) {
+    stats_.warnings.push_back("--replace-motion: programme " + std::to_string(pmt.program_number) +
+                              " carries no motion stream (no PMT entry registered 'SGNT'): the motion is "
+                              "added as a new stream");
+    return;
+  }
+  for (std::uint64_t k = front_; k < tail_; ++k) nulls_ahead_ += drop_[slot(k).pid()];
+}
+
 Result<std::uint16_t> MuxEngine::choose_pid(const PmtTable&) const {
   if (cfg_.pid) {
-    if (pid_used(*cfg_.pid))
+    if (pid_used(*cfg_.pid) && !drop_[*cfg_.pid])
       return Error(ErrorCode::PidInUse, "PID " + hex_pid(*cfg_.pid) + " is already in use in the input");
     return *cfg_.pid;
   }
+  if (!stats_.replaced_pids.empty()) return stats_.replaced_pids.front();  // receivers tuned to it go on
   for (std::uint16_t pid = 0x0100; pid <= 0x1FFA; ++pid)
     if (!pid_used(pid)) return pid;
   return Error(ErrorCode::PidInUse, "no free PID between 0x0100 and 0x1FFA");
@@ -29,6 +48,7 @@ Result<std::uint16_t> MuxEngine::choose_pid(const PmtTable&) const {
 Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int64_t> start_wire) {
   // MuxMode::Auto, resolved once, before anything depends on it: insert when
   // the window has no null packet, or too few to carry the motion's announced rate.
+  choose_replaced(pmt);
   const bool decide = cfg_.mode == MuxMode::Auto && live_ == nullptr;
   const double null_bps = decide ? window_null_bps(window_clock(clock_src_)) : 0.0;
   const bool auto_insert = decide && too_few_nulls(null_bps);
@@ -44,14 +64,15 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
                    "PMT PID " + hex_pid(pmt_pid_) + " also carries the PMT of programme " +
                        std::to_string(p.program) + "; a shared PMT PID is not supported");
   SIGNTS_ASSIGN_OR_RETURN(pid_, choose_pid(pmt));
-  // A TS muxed before: its motion stream stays, and this one goes beside it.
+  // A TS muxed before: its motion stream stays (unless replaced), and this one goes beside it.
   for (const PmtStream& es : pmt.streams)
-    if (registration_format(es.descriptors) == kMotionFormatId)
+    if (registration_format(es.descriptors) == kMotionFormatId && !drop_[es.pid])
       stats_.warnings.push_back(
           "programme " + std::to_string(program_) + " already carries a motion stream (PID " +
           hex_pid(es.pid) + ", registration 'SGNT'): this one is added beside it on PID " + hex_pid(pid_) +
-          "; a receiver or `signts demux` takes the first unless told the PID");
-  es_ = detail::MotionEs{pid_, cfg_.max_bitrate_bps};
+          "; a receiver or `signts demux` takes the first unless told the PID (--replace-motion: "
+          "take it out instead)");
+  es_ = detail::MotionEs{pid_, cfg_.max_bitrate_bps, stats_.replaced_pids};
   pmt_ = std::make_unique<PmtRewriter>(pmt_pid_);
   last_input_pmt_ = pmt;
   SIGNTS_RETURN_IF_ERROR(pmt_->set_input(pmt, es_));
@@ -121,17 +142,19 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   // From now on the emitter looks only at the slots it may change (nulls,
   // the PMT PID, the PAT); in insert mode and live every slot is a boundary.
   slow_[kNullPid] = slow_[kPatPid] = slow_[pmt_pid_] = true;
+  for (std::uint16_t p : stats_.replaced_pids) slow_[p] = true;
   all_slow_ = cfg_.mode == MuxMode::Insert || live_ != nullptr;
   if (all_slow_) slow_.fill(true);
   quick_nulls_ = !all_slow_;
   // What on_read still looks at: the PAT, the clock (its PCRs, or its PES
   // headers), the motion PID (an error) and the PMT PIDs.
   watch_[clock_src_.pid] = clock_src_.from_pts ? kWatchAll : kWatchPcr;
-  watch_[kPatPid] = watch_[pid_] = kWatchAll;
+  watch_[kPatPid] = kWatchAll;
+  if (!drop_[pid_]) watch_[pid_] = kWatchAll;       // the input must not carry our PID (unless taken out)
   clock_version_ = clock_.version() - 1;            // an emit pass is due
   for (std::uint64_t k = front_; k < tail_; ++k) {  // the window read so far: as add_record() from now on
     const Slot s = slot(k);
-    if (s.pid() == pid_)
+    if (s.pid() == pid_ && !drop_[pid_])
       return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid_) + " already carries packets in the input",
                    core::Location::at_packet(s.index, s.byte_offset));
     if (!all_slow_ && slow_[s.pid()]) marks_.push_back(k);

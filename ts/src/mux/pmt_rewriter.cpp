@@ -11,8 +11,11 @@ using core::ErrorCode;
 using core::Result;
 
 Result<PmtTable> add_motion_stream(const PmtTable& input, const MotionEs& es) {
+  auto replaced = [&](std::uint16_t pid) {
+    return std::find(es.replaces.begin(), es.replaces.end(), pid) != es.replaces.end();
+  };
   for (const PmtStream& s : input.streams)
-    if (s.pid == es.pid) {
+    if (s.pid == es.pid && !replaced(s.pid)) {
       char b[96];
       std::snprintf(b, sizeof b, "PID 0x%04X is already in use by programme %u", es.pid,
                     input.program_number);
@@ -21,6 +24,7 @@ Result<PmtTable> add_motion_stream(const PmtTable& input, const MotionEs& es) {
   PmtTable out = input;
   out.version = static_cast<std::uint8_t>((input.version + 1) & 0x1F);  // §2.4.4.9: +1 mod 32 on any change
   out.current_next = true;
+  std::erase_if(out.streams, [&](const PmtStream& s) { return replaced(s.pid); });
   PmtStream ours{kStreamTypePrivatePes, es.pid, {make_registration_descriptor(kMotionFormatId)}};
   if (es.max_bitrate_bps > 0) ours.descriptors.push_back(make_max_bitrate_descriptor(es.max_bitrate_bps));
   out.streams.push_back(std::move(ours));

@@ -19,10 +19,11 @@ using core::Result;
 
 struct MotionEs {
   std::uint16_t pid = 0;
-  double max_bitrate_bps = 0;  ///< 0: no maximum_bitrate_descriptor
+  double max_bitrate_bps = 0;           ///< 0: no maximum_bitrate_descriptor
+  std::vector<std::uint16_t> replaces;  ///< streams taken out of the PMT (MuxConfig::replace_motion)
 };
 
-/// The input PMT plus our ES: stream_type 0x06, registration 'SGNT',
+/// The input PMT, less the streams `es.replaces` names, plus our ES: stream_type 0x06, registration 'SGNT',
 /// maximum_bitrate_descriptor; version + 1 mod 32. Errors: PidInUse, SectionTooLong.
 Result<PmtTable> add_motion_stream(const PmtTable& input, const MotionEs& es);
 

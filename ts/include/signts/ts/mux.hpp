@@ -122,6 +122,12 @@ struct MuxConfig {
   /// the rest in MuxStats::units_left (a unit cut short leaves an incomplete
   /// PES that a demuxer drops) instead of failing with NoRoom.
   bool truncate_at_end = false;
+  /// Re-signing (`--replace-motion`): the motion streams the chosen programme
+  /// already carries (PMT entries registered 'SGNT') are taken out: their PMT
+  /// entries go, their packets become null packets (free for this motion, in
+  /// replace mode), and this motion takes the first one's PID unless `pid` is
+  /// given. None there: a warning, and the motion is added as without it.
+  bool replace_motion = false;
   /// Errors: InvalidConfig (PID outside 0x0020-0x1FFA, negative rate or guard).
   core::Result<void> validate() const;
 };
@@ -136,11 +142,13 @@ struct MuxStats {
   std::uint64_t packets_out = 0;
   std::uint64_t motion_packets = 0;
   std::uint64_t nulls_replaced = 0;
-  std::uint64_t pmt_packets = 0;    ///< PMT packets written (in old slots, null slots or inserted)
-  std::uint64_t pmt_versions = 0;   ///< distinct new PMTs generated
-  std::uint64_t pes_count = 0;      ///< PES delivered whole
-  std::uint64_t units_left = 0;     ///< with truncate_at_end: units not (fully) delivered
-  std::uint64_t units_skipped = 0;  ///< leading units not sent (too late for the first PMT)
+  std::vector<std::uint16_t> replaced_pids;  ///< replace_motion: the motion PIDs taken out
+  std::uint64_t replaced_packets = 0;        ///< replace_motion: their packets, made null packets
+  std::uint64_t pmt_packets = 0;             ///< PMT packets written (in old slots, null slots or inserted)
+  std::uint64_t pmt_versions = 0;            ///< distinct new PMTs generated
+  std::uint64_t pes_count = 0;               ///< PES delivered whole
+  std::uint64_t units_left = 0;              ///< with truncate_at_end: units not (fully) delivered
+  std::uint64_t units_skipped = 0;           ///< leading units not sent (too late for the first PMT)
   /// Where time comes from: "pcr_pid" (the PMT's PCR_PID), "pcr_other_pid"
   /// (PCRs found on another PID), "pts" (no PCR anywhere: PTS/DTS of `pcr_pid`).
   std::string clock = "pcr_pid";
