@@ -7,6 +7,7 @@
 #include "live_test_util.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/codec/codec.hpp"
+#include "test_data.hpp"
 
 namespace signts::test {
 namespace {
@@ -78,6 +79,25 @@ TEST(LiveCli, ReceiveRendersWhatArrived) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("got.mp4.receive.baf")));  // the temporary is gone
   EXPECT_NE(slurp(dir.file("r.json")).find("\"frames_written\": 20"), std::string::npos)
       << slurp(dir.file("r.json"));
+}
+
+// send says what the importer did to a clip, as encode and mux do: a phone
+// video's landmarks on the picture's side are turned upright (import.md 7.1).
+// Once a clip, not again on every --loop; -q says nothing.
+TEST(LiveCli, SendSaysOnceWhatTheImporterDid) {
+  const std::string pose = shared_path("data/motion/slp-pose/hand_estimation_0ff215ef.pose");
+  if (!std::filesystem::exists(pose)) GTEST_SKIP() << "no shared data";
+  ScratchDir dir("live_cli_import_note");
+  const std::string to = " --to 127.0.0.1:" + std::to_string(live::test::free_port());
+  auto r = run_signts(dir, "send '" + pose + "'" + to + " --loop --clock-rate 20 --duration 1.5");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const std::string note = "hand_estimation_0ff215ef.pose: the picture turned 270 degrees clockwise";
+  const std::size_t first = r.err.find(note);
+  EXPECT_NE(first, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(note, first + 1), std::string::npos) << "told more than once: " << r.err;
+  r = run_signts(dir, "send '" + pose + "'" + to + " --clock-rate 20 --duration 0.5 -q");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("turned"), std::string::npos) << r.err;
 }
 
 TEST(LiveCli, UsageAndInputErrors) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // signts send: clips -> live UDP stream (docs/format/udp.md, docs/tools/send.md).
 #include <cmath>
+#include <set>
 #include <thread>
 
 #include "cli.hpp"
@@ -115,8 +116,13 @@ int cmd_send(int argc, char** argv) {
     return fail("send", "--duration must be a positive number of seconds", kExitUsage);
   const bool loop = args.has("loop");
 
+  // What the importer says (a picture turned upright, a Z-up world turned),
+  // once a clip, not again on every --loop.
+  const bool quiet = args.verbosity() < 0;
+  std::set<std::string> told;
   live::Transmitter tx;
-  tx.set_clip_loader([](const std::string& p) { return load_clip(p); });
+  tx.set_clip_loader(
+      [quiet, &told](const std::string& p) { return load_clip(p, "send", quiet || !told.insert(p).second); });
   if (auto r = tx.set_settings(*settings); !r) return fail("send", r.error().detail, kExitUsage);
   for (const auto& path : args.positionals())
     if (auto r = tx.play_animation(path, speed); !r) return fail("send", r.error(), kExitBadInput);
