@@ -132,6 +132,8 @@ void store(Keypoint& k, std::size_t dim, float v) {
 core::Result<void> read_frames_v0(LeReader& r, KeypointData& out, std::size_t n_frames) {
   std::size_t person_bytes = 2;
   for (const auto& c : out.components) person_bytes += c.points.size() * c.format.size() * 4;
+  const std::size_t P = out.point_count;
+  std::vector<Keypoint> all;  // this frame's people, each in out's point order
   for (std::size_t f = 0; f < n_frames; ++f) {
     const std::size_t at_frame = r.pos();
     const std::size_t people = r.u16();
@@ -142,19 +144,32 @@ core::Result<void> read_frames_v0(LeReader& r, KeypointData& out, std::size_t n_
       return at(ErrorCode::Truncated, at_frame,
                 "frame " + std::to_string(f) + " claims " + std::to_string(people) +
                     " people, more than the bytes left");
-    const std::size_t base = out.points.size();
-    out.points.resize(base + out.point_count);  // a frame with nobody stays all-missing
+    all.assign(people * P, Keypoint{});
     for (std::size_t p = 0; p < people; ++p) {
       (void)r.i16();
       for (const auto& c : out.components)
         for (std::size_t i = 0; i < c.points.size(); ++i) {
-          Keypoint k;
+          Keypoint& k = all[p * P + c.first + i];
           const std::size_t dims = c.format.size() - 1;
           for (std::size_t d = 0; d < dims; ++d) store(k, d, r.f32());
           k.confidence = r.f32();
-          if (p == 0) out.points[base + c.first + i] = k;
         }
     }
+    // Several people: the signer, the person nearest the one taken before
+    // (detail::choose_person, as v0.1/v0.2) by the first component's points.
+    std::size_t chosen = 0;
+    if (people > 1 && !out.components.empty()) {
+      const KeypointComponent& body = out.components.front();
+      std::vector<detail::BodyPoints> bodies;
+      for (std::size_t p = 0; p < people; ++p)
+        bodies.push_back(detail::BodyPoints::of(&all[p * P + body.first], body.points.size()));
+      chosen = detail::choose_person(bodies, detail::last_center(out, f, body));
+    }
+    const std::size_t base = out.points.size();
+    out.points.resize(base + P);  // a frame with nobody stays all-missing
+    if (people > 0)
+      std::copy_n(all.begin() + static_cast<std::ptrdiff_t>(chosen * P), P,
+                  out.points.begin() + static_cast<std::ptrdiff_t>(base));
   }
   return {};
 }

@@ -57,7 +57,8 @@ Bytes make_pose(int version, std::uint32_t frames, std::uint32_t people = 1,
     u16(b, frames);
     for (std::uint32_t f = 0; f < frames; ++f) {
       u16(b, people);
-      for (std::uint32_t q = 0; q < people; ++q) {
+      for (std::uint32_t slot = 0; slot < people; ++slot) {
+        const std::uint32_t q = f >= swap_from ? people - 1 - slot : slot;
         u16(b, q);
         for (int p = 0; p < 2; ++p) {
           f32(b, float(f) + float(q) * 100);
@@ -188,8 +189,10 @@ namespace {
 // docs/format/import.md §5: with several people (v0.1, v0.2), each frame takes
 // the person nearest the one taken before, so a list whose order changes
 // keeps following the same person (here person 0, at x = frame).
+// People listed in another order from frame 2 on: every version follows the
+// one taken first (v0.0 took person 0 of each frame before session 16).
 TEST(PoseReader, SeveralPeopleFollowTheSamePerson) {
-  for (int v = 1; v <= 2; ++v) {
+  for (int v = 0; v <= 2; ++v) {
     auto r = parse_pose(make_pose(v, 5, 2, 2));
     ASSERT_TRUE(r.ok()) << r.error().message();
     for (std::size_t f = 0; f < 5; ++f)
