@@ -44,6 +44,7 @@ struct Fitter {
 
   bool torso(const CanonicalFrame& f, Targets& t) const;
   bool head(const CanonicalFrame& f, Targets& t) const;
+  std::optional<glm::dmat3> head_from_face(const std::array<Pt, 20>& fc) const;
   bool arm(CanonicalFrame f, int side, Targets& t) const;
   bool elbow_usable(const Pt& s, const Pt& e, const Pt& w, std::size_t ub, std::size_t fb) const;
   bool hand(const CanonicalFrame& f, int side, Targets& t);
@@ -71,21 +72,52 @@ bool Fitter::torso(const CanonicalFrame& f, Targets& t) const {
   glm::dvec3 up(0, 1, 0);
   const Pt &lh = f.body[kLHip], &rh = f.body[kRHip];
   if (lh.ok && rh.ok && lh.conf >= 0.5f && rh.conf >= 0.5f) up = 0.5 * (l.p + r.p) - 0.5 * (lh.p + rh.p);
-  const auto chest = frame_from_y(up, l.p - r.p, glm::dvec3(1, 0, 0));
+  auto chest = frame_from_y(up, l.p - r.p, glm::dvec3(1, 0, 0));
   if (!chest) return false;
   const std::size_t c = bone("chest");
-  const glm::dmat3 d = delta(c, *chest);
+  glm::dmat3 d = delta(c, *chest);
+  // The spine bends by a third, two thirds and all of the chest's turn, so the
+  // avatar's shoulders over its hips lean less than its chest: the chest is
+  // turned further until they lean as the measured ones do (without this a
+  // signer leaning 12 degrees leaned 6, the shoulders 45 mm behind the tracked ones).
+  const std::size_t sl = bone("spine_lower"), su = bone("spine_upper");
+  const auto& P = rest.position;
+  const glm::dvec3 shoulders = 0.5 * (P[bone("l_upper_arm")] + P[bone("r_upper_arm")]);
+  const glm::dvec3 hips = 0.5 * (P[bone("l_thigh")] + P[bone("r_thigh")]);
+  for (int k = 0; k < 6; ++k) {  // the lean left over shrinks to about 0.4 of itself each time
+    const glm::dvec3 at_c = P[sl] + slerp_rot(glm::dmat3(1.0), d, 1.0 / 3) * (P[su] - P[sl]) +
+                            slerp_rot(glm::dmat3(1.0), d, 2.0 / 3) * (P[c] - P[su]);
+    const glm::dvec3 fk_up = at_c + d * (shoulders - P[c]) - hips;
+    const auto turned =
+        frame_from_y(rotation_between(fk_up, up) * (*chest)[1], l.p - r.p, glm::dvec3(1, 0, 0));
+    if (!turned) break;
+    chest = turned;
+    d = delta(c, *chest);
+  }
   t.global[bone("spine_lower")] = slerp_rot(glm::dmat3(1.0), d, 1.0 / 3) * rest.rotation[bone("spine_lower")];
   t.global[bone("spine_upper")] = slerp_rot(glm::dmat3(1.0), d, 2.0 / 3) * rest.rotation[bone("spine_upper")];
   t.global[c] = *chest;
   return true;
 }
 
+// The head's rotation from the face: the face's frame (forehead - chin up,
+// the outer eye corners across) is the rest face's frame turned by the head,
+// so the head turns by the measured frame against the rest one (our forehead
+// sits 10 mm before the chin: taken as the head's own axis, the head leaned
+// 4 degrees back, and its face points sat 12 mm off their rest places).
+std::optional<glm::dmat3> Fitter::head_from_face(const std::array<Pt, 20>& fc) const {
+  const std::size_t f0 = codec::group_range(codec::Group::Face).first;
+  const auto& r = rest.position;
+  const auto rest_face = frame_from_y(r[f0] - r[f0 + 1], r[f0 + 12] - r[f0 + 8], glm::dvec3(1, 0, 0));
+  const auto m = frame_from_y(fc[0].p - fc[1].p, fc[12].p - fc[8].p, glm::dvec3(1, 0, 0));
+  if (!m || !rest_face) return std::nullopt;
+  return *m * glm::transpose(*rest_face) * rest.rotation[bone("head")];
+}
+
 bool Fitter::head(const CanonicalFrame& f, Targets& t) const {
   std::optional<glm::dmat3> h;
   const auto& fc = f.face;  // 0 forehead, 1 chin, 8 right eye outer, 12 left eye outer
-  if (fc[0].ok && fc[1].ok && fc[8].ok && fc[12].ok)
-    h = frame_from_y(fc[0].p - fc[1].p, fc[12].p - fc[8].p, glm::dvec3(1, 0, 0));
+  if (fc[0].ok && fc[1].ok && fc[8].ok && fc[12].ok) h = head_from_face(fc);
   const auto& b = f.body;
   if (!h && b[kLEye].ok && b[kREye].ok && b[kLShoulder].ok && b[kRShoulder].ok) {
     const glm::dvec3 eyes = 0.5 * (b[kLEye].p + b[kREye].p), sh = 0.5 * (b[kLShoulder].p + b[kRShoulder].p);
@@ -205,7 +237,7 @@ bool Fitter::face(const CanonicalFrame& f, Targets& t) const {
   for (const Pt& pt : f.face)
     if (!pt.ok) return false;
   const auto& fc = f.face;
-  const auto h = frame_from_y(fc[0].p - fc[1].p, fc[12].p - fc[8].p, glm::dvec3(1, 0, 0));
+  const auto h = head_from_face(fc);  // the head's frame: the points in it are head-local
   if (!h) return false;
   glm::dvec3 c(0.0), c_rest(0.0);
   for (std::size_t i = 0; i < 20; ++i) {
