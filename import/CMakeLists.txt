@@ -6,6 +6,7 @@ add_library(signts_import
   src/bvh_reader.cpp
   src/bvh_export.cpp
   src/pose_reader.cpp
+  src/pose_export.cpp
   src/json_reader.cpp
   src/rig_map.cpp
   src/rig_guess.cpp

@@ -250,6 +250,8 @@ UprightTurn turn_upright(CanonicalSequence& seq, int requested_cw) {
   return t;
 }
 
+int face_mesh_index(std::size_t k) { return k < 20 ? kFace[k].mesh : -1; }
+
 core::Result<CanonicalSequence> canonicalize(const KeypointData& d) {
   CanonicalSequence s;
   const auto* image_body = first_of(d, {"POSE_LANDMARKS", "pose_keypoints_2d", "BODY"});

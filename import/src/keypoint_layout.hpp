@@ -50,6 +50,9 @@ struct CanonicalSequence {
   double image_mm_per_unit = 1;      ///< image-space scale (shoulder width = 360 mm)
 };
 
+/// The MediaPipe FaceMesh index of our face point k (0..19, face bone order).
+int face_mesh_index(std::size_t k);
+
 /// Builds the canonical sequence; Unsupported when no known layout matches.
 core::Result<CanonicalSequence> canonicalize(const KeypointData& data);
 

@@ -2,6 +2,7 @@
 signts_add_test_binary(signts_import_tests
   bvh_reader_test.cpp
   bvh_export_test.cpp
+  pose_export_test.cpp
   pose_reader_test.cpp
   json_reader_test.cpp
   rig_map_test.cpp

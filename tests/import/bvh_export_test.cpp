@@ -87,7 +87,14 @@ TEST(ImportCli, ImportsExportsAndReportsErrorsWithExitCodes) {
   EXPECT_EQ(run("import " + bvh + " -o " + back + " --smooth box"), 2);  // bad smoothing
   EXPECT_EQ(run("import " + baf + " -o " + back), 0);                    // a BAF passes through (§1)
   EXPECT_EQ(run("import " + (dir / "missing.bvh").string() + " -o " + back), 3);
-  EXPECT_EQ(run("export " + bvh + " -o " + back), 3);  // BVH is not BAF
+  EXPECT_EQ(run("export " + bvh + " -o " + (dir / "again.bvh").string()), 0);  // any motion file (load_clip)
+  {
+    std::FILE* t = std::fopen((dir / "notes.txt").string().c_str(), "w");
+    std::fputs("not motion\n", t);
+    std::fclose(t);
+  }
+  EXPECT_EQ(run("export " + (dir / "notes.txt").string() + " -o " + bvh), 3);  // no motion file
+  EXPECT_EQ(run("export " + baf + " -o " + bvh + " --format fbx"), 2);
   EXPECT_EQ(run("import " + bvh + " -o " + (dir / "no" / "dir.baf").string()), 4);
   fs::remove_all(dir);
 }

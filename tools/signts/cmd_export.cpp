@@ -1,28 +1,44 @@
 // SPDX-License-Identifier: MIT
-// signts export: BAF -> BVH of our 78-bone skeleton (docs/format/import.md §BVH export).
+// signts export: a clip of our 78-bone skeleton as BVH (docs/format/import.md
+// §4) or as a .pose file in the MediaPipe Holistic layout (§4.1).
 #include "cli.hpp"
+#include "codec_options.hpp"
 #include "commands.hpp"
-#include "signts/codec/baf.hpp"
 #include "signts/import/bvh.hpp"
+#include "signts/import/pose_export.hpp"
 
 namespace signts::tools {
 
+namespace {
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+}  // namespace
+
 int cmd_export(int argc, char** argv) {
-  ArgParser args("export", "[options] CLIP.baf -o OUT.bvh",
-                 "Write a BAF clip as BVH (offsets in mm, ZXY rotations).");
-  args.option("output", 'o', "FILE", "output BVH file ('-' for stdout)")
+  ArgParser args("export", "[options] CLIP -o OUT.bvh|OUT.pose",
+                 "Write a motion clip as BVH of the 78-bone skeleton (offsets in mm, ZXY rotations) or as a "
+                 ".pose file (pose-format v0.2, MediaPipe Holistic keypoints).");
+  args.option("output", 'o', "FILE", "output file ('-' for stdout)")
+      .option("format", 'f', "NAME", "bvh or pose (default: from the output's name, .pose; else bvh)")
       .epilog(
-          "Zero rotations in the BVH are the avatar's rest pose; 'signts import' reads the file back.\n"
-          "Example:\n  signts export clip.baf -o clip.bvh");
+          "CLIP is any motion file: BAF, .sgn, BVH, .pose or keypoint JSON.\n"
+          "Zero rotations in the BVH are the avatar's rest pose; 'signts import' reads either file back.\n"
+          "Examples:\n  signts export clip.baf -o clip.bvh\n  signts export clip.baf -o clip.pose");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
-  if (args.positionals().size() != 1) return fail("export", "give exactly one input CLIP.baf", kExitUsage);
+  if (args.positionals().size() != 1) return fail("export", "give exactly one input CLIP", kExitUsage);
   auto out = args.get("output");
-  if (!out) return fail("export", "no output file: give -o OUT.bvh", kExitUsage);
-  auto clip = codec::read_baf(args.positionals()[0]);
+  if (!out) return fail("export", "no output file: give -o OUT.bvh or -o OUT.pose", kExitUsage);
+  std::string format = args.get("format").value_or(ends_with(*out, ".pose") ? "pose" : "bvh");
+  if (format != "bvh" && format != "pose")
+    return fail("export", "--format is bvh or pose, not '" + format + "'", kExitUsage);
+  const std::string& in = args.positionals()[0];
+  auto clip = load_clip(in, "export", args.verbosity() < 0);
   if (!clip) return fail("export", clip.error(), kExitBadInput);
   if (clip->skeleton.size() != codec::kBoneCount)
-    return fail("export", args.positionals()[0] + ": clip does not use the 78-bone skeleton", kExitBadInput);
-  if (auto r = import::export_bvh(*clip, *out); !r) return fail("export", r.error(), kExitOutput);
+    return fail("export", in + ": clip does not use the 78-bone skeleton", kExitBadInput);
+  const auto r = format == "pose" ? import::export_pose(*clip, *out) : import::export_bvh(*clip, *out);
+  if (!r) return fail("export", r.error(), exit_code_for(r.error()));
   return kExitOk;
 }
 

@@ -30,7 +30,7 @@ constexpr Command kCommands[] = {
     {"demux", signts::tools::cmd_demux, "get the motion stream back out of a transport stream"},
     {"bitrate", signts::tools::cmd_bitrate, "per-PID bitrates, budget checks, motion stream TS cost"},
     {"render", nullptr, "draw the signing avatar (BAF, .sgn or TS) into an H.264 video or PNG frames"},
-    {"export", signts::tools::cmd_export, "write a BAF clip as BVH of the 78-bone skeleton"},
+    {"export", signts::tools::cmd_export, "write a clip as BVH of the 78-bone skeleton, or as .pose keypoints"},
     {"import", signts::tools::cmd_import, "import BVH, .pose or OpenPose/MMPose JSON motion as a BAF clip"},
     {"train", signts::tools::cmd_train,
      "measure v2/v3 component statistics on clips and write a tables file"},

@@ -43,7 +43,8 @@ struct KeypointData {
 
 /// Parses a .pose file (versions 0.0, 0.1, 0.2; little-endian). Errors carry
 /// the byte offset: BadMagic (not a version we know as a float), Truncated,
-/// BadCount (counts that cannot fit the bytes left), BadValue. Person 0 only.
+/// BadCount (counts that cannot fit the bytes left), BadValue. Of several
+/// people, the signer, followed from frame to frame (import.md §5).
 core::Result<KeypointData> parse_pose(std::span<const std::uint8_t> bytes);
 
 /// Parses one OpenPose --write_json frame file; appends its person 0 to `out`

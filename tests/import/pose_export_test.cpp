@@ -1,0 +1,163 @@
+// SPDX-License-Identifier: MIT
+// .pose export (docs/format/import.md §4.1): the file is pose-format v0.2 in
+// the MediaPipe Holistic layout, its points are the skeleton's joints as an
+// orthographic camera sees them, an uncaptured group is confidence 0, and
+// importing it back gives the motion again.
+#include "signts/import/pose_export.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <glm/geometric.hpp>
+
+#include "signts/codec/bone_set.hpp"
+#include "signts/codec/generator.hpp"
+#include "signts/core/file.hpp"
+#include "signts/import/importer.hpp"
+#include "signts/import/keypoints.hpp"
+
+namespace signts::import {
+namespace {
+
+namespace fs = std::filesystem;
+
+codec::Clip generated(double seconds) {
+  codec::GeneratorOptions o;
+  o.seconds = seconds;
+  return codec::generate_motion(o);
+}
+
+glm::vec3 tip(const codec::BoneSet& g, std::size_t b) {
+  return g.bone(b).position + g.bone(b).y_axis * g.bone(b).length;
+}
+
+TEST(PoseExport, IsHolisticV02WithTheJointsAsACameraSeesThem) {
+  codec::Clip clip = generated(2);
+  clip.frames[7].valid &= static_cast<std::uint8_t>(~(1u << static_cast<unsigned>(codec::Group::RightHand)));
+  auto bytes = format_pose(clip);
+  ASSERT_TRUE(bytes.ok()) << bytes.error().message();
+  auto pose = parse_pose(*bytes);
+  ASSERT_TRUE(pose.ok()) << pose.error().message();
+  EXPECT_EQ(pose->format, "pose v0.2");
+  EXPECT_EQ(pose->width, 1280u);
+  EXPECT_EQ(pose->height, 720u);
+  EXPECT_FLOAT_EQ(static_cast<float>(pose->fps), 25.0f);
+  ASSERT_EQ(pose->frame_count(), clip.frames.size());
+  const KeypointComponent* body = pose->find("POSE_LANDMARKS");
+  const KeypointComponent* face = pose->find("FACE_LANDMARKS");
+  const KeypointComponent* left = pose->find("LEFT_HAND_LANDMARKS");
+  const KeypointComponent* right = pose->find("RIGHT_HAND_LANDMARKS");
+  ASSERT_TRUE(body && face && left && right && pose->find("POSE_WORLD_LANDMARKS"));
+  EXPECT_EQ(body->points.size(), 33u);
+  EXPECT_EQ(body->points[15], "LEFT_WRIST");
+  EXPECT_EQ(face->points.size(), 468u);
+  EXPECT_EQ(left->points[8], "INDEX_FINGER_TIP");
+  // Pixels: x = 640 + X / s, y = (top - Y) / s, one scale s for both axes.
+  const auto& sk = clip.skeleton;
+  const std::size_t l_index_tip = codec::finger_bone(codec::Group::LeftHand, 1, 3);
+  const std::size_t r_index_tip = codec::finger_bone(codec::Group::RightHand, 1, 3);
+  double scale = 0;
+  for (std::size_t f = 0; f < clip.frames.size(); ++f) {
+    codec::BoneSet g(sk, clip.frames[f].bones);
+    g.to_global();
+    const glm::vec3 a = tip(g, l_index_tip), w = g.bone(codec::wrist_bone(codec::Group::LeftHand)).position;
+    const Keypoint &ka = pose->at(f, left->first + 8), &kw = pose->at(f, left->first + 0);
+    ASSERT_GT(ka.confidence, 0) << f;
+    const double s = glm::length(glm::dvec2(a.x - w.x, a.y - w.y)) / std::hypot(ka.x - kw.x, ka.y - kw.y);
+    if (f == 0) scale = s;
+    EXPECT_NEAR(s, scale, 1e-3 * scale) << f;
+    EXPECT_NEAR((ka.x - kw.x) * scale, a.x - w.x, 0.01) << f;     // x: the avatar's left
+    EXPECT_NEAR((ka.y - kw.y) * scale, -(a.y - w.y), 0.01) << f;  // y: down
+    EXPECT_NEAR(ka.z * scale, -(a.z - w.z), 0.01) << f;           // z from the wrist, away from the camera
+    // The face point of the forehead sits at FaceMesh index 10.
+    EXPECT_GT(pose->at(f, face->first + 10).confidence, 0);
+    EXPECT_EQ(pose->at(f, face->first + 11).confidence, 0);
+    const bool right_seen = f != 7;
+    EXPECT_EQ(pose->at(f, right->first + 8).confidence > 0, right_seen) << f;
+    if (right_seen) {
+      const glm::vec3 r = tip(g, r_index_tip);
+      EXPECT_NEAR((pose->at(f, right->first + 8).x - ka.x) * scale, r.x - a.x, 0.01) << f;
+    }
+  }
+  EXPECT_NEAR(scale, 1.5, 1e-3);  // the standard rest pose's framing: 1080 mm of upper body in 720 px
+}
+
+TEST(PoseExport, ImportingItBackGivesTheMotionAgain) {
+  const codec::Clip clip = generated(4);
+  const fs::path dir = fs::temp_directory_path() / "signts_pose_export";
+  fs::create_directories(dir);
+  const std::string path = (dir / "clip.pose").string();
+  ASSERT_TRUE(export_pose(clip, path).ok());
+  auto back = import_file(path);
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  ASSERT_EQ(back->frames.size(), clip.frames.size());
+  EXPECT_NE(back->meta_value("source").find("mediapipe-holistic"), std::string::npos);
+  double hand = 0, body = 0, face = 0;
+  for (std::size_t f = 0; f < clip.frames.size(); ++f) {
+    codec::BoneSet a(clip.skeleton, clip.frames[f].bones), b(back->skeleton, back->frames[f].bones);
+    a.to_global();
+    b.to_global();
+    for (std::size_t k = 0; k < codec::kBoneCount; ++k) {
+      const double d = glm::length(tip(a, k) - tip(b, k));
+      const auto g = clip.skeleton.bones[k].group;
+      double& m = g == codec::Group::Body ? body : g == codec::Group::Face ? face : hand;
+      m = std::max(m, d);
+    }
+  }
+  // Measured: hands 0.0 mm, body 5.7 and face 7.1 mm at the bone tips: no keypoint
+  // shows the neck, which the fit turns half way from the chest to the head, so
+  // the head sits up to 6 mm off and the face with it. Before the fit turned the
+  // head by the face against the rest face, and the chest until the shoulders
+  // lean as measured: hands 1.8, body 22, face 16.8 mm.
+  EXPECT_LT(hand, 0.5);
+  EXPECT_LT(body, 8.0);
+  EXPECT_LT(face, 10.0);
+  fs::remove_all(dir);
+}
+
+// Real signing (the bundled MediaPipe clip) imported, exported and imported
+// again: the same motion within 4 mm wherever the groups were captured
+// (measured 3.2 mm for the head and face, 2.3 mm for the hands; before the fit
+// fixes of this test's neighbour, 110 mm: the avatar leaned half as much as
+// the signer).
+TEST(PoseExport, RealSigningComesBackThroughPose) {
+  auto clip = import_file(std::string(SIGNTS_SOURCE_DIR) + "/samples/sgg_essen.pose");
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  const fs::path dir = fs::temp_directory_path() / "signts_pose_export_real";
+  fs::create_directories(dir);
+  const std::string path = (dir / "essen.pose").string();
+  ASSERT_TRUE(export_pose(*clip, path).ok());
+  auto back = import_file(path);
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  ASSERT_EQ(back->frames.size(), clip->frames.size());
+  double worst = 0;
+  std::size_t compared = 0;
+  for (std::size_t f = 0; f < clip->frames.size(); ++f) {
+    const codec::Frame& a = clip->frames[f];
+    if (!a.group_valid(codec::Group::Body)) continue;
+    codec::BoneSet ga(clip->skeleton, a.bones), gb(back->skeleton, back->frames[f].bones);
+    ga.to_global();
+    gb.to_global();
+    for (std::size_t k = 0; k < codec::kBoneCount; ++k) {
+      if (!a.group_valid(clip->skeleton.bones[k].group)) continue;
+      worst = std::max(worst, double(glm::length(ga.bone(k).position - gb.bone(k).position)));
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 2000u);
+  EXPECT_LT(worst, 4.0);
+  fs::remove_all(dir);
+}
+
+TEST(PoseExport, RefusesWhatItCannotWrite) {
+  codec::Clip clip = generated(1);
+  clip.rate = {0, 1};
+  EXPECT_EQ(format_pose(clip).error().code, core::ErrorCode::InvalidArgument);
+  clip = generated(1);
+  clip.frames[3].bones.pop_back();
+  EXPECT_EQ(format_pose(clip).error().code, core::ErrorCode::InvalidArgument);
+}
+
+}  // namespace
+}  // namespace signts::import
