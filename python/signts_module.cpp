@@ -24,7 +24,9 @@
 #include "signts/codec/v2_tables.hpp"
 #include "signts/codec/version.hpp"
 #include "signts/core/file.hpp"
+#include "signts/import/bvh.hpp"
 #include "signts/import/importer.hpp"
+#include "signts/import/pose_export.hpp"
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/carriage.hpp"
 #include "signts/ts/demux.hpp"
@@ -644,6 +646,22 @@ PYBIND11_MODULE(signts, m) {
       "Imports BVH, MediaPipe .pose, OpenPose or MMPose JSON (what `signts import` reads); "
       "fps > 0 resamples; rotate: keypoints, the picture turned clockwise first (0, 90, 180, 270; "
       "'auto' turns a signer whose head points sideways or down; the clip's meta 'upright' says).");
+
+  m.def(
+      "export_bvh",
+      [](const codec::Clip& clip, const std::string& path) {
+        check(signts::import::export_bvh(clip, path), path);
+      },
+      py::arg("clip"), py::arg("path"),
+      "Writes the clip as BVH of the 78-bone skeleton (atomically), as `signts export -o clip.bvh`.");
+  m.def(
+      "export_pose",
+      [](const codec::Clip& clip, const std::string& path) {
+        check(signts::import::export_pose(clip, path), path);
+      },
+      py::arg("clip"), py::arg("path"),
+      "Writes the clip as a .pose file (pose-format v0.2, MediaPipe Holistic keypoints; atomically), as "
+      "`signts export -o clip.pose`.");
 
   const char* codec_doc =
       "codec: a name from signts.codecs(); stddev_threshold, zero_interval, one_interval: v2/v3 "

@@ -384,3 +384,21 @@ def test_public_classes_have_a_repr(tmp_path, samples, clip):
     w = signts.TsWriter(str(tmp_path / "x.ts"))
     assert "open, 0 packets written" in repr(w)
     w.discard()
+
+
+def test_export_pose_and_bvh_come_back_through_import(tmp_path, samples):
+    # docs/format/import.md 4, 4.1: the bundled signer as MediaPipe Holistic keypoints and as BVH.
+    clip = signts.import_motion(str(samples / "sgg_essen.pose"))
+    signts.export_pose(clip, str(tmp_path / "essen.pose"))
+    signts.export_bvh(clip, str(tmp_path / "essen.bvh"))
+    head = (tmp_path / "essen.pose").read_bytes()[:64]
+    assert abs(np.frombuffer(head[:4], "<f4")[0] - 0.2) < 1e-6 and b"POSE_LANDMARKS" in head
+    valid = np.asarray(clip.valid())
+    both = valid[:, 0] & valid[:, 1]
+    for name, tol in (("essen.pose", 4.0), ("essen.bvh", 0.05)):
+        back = signts.import_motion(str(tmp_path / name))
+        assert back.frame_count == clip.frame_count
+        d = np.linalg.norm(back.positions() - clip.positions(), axis=-1)
+        assert d[both][:, :36].max() < tol, (name, d[both][:, :36].max())
+    with pytest.raises(signts.Error):
+        signts.export_pose(clip, str(tmp_path / "no" / "dir.pose"))
