@@ -105,10 +105,15 @@ bool Fitter::torso(const CanonicalFrame& f, Targets& t) const {
 // so the head turns by the measured frame against the rest one (our forehead
 // sits 10 mm before the chin: taken as the head's own axis, the head leaned
 // 4 degrees back, and its face points sat 12 mm off their rest places).
+// A face without depth (OpenPose, MMPose: z 0) shows the rest face's frame
+// without its depth too, so the turn is then taken against that.
 std::optional<glm::dmat3> Fitter::head_from_face(const std::array<Pt, 20>& fc) const {
   const std::size_t f0 = codec::group_range(codec::Group::Face).first;
   const auto& r = rest.position;
-  const auto rest_face = frame_from_y(r[f0] - r[f0 + 1], r[f0 + 12] - r[f0 + 8], glm::dvec3(1, 0, 0));
+  const bool flat = fc[0].p.z == 0 && fc[1].p.z == 0 && fc[8].p.z == 0 && fc[12].p.z == 0;
+  const glm::dvec3 keep(1, 1, flat ? 0 : 1);
+  const auto rest_face =
+      frame_from_y(keep * (r[f0] - r[f0 + 1]), keep * (r[f0 + 12] - r[f0 + 8]), glm::dvec3(1, 0, 0));
   const auto m = frame_from_y(fc[0].p - fc[1].p, fc[12].p - fc[8].p, glm::dvec3(1, 0, 0));
   if (!m || !rest_face) return std::nullopt;
   return *m * glm::transpose(*rest_face) * rest.rotation[bone("head")];
@@ -122,7 +127,18 @@ bool Fitter::head(const CanonicalFrame& f, Targets& t) const {
   if (!h && b[kLEye].ok && b[kREye].ok && b[kLShoulder].ok && b[kRShoulder].ok) {
     const glm::dvec3 eyes = 0.5 * (b[kLEye].p + b[kREye].p), sh = 0.5 * (b[kLShoulder].p + b[kRShoulder].p);
     const glm::dvec3 across = b[kLEar].ok && b[kREar].ok ? b[kLEar].p - b[kREar].p : b[kLEye].p - b[kREye].p;
-    h = frame_from_y(eyes - sh, across, glm::dvec3(1, 0, 0));
+    // As for the face: the eyes over the shoulders' midpoint lean 20 degrees
+    // forward on the rest avatar (when the body has depth), so the head turns
+    // by the measured frame against the rest one.
+    const auto m = frame_from_y(eyes - sh, across, glm::dvec3(1, 0, 0));
+    const std::size_t f0 = codec::group_range(codec::Group::Face).first;
+    const auto& r = rest.position;
+    const glm::dvec3 keep(1, 1, seq->body_3d ? 1 : 0);
+    const glm::dvec3 rest_eyes = 0.25 * (r[f0 + 8] + r[f0 + 9] + r[f0 + 12] + r[f0 + 13]);
+    const glm::dvec3 rest_sh = 0.5 * (r[bone("l_upper_arm")] + r[bone("r_upper_arm")]);
+    const auto rest_frame =
+        frame_from_y(keep * (rest_eyes - rest_sh), glm::dvec3(1, 0, 0), glm::dvec3(0, 0, 1));
+    if (m && rest_frame) h = *m * glm::transpose(*rest_frame) * rest.rotation[bone("head")];
   }
   if (!h || !t.global[bone("chest")]) return false;
   const std::size_t hb = bone("head"), nb = bone("neck");

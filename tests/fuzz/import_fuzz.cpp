@@ -5,12 +5,15 @@
 // keypoint fitting (the picture turned upright, gaps filled), the continuity
 // guard, and, chosen by the input's size, One Euro smoothing and resampling
 // to 25 fps. A clip that imports holds 78 bones a frame, finite values, unit
-// axes and a rate a BAF clip can hold.
+// axes and a rate a BAF clip can hold, and exports to .pose and BVH that read back.
 #include <cmath>
 
 #include "fuzz_target.hpp"
 #include "signts/codec/baf.hpp"
+#include "signts/import/bvh.hpp"
 #include "signts/import/importer.hpp"
+#include "signts/import/keypoints.hpp"
+#include "signts/import/pose_export.hpp"
 
 using namespace signts;
 
@@ -40,7 +43,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_CHECK(unit(b.x_axis) && unit(b.y_axis) && unit(b.z_axis));
     }
   }
-  // What was imported can be written and read back as BAF.
+  // What was imported can be written and read back as BAF, and exported as
+  // .pose keypoints and as BVH that our readers take back (import.md §4, §4.1).
   FUZZ_CHECK(codec::parse_baf(codec::format_baf(*clip)).ok());
+  if (clip->frames.size() <= 2000) {
+    auto pose = import::format_pose(*clip);
+    FUZZ_CHECK(pose.ok());
+    auto keypoints = import::parse_pose(*pose);
+    FUZZ_CHECK(keypoints.ok() && keypoints->frame_count() == clip->frames.size());
+    FUZZ_CHECK(import::parse_bvh(import::format_bvh(*clip)).ok() || clip->frames.empty());
+  }
   return 0;
 }

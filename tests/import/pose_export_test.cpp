@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <glm/geometric.hpp>
@@ -113,6 +114,36 @@ TEST(PoseExport, ImportingItBackGivesTheMotionAgain) {
   EXPECT_LT(hand, 0.5);
   EXPECT_LT(body, 8.0);
   EXPECT_LT(face, 10.0);
+  fs::remove_all(dir);
+}
+
+// Without a face (a tracker that gives only the body), the head is fitted from
+// the eyes over the shoulders, turned against the rest avatar's: it comes back
+// within 3 degrees (measured 2.4: the neck, which no point shows, bends the
+// eyes against the shoulders too; before, 20.3 degrees: the eyes sit before
+// the shoulders).
+TEST(PoseExport, AHeadWithoutAFaceComesBackFromTheEyesAndShoulders) {
+  codec::Clip clip = generated(2);
+  for (auto& f : clip.frames)
+    f.valid &= static_cast<std::uint8_t>(~(1u << static_cast<unsigned>(codec::Group::Face)));
+  auto bytes = format_pose(clip);
+  ASSERT_TRUE(bytes.ok());
+  const fs::path dir = fs::temp_directory_path() / "signts_pose_export_noface";
+  fs::create_directories(dir);
+  const std::string path = (dir / "noface.pose").string();
+  ASSERT_TRUE(core::write_file_atomic(path, *bytes).ok());
+  auto back = import_file(path);
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  const std::size_t head = static_cast<std::size_t>(clip.skeleton.find("head"));
+  double worst = 0;
+  for (std::size_t f = 0; f < clip.frames.size(); ++f) {
+    codec::BoneSet a(clip.skeleton, clip.frames[f].bones), b(back->skeleton, back->frames[f].bones);
+    a.to_global();
+    b.to_global();
+    const double c = std::clamp(double(glm::dot(a.bone(head).y_axis, b.bone(head).y_axis)), -1.0, 1.0);
+    worst = std::max(worst, std::acos(c) * 180 / 3.14159265358979);
+  }
+  EXPECT_LT(worst, 3.0);
   fs::remove_all(dir);
 }
 
