@@ -72,51 +72,30 @@ bool Fitter::torso(const CanonicalFrame& f, Targets& t) const {
   glm::dvec3 up(0, 1, 0);
   const Pt &lh = f.body[kLHip], &rh = f.body[kRHip];
   if (lh.ok && rh.ok && lh.conf >= 0.5f && rh.conf >= 0.5f) up = 0.5 * (l.p + r.p) - 0.5 * (lh.p + rh.p);
-  auto chest = frame_from_y(up, l.p - r.p, glm::dvec3(1, 0, 0));
+  // The chest takes the measured direction, and the spine bends by a third and
+  // two thirds of its turn, so the avatar's shoulders over its hips lean about
+  // 0.6 times as much as the measured ones. Turning the chest further until they
+  // lean alike was tried (session 16) and dropped: a monocular tracker's depth
+  // makes the lean (MediaPipe's z put the bundled signer 23 degrees forward,
+  // that fit 45), and the short spine would show that error in full.
+  const auto chest = frame_from_y(up, l.p - r.p, glm::dvec3(1, 0, 0));
   if (!chest) return false;
   const std::size_t c = bone("chest");
-  glm::dmat3 d = delta(c, *chest);
-  // The spine bends by a third, two thirds and all of the chest's turn, so the
-  // avatar's shoulders over its hips lean less than its chest: the chest is
-  // turned further until they lean as the measured ones do (without this a
-  // signer leaning 12 degrees leaned 6, the shoulders 45 mm behind the tracked ones).
-  const std::size_t sl = bone("spine_lower"), su = bone("spine_upper");
-  const auto& P = rest.position;
-  const glm::dvec3 shoulders = 0.5 * (P[bone("l_upper_arm")] + P[bone("r_upper_arm")]);
-  const glm::dvec3 hips = 0.5 * (P[bone("l_thigh")] + P[bone("r_thigh")]);
-  for (int k = 0; k < 6; ++k) {  // the lean left over shrinks to about 0.4 of itself each time
-    const glm::dvec3 at_c = P[sl] + slerp_rot(glm::dmat3(1.0), d, 1.0 / 3) * (P[su] - P[sl]) +
-                            slerp_rot(glm::dmat3(1.0), d, 2.0 / 3) * (P[c] - P[su]);
-    const glm::dvec3 fk_up = at_c + d * (shoulders - P[c]) - hips;
-    const auto turned =
-        frame_from_y(rotation_between(fk_up, up) * (*chest)[1], l.p - r.p, glm::dvec3(1, 0, 0));
-    if (!turned) break;
-    chest = turned;
-    d = delta(c, *chest);
-  }
+  const glm::dmat3 d = delta(c, *chest);
   t.global[bone("spine_lower")] = slerp_rot(glm::dmat3(1.0), d, 1.0 / 3) * rest.rotation[bone("spine_lower")];
   t.global[bone("spine_upper")] = slerp_rot(glm::dmat3(1.0), d, 2.0 / 3) * rest.rotation[bone("spine_upper")];
   t.global[c] = *chest;
   return true;
 }
 
-// The head's rotation from the face: the face's frame (forehead - chin up,
-// the outer eye corners across) is the rest face's frame turned by the head,
-// so the head turns by the measured frame against the rest one (our forehead
-// sits 10 mm before the chin: taken as the head's own axis, the head leaned
-// 4 degrees back, and its face points sat 12 mm off their rest places).
-// A face without depth (OpenPose, MMPose: z 0) shows the rest face's frame
-// without its depth too, so the turn is then taken against that.
+// The head's rotation from the face: Y' chin -> forehead, X' right -> left
+// outer eye corner. On a real face (MediaPipe's canonical face model) the
+// forehead point stands over the chin (0.7 degrees apart); on our avatar it
+// sits 10 mm before it, so a round trip of our own .pose export tilts the head
+// 4.5 degrees back. Turning the head by the face against our rest face was
+// tried (session 16) and dropped: it tilted every real head 4 degrees back.
 std::optional<glm::dmat3> Fitter::head_from_face(const std::array<Pt, 20>& fc) const {
-  const std::size_t f0 = codec::group_range(codec::Group::Face).first;
-  const auto& r = rest.position;
-  const bool flat = fc[0].p.z == 0 && fc[1].p.z == 0 && fc[8].p.z == 0 && fc[12].p.z == 0;
-  const glm::dvec3 keep(1, 1, flat ? 0 : 1);
-  const auto rest_face =
-      frame_from_y(keep * (r[f0] - r[f0 + 1]), keep * (r[f0 + 12] - r[f0 + 8]), glm::dvec3(1, 0, 0));
-  const auto m = frame_from_y(fc[0].p - fc[1].p, fc[12].p - fc[8].p, glm::dvec3(1, 0, 0));
-  if (!m || !rest_face) return std::nullopt;
-  return *m * glm::transpose(*rest_face) * rest.rotation[bone("head")];
+  return frame_from_y(fc[0].p - fc[1].p, fc[12].p - fc[8].p, glm::dvec3(1, 0, 0));
 }
 
 bool Fitter::head(const CanonicalFrame& f, Targets& t) const {
