@@ -629,9 +629,11 @@ PYBIND11_MODULE(signts, m) {
       py::arg("path"), py::arg("clip"), "Writes a clip as BAF (atomically).");
   m.def(
       "import_motion",
-      [](const std::string& path, double fps, const py::object& rotate) {
+      [](const std::string& path, double fps, const py::object& rotate, double aspect) {
         signts::import::ImportOptions o;
         o.fps = fps;
+        if (aspect < 0) throw py::value_error("aspect: the picture's width / height, or 0 to estimate it");
+        o.aspect = aspect;
         if (!rotate.is_none()) {
           if (py::isinstance<py::str>(rotate) && rotate.cast<std::string>() == "auto")
             o.rotate_cw = -1;
@@ -643,9 +645,12 @@ PYBIND11_MODULE(signts, m) {
         return take(signts::import::import_file(path, o));
       },
       py::arg("path"), py::arg("fps") = 0.0, py::kw_only(), py::arg("rotate") = "auto",
+      py::arg("aspect") = 0.0,
       "Imports BVH, MediaPipe .pose, OpenPose or MMPose JSON (what `signts import` reads); "
       "fps > 0 resamples; rotate: keypoints, the picture turned clockwise first (0, 90, 180, 270; "
-      "'auto' turns a signer whose head points sideways or down; the clip's meta 'upright' says).");
+      "'auto' turns a signer whose head points sideways or down; the clip's meta 'upright' says); "
+      "aspect: keypoints normalised to the picture in a file without its size, the picture's width / "
+      "height (0: estimated from the body; the clip's meta 'aspect' says).");
 
   m.def(
       "export_bvh",

@@ -5,11 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
 
 #include "keypoint_fit.hpp"
+#include "keypoint_layout.hpp"
 #include "person_choice.hpp"
 #include "retarget.hpp"
 #include "signts/codec/baf.hpp"
@@ -174,6 +176,15 @@ core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOption
   return clip;
 }
 
+// 16:9, 4:3 ... for the common ones, else the ratio (1.23).
+std::string aspect_text(double a) {
+  for (const auto& [w, h] : {std::pair{16, 9}, {4, 3}, {1, 1}, {3, 4}, {9, 16}, {21, 9}, {3, 2}, {2, 3}})
+    if (std::fabs(a - double(w) / h) < 1e-6) return std::to_string(w) + ":" + std::to_string(h);
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", a);
+  return b;
+}
+
 const char* head_direction(int quarter) {
   static const char* const kWays[4] = {"up", "to the picture's right", "down", "to the picture's left"};
   return kWays[quarter & 3];
@@ -181,8 +192,32 @@ const char* head_direction(int quarter) {
 
 core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat format,
                                            const ImportOptions& o, ImportDetails& details) {
-  SIGNTS_ASSIGN_OR_RETURN(const KeypointData data, read_keypoints(path, format));
+  SIGNTS_ASSIGN_OR_RETURN(KeypointData data, read_keypoints(path, format));
   double fps = data.fps > 0 ? data.fps : (o.source_fps > 0 ? o.source_fps : 25.0);
+  // Normalised to the picture without its size (import.md §7.2): x and y get
+  // one scale by the picture's aspect, given or estimated from the body.
+  std::string aspect_meta;
+  if (detail::normalised_to_picture(data)) {
+    std::string how;
+    const std::optional<double> estimated = o.aspect > 0 ? std::nullopt : detail::estimate_aspect(data, &how);
+    const double aspect = o.aspect > 0 ? o.aspect : estimated.value_or(16.0 / 9);
+    for (Keypoint& k : data.points) k.x *= static_cast<float>(aspect);
+    details.aspect = aspect;
+    const std::string text = aspect_text(aspect);
+    aspect_meta = text + (o.aspect > 0 ? " (given)" : estimated ? " (estimated " + how + ")" : " (assumed)");
+    if (o.aspect <= 0)
+      details.warnings.push_back(
+          base_name(path) +
+          ": the keypoints are normalised to the picture (0..1: OpenPose --keypoint_scale 3 "
+          "or 4) and the file has no picture size: its aspect is taken as " +
+          text +
+          (estimated ? " (estimated " + how + ")" : " (no shoulders with hips or eyes to estimate it from)") +
+          "; --aspect W:H gives it");
+  } else if (o.aspect > 0) {
+    details.warnings.push_back(base_name(path) +
+                               ": --aspect is for keypoints normalised to the picture; these are in pixels "
+                               "(or the file gives the picture's size): ignored");
+  }
   std::string layout;
   detail::UprightTurn turn;
   auto clip = detail::fit_keypoints(data, fps, o.gaps, layout, o.rotate_cw, &turn);
@@ -190,6 +225,7 @@ core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat
   const std::string fmt =
       format == MotionFormat::Pose || !data.format.empty() ? data.format : std::string(format_name(format));
   clip->set_meta("source", base_name(path) + " (" + fmt + ", " + layout + ")");
+  if (!aspect_meta.empty()) clip->set_meta("aspect", aspect_meta);
   // A picture turned upright (import.md §7.1): in the clip's meta, and said.
   details.rotated_cw = turn.degrees_cw;
   if (turn.degrees_cw != 0 || !turn.automatic) {

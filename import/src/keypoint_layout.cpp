@@ -252,6 +252,63 @@ UprightTurn turn_upright(CanonicalSequence& seq, int requested_cw) {
 
 int face_mesh_index(std::size_t k) { return k < 20 ? kFace[k].mesh : -1; }
 
+bool normalised_to_picture(const KeypointData& d) {
+  if (d.width != 0 || d.height != 0) return false;
+  std::size_t seen = 0;
+  float xmin = 2, xmax = -2;
+  for (const Keypoint& k : d.points) {
+    if (!(k.confidence > 0)) continue;
+    if (std::fabs(k.x) > 1.05f || std::fabs(k.y) > 1.05f) return false;
+    xmin = std::min(xmin, k.x), xmax = std::max(xmax, k.x);
+    ++seen;
+  }
+  return seen >= 2 && xmax > xmin;
+}
+
+std::optional<double> estimate_aspect(const KeypointData& d, std::string* how) {
+  // On a person facing the camera (measured on the real clips here with a
+  // known canvas, upright ones): shoulder width / height of the shoulders over
+  // the hips 0.68-0.86, median 0.72; over the eyes 1.36-1.73, median 1.5.
+  constexpr double kOverHips = 0.72, kOverEyes = 1.5;
+  const auto* body = first_of(d, {"POSE_LANDMARKS", "pose_keypoints_2d", "BODY"});
+  if (!body) return std::nullopt;
+  CanonicalSequence s;
+  s.frames.resize(d.frame_count());
+  fill_body(d, body, Axes{}, s);
+  std::vector<double> hips, eyes;
+  for (const auto& f : s.frames) {
+    const auto& b = f.body;
+    if (!b[kLShoulder].ok || !b[kRShoulder].ok) continue;
+    const double width = std::fabs(b[kLShoulder].p.x - b[kRShoulder].p.x);
+    const double sh = 0.5 * (b[kLShoulder].p.y + b[kRShoulder].p.y);
+    if (b[kLHip].ok && b[kRHip].ok && b[kLHip].conf >= 0.5f && b[kRHip].conf >= 0.5f) {
+      const double h = sh - 0.5 * (b[kLHip].p.y + b[kRHip].p.y);
+      if (h > 0 && width > 0) hips.push_back(kOverHips * h / width);
+    }
+    if (b[kLEye].ok && b[kREye].ok) {
+      const double h = 0.5 * (b[kLEye].p.y + b[kREye].p.y) - sh;
+      if (h > 0 && width > 0) eyes.push_back(kOverEyes * h / width);
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  double log_sum = 0;
+  int cues = 0;
+  std::string used;
+  if (!hips.empty()) log_sum += std::log(median(hips)), ++cues, used = "the shoulders over the hips";
+  if (!eyes.empty())
+    log_sum += std::log(median(eyes)), ++cues,
+        used += (used.empty() ? "" : " and ") + std::string("over the eyes");
+  if (cues == 0) return std::nullopt;
+  double aspect = std::exp(log_sum / cues);
+  for (const double common : {16.0 / 9, 4.0 / 3, 1.0, 3.0 / 4, 9.0 / 16})
+    if (std::fabs(std::log(aspect / common)) < std::log(1.08)) aspect = common;
+  if (how) *how = "from the body: the shoulders' width against " + used;
+  return aspect;
+}
+
 core::Result<CanonicalSequence> canonicalize(const KeypointData& d) {
   CanonicalSequence s;
   const auto* image_body = first_of(d, {"POSE_LANDMARKS", "pose_keypoints_2d", "BODY"});

@@ -5,6 +5,7 @@
 // signer's left, +Y up, +Z toward the camera). docs/format/import.md §Keypoints.
 #include <array>
 #include <glm/vec3.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,18 @@ struct CanonicalSequence {
   bool hand_3d[2] = {false, false};  ///< hand z is usable
   double image_mm_per_unit = 1;      ///< image-space scale (shoulder width = 360 mm)
 };
+
+/// Keypoints normalised to the picture (OpenPose --keypoint_scale 3 or 4): no
+/// canvas size in the file and every seen point within [-1.05, 1.05].
+bool normalised_to_picture(const KeypointData& data);
+
+/// A picture's aspect (width / height) from a body whose x and y are each
+/// normalised by their own side: the shoulders' width against the height of
+/// the shoulders over the hips (0.72 of it on a person facing the camera) and
+/// over the eyes (1.5 of it), the median of the frames that show them, both
+/// cues averaged; snapped to 16:9, 4:3, 1:1, 3:4 or 9:16 within 8 %. Nullopt
+/// without a frame that shows either. `how` says which cues were used.
+std::optional<double> estimate_aspect(const KeypointData& data, std::string* how);
 
 /// The MediaPipe FaceMesh index of our face point k (0..19, face bone order).
 int face_mesh_index(std::size_t k);

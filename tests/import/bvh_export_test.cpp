@@ -82,10 +82,12 @@ TEST(ImportCli, ImportsExportsAndReportsErrorsWithExitCodes) {
   EXPECT_NE(clip->meta_value("smoothing").find("one-euro"), std::string::npos);
   EXPECT_NE(clip->meta_value("resample").find("slerp"), std::string::npos);
   EXPECT_EQ(run("import --help"), 0);
-  EXPECT_EQ(run("import " + bvh), 2);                                    // no -o
-  EXPECT_EQ(run("import " + bvh + " -o " + back + " --fps 0"), 2);       // bad rate
-  EXPECT_EQ(run("import " + bvh + " -o " + back + " --smooth box"), 2);  // bad smoothing
-  EXPECT_EQ(run("import " + baf + " -o " + back), 0);                    // a BAF passes through (§1)
+  EXPECT_EQ(run("import " + bvh), 2);                                          // no -o
+  EXPECT_EQ(run("import " + bvh + " -o " + back + " --fps 0"), 2);             // bad rate
+  EXPECT_EQ(run("import " + bvh + " -o " + back + " --smooth box"), 2);        // bad smoothing
+  EXPECT_EQ(run("import " + bvh + " -o " + back + " --aspect 16:0"), 2);       // bad aspect
+  EXPECT_EQ(run("import " + bvh + " -o " + back + " --aspect 1920x1080"), 0);  // ignored for BVH
+  EXPECT_EQ(run("import " + baf + " -o " + back), 0);                          // a BAF passes through (§1)
   EXPECT_EQ(run("import " + (dir / "missing.bvh").string() + " -o " + back), 3);
   EXPECT_EQ(run("export " + bvh + " -o " + (dir / "again.bvh").string()), 0);  // any motion file (load_clip)
   {

@@ -408,6 +408,93 @@ TEST(Importer, ASlowSourceRateIsKeptAndItsHugeResamplingRefused) {
 // Here the signer (right forearm raised, scores 0.9) and a presenter beside them
 // (arms down, 300 px to the right, scores 0.6) swap places in the lists after
 // frame 2.
+// An OpenPose BODY_25 frame of a signer facing the camera in a 1920x1080
+// picture (a person's proportions: shoulders 360 px apart, 500 px over the
+// hips and 240 px under the eyes), in pixels or, as OpenPose writes with
+// --keypoint_scale 3, normalised by the picture's width and height.
+std::string openpose_1080p(int k, bool normalised, float width = 1920) {
+  std::array<std::array<float, 3>, 25> b{};
+  auto set = [&](int i, float x, float y) { b[static_cast<std::size_t>(i)] = {x, y, 0.9f}; };
+  set(0, 960, 290);  // nose
+  set(1, 960, 500);  // neck
+  set(2, 780, 500);
+  set(3, 760, 700);
+  set(4, 820 + 4.0f * k, 860 - 6.0f * k);  // right shoulder, elbow, wrist
+  set(5, 1140, 500);
+  set(6, 1160, 700);
+  set(7, 1100 - 3.0f * k, 860);  // left
+  set(8, 960, 1000);
+  set(9, 860, 1000);
+  set(12, 1060, 1000);  // mid-hip, hips
+  set(15, 930, 260);
+  set(16, 990, 260);
+  set(17, 900, 275);
+  set(18, 1020, 275);  // eyes, ears
+  std::string pose;
+  for (const auto& p : b)
+    for (int c = 0; c < 3; ++c) {
+      const float at = c == 0 && p[2] > 0 ? p[c] + (width - 1920) / 2 : p[c];  // the picture's middle
+      const float v = normalised && c < 2 && p[2] > 0 ? at / (c == 0 ? width : 1080.0f) : at;
+      pose += (pose.empty() ? "" : ",") + std::to_string(v);
+    }
+  return "{\"people\":[{\"pose_keypoints_2d\":[" + pose + "]}]}";
+}
+
+// docs/format/import.md §7.2: keypoints normalised to the picture in a file
+// without its size get one scale for x and y by the picture's aspect,
+// estimated from the body (with a warning) or given (--aspect): the same
+// motion as the frames in pixels. In pixels, --aspect is ignored, with a warning.
+TEST(Importer, KeypointsNormalisedToThePictureImportAsInPixels) {
+  const fs::path base = fs::temp_directory_path() / "signts_normalised";
+  fs::remove_all(base);
+  for (const char* d : {"px", "norm", "norm43"}) fs::create_directories(base / d);
+  for (int k = 0; k < 12; ++k) {
+    const std::string name = "take_" + std::to_string(k) + "_keypoints.json";
+    write(base / "px" / name, openpose_1080p(k, false));
+    write(base / "norm" / name, openpose_1080p(k, true));
+    write(base / "norm43" / name, openpose_1080p(k, true, 1440));  // the same signer in a 4:3 picture
+  }
+  auto px = import_file((base / "px").string());
+  ASSERT_TRUE(px.ok()) << px.error().message();
+  EXPECT_EQ(px->meta_value("aspect"), "");
+  auto same = [&](const codec::Clip& c) {
+    double worst = 0;
+    for (std::size_t f = 0; f < c.frames.size(); ++f) {
+      const auto a = test::joint_positions(*px, px->frames[f]), b = test::joint_positions(c, c.frames[f]);
+      for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, double(glm::length(a[i] - b[i])));
+    }
+    return worst;
+  };
+  ImportDetails d;
+  auto est = import_file((base / "norm").string(), {}, &d);
+  ASSERT_TRUE(est.ok()) << est.error().message();
+  EXPECT_EQ(est->meta_value("aspect").rfind("16:9 (estimated from the body", 0), 0u)
+      << est->meta_value("aspect");
+  EXPECT_DOUBLE_EQ(d.aspect, 16.0 / 9);
+  ASSERT_EQ(d.warnings.size(), 1u);
+  EXPECT_NE(d.warnings[0].find("normalised to the picture"), std::string::npos) << d.warnings[0];
+  EXPECT_LT(same(*est), 0.5);
+  auto est43 = import_file((base / "norm43").string());
+  ASSERT_TRUE(est43.ok());
+  EXPECT_EQ(est43->meta_value("aspect").rfind("4:3 (estimated", 0), 0u) << est43->meta_value("aspect");
+  EXPECT_LT(same(*est43), 0.5);
+  ImportOptions o;
+  o.aspect = 16.0 / 9;
+  ImportDetails given;
+  auto told = import_file((base / "norm").string(), o, &given);
+  ASSERT_TRUE(told.ok());
+  EXPECT_EQ(told->meta_value("aspect"), "16:9 (given)");
+  EXPECT_TRUE(given.warnings.empty());
+  EXPECT_LT(same(*told), 0.5);
+  o.aspect = 4.0 / 3;  // a wrong aspect squeezes the signer: the arms come out elsewhere
+  EXPECT_GT(same(import_file((base / "norm").string(), o).value()), 20.0);
+  ImportDetails ignored;
+  ASSERT_TRUE(import_file((base / "px").string(), o, &ignored).ok());
+  ASSERT_EQ(ignored.warnings.size(), 1u);
+  EXPECT_NE(ignored.warnings[0].find("--aspect is for keypoints normalised"), std::string::npos);
+  fs::remove_all(base);
+}
+
 TEST(Importer, TheSignerIsFollowedWhenPeopleChangeOrder) {
   auto person = [](bool signer) {
     std::string pose;

@@ -395,10 +395,17 @@ def test_export_pose_and_bvh_come_back_through_import(tmp_path, samples):
     assert abs(np.frombuffer(head[:4], "<f4")[0] - 0.2) < 1e-6 and b"POSE_LANDMARKS" in head
     valid = np.asarray(clip.valid())
     both = valid[:, 0] & valid[:, 1]
-    for name, tol in (("essen.pose", 4.0), ("essen.bvh", 0.05)):
-        back = signts.import_motion(str(tmp_path / name))
-        assert back.frame_count == clip.frame_count
-        d = np.linalg.norm(back.positions() - clip.positions(), axis=-1)
-        assert d[both][:, :36].max() < tol, (name, d[both][:, :36].max())
+    back = signts.import_motion(str(tmp_path / "essen.bvh"))  # BVH: the same pose
+    d = np.linalg.norm(back.positions() - clip.positions(), axis=-1)
+    assert d[both][:, :36].max() < 0.05, d[both][:, :36].max()
+    back = signts.import_motion(str(tmp_path / "essen.pose"))  # keypoints: the same hand shapes
+    assert back.frame_count == clip.frame_count
+    names = clip.bone_names
+    for side in ("l_", "r_"):
+        hand = [i for i, n in enumerate(names) if n.startswith(side) and n[2:3].isalpha() and n[-1].isdigit()]
+        w = names.index(side + "wrist")
+        seen = valid[:, 2 if side == "l_" else 3] & np.asarray(back.valid())[:, 2 if side == "l_" else 3]
+        span = lambda c: np.linalg.norm(c.positions()[:, hand] - c.positions()[:, [w]], axis=-1)[seen]
+        assert seen.sum() > 20 and np.abs(span(back) - span(clip)).max() < 2.0
     with pytest.raises(signts.Error):
         signts.export_pose(clip, str(tmp_path / "no" / "dir.pose"))

@@ -50,6 +50,17 @@ bool parse_options(const ArgParser& args, import::ImportOptions& opt, std::strin
       opt.rotate_cw = static_cast<int>(*v);
     }
   }
+  if (auto r = args.get("aspect")) {
+    // W:H (16:9), WxH (1920x1080) or a ratio (1.778).
+    const std::size_t cut = r->find_first_of(":x");
+    auto w = parse_double(cut == std::string::npos ? *r : r->substr(0, cut));
+    auto h = cut == std::string::npos ? std::optional<double>(1.0) : parse_double(r->substr(cut + 1));
+    if (!w || !h || !(*w > 0) || !(*h > 0) || !(*w / *h >= 0.05 && *w / *h <= 20)) {
+      error = "--aspect must be W:H (16:9), WxH (1920x1080) or a ratio (1.778) between 0.05 and 20";
+      return false;
+    }
+    opt.aspect = *w / *h;
+  }
   return true;
 }
 
@@ -98,6 +109,9 @@ int cmd_import(int argc, char** argv) {
               "keypoints: turn the picture DEG degrees clockwise first (0, 90, 180, 270), as a player "
               "turns a rotated video; auto (default) turns it when the signer's head points sideways or "
               "down")
+      .option("aspect", 0, "W:H",
+              "keypoints normalised to the picture (OpenPose --keypoint_scale 3 or 4) in a file without "
+              "its size: the picture's aspect (16:9, 1920x1080 or 1.778; default: estimated from the body)")
       .option("print-map", 0, "FILE",
               "BVH: write the bone map used (built-in, --map or guessed) in the --map format")
       .epilog(

@@ -105,8 +105,9 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
 core::Result<codec::Clip> load_clip(const std::string& path, const std::string& command, bool quiet) {
   auto clip = load_clip(path);
   if (!clip || quiet) return clip;
-  for (const auto& [key, what] :
-       {std::pair{"upright", "the picture turned "}, {"up_axis", "the source's up axis "}})
+  for (const auto& [key, what] : {std::pair{"upright", "the picture turned "},
+                                  {"up_axis", "the source's up axis "},
+                                  {"aspect", "keypoints normalised to the picture; its aspect taken as "}})
     if (const std::string v = clip->meta_value(key); !v.empty()) warn(command, path + ": " + what + v);
   return clip;
 }

@@ -31,6 +31,11 @@ struct ImportOptions {
   /// fitting (a video shown turned by its player); -1 (default): turn it when
   /// the signer's head points sideways or down in most frames (import.md §7.1).
   int rotate_cw = -1;
+  /// Keypoints normalised to the picture in a file without its size (OpenPose
+  /// --keypoint_scale 3 or 4): the picture's width / height, so that x and y
+  /// share one scale; 0 (default): estimated from the body, with a warning
+  /// (import.md §7.2). Ignored for keypoints in pixels.
+  double aspect = 0;
 };
 
 /// Detects the format by content (docs/format/import.md §1): BAF magic,
@@ -48,6 +53,7 @@ struct ImportDetails {
   bool has_rig = false;  ///< BVH: `rig` is the map used (built-in, --map or guessed)
   RigMap rig;
   int rotated_cw = 0;                 ///< keypoints: the turn applied (0, 90, 180, 270)
+  double aspect = 0;                  ///< keypoints normalised to the picture: the aspect applied
   std::vector<std::string> warnings;  ///< for the user (a picture turned upright by itself)
 };
 
