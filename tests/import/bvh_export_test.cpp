@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <glm/geometric.hpp>
 
+#include "import_test_util.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/codec/generator.hpp"
 #include "signts/import/bvh.hpp"
@@ -16,11 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-codec::Clip generated(double seconds) {
-  codec::GeneratorOptions o;
-  o.seconds = seconds;
-  return codec::generate_motion(o);
-}
+using test::generated;
 
 TEST(BvhExport, RestPoseIsZeroRotations) {
   codec::Clip clip;

@@ -8,9 +8,17 @@
 #include <vector>
 
 #include "signts/codec/clip.hpp"
+#include "signts/codec/generator.hpp"
 #include "signts/codec/rotation.hpp"
 
 namespace signts::import::test {
+
+/// The generator's signing-like motion, `seconds` long, at 25 fps.
+inline codec::Clip generated(double seconds) {
+  codec::GeneratorOptions o;
+  o.seconds = seconds;
+  return codec::generate_motion(o);
+}
 
 /// Object-space joint positions of one frame.
 inline std::vector<glm::vec3> joint_positions(const codec::Clip& clip, const codec::Frame& f) {

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <glm/geometric.hpp>
 
+#include "import_test_util.hpp"
 #include "signts/codec/bone_set.hpp"
 #include "signts/codec/generator.hpp"
 #include "signts/core/file.hpp"
@@ -23,11 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-codec::Clip generated(double seconds) {
-  codec::GeneratorOptions o;
-  o.seconds = seconds;
-  return codec::generate_motion(o);
-}
+using test::generated;
 
 glm::vec3 tip(const codec::BoneSet& g, std::size_t b) {
   return g.bone(b).position + g.bone(b).y_axis * g.bone(b).length;
