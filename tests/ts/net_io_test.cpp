@@ -392,9 +392,11 @@ struct ChainSpec {
   double mux_timeout_s = 3;
   double send_after_s = 1.2;
   double send_s = 2.6;
+  std::string input;      // the TS played out (default: the bundled sample)
+  std::string mux_extra;  // more options of the live mux
 };
 std::string chain_line(const ChainSpec& c) {
-  const std::string in = sample_path("broadcast_cbr.ts");
+  const std::string in = c.input.empty() ? sample_path("broadcast_cbr.ts") : c.input;
   const std::uint16_t ts_in = free_port(), motion = free_port(), ts_out = free_port();
   const std::string b = "\"" + kBin + "\"";
   auto num = [](double v) {
@@ -405,10 +407,10 @@ std::string chain_line(const ChainSpec& c) {
   return b + " demux " + udp(ts_out) +
          " --udp-timeout 3 --es got.sgn -o got.baf --json > demux.json 2> demux.err & d=$!; " + b + " mux " +
          udp(ts_in) + " --motion " + udp(motion) + " -o " + udp(ts_out) + " --udp-timeout " +
-         num(c.mux_timeout_s) + " --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b + " relay \"" + in +
-         "\" --realtime -o " + udp(ts_in) + " & r=$!; sleep " + num(c.send_after_s) + "; " + b +
-         " send clip.baf --to 127.0.0.1:" + std::to_string(motion) + " --codec " + c.codec + " --duration " +
-         num(c.send_s) + " -q; wait $r; wait $m || exit 10; wait $d || exit 11";
+         num(c.mux_timeout_s) + " " + c.mux_extra + " --json > mux.json 2> mux.err & m=$!; sleep 0.3; " + b +
+         " relay \"" + in + "\" --realtime -o " + udp(ts_in) + " & r=$!; sleep " + num(c.send_after_s) +
+         "; " + b + " send clip.baf --to 127.0.0.1:" + std::to_string(motion) + " --codec " + c.codec +
+         " --duration " + num(c.send_s) + " -q; wait $r; wait $m || exit 10; wait $d || exit 11";
 }
 }  // namespace
 
@@ -446,6 +448,37 @@ TEST(NetChain, RealtimeFileToLiveMuxToDemuxGivesTheMotionSent) {
   for (std::size_t k = 0; k < sent.size(); ++k) EXPECT_EQ(got[at + k], sent[k]) << "clip frame " << k;
   // Decoded: as many BAF frames as access units, none damaged.
   EXPECT_EQ(demux["frames"].get<std::size_t>(), got.size());
+}
+
+// Re-signing live (docs/tools/mux.md, --replace-motion): a signed recording
+// played out, its motion stream taken out by the live mux and the live signer
+// carried on its PID; the far side finds one motion stream, and the clip sent.
+TEST(NetChain, LiveMuxReplacesTheMotionOfASignedStream) {
+  ScratchDir dir("net_chain_resign");
+  ASSERT_EQ(run_signts(dir, "generate -o old.baf --seconds 5 --seed 7").exit_code, 0);
+  ASSERT_EQ(run_signts(dir, "mux '" + sample_path("broadcast_cbr.ts") + "' --motion old.baf -o signed.ts -q")
+                .exit_code,
+            0);
+  ASSERT_EQ(run_signts(dir, "generate -o clip.baf --seconds 1.6").exit_code, 0);
+  ASSERT_EQ(run_signts(dir, "encode clip.baf -o ref.sgn --codec v1").exit_code, 0);
+  ChainSpec c{.codec = "v1", .mux_timeout_s = 3, .send_after_s = 1.2, .send_s = 2.6};
+  c.input = dir.file("signed.ts");
+  c.mux_extra = "--replace-motion";
+  ASSERT_EQ(sh(dir, chain_line(c)), 0) << slurp(dir.file("mux.err")) << slurp(dir.file("demux.err"));
+  const Json mux = Json::parse(slurp(dir.file("mux.json")));
+  ASSERT_EQ(mux["replaced_pids"].size(), 1u) << mux.dump();
+  EXPECT_EQ(mux["replaced_pids"][0], mux["pid"]);
+  EXPECT_GT(mux["replaced_packets"].get<int>(), 50);
+  EXPECT_NE(slurp(dir.file("mux.err")).find("taken out; the new one goes on its PID"), std::string::npos);
+  const Json demux = Json::parse(slurp(dir.file("demux.json")));
+  EXPECT_EQ(demux["pid"], mux["pid"]);
+  EXPECT_TRUE(demux["other_motion_pids"].empty());
+  const auto sent = access_units(dir.file("ref.sgn"));
+  const auto got = access_units(dir.file("got.sgn"));
+  std::size_t at = 0;
+  while (at < got.size() && got[at] != sent[0]) ++at;
+  ASSERT_LE(at + sent.size(), got.size()) << "the clip sent did not come out whole";
+  for (std::size_t k = 0; k < sent.size(); ++k) EXPECT_EQ(got[at + k], sent[k]) << "clip frame " << k;
 }
 
 // v4 on the live path (issue 14 item 5), on loopback: the transmitter sends

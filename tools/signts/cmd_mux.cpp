@@ -219,8 +219,6 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
   j["packets_written"] = s.packets_out;
   j["motion_packets"] = s.motion_packets;
   j["nulls_replaced"] = s.nulls_replaced;
-  j["replaced_pids"] = Json(std::vector<Json>(s.replaced_pids.begin(), s.replaced_pids.end()));
-  j["replaced_packets"] = s.replaced_packets;
   j["pmt_packets"] = s.pmt_packets;
   j["pes_count"] = s.pes_count;
   j["units_left"] = s.units_left;
@@ -434,12 +432,7 @@ int cmd_mux(int argc, char** argv) {
   const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);
   if (args.verbosity() >= 0) {
     for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
-    for (std::uint16_t p : stats->replaced_pids) {
-      char pid[8];
-      std::snprintf(pid, sizeof pid, "0x%04X", p);
-      std::fprintf(stderr, "signts mux: %s: the motion stream on PID %s of programme %u taken out%s\n",
-                   in.c_str(), pid, stats->program, p == stats->pid ? "; the new one goes on its PID" : "");
-    }
+    report_replaced_motion(in, *stats, false, nullptr);
     if (stats->units_skipped > 0)
       warn("mux", in + ": the first PMT comes too late for the start of the motion: " +
                       std::to_string(skipped_frames) + " frames (" + std::to_string(stats->units_skipped) +
@@ -459,6 +452,7 @@ int cmd_mux(int argc, char** argv) {
   }
   if (args.has("json")) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
+    report_replaced_motion(in, *stats, true, &j);
     add_io_json(j, *src, *output);
     j["copy_path"] = output->copy_path_json();
     // v4: how the units were cut into PES (docs/format/ts-carriage.md §1.1, §1.2).

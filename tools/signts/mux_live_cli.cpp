@@ -185,6 +185,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     stats->ended_by = "stop";  // the signal reached the input first
   if (args.verbosity() >= 0) {
     for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
+    report_replaced_motion(in, *stats, false, nullptr);
     src->report("mux", args.verbosity());
     output->report("mux", args.verbosity());
     if (stats->ended_by == "input_end" && (src->udp == nullptr || src->udp->end_reason().empty()))
@@ -227,6 +228,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
                          {"access_units", rxs.access_units},
                          {"frames", rxs.frames}};
     j["warnings"] = Json(stats->warnings);
+    report_replaced_motion(in, *stats, true, &j);
     add_io_json(j, *src, *output);
     print_json(j);
   }

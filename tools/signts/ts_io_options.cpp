@@ -348,4 +348,18 @@ void add_io_json(Json& j, const TsInput& in, const TsOutputChain& out) {
   j["realtime"] = out.realtime_json();
 }
 
+void report_replaced_motion(const std::string& in, const ts::MuxStats& s, bool quiet, Json* j) {
+  if (!quiet)
+    for (std::uint16_t p : s.replaced_pids) {
+      char pid[8];
+      std::snprintf(pid, sizeof pid, "0x%04X", p);
+      std::fprintf(stderr, "signts mux: %s: the motion stream on PID %s of programme %u taken out%s\n",
+                   in.c_str(), pid, s.program, p == s.pid ? "; the new one goes on its PID" : "");
+    }
+  if (j != nullptr) {
+    (*j)["replaced_pids"] = Json(std::vector<Json>(s.replaced_pids.begin(), s.replaced_pids.end()));
+    (*j)["replaced_packets"] = s.replaced_packets;
+  }
+}
+
 }  // namespace signts::tools
