@@ -14,7 +14,9 @@
 #include "signts/import/pose_export.hpp"
 
 #include <array>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <glm/mat3x3.hpp>
 #include <string>
@@ -130,7 +132,7 @@ struct FramePoints {
 
 class Exporter {
  public:
-  explicit Exporter(const codec::Clip& clip) : clip_(clip), sk_(clip.skeleton) {
+  Exporter(const codec::Skeleton& skeleton, codec::FrameRate rate) : sk_(skeleton), rate_(rate) {
     auto idx = [&](const char* n) { return static_cast<std::size_t>(sk_.find(n)); };
     for (int s = 0; s < 2; ++s) {
       const std::string p = s == 0 ? "l_" : "r_";
@@ -152,7 +154,9 @@ class Exporter {
     head_len_ = sk_.rest[head_].length;
   }
 
-  std::vector<std::uint8_t> write() const {
+  // The header up to and with the people count; the frame count is a u32 at
+  // frame_count_offset() (a stream writer patches it at the end).
+  std::vector<std::uint8_t> header(std::uint32_t frames) const {
     const auto comps = components();
     std::vector<std::uint8_t> b;
     put_f32(b, 0.2f);
@@ -160,7 +164,6 @@ class Exporter {
     put_u16(b, kHeight);
     put_u16(b, 0);
     put_u16(b, static_cast<std::uint16_t>(comps.size()));
-    std::size_t total = 0;
     for (const Component& c : comps) {
       put_str(b, c.name);
       put_str(b, "XYZC");
@@ -170,45 +173,43 @@ class Exporter {
       for (const auto& n : c.points) put_str(b, n);
       for (const auto& l : c.limbs) put_u16(b, l[0]), put_u16(b, l[1]);
       for (std::uint16_t v : c.colour) put_u16(b, v);
-      total += c.points.size();
     }
-    put_f32(b, static_cast<float>(clip_.rate.fps()));
-    put_u32(b, static_cast<std::uint32_t>(clip_.frames.size()));
+    put_f32(b, static_cast<float>(rate_.fps()));
+    put_u32(b, frames);
     put_u16(b, 1);  // people
-    std::vector<float> conf;
-    conf.reserve(clip_.frames.size() * total);
-    b.reserve(b.size() + clip_.frames.size() * total * 16);
-    for (const codec::Frame& f : clip_.frames) {
-      const FramePoints fp = points_of(f);
-      const glm::dvec3 hips = 0.5 * (fp.pose[23].p + fp.pose[24].p);
-      const double face_z = face_centre_z(fp);
-      auto image = [&](const Point& p, double z_origin) {
-        if (p.conf <= 0) {
-          for (int i = 0; i < 3; ++i) put_f32(b, 0.0f);
-        } else {
-          put_f32(b, static_cast<float>(kWidth / 2.0 + (p.p.x - x0_mm_) / mm_per_px_));
-          put_f32(b, static_cast<float>((top_mm_ - p.p.y) / mm_per_px_));
-          put_f32(b, static_cast<float>(-(p.p.z - z_origin) / mm_per_px_));
-        }
-        conf.push_back(p.conf);
-      };
-      // Pose z from the hips (MediaPipe's origin), hands from their wrist, the face from its centre.
-      for (const Point& p : fp.pose) image(p, hips.z);
-      for (const Point& p : fp.face) image(p, face_z);
-      for (const auto& h : fp.hand)
-        for (const Point& p : h) image(p, h[0].p.z);
-      // World landmarks: metres from the hips, x and y stored multiplied by the
-      // canvas size as pose-format stores MediaPipe's (import.md §7).
-      for (const Point& p : fp.pose) {
-        const glm::dvec3 m = p.conf > 0 ? (p.p - hips) / 1000.0 : glm::dvec3(0.0);
-        put_f32(b, static_cast<float>(m.x * kWidth));
-        put_f32(b, static_cast<float>(-m.y * kHeight));
-        put_f32(b, static_cast<float>(-m.z));
-        conf.push_back(p.conf);
-      }
-    }
-    for (float c : conf) put_f32(b, c);
     return b;
+  }
+  static std::size_t frame_count_offset(std::size_t header_size) { return header_size - 6; }
+
+  // One frame: its points (appended to `data`) and their confidences (to `conf`).
+  void frame(const codec::Frame& f, std::vector<std::uint8_t>& data, std::vector<std::uint8_t>& conf) const {
+    const FramePoints fp = points_of(f);
+    const glm::dvec3 hips = 0.5 * (fp.pose[23].p + fp.pose[24].p);
+    const double face_z = face_centre_z(fp);
+    auto image = [&](const Point& p, double z_origin) {
+      if (p.conf <= 0) {
+        for (int i = 0; i < 3; ++i) put_f32(data, 0.0f);
+      } else {
+        put_f32(data, static_cast<float>(kWidth / 2.0 + (p.p.x - x0_mm_) / mm_per_px_));
+        put_f32(data, static_cast<float>((top_mm_ - p.p.y) / mm_per_px_));
+        put_f32(data, static_cast<float>(-(p.p.z - z_origin) / mm_per_px_));
+      }
+      put_f32(conf, p.conf);
+    };
+    // Pose z from the hips (MediaPipe's origin), hands from their wrist, the face from its centre.
+    for (const Point& p : fp.pose) image(p, hips.z);
+    for (const Point& p : fp.face) image(p, face_z);
+    for (const auto& h : fp.hand)
+      for (const Point& p : h) image(p, h[0].p.z);
+    // World landmarks: metres from the hips, x and y stored multiplied by the
+    // canvas size as pose-format stores MediaPipe's (import.md §7).
+    for (const Point& p : fp.pose) {
+      const glm::dvec3 m = p.conf > 0 ? (p.p - hips) / 1000.0 : glm::dvec3(0.0);
+      put_f32(data, static_cast<float>(m.x * kWidth));
+      put_f32(data, static_cast<float>(-m.y * kHeight));
+      put_f32(data, static_cast<float>(-m.z));
+      put_f32(conf, p.conf);
+    }
   }
 
  private:
@@ -279,30 +280,125 @@ class Exporter {
     return out;
   }
 
-  const codec::Clip& clip_;
-  const codec::Skeleton& sk_;
+  const codec::Skeleton sk_;  // a copy: a stream writer outlives the header it was made from
+  const codec::FrameRate rate_;
   std::size_t upper_[2], fore_[2], thigh_[2], shin_[2], head_ = 0, face_first_ = 0;
   double span_mm_ = 1, mm_per_px_ = 1, top_mm_ = 0, x0_mm_ = 0, head_len_ = 220;
 };
 
+core::Result<void> check_exportable(const codec::Skeleton& skeleton, codec::FrameRate rate) {
+  if (!rate.valid()) return core::Error(core::ErrorCode::InvalidArgument, "clip has no valid frame rate");
+  if (skeleton.size() != codec::kBoneCount)
+    return core::Error(core::ErrorCode::InvalidArgument, "clip does not use the 78-bone skeleton");
+  return {};
+}
+
 }  // namespace
 
 core::Result<std::vector<std::uint8_t>> format_pose(const codec::Clip& clip) {
-  if (!clip.rate.valid())
-    return core::Error(core::ErrorCode::InvalidArgument, "clip has no valid frame rate");
-  if (clip.skeleton.size() != codec::kBoneCount)
-    return core::Error(core::ErrorCode::InvalidArgument, "clip does not use the 78-bone skeleton");
+  SIGNTS_RETURN_IF_ERROR(check_exportable(clip.skeleton, clip.rate));
   if (clip.frames.size() > UINT32_MAX)
     return core::Error(core::ErrorCode::InvalidArgument, "too many frames for a .pose file");
   for (const auto& f : clip.frames)
     if (f.bones.size() != clip.skeleton.size())
       return core::Error(core::ErrorCode::InvalidArgument, "frame bone count does not match the skeleton");
-  return Exporter(clip).write();
+  const Exporter e(clip.skeleton, clip.rate);
+  std::vector<std::uint8_t> bytes = e.header(static_cast<std::uint32_t>(clip.frames.size())), conf;
+  for (const codec::Frame& f : clip.frames) e.frame(f, bytes, conf);
+  bytes.insert(bytes.end(), conf.begin(), conf.end());
+  return bytes;
 }
 
 core::Result<void> export_pose(const codec::Clip& clip, const std::string& path) {
   SIGNTS_ASSIGN_OR_RETURN(const auto bytes, format_pose(clip));
   return core::write_file_atomic(path, bytes);
+}
+
+// PoseStreamWriter: the points go to the file as the frames come, their
+// confidences (which the format puts after every frame's points) to an
+// anonymous temporary file; finish() appends them, writes the frame count
+// into the header and commits.
+struct PoseStreamWriter::Impl {
+  Impl(const codec::Skeleton& s, codec::FrameRate r, core::AtomicFile f)
+      : exporter(s, r), out(std::move(f)) {}
+  Exporter exporter;
+  core::AtomicFile out;
+  std::FILE* conf = nullptr;
+  std::size_t header_size = 0;
+  std::uint64_t frames = 0;
+  std::vector<std::uint8_t> data, conf_bytes;
+  ~Impl() {
+    if (conf != nullptr) std::fclose(conf);
+  }
+};
+
+PoseStreamWriter::PoseStreamWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+PoseStreamWriter::~PoseStreamWriter() = default;
+PoseStreamWriter::PoseStreamWriter(PoseStreamWriter&&) noexcept = default;
+
+core::Result<PoseStreamWriter> PoseStreamWriter::create(const std::string& path,
+                                                        const codec::Skeleton& skeleton,
+                                                        codec::FrameRate rate) {
+  SIGNTS_RETURN_IF_ERROR(check_exportable(skeleton, rate));
+  if (path == "-")
+    return core::Error(core::ErrorCode::InvalidArgument,
+                       "a .pose file is written with its frame count in front: give a file, not -");
+  SIGNTS_ASSIGN_OR_RETURN(core::AtomicFile f, core::AtomicFile::create(path));
+  auto impl = std::make_unique<Impl>(skeleton, rate, std::move(f));
+  impl->conf = std::tmpfile();
+  if (impl->conf == nullptr) {
+    core::Error e(core::ErrorCode::Io,
+                  std::string("no temporary file for the confidences: ") + std::strerror(errno));
+    e.file = path;
+    return e;
+  }
+  const std::vector<std::uint8_t> h = impl->exporter.header(0);
+  impl->header_size = h.size();
+  SIGNTS_RETURN_IF_ERROR(impl->out.write(h));
+  return PoseStreamWriter(std::move(impl));
+}
+
+core::Result<void> PoseStreamWriter::add(const codec::Frame& f) {
+  Impl& m = *impl_;
+  if (f.bones.size() != codec::kBoneCount)
+    return core::Error(core::ErrorCode::InvalidArgument, "frame bone count does not match the skeleton");
+  if (m.frames >= UINT32_MAX)
+    return core::Error(core::ErrorCode::InvalidArgument, "too many frames for a .pose file");
+  m.data.clear();
+  m.conf_bytes.clear();
+  m.exporter.frame(f, m.data, m.conf_bytes);
+  SIGNTS_RETURN_IF_ERROR(m.out.write(m.data));
+  if (std::fwrite(m.conf_bytes.data(), 1, m.conf_bytes.size(), m.conf) != m.conf_bytes.size()) {
+    core::Error e(core::ErrorCode::Io, "writing the confidences to a temporary file failed");
+    e.file = m.out.path();
+    return e;
+  }
+  ++m.frames;
+  return {};
+}
+
+std::uint64_t PoseStreamWriter::frames() const { return impl_->frames; }
+
+core::Result<void> PoseStreamWriter::finish() {
+  Impl& m = *impl_;
+  auto io = [&](const char* what) {
+    core::Error e(core::ErrorCode::Io, std::string(what) + ": " + std::strerror(errno));
+    e.file = m.out.path();
+    return e;
+  };
+  std::rewind(m.conf);
+  std::vector<std::uint8_t> block(1 << 16);
+  for (std::size_t n; (n = std::fread(block.data(), 1, block.size(), m.conf)) > 0;)
+    SIGNTS_RETURN_IF_ERROR(m.out.write(block.data(), n));
+  if (std::ferror(m.conf)) return io("reading the confidences back failed");
+  std::FILE* f = m.out.handle();
+  std::vector<std::uint8_t> count;
+  put_u32(count, static_cast<std::uint32_t>(m.frames));
+  if (std::fflush(f) != 0 ||
+      std::fseek(f, static_cast<long>(Exporter::frame_count_offset(m.header_size)), SEEK_SET) != 0 ||
+      std::fwrite(count.data(), 1, count.size(), f) != count.size() || std::fseek(f, 0, SEEK_END) != 0)
+    return io("writing the frame count failed");
+  return m.out.commit();
 }
 
 }  // namespace signts::import

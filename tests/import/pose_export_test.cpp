@@ -203,6 +203,34 @@ TEST(PoseExport, RealSigningComesBackThroughPose) {
   fs::remove_all(dir);
 }
 
+// The stream writer (demux, receive) writes the bytes format_pose() gives,
+// frame by frame; without finish() nothing appears under the name.
+TEST(PoseExport, TheStreamWriterGivesTheSameFile) {
+  const codec::Clip clip = generated(2);
+  const fs::path dir = fs::temp_directory_path() / "signts_pose_stream";
+  fs::create_directories(dir);
+  const std::string path = (dir / "stream.pose").string();
+  {
+    const codec::Skeleton copy = clip.skeleton;  // the writer keeps its own
+    auto w = PoseStreamWriter::create(path, copy, clip.rate);
+    ASSERT_TRUE(w.ok()) << w.error().message();
+    for (const auto& f : clip.frames) ASSERT_TRUE(w->add(f).ok());
+    EXPECT_EQ(w->frames(), clip.frames.size());
+    EXPECT_FALSE(fs::exists(path));
+    ASSERT_TRUE(w->finish().ok());
+  }
+  EXPECT_EQ(core::read_file(path).value(), format_pose(clip).value());
+  {
+    auto w = PoseStreamWriter::create((dir / "unfinished.pose").string(), clip.skeleton, clip.rate);
+    ASSERT_TRUE(w.ok());
+    ASSERT_TRUE(w->add(clip.frames[0]).ok());
+  }
+  EXPECT_FALSE(fs::exists(dir / "unfinished.pose"));
+  EXPECT_EQ(PoseStreamWriter::create("-", clip.skeleton, clip.rate).error().code,
+            core::ErrorCode::InvalidArgument);
+  fs::remove_all(dir);
+}
+
 TEST(PoseExport, RefusesWhatItCannotWrite) {
   codec::Clip clip = generated(1);
   clip.rate = {0, 1};

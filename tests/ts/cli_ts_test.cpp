@@ -585,6 +585,29 @@ TEST(CliTs, ReplaceMotionReSignsOnTheSamePidAndLeavesTheRestAlone) {
   EXPECT_NE(m3.out.find("\"replaced_pids\": []"), std::string::npos) << m3.out;
 }
 
+// docs/format/import.md §4.1: `demux -o CLIP.pose` writes the keypoints frame
+// by frame (constant memory), the same bytes as `demux -o CLIP.baf` then
+// `export -o CLIP.pose`; a failed run leaves no file.
+TEST(CliTs, DemuxWritesPoseKeypointsAsExportDoes) {
+  NEED_BINARY();
+  ASSERT_EQ(run("generate -o kp.baf --seconds 3 --seed 5").code, 0);
+  ASSERT_EQ(run("mux '" + kSample + "' --motion kp.baf --codec v4 -o kp.ts -q").code, 0);
+  const CliRun d = run("demux kp.ts -o kp_direct.pose --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_GT(json_number(d.out, "frames"), 60);
+  ASSERT_EQ(run("demux kp.ts -o kp_back.baf -q").code, 0);
+  ASSERT_EQ(run("export kp_back.baf -o kp_export.pose").code, 0);
+  auto bytes = [](const std::string& name) {
+    return signts::core::read_file((scratch() / name).string()).value();
+  };
+  EXPECT_EQ(bytes("kp_direct.pose"), bytes("kp_export.pose"));
+  const CliRun info = run("info kp_direct.pose");
+  EXPECT_NE(info.out.find("pose v0.2"), std::string::npos) << info.out;
+  const CliRun none = run("demux '" + kSample + "' -o none.pose");
+  EXPECT_EQ(none.code, 3);
+  EXPECT_FALSE(fs::exists(scratch() / "none.pose"));
+}
+
 // Decision 0015: --read-ahead on (a thread reads the file, the reader parses
 // its blocks in place) gives the same reports and files as off; a pipe is
 // read as before (-v says why), and a bad mode is a usage error.

@@ -2,6 +2,7 @@
 // signts demux: get a motion stream back out of a TS (docs/tools/demux.md).
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "cli.hpp"
 #include "commands.hpp"
@@ -11,6 +12,7 @@
 #include "signts/codec/codec.hpp"
 #include "signts/codec/stream_decoder.hpp"
 #include "signts/core/file.hpp"
+#include "signts/import/pose_export.hpp"
 #include "signts/ts/demux.hpp"
 #include "ts_io_options.hpp"
 
@@ -30,6 +32,8 @@ std::string pid_hex(std::uint16_t pid) {
 struct Collector {
   core::AtomicFile* es = nullptr;
   core::AtomicFile* baf = nullptr;
+  std::string pose_path;                         // -o CLIP.pose: keypoints (import.md §4.1), frame by frame
+  std::optional<import::PoseStreamWriter> pose;  // made at the first decoded frame (it needs the header)
   codec::StreamDecoder decoder;
   std::vector<codec::Frame> frames;  // frames of the current unit only
   std::size_t frames_written = 0;
@@ -65,18 +69,28 @@ struct Collector {
   core::Result<void> take(ts::DemuxedUnit&& u) {
     frames.clear();
     const std::int64_t pts = time_of(u);
-    if (baf == nullptr)
+    const bool decode = baf != nullptr || !pose_path.empty();
+    if (!decode)
       decoder.check(u.payload);  // --es only: the same counts, no frames made
     else
       decoder.push(u.payload, pts, frames);
     if (decoder.header() == nullptr) return {};  // still waiting for a stream header
     if (es != nullptr) SIGNTS_RETURN_IF_ERROR(es->write(u.payload));
-    if (baf == nullptr || frames.empty()) return {};
+    if (!decode || frames.empty()) return {};
     if (!header_written) {
-      SIGNTS_RETURN_IF_ERROR(baf->write(codec::baf_header(clip_header(*decoder.header()))));
+      const codec::Clip h = clip_header(*decoder.header());
+      if (baf != nullptr) SIGNTS_RETURN_IF_ERROR(baf->write(codec::baf_header(h)));
+      if (!pose_path.empty()) {
+        SIGNTS_ASSIGN_OR_RETURN(auto w, import::PoseStreamWriter::create(pose_path, h.skeleton, h.rate));
+        pose.emplace(std::move(w));
+      }
       header_written = true;
     }
-    for (const auto& f : frames) SIGNTS_RETURN_IF_ERROR(baf->write(codec::baf_frame(frames_written++, f)));
+    for (const auto& f : frames) {
+      if (baf != nullptr) SIGNTS_RETURN_IF_ERROR(baf->write(codec::baf_frame(frames_written, f)));
+      if (pose) SIGNTS_RETURN_IF_ERROR(pose->add(f));
+      ++frames_written;
+    }
     return {};
   }
 
@@ -203,7 +217,8 @@ core::Result<std::optional<core::AtomicFile>> open_output(const std::optional<st
 int cmd_demux(int argc, char** argv) {
   ArgParser args("demux", "IN.ts (-o CLIP.baf | --es STREAM.sgn | --render OUT.mp4)",
                  "Extract the motion stream from a transport stream.");
-  args.option("output", 'o', "FILE", "decoded motion clip (BAF; every frame keeps its PTS)")
+  args.option("output", 'o', "FILE",
+              "decoded motion clip (BAF: every frame keeps its PTS; CLIP.pose: MediaPipe Holistic keypoints)")
       .option("es", 0, "FILE", "the motion stream as carried (.sgn)")
       .option("render", 0, "FILE", "also render the signer, timed by the PTS (.mp4 or frames/%05d.png)")
       .option("pid", 0, "PID", "motion PID (default: found by its 'SGNT' registration descriptor)")
@@ -238,21 +253,28 @@ int cmd_demux(int argc, char** argv) {
   if (!reader) return fail("demux", src->explain(reader.error()), kExitBadInput);
   auto es_file = open_output(es);
   if (!es_file) return fail("demux", es_file.error(), kExitOutput);
-  auto baf_file = open_output(baf);
+  // -o CLIP.pose: keypoints in the MediaPipe Holistic layout instead of BAF.
+  const bool as_pose = baf && baf->size() > 5 && baf->compare(baf->size() - 5, 5, ".pose") == 0;
+  auto baf_file = open_output(as_pose ? std::nullopt : baf);
   if (!baf_file) return fail("demux", baf_file.error(), kExitOutput);
   Collector c;
   c.es = *es_file ? &**es_file : nullptr;
   c.baf = *baf_file ? &**baf_file : nullptr;
+  if (as_pose) c.pose_path = *baf;
   auto stats = ts::demux_motion(*reader, cfg, [&](ts::DemuxedUnit&& u) { return c.take(std::move(u)); });
-  if (!stats) return fail("demux", stats.error().in_file(in), exit_code_for(stats.error()));
+  if (!stats)
+    return fail("demux", stats.error().file.empty() ? stats.error().in_file(in) : stats.error(),
+                exit_code_for(stats.error()));
   if (c.decoder.header() == nullptr)
     return fail("demux", in + ": no usable stream header in the motion PID: nothing to decode",
                 kExitBadInput);
-  if (c.baf && !c.header_written)
+  if ((c.baf || !c.pose_path.empty()) && !c.header_written)
     return fail("demux", in + ": no access unit could be decoded", kExitBadInput);
   for (auto* f : {c.es, c.baf})
     if (f != nullptr)
       if (auto r = f->commit(); !r) return fail("demux", r.error(), kExitOutput);
+  if (c.pose)
+    if (auto r = c.pose->finish(); !r) return fail("demux", r.error(), kExitOutput);
   if (args.verbosity() >= 0) summary(*stats, c, in);
   if (args.verbosity() >= 1 && stats->units_cut_at_end > 0)
     warn("demux", in + ": the input ends inside a motion unit (its PES never came): that unit is dropped");

@@ -12,6 +12,7 @@
 #include "sibling.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/core/file.hpp"
+#include "signts/import/pose_export.hpp"
 #include "signts/live/endpoint.hpp"
 #include "signts/live/receiver.hpp"
 
@@ -113,8 +114,10 @@ int write_outputs(const ArgParser& args, Collected& c, const codec::StreamHeader
   if (!baf && !render) return kExitOk;
   const codec::Clip clip = clip_of(c.poses, h, max_frames, held);
   written = clip.frames.size();
+  const bool as_pose = baf && baf->size() > 5 && baf->compare(baf->size() - 5, 5, ".pose") == 0;
   if (baf)
-    if (auto r = codec::write_baf(*baf, clip); !r) return fail("receive", r.error(), kExitOutput);
+    if (auto r = as_pose ? import::export_pose(clip, *baf) : codec::write_baf(*baf, clip); !r)
+      return fail("receive", r.error(), kExitOutput);
   if (!render) return kExitOk;
   const std::string tmp = *render + ".receive.baf";
   if (auto r = codec::write_baf(tmp, clip); !r) return fail("receive", r.error(), kExitOutput);
@@ -149,7 +152,8 @@ int cmd_receive(int argc, char** argv) {
   args.option("listen", 'l', "[ADDR]:PORT",
               "port (and local or multicast address) to listen on (default :5000)")
       .option("from", 0, "ADDR", "accept datagrams from this sender only (default: any)")
-      .option("output", 'o', "FILE", "write the decoded frames as a BAF clip (lost frames hold the pose)")
+      .option("output", 'o', "FILE",
+              "write the decoded frames as a BAF clip, or CLIP.pose keypoints (lost frames hold the pose)")
       .option("es", 0, "FILE", "write the received stream units as a .sgn stream")
       .option("render", 0, "FILE", "render the received signer (.mp4 or frames/%05d.png)")
       .flag("view", 0, "show the stream in a window instead (runs `signts view udp://ADDR:PORT`)")

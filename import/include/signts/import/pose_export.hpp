@@ -3,6 +3,7 @@
 // .pose export: a clip of our 78 bones as pose-format v0.2 keypoints in the
 // MediaPipe Holistic layout (docs/format/import.md §4.1).
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,5 +22,28 @@ namespace signts::import {
 core::Result<std::vector<std::uint8_t>> format_pose(const codec::Clip& clip);
 /// format_pose() written atomically to `path`.
 core::Result<void> export_pose(const codec::Clip& clip, const std::string& path);
+
+/// The same file frame by frame, in constant memory (`signts demux -o
+/// clip.pose`, `signts receive -o clip.pose`): create() writes the header,
+/// add() each frame's points, finish() the confidences (kept in a temporary
+/// file until then: the format puts them after every frame's points) and the
+/// frame count, and commits; without finish() nothing appears under `path`.
+class PoseStreamWriter {
+ public:
+  /// Errors: as format_pose(); InvalidArgument for `-` (the frame count is
+  /// written last, in front); Io when the file cannot be made.
+  static core::Result<PoseStreamWriter> create(const std::string& path, const codec::Skeleton& skeleton,
+                                               codec::FrameRate rate);
+  PoseStreamWriter(PoseStreamWriter&&) noexcept;
+  ~PoseStreamWriter();
+  core::Result<void> add(const codec::Frame& frame);
+  core::Result<void> finish();
+  std::uint64_t frames() const;
+
+ private:
+  struct Impl;
+  explicit PoseStreamWriter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace signts::import
