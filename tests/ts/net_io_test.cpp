@@ -452,7 +452,8 @@ TEST(NetChain, RealtimeFileToLiveMuxToDemuxGivesTheMotionSent) {
 
 // Re-signing live (docs/tools/mux.md, --replace-motion): a signed recording
 // played out, its motion stream taken out by the live mux and the live signer
-// carried on its PID; the far side finds one motion stream, and the clip sent.
+// carried on its PID; the far side finds one motion stream, no continuity
+// error, and the clip sent.
 TEST(NetChain, LiveMuxReplacesTheMotionOfASignedStream) {
   ScratchDir dir("net_chain_resign");
   ASSERT_EQ(run_signts(dir, "generate -o old.baf --seconds 5 --seed 7").exit_code, 0);
@@ -473,6 +474,8 @@ TEST(NetChain, LiveMuxReplacesTheMotionOfASignedStream) {
   const Json demux = Json::parse(slurp(dir.file("demux.json")));
   EXPECT_EQ(demux["pid"], mux["pid"]);
   EXPECT_TRUE(demux["other_motion_pids"].empty());
+  // No continuity error on the PID where the old stream stopped and ours began.
+  EXPECT_EQ(demux["errors"]["cc_errors"], 0) << demux.dump();
   const auto sent = access_units(dir.file("ref.sgn"));
   const auto got = access_units(dir.file("got.sgn"));
   std::size_t at = 0;

@@ -25,7 +25,7 @@ std::string kbps(double bps) {
 }  // namespace
 
 MotionScheduler::MotionScheduler(UnitSource source, SchedulerConfig cfg)
-    : source_(std::move(source)), cfg_(cfg), packetizer_(cfg.pid) {}
+    : source_(std::move(source)), cfg_(cfg), packetizer_(cfg.pid, cfg.first_cc) {}
 
 Result<std::optional<MotionUnit>> MotionScheduler::pull() {
   if (!ahead_.empty()) {

@@ -53,6 +53,9 @@ struct SchedulerConfig {
   double cap_bps = 0;            ///< the announced maximum bitrate (0: none), kept over every 1 s
   /// Live source: an empty pull means "nothing yet", not the end (see source_ended()).
   bool live = false;
+  /// The continuity counter of the first packet (a live re-sign continues the
+  /// counter of the motion stream it takes the PID of, so the PID has no gap).
+  std::uint8_t first_cc = 0;
 };
 
 class MotionScheduler {

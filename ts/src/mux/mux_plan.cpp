@@ -126,11 +126,18 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   const bool insert = cfg_.mode == MuxMode::Insert;
   const double early = cfg_.early_guard_s.value_or(insert ? 0.1 : 0.001);
   const double late = cfg_.late_guard_s.value_or(insert ? 0.1 : 0.001);
+  // A live re-sign on the old stream's PID: its packets passed on before the
+  // probe ([front_, done_)) go on counting, so ours continue their counter.
+  std::uint8_t first_cc = 0;
+  if (drop_[pid_])
+    for (std::uint64_t k = front_; k < std::min(done_, tail_); ++k)
+      if (const Slot s = slot(k); s.pid() == pid_)
+        first_cc = static_cast<std::uint8_t>((s.packet()[3] + 1) & 0x0F);
   sched_ = std::make_unique<MotionScheduler>(
       std::move(units_), detail::SchedulerConfig{pid_, start, static_cast<std::int64_t>(early * kPcrHz),
                                                  static_cast<std::int64_t>(late * kPcrHz), insert, cfg_lead(),
                                                  live_ != nullptr || cfg_.skip_late_start,
-                                                 cfg_.max_bitrate_bps, live_ != nullptr});
+                                                 cfg_.max_bitrate_bps, live_ != nullptr, first_cc});
   start_ticks_ = start;
   stats_.program = program_;
   stats_.pid = pid_;
