@@ -306,8 +306,11 @@ MotionFormat detect_format(const std::string& path) {
   if (fs::is_directory(path, ec)) return MotionFormat::OpenPoseJson;
   auto bytes = core::read_file(path);
   if (!bytes) return MotionFormat::Unknown;
-  if (bytes->size() > 64) bytes->resize(64);
-  return detect_format_bytes(*bytes, lower_ext(path));
+  return detect_format_of(*bytes, path);
+}
+
+MotionFormat detect_format_of(std::span<const std::uint8_t> bytes, const std::string& path) {
+  return detect_format_bytes(bytes.first(std::min<std::size_t>(bytes.size(), 64)), lower_ext(path));
 }
 
 MotionFormat detect_format_bytes(std::span<const std::uint8_t> head, std::string_view ext) {

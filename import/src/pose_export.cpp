@@ -89,10 +89,8 @@ std::vector<Component> components() {
   for (std::size_t i = 0; i < kFaceMeshPoints; ++i) c[1].points.push_back(std::to_string(i));
   for (int side = 0; side < 2; ++side) {
     Component& h = c[2 + static_cast<std::size_t>(side)];
-    h = {side == 0 ? "LEFT_HAND_LANDMARKS" : "RIGHT_HAND_LANDMARKS",
-         {kHandNames, kHandNames + 21},
-         {},
-         {0, 0, 0}};
+    h.name = side == 0 ? "LEFT_HAND_LANDMARKS" : "RIGHT_HAND_LANDMARKS";
+    h.points.assign(kHandNames, kHandNames + 21);
     h.colour = side == 0 ? std::array<std::uint16_t, 3>{0, 160, 0} : std::array<std::uint16_t, 3>{0, 0, 192};
     for (const auto& l : kHandLimbs) h.limbs.push_back({l[0], l[1]});
   }
@@ -147,9 +145,9 @@ class Exporter {
     codec::BoneSet rest(sk_, sk_.rest);
     rest.to_global();
     const double top = tip(rest, head_).y, pelvis = rest.bone(0).position.y;
-    span_mm_ = std::max(1.0, (top - pelvis) * 1.44);
-    mm_per_px_ = span_mm_ / kHeight;
-    top_mm_ = top + span_mm_ * 0.14;
+    const double span_mm = std::max(1.0, (top - pelvis) * 1.44);
+    mm_per_px_ = span_mm / kHeight;
+    top_mm_ = top + span_mm * 0.14;
     x0_mm_ = rest.bone(0).position.x;
     head_len_ = sk_.rest[head_].length;
   }
@@ -283,7 +281,7 @@ class Exporter {
   const codec::Skeleton sk_;  // a copy: a stream writer outlives the header it was made from
   const codec::FrameRate rate_;
   std::size_t upper_[2], fore_[2], thigh_[2], shin_[2], head_ = 0, face_first_ = 0;
-  double span_mm_ = 1, mm_per_px_ = 1, top_mm_ = 0, x0_mm_ = 0, head_len_ = 220;
+  double mm_per_px_ = 1, top_mm_ = 0, x0_mm_ = 0, head_len_ = 220;
 };
 
 core::Result<void> check_exportable(const codec::Skeleton& skeleton, codec::FrameRate rate) {

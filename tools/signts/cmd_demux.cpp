@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "cli.hpp"
+#include "codec_options.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "sibling.hpp"
@@ -19,12 +20,6 @@
 namespace signts::tools {
 
 namespace {
-
-std::string pid_hex(std::uint16_t pid) {
-  char b[8];
-  std::snprintf(b, sizeof b, "0x%04X", pid);
-  return b;
-}
 // Streams what the demuxer yields: the stream units from the first stream header
 // on go straight to --es (a receiver cannot decode before one), and are decoded
 // on the fly into BAF frames that keep their PTS. Constant memory; damaged
@@ -254,7 +249,7 @@ int cmd_demux(int argc, char** argv) {
   auto es_file = open_output(es);
   if (!es_file) return fail("demux", es_file.error(), kExitOutput);
   // -o CLIP.pose: keypoints in the MediaPipe Holistic layout instead of BAF.
-  const bool as_pose = baf && baf->size() > 5 && baf->compare(baf->size() - 5, 5, ".pose") == 0;
+  const bool as_pose = baf && names_pose_file(*baf);
   auto baf_file = open_output(as_pose ? std::nullopt : baf);
   if (!baf_file) return fail("demux", baf_file.error(), kExitOutput);
   Collector c;

@@ -9,12 +9,6 @@
 
 namespace signts::tools {
 
-namespace {
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-}  // namespace
-
 int cmd_export(int argc, char** argv) {
   ArgParser args("export", "[options] CLIP -o OUT.bvh|OUT.pose",
                  "Write a motion clip as BVH of the 78-bone skeleton (offsets in mm, ZXY rotations) or as a "
@@ -29,7 +23,7 @@ int cmd_export(int argc, char** argv) {
   if (args.positionals().size() != 1) return fail("export", "give exactly one input CLIP", kExitUsage);
   auto out = args.get("output");
   if (!out) return fail("export", "no output file: give -o OUT.bvh or -o OUT.pose", kExitUsage);
-  std::string format = args.get("format").value_or(ends_with(*out, ".pose") ? "pose" : "bvh");
+  std::string format = args.get("format").value_or(names_pose_file(*out) ? "pose" : "bvh");
   if (format != "bvh" && format != "pose")
     return fail("export", "--format is bvh or pose, not '" + format + "'", kExitUsage);
   const std::string& in = args.positionals()[0];

@@ -6,12 +6,10 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 
 #include "cli.hpp"
 #include "codec_options.hpp"
@@ -27,7 +25,6 @@
 #include "ts_io_options.hpp"
 
 namespace signts::tools {
-namespace fs = std::filesystem;
 
 /// A motion stream as PES payloads: each MotionUnit is one stream unit
 /// (docs/format/stream.md: type, length, payload); the stream header unit is
@@ -137,17 +134,11 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
       return core::Error(core::ErrorCode::InvalidConfig, "--pack-mode is split or whole, not '" + *v + "'");
     mode = *m;
   }
-  const std::string_view head(reinterpret_cast<const char*>(bytes.data()),
-                              std::min<std::size_t>(bytes.size(), 256));
   // A signts stream (.sgn: a stream header unit first) is carried as it is;
   // any other motion (BAF, BVH, .pose, keypoint JSON) is loaded and encoded.
   // (By the bytes already mapped: detect_format() would read the file again.)
   const bool is_stream = codec::looks_like_stream(bytes);
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (is_stream || (!codec::looks_like_baf(head) &&
-                    import::detect_format_bytes(bytes.subspan(0, std::min<std::size_t>(bytes.size(), 64)),
-                                                ext) == import::MotionFormat::Unknown)) {
+  if (is_stream || import::detect_format_of(bytes, path) == import::MotionFormat::Unknown) {
     auto m = from_sgn(bytes);
     if (!m && !is_stream)  // neither a stream nor any other motion file
       return core::Error(core::ErrorCode::BadMagic, "not a motion file: not a signts stream (" +
@@ -432,7 +423,7 @@ int cmd_mux(int argc, char** argv) {
   const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);
   if (args.verbosity() >= 0) {
     for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
-    report_replaced_motion(in, *stats, false, nullptr);
+    say_replaced_motion(in, *stats);
     if (stats->units_skipped > 0)
       warn("mux", in + ": the first PMT comes too late for the start of the motion: " +
                       std::to_string(skipped_frames) + " frames (" + std::to_string(stats->units_skipped) +
@@ -452,7 +443,7 @@ int cmd_mux(int argc, char** argv) {
   }
   if (args.has("json")) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
-    report_replaced_motion(in, *stats, true, &j);
+    add_replaced_motion_json(j, *stats);
     add_io_json(j, *src, *output);
     j["copy_path"] = output->copy_path_json();
     // v4: how the units were cut into PES (docs/format/ts-carriage.md §1.1, §1.2).

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "codec_options.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "live_common.hpp"
@@ -114,7 +115,7 @@ int write_outputs(const ArgParser& args, Collected& c, const codec::StreamHeader
   if (!baf && !render) return kExitOk;
   const codec::Clip clip = clip_of(c.poses, h, max_frames, held);
   written = clip.frames.size();
-  const bool as_pose = baf && baf->size() > 5 && baf->compare(baf->size() - 5, 5, ".pose") == 0;
+  const bool as_pose = baf && names_pose_file(*baf);
   if (baf)
     if (auto r = as_pose ? import::export_pose(clip, *baf) : codec::write_baf(*baf, clip); !r)
       return fail("receive", r.error(), kExitOutput);

@@ -112,6 +112,10 @@ core::Result<codec::Clip> load_clip(const std::string& path, const std::string& 
   return clip;
 }
 
+bool names_pose_file(const std::string& path) {
+  return path.size() > 5 && path.compare(path.size() - 5, 5, ".pose") == 0;
+}
+
 std::size_t header_interval(const codec::FrameRate& rate) {
   return static_cast<std::size_t>(std::max(1.0, std::ceil(rate.fps())));
 }

@@ -21,6 +21,9 @@ core::Result<codec::Clip> load_clip(const std::string& path);
 /// load_clip(), and what the importer says (a picture turned upright, a Z-up
 /// world turned) as warnings of `command` unless `quiet`.
 core::Result<codec::Clip> load_clip(const std::string& path, const std::string& command, bool quiet);
+/// An output named `*.pose` gets keypoints (docs/format/import.md §4.1) instead
+/// of BAF or BVH (export, demux, receive).
+bool names_pose_file(const std::string& path);
 /// Frames between repeated stream headers: one second of frames, rounded up.
 std::size_t header_interval(const codec::FrameRate& rate);
 /// Frames between repeated stream headers of a stream: before every v4 key

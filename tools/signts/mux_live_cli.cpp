@@ -185,7 +185,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     stats->ended_by = "stop";  // the signal reached the input first
   if (args.verbosity() >= 0) {
     for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
-    report_replaced_motion(in, *stats, false, nullptr);
+    say_replaced_motion(in, *stats);
     src->report("mux", args.verbosity());
     output->report("mux", args.verbosity());
     if (stats->ended_by == "input_end" && (src->udp == nullptr || src->udp->end_reason().empty()))
@@ -228,7 +228,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
                          {"access_units", rxs.access_units},
                          {"frames", rxs.frames}};
     j["warnings"] = Json(stats->warnings);
-    report_replaced_motion(in, *stats, true, &j);
+    add_replaced_motion_json(j, *stats);
     add_io_json(j, *src, *output);
     print_json(j);
   }

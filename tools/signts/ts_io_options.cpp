@@ -348,18 +348,22 @@ void add_io_json(Json& j, const TsInput& in, const TsOutputChain& out) {
   j["realtime"] = out.realtime_json();
 }
 
-void report_replaced_motion(const std::string& in, const ts::MuxStats& s, bool quiet, Json* j) {
-  if (!quiet)
-    for (std::uint16_t p : s.replaced_pids) {
-      char pid[8];
-      std::snprintf(pid, sizeof pid, "0x%04X", p);
-      std::fprintf(stderr, "signts mux: %s: the motion stream on PID %s of programme %u taken out%s\n",
-                   in.c_str(), pid, s.program, p == s.pid ? "; the new one goes on its PID" : "");
-    }
-  if (j != nullptr) {
-    (*j)["replaced_pids"] = Json(std::vector<Json>(s.replaced_pids.begin(), s.replaced_pids.end()));
-    (*j)["replaced_packets"] = s.replaced_packets;
-  }
+std::string pid_hex(std::uint16_t pid) {
+  char b[8];
+  std::snprintf(b, sizeof b, "0x%04X", pid);
+  return b;
+}
+
+void say_replaced_motion(const std::string& in, const ts::MuxStats& s) {
+  for (std::uint16_t p : s.replaced_pids)
+    std::fprintf(stderr, "signts mux: %s: the motion stream on PID %s of programme %u taken out%s\n",
+                 in.c_str(), pid_hex(p).c_str(), s.program,
+                 p == s.pid ? "; the new one goes on its PID" : "");
+}
+
+void add_replaced_motion_json(Json& j, const ts::MuxStats& s) {
+  j["replaced_pids"] = Json(std::vector<Json>(s.replaced_pids.begin(), s.replaced_pids.end()));
+  j["replaced_packets"] = s.replaced_packets;
 }
 
 }  // namespace signts::tools

@@ -116,9 +116,12 @@ void add_mux_live_options(ArgParser& args);
 int mux_live_command(const ArgParser& args, const std::string& in, const std::string& out,
                      const std::string& motion, ts::MuxConfig cfg);
 
-/// --replace-motion (file and live mux): one line on stderr per motion PID
-/// taken out (unless quiet), and `replaced_pids` / `replaced_packets` in `j`.
-void report_replaced_motion(const std::string& in, const ts::MuxStats& s, bool quiet, Json* j);
+/// "0x0102".
+std::string pid_hex(std::uint16_t pid);
+/// --replace-motion (file and live mux): one line on stderr per motion PID taken out.
+void say_replaced_motion(const std::string& in, const ts::MuxStats& s);
+/// --replace-motion: `replaced_pids` and `replaced_packets` in a mux report.
+void add_replaced_motion_json(Json& j, const ts::MuxStats& s);
 
 /// Exit code for an open error: 2 for InvalidArgument, else `otherwise`.
 int ts_io_exit_code(const core::Error& e, int otherwise);

@@ -269,7 +269,7 @@ std::int64_t MuxEngine::insert_time(std::uint64_t index, std::int64_t input_time
 Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
   check_next_ = false;
   const std::uint16_t pid = s.pid();
-  if (drop_[pid]) {  // a packet of a motion stream taken out: a null packet from now on
+  if (dropped(pid)) {  // a packet of a motion stream taken out: a null packet from now on
     put(s, null_packet());
     ++stats_.replaced_packets;
   }

@@ -6,7 +6,7 @@ namespace signts::ts::detail {
 
 Result<void> MuxEngine::on_read(const Slot& s) {
   const std::uint16_t pid = s.pid();
-  if (probed_ && pid == pid_ && !drop_[pid])
+  if (probed_ && pid == pid_ && !dropped(pid))
     return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid) + " already carries packets in the input",
                  core::Location::at_packet(s.index, s.byte_offset));
   const bool psi_pid = pid == kPatPid || psi_.is_pmt_pid(pid);

@@ -234,6 +234,8 @@ class MuxEngine {
                                           [&](std::uint16_t p) { return seen_[p]; });
   }
   void choose_replaced(const PmtTable& pmt);
+  // A PID of a motion stream taken out (MuxConfig::replace_motion).
+  bool dropped(std::uint16_t pid) const { return pid != kNullPid && free_[pid]; }
   Result<std::uint16_t> choose_pid(const PmtTable& pmt) const;
   bool pid_used(std::uint16_t pid) const;
   Result<void> emit_slot(const Slot& s, SlotTime t);
@@ -285,14 +287,13 @@ class MuxEngine {
   PcrClock clock_;
   std::array<bool, kMaxPid + 1> seen_{};
   // Slots free for the motion: null packets, and after the probe the packets
-  // of the motion streams taken out (drop_, MuxConfig::replace_motion), which
-  // the emitter makes null packets first.
+  // of the motion streams taken out (dropped(), MuxConfig::replace_motion),
+  // which the emitter makes null packets first.
   std::array<bool, kMaxPid + 1> free_ = [] {
     std::array<bool, kMaxPid + 1> a{};
     a[kNullPid] = true;
     return a;
   }();
-  std::array<bool, kMaxPid + 1> drop_{};
   std::size_t nulls_checked_stamps_ = SIZE_MAX;  // MuxMode::Auto: clock stamps when the window was last timed
   bool auto_waits_ = true;                       // MuxMode::Auto: the answer then (wait for more input)
   std::array<std::uint32_t, kMaxPid + 1> pcrs_seen_{};  // before the probe ends

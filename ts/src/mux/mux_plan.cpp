@@ -20,8 +20,8 @@ bool MuxEngine::pid_used(std::uint16_t pid) const {
 void MuxEngine::choose_replaced(const PmtTable& pmt) {
   if (!cfg_.replace_motion) return;
   for (const PmtStream& es : pmt.streams)
-    if (registration_format(es.descriptors) == kMotionFormatId && es.pid != pmt.pcr_pid && !drop_[es.pid]) {
-      drop_[es.pid] = free_[es.pid] = true;
+    if (registration_format(es.descriptors) == kMotionFormatId && es.pid != pmt.pcr_pid && !dropped(es.pid)) {
+      free_[es.pid] = true;
       stats_.replaced_pids.push_back(es.pid);
     }
   if (stats_.replaced_pids.empty()) {
@@ -30,12 +30,12 @@ void MuxEngine::choose_replaced(const PmtTable& pmt) {
                               "added as a new stream");
     return;
   }
-  for (std::uint64_t k = front_; k < tail_; ++k) nulls_ahead_ += drop_[slot(k).pid()];
+  for (std::uint64_t k = front_; k < tail_; ++k) nulls_ahead_ += dropped(slot(k).pid());
 }
 
 Result<std::uint16_t> MuxEngine::choose_pid(const PmtTable&) const {
   if (cfg_.pid) {
-    if (pid_used(*cfg_.pid) && !drop_[*cfg_.pid])
+    if (pid_used(*cfg_.pid) && !dropped(*cfg_.pid))
       return Error(ErrorCode::PidInUse, "PID " + hex_pid(*cfg_.pid) + " is already in use in the input");
     return *cfg_.pid;
   }
@@ -66,7 +66,7 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   SIGNTS_ASSIGN_OR_RETURN(pid_, choose_pid(pmt));
   // A TS muxed before: its motion stream stays (unless replaced), and this one goes beside it.
   for (const PmtStream& es : pmt.streams)
-    if (registration_format(es.descriptors) == kMotionFormatId && !drop_[es.pid])
+    if (registration_format(es.descriptors) == kMotionFormatId && !dropped(es.pid))
       stats_.warnings.push_back(
           "programme " + std::to_string(program_) + " already carries a motion stream (PID " +
           hex_pid(es.pid) + ", registration 'SGNT'): this one is added beside it on PID " + hex_pid(pid_) +
@@ -129,7 +129,7 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   // A live re-sign on the old stream's PID: its packets passed on before the
   // probe ([front_, done_)) go on counting, so ours continue their counter.
   std::uint8_t first_cc = 0;
-  if (drop_[pid_])
+  if (dropped(pid_))
     for (std::uint64_t k = front_; k < std::min(done_, tail_); ++k)
       if (const Slot s = slot(k); s.pid() == pid_)
         first_cc = static_cast<std::uint8_t>((s.packet()[3] + 1) & 0x0F);
@@ -157,11 +157,11 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   // headers), the motion PID (an error) and the PMT PIDs.
   watch_[clock_src_.pid] = clock_src_.from_pts ? kWatchAll : kWatchPcr;
   watch_[kPatPid] = kWatchAll;
-  if (!drop_[pid_]) watch_[pid_] = kWatchAll;       // the input must not carry our PID (unless taken out)
+  if (!dropped(pid_)) watch_[pid_] = kWatchAll;     // the input must not carry our PID (unless taken out)
   clock_version_ = clock_.version() - 1;            // an emit pass is due
   for (std::uint64_t k = front_; k < tail_; ++k) {  // the window read so far: as add_record() from now on
     const Slot s = slot(k);
-    if (s.pid() == pid_ && !drop_[pid_])
+    if (s.pid() == pid_ && !dropped(pid_))
       return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid_) + " already carries packets in the input",
                    core::Location::at_packet(s.index, s.byte_offset));
     if (!all_slow_ && slow_[s.pid()]) marks_.push_back(k);

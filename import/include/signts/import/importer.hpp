@@ -46,6 +46,8 @@ MotionFormat detect_format(const std::string& path);
 /// detect_format() on the first bytes of a file (`head`, 64 bytes are enough)
 /// and its lower-case extension (".pose").
 MotionFormat detect_format_bytes(std::span<const std::uint8_t> head, std::string_view extension);
+/// detect_format() on a file's bytes already read (the first 64 count) and its name.
+MotionFormat detect_format_of(std::span<const std::uint8_t> bytes, const std::string& path);
 
 /// What import_file() chose, for tools to show (`-v`, `--print-map`).
 struct ImportDetails {
