@@ -146,6 +146,37 @@ TEST(Mux, AutoModeReplacesNullsOrInsertsWhereThereAreNone) {
 // and signts.mux set it), Auto weighs the nulls of the input's first second
 // against it: 1 null a period (about 99 kbit/s) is too few for 200 kbit/s and
 // Auto inserts, with a warning; 28 a period (2.8 Mbit/s) are replaced.
+// --replace-motion takes out only what can be a motion stream: a PMT entry
+// registered 'SGNT' on a reserved PID (the PAT's), the PMT's own PID or the
+// null PID is left alone (nothing to take out: a warning), and the PAT, the
+// PMT and the null packets stay what they are.
+TEST(Mux, ReplaceMotionLeavesAnEntryOnAReservedPidAlone) {
+  const auto units = make_units(50, 25);
+  MuxConfig cfg;
+  cfg.start = Pts90k{3 * 90000};
+  cfg.replace_motion = true;
+  for (const std::uint16_t pid : {std::uint16_t{0x0000}, std::uint16_t{0x1000}, std::uint16_t{0x1FFF}}) {
+    CbrSpec spec;
+    spec.motion_entry_pid = pid;
+    const auto in = make_cbr_stream(spec);
+    auto r = run_mux(in, units, cfg);
+    ASSERT_TRUE(r) << pid << ": " << r.error().message();
+    EXPECT_TRUE(r->stats.replaced_pids.empty()) << pid;
+    EXPECT_EQ(r->stats.replaced_packets, 0u) << pid;
+    EXPECT_NE(r->stats.pid, pid);
+    EXPECT_TRUE(std::any_of(r->stats.warnings.begin(), r->stats.warnings.end(), [](const std::string& w) {
+      return w.find("carries no motion stream") != std::string::npos;
+    })) << pid;
+    std::size_t pat_in = 0, pat_out = 0;
+    for (std::size_t at = 0; at + 188 <= in.size(); at += 188)
+      pat_in += in[at + 1] == 0x40 && in[at + 2] == 0;
+    for (std::size_t at = 0; at + 188 <= r->bytes.size(); at += 188)
+      pat_out += r->bytes[at + 1] == 0x40 && r->bytes[at + 2] == 0;
+    EXPECT_EQ(pat_out, pat_in) << pid;
+    EXPECT_EQ(r->stats.pes_count, units.size() - r->stats.units_skipped) << pid;
+  }
+}
+
 TEST(Mux, AutoModeInsertsWhereTheNullsCannotCarryTheAnnouncedRate) {
   const auto units = make_units(50, 25);
   MuxConfig replace, insert, autom;

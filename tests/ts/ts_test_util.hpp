@@ -85,6 +85,7 @@ inline PmtTable synth_pmt(bool with_motion = true) {
 
 #include <cmath>
 #include <functional>
+#include <optional>
 
 #include "signts/ts/mux.hpp"
 #include "signts/ts/pes.hpp"
@@ -116,6 +117,8 @@ struct CbrSpec {
   /// From this period on (0: never) the PMT is version + 1 and lists one more
   /// stream (PID 0x104, a 120-byte descriptor): a larger section.
   std::size_t pmt_grows_at_period = 0;
+  /// A PMT entry registered 'SGNT' on this PID (a signed TS, or a hostile PMT).
+  std::optional<std::uint16_t> motion_entry_pid;
 };
 
 inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
@@ -124,6 +127,9 @@ inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
   PmtTable pmt = synth_pmt(false);
   pmt.version = spec.pmt_version;
   pmt.streams.push_back(PmtStream{0x06, 0x103, {}});
+  if (spec.motion_entry_pid)
+    pmt.streams.push_back(
+        PmtStream{0x06, *spec.motion_entry_pid, {make_registration_descriptor(kMotionFormatId)}});
   const auto pat_s = *generate_pat(synth_pat());
   const auto pmt_s = *generate_pmt(pmt);
   PmtTable grown = pmt;

@@ -17,10 +17,14 @@ bool MuxEngine::pid_used(std::uint16_t pid) const {
 
 // MuxConfig::replace_motion: the programme's motion streams (registered
 // 'SGNT') are taken out; the window read so far counts their packets as free.
+// Only a PID an elementary stream may have (0x0020-0x1FFA, MuxConfig::validate)
+// that is not a PMT's or the clock's: a hostile PMT cannot make the PAT, a PMT
+// or the PCRs null packets.
 void MuxEngine::choose_replaced(const PmtTable& pmt) {
   if (!cfg_.replace_motion) return;
   for (const PmtStream& es : pmt.streams)
-    if (registration_format(es.descriptors) == kMotionFormatId && es.pid != pmt.pcr_pid && !dropped(es.pid)) {
+    if (registration_format(es.descriptors) == kMotionFormatId && es.pid >= 0x0020 && es.pid <= 0x1FFA &&
+        es.pid != pmt.pcr_pid && !psi_.is_pmt_pid(es.pid) && !dropped(es.pid)) {
       free_[es.pid] = true;
       stats_.replaced_pids.push_back(es.pid);
     }
