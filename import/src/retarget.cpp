@@ -2,16 +2,17 @@
 // BVH -> 78 bones (docs/format/import.md §Retargeting).
 //
 // READ ME FIRST: for a bone b driven by source joint j,
-//   B_b(t) = H · W · G_j(t) · C_b,   C_b = Wᵀ · A_b · O_b
+//   B_b(t) = H · W · G_j(t) · C_b,   C_b = Wᵀ · H_rigᵀ · A_b · O_b
 // where G_j(t) is j's global rotation from the BVH (relative to the root's
 // when the map pins the root), W turns the source's zero pose into our object
 // space (identity for body rigs; a palm-frame fit for hand-only rigs), H is
-// the heading correction that makes frame 0 face +Z (body rigs), O_b is our
-// rest global rotation and A_b the rest alignment: the rotation (about +Z
-// first, see rotation_between_frontal_first) taking our rest bone direction to
-// the source bone's zero-pose direction. So the bone's Y' points where the
-// source segment points, and its twist follows the source joint's rotation
-// relative to its rest. Unmapped bones stay rigid with their parent.
+// the heading correction that makes the mean over the frames face +Z (body
+// rigs), H_rig the same turn for the rig's zero pose (identity for a rig built
+// facing +Z), O_b is our rest global rotation and A_b the rest alignment: the
+// rotation (about +Z first, see rotation_between_frontal_first) taking our rest
+// bone direction to the source bone's zero-pose direction turned by H_rig · W. So the bone's Y' points where
+// the source segment points, and its twist follows the source joint's rotation relative to its rest. Unmapped
+// bones stay rigid with their parent.
 #include "retarget.hpp"
 
 #include <algorithm>
@@ -20,6 +21,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/matrix.hpp>
+#include <numbers>
 
 #include "frame_math.hpp"
 
@@ -109,19 +111,29 @@ glm::dmat3 palm_alignment(const Plan& plan, const GlobalPose& rest) {
   return glm::dmat3(1.0);
 }
 
-// Rotation about +Y making the source's left (l_ minus r_ joint) point to +X,
-// from the mean over all frames of that horizontal direction.
-glm::dmat3 heading_correction(const BvhData& bvh, const Plan& plan) {
+// The source joints of the left/right pair that gives the heading (thighs, else
+// upper arms, else clavicles); false when the map drives none of the pairs.
+bool heading_pair(const Plan& plan, int& l, int& r) {
   const Skeleton& sk = Skeleton::standard();
-  std::vector<glm::dvec3> pos(bvh.joints.size());
-  std::vector<glm::dmat3> rot(bvh.joints.size());
-  int l = -1, r = -1;
   for (const char* pair : {"thigh", "upper_arm", "clavicle"}) {
     l = plan.source[static_cast<std::size_t>(sk.find(std::string("l_") + pair))];
     r = plan.source[static_cast<std::size_t>(sk.find(std::string("r_") + pair))];
-    if (l >= 0 && r >= 0) break;
+    if (l >= 0 && r >= 0) return true;
   }
-  if (l < 0 || r < 0) return glm::dmat3(1.0);
+  return false;
+}
+
+glm::dmat3 yaw_rotation(double yaw) {
+  return glm::dmat3(glm::mat3_cast(glm::angleAxis(yaw, glm::dvec3(0, 1, 0))));
+}
+
+// Rotation about +Y making the source's left (l_ minus r_ joint) point to +X,
+// from the mean over all frames of that horizontal direction.
+glm::dmat3 heading_correction(const BvhData& bvh, const Plan& plan) {
+  std::vector<glm::dvec3> pos(bvh.joints.size());
+  std::vector<glm::dmat3> rot(bvh.joints.size());
+  int l = -1, r = -1;
+  if (!heading_pair(plan, l, r)) return glm::dmat3(1.0);
   glm::dvec2 sum(0.0);
   for (std::size_t f = 0; f < bvh.frame_count; ++f) {
     const auto frame = bvh.frame(f);
@@ -138,7 +150,35 @@ glm::dmat3 heading_correction(const BvhData& bvh, const Plan& plan) {
   }
   if (glm::length(sum) < 1e-9) return glm::dmat3(1.0);
   const double yaw = -std::atan2(-sum.y, sum.x);  // angle that brings (x, z) onto +X
-  return glm::dmat3(glm::mat3_cast(glm::angleAxis(yaw, glm::dvec3(0, 1, 0))));
+  return yaw_rotation(yaw);
+}
+
+// The rig's own heading (import.md §3): the turn about +Y making its zero-pose left
+// (same pair as heading_correction) point to +X. Rigs are built facing an axis, so
+// within kRigHeadingSnapDeg of a quarter turn it is that quarter turn, exactly (the
+// identity for a rig facing +Z: its bones align as before).
+constexpr double kRigHeadingSnapDeg = 5.0;
+glm::dmat3 rig_heading(const Plan& plan) {
+  int l = -1, r = -1;
+  if (!heading_pair(plan, l, r)) return glm::dmat3(1.0);
+  const glm::dvec3 left =
+      plan.zero_pos[static_cast<std::size_t>(l)] - plan.zero_pos[static_cast<std::size_t>(r)];
+  if (!(std::hypot(left.x, left.z) > 1e-9)) return glm::dmat3(1.0);
+  const double yaw = std::atan2(left.z, left.x);  // turn about +Y taking (x, z) onto +X
+  const double quarter = std::round(yaw / (std::numbers::pi / 2));
+  if (std::fabs(yaw - quarter * (std::numbers::pi / 2)) > kRigHeadingSnapDeg * std::numbers::pi / 180)
+    return yaw_rotation(yaw);
+  // Exact quarter turns about +Y: columns are the images of +X, +Y, +Z.
+  switch ((static_cast<int>(quarter) % 4 + 4) % 4) {
+    case 1:
+      return glm::dmat3(0, 0, -1, 0, 1, 0, 1, 0, 0);
+    case 2:
+      return glm::dmat3(-1, 0, 0, 0, 1, 0, 0, 0, -1);
+    case 3:
+      return glm::dmat3(0, 0, 1, 0, 1, 0, -1, 0, 0);
+    default:
+      return glm::dmat3(1.0);
+  }
 }
 
 // Source global position of joint j in frame f (forward kinematics along its chain).
@@ -220,10 +260,14 @@ core::Result<Plan> make_plan(const BvhData& bvh, const RigMap& map) {
     plan.root_of[j] = p < 0 ? static_cast<int>(j) : plan.root_of[static_cast<std::size_t>(p)];
   }
   const GlobalPose rest = global_pose(sk, sk.rest);
-  if (map.pin_root)
+  glm::dmat3 h_rig(1.0);  // the rig's zero-pose heading; the bones align in a rig turned to face +Z
+  if (map.pin_root) {
     plan.w = palm_alignment(plan, rest);
-  else if (!map.signts_rest && bvh.frame_count > 0)
+  } else if (!map.signts_rest && bvh.frame_count > 0) {
     plan.h = heading_correction(bvh, plan);
+    h_rig = rig_heading(plan);
+  }
+  const bool turned = h_rig != glm::dmat3(1.0);
   for (std::size_t b = 0; b < sk.size(); ++b) {
     if (plan.source[b] < 0) continue;
     int tip = tips[b];
@@ -234,9 +278,10 @@ core::Result<Plan> make_plan(const BvhData& bvh, const RigMap& map) {
     const auto dir = source_direction(bvh, plan, plan.source[b], tip);
     const glm::dvec3 ours = rest.rotation[b] * glm::dvec3(0, 1, 0);
     const bool align_rest = dir && !map.signts_rest;
-    const glm::dmat3 align =
-        align_rest ? rotation_between_frontal_first(ours, plan.w * *dir) : glm::dmat3(1.0);
-    plan.offset[b] = glm::transpose(plan.w) * align * rest.rotation[b];
+    const glm::dvec3 faced = turned ? h_rig * (plan.w * *dir) : plan.w * *dir;
+    const glm::dmat3 align = align_rest ? rotation_between_frontal_first(ours, faced) : glm::dmat3(1.0);
+    plan.offset[b] = turned ? glm::transpose(plan.w) * glm::transpose(h_rig) * align * rest.rotation[b]
+                            : glm::transpose(plan.w) * align * rest.rotation[b];
   }
   plan_root_motion(bvh, map, rest, plan);
   return plan;

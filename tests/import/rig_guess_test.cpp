@@ -764,6 +764,66 @@ TEST(RigGuess, AWorldWhoseUpIsNotYImportsAsItsYUpTwin) {
   fs::remove(path);
 }
 
+// Sets joint `name`'s three rotation channels (Zrotation Xrotation Yrotation) to
+// `zxy` degrees in every frame of `text`.
+std::string with_rotation(const std::string& text, const std::string& name, glm::dvec3 zxy) {
+  auto bvh = parse_bvh(text);
+  if (!bvh.ok() || bvh->find(name) < 0) return text;
+  const std::size_t at = bvh->joints[static_cast<std::size_t>(bvh->find(name))].first_channel;
+  const std::size_t head = text.find("Frame Time:");
+  std::string out = text.substr(0, text.find('\n', head) + 1);
+  std::istringstream in(text.substr(out.size()));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream values(line);
+    std::string v, row;
+    for (std::size_t i = 0; values >> v; ++i)
+      row += (i ? " " : "") + (i >= at && i < at + 3 ? std::to_string(zxy[static_cast<int>(i - at)]) : v);
+    out += row + "\n";
+  }
+  return out;
+}
+
+// docs/format/import.md §3: a rig built facing -Z or +X (its zero pose turned about
+// +Y) imports as its twin facing +Z: the rest alignment is made in the rig turned to
+// face +Z, so the pelvis, chest and head face the camera as the arms do.
+TEST(RigGuess, ARigFacingAnotherWayImportsAsItsTwinFacingPlusZ) {
+  const Family f = families()[0];
+  std::string text = humanoid_bvh(f, {{0, 100, 0}, {4, 100, 3}, {6, 101, 5}}, {70, 90, 100});
+  text = with_rotation(text, f.name(R::Fore, 'R', 0, 0), {10, 0, -80});
+  text = with_rotation(text, f.name(R::Head, 0, 0, 0), {5, 15, 40});
+  text = with_rotation(text, f.name(R::Chest, 0, 0, 0), {0, 10, -20});
+  const auto path = write_temp("facing_z.bvh", text);
+  auto ref = import_file(path.string());
+  fs::remove(path);
+  ASSERT_TRUE(ref.ok()) << ref.error().message();
+  struct Turn {
+    const char* facing;
+    std::array<int, 3> axis;
+    std::array<double, 3> sign;
+  };
+  for (const Turn& t : {Turn{"-Z", {0, 1, 2}, {-1, 1, -1}}, Turn{"+X", {2, 1, 0}, {-1, 1, 1}},
+                        Turn{"-X", {2, 1, 0}, {1, 1, -1}}}) {
+    const auto turned = write_temp("facing.bvh", world_turned(text, t.axis, t.sign));
+    auto clip = import_file(turned.string());
+    fs::remove(turned);
+    ASSERT_TRUE(clip.ok()) << t.facing << ": " << clip.error().message();
+    ASSERT_EQ(clip->frames.size(), ref->frames.size());
+    for (std::size_t k = 0; k < ref->frames.size(); ++k) {
+      const auto want = test::joint_positions(*ref, ref->frames[k]);
+      const auto got = test::joint_positions(*clip, clip->frames[k]);
+      for (std::size_t b = 0; b < want.size(); ++b) {
+        const auto& wb = ref->frames[k].bones[b];
+        const auto& gb = clip->frames[k].bones[b];
+        ASSERT_LT(glm::length(got[b] - want[b]), 0.01f)
+            << t.facing << " frame " << k << " " << ref->skeleton.bones[b].name;
+        ASSERT_LT(glm::length(gb.y_axis - wb.y_axis) + glm::length(gb.z_axis - wb.z_axis), 1e-4f)
+            << t.facing << " frame " << k << " " << ref->skeleton.bones[b].name;
+      }
+    }
+  }
+}
+
 TEST(RigGuess, PrintedMapParsesBackToTheSameMap) {
   const Family f = families()[4];  // Biped: names with blanks
   auto bvh = parse_bvh(humanoid_bvh(f, {{0, 100, 0}}, {0}));
