@@ -185,19 +185,27 @@ std::string aspect_text(double a) {
   return b;
 }
 
+// "(half of them within 1.4 of 0, 90 % within 3.1)": what picture_units() saw
+std::string units_seen(const detail::PictureUnitsGuess& g) {
+  char b[128];
+  std::snprintf(b, sizeof b, "(half of them within %.3g of 0, 90 %% within %.3g)", g.median, g.p90);
+  return b;
+}
+
 const char* head_direction(int quarter) {
   static const char* const kWays[4] = {"up", "to the picture's right", "down", "to the picture's left"};
   return kWays[quarter & 3];
 }
 
-core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat format,
-                                           const ImportOptions& o, ImportDetails& details) {
-  SIGNTS_ASSIGN_OR_RETURN(KeypointData data, read_keypoints(path, format));
-  double fps = data.fps > 0 ? data.fps : (o.source_fps > 0 ? o.source_fps : 25.0);
-  // Normalised to the picture without its size (import.md §7.2): x and y get
-  // one scale by the picture's aspect, given or estimated from the body.
+// Normalised to the picture without its size (import.md §7.2): x and y get
+// one scale by the picture's aspect, given or estimated from the body. Returns
+// meta "aspect" ("" when the points are taken as pixels).
+std::string apply_aspect(KeypointData& data, const std::string& path, const ImportOptions& o,
+                         ImportDetails& details) {
   std::string aspect_meta;
-  if (detail::normalised_to_picture(data)) {
+  const detail::PictureUnitsGuess units = detail::picture_units(data);
+  const bool doubtful = units.units == detail::PictureUnits::Doubtful;
+  if (units.units == detail::PictureUnits::Normalised || (doubtful && o.aspect > 0)) {
     std::string how;
     const std::optional<double> estimated = o.aspect > 0 ? std::nullopt : detail::estimate_aspect(data, &how);
     const double aspect = o.aspect > 0 ? o.aspect : estimated.value_or(16.0 / 9);
@@ -213,11 +221,27 @@ core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat
           text +
           (estimated ? " (estimated " + how + ")" : " (no shoulders with hips or eyes to estimate it from)") +
           "; --aspect W:H gives it");
+    else if (doubtful)
+      details.warnings.push_back(base_name(path) + ": the keypoints " + units_seen(units) +
+                                 " look neither clearly normalised to the picture nor in pixels: taken as "
+                                 "normalised, as --aspect asks");
+  } else if (doubtful) {
+    details.warnings.push_back(base_name(path) + ": the keypoints " + units_seen(units) +
+                               " look neither clearly normalised to the picture nor in pixels: taken as "
+                               "pixels (--aspect W:H takes them as normalised)");
   } else if (o.aspect > 0) {
     details.warnings.push_back(base_name(path) +
                                ": --aspect is for keypoints normalised to the picture; these are in pixels "
                                "(or the file gives the picture's size): ignored");
   }
+  return aspect_meta;
+}
+
+core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat format,
+                                           const ImportOptions& o, ImportDetails& details) {
+  SIGNTS_ASSIGN_OR_RETURN(KeypointData data, read_keypoints(path, format));
+  double fps = data.fps > 0 ? data.fps : (o.source_fps > 0 ? o.source_fps : 25.0);
+  const std::string aspect_meta = apply_aspect(data, path, o, details);
   std::string layout;
   detail::UprightTurn turn;
   auto clip = detail::fit_keypoints(data, fps, o.gaps, layout, o.rotate_cw, &turn);

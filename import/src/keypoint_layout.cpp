@@ -252,17 +252,27 @@ UprightTurn turn_upright(CanonicalSequence& seq, int requested_cw) {
 
 int face_mesh_index(std::size_t k) { return k < 20 ? kFace[k].mesh : -1; }
 
-bool normalised_to_picture(const KeypointData& d) {
-  if (d.width != 0 || d.height != 0) return false;
-  std::size_t seen = 0;
-  float xmin = 2, xmax = -2;
+PictureUnitsGuess picture_units(const KeypointData& d) {
+  PictureUnitsGuess g;
+  if (d.width != 0 || d.height != 0) return g;
+  std::vector<float> extent;
+  float xmin = 0, xmax = 0;
   for (const Keypoint& k : d.points) {
     if (!(k.confidence > 0)) continue;
-    if (std::fabs(k.x) > 1.05f || std::fabs(k.y) > 1.05f) return false;
-    xmin = std::min(xmin, k.x), xmax = std::max(xmax, k.x);
-    ++seen;
+    xmin = extent.empty() ? k.x : std::min(xmin, k.x), xmax = extent.empty() ? k.x : std::max(xmax, k.x);
+    extent.push_back(std::max(std::fabs(k.x), std::fabs(k.y)));
   }
-  return seen >= 2 && xmax > xmin;
+  if (extent.size() < 2 || !(xmax > xmin)) return g;
+  std::sort(extent.begin(), extent.end());
+  auto quantile = [&](double q) {
+    return double(extent[static_cast<std::size_t>(q * double(extent.size() - 1))]);
+  };
+  g.median = quantile(0.5), g.p90 = quantile(0.9);
+  constexpr double kNormalisedMedian = 1.05, kNormalisedP90 = 2.0, kPixelMedian = 4.0;
+  g.units = g.median <= kNormalisedMedian && g.p90 <= kNormalisedP90 ? PictureUnits::Normalised
+            : g.median > kPixelMedian                                ? PictureUnits::Pixels
+                                                                     : PictureUnits::Doubtful;
+  return g;
 }
 
 std::optional<double> estimate_aspect(const KeypointData& d, std::string* how) {

@@ -51,9 +51,19 @@ struct CanonicalSequence {
   double image_mm_per_unit = 1;      ///< image-space scale (shoulder width = 360 mm)
 };
 
-/// Keypoints normalised to the picture (OpenPose --keypoint_scale 3 or 4): no
-/// canvas size in the file and every seen point within [-1.05, 1.05].
-bool normalised_to_picture(const KeypointData& data);
+/// What the keypoints' x and y are measured in (import.md §7.2), from the points
+/// seen (confidence > 0), each by max(|x|, |y|): normalised to the picture
+/// (OpenPose --keypoint_scale 3 or 4) when the file has no canvas size, the
+/// median is within 1.05 and the 90th percentile within 2 (a few points just
+/// outside the picture: ankles below it); pixels when the file gives its canvas,
+/// or the median is over 4 (a body in pixels lies hundreds of pixels out);
+/// doubtful in between. `median` and `p90` are those two quantiles.
+enum class PictureUnits { Pixels, Normalised, Doubtful };
+struct PictureUnitsGuess {
+  PictureUnits units = PictureUnits::Pixels;
+  double median = 0, p90 = 0;
+};
+PictureUnitsGuess picture_units(const KeypointData& data);
 
 /// A picture's aspect (width / height) from a body whose x and y are each
 /// normalised by their own side: the shoulders' width against the height of

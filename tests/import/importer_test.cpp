@@ -412,11 +412,13 @@ TEST(Importer, ASlowSourceRateIsKeptAndItsHugeResamplingRefused) {
 // picture (a person's proportions: shoulders 360 px apart, 500 px over the
 // hips and 240 px under the eyes), in pixels or, as OpenPose writes with
 // --keypoint_scale 3, normalised by the picture's width and height.
-std::string openpose_1080p(int k, bool normalised, float width = 1920) {
+std::string openpose_1080p(int k, bool normalised, float width = 1920, float zoom = 1,
+                           bool ankles_below = false) {
   std::array<std::array<float, 3>, 25> b{};
   auto set = [&](int i, float x, float y) { b[static_cast<std::size_t>(i)] = {x, y, 0.9f}; };
-  set(0, 960, 290);  // nose
-  set(1, 960, 500);  // neck
+  if (ankles_below) set(11, 900, 1242), set(14, 1020, 1242);  // ankles under the picture (y 1.15)
+  set(0, 960, 290);                                           // nose
+  set(1, 960, 500);                                           // neck
   set(2, 780, 500);
   set(3, 760, 700);
   set(4, 820 + 4.0f * k, 860 - 6.0f * k);  // right shoulder, elbow, wrist
@@ -434,7 +436,7 @@ std::string openpose_1080p(int k, bool normalised, float width = 1920) {
   for (const auto& p : b)
     for (int c = 0; c < 3; ++c) {
       const float at = c == 0 && p[2] > 0 ? p[c] + (width - 1920) / 2 : p[c];  // the picture's middle
-      const float v = normalised && c < 2 && p[2] > 0 ? at / (c == 0 ? width : 1080.0f) : at;
+      const float v = normalised && c < 2 && p[2] > 0 ? zoom * at / (c == 0 ? width : 1080.0f) : at;
       pose += (pose.empty() ? "" : ",") + std::to_string(v);
     }
   return "{\"people\":[{\"pose_keypoints_2d\":[" + pose + "]}]}";
@@ -492,6 +494,55 @@ TEST(Importer, KeypointsNormalisedToThePictureImportAsInPixels) {
   ASSERT_TRUE(import_file((base / "px").string(), o, &ignored).ok());
   ASSERT_EQ(ignored.warnings.size(), 1u);
   EXPECT_NE(ignored.warnings[0].find("--aspect is for keypoints normalised"), std::string::npos);
+  fs::remove_all(base);
+}
+
+// docs/format/import.md §7.2: a few points just outside the picture (ankles at
+// y 1.15) do not make normalised keypoints pixels, so --aspect is used; keypoints
+// neither clearly normalised nor in pixels (0..2) are taken as pixels with a
+// warning, and as normalised with a warning when --aspect asks.
+TEST(Importer, NormalisedKeypointsWithPointsJustOutsideThePictureStayNormalised) {
+  const fs::path base = fs::temp_directory_path() / "signts_normalised_outside";
+  fs::remove_all(base);
+  for (const char* d : {"px", "out", "zoom"}) fs::create_directories(base / d);
+  for (int k = 0; k < 12; ++k) {
+    const std::string name = "take_" + std::to_string(k) + "_keypoints.json";
+    write(base / "px" / name, openpose_1080p(k, false, 1920, 1, true));
+    write(base / "out" / name, openpose_1080p(k, true, 1920, 1, true));
+    write(base / "zoom" / name, openpose_1080p(k, true, 1920, 2));
+  }
+  auto px = import_file((base / "px").string());
+  ASSERT_TRUE(px.ok()) << px.error().message();
+  ImportOptions o;
+  o.aspect = 16.0 / 9;
+  ImportDetails d;
+  auto out = import_file((base / "out").string(), o, &d);
+  ASSERT_TRUE(out.ok()) << out.error().message();
+  EXPECT_EQ(out->meta_value("aspect"), "16:9 (given)");
+  EXPECT_TRUE(d.warnings.empty()) << d.warnings[0];
+  double worst = 0;
+  for (std::size_t f = 0; f < px->frames.size(); ++f) {
+    const auto a = test::joint_positions(*px, px->frames[f]), b = test::joint_positions(*out, out->frames[f]);
+    for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, double(glm::length(a[i] - b[i])));
+  }
+  EXPECT_LT(worst, 0.5);
+  auto est = import_file((base / "out").string());
+  ASSERT_TRUE(est.ok());
+  EXPECT_EQ(est->meta_value("aspect").rfind("16:9 (estimated", 0), 0u) << est->meta_value("aspect");
+  ImportDetails as_pixels;
+  auto zoom = import_file((base / "zoom").string(), {}, &as_pixels);
+  ASSERT_TRUE(zoom.ok());
+  EXPECT_EQ(zoom->meta_value("aspect"), "");
+  ASSERT_EQ(as_pixels.warnings.size(), 1u);
+  EXPECT_NE(as_pixels.warnings[0].find("taken as pixels (--aspect"), std::string::npos)
+      << as_pixels.warnings[0];
+  ImportDetails asked;
+  auto zoom_given = import_file((base / "zoom").string(), o, &asked);
+  ASSERT_TRUE(zoom_given.ok());
+  EXPECT_EQ(zoom_given->meta_value("aspect"), "16:9 (given)");
+  ASSERT_EQ(asked.warnings.size(), 1u);
+  EXPECT_NE(asked.warnings[0].find("taken as normalised, as --aspect asks"), std::string::npos)
+      << asked.warnings[0];
   fs::remove_all(base);
 }
 
