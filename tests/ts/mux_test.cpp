@@ -248,6 +248,103 @@ TEST(Mux, AGrowingInputPmtGoesOutWholeInBothModes) {
   }
 }
 
+namespace {
+// Each change of programme `program`'s PMT in `ts`: at which PMT occurrence
+// (section starts on its PMT PID, counted from 1) it is complete, its version,
+// and whether it lists the grown input's PID 0x104 and the motion PID.
+struct PmtChangeSeen {
+  std::uint64_t occurrence;
+  std::uint8_t version;
+  bool grown, motion;
+  std::uint16_t pmt_pid;
+};
+std::vector<PmtChangeSeen> pmt_changes(const std::vector<std::uint8_t>& ts, std::uint16_t motion_pid) {
+  MemorySource src(ts);
+  auto reader = PacketReader::open(src);
+  ProgramMap psi;
+  ContinuityChecker cc;
+  std::vector<PmtChangeSeen> out;
+  std::uint64_t occurrences = 0;
+  for (auto pk = reader->next(); pk && *pk; pk = reader->next()) {
+    auto view = PacketView::parse((*pk)->packet());
+    if (!view || (view->pid() != 0 && !psi.is_pmt_pid(view->pid()))) continue;
+    if (view->pid() != 0 && view->pusi()) ++occurrences;
+    psi.feed(*view, (*pk)->index, cc.check(*view));
+    const PmtTable* pmt = psi.pmt(1);
+    if (pmt == nullptr) continue;
+    const PmtChangeSeen now{occurrences, pmt->version, pmt->find_stream(0x104) != nullptr,
+                            pmt->find_stream(motion_pid) != nullptr, psi.pmt_pid(1).value_or(0)};
+    if (out.empty() || out.back().version != now.version || out.back().grown != now.grown ||
+        out.back().motion != now.motion || out.back().pmt_pid != now.pmt_pid)
+      out.push_back(now);
+  }
+  return out;
+}
+}  // namespace
+
+// The output's PMT changes where the input's does, under a new version. The
+// rewriter took a new input PMT when the look-ahead read it, a second before
+// the emitter reached it, so the changed PMT went out a second early
+// (announcing streams that had not begun, or no longer announcing ones still
+// there); and an input PMT that changed without a new version (two recordings
+// cat'ed together) went out twice under one version, which a receiver ignores.
+TEST(Mux, TheOutputPmtChangesWhereTheInputPmtDoesUnderANewVersion) {
+  const auto units = make_units(50, 25);
+  for (const bool same_version : {false, true}) {
+    CbrSpec spec;
+    spec.pmt_grows_at_period = 120;  // 1.8 s of 4.5
+    spec.pmt_grows_same_version = same_version;
+    const auto in = make_cbr_stream(spec);
+    const auto before = pmt_changes(in, 0x102);
+    ASSERT_EQ(before.size(), 2u);
+    ASSERT_TRUE(before[1].grown);
+    for (const MuxMode mode : {MuxMode::ReplaceNulls, MuxMode::Insert}) {
+      MuxConfig cfg;
+      cfg.mode = mode;
+      const std::string what = std::string(mode == MuxMode::Insert ? "insert" : "replace") +
+                               (same_version ? ", same version" : "");
+      auto r = run_mux(in, units, cfg);
+      ASSERT_TRUE(r) << what << ": " << r.error().message();
+      const auto after = pmt_changes(r->bytes, r->stats.pid);
+      ASSERT_EQ(after.size(), 2u) << what;
+      EXPECT_TRUE(after[0].motion && !after[0].grown) << what;
+      EXPECT_TRUE(after[1].motion && after[1].grown) << what;
+      EXPECT_EQ(after[1].occurrence, before[1].occurrence) << what;
+      EXPECT_EQ(after[0].version, 5) << what;
+      EXPECT_EQ(after[1].version, 6) << what;
+      expect_round_trip(r->bytes, units, r->stats, what);
+    }
+  }
+}
+
+// A PAT that moves the programme's PMT to another PID (a recording of two
+// muxes cat'ed together): the motion stream's entry goes with it. It stayed
+// on the old PID, so the new PMT did not list the motion, and receivers lost
+// it at the change.
+TEST(Mux, APmtThePatMovesTakesTheMotionEntryAlong) {
+  const auto units = make_units(50, 25);
+  CbrSpec spec;
+  spec.pmt_grows_at_period = 120;
+  spec.pmt_moves_to = 0x1100;
+  const auto in = make_cbr_stream(spec);
+  for (const MuxMode mode : {MuxMode::ReplaceNulls, MuxMode::Insert}) {
+    MuxConfig cfg;
+    cfg.mode = mode;
+    const char* what = mode == MuxMode::Insert ? "insert" : "replace";
+    auto r = run_mux(in, units, cfg);
+    ASSERT_TRUE(r) << what << ": " << r.error().message();
+    const auto after = pmt_changes(r->bytes, r->stats.pid);
+    ASSERT_FALSE(after.empty()) << what;
+    EXPECT_EQ(after.back().pmt_pid, 0x1100) << what;
+    EXPECT_TRUE(after.back().grown && after.back().motion) << what;
+    for (const auto& c : after) EXPECT_TRUE(c.motion) << what << ": occurrence " << c.occurrence;
+    EXPECT_TRUE(std::any_of(r->stats.warnings.begin(), r->stats.warnings.end(), [](const std::string& w) {
+      return w.find("PMT from PID 0x1000 to 0x1100") != std::string::npos;
+    })) << what;
+    expect_round_trip(r->bytes, units, r->stats, what);
+  }
+}
+
 TEST(Mux, RefusesPidAlreadyInUse) {
   MuxConfig cfg;
   cfg.pid = 0x101;  // audio

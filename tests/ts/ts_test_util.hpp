@@ -117,6 +117,10 @@ struct CbrSpec {
   /// From this period on (0: never) the PMT is version + 1 and lists one more
   /// stream (PID 0x104, a 120-byte descriptor): a larger section.
   std::size_t pmt_grows_at_period = 0;
+  /// The grown PMT keeps the version (a nonconforming input, or two files cat'ed together).
+  bool pmt_grows_same_version = false;
+  /// From pmt_grows_at_period on, the PAT (version + 1) maps the programme to this PMT PID.
+  std::optional<std::uint16_t> pmt_moves_to;
   /// A PMT entry registered 'SGNT' on this PID (a signed TS, or a hostile PMT).
   std::optional<std::uint16_t> motion_entry_pid;
 };
@@ -133,9 +137,14 @@ inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
   const auto pat_s = *generate_pat(synth_pat());
   const auto pmt_s = *generate_pmt(pmt);
   PmtTable grown = pmt;
-  grown.version = static_cast<std::uint8_t>((pmt.version + 1) & 31);
+  if (!spec.pmt_grows_same_version) grown.version = static_cast<std::uint8_t>((pmt.version + 1) & 31);
   grown.streams.push_back(PmtStream{0x06, 0x104, {Descriptor{0xFE, std::vector<std::uint8_t>(120, 0x55)}}});
   const auto grown_s = *generate_pmt(grown);
+  PatTable moved_pat = synth_pat();
+  moved_pat.version = 1;
+  if (spec.pmt_moves_to) moved_pat.programs[0].pid = *spec.pmt_moves_to;
+  const auto moved_pat_s = *generate_pat(moved_pat);
+  std::uint8_t cc_moved = 0;
   std::size_t index = 0;
   auto put = [&](const Packet& p) {
     for (std::size_t k = 0; k < spec.record_prefix; ++k)
@@ -144,9 +153,12 @@ inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
     ++index;
   };
   for (std::size_t period = 0; period < spec.periods; ++period) {
-    put(section_packets(0, pat_s, cc_pat)[0]);
     const bool grew = spec.pmt_grows_at_period > 0 && period >= spec.pmt_grows_at_period;
-    for (const Packet& p : section_packets(0x1000, grew ? grown_s : pmt_s, cc_pmt)) put(p);
+    const bool moved = grew && spec.pmt_moves_to;
+    put(section_packets(0, moved ? moved_pat_s : pat_s, cc_pat)[0]);
+    for (const Packet& p : section_packets(moved ? *spec.pmt_moves_to : std::uint16_t{0x1000},
+                                           grew ? grown_s : pmt_s, moved ? cc_moved : cc_pmt))
+      put(p);
     for (int k = 0; k < 60; ++k) {
       PacketFields f{.pid = 0x100, .pusi = k == 0, .cc = cc_v};
       cc_v = (cc_v + 1) & 15;

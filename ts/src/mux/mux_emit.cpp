@@ -268,6 +268,7 @@ std::int64_t MuxEngine::insert_time(std::uint64_t index, std::int64_t input_time
 // here), a PMT or PAT packet, or in insert mode any packet boundary.
 Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
   check_next_ = false;
+  if (!pmt_changes_.empty()) SIGNTS_RETURN_IF_ERROR(apply_pmt_changes(s.index));
   const std::uint16_t pid = s.pid();
   if (dropped(pid)) {  // a packet of a motion stream taken out: a null packet from now on
     put(s, null_packet());

@@ -243,6 +243,8 @@ class MuxEngine {
   Result<void> insert(const Slot& s, const Packet& p);
   std::int64_t insert_time(std::uint64_t index, std::int64_t input_time);
   Result<void> on_pmt_change();
+  Result<void> apply_pmt_changes(std::uint64_t index);
+  void mark_from(std::uint64_t from, std::uint16_t pid);
   void poll_live(std::int64_t now);
   std::int64_t queue_live(std::vector<std::uint8_t> payload, std::int64_t pts, bool random_access,
                           std::optional<std::int64_t> carried = std::nullopt);
@@ -317,6 +319,17 @@ class MuxEngine {
   std::unique_ptr<MotionScheduler> sched_;
   detail::MotionEs es_;
   PmtTable last_input_pmt_;
+  // The programme's PMT as read after the probe (a new version, or a PAT that
+  // moved it to another PID): applied when the emitter reaches the packet where
+  // the input's new section starts, so that the output's PMT changes where the
+  // input's does, not a look-ahead earlier.
+  struct PmtChange {
+    std::uint64_t at = 0;
+    std::uint16_t pmt_pid = 0;
+    PmtTable table;
+  };
+  std::deque<PmtChange> pmt_changes_;
+  std::uint16_t read_pmt_pid_ = 0;  // the programme's PMT PID as the input read so far has it
   MuxStats stats_;
   std::int64_t last_time_ = 0;
   // Insert mode (file input): slots timed by their output position

@@ -79,6 +79,7 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   es_ = detail::MotionEs{pid_, cfg_.max_bitrate_bps, stats_.replaced_pids};
   pmt_ = std::make_unique<PmtRewriter>(pmt_pid_);
   last_input_pmt_ = pmt;
+  read_pmt_pid_ = pmt_pid_;
   SIGNTS_RETURN_IF_ERROR(pmt_->set_input(pmt, es_));
   for (std::uint64_t k = front_; k < tail_; ++k) feed_clock(clock_, slot(k), clock_src_, last_stamp_);
   const auto t0 = clock_.time_of(front_, true);

@@ -4,14 +4,54 @@
 
 namespace signts::ts::detail {
 
-// A new input PMT of our programme (a version change): rebuild ours.
+// A new input PMT of our programme (a version change), or a PAT that moved it
+// to another PID: checked now, applied when the emitter reaches where the new
+// section starts (apply_pmt_changes).
 Result<void> MuxEngine::on_pmt_change() {
   const PmtTable* pmt = psi_.pmt(program_);
-  if (pmt == nullptr || *pmt == last_input_pmt_) return {};
+  const std::uint16_t pid = psi_.pmt_pid(program_).value_or(read_pmt_pid_);
+  if (pmt == nullptr || (pid == read_pmt_pid_ && *pmt == last_input_pmt_)) return {};
+  SIGNTS_RETURN_IF_ERROR(add_motion_stream(*pmt, es_));  // its errors at the packet that brought it
+  std::uint64_t at = tail_ - 1;
+  for (const Section& sec : psi_.last_sections()) at = std::min(at, sec.first_packet_index);
+  if (pid != read_pmt_pid_) {
+    stats_.warnings.push_back("packet " + std::to_string(at) + ": the PAT moves programme " +
+                              std::to_string(program_) + "'s PMT from PID " + hex_pid(read_pmt_pid_) +
+                              " to " + hex_pid(pid) + "; the motion stream's entry goes with it");
+    read_pmt_pid_ = pid;
+    mark_from(at, pid);
+  }
   last_input_pmt_ = *pmt;
-  SIGNTS_RETURN_IF_ERROR(pmt_->set_input(*pmt, es_));
-  stats_.pmt_versions = pmt_->versions();
+  pmt_changes_.push_back({at, pid, *pmt});
   return {};
+}
+
+// From `index` on, the emitter's PMT is the one the input has there.
+Result<void> MuxEngine::apply_pmt_changes(std::uint64_t index) {
+  while (!pmt_changes_.empty() && pmt_changes_.front().at <= index) {
+    const PmtChange& c = pmt_changes_.front();
+    if (c.pmt_pid != pmt_pid_) {
+      pmt_pid_ = c.pmt_pid;
+      pmt_->move_to(c.pmt_pid);
+    }
+    SIGNTS_RETURN_IF_ERROR(pmt_->set_input(c.table, es_));
+    stats_.pmt_versions = pmt_->versions();
+    pmt_changes_.pop_front();
+  }
+  return {};
+}
+
+// The emitter looks at `pid`'s slots from `from` on (a PMT PID the PAT moved
+// to): the records of it already read get their marks, in order.
+void MuxEngine::mark_from(std::uint64_t from, std::uint16_t pid) {
+  if (slow_[pid]) return;
+  slow_[pid] = true;
+  if (all_slow_) return;
+  const auto mid = static_cast<std::ptrdiff_t>(marks_.size());
+  for (std::uint64_t k = std::max(from, front_); k < tail_; ++k)
+    if (slot(k).pid() == pid) marks_.push_back(k);
+  std::inplace_merge(marks_.begin() + static_cast<std::ptrdiff_t>(mark_head_), marks_.begin() + mid,
+                     marks_.end());
 }
 
 std::optional<std::uint16_t> MuxEngine::choose_program(bool forced) const {

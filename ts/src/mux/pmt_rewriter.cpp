@@ -35,9 +35,15 @@ Result<PmtTable> add_motion_stream(const PmtTable& input, const MotionEs& es) {
 }
 
 Result<void> PmtRewriter::set_input(const PmtTable& input, const MotionEs& es) {
-  SIGNTS_ASSIGN_OR_RETURN(const PmtTable table, add_motion_stream(input, es));
+  SIGNTS_ASSIGN_OR_RETURN(PmtTable table, add_motion_stream(input, es));
   SIGNTS_ASSIGN_OR_RETURN(std::vector<std::uint8_t> section, generate_pmt(table));
-  if (section != section_) ++versions_;
+  if (section == section_) return {};
+  if (!section_.empty() && table.version == version_) {  // new content under the version already sent
+    table.version = static_cast<std::uint8_t>((version_ + 1) & 0x1F);
+    SIGNTS_ASSIGN_OR_RETURN(section, generate_pmt(table));
+  }
+  version_ = table.version;
+  ++versions_;
   section_ = std::move(section);
   return {};
 }

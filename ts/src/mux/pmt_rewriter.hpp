@@ -30,8 +30,21 @@ Result<PmtTable> add_motion_stream(const PmtTable& input, const MotionEs& es);
 class PmtRewriter {
  public:
   explicit PmtRewriter(std::uint16_t pmt_pid) : pid_(pmt_pid) {}
-  /// Sets the table for occurrences from now on. Errors: see add_motion_stream.
+  /// Sets the table for occurrences from now on. Its version is the input's + 1,
+  /// or one more where that is the version already sent with other content (an
+  /// input whose PMT changed without a new version: receivers must see the change).
+  /// Errors: see add_motion_stream.
   Result<void> set_input(const PmtTable& input, const MotionEs& es);
+  /// The programme's PMT moved to another PID (a PAT change): occurrences from
+  /// now on go there, their continuity counter continuing the input's on that
+  /// PID; what was left of the occurrence being sent is dropped.
+  void move_to(std::uint16_t pmt_pid) {
+    pid_ = pmt_pid;
+    started_ = false;
+    cc_known_ = false;
+    pos_ = current_.size();
+  }
+  std::uint16_t pid() const { return pid_; }
   /// The packet replacing an input packet of the PMT PID. Packets before the
   /// first section start (the tail of a section begun before the input) pass unchanged.
   Packet replace(std::span<const std::uint8_t, kPacketSize> input);
@@ -59,6 +72,7 @@ class PmtRewriter {
   bool pat_sent_ = false;
   bool counts_ = false;  // the current occurrence started after a PAT
   std::uint64_t versions_ = 0;
+  std::uint8_t version_ = 0;  // of section_
 };
 
 }  // namespace signts::ts::detail
