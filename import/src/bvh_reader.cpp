@@ -189,6 +189,7 @@ core::Result<void> BvhParser::read_frames() {
     if (out_.frame_count >= declared_frames_)
       return error_at(ErrorCode::BadCount, first,
                       "more frame lines than 'Frames: " + std::to_string(declared_frames_) + "'");
+    out_.frame_line.push_back(first.line);
     for (std::size_t i = 0; i < n; ++i) {
       const Token t = tok_.next_on_line();
       double v = 0;

@@ -237,6 +237,36 @@ std::string apply_aspect(KeypointData& data, const std::string& path, const Impo
   return aspect_meta;
 }
 
+// Keypoints none of whose frames fits anything (import.md §9): with no point
+// seen at all (no person in any frame, every confidence 0) the file holds no
+// motion and is refused; with points seen but never a group (a body without
+// its arms) the clip imports at rest, with a warning. Either used to pass for
+// a clip, silently.
+core::Result<void> check_anyone_seen(const KeypointData& data, const codec::Clip& clip,
+                                     const std::string& path, ImportDetails& details) {
+  if (clip.frames.empty()) return {};
+  for (const codec::Frame& f : clip.frames)
+    if (f.valid != 0) return {};
+  std::size_t seen = 0;
+  for (std::size_t f = 0; f < data.frame_count(); ++f)
+    for (std::size_t k = 0; k < data.point_count; ++k)
+      if (data.at(f, k).confidence > 0) {
+        ++seen;
+        break;
+      }
+  const std::string n = std::to_string(clip.frames.size());
+  if (seen == 0)
+    return core::Error(core::ErrorCode::NotFound, "no person in any of " + n +
+                                                      " frames (no point with a confidence above 0): "
+                                                      "nothing to import")
+        .in_file(path);
+  details.warnings.push_back(base_name(path) + ": nothing fitted in any of " + n + " frames (points in " +
+                             std::to_string(seen) +
+                             " of them, but never a whole torso with an arm, a head, a hand or a face): "
+                             "the clip is at rest, flagged invalid throughout");
+  return {};
+}
+
 core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat format,
                                            const ImportOptions& o, ImportDetails& details) {
   SIGNTS_ASSIGN_OR_RETURN(KeypointData data, read_keypoints(path, format));
@@ -246,6 +276,7 @@ core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat
   detail::UprightTurn turn;
   auto clip = detail::fit_keypoints(data, fps, o.gaps, layout, o.rotate_cw, &turn);
   if (!clip) return clip.error().in_file(path);
+  SIGNTS_RETURN_IF_ERROR(check_anyone_seen(data, *clip, path, details));
   const std::string fmt =
       format == MotionFormat::Pose || !data.format.empty() ? data.format : std::string(format_name(format));
   clip->set_meta("source", base_name(path) + " (" + fmt + ", " + layout + ")");

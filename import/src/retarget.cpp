@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/matrix.hpp>
@@ -420,6 +421,28 @@ BvhData turned_y_up(const BvhData& in, int up) {
   return out;
 }
 
+// A bone placed more than 1 km from its parent (a root position of 1e30 in the
+// file) is nonsense that no clip carries (the v4 stream refuses a root beyond
+// 1 km): refused here, at the frame's line, rather than later in another tool.
+constexpr double kMaxPositionMm = 1.0e6;
+core::Result<void> check_positions(const BvhData& bvh, const codec::Clip& clip, std::size_t f) {
+  for (std::size_t b = 0; b < clip.skeleton.size(); ++b) {
+    const glm::vec3 p = clip.frames[f].bones[b].position;
+    if (std::fabs(p.x) <= kMaxPositionMm && std::fabs(p.y) <= kMaxPositionMm &&
+        std::fabs(p.z) <= kMaxPositionMm)
+      continue;
+    char at[64];
+    std::snprintf(at, sizeof at, "%.3g", double(glm::length(glm::dvec3(p))));
+    const std::uint32_t line = f < bvh.frame_line.size() ? bvh.frame_line[f] : 0;
+    return core::Error(core::ErrorCode::BadValue,
+                       "frame " + std::to_string(f) + ": its positions put " + clip.skeleton.bones[b].name +
+                           " " + at + " mm from " + (b == 0 ? "the origin" : "its parent") +
+                           " (more than 1 km): the file's positions look wrong",
+                       core::Location::at_line(line));
+  }
+  return {};
+}
+
 }  // namespace
 
 core::Result<codec::Clip> retarget_bvh(const BvhData& source, const RigMap& map, std::string* up_note) {
@@ -447,6 +470,7 @@ core::Result<codec::Clip> retarget_bvh(const BvhData& source, const RigMap& map,
   for (std::size_t f = 0; f < bvh.frame_count; ++f) {
     clip.frames.push_back(retarget_frame(bvh, plan, map, f, src));
     clip.frames.back().valid = valid;
+    SIGNTS_RETURN_IF_ERROR(check_positions(bvh, clip, f));
   }
   return clip;
 }

@@ -96,6 +96,37 @@ TEST(Importer, ReadsADirectoryOfOpenPoseFrames) {
   fs::remove_all(dir);
 }
 
+// docs/format/import.md §9: keypoints of which no frame fits anything (no person in
+// any frame, or every confidence 0) are refused, not imported into a clip at rest
+// flagged invalid throughout; one frame with a person is enough.
+TEST(Importer, KeypointsWithNoOneInAnyFrameAreRefused) {
+  const fs::path dir = fs::temp_directory_path() / "signts_openpose_nobody";
+  // Every confidence 0: the same points, unseen.
+  auto unseen = [](std::string text) {
+    const std::size_t open = text.find('[', text.find("pose_keypoints_2d"));
+    const std::size_t close = text.find(']', open);
+    std::istringstream values(text.substr(open + 1, close - open - 1));
+    std::string v, out;
+    for (int i = 0; std::getline(values, v, ','); ++i) out += (i ? "," : "") + (i % 3 == 2 ? "0" : v);
+    return text.substr(0, open + 1) + out + text.substr(close);
+  };
+  for (int conf0 = 0; conf0 < 2; ++conf0) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    for (int k = 0; k < 5; ++k)
+      write(dir / ("take_" + std::to_string(k) + "_keypoints.json"),
+            conf0 ? unseen(frame(k)) : "{\"version\":1.3,\"people\":[]}");
+    auto clip = import_file(dir.string());
+    ASSERT_FALSE(clip.ok()) << conf0;
+    EXPECT_EQ(clip.error().code, core::ErrorCode::NotFound);
+    EXPECT_NE(clip.error().message().find("no person in any of 5 frames"), std::string::npos)
+        << clip.error().message();
+  }
+  write(dir / "take_5_keypoints.json", frame(5));
+  EXPECT_TRUE(import_file(dir.string()).ok());
+  fs::remove_all(dir);
+}
+
 // docs/format/import.md §9: an arm the tracker does not see (out of frame)
 // is filled like any gap while the torso, the head and the other arm are
 // seen, and the body stays valid, so the tracked arm holds its hand up where
@@ -115,11 +146,17 @@ TEST(Importer, ABodyWithOneArmOutOfFrameStaysValid) {
       write(dir / ("take_00000000000" + std::to_string(k) + "_keypoints.json"), frame(k, true, c.drop));
     ImportOptions o;
     o.source_fps = 25;
-    auto clip = import_file(dir.string(), o);
+    ImportDetails d;
+    auto clip = import_file(dir.string(), o, &d);
     ASSERT_TRUE(clip.ok()) << clip.error().message();
     std::string what = "dropped:";
     for (const int i : c.drop) what += " " + std::to_string(i);
     for (const auto& fr : clip->frames) EXPECT_EQ(fr.group_valid(codec::Group::Body), c.body_valid) << what;
+    // Nothing else in these frames: a body never fitted is said (import.md §9).
+    EXPECT_EQ(d.warnings.size() == 1 &&
+                  d.warnings[0].find("nothing fitted in any of 6 frames") != std::string::npos,
+              !c.body_valid)
+        << what;
     if (!c.body_valid) continue;
     // The right forearm points up (image y down: the wrist above the elbow).
     const auto fb = static_cast<std::size_t>(clip->skeleton.find("r_forearm"));

@@ -824,6 +824,26 @@ TEST(RigGuess, ARigFacingAnotherWayImportsAsItsTwinFacingPlusZ) {
   }
 }
 
+// docs/format/import.md §3.3: positions that put a bone more than 1 km out (a root
+// position of 1e30) are refused at import, at the frame's line.
+TEST(RigGuess, ARootPositionOfNonsenseIsRefusedAtItsLine) {
+  const Family f = families()[0];
+  const std::string text = humanoid_bvh(f, {{0, 100, 0}, {1e30, 100, 0}, {0, 100, 0}}, {0, 0, 0});
+  const auto path = write_temp("huge_root.bvh", text);
+  auto clip = import_file(path.string());
+  fs::remove(path);
+  ASSERT_FALSE(clip.ok());
+  EXPECT_EQ(clip.error().code, core::ErrorCode::BadValue);
+  const std::string head = text.substr(0, text.find("Frame Time:"));
+  const auto frame1_line = static_cast<std::uint32_t>(std::count(head.begin(), head.end(), '\n') + 3);
+  EXPECT_EQ(clip.error().where.line, frame1_line) << clip.error().message();
+  EXPECT_NE(clip.error().message().find("frame 1: its positions put pelvis"), std::string::npos)
+      << clip.error().message();
+  const auto fine = write_temp("far_root.bvh", humanoid_bvh(f, {{0, 100, 0}, {5000, 100, 0}}, {0, 0}));
+  EXPECT_TRUE(import_file(fine.string()).ok());  // 50 m in cm: far, but a place
+  fs::remove(fine);
+}
+
 TEST(RigGuess, PrintedMapParsesBackToTheSameMap) {
   const Family f = families()[4];  // Biped: names with blanks
   auto bvh = parse_bvh(humanoid_bvh(f, {{0, 100, 0}}, {0}));

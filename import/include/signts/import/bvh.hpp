@@ -39,7 +39,8 @@ struct BvhData {
   std::size_t channel_count = 0;  ///< values per frame
   double frame_time_s = 0;        ///< "Frame Time:"
   std::size_t frame_count = 0;
-  std::vector<float> values;  ///< frame_count × channel_count, frame-major
+  std::vector<float> values;              ///< frame_count × channel_count, frame-major
+  std::vector<std::uint32_t> frame_line;  ///< per frame read: its line in the text (for messages)
 
   std::span<const float> frame(std::size_t f) const {
     return std::span<const float>(values).subspan(f * channel_count, channel_count);
