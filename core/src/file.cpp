@@ -155,4 +155,22 @@ Result<void> write_text_atomic(const std::string& path, const std::string& text)
   return f.commit();
 }
 
+bool same_file(const std::string& a, const std::string& b) {
+  if (a == "-" || b == "-" || a.empty() || b.empty()) return false;
+  struct stat sa {};
+  struct stat sb {};
+  if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0)
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  std::error_code ea, eb;
+  const auto pa = std::filesystem::absolute(a, ea).lexically_normal();
+  const auto pb = std::filesystem::absolute(b, eb).lexically_normal();
+  return !ea && !eb && pa == pb;
+}
+
+Result<void> check_output_is_not_input(const std::string& output, const std::string& input) {
+  if (!same_file(output, input)) return {};
+  return Error(ErrorCode::InvalidArgument, "output " + output + " is the input file " + input +
+                                               ": give another -o (it would be overwritten)");
+}
+
 }  // namespace signts::core

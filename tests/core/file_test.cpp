@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "cli_run.hpp"
 
@@ -38,6 +39,27 @@ TEST(AtomicFile, CommitReplacesTheFinalFile) {
   ASSERT_TRUE(write_text_atomic(path.string(), "old"));
   ASSERT_TRUE(write_text_atomic(path.string(), "new"));
   EXPECT_EQ(read_text_file(path.string()).value(), "new");
+}
+
+// A command must not write over its own input (signts import x.bvh -o x.bvh).
+TEST(SameFile, NamesOfOneFileAreTheSameFileAndOthersAreNot) {
+  const auto dir = std::filesystem::temp_directory_path() / "signts_same_file";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string a = (dir / "a.bvh").string(), link = (dir / "link.bvh").string();
+  std::ofstream(a) << "HIERARCHY\n";
+  std::filesystem::create_hard_link(a, link);
+  EXPECT_TRUE(same_file(a, a));
+  EXPECT_TRUE(same_file(a, (dir / "." / "a.bvh").string()));
+  EXPECT_TRUE(same_file(a, link));                       // by device and inode
+  EXPECT_FALSE(same_file(a, (dir / "b.bvh").string()));  // not there: another path
+  EXPECT_TRUE(same_file((dir / "new.baf").string(), (dir / "x" / ".." / "new.baf").string()));
+  EXPECT_FALSE(same_file("-", "-"));
+  auto r = check_output_is_not_input(link, a);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::InvalidArgument);
+  EXPECT_TRUE(check_output_is_not_input((dir / "out.baf").string(), a).ok());
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ReadFile, MissingFileIsAnIoErrorNamingTheFile) {

@@ -77,6 +77,20 @@ TEST(CliImport, UnknownRigIsGuessedPrintedAndReadBack) {
   EXPECT_FALSE(fs::exists(dir.file("pose.map")));
 }
 
+// import, export, encode and decode refuse an output that is their input (it was overwritten).
+TEST(CliImport, AnOutputThatIsTheInputIsRefused) {
+  ScratchDir dir("cli_import_same");
+  write(dir.file("rig.bvh"), unity_rig());
+  for (const char* cmd : {"import rig.bvh -o rig.bvh", "import rig.bvh -o ./rig.bvh",
+                          "export rig.bvh -o rig.bvh", "import rig.bvh --print-map rig.bvh"}) {
+    auto r = run_signts(dir, cmd);
+    EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("is the input file"), std::string::npos) << cmd << ": " << r.err;
+    EXPECT_EQ(slurp(dir.file("rig.bvh")), unity_rig()) << cmd;
+  }
+  EXPECT_EQ(run_signts(dir, "import rig.bvh -o rig.baf").exit_code, 0);
+}
+
 TEST(CliImport, NoHumanoidChainNamesTheMissingChains) {
   ScratchDir dir("cli_import_crane");
   write(dir.file("crane.bvh"),

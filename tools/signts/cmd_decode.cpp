@@ -19,6 +19,7 @@ int cmd_decode(int argc, char** argv) {
   auto out = args.get("output");
   if (!out) return fail("decode", "no output file: give -o OUT.baf", kExitUsage);
   const std::string& in = args.positionals()[0];
+  if (auto r = core::check_output_is_not_input(*out, in); !r) return fail("decode", r.error(), kExitUsage);
   auto bytes = core::read_file(in);
   if (!bytes) return fail("decode", bytes.error(), kExitBadInput);
   auto decoded = codec::decode_stream(*bytes);

@@ -4,6 +4,7 @@
 #include "cli.hpp"
 #include "codec_options.hpp"
 #include "commands.hpp"
+#include "signts/core/file.hpp"
 #include "signts/import/bvh.hpp"
 #include "signts/import/pose_export.hpp"
 
@@ -27,6 +28,7 @@ int cmd_export(int argc, char** argv) {
   if (format != "bvh" && format != "pose")
     return fail("export", "--format is bvh or pose, not '" + format + "'", kExitUsage);
   const std::string& in = args.positionals()[0];
+  if (auto r = core::check_output_is_not_input(*out, in); !r) return fail("export", r.error(), kExitUsage);
   auto clip = load_clip(in, "export", args.verbosity() < 0);
   if (!clip) return fail("export", clip.error(), kExitBadInput);
   if (clip->skeleton.size() != codec::kBoneCount)

@@ -130,6 +130,10 @@ int cmd_import(int argc, char** argv) {
   if (!parse_options(args, opt, error)) return fail("import", error, kExitUsage);
 
   const std::string& input = args.positionals()[0];
+  for (const auto& o : {out, map_out})
+    if (o)
+      if (auto r = core::check_output_is_not_input(*o, input); !r)
+        return fail("import", r.error(), kExitUsage);
   import::ImportDetails details;
   auto clip = import::import_file(input, opt, &details);
   if (!clip) return fail("import", clip.error(), import_exit_code(clip.error()));

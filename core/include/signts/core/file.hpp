@@ -68,6 +68,16 @@ class AtomicFile {
 };
 
 /// Writes bytes to `path` atomically (see AtomicFile).
+/// True when `a` and `b` name the same file: the same device and inode when both
+/// exist (a hard link, "./x" and "x"), else the same path once made absolute and
+/// normal. "-" (standard input/output) is never the same file.
+bool same_file(const std::string& a, const std::string& b);
+/// InvalidArgument when `output` is the same file as `input` (same_file()): a
+/// command would replace its own input ("OUT is the input file: give another -o").
+/// For every command that writes a file from one it reads; the caller maps the
+/// error to a usage error.
+Result<void> check_output_is_not_input(const std::string& output, const std::string& input);
+
 Result<void> write_file_atomic(const std::string& path, const std::vector<std::uint8_t>& bytes);
 Result<void> write_text_atomic(const std::string& path, const std::string& text);
 
