@@ -8,7 +8,10 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <sstream>
+#include <string_view>
 
 #include "keypoint_fit.hpp"
 #include "keypoint_layout.hpp"
@@ -160,9 +163,25 @@ core::Result<RigMap> rig_for(const BvhData& bvh, const std::string& path, const 
   return std::move(m).value();
 }
 
+// Joints that share a name (import.md §2): a map names joints, so every one after
+// the first of its name is out of its reach. Said, one warning per name.
+void warn_duplicate_names(const BvhData& bvh, const std::string& path, ImportDetails& details) {
+  std::map<std::string_view, std::size_t> first;
+  std::set<std::string_view> said;
+  for (std::size_t j = 0; j < bvh.joints.size(); ++j) {
+    const auto [at, fresh] = first.emplace(bvh.joints[j].name, j);
+    if (fresh || !said.insert(bvh.joints[j].name).second) continue;
+    details.warnings.push_back(base_name(path) + ":" + std::to_string(bvh.joints[j].line) + ": joint '" +
+                               bvh.joints[j].name + "' has the name of the joint at line " +
+                               std::to_string(bvh.joints[at->second].line) +
+                               ": a bone map reaches only the first (rename one to map it)");
+  }
+}
+
 core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOptions& o,
                                      ImportDetails& details) {
   SIGNTS_ASSIGN_OR_RETURN(const BvhData bvh, read_bvh(path));
+  warn_duplicate_names(bvh, path, details);
   SIGNTS_ASSIGN_OR_RETURN(RigMap map, rig_for(bvh, path, o));
   if (o.fixed_root) map.root_motion = false;
   details.has_rig = true;

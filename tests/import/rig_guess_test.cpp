@@ -844,6 +844,29 @@ TEST(RigGuess, ARootPositionOfNonsenseIsRefusedAtItsLine) {
   fs::remove(fine);
 }
 
+// docs/format/import.md §2: joints sharing a name are said, with both lines (a
+// map reaches only the first).
+TEST(RigGuess, DuplicateJointNamesAreWarnedAtTheirLines) {
+  const Family f = families()[0];
+  std::string text = humanoid_bvh(f, {{0, 100, 0}}, {0});
+  const std::string left = f.name(R::Shin, 'L', 0, 0), right = f.name(R::Shin, 'R', 0, 0);
+  const std::size_t at = text.find("JOINT " + right);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at + 6, right.size(), left);
+  auto line_of = [&](std::size_t pos) { return std::count(text.begin(), text.begin() + pos, '\n') + 1; };
+  const auto first = line_of(text.find("JOINT " + left)), second = line_of(at);
+  const auto path = write_temp("dup.bvh", text);
+  ImportDetails d;
+  auto clip = import_file(path.string(), {}, &d);
+  fs::remove(path);
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  ASSERT_EQ(d.warnings.size(), 1u);
+  EXPECT_EQ(d.warnings[0].substr(d.warnings[0].find("dup.bvh:")),
+            "dup.bvh:" + std::to_string(second) + ": joint '" + left +
+                "' has the name of the joint at line " + std::to_string(first) +
+                ": a bone map reaches only the first (rename one to map it)");
+}
+
 TEST(RigGuess, PrintedMapParsesBackToTheSameMap) {
   const Family f = families()[4];  // Biped: names with blanks
   auto bvh = parse_bvh(humanoid_bvh(f, {{0, 100, 0}}, {0}));
