@@ -162,10 +162,20 @@ core::Result<void> BvhParser::read_motion_header() {
     return error_at(t.at_end() ? ErrorCode::Truncated : ErrorCode::BadCount, t,
                     "frame count " + quoted(t) + " is not a number 0..100000000");
   SIGNTS_RETURN_IF_ERROR(expect("Frame"));
-  SIGNTS_RETURN_IF_ERROR(expect("Time:"));
+  // "Frame Time: dt" (also "Frame Time:dt", as "Frames:N").
   t = tok_.next();
+  std::string_view time_text;
+  if (t.text.starts_with("Time:") && t.text.size() > 5) {
+    time_text = t.text.substr(5);
+  } else {
+    if (t.text != "Time:")
+      return error_at(t.at_end() ? ErrorCode::Truncated : ErrorCode::Syntax, t,
+                      "expected 'Time:', found " + quoted(t));
+    t = tok_.next();
+    time_text = t.text;
+  }
   if (t.at_end()) return error_at(ErrorCode::Truncated, t, "file ends before the frame time");
-  if (!detail::parse_number(t.text, out_.frame_time_s))
+  if (!detail::parse_number(time_text, out_.frame_time_s))
     return error_at(ErrorCode::Syntax, t, "frame time " + quoted(t) + " is not a number");
   // At most 1000 fps, as a BAF clip holds (docs/format/baf.md).
   if (!(out_.frame_time_s >= 0.001 - 1e-12 && out_.frame_time_s < 3600))
@@ -246,7 +256,11 @@ int BvhData::find(std::string_view joint_name) const {
   return -1;
 }
 
-core::Result<BvhData> parse_bvh(std::string_view text) { return BvhParser(text).run(); }
+core::Result<BvhData> parse_bvh(std::string_view text) {
+  // A UTF-8 byte order mark before HIERARCHY (import.md §1) is skipped.
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
+  return BvhParser(text).run();
+}
 
 glm::dmat3 axis_rotation(BvhChannel axis, double degrees) {
   const double a = degrees * (3.14159265358979323846 / 180.0);

@@ -51,6 +51,23 @@ TEST(BvhReader, ParsesHierarchyChannelsAndFrames) {
   EXPECT_DOUBLE_EQ(t.z, 6.0);
 }
 
+// docs/format/import.md §1, §2: a UTF-8 byte order mark before HIERARCHY, and
+// "Frame Time:dt" without a blank (as "Frames:N"), read as the plain file does.
+TEST(BvhReader, AcceptsAByteOrderMarkAndFrameTimeWithoutABlank) {
+  std::string text = std::string("\xEF\xBB\xBF") + kSmall;
+  text.replace(text.find("Frame Time: 0.04"), 16, "Frame Time:0.04");
+  auto r = parse_bvh(text);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_DOUBLE_EQ(r->frame_time_s, 0.04);
+  EXPECT_EQ(r->frame_count, 2u);
+  EXPECT_EQ(r->joints[1].name, "Arm");
+  text.replace(text.find("Time:0.04"), 9, "Time:fast");
+  auto bad = parse_bvh(text);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().code, ErrorCode::Syntax);
+  EXPECT_EQ(bad.error().where.line, 18u);
+}
+
 TEST(BvhReader, AppliesRotationChannelsInListedOrder) {
   auto r = parse_bvh(kSmall);
   ASSERT_TRUE(r.ok());
