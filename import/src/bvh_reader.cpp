@@ -20,6 +20,18 @@ using detail::Tokenizer;
 constexpr std::size_t kMaxJoints = 4096;
 constexpr int kMaxDepth = 256;
 
+// Half a unit of the last decimal written in a number ("0.016667": 5e-7,
+// "1.5e-2": 5e-4, "25": 0.5): how far the value it stands for may lie.
+double rounding_of(std::string_view number) {
+  const std::size_t e = number.find_first_of("eE");
+  const std::string_view mantissa = number.substr(0, e);
+  const std::size_t dot = mantissa.find('.');
+  const int decimals = dot == std::string_view::npos ? 0 : static_cast<int>(mantissa.size() - dot - 1);
+  double exponent = 0;
+  if (e != std::string_view::npos && !detail::parse_number(number.substr(e + 1), exponent)) exponent = 0;
+  return 0.5 * std::pow(10.0, std::clamp(exponent, -300.0, 300.0) - decimals);
+}
+
 class BvhParser {
  public:
   explicit BvhParser(std::string_view text)
@@ -175,6 +187,7 @@ core::Result<void> BvhParser::read_motion_header() {
     time_text = t.text;
   }
   if (t.at_end()) return error_at(ErrorCode::Truncated, t, "file ends before the frame time");
+  out_.frame_time_rounding_s = rounding_of(time_text);
   if (!detail::parse_number(time_text, out_.frame_time_s))
     return error_at(ErrorCode::Syntax, t, "frame time " + quoted(t) + " is not a number");
   // At most 1000 fps, as a BAF clip holds (docs/format/baf.md).

@@ -163,6 +163,22 @@ core::Result<RigMap> rig_for(const BvhData& bvh, const std::string& path, const 
   return std::move(m).value();
 }
 
+// A BVH's rate (import.md §2): a frame time within its written rounding of a
+// common rate's (0.016667 for 1/60, 0.033367 for 1001/30000) is that rate, when
+// the rounding is fine enough to tell (under 2 % of the frame time: "0.03" may
+// well mean 33.3 fps); else the rate as written (rate_from_fps).
+codec::FrameRate bvh_rate(const BvhData& bvh) {
+  constexpr std::uint32_t kCommon[] = {24, 25, 30, 48, 50, 60, 72, 90, 100, 120, 144, 240};
+  const double dt = bvh.frame_time_s, tolerance = bvh.frame_time_rounding_s * (1 + 1e-9);
+  codec::FrameRate best = rate_from_fps(1.0 / dt);
+  if (!(tolerance < 0.02 * dt)) return best;
+  double nearest = tolerance;
+  for (const std::uint32_t r : kCommon)
+    for (const codec::FrameRate c : {codec::FrameRate{r, 1}, codec::FrameRate{r * 1000, 1001}})
+      if (const double d = std::fabs(1.0 / c.fps() - dt); d <= nearest) nearest = d, best = c;
+  return best;
+}
+
 // Joints that share a name (import.md §2): a map names joints, so every one after
 // the first of its name is out of its reach. Said, one warning per name.
 void warn_duplicate_names(const BvhData& bvh, const std::string& path, ImportDetails& details) {
@@ -189,7 +205,7 @@ core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOption
   std::string up;
   auto clip = detail::retarget_bvh(bvh, map, &up);
   if (!clip) return clip.error().in_file(path);
-  clip->rate = rate_from_fps(1.0 / bvh.frame_time_s);
+  clip->rate = bvh_rate(bvh);
   clip->set_meta("source", base_name(path) + " (bvh, rig " + map.name + ")");
   if (!up.empty()) clip->set_meta("up_axis", up);
   return clip;

@@ -867,6 +867,30 @@ TEST(RigGuess, DuplicateJointNamesAreWarnedAtTheirLines) {
                 ": a bone map reaches only the first (rename one to map it)");
 }
 
+// docs/format/import.md §2: a frame time written with a few decimals is the common
+// rate it rounds (0.016667: 60 fps, not 59999/1000); one too coarse to tell, or
+// of no common rate, is the rate as written.
+TEST(RigGuess, AFrameTimeRoundedFromACommonRateIsThatRate) {
+  const std::string text = humanoid_bvh(families()[0], {{0, 100, 0}, {0, 100, 0}}, {0, 0});
+  struct Case {
+    const char* time;
+    codec::FrameRate rate;
+  };
+  for (const Case c :
+       {Case{"0.016667", {60, 1}}, Case{"0.008333", {120, 1}}, Case{"0.006944", {144, 1}},
+        Case{"0.004167", {240, 1}}, Case{"0.033367", {30000, 1001}}, Case{"0.041708", {24000, 1001}},
+        Case{"0.0166833", {60000, 1001}}, Case{"0.008333334", {120, 1}}, Case{"0.04", {25, 1}},
+        Case{"0.03", {33333, 1000}}, Case{"0.0123", {81301, 1000}}}) {
+    std::string t = text;
+    t.replace(t.find("Frame Time: 0.04"), 16, std::string("Frame Time: ") + c.time);
+    const auto path = write_temp("rate.bvh", t);
+    auto clip = import_file(path.string());
+    fs::remove(path);
+    ASSERT_TRUE(clip.ok()) << c.time << ": " << clip.error().message();
+    EXPECT_EQ(clip->rate, c.rate) << c.time << ": " << clip->rate.num << "/" << clip->rate.den;
+  }
+}
+
 TEST(RigGuess, PrintedMapParsesBackToTheSameMap) {
   const Family f = families()[4];  // Biped: names with blanks
   auto bvh = parse_bvh(humanoid_bvh(f, {{0, 100, 0}}, {0}));

@@ -35,9 +35,10 @@ struct BvhJoint {
 };
 
 struct BvhData {
-  std::vector<BvhJoint> joints;   ///< depth-first file order: parents before children
-  std::size_t channel_count = 0;  ///< values per frame
-  double frame_time_s = 0;        ///< "Frame Time:"
+  std::vector<BvhJoint> joints;      ///< depth-first file order: parents before children
+  std::size_t channel_count = 0;     ///< values per frame
+  double frame_time_s = 0;           ///< "Frame Time:"
+  double frame_time_rounding_s = 0;  ///< half a unit of its last written decimal ("0.016667": 5e-7)
   std::size_t frame_count = 0;
   std::vector<float> values;              ///< frame_count × channel_count, frame-major
   std::vector<std::uint32_t> frame_line;  ///< per frame read: its line in the text (for messages)
