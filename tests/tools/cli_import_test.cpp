@@ -91,6 +91,26 @@ TEST(CliImport, AnOutputThatIsTheInputIsRefused) {
   EXPECT_EQ(run_signts(dir, "import rig.bvh -o rig.baf").exit_code, 0);
 }
 
+// info, export, eval and encode take a directory of OpenPose frames, as import does
+// (before: "read failed: Is a directory").
+TEST(CliImport, EveryCommandTakesADirectoryOfOpenPoseFrames) {
+  ScratchDir dir("cli_import_openpose_dir");
+  fs::create_directories(dir.file("frames"));
+  std::string pose;
+  for (int i = 0; i < 25; ++i)
+    pose += (i ? "," : "") + std::to_string(900 + 10 * i) + "," + std::to_string(300 + 20 * i) + ",0.9";
+  for (int k = 0; k < 3; ++k)
+    write(dir.file("frames/take_" + std::to_string(k) + "_keypoints.json"),
+          "{\"people\":[{\"pose_keypoints_2d\":[" + pose + "]}]}");
+  for (const char* cmd : {"info frames", "export frames -o f.bvh", "eval -q frames", "encode frames -o f.sgn",
+                          "import frames -o f.baf"}) {
+    auto r = run_signts(dir, cmd);
+    EXPECT_EQ(r.exit_code, 0) << cmd << ": " << r.err;
+    EXPECT_EQ(r.err.find("Is a directory"), std::string::npos) << cmd << ": " << r.err;
+  }
+  EXPECT_NE(run_signts(dir, "info frames").out.find("openpose-json"), std::string::npos);
+}
+
 TEST(CliImport, NoHumanoidChainNamesTheMissingChains) {
   ScratchDir dir("cli_import_crane");
   write(dir.file("crane.bvh"),

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // signts info: what a file is and what it holds, for every file type we read.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "cli.hpp"
@@ -22,7 +23,11 @@ int cmd_info(int argc, char** argv) {
   Json all = Json::array();
   int status = kExitOk;
   for (const auto& path : args.positionals()) {
-    auto bytes = core::read_file(path);
+    // A directory of OpenPose frames is a motion file, as import takes it (import.md §1).
+    std::error_code ec;
+    auto bytes = std::filesystem::is_directory(path, ec)
+                     ? core::Result<std::vector<std::uint8_t>>(std::vector<std::uint8_t>{})
+                     : core::read_file(path);
     if (!bytes) {
       status = fail("info", bytes.error(), kExitBadInput);
       continue;

@@ -2,6 +2,7 @@
 #include "codec_options.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 #include "signts/codec/baf.hpp"
 #include "signts/codec/v2_tables.hpp"
@@ -81,6 +82,8 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
 }
 
 core::Result<codec::Clip> load_clip(const std::string& path) {
+  // A directory of OpenPose frames, as import takes it (import.md §1).
+  if (std::error_code ec; std::filesystem::is_directory(path, ec)) return import::import_file(path);
   auto bytes = core::read_file(path);
   if (!bytes) return bytes.error();
   const std::string_view head(reinterpret_cast<const char*>(bytes->data()),
