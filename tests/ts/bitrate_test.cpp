@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "signts/ts/bitrate.hpp"
 
-#include <algorithm>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "signts/core/file.hpp"
@@ -275,7 +275,7 @@ TEST(MotionCost, CountsPesAndTsOverhead) {
   ASSERT_TRUE(c);
   EXPECT_NEAR(c->payload_bps, 192'000, 1e-6);
   EXPECT_NEAR(c->ts_bps, 270'720, 1e-6);       // 3 packets x 1504 bit x 60
-  EXPECT_NEAR(c->peak_ts_bps, 276'400, 1e-6);  // 180 packets in any 1 s, + 2 %, in 400 bit/s units
+  EXPECT_NEAR(c->peak_ts_bps, 298'000, 1e-6);  // 180 packets in any 1 s, + 10 %, in 400 bit/s units
   EXPECT_FALSE(predict_motion_cost(sizes, 0));
 }
 

@@ -61,7 +61,7 @@ TEST(Carriage, AnnouncedRateIsTheSchedulePeakInUnitsOf400) {
   EXPECT_EQ(std::fmod(*r, 400.0), 0.0);
   // 3 packets per AU (400 + 14 bytes), 25 per second, plus a header packet each second.
   EXPECT_GE(*r, 76 * 1504.0);
-  EXPECT_LE(*r, 78 * 1504.0 * 1.02 + 400);
+  EXPECT_LE(*r, 78 * 1504.0 * 1.10 + 400);  // + 10 % of catch-up room
   EXPECT_FALSE(announced_bitrate(std::vector<MotionUnit>{}));
 }
 

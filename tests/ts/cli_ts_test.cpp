@@ -256,10 +256,12 @@ TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
       const double measured = json_number(meas.out, "kbps_max", motion);
       const double predicted = json_number(pred.out, "peak_ts_kbps");
       const double descriptor = json_number(m.out, "max_bitrate_kbps");
-      // Upper bounds, within 5 %. v4 carries about 12 packets/s, where one packet per second is 8 % and
-      // the descriptor's 400 bit/s unit 2 %: within 5 % plus one packet/s (NOT
-      // the 5 % of the issue; see docs/tools/bitrate.md).
-      const double bound = measured * 1.05 + (std::string(codec) == "v4" ? 1504.0 / 1000 : 0.0);
+      // Upper bounds, within 15 % (the descriptor has 10 % of catch-up room,
+      // which a file with stretches without nulls uses and another does not).
+      // v4 carries about 12 packets/s, where one packet per second is 8 % and
+      // the descriptor's 400 bit/s unit 2 %: within 15 % plus one packet/s
+      // (see docs/tools/bitrate.md).
+      const double bound = measured * 1.15 + (std::string(codec) == "v4" ? 1504.0 / 1000 : 0.0);
       EXPECT_GE(predicted, measured) << what;
       EXPECT_LE(predicted, bound) << what;
       EXPECT_GE(descriptor, measured) << what;
@@ -312,6 +314,35 @@ TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
     EXPECT_FALSE(es_a->empty());
     EXPECT_EQ(*es_b, *es_a) << codec << ": --es after the FFmpeg hop differs from the stream that was muxed";
   }
+}
+
+// FFmpeg's CBR output at 1.5 Mbit/s (the sample remuxed with -muxrate) has
+// 0.3 s stretches without a null packet whenever the video's I-frame goes
+// out. The mux failed a v1 stream there ("not enough null packets ... needs
+// about 123.3 kbit/s, null packets give 806.1 kbit/s"): the stretch is longer
+// than the pacing's lead, and a cap of the bare peak left no catch-up room.
+TEST(CliTs, AnFfmpegCbrFileWithIFrameBurstsCarriesV1) {
+  NEED_BINARY();
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";
+  ASSERT_EQ(std::system(("ffmpeg -v error -y -stream_loop 2 -i '" + kSample +
+                         "' -map 0 -c copy -muxrate 1500k '" + (scratch() / "cbr15.ts").string() + "'")
+                            .c_str()),
+            0);
+  ASSERT_EQ(run("generate --seconds 10 -o burst.baf").code, 0);
+  ASSERT_EQ(run("encode --codec v1 burst.baf -o burst.sgn").code, 0);
+  const CliRun m = run("mux cbr15.ts --motion burst.sgn -o burst.ts --json -q");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_NE(m.out.find("\"mode\": \"replace_nulls\""), std::string::npos) << m.out;
+  EXPECT_EQ(json_number(m.out, "units_left"), 0) << m.out;
+  ASSERT_EQ(run("demux burst.ts --es back.sgn -q").code, 0);
+  const auto sent = signts::core::read_file((scratch() / "burst.sgn").string());
+  const auto back = signts::core::read_file((scratch() / "back.sgn").string());
+  ASSERT_TRUE(sent && back);
+  EXPECT_EQ(*back, *sent);
+  EXPECT_EQ(run("bitrate burst.ts --budget motion=" + std::to_string(json_number(m.out, "max_bitrate_kbps")) +
+                "k -q")
+                .code,
+            0);
 }
 
 // Issue 10 item 1 through the CLI: frames skipped are reported on stderr and in

@@ -300,6 +300,6 @@ TEST(MuxFallback, InsertedMotionKeepsItsAnnouncedPeakUnderSparsePcr) {
   const PidStats* m = rep->find(r->stats.pid);
   ASSERT_NE(m, nullptr);
   EXPECT_LE(m->max_bps, *announced);
-  EXPECT_GE(m->max_bps * 1.05, *announced) << "measured " << m->max_bps << ", announced " << *announced;
+  EXPECT_GE(m->max_bps * 1.13, *announced) << "measured " << m->max_bps << ", announced " << *announced;
   expect_arrival_window(r->bytes, r->stats, 0.1, "sparse insert");
 }

@@ -180,9 +180,10 @@ struct LiveRun {
 // command does after its first datagram (PacketReader::open() would first
 // read 64 KB to detect the format).
 LiveRun run_live(std::size_t count, std::size_t quiet_after, double quiet_s, const LiveConfig& lc,
-                 std::atomic<bool>* stop = nullptr, std::size_t stop_at = 0, bool known_format = false) {
+                 std::atomic<bool>* stop = nullptr, std::size_t stop_at = 0, bool known_format = false,
+                 const std::vector<std::uint8_t>& input = sample()) {
   LiveRun r;
-  PacedSource src(sample(), kTsBps / 8 * kSpeed);
+  PacedSource src(input, kTsBps / 8 * kSpeed);
   auto reader = known_format ? PacketReader::open(src, kFormat188) : PacketReader::open(src);
   EXPECT_TRUE(reader);
   QueueSource q;
@@ -262,6 +263,32 @@ TEST(MuxLive, StampsArrivingUnitsAndRepeatsTheHeaderWhileQuiet) {
   // its packets could first go (the output's own PCRs say when that was).
   EXPECT_LE(r.stats.max_lead_s, 0.81);
   EXPECT_GE(r.stats.min_margin_s, 0.0);
+}
+
+// A live input that has no null packet for most of each second: the units
+// due in those stretches cannot go in time. The live mux stopped with "not
+// enough null packets" (a live multiplex lost its signing for good); it now
+// drops such a unit (the receiver holds the last pose), says how many, and
+// goes on.
+TEST(MuxLive, UnitsNoFreeSlotCameForInTimeAreDroppedAndTheRunGoesOn) {
+  std::vector<std::uint8_t> starved = sample();
+  const auto per_s = static_cast<std::size_t>(kTsBps / 1504);
+  for (std::size_t i = 0; (i + 1) * 188 <= starved.size(); ++i) {
+    std::uint8_t* p = starved.data() + i * 188;
+    if ((((p[1] & 0x1F) << 8) | p[2]) == 0x1FFF && i % per_s < per_s * 9 / 10) {
+      p[1] = static_cast<std::uint8_t>((p[1] & 0xE0) | 0x1F);  // PID 0x1FF0: listed nowhere, not free
+      p[2] = 0xF0;
+    }
+  }
+  LiveConfig lc;
+  auto r = run_live(70, 70, 0, lc, nullptr, 0, false, starved);
+  ASSERT_FALSE(r.out.empty());
+  EXPECT_EQ(r.stats.ended_by, "input_end");
+  EXPECT_GT(r.stats.units_late, 0u);
+  EXPECT_GT(r.stats.pes_count, 0u);
+  EXPECT_TRUE(std::any_of(r.stats.warnings.begin(), r.stats.warnings.end(),
+                          [](const std::string& w) { return w.find("dropped") != std::string::npos; }));
+  expect_arrival_window(r.out, r.stats, 0, "starved live");
 }
 
 TEST(MuxLive, StopFlagEndsTheRunWithWhatIsInFlightWritten) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "mux_check.hpp"
+#include "signts/ts/carriage.hpp"
 
 using namespace signts::ts;
 using namespace signts::ts::test;
@@ -342,6 +343,39 @@ TEST(Mux, APmtThePatMovesTakesTheMotionEntryAlong) {
       return w.find("PMT from PID 0x1000 to 0x1100") != std::string::npos;
     })) << what;
     expect_round_trip(r->bytes, units, r->stats, what);
+  }
+}
+
+// A CBR multiplex whose video encoder takes every null slot for 0.2-0.4 s
+// each GOP (its I-frame): FFmpeg's own CBR output at 1-1.5 Mbit/s has these.
+// The mux failed a 100 kbit/s v1-sized stream ("not enough null packets"
+// with plenty of them over any second): it paced each packet 0.25 s before
+// its PTS, so a stretch without nulls longer than that made packets late,
+// and under a cap of the bare peak rate (+2 %) it never caught up. It now
+// sends ahead of a stretch it sees coming within the next second, and the
+// default cap has 10 % catch-up room.
+TEST(Mux, StretchesWithoutNullPacketsEveryGopDoNotMakeTheMotionLate) {
+  std::vector<MotionUnit> units(200);  // 8 s of 500-byte units at 25 fps: 3 packets each, 112.8 kbit/s
+  for (std::size_t i = 0; i < units.size(); ++i) {
+    units[i].payload.assign(500, static_cast<std::uint8_t>(i));
+    units[i].payload[0] = 0x02;
+    units[i].pts_offset_90k = static_cast<std::int64_t>(i) * 3600;
+  }
+  auto budget = announced_bitrate(units);
+  ASSERT_TRUE(budget);
+  for (const std::size_t gap : {14u, 20u, 26u}) {  // 0.21, 0.30, 0.39 s of 15 ms periods, every second
+    CbrSpec spec;
+    spec.periods = 700;  // 10.5 s
+    spec.null_gap_every = 66;
+    spec.null_gap_periods = gap;
+    const auto in = make_cbr_stream(spec);
+    MuxConfig cfg;
+    cfg.max_bitrate_bps = *budget;
+    cfg.mode = MuxMode::ReplaceNulls;
+    auto r = run_mux(in, units, cfg);
+    ASSERT_TRUE(r) << gap << " periods: " << r.error().message();
+    EXPECT_EQ(r->stats.units_left, 0u) << gap;
+    expect_round_trip(r->bytes, units, r->stats, "gap " + std::to_string(gap));
   }
 }
 

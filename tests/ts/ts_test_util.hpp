@@ -123,6 +123,9 @@ struct CbrSpec {
   std::optional<std::uint16_t> pmt_moves_to;
   /// A PMT entry registered 'SGNT' on this PID (a signed TS, or a hostile PMT).
   std::optional<std::uint16_t> motion_entry_pid;
+  /// Every `null_gap_every` periods (0: never), the first `null_gap_periods`
+  /// carry data packets in their null slots: a video encoder's I-frame burst.
+  std::size_t null_gap_every = 0, null_gap_periods = 0;
 };
 
 inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
@@ -176,7 +179,8 @@ inline std::vector<std::uint8_t> make_cbr_stream(const CbrSpec& spec) {
       put(build_packet(f, pl, taken));
     }
     for (int k = 0; k < 10; ++k) put(make_packet(0x101, cc_a++ & 15));
-    const int nulls = period < spec.nulls_from_period ? 0 : spec.null_per_period;
+    const bool burst = spec.null_gap_every > 0 && period % spec.null_gap_every < spec.null_gap_periods;
+    const int nulls = period < spec.nulls_from_period || burst ? 0 : spec.null_per_period;
     for (int k = 0; k < 28 - nulls; ++k) put(make_packet(0x103, cc_d++ & 15));
     for (int k = 0; k < nulls; ++k) put(null_packet());
   }

@@ -215,6 +215,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     j["live_units"] = stats->live_units;
     j["header_repeats"] = stats->header_repeats;
     j["units_dropped"] = stats->units_dropped + units.dropped();
+    j["units_late"] = stats->units_late;
     j["passed_before_pmt"] = stats->live_passed;
     j["pack_ms"] = round_to(stats->live_pack_ms, 3);
     j["pack_mode"] = ts::pack_mode_name(lc.pack_mode);

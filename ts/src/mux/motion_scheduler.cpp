@@ -237,7 +237,7 @@ void MotionScheduler::note_quiet() {
   quiet_.early = c.pts + c.unit.pes_pts_delta_90k * kPcrPerPts - kMaxLead + cfg_.early_guard;
   quiet_.due = c.due_next;
   quiet_.past_end = end_ && due(group_.packets - 1 - c.group_first) > *end_ - cfg_.late_guard;
-  quiet_.deadline = c.pts - cfg_.late_guard;
+  quiet_.deadline = c.late ? INT64_MAX : c.pts - cfg_.late_guard;
   // cap_allows() says no before cap_wait_until_ while nothing is sent: so
   // does offer(), up to where the cap gives way.
   quiet_.capped = cfg_.cap_bps > 0 && cap_wait_until_ != INT64_MIN
@@ -264,7 +264,7 @@ Result<const Packet*> MotionScheduler::offer_slow(std::int64_t t, std::int64_t o
     c.due_for = c.next;
   }
   const bool past_end = end_ && due(group_.packets - 1 - c.group_first) > *end_ - cfg_.late_guard;
-  if (t < c.due_next && room_is_plenty() && !past_end) {
+  if (t < c.due_next && c.due_next >= send_before_ && room_is_plenty() && !past_end) {
     note_quiet();
     return static_cast<const Packet*>(nullptr);
   }
@@ -347,8 +347,28 @@ Result<void> MotionScheduler::check_deadline_slow(std::int64_t t, std::uint64_t 
     SIGNTS_ASSIGN_OR_RETURN(have, load());
   }
   if (!have) return {};
-  if (t <= current_->pts - cfg_.late_guard) {
+  if (t <= current_->pts - cfg_.late_guard || current_->late) {
     note_quiet();
+    return {};
+  }
+  // Live: the multiplex goes on. A unit no free slot came in time for is
+  // dropped (the receiver holds the last pose); one begun finishes late.
+  if (cfg_.live && pmt_out) {
+    while (have && t > current_->pts - cfg_.late_guard) {
+      if (current_->next > 0) {
+        current_->late = true;
+        break;
+      }
+      current_.reset();
+      if (!recent_units_.empty()) {
+        recent_packets_ -= recent_units_.back().second;
+        recent_units_.pop_back();
+      }
+      ++stats_.units_late;
+      ++unit_index_;
+      SIGNTS_ASSIGN_OR_RETURN(have, load());
+    }
+    if (have) note_quiet();
     return {};
   }
   const auto where = core::Location::at_packet(index, core::Location::kUnset);

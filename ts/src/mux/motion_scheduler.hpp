@@ -75,18 +75,21 @@ class MotionScheduler {
   /// End of input: fails if units are left, unless `truncate` (then they are counted).
   Result<void> finish(std::int64_t t_end, bool truncate);
   /// A free slot at `t` (for the needed/available figures); `ahead`: free
-  /// slots known to follow within about a second (replace mode's look-ahead).
-  void note_free_slot(std::int64_t t, std::size_t ahead = 0) {
+  /// slots known to follow within about a second (replace mode's look-ahead);
+  /// `send_before`: packets due before it go at once, as room allows (a stretch
+  /// without free slots ahead would make them late; INT64_MIN: none).
+  void note_free_slot(std::int64_t t, std::size_t ahead = 0, std::int64_t send_before = INT64_MIN) {
     free_ahead_ = ahead;
+    send_before_ = send_before;
     free_slots_.push_back(t);
     while (free_slots_.front() <= t - kMaxLead) free_slots_.pop_front();
   }
   /// A free null slot at `t` (replace mode, the first PMT out): when
   /// check_deadline() would pass and offer() give nothing, notes the slot as
   /// note_free_slot(t, ahead) does and returns true; else changes nothing.
-  bool passes_null(std::int64_t t, std::size_t ahead) {
+  bool passes_null(std::int64_t t, std::size_t ahead, std::int64_t send_before) {
     if (!quiet_.valid || t > quiet_.deadline) return false;
-    note_free_slot(t, ahead);
+    note_free_slot(t, ahead, send_before);
     if (offers_nothing(t)) return true;
     free_slots_.pop_back();  // the caller's emit_slot() notes it (the older ones it drops, it would drop too)
     return false;
@@ -108,14 +111,24 @@ class MotionScheduler {
 
  private:
   static constexpr std::int64_t kMaxLead = kPcrHz;  // 1 s: §2.4.2.6 end-to-end delay for non-14496 data
+
+ public:
+  /// The near look-ahead: a stretch of input without a free slot (a video
+  /// encoder's I-frame burst in a CBR multiplex: 0.2-0.4 s without null
+  /// packets) longer than kNearGapS, seen within the next kNearHorizonS, makes
+  /// the packets due up to its end less the lead (plus kNearMarginS) go before it.
+  static constexpr double kNearHorizonS = 1.0, kNearGapS = 0.15, kNearMarginS = 0.05;
+
+ private:
   static constexpr std::int64_t kCapGivesWay = kPcrHz * 3 / 20;  // 150 ms before a deadline
   Result<const Packet*> offer_slow(std::int64_t t, std::int64_t offset);
   Result<void> check_deadline_slow(std::int64_t t, std::uint64_t packet_index, bool pmt_out);
   void note_quiet();  // fills quiet_ from the current unit, when the inline tests may stand in
   // From quiet_: offer_slow() would return nullptr at `t` and change nothing.
   bool offers_nothing(std::int64_t t) const {
-    return quiet_.valid && (t <= quiet_.early || t < quiet_.capped ||
-                            (t < quiet_.due && !quiet_.past_end && room_is_plenty()));
+    return quiet_.valid &&
+           (t <= quiet_.early || t < quiet_.capped ||
+            (t < quiet_.due && quiet_.due >= send_before_ && !quiet_.past_end && room_is_plenty()));
   }
   struct Current {
     MotionUnit unit;
@@ -126,6 +139,7 @@ class MotionScheduler {
     std::int64_t first_arrival = 0;
     std::int64_t due_next = 0;  // due(next), computed for next == due_for
     std::size_t due_for = SIZE_MAX;
+    bool late = false;  // live: past its deadline with part of it sent; it finishes late
   };
   struct Group {
     std::int64_t pts = 0;
@@ -167,6 +181,7 @@ class MotionScheduler {
   std::optional<std::int64_t> end_;
   std::optional<std::int64_t> pmt_out_at_;   // when the first new PMT was out
   std::size_t free_ahead_ = 0;               // free slots in the next second, as last told
+  std::int64_t send_before_ = INT64_MIN;     // packets due before it go at once (note_free_slot)
   std::deque<std::int64_t> sent_;            // times of the motion packets of the last 1.1 s
   std::int64_t cap_wait_until_ = INT64_MIN;  // cap_allows: refused before this (until the next send)
   std::vector<Packet> finished_;             // packets of the unit just completed

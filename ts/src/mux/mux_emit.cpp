@@ -275,7 +275,7 @@ Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
     ++stats_.replaced_packets;
   }
   const bool free = free_[pid];
-  nulls_ahead_ -= free;
+  if (free) pass_free();
   last_time_ = t.ticks;
   if (live_ != nullptr) poll_live(t.ticks);
   SIGNTS_RETURN_IF_ERROR(sched_->check_deadline(t.ticks, s.index, pmt_->first_out()));
@@ -304,7 +304,7 @@ Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
     return {};
   }
   if (!free) return {};
-  sched_->note_free_slot(t.ticks, nulls_ahead_);
+  sched_->note_free_slot(t.ticks, nulls_ahead_, send_before(s.index));
   if (pmt_->has_extra()) {
     put(s, pmt_->take_extra());
     ++stats_.pmt_packets;
@@ -338,8 +338,8 @@ Result<void> MuxEngine::emit_through(std::uint64_t limit, bool final) {
     if (quick_nulls_ && !check_next_ && slot(front_).pid() == kNullPid && pmt_->first_out() &&
         !pmt_->has_extra()) {
       if (const auto t = clock_.time_of(front_, final);
-          t && sched_->passes_null(t->ticks, nulls_ahead_ - 1)) {
-        --nulls_ahead_;
+          t && sched_->passes_null(t->ticks, nulls_ahead_ - 1, send_before(front_))) {
+        pass_free();
         last_time_ = t->ticks;
         if (++front_ - done_ >= kWriteBlock) SIGNTS_RETURN_IF_ERROR(write_out(front_));
         continue;
@@ -356,6 +356,7 @@ Result<void> MuxEngine::emit_through(std::uint64_t limit, bool final) {
   }
   if (mark_head_ > 4096 && mark_head_ * 2 > marks_.size()) {  // keep the list short
     marks_.erase(marks_.begin(), marks_.begin() + static_cast<std::ptrdiff_t>(mark_head_));
+    near_mark_ = near_mark_ > mark_head_ ? near_mark_ - mark_head_ : 0;
     mark_head_ = 0;
   }
   stats_.packets_out += front_ - first;

@@ -82,6 +82,11 @@ Result<MuxStats> MuxEngine::run() {
   stats_.pes_count = s.pes_count;
   stats_.units_left = s.units_left;
   stats_.units_skipped = s.units_skipped;
+  stats_.units_late = s.units_late;
+  if (s.units_late > 0)
+    stats_.warnings.push_back(std::to_string(s.units_late) +
+                              " motion unit(s) dropped: no free slot came before their PTS (too few null "
+                              "packets in the live input for a while); receivers held the last pose");
   stats_.first_pts = s.first_pts;
   stats_.last_pts = s.last_pts;
   stats_.min_margin_s = s.min_margin_s;

@@ -158,6 +158,7 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
   all_slow_ = cfg_.mode == MuxMode::Insert || live_ != nullptr;
   if (all_slow_) slow_.fill(true);
   quick_nulls_ = !all_slow_;
+  near_on_ = !all_slow_;
   // What on_read still looks at: the PAT, the clock (its PCRs, or its PES
   // headers), the motion PID (an error) and the PMT PIDs.
   watch_[clock_src_.pid] = clock_src_.from_pts ? kWatchAll : kWatchPcr;

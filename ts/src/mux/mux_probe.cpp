@@ -41,6 +41,42 @@ Result<void> MuxEngine::apply_pmt_changes(std::uint64_t index) {
   return {};
 }
 
+// How many records the near look-ahead spans, and how long a stretch without
+// a free slot counts: the input's packet rate over the stretch from `index`
+// to the last record the clock times.
+void MuxEngine::measure_near(std::uint64_t index) {
+  near_measured_at_ = index;
+  const std::uint64_t last = std::min(clock_.known_end(), tail_);
+  if (last <= index + 1) return;
+  const auto a = clock_.time_of(index, false), b = clock_.time_of(last - 1, false);
+  if (!a || !b || b->ticks - a->ticks < kPcrHz / 10) return;  // too short a stretch to measure
+  const double per_s =
+      static_cast<double>(last - 1 - index) * kPcrHz / static_cast<double>(b->ticks - a->ticks);
+  near_records_ =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(per_s * MotionScheduler::kNearHorizonS));
+  near_gap_records_ =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(per_s * MotionScheduler::kNearGapS));
+}
+
+std::int64_t MuxEngine::send_before(std::uint64_t index) {
+  if (!near_on_) return INT64_MIN;
+  if (near_records_ == 0 || index >= near_measured_at_ + kNearRemeasure) measure_near(index);
+  if (near_records_ == 0) return INT64_MIN;
+  if (near_last_free_ == UINT64_MAX || near_last_free_ < index) near_last_free_ = index;
+  const std::uint64_t end = std::min(index + near_records_, tail_);
+  for (; near_mark_ < marks_.size() && marks_[near_mark_] < end; ++near_mark_) {
+    const std::uint64_t m = marks_[near_mark_];
+    if (m <= near_last_free_ || !free_[slot(m).pid()]) continue;
+    if (m - near_last_free_ > near_gap_records_) near_gaps_.emplace_back(near_last_free_, m);
+    near_last_free_ = m;
+  }
+  while (!near_gaps_.empty() && near_gaps_.front().second <= index) near_gaps_.pop_front();
+  if (near_gaps_.empty()) return INT64_MIN;
+  const auto gap_end = clock_.time_of(near_gaps_.front().second, false);
+  if (!gap_end) return INT64_MIN;
+  return gap_end->ticks - cfg_lead() + static_cast<std::int64_t>(MotionScheduler::kNearMarginS * kPcrHz);
+}
+
 // The emitter looks at `pid`'s slots from `from` on (a PMT PID the PAT moved
 // to): the records of it already read get their marks, in order.
 void MuxEngine::mark_from(std::uint64_t from, std::uint16_t pid) {
@@ -52,6 +88,7 @@ void MuxEngine::mark_from(std::uint64_t from, std::uint16_t pid) {
     if (slot(k).pid() == pid) marks_.push_back(k);
   std::inplace_merge(marks_.begin() + static_cast<std::ptrdiff_t>(mark_head_), marks_.begin() + mid,
                      marks_.end());
+  near_mark_ = mark_head_;  // scanned again: the free slots seen stay seen (near_last_free_)
 }
 
 std::optional<std::uint16_t> MuxEngine::choose_program(bool forced) const {

@@ -122,7 +122,11 @@ Result<MotionCost> predict_motion_cost(std::span<const std::size_t> sizes, doubl
   return predict_motion_cost(units);
 }
 
-constexpr double kPeakHeadroom = 1.02;
+// Catch-up room: a stretch without null packets (a video encoder's I-frame burst in a CBR
+// multiplex, 0.2-0.4 s every GOP) leaves the motion behind its pacing, and under a cap of
+// the bare peak it never catches up (a 1 Mbit/s FFmpeg CBR file failed a 100 kbit/s v1
+// stream with +2 %; +7 % carried it, +10 % keeps a margin).
+constexpr double kPeakHeadroom = 1.10;
 
 // The packets' ideal times under the mux's pacing (pacing.hpp), then the most
 // packets in any half-open 1 s window of them.

@@ -190,7 +190,7 @@ struct UnitCost {
 /// Cost of one PES per unit, paced as `signts mux` sends them (the units that
 /// share a PTS spread evenly over the time before it, docs/format/ts-carriage.md
 /// §5): peak_ts_bps is the most packets in any 1 s of that schedule, x 1504 bit,
-/// plus 2 % (the catch-up room of the mux, which keeps it as a cap), rounded
+/// plus 10 % (the catch-up room of the mux, which keeps it as a cap), rounded
 /// up to the maximum_bitrate_descriptor's unit of 400 bit/s.
 /// `fps` in the result is units per second. The mean rates are over
 /// `duration_s` when given (the time the units cover: a clip's frames / fps),
