@@ -3,6 +3,8 @@
 // SIGTERM finalizes the outputs, usage and input errors give their exit codes.
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include "cli_run.hpp"
 #include "live_test_util.hpp"
 #include "signts/codec/baf.hpp"
@@ -79,6 +81,36 @@ TEST(LiveCli, ReceiveRendersWhatArrived) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("got.mp4.receive.baf")));  // the temporary is gone
   EXPECT_NE(slurp(dir.file("r.json")).find("\"frames_written\": 20"), std::string::npos)
       << slurp(dir.file("r.json"));
+}
+
+// An output that cannot be created fails at once (exit 4), before anything is
+// received, as ffmpeg does: not after a whole capture that is then lost.
+TEST(LiveCli, ReceiveFailsAtOnceWhenItsOutputCannotBeCreated) {
+  ScratchDir dir("live_cli_bad_output");
+  const std::string listen = " --listen 127.0.0.1:" + std::to_string(live::test::free_port());
+  for (const std::string out :
+       {"-o /nonexistent/x.baf", "-o .", "--es /nonexistent/x.sgn", "--render /nonexistent/x.mp4"}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = run_signts(dir, "receive" + listen + " " + out + " --duration 5");
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.exit_code, 4) << out << ": " << r.err;
+    EXPECT_LT(s, 3.0) << out << ": it listened first";
+    EXPECT_NE(r.err.find("cannot create"), std::string::npos) << out << ": " << r.err;
+  }
+}
+
+// A second receive on a port another receive listens on fails with one line
+// (exit 4) instead of binding too and taking the stream from the first.
+TEST(LiveCli, ASecondReceiveOnTheSamePortIsRefused) {
+  ScratchDir dir("live_cli_port_taken");
+  const std::string p = std::to_string(live::test::free_port());
+  const std::string cmd =
+      "cd '" + dir.path().string() + "' && (" + bin() + " receive --listen 127.0.0.1:" + p +
+      " -o a.baf --duration 3 2> a.err & R=$!; sleep 0.3; " + bin() + " receive --listen 127.0.0.1:" + p +
+      " -o b.baf --duration 1 2> b.err; echo $? > b.rc; kill -TERM $R; wait $R)";
+  (void)std::system(cmd.c_str());
+  EXPECT_EQ(slurp(dir.file("b.rc")), "4\n") << slurp(dir.file("b.err"));
+  EXPECT_NE(slurp(dir.file("b.err")).find("already in use"), std::string::npos) << slurp(dir.file("b.err"));
 }
 
 // send says what the importer did to a clip, as encode and mux do: a phone

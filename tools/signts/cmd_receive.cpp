@@ -132,6 +132,29 @@ int write_outputs(const ArgParser& args, Collected& c, const codec::StreamHeader
   return kExitOk;
 }
 
+/// Fails at once (as ffmpeg does) when an output cannot be created: its
+/// temporary is made and removed again, so a missing directory, a directory
+/// given as the file or a read-only place is found before anything is received.
+core::Result<void> check_output(const std::string& path) {
+  if (path.find('%') != std::string::npos) {  // a frame pattern: its directory must exist
+    const auto dir = std::filesystem::path(path).parent_path();
+    std::error_code ec;
+    if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
+      return core::Error(core::ErrorCode::Io, path + ": cannot create: no directory " + dir.string());
+    return {};
+  }
+  SIGNTS_ASSIGN_OR_RETURN(auto probe, core::AtomicFile::create(path));
+  (void)probe;  // never committed: the destructor removes the temporary
+  return {};
+}
+
+core::Result<void> check_outputs(const ArgParser& args) {
+  for (const char* name : {"output", "es", "render"})
+    if (auto path = args.get(name); path && *path != "-") SIGNTS_RETURN_IF_ERROR(check_output(*path));
+  if (auto render = args.get("render")) SIGNTS_RETURN_IF_ERROR(check_output(*render + ".receive.baf"));
+  return {};
+}
+
 /// --view: the window is signts-view's (it has the receiver inside); one socket, so no files too.
 int view_instead(const ArgParser& args, bool files) {
   if (files) return fail("receive", "--view cannot be combined with -o, --es or --render", kExitUsage);
@@ -181,6 +204,8 @@ int cmd_receive(int argc, char** argv) {
   auto settings = settings_from(args);
   if (!settings) return fail("receive", settings.error().detail, kExitUsage);
 
+  if (auto r = check_outputs(args); !r) return fail("receive", r.error(), kExitOutput);
+
   live::Receiver rx;
   (void)rx.set_settings(*settings);
   Collected c;
@@ -222,6 +247,11 @@ int cmd_receive(int argc, char** argv) {
   }
   std::lock_guard l(c.mu);
   if (const int rc = write_outputs(args, c, *header, max_frames, written, held); rc != kExitOk) return rc;
+  held += s.held_frames;  // repeated by the decoder (v4 §7), already among the decoded frames
+  if (held > 0 && args.verbosity() >= 0)
+    warn("receive", std::to_string(held) + " of " + std::to_string(written > 0 ? written : s.frames) +
+                        " frames hold the last pose (" + std::to_string(s.frames_lost) + " frames lost" +
+                        (s.held_frames > 0 ? "; v4 holds until the next key frame" : "") + ")");
   if (args.has("json")) report(s, seconds, written, held, header);
   return kExitOk;
 }
