@@ -345,6 +345,58 @@ TEST(CliTs, AnFfmpegCbrFileWithIFrameBurstsCarriesV1) {
             0);
 }
 
+// What mux says of a fallback is in its JSON too, and the output ends with
+// whole PES. A motion longer than the TS: "warnings" was empty although
+// stderr said that units were left, the count was of PES for packed v4 and
+// read as units, and the last PES was cut off at the end of the input
+// (demux then warned of a damaged PES in a file just muxed). A --budget under
+// the motion's peak, bytes skipped in a damaged input and a cut last packet
+// were not said at all; an output that is the input was overwritten.
+TEST(CliTs, MuxSaysEveryFallbackInItsJsonAndEndsWithWholePes) {
+  NEED_BINARY();
+  ASSERT_EQ(run("generate --seconds 10 -o long.baf").code, 0);
+  for (const char* codec : {"v1", "v4"}) {
+    ASSERT_EQ(run(std::string("encode --codec ") + codec + " long.baf -o long.sgn").code, 0);
+    const CliRun m = run("mux '" + kSample + "' --motion long.sgn -o long.ts --json");
+    ASSERT_EQ(m.code, 0) << m.err;
+    EXPECT_GT(json_number(m.out, "units_left"), 0) << codec;
+    EXPECT_GT(json_number(m.out, "frames_left"), 100) << codec;
+    const auto w = m.out.find("\"warnings\"");
+    ASSERT_NE(w, std::string::npos);
+    EXPECT_NE(m.out.find("the input ends before the last", w), std::string::npos) << codec << m.out;
+    EXPECT_NE(m.err.find(std::string(codec) == "v4" ? " PES, " : " units, "), std::string::npos) << m.err;
+    const CliRun d = run("demux long.ts --es back.sgn --json");
+    ASSERT_EQ(d.code, 0) << d.err;
+    EXPECT_EQ(json_number(d.out, "pes_dropped"), 0) << codec << ": the output ends in a cut PES";
+    EXPECT_EQ(d.err.find("damaged"), std::string::npos) << d.err;
+  }
+  const CliRun low = run("mux '" + kSample + "' --motion long.sgn -o low.ts --budget 1k --json");
+  ASSERT_EQ(low.code, 0) << low.err;
+  EXPECT_NE(low.err.find("is under the motion's peak"), std::string::npos) << low.err;
+  EXPECT_NE(low.out.find("is under the motion's peak"), std::string::npos);
+  // The sample cut 77 bytes into a packet, with 100 bytes of junk in front.
+  const auto sample = signts::core::read_file(kSample);
+  ASSERT_TRUE(sample);
+  std::vector<std::uint8_t> cut(100, 0x55);
+  cut.insert(cut.end(), sample->begin(), sample->begin() + 188 * 2000 + 77);
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "cut.ts").string(), cut));
+  const CliRun c = run("mux cut.ts --motion long.sgn -o cutout.ts --json");
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.err.find("100 bytes skipped to find the packets (before the first packet)"), std::string::npos)
+      << c.err;
+  EXPECT_NE(c.err.find("the input ends in a cut packet: its 77 bytes are not in the output"),
+            std::string::npos)
+      << c.err;
+  EXPECT_NE(c.out.find("its 77 bytes"), std::string::npos);
+  // An output that is the input (or the motion) is refused, and the input stays.
+  const CliRun same = run("mux cut.ts --motion long.sgn -o cut.ts");
+  EXPECT_EQ(same.code, 2) << same.err;
+  EXPECT_NE(same.err.find("is the input file"), std::string::npos) << same.err;
+  EXPECT_EQ(fs::file_size(scratch() / "cut.ts"), cut.size());
+  EXPECT_EQ(run("mux cut.ts --motion long.sgn -o long.sgn").code, 2);
+  EXPECT_EQ(run("demux long.ts --es long.ts").code, 2);
+}
+
 // Issue 10 item 1 through the CLI: frames skipped are reported on stderr and in
 // the JSON, and --strict turns the skip into exit 3.
 TEST(CliTs, MuxReportsSkippedFramesAndStrictRefuses) {

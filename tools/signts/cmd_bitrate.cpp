@@ -307,6 +307,8 @@ int cmd_bitrate(int argc, char** argv) {
   const auto violations = ts::check(*rep, ts::Limits{cfg->budgets, args.has("average")});
   if (args.verbosity() >= 0)
     for (const std::string& w : rep->warnings) warn("bitrate", in + ": " + w);
+  if (args.verbosity() >= 0)
+    for (const std::string& n : reader_notes(rep->reader, "not counted")) warn("bitrate", in + ": " + n);
   src->report("bitrate", args.verbosity());
   for (const ts::Budget& b : cfg->budgets)
     if (b.motion && std::none_of(rep->pids.begin(), rep->pids.end(),

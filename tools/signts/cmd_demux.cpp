@@ -137,6 +137,7 @@ Json report(const ts::DemuxStats& s, const Collector& c) {
 
 void summary(const ts::DemuxStats& s, const Collector& c, const std::string& in) {
   const codec::StreamDecoderStats& d = c.decoder.stats();
+  for (const std::string& n : reader_notes(s.reader, "not read")) warn("demux", in + ": " + n);
   if (!s.other_motion_pids.empty() && s.pid) {
     std::string list;
     for (const auto& [program, pid] : s.other_motion_pids)
@@ -233,6 +234,9 @@ int cmd_demux(int argc, char** argv) {
   const auto baf = args.get("output"), es = args.get("es"), render = args.get("render");
   if (!baf && !es && !render)
     return fail("demux", "give -o CLIP.baf, --es STREAM.sgn or --render OUT.mp4", kExitUsage);
+  for (const auto& o : {baf, es, render})
+    if (o)
+      if (auto r = core::check_output_is_not_input(*o, in); !r) return fail("demux", r.error(), kExitUsage);
   ts::DemuxConfig cfg;
   int bad = kExitOk;
   cfg.pid = parse_u16_option(args, "pid", 0, 0x1FFF, bad);

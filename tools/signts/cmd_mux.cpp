@@ -355,6 +355,8 @@ int cmd_mux(int argc, char** argv) {
   const auto out = args.get("output");
   const auto motion = args.get("motion");
   if (!out || !motion) return fail("mux", "give --motion FILE and -o OUT.ts", kExitUsage);
+  for (const std::string& from : {in, *motion})
+    if (auto r = core::check_output_is_not_input(*out, from); !r) return fail("mux", r.error(), kExitUsage);
   auto cfg = config_from(args);
   if (!cfg) return fail("mux", cfg.error().detail, kExitUsage);
   const std::string copy_mode = args.get("copy-path").value_or("auto");
@@ -399,6 +401,10 @@ int cmd_mux(int argc, char** argv) {
   if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
   enable_copy_path(*src, *output, copy_mode,
                    src->read_ahead_refused.empty() ? "the read-ahead has the second CPU" : "");
+  // --budget given: the motion's own peak, to say when the budget is under it.
+  std::optional<double> given_peak;
+  if (args.get("budget"))
+    if (auto p = default_budget(*units)) given_peak = *p;
   // The payloads move into the engine as it pulls them (no copy per unit);
   // frames_in() below only reads the PTS offsets, which stay.
   ts::UnitSource pull = [&u = units->units, i = std::size_t{0}]() mutable -> std::optional<ts::MotionUnit> {
@@ -421,28 +427,46 @@ int cmd_mux(int argc, char** argv) {
   src->report("mux", args.verbosity());
   output->report("mux", args.verbosity());
   const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);
+  // Every fallback, one line each, on stderr and in the JSON's "warnings".
+  // The engine's units are PES payloads: a packed v4 stream's hold several
+  // frames, so the lines count frames and name the PES.
+  std::vector<std::string> warnings = stats->warnings;
+  const bool packed = !pack_mode_of(*units).empty();
+  const auto count = [&](std::uint64_t n) {
+    return std::to_string(n) + (packed ? " PES" : n == 1 ? " unit" : " units");
+  };
+  std::size_t left_frames = 0;
+  if (stats->units_skipped > 0)
+    warnings.push_back("the first PMT comes too late for the start of the motion: " +
+                       std::to_string(skipped_frames) + " frames (" + count(stats->units_skipped) +
+                       ") skipped; the motion starts at the next stream header (--strict: fail)");
+  if (stats->units_left > 0) {
+    left_frames = units->frames - frames_in(*units, units->units.size() - stats->units_left);
+    char span[96];
+    std::snprintf(span, sizeof span, "%.2f s of the clip's %.2f s",
+                  units->fps > 0 ? left_frames / units->fps : 0.0,
+                  units->fps > 0 ? static_cast<double>(units->frames) / units->fps : 0.0);
+    warnings.push_back("the input ends before the last " + std::to_string(left_frames) + " frames (" +
+                       count(stats->units_left) + ", " + span +
+                       "): they are not carried (--strict: fail instead)");
+  }
+  if (given_peak && *given_peak > cfg->max_bitrate_bps * 1.0001) {
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "--budget %.1fk is under the motion's peak of %.1f kbit/s (with its catch-up room): the "
+                  "descriptor announces %.1f kbit/s and the motion's 1 s peak may exceed it",
+                  cfg->max_bitrate_bps / 1000, *given_peak / 1000, cfg->max_bitrate_bps / 1000);
+    warnings.push_back(b);
+  }
+  for (const std::string& n : reader_notes(stats->reader, "not in the output")) warnings.push_back(n);
   if (args.verbosity() >= 0) {
-    for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
+    for (const std::string& w : warnings) warn("mux", in + ": " + w);
     say_replaced_motion(in, *stats);
-    if (stats->units_skipped > 0)
-      warn("mux", in + ": the first PMT comes too late for the start of the motion: " +
-                      std::to_string(skipped_frames) + " frames (" + std::to_string(stats->units_skipped) +
-                      " units) skipped; the motion starts at the next stream header (--strict: fail)");
-    if (stats->units_left > 0) {
-      const std::size_t left = units->frames - frames_in(*units, units->units.size() - stats->units_left);
-      char span[96];
-      std::snprintf(span, sizeof span, "%.2f s of the clip's %.2f s",
-                    units->fps > 0 ? left / units->fps : 0.0,
-                    units->fps > 0 ? static_cast<double>(units->frames) / units->fps : 0.0);
-      const std::string what =
-          stats->units_left == 1 ? "motion unit (" : std::to_string(stats->units_left) + " motion units (";
-      warn("mux", in + ": the input ends before the last " + what + span +
-                      "): " + (stats->units_left == 1 ? "it is" : "they are") +
-                      " not carried (--strict: fail instead)");
-    }
   }
   if (args.has("json")) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
+    j["warnings"] = Json(warnings);
+    j["frames_left"] = left_frames;
     add_replaced_motion_json(j, *stats);
     add_io_json(j, *src, *output);
     j["copy_path"] = output->copy_path_json();

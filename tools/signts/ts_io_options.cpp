@@ -354,6 +354,20 @@ std::string pid_hex(std::uint16_t pid) {
   return b;
 }
 
+std::vector<std::string> reader_notes(const ts::ReaderStats& r, const std::string& fate) {
+  std::vector<std::string> out;
+  if (r.bytes_skipped > 0)
+    out.push_back(std::to_string(r.bytes_skipped) + " bytes skipped to find the packets" +
+                  (r.sync_losses > 0 ? " at " + std::to_string(r.sync_losses) + " sync loss" +
+                                           (r.sync_losses > 1 ? "es" : "") + " (damaged or cut packets)"
+                                     : " (before the first packet)") +
+                  ": " + fate);
+  if (r.trailing_bytes > 0)
+    out.push_back("the input ends in a cut packet: its " + std::to_string(r.trailing_bytes) + " bytes are " +
+                  fate);
+  return out;
+}
+
 void say_replaced_motion(const std::string& in, const ts::MuxStats& s) {
   for (std::uint16_t p : s.replaced_pids)
     std::fprintf(stderr, "signts mux: %s: the motion stream on PID %s of programme %u taken out%s\n",

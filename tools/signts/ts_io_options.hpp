@@ -120,6 +120,11 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
 std::string pid_hex(std::uint16_t pid);
 /// --replace-motion (file and live mux): one line on stderr per motion PID taken out.
 void say_replaced_motion(const std::string& in, const ts::MuxStats& s);
+
+/// What the packet reader left out of a damaged or cut input, one line each
+/// (bytes skipped to find the packets again, an incomplete packet at the end);
+/// `fate` says what that means for the command ("not in the output", "not read").
+std::vector<std::string> reader_notes(const ts::ReaderStats& r, const std::string& fate);
 /// --replace-motion: `replaced_pids` and `replaced_packets` in a mux report.
 void add_replaced_motion_json(Json& j, const ts::MuxStats& s);
 

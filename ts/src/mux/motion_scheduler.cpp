@@ -100,6 +100,7 @@ Result<bool> MotionScheduler::load() {
   }
   Current c;
   c.unit = std::move(group_units_.front());
+  c.packets_needed = pes_packet_count(c.unit.payload.size());
   group_units_.pop_front();
   c.pts = group_.pts;
   c.group_first = group_next_packet_;
@@ -265,6 +266,13 @@ Result<const Packet*> MotionScheduler::offer_slow(std::int64_t t, std::int64_t o
   }
   const bool past_end = end_ && due(group_.packets - 1 - c.group_first) > *end_ - cfg_.late_guard;
   if (t < c.due_next && c.due_next >= send_before_ && room_is_plenty() && !past_end) {
+    note_quiet();
+    return static_cast<const Packet*>(nullptr);
+  }
+  // The end of the input is known (its last second is in the window, and so
+  // are all the free slots left): a PES that could not be finished there is
+  // not begun, so that the output ends with whole PES (units_left counts it).
+  if (end_ && c.next == 0 && !cfg_.insert && free_ahead_ + 1 < c.packets_needed) {
     note_quiet();
     return static_cast<const Packet*>(nullptr);
   }

@@ -139,7 +139,8 @@ class MotionScheduler {
     std::int64_t first_arrival = 0;
     std::int64_t due_next = 0;  // due(next), computed for next == due_for
     std::size_t due_for = SIZE_MAX;
-    bool late = false;  // live: past its deadline with part of it sent; it finishes late
+    bool late = false;               // live: past its deadline with part of it sent; it finishes late
+    std::size_t packets_needed = 0;  // TS packets of its PES
   };
   struct Group {
     std::int64_t pts = 0;
