@@ -94,13 +94,18 @@ core::Result<void> UdpSocket::set_multicast_ttl(int ttl) {
   return {};
 }
 
-core::Result<void> UdpSocket::bind(std::uint32_t address_be, std::uint16_t port) {
-  const int on = 1;
-  ::setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on);
+core::Result<void> UdpSocket::bind(std::uint32_t address_be, std::uint16_t port, bool shared) {
+  if (shared) {  // a multicast group: every receiver on the host may listen to it
+    const int on = 1;
+    ::setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on);
+  }
   const sockaddr_in a = make_sockaddr(address_be, port);
-  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0)
-    return sys_error("bind port " + std::to_string(port));
-  return {};
+  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0) return {};
+  if (errno != EADDRINUSE) return sys_error("bind port " + std::to_string(port));
+  char text[INET_ADDRSTRLEN] = "?";
+  ::inet_ntop(AF_INET, &a.sin_addr, text, sizeof text);
+  return core::Error(core::ErrorCode::Io, std::string("UDP port ") + text + ":" + std::to_string(port) +
+                                              " is already in use (another receiver listens there)");
 }
 
 core::Result<void> UdpSocket::join_group(std::uint32_t group_be) {

@@ -25,7 +25,10 @@ class UdpSocket {
   static core::Result<UdpSocket> open();
   core::Result<void> enable_broadcast();
   core::Result<void> set_multicast_ttl(int ttl);
-  core::Result<void> bind(std::uint32_t address_be, std::uint16_t port);
+  /// Binds the local address. `shared` (multicast groups) sets SO_REUSEADDR so
+  /// that several receivers on the host hear the group; a unicast port is not
+  /// shared: a second bind fails (Io, "already in use") instead of stealing it.
+  core::Result<void> bind(std::uint32_t address_be, std::uint16_t port, bool shared);
   core::Result<void> join_group(std::uint32_t group_be);
   /// The bound port (after bind with port 0).
   std::uint16_t local_port() const;

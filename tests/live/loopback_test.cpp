@@ -255,6 +255,23 @@ TEST(LiveLoopback, ForeignSendersAreIgnored) {
   EXPECT_EQ(rx->stats().foreign, rx->stats().datagrams);
 }
 
+// A second receiver on the same unicast port is refused (as a plain socket
+// is) instead of sharing the port and taking the first one's datagrams.
+TEST(LiveLoopback, ASecondReceiverOnAUnicastPortIsRefused) {
+  Collected c1, c2;
+  auto first = start_receiver(c1);
+  Receiver second;
+  ReceiverSettings rs;
+  rs.port = first->local_port();
+  rs.bind_address = "127.0.0.1";
+  ASSERT_TRUE(second.set_settings(rs));
+  auto r = second.start();
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, core::ErrorCode::Io);
+  EXPECT_NE(r.error().message().find("already in use"), std::string::npos) << r.error().message();
+  first->stop();
+}
+
 // Multicast with TTL 1 over the local host (IP_MULTICAST_LOOP). Skips where the
 // machine has no multicast route (the join or the first send fails).
 TEST(LiveLoopback, MulticastGroupReachesAJoinedReceiver) {
