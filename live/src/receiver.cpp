@@ -56,6 +56,8 @@ struct Receiver::Impl {
   std::int64_t frame_ref = 0;
   bool frame_ref_set = false;
   std::vector<codec::Frame> frames;
+  std::optional<codec::Frame> last_frame;  // the session's last decoded frame
+  bool after_loss = false;                 // frames repeating last_frame now are held ones
 
   void note(const std::string& what) {
     if (stats.first_problem.empty()) stats.first_problem = what;
@@ -94,7 +96,7 @@ core::Result<void> Receiver::start() {
   Impl& m = *impl_;
   SIGNTS_ASSIGN_OR_RETURN(auto socket, detail::UdpSocket::open());
   SIGNTS_ASSIGN_OR_RETURN(const std::uint32_t bind_addr, parse_ipv4(settings_.bind_address));
-  SIGNTS_RETURN_IF_ERROR(socket.bind(bind_addr, settings_.port));
+  SIGNTS_RETURN_IF_ERROR(socket.bind(bind_addr, settings_.port, !settings_.group.empty()));
   if (!settings_.group.empty()) {
     SIGNTS_ASSIGN_OR_RETURN(const std::uint32_t g, parse_ipv4(settings_.group));
     SIGNTS_RETURN_IF_ERROR(socket.join_group(g));
@@ -163,6 +165,8 @@ void Receiver::Impl::start_session(Receiver& r, std::uint8_t id) {
   decoder_changes = 0;
   expected.reset();
   frame_ref_set = false;
+  last_frame.reset();
+  after_loss = false;
   ++stats.sessions;
   (void)r;
 }
@@ -277,6 +281,7 @@ void Receiver::Impl::take_access_unit(Receiver& r, const codec::Unit& unit, core
   }
   if (!expected) first_decoded = frame;
   if (expected && frame > *expected) {
+    after_loss = true;
     stats.frames_lost += static_cast<std::uint64_t>(frame - *expected);
     if (r.on_loss_)
       r.on_loss_(LossEvent{*expected, frame - *expected, static_cast<double>(*expected) / h->rate.fps()});
@@ -295,6 +300,7 @@ void Receiver::Impl::take_access_unit(Receiver& r, const codec::Unit& unit, core
   decoder->push(whole, frame_pts(frame, rate), frames);
   if (decoder->stats().damaged_units != damaged) {
     ++stats.damaged_units;
+    after_loss = true;
     stats.frames_lost += static_cast<std::uint64_t>(count);
     note(decoder->stats().first_problem);
     return;
@@ -307,6 +313,13 @@ void Receiver::Impl::take_access_unit(Receiver& r, const codec::Unit& unit, core
     p.time_s = static_cast<double>(p.frame_number) / rate.fps();
     p.arrival = at;
     p.session = stats.sessions;
+    // A decoder that holds after a loss (v4 §7) repeats the last pose exactly;
+    // the first frame that differs is decoded again.
+    after_loss =
+        after_loss && last_frame && p.frame.bones == last_frame->bones && p.frame.valid == last_frame->valid;
+    p.held = after_loss;
+    if (p.held) ++stats.held_frames;
+    last_frame = p.frame;
     ++stats.frames;
     if (r.on_frame_) r.on_frame_(p);
     std::lock_guard lock(mu);

@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <utility>
 
 #include "live_test_util.hpp"
 #include "signts/codec/codec.hpp"
@@ -205,11 +206,23 @@ void run_lossy(codec::CodecId id, const Policy& policy) {
   EXPECT_EQ(loss_event_frames, static_cast<std::int64_t>(s.frames_lost + s.late_frames));
   std::lock_guard l(mu);
   EXPECT_EQ(decoded.size(), s.frames);
+  std::uint64_t held = 0;  // v4 §7: units after a lost one repeat the last pose until a key frame
+  const codec::Frame* previous = nullptr;
   for (const auto& [n, f] : decoded) {
     ASSERT_TRUE(complete.count(n)) << "frame " << n << " decoded from an incomplete unit";
+    const codec::Frame* before = std::exchange(previous, &f);
     if (n < static_cast<std::int64_t>(ref->frames.size())) {
+      if (id == codec::CodecId::V4 && f.bones != ref->frames[static_cast<std::size_t>(n)].bones) {
+        ASSERT_TRUE(before && before->bones == f.bones) << "frame " << n << " is wrong, not held";
+        ++held;
+        continue;
+      }
       ASSERT_EQ(f.bones, ref->frames[static_cast<std::size_t>(n)].bones) << n;
     }
+  }
+  EXPECT_EQ(s.held_frames, held);
+  if (id == codec::CodecId::V4 && s.frames_lost > 0) {
+    EXPECT_GT(held, 0u);
   }
   // Decoding resumed right after every burst, at the next complete unit.
   for (auto b : policy.bursts) {
@@ -232,6 +245,7 @@ TEST(LiveLoss, V2Bursts200ms) { run_lossy(codec::CodecId::V2, kBursts); }
 TEST(LiveLoss, V3Random1PercentReorderDuplicates) { run_lossy(codec::CodecId::V3, kRandom1); }
 TEST(LiveLoss, V3Random5Percent) { run_lossy(codec::CodecId::V3, kRandom5); }
 TEST(LiveLoss, V3Bursts200ms) { run_lossy(codec::CodecId::V3, kBursts); }
+TEST(LiveLoss, V4Random5PercentCountsTheFramesHeldUntilAKeyFrame) { run_lossy(codec::CodecId::V4, kRandom5); }
 
 }  // namespace
 }  // namespace signts::live

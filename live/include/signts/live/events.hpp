@@ -29,6 +29,9 @@ struct DecodedPose {
   double time_s = 0;              ///< frame_number / fps
   Clock::time_point arrival;      ///< when the datagram completing its unit arrived
   std::uint64_t session = 0;      ///< count of sessions seen, 1 = the first
+  /// The decoder repeated the last pose: the unit depends on one that was lost
+  /// (v4 holds until the next key frame, docs/format/v4.md §7).
+  bool held = false;
 };
 
 /// Frames that never arrived (or could not be decoded), found when the next

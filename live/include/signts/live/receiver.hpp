@@ -51,7 +51,10 @@ struct ReceiverStats {
   std::uint64_t stream_starts = 0;  ///< new sessions and header changes
   std::uint64_t headers = 0;
   std::uint64_t access_units = 0;  ///< decoded
-  std::uint64_t frames = 0;        ///< decoded
+  std::uint64_t frames = 0;        ///< decoded (held_frames included)
+  /// Decoded frames that repeat the last pose because their unit depends on a
+  /// lost one (v4, docs/format/v4.md §7): the pose holds until the next key frame.
+  std::uint64_t held_frames = 0;
   std::uint64_t frames_lost = 0;
   std::uint64_t late_frames = 0;    ///< in access units that came after a later one
   std::uint64_t skipped_units = 0;  ///< access units before the session's first header
