@@ -331,9 +331,32 @@ core::Result<CanonicalSequence> canonicalize(const KeypointData& d) {
         core::ErrorCode::Unsupported,
         "no known keypoint layout (want MediaPipe Holistic, OpenPose or COCO-WholeBody components)");
   const bool mesh = face && face->name == "FACE_LANDMARKS";
-  s.layout = mesh
-                 ? (image_body && image_body->points.size() < 33 ? "mediapipe-reduced" : "mediapipe-holistic")
-                 : (image_body && image_body->name == "BODY" ? "coco-wholebody" : "openpose-137");
+  // What the layout is, as the meta's `source` says: MediaPipe; OpenPose
+  // BODY_25 with hands and face (137 points), BODY_25 alone, its COCO-18
+  // model; COCO-WholeBody (MMPose, AlphaPose: 133), Halpe (136, 26) or the
+  // 17 MS-COCO points alone. A part counts where its component has points.
+  const auto has = [&d](const KeypointComponent* c) {  // seen in some frame (OpenPose writes empty arrays)
+    if (c == nullptr) return false;
+    for (std::size_t f = 0; f < d.frame_count(); ++f)
+      for (std::size_t k = 0; k < c->points.size(); ++k)
+        if (d.at(f, c->first + k).confidence > 0) return true;
+    return false;
+  };
+  const std::size_t body_points = image_body ? image_body->points.size() : 0;
+  const bool parts = has(face) || has(lh) || has(rh);
+  if (mesh)
+    s.layout = body_points > 0 && body_points < 33 ? "mediapipe-reduced" : "mediapipe-holistic";
+  else if (image_body && image_body->name == "BODY")
+    s.layout = body_points == 26   ? (parts ? "halpe-136" : "halpe-26")
+               : parts             ? "coco-wholebody"
+               : body_points == 17 ? "coco-17"
+                                   : "coco-" + std::to_string(body_points);
+  else if (body_points == 17)
+    s.layout = parts ? "coco-17-hands-face" : "coco-17";
+  else if (body_points == 18)
+    s.layout = parts ? "openpose-coco18-hands-face" : "openpose-coco18";
+  else
+    s.layout = body_points == 25 && !parts ? "openpose-body25" : "openpose-137";
   s.frames.resize(d.frame_count());
   Axes body_axes = axes_for(d, image_body);
   const KeypointComponent* body = image_body;

@@ -43,7 +43,9 @@ struct CanonicalFrame {
 };
 
 struct CanonicalSequence {
-  std::string layout;  ///< "mediapipe-holistic", "mediapipe-reduced", "openpose-137", "coco-wholebody"
+  std::string layout;  ///< "mediapipe-holistic", "mediapipe-reduced", "openpose-137", "openpose-body25",
+                       ///< "openpose-coco18[-hands-face]", "coco-wholebody", "coco-17[-hands-face]", "halpe-26",
+                       ///< "halpe-136"
   std::vector<CanonicalFrame> frames;
   bool body_3d = false;              ///< body z is usable
   bool world = false;                ///< body from POSE_WORLD_LANDMARKS

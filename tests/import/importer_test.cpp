@@ -349,7 +349,10 @@ TEST(Importer, MmposePredictionsOfEveryKeypointSetImport) {
     EXPECT_TRUE(clip->frames[2].group_valid(codec::Group::Body)) << n;
     EXPECT_TRUE(right_forearm_raised(*clip, 2)) << n;
     EXPECT_EQ(clip->frames[2].group_valid(codec::Group::LeftHand), n > 100) << n;
-    EXPECT_NE(clip->meta_value("source").find("mmpose-json, coco-wholebody"), std::string::npos);
+    // The meta names the keypoint set (it said coco-wholebody for every one).
+    const char* set = n == 17 ? "coco-17" : n == 26 ? "halpe-26" : n == 133 ? "coco-wholebody" : "halpe-136";
+    EXPECT_NE(clip->meta_value("source").find(std::string("mmpose-json, ") + set + ")"), std::string::npos)
+        << n << ": " << clip->meta_value("source");
   }
   write(path, "[{\"instances\":[{\"keypoints\":[[1,2],[3,4]],\"keypoint_scores\":[1,1]}]}]");
   auto bad = import_file(path.string());

@@ -187,6 +187,10 @@ void warn(const std::string& command, const std::string& message) {
   std::fprintf(stderr, "signts %s: warning: %s\n", command.c_str(), message.c_str());
 }
 
+void note(const std::string& command, const std::string& message) {
+  std::fprintf(stderr, "signts %s: %s\n", command.c_str(), message.c_str());
+}
+
 std::optional<double> parse_double(const std::string& text) {
   if (text.empty()) return std::nullopt;
   char* end = nullptr;

@@ -77,6 +77,8 @@ int fail(const std::string& command, const core::Error& error, int code);
 int usage_error(const ArgParser& args);
 /// Prints "signts CMD: warning: MESSAGE" to stderr.
 void warn(const std::string& command, const std::string& message);
+/// Prints "signts CMD: MESSAGE" to stderr: what -v tells, not a fallback.
+void note(const std::string& command, const std::string& message);
 
 /// Parses numbers with a clear error for the option name.
 std::optional<double> parse_double(const std::string& text);

@@ -80,10 +80,12 @@ std::vector<std::string> map_comment(const std::string& input, const import::Rig
 
 // -v: the clip, and for BVH the map chosen (in the --map format) and what it lacks.
 void report_verbose(const codec::Clip& clip, const import::ImportDetails& details) {
-  warn("import", std::to_string(clip.frames.size()) + " frames at " + std::to_string(clip.rate.fps()) +
-                     " fps from " + clip.meta_value("source"));
-  if (const std::string up = clip.meta_value("up_axis"); !up.empty()) warn("import", "source up axis " + up);
-  if (const std::string t = clip.meta_value("upright"); !t.empty()) warn("import", "picture turned " + t);
+  char fps[32];
+  std::snprintf(fps, sizeof fps, "%g", clip.rate.fps());
+  note("import",
+       std::to_string(clip.frames.size()) + " frames at " + fps + " fps from " + clip.meta_value("source"));
+  if (const std::string up = clip.meta_value("up_axis"); !up.empty()) note("import", "source up axis " + up);
+  if (const std::string t = clip.meta_value("upright"); !t.empty()) note("import", "picture turned " + t);
   if (!details.has_rig) return;
   for (const auto& n : details.rig.notes) warn("import", "rig " + details.rig.name + ": " + n);
   std::fprintf(stderr, "signts import: bone map (rig %s):\n%s", details.rig.name.c_str(),

@@ -423,7 +423,7 @@ int cmd_mux(int argc, char** argv) {
                 kExitBadInput);
   if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
   if (const ts::CopyPathStats c = output->copy_path(); args.verbosity() >= 1 && !c.fallback.empty())
-    warn("mux", *out + ": " + (c.on ? "copy path: " : "copy path off: ") + c.fallback);
+    note("mux", *out + ": " + (c.on ? "copy path: " : "copy path off: ") + c.fallback);
   src->report("mux", args.verbosity());
   output->report("mux", args.verbosity());
   const std::size_t skipped_frames = frames_in(*units, stats->units_skipped);

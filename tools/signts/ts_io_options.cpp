@@ -174,7 +174,7 @@ bool copy_path_planned(const std::string& out, const ArgParser& args, const std:
 
 void TsInput::report(const std::string& command, int verbosity) const {
   if (verbosity >= 1 && !read_ahead_refused.empty())
-    warn(command, name + ": read-ahead off: " + read_ahead_refused);
+    note(command, name + ": read-ahead off: " + read_ahead_refused);
   if (udp == nullptr || verbosity < 0) return;
   const ts::UdpInputStats& s = udp->stats();
   if (s.cc_errors > 0)
