@@ -216,6 +216,12 @@ core::Result<void> BvhParser::read_frames() {
     for (std::size_t i = 0; i < n; ++i) {
       const Token t = tok_.next_on_line();
       double v = 0;
+      if (t.at_end() && tok_.at_end())  // the file is cut in the middle of a frame line
+        return error_at(ErrorCode::Truncated, t,
+                        "the file ends inside frame " + std::to_string(out_.frame_count) + " (" +
+                            std::to_string(i) + " of its " + std::to_string(n) + " values), after " +
+                            std::to_string(out_.frame_count) + " of " + std::to_string(declared_frames_) +
+                            " frames");
       if (t.at_end())
         return error_at(ErrorCode::BadCount, t,
                         "frame " + std::to_string(out_.frame_count) + " has " + std::to_string(i) +
@@ -272,6 +278,13 @@ int BvhData::find(std::string_view joint_name) const {
 core::Result<BvhData> parse_bvh(std::string_view text) {
   // A UTF-8 byte order mark before HIERARCHY (import.md §1) is skipped.
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
+  // Classic Mac OS line ends (CR alone): read as lines, so that a frame is a
+  // line and an error names its line.
+  if (text.find('\n') == std::string_view::npos && text.find('\r') != std::string_view::npos) {
+    std::string lf(text);
+    std::replace(lf.begin(), lf.end(), '\r', '\n');
+    return BvhParser(lf).run();
+  }
   return BvhParser(text).run();
 }
 

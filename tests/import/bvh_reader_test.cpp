@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "signts/import/bvh.hpp"
@@ -125,6 +126,8 @@ TEST(BvhReader, MalformedInputGivesPreciseErrors) {
       {"non-numeric value", replace(ok, "4 5 6", "4 five 6"), ErrorCode::Syntax, 20, 3},
       {"nan value", replace(ok, "4 5 6", "4 nan 6"), ErrorCode::Syntax, 20, 3},
       {"fewer frames than declared", replace(ok, "Frames:\t2", "Frames:\t3"), ErrorCode::Truncated, 21, 1},
+      // Cut inside the last frame line: the file ends there (it said "frame 1 has 3 values").
+      {"cut inside a frame", ok.substr(0, ok.find("4 5 6") + 5), ErrorCode::Truncated, 20, 6},
       {"more frames than declared", replace(ok, "Frames:\t2", "Frames:\t1"), ErrorCode::BadCount, 20, 1},
   };
   for (const auto& c : cases) {
@@ -134,6 +137,21 @@ TEST(BvhReader, MalformedInputGivesPreciseErrors) {
     EXPECT_EQ(r.error().where.line, c.line) << c.name << ": " << r.error().message();
     EXPECT_EQ(r.error().where.column, c.column) << c.name << ": " << r.error().message();
   }
+}
+
+// Classic Mac OS line ends (CR alone) read as lines: the file failed with
+// "1:N: file ends after 0 of 2 frames", every frame on line 1.
+TEST(BvhReader, ReadsCarriageReturnLineEnds) {
+  std::string text = kSmall;
+  std::replace(text.begin(), text.end(), '\n', '\r');
+  auto r = parse_bvh(text);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r->frame_count, 2u);
+  EXPECT_FLOAT_EQ(r->frame(1)[8], 30.0f);
+  text.replace(text.find("4 5 6"), 5, "4 five 6");
+  auto bad = parse_bvh(text);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().where.line, 20u);
 }
 
 TEST(BvhReader, EveryTruncationFailsCleanly) {
