@@ -241,7 +241,8 @@ core::Result<Description> describe_ts(const std::vector<std::uint8_t>& bytes) {
   SIGNTS_ASSIGN_OR_RETURN(const auto report, ts::analyze_bitrate(reader, ts::BitrateConfig{}));
   Description d;
   const bool timed = report.time_base == ts::TimeBase::Pcr;
-  d.summary = "MPEG-2 transport stream, " + std::to_string(report.packets) + " packets" +
+  d.summary = "MPEG-2 transport stream, " + std::to_string(report.packets) +
+              (report.packets == 1 ? " packet" : " packets") +
               (timed ? ", " + fmt("%.3f", report.duration_s) + " s at " + fmt("%.1f", report.ts_bps / 1000) +
                            " kbit/s"
                      : std::string(", no usable PCR (no rate)"));
