@@ -69,6 +69,32 @@ TEST(Cli, GenerateEncodeDecodeEvalWorkAsWritten) {
   EXPECT_NE(t.out.find("100.000 kbit/s mean"), std::string::npos);
 }
 
+// info --json names each file and keeps to the report rules: schema_version
+// and command first, and for several files an array in their order, a file
+// that failed as {"input", "error"} (the objects had neither the name nor the
+// schema, and a failed file shifted the array).
+TEST(Cli, InfoJsonNamesEveryFileAndKeepsTheOrderWhenOneFails) {
+  ScratchDir d("cli_info_json");
+  ASSERT_EQ(run_signts(d, "generate --seconds 1 -o a.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode --codec v4 a.baf -o a.sgn").exit_code, 0);
+  const auto one = run_signts(d, "info --json a.baf");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const Json j = Json::parse(one.out);
+  EXPECT_EQ(j["schema_version"], 1);
+  EXPECT_EQ(j["command"], "info");
+  EXPECT_EQ(j["input"], "a.baf");
+  const auto three = run_signts(d, "info --json a.baf missing.sgn a.sgn");
+  EXPECT_EQ(three.exit_code, 3);
+  const Json a = Json::parse(three.out);
+  ASSERT_TRUE(a.is_array());
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_EQ(a[0]["input"], "a.baf");
+  EXPECT_EQ(a[1]["input"], "missing.sgn");
+  EXPECT_TRUE(a[1].contains("error"));
+  EXPECT_EQ(a[2]["input"], "a.sgn");
+  EXPECT_FALSE(a[2].contains("error"));
+}
+
 TEST(Cli, EncodingIsByteIdenticalAcrossRuns) {
   ScratchDir d("cli_determinism");
   ASSERT_EQ(run_signts(d, "generate --seconds 3 --seed 4 -o a.baf").exit_code, 0);
