@@ -8,6 +8,7 @@ add_library(signts_live
   src/frame_source.cpp
   src/reassembly.cpp
   src/receiver.cpp
+  src/session_gate.cpp
   src/transmitter.cpp
   src/udp_socket.cpp
   src/unit_source.cpp)

@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "session_gate.hpp"
 #include "signts/codec/stream_decoder.hpp"
 #include "signts/live/datagram.hpp"
 #include "signts/live/endpoint.hpp"
@@ -17,6 +18,12 @@ namespace signts::live {
 namespace {
 using core::Error;
 using core::ErrorCode;
+
+std::string endpoint_text(const sockaddr_in& a) {
+  char text[INET_ADDRSTRLEN] = "?";
+  ::inet_ntop(AF_INET, &a.sin_addr, text, sizeof text);
+  return std::string(text) + ":" + std::to_string(ntohs(a.sin_port));
+}
 
 std::int64_t frame_pts(std::int64_t n, const codec::FrameRate& r) {
   return static_cast<std::int64_t>(std::llround(static_cast<double>(n) * 90000.0 * r.den / r.num));
@@ -43,6 +50,8 @@ struct Receiver::Impl {
   detail::UdpSocket socket;
   int wake_fd = -1;
   std::uint32_t accept_from = 0;  // network order; 0 = any
+  std::uint16_t accept_port = 0;  // host order; 0 = any
+  detail::SessionGate gate;
   ReceiverStats stats;
   std::uint64_t lost_before = 0;  // datagrams lost in earlier sessions
   bool in_session = false;
@@ -69,6 +78,8 @@ struct Receiver::Impl {
     in_session = false;
   }
   void take_datagram(Receiver& r, core::ByteSpan bytes, const sockaddr_in& from, Clock::time_point at);
+  void take_in_session(Receiver& r, const DatagramView& d, Clock::time_point at, const std::string& where);
+  void count_foreign(const sockaddr_in& from);
   void start_session(Receiver& r, std::uint8_t id);
   void take_unit(Receiver& r, const CompleteUnit& u, Clock::time_point at);
   void take_access_unit(Receiver& r, const codec::Unit& unit, core::ByteSpan whole, std::int64_t frame,
@@ -77,6 +88,7 @@ struct Receiver::Impl {
   void sync_counters() {
     stats.datagrams_lost = lost_before + (in_session ? window.lost_final() : 0);
     stats.incomplete_units = reassembler.incomplete_units();
+    stats.stray = gate.stray();
   }
 };
 
@@ -102,6 +114,8 @@ core::Result<void> Receiver::start() {
     SIGNTS_RETURN_IF_ERROR(socket.join_group(g));
   }
   SIGNTS_ASSIGN_OR_RETURN(m.accept_from, parse_ipv4(settings_.address));
+  m.accept_port = settings_.from_port;
+  m.gate = detail::SessionGate{};
   const int wake = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
   if (wake < 0) return Error(ErrorCode::Io, "eventfd failed");
   local_port_ = socket.local_port();
@@ -176,35 +190,64 @@ void Receiver::Impl::publish_header() {
   header = decoder && decoder->header() ? std::optional(*decoder->header()) : std::nullopt;
 }
 
-// docs/format/udp.md §2-§4: filter, parse, session, sequence, fragments.
+void Receiver::Impl::count_foreign(const sockaddr_in& from) {
+  ++stats.foreign;
+  const std::string name = endpoint_text(from);
+  for (auto& o : stats.other_senders)
+    if (o.endpoint == name) {
+      ++o.datagrams;
+      return;
+    }
+  if (stats.other_senders.size() < 8) stats.other_senders.push_back({name, 1});
+}
+
+// docs/format/udp.md §2-§5: filter, parse, sender and session, sequence, fragments.
 void Receiver::Impl::take_datagram(Receiver& r, core::ByteSpan bytes, const sockaddr_in& from,
                                    Clock::time_point at) {
   const std::uint64_t index = stats.datagrams++;
   stats.bytes += bytes.size();
   stats.max_datagram = std::max(stats.max_datagram, bytes.size());
-  if (accept_from != 0 && from.sin_addr.s_addr != accept_from) {
-    ++stats.foreign;
+  const detail::SessionGate::Sender sender{from.sin_addr.s_addr, ntohs(from.sin_port)};
+  if ((accept_from != 0 && from.sin_addr.s_addr != accept_from) ||
+      (accept_port != 0 && sender.port != accept_port) || gate.other(sender, at)) {
+    count_foreign(from);
     return;
   }
-  auto where = [&] {
-    char text[INET_ADDRSTRLEN] = "?";
-    ::inet_ntop(AF_INET, &from.sin_addr, text, sizeof text);
-    return "datagram " + std::to_string(index) + " from " + text + ":" + std::to_string(ntohs(from.sin_port));
-  };
+  const std::string where = "datagram " + std::to_string(index) + " from " + endpoint_text(from);
   if (bytes.size() > kMaxDatagram) {
     ++stats.oversize;
-    note(where() + ": " + std::to_string(bytes.size()) + " bytes (at most 512)");
+    note(where + ": " + std::to_string(bytes.size()) + " bytes (at most 512)");
     return;
   }
   auto d = parse_datagram(bytes);
   if (!d) {
     ++stats.bad;
-    note(where() + ": " + d.error().message());
+    note(where + ": " + d.error().message());
     return;
   }
-  if (!in_session || d->header.session_id != session_id) start_session(r, d->header.session_id);
+  if (gate.sender(sender, at) == detail::SessionGate::SenderVerdict::Switched) end_session();
+  const auto current = in_session ? std::optional(session_id) : std::nullopt;
+  switch (gate.session(current, d->header.session_id, d->header.sequence, bytes, at)) {
+    case detail::SessionGate::SessionVerdict::Held:
+      return;
+    case detail::SessionGate::SessionVerdict::Continue:
+      break;
+    case detail::SessionGate::SessionVerdict::NewSession: {
+      start_session(r, d->header.session_id);
+      const auto proven = gate.take_proven();
+      if (proven.empty()) break;
+      for (const auto& h : proven)  // this datagram is the last of them
+        if (auto p = parse_datagram(h.bytes)) take_in_session(r, *p, h.at, where);
+      return;
+    }
+  }
+  take_in_session(r, *d, at, where);
+}
+
+void Receiver::Impl::take_in_session(Receiver& r, const DatagramView& d, Clock::time_point at,
+                                     const std::string& where) {
   std::int64_t seq = 0;
-  switch (window.arrive(d->header.sequence, &seq)) {
+  switch (window.arrive(d.header.sequence, &seq)) {
     case SequenceVerdict::Duplicate:
       ++stats.duplicates;
       return;
@@ -214,15 +257,15 @@ void Receiver::Impl::take_datagram(Receiver& r, core::ByteSpan bytes, const sock
     case SequenceVerdict::New:
       break;
   }
-  if (!d->header.fragmented) {
-    take_unit(r, CompleteUnit{{d->payload.begin(), d->payload.end()}, seq, d->header.frame_number}, at);
+  if (!d.header.fragmented) {
+    take_unit(r, CompleteUnit{{d.payload.begin(), d.payload.end()}, seq, d.header.frame_number}, at);
     return;
   }
   const auto before = reassembler.inconsistent();
-  auto unit = reassembler.push(d->header, seq, d->payload);
+  auto unit = reassembler.push(d.header, seq, d.payload);
   if (reassembler.inconsistent() != before) {
     ++stats.bad;
-    note(where() + ": fragment disagrees with the others of its unit");
+    note(where + ": fragment disagrees with the others of its unit");
   }
   if (unit) take_unit(r, *unit, at);
 }

@@ -113,6 +113,22 @@ TEST(LiveCli, ASecondReceiveOnTheSamePortIsRefused) {
   EXPECT_NE(slurp(dir.file("b.err")).find("already in use"), std::string::npos) << slurp(dir.file("b.err"));
 }
 
+// A receiver that heard only other senders than --from says so, naming them.
+TEST(LiveCli, AReceiverThatHeardOnlyOtherSendersSaysSo) {
+  ScratchDir dir("live_cli_from");
+  ASSERT_EQ(run_signts(dir, "generate --seconds 1 -o clip.baf").exit_code, 0);
+  const std::string p = std::to_string(live::test::free_port());
+  const std::string cmd =
+      "cd '" + dir.path().string() + "' && (" + bin() + " receive --listen 127.0.0.1:" + p +
+      " --from 127.0.0.2 -o got.baf --duration 1.5 2> r.err & R=$!; sleep 0.3; " + bin() +
+      " send clip.baf --to 127.0.0.1:" + p + " --clock-rate 5 -q 2> s.err; wait $R; echo $? > r.rc)";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(slurp(dir.file("r.rc")), "3\n");
+  EXPECT_NE(slurp(dir.file("r.err")).find("all from other senders than --from: 127.0.0.1:"),
+            std::string::npos)
+      << slurp(dir.file("r.err"));
+}
+
 // send says what the importer did to a clip, as encode and mux do: a phone
 // video's landmarks on the picture's side are turned upright (import.md 7.1).
 // Once a clip, not again on every --loop; -q says nothing.

@@ -272,6 +272,35 @@ TEST(LiveLoopback, ASecondReceiverOnAUnicastPortIsRefused) {
   first->stop();
 }
 
+// Two transmitters to one port: the receiver keeps to the first (address and
+// port) and counts the other's datagrams as foreign, naming it; one session.
+TEST(LiveLoopback, ASecondSenderIsIgnoredAndNamed) {
+  Collected c;
+  auto rx = start_receiver(c);
+  Transmitter first, second;
+  ASSERT_TRUE(first.set_settings(fast_settings(rx->local_port(), codec::CodecId::V1, 20)));
+  ASSERT_TRUE(second.set_settings(fast_settings(rx->local_port(), codec::CodecId::V1, 20)));
+  ASSERT_TRUE(first.start());
+  ASSERT_TRUE(wait_for([&] { return c.frames() >= 10; }, 3s));
+  auto started = second.start();
+  ASSERT_TRUE(started) << started.error().message();
+  ASSERT_TRUE(wait_for([&] { return rx->stats().foreign >= 50 && c.frames() >= 200; }, 5s));
+  second.stop();
+  first.stop();
+  rx->stop();
+  const auto s = rx->stats();
+  EXPECT_EQ(s.sessions, 1u);
+  EXPECT_EQ(s.stream_starts, 1u);
+  EXPECT_EQ(s.frames_lost, 0u);
+  EXPECT_EQ(s.skipped_units, 0u);
+  ASSERT_EQ(s.other_senders.size(), 1u);
+  EXPECT_EQ(s.other_senders[0].datagrams, s.foreign);
+  EXPECT_EQ(s.other_senders[0].endpoint.rfind("127.0.0.1:", 0), 0u) << s.other_senders[0].endpoint;
+  std::lock_guard l(c.mu);
+  for (std::size_t k = 1; k < c.poses.size(); ++k)
+    ASSERT_EQ(c.poses[k].frame_number, c.poses[k - 1].frame_number + 1) << k;
+}
+
 // Multicast with TTL 1 over the local host (IP_MULTICAST_LOOP). Skips where the
 // machine has no multicast route (the join or the first send fails).
 TEST(LiveLoopback, MulticastGroupReachesAJoinedReceiver) {

@@ -82,6 +82,11 @@ void report(const live::ReceiverStats& s, double seconds, std::uint64_t written,
   j["bad"] = s.bad;
   j["oversize"] = s.oversize;
   j["foreign"] = s.foreign;
+  j["stray"] = s.stray;
+  Json others = Json::array();
+  for (const auto& o : s.other_senders)
+    others.push_back({{"endpoint", o.endpoint}, {"datagrams", o.datagrams}});
+  j["other_senders"] = others;
   j["sessions"] = s.sessions;
   j["headers"] = s.headers;
   j["access_units"] = s.access_units;
@@ -102,7 +107,15 @@ core::Result<live::ReceiverSettings> settings_from(const ArgParser& args) {
     s.group = e.address;
   else
     s.bind_address = e.address;
-  if (auto from = args.get("from")) s.address = *from;
+  if (auto from = args.get("from")) {
+    if (from->find(':') == std::string::npos) {
+      s.address = *from;
+    } else {
+      SIGNTS_ASSIGN_OR_RETURN(const live::Endpoint f, live::parse_endpoint(*from));
+      s.address = f.address;
+      s.from_port = f.port;
+    }
+  }
   SIGNTS_RETURN_IF_ERROR(s.validate());
   return s;
 }
@@ -130,6 +143,30 @@ int write_outputs(const ArgParser& args, Collected& c, const codec::StreamHeader
     return fail("receive", "rendering " + *render + " failed (signts-render exit " + std::to_string(rc) + ")",
                 rc);
   return kExitOk;
+}
+
+/// Warnings for what the receiver ignored: other senders, stray sessions.
+void warn_ignored(const live::ReceiverStats& s) {
+  for (const auto& o : s.other_senders)
+    warn("receive", "datagrams from " + o.endpoint + " ignored: another sender (" +
+                        std::to_string(o.datagrams) + " datagrams)");
+  if (s.stray > 0)
+    warn("receive",
+         std::to_string(s.stray) +
+             " datagrams of another session ignored: it never continued (docs/format/udp.md §1.6)");
+}
+
+/// Why nothing decodable came, for the error line.
+std::string nothing_received(const live::ReceiverStats& s, std::uint16_t port) {
+  std::string why = "no decodable motion received on port " + std::to_string(port) + " (" +
+                    std::to_string(s.datagrams) + " datagrams";
+  if (s.datagrams > 0 && s.foreign == s.datagrams) {
+    why += ", all from other senders than --from:";
+    for (const auto& o : s.other_senders) why += " " + o.endpoint;
+  } else if (!s.first_problem.empty()) {
+    why += "; first problem: " + s.first_problem;
+  }
+  return why + ")";
 }
 
 /// Fails at once (as ffmpeg does) when an output cannot be created: its
@@ -175,7 +212,8 @@ int cmd_receive(int argc, char** argv) {
                  "Receive a live motion stream over UDP (docs/format/udp.md) and save or render it.");
   args.option("listen", 'l', "[ADDR]:PORT",
               "port (and local or multicast address) to listen on (default :5000)")
-      .option("from", 0, "ADDR", "accept datagrams from this sender only (default: any)")
+      .option("from", 0, "ADDR[:PORT]",
+              "accept datagrams from this sender only (default: the first sender heard)")
       .option("output", 'o', "FILE",
               "write the decoded frames as a BAF clip, or CLIP.pose keypoints (lost frames hold the pose)")
       .option("es", 0, "FILE", "write the received stream units as a .sgn stream")
@@ -239,12 +277,9 @@ int cmd_receive(int argc, char** argv) {
   std::uint64_t written = 0, held = 0;
   if (!header || s.frames == 0) {
     if (args.has("json")) report(s, seconds, 0, 0, header);
-    return fail("receive",
-                "no decodable motion received on port " + std::to_string(settings->port) + " (" +
-                    std::to_string(s.datagrams) + " datagrams" +
-                    (s.first_problem.empty() ? "" : "; first problem: " + s.first_problem) + ")",
-                kExitBadInput);
+    return fail("receive", nothing_received(s, settings->port), kExitBadInput);
   }
+  if (args.verbosity() >= 0) warn_ignored(s);
   std::lock_guard l(c.mu);
   if (const int rc = write_outputs(args, c, *header, max_frames, written, held); rc != kExitOk) return rc;
   held += s.held_frames;  // repeated by the decoder (v4 §7), already among the decoded frames

@@ -30,6 +30,7 @@ namespace signts::live {
 struct ReceiverSettings {
   std::uint16_t port = 5000;             ///< UDP port to listen on (0: any free port, see local_port())
   std::string address = "0.0.0.0";       ///< the seed's Address: the only sender accepted; 0.0.0.0 = any
+  std::uint16_t from_port = 0;           ///< with `address`: only this source port; 0 = any
   std::string bind_address = "0.0.0.0";  ///< local interface address to bind
   std::string group;                     ///< multicast group to join, or empty
   std::string avatar = "signts-78";      ///< the seed's Avatar
@@ -42,7 +43,8 @@ struct ReceiverStats {
   std::uint64_t bytes = 0;
   std::uint64_t bad = 0;       ///< malformed (docs/format/udp.md §2)
   std::uint64_t oversize = 0;  ///< over 512 bytes
-  std::uint64_t foreign = 0;   ///< from another sender than `address`
+  std::uint64_t foreign = 0;   ///< from another sender than `address`, or than the one locked onto
+  std::uint64_t stray = 0;     ///< of a new session_id that never proved itself (docs/format/udp.md §1.6)
   std::uint64_t duplicates = 0;
   std::uint64_t late_datagrams = 0;    ///< older than the sequence window
   std::uint64_t datagrams_lost = 0;    ///< exact at stop() (docs/format/udp.md §4)
@@ -61,6 +63,11 @@ struct ReceiverStats {
   std::uint64_t damaged_units = 0;  ///< complete but failed to decode
   std::size_t max_datagram = 0;
   std::string first_problem;
+  struct OtherSender {
+    std::string endpoint;  ///< "A.B.C.D:PORT"
+    std::uint64_t datagrams = 0;
+  };
+  std::vector<OtherSender> other_senders;  ///< the first 8 senders counted in `foreign`
 };
 
 class Receiver {
