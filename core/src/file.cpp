@@ -10,6 +10,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include "temporary_registry.hpp"
+
 namespace signts::core {
 namespace {
 Error io_error(const std::string& path, const std::string& what) {
@@ -99,8 +101,15 @@ Result<AtomicFile> AtomicFile::create(const std::string& path) {
   }
   const std::string tmp =
       (p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(::getpid()))).string();
+  // Registered before it exists: a SIGINT, SIGTERM or SIGHUP from here on removes it.
+  detail::register_temporary(tmp.c_str());
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) return io_error(path, "cannot create");
+  if (f == nullptr) {
+    const int saved = errno;
+    detail::unregister_temporary(tmp.c_str());
+    errno = saved;
+    return io_error(path, "cannot create");
+  }
   return AtomicFile(path, tmp, f);
 }
 
@@ -112,7 +121,10 @@ AtomicFile::AtomicFile(AtomicFile&& o) noexcept
 
 AtomicFile::~AtomicFile() {
   if (f_ != nullptr && f_ != stdout) std::fclose(f_);  // tmp_ empty: a device, nothing to remove
-  if (!committed_ && !tmp_.empty()) std::remove(tmp_.c_str());
+  if (!committed_ && !tmp_.empty()) {
+    std::remove(tmp_.c_str());
+    detail::unregister_temporary(tmp_.c_str());
+  }
 }
 
 Result<void> AtomicFile::write(const void* data, std::size_t size) {
@@ -139,6 +151,7 @@ Result<void> AtomicFile::commit() {
     return {};
   }
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) return io_error(path_, "cannot rename into place");
+  detail::unregister_temporary(tmp_.c_str());  // after the rename: a signal between unlinks nothing
   committed_ = true;
   return {};
 }

@@ -2,7 +2,10 @@
 #include "signts/core/file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 
@@ -32,6 +35,31 @@ TEST(AtomicFile, AbandonedFileLeavesNothingBehind) {
   }  // no commit
   EXPECT_FALSE(fs::exists(path));
   EXPECT_EQ(entries(path.parent_path()), before);
+}
+
+// A SIGINT or SIGTERM that ends the process removes the hidden temporary
+// (.NAME.tmpPID) of every file being written, and the process still ends by
+// that signal; a command's own handler (one that stops and finishes) is kept.
+TEST(AtomicFile, TheSignalThatEndsTheProcessRemovesItsTemporaries) {
+  for (const int sig : {SIGINT, SIGTERM}) {
+    const auto dir = scratch(sig == SIGINT ? "sigint" : "sigterm");
+    fs::create_directories(dir);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      auto a = AtomicFile::create((dir / "a.bin").string());
+      auto b = AtomicFile::create((dir / "b.bin").string());
+      if (!a || !b || !a->write(std::string("partial")) || !b->write(std::string("partial"))) ::_exit(1);
+      std::fflush(a->handle());
+      ::raise(sig);
+      ::_exit(2);  // not reached: the signal ends the process
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "exit " << WEXITSTATUS(status);
+    EXPECT_EQ(WTERMSIG(status), sig);
+    EXPECT_EQ(entries(dir), 0u) << "a temporary is left in " << dir;
+  }
 }
 
 TEST(AtomicFile, CommitReplacesTheFinalFile) {
