@@ -93,6 +93,17 @@ TEST(Cli, InfoJsonNamesEveryFileAndKeepsTheOrderWhenOneFails) {
   EXPECT_TRUE(a[1].contains("error"));
   EXPECT_EQ(a[2]["input"], "a.sgn");
   EXPECT_FALSE(a[2].contains("error"));
+  // The other reports name their input too, right after the command.
+  for (const char* cmd : {"encode --codec v1 a.baf -o b.sgn --json", "decode a.sgn -o b.baf --json",
+                          "eval --codec v1 a.baf --json", "bitrate --stream a.sgn --json"}) {
+    const auto r = run_signts(d, cmd);
+    ASSERT_EQ(r.exit_code, 0) << cmd << ": " << r.err;
+    const Json o = Json::parse(r.out);
+    EXPECT_TRUE(o.contains("input")) << cmd;
+    // In the text: "schema_version", "command", then "input".
+    const auto command = r.out.find("\"command\"");
+    EXPECT_EQ(r.out.find('"', r.out.find('\n', command) + 1), r.out.find("\"input\"")) << cmd << r.out;
+  }
 }
 
 TEST(Cli, EncodingIsByteIdenticalAcrossRuns) {

@@ -39,6 +39,7 @@ int predict(const ArgParser& args, const std::string& path) {
   if (!c) return fail("bitrate", c.error().in_file(path), kExitBadInput);
   if (args.has("json")) {
     Json j = json_report("bitrate");
+    j["input"] = path;
     j["stream"] = path;
     j["fps"] = round_to(in->fps, 6);
     j["units"] = c->units;

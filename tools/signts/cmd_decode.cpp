@@ -31,6 +31,8 @@ int cmd_decode(int argc, char** argv) {
                        " access units before the first stream header were skipped");
   if (args.has("json")) {
     Json j = json_report("decode");
+    j["input"] = in;
+    j["output"] = *out;
     j["codec"] = codec::codec_name(decoded->header.codec);
     j["frames"] = clip.frames.size();
     j["access_units"] = decoded->access_units;

@@ -98,9 +98,10 @@ struct Collector {
   }
 };
 
-Json report(const ts::DemuxStats& s, const Collector& c) {
+Json report(const ts::DemuxStats& s, const Collector& c, const std::string& in) {
   const codec::StreamDecoderStats& d = c.decoder.stats();
   Json j = json_report("demux");
+  j["input"] = in;
   j["pid"] = s.pid ? Json(*s.pid) : Json(nullptr);
   j["program"] = s.program;
   j["packets"] = s.packets_in;
@@ -279,7 +280,7 @@ int cmd_demux(int argc, char** argv) {
     warn("demux", in + ": the input ends inside a motion unit (its PES never came): that unit is dropped");
   src->report("demux", args.verbosity());
   if (args.has("json")) {
-    Json j = report(*stats, c);
+    Json j = report(*stats, c, in);
     j["udp_input"] = src->json();
     print_json(j);
   }

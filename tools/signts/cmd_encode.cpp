@@ -41,6 +41,8 @@ int cmd_encode(int argc, char** argv) {
   if (auto r = core::write_file_atomic(*out, bytes); !r) return fail("encode", r.error(), kExitOutput);
   if (args.has("json")) {
     Json j = json_report("encode");
+    j["input"] = args.positionals()[0];
+    j["output"] = *out;
     j["codec"] = codec::codec_name(stream->header.codec);
     j["frames"] = clip->frames.size();
     j["access_units"] = stream->units.size();

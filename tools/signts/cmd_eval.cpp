@@ -138,10 +138,11 @@ Json stats_json(const codec::GroupErrors& g) {
   return j;
 }
 
-Json report_json(const codec::Clip& clip, const Run& run, const codec::ErrorReport& e,
+Json report_json(const std::string& in, const codec::Clip& clip, const Run& run, const codec::ErrorReport& e,
                  const codec::RateStats& r,
                  const std::array<codec::MotionActivity, codec::kGroupCount>& activity) {
   Json j = json_report("eval");
+  j["input"] = in;
   j["codec"] = codec::codec_name(run.stream.header.codec);
   j["frames"] = clip.frames.size();
   j["frames_compared"] = e.frames_compared;
@@ -252,7 +253,7 @@ int cmd_eval(int argc, char** argv) {
   if (auto d = args.get("decoded")) {
     if (auto r = codec::write_baf(*d, run->decoded); !r) return fail("eval", r.error(), kExitOutput);
   }
-  const Json j = report_json(*clip, *run, errors, rate, codec::measure_activity(*clip));
+  const Json j = report_json(in, *clip, *run, errors, rate, codec::measure_activity(*clip));
   if (args.has("json"))
     print_json(j);
   else
