@@ -151,8 +151,14 @@ core::Result<void> VideoSink::open_output() {
   }
   fmt_->pb = io_;
   fmt_->flags |= AVFMT_FLAG_CUSTOM_IO | AVFMT_FLAG_BITEXACT;
-  if (int r = avformat_write_header(fmt_, nullptr); r < 0)
+  if (int r = avformat_write_header(fmt_, nullptr); r < 0) {
+    if (!seekable)  // mp4 and mov write their index at the start once the end is known
+      return Error(ErrorCode::Io, std::string(fmt_->oformat->name) +
+                                      " cannot be written to a pipe (it is not streamable): use -f matroska "
+                                      "or mpegts")
+          .in_file(path_);
     return av_error("cannot write the header", r).in_file(path_);
+  }
   return {};
 }
 
@@ -238,7 +244,9 @@ core::Result<void> check_video_path(const std::string& path, const std::string& 
   if (of == nullptr)
     return Error(ErrorCode::InvalidArgument,
                  "unknown output type (use .mp4, .mkv, .mov or a %05d.png pattern, or give --format)");
-  if (avformat_query_codec(of, AV_CODEC_ID_H264, FF_COMPLIANCE_NORMAL) != 1)
+  // 1 yes, 0 no, < 0 "cannot tell" (muxers without a codec list, such as mpegts,
+  // which takes H.264): only a definite no is one.
+  if (avformat_query_codec(of, AV_CODEC_ID_H264, FF_COMPLIANCE_NORMAL) == 0)
     return Error(ErrorCode::InvalidArgument, std::string("container '") + of->name + "' cannot hold H.264");
   if (find_h264() == nullptr) return Error(ErrorCode::Unsupported, "no H.264 encoder in this libavcodec");
   return {};

@@ -3,6 +3,8 @@
 // failed run leaves no output file.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "render_test_util.hpp"
@@ -30,6 +32,11 @@ class RenderCli : public ::testing::Test {
   static test::ScratchDir* dir_;
 };
 test::ScratchDir* RenderCli::dir_ = nullptr;
+
+std::string read_all(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
 
 TEST_F(RenderCli, HelpExitsZero) {
   std::string out;
@@ -120,6 +127,33 @@ TEST_F(RenderCli, UnreadableInputExitsThreeAndLeavesNoOutput) {
   EXPECT_EQ(signts("'" + in() + "' --compare '" + out.file("missing.baf") + "'" + o), 3);
   EXPECT_EQ(signts("'" + in() + "' --scene '" + out.file("bad.scene") + "'" + o), 3);
   EXPECT_EQ(out.count_files(), 2u);  // only the two inputs
+}
+
+// mpegts holds H.264 (avformat_query_codec cannot tell for it: not a "no"),
+// by name and by -f, to a file and to a pipe.
+TEST_F(RenderCli, WritesMpegTs) {
+  const std::string o = " --size 32x24 --supersample 1 --frames 0:5 ";
+  EXPECT_EQ(signts("'" + in() + "'" + o + "-o '" + dir_->file("a.ts") + "'"), 0);
+  EXPECT_EQ(signts("'" + in() + "'" + o + "-f mpegts -o '" + dir_->file("a.video") + "'"), 0);
+  std::string out;
+  EXPECT_EQ(signts("'" + in() + "'" + o + "-f mpegts -o -", &out), 0);
+  for (const std::string& bytes : {out, read_all(dir_->file("a.ts")), read_all(dir_->file("a.video"))}) {
+    ASSERT_GE(bytes.size(), 188u * 4);
+    EXPECT_EQ(bytes[0], 0x47);
+    EXPECT_EQ(bytes[188], 0x47);
+  }
+}
+
+// mp4 cannot go to a pipe: the message says so and names the containers that can.
+TEST_F(RenderCli, Mp4ToAPipeSaysToUseAStreamableContainer) {
+  const std::string err = dir_->file("pipe.err");
+  test::run_command("'" + std::string(SIGNTS_BIN) + "' render '" + in() +
+                    "' --size 32x24 --supersample 1 --frames 0:5 -f mp4 -o - 2>'" + err +
+                    "' | cat >/dev/null");
+  const std::string text = read_all(err);
+  EXPECT_NE(text.find("mp4 cannot be written to a pipe (it is not streamable): use -f matroska or mpegts"),
+            std::string::npos)
+      << text;
 }
 
 TEST_F(RenderCli, UnwritableOutputExitsFour) {
