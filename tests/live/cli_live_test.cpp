@@ -166,6 +166,15 @@ TEST(LiveCli, UsageAndInputErrors) {
                           " -o none.baf --duration 0.3");
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("none.baf")));
+  // A broadcast address without --broadcast: the kernel's EACCES, with the hint.
+  r = run_signts(dir, "send clip.baf --to 127.255.255.255:" + std::to_string(live::test::free_port()) +
+                          " --duration 0.3 -q");
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  EXPECT_NE(r.err.find("(a broadcast address: give --broadcast)"), std::string::npos) << r.err;
+  // IPv6 is not supported: a usage error saying so.
+  r = run_signts(dir, "receive --listen '[::1]:5000' -o x.baf");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("not an IPv4 address"), std::string::npos) << r.err;
   EXPECT_EQ(run_signts(dir, "send --help").exit_code, 0);
   EXPECT_EQ(run_signts(dir, "receive --help").exit_code, 0);
 }

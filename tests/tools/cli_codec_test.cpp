@@ -144,6 +144,25 @@ TEST(Cli, CorruptInputGivesOneLocatedLineAndNoOutputFile) {
   EXPECT_NE(m.err.find("missing.sgn"), std::string::npos);
 }
 
+// decode given a motion file instead of a stream says what it is, not
+// "byte 0: unknown unit_type 66".
+TEST(Cli, DecodeOfAMotionFileSaysItIsNotAStream) {
+  ScratchDir d("cli_decode_clip");
+  ASSERT_EQ(run_signts(d, "generate --seconds 1 -o clip.baf").exit_code, 0);
+  auto r = run_signts(d, "decode clip.baf -o out.baf");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("clip.baf: this is a BAF motion clip, not a signts stream (.sgn): encode it first"),
+            std::string::npos)
+      << r.err;
+  ASSERT_EQ(run_signts(d, "export clip.baf -o clip.bvh").exit_code, 0);
+  r = run_signts(d, "decode clip.bvh -o out.baf");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("clip.bvh: this is a bvh motion file, not a signts stream"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(d.file("out.baf")));
+}
+
 // signts info tells where the bits of a v4 stream go only when every access
 // unit decodes: a damaged unit would leave its bits out.
 TEST(Cli, InfoSplitsTheBitsOnlyOfAStreamThatDecodes) {

@@ -6,6 +6,7 @@
 #include "signts/codec/baf.hpp"
 #include "signts/codec/codec.hpp"
 #include "signts/core/file.hpp"
+#include "signts/import/importer.hpp"
 
 namespace signts::tools {
 
@@ -23,7 +24,19 @@ int cmd_decode(int argc, char** argv) {
   auto bytes = core::read_file(in);
   if (!bytes) return fail("decode", bytes.error(), kExitBadInput);
   auto decoded = codec::decode_stream(*bytes);
-  if (!decoded) return fail("decode", decoded.error().in_file(in), kExitBadInput);
+  if (!decoded) {
+    // A motion file given for a stream: say what it is rather than "unknown unit_type".
+    const auto format = import::detect_format_of(*bytes, in);
+    if (format == import::MotionFormat::Baf)
+      return fail("decode", in + ": this is a BAF motion clip, not a signts stream (.sgn): encode it first",
+                  kExitBadInput);
+    if (format != import::MotionFormat::Unknown)
+      return fail("decode",
+                  in + ": this is a " + std::string(import::format_name(format)) +
+                      " motion file, not a signts stream (.sgn): encode it first (signts encode)",
+                  kExitBadInput);
+    return fail("decode", decoded.error().in_file(in), kExitBadInput);
+  }
   const codec::Clip clip = codec::clip_from_stream(*decoded);
   if (auto r = codec::write_baf(*out, clip); !r) return fail("decode", r.error(), kExitOutput);
   if (decoded->skipped_before_header > 0 && args.verbosity() >= 0)

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // signts send: clips -> live UDP stream (docs/format/udp.md, docs/tools/send.md).
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <set>
 #include <thread>
 
@@ -156,7 +158,15 @@ int cmd_send(int argc, char** argv) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   const auto s = tx.stats();
   if (args.has("json")) report(tx, s, seconds);
-  if (s.send_errors > 0) return fail("send", s.first_problem, kExitOutput);
+  if (s.send_errors > 0) {
+    // The kernel refuses a broadcast address without SO_BROADCAST with EACCES.
+    const bool denied = s.first_problem.find(std::strerror(EACCES)) != std::string::npos;
+    return fail("send",
+                s.first_problem + (denied && !args.has("broadcast") && !args.has("multicast")
+                                       ? " (a broadcast address: give --broadcast)"
+                                       : ""),
+                kExitOutput);
+  }
   return kExitOk;
 }
 
