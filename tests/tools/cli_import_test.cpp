@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
 
@@ -89,6 +90,34 @@ TEST(CliImport, AnOutputThatIsTheInputIsRefused) {
     EXPECT_EQ(slurp(dir.file("rig.bvh")), unity_rig()) << cmd;
   }
   EXPECT_EQ(run_signts(dir, "import rig.bvh -o rig.baf").exit_code, 0);
+}
+
+using Json = nlohmann::json;
+
+// import, export and generate have a --json report, as every report does:
+// the clip as imported (frames, rate, the groups' valid share, the rig) and
+// the importer's warnings.
+TEST(CliImport, ImportExportAndGenerateReportInJson) {
+  ScratchDir dir("cli_import_json");
+  write(dir.file("rig.bvh"), unity_rig());
+  auto r = run_signts(dir, "import rig.bvh -o rig.baf --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_EQ(j["command"], "import");
+  EXPECT_EQ(j["input"], "rig.bvh");
+  EXPECT_EQ(j["output"], "rig.baf");
+  EXPECT_GT(j["frames"].get<int>(), 0);
+  EXPECT_TRUE(j["groups_valid"].contains("right_hand"));
+  EXPECT_DOUBLE_EQ(j["groups_valid"]["body"].get<double>(), 1.0);
+  EXPECT_TRUE(j["rig"].is_string());
+  EXPECT_TRUE(j["warnings"].is_array());
+  EXPECT_EQ(run_signts(dir, "import rig.bvh -o - --json").exit_code, 2);
+  auto e = run_signts(dir, "export rig.baf -o back.pose --json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_EQ(Json::parse(e.out)["format"], "pose");
+  auto g = run_signts(dir, "generate --seconds 2 -o g.baf --json");
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  EXPECT_EQ(Json::parse(g.out)["frames"], 50);
 }
 
 // info, export, eval and encode take a directory of OpenPose frames, as import does

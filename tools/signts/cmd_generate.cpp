@@ -4,6 +4,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "json_out.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/codec/generator.hpp"
 
@@ -15,12 +16,15 @@ int cmd_generate(int argc, char** argv) {
       .option("fps", 0, "RATE", "frame rate, e.g. 25 or 30000/1001 (default 25)")
       .option("seed", 0, "N", "random seed; the same seed gives the same clip (default 1)")
       .option("output", 'o', "FILE", "output BAF file ('-' for stdout)")
+      .flag("json", 0, "print a JSON report on stdout")
       .epilog("Example:\n  signts generate --seconds 10 -o clip.baf");
   if (!args.parse(argc, argv)) return args.help_requested() ? kExitOk : usage_error(args);
   if (!args.positionals().empty())
     return fail("generate", "unexpected argument '" + args.positionals()[0] + "'", kExitUsage);
   auto out = args.get("output");
   if (!out) return fail("generate", "no output file: give -o OUT.baf", kExitUsage);
+  if (args.has("json") && *out == "-")
+    return fail("generate", "--json and -o - would both write standard output", kExitUsage);
 
   codec::GeneratorOptions opt;
   auto seconds = parse_double(args.get_or("seconds", "10"));
@@ -42,6 +46,15 @@ int cmd_generate(int argc, char** argv) {
 
   const codec::Clip clip = codec::generate_motion(opt);
   if (auto r = codec::write_baf(*out, clip); !r) return fail("generate", r.error(), kExitOutput);
+  if (args.has("json")) {
+    Json j = json_report("generate");
+    j["output"] = *out;
+    j["frames"] = clip.frames.size();
+    j["fps"] = round_to(clip.rate.fps(), 6);
+    j["frame_rate"] = std::to_string(clip.rate.num) + "/" + std::to_string(clip.rate.den);
+    j["seed"] = opt.seed;
+    print_json(j);
+  }
   return kExitOk;
 }
 

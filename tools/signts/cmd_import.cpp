@@ -6,6 +6,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "json_out.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/core/file.hpp"
 #include "signts/import/importer.hpp"
@@ -116,6 +117,9 @@ int cmd_import(int argc, char** argv) {
               "its size: the picture's aspect (16:9, 1920x1080 or 1.778; default: estimated from the body)")
       .option("print-map", 0, "FILE",
               "BVH: write the bone map used (built-in, --map or guessed) in the --map format")
+      .flag("json", 0,
+            "print a JSON report on stdout: the clip (frames, rate, source), its groups' valid share, the "
+            "warnings")
       .epilog(
           "FILE may be a directory of OpenPose *_keypoints.json frames. A BVH rig without a\n"
           "built-in map is mapped from its joint names; -v prints the map, --print-map saves it.\n"
@@ -130,6 +134,8 @@ int cmd_import(int argc, char** argv) {
   import::ImportOptions opt;
   std::string error;
   if (!parse_options(args, opt, error)) return fail("import", error, kExitUsage);
+  if (args.has("json") && out && *out == "-")
+    return fail("import", "--json and -o - would both write standard output", kExitUsage);
 
   const std::string& input = args.positionals()[0];
   for (const auto& o : {out, map_out})
@@ -151,6 +157,28 @@ int cmd_import(int argc, char** argv) {
   }
   if (out)
     if (auto r = codec::write_baf(*out, *clip); !r) return fail("import", r.error(), kExitOutput);
+  if (args.has("json")) {
+    Json j = json_report("import");
+    j["input"] = input;
+    j["output"] = out ? Json(*out) : Json(nullptr);
+    j["source"] = clip->meta_value("source");
+    j["frames"] = clip->frames.size();
+    j["fps"] = round_to(clip->rate.fps(), 6);
+    j["frame_rate"] = std::to_string(clip->rate.num) + "/" + std::to_string(clip->rate.den);
+    j["duration_s"] = round_to(static_cast<double>(clip->frames.size()) / clip->rate.fps(), 6);
+    Json groups = Json::object();
+    for (std::size_t g = 0; g < codec::kGroupCount; ++g) {
+      std::size_t valid = 0;
+      for (const auto& f : clip->frames) valid += f.group_valid(static_cast<codec::Group>(g));
+      groups[std::string(codec::group_name(static_cast<codec::Group>(g)))] = round_to(
+          clip->frames.empty() ? 0.0 : static_cast<double>(valid) / static_cast<double>(clip->frames.size()),
+          4);
+    }
+    j["groups_valid"] = groups;
+    j["rig"] = details.has_rig ? Json(details.rig.name) : Json(nullptr);
+    j["warnings"] = Json(details.warnings);
+    print_json(j);
+  }
   return kExitOk;
 }
 
