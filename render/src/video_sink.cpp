@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <string_view>
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -244,9 +245,10 @@ core::Result<void> check_video_path(const std::string& path, const std::string& 
   if (of == nullptr)
     return Error(ErrorCode::InvalidArgument,
                  "unknown output type (use .mp4, .mkv, .mov or a %05d.png pattern, or give --format)");
-  // 1 yes, 0 no, < 0 "cannot tell" (muxers without a codec list, such as mpegts,
-  // which takes H.264): only a definite no is one.
-  if (avformat_query_codec(of, AV_CODEC_ID_H264, FF_COMPLIANCE_NORMAL) == 0)
+  // 1 yes, 0 no, < 0 "cannot tell" (a muxer without a codec list): mpegts is
+  // such a muxer and takes H.264 (stream_type 0x1B); gif, for one, does not.
+  const int holds = avformat_query_codec(of, AV_CODEC_ID_H264, FF_COMPLIANCE_NORMAL);
+  if (holds != 1 && !(holds < 0 && std::string_view(of->name) == "mpegts"))
     return Error(ErrorCode::InvalidArgument, std::string("container '") + of->name + "' cannot hold H.264");
   if (find_h264() == nullptr) return Error(ErrorCode::Unsupported, "no H.264 encoder in this libavcodec");
   return {};
