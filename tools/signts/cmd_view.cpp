@@ -102,7 +102,18 @@ int open_source(const std::string& in, const ArgParser& args, Playback& pb) {
       s.group = e->address;
     else
       s.bind_address = e->address;
-    s.address = args.get_or("from", "0.0.0.0");
+    if (auto from = args.get("from")) {  // ADDR or ADDR:PORT, as receive takes it
+      if (from->find(':') == std::string::npos) {
+        s.address = *from;
+      } else {
+        auto f = live::parse_endpoint(*from);
+        if (!f) return fail(kCmd, "--from: " + f.error().detail, kExitUsage);
+        s.address = f->address;
+        s.from_port = f->port;
+      }
+    } else {
+      s.address = "0.0.0.0";
+    }
     pb.live_ = std::make_unique<live::Receiver>();
     if (auto r = pb.live_->set_settings(s); !r) return fail(kCmd, r.error().detail, kExitUsage);
     if (auto r = pb.live_->start(); !r) return fail(kCmd, r.error(), kExitOutput);
@@ -180,7 +191,7 @@ int cmd_view(int argc, char** argv) {
   ArgParser args(kCmd, "FILE|IN.ts|udp://[ADDR]:PORT [options]",
                  "Play the signing avatar in a window at the stream's frame rate.");
   args.option("size", 0, "WxH", "window size (default 640x480)")
-      .option("from", 0, "ADDR", "udp: accept this sender only")
+      .option("from", 0, "ADDR[:PORT]", "udp: accept this sender only")
       .option("frames", 0, "N", "close after N frames")
       .option("screenshot", 0, "FILE.png", "with --frames: write what the window showed last")
       .flag("json", 0, "print a JSON summary on stdout at the end")
