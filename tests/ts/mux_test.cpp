@@ -281,6 +281,20 @@ std::vector<PmtChangeSeen> pmt_changes(const std::vector<std::uint8_t>& ts, std:
   }
   return out;
 }
+
+// Muxes `units` into `in` in both modes; `check` gets each run and the mode's name.
+template <typename Check>
+void in_both_modes(const std::vector<std::uint8_t>& in, const std::vector<MotionUnit>& units,
+                   const std::string& tag, Check check) {
+  for (const MuxMode mode : {MuxMode::ReplaceNulls, MuxMode::Insert}) {
+    MuxConfig cfg;
+    cfg.mode = mode;
+    const std::string what = std::string(mode == MuxMode::Insert ? "insert" : "replace") + tag;
+    auto r = run_mux(in, units, cfg);
+    ASSERT_TRUE(r) << what << ": " << r.error().message();
+    check(*r, what);
+  }
+}
 }  // namespace
 
 // The output's PMT changes where the input's does, under a new version. The
@@ -299,22 +313,17 @@ TEST(Mux, TheOutputPmtChangesWhereTheInputPmtDoesUnderANewVersion) {
     const auto before = pmt_changes(in, 0x102);
     ASSERT_EQ(before.size(), 2u);
     ASSERT_TRUE(before[1].grown);
-    for (const MuxMode mode : {MuxMode::ReplaceNulls, MuxMode::Insert}) {
-      MuxConfig cfg;
-      cfg.mode = mode;
-      const std::string what = std::string(mode == MuxMode::Insert ? "insert" : "replace") +
-                               (same_version ? ", same version" : "");
-      auto r = run_mux(in, units, cfg);
-      ASSERT_TRUE(r) << what << ": " << r.error().message();
-      const auto after = pmt_changes(r->bytes, r->stats.pid);
-      ASSERT_EQ(after.size(), 2u) << what;
-      EXPECT_TRUE(after[0].motion && !after[0].grown) << what;
-      EXPECT_TRUE(after[1].motion && after[1].grown) << what;
-      EXPECT_EQ(after[1].occurrence, before[1].occurrence) << what;
-      EXPECT_EQ(after[0].version, 5) << what;
-      EXPECT_EQ(after[1].version, 6) << what;
-      expect_round_trip(r->bytes, units, r->stats, what);
-    }
+    in_both_modes(in, units, same_version ? ", same version" : "",
+                  [&](const auto& r, const std::string& what) {
+                    const auto after = pmt_changes(r.bytes, r.stats.pid);
+                    ASSERT_EQ(after.size(), 2u) << what;
+                    EXPECT_TRUE(after[0].motion && !after[0].grown) << what;
+                    EXPECT_TRUE(after[1].motion && after[1].grown) << what;
+                    EXPECT_EQ(after[1].occurrence, before[1].occurrence) << what;
+                    EXPECT_EQ(after[0].version, 5) << what;
+                    EXPECT_EQ(after[1].version, 6) << what;
+                    expect_round_trip(r.bytes, units, r.stats, what);
+                  });
   }
 }
 
@@ -327,23 +336,17 @@ TEST(Mux, APmtThePatMovesTakesTheMotionEntryAlong) {
   CbrSpec spec;
   spec.pmt_grows_at_period = 120;
   spec.pmt_moves_to = 0x1100;
-  const auto in = make_cbr_stream(spec);
-  for (const MuxMode mode : {MuxMode::ReplaceNulls, MuxMode::Insert}) {
-    MuxConfig cfg;
-    cfg.mode = mode;
-    const char* what = mode == MuxMode::Insert ? "insert" : "replace";
-    auto r = run_mux(in, units, cfg);
-    ASSERT_TRUE(r) << what << ": " << r.error().message();
-    const auto after = pmt_changes(r->bytes, r->stats.pid);
+  in_both_modes(make_cbr_stream(spec), units, "", [&](const auto& r, const std::string& what) {
+    const auto after = pmt_changes(r.bytes, r.stats.pid);
     ASSERT_FALSE(after.empty()) << what;
     EXPECT_EQ(after.back().pmt_pid, 0x1100) << what;
     EXPECT_TRUE(after.back().grown && after.back().motion) << what;
     for (const auto& c : after) EXPECT_TRUE(c.motion) << what << ": occurrence " << c.occurrence;
-    EXPECT_TRUE(std::any_of(r->stats.warnings.begin(), r->stats.warnings.end(), [](const std::string& w) {
+    EXPECT_TRUE(std::any_of(r.stats.warnings.begin(), r.stats.warnings.end(), [](const std::string& w) {
       return w.find("PMT from PID 0x1000 to 0x1100") != std::string::npos;
     })) << what;
-    expect_round_trip(r->bytes, units, r->stats, what);
-  }
+    expect_round_trip(r.bytes, units, r.stats, what);
+  });
 }
 
 // A CBR multiplex whose video encoder takes every null slot for 0.2-0.4 s
