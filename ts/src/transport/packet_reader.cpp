@@ -85,6 +85,7 @@ Result<DetectedFormat> detect_packet_format(std::span<const std::uint8_t> head) 
 
 Result<std::size_t> MemorySource::read(std::span<std::uint8_t> out) {
   const std::size_t n = std::min(out.size(), data_.size() - pos_);
+  if (n == 0) return n;  // an empty source may have no data pointer (memcpy wants one)
   std::memcpy(out.data(), data_.data() + pos_, n);
   pos_ += n;
   return n;
