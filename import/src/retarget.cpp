@@ -279,8 +279,9 @@ core::Result<Plan> make_plan(const BvhData& bvh, const RigMap& map) {
     const auto dir = source_direction(bvh, plan, plan.source[b], tip);
     const glm::dvec3 ours = rest.rotation[b] * glm::dvec3(0, 1, 0);
     const bool align_rest = dir && !map.signts_rest;
-    const glm::dvec3 faced = turned ? h_rig * (plan.w * *dir) : plan.w * *dir;
-    const glm::dmat3 align = align_rest ? rotation_between_frontal_first(ours, faced) : glm::dmat3(1.0);
+    const glm::dmat3 align =
+        align_rest ? rotation_between_frontal_first(ours, turned ? h_rig * (plan.w * *dir) : plan.w * *dir)
+                   : glm::dmat3(1.0);
     plan.offset[b] = turned ? glm::transpose(plan.w) * glm::transpose(h_rig) * align * rest.rotation[b]
                             : glm::transpose(plan.w) * align * rest.rotation[b];
   }
