@@ -40,6 +40,18 @@ core::Result<void> ReceiverSettings::validate() const {
   return {};
 }
 
+core::Result<void> ReceiverSettings::accept_only(const std::string& from) {
+  if (from.find(':') == std::string::npos) {
+    address = from;
+    from_port = 0;
+    return {};
+  }
+  SIGNTS_ASSIGN_OR_RETURN(const Endpoint e, parse_endpoint(from));
+  address = e.address;
+  from_port = e.port;
+  return {};
+}
+
 // State of the receiving thread; only `mu` guarded members are shared.
 struct Receiver::Impl {
   mutable std::mutex mu;

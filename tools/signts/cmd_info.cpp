@@ -52,9 +52,7 @@ int cmd_info(int argc, char** argv) {
     if (args.has("json")) {
       Json j = json_report("info");
       j["input"] = path;
-      for (auto it = d->json.begin(); it != d->json.end(); ++it)
-        if (it.key() != "schema_version" && it.key() != "command" && it.key() != "input")
-          j[it.key()] = it.value();
+      j.update(d->json);
       all.push_back(j);
     } else {
       std::printf("%s: %s\n", path.c_str(), d->summary.c_str());

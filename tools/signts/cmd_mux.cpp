@@ -368,10 +368,12 @@ int cmd_mux(int argc, char** argv) {
   if (!units)
     return fail("mux", units.error(),
                 units.error().code == core::ErrorCode::InvalidConfig ? kExitUsage : kExitBadInput);
-  if (cfg->max_bitrate_bps == 0) {
-    auto b = default_budget(*units);
-    if (!b) return fail("mux", b.error().in_file(*motion), kExitBadInput);
-    cfg->max_bitrate_bps = *b;
+  // The motion's peak: the budget when none is given, and what a given one is held against.
+  const auto peak = default_budget(*units);
+  const bool budget_given = cfg->max_bitrate_bps > 0;
+  if (!budget_given) {
+    if (!peak) return fail("mux", peak.error().in_file(*motion), kExitBadInput);
+    cfg->max_bitrate_bps = *peak;
   }
   if (*out == "-" && args.has("json"))
     return fail("mux", "--json and -o - would both write standard output", kExitUsage);
@@ -401,10 +403,6 @@ int cmd_mux(int argc, char** argv) {
   if (!output) return fail("mux", output.error(), ts_io_exit_code(output.error(), kExitOutput));
   enable_copy_path(*src, *output, copy_mode,
                    src->read_ahead_refused.empty() ? "the read-ahead has the second CPU" : "");
-  // --budget given: the motion's own peak, to say when the budget is under it.
-  std::optional<double> given_peak;
-  if (args.get("budget"))
-    if (auto p = default_budget(*units)) given_peak = *p;
   // The payloads move into the engine as it pulls them (no copy per unit);
   // frames_in() below only reads the PTS offsets, which stay.
   ts::UnitSource pull = [&u = units->units, i = std::size_t{0}]() mutable -> std::optional<ts::MotionUnit> {
@@ -450,12 +448,12 @@ int cmd_mux(int argc, char** argv) {
                        count(stats->units_left) + ", " + span +
                        "): they are not carried (--strict: fail instead)");
   }
-  if (given_peak && *given_peak > cfg->max_bitrate_bps * 1.0001) {
+  if (budget_given && peak && *peak > cfg->max_bitrate_bps * 1.0001) {
     char b[200];
     std::snprintf(b, sizeof b,
                   "--budget %.1fk is under the motion's peak of %.1f kbit/s (with its catch-up room): the "
                   "descriptor announces %.1f kbit/s and the motion's 1 s peak may exceed it",
-                  cfg->max_bitrate_bps / 1000, *given_peak / 1000, cfg->max_bitrate_bps / 1000);
+                  cfg->max_bitrate_bps / 1000, *peak / 1000, cfg->max_bitrate_bps / 1000);
     warnings.push_back(b);
   }
   for (const std::string& n : reader_notes(stats->reader, "not in the output")) warnings.push_back(n);

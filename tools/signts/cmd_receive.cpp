@@ -107,15 +107,7 @@ core::Result<live::ReceiverSettings> settings_from(const ArgParser& args) {
     s.group = e.address;
   else
     s.bind_address = e.address;
-  if (auto from = args.get("from")) {
-    if (from->find(':') == std::string::npos) {
-      s.address = *from;
-    } else {
-      SIGNTS_ASSIGN_OR_RETURN(const live::Endpoint f, live::parse_endpoint(*from));
-      s.address = f.address;
-      s.from_port = f.port;
-    }
-  }
+  if (auto from = args.get("from")) SIGNTS_RETURN_IF_ERROR(s.accept_only(*from));
   SIGNTS_RETURN_IF_ERROR(s.validate());
   return s;
 }

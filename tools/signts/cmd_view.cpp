@@ -102,18 +102,8 @@ int open_source(const std::string& in, const ArgParser& args, Playback& pb) {
       s.group = e->address;
     else
       s.bind_address = e->address;
-    if (auto from = args.get("from")) {  // ADDR or ADDR:PORT, as receive takes it
-      if (from->find(':') == std::string::npos) {
-        s.address = *from;
-      } else {
-        auto f = live::parse_endpoint(*from);
-        if (!f) return fail(kCmd, "--from: " + f.error().detail, kExitUsage);
-        s.address = f->address;
-        s.from_port = f->port;
-      }
-    } else {
-      s.address = "0.0.0.0";
-    }
+    if (auto from = args.get("from"))  // ADDR or ADDR:PORT, as receive takes it
+      if (auto r = s.accept_only(*from); !r) return fail(kCmd, "--from: " + r.error().detail, kExitUsage);
     pb.live_ = std::make_unique<live::Receiver>();
     if (auto r = pb.live_->set_settings(s); !r) return fail(kCmd, r.error().detail, kExitUsage);
     if (auto r = pb.live_->start(); !r) return fail(kCmd, r.error(), kExitOutput);

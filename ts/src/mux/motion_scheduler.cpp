@@ -100,7 +100,6 @@ Result<bool> MotionScheduler::load() {
   }
   Current c;
   c.unit = std::move(group_units_.front());
-  c.packets_needed = pes_packet_count(c.unit.payload.size());
   group_units_.pop_front();
   c.pts = group_.pts;
   c.group_first = group_next_packet_;
@@ -115,16 +114,20 @@ Result<bool> MotionScheduler::load() {
   return true;
 }
 
-// Drops the current group before anything of it was sent.
-Result<void> MotionScheduler::skip_group() {
-  quiet_.valid = false;
-  const std::size_t n = 1 + group_units_.size();
+void MotionScheduler::forget_current() {
   current_.reset();
-  group_units_.clear();
   if (!recent_units_.empty()) {
     recent_packets_ -= recent_units_.back().second;
     recent_units_.pop_back();
   }
+}
+
+// Drops the current group before anything of it was sent.
+Result<void> MotionScheduler::skip_group() {
+  quiet_.valid = false;
+  const std::size_t n = 1 + group_units_.size();
+  forget_current();
+  group_units_.clear();
   stats_.units_skipped += n;
   unit_index_ += n;
   return {};
@@ -272,7 +275,7 @@ Result<const Packet*> MotionScheduler::offer_slow(std::int64_t t, std::int64_t o
   // The end of the input is known (its last second is in the window, and so
   // are all the free slots left): a PES that could not be finished there is
   // not begun, so that the output ends with whole PES (units_left counts it).
-  if (end_ && c.next == 0 && !cfg_.insert && free_ahead_ + 1 < c.packets_needed) {
+  if (end_ && c.next == 0 && !cfg_.insert && free_ahead_ + 1 < pes_packet_count(c.unit.payload.size())) {
     note_quiet();
     return static_cast<const Packet*>(nullptr);
   }
@@ -367,11 +370,7 @@ Result<void> MotionScheduler::check_deadline_slow(std::int64_t t, std::uint64_t 
         current_->late = true;
         break;
       }
-      current_.reset();
-      if (!recent_units_.empty()) {
-        recent_packets_ -= recent_units_.back().second;
-        recent_units_.pop_back();
-      }
+      forget_current();
       ++stats_.units_late;
       ++unit_index_;
       SIGNTS_ASSIGN_OR_RETURN(have, load());

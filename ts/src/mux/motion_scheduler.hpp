@@ -109,10 +109,6 @@ class MotionScheduler {
   void source_ended() { live_ended_ = true; }
   MuxStats& stats() { return stats_; }
 
- private:
-  static constexpr std::int64_t kMaxLead = kPcrHz;  // 1 s: §2.4.2.6 end-to-end delay for non-14496 data
-
- public:
   /// The near look-ahead: a stretch of input without a free slot (a video
   /// encoder's I-frame burst in a CBR multiplex: 0.2-0.4 s without null
   /// packets) longer than kNearGapS, seen within the next kNearHorizonS, makes
@@ -120,7 +116,10 @@ class MotionScheduler {
   static constexpr double kNearHorizonS = 1.0, kNearGapS = 0.15, kNearMarginS = 0.05;
 
  private:
+  static constexpr std::int64_t kMaxLead = kPcrHz;  // 1 s: §2.4.2.6 end-to-end delay for non-14496 data
+
   static constexpr std::int64_t kCapGivesWay = kPcrHz * 3 / 20;  // 150 ms before a deadline
+  void forget_current();  // the current unit goes unsent: out of the last second's count too
   Result<const Packet*> offer_slow(std::int64_t t, std::int64_t offset);
   Result<void> check_deadline_slow(std::int64_t t, std::uint64_t packet_index, bool pmt_out);
   void note_quiet();  // fills quiet_ from the current unit, when the inline tests may stand in
@@ -139,8 +138,7 @@ class MotionScheduler {
     std::int64_t first_arrival = 0;
     std::int64_t due_next = 0;  // due(next), computed for next == due_for
     std::size_t due_for = SIZE_MAX;
-    bool late = false;               // live: past its deadline with part of it sent; it finishes late
-    std::size_t packets_needed = 0;  // TS packets of its PES
+    bool late = false;  // live: past its deadline with part of it sent; it finishes late
   };
   struct Group {
     std::int64_t pts = 0;

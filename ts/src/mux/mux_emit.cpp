@@ -275,7 +275,7 @@ Result<void> MuxEngine::emit_slot(const Slot& s, SlotTime t) {
     ++stats_.replaced_packets;
   }
   const bool free = free_[pid];
-  if (free) pass_free();
+  nulls_ahead_ -= free;
   last_time_ = t.ticks;
   if (live_ != nullptr) poll_live(t.ticks);
   SIGNTS_RETURN_IF_ERROR(sched_->check_deadline(t.ticks, s.index, pmt_->first_out()));
@@ -339,7 +339,7 @@ Result<void> MuxEngine::emit_through(std::uint64_t limit, bool final) {
         !pmt_->has_extra()) {
       if (const auto t = clock_.time_of(front_, final);
           t && sched_->passes_null(t->ticks, nulls_ahead_ - 1, send_before(front_))) {
-        pass_free();
+        --nulls_ahead_;
         last_time_ = t->ticks;
         if (++front_ - done_ >= kWriteBlock) SIGNTS_RETURN_IF_ERROR(write_out(front_));
         continue;

@@ -324,15 +324,13 @@ class MuxEngine {
   static constexpr std::uint64_t kNearRemeasure = 16384;
   bool near_on_ = false;
   std::uint64_t near_records_ = 0, near_gap_records_ = 0, near_measured_at_ = 0;
-  std::uint64_t near_last_free_ = UINT64_MAX;
+  std::uint64_t near_last_free_ = 0;  // the last free slot scanned (or the front, if later)
   std::size_t near_mark_ = 0;
   std::deque<std::pair<std::uint64_t, std::uint64_t>> near_gaps_;
   void measure_near(std::uint64_t index);
   // For the free slot at `index`: the time before which the motion's packets
   // must go, for a stretch without free slots ahead (INT64_MIN: none).
   std::int64_t send_before(std::uint64_t index);
-  // The free slot at `index` goes out: it no longer counts as ahead.
-  void pass_free() { --nulls_ahead_; }
   std::unique_ptr<PmtRewriter> pmt_;
   std::unique_ptr<MotionScheduler> sched_;
   detail::MotionEs es_;

@@ -62,7 +62,7 @@ std::int64_t MuxEngine::send_before(std::uint64_t index) {
   if (!near_on_) return INT64_MIN;
   if (near_records_ == 0 || index >= near_measured_at_ + kNearRemeasure) measure_near(index);
   if (near_records_ == 0) return INT64_MIN;
-  if (near_last_free_ == UINT64_MAX || near_last_free_ < index) near_last_free_ = index;
+  near_last_free_ = std::max(near_last_free_, index);
   const std::uint64_t end = std::min(index + near_records_, tail_);
   for (; near_mark_ < marks_.size() && marks_[near_mark_] < end; ++near_mark_) {
     const std::uint64_t m = marks_[near_mark_];

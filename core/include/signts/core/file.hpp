@@ -67,7 +67,6 @@ class AtomicFile {
   bool committed_ = false;
 };
 
-/// Writes bytes to `path` atomically (see AtomicFile).
 /// True when `a` and `b` name the same file: the same device and inode when both
 /// exist (a hard link, "./x" and "x"), else the same path once made absolute and
 /// normal. "-" (standard input/output) is never the same file.
@@ -78,6 +77,7 @@ bool same_file(const std::string& a, const std::string& b);
 /// error to a usage error.
 Result<void> check_output_is_not_input(const std::string& output, const std::string& input);
 
+/// Writes bytes to `path` atomically (see AtomicFile).
 Result<void> write_file_atomic(const std::string& path, const std::vector<std::uint8_t>& bytes);
 Result<void> write_text_atomic(const std::string& path, const std::string& text);
 

@@ -36,6 +36,8 @@ struct ReceiverSettings {
   std::string avatar = "signts-78";      ///< the seed's Avatar
   ViewProperties view;                   ///< BackColor, Camera, Lights, GlobalLight
   core::Result<void> validate() const;
+  /// `address` and `from_port` from "ADDR" or "ADDR:PORT" (the --from of receive and view).
+  core::Result<void> accept_only(const std::string& from);
 };
 
 struct ReceiverStats {
