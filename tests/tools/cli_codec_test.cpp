@@ -281,6 +281,55 @@ TEST(Cli, V4EverywhereACodecIsAccepted) {
   EXPECT_EQ(run_signts(d, "eval --codec v4 --kbps -3 clip.baf").exit_code, 2);
 }
 
+// What v4 cannot do as asked is said, on stderr and in the JSON: a --kbps that
+// even the coarsest tolerance misses (it was met silently at 65 mm, exit 0),
+// and a --header-interval that puts headers where no decoder starts (v4
+// decoders join at a key frame a header precedes: a stream cut at key frame 25
+// of one with headers every 50 frames skipped 25 units).
+TEST(Cli, V4SaysWhatItCannotDoAsAsked) {
+  ScratchDir d("cli_v4_cannot");
+  ASSERT_EQ(run_signts(d, "generate --seconds 4 -o clip.baf").exit_code, 0);
+  auto e = run_signts(d, "eval --codec v4 --kbps 0.5 --json clip.baf");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  Json j = Json::parse(e.out);
+  EXPECT_GT(j["es_kbps_total_mean"].get<double>(), 0.5);
+  ASSERT_EQ(j["warnings"].size(), 1u) << e.out;
+  EXPECT_NE(
+      j["warnings"][0].get<std::string>().find("--kbps 0.5 cannot be met: the coarsest tolerance, 65 mm"),
+      std::string::npos);
+  EXPECT_NE(e.err.find("signts eval: warning: clip.baf: --kbps 0.5 cannot be met"), std::string::npos)
+      << e.err;
+  auto met = run_signts(d, "eval --codec v4 --kbps 20 --json clip.baf");
+  ASSERT_EQ(met.exit_code, 0) << met.err;
+  EXPECT_TRUE(Json::parse(met.out)["warnings"].empty());
+  EXPECT_EQ(met.err.find("warning"), std::string::npos) << met.err;
+
+  auto k = run_signts(d, "encode --codec v4 --kbps 0.5 --json clip.baf -o k.sgn");
+  ASSERT_EQ(k.exit_code, 0) << k.err;
+  j = Json::parse(k.out);
+  EXPECT_EQ(j["v4"]["mode"], "rate");
+  EXPECT_DOUBLE_EQ(j["v4"]["max_error_mm"].get<double>(), 65.0);
+  EXPECT_EQ(j["warnings"].size(), 1u) << k.out;
+
+  auto h = run_signts(d, "encode --codec v4 --header-interval 30 --json clip.baf -o h.sgn");
+  ASSERT_EQ(h.exit_code, 0) << h.err;
+  j = Json::parse(h.out);
+  EXPECT_EQ(j["header_interval_frames"], 50);  // two key intervals of 25
+  ASSERT_EQ(j["warnings"].size(), 2u) << h.out;
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("not a multiple of the v4 key interval (25 frames)"),
+            std::string::npos);
+  EXPECT_NE(j["warnings"][1].get<std::string>().find("one key frame in 2 only"), std::string::npos);
+  auto i = run_signts(d, "info --json h.sgn");
+  ASSERT_EQ(i.exit_code, 0) << i.err;
+  EXPECT_EQ(Json::parse(i.out)["stream_headers"], 2);  // 100 frames: before key frames 0 and 50
+  auto plain = run_signts(d, "encode --codec v4 --header-interval 25 --json clip.baf -o p.sgn");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_TRUE(Json::parse(plain.out)["warnings"].empty());
+  auto once = run_signts(d, "encode --codec v4 --header-interval 0 --json clip.baf -o o.sgn");
+  ASSERT_EQ(once.exit_code, 0) << once.err;
+  EXPECT_TRUE(Json::parse(once.out)["warnings"].empty());  // a file read from its start
+}
+
 TEST(Cli, V4UnitsArePackedIntoFewerPesAndDemuxTheSame) {
   ScratchDir d("cli_v4_pack");
   const std::string ts = "'" + std::string(SIGNTS_SOURCE_DIR) + "/samples/broadcast_cbr.ts'";

@@ -162,6 +162,29 @@ TEST(OutputFaultsStdout, WritingToAFullStandardOutputExitsFour) {
   }
 }
 
+// A report on standard output is an output as well: `signts eval --json >
+// r.json` on a full disk must not exit 0 with an empty report (every report
+// printed with printf or print_json exited 0 before main flushed and checked).
+TEST(OutputFaultsStdout, AReportToAFullStandardOutputExitsFour) {
+  if (!fs::exists(SIGNTS_BIN)) GTEST_SKIP() << "signts binary not built";
+  if (!is_char_device("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  ASSERT_TRUE(make_inputs());
+  ScratchDir dir("faults_report");
+  const std::string in = input_dir() + "/";
+  for (const std::string& args :
+       {"eval --codec v4 " + in + "clip.baf", "eval --codec v1 --json " + in + "clip.baf",
+        "info " + in + "clip.sgn", "info --json " + in + "muxed.ts", "bitrate " + in + "muxed.ts",
+        "encode --codec v4 --json " + in + "clip.baf -o out.sgn",
+        "decode --json " + in + "clip.sgn -o out.baf", "demux --json " + in + "muxed.ts --es out2.sgn"}) {
+    const std::string cmd = "cd '" + dir.path().string() + "' && '" SIGNTS_BIN "' " + args +
+                            " >/dev/full 2>'" + dir.file("err") + "' </dev/null";
+    const int status = std::system(cmd.c_str());
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 4) << args;
+    const std::string err = signts::test::slurp(dir.file("err"));
+    EXPECT_NE(err.find("standard output: No space left on device"), std::string::npos) << args << ": " << err;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(EveryWriter, OutputFaults, ::testing::ValuesIn(writers()),
                          [](const ::testing::TestParamInfo<Writer>& i) {
                            std::string n = i.param.name;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 
 namespace signts::tools {
@@ -211,6 +212,16 @@ std::optional<std::int64_t> parse_int(const std::string& text) {
 
 int exit_code_for(const core::Error& error) {
   return error.code == core::ErrorCode::Io ? kExitOutput : kExitBadInput;
+}
+
+int finish_stdout(const std::string& command, int rc) {
+  errno = 0;
+  const bool failed = std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
+  if (!failed) return rc;
+  const int e = errno;
+  const std::string why = e != 0 ? std::strerror(e) : "write error";
+  if (rc != kExitOk) return rc;  // the command already failed and said why
+  return fail(command, "standard output: " + why, kExitOutput);
 }
 
 }  // namespace signts::tools

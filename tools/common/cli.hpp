@@ -90,4 +90,10 @@ std::optional<std::int64_t> parse_int(const std::string& text);  ///< decimal or
 /// other code (the input) -> kExitBadInput. Usage errors are found before.
 int exit_code_for(const core::Error& error);
 
+/// Flushes standard output at a command's end and returns `rc`, or, when a
+/// write to it failed (a full disk under `> report.json`, a closed pipe) and
+/// `rc` was 0, says so and returns kExitOutput: a report that did not reach
+/// its file is not a success.
+int finish_stdout(const std::string& command, int rc);
+
 }  // namespace signts::tools

@@ -2,6 +2,7 @@
 #pragma once
 // JSON reports: nlohmann::ordered_json keeps insertion order, so every
 // report is byte-identical for identical inputs (no hash-map order).
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -26,11 +27,16 @@ inline void print_json(const Json& j) {
   std::fputc('\n', stdout);
 }
 
-/// Rounds to `digits` decimals so reports do not show float noise.
+/// Rounds to `digits` decimals so reports do not show float noise. A value
+/// too large to round that way (over 1e15 in units of the last digit: a huge
+/// error on a wild input) has no float noise to hide and is kept as it is,
+/// as are NaN and infinities (the JSON writer prints them as null).
 inline double round_to(double v, int digits) {
   double scale = 1;
   for (int i = 0; i < digits; ++i) scale *= 10;
-  return static_cast<double>(static_cast<long long>(v * scale + (v >= 0 ? 0.5 : -0.5))) / scale;
+  const double scaled = v * scale;
+  if (!(std::fabs(scaled) < 1e15)) return v;
+  return std::round(scaled) / scale;
 }
 
 }  // namespace signts::tools

@@ -253,7 +253,15 @@ int cmd_eval(int argc, char** argv) {
   if (auto d = args.get("decoded")) {
     if (auto r = codec::write_baf(*d, run->decoded); !r) return fail("eval", r.error(), kExitOutput);
   }
-  const Json j = report_json(in, *clip, *run, errors, rate, codec::measure_activity(*clip));
+  Json j = report_json(in, *clip, *run, errors, rate, codec::measure_activity(*clip));
+  Json warnings = Json::array();
+  if (const std::string w =
+          rate_target_missed(*config, run->stream.header, j["es_kbps_total_mean"].get<double>());
+      !w.empty()) {
+    warn("eval", in + ": " + w);
+    warnings.push_back(w);
+  }
+  j["warnings"] = warnings;
   if (args.has("json"))
     print_json(j);
   else

@@ -2,6 +2,7 @@
 #include "codec_options.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "signts/codec/baf.hpp"
@@ -125,6 +126,20 @@ std::size_t header_interval(const codec::FrameRate& rate) {
 
 std::size_t header_interval(const codec::StreamHeader& header) {
   return codec::header_interval_frames(header);
+}
+
+std::string rate_target_missed(const codec::EncoderConfig& requested, const codec::StreamHeader& header,
+                               double kbps) {
+  if (requested.codec != codec::CodecId::V4 || requested.target_kbps <= 0) return {};
+  // The target is met to the rounding of the reports (3 decimals).
+  if (kbps <= static_cast<double>(requested.target_kbps) + 5e-4) return {};
+  char line[256];
+  const auto p = codec::v4_parameters(header);
+  std::snprintf(
+      line, sizeof line,
+      "--kbps %g cannot be met: the coarsest tolerance, %.3g mm, gives %.3f kbit/s (headers included)",
+      static_cast<double>(requested.target_kbps), p ? static_cast<double>(p->max_error_mm()) : 65.0, kbps);
+  return line;
 }
 
 }  // namespace signts::tools

@@ -29,5 +29,10 @@ std::size_t header_interval(const codec::FrameRate& rate);
 /// Frames between repeated stream headers of a stream: before every v4 key
 /// frame, once a second for the other codecs.
 std::size_t header_interval(const codec::StreamHeader& header);
+/// A v4 `--kbps` target that the stream misses (even the coarsest tolerance,
+/// 65 mm, gives more): the warning to give, or empty. `kbps` is the stream's
+/// mean rate with its headers, as the target counts it.
+std::string rate_target_missed(const codec::EncoderConfig& requested, const codec::StreamHeader& header,
+                               double kbps);
 
 }  // namespace signts::tools

@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
         return signts::tools::exec_sibling(cmd == "view" ? "signts-view" : "signts-render",
                                            std::vector<std::string>(argv + 2, argv + argc));
       try {
-        return c.run(argc - 1, argv + 1);
+        return signts::tools::finish_stdout(c.name, c.run(argc - 1, argv + 1));
       } catch (const std::exception& e) {
         std::fprintf(stderr, "signts %s: internal error: %s\n", c.name, e.what());
         return signts::tools::kExitInternal;

@@ -9,7 +9,7 @@
 
 int main(int argc, char** argv) {
   try {
-    return signts::tools::cmd_render(argc, argv);
+    return signts::tools::finish_stdout("render", signts::tools::cmd_render(argc, argv));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "signts render: internal error: %s\n", e.what());
     return signts::tools::kExitInternal;

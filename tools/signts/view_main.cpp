@@ -9,7 +9,7 @@
 
 int main(int argc, char** argv) {
   try {
-    return signts::tools::cmd_view(argc, argv);
+    return signts::tools::finish_stdout("view", signts::tools::cmd_view(argc, argv));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "signts view: internal error: %s\n", e.what());
     return signts::tools::kExitInternal;
