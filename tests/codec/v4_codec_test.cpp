@@ -57,6 +57,54 @@ TEST(V4Codec, RoundTripStaysWithinTheTolerance) {
   }
 }
 
+// A limb that swings by 135-180 degrees in one frame (a tracker's glitch: an
+// arm flipped for a few frames) leaves a residual so large that the rounded
+// code and its six face neighbours miss the budget, and the encoder used to
+// send the best of those: end points 1.14-1.48 mm off at T = 1 mm. It now
+// searches on until a code passes.
+TEST(V4Codec, ALimbSwungByAHalfTurnInOneFrameStaysWithinTheTolerance) {
+  const Clip base = generate_motion({4, {25, 1}, 1});
+  auto turn = [](Bone& bone, glm::vec3 axis, float deg) {
+    const glm::mat3 r = glm::mat3_cast(glm::angleAxis(glm::radians(deg), glm::normalize(axis)));
+    bone.x_axis = r * bone.x_axis;
+    bone.y_axis = r * bone.y_axis;
+    bone.z_axis = r * bone.z_axis;
+  };
+  for (float deg : {135.0f, 170.0f, 180.0f}) {
+    Clip clip = base;
+    for (std::size_t i : {10u, 11u, 12u, 40u}) {
+      turn(clip.frames[i].bones[7], {0, 0, 1}, deg);   // left upper arm
+      turn(clip.frames[i].bones[10], {1, 0, 0}, deg);  // right upper arm
+    }
+    const RoundTrip rt = round_trip(clip, v4_config(1.0f));
+    Clip decoded = clip;
+    decoded.frames = rt.decoded.frames;
+    const ErrorReport e = compare_clips(clip, decoded);
+    EXPECT_LE(e.overall.end_mm.max, 1.0) << deg;
+    EXPECT_LE(e.overall.tip_mm.max, 1.0) << deg;
+    EXPECT_LE(e.overall.shell_mm.p99, 1.0) << deg;
+  }
+}
+
+// A decoder refuses a root over 1 km from the origin and a face point over
+// 10 m from the head (docs/format/v4.md §5.3). The encoder wrote such streams
+// from a wild input (exit 0), which then failed to decode; it now aims at the
+// limit, and the stream decodes.
+TEST(V4Codec, EveryStreamTheEncoderWritesDecodesEvenFromAWildInput) {
+  Clip clip = generate_motion({2, {25, 1}, 1});
+  for (std::size_t i = 30; i < clip.frames.size(); ++i) {
+    clip.frames[i].bones[0].position.x += 1.2e6f;   // the root 1.2 km away
+    clip.frames[i].bones[17].position.z += 2.0e4f;  // a face point 20 m from the head
+  }
+  auto s = encode_clip(clip, v4_config(1.0f));
+  ASSERT_TRUE(s.ok());
+  auto d = decode_stream(serialize_stream(*s, header_interval_frames(s->header)));
+  ASSERT_TRUE(d.ok()) << d.error().message();
+  ASSERT_EQ(d->frames.size(), clip.frames.size());
+  EXPECT_LE(std::fabs(d->frames.back().bones[0].position.x), 1.0e6f);
+  EXPECT_LE(std::fabs(d->frames.back().bones[17].position.z), 1.0e4f);
+}
+
 TEST(V4Codec, FinerToleranceCostsMore) {
   const Clip clip = generate_motion({4, {25, 1}, 5});
   double last = 1e9;

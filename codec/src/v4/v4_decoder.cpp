@@ -15,9 +15,6 @@ using core::Error;
 using core::ErrorCode;
 using core::Location;
 
-inline constexpr float kMaxFacePositionMm = 10000.0f;
-inline constexpr float kMaxRootPositionMm = 1.0e6f;  // 1 km from the origin
-
 Bone bone_from(Q q, float length, V3 p) {
   // Columns of the rotation matrix of q: the bone's X', Y', Z' axes.
   const float xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;

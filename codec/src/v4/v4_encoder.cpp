@@ -9,6 +9,7 @@
 // within tolerance of its prediction costs a fraction of a bit).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "signts/codec/rotation.hpp"
 #include "signts/core/assert.hpp"
@@ -32,6 +33,11 @@ inline constexpr float kFaceBudget = 0.6f;  // face points
 // The root's position error moves every point of the body: it takes a small
 // share of T, and the bones below aim from the reconstructed root (§8).
 inline constexpr float kRootBudget = 0.15f;
+/// Rounds of the local search when the rounded residual fails its check (§8).
+inline constexpr int kSearchRounds = 8;
+/// The squared error ratio over which the search goes on past the six face
+/// neighbours: 20 % over the budget.
+inline constexpr float kFarScore = 1.2f * 1.2f;
 inline constexpr float kShellWeight = 0.3f;  // weight of shell vertices when aiming
 
 struct ControlPoint {
@@ -187,9 +193,15 @@ float V4Encoder::max_error(std::size_t b, Q rg, V3 joint) const {
 }
 
 V3 V4Encoder::code_position(bool key, std::size_t b, Q rgp, V3 rpp) {
-  const V3 target = rotate(conj(rgp), op_[b] - rpp);
+  V3 target = rotate(conj(rgp), op_[b] - rpp);
   const V3 pred = model_.predict_position(b, key);
   const float step = model_.steps().position(b);
+  // A point beyond what a decoder accepts (a root 1 km away, a face point 10 m
+  // from the head: a wild input) is aimed at the limit, a rounding step
+  // inside it, so that the stream still decodes; eval shows the error.
+  const float limit = max_position_mm(b) - step;
+  target = {std::clamp(target.x, -limit, limit), std::clamp(target.y, -limit, limit),
+            std::clamp(target.z, -limit, limit)};
   const V3 d = target - pred;
   std::int32_t code[3] = {round_code(d.x / step), round_code(d.y / step), round_code(d.z / step)};
   const float budget = (b == kRootBone ? kRootBudget : kFaceBudget) * tol_;
@@ -247,26 +259,56 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
       code[1] = round_code(mrp * r.y / step[1]);
       code[2] = round_code(mrp * r.z / step[2]);
     }
-    if ((best = score(code)) <= 1.0f) {
-      for (int k = 0; k < 3; ++k) {  // one step toward the prediction, while within budget
+    auto toward_prediction = [&] {  // one step toward the prediction, while within budget
+      for (int k = 0; k < 3; ++k) {
         if (code[k] == 0) continue;
         const std::int32_t keep = code[k];
         code[k] -= keep > 0 ? 1 : -1;
         if (score(code) > 1.0f) code[k] = keep;
       }
-    } else {  // rounding is not within budget (inherited error): try the neighbours
-      std::int32_t best_code[3] = {code[0], code[1], code[2]};
-      for (int k = 0; k < 3; ++k)
-        for (int s = -1; s <= 1; s += 2) {
-          std::int32_t c[3] = {code[0], code[1], code[2]};
-          c[k] += s;
-          const float e = score(c);
-          if (e < best) {
-            best = e;
-            best_code[0] = c[0], best_code[1] = c[1], best_code[2] = c[2];
-          }
-        }
-      code[0] = best_code[0], code[1] = best_code[1], code[2] = best_code[2];
+    };
+    if ((best = score(code)) <= 1.0f) {
+      toward_prediction();
+    } else {
+      // Rounding is not within budget. Its neighbours are tried: the cheapest
+      // that passes is taken, else the one nearest to passing. Most often the
+      // error is inherited (the joint is off) and a neighbour passes or comes
+      // within a few per cent. A residual so large that a coarse step no
+      // longer acts about the bone's own axis alone (a limb swung by over 90
+      // degrees in one frame) can leave every face neighbour far over: then
+      // all 26 neighbours of the best code so far are searched again, a bounded
+      // number of times, until one passes or none comes nearer.
+      auto search = [&](int reach) {
+        std::int32_t next[3] = {code[0], code[1], code[2]};
+        float next_e = best;
+        std::int64_t pass_cost = -1;
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dz = -1; dz <= 1; ++dz) {
+              if (std::abs(dx) + std::abs(dy) + std::abs(dz) == 0 ||
+                  std::abs(dx) + std::abs(dy) + std::abs(dz) > reach)
+                continue;
+              const std::int32_t c[3] = {code[0] + dx, code[1] + dy, code[2] + dz};
+              const float e = score(c);
+              if (e <= 1.0f) {
+                const std::int64_t cost = std::int64_t{std::abs(c[0])} + std::abs(c[1]) + std::abs(c[2]);
+                if (pass_cost >= 0 && cost >= pass_cost) continue;
+                pass_cost = cost;
+              } else if (pass_cost >= 0 || e >= next_e) {
+                continue;
+              }
+              next_e = e;
+              next[0] = c[0], next[1] = c[1], next[2] = c[2];
+            }
+        if (next_e >= best) return false;  // none nearer
+        best = next_e;
+        code[0] = next[0], code[1] = next[1], code[2] = next[2];
+        return true;
+      };
+      search(1);
+      for (int round = 0; round < kSearchRounds && best > kFarScore; ++round)
+        if (!search(3)) break;
+      if (best <= 1.0f) toward_prediction();
     }
   }
   if (!model_.reconstruct_rotation(b, key, pred, code, q)) {

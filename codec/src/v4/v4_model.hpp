@@ -33,6 +33,14 @@ inline constexpr bool is_face(std::size_t bone) {
 inline constexpr std::size_t kRootBone = 0;
 /// Bones whose position the stream carries (components 3..5): face points and the root.
 inline constexpr bool has_position(std::size_t bone) { return bone == kRootBone || is_face(bone); }
+/// The largest reconstructed position component a decoder accepts (docs/format/v4.md
+/// §9): a face point 10 m from the head, the root 1 km from the origin. The
+/// encoder aims no further, so that every stream it writes decodes.
+inline constexpr float kMaxFacePositionMm = 10000.0f;
+inline constexpr float kMaxRootPositionMm = 1.0e6f;
+inline constexpr float max_position_mm(std::size_t bone) {
+  return bone == kRootBone ? kMaxRootPositionMm : kMaxFacePositionMm;
+}
 
 namespace detail {
 constexpr std::size_t bone_class_of(std::size_t bone) {
