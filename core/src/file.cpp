@@ -186,4 +186,17 @@ Result<void> check_output_is_not_input(const std::string& output, const std::str
                                                ": give another -o (it would be overwritten)");
 }
 
+Result<void> check_outputs_differ(const std::vector<std::pair<std::string, std::string>>& outputs) {
+  for (std::size_t i = 0; i < outputs.size(); ++i)
+    for (std::size_t k = i + 1; k < outputs.size(); ++k) {
+      const auto& [oa, a] = outputs[i];
+      const auto& [ob, b] = outputs[k];
+      if (a.empty() || b.empty()) continue;
+      if ((a == "-" && b == "-") || same_file(a, b))
+        return Error(ErrorCode::InvalidArgument, oa + " " + a + " and " + ob + " " + b +
+                                                     " are the same file: give each output its own name");
+    }
+  return {};
+}
+
 }  // namespace signts::core

@@ -388,6 +388,20 @@ TEST(CliTs, MuxSaysEveryFallbackInItsJsonAndEndsWithWholePes) {
             std::string::npos)
       << c.err;
   EXPECT_NE(c.out.find("its 77 bytes"), std::string::npos);
+  // demux says the same, in its JSON too (its warnings were on stderr only,
+  // and its errors had no bytes skipped or cut).
+  const auto muxed = signts::core::read_file((scratch() / "cutout.ts").string());
+  ASSERT_TRUE(muxed);
+  std::vector<std::uint8_t> cut2(100, 0x55);
+  cut2.insert(cut2.end(), muxed->begin(), muxed->end());
+  cut2.insert(cut2.end(), muxed->begin(), muxed->begin() + 77);
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "cut2.ts").string(), cut2));
+  const CliRun dc = run("demux cut2.ts --es cutback.sgn --json");
+  ASSERT_EQ(dc.code, 0) << dc.err;
+  EXPECT_EQ(json_number(dc.out, "bytes_skipped"), 100);
+  EXPECT_EQ(json_number(dc.out, "trailing_bytes"), 77);
+  EXPECT_NE(dc.out.find("\"warnings\": ["), std::string::npos) << dc.out;
+  EXPECT_NE(dc.out.find("100 bytes skipped to find the packets"), std::string::npos) << dc.out;
   // An output that is the input (or the motion) is refused, and the input stays.
   const CliRun same = run("mux cut.ts --motion long.sgn -o cut.ts");
   EXPECT_EQ(same.code, 2) << same.err;
@@ -395,6 +409,11 @@ TEST(CliTs, MuxSaysEveryFallbackInItsJsonAndEndsWithWholePes) {
   EXPECT_EQ(fs::file_size(scratch() / "cut.ts"), cut.size());
   EXPECT_EQ(run("mux cut.ts --motion long.sgn -o long.sgn").code, 2);
   EXPECT_EQ(run("demux long.ts --es long.ts").code, 2);
+  // Two outputs on one name shared its temporary and left a mix of both under it.
+  const CliRun two = run("demux cutout.ts --es both.out -o both.out");
+  EXPECT_EQ(two.code, 2) << two.err;
+  EXPECT_NE(two.err.find("-o both.out and --es both.out are the same file"), std::string::npos) << two.err;
+  EXPECT_FALSE(fs::exists(scratch() / "both.out"));
 }
 
 // Issue 10 item 1 through the CLI: frames skipped are reported on stderr and in

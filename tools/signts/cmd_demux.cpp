@@ -124,7 +124,9 @@ Json report(const ts::DemuxStats& s, const Collector& c, const std::string& in) 
       {"first_bad_split_packet", s.first_bad_split_packet ? Json(*s.first_bad_split_packet) : Json(nullptr)},
       {"damaged_units", d.damaged_units + d.bad_framing + d.bad_headers},
       {"skipped_before_header", d.skipped_before_header},
-      {"sync_losses", s.reader.sync_losses}};
+      {"sync_losses", s.reader.sync_losses},
+      {"bytes_skipped", s.reader.bytes_skipped},
+      {"trailing_bytes", s.reader.trailing_bytes}};
   j["units_cut_at_end"] = s.units_cut_at_end;
   j["pts_wraps"] = s.pts_wraps;
   j["found_by"] = s.found_by;
@@ -136,44 +138,52 @@ Json report(const ts::DemuxStats& s, const Collector& c, const std::string& in) 
   return j;
 }
 
-void summary(const ts::DemuxStats& s, const Collector& c, const std::string& in) {
+// The fallbacks and damage of a run, one line each (without "IN: "): stderr and
+// the JSON's "warnings".
+std::vector<std::string> warnings_of(const ts::DemuxStats& s, const Collector& c) {
   const codec::StreamDecoderStats& d = c.decoder.stats();
-  for (const std::string& n : reader_notes(s.reader, "not read")) warn("demux", in + ": " + n);
+  std::vector<std::string> w;
+  for (const std::string& n : reader_notes(s.reader, "not read")) w.push_back(n);
   if (!s.other_motion_pids.empty() && s.pid) {
     std::string list;
     for (const auto& [program, pid] : s.other_motion_pids)
       list += (list.empty() ? "" : ", ") + pid_hex(pid) + " (programme " + std::to_string(program) + ")";
-    warn("demux", in + ": " + std::to_string(s.other_motion_pids.size()) + " more motion PID" +
-                      (s.other_motion_pids.size() > 1 ? "s" : "") + " in the input: " + list + "; demuxed " +
-                      pid_hex(*s.pid) + " (" + s.found_by + "); --pid chooses another");
+    w.push_back(std::to_string(s.other_motion_pids.size()) + " more motion PID" +
+                (s.other_motion_pids.size() > 1 ? "s" : "") + " in the input: " + list + "; demuxed " +
+                pid_hex(*s.pid) + " (" + s.found_by + "); --pid chooses another");
   }
   if (s.found_by == "content" && s.pid)
-    warn("demux", in + ": no PMT registers 'SGNT' (a remux dropped the descriptor): motion PID " +
-                      std::to_string(*s.pid) + " found by its stream header");
+    w.push_back("no PMT registers 'SGNT' (a remux dropped the descriptor): motion PID " +
+                std::to_string(*s.pid) + " found by its stream header");
   if (c.pts_rebuilt > 0 && c.decoder.header() != nullptr)
-    warn("demux", in + ": " + std::to_string(c.pts_rebuilt) +
-                      " PES had no PTS (a remux dropped them): frame times rebuilt from the stream's frame "
-                      "rate (" +
-                      std::to_string(c.decoder.header()->rate.num) + "/" +
-                      std::to_string(c.decoder.header()->rate.den) + " fps) and frame counter");
+    w.push_back(std::to_string(c.pts_rebuilt) +
+                " PES had no PTS (a remux dropped them): frame times rebuilt from the stream's frame "
+                "rate (" +
+                std::to_string(c.decoder.header()->rate.num) + "/" +
+                std::to_string(c.decoder.header()->rate.den) + " fps) and frame counter");
   if (s.first_bad_split_packet)
-    warn("demux",
-         in + ": " + std::to_string(s.bad_split) +
-             " split payloads do not fit the unit before them (docs/format/ts-carriage.md §1.2), the "
-             "first in the PES from packet " +
-             std::to_string(*s.first_bad_split_packet) + ": their units are skipped");
+    w.push_back(std::to_string(s.bad_split) +
+                " split payloads do not fit the unit before them (docs/format/ts-carriage.md §1.2), the "
+                "first in the PES from packet " +
+                std::to_string(*s.first_bad_split_packet) + ": their units are skipped");
   const std::size_t damaged = d.damaged_units + d.bad_framing + d.bad_headers;
   const std::uint64_t partial = s.partial_units_dropped + s.bad_split;
-  if (s.pes_dropped + s.cc_errors + s.transport_errors + damaged + d.skipped_before_header + partial == 0)
-    return;
-  std::fprintf(stderr,
-               "signts demux: warning: %llu damaged PES, %llu units cut by a loss and %zu undecodable units "
-               "dropped, %llu CC errors, %llu transport errors, %zu units before the first stream header "
-               "skipped%s%s\n",
-               static_cast<unsigned long long>(s.pes_dropped), static_cast<unsigned long long>(partial),
-               damaged, static_cast<unsigned long long>(s.cc_errors),
-               static_cast<unsigned long long>(s.transport_errors), d.skipped_before_header,
-               d.first_problem.empty() ? "" : "; first: ", d.first_problem.c_str());
+  if (s.pes_dropped + s.cc_errors + s.transport_errors + s.scrambled + damaged + d.skipped_before_header +
+          partial ==
+      0)
+    return w;
+  char line[512];
+  std::snprintf(
+      line, sizeof line,
+      "%llu damaged PES, %llu units cut by a loss and %zu undecodable units dropped, %llu CC errors, "
+      "%llu transport errors, %llu scrambled packets, %zu units before the first stream header "
+      "skipped%s%s",
+      static_cast<unsigned long long>(s.pes_dropped), static_cast<unsigned long long>(partial), damaged,
+      static_cast<unsigned long long>(s.cc_errors), static_cast<unsigned long long>(s.transport_errors),
+      static_cast<unsigned long long>(s.scrambled), d.skipped_before_header,
+      d.first_problem.empty() ? "" : "; first: ", d.first_problem.c_str());
+  w.push_back(line);
+  return w;
 }
 }  // namespace
 
@@ -238,6 +248,10 @@ int cmd_demux(int argc, char** argv) {
   for (const auto& o : {baf, es, render})
     if (o)
       if (auto r = core::check_output_is_not_input(*o, in); !r) return fail("demux", r.error(), kExitUsage);
+  if (auto r = core::check_outputs_differ(
+          {{"-o", baf.value_or("")}, {"--es", es.value_or("")}, {"--render", render.value_or("")}});
+      !r)
+    return fail("demux", r.error(), kExitUsage);
   ts::DemuxConfig cfg;
   int bad = kExitOk;
   cfg.pid = parse_u16_option(args, "pid", 0, 0x1FFF, bad);
@@ -275,12 +289,15 @@ int cmd_demux(int argc, char** argv) {
       if (auto r = f->commit(); !r) return fail("demux", r.error(), kExitOutput);
   if (c.pose)
     if (auto r = c.pose->finish(); !r) return fail("demux", r.error(), kExitOutput);
-  if (args.verbosity() >= 0) summary(*stats, c, in);
+  const std::vector<std::string> warnings = warnings_of(*stats, c);
+  if (args.verbosity() >= 0)
+    for (const std::string& w : warnings) warn("demux", in + ": " + w);
   if (args.verbosity() >= 1 && stats->units_cut_at_end > 0)
     warn("demux", in + ": the input ends inside a motion unit (its PES never came): that unit is dropped");
   src->report("demux", args.verbosity());
   if (args.has("json")) {
     Json j = report(*stats, c, in);
+    j["warnings"] = warnings;
     j["udp_input"] = src->json();
     print_json(j);
   }

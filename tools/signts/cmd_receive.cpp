@@ -234,6 +234,11 @@ int cmd_receive(int argc, char** argv) {
   auto settings = settings_from(args);
   if (!settings) return fail("receive", settings.error().detail, kExitUsage);
 
+  if (auto r = core::check_outputs_differ({{"-o", args.get_or("output", "")},
+                                           {"--es", args.get_or("es", "")},
+                                           {"--render", args.get_or("render", "")}});
+      !r)
+    return fail("receive", r.error(), kExitUsage);
   if (auto r = check_outputs(args); !r) return fail("receive", r.error(), kExitOutput);
 
   live::Receiver rx;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "signts/core/result.hpp"
@@ -76,6 +77,11 @@ bool same_file(const std::string& a, const std::string& b);
 /// For every command that writes a file from one it reads; the caller maps the
 /// error to a usage error.
 Result<void> check_output_is_not_input(const std::string& output, const std::string& input);
+/// A command's outputs, as (option, path) pairs, an empty path for one not
+/// given: InvalidArgument when two name the same file (or both standard output,
+/// "-"). Two outputs on one name would share its temporary and leave a mix of
+/// both under it (demux -o F --es F).
+Result<void> check_outputs_differ(const std::vector<std::pair<std::string, std::string>>& outputs);
 
 /// Writes bytes to `path` atomically (see AtomicFile).
 Result<void> write_file_atomic(const std::string& path, const std::vector<std::uint8_t>& bytes);
