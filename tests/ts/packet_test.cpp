@@ -161,3 +161,16 @@ TEST(Clock, UnwrapperCountsOnThroughPtsWrap) {
   EXPECT_EQ(Pts90k{kPtsWrap + 7}.wire_value(), 7);
   EXPECT_EQ(to_pts(to_pcr(Pts90k{123456})).ticks, 123456);
 }
+
+// Two recordings joined, the second made just before a wrap (26.5 h into a
+// broadcast): the nearest unwrap of its first PTS is negative, which demux
+// wrote into the BAF (`frame 175 BFLR -145592`) and no reader took back. It is
+// read as a step forward instead.
+TEST(Clock, UnwrapperNeverGoesBelowZero) {
+  Unwrapper u(kPtsWrap);
+  EXPECT_EQ(u.unwrap(129600), 129600);  // 1.44 s
+  const std::int64_t late = kPtsWrap - 3 * 90000;  // 3 s before the wrap
+  EXPECT_EQ(u.unwrap(late), late);
+  EXPECT_EQ(u.unwrap(late + 3600), late + 3600);
+  EXPECT_EQ(u.unwrap(1800), kPtsWrap + 1800);  // and on through the wrap
+}

@@ -72,6 +72,11 @@ class Unwrapper {
       return last_;
     }
     last_ += wrap_delta(last_, wire, modulus_);
+    // A step back past the first value's wrap period (two recordings joined,
+    // the second made just before a wrap) would be a negative time: it is
+    // read as a step forward instead, so that times stay >= 0 (a BAF frame
+    // time cannot be negative).
+    if (last_ < 0) last_ += modulus_;
     return last_;
   }
   constexpr void reset() { has_last_ = false; }
