@@ -259,6 +259,7 @@ std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) 
 py::dict mux(const std::string& input, const codec::Clip& clip, const std::string& output,
              const std::string& name, std::optional<std::uint16_t> pid, std::optional<std::uint16_t> program,
              const std::string& mode, bool replace_motion) {
+  check(core::check_output_is_not_input(output, input));
   codec::EncoderConfig config;
   config.codec = codec_id(name);
   const auto stream = take(codec::encode_clip(clip, config));
@@ -556,7 +557,15 @@ PYBIND11_MODULE(signts, m) {
           "'local' (each bone in its parent's frame) or 'global' (object space).")
       .def_property_readonly("hierarchy", &codec::BoneSet::hierarchy,
                              "Parent index of every bone (-1: root).")
-      .def("parent", &codec::BoneSet::parent, py::arg("index"), "Parent index of bone `index` (-1: root).")
+      .def(
+          "parent",
+          [](const codec::BoneSet& b, long long index) {
+            if (index < 0 || index >= static_cast<long long>(b.bone_count()))
+              throw py::index_error("bone index " + std::to_string(index) + " out of range 0.." +
+                                    std::to_string(b.bone_count() - 1));
+            return b.parent(static_cast<std::size_t>(index));
+          },
+          py::arg("index"), "Parent index of bone `index` (-1: root).")
       .def("to_global", &codec::BoneSet::to_global, "Converts every bone to object space.")
       .def("to_local", &codec::BoneSet::to_local, "Converts every bone to its parent's frame.")
       .def("transforms", &transforms,
@@ -614,6 +623,9 @@ PYBIND11_MODULE(signts, m) {
   m.def(
       "generate",
       [](double seconds, std::uint32_t seed) {
+        // As `signts generate --seconds` (a negative or NaN length crashed, 1e12 ran on).
+        if (!(seconds > 0 && seconds <= 86400))
+          throw py::value_error("seconds must be a number in (0, 86400], not " + std::to_string(seconds));
         codec::GeneratorOptions o;
         o.seconds = seconds;
         o.seed = seed;

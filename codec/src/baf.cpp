@@ -83,7 +83,24 @@ class LineReader {
   std::vector<Token> tokens_;
 };
 
-std::string quoted(std::string_view s) { return "'" + std::string(s.substr(0, 40)) + "'"; }
+// The first 40 bytes of a token, quoted, with every byte outside printable
+// ASCII as \xHH: a binary file's bytes must not reach a terminal (escape
+// sequences) or a Python message (not UTF-8, the message came out empty).
+std::string quoted(std::string_view s) {
+  std::string out = "'";
+  for (const char ch : s.substr(0, 40)) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c < 0x7F && c != '\\') {
+      out += static_cast<char>(c);
+    } else {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    }
+  }
+  return out + "'";
+}
 
 core::Result<float> parse_float(const LineReader& r, std::size_t i) {
   if (i >= r.tokens().size()) return r.error_at(i, "expected a number, found end of line");

@@ -76,6 +76,28 @@ def test_bad_baf_raises_located_error(tmp_path):
     assert "bad.baf" in str(e.value)
     with pytest.raises(signts.Error, match="missing.baf"):
         signts.read_baf(str(tmp_path / "missing.baf"))
+    # A binary file's bytes are escaped: the message was empty (not UTF-8).
+    binary = tmp_path / "binary.baf"
+    binary.write_bytes(b"\xcd\xcc\x1b[31m\x80rest")
+    with pytest.raises(signts.Error, match=r"found '\\xcd\\xcc\\x1b\[31m\\x80rest'"):
+        signts.read_baf(str(binary))
+
+
+def test_bad_arguments_raise_instead_of_crashing(tmp_path, samples, clip):
+    # generate(-1) and generate(nan) crashed the interpreter, generate(1e12) ran on,
+    # parent(10**9) read out of bounds; mux overwrote an input named as its output.
+    for seconds in (-1, 0, float("nan"), 1e12):
+        with pytest.raises(ValueError, match="seconds must be a number"):
+            signts.generate(seconds)
+    with pytest.raises(IndexError, match="out of range"):
+        signts.BoneSet().parent(10**9)
+    with pytest.raises(IndexError):
+        signts.BoneSet().parent(-1)
+    ts = tmp_path / "in.ts"
+    ts.write_bytes((samples / "broadcast_cbr.ts").read_bytes())
+    with pytest.raises(signts.Error, match="is the input file"):
+        signts.mux(str(ts), clip, str(ts))
+    assert ts.read_bytes() == (samples / "broadcast_cbr.ts").read_bytes()
 
 
 @pytest.mark.parametrize("codec", signts.codecs())

@@ -279,6 +279,9 @@ int cmd_bitrate(int argc, char** argv) {
     return fail("bitrate", cfg.error(),
                 cfg.error().code == core::ErrorCode::Syntax ? kExitUsage : kExitUsage);
   WindowOutputs out;
+  for (const char* name : {"csv", "plot"})
+    if (auto o = args.get(name))
+      if (auto r = core::check_output_is_not_input(*o, in); !r) return fail("bitrate", r.error(), kExitUsage);
   if (auto c = args.get("csv")) {
     auto f = core::AtomicFile::create(*c);
     if (!f) return fail("bitrate", f.error(), kExitOutput);

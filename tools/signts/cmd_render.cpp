@@ -13,6 +13,7 @@
 #include "progress.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/codec/stream_decoder.hpp"
+#include "signts/core/file.hpp"
 #include "signts/render/frame_sink.hpp"
 #include "signts/render/scene_file.hpp"
 #include "signts/render/stream_renderer.hpp"
@@ -198,6 +199,10 @@ std::optional<Failed> parse_request(const ArgParser& a, Request& q) {
   auto out = a.get("output");
   if (!out) return Failed{fail(kCmd, "no output: give -o out.mp4 or -o frames/%05d.png", kExitUsage)};
   q.output = *out;
+  for (const std::optional<std::string>& from : {std::optional<std::string>(q.input), q.compare})
+    if (from)
+      if (auto r = core::check_output_is_not_input(q.output, *from); !r)
+        return Failed{fail(kCmd, r.error(), kExitUsage)};
   return std::nullopt;
 }
 

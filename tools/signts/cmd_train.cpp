@@ -9,6 +9,7 @@
 #include "json_out.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/codec/v2_tables.hpp"
+#include "signts/core/file.hpp"
 
 namespace signts::tools {
 namespace {
@@ -61,6 +62,8 @@ int cmd_train(int argc, char** argv) {
   if (args.positionals().empty()) return fail("train", "give at least one training clip", kExitUsage);
   const auto out = args.get("output");
   if (!out) return fail("train", "no output file: give -o TABLES", kExitUsage);
+  for (const auto& path : args.positionals())
+    if (auto r = core::check_output_is_not_input(*out, path); !r) return fail("train", r.error(), kExitUsage);
   auto defaults = codec::parse_default_source(args.get_or("defaults", "mean"));
   if (!defaults) return fail("train", defaults.error(), kExitUsage);
   const auto threshold = parse_double(args.get_or("threshold", "0.02"));
