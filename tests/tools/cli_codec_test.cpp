@@ -330,6 +330,24 @@ TEST(Cli, V4SaysWhatItCannotDoAsAsked) {
   EXPECT_TRUE(Json::parse(once.out)["warnings"].empty());  // a file read from its start
 }
 
+// A report and data on standard output together: the JSON went into the
+// binary stream, exit 0. Refused as import, export, generate, mux and relay do.
+TEST(Cli, AReportAndDataAreNeverBothOnStandardOutput) {
+  ScratchDir d("cli_json_stdout");
+  ASSERT_EQ(run_signts(d, "generate --seconds 1 -o clip.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode --codec v4 clip.baf -o clip.sgn").exit_code, 0);
+  const std::string ts = std::string(SIGNTS_SOURCE_DIR) + "/samples/broadcast_cbr.ts";
+  ASSERT_EQ(run_signts(d, "mux '" + ts + "' --motion clip.sgn -o in.ts").exit_code, 0);
+  for (const char* cmd : {"encode clip.baf -o - --json", "decode clip.sgn -o - --json",
+                          "demux in.ts -o - --json", "demux in.ts --es - --json", "eval clip.baf -o -",
+                          "render clip.baf --frames 0:2 -f matroska -o - --json"}) {
+    auto r = run_signts(d, cmd);
+    EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("would both write standard output"), std::string::npos) << cmd << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << cmd;
+  }
+}
+
 TEST(Cli, V4UnitsArePackedIntoFewerPesAndDemuxTheSame) {
   ScratchDir d("cli_v4_pack");
   const std::string ts = "'" + std::string(SIGNTS_SOURCE_DIR) + "/samples/broadcast_cbr.ts'";

@@ -19,6 +19,8 @@ int cmd_decode(int argc, char** argv) {
   if (args.positionals().size() != 1) return fail("decode", "give exactly one input stream", kExitUsage);
   auto out = args.get("output");
   if (!out) return fail("decode", "no output file: give -o OUT.baf", kExitUsage);
+  if (args.has("json") && *out == "-")
+    return fail("decode", "--json and -o - would both write standard output", kExitUsage);
   const std::string& in = args.positionals()[0];
   if (auto r = core::check_output_is_not_input(*out, in); !r) return fail("decode", r.error(), kExitUsage);
   auto bytes = core::read_file(in);

@@ -248,6 +248,8 @@ int cmd_demux(int argc, char** argv) {
   for (const auto& o : {baf, es, render})
     if (o)
       if (auto r = core::check_output_is_not_input(*o, in); !r) return fail("demux", r.error(), kExitUsage);
+  if (args.has("json") && ((baf && *baf == "-") || (es && *es == "-") || (render && *render == "-")))
+    return fail("demux", "--json and an output to - would both write standard output", kExitUsage);
   if (auto r = core::check_outputs_differ(
           {{"-o", baf.value_or("")}, {"--es", es.value_or("")}, {"--render", render.value_or("")}});
       !r)

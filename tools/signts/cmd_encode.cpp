@@ -24,6 +24,8 @@ int cmd_encode(int argc, char** argv) {
   if (args.positionals().size() != 1) return fail("encode", "give exactly one input clip", kExitUsage);
   auto out = args.get("output");
   if (!out) return fail("encode", "no output file: give -o OUT.sgn", kExitUsage);
+  if (args.has("json") && *out == "-")
+    return fail("encode", "--json and -o - would both write standard output", kExitUsage);
   if (auto r = core::check_output_is_not_input(*out, args.positionals()[0]); !r)
     return fail("encode", r.error(), kExitUsage);
   auto config = codec_config_from(args);

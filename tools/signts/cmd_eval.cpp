@@ -243,8 +243,10 @@ int cmd_eval(int argc, char** argv) {
     return config.error().file.empty() ? fail("eval", config.error().detail, kExitUsage)
                                        : fail("eval", config.error(), kExitBadInput);
   const std::string& in = args.positionals()[0];
-  if (auto d = args.get("decoded"))
+  if (auto d = args.get("decoded")) {
     if (auto r = core::check_output_is_not_input(*d, in); !r) return fail("eval", r.error(), kExitUsage);
+    if (*d == "-") return fail("eval", "-o - and the report would both write standard output", kExitUsage);
+  }
   auto clip = load_clip(in, "eval", args.verbosity() < 0);
   if (!clip) return fail("eval", clip.error(), kExitBadInput);
   auto run = run_codec(*clip, *config, args.verbosity() >= 0);

@@ -199,6 +199,8 @@ std::optional<Failed> parse_request(const ArgParser& a, Request& q) {
   auto out = a.get("output");
   if (!out) return Failed{fail(kCmd, "no output: give -o out.mp4 or -o frames/%05d.png", kExitUsage)};
   q.output = *out;
+  if (q.json && q.output == "-")
+    return Failed{fail(kCmd, "--json and -o - would both write standard output", kExitUsage)};
   for (const std::optional<std::string>& from : {std::optional<std::string>(q.input), q.compare})
     if (from)
       if (auto r = core::check_output_is_not_input(q.output, *from); !r)
