@@ -265,6 +265,69 @@ TEST(DemuxFallback, FindsTheMotionPidByContentWhenTheDescriptorIsGone) {
   EXPECT_FALSE(none);
 }
 
+// A TS muxed twice (two motion PIDs), cut just after a PMT: a stream header
+// of the second PID came before the next PMT, demux took that PID by its
+// content, then switched to the first registered one when the PMT came, and
+// wrote both streams into one output. It stays on the PID it found.
+TEST(DemuxFallback, StaysOnThePidItFoundByContentWhenAPmtRegistersAnother) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  std::vector<MotionUnit> units = rap_units();
+  for (MotionUnit& u : units)
+    if (u.random_access) {
+      const std::vector<std::uint8_t> magic = {0x01, 0x01, 0x8D, 'S', 'G', 'N', 'T'};
+      std::copy(magic.begin(), magic.end(), u.payload.begin());
+    }
+  auto first = run_mux(ts, units, replace_cfg());
+  ASSERT_TRUE(first) << first.error().message();
+  std::vector<MotionUnit> other = units;  // the second stream: other bytes
+  for (MotionUnit& u : other)
+    if (!u.random_access) std::fill(u.payload.begin(), u.payload.end(), 0xAA);
+  MuxConfig c2 = replace_cfg();
+  c2.pid = static_cast<std::uint16_t>(first->stats.pid + 1);
+  auto twice = run_mux(first->bytes, other, c2);
+  ASSERT_TRUE(twice) << twice.error().message();
+  const std::vector<std::uint8_t>& b = twice->bytes;
+  auto pid_at = [&](std::size_t i) {
+    return static_cast<std::uint16_t>((b[i * 188 + 1] & 0x1F) << 8 | b[i * 188 + 2]);
+  };
+  auto pusi_at = [&](std::size_t i) { return (b[i * 188 + 1] & 0x40) != 0; };
+  auto header_pes_at = [&](std::size_t k,
+                           std::uint16_t pid) {  // a PES start whose payload is a stream header
+    if (pid_at(k) != pid || !pusi_at(k) || (b[k * 188 + 3] & 0x20) != 0) return false;
+    const std::size_t at = k * 188 + 4 + 9 + b[k * 188 + 4 + 8];
+    return b[at + 3] == 'S' && b[at + 4] == 'G' && b[at + 5] == 'N' && b[at + 6] == 'T';
+  };
+  // Cut at a stream header of the second PID that comes before the next PMT
+  // and before any stream header of the first.
+  const std::size_t n = b.size() / 188;
+  std::size_t cut = 0;
+  for (std::size_t k = 1; k < n && cut == 0; ++k) {
+    if (!header_pes_at(k, *c2.pid)) continue;
+    for (std::size_t m = k + 1; m < n; ++m) {
+      if (header_pes_at(m, first->stats.pid)) break;
+      if (pid_at(m) == kPmtPid) {
+        cut = k;
+        break;
+      }
+    }
+  }
+  ASSERT_GT(cut, 0u) << "no cut point";
+  const std::vector<std::uint8_t> tail(b.begin() + static_cast<std::ptrdiff_t>(cut * 188), b.end());
+  auto d = run_demux(tail);
+  ASSERT_TRUE(d) << d.error().message();
+  EXPECT_EQ(d->stats.pid, c2.pid);
+  EXPECT_EQ(d->stats.found_by, "registration");  // the PMT that came lists it as SGNT
+  ASSERT_EQ(d->stats.other_motion_pids.size(), 1u);
+  EXPECT_EQ(d->stats.other_motion_pids[0].second, first->stats.pid);
+  for (const DemuxedUnit& u : d->units)
+    for (std::size_t i = u.payload.size() > 7 ? 7 : 0; i < u.payload.size(); ++i)
+      if (const std::uint8_t v = u.payload[i]; v != 0xAA && v != 0x55) {
+        ADD_FAILURE() << "a unit of the first stream in the output";
+        return;
+      }
+}
+
 // Issue 10 item 6 on a sparse clock: a PCR every 2 s, 50 packets/s, and large
 // motion units every 320 ms (v3-like: 6-11 packets each) inserted at half the
 // input's packet rate. An analyser times each output packet by its output

@@ -90,12 +90,23 @@ MotionDemuxer::MotionDemuxer(MotionDemuxer&&) noexcept = default;
 MotionDemuxer& MotionDemuxer::operator=(MotionDemuxer&&) noexcept = default;
 const DemuxStats& MotionDemuxer::stats() const { return impl_->stats; }
 
-// The first ES (programme order, then ES order) registered as 'SGNT'.
+// The first ES (programme order, then ES order) registered as 'SGNT'. A PID
+// already found by its content (its stream header came before any PMT that
+// lists it) is kept: its units went out, and switching to a PID a later PMT
+// registers mixed two streams into one output. Only its programme is found
+// then, and it counts as registered if that PMT registers it; the other
+// motion PIDs are reported at the end (other_motion_pids).
 void MotionDemuxer::Impl::find_pid() {
+  const std::optional<std::uint16_t> keep = cfg.pid ? cfg.pid : stats.pid;
   for (const auto& [program, pmt] : psi.pmts()) {
     if (cfg.program && program != *cfg.program) continue;
-    if (cfg.pid) {
-      if (pmt.find_stream(*cfg.pid)) stats.program = program;
+    if (keep) {
+      if (const PmtStream* es = pmt.find_stream(*keep)) {
+        stats.program = program;
+        if (!cfg.pid && registration_format(es->descriptors) == kMotionFormatId)
+          stats.found_by = "registration";
+        return;
+      }
       continue;
     }
     for (const PmtStream& es : pmt.streams)
