@@ -22,6 +22,7 @@
 #include "signts/codec/stream.hpp"
 #include "signts/codec/stream_decoder.hpp"
 #include "signts/codec/v2_tables.hpp"
+#include "signts/codec/v4_params.hpp"
 #include "signts/codec/version.hpp"
 #include "signts/core/file.hpp"
 #include "signts/import/bvh.hpp"
@@ -183,14 +184,27 @@ py::dict error_dict(const codec::ErrorReport& e) {
   return d;
 }
 
+// The v4 options of `signts encode` (--max-error-mm, --kbps, --key-interval,
+// --v4-revision): None leaves the codec's default.
+struct V4Options {
+  std::optional<float> max_error_mm, kbps;
+  std::optional<int> key_interval, revision;
+};
+
 codec::EncoderConfig encoder_config(const std::string& name, std::optional<float> stddev_threshold,
                                     std::optional<float> zero_interval, std::optional<float> one_interval,
-                                    const std::optional<std::string>& tables) {
+                                    const std::optional<std::string>& tables, const V4Options& v4 = {}) {
   codec::EncoderConfig c;
   c.codec = codec_id(name);
   if (stddev_threshold) c.stddev_threshold = *stddev_threshold;
   if (zero_interval) c.zero_interval = *zero_interval;
   if (one_interval) c.one_interval = *one_interval;
+  if ((v4.max_error_mm || v4.kbps || v4.key_interval || v4.revision) && c.codec != codec::CodecId::V4)
+    throw py::value_error("max_error_mm, kbps, key_interval and v4_revision are v4 options (codec='v4')");
+  if (v4.max_error_mm) c.max_error_mm = *v4.max_error_mm;
+  if (v4.kbps) c.target_kbps = *v4.kbps;
+  if (v4.key_interval) c.key_interval = *v4.key_interval;
+  if (v4.revision) c.v4_revision = *v4.revision;
   if (tables) {
     c.tables = take(codec::read_tables_file(*tables), *tables);
     c.tables_trained = true;
@@ -199,16 +213,15 @@ codec::EncoderConfig encoder_config(const std::string& name, std::optional<float
   return c;
 }
 
-std::size_t header_interval(const codec::Clip& clip) {
-  return static_cast<std::size_t>(std::max(1.0, std::round(clip.rate.fps())));
-}
-
 py::bytes encode(const codec::Clip& clip, const std::string& name, std::optional<float> stddev_threshold,
                  std::optional<float> zero_interval, std::optional<float> one_interval,
-                 const std::optional<std::string>& tables) {
-  const auto config = encoder_config(name, stddev_threshold, zero_interval, one_interval, tables);
+                 const std::optional<std::string>& tables, std::optional<float> max_error_mm,
+                 std::optional<float> kbps, std::optional<int> key_interval, std::optional<int> v4_revision) {
+  const auto config = encoder_config(name, stddev_threshold, zero_interval, one_interval, tables,
+                                     {max_error_mm, kbps, key_interval, v4_revision});
   const auto stream = take(codec::encode_clip(clip, config));
-  const auto bytes = codec::serialize_stream(stream, header_interval(clip));
+  // As `signts encode`: v4 repeats its header before every key frame, the others once a second.
+  const auto bytes = codec::serialize_stream(stream, codec::header_interval_frames(stream.header));
   return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
@@ -220,8 +233,11 @@ codec::Clip decode(const py::bytes& data) {
 
 py::dict evaluate(const codec::Clip& clip, const std::string& name, std::optional<float> stddev_threshold,
                   std::optional<float> zero_interval, std::optional<float> one_interval,
-                  const std::optional<std::string>& tables) {
-  const auto config = encoder_config(name, stddev_threshold, zero_interval, one_interval, tables);
+                  const std::optional<std::string>& tables, std::optional<float> max_error_mm,
+                  std::optional<float> kbps, std::optional<int> key_interval,
+                  std::optional<int> v4_revision) {
+  const auto config = encoder_config(name, stddev_threshold, zero_interval, one_interval, tables,
+                                     {max_error_mm, kbps, key_interval, v4_revision});
   const auto stream = take(codec::encode_clip(clip, config));
   auto decoder = take(codec::create_decoder(stream.header));
   codec::Clip decoded = clip;
@@ -239,6 +255,23 @@ py::dict evaluate(const codec::Clip& clip, const std::string& name, std::optiona
   d["es_kbps_mean"] = rate.kbps_mean;
   d["es_kbps_peak"] = rate.kbps_peak;
   d["header_bytes"] = codec::write_stream_header(stream.header).size();
+  // As `signts eval --json`: the stream with its headers repeated at the codec's cadence.
+  const std::size_t interval = codec::header_interval_frames(stream.header);
+  const std::size_t total = codec::stream_payload_bytes(stream, interval);
+  d["header_interval_frames"] = interval;
+  d["es_total_bytes"] = total;
+  d["es_kbps_total_mean"] =
+      clip.frames.empty() ? 0.0 : static_cast<double>(total) * 8 / clip.duration_s() / 1000;
+  if (auto p = codec::v4_parameters(stream.header)) {
+    py::dict v4;
+    v4["max_error_mm"] = p->max_error_mm();
+    v4["target_kbps"] =
+        p->target_kbps_x10 ? py::object(py::float_(p->target_kbps())) : py::object(py::none());
+    v4["mode"] = p->target_kbps_x10 ? "rate" : "error";
+    v4["key_interval"] = p->key_interval;
+    v4["revision"] = p->revision;
+    d["v4"] = v4;
+  }
   return d;
 }
 
@@ -258,28 +291,33 @@ std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) 
 
 py::dict mux(const std::string& input, const codec::Clip& clip, const std::string& output,
              const std::string& name, std::optional<std::uint16_t> pid, std::optional<std::uint16_t> program,
-             const std::string& mode, bool replace_motion) {
+             const std::string& mode, bool replace_motion, std::optional<float> max_error_mm,
+             std::optional<float> kbps, std::optional<int> key_interval, double pack_ms,
+             const std::string& pack_mode, bool strict) {
   check(core::check_output_is_not_input(output, input));
-  codec::EncoderConfig config;
-  config.codec = codec_id(name);
+  const codec::EncoderConfig config = encoder_config(name, std::nullopt, std::nullopt, std::nullopt,
+                                                     std::nullopt, {max_error_mm, kbps, key_interval});
+  if (!(pack_ms >= 0 && pack_ms <= 1000)) throw py::value_error("pack_ms must be a delay of 0..1000 ms");
+  const auto pm = ts::parse_pack_mode(pack_mode);
+  if (!pm) throw py::value_error("pack_mode must be 'split' or 'whole', not '" + pack_mode + "'");
   const auto stream = take(codec::encode_clip(clip, config));
+  // The carriage rules `signts mux` follows (docs/format/ts-carriage.md): the
+  // header at the codec's cadence, each unit at its frame's PTS, v4 packed.
   const auto header = as_unit(codec::UnitType::StreamHeader, codec::write_stream_header(stream.header));
-  const std::size_t interval = header_interval(clip);
-  std::vector<ts::MotionUnit> units;
-  std::size_t next_header = 0;
-  for (std::size_t i = 0; i < stream.units.size(); ++i) {
-    const std::size_t f = stream.first_frame[i];
-    const auto pts = std::llround(static_cast<double>(f) * 90000.0 * clip.rate.den / clip.rate.num);
-    if (f >= next_header) {  // a header before AU 0 and before each AU starting a new second
-      units.push_back({header, pts});
-      next_header = (f / interval + 1) * interval;
-    }
-    units.push_back({as_unit(codec::UnitType::AccessUnit, stream.units[i]), pts});
-  }
+  std::vector<std::vector<std::uint8_t>> framed;
+  framed.reserve(stream.units.size());
+  for (const auto& au : stream.units) framed.push_back(as_unit(codec::UnitType::AccessUnit, au));
+  const bool v4 = stream.header.codec == codec::CodecId::V4;
+  const ts::CarriageRules rules{stream.header.rate.num, stream.header.rate.den,
+                                codec::header_interval_frames(stream.header), v4 ? pack_ms : 0.0, *pm};
+  const std::vector<ts::MotionUnit> units =
+      ts::carry_units(header, std::move(framed), stream.first_frame, rules);
   ts::MuxConfig mc;
   mc.pid = pid;
   mc.program = program;
   mc.replace_motion = replace_motion;
+  mc.truncate_at_end = !strict;  // as signts mux without --strict
+  mc.skip_late_start = !strict;
   // As signts mux: the PMT announces the motion's peak rate, and 'auto' weighs
   // the input's null packets against it (decision 0020 addendum).
   mc.max_bitrate_bps = take(ts::announced_bitrate(units));
@@ -306,6 +344,9 @@ py::dict mux(const std::string& input, const codec::Clip& clip, const std::strin
   d["nulls_replaced"] = stats.nulls_replaced;
   d["replaced_pids"] = stats.replaced_pids;
   d["mode"] = stats.mode == "insert" ? "insert" : "replace";
+  d["pack_mode"] = v4 && pack_ms > 0 && units.size() < stream.units.size() ? py::object(py::str(pack_mode))
+                                                                           : py::object(py::none());
+  d["max_bitrate_kbps"] = static_cast<double>(mc.max_bitrate_bps) / 1000;
   d["warnings"] = stats.warnings;
   d["pes_count"] = stats.pes_count;
   d["min_margin_s"] = stats.min_margin_s;
@@ -531,7 +572,7 @@ PYBIND11_MODULE(signts, m) {
 
   m.attr("BONE_COUNT") = codec::kBoneCount;
   m.attr("GROUPS") = py::make_tuple("body", "face", "left_hand", "right_hand");
-  m.def("codecs", &codec_names, "Names of the codecs this build knows, e.g. ['v1', 'v2', 'v3'].");
+  m.def("codecs", &codec_names, "Names of the codecs this build knows, e.g. ['v1', 'v2', 'v3', 'v4'].");
   m.def(
       "bone_names", [] { return bone_names(codec::Skeleton::standard()); },
       "Names of the 78 bones of the standard skeleton, in bitstream order.");
@@ -683,27 +724,43 @@ PYBIND11_MODULE(signts, m) {
   const char* codec_doc =
       "codec: a name from signts.codecs(); stddev_threshold, zero_interval, one_interval: v2/v3 "
       "options; tables: a tables file from `signts train`.";
+  const char* v4_doc =
+      " v4 (as `signts encode`): max_error_mm (the object-space tolerance, default 1.0), kbps (a rate "
+      "target, headers included, instead: the tolerance is searched), key_interval (frames between key "
+      "frames, default one second), v4_revision (3 or 4, default the newest).";
   m.def("encode", &encode, py::arg("clip"), py::arg("codec") = "v1", py::kw_only(),
         py::arg("stddev_threshold") = py::none(), py::arg("zero_interval") = py::none(),
         py::arg("one_interval") = py::none(), py::arg("tables") = py::none(),
-        (std::string("Encodes a clip to .sgn stream bytes. ") + codec_doc).c_str());
+        py::arg("max_error_mm") = py::none(), py::arg("kbps") = py::none(),
+        py::arg("key_interval") = py::none(), py::arg("v4_revision") = py::none(),
+        (std::string("Encodes a clip to .sgn stream bytes. ") + codec_doc + v4_doc).c_str());
   m.def("decode", &decode, py::arg("data"), "Decodes .sgn stream bytes to a clip.");
-  m.def("eval", &evaluate, py::arg("clip"), py::arg("codec") = "v1", py::kw_only(),
-        py::arg("stddev_threshold") = py::none(), py::arg("zero_interval") = py::none(),
-        py::arg("one_interval") = py::none(), py::arg("tables") = py::none(),
-        (std::string("Encodes and decodes a clip; returns rate and error as a dict (like `signts eval "
-                     "--json`). ") +
-         codec_doc)
-            .c_str());
+  m.def(
+      "eval", &evaluate, py::arg("clip"), py::arg("codec") = "v1", py::kw_only(),
+      py::arg("stddev_threshold") = py::none(), py::arg("zero_interval") = py::none(),
+      py::arg("one_interval") = py::none(), py::arg("tables") = py::none(),
+      py::arg("max_error_mm") = py::none(), py::arg("kbps") = py::none(),
+      py::arg("key_interval") = py::none(), py::arg("v4_revision") = py::none(),
+      (std::string("Encodes and decodes a clip; returns rate and error as a dict: the rates of `signts eval "
+                   "--json` (es_kbps_mean, es_kbps_peak, es_kbps_total_mean with the headers, header_bytes "
+                   "without the unit framing, v4: the parameters used), the errors under 'overall' and "
+                   "'groups' (each figure a dict of max, p99, rms, samples). ") +
+       codec_doc + v4_doc)
+          .c_str());
   m.def("mux", &mux, py::arg("input"), py::arg("clip"), py::arg("output"), py::kw_only(),
         py::arg("codec") = "v1", py::arg("pid") = py::none(), py::arg("program") = py::none(),
-        py::arg("mode") = "auto", py::arg("replace_motion") = false,
+        py::arg("mode") = "auto", py::arg("replace_motion") = false, py::arg("max_error_mm") = py::none(),
+        py::arg("kbps") = py::none(), py::arg("key_interval") = py::none(),
+        py::arg("pack_ms") = ts::kDefaultPackMs, py::arg("pack_mode") = "split", py::arg("strict") = false,
         "Encodes a clip and injects it into the TS `input`, writing `output`; returns the mux statistics. "
         "mode: 'replace' takes null packets, 'insert' adds packets, 'auto' (default, as `signts mux`) "
         "replaces unless the input has no null packet in its first second (then inserts, with a warning "
         "in the result's 'warnings'). replace_motion=True re-signs: the motion stream the programme "
         "carries is taken out (its packets become null packets) and the new one takes its PID "
-        "('replaced_pids').");
+        "('replaced_pids'). v4 (codec='v4', with max_error_mm, kbps, key_interval as encode()): "
+        "consecutive units are packed into PES, as `signts mux` packs them: pack_ms (default 120) of "
+        "delay at most, pack_mode 'split' (default) or 'whole' ('pack_mode' in the result). strict=True "
+        "refuses, as `signts mux --strict`, a motion longer than the TS or starting before it.");
   m.def("demux", &demux, py::arg("input"), py::kw_only(), py::arg("pid") = py::none(),
         py::arg("program") = py::none(), "Reads and decodes the motion of a TS; returns a clip with PTS.");
   py::class_<TsReader>(m, "TsReader",

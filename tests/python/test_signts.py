@@ -431,3 +431,37 @@ def test_export_pose_and_bvh_come_back_through_import(tmp_path, samples):
         assert seen.sum() > 20 and np.abs(span(back) - span(clip)).max() < 2.0
     with pytest.raises(signts.Error):
         signts.export_pose(clip, str(tmp_path / "no" / "dir.pose"))
+
+
+def test_v4_options_and_mux_carry_as_the_cli(tmp_path, samples, clip):
+    # encode/eval/mux took no v4 options, and mux put one v4 unit in each PES
+    # (77 PES for sgg_essen where signts mux packs 27): the module now carries
+    # motion by the same rules, byte for byte.
+    import os
+    import subprocess
+
+    fine = signts.eval(clip, "v4", max_error_mm=0.5)
+    coarse = signts.eval(clip, "v4", max_error_mm=2.0)
+    assert coarse["v4"]["max_error_mm"] == 2.0 and coarse["v4"]["mode"] == "error"
+    assert coarse["es_kbps_total_mean"] < fine["es_kbps_total_mean"]
+    assert coarse["es_kbps_total_mean"] > coarse["es_kbps_mean"]  # the headers counted
+    rate = signts.eval(clip, "v4", kbps=12.0)
+    assert rate["v4"]["mode"] == "rate" and rate["es_kbps_total_mean"] <= 12.0
+    assert len(signts.encode(clip, "v4", key_interval=10)) > len(signts.encode(clip, "v4"))
+    with pytest.raises(ValueError, match="v4 options"):
+        signts.encode(clip, "v1", max_error_mm=2.0)
+    out = tmp_path / "py.ts"
+    r = signts.mux(str(samples / "broadcast_cbr.ts"), clip, str(out), codec="v4")
+    assert r["pack_mode"] == "split" and r["pes_count"] < len(clip) / 2
+    whole = signts.mux(str(samples / "broadcast_cbr.ts"), clip, str(tmp_path / "w.ts"), codec="v4",
+                       pack_mode="whole")
+    assert whole["pack_mode"] == "whole"
+    with pytest.raises(ValueError, match="pack_mode"):
+        signts.mux(str(samples / "broadcast_cbr.ts"), clip, str(tmp_path / "x.ts"), codec="v4", pack_mode="x")
+    if os.environ.get("SIGNTS_BIN"):
+        baf = tmp_path / "clip.baf"
+        signts.write_baf(str(baf), clip)
+        cli = tmp_path / "cli.ts"
+        subprocess.run([os.environ["SIGNTS_BIN"], "mux", str(samples / "broadcast_cbr.ts"), "--motion", str(baf),
+                        "--codec", "v4", "-o", str(cli), "-q"], check=True)
+        assert cli.read_bytes() == out.read_bytes()
