@@ -155,6 +155,7 @@ core::Result<DecodedStream> decode_stream(core::ByteSpan sgn) {
   DecodedStream d;
   std::unique_ptr<Decoder> dec;
   std::vector<std::uint8_t> current_header;
+  bool holding = false;  // the unit before was held (the same gap)
   for (const Unit& u : units) {
     const std::size_t payload_at = u.offset + kUnitHeaderSize;
     if (u.type == UnitType::StreamHeader) {
@@ -182,12 +183,22 @@ core::Result<DecodedStream> decode_stream(core::ByteSpan sgn) {
       ++d.skipped_before_header;
       continue;
     }
+    const std::size_t held_before = dec->held_units();
     auto r = dec->decode(u.payload, d.frames);
     if (!r) {
       auto e = r.error();
       e.where.byte_offset = payload_at + (e.where.byte_offset == Location::kUnset ? 0 : e.where.byte_offset);
       e.detail = "access unit " + std::to_string(d.access_units) + ": " + e.detail;
       return e;
+    }
+    if (dec->held_units() > held_before) {
+      if (!holding) {
+        if (d.gaps++ == 0) d.first_held = d.access_units;
+      }
+      ++d.held_units;
+      holding = true;
+    } else {
+      holding = false;
     }
     ++d.access_units;
     d.au_bytes += u.payload.size();

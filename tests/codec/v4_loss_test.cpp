@@ -86,6 +86,12 @@ TEST(V4Loss, SingleDroppedUnitHoldsUntilTheNextKeyFrame) {
     auto d = decode_stream(stream_without({lost}));
     ASSERT_TRUE(d) << d.error().message();
     expect_frames(d->frames, expected_after_loss({lost}));
+    // What was held is counted (decode said nothing): the units after the lost
+    // one up to the next key frame (every 25th), none when a key frame follows.
+    const std::size_t next_key = (lost / 25 + 1) * 25, held = std::min<std::size_t>(next_key, 100) - lost - 1;
+    EXPECT_EQ(d->held_units, held) << lost;
+    EXPECT_EQ(d->gaps, held > 0 ? 1u : 0u) << lost;
+    if (held > 0) EXPECT_EQ(d->first_held, lost) << lost;  // the unit after it, one index earlier
   }
 }
 

@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: MIT
 // signts decode: motion stream (.sgn) -> BAF clip.
+#include <string>
+#include <vector>
+
 #include "cli.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
@@ -41,9 +44,19 @@ int cmd_decode(int argc, char** argv) {
   }
   const codec::Clip clip = codec::clip_from_stream(*decoded);
   if (auto r = codec::write_baf(*out, clip); !r) return fail("decode", r.error(), kExitOutput);
-  if (decoded->skipped_before_header > 0 && args.verbosity() >= 0)
-    warn("decode", std::to_string(decoded->skipped_before_header) +
+  std::vector<std::string> warnings;
+  if (decoded->skipped_before_header > 0)
+    warnings.push_back(std::to_string(decoded->skipped_before_header) +
                        " access units before the first stream header were skipped");
+  if (decoded->held_units > 0)
+    warnings.push_back(
+        std::to_string(decoded->held_units) + " access unit" + (decoded->held_units == 1 ? "" : "s") +
+        " in " + std::to_string(decoded->gaps) + " gap" + (decoded->gaps == 1 ? "" : "s") +
+        " (the first at access unit " + std::to_string(decoded->first_held) +
+        ") depend on a unit missing from the stream: their frames hold the last pose until the "
+        "next key frame (docs/format/v4.md §7)");
+  if (args.verbosity() >= 0)
+    for (const std::string& w : warnings) warn("decode", in + ": " + w);
   if (args.has("json")) {
     Json j = json_report("decode");
     j["input"] = in;
@@ -53,6 +66,8 @@ int cmd_decode(int argc, char** argv) {
     j["access_units"] = decoded->access_units;
     j["stream_headers"] = decoded->headers;
     j["skipped_before_header"] = decoded->skipped_before_header;
+    j["held_units"] = decoded->held_units;
+    j["warnings"] = warnings;
     j["output"] = *out;
     print_json(j);
   }

@@ -33,6 +33,7 @@ class V4Decoder final : public Decoder {
  public:
   V4Decoder(StreamHeader h, const V4Parameters& p) : Decoder(std::move(h)), model_(header_, p) {}
   core::Result<void> decode(core::ByteSpan au, std::vector<Frame>& out) override;
+  std::size_t held_units() const override { return held_; }
   bool account_bits(BitAccount* account) override {
     account_ = account;
     return true;
@@ -57,6 +58,7 @@ class V4Decoder final : public Decoder {
   Frame last_, work_;
   bool have_last_ = false;
   bool synced_ = false;
+  std::size_t held_ = 0;  // held_units()
   std::uint32_t expected_seq_ = 0;
   BitAccount* account_ = nullptr;                // account_bits(): where the bits go
   std::array<double, kGroupCount> unit_bits_{};  // this unit's, while it decodes
@@ -99,6 +101,7 @@ core::Result<void> V4Decoder::decode(core::ByteSpan au, std::vector<Frame>& out)
   expected_seq_ = (seq + 1) & ((1u << kSeqBits) - 1);
   if (!key && !follows) {  // depends on a unit this decoder does not have: hold (§7)
     synced_ = false;
+    ++held_;
     if (have_last_) out.push_back(last_);
     if (account_) {
       account_->frame_bits += 8.0 * static_cast<double>(au.size());

@@ -91,6 +91,10 @@ class Decoder {
     (void)account;
     return false;
   }
+  /// Access units decode() took that depend on one this decoder never had (a
+  /// unit lost from a v4 stream, docs/format/v4.md §7): each gave the last pose
+  /// again. 0 for codecs whose units stand alone (v1-v3).
+  virtual std::size_t held_units() const { return 0; }
 
  protected:
   explicit Decoder(StreamHeader header) : header_(std::move(header)) {}
@@ -141,6 +145,9 @@ struct DecodedStream {
   std::size_t access_units = 0;  ///< access units decoded
   std::size_t skipped_before_header = 0;
   std::size_t au_bytes = 0;  ///< total access-unit payload bytes
+  /// Units that depend on one missing from the stream (v4, §7): the last pose
+  /// held in their frames, in `gaps` runs, the first at access unit `first_held`.
+  std::size_t held_units = 0, gaps = 0, first_held = 0;
 };
 core::Result<DecodedStream> decode_stream(core::ByteSpan sgn);
 /// A clip with the decoded frames and the header's skeleton constants.
