@@ -355,21 +355,26 @@ TEST(CliTs, AnFfmpegCbrFileWithIFrameBurstsCarriesV1) {
 TEST(CliTs, MuxSaysEveryFallbackInItsJsonAndEndsWithWholePes) {
   NEED_BINARY();
   ASSERT_EQ(run("generate --seconds 10 -o long.baf").code, 0);
-  for (const char* codec : {"v1", "v4"}) {
-    ASSERT_EQ(run(std::string("encode --codec ") + codec + " long.baf -o long.sgn").code, 0);
-    const CliRun m = run("mux '" + kSample + "' --motion long.sgn -o long.ts --json");
-    ASSERT_EQ(m.code, 0) << m.err;
-    EXPECT_GT(json_number(m.out, "units_left"), 0) << codec;
-    EXPECT_GT(json_number(m.out, "frames_left"), 100) << codec;
-    const auto w = m.out.find("\"warnings\"");
-    ASSERT_NE(w, std::string::npos);
-    EXPECT_NE(m.out.find("the input ends before the last", w), std::string::npos) << codec << m.out;
-    EXPECT_NE(m.err.find(std::string(codec) == "v4" ? " PES, " : " units, "), std::string::npos) << m.err;
-    const CliRun d = run("demux long.ts --es back.sgn --json");
-    ASSERT_EQ(d.code, 0) << d.err;
-    EXPECT_EQ(json_number(d.out, "pes_dropped"), 0) << codec << ": the output ends in a cut PES";
-    EXPECT_EQ(d.err.find("damaged"), std::string::npos) << d.err;
-  }
+  // In insert mode too (a PES begun at the input's end was cut there: demux
+  // called the fresh file damaged), and frames_left counts what a receiver
+  // misses (a split PES's last unit, begun and not finished, was counted as carried).
+  for (const std::string mode : {"", " --insert"})
+    for (const char* codec : {"v1", "v4"}) {
+      ASSERT_EQ(run(std::string("encode --codec ") + codec + " long.baf -o long.sgn").code, 0);
+      const CliRun m = run("mux '" + kSample + "' --motion long.sgn -o long.ts --json" + mode);
+      ASSERT_EQ(m.code, 0) << m.err;
+      EXPECT_GT(json_number(m.out, "units_left"), 0) << codec;
+      EXPECT_GT(json_number(m.out, "frames_left"), 100) << codec;
+      const auto w = m.out.find("\"warnings\"");
+      ASSERT_NE(w, std::string::npos);
+      EXPECT_NE(m.out.find("the input ends before the last", w), std::string::npos) << codec << m.out;
+      EXPECT_NE(m.err.find(std::string(codec) == "v4" ? " PES, " : " units, "), std::string::npos) << m.err;
+      const CliRun d = run("demux long.ts --es back.sgn --json");
+      ASSERT_EQ(d.code, 0) << d.err;
+      EXPECT_EQ(json_number(d.out, "pes_dropped"), 0) << codec << mode << ": the output ends in a cut PES";
+      EXPECT_EQ(d.err.find("damaged"), std::string::npos) << d.err;
+      EXPECT_EQ(json_number(d.out, "frames") + json_number(m.out, "frames_left"), 250) << codec << mode;
+    }
   const CliRun low = run("mux '" + kSample + "' --motion long.sgn -o low.ts --budget 1k --json");
   ASSERT_EQ(low.code, 0) << low.err;
   EXPECT_NE(low.err.find("is under the motion's peak"), std::string::npos) << low.err;

@@ -195,6 +195,16 @@ std::size_t frames_in(const MotionUnits& m, std::uint64_t units) {
   return std::min(m.frames, static_cast<std::size_t>(std::llround(frames)));
 }
 
+// Frames whose units are whole in the first `sent` carried units: up to the PTS
+// of the first unit that has a byte in the first one not sent (a split PES
+// finishes a unit the PES before began: that unit is not whole).
+std::size_t frames_carried(const MotionUnits& m, std::uint64_t sent) {
+  if (sent >= m.units.size()) return m.frames;
+  const double frames =
+      static_cast<double>(m.units[sent].pts_offset_90k - m.units[0].pts_offset_90k) * m.fps / 90000;
+  return std::min(m.frames, static_cast<std::size_t>(std::llround(frames)));
+}
+
 Json report(const ts::MuxStats& s, const std::string& in, const std::string& out, std::size_t skipped_frames,
             double max_bitrate_bps) {
   Json j = json_report("mux");
@@ -439,7 +449,7 @@ int cmd_mux(int argc, char** argv) {
                        std::to_string(skipped_frames) + " frames (" + count(stats->units_skipped) +
                        ") skipped; the motion starts at the next stream header (--strict: fail)");
   if (stats->units_left > 0) {
-    left_frames = units->frames - frames_in(*units, units->units.size() - stats->units_left);
+    left_frames = units->frames - frames_carried(*units, units->units.size() - stats->units_left);
     char span[96];
     std::snprintf(span, sizeof span, "%.2f s of the clip's %.2f s",
                   units->fps > 0 ? left_frames / units->fps : 0.0,

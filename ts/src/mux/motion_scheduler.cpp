@@ -388,6 +388,20 @@ Result<void> MotionScheduler::check_deadline_slow(std::int64_t t, std::uint64_t 
   return Error(ErrorCode::NoRoom, room_message(t), where);
 }
 
+std::vector<Packet> MotionScheduler::take_unfinished() {
+  std::vector<Packet> rest;
+  if (!current_ || current_->next == 0 || current_->next >= current_->packets.size() ||
+      !(cfg_.insert || cfg_.live))
+    return rest;
+  Current& c = *current_;
+  rest.assign(c.packets.begin() + static_cast<std::ptrdiff_t>(c.next), c.packets.end());
+  stats_.motion_packets += rest.size();
+  ++stats_.pes_count;
+  ++unit_index_;
+  current_.reset();
+  return rest;
+}
+
 Result<void> MotionScheduler::finish(std::int64_t t_end, bool truncate) {
   quiet_.valid = false;
   SIGNTS_ASSIGN_OR_RETURN(const bool left, load());

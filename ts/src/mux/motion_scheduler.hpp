@@ -74,6 +74,11 @@ class MotionScheduler {
   }
   /// End of input: fails if units are left, unless `truncate` (then they are counted).
   Result<void> finish(std::int64_t t_end, bool truncate);
+  /// At the end of the input in insert mode or live (where the output may grow):
+  /// the packets of a PES begun and not finished, to go after the input's last
+  /// packet (the output ended in a cut PES: demux called the fresh file damaged).
+  /// Empty in replace mode, which begins no PES it cannot finish. Before finish().
+  std::vector<Packet> take_unfinished();
   /// A free slot at `t` (for the needed/available figures); `ahead`: free
   /// slots known to follow within about a second (replace mode's look-ahead);
   /// `send_before`: packets due before it go at once, as room allows (a stretch

@@ -2,6 +2,9 @@
 // The mux loop (run) and the public entry points (see mux_engine.hpp).
 #include "mux_engine.hpp"
 
+#include <array>
+#include <cstring>
+
 namespace signts::ts::detail {
 
 Result<void> MuxEngine::on_read(const Slot& s) {
@@ -70,11 +73,23 @@ Result<MuxStats> MuxEngine::run() {
       return Error(ErrorCode::NoPcr, "no PCR after packet " + std::to_string(front_) + " to time the motion");
     SIGNTS_RETURN_IF_ERROR(emit_through(tail_, true));
   }
+  // The input's last record: the prefix or trailer of packets that go after it.
+  std::array<std::uint8_t, 204> last{};
+  const std::size_t rs = ring_.record_size();
+  const bool have_last = front_ > 0 && front_ == tail_;
+  if (have_last) std::memcpy(last.data(), ring_.at(front_ - 1), rs);
   SIGNTS_RETURN_IF_ERROR(write_out(front_));
   if (live_ != nullptr) {
     flush_pack();
     sched_->source_ended();
   }
+  if (have_last)  // insert mode and live: a PES begun goes out whole, after the input's end
+    for (const Packet& p : sched_->take_unfinished()) {
+      std::memcpy(last.data() + stats_.format.prefix, p.bytes.data(), kPacketSize);
+      ++stats_.packets_out;
+      ++inserted_;
+      SIGNTS_RETURN_IF_ERROR(out_.write(std::span<const std::uint8_t>(last.data(), rs)));
+    }
   SIGNTS_RETURN_IF_ERROR(sched_->finish(last_time_, cfg_.truncate_at_end || live_ != nullptr));
   SIGNTS_RETURN_IF_ERROR(out_.flush());
   const MuxStats& s = sched_->stats();
