@@ -281,6 +281,33 @@ TEST(CliTs, BudgetsAgreeDescriptorPredictionAndMeasuredPeak) {
 // Issue 10 item 5: an FFmpeg stream copy drops the registration descriptor and
 // every PES PTS of our PID; demux finds it by content, rebuilds the times and
 // gives back the same stream bytes.
+// A budget that checks nothing is said (a mistyped PID read as "held", exit
+// 0), in the JSON too; and a motion PID that a later PMT no longer lists (a
+// second recording joined on, its motion on another PID) keeps its kind and
+// its motion budget (it became "unreferenced" and escaped the budget, exit 0).
+TEST(CliTs, BitrateSaysABudgetThatChecksNothingAndKeepsAMotionPidAPmtDropped) {
+  NEED_BINARY();
+  const CliRun none = run("bitrate '" + kSample + "' --budget 0x777=1k --budget motion=1k --json");
+  EXPECT_EQ(none.code, 0) << none.err;
+  EXPECT_NE(none.out.find("--budget 0x0777: no packet of PID 0x0777 in the stream: nothing checked"),
+            std::string::npos)
+      << none.out;
+  EXPECT_NE(none.out.find("--budget motion: no motion PID"), std::string::npos) << none.out;
+  EXPECT_NE(none.err.find("nothing checked"), std::string::npos) << none.err;
+  ASSERT_EQ(run("generate --seconds 4 -o joined.baf").code, 0);
+  ASSERT_EQ(run("mux '" + kSample + "' --motion joined.baf --codec v1 --pid 0x102 -o j1.ts").code, 0);
+  ASSERT_EQ(run("mux '" + kSample + "' --motion joined.baf --codec v4 --pid 0x105 -o j2.ts").code, 0);
+  auto a = signts::core::read_file((scratch() / "j1.ts").string());
+  auto b = signts::core::read_file((scratch() / "j2.ts").string());
+  ASSERT_TRUE(a && b);
+  a->insert(a->end(), b->begin(), b->end());
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "joined.ts").string(), *a));
+  const CliRun j = run("bitrate joined.ts --budget motion=20k");
+  EXPECT_EQ(j.code, 1) << j.out << j.err;  // v1's 100 kbit/s on 0x0102 breaks it
+  EXPECT_NE(j.out.find("BUDGET 0x0102"), std::string::npos) << j.out;
+  EXPECT_NE(j.out.find("0x0102  motion"), std::string::npos) << j.out;
+}
+
 TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
   NEED_BINARY();
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";

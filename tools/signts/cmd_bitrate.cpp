@@ -309,16 +309,25 @@ int cmd_bitrate(int argc, char** argv) {
   if (auto p = args.get("plot"))
     if (int rc = write_plot(out, *rep, cfg->budgets, *p, in); rc != kExitOk) return rc;
   const auto violations = ts::check(*rep, ts::Limits{cfg->budgets, args.has("average")});
+  // A budget that checks nothing (a mistyped PID, no motion PID) is said: it
+  // read as "every budget held" (stderr and the JSON's warnings).
+  for (const ts::Budget& b : cfg->budgets) {
+    if (b.motion) {
+      if (std::none_of(rep->pids.begin(), rep->pids.end(),
+                       [](const ts::PidStats& p) { return p.kind == ts::PidKind::Motion; }))
+        rep->warnings.push_back("--budget motion: no motion PID ('SGNT' registration) in the stream");
+    } else if (rep->find(b.pid) == nullptr) {
+      char line[96];
+      std::snprintf(line, sizeof line,
+                    "--budget 0x%04X: no packet of PID 0x%04X in the stream: nothing checked", b.pid, b.pid);
+      rep->warnings.emplace_back(line);
+    }
+  }
   if (args.verbosity() >= 0)
     for (const std::string& w : rep->warnings) warn("bitrate", in + ": " + w);
   if (args.verbosity() >= 0)
     for (const std::string& n : reader_notes(rep->reader, "not counted")) warn("bitrate", in + ": " + n);
   src->report("bitrate", args.verbosity());
-  for (const ts::Budget& b : cfg->budgets)
-    if (b.motion && std::none_of(rep->pids.begin(), rep->pids.end(),
-                                 [](const ts::PidStats& p) { return p.kind == ts::PidKind::Motion; }))
-      if (args.verbosity() >= 0)
-        warn("bitrate", "--budget motion: no motion PID ('SGNT' registration) in the stream");
   if (args.has("json")) {
     Json j = json_of(*rep, in, cfg->budgets, violations);
     j["udp_input"] = src->json();

@@ -66,6 +66,9 @@ struct BitrateAnalyzer::Impl {
     double front_counts = 0;  // the cut interval's counts, during evaluate_window
     std::uint64_t tumble_counts = 0;
     std::uint32_t sub = 0;  // counts of one piece of a sparse interval (close_interval)
+    // Registered as motion in some window: a later PMT without it (a second
+    // recording joined on) leaves it motion, so that its budget still applies.
+    bool was_motion = false;
   };
   std::array<std::uint16_t, kMaxPid + 1> row_of{};  // 1 + index into rows (0: not seen)
   std::vector<PidRow> rows;
@@ -473,8 +476,9 @@ void BitrateAnalyzer::Impl::evaluate_window(const Interval& partial, double cut,
       a.max_bps = w.bps;
       a.max_window = w;
     }
+    if (psi.kind(pid) == PidKind::Motion) at(pid).was_motion = true;
     for (const Budget& b : cfg.budgets) {
-      const bool applies = b.motion ? psi.kind(pid) == PidKind::Motion : b.pid == pid;
+      const bool applies = b.motion ? at(pid).was_motion : b.pid == pid;
       if (!applies || w.bps <= b.bps) continue;
       ++a.over;
       if (!a.first_over) a.first_over = w;
@@ -572,6 +576,7 @@ BitrateReport BitrateAnalyzer::Impl::build() {
     PidStats p;
     p.pid = pid;
     p.kind = psi.kind(pid);
+    if (p.kind != PidKind::Motion && at(pid).was_motion) p.kind = PidKind::Motion;
     p.program = psi.program_of(pid);
     p.packets = a.packets;
     p.timed_packets = a.timed;
