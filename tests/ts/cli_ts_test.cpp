@@ -348,6 +348,30 @@ TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
 // out. The mux failed a v1 stream there ("not enough null packets ... needs
 // about 123.3 kbit/s, null packets give 806.1 kbit/s"): the stretch is longer
 // than the pacing's lead, and a cap of the bare peak left no catch-up room.
+// Two programmes, as FFmpeg writes them: programme 2's PCR_PID shows its
+// second PCR a packet before programme 1's, and bitrate took programme 2's
+// clock where the docs (and mux) take the first programme's. A --program
+// that the stream does not have is said.
+TEST(CliTs, BitrateTimesByTheFirstProgrammeOfThePat) {
+  NEED_BINARY();
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";
+  ASSERT_EQ(
+      std::system(("ffmpeg -v error -y -f lavfi -i testsrc=size=160x120:rate=25 -f lavfi -i "
+                   "sine=f=440:sample_rate=48000 -f lavfi -i smptebars=size=160x120:rate=25 -f lavfi -i "
+                   "sine=f=660:sample_rate=48000 -t 2 -map 0:v -map 1:a -map 2:v -map 3:a -c:v mpeg2video "
+                   "-b:v 300k -c:a mp2 -b:a 64k -program title=One:st=0:st=1 -program title=Two:st=2:st=3 "
+                   "-f mpegts -muxrate 1500k '" +
+                   (scratch() / "two.ts").string() + "'")
+                      .c_str()),
+      0);
+  const CliRun b = run("bitrate two.ts --json");
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.out.find("PCR_PID of programme 1"), std::string::npos) << b.out;
+  const CliRun none = run("bitrate two.ts --program 3 --json");
+  ASSERT_EQ(none.code, 0) << none.err;
+  EXPECT_NE(none.out.find("programme 3 is not in the stream"), std::string::npos) << none.out;
+}
+
 TEST(CliTs, AnFfmpegCbrFileWithIFrameBurstsCarriesV1) {
   NEED_BINARY();
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";

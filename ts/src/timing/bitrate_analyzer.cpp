@@ -85,6 +85,7 @@ struct BitrateAnalyzer::Impl {
   std::optional<std::uint16_t> ref;
   bool decided = false;
   std::string reason;
+  bool program_missing = false;  // --program names no programme of the stream
   std::vector<PreRecord> preroll;
 
   PcrTimeline pcrs;  // the PCR rules the muxer's clock uses too
@@ -252,9 +253,16 @@ void BitrateAnalyzer::Impl::maybe_decide(bool force) {
         if (const PmtTable* pmt = p.program_number ? psi.pmt(p.program_number) : nullptr) pmts.push_back(pmt);
     if (pmts.empty()) pmts.push_back(nullptr);
   }
-  for (const PmtTable* pmt : pmts)  // a programme's declared PCR_PID first, in PAT order
-    if (pmt != nullptr && pmt->pcr_pid != kNullPid && count(pmt->pcr_pid) >= 2)
-      return take(PcrPidChoice{pmt->pcr_pid, PcrPidChoice::From::Declared}, pmt);
+  // A programme's declared PCR_PID first, in PAT order: the first programme's,
+  // as the muxer chooses its clock, even when a later programme's PCR_PID
+  // shows its second PCR first (it took that one); while the first's has not
+  // shown two yet, wait (until forced: then the next that has).
+  for (const PmtTable* pmt : pmts) {
+    if (pmt == nullptr || pmt->pcr_pid == kNullPid) continue;
+    if (count(pmt->pcr_pid) >= 2) return take(PcrPidChoice{pmt->pcr_pid, PcrPidChoice::From::Declared}, pmt);
+    if (!force) return;
+  }
+  if (cfg.program && pmts.front() == nullptr && force) program_missing = true;
   for (const PmtTable* pmt : pmts)
     if (auto c = choose_pcr_pid(pmt, pcr_pids, count, force)) return take(*c, pmt);
   if (force) decide(std::nullopt, "no PCR seen");
@@ -527,6 +535,9 @@ BitrateReport BitrateAnalyzer::Impl::build() {
   rep.pcr_pid = ref.value_or(kNullPid);
   rep.program = ref ? psi.program_of(*ref) : 0;
   rep.pcr_pid_reason = reason;
+  if (program_missing)
+    rep.warnings.push_back("programme " + std::to_string(*cfg.program) +
+                           " is not in the stream (no PMT for it): the time base is not its clock");
   rep.pcr_count = pcr_count;
   rep.pcr_discontinuities = breaks;
   rep.pcr_outliers = pcrs.outliers();
