@@ -5,6 +5,7 @@
 // columns: frame, PTS in seconds, x y z (skeleton units), or "-" when the
 // right hand was not captured in that frame.
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: 03_demux_decode IN.ts [EVERY_NTH_FRAME]\n");
     return 2;
   }
-  const std::size_t every = argc > 2 ? std::stoul(argv[2]) : 1;
+  // A whole number >= 1 (std::stoul took "0", which never moved on, and "-3").
+  std::size_t every = 1;
+  if (argc > 2) {
+    char* end = nullptr;
+    const long n = std::strtol(argv[2], &end, 10);
+    if (end == argv[2] || *end != '\0' || n < 1) {
+      std::fprintf(stderr, "03_demux_decode: EVERY_NTH_FRAME must be a whole number >= 1, not '%s'\n",
+                   argv[2]);
+      return 2;
+    }
+    every = static_cast<std::size_t>(n);
+  }
   auto source = ts::FileSource::open(argv[1]);
   if (!source) {
     std::fprintf(stderr, "03_demux_decode: %s\n", source.error().message().c_str());

@@ -161,6 +161,16 @@ TEST(Cli, DecodeOfAMotionFileSaysItIsNotAStream) {
   EXPECT_NE(r.err.find("clip.bvh: this is a bvh motion file, not a signts stream"), std::string::npos)
       << r.err;
   EXPECT_FALSE(std::filesystem::exists(d.file("out.baf")));
+  // A transport stream likewise (it said "byte 0: unknown unit_type 71"), in mux's --motion too.
+  const std::string ts = std::string(SIGNTS_SOURCE_DIR) + "/samples/broadcast_cbr.ts";
+  auto t = run_signts(d, "decode '" + ts + "' -o out.baf");
+  EXPECT_EQ(t.exit_code, 3);
+  EXPECT_NE(t.err.find("this is an MPEG-2 transport stream, not a signts stream (.sgn): signts demux"),
+            std::string::npos)
+      << t.err;
+  auto m = run_signts(d, "mux '" + ts + "' --motion '" + ts + "' -o out.ts");
+  EXPECT_EQ(m.exit_code, 3);
+  EXPECT_NE(m.err.find("not a motion file: an MPEG-2 transport stream"), std::string::npos) << m.err;
 }
 
 // signts info tells where the bits of a v4 stream go only when every access

@@ -10,6 +10,7 @@
 #include "signts/codec/codec.hpp"
 #include "signts/core/file.hpp"
 #include "signts/import/importer.hpp"
+#include "signts/ts/packet_reader.hpp"
 
 namespace signts::tools {
 
@@ -34,6 +35,11 @@ int cmd_decode(int argc, char** argv) {
     const auto format = import::detect_format_of(*bytes, in);
     if (format == import::MotionFormat::Baf)
       return fail("decode", in + ": this is a BAF motion clip, not a signts stream (.sgn): encode it first",
+                  kExitBadInput);
+    if (format == import::MotionFormat::Unknown && ts::detect_packet_format(*bytes))
+      return fail("decode",
+                  in + ": this is an MPEG-2 transport stream, not a signts stream (.sgn): signts demux " +
+                      in + " --es OUT.sgn takes its motion out (or -o OUT.baf decodes it)",
                   kExitBadInput);
     if (format != import::MotionFormat::Unknown)
       return fail("decode",

@@ -140,6 +140,11 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
   const bool is_stream = codec::looks_like_stream(bytes);
   if (is_stream || import::detect_format_of(bytes, path) == import::MotionFormat::Unknown) {
     auto m = from_sgn(bytes);
+    if (!m && !is_stream && ts::detect_packet_format(bytes))  // the TS given as the motion
+      return core::Error(core::ErrorCode::BadMagic,
+                         "not a motion file: an MPEG-2 transport stream (a signed TS's motion comes out with "
+                         "signts demux IN.ts --es OUT.sgn)")
+          .in_file(path);
     if (!m && !is_stream)  // neither a stream nor any other motion file
       return core::Error(core::ErrorCode::BadMagic, "not a motion file: not a signts stream (" +
                                                         m.error().message() +
