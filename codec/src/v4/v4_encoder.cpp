@@ -100,9 +100,18 @@ class V4Encoder final : public Encoder {
   void original_globals(const Frame& f);
   void code_bone(bool key, std::size_t b);
   V3 code_position(bool key, std::size_t b, Q rgp, V3 rpp);
+  struct Searched {
+    std::array<std::int32_t, 3> code;
+    float best;
+  };
+  // The far search of code_bone() (docs/format/v4.md §8), out of line: it is rare.
+  [[gnu::cold, gnu::noinline]] Searched search_far(std::size_t b, bool key, Q pred, Q rgp, V3 joint,
+                                                   Searched from) const;
   void write_bones(RangeEncoder& rc, bool key, std::uint8_t coded);
   Q aim(std::size_t b, V3 joint) const;
-  float max_error(std::size_t b, Q rg, V3 joint) const;
+  // Inlined into code_bone(), its hot caller (with a second caller, search_far(), GCC
+  // stopped inlining it: 8 % of encode time).
+  [[gnu::always_inline]] inline float max_error(std::size_t b, Q rg, V3 joint) const;
 
   V4Parameters params_;
   Model model_;
@@ -216,6 +225,54 @@ V3 V4Encoder::code_position(bool key, std::size_t b, Q rgp, V3 rpp) {
   return model_.reconstruct_position(b, pred, code);
 }
 
+// All 26 neighbours of the best code so far, again and again (at most
+// kSearchRounds times) while it is more than 20 % over budget: the cheapest
+// that passes is taken and moved toward the prediction, else the nearest to
+// passing is searched from (docs/format/v4.md §8).
+V4Encoder::Searched V4Encoder::search_far(std::size_t b, bool key, Q pred, Q rgp, V3 joint,
+                                          Searched from) const {
+  auto score = [&](const std::int32_t* k) {
+    Q c;
+    if (!model_.reconstruct_rotation(b, key, pred, k, c)) return 1e30f;
+    return max_error(b, mul(rgp, c), joint);
+  };
+  std::int32_t* code = from.code.data();
+  float& best = from.best;
+  for (int round = 0; round < kSearchRounds && best > kFarScore; ++round) {
+    std::int32_t next[3] = {code[0], code[1], code[2]};
+    float next_e = best;
+    std::int64_t pass_cost = -1;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const std::int32_t c[3] = {code[0] + dx, code[1] + dy, code[2] + dz};
+          const float e = score(c);
+          if (e <= 1.0f) {
+            const std::int64_t cost = std::int64_t{std::abs(c[0])} + std::abs(c[1]) + std::abs(c[2]);
+            if (pass_cost >= 0 && cost >= pass_cost) continue;
+            pass_cost = cost;
+          } else if (pass_cost >= 0 || e >= next_e) {
+            continue;
+          }
+          next_e = e;
+          next[0] = c[0], next[1] = c[1], next[2] = c[2];
+        }
+    if (next_e >= best) break;  // none nearer
+    best = next_e;
+    code[0] = next[0], code[1] = next[1], code[2] = next[2];
+    if (pass_cost < 0) continue;
+    for (int k = 0; k < 3; ++k) {  // one step toward the prediction, while within budget
+      if (code[k] == 0) continue;
+      const std::int32_t keep = code[k];
+      code[k] -= keep > 0 ? 1 : -1;
+      if (score(code) > 1.0f) code[k] = keep;
+    }
+    break;
+  }
+  return from;
+}
+
 void V4Encoder::code_bone(bool key, std::size_t b) {
   const int p = parent_[b];
   const Q rgp = p < 0 ? Q{} : rg_[static_cast<std::size_t>(p)];
@@ -259,56 +316,34 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
       code[1] = round_code(mrp * r.y / step[1]);
       code[2] = round_code(mrp * r.z / step[2]);
     }
-    auto toward_prediction = [&] {  // one step toward the prediction, while within budget
-      for (int k = 0; k < 3; ++k) {
+    if ((best = score(code)) <= 1.0f) {
+      for (int k = 0; k < 3; ++k) {  // one step toward the prediction, while within budget
         if (code[k] == 0) continue;
         const std::int32_t keep = code[k];
         code[k] -= keep > 0 ? 1 : -1;
         if (score(code) > 1.0f) code[k] = keep;
       }
-    };
-    if ((best = score(code)) <= 1.0f) {
-      toward_prediction();
-    } else {
-      // Rounding is not within budget. Its neighbours are tried: the cheapest
-      // that passes is taken, else the one nearest to passing. Most often the
-      // error is inherited (the joint is off) and a neighbour passes or comes
-      // within a few per cent. A residual so large that a coarse step no
-      // longer acts about the bone's own axis alone (a limb swung by over 90
-      // degrees in one frame) can leave every face neighbour far over: then
-      // all 26 neighbours of the best code so far are searched again, a bounded
-      // number of times, until one passes or none comes nearer.
-      auto search = [&](int reach) {
-        std::int32_t next[3] = {code[0], code[1], code[2]};
-        float next_e = best;
-        std::int64_t pass_cost = -1;
-        for (int dx = -1; dx <= 1; ++dx)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dz = -1; dz <= 1; ++dz) {
-              if (std::abs(dx) + std::abs(dy) + std::abs(dz) == 0 ||
-                  std::abs(dx) + std::abs(dy) + std::abs(dz) > reach)
-                continue;
-              const std::int32_t c[3] = {code[0] + dx, code[1] + dy, code[2] + dz};
-              const float e = score(c);
-              if (e <= 1.0f) {
-                const std::int64_t cost = std::int64_t{std::abs(c[0])} + std::abs(c[1]) + std::abs(c[2]);
-                if (pass_cost >= 0 && cost >= pass_cost) continue;
-                pass_cost = cost;
-              } else if (pass_cost >= 0 || e >= next_e) {
-                continue;
-              }
-              next_e = e;
-              next[0] = c[0], next[1] = c[1], next[2] = c[2];
-            }
-        if (next_e >= best) return false;  // none nearer
-        best = next_e;
-        code[0] = next[0], code[1] = next[1], code[2] = next[2];
-        return true;
-      };
-      search(1);
-      for (int round = 0; round < kSearchRounds && best > kFarScore; ++round)
-        if (!search(3)) break;
-      if (best <= 1.0f) toward_prediction();
+    } else {  // rounding is not within budget (inherited error): try the neighbours
+      std::int32_t best_code[3] = {code[0], code[1], code[2]};
+      for (int k = 0; k < 3; ++k)
+        for (int s = -1; s <= 1; s += 2) {
+          std::int32_t c[3] = {code[0], code[1], code[2]};
+          c[k] += s;
+          const float e = score(c);
+          if (e < best) {
+            best = e;
+            best_code[0] = c[0], best_code[1] = c[1], best_code[2] = c[2];
+          }
+        }
+      code[0] = best_code[0], code[1] = best_code[1], code[2] = best_code[2];
+      // Far over still: a residual so large that a coarse step no longer acts
+      // about the bone's own axis alone (a limb swung by over 90 degrees in one
+      // frame) leaves every face neighbour far from passing.
+      if (best > kFarScore) {
+        const Searched f = search_far(b, key, pred, rgp, joint, {{code[0], code[1], code[2]}, best});
+        code[0] = f.code[0], code[1] = f.code[1], code[2] = f.code[2];
+        best = f.best;
+      }
     }
   }
   if (!model_.reconstruct_rotation(b, key, pred, code, q)) {
