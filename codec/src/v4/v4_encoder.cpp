@@ -110,7 +110,7 @@ class V4Encoder final : public Encoder {
   void write_bones(RangeEncoder& rc, bool key, std::uint8_t coded);
   Q aim(std::size_t b, V3 joint) const;
   // Inlined into code_bone(), its hot caller (with a second caller, search_far(), GCC
-  // stopped inlining it: 8 % of encode time).
+  // stopped inlining it: 8 % more encode time).
   [[gnu::always_inline]] inline float max_error(std::size_t b, Q rg, V3 joint) const;
 
   V4Parameters params_;
