@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <glm/gtc/quaternion.hpp>
+#include <numeric>
 
 #include "frame_math.hpp"
 
@@ -171,8 +172,11 @@ codec::FrameRate rate_from_fps(double fps) {
   if (ntsc >= 1 && std::fabs(fps - ntsc * 1000.0 / 1001.0) < 2e-3)
     return {static_cast<std::uint32_t>(ntsc * 1000), 1001};
   // Under 1 fps (a frame time of seconds): millionths, so that the rate is never 0.
-  if (fps < 1) return {static_cast<std::uint32_t>(std::max(1.0, std::round(fps * 1e6))), 1000000};
-  return {static_cast<std::uint32_t>(std::max(1.0, std::round(fps * 1000))), 1000};
+  // Reduced, as signts generate writes it (12.5 fps is 25/2, not 12500/1000).
+  const std::uint32_t den = fps < 1 ? 1000000u : 1000u;
+  const auto num = static_cast<std::uint32_t>(std::max(1.0, std::round(fps * den)));
+  const std::uint32_t g = std::gcd(num, den);
+  return {num / g, den / g};
 }
 
 std::size_t resampled_frames(const codec::Clip& clip, double fps) {

@@ -58,7 +58,7 @@ TEST(RateFromFps, KnowsIntegerAndNtscRates) {
   EXPECT_EQ(rate_from_fps(25.0), (codec::FrameRate{25, 1}));
   EXPECT_EQ(rate_from_fps(29.97), (codec::FrameRate{30000, 1001}));
   EXPECT_EQ(rate_from_fps(1.0 / 0.008333334), (codec::FrameRate{120, 1}));
-  EXPECT_EQ(rate_from_fps(29.89), (codec::FrameRate{29890, 1000}));
+  EXPECT_EQ(rate_from_fps(29.89), (codec::FrameRate{2989, 100}));  // reduced (29890/1000 before)
 }
 
 TEST(FillGaps, BridgesShortGapsAndEasesLongOnesToRest) {

@@ -427,7 +427,7 @@ TEST(Importer, ASlowSourceRateIsKeptAndItsHugeResamplingRefused) {
       "0 0\n0 0 0 0 0 0 0 0 0\n");
   auto clip = import_file(path.string());
   ASSERT_TRUE(clip.ok()) << clip.error().message();
-  EXPECT_EQ(clip->rate, (codec::FrameRate{278, 1000000}));
+  EXPECT_EQ(clip->rate, (codec::FrameRate{139, 500000}));
   auto back = codec::parse_baf(codec::format_baf(*clip));
   ASSERT_TRUE(back.ok()) << back.error().message();
   EXPECT_EQ(back->rate, clip->rate);

@@ -358,6 +358,30 @@ TEST(Cli, AReportAndDataAreNeverBothOnStandardOutput) {
   }
 }
 
+// One frame-rate syntax everywhere: import took 12.5 but not 30000/1001,
+// generate 25/2 but not 12.5.
+TEST(Cli, EveryCommandTakesAFrameRateTheSameWay) {
+  ScratchDir d("cli_fps");
+  const std::string pose = std::string(SIGNTS_SOURCE_DIR) + "/samples/sgg_essen.pose";
+  const std::pair<const char*, const char*> cases[] = {{"12.5", "fps 25/2"},
+                                                       {"25/2", "fps 25/2"},
+                                                       {"30000/1001", "fps 30000/1001"},
+                                                       {"29.97", "fps 30000/1001"},
+                                                       {"50", "fps 50/1"}};
+  for (const auto& [given, stored] : cases) {
+    ASSERT_EQ(run_signts(d, std::string("generate --seconds 1 --fps ") + given + " -o g.baf").exit_code, 0)
+        << given;
+    EXPECT_NE(signts::test::slurp(d.file("g.baf")).find(stored), std::string::npos) << given;
+    ASSERT_EQ(run_signts(d, "import -q '" + pose + "' --fps " + given + " -o i.baf").exit_code, 0) << given;
+    EXPECT_NE(signts::test::slurp(d.file("i.baf")).find(stored), std::string::npos) << given;
+  }
+  for (const char* bad : {"0", "-25", "1001", "25/0", "abc", "nan"}) {
+    EXPECT_EQ(run_signts(d, std::string("generate --seconds 1 --fps ") + bad + " -o g.baf").exit_code, 2)
+        << bad;
+    EXPECT_EQ(run_signts(d, "import '" + pose + "' --fps " + bad + " -o i.baf").exit_code, 2) << bad;
+  }
+}
+
 TEST(Cli, V4UnitsArePackedIntoFewerPesAndDemuxTheSame) {
   ScratchDir d("cli_v4_pack");
   const std::string ts = "'" + std::string(SIGNTS_SOURCE_DIR) + "/samples/broadcast_cbr.ts'";

@@ -31,14 +31,10 @@ int cmd_generate(int argc, char** argv) {
   if (!seconds || *seconds <= 0 || *seconds > 24 * 3600)
     return fail("generate", "--seconds must be a number in (0, 86400]", kExitUsage);
   opt.seconds = *seconds;
-  const std::string fps = args.get_or("fps", "25");
-  const auto slash = fps.find('/');
-  auto num = parse_int(fps.substr(0, slash));
-  auto den = slash == std::string::npos ? std::optional<std::int64_t>(1) : parse_int(fps.substr(slash + 1));
-  if (!num || !den || *num <= 0 || *den <= 0 || *num > 1000000 || *den > 1000000 ||
-      static_cast<double>(*num) / static_cast<double>(*den) > 1000)
-    return fail("generate", "--fps must be like 25 or 30000/1001", kExitUsage);
-  opt.rate = {static_cast<std::uint32_t>(*num), static_cast<std::uint32_t>(*den)};
+  const auto rate = parse_frame_rate(args.get_or("fps", "25"));
+  if (!rate)
+    return fail("generate", "--fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001", kExitUsage);
+  opt.rate = {rate->first, rate->second};
   auto seed = parse_int(args.get_or("seed", "1"));
   if (!seed || *seed < 0 || *seed > 0xFFFFFFFFLL)
     return fail("generate", "--seed must be in 0..4294967295", kExitUsage);

@@ -18,20 +18,20 @@ bool parse_options(const ArgParser& args, import::ImportOptions& opt, std::strin
   opt.map_file = args.get_or("map", "");
   opt.fixed_root = args.has("fixed-root");
   if (auto fps = args.get("fps")) {
-    auto v = parse_double(*fps);
-    if (!v || !(*v > 0) || *v > 1000) {
-      error = "--fps must be a rate in (0, 1000]";
+    const auto r = parse_frame_rate(*fps);
+    if (!r) {
+      error = "--fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001";
       return false;
     }
-    opt.fps = *v;
+    opt.fps = static_cast<double>(r->first) / static_cast<double>(r->second);
   }
   if (auto fps = args.get("source-fps")) {
-    auto v = parse_double(*fps);
-    if (!v || !(*v > 0) || *v > 1000) {
-      error = "--source-fps must be a rate in (0, 1000]";
+    const auto r = parse_frame_rate(*fps);
+    if (!r) {
+      error = "--source-fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001";
       return false;
     }
-    opt.source_fps = *v;
+    opt.source_fps = static_cast<double>(r->first) / static_cast<double>(r->second);
   }
   auto smoothing = import::parse_smoothing(args.get_or("smooth", "none"));
   if (!smoothing) {
