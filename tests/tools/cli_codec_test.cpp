@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
+#include "signts/codec/baf.hpp"
 #include "signts/codec/stream.hpp"
 
 using signts::test::run_signts;
@@ -338,6 +339,26 @@ TEST(Cli, V4SaysWhatItCannotDoAsAsked) {
   auto once = run_signts(d, "encode --codec v4 --header-interval 0 --json clip.baf -o o.sgn");
   ASSERT_EQ(once.exit_code, 0) << once.err;
   EXPECT_TRUE(Json::parse(once.out)["warnings"].empty());  // a file read from its start
+  // A tall signer's skeleton (every bone 13 % longer) is sent bone by bone: a
+  // 1 030-byte header before every key frame, 8.2 kbit/s, said (it was silent).
+  auto clip = signts::codec::read_baf(d.file("clip.baf"));
+  ASSERT_TRUE(clip);
+  for (auto& f : clip->frames)
+    for (auto& b : f.bones) {
+      b.length *= 1.13f;
+      b.position *= 1.13f;
+    }
+  for (auto& r : clip->skeleton.rest) {
+    r.length *= 1.13f;
+    r.position *= 1.13f;
+  }
+  ASSERT_TRUE(signts::codec::write_baf(d.file("tall.baf"), *clip));
+  auto tall = run_signts(d, "encode --codec v4 --json tall.baf -o tall.sgn");
+  ASSERT_EQ(tall.exit_code, 0) << tall.err;
+  j = Json::parse(tall.out);
+  ASSERT_EQ(j["warnings"].size(), 1u) << tall.out;
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("the v4 stream header is"), std::string::npos);
+  EXPECT_NE(tall.err.find("(over 200), sent before every key frame"), std::string::npos) << tall.err;
 }
 
 // A report and data on standard output together: the JSON went into the

@@ -43,6 +43,7 @@ int cmd_encode(int argc, char** argv) {
     warn("encode", in + ": " + w);
     warnings.push_back(w);
   };
+  if (const std::string w = header_size_warning(stream->header); !w.empty()) say(w);
   std::size_t interval = header_interval(stream->header);
   if (auto hi = args.get("header-interval")) {
     auto v = parse_int(*hi);

@@ -128,6 +128,21 @@ std::size_t header_interval(const codec::StreamHeader& header) {
   return codec::header_interval_frames(header);
 }
 
+std::string header_size_warning(const codec::StreamHeader& header) {
+  const auto p = codec::v4_parameters(header);
+  if (!p) return {};
+  const std::size_t bytes = codec::write_stream_header(header).size();
+  if (bytes <= 200) return {};
+  const double fps = header.rate.fps(), key = p->key_interval;
+  char line[256];
+  std::snprintf(
+      line, sizeof line,
+      "the skeleton's lengths and joint positions differ from signts' default: the v4 stream header "
+      "is %zu bytes (over 200), sent before every key frame: %.2f kbit/s of the rate",
+      bytes, static_cast<double>(bytes) * 8 * fps / key / 1000);
+  return line;
+}
+
 std::string rate_target_missed(const codec::EncoderConfig& requested, const codec::StreamHeader& header,
                                double kbps) {
   if (requested.codec != codec::CodecId::V4 || requested.target_kbps <= 0) return {};

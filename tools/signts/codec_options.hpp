@@ -32,6 +32,10 @@ std::size_t header_interval(const codec::StreamHeader& header);
 /// A v4 `--kbps` target that the stream misses (even the coarsest tolerance,
 /// 65 mm, gives more): the warning to give, or empty. `kbps` is the stream's
 /// mean rate with its headers, as the target counts it.
+/// A v4 stream header over the 200 bytes of a skeleton close to the default
+/// (docs/format/v4.md §1: a rig of other proportions is sent bone by bone,
+/// up to 1 281 bytes, before every key frame): the warning to give, or empty.
+std::string header_size_warning(const codec::StreamHeader& header);
 std::string rate_target_missed(const codec::EncoderConfig& requested, const codec::StreamHeader& header,
                                double kbps);
 
