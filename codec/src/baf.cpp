@@ -211,6 +211,31 @@ core::Result<Bone> parse_bone_values(const LineReader& r, std::size_t first) {
   for (std::size_t i = 0; i < kBoneParams; ++i) {
     SIGNTS_ASSIGN_OR_RETURN(v[i], parse_float(r, first + i));
   }
+  // The axes are a rotation: unit vectors at right angles, within 10 % (a
+  // writer's rounding passes; a zero, scaled or sheared axis does not, since
+  // every codec would read it as some other rotation and eval blame the codec).
+  // A length is not negative.
+  if (v[0] < 0) return r.error_at(first, "a bone length cannot be negative");
+  static constexpr const char* kAxis[3] = {"X'", "Y'", "Z'"};
+  for (int a = 0; a < 3; ++a) {
+    const float* x = v + 1 + 3 * a;
+    const float n2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    if (!(n2 > 0.81f && n2 < 1.21f)) {
+      char what[96];
+      std::snprintf(what, sizeof what, "the %s axis has length %.3g: the axes must be unit vectors", kAxis[a],
+                    static_cast<double>(std::sqrt(n2)));
+      return r.error_at(first + 1 + 3 * static_cast<std::size_t>(a), what);
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+    for (int b = a + 1; b < 3; ++b) {
+      const float* x = v + 1 + 3 * a;
+      const float* y = v + 1 + 3 * b;
+      if (std::fabs(x[0] * y[0] + x[1] * y[1] + x[2] * y[2]) > 0.1f)
+        return r.error_at(first + 1 + 3 * static_cast<std::size_t>(b),
+                          std::string("the ") + kAxis[a] + " and " + kAxis[b] +
+                              " axes are not at right angles: the axes must be a rotation");
+    }
   return Bone{v[0], {v[1], v[2], v[3]}, {v[4], v[5], v[6]}, {v[7], v[8], v[9]}, {v[10], v[11], v[12]}};
 }
 

@@ -108,6 +108,25 @@ const BafCase kCases[] = {
      ErrorCode::Syntax, "expected frame index 0"},
     {"no end_header", [](std::string s) { return s.substr(0, s.find("end_header")); }, ErrorCode::Truncated,
      "end_header"},
+    // The axes must be a rotation and the length not negative: a zero, scaled or
+    // sheared axis was taken, and every codec then read it as another rotation.
+    {"zero axis",
+     [](std::string s) { return replace_first(s, "frame 0 BFLR\n100 1 0 0 ", "frame 0 BFLR\n100 0 0 0 "); },
+     ErrorCode::Syntax, "the X' axis has length 0"},
+    {"scaled axis",
+     [](std::string s) {
+       return replace_first(s, "frame 0 BFLR\n100 1 0 0 0 1 0", "frame 0 BFLR\n100 1 0 0 0 3 0");
+     },
+     ErrorCode::Syntax, "the Y' axis has length 3"},
+    {"sheared axes",
+     [](std::string s) {
+       return replace_first(s, "frame 0 BFLR\n100 1 0 0 0 1 0 0 0 1",
+                            "frame 0 BFLR\n100 1 0 0 0 1 0 0.7 0 0.714");
+     },
+     ErrorCode::Syntax, "the X' and Z' axes are not at right angles"},
+    {"negative length",
+     [](std::string s) { return replace_first(s, "frame 0 BFLR\n100 ", "frame 0 BFLR\n-100 "); },
+     ErrorCode::Syntax, "cannot be negative"},
 };
 
 TEST(Baf, MalformedFilesGiveLocatedErrors) {
