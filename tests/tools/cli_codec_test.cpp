@@ -2,6 +2,7 @@
 // CLI cases for generate, encode, decode, eval and info.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
@@ -236,6 +237,20 @@ TEST(Cli, InfoDescribesTransportStreamsAndMotionFiles) {
   EXPECT_EQ(j["packets"], 3988);
   EXPECT_EQ(j["motion_pids"], 0);
   EXPECT_NEAR(j["ts_kbps"].get<double>(), 1200.0, 1.0);
+  EXPECT_EQ(j["packet_size"], 188);
+  EXPECT_TRUE(j["warnings"].empty());
+  // Junk in front and a cut last packet are said, as bitrate says them (info
+  // said only "MPEG-2 transport stream, N packets").
+  const std::string bytes = signts::test::slurp(sample);
+  std::ofstream(d.file("junk.ts"), std::ios::binary)
+      << std::string(1000, 'x') << bytes << bytes.substr(0, 77);
+  auto g = run_signts(d, "info junk.ts --json");
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  const Json gj = Json::parse(g.out);
+  ASSERT_EQ(gj["warnings"].size(), 2u) << g.out;
+  EXPECT_NE(gj["warnings"][0].get<std::string>().find("1000 bytes skipped"), std::string::npos);
+  EXPECT_NE(gj["warnings"][1].get<std::string>().find("cut packet: its 77 bytes"), std::string::npos);
+  EXPECT_NE(run_signts(d, "info junk.ts").out.find("warning: 1000 bytes skipped"), std::string::npos);
   auto p = run_signts(d, "info '" + std::string(SIGNTS_SOURCE_DIR) + "/samples/sgg_essen.pose' --json");
   ASSERT_EQ(p.exit_code, 0) << p.err;
   EXPECT_EQ(Json::parse(p.out)["frames"], 73);

@@ -14,6 +14,7 @@
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/packet_reader.hpp"
 #include "signts/ts/program_map.hpp"
+#include "ts_io_options.hpp"
 #include "v4_report.hpp"
 
 namespace signts::tools {
@@ -241,8 +242,10 @@ core::Result<Description> describe_ts(const std::vector<std::uint8_t>& bytes) {
   SIGNTS_ASSIGN_OR_RETURN(const auto report, ts::analyze_bitrate(reader, ts::BitrateConfig{}));
   Description d;
   const bool timed = report.time_base == ts::TimeBase::Pcr;
+  const std::size_t record = reader.format().record_size;
   d.summary = "MPEG-2 transport stream, " + std::to_string(report.packets) +
               (report.packets == 1 ? " packet" : " packets") +
+              (record == 188 ? std::string() : " of " + std::to_string(record) + " bytes") +
               (timed ? ", " + fmt("%.3f", report.duration_s) + " s at " + fmt("%.1f", report.ts_bps / 1000) +
                            " kbit/s"
                      : std::string(", no usable PCR (no rate)"));
@@ -262,13 +265,20 @@ core::Result<Description> describe_ts(const std::vector<std::uint8_t>& bytes) {
                     {"kbps_avg", timed ? Json(round_to(p.avg_bps / 1000, 3)) : Json(nullptr)}});
   }
   d.details.push_back(motion ? "signts motion PIDs: " + std::to_string(motion) : "no signts motion PID");
+  // What bitrate says of the file too: junk skipped, a cut last packet, PSI
+  // rebuilt, a sparse PCR (info said nothing of damage a file had).
+  std::vector<std::string> warnings = reader_notes(report.reader, "not read");
+  warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
+  for (const std::string& w : warnings) d.details.push_back("warning: " + w);
   d.json["type"] = "ts";
   d.json["packets"] = report.packets;
+  d.json["packet_size"] = record;
   d.json["time_base"] = timed ? "pcr" : "none";
   d.json["duration_s"] = timed ? Json(round_to(report.duration_s, 3)) : Json(nullptr);
   d.json["ts_kbps"] = timed ? Json(round_to(report.ts_bps / 1000, 3)) : Json(nullptr);
   d.json["motion_pids"] = motion;
   d.json["pids"] = pids;
+  d.json["warnings"] = warnings;
   return d;
 }
 
