@@ -91,7 +91,9 @@ TEST(V4Loss, SingleDroppedUnitHoldsUntilTheNextKeyFrame) {
     const std::size_t next_key = (lost / 25 + 1) * 25, held = std::min<std::size_t>(next_key, 100) - lost - 1;
     EXPECT_EQ(d->held_units, held) << lost;
     EXPECT_EQ(d->gaps, held > 0 ? 1u : 0u) << lost;
-    if (held > 0) EXPECT_EQ(d->first_held, lost) << lost;  // the unit after it, one index earlier
+    if (held > 0) {
+      EXPECT_EQ(d->first_held, lost) << lost;  // the unit after it, one index earlier
+    }
   }
 }
 
