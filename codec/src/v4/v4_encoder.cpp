@@ -9,7 +9,6 @@
 // within tolerance of its prediction costs a fraction of a bit).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "signts/codec/rotation.hpp"
 #include "signts/core/assert.hpp"
@@ -100,18 +99,22 @@ class V4Encoder final : public Encoder {
   void original_globals(const Frame& f);
   void code_bone(bool key, std::size_t b);
   V3 code_position(bool key, std::size_t b, Q rgp, V3 rpp);
-  struct Searched {
-    std::array<std::int32_t, 3> code;
-    float best;
-  };
+  using Code = std::array<std::int32_t, 3>;
   // The far search of code_bone() (docs/format/v4.md §8), out of line: it is rare.
-  [[gnu::cold, gnu::noinline]] Searched search_far(std::size_t b, bool key, Q pred, Q rgp, V3 joint,
-                                                   Searched from) const;
+  [[gnu::cold, gnu::noinline]] Code search_far(std::size_t b, bool key, Q pred, Q rgp, V3 joint, Code code,
+                                               float best) const;
   void write_bones(RangeEncoder& rc, bool key, std::uint8_t coded);
   Q aim(std::size_t b, V3 joint) const;
   // Inlined into code_bone(), its hot caller (with a second caller, search_far(), GCC
   // stopped inlining it: 8 % more encode time).
   [[gnu::always_inline]] inline float max_error(std::size_t b, Q rg, V3 joint) const;
+  // max_error() of the rotation that codes `k` give from `pred` (1e30 for none).
+  [[gnu::always_inline]] inline float code_error(std::size_t b, bool key, Q pred, Q rgp, V3 joint,
+                                                 const std::int32_t* k) const {
+    Q c;
+    if (!model_.reconstruct_rotation(b, key, pred, k, c)) return 1e30f;
+    return max_error(b, mul(rgp, c), joint);
+  }
 
   V4Parameters params_;
   Model model_;
@@ -229,15 +232,9 @@ V3 V4Encoder::code_position(bool key, std::size_t b, Q rgp, V3 rpp) {
 // kSearchRounds times) while it is more than 20 % over budget: the cheapest
 // that passes is taken and moved toward the prediction, else the nearest to
 // passing is searched from (docs/format/v4.md §8).
-V4Encoder::Searched V4Encoder::search_far(std::size_t b, bool key, Q pred, Q rgp, V3 joint,
-                                          Searched from) const {
-  auto score = [&](const std::int32_t* k) {
-    Q c;
-    if (!model_.reconstruct_rotation(b, key, pred, k, c)) return 1e30f;
-    return max_error(b, mul(rgp, c), joint);
-  };
-  std::int32_t* code = from.code.data();
-  float& best = from.best;
+V4Encoder::Code V4Encoder::search_far(std::size_t b, bool key, Q pred, Q rgp, V3 joint, Code code,
+                                      float best) const {
+  auto score = [&](const std::int32_t* k) { return code_error(b, key, pred, rgp, joint, k); };
   for (int round = 0; round < kSearchRounds && best > kFarScore; ++round) {
     std::int32_t next[3] = {code[0], code[1], code[2]};
     float next_e = best;
@@ -260,17 +257,17 @@ V4Encoder::Searched V4Encoder::search_far(std::size_t b, bool key, Q pred, Q rgp
         }
     if (next_e >= best) break;  // none nearer
     best = next_e;
-    code[0] = next[0], code[1] = next[1], code[2] = next[2];
+    code = {next[0], next[1], next[2]};
     if (pass_cost < 0) continue;
     for (int k = 0; k < 3; ++k) {  // one step toward the prediction, while within budget
       if (code[k] == 0) continue;
       const std::int32_t keep = code[k];
       code[k] -= keep > 0 ? 1 : -1;
-      if (score(code) > 1.0f) code[k] = keep;
+      if (score(code.data()) > 1.0f) code[k] = keep;
     }
     break;
   }
-  return from;
+  return code;
 }
 
 void V4Encoder::code_bone(bool key, std::size_t b) {
@@ -283,11 +280,7 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
   const Q pred = model_.predict_rotation(b, key);
   const auto& step = model_.steps().rotation(b, key);
   Q q;
-  auto score = [&](const std::int32_t* k) {
-    Q c;
-    if (!model_.reconstruct_rotation(b, key, pred, k, c)) return 1e30f;
-    return max_error(b, mul(rgp, c), joint);
-  };
+  auto score = [&](const std::int32_t* k) { return code_error(b, key, pred, rgp, joint, k); };
   const BoneControl& ctl = control_[b];
   for (std::size_t i = 0; i < ctl.n; ++i) want_[i] = op_[b] + rotate(og_[b], ctl.pts[i].v);
   std::int32_t code[3] = {0, 0, 0};
@@ -340,9 +333,8 @@ void V4Encoder::code_bone(bool key, std::size_t b) {
       // about the bone's own axis alone (a limb swung by over 90 degrees in one
       // frame) leaves every face neighbour far from passing.
       if (best > kFarScore) {
-        const Searched f = search_far(b, key, pred, rgp, joint, {{code[0], code[1], code[2]}, best});
-        code[0] = f.code[0], code[1] = f.code[1], code[2] = f.code[2];
-        best = f.best;
+        const Code far = search_far(b, key, pred, rgp, joint, {code[0], code[1], code[2]}, best);
+        code[0] = far[0], code[1] = far[1], code[2] = far[2];
       }
     }
   }
