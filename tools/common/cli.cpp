@@ -7,7 +7,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
-#include <numeric>
 
 namespace signts::tools {
 
@@ -209,29 +208,6 @@ std::optional<std::int64_t> parse_int(const std::string& text) {
   const long long v = std::strtoll(text.c_str(), &end, 0);
   if (errno != 0 || end != text.c_str() + text.size()) return std::nullopt;
   return v;
-}
-
-std::optional<std::pair<std::uint32_t, std::uint32_t>> parse_frame_rate(const std::string& text) {
-  std::int64_t num = 0, den = 1;
-  if (const auto slash = text.find('/'); slash != std::string::npos) {
-    const auto n = parse_int(text.substr(0, slash)), d = parse_int(text.substr(slash + 1));
-    if (!n || !d || *n <= 0 || *d <= 0 || *n > 1000000 || *d > 1000000) return std::nullopt;
-    num = *n, den = *d;
-  } else {
-    const auto v = parse_double(text);
-    if (!v || !(*v > 0) || *v > 1000) return std::nullopt;
-    const double ntsc = std::round(*v * 1.001);
-    if (std::fabs(*v - std::round(*v)) > 1e-9 && std::fabs(*v - ntsc / 1.001) < 5e-3 && ntsc >= 1) {
-      num = static_cast<std::int64_t>(ntsc) * 1000, den = 1001;
-    } else {
-      num = std::llround(*v * 1000), den = 1000;
-      if (num <= 0) return std::nullopt;
-    }
-  }
-  if (static_cast<double>(num) / static_cast<double>(den) > 1000) return std::nullopt;
-  const std::int64_t g = std::gcd(num, den);
-  return std::pair<std::uint32_t, std::uint32_t>{static_cast<std::uint32_t>(num / g),
-                                                 static_cast<std::uint32_t>(den / g)};
 }
 
 int exit_code_for(const core::Error& error) {

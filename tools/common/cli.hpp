@@ -6,7 +6,6 @@
 #include <map>
 #include <optional>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "signts/core/error.hpp"
@@ -84,10 +83,6 @@ void note(const std::string& command, const std::string& message);
 /// Parses numbers with a clear error for the option name.
 std::optional<double> parse_double(const std::string& text);
 std::optional<std::int64_t> parse_int(const std::string& text);  ///< decimal or 0x hex
-/// A frame rate as every command takes it: "25", "12.5", "29.97" or "30000/1001",
-/// in (0, 1000] frames a second, as num / den (a decimal reduced: 12.5 is 25/2;
-/// 23.976, 29.97 and 59.94 are the NTSC rates n * 1000 / 1001).
-std::optional<std::pair<std::uint32_t, std::uint32_t>> parse_frame_rate(const std::string& text);
 /// Rates: signts::ts::parse_rate_text (the one rate parser).
 
 /// The exit code of a library error from a command's main work (decision

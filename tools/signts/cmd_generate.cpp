@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cli.hpp"
+#include "codec_options.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "signts/codec/baf.hpp"
@@ -34,7 +35,7 @@ int cmd_generate(int argc, char** argv) {
   const auto rate = parse_frame_rate(args.get_or("fps", "25"));
   if (!rate)
     return fail("generate", "--fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001", kExitUsage);
-  opt.rate = {rate->first, rate->second};
+  opt.rate = *rate;
   auto seed = parse_int(args.get_or("seed", "1"));
   if (!seed || *seed < 0 || *seed > 0xFFFFFFFFLL)
     return fail("generate", "--seed must be in 0..4294967295", kExitUsage);

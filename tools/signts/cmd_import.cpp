@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "codec_options.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "signts/codec/baf.hpp"
@@ -23,7 +24,7 @@ bool parse_options(const ArgParser& args, import::ImportOptions& opt, std::strin
       error = "--fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001";
       return false;
     }
-    opt.fps = static_cast<double>(r->first) / static_cast<double>(r->second);
+    opt.fps = r->fps();
   }
   if (auto fps = args.get("source-fps")) {
     const auto r = parse_frame_rate(*fps);
@@ -31,7 +32,7 @@ bool parse_options(const ArgParser& args, import::ImportOptions& opt, std::strin
       error = "--source-fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001";
       return false;
     }
-    opt.source_fps = static_cast<double>(r->first) / static_cast<double>(r->second);
+    opt.source_fps = r->fps();
   }
   auto smoothing = import::parse_smoothing(args.get_or("smooth", "none"));
   if (!smoothing) {

@@ -9,6 +9,7 @@
 #include "signts/codec/v2_tables.hpp"
 #include "signts/codec/v4_params.hpp"
 #include "signts/core/file.hpp"
+#include "signts/import/clip_filters.hpp"
 #include "signts/import/importer.hpp"
 
 namespace signts::tools {
@@ -118,6 +119,19 @@ core::Result<codec::Clip> load_clip(const std::string& path, const std::string& 
 
 bool names_pose_file(const std::string& path) {
   return path.size() > 5 && path.compare(path.size() - 5, 5, ".pose") == 0;
+}
+
+std::optional<codec::FrameRate> parse_frame_rate(const std::string& text) {
+  if (const auto slash = text.find('/'); slash != std::string::npos) {
+    const auto n = parse_int(text.substr(0, slash)), d = parse_int(text.substr(slash + 1));
+    if (!n || !d || *n <= 0 || *d <= 0 || *n > 1000000 || *d > 1000000 ||
+        static_cast<double>(*n) / static_cast<double>(*d) > 1000)
+      return std::nullopt;
+    return codec::FrameRate{static_cast<std::uint32_t>(*n), static_cast<std::uint32_t>(*d)};
+  }
+  const auto v = parse_double(text);
+  if (!v || !(*v > 0) || *v > 1000) return std::nullopt;
+  return import::rate_from_fps(*v);
 }
 
 std::size_t header_interval(const codec::FrameRate& rate) {

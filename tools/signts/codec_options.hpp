@@ -2,6 +2,7 @@
 #pragma once
 // Options and inputs shared by the commands that encode motion
 // (encode, eval, mux, bitrate --stream, send).
+#include <optional>
 #include <string>
 
 #include "cli.hpp"
@@ -24,6 +25,10 @@ core::Result<codec::Clip> load_clip(const std::string& path, const std::string& 
 /// An output named `*.pose` gets keypoints (docs/format/import.md §4.1) instead
 /// of BAF or BVH (export, demux, receive).
 bool names_pose_file(const std::string& path);
+/// A frame rate as every command takes it: "25", "12.5", "29.97" or "30000/1001",
+/// in (0, 1000] frames a second; a decimal as the importer reads a rate
+/// (import::rate_from_fps: 12.5 is 25/2, 29.97 the NTSC 30000/1001).
+std::optional<codec::FrameRate> parse_frame_rate(const std::string& text);
 /// Frames between repeated stream headers: one second of frames, rounded up.
 std::size_t header_interval(const codec::FrameRate& rate);
 /// Frames between repeated stream headers of a stream: before every v4 key
