@@ -260,16 +260,13 @@ int cmd_eval(int argc, char** argv) {
   }
   Json j = report_json(in, *clip, *run, errors, rate, codec::measure_activity(*clip));
   Json warnings = Json::array();
-  if (const std::string w = header_size_warning(run->stream.header); !w.empty()) {
-    warn("eval", in + ": " + w);
-    warnings.push_back(w);
-  }
-  if (const std::string w =
-          rate_target_missed(*config, run->stream.header, j["es_kbps_total_mean"].get<double>());
-      !w.empty()) {
-    warn("eval", in + ": " + w);
-    warnings.push_back(w);
-  }
+  for (const std::string& w :
+       {header_size_warning(run->stream.header),
+        rate_target_missed(*config, run->stream.header, j["es_kbps_total_mean"].get<double>())})
+    if (!w.empty()) {
+      warn("eval", in + ": " + w);
+      warnings.push_back(w);
+    }
   j["warnings"] = warnings;
   if (args.has("json"))
     print_json(j);

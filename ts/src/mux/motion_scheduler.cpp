@@ -390,9 +390,7 @@ Result<void> MotionScheduler::check_deadline_slow(std::int64_t t, std::uint64_t 
 
 std::vector<Packet> MotionScheduler::take_unfinished() {
   std::vector<Packet> rest;
-  if (!current_ || current_->next == 0 || current_->next >= current_->packets.size() ||
-      !(cfg_.insert || cfg_.live))
-    return rest;
+  if (!current_ || current_->next == 0 || !(cfg_.insert || cfg_.live)) return rest;  // none begun
   Current& c = *current_;
   rest.assign(c.packets.begin() + static_cast<std::ptrdiff_t>(c.next), c.packets.end());
   stats_.motion_packets += rest.size();

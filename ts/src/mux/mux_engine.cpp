@@ -76,7 +76,7 @@ Result<MuxStats> MuxEngine::run() {
   // The input's last record: the prefix or trailer of packets that go after it.
   std::array<std::uint8_t, 204> last{};
   const std::size_t rs = ring_.record_size();
-  const bool have_last = front_ > 0 && front_ == tail_;
+  const bool have_last = front_ > 0;  // emit_through(tail_) above: front_ is tail_
   if (have_last) std::memcpy(last.data(), ring_.at(front_ - 1), rs);
   SIGNTS_RETURN_IF_ERROR(write_out(front_));
   if (live_ != nullptr) {
