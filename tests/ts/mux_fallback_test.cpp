@@ -173,6 +173,52 @@ TEST(MuxFallback, LatePmtSkipsLeadingFramesToTheNextHeaderOrFailsWhenStrict) {
   EXPECT_EQ(strict.error().code, signts::core::ErrorCode::Timing);
 }
 
+// broadcast_cbr.ts opens without null packets: its first 330 packets (0.4 s
+// past its first PCR) have none. A frame 0 at PTS 0, before that PCR, leaves
+// the first reachable stream header (PTS 1 s) no free slot before it is due;
+// that is a late start too (it failed with "null packets give 0.0 kbit/s"):
+// skipped, the motion begins at the next header. --strict still fails, and an
+// input whose room never comes fails with the reason.
+TEST(MuxFallback, AStartWithoutNullPacketsSkipsToTheNextHeaderOrFailsWhenStrict) {
+  auto ts = sample_cbr();
+  NEED_SAMPLE(ts);
+  ASSERT_NE(pid_at(ts, 0), kNullPid);
+  const auto units = rap_units();
+  MuxConfig cfg = replace_cfg();
+  cfg.start = Pts90k{0};
+  auto r = run_mux(ts, units, cfg);
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_GT(r->stats.units_skipped_no_room, 0u);
+  EXPECT_LE(r->stats.units_skipped_no_room, r->stats.units_skipped);
+  ASSERT_LT(r->stats.units_skipped, units.size());
+  EXPECT_TRUE(units[r->stats.units_skipped].random_access) << "the motion starts at a stream header";
+  EXPECT_EQ(r->stats.units_skipped, 52u) << "headers at 0 s (before the first PCR) and 1 s (no room) skipped";
+  auto d = run_demux(r->bytes);
+  ASSERT_TRUE(d);
+  ASSERT_FALSE(d->units.empty());
+  EXPECT_EQ(d->units[0].payload, units[r->stats.units_skipped].payload);
+  EXPECT_EQ(d->units.size() + r->stats.units_skipped + r->stats.units_left, units.size());
+  expect_arrival_window(r->bytes, r->stats, 0.0, "start without room");
+
+  MuxConfig strict = cfg;
+  strict.skip_late_start = false;
+  auto s = run_mux(ts, units, strict);
+  ASSERT_FALSE(s) << "--strict: frame 0 cannot go out (before the first PMT)";
+
+  // No null packet anywhere (they are made PID 0x1FFE): the input ends first.
+  auto none = ts;
+  for (std::size_t i = 0; i < packet_count(none); ++i)
+    if (pid_at(none, i) == kNullPid) packet_at(none, i)[2] = 0xFE;
+  MuxConfig forced = cfg;
+  forced.mode = MuxMode::ReplaceNulls;
+  auto n = run_mux(none, units, forced);
+  ASSERT_FALSE(n);
+  EXPECT_EQ(n.error().code, signts::core::ErrorCode::NoRoom);
+  EXPECT_NE(n.error().message().find("null packets give 0.0 kbit/s in the second before each stream header"),
+            std::string::npos)
+      << n.error().message();
+}
+
 // v4 packing with a late first PMT: every stream header starts a packed PES
 // (pack_units), so the mux can begin at the first header it can still
 // deliver, a second after frame 0 here, not at whichever header happens to

@@ -230,6 +230,7 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
   j["units_left"] = s.units_left;
   j["units_skipped"] = s.units_skipped;
   j["frames_skipped"] = skipped_frames;
+  j["units_skipped_no_room"] = s.units_skipped_no_room;
   j["clock"] = s.clock;
   j["start_from"] = s.start_from;
   j["mode"] = s.mode;
@@ -449,10 +450,17 @@ int cmd_mux(int argc, char** argv) {
     return std::to_string(n) + (packed ? " PES" : n == 1 ? " unit" : " units");
   };
   std::size_t left_frames = 0;
-  if (stats->units_skipped > 0)
-    warnings.push_back("the first PMT comes too late for the start of the motion: " +
-                       std::to_string(skipped_frames) + " frames (" + count(stats->units_skipped) +
+  if (stats->units_skipped > 0) {
+    const std::uint64_t late = stats->units_skipped - stats->units_skipped_no_room;
+    const std::string why =
+        stats->units_skipped_no_room == 0 ? "the first PMT comes too late for the start of the motion"
+        : late == 0
+            ? "no null packet comes in time for the start of the motion (the input opens without any)"
+            : "the first PMT comes too late for the start of the motion, and then no null packet in time";
+    warnings.push_back(why + ": " + std::to_string(skipped_frames) + " frames (" +
+                       count(stats->units_skipped) +
                        ") skipped; the motion starts at the next stream header (--strict: fail)");
+  }
   if (stats->units_left > 0) {
     left_frames = units->frames - frames_carried(*units, units->units.size() - stats->units_left);
     char span[96];

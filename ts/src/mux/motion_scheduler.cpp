@@ -352,15 +352,31 @@ Result<void> MotionScheduler::check_deadline_slow(std::int64_t t, std::uint64_t 
   // Nothing sent yet: skip the groups whose pacing would have to start before
   // the first new PMT is out, up to a random access unit (a receiver decodes
   // from a stream header on).
-  while (have && cfg_.skip_late_start && stats_.motion_packets == 0 && current_->next == 0 &&
-         (!group_.random_access || (!pmt_out && t >= due(0)) || (pmt_out_at_ && due(0) < *pmt_out_at_))) {
+  for (;;) {
+    while (have && cfg_.skip_late_start && stats_.motion_packets == 0 && current_->next == 0 &&
+           (!group_.random_access || (!pmt_out && t >= due(0)) || (pmt_out_at_ && due(0) < *pmt_out_at_))) {
+      SIGNTS_RETURN_IF_ERROR(skip_group());
+      SIGNTS_ASSIGN_OR_RETURN(have, load());
+    }
+    if (!have) return {};
+    if (t <= current_->pts - cfg_.late_guard || current_->late) {
+      note_quiet();
+      return {};
+    }
+    // Nothing sent yet, and not one free slot in the last second: the input
+    // opens without null packets (a file cut where a video burst begins, an
+    // early --start). The group is skipped as a late start would be, up to the
+    // next random access unit, for at most kRoomSkip after the first one;
+    // an input that gives some room but too little fails as before.
+    if (cfg_.live || !cfg_.skip_late_start || !pmt_out || stats_.motion_packets != 0 || current_->next != 0 ||
+        !free_slots_.empty())
+      break;
+    if (!room_skip_since_) room_skip_since_ = t;
+    if (t > *room_skip_since_ + kRoomSkip) break;
+    const std::uint64_t before = stats_.units_skipped;
     SIGNTS_RETURN_IF_ERROR(skip_group());
+    stats_.units_skipped_no_room += stats_.units_skipped - before;
     SIGNTS_ASSIGN_OR_RETURN(have, load());
-  }
-  if (!have) return {};
-  if (t <= current_->pts - cfg_.late_guard || current_->late) {
-    note_quiet();
-    return {};
   }
   // Live: the multiplex goes on. A unit no free slot came in time for is
   // dropped (the receiver holds the last pose); one begun finishes late.
@@ -404,6 +420,12 @@ Result<void> MotionScheduler::finish(std::int64_t t_end, bool truncate) {
   quiet_.valid = false;
   SIGNTS_ASSIGN_OR_RETURN(const bool left, load());
   if (!left) {
+    if (!cfg_.live && stats_.pes_count == 0 && stats_.units_skipped_no_room > 0)
+      return Error(ErrorCode::NoRoom,
+                   "not enough null packets to carry the motion: null packets give 0.0 kbit/s in the second "
+                   "before each stream header was due, from " +
+                       std::to_string(seconds(*room_skip_since_)).substr(0, 6) + " s to the input's end at " +
+                       std::to_string(seconds(t_end)).substr(0, 6) + " s (try --insert)");
     if (!cfg_.live && stats_.pes_count == 0 && stats_.units_skipped > 0)
       return Error(ErrorCode::Timing, "no motion unit can be delivered in time: the input ends (at " +
                                           std::to_string(seconds(t_end)).substr(0, 6) +

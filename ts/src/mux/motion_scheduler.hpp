@@ -121,6 +121,8 @@ class MotionScheduler {
   static constexpr double kNearHorizonS = 1.0, kNearGapS = 0.15, kNearMarginS = 0.05;
 
  private:
+  /// A start without room is skipped for at most this long (check_deadline_slow).
+  static constexpr std::int64_t kRoomSkip = 5 * kPcrHz;
   static constexpr std::int64_t kMaxLead = kPcrHz;  // 1 s: §2.4.2.6 end-to-end delay for non-14496 data
 
   static constexpr std::int64_t kCapGivesWay = kPcrHz * 3 / 20;  // 150 ms before a deadline
@@ -183,12 +185,13 @@ class MotionScheduler {
   std::size_t group_next_packet_ = 0;  // packets of the group loaded so far
   std::optional<std::int64_t> prev_group_pts_;
   std::optional<std::int64_t> end_;
-  std::optional<std::int64_t> pmt_out_at_;   // when the first new PMT was out
-  std::size_t free_ahead_ = 0;               // free slots in the next second, as last told
-  std::int64_t send_before_ = INT64_MIN;     // packets due before it go at once (note_free_slot)
-  std::deque<std::int64_t> sent_;            // times of the motion packets of the last 1.1 s
-  std::int64_t cap_wait_until_ = INT64_MIN;  // cap_allows: refused before this (until the next send)
-  std::vector<Packet> finished_;             // packets of the unit just completed
+  std::optional<std::int64_t> pmt_out_at_;       // when the first new PMT was out
+  std::optional<std::int64_t> room_skip_since_;  // the first group skipped for want of a free slot
+  std::size_t free_ahead_ = 0;                   // free slots in the next second, as last told
+  std::int64_t send_before_ = INT64_MIN;         // packets due before it go at once (note_free_slot)
+  std::deque<std::int64_t> sent_;                // times of the motion packets of the last 1.1 s
+  std::int64_t cap_wait_until_ = INT64_MIN;      // cap_allows: refused before this (until the next send)
+  std::vector<Packet> finished_;                 // packets of the unit just completed
   bool exhausted_ = false;
   bool live_ended_ = false;
   std::int64_t last_offset_90k_ = INT64_MIN;

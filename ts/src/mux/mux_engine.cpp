@@ -97,6 +97,7 @@ Result<MuxStats> MuxEngine::run() {
   stats_.pes_count = s.pes_count;
   stats_.units_left = s.units_left;
   stats_.units_skipped = s.units_skipped;
+  stats_.units_skipped_no_room = s.units_skipped_no_room;
   stats_.units_late = s.units_late;
   if (s.units_late > 0)
     stats_.warnings.push_back(std::to_string(s.units_late) +

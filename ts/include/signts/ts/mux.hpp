@@ -29,7 +29,9 @@
 //    are paced smoothly: the units that share a PTS are spread over the time
 //    before it, due by PTS - target_lead_s; earlier only when null packets
 //    are scarce. Leading units that can no longer be delivered in time are
-//    skipped up to the next random access unit (MuxStats::units_skipped).
+//    skipped up to the next random access unit (MuxStats::units_skipped), as
+//    are those of an input that gives no free slot in the second before the
+//    first of them is due (units_skipped_no_room; for at most 5 s).
 //  - ReplaceNulls (default) swaps null packets 1:1: the TS rate and every PCR
 //    stay valid. Insert adds packets between input packets: the PCR-implied
 //    rate between two PCRs rises by the inserted share (see the docs).
@@ -148,7 +150,8 @@ struct MuxStats {
   std::uint64_t pmt_versions = 0;            ///< distinct new PMTs generated
   std::uint64_t pes_count = 0;               ///< PES delivered whole
   std::uint64_t units_left = 0;              ///< with truncate_at_end: units not (fully) delivered
-  std::uint64_t units_skipped = 0;           ///< leading units not sent (too late for the first PMT)
+  std::uint64_t units_skipped = 0;  ///< leading units not sent (too late for the first PMT, or no room)
+  std::uint64_t units_skipped_no_room = 0;  ///< of those: no free slot in the second before they were due
   /// Where time comes from: "pcr_pid" (the PMT's PCR_PID), "pcr_other_pid"
   /// (PCRs found on another PID), "pts" (no PCR anywhere: PTS/DTS of `pcr_pid`).
   std::string clock = "pcr_pid";
