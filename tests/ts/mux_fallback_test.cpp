@@ -219,6 +219,37 @@ TEST(MuxFallback, AStartWithoutNullPacketsSkipsToTheNextHeaderOrFailsWhenStrict)
       << n.error().message();
 }
 
+// A file cut short, with the motion near the announced peak: the mux never
+// begins a PES that it could not finish before the input's end, counting the
+// cap too (a PES begun 16 packets before the end, then held by the cap while
+// free slots passed, left a cut PES that ffprobe and demux call corrupt).
+TEST(MuxFallback, AnInputCutShortEndsWithWholePesUnderTheCap) {
+  const auto full = sample_cbr();
+  NEED_SAMPLE(full);
+  std::vector<MotionUnit> units;  // v1-like: 500-byte units at 25 fps, a 1.3 KB header each second
+  for (std::size_t f = 0; f < 150; ++f) {
+    const std::int64_t pts = static_cast<std::int64_t>(f) * 3600;
+    if (f % 25 == 0) units.push_back({std::vector<std::uint8_t>(1300, 0x55), pts, true});
+    units.push_back({std::vector<std::uint8_t>(500, static_cast<std::uint8_t>(f)), pts, false});
+  }
+  MuxConfig cfg = replace_cfg();
+  cfg.max_bitrate_bps = 130'800;
+  std::size_t checked = 0;
+  for (std::size_t cut = packet_count(full) - 900; cut < packet_count(full); cut += 11) {
+    const std::vector<std::uint8_t> ts(full.begin(),
+                                       full.begin() + static_cast<std::ptrdiff_t>(cut * kPacketSize));
+    auto r = run_mux(ts, units, cfg);
+    ASSERT_TRUE(r) << "cut at " << cut << ": " << r.error().message();
+    auto d = run_demux(r->bytes);
+    ASSERT_TRUE(d) << cut;
+    EXPECT_EQ(d->stats.pes_dropped, 0u) << "cut at " << cut;
+    EXPECT_EQ(d->stats.units_cut_at_end, 0u) << "cut at " << cut;
+    EXPECT_EQ(d->units.size(), r->stats.pes_count) << "cut at " << cut;
+    ++checked;
+  }
+  EXPECT_GT(checked, 80u);
+}
+
 // v4 packing with a late first PMT: every stream header starts a packed PES
 // (pack_units), so the mux can begin at the first header it can still
 // deliver, a second after frame 0 here, not at whichever header happens to

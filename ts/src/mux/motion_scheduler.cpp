@@ -226,6 +226,13 @@ bool MotionScheduler::cap_allows(std::int64_t t) {
   return false;
 }
 
+bool MotionScheduler::cap_allows_by_end(std::int64_t t, std::size_t n) const {
+  if (cfg_.cap_bps <= 0) return true;
+  const auto from = std::upper_bound(sent_.begin(), sent_.end(), t - kCapSpan);
+  const auto k = static_cast<double>(sent_.end() - from) + static_cast<double>(n);
+  return k <= cfg_.cap_bps / 1504;
+}
+
 // The inline offer() and check_deadline() answer from quiet_ what these would
 // answer, as long as nothing they look at changed: the current unit (and its
 // next packet), the end of the input, the first PMT, the skipping of a late
@@ -275,7 +282,12 @@ Result<const Packet*> MotionScheduler::offer_slow(std::int64_t t, std::int64_t o
   // The end of the input is known (its last second is in the window, and so
   // are all the free slots left): a PES that could not be finished there is
   // not begun, so that the output ends with whole PES (units_left counts it).
-  if (end_ && c.next == 0 && !cfg_.insert && free_ahead_ + 1 < pes_packet_count(c.unit.payload.size())) {
+  // The announced peak (the cap) must let it through before the end, too,
+  // where the cap would give way only after it: an input cut short left a
+  // PES begun 16 packets before its end, held by the cap with free slots passing.
+  if (end_ && c.next == 0 && !cfg_.insert &&
+      (free_ahead_ + 1 < pes_packet_count(c.unit.payload.size()) ||
+       (cap_gives_way(c) >= *end_ && !cap_allows_by_end(t, pes_packet_count(c.unit.payload.size()))))) {
     note_quiet();
     return static_cast<const Packet*>(nullptr);
   }

@@ -166,6 +166,10 @@ class MotionScheduler {
   }
   bool tb_allows(std::int64_t t) const;
   bool cap_allows(std::int64_t t);
+  // Whether `n` more packets, sent at `t` or later, keep every window under
+  // the cap whenever they go: those sent in the last 1.04 s plus n within a
+  // second's worth (conservative; for a PES begun near the input's end).
+  bool cap_allows_by_end(std::int64_t t, std::size_t n) const;
   bool room_is_plenty() const {
     if (cfg_.insert) return true;  // every packet boundary is a slot: nothing to send early for
     return 2 * std::max(free_slots_.size(), free_ahead_) >= 3 * recent_packets_;
