@@ -465,6 +465,11 @@ TEST(CliTs, MuxSaysEveryFallbackInItsJsonAndEndsWithWholePes) {
   EXPECT_EQ(fs::file_size(scratch() / "cut.ts"), cut.size());
   EXPECT_EQ(run("mux cut.ts --motion long.sgn -o long.sgn").code, 2);
   EXPECT_EQ(run("demux long.ts --es long.ts").code, 2);
+  // relay onto itself cut the file to what --duration let through.
+  const CliRun self = run("relay cut.ts -o ./cut.ts --realtime --duration 0.2");
+  EXPECT_EQ(self.code, 2) << self.err;
+  EXPECT_NE(self.err.find("is the input file"), std::string::npos) << self.err;
+  EXPECT_EQ(fs::file_size(scratch() / "cut.ts"), cut.size());
   // Two outputs on one name shared its temporary and left a mix of both under it.
   const CliRun two = run("demux cutout.ts --es both.out -o both.out");
   EXPECT_EQ(two.code, 2) << two.err;

@@ -29,6 +29,10 @@ int cmd_relay(int argc, char** argv) {
   if (*out_spec == "-" && args.has("json"))
     return fail("relay", "--json and -o - would both write standard output", kExitUsage);
   const std::string in_spec = args.positionals()[0];
+  // A file relayed onto itself (with --duration, or a crash) would lose it.
+  if (in_spec.rfind("udp://", 0) != 0 && out_spec->rfind("udp://", 0) != 0)
+    if (auto r = core::check_output_is_not_input(*out_spec, in_spec); !r)
+      return fail("relay", r.error(), kExitUsage);
   auto in = open_ts_input(in_spec, args);
   if (!in) return fail("relay", in.error().in_file(in_spec), ts_io_exit_code(in.error(), kExitBadInput));
   auto reader = ts::PacketReader::open(*in->source);
