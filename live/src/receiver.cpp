@@ -79,6 +79,14 @@ struct Receiver::Impl {
   std::vector<codec::Frame> frames;
   std::optional<codec::Frame> last_frame;  // the session's last decoded frame
   bool after_loss = false;                 // frames repeating last_frame now are held ones
+  // An access unit whose frame number jumps far ahead of the expected one
+  // (docs/format/udp.md §4): held until the next one follows it.
+  struct HeldJump {
+    std::vector<std::uint8_t> bytes;
+    std::int64_t frame = 0;
+    Clock::time_point at;
+  };
+  std::optional<HeldJump> jump;
 
   void note(const std::string& what) {
     if (stats.first_problem.empty()) stats.first_problem = what;
@@ -190,6 +198,7 @@ void Receiver::Impl::start_session(Receiver& r, std::uint8_t id) {
   decoder = std::make_unique<codec::StreamDecoder>();
   decoder_changes = 0;
   expected.reset();
+  jump.reset();
   frame_ref_set = false;
   last_frame.reset();
   after_loss = false;
@@ -266,6 +275,11 @@ void Receiver::Impl::take_in_session(Receiver& r, const DatagramView& d, Clock::
     case SequenceVerdict::Late:
       ++stats.late_datagrams;
       return;
+    case SequenceVerdict::Jump:
+      ++stats.bad;
+      note(where + ": sequence number " + std::to_string(d.header.sequence) +
+           " jumps over 1024 ahead of the session's; dropped unless the next datagram follows it");
+      return;
     case SequenceVerdict::New:
       break;
   }
@@ -291,13 +305,46 @@ void Receiver::Impl::take_unit(Receiver& r, const CompleteUnit& u, Clock::time_p
     return;
   }
   const std::int64_t frame = frame_ref_set ? unwrap16(u.frame_number, frame_ref) : u.frame_number;
-  frame_ref = std::max(frame_ref_set ? frame_ref : frame, frame);
-  frame_ref_set = true;
   const codec::Unit& unit = units->front();
+  const auto accept = [&](std::int64_t f) {
+    frame_ref = std::max(frame_ref_set ? frame_ref : f, f);
+    frame_ref_set = true;
+  };
   if (unit.type == codec::UnitType::AccessUnit) {
+    // More than 10 s of frames ahead of the expected one: a sender that
+    // paused, or one corrupt or forged frame number (which made the BAF
+    // hold 20 000 frames and every later unit "late"). Taken once the next
+    // unit follows it within 10 s; else dropped.
+    const codec::StreamHeader* h = decoder->header();
+    const std::int64_t far = h ? static_cast<std::int64_t>(std::ceil(10 * h->rate.fps())) : 0;
+    if (h && expected && frame > *expected + far) {
+      if (!jump || frame <= jump->frame || frame - jump->frame > far) {
+        if (jump) {
+          ++stats.bad;
+          note("unit of frame " + std::to_string(jump->frame) +
+               ": frame number far ahead, not followed: dropped");
+        }
+        jump = HeldJump{u.bytes, frame, at};
+        return;
+      }
+    }
+    if (jump) {
+      HeldJump j = std::move(*jump);
+      jump.reset();
+      if (frame > j.frame && frame - j.frame <= far) {  // confirmed: it goes first
+        accept(j.frame);
+        if (auto held = codec::split_units(j.bytes); held && held->size() == 1)
+          take_access_unit(r, held->front(), j.bytes, j.frame, j.at);
+      } else {
+        ++stats.bad;
+        note("unit of frame " + std::to_string(j.frame) + ": frame number far ahead, not followed: dropped");
+      }
+    }
+    accept(frame);
     take_access_unit(r, unit, u.bytes, frame, at);
     return;
   }
+  accept(frame);
   ++stats.headers;
   frames.clear();
   decoder->push(u.bytes, std::nullopt, frames);

@@ -161,12 +161,27 @@ TEST(SequenceWindow, CountsLossDuplicatesAndReorderingExactly) {
 TEST(SequenceWindow, HugeJumpsAndOldDatagramsStayBounded) {
   SequenceWindow w;
   w.arrive(0);
-  w.arrive(30000);  // 29999 never arrived
-  EXPECT_EQ(w.lost_final(), 29999u);
+  // Over 1024 ahead: taken once a second datagram follows it (a long outage).
+  EXPECT_EQ(w.arrive(30000), SequenceVerdict::Jump);
+  EXPECT_EQ(w.arrive(30001), SequenceVerdict::New);
+  EXPECT_EQ(w.lost_final(), 30000u);  // 1..30000 (the jump itself was dropped)
   EXPECT_EQ(w.arrive(5), SequenceVerdict::Late);
-  EXPECT_EQ(w.arrive(30000), SequenceVerdict::Duplicate);
+  EXPECT_EQ(w.arrive(30001), SequenceVerdict::Duplicate);
   EXPECT_EQ(w.arrive(29990), SequenceVerdict::New);  // within the window: it was not lost after all
-  EXPECT_EQ(w.lost_final(), 29998u);
+  EXPECT_EQ(w.lost_final(), 29999u);
+}
+
+// One datagram with a number far ahead (bit error, forgery) used to move the
+// window there: every later datagram of the session was "late" and dropped.
+TEST(SequenceWindow, OneFarJumpDoesNotEndTheSession) {
+  SequenceWindow w;
+  for (std::uint16_t s = 0; s < 20; ++s) EXPECT_EQ(w.arrive(s), SequenceVerdict::New);
+  EXPECT_EQ(w.arrive(30020), SequenceVerdict::Jump);
+  for (std::uint16_t s = 20; s < 40; ++s) EXPECT_EQ(w.arrive(s), SequenceVerdict::New) << s;
+  EXPECT_EQ(w.arrive(20000), SequenceVerdict::Jump);  // another lone one
+  EXPECT_EQ(w.arrive(40), SequenceVerdict::New);
+  EXPECT_EQ(w.lost_final(), 0u);
+  EXPECT_EQ(w.highest(), 65536 + 40);
 }
 
 }  // namespace

@@ -28,6 +28,10 @@ struct Policy {
   double duplicate = 0;
   std::int64_t from_frame = 50, to_frame = 400;  ///< damage only inside this range
   std::uint32_t seed = 12345;
+  /// Before the first datagram of the access unit of these frames, a forged
+  /// copy: sequence number 30000 ahead / frame number 20000 ahead (and
+  /// sequence 1000 ahead, past the clip's last datagram).
+  std::vector<std::int64_t> forge_sequence_at, forge_frame_at;
 };
 
 /// What the relay saw of one unit.
@@ -85,6 +89,20 @@ class Relay {
       u.parts = frag ? d[8] : 1;
     }
     copies.emplace(seq, 0);
+    if (index == 0 && u.access_unit) {
+      const auto forged = [&](int seq_ahead, int frame_ahead) {
+        std::vector<std::uint8_t> f = d;
+        const auto s2 = static_cast<std::uint16_t>(seq + seq_ahead),
+                   f2 = static_cast<std::uint16_t>(frame + frame_ahead);
+        f[3] = static_cast<std::uint8_t>(s2 >> 8), f[4] = static_cast<std::uint8_t>(s2);
+        f[5] = static_cast<std::uint8_t>(f2 >> 8), f[6] = static_cast<std::uint8_t>(f2);
+        out_.send_to(to_, f);
+      };
+      for (auto at : p_.forge_sequence_at)
+        if (frame == at) forged(30000, 0);
+      for (auto at : p_.forge_frame_at)
+        if (frame == at) forged(1000, 20000);
+    }
     const bool damage = frame >= p_.from_frame && frame < p_.to_frame;
     bool drop = damage && uniform() < p_.loss;
     for (auto b : p_.bursts) drop = drop || (frame >= b && frame < b + 5);
@@ -230,6 +248,52 @@ void run_lossy(codec::CodecId id, const Policy& policy) {
     ASSERT_NE(next, complete.end());
     EXPECT_TRUE(decoded.count(*next) || s.late_frames > 0) << "no decoding right after the burst at " << b;
   }
+}
+
+// One forged datagram far ahead, in sequence or in frame number (a bit error
+// or a spoofed source): the first moved the sequence window there, so every
+// later datagram was "late" (18 of 136 frames written); the second made the
+// receiver expect frame 20 000 (a 20 000-frame BAF, every later unit "late").
+// Both are now held until a second datagram follows them, and dropped.
+TEST(LiveLoss, AForgedNumberFarAheadDoesNotEndTheSession) {
+  const codec::Clip clip = test::clip_of(20, 11);  // 500 frames
+  codec::EncoderConfig config;
+  config.codec = codec::CodecId::V1;
+  Receiver rx;
+  ReceiverSettings rs;
+  rs.port = 0;
+  ASSERT_TRUE(rx.set_settings(rs));
+  std::atomic<std::int64_t> highest{-1};
+  rx.on_frame([&](const DecodedPose& p) { highest = std::max<std::int64_t>(highest, p.frame_number); });
+  ASSERT_TRUE(rx.start());
+  Policy forge;
+  forge.forge_sequence_at = {100};
+  forge.forge_frame_at = {200};
+  Relay relay(rx.local_port(), forge, config.codec);
+  Transmitter tx;
+  TransmitterSettings ts;
+  ts.port = relay.port();
+  ts.compressed = config;
+  ts.transition_frames = 0;
+  ts.clock_rate = 20;
+  ASSERT_TRUE(tx.set_settings(ts));
+  ASSERT_TRUE(tx.play_animation(clip));
+  ASSERT_TRUE(tx.start());
+  ASSERT_TRUE(wait_for([&] { return tx.stats().clip_frames == clip.frames.size(); }, 5s));
+  tx.stop();
+  const auto sent = tx.stats();
+  wait_for([&] { return rx.stats().datagrams >= sent.datagrams + 2; }, 500ms);
+  std::this_thread::sleep_for(50ms);
+  relay.finish();
+  std::this_thread::sleep_for(20ms);
+  rx.stop();
+  const ReceiverStats s = rx.stats();
+  EXPECT_EQ(s.bad, 2u) << s.first_problem;
+  EXPECT_EQ(s.late_datagrams, 0u);
+  EXPECT_EQ(s.late_frames, 0u);
+  EXPECT_EQ(s.frames_lost, 0u);
+  EXPECT_EQ(s.frames, clip.frames.size());
+  EXPECT_EQ(highest.load(), static_cast<std::int64_t>(clip.frames.size()) - 1);
 }
 
 const Policy kRandom1{0.01, {}, 0.02, 0.02, 50, 400, 99};

@@ -14,7 +14,10 @@
 namespace signts::live {
 
 /// Verdict on one datagram's sequence number.
-enum class SequenceVerdict { New, Duplicate, Late };
+/// Jump: more than kWindow ahead of the highest number, and not (yet)
+/// confirmed by a second datagram within kWindow after it (docs/format/udp.md
+/// §4): dropped, so one corrupt or forged number cannot end the session.
+enum class SequenceVerdict { New, Duplicate, Late, Jump };
 
 /// Tracks the sequence numbers of one session (docs/format/udp.md §4).
 class SequenceWindow {
@@ -37,6 +40,7 @@ class SequenceWindow {
   bool started_ = false;
   std::int64_t first_ = 0, highest_ = 0;
   std::uint64_t lost_ = 0, distinct_ = 0;
+  std::optional<std::int64_t> jump_;  // a number far ahead, waiting for a second one near it
 };
 
 /// One reassembled (or whole) unit with the sequence number of its first datagram.
