@@ -345,10 +345,18 @@ void Receiver::Impl::take_unit(Receiver& r, const CompleteUnit& u, Clock::time_p
     return;
   }
   accept(frame);
-  ++stats.headers;
   frames.clear();
+  const auto bad_before = decoder->stats().bad_headers;
   decoder->push(u.bytes, std::nullopt, frames);
   const auto* h = decoder->header();
+  if (decoder->stats().bad_headers != bad_before) {
+    // Rejected (a bit error under the CRC): not passed on, so that an --es
+    // file or the live mux never carries a header a decoder refuses.
+    ++stats.damaged_units;
+    note(decoder->stats().first_problem);
+    return;
+  }
+  ++stats.headers;
   if (r.on_unit_)
     r.on_unit_(ReceivedUnit{unit.type,
                             {unit.payload.begin(), unit.payload.end()},
@@ -356,10 +364,7 @@ void Receiver::Impl::take_unit(Receiver& r, const CompleteUnit& u, Clock::time_p
                             0,
                             h ? frame_pts(frame, h->rate) : 0,
                             at});
-  if (decoder->stats().decoder_changes == decoder_changes) {
-    if (decoder->stats().bad_headers > 0 && stats.first_problem.empty()) note(decoder->stats().first_problem);
-    return;
-  }
+  if (decoder->stats().decoder_changes == decoder_changes) return;
   const bool new_session = decoder_changes == 0;
   decoder_changes = decoder->stats().decoder_changes;
   ++stats.stream_starts;
@@ -416,9 +421,10 @@ void Receiver::Impl::take_access_unit(Receiver& r, const codec::Unit& unit, core
     p.arrival = at;
     p.session = stats.sessions;
     // A decoder that holds after a loss (v4 §7) repeats the last pose exactly;
-    // the first frame that differs is decoded again.
+    // the first frame that differs is decoded again. v1-v3 never hold: their
+    // frames that repeat a pose after a loss are the signer standing still.
     after_loss =
-        after_loss && last_frame && p.frame.bones == last_frame->bones && p.frame.valid == last_frame->valid;
+        after_loss && h->codec == codec::CodecId::V4 && last_frame && p.frame.bones == last_frame->bones && p.frame.valid == last_frame->valid;
     p.held = after_loss;
     if (p.held) ++stats.held_frames;
     last_frame = p.frame;

@@ -32,6 +32,7 @@ struct Policy {
   /// copy: sequence number 30000 ahead / frame number 20000 ahead (and
   /// sequence 1000 ahead, past the clip's last datagram).
   std::vector<std::int64_t> forge_sequence_at, forge_frame_at;
+  std::int64_t corrupt_header_at = -1;  ///< a byte of the header datagram of this frame flipped
 };
 
 /// What the relay saw of one unit.
@@ -102,6 +103,12 @@ class Relay {
         if (frame == at) forged(30000, 0);
       for (auto at : p_.forge_frame_at)
         if (frame == at) forged(1000, 20000);
+    }
+    if (!u.access_unit && frame == p_.corrupt_header_at && index == 0) {
+      std::vector<std::uint8_t> bad = d;
+      bad.back() ^= 0x5A;
+      forward(bad);
+      return;
     }
     const bool damage = frame >= p_.from_frame && frame < p_.to_frame;
     bool drop = damage && uniform() < p_.loss;
@@ -254,7 +261,8 @@ void run_lossy(codec::CodecId id, const Policy& policy) {
 // or a spoofed source): the first moved the sequence window there, so every
 // later datagram was "late" (18 of 136 frames written); the second made the
 // receiver expect frame 20 000 (a 20 000-frame BAF, every later unit "late").
-// Both are now held until a second datagram follows them, and dropped.
+// Both are now held until a second datagram follows them, and dropped. A
+// header that fails its CRC is not passed on.
 TEST(LiveLoss, AForgedNumberFarAheadDoesNotEndTheSession) {
   const codec::Clip clip = test::clip_of(20, 11);  // 500 frames
   codec::EncoderConfig config;
@@ -264,11 +272,18 @@ TEST(LiveLoss, AForgedNumberFarAheadDoesNotEndTheSession) {
   rs.port = 0;
   ASSERT_TRUE(rx.set_settings(rs));
   std::atomic<std::int64_t> highest{-1};
+  std::atomic<std::uint64_t> headers_out{0};
   rx.on_frame([&](const DecodedPose& p) { highest = std::max<std::int64_t>(highest, p.frame_number); });
+  rx.on_unit([&](const ReceivedUnit& u) {
+    if (u.type == codec::UnitType::StreamHeader) ++headers_out;
+  });
   ASSERT_TRUE(rx.start());
   Policy forge;
   forge.forge_sequence_at = {100};
   forge.forge_frame_at = {200};
+  // And a header under a bit error: `receive --es` and the live mux wrote it
+  // on (decode of the .sgn then failed on its CRC).
+  forge.corrupt_header_at = 250;
   Relay relay(rx.local_port(), forge, config.codec);
   Transmitter tx;
   TransmitterSettings ts;
@@ -294,6 +309,9 @@ TEST(LiveLoss, AForgedNumberFarAheadDoesNotEndTheSession) {
   EXPECT_EQ(s.frames_lost, 0u);
   EXPECT_EQ(s.frames, clip.frames.size());
   EXPECT_EQ(highest.load(), static_cast<std::int64_t>(clip.frames.size()) - 1);
+  EXPECT_EQ(s.damaged_units, 1u) << "the header of frame 250";
+  EXPECT_EQ(s.headers + 1, sent.headers);
+  EXPECT_EQ(headers_out.load(), s.headers) << "only headers that parse are passed on";
 }
 
 const Policy kRandom1{0.01, {}, 0.02, 0.02, 50, 400, 99};

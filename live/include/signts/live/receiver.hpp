@@ -62,7 +62,7 @@ struct ReceiverStats {
   std::uint64_t frames_lost = 0;
   std::uint64_t late_frames = 0;    ///< in access units that came after a later one
   std::uint64_t skipped_units = 0;  ///< access units before the session's first header
-  std::uint64_t damaged_units = 0;  ///< complete but failed to decode
+  std::uint64_t damaged_units = 0;  ///< complete but failed to decode (a stream header too: not passed on)
   std::size_t max_datagram = 0;
   std::string first_problem;
   struct OtherSender {
