@@ -33,11 +33,24 @@ void StreamDecoder::feed(core::ByteSpan payload, std::optional<std::int64_t> pts
     return;
   }
   std::optional<std::int64_t> pts = pts_90k;
+  // Access units before the first header of the stream (a packed PES that a
+  // late start or a join began mid-way): skipped, and once a header follows
+  // in this payload the PTS moves on past their frames, as for decoded ones.
+  std::vector<core::ByteSpan> skipped;
   for (const Unit& u : *units) {
     if (u.type == UnitType::StreamHeader) {
       take_header(u.payload);
+      if (pts && decoder_ && !skipped.empty()) {
+        const FrameRate rate = decoder_->header().rate;
+        double frames = 0;
+        for (core::ByteSpan a : skipped)
+          frames += static_cast<double>(frames_in_access_unit(decoder_->header(), a));
+        pts = *pts + static_cast<std::int64_t>(std::llround(frames * 90000.0 * rate.den / rate.num));
+      }
+      skipped.clear();
       continue;
     }
+    if (!decoder_) skipped.push_back(u.payload);
     take_access_unit(u.payload, pts, out);
     // A further access unit in the same payload starts where this one's frames end,
     // whether or not this one could be decoded (docs/format/ts-carriage.md §1.1).

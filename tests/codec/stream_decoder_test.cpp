@@ -121,3 +121,21 @@ TEST(StreamDecoder, ContinuedPayloadsAreTimedOnFromTheLastAccessUnit) {
   ASSERT_EQ(frames.size(), 1u);
   EXPECT_FALSE(frames[0].pts_90k.has_value()) << "no time before a payload that had one";
 }
+
+// A packed PES begun before a stream header (a late start or a join, v4
+// split mode: docs/format/ts-carriage.md §1.1): its PTS is that of its first
+// unit, which the decoder skips. The frames after the header in it were given
+// that PTS (two frames early; demux wrote frame 0 at the dropped unit's time).
+TEST(StreamDecoder, AccessUnitsBeforeTheHeaderInOnePayloadKeepTheFramesAfterItOnTime) {
+  const Carried c = carry(CodecId::V4, 2);
+  std::vector<std::uint8_t> packed;  // the units of frames 23 .. 26, the header of frame 25 among them
+  for (std::size_t i = 23; i < 27; ++i)
+    packed.insert(packed.end(), c.payloads[i].begin(), c.payloads[i].end());
+  StreamDecoder d;
+  std::vector<Frame> frames;
+  d.push(packed, c.pts[23], frames);
+  EXPECT_EQ(d.stats().skipped_before_header, 2u);
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].pts_90k, c.pts[25]);
+  EXPECT_EQ(frames[1].pts_90k, c.pts[26]);
+}

@@ -494,6 +494,34 @@ TEST(CliTs, MuxReportsSkippedFramesAndStrictRefuses) {
   EXPECT_FALSE(fs::exists(scratch() / "late2.ts"));
 }
 
+// v4 packed in split mode, begun late: the first PES carries two units before
+// the stream header (docs/format/ts-carriage.md §1.1). demux gave the first
+// decoded frame the PES's PTS (that of the first skipped unit: two frames early)
+// and wrote the two units into --es, which `signts info` then refused.
+TEST(CliTs, DemuxOfALateV4StartTimesTheFirstFrameAndWritesFromTheHeader) {
+  NEED_BINARY();
+  ASSERT_EQ(run("generate -s 4 -o late4.baf").code, 0);
+  ASSERT_EQ(run("encode --codec v4 late4.baf -o late4.sgn").code, 0);
+  const CliRun m = run("mux '" + kSample + "' --motion late4.sgn -o late4.ts --start 40000 --json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  const CliRun d = run("demux late4.ts -o back4.baf --es back4.sgn --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  const double before = json_number(d.out, "skipped_before_header");
+  if (before == 0) GTEST_SKIP() << "the first PES begins at a header here: " << d.out;
+  EXPECT_EQ(run("info back4.sgn").code, 0) << "the .sgn begins with its stream header";
+  const CliRun dec = run("decode back4.sgn -o dec4.baf --json");
+  EXPECT_EQ(dec.code, 0) << dec.err;
+  EXPECT_EQ(dec.err.find("warning"), std::string::npos) << dec.err;
+  const auto baf = signts::core::read_file((scratch() / "back4.baf").string());
+  ASSERT_TRUE(baf);
+  const std::string text(baf->begin(), baf->end());
+  const auto at = text.find("\nframe 0 ");
+  ASSERT_NE(at, std::string::npos);
+  const long long pts0 = std::stoll(text.substr(text.find(' ', at + 9) + 1));
+  const double skipped = json_number(m.out, "frames_skipped") + before;
+  EXPECT_EQ(pts0, 40000 + static_cast<long long>(skipped) * 3600) << text.substr(at, 40);
+}
+
 // A variable-rate TS (ffmpeg -c copy without -muxrate writes no null packet):
 // the mux inserts the motion, says so, and reports "mode": "insert"; with
 // nulls it replaces them; --replace-nulls refuses the variable-rate input.

@@ -33,6 +33,7 @@ struct Collector {
   std::vector<codec::Frame> frames;  // frames of the current unit only
   std::size_t frames_written = 0;
   bool header_written = false;
+  bool es_started = false;        // --es: the first header written
   std::int64_t anchor_pts = 0;    // the last PTS carried ...
   std::size_t anchor_frames = 0;  // ... and the frame counter there
   std::uint64_t pts_rebuilt = 0;  // units whose PES had no PTS
@@ -41,7 +42,7 @@ struct Collector {
   std::size_t frames_seen() const {
     const codec::StreamDecoderStats& d = decoder.stats();
     const std::size_t per_au = decoder.header() ? decoder.header()->frames_per_au : 1;
-    return d.frames + d.damaged_units * per_au;
+    return d.frames + (d.damaged_units + d.skipped_before_header) * per_au;
   }
 
   // A PES without PTS (an FFmpeg remux drops them) gets the time of its
@@ -70,7 +71,21 @@ struct Collector {
     else
       decoder.push(u.payload, pts, frames);
     if (decoder.header() == nullptr) return {};  // still waiting for a stream header
-    if (es != nullptr) SIGNTS_RETURN_IF_ERROR(es->write(u.payload));
+    if (es != nullptr) {
+      if (!es_started) {  // from the first header on: units before it no reader can decode
+        auto units = codec::split_units(u.payload);
+        if (!units) return {};
+        std::vector<std::uint8_t> from_header;
+        bool on = false;
+        for (const codec::Unit& x : *units)
+          if ((on = on || x.type == codec::UnitType::StreamHeader))
+            codec::append_unit(from_header, x.type, x.payload);
+        SIGNTS_RETURN_IF_ERROR(es->write(from_header));
+        es_started = true;
+      } else {
+        SIGNTS_RETURN_IF_ERROR(es->write(u.payload));
+      }
+    }
     if (!decode || frames.empty()) return {};
     if (!header_written) {
       const codec::Clip h = clip_header(*decoder.header());
