@@ -372,6 +372,28 @@ TEST(CliTs, BitrateTimesByTheFirstProgrammeOfThePat) {
   EXPECT_NE(none.out.find("programme 3 is not in the stream"), std::string::npos) << none.out;
 }
 
+// A radio programme first in the PAT, the television programme second: the
+// motion went into the radio programme (no video: timed by its audio).
+TEST(CliTs, MuxChoosesTheProgrammeWithVideoByDefault) {
+  NEED_BINARY();
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";
+  ASSERT_EQ(
+      std::system(("ffmpeg -v error -y -f lavfi -i sine=f=660:sample_rate=48000 -f lavfi -i "
+                   "testsrc=size=160x120:rate=25 -f lavfi -i sine=f=440:sample_rate=48000 -t 2 -map 0:a "
+                   "-map 1:v -map 2:a -c:v mpeg2video -b:v 300k -c:a mp2 -b:a 64k -program "
+                   "title=Radio:st=0 -program title=TV:st=1:st=2 -f mpegts -muxrate 1500k '" +
+                   (scratch() / "radio_tv.ts").string() + "'")
+                      .c_str()),
+      0);
+  const CliRun m = run("mux radio_tv.ts --motion " + clip() + " -o radio_tv_out.ts --json -q");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(json_number(m.out, "program"), 2) << m.out;
+  EXPECT_NE(m.out.find("\"start_from\": \"video_pts\""), std::string::npos) << m.out;
+  const CliRun radio = run("mux radio_tv.ts --motion " + clip() + " -o radio_out.ts --program 1 --json -q");
+  ASSERT_EQ(radio.code, 0) << radio.err;
+  EXPECT_EQ(json_number(radio.out, "program"), 1) << "--program still chooses";
+}
+
 TEST(CliTs, AnFfmpegCbrFileWithIFrameBurstsCarriesV1) {
   NEED_BINARY();
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";

@@ -104,11 +104,20 @@ std::optional<std::uint16_t> MuxEngine::choose_program(bool forced) const {
       return classify_stream(es) == StreamKind::Video && scrambled_[es.pid];
     });
   };
-  for (const bool allow_scrambled : {false, true})  // a programme in the clear first
+  auto has_video = [&](const PmtTable& pmt) {
+    return std::any_of(pmt.streams.begin(), pmt.streams.end(),
+                       [&](const PmtStream& es) { return classify_stream(es) == StreamKind::Video; });
+  };
+  // A television programme with its video in the clear first, then one in the
+  // clear without video (a radio service: an FFmpeg multi-programme file put
+  // one first), then a scrambled one.
+  for (const int tier : {0, 1, 2})
     for (const PatProgram& p : pat->programs) {
       const PmtTable* pmt = p.program_number ? psi_.pmt(p.program_number) : nullptr;
-      if (pmt != nullptr && pmt->pcr_pid != kNullPid && (allow_scrambled || !scrambled_video(*pmt)))
-        return p.program_number;
+      if (pmt == nullptr || pmt->pcr_pid == kNullPid) continue;
+      if (tier < 2 && scrambled_video(*pmt)) continue;
+      if (tier == 0 && !has_video(*pmt)) continue;
+      return p.program_number;
     }
   for (const PatProgram& p : pat->programs)
     if (p.program_number && psi_.pmt(p.program_number)) return p.program_number;
