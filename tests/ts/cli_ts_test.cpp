@@ -542,6 +542,17 @@ TEST(CliTs, DemuxOfALateV4StartTimesTheFirstFrameAndWritesFromTheHeader) {
   const long long pts0 = std::stoll(text.substr(text.find(' ', at + 9) + 1));
   const double skipped = json_number(m.out, "frames_skipped") + before;
   EXPECT_EQ(pts0, 40000 + static_cast<long long>(skipped) * 3600) << text.substr(at, 40);
+  // first_pts / last_pts are the first and last frames' (last_pts was the
+  // last PES's, whose PTS is that of its first unit), with -o and --es alone.
+  const auto last = text.rfind("\nframe ");
+  const std::size_t flags = text.find(' ', last + 7);
+  const long long pts_last = std::stoll(text.substr(text.find(' ', flags + 1) + 1));
+  for (const std::string& out : {std::string(" -o back4b.baf"), std::string(" --es back4b.sgn")}) {
+    const CliRun j = run("demux late4.ts --json" + out);
+    ASSERT_EQ(j.code, 0) << j.err;
+    EXPECT_EQ(json_number(j.out, "first_pts"), pts0) << out;
+    EXPECT_EQ(json_number(j.out, "last_pts"), pts_last) << out;
+  }
 }
 
 // A variable-rate TS (ffmpeg -c copy without -muxrate writes no null packet):

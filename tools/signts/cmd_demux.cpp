@@ -33,10 +33,11 @@ struct Collector {
   std::vector<codec::Frame> frames;  // frames of the current unit only
   std::size_t frames_written = 0;
   bool header_written = false;
-  bool es_started = false;        // --es: the first header written
-  std::int64_t anchor_pts = 0;    // the last PTS carried ...
-  std::size_t anchor_frames = 0;  // ... and the frame counter there
-  std::uint64_t pts_rebuilt = 0;  // units whose PES had no PTS
+  bool es_started = false;                                      // --es: the first header written
+  std::optional<std::int64_t> first_frame_pts, last_frame_pts;  // of the decoded frames
+  std::int64_t anchor_pts = 0;                                  // the last PTS carried ...
+  std::size_t anchor_frames = 0;                                // ... and the frame counter there
+  std::uint64_t pts_rebuilt = 0;                                // units whose PES had no PTS
 
   // The stream's own frame counter: frames of the access units seen so far.
   std::size_t frames_seen() const {
@@ -66,10 +67,25 @@ struct Collector {
     frames.clear();
     const std::int64_t pts = time_of(u);
     const bool decode = baf != nullptr || !pose_path.empty();
+    const std::size_t frames_before = decoder.stats().frames,
+                      skipped_before = decoder.stats().skipped_before_header;
     if (!decode)
       decoder.check(u.payload);  // --es only: the same counts, no frames made
     else
       decoder.push(u.payload, pts, frames);
+    // The first and last decoded frames' PTS (a packed v4 PES carries several).
+    if (const std::size_t n = decoder.stats().frames - frames_before; n > 0 && decoder.header()) {
+      const codec::FrameRate rate = decoder.header()->rate;
+      const auto at = [&](std::size_t k) {
+        return pts + std::llround(static_cast<double>(k) * 90000.0 * rate.den / rate.num);
+      };
+      const std::size_t skipped = decoder.stats().skipped_before_header - skipped_before;
+      const std::int64_t first = frames.empty() ? at(skipped) : frames.front().pts_90k.value_or(at(skipped));
+      const std::int64_t last =
+          frames.empty() ? at(skipped + n - 1) : frames.back().pts_90k.value_or(at(skipped + n - 1));
+      if (!first_frame_pts) first_frame_pts = first;
+      last_frame_pts = last;
+    }
     if (decoder.header() == nullptr) return {};  // still waiting for a stream header
     if (es != nullptr) {
       if (!es_started) {  // from the first header on: units before it no reader can decode
@@ -126,8 +142,13 @@ Json report(const ts::DemuxStats& s, const Collector& c, const std::string& in) 
   j["stream_headers"] = d.headers;
   j["access_units"] = d.access_units;
   j["frames"] = d.frames;
-  j["first_pts"] = s.first_pts ? Json(s.first_pts->ticks) : Json(nullptr);
-  j["last_pts"] = s.last_pts ? Json(s.last_pts->ticks) : Json(nullptr);
+  // The first and last decoded frames (a packed PES's PTS is its first unit's).
+  j["first_pts"] = c.first_frame_pts ? Json(*c.first_frame_pts)
+                   : s.first_pts     ? Json(s.first_pts->ticks)
+                                     : Json(nullptr);
+  j["last_pts"] = c.last_frame_pts ? Json(*c.last_frame_pts)
+                  : s.last_pts     ? Json(s.last_pts->ticks)
+                                   : Json(nullptr);
   j["errors"] = Json{
       {"pes_dropped", s.pes_dropped},
       {"cc_errors", s.cc_errors},
