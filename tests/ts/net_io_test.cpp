@@ -268,6 +268,55 @@ TEST(NetUdp, InputToleratesLossAndCountsContinuityErrors) {
   EXPECT_NE(slurp(dir.file("rx.err")).find("the TS source stopped"), std::string::npos);
 }
 
+// A stray datagram that is not whole packets, first (1344 bytes of 192-byte
+// records) or between whole ones (65 000 bytes of 0x47): the first made the
+// reader take 192-byte packets and lose the stream, the second went out as 345
+// bogus packets. Both are dropped now. A sender that cuts the stream anywhere
+// (every datagram odd, as socat or nc send a file) still gets through.
+TEST(NetUdp, StrayDatagramsAreDroppedAndAByteStreamStillGetsThrough) {
+  ScratchDir dir("net_udp_stray");
+  const std::string ts = slurp(cut_sample(dir, 1400));
+  for (const std::size_t chunk : {std::size_t{1316}, std::size_t{1000}}) {
+    const std::uint16_t port = free_port();
+    const std::string recv =
+        "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 1 --json > rx.json 2> rx.err";
+    const std::string cmd = "cd '" + dir.path().string() + "' && timeout 30 sh -c '" + recv + "'";
+    std::thread rx([&] { EXPECT_EQ(std::system(cmd.c_str()), 0); });
+    EXPECT_TRUE(signts::test::wait_udp_bound(port));
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    to.sin_port = htons(port);
+    const auto send = [&](const char* p, std::size_t n) {
+      ::sendto(fd, p, n, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    };
+    std::string m192;
+    for (int k = 0; k < 7; ++k)
+      m192 += std::string(4, '\0') + ts.substr(static_cast<std::size_t>(k) * 188, 188);
+    const std::string junk(65000, '\x47');
+    if (chunk == 1316) send(m192.data(), m192.size());
+    for (std::size_t o = 0, n = 0; o < ts.size(); o += chunk, ++n) {
+      if (chunk == 1316 && n == 100) send(junk.data(), junk.size());
+      send(ts.data() + o, std::min(chunk, ts.size() - o));
+    }
+    ::close(fd);
+    rx.join();
+    const Json j = Json::parse(slurp(dir.file("rx.json")));
+    const std::string got = slurp(dir.file("got.ts"));
+    if (chunk == 1316) {
+      EXPECT_EQ(j["udp_input"]["odd_dropped"], 2u) << slurp(dir.file("rx.err"));
+      EXPECT_EQ(got, ts) << "every packet, and no other";
+    } else {  // the first datagram goes (it could be a stray); the rest arrive
+      EXPECT_EQ(j["udp_input"]["odd_dropped"], 1u);
+      EXPECT_EQ(j["packet_size"], 188u);
+      EXPECT_GE(got.size(), ts.size() - 2 * 1000);
+      EXPECT_EQ(got, ts.substr(ts.size() - got.size())) << "the stream from the first whole packet on";
+    }
+  }
+}
+
 TEST(NetUdp, SilentInputEndsWithAClearMessage) {
   ScratchDir dir("net_udp_silent");
   const auto t0 = std::chrono::steady_clock::now();

@@ -184,8 +184,9 @@ void TsInput::report(const std::string& command, int verbosity) const {
     warn(command, name + ": " + std::to_string(s.foreign) + " datagrams from other senders than " +
                       udp->url().source + " dropped");
   if (s.odd_datagrams > 0)
-    warn(command,
-         name + ": " + std::to_string(s.odd_datagrams) + " datagrams were not whole 188-byte packets");
+    warn(command, name + ": " + std::to_string(s.odd_datagrams) +
+                      " datagrams were not whole 188-byte packets (" + std::to_string(s.odd_dropped) +
+                      " dropped: strays in a packet-aligned stream)");
   if (const std::string r = udp->end_reason(); !r.empty() && s.datagrams > 0) warn(command, r);
 }
 
@@ -208,6 +209,7 @@ Json TsInput::json() const {
   j["foreign"] = s.foreign;
   j["rtp"] = s.rtp;
   j["odd_datagrams"] = s.odd_datagrams;
+  j["odd_dropped"] = s.odd_dropped;
   j["max_datagram"] = s.max_datagram;
   j["longest_gap_s"] = round_to(s.longest_gap_s, 6);
   j["ended"] = s.timed_out ? "timeout" : (s.stopped ? "stopped" : "open");

@@ -262,6 +262,18 @@ Result<bool> UdpSource::receive_one(int timeout_ms) {
       ++stats_.rtp;
     }
   }
+  // A datagram that is not whole packets after one that was: a stray (junk, or
+  // another format) in a packet-aligned stream, which would make the reader
+  // take the wrong packet size or write bogus packets: dropped. After another
+  // odd one (a sender that cuts a byte stream anywhere, socat, nc) it is passed on.
+  const bool odd = (size - begin) % kPacketSize != 0;
+  const bool drop = odd && !last_odd_;
+  last_odd_ = odd;
+  if (drop) {
+    ++stats_.odd_datagrams;
+    ++stats_.odd_dropped;
+    return false;
+  }
   dgram_pos_ = begin;
   dgram_end_ = size;
   account(std::span<const std::uint8_t>(dgram_.data() + begin, size - begin));

@@ -91,15 +91,18 @@ struct UdpInputStats {
   std::uint64_t bytes = 0;    ///< TS bytes handed on
   std::uint64_t foreign = 0;  ///< datagrams from another sender than source=, dropped
   std::uint64_t rtp = 0;      ///< datagrams that had a 12-byte RTP header (stripped)
-  std::uint64_t odd_datagrams =
-      0;                         ///< not a whole number of 188-byte packets (passed on; the reader resyncs)
-  std::uint64_t packets = 0;     ///< 188-byte packets seen in aligned datagrams
-  std::uint64_t cc_errors = 0;   ///< continuity_counter jumps (lost or reordered packets)
-  std::uint64_t duplicates = 0;  ///< duplicate packets (legal, 13818-1 §2.4.3.3)
-  std::size_t max_datagram = 0;  ///< bytes
-  bool timed_out = false;        ///< ended by timeout_s of silence
-  bool stopped = false;          ///< ended by the stop predicate
-  double longest_gap_s = 0;      ///< longest silence between two datagrams
+  /// Not a whole number of 188-byte packets: passed on (the reader resyncs)
+  /// only after another such datagram, dropped after a whole one (a stray
+  /// datagram in a packet-aligned stream; docs/design/ts-over-udp.md).
+  std::uint64_t odd_datagrams = 0;
+  std::uint64_t odd_dropped = 0;  ///< of odd_datagrams: dropped
+  std::uint64_t packets = 0;      ///< 188-byte packets seen in aligned datagrams
+  std::uint64_t cc_errors = 0;    ///< continuity_counter jumps (lost or reordered packets)
+  std::uint64_t duplicates = 0;   ///< duplicate packets (legal, 13818-1 §2.4.3.3)
+  std::size_t max_datagram = 0;   ///< bytes
+  bool timed_out = false;         ///< ended by timeout_s of silence
+  bool stopped = false;           ///< ended by the stop predicate
+  double longest_gap_s = 0;       ///< longest silence between two datagrams
   std::chrono::steady_clock::time_point first_arrival{}, last_arrival{};
 };
 
@@ -132,6 +135,7 @@ class UdpSource final : public ByteSource {
   std::uint32_t source_be_ = 0;  // 0: any
   std::vector<std::uint8_t> dgram_;
   std::size_t dgram_pos_ = 0, dgram_end_ = 0;
+  bool last_odd_ = false;  // the datagram before was not whole packets
   bool ended_ = false;
   UdpInputStats stats_;
   ContinuityChecker cc_;
