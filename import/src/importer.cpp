@@ -194,9 +194,35 @@ void warn_duplicate_names(const BvhData& bvh, const std::string& path, ImportDet
   }
 }
 
+// Joints whose OFFSET is zero but that carry all three position channels
+// (import.md §2): some exporters put every bone vector in the channels only,
+// so the rest pose built from the offsets is a point, and the rig guess and
+// the retarget see no bones. Their frame-0 positions become their offsets.
+void offsets_from_positions(BvhData& bvh, const std::string& path, ImportDetails& details) {
+  if (bvh.frame_count == 0) return;
+  std::size_t filled = 0;
+  const auto frame0 = bvh.frame(0);
+  for (std::size_t j = 0; j < bvh.joints.size(); ++j) {
+    BvhJoint& joint = bvh.joints[j];
+    if (joint.parent < 0 || glm::length(joint.offset) > 0) continue;
+    int have = 0;
+    for (const BvhChannel c : joint.channels) have += static_cast<int>(c) < 3;
+    if (have < 3) continue;
+    const glm::dvec3 t = bvh_local_translation(bvh, j, frame0);
+    if (glm::length(t) == 0) continue;
+    joint.offset = t;
+    ++filled;
+  }
+  if (filled > 0)
+    details.warnings.push_back(base_name(path) + ": " + std::to_string(filled) +
+                               " joints have OFFSET 0 and position channels: their positions in frame 0 are "
+                               "taken as their offsets (the rest pose)");
+}
+
 core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOptions& o,
                                      ImportDetails& details) {
-  SIGNTS_ASSIGN_OR_RETURN(const BvhData bvh, read_bvh(path));
+  SIGNTS_ASSIGN_OR_RETURN(BvhData bvh, read_bvh(path));
+  offsets_from_positions(bvh, path, details);
   warn_duplicate_names(bvh, path, details);
   SIGNTS_ASSIGN_OR_RETURN(RigMap map, rig_for(bvh, path, o));
   if (o.fixed_root) map.root_motion = false;

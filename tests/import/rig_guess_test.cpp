@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <tuple>
@@ -1084,6 +1085,66 @@ TEST(RigGuess, RealRigsGuessTheirBuiltInMaps) {
     EXPECT_EQ(guess->pin_root, builtin->pin_root) << rel;
   }
   if (found == 0) GTEST_SKIP() << "no shared/data/motion (cmu-iclone, manipnet)";
+}
+
+// docs/format/import.md §2: an exporter that writes every OFFSET as 0 and the
+// bone vectors only in position channels on every joint. Imported as a point
+// before (the avatar at its own rest, root motion dropped, tips 1 m off); now
+// the frame-0 positions are the offsets, with a warning, and the clip equals
+// the one of the same motion written with real offsets.
+TEST(RigGuess, ZeroOffsetsWithPositionChannelsTakeTheFirstFramesPositions) {
+  const std::string text = humanoid_bvh(families()[0], {{0, 100, 0}, {3, 101, -2}}, {0, 60});
+  auto bvh = parse_bvh(text);
+  ASSERT_TRUE(bvh.ok());
+  std::string zero;
+  std::istringstream in(text);
+  std::size_t joint = 0;
+  bool in_end = false, motion = false;
+  std::size_t frame_lines = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto word =
+        line.substr(line.find_first_not_of(' ') == std::string::npos ? 0 : line.find_first_not_of(' '));
+    if (motion && ++frame_lines > 2) {  // "Frames:", "Frame Time:", then the frames
+      std::istringstream v(line);
+      std::vector<std::string> vals{std::istream_iterator<std::string>(v), {}};
+      std::string out;
+      for (std::size_t k = 0; k < 6; ++k) out += vals[k] + " ";
+      for (std::size_t j = 1; j < bvh->joints.size(); ++j) {
+        const glm::dvec3 o = bvh->joints[j].offset;
+        out += std::to_string(o.x) + " " + std::to_string(o.y) + " " + std::to_string(o.z) + " ";
+        for (std::size_t k = 0; k < 3; ++k) out += vals[6 + 3 * (j - 1) + k] + " ";
+      }
+      zero += out + "\n";
+      continue;
+    }
+    if (word.rfind("MOTION", 0) == 0) motion = true;
+    if (word.rfind("JOINT", 0) == 0 || word.rfind("ROOT", 0) == 0) ++joint;
+    if (word.rfind("End Site", 0) == 0) in_end = true;
+    if (word.rfind("OFFSET", 0) == 0 && joint > 1 && !in_end)
+      line = line.substr(0, line.find("OFFSET")) + "OFFSET 0 0 0";
+    if (word.rfind("OFFSET", 0) == 0 && in_end) in_end = false;
+    if (word.rfind("CHANNELS 3", 0) == 0)
+      line = line.substr(0, line.find("CHANNELS")) +
+             "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation";
+    zero += line + "\n";
+  }
+  const auto a = write_temp("offsets.bvh", text), b = write_temp("zero.bvh", zero);
+  ImportDetails da, db;
+  auto ca = import_file(a.string(), {}, &da);
+  auto cb = import_file(b.string(), {}, &db);
+  fs::remove(a);
+  fs::remove(b);
+  ASSERT_TRUE(ca.ok()) << ca.error().message();
+  ASSERT_TRUE(cb.ok()) << cb.error().message();
+  ASSERT_FALSE(db.warnings.empty());
+  EXPECT_NE(db.warnings.back().find("have OFFSET 0 and position channels"), std::string::npos)
+      << db.warnings.back();
+  ASSERT_EQ(ca->frames.size(), cb->frames.size());
+  for (std::size_t f = 0; f < ca->frames.size(); ++f) {
+    const auto pa = test::joint_positions(*ca, ca->frames[f]), pb = test::joint_positions(*cb, cb->frames[f]);
+    for (std::size_t k = 0; k < pa.size(); ++k)
+      ASSERT_LT(glm::length(pa[k] - pb[k]), 0.05f) << "frame " << f << " bone " << ca->skeleton.bones[k].name;
+  }
 }
 
 }  // namespace
