@@ -225,6 +225,11 @@ core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOption
   offsets_from_positions(bvh, path, details);
   warn_duplicate_names(bvh, path, details);
   SIGNTS_ASSIGN_OR_RETURN(RigMap map, rig_for(bvh, path, o));
+  // What the map leaves out (import.md §3.2): said, not only with -v (a rig
+  // named in another script lost a whole arm silently).
+  for (const std::string& n : map.notes)
+    details.warnings.push_back(base_name(path) + ": rig " + map.name + ": not mapped: " + n +
+                               " (those bones stay at rest)");
   if (o.fixed_root) map.root_motion = false;
   details.has_rig = true;
   details.rig = map;

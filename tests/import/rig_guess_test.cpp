@@ -1087,6 +1087,25 @@ TEST(RigGuess, RealRigsGuessTheirBuiltInMaps) {
   if (found == 0) GTEST_SKIP() << "no shared/data/motion (cmu-iclone, manipnet)";
 }
 
+// A chain the guess cannot map (an upper arm named in another script) is a
+// warning, not only a note that -v printed: the arm stayed at rest silently.
+TEST(RigGuess, AChainLeftUnmappedIsAWarning) {
+  const Family f = families()[0];
+  std::string text = humanoid_bvh(f, {{0, 100, 0}}, {0});
+  const std::string upper = f.name(R::Upper, 'L', 0, 0);
+  const std::size_t at = text.find("JOINT " + upper);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at + 6, upper.size(), "\xe5\xb7\xa6\xe8\x85\x95");  // 左腕
+  const auto path = write_temp("kanji.bvh", text);
+  ImportDetails d;
+  auto clip = import_file(path.string(), {}, &d);
+  fs::remove(path);
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  ASSERT_FALSE(d.warnings.empty());
+  EXPECT_NE(d.warnings[0].find("kanji.bvh: rig auto: not mapped: left arm"), std::string::npos)
+      << d.warnings[0];
+}
+
 // docs/format/import.md §2: an exporter that writes every OFFSET as 0 and the
 // bone vectors only in position channels on every joint. Imported as a point
 // before (the avatar at its own rest, root motion dropped, tips 1 m off); now

@@ -89,7 +89,6 @@ void report_verbose(const codec::Clip& clip, const import::ImportDetails& detail
   if (const std::string up = clip.meta_value("up_axis"); !up.empty()) note("import", "source up axis " + up);
   if (const std::string t = clip.meta_value("upright"); !t.empty()) note("import", "picture turned " + t);
   if (!details.has_rig) return;
-  for (const auto& n : details.rig.notes) warn("import", "rig " + details.rig.name + ": " + n);
   std::fprintf(stderr, "signts import: bone map (rig %s):\n%s", details.rig.name.c_str(),
                import::format_rig_map(details.rig).c_str());
 }
