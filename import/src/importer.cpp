@@ -440,7 +440,14 @@ MotionFormat detect_format_bytes(std::span<const std::uint8_t> head, std::string
   const std::size_t i = skip_bom_and_blanks(head);
   if (raw.substr(i).starts_with("HIERARCHY")) return MotionFormat::Bvh;
   if (looks_like_json(head, i, '[')) return MotionFormat::MmposeJson;
-  if (looks_like_json(head, i, '{')) return MotionFormat::OpenPoseJson;
+  if (looks_like_json(head, i, '{')) {
+    // MMPose 1.x demos (--save-predictions): {"meta_info": ..., "instance_info": [...]}.
+    const std::size_t k = i + 1 + skip_bom_and_blanks(head.subspan(i + 1));
+    const std::string_view key = raw.substr(std::min(k, raw.size()));
+    if (key.starts_with("\"meta_info\"") || key.starts_with("\"instance_info\""))
+      return MotionFormat::MmposeJson;
+    return MotionFormat::OpenPoseJson;
+  }
   long milli = -1;
   if (looks_like_pose(head, milli)) return MotionFormat::Pose;
   // Then the extension: a .pose file whose version is some other small number

@@ -320,7 +320,19 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
 }  // namespace
 
 core::Result<KeypointData> parse_mmpose_json(std::string_view text) {
-  SIGNTS_ASSIGN_OR_RETURN(const json doc, parse_json(text));
+  SIGNTS_ASSIGN_OR_RETURN(json doc, parse_json(text));
+  // MMPose 1.x demos write {"meta_info": {...}, "instance_info": LIST}: for a
+  // video the list of {"frame_id", "instances"}, for an image the instances.
+  if (doc.is_object() && doc.contains("instance_info")) {
+    json info = std::move(doc["instance_info"]);
+    if (!info.is_array()) return shape_error("/instance_info", "is not a list");
+    if (!info.empty() && info[0].is_object() && !info[0].contains("instances") &&
+        info[0].contains("keypoints"))
+      info = json::array({json{{"frame_id", 0}, {"instances", std::move(info)}}});
+    doc = std::move(info);
+  } else if (doc.is_object()) {
+    return shape_error("/", "is neither an MMPose predictions list nor an object with \"instance_info\"");
+  }
   if (!doc.is_array()) return shape_error("/", "is not a list of frames");
   if (!doc.empty() && doc[0].is_object() && doc[0].contains("image_id")) return parse_alphapose(doc);
   // The instances' size: the first instance's keypoint count.

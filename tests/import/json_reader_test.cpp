@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
+#include "signts/import/importer.hpp"
 #include "signts/import/keypoints.hpp"
 
 namespace signts::import {
@@ -88,6 +89,36 @@ TEST(MmposeJson, ReadsWholeBodyInstances) {
   EXPECT_FLOAT_EQ(r->at(1, 100).x, 100.0f);
   EXPECT_FLOAT_EQ(r->at(1, 100).y, 1.0f);
   EXPECT_FLOAT_EQ(r->at(0, 7).confidence, 0.0f);
+}
+
+// MMPose 1.x demos (--save-predictions) wrap the list: {"meta_info": ...,
+// "instance_info": [...]} (a video), or the instances themselves (an image).
+// It was refused as "not an OpenPose frame (no \"people\" array)".
+TEST(MmposeJson, ReadsTheMmpose1xWrapperForAVideoAndAnImage) {
+  const std::string list = mmpose_list(2);
+  const std::string video =
+      "{\"meta_info\": {\"dataset_name\": \"coco_wholebody\"},\n \"instance_info\": " + list + "}";
+  auto bare = parse_mmpose_json(list);
+  auto wrapped = parse_mmpose_json(video);
+  ASSERT_TRUE(bare.ok() && wrapped.ok()) << (wrapped.ok() ? "" : wrapped.error().message());
+  ASSERT_EQ(wrapped->frame_count(), 2u);
+  for (std::size_t f = 0; f < 2; ++f)
+    for (std::size_t k = 0; k < 133; ++k) {
+      EXPECT_EQ(wrapped->at(f, k).x, bare->at(f, k).x);
+      EXPECT_EQ(wrapped->at(f, k).confidence, bare->at(f, k).confidence);
+    }
+  const auto head = [](const std::string& t) {
+    return std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(t.data()),
+                                         std::min<std::size_t>(t.size(), 64));
+  };
+  EXPECT_EQ(detect_format_bytes(head(video), ".json"), MotionFormat::MmposeJson);
+  EXPECT_EQ(detect_format_bytes(head("{\"people\": []}"), ".json"), MotionFormat::OpenPoseJson);
+  const std::size_t from = list.find("\"instances\":") + 12, to = list.find("]}]}", from) + 3;
+  const std::string image = "{\"meta_info\": {}, \"instance_info\": " + list.substr(from, to - from) + "}";
+  auto one = parse_mmpose_json(image);
+  ASSERT_TRUE(one.ok()) << one.error().message() << "\n" << image.substr(0, 200);
+  EXPECT_EQ(one->frame_count(), 1u);
+  EXPECT_EQ(one->at(0, 100).x, bare->at(0, 100).x);
 }
 
 TEST(MmposeJson, RejectsWrongShapes) {
