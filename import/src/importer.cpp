@@ -337,6 +337,15 @@ core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat
                                            const ImportOptions& o, ImportDetails& details) {
   SIGNTS_ASSIGN_OR_RETURN(KeypointData data, read_keypoints(path, format));
   double fps = data.fps > 0 ? data.fps : (o.source_fps > 0 ? o.source_fps : 25.0);
+  if (format == MotionFormat::Pose && data.fps <= 0 && o.source_fps <= 0)
+    details.warnings.push_back(
+        base_name(path) +
+        ": the file's header gives the frame rate as 0: taken as 25 fps (give --source-fps)");
+  if (data.frames_3d_only > 0)
+    details.warnings.push_back(base_name(path) + ": " + std::to_string(data.frames_3d_only) +
+                               " frames hold 3-D keypoints (*_keypoints_3d) where the 2-D array is empty: "
+                               "only the 2-D ones are read, so "
+                               "those points are missing");
   const std::string aspect_meta = apply_aspect(data, path, o, details);
   std::string layout;
   detail::UprightTurn turn;

@@ -117,18 +117,28 @@ core::Result<void> parse_openpose_frame(std::string_view text, KeypointData& out
   // Every person's arrays, then the signer's (choose_person).
   std::vector<std::vector<std::vector<float>>> all(people.size(), std::vector<std::vector<float>>(4));
   std::vector<BodyPoints> bodies(people.size());
+  bool only_3d = false;
   for (std::size_t p = 0; p < people.size(); ++p) {
     const std::string at = "/people/" + std::to_string(p);
     if (!people[p].is_object()) return shape_error(at, "is not an object");
     for (int c = 0; c < 4; ++c) {
-      if (!people[p].contains(kOpenPoseArrays[c])) continue;
+      std::string three = kOpenPoseArrays[c];
+      three.replace(three.size() - 2, 2, "3d");
+      const bool has_3d =
+          people[p].contains(three) && people[p][three].is_array() && !people[p][three].empty();
+      if (!people[p].contains(kOpenPoseArrays[c])) {
+        only_3d = only_3d || has_3d;
+        continue;
+      }
       SIGNTS_ASSIGN_OR_RETURN(all[p][static_cast<std::size_t>(c)],
                               flat_numbers(people[p][kOpenPoseArrays[c]], at + "/" + kOpenPoseArrays[c]));
+      only_3d = only_3d || (has_3d && all[p][static_cast<std::size_t>(c)].empty());
     }
     const auto& body = all[p][0];
     for (std::size_t i = 0; i + 2 < body.size(); i += 3)
       bodies[p].p.push_back({body[i], body[i + 1], body[i + 2]});
   }
+  if (only_3d) ++out.frames_3d_only;
   std::size_t chosen = 0;
   if (people.size() > 1) {
     const std::size_t frames = out.frame_count();

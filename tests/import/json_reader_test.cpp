@@ -29,6 +29,20 @@ TEST(OpenPoseJson, ReadsFramesIntoBody25Components) {
   EXPECT_FLOAT_EQ(d.at(0, 30).confidence, 0.0f);  // face absent
 }
 
+// 3-D keypoints (OpenPose --3d) where the 2-D array is empty are not read:
+// counted, so that the importer says so (the body went missing silently).
+TEST(OpenPoseJson, CountsFramesWithOnly3dKeypoints) {
+  KeypointData d;
+  std::string k3;
+  for (int i = 0; i < 25; ++i) k3 += std::string(i ? "," : "") + "1,2,3,0.9";
+  ASSERT_TRUE(parse_openpose_frame(
+      "{\"people\":[{\"pose_keypoints_2d\":[],\"pose_keypoints_3d\":[" + k3 + "]}]}", d));
+  ASSERT_TRUE(parse_openpose_frame("{\"people\":[{\"pose_keypoints_3d\":[" + k3 + "]}]}", d));
+  ASSERT_TRUE(parse_openpose_frame("{\"people\":[{\"pose_keypoints_2d\":[],\"pose_keypoints_3d\":[]}]}", d));
+  EXPECT_EQ(d.frame_count(), 3u);
+  EXPECT_EQ(d.frames_3d_only, 2u);
+}
+
 TEST(OpenPoseJson, MalformedFramesGiveLineColumnOrPath) {
   struct Case {
     const char* name;

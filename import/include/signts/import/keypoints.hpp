@@ -33,6 +33,9 @@ struct KeypointData {
   std::vector<KeypointComponent> components;
   std::size_t point_count = 0;   ///< sum of component sizes
   std::vector<Keypoint> points;  ///< frame_count × point_count (person 0)
+  /// OpenPose JSON: frames where a person had 3-D keypoints (`*_keypoints_3d`)
+  /// in an array whose 2-D one was empty (the 3-D ones are not read).
+  std::size_t frames_3d_only = 0;
 
   std::size_t frame_count() const { return point_count ? points.size() / point_count : 0; }
   const Keypoint& at(std::size_t frame, std::size_t point) const {
