@@ -51,6 +51,43 @@ TEST(LiveCli, SendReceiveRoundTripEqualsEncodeDecode) {
   }
 }
 
+// Two sessions in one capture (the sender restarted): the second's PTS went
+// back to 0, and a second one at 50 fps gave the whole clip 50 fps (the first
+// session then played at double speed) and a .sgn that decode refused. Now a
+// session of the first one's rate continues the PTS, another rate is left out
+// of the clip and of --es, with a warning.
+TEST(LiveCli, ASenderRestartedContinuesTheClipOrIsLeftOutWithAnotherRate) {
+  ScratchDir dir("live_cli_two");
+  ASSERT_EQ(run_signts(dir, "generate --seconds 2 -o clip.baf").exit_code, 0);
+  std::size_t one = 0;  // the frames of one session
+  for (const std::string second : {"--fps 50", "--codec v3"}) {
+    const std::string p = std::to_string(live::test::free_port());
+    const std::string send =
+        bin() + " send clip.baf --to 127.0.0.1:" + p + " --transition 0 --clock-rate 10 -q";
+    const std::string cmd = "cd '" + dir.path().string() + "' && (" + bin() +
+                            " receive --listen 127.0.0.1:" + p +
+                            " -o got.baf --es got.sgn --duration 3 2> r.err & sleep 0.3; " + send +
+                            "; sleep 0.7; " + send + " " + second + "; wait $!; echo $? > r.rc)";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    ASSERT_EQ(slurp(dir.file("r.rc")), "0\n") << slurp(dir.file("r.err"));
+    auto got = codec::read_baf(dir.file("got.baf"));
+    ASSERT_TRUE(got) << got.error().message();
+    EXPECT_EQ(got->rate, (codec::FrameRate{25, 1})) << second;
+    EXPECT_EQ(run_signts(dir, "decode got.sgn -o es.baf").exit_code, 0) << second;
+    for (std::size_t k = 1; k < got->frames.size(); ++k)
+      ASSERT_GT(*got->frames[k].pts_90k, *got->frames[k - 1].pts_90k) << second << " frame " << k;
+    if (second == "--fps 50") {
+      one = got->frames.size();
+      EXPECT_GE(one, 50u);
+      EXPECT_LT(one, 70u) << "the second session's frames are not in the clip";
+      EXPECT_NE(slurp(dir.file("r.err")).find("left out of the clip"), std::string::npos)
+          << slurp(dir.file("r.err"));
+    } else {
+      EXPECT_EQ(got->frames.size(), 2 * one);
+    }
+  }
+}
+
 TEST(LiveCli, SigtermStopsTheReceiverAndFinalizesItsOutput) {
   ScratchDir dir("live_cli_term");
   ASSERT_EQ(run_signts(dir, "generate --seconds 2 -o clip.baf").exit_code, 0);

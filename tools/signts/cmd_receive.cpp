@@ -26,7 +26,17 @@ struct Collected {
   std::vector<live::DecodedPose> poses;
   std::vector<std::uint8_t> es;  ///< .sgn bytes: units in arrival order, from the first header on
   bool have_header = false;
+  // One clip, one .sgn: one frame rate and one skeleton, the first stream's.
+  // A later session (a sender restarted) with another is left out of both.
+  std::optional<codec::StreamHeader> first;
+  bool es_on = true;                  ///< the current stream fits the first
+  std::uint64_t frames_left_out = 0;  ///< decoded frames of a stream that does not
 };
+
+// Whether a stream of header `h` can join a clip of the first one's.
+bool fits(const codec::StreamHeader& first, const codec::StreamHeader& h) {
+  return first.rate == h.rate && first.lengths == h.lengths && first.positions == h.positions;
+}
 
 std::string status_text(const live::ReceiverStats& s, double seconds) {
   char buf[160];
@@ -48,17 +58,29 @@ codec::Clip clip_of(const std::vector<live::DecodedPose>& poses, const codec::St
     c.skeleton.rest[b].position = h.positions[b];
   }
   c.set_meta("source", "received " + codec::codec_name(h.codec) + " stream");
+  // A later session numbers its frames from 0 again: its PTS go on from the
+  // frame after the last one written (they went back to 0).
+  const auto frame_pts = [&](std::int64_t n) {
+    return static_cast<std::int64_t>(static_cast<double>(n) * 90000.0 * h.rate.den / h.rate.num + 0.5);
+  };
+  std::int64_t base = 0;
   for (std::size_t i = 0; i < poses.size() && c.frames.size() < max_frames; ++i) {
-    if (i > 0 && poses[i].session == poses[i - 1].session)
+    if (i > 0 && poses[i].session == poses[i - 1].session) {
       for (auto n = poses[i - 1].frame_number + 1; n < poses[i].frame_number && c.frames.size() < max_frames;
            ++n) {
         codec::Frame f = c.frames.back();
-        f.pts_90k =
-            static_cast<std::int64_t>(static_cast<double>(n) * 90000.0 * h.rate.den / h.rate.num + 0.5);
+        f.pts_90k = base + frame_pts(n);
         c.frames.push_back(std::move(f));
         ++held;
       }
-    if (c.frames.size() < max_frames) c.frames.push_back(poses[i].frame);
+    } else if (i > 0 && c.frames.back().pts_90k) {
+      base = *c.frames.back().pts_90k + frame_pts(1) - frame_pts(poses[i].frame_number);
+    }
+    if (c.frames.size() < max_frames) {
+      codec::Frame f = poses[i].frame;
+      if (f.pts_90k) f.pts_90k = *f.pts_90k + base;
+      c.frames.push_back(std::move(f));
+    }
   }
   return c;
 }
@@ -247,13 +269,25 @@ int cmd_receive(int argc, char** argv) {
   const bool keep_poses = args.has("output") || args.has("render");
   rx.on_frame([&](const live::DecodedPose& p) {
     if (!keep_poses) return;
+    const auto h = rx.header();
     std::lock_guard l(c.mu);
+    if (h && !c.first) c.first = *h;
+    if (h && !fits(*c.first, *h)) {
+      ++c.frames_left_out;
+      return;
+    }
     if (c.poses.size() < max_frames) c.poses.push_back(p);
   });
   rx.on_unit([&](const live::ReceivedUnit& u) {
     std::lock_guard l(c.mu);
-    c.have_header = c.have_header || u.type == codec::UnitType::StreamHeader;
-    if (c.have_header && args.has("es")) codec::append_unit(c.es, u.type, u.payload);
+    if (u.type == codec::UnitType::StreamHeader) {
+      c.have_header = true;
+      if (auto h = codec::parse_stream_header(u.payload)) {
+        if (!c.first) c.first = *h;
+        c.es_on = fits(*c.first, *h);
+      }
+    }
+    if (c.have_header && c.es_on && args.has("es")) codec::append_unit(c.es, u.type, u.payload);
   });
   install_stop_signals();
   if (auto r = rx.start(); !r) return fail("receive", r.error(), kExitOutput);
@@ -278,7 +312,14 @@ int cmd_receive(int argc, char** argv) {
   }
   if (args.verbosity() >= 0) warn_ignored(s);
   std::lock_guard l(c.mu);
-  if (const int rc = write_outputs(args, c, *header, max_frames, written, held); rc != kExitOk) return rc;
+  if (c.frames_left_out > 0 && args.verbosity() >= 0)
+    warn("receive",
+         std::to_string(c.frames_left_out) +
+             " frames of a later stream with another frame rate or skeleton are left out of the clip "
+             "and of --es (one clip has one rate and skeleton: the first stream's)");
+  if (const int rc = write_outputs(args, c, c.first.value_or(*header), max_frames, written, held);
+      rc != kExitOk)
+    return rc;
   held += s.held_frames;  // repeated by the decoder (v4 §7), already among the decoded frames
   if (held > 0 && args.verbosity() >= 0)
     warn("receive", std::to_string(held) + " of " + std::to_string(written > 0 ? written : s.frames) +
