@@ -416,6 +416,33 @@ TEST(NetRealtime, PlayoutTakesTheStreamDuration) {
   EXPECT_EQ(slurp(dir.file("paced.ts")), slurp(dir.file("cut.ts")));
 }
 
+// --realtime --duration S ends the playout after S s: the reader runs a block
+// ahead (the whole 5 s sample is one block), and all of it was played out
+// (--duration 1 took 1.6 s, and mux 3.8 s). The output is the stream's head.
+TEST(NetRealtime, DurationEndsThePlayoutOnTime) {
+  ScratchDir dir("net_realtime_duration");
+  { std::ofstream(dir.file("in.ts"), std::ios::binary) << slurp(sample_path("broadcast_cbr.ts")); }
+  ASSERT_EQ(run_signts(dir, "generate -s 8 -o motion.baf").exit_code, 0);
+  for (const char* c : {"relay in.ts --realtime --duration 0.5 -o head.ts --json",
+                        "mux in.ts --motion motion.baf --realtime --duration 0.5 -o head.ts --json"}) {
+    const std::string cmd = c;
+    const auto t0 = std::chrono::steady_clock::now();
+    const CliResult r = run_signts(dir, cmd);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Json j = Json::parse(r.out);
+    EXPECT_TRUE(j["realtime"]["stopped"].get<bool>()) << cmd;
+    EXPECT_LT(j["realtime"]["paced_s"].get<double>(), 1.0) << cmd;
+    EXPECT_LT(s, 3.0) << cmd;
+    const std::string head = slurp(dir.file("head.ts")), in = slurp(dir.file("in.ts"));
+    EXPECT_GT(head.size(), 0u);
+    EXPECT_LT(head.size(), in.size() / 3) << cmd;
+    if (cmd.rfind("relay", 0) == 0) {
+      EXPECT_EQ(head, in.substr(0, head.size()));
+    }
+  }
+}
+
 // ------------------------------------------------------------------ the chain
 
 // Access unit payloads of a .sgn file, in order.

@@ -254,6 +254,11 @@ core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgPar
         return usage("--realtime-fifo needs a priority 1..99");
       p.fifo_priority = static_cast<int>(*v);
     }
+    double duration = 0;  // the playout ends after it (the input's read stops too; it runs ahead)
+    if (args.get("duration") && number_option(args, "duration", 0, 1e7, duration) && duration > 0)
+      p.stop_at =
+          std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                 std::chrono::duration<double>(duration));
     c.paced = std::make_unique<ts::PacedOutput>(*c.base, p);
   } else if (args.get("realtime-rate") || args.get("realtime-fifo")) {
     return usage("--realtime-rate and --realtime-fifo go with --realtime");
@@ -289,6 +294,7 @@ Json TsOutputChain::realtime_json() const {
   j["paced_s"] = round_to(p.paced_s, 6);
   j["catchup_groups"] = p.catchup_groups;
   j["scheduling"] = p.scheduling;
+  j["stopped"] = p.stopped;
   return j;
 }
 

@@ -107,6 +107,11 @@ Result<void> PacedOutput::release_over(TimePoint from, TimePoint to) {
         ++stats_.catchup_groups;
       }
     }
+    if (options_.stop_at && due > *options_.stop_at) {  // --duration: the playout ends here
+      stats_.stopped = true;
+      pending_.clear();
+      return {};
+    }
     if (due > now) sleep_until(due);
     last_sent_ = std::max(due, Clock::now());
     SIGNTS_RETURN_IF_ERROR(inner_.write(std::span<const std::uint8_t>(pending_.data() + i * rs, k * rs)));
@@ -175,7 +180,8 @@ Result<void> PacedOutput::write(std::span<const std::uint8_t> records) {
   if (records.size() % rs != 0)
     return core::Error(core::ErrorCode::InvalidArgument,
                        "paced write of " + std::to_string(records.size()) + " bytes is not whole records");
-  for (std::size_t o = 0; o < records.size(); o += rs) {
+  if (stats_.stopped) return {};
+  for (std::size_t o = 0; o < records.size() && !stats_.stopped; o += rs) {
     pending_.insert(pending_.end(), records.begin() + static_cast<std::ptrdiff_t>(o),
                     records.begin() + static_cast<std::ptrdiff_t>(o + rs));
     const std::uint8_t* p = records.data() + o + options_.format.prefix;

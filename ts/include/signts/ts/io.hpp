@@ -265,6 +265,9 @@ struct PacingOptions {
   /// paces. Where it is not permitted (no CAP_SYS_NICE, no rtprio limit) the
   /// thread stays on normal scheduling, with a warning (PacingStats::scheduling).
   int fifo_priority = 0;
+  /// The playout ends here (--duration): records due later are dropped, and
+  /// nothing is slept for past it (the reader runs up to a block ahead).
+  std::optional<std::chrono::steady_clock::time_point> stop_at;
 };
 
 struct PacingStats {
@@ -279,6 +282,7 @@ struct PacingStats {
   /// times the stream's rate (no burst) instead of all at once.
   std::uint64_t catchup_groups = 0;
   std::string scheduling = "normal";  ///< "normal" | "fifo" (PacingOptions::fifo_priority granted)
+  bool stopped = false;               ///< PacingOptions::stop_at reached: the rest was dropped
 };
 
 /// Real-time playout: a TsOutput decorator that paces by the PCR (see above).
