@@ -37,7 +37,10 @@ core::Result<DatagramView> parse_datagram(core::ByteSpan bytes) {
   v.header.session_id = r.u8();
   v.header.sequence = r.u16();
   v.header.frame_number = r.u16();
-  if (r.error()) return Error(ErrorCode::Truncated, "datagram header", Location::at_byte(bytes.size()));
+  if (r.error())
+    return Error(ErrorCode::Truncated,
+                 "datagram of " + std::to_string(bytes.size()) + " bytes is shorter than its 7-byte header",
+                 Location::at_byte(bytes.size()));
   if (sync != kSyncByte) return Error(ErrorCode::BadMagic, "sync_byte is not 0xB5", Location::at_byte(0));
   if ((version_flags >> 4) != kLiveVersion)
     return Error(ErrorCode::UnsupportedVersion, "live_version " + std::to_string(version_flags >> 4),

@@ -300,7 +300,7 @@ void Receiver::Impl::take_unit(Receiver& r, const CompleteUnit& u, Clock::time_p
   auto units = codec::split_units(u.bytes);
   if (!units || units->size() != 1) {
     ++stats.bad;
-    note("unit at sequence " + std::to_string(u.first_sequence) + ": " +
+    note("unit at sequence " + std::to_string(u.first_sequence & 0xFFFF) + ": " +
          (units ? "not exactly one unit" : units.error().message()));
     return;
   }
@@ -423,8 +423,8 @@ void Receiver::Impl::take_access_unit(Receiver& r, const codec::Unit& unit, core
     // A decoder that holds after a loss (v4 §7) repeats the last pose exactly;
     // the first frame that differs is decoded again. v1-v3 never hold: their
     // frames that repeat a pose after a loss are the signer standing still.
-    after_loss =
-        after_loss && h->codec == codec::CodecId::V4 && last_frame && p.frame.bones == last_frame->bones && p.frame.valid == last_frame->valid;
+    after_loss = after_loss && h->codec == codec::CodecId::V4 && last_frame &&
+                 p.frame.bones == last_frame->bones && p.frame.valid == last_frame->valid;
     p.held = after_loss;
     if (p.held) ++stats.held_frames;
     last_frame = p.frame;
@@ -452,6 +452,7 @@ void Receiver::run() {
     m.take_datagram(*this, core::ByteSpan(buf.data(), std::min(n, buf.size())), from, Clock::now());
     if (n > buf.size()) {  // MSG_TRUNC: the true size was larger than the buffer
       m.stats.max_datagram = std::max(m.stats.max_datagram, n);
+      m.stats.bytes += n - buf.size();
     }
     m.sync_counters();
     std::lock_guard lock(m.mu);

@@ -64,7 +64,7 @@ core::Result<void> TransmitterSettings::validate() const {
     return Error(ErrorCode::InvalidConfig, "transition frames must be in 0..100");
   if (!(clock_rate > 0 && clock_rate <= 1000))
     return Error(ErrorCode::InvalidConfig, "clock rate out of range");
-  if (port == 0) return Error(ErrorCode::InvalidConfig, "port 0");
+  if (port == 0) return Error(ErrorCode::InvalidConfig, "destination port 0: give a port 1..65535");
   if (avatar != codec::Skeleton::standard().name)
     return Error(ErrorCode::Unsupported, "avatar '" + avatar + "': only " + codec::Skeleton::standard().name);
   SIGNTS_RETURN_IF_ERROR(parse_ipv4(address));

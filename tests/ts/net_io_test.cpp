@@ -630,4 +630,17 @@ TEST(NetChain, LiveMuxEndsAfterItsDuration) {
   EXPECT_GT(mux["packets_in"].get<int>(), 3988 / 5);
 }
 
+// An output the live mux cannot create fails at once (exit 4), as receive's
+// do: it was found only once the TS and the motion had begun to arrive.
+TEST(NetChain, LiveMuxRefusesAnOutputItCannotCreateAtOnce) {
+  ScratchDir dir("net_chain_badout");
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliResult r = run_signts(dir, "mux " + udp(free_port()) + " --motion " + udp(free_port()) +
+                                          " -o no/such/dir/live.ts --udp-timeout 5");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  EXPECT_NE(r.err.find("no/such/dir/live.ts"), std::string::npos) << r.err;
+  EXPECT_LT(s, 3.0);
+}
+
 }  // namespace

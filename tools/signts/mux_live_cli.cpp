@@ -148,6 +148,10 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
   if (cfg.max_bitrate_bps == 0) cfg.max_bitrate_bps = kDefaultLiveBudget;
   if (out == "-" && args.has("json"))
     return fail("mux", "--json and -o - would both write standard output", kExitUsage);
+  // An output file that cannot be made fails now, as receive's do, not once
+  // the TS and the motion have started to arrive.
+  if (out != "-" && out.rfind("udp://", 0) != 0)
+    if (auto probe = core::AtomicFile::create(out); !probe) return fail("mux", probe.error(), kExitOutput);
   auto rs = receiver_settings(motion);
   if (!rs) return fail("mux", rs.error(), kExitUsage);
   live::Receiver rx;
@@ -191,9 +195,11 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     if (stats->ended_by == "input_end" && (src->udp == nullptr || src->udp->end_reason().empty()))
       warn("mux", "the TS source stopped: " + in + " ended");
     if (rxs.datagrams == 0) warn("mux", motion + ": no motion datagram arrived");
-    if (rxs.datagrams_lost > 0 || units.dropped() > 0 || stats->units_dropped > 0)
+    if (rxs.datagrams_lost > 0 || units.dropped() > 0 || stats->units_dropped > 0 || stats->units_left > 0)
       warn("mux", motion + ": " + std::to_string(rxs.datagrams_lost) + " motion datagrams lost, " +
-                      std::to_string(units.dropped() + stats->units_dropped) + " units not carried");
+                      std::to_string(units.dropped() + stats->units_dropped + stats->units_left) +
+                      " units not carried (" + std::to_string(stats->units_left) +
+                      " of them left at the end)");
   }
   if (args.has("json")) {
     Json j = json_report("mux");

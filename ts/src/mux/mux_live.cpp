@@ -165,7 +165,7 @@ using detail::MuxEngine;
 
 Result<void> LiveConfig::validate() const {
   if (!(delay_s >= 0.35 && delay_s <= 0.99))
-    return Error(ErrorCode::InvalidConfig, "the live delay must be between 0.35 and 0.99 s");
+    return Error(ErrorCode::InvalidConfig, "the live delay must be between 350 and 990 ms (0.35 to 0.99 s)");
   if (!(header_repeat_s > 0 && header_repeat_s <= 1.0))
     return Error(ErrorCode::InvalidConfig, "the header repetition must be above 0 and at most 1 s");
   if (duration_s && !(*duration_s > 0))
