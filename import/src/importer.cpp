@@ -506,7 +506,7 @@ core::Result<MotionFileInfo> probe_motion_file(const std::string& path) {
   if (info.format == MotionFormat::Bvh) {
     SIGNTS_ASSIGN_OR_RETURN(const BvhData bvh, read_bvh(path));
     info.frames = bvh.frame_count;
-    info.fps = 1.0 / bvh.frame_time_s;
+    info.fps = bvh_rate(bvh).fps();  // the rate import gives it (0.016667: 60, import.md §2)
     info.joints = bvh.joints.size();
     info.channels = bvh.channel_count;
     info.components.push_back("root " + bvh.joints[0].name);
@@ -543,7 +543,9 @@ std::string describe_motion_file(const MotionFileInfo& info) {
   s << "format: " << (info.layout.empty() ? std::string(format_name(info.format)) : info.layout)
     << (info.version.empty() ? "" : " v" + info.version) << "\n";
   s << "frames: " << info.frames << "\n";
-  s << "fps: " << (info.fps > 0 ? std::to_string(info.fps).substr(0, 6) : std::string("unknown")) << "\n";
+  char fps[32];
+  std::snprintf(fps, sizeof fps, "%.6g", info.fps);  // rounded, as the headline (substr cut 59.9988 to 59.998)
+  s << "fps: " << (info.fps > 0 ? std::string(fps) : std::string("unknown")) << "\n";
   if (info.format == MotionFormat::Bvh) {
     s << "joints: " << info.joints << "\nchannels: " << info.channels << "\n";
     s << "rig: " << (info.rig.empty() ? "unknown (needs --map)" : info.rig) << "\n";

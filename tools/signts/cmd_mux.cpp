@@ -251,7 +251,7 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
 
 // --pid, --program, --start, --budget, --insert, --truncate. Errors: a usage message.
 core::Result<ts::MuxConfig> config_from(const ArgParser& args) {
-  auto bad = [](const char* m) { return core::Error(core::ErrorCode::InvalidArgument, m); };
+  auto bad = [](const std::string& m) { return core::Error(core::ErrorCode::InvalidArgument, m); };
   ts::MuxConfig cfg;
   if (args.has("insert") && args.has("replace-nulls"))
     return bad("give --insert or --replace-nulls, not both");
@@ -268,7 +268,8 @@ core::Result<ts::MuxConfig> config_from(const ArgParser& args) {
   cfg.replace_motion = args.has("replace-motion");
   if (auto v = args.get("pid")) {
     auto p = parse_int(*v);
-    if (!p || *p < 0x20 || *p > 0x1FFA) return bad("--pid must be 0x0020..0x1FFA");
+    if (!p) return bad("--pid needs a number (0x0102 or 258), not '" + *v + "'");
+    if (*p < 0x20 || *p > 0x1FFA) return bad("--pid must be 0x0020..0x1FFA");
     cfg.pid = static_cast<std::uint16_t>(*p);
   }
   if (auto v = args.get("program")) {
