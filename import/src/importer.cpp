@@ -484,6 +484,9 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
     d.warnings.push_back(base_name(path) +
                          ": a turn of the picture applies to keypoints (.pose, JSON), not to " +
                          std::string(format_name(format)) + ": ignored");
+  if (!keypoints && o.aspect > 0)
+    d.warnings.push_back(base_name(path) + ": --aspect applies to keypoints (.pose, JSON), not to " +
+                         std::string(format_name(format)) + ": ignored");
   if (format == MotionFormat::Baf) return import_baf(path, o);
   auto clip = format == MotionFormat::Bvh ? import_bvh(path, o, d) : import_keypoints(path, format, o, d);
   if (!clip) return clip;
@@ -544,7 +547,8 @@ std::string describe_motion_file(const MotionFileInfo& info) {
     << (info.version.empty() ? "" : " v" + info.version) << "\n";
   s << "frames: " << info.frames << "\n";
   char fps[32];
-  std::snprintf(fps, sizeof fps, "%.6g", info.fps);  // rounded, as the headline (substr cut 59.9988 to 59.998)
+  std::snprintf(fps, sizeof fps, "%.6g",
+                info.fps);  // rounded, as the headline (substr cut 59.9988 to 59.998)
   s << "fps: " << (info.fps > 0 ? std::string(fps) : std::string("unknown")) << "\n";
   if (info.format == MotionFormat::Bvh) {
     s << "joints: " << info.joints << "\nchannels: " << info.channels << "\n";

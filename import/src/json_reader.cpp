@@ -42,6 +42,9 @@ core::Result<json> parse_json(std::string_view text) {
     std::string what = e.what();
     const auto cut = what.find("parse error");
     if (cut != std::string::npos) what = what.substr(cut);
+    // The place is in the location already (file:line:column): not twice.
+    if (const auto at = what.find(" at line "); at != std::string::npos)
+      if (const auto colon = what.find(':', at); colon != std::string::npos) what.erase(at, colon - at);
     const std::size_t byte = e.byte > 0 ? e.byte - 1 : 0;
     const auto code = byte + 1 >= text.size() ? ErrorCode::Truncated : ErrorCode::Syntax;
     return core::Error(code, "JSON " + what, line_col(text, byte));
@@ -228,8 +231,9 @@ void put_point(double x, double y, double s, Keypoint& k) {
 }
 
 core::Result<void> read_instance(const json& inst, const std::string& path, std::size_t n, Keypoint* dst) {
-  if (!inst.is_object() || !inst.contains("keypoints") || !inst.contains("keypoint_scores"))
-    return shape_error(path, "has no \"keypoints\" and \"keypoint_scores\"");
+  if (!inst.is_object()) return shape_error(path, "is not an object");
+  if (!inst.contains("keypoints")) return shape_error(path, "has no \"keypoints\"");
+  if (!inst.contains("keypoint_scores")) return shape_error(path, "has no \"keypoint_scores\"");
   const json& kp = inst["keypoints"];
   const json& sc = inst["keypoint_scores"];
   if (!kp.is_array() || !sc.is_array() || kp.size() != n || sc.size() != n)
