@@ -454,7 +454,8 @@ Result<void> MotionScheduler::finish(std::int64_t t_end, bool truncate) {
   }
   char b[160];
   std::snprintf(b, sizeof b,
-                "the input ends (at %.3f s) before motion unit %llu (PTS at %.3f s) was delivered",
+                "the input ends %.3f s after frame 0 before motion unit %llu (due %.3f s after frame 0) was "
+                "delivered",
                 seconds(t_end), static_cast<unsigned long long>(unit_index_), seconds(current_->pts));
   return Error(ErrorCode::NoRoom, std::string(b) + "; the motion is longer than the TS");
 }
