@@ -83,7 +83,9 @@ TEST(LiveCli, ASenderRestartedContinuesTheClipOrIsLeftOutWithAnotherRate) {
       EXPECT_NE(slurp(dir.file("r.err")).find("left out of the clip"), std::string::npos)
           << slurp(dir.file("r.err"));
     } else {
-      EXPECT_EQ(got->frames.size(), 2 * one);
+      // Both sessions (a sender's frame count varies by one with its clock).
+      EXPECT_GE(got->frames.size() + 2, 2 * one);
+      EXPECT_LE(got->frames.size(), 2 * one + 2);
     }
   }
 }
