@@ -146,6 +146,24 @@ class Relay {
   std::thread thread_;
 };
 
+// Sends `clip` to `port`, 20 times faster than real time, and waits until
+// the transmitter is through it; `sent` is its count then.
+void send_clip(const codec::Clip& clip, const codec::EncoderConfig& config, std::uint16_t port,
+               TransmitterStats& sent) {
+  Transmitter tx;
+  TransmitterSettings ts;
+  ts.port = port;
+  ts.compressed = config;
+  ts.transition_frames = 0;
+  ts.clock_rate = 20;
+  ASSERT_TRUE(tx.set_settings(ts));
+  ASSERT_TRUE(tx.play_animation(clip));
+  ASSERT_TRUE(tx.start());
+  ASSERT_TRUE(wait_for([&] { return tx.stats().clip_frames == clip.frames.size(); }, 5s));
+  tx.stop();
+  sent = tx.stats();
+}
+
 void run_lossy(codec::CodecId id, const Policy& policy) {
   const codec::Clip clip = test::clip_of(20, 11);  // 500 frames
   codec::EncoderConfig config;
@@ -172,18 +190,8 @@ void run_lossy(codec::CodecId id, const Policy& policy) {
   ASSERT_TRUE(rx.start());
   Relay relay(rx.local_port(), policy, id);
 
-  Transmitter tx;
-  TransmitterSettings ts;
-  ts.port = relay.port();
-  ts.compressed = config;
-  ts.transition_frames = 0;
-  ts.clock_rate = 20;
-  ASSERT_TRUE(tx.set_settings(ts));
-  ASSERT_TRUE(tx.play_animation(clip));
-  ASSERT_TRUE(tx.start());
-  ASSERT_TRUE(wait_for([&] { return tx.stats().clip_frames == clip.frames.size(); }, 5s));
-  tx.stop();
-  const auto sent = tx.stats();
+  TransmitterStats sent;
+  ASSERT_NO_FATAL_FAILURE(send_clip(clip, config, relay.port(), sent));
   // Let the last datagrams through, then stop the relay and the receiver.
   wait_for([&] { return rx.stats().datagrams + 1 >= sent.datagrams; }, 500ms);
   std::this_thread::sleep_for(50ms);
@@ -285,18 +293,8 @@ TEST(LiveLoss, AForgedNumberFarAheadDoesNotEndTheSession) {
   // on (decode of the .sgn then failed on its CRC).
   forge.corrupt_header_at = 250;
   Relay relay(rx.local_port(), forge, config.codec);
-  Transmitter tx;
-  TransmitterSettings ts;
-  ts.port = relay.port();
-  ts.compressed = config;
-  ts.transition_frames = 0;
-  ts.clock_rate = 20;
-  ASSERT_TRUE(tx.set_settings(ts));
-  ASSERT_TRUE(tx.play_animation(clip));
-  ASSERT_TRUE(tx.start());
-  ASSERT_TRUE(wait_for([&] { return tx.stats().clip_frames == clip.frames.size(); }, 5s));
-  tx.stop();
-  const auto sent = tx.stats();
+  TransmitterStats sent;
+  ASSERT_NO_FATAL_FAILURE(send_clip(clip, config, relay.port(), sent));
   wait_for([&] { return rx.stats().datagrams >= sent.datagrams + 2; }, 500ms);
   std::this_thread::sleep_for(50ms);
   relay.finish();

@@ -55,6 +55,12 @@ std::string clip() {
   return p.string();
 }
 
+// A generated clip of `seconds` (STEM.baf) encoded with `codec` (STEM.sgn).
+bool make_stream(const std::string& stem, int seconds, const char* codec) {
+  return run("generate -o " + stem + ".baf --seconds " + std::to_string(seconds)).code == 0 &&
+         run(std::string("encode --codec ") + codec + " " + stem + ".baf -o " + stem + ".sgn").code == 0;
+}
+
 std::size_t lines(const std::string& s) {
   return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
 }
@@ -522,8 +528,7 @@ TEST(CliTs, MuxReportsSkippedFramesAndStrictRefuses) {
 // and wrote the two units into --es, which `signts info` then refused.
 TEST(CliTs, DemuxOfALateV4StartTimesTheFirstFrameAndWritesFromTheHeader) {
   NEED_BINARY();
-  ASSERT_EQ(run("generate -s 4 -o late4.baf").code, 0);
-  ASSERT_EQ(run("encode --codec v4 late4.baf -o late4.sgn").code, 0);
+  ASSERT_TRUE(make_stream("late4", 4, "v4"));
   const CliRun m = run("mux '" + kSample + "' --motion late4.sgn -o late4.ts --start 40000 --json");
   ASSERT_EQ(m.code, 0) << m.err;
   const CliRun d = run("demux late4.ts -o back4.baf --es back4.sgn --json");
@@ -599,8 +604,7 @@ TEST(CliTs, MuxInsertsIntoAVariableRateInputUnlessReplaceNullsIsGiven) {
 // that says how much was left (as ffmpeg and TSDuck's inject); --strict fails.
 TEST(CliTs, MotionLongerThanTheTsIsCarriedToItsEndUnlessStrict) {
   NEED_BINARY();
-  ASSERT_EQ(run("generate -o long.baf --seconds 8").code, 0);
-  ASSERT_EQ(run("encode --codec v1 long.baf -o long.sgn").code, 0);
+  ASSERT_TRUE(make_stream("long", 8, "v1"));
   const CliRun m = run("mux '" + kSample + "' --motion long.sgn -o long.ts --json");
   ASSERT_EQ(m.code, 0) << m.err;
   const double left = json_number(m.out, "units_left");

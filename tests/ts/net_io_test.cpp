@@ -61,6 +61,32 @@ std::string motion(const ScratchDir& dir, double seconds) {
 
 // ------------------------------------------------------------------ pipes
 
+// `signts relay udp://127.0.0.1:PORT -o got.ts --udp-timeout 1 --json` running
+// in `dir` (rx.json, rx.err), and a socket `fd` to send it datagrams at `to`.
+struct UdpCapture {
+  explicit UdpCapture(const ScratchDir& dir) : port(free_port()) {
+    const std::string recv =
+        "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 1 --json > rx.json 2> rx.err";
+    cmd = "cd '" + dir.path().string() + "' && timeout 30 sh -c '" + recv + "'";
+    rx = std::thread([this] { EXPECT_EQ(std::system(cmd.c_str()), 0); });
+    EXPECT_TRUE(signts::test::wait_udp_bound(port));
+    fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    to.sin_family = AF_INET;
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    to.sin_port = htons(port);
+  }
+  // The socket closed, the relay ended (1 s after the last datagram).
+  void finish() {
+    ::close(fd);
+    rx.join();
+  }
+  std::uint16_t port;
+  std::string cmd;
+  std::thread rx;
+  int fd = -1;
+  sockaddr_in to{};
+};
+
 TEST(NetPipes, MuxThroughPipesEqualsFileToFile) {
   ScratchDir dir("net_pipe_mux");
   const std::string in = sample_path("broadcast_cbr.ts");
@@ -226,17 +252,9 @@ TEST(NetUdp, BitrateFromUdp) {
 TEST(NetUdp, InputToleratesLossAndCountsContinuityErrors) {
   ScratchDir dir("net_udp_loss");
   const std::string ts = slurp(cut_sample(dir, 1400));
-  const std::uint16_t port = free_port();
-  const std::string recv =
-      "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 1 --json > rx.json 2> rx.err";
-  const std::string cmd = "cd '" + dir.path().string() + "' && timeout 30 sh -c '" + recv + "'";
-  std::thread rx([&] { EXPECT_EQ(std::system(cmd.c_str()), 0); });
-  EXPECT_TRUE(signts::test::wait_udp_bound(port));
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  to.sin_port = htons(port);
+  UdpCapture cap(dir);
+  const int fd = cap.fd;
+  const sockaddr_in to = cap.to;
   std::size_t sent = 0, dropped = 0;
   for (std::size_t o = 0, n = 0; o < ts.size(); o += 1316, ++n) {
     if (n % 10 == 5) {
@@ -250,8 +268,7 @@ TEST(NetUdp, InputToleratesLossAndCountsContinuityErrors) {
     // must not lose more to its socket buffer than the test drops on purpose.
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  ::close(fd);
-  rx.join();
+  cap.finish();
   const Json j = Json::parse(slurp(dir.file("rx.json")));
   EXPECT_EQ(j["udp_input"]["datagrams"], sent);
   // The same count as bitrate's per-PID checker finds in what arrived; at
@@ -277,17 +294,9 @@ TEST(NetUdp, StrayDatagramsAreDroppedAndAByteStreamStillGetsThrough) {
   ScratchDir dir("net_udp_stray");
   const std::string ts = slurp(cut_sample(dir, 1400));
   for (const std::size_t chunk : {std::size_t{1316}, std::size_t{1000}}) {
-    const std::uint16_t port = free_port();
-    const std::string recv =
-        "\"" + kBin + "\" relay " + udp(port) + " -o got.ts --udp-timeout 1 --json > rx.json 2> rx.err";
-    const std::string cmd = "cd '" + dir.path().string() + "' && timeout 30 sh -c '" + recv + "'";
-    std::thread rx([&] { EXPECT_EQ(std::system(cmd.c_str()), 0); });
-    EXPECT_TRUE(signts::test::wait_udp_bound(port));
-    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in to{};
-    to.sin_family = AF_INET;
-    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    to.sin_port = htons(port);
+    UdpCapture cap(dir);
+    const int fd = cap.fd;
+    const sockaddr_in to = cap.to;
     const auto send = [&](const char* p, std::size_t n) {
       ::sendto(fd, p, n, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -301,8 +310,7 @@ TEST(NetUdp, StrayDatagramsAreDroppedAndAByteStreamStillGetsThrough) {
       if (chunk == 1316 && n == 100) send(junk.data(), junk.size());
       send(ts.data() + o, std::min(chunk, ts.size() - o));
     }
-    ::close(fd);
-    rx.join();
+    cap.finish();
     const Json j = Json::parse(slurp(dir.file("rx.json")));
     const std::string got = slurp(dir.file("got.ts"));
     if (chunk == 1316) {
