@@ -180,10 +180,12 @@ bool same_file(const std::string& a, const std::string& b) {
   return !ea && !eb && pa == pb;
 }
 
-Result<void> check_output_is_not_input(const std::string& output, const std::string& input) {
+Result<void> check_output_is_not_input(const std::string& output, const std::string& input,
+                                       std::string_view option) {
   if (!same_file(output, input)) return {};
   return Error(ErrorCode::InvalidArgument, "output " + output + " is the input file " + input +
-                                               ": give another -o (it would be overwritten)");
+                                               ": give another " + std::string(option) +
+                                               " (it would be overwritten)");
 }
 
 Result<void> check_outputs_differ(const std::vector<std::pair<std::string, std::string>>& outputs) {

@@ -90,14 +90,15 @@ TEST(CliImport, AnOutputThatIsTheInputIsRefused) {
     EXPECT_EQ(slurp(dir.file("rig.bvh")), unity_rig()) << cmd;
   }
   EXPECT_EQ(run_signts(dir, "import rig.bvh -o rig.baf").exit_code, 0);
-  // eval -o, train, bitrate --csv and render turned their input into their
+  // eval -o, train, bitrate --csv, render and view --screenshot turned their input into their
   // output, exit 0 (the decoded clip, a tables file, a CSV, a video).
   const std::string ts = std::string(SIGNTS_SOURCE_DIR) + "/samples/broadcast_cbr.ts";
   ASSERT_EQ(run_signts(dir, "mux '" + ts + "' --motion rig.baf -o in.ts").exit_code, 0);
   const std::string baf = slurp(dir.file("rig.baf")), muxed = slurp(dir.file("in.ts"));
   for (const char* cmd :
        {"eval rig.baf -o rig.baf", "train rig.baf -o ./rig.baf", "bitrate in.ts --csv in.ts",
-        "render in.ts --frames 0:2 -o in.ts", "render rig.baf --compare in.ts -o in.ts"}) {
+        "render in.ts --frames 0:2 -o in.ts", "render rig.baf --compare in.ts -o in.ts",
+        "view rig.baf --frames 2 --screenshot rig.baf"}) {
     auto r = run_signts(dir, cmd);
     EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.err;
     EXPECT_NE(r.err.find("is the input file"), std::string::npos) << cmd << ": " << r.err;

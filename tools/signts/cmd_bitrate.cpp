@@ -281,7 +281,8 @@ int cmd_bitrate(int argc, char** argv) {
   WindowOutputs out;
   for (const char* name : {"csv", "plot"})
     if (auto o = args.get(name))
-      if (auto r = core::check_output_is_not_input(*o, in); !r) return fail("bitrate", r.error(), kExitUsage);
+      if (auto r = core::check_output_is_not_input(*o, in, std::string("--") + name); !r)
+        return fail("bitrate", r.error(), kExitUsage);
   if (auto c = args.get("csv")) {
     auto f = core::AtomicFile::create(*c);
     if (!f) return fail("bitrate", f.error(), kExitOutput);

@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "signts/codec/stream_decoder.hpp"
+#include "signts/core/file.hpp"
 #include "signts/live/endpoint.hpp"
 #include "signts/live/receiver.hpp"
 #include "signts/ts/demux.hpp"
@@ -204,6 +205,9 @@ int cmd_view(int argc, char** argv) {
   }
   const auto shot = args.get("screenshot");
   if (shot && max_frames < 0) return fail(kCmd, "--screenshot needs --frames N", kExitUsage);
+  if (shot && args.positionals()[0].rfind("udp://", 0) != 0)  // the PNG would replace the clip
+    if (auto r = core::check_output_is_not_input(*shot, args.positionals()[0], "--screenshot"); !r)
+      return fail(kCmd, r.error(), kExitUsage);
   Playback pb;
   if (const int rc = open_source(args.positionals()[0], args, pb); rc != kExitOk) return rc;
   auto win = ViewWindow::open(width, height, "signts view");

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <span>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -76,7 +77,8 @@ bool same_file(const std::string& a, const std::string& b);
 /// command would replace its own input ("OUT is the input file: give another -o").
 /// For every command that writes a file from one it reads; the caller maps the
 /// error to a usage error.
-Result<void> check_output_is_not_input(const std::string& output, const std::string& input);
+Result<void> check_output_is_not_input(const std::string& output, const std::string& input,
+                                       std::string_view option = "-o");
 /// A command's outputs, as (option, path) pairs, an empty path for one not
 /// given: InvalidArgument when two name the same file (or both standard output,
 /// "-"). Two outputs on one name would share its temporary and leave a mix of
