@@ -376,6 +376,39 @@ TEST(Cli, V4SaysWhatItCannotDoAsAsked) {
   EXPECT_NE(tall.err.find("(over 200), sent before every key frame"), std::string::npos) << tall.err;
 }
 
+// What a stream leaves out of the clip is said (it was silent, and the decoded
+// clip differed by metres): frame lengths other than the skeleton's (no codec
+// carries them), a root that moves under v1 (v1-v3 carry no root position),
+// and a v4 root past the 1 km its stream carries. -q keeps stderr quiet and
+// the JSON still lists them.
+TEST(Cli, EncodeAndEvalSayWhatTheStreamLeavesOut) {
+  ScratchDir d("cli_left_out");
+  ASSERT_EQ(run_signts(d, "generate --seconds 1 -o clip.baf").exit_code, 0);
+  auto clip = signts::codec::read_baf(d.file("clip.baf"));
+  ASSERT_TRUE(clip);
+  auto odd = *clip;
+  odd.frames[3].bones[8].length = 0;
+  for (auto& f : odd.frames) f.bones[0].position.x += 2.0e6f;  // 2 km to the side
+  ASSERT_TRUE(signts::codec::write_baf(d.file("odd.baf"), odd));
+  for (const char* codec : {"v1", "v4"}) {
+    auto e = run_signts(d, std::string("eval -q --json --codec ") + codec + " odd.baf");
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+    EXPECT_EQ(e.err.find("warning"), std::string::npos) << "-q: " << e.err;
+    const Json w = Json::parse(e.out)["warnings"];
+    ASSERT_EQ(w.size(), 2u) << codec << ": " << w.dump();
+    EXPECT_NE(w[0].get<std::string>().find("frame bone lengths differ from the skeleton's by up to"),
+              std::string::npos);
+    EXPECT_NE(w[1].get<std::string>().find(std::string(codec) == "v1" ? "v1 carries no root position"
+                                                                      : "past what a v4 stream carries"),
+              std::string::npos)
+        << w[1];
+    auto enc = run_signts(d, std::string("encode --codec ") + codec + " odd.baf -o odd.sgn");
+    EXPECT_NE(enc.err.find("frame bone lengths differ"), std::string::npos) << enc.err;
+  }
+  auto clean = run_signts(d, "eval --json --codec v1 clip.baf");
+  EXPECT_TRUE(Json::parse(clean.out)["warnings"].empty()) << clean.out;
+}
+
 // A report and data on standard output together: the JSON went into the
 // binary stream, exit 0. Refused as import, export, generate, mux and relay do.
 TEST(Cli, AReportAndDataAreNeverBothOnStandardOutput) {

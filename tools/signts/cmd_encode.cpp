@@ -40,10 +40,11 @@ int cmd_encode(int argc, char** argv) {
   const std::string& in = args.positionals()[0];
   std::vector<std::string> warnings;
   auto say = [&](const std::string& w) {
-    warn("encode", in + ": " + w);
+    if (args.verbosity() >= 0) warn("encode", in + ": " + w);
     warnings.push_back(w);
   };
   if (const std::string w = header_size_warning(stream->header); !w.empty()) say(w);
+  for (const std::string& w : clip_warnings(*clip, stream->header)) say(w);
   std::size_t interval = header_interval(stream->header);
   if (auto hi = args.get("header-interval")) {
     auto v = parse_int(*hi);

@@ -260,11 +260,13 @@ int cmd_eval(int argc, char** argv) {
   }
   Json j = report_json(in, *clip, *run, errors, rate, codec::measure_activity(*clip));
   Json warnings = Json::array();
-  for (const std::string& w :
-       {header_size_warning(run->stream.header),
-        rate_target_missed(*config, run->stream.header, j["es_kbps_total_mean"].get<double>())})
+  std::vector<std::string> said = {
+      header_size_warning(run->stream.header),
+      rate_target_missed(*config, run->stream.header, j["es_kbps_total_mean"].get<double>())};
+  for (std::string& w : clip_warnings(*clip, run->stream.header)) said.push_back(std::move(w));
+  for (const std::string& w : said)
     if (!w.empty()) {
-      warn("eval", in + ": " + w);
+      if (args.verbosity() >= 0) warn("eval", in + ": " + w);
       warnings.push_back(w);
     }
   j["warnings"] = warnings;

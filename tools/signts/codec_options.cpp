@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "codec_options.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <glm/geometric.hpp>
 
 #include "signts/codec/baf.hpp"
 #include "signts/codec/v2_tables.hpp"
@@ -155,6 +157,58 @@ std::string header_size_warning(const codec::StreamHeader& header) {
       "is %zu bytes (over 200), sent before every key frame: %.2f kbit/s of the rate",
       bytes, static_cast<double>(bytes) * 8 * fps / key / 1000);
   return line;
+}
+
+std::vector<std::string> clip_warnings(const codec::Clip& clip, const codec::StreamHeader& header) {
+  std::vector<std::string> out;
+  const auto& bones = clip.skeleton.bones;
+  double worst_length = 0, root_moves = 0, far = 0;
+  std::size_t length_bone = 0, length_frame = 0, far_bone = 0, far_frame = 0;
+  const bool v4 = header.codec == codec::CodecId::V4;
+  for (std::size_t f = 0; f < clip.frames.size(); ++f)
+    for (std::size_t b = 0; b < codec::kBoneCount; ++b) {
+      const codec::Bone& bone = clip.frames[f].bones[b];
+      if (const double d = std::fabs(bone.length - header.lengths[b]); d > worst_length) {
+        worst_length = d;
+        length_bone = b;
+        length_frame = f;
+      }
+      if (b == 0) root_moves = std::max<double>(root_moves, glm::length(bone.position - header.positions[0]));
+      if (v4 && (b == 0 || (b >= codec::kBodyBones && b < codec::kBodyBones + codec::kFaceBones)))
+        for (int k = 0; k < 3; ++k)
+          if (const double over = std::fabs(bone.position[k]) - (b == 0 ? 1.0e6 : 1.0e4); over > far) {
+            far = over;
+            far_bone = b;
+            far_frame = f;
+          }
+    }
+  char line[320];
+  if (worst_length > 0.5) {
+    std::snprintf(
+        line, sizeof line,
+        "frame bone lengths differ from the skeleton's by up to %.1f mm (%s, frame %zu): every codec "
+        "carries the skeleton's lengths",
+        worst_length, bones[length_bone].name.c_str(), length_frame);
+    out.push_back(line);
+  }
+  if (!v4 && root_moves > 1) {
+    std::snprintf(
+        line, sizeof line,
+        "the root moves up to %.0f mm from its rest place, and %s carries no root position: the decoded "
+        "signer stays in place (v4 carries it)",
+        root_moves, codec::codec_name(header.codec).c_str());
+    out.push_back(line);
+  }
+  if (far > 0) {
+    std::snprintf(
+        line, sizeof line,
+        "%s lies %.0f mm past what a v4 stream carries (%s) in frame %zu: the decoder shows it at the "
+        "limit",
+        bones[far_bone].name.c_str(), far, far_bone == 0 ? "1 km from the origin" : "10 m from the head",
+        far_frame);
+    out.push_back(line);
+  }
+  return out;
 }
 
 std::string rate_target_missed(const codec::EncoderConfig& requested, const codec::StreamHeader& header,

@@ -41,6 +41,12 @@ std::size_t header_interval(const codec::StreamHeader& header);
 /// (docs/format/v4.md §1: a rig of other proportions is sent bone by bone,
 /// up to 1 281 bytes, before every key frame): the warning to give, or empty.
 std::string header_size_warning(const codec::StreamHeader& header);
+/// What the stream of `header` leaves out of `clip`, one warning each (empty:
+/// nothing): frame bone lengths other than the skeleton's (every codec carries
+/// the skeleton's lengths), a root that moves under v1-v3 (they carry no root
+/// position), and for v4 positions past the limits its decoder accepts (the
+/// encoder aims at the limit: a root beyond 1 km, a face point beyond 10 m).
+std::vector<std::string> clip_warnings(const codec::Clip& clip, const codec::StreamHeader& header);
 std::string rate_target_missed(const codec::EncoderConfig& requested, const codec::StreamHeader& header,
                                double kbps);
 
