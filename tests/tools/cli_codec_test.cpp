@@ -141,6 +141,12 @@ TEST(Cli, CorruptInputGivesOneLocatedLineAndNoOutputFile) {
   EXPECT_EQ(c.exit_code, 3);
   EXPECT_NE(c.err.find("cut.sgn: byte "), std::string::npos) << c.err;
   EXPECT_FALSE(std::filesystem::exists(d.file("out.baf")));
+  // Cut to 192 bytes: the header's 'G' (0x47, at byte 4) and 188 bytes after it
+  // passed for one TS packet: "this is an MPEG-2 transport stream".
+  std::ofstream(d.file("c192.sgn"), std::ios::binary) << sgn.substr(0, 192);
+  auto t = run_signts(d, "decode c192.sgn -o out.baf");
+  EXPECT_EQ(t.exit_code, 3);
+  EXPECT_NE(t.err.find("c192.sgn: byte 0: unit of"), std::string::npos) << t.err;
   auto m = run_signts(d, "decode missing.sgn -o out.baf");
   EXPECT_EQ(m.exit_code, 3);
   EXPECT_NE(m.err.find("missing.sgn"), std::string::npos);

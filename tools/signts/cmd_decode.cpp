@@ -36,7 +36,10 @@ int cmd_decode(int argc, char** argv) {
     if (format == import::MotionFormat::Baf)
       return fail("decode", in + ": this is a BAF motion clip, not a signts stream (.sgn): encode it first",
                   kExitBadInput);
-    if (format == import::MotionFormat::Unknown && ts::detect_packet_format(*bytes))
+    // A signts stream cut short is not a TS, though its header's 'G' 188 bytes
+    // before the cut can pass for one packet behind a 4-byte prefix.
+    if (format == import::MotionFormat::Unknown && !codec::looks_like_stream(*bytes) &&
+        ts::detect_packet_format(*bytes))
       return fail("decode",
                   in + ": this is an MPEG-2 transport stream, not a signts stream (.sgn): signts demux " +
                       in + " --es OUT.sgn takes its motion out (or -o OUT.baf decodes it)",
