@@ -195,6 +195,16 @@ TEST(CliTs, BitrateStreamPredictsTsCost) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("\"ts_kbps\""), std::string::npos);
   EXPECT_NE(r.out.find("\"peak_ts_kbps\""), std::string::npos);
+  // A motion= budget is checked against the predicted peak (it was ignored);
+  // what measures a TS is refused, not ignored.
+  EXPECT_EQ(run("bitrate --stream " + clip() + " --codec v1 --budget motion=1k -q").code, 1);
+  EXPECT_EQ(run("bitrate --stream " + clip() + " --codec v1 --budget motion=2M -q").code, 0);
+  for (const std::string& extra :
+       {std::string(" --budget 0x100=1M"), std::string(" --csv x.csv"), std::string(" --window 0.5"),
+        " '" + std::string(SIGNTS_SOURCE_DIR) + "/samples/broadcast_cbr.ts'"}) {
+    const CliRun u = run("bitrate --stream " + clip() + " --codec v1" + extra);
+    EXPECT_EQ(u.code, 2) << extra << ": " << u.err;
+  }
 }
 
 namespace {

@@ -28,7 +28,26 @@ std::string fmt_rate(double bps) {
   return b;
 }
 
+core::Result<std::vector<ts::Budget>> budgets_from(const ArgParser& args);
+
+// --stream: the options of a TS measurement would be ignored, so they are
+// refused; a motion= budget is checked against the predicted peak.
 int predict(const ArgParser& args, const std::string& path) {
+  if (!args.positionals().empty())
+    return fail(
+        "bitrate",
+        "--stream predicts a motion stream's cost: give no input TS too (" + args.positionals()[0] + ")",
+        kExitUsage);
+  for (const char* o : {"csv", "plot", "window", "program", "ts-rate", "average"})
+    if (args.has(o))
+      return fail("bitrate", std::string("--") + o + " measures a TS: it does not go with --stream",
+                  kExitUsage);
+  auto budgets = budgets_from(args);
+  if (!budgets) return fail("bitrate", budgets.error(), kExitUsage);
+  for (const ts::Budget& b : *budgets)
+    if (!b.motion)
+      return fail("bitrate", "with --stream only a motion=RATE budget applies (the stream has no PID yet)",
+                  kExitUsage);
   auto in = motion_cost_input(path, args);
   if (!in)
     return fail("bitrate", in.error(),
@@ -37,12 +56,22 @@ int predict(const ArgParser& args, const std::string& path) {
   for (std::size_t i = 0; i < in->sizes.size(); ++i) units.push_back({in->sizes[i], in->pts_offsets_90k[i]});
   auto c = ts::predict_motion_cost(units, in->duration_s);  // 0 (unknown): the span of the PTS
   if (!c) return fail("bitrate", c.error().in_file(path), kExitBadInput);
+  std::string broken;
+  for (const ts::Budget& b : *budgets)
+    if (c->peak_ts_bps > b.bps && broken.empty()) {
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "%s: the predicted TS peak of %.1f kbit/s is over the motion budget of %.1f kbit/s",
+                    path.c_str(), c->peak_ts_bps / 1000, b.bps / 1000);
+      broken = line;
+    }
   if (args.has("json")) {
     Json j = json_report("bitrate");
     j["input"] = path;
     j["stream"] = path;
     j["fps"] = round_to(in->fps, 6);
-    j["units"] = c->units;
+    j["units"] = c->units;  // PES: a packed v4 PES carries several units
+    j["pes"] = c->units;
     j["units_per_s"] = round_to(c->fps, 6);
     j["payload_kbps"] = kbps(c->payload_bps);
     j["pes_kbps"] = kbps(c->pes_bps);
@@ -50,16 +79,25 @@ int predict(const ArgParser& args, const std::string& path) {
     j["peak_ts_kbps"] = kbps(c->peak_ts_bps);
     j["packets_per_s"] = round_to(c->packets_per_s, 3);
     j["pack_mode"] = in->pack_mode.empty() ? Json(nullptr) : Json(in->pack_mode);
+    j["budget_broken"] = broken.empty() ? Json(nullptr) : Json(broken);
     print_json(j);
-    return kExitOk;
+  } else {
+    // Packed v4 carries several units in a PES: the count is of PES then.
+    const char* what = in->pack_mode.empty() ? "units" : "PES";
+    std::printf("stream: %s (%.3f frames/s, %llu %s incl. repeated headers)\n", path.c_str(), in->fps,
+                static_cast<unsigned long long>(c->units), what);
+    std::printf("payload      %10.1f kbit/s\n", c->payload_bps / 1000);
+    std::printf("PES          %10.1f kbit/s  (+14 header bytes per %s)\n", c->pes_bps / 1000,
+                in->pack_mode.empty() ? "unit" : "PES");
+    std::printf("TS           %10.1f kbit/s  (%.1f packets/s, AF stuffing in the last packet)\n",
+                c->ts_bps / 1000, c->packets_per_s);
+    std::printf("TS peak 1 s  %10.1f kbit/s  (set the PID budget at least this high)\n",
+                c->peak_ts_bps / 1000);
   }
-  std::printf("stream: %s (%.3f frames/s, %llu units incl. repeated headers)\n", path.c_str(), in->fps,
-              static_cast<unsigned long long>(c->units));
-  std::printf("payload      %10.1f kbit/s\n", c->payload_bps / 1000);
-  std::printf("PES          %10.1f kbit/s  (+14 header bytes per unit)\n", c->pes_bps / 1000);
-  std::printf("TS           %10.1f kbit/s  (%.1f packets/s, AF stuffing in the last packet)\n",
-              c->ts_bps / 1000, c->packets_per_s);
-  std::printf("TS peak 1 s  %10.1f kbit/s  (set the PID budget at least this high)\n", c->peak_ts_bps / 1000);
+  if (!broken.empty()) {
+    if (args.verbosity() >= 0) std::fprintf(stderr, "signts bitrate: budget broken: %s\n", broken.c_str());
+    return kExitCheckFailed;
+  }
   return kExitOk;
 }
 
