@@ -382,6 +382,19 @@ TEST(Cli, V4SaysWhatItCannotDoAsAsked) {
   EXPECT_NE(tall.err.find("(over 200), sent before every key frame"), std::string::npos) << tall.err;
 }
 
+// A .pose without frames (exported from a clip of none) is a short header of
+// floats: info called it "MPEG-2 transport stream, 2 packets of 192 bytes".
+TEST(Cli, InfoOfAPoseWithoutFramesSaysPose) {
+  ScratchDir d("cli_info_empty_pose");
+  ASSERT_EQ(run_signts(d, "generate --seconds 1 -o clip.baf").exit_code, 0);
+  const std::string text = signts::test::slurp(d.file("clip.baf"));
+  std::ofstream(d.file("none.baf")) << text.substr(0, text.find("end_header") + 11);
+  ASSERT_EQ(run_signts(d, "export none.baf -o none.pose").exit_code, 0);
+  auto i = run_signts(d, "info none.pose");
+  ASSERT_EQ(i.exit_code, 0) << i.err;
+  EXPECT_NE(i.out.find("none.pose: pose motion file, 0 frames"), std::string::npos) << i.out;
+}
+
 // What a stream leaves out of the clip is said (it was silent, and the decoded
 // clip differed by metres): frame lengths other than the skeleton's (no codec
 // carries them), a root that moves under v1 (v1-v3 carry no root position),

@@ -300,8 +300,10 @@ core::Result<Description> describe_file(const std::string& path, const std::vect
   if (codec::looks_like_baf(text)) return describe_baf(text);
   if (looks_like_sgn(bytes)) return describe_sgn(bytes);
   if (text.substr(0, 4) == "SGTB") return describe_tables_file(bytes);
-  if (looks_like_ts(bytes)) return describe_ts(bytes);
+  // A motion file by its signature first: a .pose without frames is a short
+  // header of floats, and the TS reader found "2 packets of 192 bytes" in one.
   if (import::detect_format(path) != import::MotionFormat::Unknown) return describe_motion(path);
+  if (looks_like_ts(bytes)) return describe_ts(bytes);
   // more file types are described below by their owners
   std::string head;
   for (std::size_t i = 0; i < std::min<std::size_t>(4, bytes.size()); ++i) {
