@@ -84,6 +84,22 @@ TEST_F(RenderCli, CompareRendersTwoViewsSideBySide) {
   EXPECT_EQ(img->height, 60);
 }
 
+// Clips of another rate or length are paired by index: said (it was silent).
+TEST_F(RenderCli, CompareSaysWhenTheClipsDifferInRateOrLength) {
+  test::ScratchDir out("cli_cmp_rate");
+  ASSERT_EQ(test::run_command(std::string("'") + SIGNTS_BIN + "' generate -s 1 --fps 24 -o '" +
+                              out.file("c24.baf") + "'"),
+            0);
+  std::string said;  // stderr, through stdout (run_command drops stderr)
+  ASSERT_EQ(test::run_command("{ '" + std::string(SIGNTS_BIN) + "' render '" + in() + "' --compare '" +
+                                  out.file("c24.baf") + "' --size 80x60 --frames 0:2 -o '" +
+                                  out.file("c.png") + "' 2>&1; }",
+                              &said),
+            0);
+  EXPECT_NE(said.find("its frame rate (24/1) is not the input's"), std::string::npos) << said;
+  EXPECT_NE(said.find("frames: the video ends with the shorter"), std::string::npos) << said;
+}
+
 TEST_F(RenderCli, SceneAndCameraOptionsAreApplied) {
   test::ScratchDir out("cli_scene");
   const std::string scene = out.file("s.scene");

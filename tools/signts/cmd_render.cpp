@@ -308,6 +308,17 @@ int run(const Request& q) {
     auto c = load_clip(*q.compare);
     if (!c) return fail(kCmd, c.error(), kExitBadInput);
     other = std::move(c).value();
+    // Frames are paired by index at the input's rate: say when that pairs
+    // different times, or when the shorter clip ends the video.
+    if (q.verbosity >= 0 && !(other->rate == clip->rate))
+      warn(kCmd,
+           *q.compare + ": its frame rate (" + std::to_string(other->rate.num) + "/" +
+               std::to_string(other->rate.den) + ") is not the input's (" + std::to_string(clip->rate.num) +
+               "/" + std::to_string(clip->rate.den) +
+               "): frames are paired by index, so the two drift apart (resample it: signts import --fps)");
+    if (q.verbosity >= 0 && other->frames.size() != clip->frames.size())
+      warn(kCmd, "the clips have " + std::to_string(clip->frames.size()) + " and " +
+                     std::to_string(other->frames.size()) + " frames: the video ends with the shorter");
   }
   if (clip->frames.empty()) return fail(kCmd, q.input + ": the clip has no frames", kExitBadInput);
   auto sink = render::open_frame_sink(q.output, {clip->rate, q.crf, q.range.first, q.format});
