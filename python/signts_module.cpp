@@ -203,7 +203,14 @@ codec::EncoderConfig encoder_config(const std::string& name, std::optional<float
     throw py::value_error("max_error_mm, kbps, key_interval and v4_revision are v4 options (codec='v4')");
   if (v4.max_error_mm) c.max_error_mm = *v4.max_error_mm;
   if (v4.kbps) c.target_kbps = *v4.kbps;
-  if (v4.key_interval) c.key_interval = *v4.key_interval;
+  if (v4.key_interval) {
+    if (*v4.key_interval < 1 || *v4.key_interval > 255)  // 0 is the config's "default": not a value to give
+      throw py::value_error("key_interval must be 1..255 frames");
+    c.key_interval = *v4.key_interval;
+  }
+  if (v4.max_error_mm && v4.kbps)
+    throw py::value_error(
+        "give max_error_mm (the tolerance) or kbps (a rate: the tolerance is searched), not both");
   if (v4.revision) c.v4_revision = *v4.revision;
   if (tables) {
     c.tables = take(codec::read_tables_file(*tables), *tables);

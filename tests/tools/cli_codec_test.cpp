@@ -40,6 +40,18 @@ TEST(Cli, BadOptionOrCommandIsAUsageError) {
   EXPECT_EQ(run_signts(d, "frobnicate").exit_code, 2);
   EXPECT_EQ(run_signts(d, "eval --codec v9 x.baf").exit_code, 2);
   EXPECT_EQ(run_signts(d, "generate --seconds -3 -o x.baf").exit_code, 2);
+  // Options another codec would take were accepted and ignored; a range error
+  // names its option.
+  ASSERT_EQ(run_signts(d, "generate --seconds 1 -o g.baf").exit_code, 0);
+  for (const char* cmd : {"encode --codec v4 --kbps 5 --max-error-mm 2 g.baf -o y.sgn",
+                          "encode --codec v1 --threshold 0.1 g.baf -o y.sgn",
+                          "eval --codec v4 --zero-interval 0.1 g.baf"}) {
+    auto u = run_signts(d, cmd);
+    EXPECT_EQ(u.exit_code, 2) << cmd << ": " << u.err;
+  }
+  auto range = run_signts(d, "encode --codec v4 --max-error-mm 100 g.baf -o y.sgn");
+  EXPECT_EQ(range.exit_code, 2);
+  EXPECT_NE(range.err.find("--max-error-mm: max error must be in"), std::string::npos) << range.err;
 }
 
 TEST(Cli, GenerateEncodeDecodeEvalWorkAsWritten) {

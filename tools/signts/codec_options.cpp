@@ -73,10 +73,27 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
                  "--max-error-mm, --kbps, --key-interval and --v4-revision apply to v4 only");
   if (args.get("kbps") && !(c.target_kbps > 0))
     return Error(ErrorCode::InvalidArgument, "--kbps needs a rate above 0");
-  SIGNTS_RETURN_IF_ERROR(c.validate());
+  // --kbps searches the tolerance: a --max-error-mm beside it was ignored.
+  if (args.get("kbps") && args.get("max-error-mm"))
+    return Error(
+        ErrorCode::InvalidArgument,
+        "give --max-error-mm (the tolerance) or --kbps (a rate: the tolerance is searched), not both");
+  const bool v2_only =
+      args.get("threshold") || args.get("zero-interval") || args.get("one-interval") || args.get("tables");
+  if (v2_only && c.codec != codec::CodecId::V2 && c.codec != codec::CodecId::V3)
+    return Error(ErrorCode::InvalidArgument,
+                 "--threshold, --zero-interval, --one-interval and --tables apply to v2 and v3 only");
+  if (auto v = c.validate(); !v) {  // say which option the value came from
+    std::string what = v.error().detail;
+    for (const auto& [prefix, opt] : {std::pair<const char*, const char*>{"threshold", "--threshold"},
+                                    {"max error", "--max-error-mm"},
+                                    {"zero interval", "--zero-interval"},
+                                    {"one interval", "--one-interval"},
+                                    {"rate target", "--kbps"}})
+      if (what.rfind(prefix, 0) == 0) what = std::string(opt) + ": " + what;
+    return Error(v.error().code, what);
+  }
   if (auto path = args.get("tables")) {
-    if (c.codec == codec::CodecId::V1)
-      return Error(ErrorCode::InvalidArgument, "--tables applies to v2 and v3 only");
     auto tables = codec::read_tables_file(*path);
     if (!tables) return tables.error().in_file(*path);
     c.tables = std::move(tables).value();
