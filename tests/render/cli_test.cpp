@@ -100,6 +100,26 @@ TEST_F(RenderCli, CompareSaysWhenTheClipsDifferInRateOrLength) {
   EXPECT_NE(said.find("frames: the video ends with the shorter"), std::string::npos) << said;
 }
 
+// A --pid that is not the motion's said "no decodable motion frames in the range".
+TEST_F(RenderCli, AWrongPidSaysWhatItHolds) {
+  test::ScratchDir out("cli_wrong_pid");
+  const std::string bin = std::string("'") + SIGNTS_BIN + "'";
+  ASSERT_EQ(
+      test::run_command(bin + " mux '" + std::string(SIGNTS_SOURCE_DIR) +
+                        "/samples/broadcast_cbr.ts' --motion '" + in() + "' -o '" + out.file("s.ts") + "'"),
+      0);
+  for (const auto& [pid, says] :
+       {std::pair<const char*, const char*>{"0x100", "PID 0x0100 carries no signts motion stream"},
+        {"0x999", "PID 0x0999 has no packets"}}) {
+    std::string said;
+    EXPECT_EQ(test::run_command("{ " + bin + " render '" + out.file("s.ts") + "' --pid " + pid + " -o '" +
+                                    out.file("x.png") + "' 2>&1; }",
+                                &said),
+              3);
+    EXPECT_NE(said.find(says), std::string::npos) << said;
+  }
+}
+
 TEST_F(RenderCli, SceneAndCameraOptionsAreApplied) {
   test::ScratchDir out("cli_scene");
   const std::string scene = out.file("s.scene");

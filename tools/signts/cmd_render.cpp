@@ -279,7 +279,17 @@ int run_ts(const Request& q) {
                                                                 : kExitBadInput;
     return fail(kCmd, stats.error().file.empty() ? stats.error().in_file(q.input) : stats.error(), exit);
   }
-  if (!t.renderer) return fail(kCmd, q.input + ": no decodable motion frames in the range", kExitBadInput);
+  if (!t.renderer) {
+    // Say why: a PID with no packets, or none of a signts stream, before the range.
+    char pid[16];
+    std::snprintf(pid, sizeof pid, "0x%04X", static_cast<unsigned>(q.pid.value_or(0)));
+    if (q.pid && stats->pid_packets == 0)
+      return fail(kCmd, q.input + ": PID " + pid + " has no packets", kExitBadInput);
+    if (q.pid && t.decoder.stats().headers == 0)
+      return fail(kCmd, q.input + ": PID " + pid + " carries no signts motion stream (no stream header)",
+                  kExitBadInput);
+    return fail(kCmd, q.input + ": no decodable motion frames in the range", kExitBadInput);
+  }
   if (auto r = t.renderer->finish(); !r) return fail(kCmd, r.error(), kExitOutput);
   if (q.json) {
     Json j = json_report(kCmd);
