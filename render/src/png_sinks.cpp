@@ -3,6 +3,7 @@
 // comes) and a single still. PNG files carry no time: pts only orders them.
 #include "png_sinks.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <system_error>
 
@@ -34,12 +35,17 @@ core::Result<void> make_parent_dirs(const std::string& file) {
 
 }  // namespace
 
-PngSequenceSink::PngSequenceSink(std::string pattern, std::uint64_t first_number)
-    : pattern_(std::move(pattern)), first_number_(first_number) {}
+PngSequenceSink::PngSequenceSink(std::string pattern, std::uint64_t first_number, double fps)
+    : pattern_(std::move(pattern)), first_number_(first_number), fps_(fps > 0 ? fps : 25) {}
 
 core::Result<void> PngSequenceSink::write(const Image& image, double pts_s) {
   SIGNTS_RETURN_IF_ERROR(check_frame(image, pts_s, width_, height_));
-  SIGNTS_ASSIGN_OR_RETURN(const std::string path, format_frame_path(pattern_, first_number_ + frames_));
+  if (frames_ == 0) first_pts_ = pts_s;
+  const double k = std::round((pts_s - first_pts_) * fps_);
+  const std::uint64_t at =
+      std::max<std::uint64_t>(next_, k > 0 && k < 1e15 ? static_cast<std::uint64_t>(k) : 0);
+  next_ = at + 1;
+  SIGNTS_ASSIGN_OR_RETURN(const std::string path, format_frame_path(pattern_, first_number_ + at));
   if (frames_ == 0) SIGNTS_RETURN_IF_ERROR(make_parent_dirs(path));
   SIGNTS_RETURN_IF_ERROR(write_png(path, image));
   width_ = image.width;

@@ -7,10 +7,13 @@
 
 namespace signts::render {
 
-/// Frame n goes to format_frame_path(pattern, first_number + n), atomically.
+/// A frame at `pts_s` goes to format_frame_path(pattern, first_number + k),
+/// atomically, k = its time from the first frame in frame periods of `fps`
+/// (rounded, kept increasing): a clip's frame n is number n, and a gap in a
+/// stream's time (lost motion in a TS) stays a gap in the numbers, as in a video.
 class PngSequenceSink final : public FrameSink {
  public:
-  PngSequenceSink(std::string pattern, std::uint64_t first_number);
+  PngSequenceSink(std::string pattern, std::uint64_t first_number, double fps);
   core::Result<void> write(const Image& image, double pts_s) override;
   core::Result<void> finish() override;
   std::uint64_t frames_written() const override { return frames_; }
@@ -18,6 +21,9 @@ class PngSequenceSink final : public FrameSink {
  private:
   std::string pattern_;
   std::uint64_t first_number_;
+  double fps_;
+  double first_pts_ = 0;
+  std::uint64_t next_ = 0;  // the lowest k the next frame may take
   std::uint64_t frames_ = 0;
   int width_ = 0, height_ = 0;
 };

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 
 #include "render_test_util.hpp"
 #include "signts/render/frame_sink.hpp"
@@ -127,6 +129,25 @@ TEST(FrameSink, BadPathsAndOptionsAreRejectedBeforeAnythingIsWritten) {
   EXPECT_FALSE(open_frame_sink(dir.file("a.mp4"), {.rate = {0, 1}}));
   EXPECT_FALSE(open_frame_sink(dir.file("a.mp4"), {.crf = 52}));
   EXPECT_EQ(dir.count_files(), 0u);
+}
+
+// A PNG's number is its frame's time in frame periods from the first, so a
+// gap in a stream's time (lost motion in a TS) stays a gap, as in the video:
+// the files were numbered straight through (58 files for a 72-frame span).
+TEST(FrameSink, PngNumbersFollowTheFramesTime) {
+  test::ScratchDir dir("png_times");
+  auto s = open_frame_sink(dir.file("f/%03d.png"), {.rate = {25, 1}, .first_number = 10});
+  ASSERT_TRUE(s);
+  const Image img(16, 16);
+  for (const double t : {0.0, 0.04, 0.081, 0.4, 0.41, 0.44})  // a gap after 0.08; 0.41 rounds onto 0.40
+    ASSERT_TRUE((*s)->write(img, t));
+  ASSERT_TRUE((*s)->finish());
+  for (const int n : {10, 11, 12, 20, 21, 22}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "f/%03d.png", n);
+    EXPECT_TRUE(std::filesystem::exists(dir.file(name))) << name;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.file("f/013.png")));
 }
 
 }  // namespace
