@@ -227,6 +227,9 @@ void BitrateAnalyzer::Impl::maybe_decide(bool force) {
     using From = PcrPidChoice::From;
     if (c.from == From::Declared)
       return decide(c.pid, "PCR_PID of programme " + std::to_string(pmt->program_number));
+    if (pmt == nullptr && cfg.program)
+      return decide(c.pid, "the PID with most PCRs (programme " + std::to_string(*cfg.program) +
+                               " is not in the stream)");
     if (c.from == From::Input || pmt == nullptr)
       return decide(c.pid, "the PID with most PCRs (no programme declares a usable PCR_PID)");
     char b[160];
