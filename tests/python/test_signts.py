@@ -450,6 +450,11 @@ def test_v4_options_and_mux_carry_as_the_cli(tmp_path, samples, clip):
     assert len(signts.encode(clip, "v4", key_interval=10)) > len(signts.encode(clip, "v4"))
     with pytest.raises(ValueError, match="v4 options"):
         signts.encode(clip, "v1", max_error_mm=2.0)
+    # 0 was taken as the default (the CLI refuses it); a tolerance beside a rate was ignored.
+    with pytest.raises(ValueError, match="key_interval must be 1..255"):
+        signts.encode(clip, "v4", key_interval=0)
+    with pytest.raises(ValueError, match="not both"):
+        signts.eval(clip, "v4", max_error_mm=2.0, kbps=8.0)
     out = tmp_path / "py.ts"
     r = signts.mux(str(samples / "broadcast_cbr.ts"), clip, str(out), codec="v4")
     assert r["pack_mode"] == "split" and r["pes_count"] < len(clip) / 2

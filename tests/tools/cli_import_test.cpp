@@ -79,6 +79,26 @@ TEST(CliImport, UnknownRigIsGuessedPrintedAndReadBack) {
 }
 
 // Every command refuses an output that is its input (it was overwritten).
+// info gives a BVH the rate import gives it (a frame time of 0.016667 read
+// as 59.999 fps, and the text line cut it to 59.998); --aspect, which only
+// keypoints take, says it is ignored for a BVH.
+TEST(CliImport, InfoGivesABvhTheRateImportGivesIt) {
+  ScratchDir dir("cli_import_rate");
+  write(dir.file("rig.bvh"), unity_rig());
+  std::string text = slurp(dir.file("rig.bvh"));
+  const auto at = text.find("Frame Time:");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, text.find('\n', at) - at, "Frame Time: 0.016667");
+  write(dir.file("rig60.bvh"), text);
+  auto info = run_signts(dir, "info rig60.bvh");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("at 60.000 fps"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("fps: 60\n"), std::string::npos) << info.out;
+  auto imp = run_signts(dir, "import rig60.bvh --aspect 16:9 -o r.baf");
+  ASSERT_EQ(imp.exit_code, 0) << imp.err;
+  EXPECT_NE(imp.err.find("--aspect applies to keypoints"), std::string::npos) << imp.err;
+}
+
 TEST(CliImport, AnOutputThatIsTheInputIsRefused) {
   ScratchDir dir("cli_import_same");
   write(dir.file("rig.bvh"), unity_rig());

@@ -386,6 +386,9 @@ TEST(CliTs, BitrateTimesByTheFirstProgrammeOfThePat) {
   const CliRun none = run("bitrate two.ts --program 3 --json");
   ASSERT_EQ(none.code, 0) << none.err;
   EXPECT_NE(none.out.find("programme 3 is not in the stream"), std::string::npos) << none.out;
+  // The time base's reason says so too (it said no programme declares a PCR_PID).
+  EXPECT_NE(none.out.find("the PID with most PCRs (programme 3 is not in the stream)"), std::string::npos)
+      << none.out;
 }
 
 // A radio programme first in the PAT, the television programme second: the
