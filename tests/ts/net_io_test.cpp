@@ -285,43 +285,45 @@ TEST(NetUdp, InputToleratesLossAndCountsContinuityErrors) {
   EXPECT_NE(slurp(dir.file("rx.err")).find("the TS source stopped"), std::string::npos);
 }
 
-// A stray datagram that is not whole packets, first (1344 bytes of 192-byte
-// records) or between whole ones (65 000 bytes of 0x47): the first made the
-// reader take 192-byte packets and lose the stream, the second went out as 345
-// bogus packets. Both are dropped now. A sender that cuts the stream anywhere
-// (every datagram odd, as socat or nc send a file) still gets through.
-TEST(NetUdp, StrayDatagramsAreDroppedAndAByteStreamStillGetsThrough) {
+// A first datagram that is not whole packets (1344 bytes of 192-byte records)
+// made the reader take 192-byte packets and lose the stream: it is dropped.
+// Later datagrams that are not whole packets are read as bytes: FFmpeg's
+// udp:// output sends 1472-byte datagrams between whole flushes, socat and nc
+// cut anywhere; only their first datagram is lost, and the reader resyncs.
+// Continuity across a datagram that is not whole packets is not judged (a
+// clean FFmpeg stream showed 8 continuity errors in 169 packets).
+TEST(NetUdp, AStrayFirstDatagramIsDroppedAndAByteStreamGetsThrough) {
   ScratchDir dir("net_udp_stray");
   const std::string ts = slurp(cut_sample(dir, 1400));
-  for (const std::size_t chunk : {std::size_t{1316}, std::size_t{1000}}) {
+  struct Case {
+    std::vector<std::size_t> sizes;  // datagram sizes, in turn
+    bool stray_first;
+    std::size_t lost;  // bytes at the start that do not arrive
+  };
+  for (const Case& c :
+       {Case{{1316}, true, 0}, Case{{1472, 1472, 564}, false, 1504}, Case{{1000}, false, 1128}}) {
     UdpCapture cap(dir);
-    const int fd = cap.fd;
-    const sockaddr_in to = cap.to;
     const auto send = [&](const char* p, std::size_t n) {
-      ::sendto(fd, p, n, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+      ::sendto(cap.fd, p, n, 0, reinterpret_cast<const sockaddr*>(&cap.to), sizeof cap.to);
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     };
     std::string m192;
     for (int k = 0; k < 7; ++k)
       m192 += std::string(4, '\0') + ts.substr(static_cast<std::size_t>(k) * 188, 188);
-    const std::string junk(65000, '\x47');
-    if (chunk == 1316) send(m192.data(), m192.size());
-    for (std::size_t o = 0, n = 0; o < ts.size(); o += chunk, ++n) {
-      if (chunk == 1316 && n == 100) send(junk.data(), junk.size());
-      send(ts.data() + o, std::min(chunk, ts.size() - o));
+    if (c.stray_first) send(m192.data(), m192.size());
+    for (std::size_t o = 0, n = 0; o < ts.size(); ++n) {
+      const std::size_t len = std::min(c.sizes[n % c.sizes.size()], ts.size() - o);
+      send(ts.data() + o, len);
+      o += len;
     }
     cap.finish();
     const Json j = Json::parse(slurp(dir.file("rx.json")));
-    const std::string got = slurp(dir.file("got.ts"));
-    if (chunk == 1316) {
-      EXPECT_EQ(j["udp_input"]["odd_dropped"], 2u) << slurp(dir.file("rx.err"));
-      EXPECT_EQ(got, ts) << "every packet, and no other";
-    } else {  // the first datagram goes (it could be a stray); the rest arrive
-      EXPECT_EQ(j["udp_input"]["odd_dropped"], 1u);
-      EXPECT_EQ(j["packet_size"], 188u);
-      EXPECT_GE(got.size(), ts.size() - 2 * 1000);
-      EXPECT_EQ(got, ts.substr(ts.size() - got.size())) << "the stream from the first whole packet on";
-    }
+    EXPECT_EQ(j["udp_input"]["odd_dropped"], 1u) << c.sizes[0];
+    // No continuity error for jumps across the datagrams it cannot check.
+    EXPECT_EQ(j["udp_input"]["cc_errors"], 0u) << c.sizes[0];
+    EXPECT_EQ(j["packet_size"], 188u);
+    EXPECT_EQ(slurp(dir.file("got.ts")), ts.substr(c.lost))
+        << c.sizes[0] << ": " << slurp(dir.file("rx.err"));
   }
 }
 

@@ -186,7 +186,7 @@ void TsInput::report(const std::string& command, int verbosity) const {
   if (s.odd_datagrams > 0)
     warn(command, name + ": " + std::to_string(s.odd_datagrams) +
                       " datagrams were not whole 188-byte packets (" + std::to_string(s.odd_dropped) +
-                      " dropped: strays in a packet-aligned stream)");
+                      " dropped: a first one)");
   if (const std::string r = udp->end_reason(); !r.empty() && s.datagrams > 0) warn(command, r);
 }
 

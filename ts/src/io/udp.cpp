@@ -208,7 +208,15 @@ std::uint16_t UdpSource::local_port() const {
 void UdpSource::account(std::span<const std::uint8_t> ts) {
   stats_.bytes += ts.size();
   if (ts.size() % kPacketSize != 0) {
+    // Its packets are not checked, so the counters start afresh after it: a
+    // jump across it is no continuity error (FFmpeg's 1472-byte datagrams
+    // gave 8 in 169 packets of a clean stream).
     ++stats_.odd_datagrams;
+    cc_errors_before_ += cc_.errors();
+    duplicates_before_ += cc_.duplicates();
+    cc_ = ContinuityChecker{};
+    stats_.cc_errors = cc_errors_before_;
+    stats_.duplicates = duplicates_before_;
     return;
   }
   for (std::size_t o = 0; o < ts.size(); o += kPacketSize) {
@@ -217,8 +225,8 @@ void UdpSource::account(std::span<const std::uint8_t> ts) {
     ++stats_.packets;
     (void)cc_.check(*p);
   }
-  stats_.cc_errors = cc_.errors();
-  stats_.duplicates = cc_.duplicates();
+  stats_.cc_errors = cc_errors_before_ + cc_.errors();
+  stats_.duplicates = duplicates_before_ + cc_.duplicates();
 }
 
 Result<bool> UdpSource::receive_one(int timeout_ms) {
@@ -262,13 +270,13 @@ Result<bool> UdpSource::receive_one(int timeout_ms) {
       ++stats_.rtp;
     }
   }
-  // A datagram that is not whole packets after one that was: a stray (junk, or
-  // another format) in a packet-aligned stream, which would make the reader
-  // take the wrong packet size or write bogus packets: dropped. After another
-  // odd one (a sender that cuts a byte stream anywhere, socat, nc) it is passed on.
+  // A first datagram that is not whole packets is dropped: the reader takes
+  // its packet size from the first bytes, and one stray datagram of 192-byte
+  // records lost the whole stream. Later ones are handed on as bytes (the
+  // reader resyncs): FFmpeg's udp:// output cuts its stream into 1472-byte
+  // datagrams (pkt_size), socat and nc anywhere.
   const bool odd = (size - begin) % kPacketSize != 0;
-  const bool drop = odd && !last_odd_;
-  last_odd_ = odd;
+  const bool drop = odd && stats_.datagrams == 1;
   if (drop) {
     ++stats_.odd_datagrams;
     ++stats_.odd_dropped;

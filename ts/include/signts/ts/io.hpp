@@ -91,11 +91,10 @@ struct UdpInputStats {
   std::uint64_t bytes = 0;    ///< TS bytes handed on
   std::uint64_t foreign = 0;  ///< datagrams from another sender than source=, dropped
   std::uint64_t rtp = 0;      ///< datagrams that had a 12-byte RTP header (stripped)
-  /// Not a whole number of 188-byte packets: passed on (the reader resyncs)
-  /// only after another such datagram, dropped after a whole one (a stray
-  /// datagram in a packet-aligned stream; docs/design/ts-over-udp.md).
+  /// Not a whole number of 188-byte packets: passed on (the reader resyncs),
+  /// except the first datagram, dropped (docs/design/ts-over-udp.md).
   std::uint64_t odd_datagrams = 0;
-  std::uint64_t odd_dropped = 0;  ///< of odd_datagrams: dropped
+  std::uint64_t odd_dropped = 0;  ///< of odd_datagrams: dropped (the first datagram)
   std::uint64_t packets = 0;      ///< 188-byte packets seen in aligned datagrams
   std::uint64_t cc_errors = 0;    ///< continuity_counter jumps (lost or reordered packets)
   std::uint64_t duplicates = 0;   ///< duplicate packets (legal, 13818-1 §2.4.3.3)
@@ -135,10 +134,10 @@ class UdpSource final : public ByteSource {
   std::uint32_t source_be_ = 0;  // 0: any
   std::vector<std::uint8_t> dgram_;
   std::size_t dgram_pos_ = 0, dgram_end_ = 0;
-  bool last_odd_ = false;  // the datagram before was not whole packets
   bool ended_ = false;
   UdpInputStats stats_;
   ContinuityChecker cc_;
+  std::uint64_t cc_errors_before_ = 0, duplicates_before_ = 0;  // of checkers before an odd datagram
 };
 
 // ---------------------------------------------------------------- outputs
