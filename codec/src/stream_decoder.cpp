@@ -33,6 +33,14 @@ void StreamDecoder::feed(core::ByteSpan payload, std::optional<std::int64_t> pts
     return;
   }
   std::optional<std::int64_t> pts = pts_90k;
+  // The PTS past the frames of access units `from` (the decoder's header).
+  const auto advance = [&](std::span<const core::ByteSpan> from) {
+    if (!pts || !decoder_) return;
+    const FrameRate rate = decoder_->header().rate;
+    double frames = 0;
+    for (core::ByteSpan a : from) frames += static_cast<double>(frames_in_access_unit(decoder_->header(), a));
+    pts = *pts + static_cast<std::int64_t>(std::llround(frames * 90000.0 * rate.den / rate.num));
+  };
   // Access units before the first header of the stream (a packed PES that a
   // late start or a join began mid-way): skipped, and once a header follows
   // in this payload the PTS moves on past their frames, as for decoded ones.
@@ -40,13 +48,7 @@ void StreamDecoder::feed(core::ByteSpan payload, std::optional<std::int64_t> pts
   for (const Unit& u : *units) {
     if (u.type == UnitType::StreamHeader) {
       take_header(u.payload);
-      if (pts && decoder_ && !skipped.empty()) {
-        const FrameRate rate = decoder_->header().rate;
-        double frames = 0;
-        for (core::ByteSpan a : skipped)
-          frames += static_cast<double>(frames_in_access_unit(decoder_->header(), a));
-        pts = *pts + static_cast<std::int64_t>(std::llround(frames * 90000.0 * rate.den / rate.num));
-      }
+      if (!skipped.empty()) advance(skipped);
       skipped.clear();
       continue;
     }
@@ -54,11 +56,7 @@ void StreamDecoder::feed(core::ByteSpan payload, std::optional<std::int64_t> pts
     take_access_unit(u.payload, pts, out);
     // A further access unit in the same payload starts where this one's frames end,
     // whether or not this one could be decoded (docs/format/ts-carriage.md §1.1).
-    if (pts && decoder_) {
-      const FrameRate rate = decoder_->header().rate;
-      const auto frames = static_cast<double>(frames_in_access_unit(decoder_->header(), u.payload));
-      pts = *pts + static_cast<std::int64_t>(std::llround(frames * 90000.0 * rate.den / rate.num));
-    }
+    advance(std::span<const core::ByteSpan>(&u.payload, 1));
   }
   next_pts_ = pts;
 }

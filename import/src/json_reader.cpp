@@ -78,6 +78,9 @@ const char* const kCoco17[17] = {"nose",          "left_eye",       "right_eye",
                                  "left_ankle",    "right_ankle"};
 const char* const kOpenPoseArrays[4] = {"pose_keypoints_2d", "face_keypoints_2d", "hand_left_keypoints_2d",
                                         "hand_right_keypoints_2d"};
+// OpenPose --3d: the same arrays in 3-D (not read; counted where the 2-D one is empty).
+const char* const kOpenPoseArrays3d[4] = {"pose_keypoints_3d", "face_keypoints_3d", "hand_left_keypoints_3d",
+                                          "hand_right_keypoints_3d"};
 
 core::Result<std::vector<float>> flat_numbers(const json& a, const std::string& path) {
   if (!a.is_array()) return shape_error(path, "is not an array");
@@ -125,10 +128,8 @@ core::Result<void> parse_openpose_frame(std::string_view text, KeypointData& out
     const std::string at = "/people/" + std::to_string(p);
     if (!people[p].is_object()) return shape_error(at, "is not an object");
     for (int c = 0; c < 4; ++c) {
-      std::string three = kOpenPoseArrays[c];
-      three.replace(three.size() - 2, 2, "3d");
-      const bool has_3d =
-          people[p].contains(three) && people[p][three].is_array() && !people[p][three].empty();
+      const auto three = people[p].find(kOpenPoseArrays3d[c]);
+      const bool has_3d = three != people[p].end() && three->is_array() && !three->empty();
       if (!people[p].contains(kOpenPoseArrays[c])) {
         only_3d = only_3d || has_3d;
         continue;

@@ -42,14 +42,13 @@ SequenceVerdict SequenceWindow::arrive(std::uint16_t sequence, std::int64_t* unw
   if (n > highest_ + kWindow) {
     // Far ahead: an outage of over 1024 datagrams, or one corrupt or forged
     // number. Taken once a second datagram comes within the window after it.
-    const bool confirmed = jump_ && n > *jump_ && n - *jump_ <= kWindow;
-    if (!confirmed) {
+    if (!(jump_ && n > *jump_ && n - *jump_ <= kWindow)) {
       jump_ = n;
       return SequenceVerdict::Jump;
     }
     jump_.reset();
-    advance_to(n);
-  } else if (n > highest_) {
+  }
+  if (n > highest_) {
     advance_to(n);
   } else if (n <= highest_ - kWindow) {
     return SequenceVerdict::Late;

@@ -317,21 +317,10 @@ void Receiver::Impl::take_unit(Receiver& r, const CompleteUnit& u, Clock::time_p
     // unit follows it within 10 s; else dropped.
     const codec::StreamHeader* h = decoder->header();
     const std::int64_t far = h ? static_cast<std::int64_t>(std::ceil(10 * h->rate.fps())) : 0;
-    if (h && expected && frame > *expected + far) {
-      if (!jump || frame <= jump->frame || frame - jump->frame > far) {
-        if (jump) {
-          ++stats.bad;
-          note("unit of frame " + std::to_string(jump->frame) +
-               ": frame number far ahead, not followed: dropped");
-        }
-        jump = HeldJump{u.bytes, frame, at};
-        return;
-      }
-    }
-    if (jump) {
+    if (jump) {  // the unit held: taken first when this one follows it, else dropped
       HeldJump j = std::move(*jump);
       jump.reset();
-      if (frame > j.frame && frame - j.frame <= far) {  // confirmed: it goes first
+      if (frame > j.frame && frame - j.frame <= far) {
         accept(j.frame);
         if (auto held = codec::split_units(j.bytes); held && held->size() == 1)
           take_access_unit(r, held->front(), j.bytes, j.frame, j.at);
@@ -339,6 +328,10 @@ void Receiver::Impl::take_unit(Receiver& r, const CompleteUnit& u, Clock::time_p
         ++stats.bad;
         note("unit of frame " + std::to_string(j.frame) + ": frame number far ahead, not followed: dropped");
       }
+    }
+    if (h && expected && frame > *expected + far) {
+      jump = HeldJump{u.bytes, frame, at};
+      return;
     }
     accept(frame);
     take_access_unit(r, unit, u.bytes, frame, at);

@@ -28,7 +28,20 @@ std::string fmt_rate(double bps) {
   return b;
 }
 
-core::Result<std::vector<ts::Budget>> budgets_from(const ArgParser& args);
+core::Result<std::vector<ts::Budget>> budgets_from(const ArgParser& args) {
+  std::vector<ts::Budget> out;
+  for (const std::string& b : args.get_all("budget")) {
+    SIGNTS_ASSIGN_OR_RETURN(const ts::Budget v, ts::parse_budget(b));
+    out.push_back(v);
+  }
+  if (auto f = args.get("budget-file")) {
+    SIGNTS_ASSIGN_OR_RETURN(const std::string text, core::read_text_file(*f));
+    auto list = ts::parse_budget_file(text);
+    if (!list) return list.error().in_file(*f);
+    out.insert(out.end(), list->begin(), list->end());
+  }
+  return out;
+}
 
 // --stream: the options of a TS measurement would be ignored, so they are
 // refused; a motion= budget is checked against the predicted peak.
@@ -99,21 +112,6 @@ int predict(const ArgParser& args, const std::string& path) {
     return kExitCheckFailed;
   }
   return kExitOk;
-}
-
-core::Result<std::vector<ts::Budget>> budgets_from(const ArgParser& args) {
-  std::vector<ts::Budget> out;
-  for (const std::string& b : args.get_all("budget")) {
-    SIGNTS_ASSIGN_OR_RETURN(const ts::Budget v, ts::parse_budget(b));
-    out.push_back(v);
-  }
-  if (auto f = args.get("budget-file")) {
-    SIGNTS_ASSIGN_OR_RETURN(const std::string text, core::read_text_file(*f));
-    auto list = ts::parse_budget_file(text);
-    if (!list) return list.error().in_file(*f);
-    out.insert(out.end(), list->begin(), list->end());
-  }
-  return out;
 }
 
 const ts::Budget* budget_for(const std::vector<ts::Budget>& list, const ts::PidStats& p) {

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // signts demux: get a motion stream back out of a TS (docs/tools/demux.md).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -91,12 +92,12 @@ struct Collector {
       if (!es_started) {  // from the first header on: units before it no reader can decode
         auto units = codec::split_units(u.payload);
         if (!units) return {};
-        std::vector<std::uint8_t> from_header;
-        bool on = false;
-        for (const codec::Unit& x : *units)
-          if ((on = on || x.type == codec::UnitType::StreamHeader))
-            codec::append_unit(from_header, x.type, x.payload);
-        SIGNTS_RETURN_IF_ERROR(es->write(from_header));
+        const auto first = std::find_if(units->begin(), units->end(), [](const codec::Unit& x) {
+          return x.type == codec::UnitType::StreamHeader;
+        });
+        if (first != units->end())
+          SIGNTS_RETURN_IF_ERROR(
+              es->write(u.payload.data() + first->offset, u.payload.size() - first->offset));
         es_started = true;
       } else {
         SIGNTS_RETURN_IF_ERROR(es->write(u.payload));

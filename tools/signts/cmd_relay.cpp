@@ -30,7 +30,7 @@ int cmd_relay(int argc, char** argv) {
     return fail("relay", "--json and -o - would both write standard output", kExitUsage);
   const std::string in_spec = args.positionals()[0];
   // A file relayed onto itself (with --duration, or a crash) would lose it.
-  if (in_spec.rfind("udp://", 0) != 0 && out_spec->rfind("udp://", 0) != 0)
+  if (!ts::is_udp_url(in_spec) && !ts::is_udp_url(*out_spec))
     if (auto r = core::check_output_is_not_input(*out_spec, in_spec); !r)
       return fail("relay", r.error(), kExitUsage);
   auto in = open_ts_input(in_spec, args);

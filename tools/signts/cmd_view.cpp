@@ -14,6 +14,7 @@
 #include "signts/live/endpoint.hpp"
 #include "signts/live/receiver.hpp"
 #include "signts/ts/demux.hpp"
+#include "signts/ts/io.hpp"
 #include "view_window.hpp"
 
 namespace signts::tools {
@@ -205,7 +206,7 @@ int cmd_view(int argc, char** argv) {
   }
   const auto shot = args.get("screenshot");
   if (shot && max_frames < 0) return fail(kCmd, "--screenshot needs --frames N", kExitUsage);
-  if (shot && args.positionals()[0].rfind("udp://", 0) != 0)  // the PNG would replace the clip
+  if (shot && !ts::is_udp_url(args.positionals()[0]))  // the PNG would replace the clip
     if (auto r = core::check_output_is_not_input(*shot, args.positionals()[0], "--screenshot"); !r)
       return fail(kCmd, r.error(), kExitUsage);
   Playback pb;

@@ -86,10 +86,10 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
   if (auto v = c.validate(); !v) {  // say which option the value came from
     std::string what = v.error().detail;
     for (const auto& [prefix, opt] : {std::pair<const char*, const char*>{"threshold", "--threshold"},
-                                    {"max error", "--max-error-mm"},
-                                    {"zero interval", "--zero-interval"},
-                                    {"one interval", "--one-interval"},
-                                    {"rate target", "--kbps"}})
+                                      {"max error", "--max-error-mm"},
+                                      {"zero interval", "--zero-interval"},
+                                      {"one interval", "--one-interval"},
+                                      {"rate target", "--kbps"}})
       if (what.rfind(prefix, 0) == 0) what = std::string(opt) + ": " + what;
     return Error(v.error().code, what);
   }

@@ -150,7 +150,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
     return fail("mux", "--json and -o - would both write standard output", kExitUsage);
   // An output file that cannot be made fails now, as receive's do, not once
   // the TS and the motion have started to arrive.
-  if (out != "-" && out.rfind("udp://", 0) != 0)
+  if (out != "-" && !ts::is_udp_url(out))
     if (auto probe = core::AtomicFile::create(out); !probe) return fail("mux", probe.error(), kExitOutput);
   auto rs = receiver_settings(motion);
   if (!rs) return fail("mux", rs.error(), kExitUsage);

@@ -84,6 +84,12 @@ void add_ts_output_options(ArgParser& args) {
               "--realtime: pace under SCHED_FIFO at PRIO 1..99 where permitted (else a warning)");
 }
 
+// The wall-clock time `seconds` from now (--duration).
+std::chrono::steady_clock::time_point after_seconds(double seconds) {
+  return std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                std::chrono::duration<double>(seconds));
+}
+
 core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& args, bool duration_on_input) {
   TsInput in;
   in.name = spec;
@@ -99,9 +105,7 @@ core::Result<TsInput> open_ts_input(const std::string& spec, const ArgParser& ar
   }
   std::function<bool()> stop = io_stop_requested;
   if (duration > 0) {
-    const auto end =
-        std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                               std::chrono::duration<double>(duration));
+    const auto end = after_seconds(duration);
     stop = [end] { return io_stop_requested() || std::chrono::steady_clock::now() >= end; };
   }
   if (ts::is_udp_url(spec)) {
@@ -256,9 +260,7 @@ core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgPar
     }
     double duration = 0;  // the playout ends after it (the input's read stops too; it runs ahead)
     if (args.get("duration") && number_option(args, "duration", 0, 1e7, duration) && duration > 0)
-      p.stop_at =
-          std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                 std::chrono::duration<double>(duration));
+      p.stop_at = after_seconds(duration);
     c.paced = std::make_unique<ts::PacedOutput>(*c.base, p);
   } else if (args.get("realtime-rate") || args.get("realtime-fifo")) {
     return usage("--realtime-rate and --realtime-fifo go with --realtime");

@@ -180,7 +180,6 @@ Result<void> PacedOutput::write(std::span<const std::uint8_t> records) {
   if (records.size() % rs != 0)
     return core::Error(core::ErrorCode::InvalidArgument,
                        "paced write of " + std::to_string(records.size()) + " bytes is not whole records");
-  if (stats_.stopped) return {};
   for (std::size_t o = 0; o < records.size() && !stats_.stopped; o += rs) {
     pending_.insert(pending_.end(), records.begin() + static_cast<std::ptrdiff_t>(o),
                     records.begin() + static_cast<std::ptrdiff_t>(o + rs));

@@ -123,12 +123,13 @@ void MotionScheduler::forget_current() {
 }
 
 // Drops the current group before anything of it was sent.
-Result<void> MotionScheduler::skip_group() {
+Result<void> MotionScheduler::skip_group(bool no_room) {
   quiet_.valid = false;
   const std::size_t n = 1 + group_units_.size();
   forget_current();
   group_units_.clear();
   stats_.units_skipped += n;
+  if (no_room) stats_.units_skipped_no_room += n;
   unit_index_ += n;
   return {};
 }
@@ -285,9 +286,9 @@ Result<const Packet*> MotionScheduler::offer_slow(std::int64_t t, std::int64_t o
   // The announced peak (the cap) must let it through before the end, too,
   // where the cap would give way only after it: an input cut short left a
   // PES begun 16 packets before its end, held by the cap with free slots passing.
-  if (end_ && c.next == 0 && !cfg_.insert &&
-      (free_ahead_ + 1 < pes_packet_count(c.unit.payload.size()) ||
-       (cap_gives_way(c) >= *end_ && !cap_allows_by_end(t, pes_packet_count(c.unit.payload.size()))))) {
+  if (const std::size_t packets = pes_packet_count(c.unit.payload.size());
+      end_ && c.next == 0 && !cfg_.insert &&
+      (free_ahead_ + 1 < packets || (cap_gives_way(c) >= *end_ && !cap_allows_by_end(t, packets)))) {
     note_quiet();
     return static_cast<const Packet*>(nullptr);
   }
@@ -385,9 +386,7 @@ Result<void> MotionScheduler::check_deadline_slow(std::int64_t t, std::uint64_t 
       break;
     if (!room_skip_since_) room_skip_since_ = t;
     if (t > *room_skip_since_ + kRoomSkip) break;
-    const std::uint64_t before = stats_.units_skipped;
-    SIGNTS_RETURN_IF_ERROR(skip_group());
-    stats_.units_skipped_no_room += stats_.units_skipped - before;
+    SIGNTS_RETURN_IF_ERROR(skip_group(true));
     SIGNTS_ASSIGN_OR_RETURN(have, load());
   }
   // Live: the multiplex goes on. A unit no free slot came in time for is

@@ -153,13 +153,13 @@ class MotionScheduler {
     std::size_t packets = 0;
     bool random_access = true;
   };
-  Result<std::optional<MotionUnit>> pull();      // next unit (read ahead first), checked
-  Result<std::optional<MotionUnit>> fetch();     // next unit from the source, checked
-  const MotionUnit* future_unit(std::size_t k);  // k-th unit after the loaded ones (peek_ is 0)
-  Result<bool> load_group();                     // the next group into group_units_; false at end
-  Result<bool> load();                           // next unit into current_; false at end
-  Result<void> skip_group();
-  std::int64_t due(std::size_t j) const;  // ideal time of packet j of the current group
+  Result<std::optional<MotionUnit>> pull();       // next unit (read ahead first), checked
+  Result<std::optional<MotionUnit>> fetch();      // next unit from the source, checked
+  const MotionUnit* future_unit(std::size_t k);   // k-th unit after the loaded ones (peek_ is 0)
+  Result<bool> load_group();                      // the next group into group_units_; false at end
+  Result<bool> load();                            // next unit into current_; false at end
+  Result<void> skip_group(bool no_room = false);  // no_room: for want of a free slot (units_skipped_no_room)
+  std::int64_t due(std::size_t j) const;          // ideal time of packet j of the current group
   // Before this the cap is kept for the current unit (see offer_slow()).
   std::int64_t cap_gives_way(const Current& c) const {
     return c.pts - std::min<std::int64_t>(cfg_.late_guard, kPcrHz / 1000) - kCapGivesWay;
