@@ -140,6 +140,9 @@ core::Result<void> BvhParser::read_joint(int parent, int depth, const Token& key
   joint.line = keyword.line;
   SIGNTS_RETURN_IF_ERROR(expect("{"));
   SIGNTS_ASSIGN_OR_RETURN(joint.offset, read_offset());
+  // A joint without CHANNELS has none, starting where the next joint's start
+  // (it kept 0: found by the bvh fuzz target).
+  joint.first_channel = out_.channel_count;
   if (tok_.peek().text == "CHANNELS") SIGNTS_RETURN_IF_ERROR(read_channels(joint));
   const int index = static_cast<int>(out_.joints.size());
   out_.joints.push_back(std::move(joint));

@@ -179,6 +179,22 @@ TEST(BvhReader, RejectsAbsurdNesting) {
   EXPECT_EQ(r.error().code, ErrorCode::BadCount);
 }
 
+// A joint without a CHANNELS line has no channels, starting where the next
+// joint's would: its first_channel was 0 (the bvh fuzz target's finding).
+TEST(BvhReader, AJointWithoutChannelsStartsWhereTheNextWould) {
+  auto bvh = parse_bvh(
+      "HIERARCHY\nROOT Hips\n{\n OFFSET 0 100 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation "
+      "Xrotation Yrotation\n JOINT Arm\n {\n  OFFSET 10 0 0\n  JOINT Hand\n  {\n   OFFSET 5 0 0\n   "
+      "CHANNELS 3 Zrotation Xrotation Yrotation\n   End Site\n   {\n    OFFSET 1 0 0\n   }\n  }\n }\n}\n"
+      "MOTION\nFrames: 1\nFrame Time: 0.04\n0 100 0 0 0 0 10 20 30\n");
+  ASSERT_TRUE(bvh) << bvh.error().message();
+  ASSERT_EQ(bvh->joints.size(), 3u);
+  EXPECT_TRUE(bvh->joints[1].channels.empty());
+  EXPECT_EQ(bvh->joints[1].first_channel, 6u);
+  EXPECT_EQ(bvh->joints[2].first_channel, 6u);
+  EXPECT_EQ(bvh->channel_count, 9u);
+}
+
 }  // namespace
 }  // namespace signts::import
 
