@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// The temporaries of live AtomicFiles, removed when SIGINT, SIGTERM or SIGHUP
+// The temporaries of live AtomicFiles, removed when SIGINT, SIGTERM, SIGHUP or SIGQUIT
 // ends the process (private to core/).
 //
 // READ ME FIRST: the first registration installs a handler for each of those

@@ -2,6 +2,7 @@
 #include "signts/core/file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -37,16 +38,18 @@ TEST(AtomicFile, AbandonedFileLeavesNothingBehind) {
   EXPECT_EQ(entries(path.parent_path()), before);
 }
 
-// A SIGINT or SIGTERM that ends the process removes the hidden temporary
+// A SIGINT, SIGTERM, SIGHUP or SIGQUIT that ends the process removes the hidden temporary
 // (.NAME.tmpPID) of every file being written, and the process still ends by
 // that signal; a command's own handler (one that stops and finishes) is kept.
 TEST(AtomicFile, TheSignalThatEndsTheProcessRemovesItsTemporaries) {
-  for (const int sig : {SIGINT, SIGTERM}) {
-    const auto dir = scratch(sig == SIGINT ? "sigint" : "sigterm");
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) {
+    const auto dir = scratch(("signal" + std::to_string(sig)).c_str());
     fs::create_directories(dir);
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
+      const struct rlimit no_core { 0, 0 };
+      ::setrlimit(RLIMIT_CORE, &no_core);  // SIGQUIT's default action dumps core
       auto a = AtomicFile::create((dir / "a.bin").string());
       auto b = AtomicFile::create((dir / "b.bin").string());
       if (!a || !b || !a->write(std::string("partial")) || !b->write(std::string("partial"))) ::_exit(1);

@@ -4,7 +4,9 @@
 // that is a directory. Each must exit 4 with a one-line error that names the
 // output, and leave no file under the final name (and never replace a device
 // node or a directory).
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -159,6 +161,54 @@ TEST(OutputFaultsStdout, WritingToAFullStandardOutputExitsFour) {
     EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 4) << args;
     const std::string err = signts::test::slurp(dir.file("err"));
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << ": " << err;
+  }
+}
+
+// A closed pipe is an output error too: a reader that has gone (`| head -c 1M`,
+// a tsp that exited) must give exit 4 and one line, not a silent death by
+// SIGPIPE (exit 141 from the shell). The pipe's read end is closed before the
+// command starts, so that its first write fails whatever the timing.
+TEST(OutputFaultsStdout, WritingToAClosedPipeExitsFour) {
+  if (!fs::exists(SIGNTS_BIN)) GTEST_SKIP() << "signts binary not built";
+  ASSERT_TRUE(make_inputs());
+  ScratchDir dir("faults_pipe");
+  const std::string in = input_dir() + "/";
+  const std::string ts = signts::test::sample_path("broadcast_cbr.ts");
+  const std::vector<std::vector<std::string>> cases = {
+      {"mux", ts, "--motion", in + "clip.sgn", "-o", "-"},
+      {"relay", ts, "-o", "-"},
+      {"decode", in + "clip.sgn", "-o", "-"},
+      {"demux", in + "muxed.ts", "--es", "-"},
+      {"render", in + "clip.baf", "--frames", "0:4", "--size", "64x48", "-f", "matroska", "-o", "-"},
+  };
+  for (const auto& c : cases) {
+    int fds[2];
+    ASSERT_EQ(::pipe(fds), 0);
+    ::close(fds[0]);
+    const std::string err_path = dir.file("err");
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+    posix_spawn_file_actions_addclose(&fa, fds[1]);
+    posix_spawn_file_actions_addopen(&fa, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    std::vector<std::string> args = {SIGNTS_BIN};
+    args.insert(args.end(), c.begin(), c.end());
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, SIGNTS_BIN, &fa, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    ::close(fds[1]);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << c[0] << ": ended by signal "
+                                   << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    EXPECT_EQ(WEXITSTATUS(status), 4) << c[0];
+    const std::string err = signts::test::slurp(err_path);
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << c[0] << ": " << err;
+    EXPECT_NE(err.find("-: "), std::string::npos) << c[0] << ": " << err;
   }
 }
 

@@ -3,6 +3,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -223,5 +224,7 @@ int finish_stdout(const std::string& command, int rc) {
   if (rc != kExitOk) return rc;  // the command already failed and said why
   return fail(command, "standard output: " + why, kExitOutput);
 }
+
+void ignore_sigpipe() { std::signal(SIGPIPE, SIG_IGN); }
 
 }  // namespace signts::tools

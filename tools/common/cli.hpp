@@ -96,4 +96,11 @@ int exit_code_for(const core::Error& error);
 /// its file is not a success.
 int finish_stdout(const std::string& command, int rc);
 
+/// Called first in every executable's main(): SIGPIPE is ignored, so that a
+/// reader that closes its end (`signts mux ... -o - | head -c 1000`, a `tsp`
+/// that exits) makes the next write fail with EPIPE. The command then ends
+/// as on any other output error: a one-line message and kExitOutput, its
+/// temporaries removed, instead of dying silently by the signal (exit 141).
+void ignore_sigpipe();
+
 }  // namespace signts::tools

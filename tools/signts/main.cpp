@@ -56,6 +56,7 @@ void print_help() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  signts::tools::ignore_sigpipe();
   if (argc < 2) {
     print_help();
     return signts::tools::kExitUsage;

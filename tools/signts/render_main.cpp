@@ -8,6 +8,7 @@
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
+  signts::tools::ignore_sigpipe();
   try {
     return signts::tools::finish_stdout("render", signts::tools::cmd_render(argc, argv));
   } catch (const std::exception& e) {

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
+  signts::tools::ignore_sigpipe();
   try {
     return signts::tools::finish_stdout("view", signts::tools::cmd_view(argc, argv));
   } catch (const std::exception& e) {
