@@ -120,6 +120,61 @@ TEST_F(RenderCli, AWrongPidSaysWhatItHolds) {
   }
 }
 
+// A TS input reports what a clip input does (format, size, rate, seconds), and
+// warns of the losses demux reports: the avatar holds over them, which a user
+// should not have to find out by watching.
+TEST_F(RenderCli, ATsInputReportsItsVideoAndWarnsOfLosses) {
+  test::ScratchDir out("cli_ts_json");
+  const std::string bin = std::string("'") + SIGNTS_BIN + "'";
+  ASSERT_EQ(
+      test::run_command(bin + " mux -q '" + std::string(SIGNTS_SOURCE_DIR) +
+                        "/samples/broadcast_cbr.ts' --motion '" + in() + "' -o '" + out.file("s.ts") + "'"),
+      0);
+  // A copy without two consecutive packets of the motion PID (0x102), halfway.
+  const std::string ts = read_all(out.file("s.ts"));
+  std::string cut;
+  int seen = 0;
+  for (std::size_t i = 0; i + 188 <= ts.size(); i += 188) {
+    const int pid =
+        ((static_cast<unsigned char>(ts[i + 1]) & 0x1F) << 8) | static_cast<unsigned char>(ts[i + 2]);
+    if (pid == 0x102 && (++seen == 12 || seen == 13)) continue;
+    cut.append(ts, i, 188);
+  }
+  ASSERT_GT(seen, 13);
+  {
+    std::ofstream f(out.file("cut.ts"), std::ios::binary);
+    f << cut;
+  }
+  for (const std::string name : {"s.ts", "cut.ts"}) {
+    std::string said;
+    ASSERT_EQ(test::run_command("{ " + bin + " render '" + out.file(name) + "' --size 64x48 -f png -o '" +
+                                    out.file("p_%03d.png") + "' --json 2>'" + out.file("err") + "'; }",
+                                &said),
+              0)
+        << name;
+    const auto j = nlohmann::json::parse(said);
+    EXPECT_EQ(j.at("format"), "png_sequence") << said;
+    EXPECT_EQ(j.at("width"), 64);
+    EXPECT_EQ(j.at("height"), 48);
+    EXPECT_EQ(j.at("frame_rate"), "25/1");
+    EXPECT_EQ(j.at("first_frame"), 0);
+    EXPECT_EQ(j.at("pid"), 0x102);
+    EXPECT_GT(j.at("seconds").get<double>(), 0.9) << said;
+    const std::string err = read_all(out.file("err"));
+    if (name == "s.ts") {
+      EXPECT_EQ(j.at("cc_errors"), 0);
+      EXPECT_TRUE(j.at("warnings").empty()) << said;
+      EXPECT_EQ(err, "");
+    } else {
+      EXPECT_EQ(j.at("cc_errors"), 1) << said;
+      ASSERT_EQ(j.at("warnings").size(), 1u) << said;
+      EXPECT_NE(j.at("warnings")[0].get<std::string>().find("holds its last pose"), std::string::npos)
+          << said;
+      EXPECT_NE(err.find("warning: " + out.file("cut.ts") + ": 1 CC errors"), std::string::npos) << err;
+    }
+  }
+}
+
 TEST_F(RenderCli, SceneAndCameraOptionsAreApplied) {
   test::ScratchDir out("cli_scene");
   const std::string scene = out.file("s.scene");

@@ -19,6 +19,7 @@
 #include "signts/render/stream_renderer.hpp"
 #include "signts/ts/demux.hpp"
 #include "signts/ts/packet_reader.hpp"
+#include "ts_io_options.hpp"
 
 namespace signts::tools {
 namespace {
@@ -237,6 +238,7 @@ struct TsRender {
   std::vector<codec::Frame> frames;
   std::size_t index = 0;
   std::optional<std::int64_t> first_pts;
+  std::int64_t last_pts = 0;
 
   core::Result<void> take(ts::DemuxedUnit&& u) {
     frames.clear();
@@ -249,6 +251,7 @@ struct TsRender {
       if (n < q.range.first || n >= q.range.end) continue;
       if (!renderer) SIGNTS_RETURN_IF_ERROR(open(decoder.header()->rate));
       if (!first_pts) first_pts = f.pts_90k.value_or(0);
+      last_pts = f.pts_90k.value_or(0);
       SIGNTS_RETURN_IF_ERROR(
           renderer->push(f, static_cast<double>(f.pts_90k.value_or(0) - *first_pts) / 90000.0));
     }
@@ -291,13 +294,52 @@ int run_ts(const Request& q) {
     return fail(kCmd, q.input + ": no decodable motion frames in the range", kExitBadInput);
   }
   if (auto r = t.renderer->finish(); !r) return fail(kCmd, r.error(), kExitOutput);
+  // What demux would warn of: the video holds the last pose over what was lost.
+  const auto& d = t.decoder.stats();
+  const std::size_t damaged = d.damaged_units + d.bad_framing + d.bad_headers;
+  std::vector<std::string> warnings = reader_notes(stats->reader, "not read");
+  {
+    std::string lost;
+    const auto add = [&](std::uint64_t n, const char* what) {
+      if (n > 0) lost += (lost.empty() ? "" : ", ") + std::to_string(n) + " " + what;
+    };
+    add(stats->cc_errors, "CC errors");
+    add(stats->pes_dropped, "damaged PES");
+    add(stats->partial_units_dropped + stats->bad_split, "units cut by a loss");
+    add(stats->transport_errors, "transport errors");
+    add(stats->scrambled, "scrambled packets");
+    add(damaged, "undecodable units");
+    if (!lost.empty())
+      warnings.push_back(lost +
+                         ": the avatar holds its last pose over the loss (signts demux -v says where)");
+  }
+  if (q.verbosity >= 0)
+    for (const auto& w : warnings) warn(kCmd, q.input + ": " + w);
   if (q.json) {
+    const codec::FrameRate rate = t.decoder.header()->rate;
+    const std::uint64_t frames = t.renderer->frames();
+    const double span = static_cast<double>(t.last_pts - t.first_pts.value_or(0)) / 90000.0;
     Json j = json_report(kCmd);
     j["input"] = q.input;
+    j["compare"] = nullptr;
     j["output"] = q.output;
+    const auto kind = render::sink_kind(q.output, q.format);
+    j["format"] = kind == render::SinkKind::Video         ? "h264"
+                  : kind == render::SinkKind::PngSequence ? "png_sequence"
+                                                          : "png";
+    j["first_frame"] = q.range.first;
+    j["frames"] = frames;
+    j["width"] = q.options.view.width;
+    j["height"] = q.options.view.height;
+    j["frame_rate"] = std::to_string(rate.num) + "/" + std::to_string(rate.den);
+    // From the first frame's PTS to the end of the last one: gaps in the stream stay in the video.
+    j["seconds"] = frames == 0 ? 0.0 : round_to(span + static_cast<double>(rate.den) / rate.num, 3);
     j["pid"] = stats->pid ? Json(*stats->pid) : Json(nullptr);
-    j["frames"] = t.renderer->frames();
-    j["damaged_units"] = t.decoder.stats().damaged_units;
+    j["cc_errors"] = stats->cc_errors;
+    j["damaged_units"] = damaged;
+    Json w = Json::array();
+    for (const auto& x : warnings) w.push_back(x);
+    j["warnings"] = w;
     print_json(j);
   }
   return kExitOk;
