@@ -24,6 +24,13 @@ extern "C" {
 
 namespace signts::render {
 namespace {
+// -f takes FFmpeg's muxer names (matroska, mpegts, ...) and the file
+// extensions users type for them, as -o does (x.mkv, x.ts).
+std::string muxer_name(const std::string& format) {
+  if (format == "mkv") return "matroska";
+  if (format == "ts" || format == "m2t") return "mpegts";
+  return format;
+}
 
 using core::Error;
 using core::ErrorCode;
@@ -166,7 +173,8 @@ core::Result<void> VideoSink::open_output() {
 core::Result<void> VideoSink::open(int width, int height) {
   if (width % 2 != 0 || height % 2 != 0)
     return Error(ErrorCode::InvalidArgument, "H.264 yuv420p needs an even width and height");
-  const char* format = options_.format.empty() ? nullptr : options_.format.c_str();
+  const std::string muxer = muxer_name(options_.format);
+  const char* format = muxer.empty() ? nullptr : muxer.c_str();
   if (avformat_alloc_output_context2(&fmt_, nullptr, format, format ? nullptr : path_.c_str()) < 0 ||
       fmt_ == nullptr)
     return Error(ErrorCode::InvalidArgument, "cannot tell the video container from the file name");
@@ -236,12 +244,15 @@ core::Result<void> VideoSink::finish() {
 
 }  // namespace
 
-core::Result<void> check_video_path(const std::string& path, const std::string& format) {
+core::Result<void> check_video_path(const std::string& path, const std::string& given) {
+  const std::string format = muxer_name(given);
   const AVOutputFormat* of = av_guess_format(format.empty() ? nullptr : format.c_str(),
                                              format.empty() ? path.c_str() : nullptr, nullptr);
   if (of == nullptr && !format.empty())
-    return Error(ErrorCode::InvalidArgument,
-                 "unknown format '" + format + "' (png, mp4, matroska, mov, mpegts)");
+    return Error(
+        ErrorCode::InvalidArgument,
+        "unknown format '" + given +
+            "' (png, mp4, matroska or mkv, mov, mpegts or ts, or another FFmpeg muxer that holds H.264)");
   if (of == nullptr)
     return Error(ErrorCode::InvalidArgument,
                  "unknown output type (use .mp4, .mkv, .mov or a %05d.png pattern, or give --format)");

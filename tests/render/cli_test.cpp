@@ -226,13 +226,29 @@ TEST_F(RenderCli, WritesMpegTs) {
   const std::string o = " --size 32x24 --supersample 1 --frames 0:5 ";
   EXPECT_EQ(signts("'" + in() + "'" + o + "-o '" + dir_->file("a.ts") + "'"), 0);
   EXPECT_EQ(signts("'" + in() + "'" + o + "-f mpegts -o '" + dir_->file("a.video") + "'"), 0);
+  EXPECT_EQ(signts("'" + in() + "'" + o + "-f ts -o '" + dir_->file("b.video") + "'"), 0);  // as -o x.ts
   std::string out;
   EXPECT_EQ(signts("'" + in() + "'" + o + "-f mpegts -o -", &out), 0);
-  for (const std::string& bytes : {out, read_all(dir_->file("a.ts")), read_all(dir_->file("a.video"))}) {
+  for (const std::string& bytes : {out, read_all(dir_->file("a.ts")), read_all(dir_->file("a.video")),
+                                   read_all(dir_->file("b.video"))}) {
     ASSERT_GE(bytes.size(), 188u * 4);
     EXPECT_EQ(bytes[0], 0x47);
     EXPECT_EQ(bytes[188], 0x47);
   }
+}
+
+// -f takes the extension users type for Matroska, as -o x.mkv does; a muxer
+// that cannot hold H.264 is a usage error that says so.
+TEST_F(RenderCli, FormatTakesMkvAndRefusesAContainerWithoutH264) {
+  const std::string o = " --size 32x24 --supersample 1 --frames 0:5 ";
+  EXPECT_EQ(signts("'" + in() + "'" + o + "-f mkv -o '" + dir_->file("m.video") + "'"), 0);
+  EXPECT_EQ(read_all(dir_->file("m.video")).substr(0, 4), "\x1A\x45\xDF\xA3");  // EBML
+  std::string said;
+  EXPECT_EQ(test::run_command("{ '" + std::string(SIGNTS_BIN) + "' render '" + in() + "'" + o +
+                                  "-f gif -o '" + dir_->file("g.video") + "' 2>&1; }",
+                              &said),
+            2);
+  EXPECT_NE(said.find("container 'gif' cannot hold H.264"), std::string::npos) << said;
 }
 
 // mp4 cannot go to a pipe: the message says so and names the containers that can.

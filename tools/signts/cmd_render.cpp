@@ -33,9 +33,10 @@ struct Failed {
 
 void define_options(ArgParser& a) {
   a.option("output", 'o', "FILE", "out.mp4 (or .mkv, .mov), frames/%05d.png, or still.png (one frame)")
-      .option("format", 'f', "NAME",
-              "png, or a container (mp4, matroska, mov, mpegts) when -o does not tell: "
-              "a device, or '-' for standard output")
+      .option(
+          "format", 'f', "NAME",
+          "png, or a container (mp4, matroska or mkv, mov, mpegts or ts, avi, h264) when -o does not tell: "
+          "a device, or '-' for standard output")
       .option("size", 0, "WxH", "size of one view in pixels (default 640x480)")
       .option("pid", 0, "PID", "TS input: the motion PID (default: found by its 'SGNT' registration)")
       .option("frames", 0, "A:B", "frames A to B-1 (default all); 'N' for frame N alone; A: or :B")
