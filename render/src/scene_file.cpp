@@ -250,10 +250,12 @@ core::Result<void> statement(const std::vector<Token>& tokens, std::uint32_t lin
   return {};
 }
 
+// The shortest text that reads back as the same float: a printed scene, read
+// again, is the same scene (%g kept 6 digits, so 1234.567 came back 1234.57).
 std::string fmt(float v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", static_cast<double>(v));
-  return buf;
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 std::string fmt(glm::vec3 v) { return fmt(v.x) + " " + fmt(v.y) + " " + fmt(v.z); }
 std::string fmt(const Colour& c) {

@@ -108,7 +108,8 @@ TEST(SceneFile, FormatThenParseGivesTheSameScene) {
   Scene s = Scene::standard();
   ASSERT_TRUE(
       apply_scene_text("light spot type spot position 1 2 3 1 direction 0 -1 0 cutoff 20 exponent 4\n"
-                       "background 0.25 0.5 0.75\ncamera fov 22.5 aspect 1.5",
+                       "background 0.25 0.5 0.75\ncamera fov 22.5 aspect 1.5\n"
+                       "camera location 1234.567 0.3333333 -3e-06",  // more than %g's 6 digits
                        s));
   Scene back;
   back.lights.push_back(Light{});
