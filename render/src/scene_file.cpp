@@ -267,15 +267,30 @@ std::string fmt(const Colour& c) {
 core::Result<void> apply_scene_text(std::string_view text, Scene& scene) {
   Scene s = scene;
   std::uint32_t line_no = 0;
+  // A value out of range is only an error if the scene is still wrong at the
+  // end (camera near 20000, then far 30000, is fine); it is then the line after
+  // which the scene stayed wrong, the one that made it so.
+  std::uint32_t blamed = 0;
+  std::uint32_t blamed_column = 1;
   while (!text.empty() || line_no == 0) {
     const std::size_t nl = text.find('\n');
     const std::string_view line = text.substr(0, nl);
     text = nl == std::string_view::npos ? std::string_view{} : text.substr(nl + 1);
     ++line_no;
     const auto tokens = tokenize(line);
-    if (!tokens.empty()) SIGNTS_RETURN_IF_ERROR(statement(tokens, line_no, s));
+    if (tokens.empty()) continue;
+    SIGNTS_RETURN_IF_ERROR(statement(tokens, line_no, s));
+    if (s.validate().ok()) {
+      blamed = 0;
+    } else if (blamed == 0) {
+      blamed = line_no;
+      blamed_column = tokens[0].column;
+    }
   }
-  SIGNTS_RETURN_IF_ERROR(s.validate());
+  if (auto v = s.validate(); !v) {
+    if (blamed == 0) return v.error();  // the scene given was wrong before the text
+    return Error(v.error().code, v.error().message(), Location::at_line(blamed, blamed_column));
+  }
   scene = std::move(s);
   return {};
 }

@@ -54,6 +54,14 @@ TEST(SceneFile, LightTypeValuesAreTheSeedDocumentsEnumeration) {
   EXPECT_EQ(s.find_light("a")->type, LightType::Positional);
 }
 
+// Values are checked on the whole scene at the end: a line that is wrong only
+// until a later one is not an error.
+TEST(SceneFile, AValueWrongOnlyUntilALaterLineIsNotAnError) {
+  Scene s = Scene::standard();
+  ASSERT_TRUE(apply_scene_text("camera near 20000\ncamera far 30000\n", s));
+  EXPECT_EQ(s.camera.near_z, 20000.0f);
+}
+
 TEST(SceneFile, TargetPointsTheCameraFromItsLocation) {
   Scene s = Scene::standard();
   ASSERT_TRUE(apply_scene_text("camera location 100 1500 2000 target 100 1500 0", s));
@@ -75,10 +83,12 @@ TEST(SceneFile, ErrorsNameLineAndColumnAndLeaveTheSceneUnchanged) {
       {"light nothere delete\n", ErrorCode::Syntax, 1, 15},
       {"camera fov 20 extra\n", ErrorCode::Syntax, 1, 15},
       {"lights off\n", ErrorCode::Syntax, 1, 8},
-      {"camera fov 500\n", ErrorCode::InvalidArgument, 0, 0},
-      {"camera up 0 0 -1\n", ErrorCode::InvalidArgument, 0, 0},
-      {"light key cutoff 120\n", ErrorCode::InvalidArgument, 0, 0},
-      {"background 2 0 0\n", ErrorCode::InvalidArgument, 0, 0},
+      // A value out of range: the line after which the scene stayed wrong.
+      {"camera fov 500\n", ErrorCode::InvalidArgument, 1, 1},
+      {"camera fov 20\n  camera up 0 0 -1\n", ErrorCode::InvalidArgument, 2, 3},
+      {"background 0 0 0\nlight key cutoff 120\n", ErrorCode::InvalidArgument, 2, 1},
+      {"background 2 0 0\ncamera fov 20\n", ErrorCode::InvalidArgument, 1, 1},
+      {"camera fov 500\ncamera fov 20\ncamera fov 200\n", ErrorCode::InvalidArgument, 3, 1},
   };
   for (const auto& c : cases) {
     Scene s = Scene::standard();
