@@ -93,9 +93,16 @@ void StreamDecoder::take_access_unit(core::ByteSpan payload, std::optional<std::
     note("access unit " + std::to_string(stats_.access_units + stats_.damaged_units - 1) + ": " +
          e.message());
   };
+  const std::size_t held_before = decoder_->held_units();
+  const auto held = [&] {
+    if (decoder_->held_units() == held_before) return false;
+    ++stats_.held_units;
+    return drop_held_;
+  };
   if (frames == nullptr) {
     auto n = decoder_->check(payload);
     if (!n) return damaged(n.error());
+    if (held()) return;
     ++stats_.access_units;
     stats_.frames += *n;
     return;
@@ -105,6 +112,10 @@ void StreamDecoder::take_access_unit(core::ByteSpan payload, std::optional<std::
   auto r = decoder_->decode(payload, out);
   if (!r) {
     damaged(r.error());
+    out.resize(before);
+    return;
+  }
+  if (held()) {
     out.resize(before);
     return;
   }

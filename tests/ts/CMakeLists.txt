@@ -21,7 +21,7 @@ signts_add_test_binary(signts_ts_tests
   pacing_test.cpp
   udp_io_test.cpp
   file_output_test.cpp)
-target_link_libraries(signts_ts_tests PRIVATE signts::ts)
+target_link_libraries(signts_ts_tests PRIVATE signts::ts signts::codec)
 
 # Pipes and TS over UDP, real processes and sockets on 127.0.0.1 (ctest -L net).
 add_executable(signts_net_tests net_io_test.cpp)

@@ -9,9 +9,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "cli_run.hpp"
+#include "signts/codec/baf.hpp"
 #include "signts/core/file.hpp"
 #include "ts_test_util.hpp"
 
@@ -975,4 +977,48 @@ TEST(CliTs, DemuxNamesTheFileAndPacketOfABadSplitPayload) {
   EXPECT_NE(bad.err.find(line), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("packet " + std::to_string(hit)), std::string::npos) << bad.err;
   EXPECT_LT(json_number(bad.out, "frames"), json_number(clean.out, "frames"));
+}
+
+// v4 units after a lost one cannot decode until the next key frame (v4.md §7):
+// the decoder holds the last pose for them, but demux -o writes only what
+// decoded, so that an archive holds no invented frames (a join's held units
+// even repeated the previous recording's pose). Every frame written is the
+// undamaged stream's frame at the same PTS, and the held units are counted.
+TEST(CliTs, DemuxLeavesOutTheFramesAV4DecoderHeldOverALoss) {
+  NEED_BINARY();
+  ASSERT_TRUE(make_stream("held4", 4, "v4"));
+  ASSERT_EQ(run("mux '" + kSample + "' --motion held4.sgn -o held4.ts").code, 0);
+  ASSERT_EQ(run("demux held4.ts -o held4_good.baf").code, 0);
+  const auto ts = signts::core::read_file((scratch() / "held4.ts").string());
+  ASSERT_TRUE(ts);
+  // Drop the 8th motion PES (PID 0x102) whole: mid-second, not a key frame's.
+  std::vector<std::uint8_t> cut;
+  int pes = 0;
+  for (std::size_t i = 0; i + 188 <= ts->size(); i += 188) {
+    const std::uint8_t* p = ts->data() + i;
+    if ((((p[1] & 0x1F) << 8) | p[2]) == 0x102) {
+      if (p[1] & 0x40) ++pes;
+      if (pes == 8) continue;
+    }
+    cut.insert(cut.end(), p, p + 188);
+  }
+  ASSERT_GT(pes, 12);
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "held4_cut.ts").string(), cut));
+  const CliRun d = run("demux held4_cut.ts -o held4_cut.baf --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_GE(json_number(d.out, "held_units"), 1) << d.out;
+  EXPECT_NE(d.err.find("their frames are left out, not held"), std::string::npos) << d.err;
+  const auto good = signts::codec::read_baf((scratch() / "held4_good.baf").string());
+  const auto back = signts::codec::read_baf((scratch() / "held4_cut.baf").string());
+  ASSERT_TRUE(good && back);
+  EXPECT_EQ(static_cast<double>(back->frames.size()), json_number(d.out, "frames"));
+  EXPECT_LT(back->frames.size() + static_cast<std::size_t>(json_number(d.out, "held_units")),
+            good->frames.size() + 1);
+  std::map<std::int64_t, const signts::codec::Frame*> by_pts;
+  for (const auto& f : good->frames) by_pts[f.pts_90k.value_or(-1)] = &f;
+  for (const auto& f : back->frames) {
+    const auto it = by_pts.find(f.pts_90k.value_or(-2));
+    ASSERT_NE(it, by_pts.end()) << "a frame at PTS " << f.pts_90k.value_or(-2) << " the stream never had";
+    EXPECT_EQ(it->second->bones, f.bones) << "PTS " << *f.pts_90k;
+  }
 }

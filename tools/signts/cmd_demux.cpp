@@ -44,7 +44,7 @@ struct Collector {
   std::size_t frames_seen() const {
     const codec::StreamDecoderStats& d = decoder.stats();
     const std::size_t per_au = decoder.header() ? decoder.header()->frames_per_au : 1;
-    return d.frames + (d.damaged_units + d.skipped_before_header) * per_au;
+    return d.frames + (d.damaged_units + d.skipped_before_header + d.held_units) * per_au;
   }
 
   // A PES without PTS (an FFmpeg remux drops them) gets the time of its
@@ -160,6 +160,7 @@ Json report(const ts::DemuxStats& s, const Collector& c, const std::string& in) 
       {"bad_split", s.bad_split},
       {"first_bad_split_packet", s.first_bad_split_packet ? Json(*s.first_bad_split_packet) : Json(nullptr)},
       {"damaged_units", d.damaged_units + d.bad_framing + d.bad_headers},
+      {"held_units", d.held_units},
       {"skipped_before_header", d.skipped_before_header},
       {"sync_losses", s.reader.sync_losses},
       {"bytes_skipped", s.reader.bytes_skipped},
@@ -205,6 +206,10 @@ std::vector<std::string> warnings_of(const ts::DemuxStats& s, const Collector& c
                 std::to_string(*s.first_bad_split_packet) + ": their units are skipped");
   const std::size_t damaged = d.damaged_units + d.bad_framing + d.bad_headers;
   const std::uint64_t partial = s.partial_units_dropped + s.bad_split;
+  if (d.held_units > 0)
+    w.push_back(std::to_string(d.held_units) +
+                " access units depend on one that was lost (v4 decodes again from the next key frame, "
+                "docs/format/v4.md §7): their frames are left out, not held");
   if (s.pes_dropped + s.cc_errors + s.transport_errors + s.scrambled + damaged + d.skipped_before_header +
           partial ==
       0)
@@ -311,6 +316,7 @@ int cmd_demux(int argc, char** argv) {
   auto baf_file = open_output(as_pose ? std::nullopt : baf);
   if (!baf_file) return fail("demux", baf_file.error(), kExitOutput);
   Collector c;
+  c.decoder.drop_held(true);  // -o keeps what decoded: no invented frames
   c.es = *es_file ? &**es_file : nullptr;
   c.baf = *baf_file ? &**baf_file : nullptr;
   if (as_pose) c.pose_path = *baf;

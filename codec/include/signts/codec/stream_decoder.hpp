@@ -24,7 +24,11 @@ struct StreamDecoderStats {
   std::size_t damaged_units = 0;          ///< access units that failed to decode
   std::size_t bad_headers = 0;            ///< stream headers that failed to parse
   std::size_t bad_framing = 0;            ///< payloads whose unit framing is broken
-  std::string first_problem;              ///< the first damage seen, for reports
+  /// Access units that depend on one the decoder never had (a v4 unit lost,
+  /// docs/format/v4.md §7): the codec gives the last pose again for each. Not
+  /// among access_units and frames when drop_held() is on.
+  std::size_t held_units = 0;
+  std::string first_problem;  ///< the first damage seen, for reports
 };
 
 class StreamDecoder {
@@ -40,6 +44,12 @@ class StreamDecoder {
   /// Feeds a payload as push() does, with the same stats, without making the
   /// frames (Decoder::check): for a caller that only copies the units.
   void check(core::ByteSpan payload);
+  /// On: the frames of held units (see StreamDecoderStats::held_units) are not
+  /// given out, for a caller that keeps what was decoded (demux -o writes no
+  /// invented frames; a join's held units would even repeat the previous
+  /// recording's last pose). Off (the default): they are, for a display that
+  /// holds the avatar. Their PTS are skipped either way.
+  void drop_held(bool on) { drop_held_ = on; }
   /// The current stream header, or null before the first one.
   const StreamHeader* header() const { return decoder_ ? &decoder_->header() : nullptr; }
   const StreamDecoderStats& stats() const { return stats_; }
@@ -53,6 +63,7 @@ class StreamDecoder {
   std::vector<std::uint8_t> header_bytes_;
   std::optional<std::int64_t> next_pts_;  // of the access unit after the last one fed
   StreamDecoderStats stats_;
+  bool drop_held_ = false;
 };
 
 }  // namespace signts::codec
