@@ -1022,3 +1022,81 @@ TEST(CliTs, DemuxLeavesOutTheFramesAV4DecoderHeldOverALoss) {
     EXPECT_EQ(it->second->bones, f.bones) << "PTS " << *f.pts_90k;
   }
 }
+
+namespace {
+// The PTS field of the motion PES (PID 0x102) that starts in packet `p`, or null.
+std::uint8_t* motion_pts_field(std::uint8_t* p) {
+  if ((((p[1] & 0x1F) << 8) | p[2]) != 0x102 || (p[1] & 0x40) == 0) return nullptr;
+  std::size_t k = 4 + ((p[3] & 0x20) != 0 ? 1u + p[4] : 0u);
+  if (k + 14 > 188 || p[k] != 0 || p[k + 1] != 0 || p[k + 2] != 1 || (p[k + 7] & 0x80) == 0) return nullptr;
+  return p + k + 9;
+}
+std::int64_t get_pts(const std::uint8_t* b) {
+  return (static_cast<std::int64_t>(b[0] & 0x0E) << 29) | (b[1] << 22) | ((b[2] & 0xFE) << 14) | (b[3] << 7) |
+         (b[4] >> 1);
+}
+void set_pts(std::uint8_t* b, std::int64_t v) {
+  v &= (std::int64_t{1} << 33) - 1;
+  b[0] = static_cast<std::uint8_t>((b[0] & 0xF0) | ((v >> 29) & 0x0E) | 1);
+  b[1] = static_cast<std::uint8_t>(v >> 22);
+  b[2] = static_cast<std::uint8_t>(((v >> 14) & 0xFE) | 1);
+  b[3] = static_cast<std::uint8_t>(v >> 7);
+  b[4] = static_cast<std::uint8_t>(((v << 1) & 0xFE) | 1);
+}
+std::vector<std::int64_t> frame_pts(const std::string& baf) {
+  std::vector<std::int64_t> out;
+  const auto clip = signts::codec::read_baf((scratch() / baf).string());
+  if (clip)
+    for (const auto& f : clip->frames) out.push_back(f.pts_90k.value_or(-1));
+  return out;
+}
+}  // namespace
+
+// One flipped bit in one PES's PTS (nothing protects the 33 bits) put a frame
+// 49 minutes away and made render's video 50 minutes long; it is now rebuilt
+// from the PES around it, with a warning. A real jump (recordings joined), which
+// the PES after it confirm, is taken and said.
+TEST(CliTs, DemuxRebuildsACorruptPtsAndFollowsAJoin) {
+  NEED_BINARY();
+  ASSERT_TRUE(make_stream("ptsbit", 3, "v1"));
+  ASSERT_EQ(run("mux '" + kSample + "' --motion ptsbit.sgn -o ptsbit.ts").code, 0);
+  ASSERT_EQ(run("demux ptsbit.ts -o ptsbit_good.baf").code, 0);
+  auto ts = signts::core::read_file((scratch() / "ptsbit.ts").string());
+  ASSERT_TRUE(ts);
+  std::vector<std::uint8_t> flipped = *ts, shifted = *ts;
+  int pes = 0;
+  for (std::size_t i = 0; i + 188 <= ts->size(); i += 188) {
+    if (std::uint8_t* f = motion_pts_field(flipped.data() + i); f != nullptr && ++pes == 30)
+      f[1] ^= 0x40;  // PTS bit 28: 49.7 minutes
+    if (std::uint8_t* f = motion_pts_field(shifted.data() + i))
+      set_pts(f, get_pts(f) + 60 * 90000);  // the second recording: a minute later
+  }
+  ASSERT_GT(pes, 40);
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "ptsbit_flip.ts").string(), flipped));
+  const CliRun d = run("demux ptsbit_flip.ts -o ptsbit_flip.baf --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_EQ(json_number(d.out, "pts_outliers"), 1) << d.out;
+  EXPECT_EQ(json_number(d.out, "pts_jumps"), 0) << d.out;
+  EXPECT_NE(d.err.find("a corrupt PTS"), std::string::npos) << d.err;
+  const auto good = frame_pts("ptsbit_good.baf");
+  ASSERT_GT(good.size(), 40u);
+  EXPECT_EQ(frame_pts("ptsbit_flip.baf"), good);
+  // Joined: the same recording, then one a minute later.
+  std::vector<std::uint8_t> joined = *ts;
+  joined.insert(joined.end(), shifted.begin(), shifted.end());
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "ptsbit_join.ts").string(), joined));
+  const CliRun j = run("demux ptsbit_join.ts -o ptsbit_join.baf --json");
+  ASSERT_EQ(j.code, 0) << j.err;
+  EXPECT_EQ(json_number(j.out, "pts_outliers"), 0) << j.out;
+  EXPECT_EQ(json_number(j.out, "pts_jumps"), 1) << j.out;
+  const auto both = frame_pts("ptsbit_join.baf");
+  ASSERT_EQ(both.size(), 2 * good.size());
+  for (std::size_t k = 0; k < good.size(); ++k) {
+    EXPECT_EQ(both[k], good[k]) << k;
+    EXPECT_EQ(both[good.size() + k], good[k] + 60 * 90000) << k;
+  }
+  // An undamaged stream has neither.
+  const CliRun g = run("demux ptsbit.ts -o ptsbit_again.baf --json");
+  EXPECT_EQ(json_number(g.out, "pts_outliers"), 0);
+  EXPECT_EQ(json_number(g.out, "pts_jumps"), 0);
+}
