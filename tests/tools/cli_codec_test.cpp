@@ -43,9 +43,9 @@ TEST(Cli, BadOptionOrCommandIsAUsageError) {
   // Options another codec would take were accepted and ignored; a range error
   // names its option.
   ASSERT_EQ(run_signts(d, "generate --seconds 1 -o g.baf").exit_code, 0);
-  for (const char* cmd : {"encode --codec v4 --kbps 5 --max-error-mm 2 g.baf -o y.sgn",
-                          "encode --codec v1 --threshold 0.1 g.baf -o y.sgn",
-                          "eval --codec v4 --zero-interval 0.1 g.baf"}) {
+  for (const char* cmd :
+       {"encode --codec v4 --kbps 5 --max-error-mm 2 g.baf -o y.sgn",
+        "encode --codec v1 --threshold 0.1 g.baf -o y.sgn", "eval --codec v4 --zero-interval 0.1 g.baf"}) {
     auto u = run_signts(d, cmd);
     EXPECT_EQ(u.exit_code, 2) << cmd << ": " << u.err;
   }
@@ -505,4 +505,31 @@ TEST(Cli, V4UnitsArePackedIntoFewerPesAndDemuxTheSame) {
   auto p = run_signts(d, "bitrate --stream clip.sgn --json");
   ASSERT_EQ(p.exit_code, 0) << p.err;
   EXPECT_LT(Json::parse(p.out)["ts_kbps"].get<double>(), 30.0);
+}
+
+// A .sgn that begins mid-stream (cut at a unit boundary, or `demux --es` of a
+// recording that starts between two headers) is a motion stream wherever one is
+// taken, as decode and mux took it: encode, eval, info, export and render called
+// it "not a BAF, .pose, BVH or JSON file". The units before the first header
+// are skipped with a warning.
+TEST(Cli, AStreamThatBeginsMidWayIsTakenEverywhere) {
+  ScratchDir d("cli_midway");
+  ASSERT_EQ(run_signts(d, "generate --seconds 3 -o clip.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode --codec v1 clip.baf -o clip.sgn").exit_code, 0);
+  std::ifstream f(d.file("clip.sgn"), std::ios::binary);
+  const std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::size_t first = 3 + ((static_cast<unsigned char>(s[1]) << 8) | static_cast<unsigned char>(s[2]));
+  ASSERT_EQ(s[0], 1);  // the stream header
+  std::ofstream(d.file("mid.sgn"), std::ios::binary) << s.substr(first);
+  for (const std::string args : {"encode --codec v4 mid.sgn -o again.sgn", "eval --codec v1 mid.sgn",
+                                 "export mid.sgn -o mid.bvh", "decode mid.sgn -o mid.baf"}) {
+    const auto r = run_signts(d, args);
+    EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("25 access units before"), std::string::npos) << args << ": " << r.err;
+  }
+  const auto i = run_signts(d, "info mid.sgn");
+  EXPECT_EQ(i.exit_code, 0) << i.err;
+  EXPECT_NE(i.out.find("signts motion stream, codec v1"), std::string::npos) << i.out;
+  EXPECT_FALSE(signts::codec::looks_like_stream(
+      signts::core::ByteSpan(reinterpret_cast<const std::uint8_t*>("BAF 1\n"), 6)));
 }

@@ -16,6 +16,10 @@
 
 namespace signts::tools {
 
+namespace {
+constexpr const char* kSkippedBeforeHeader = "signts_skipped_before_header";
+}  // namespace
+
 void add_codec_options(ArgParser& args) {
   args.option("codec", 'c', "NAME", "codec: v1, v2, v3 or v4 (default v1)")
       .option("threshold", 0, "SD",
@@ -118,7 +122,11 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
   if (codec::looks_like_stream(*bytes)) {
     auto decoded = codec::decode_stream(*bytes);
     if (!decoded) return decoded.error().in_file(path);
-    return codec::clip_from_stream(*decoded);
+    codec::Clip clip = codec::clip_from_stream(*decoded);
+    // A stream cut mid-way: load_clip(path, command, quiet) says what was skipped.
+    if (decoded->skipped_before_header > 0)
+      clip.set_meta(kSkippedBeforeHeader, std::to_string(decoded->skipped_before_header));
+    return clip;
   }
   // more motion inputs are recognised below by their owners
   // import_file() detects the other formats by content; a file of none of them
@@ -128,7 +136,18 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
 
 core::Result<codec::Clip> load_clip(const std::string& path, const std::string& command, bool quiet) {
   auto clip = load_clip(path);
-  if (!clip || quiet) return clip;
+  if (!clip) return clip;
+  const std::string skipped = clip->meta_value(kSkippedBeforeHeader);
+  if (!skipped.empty()) {  // a note for this warning, not for the clip's files
+    auto& m = clip->meta;
+    m.erase(
+        std::remove_if(m.begin(), m.end(), [](const auto& kv) { return kv.first == kSkippedBeforeHeader; }),
+        m.end());
+  }
+  if (quiet) return clip;
+  if (!skipped.empty())
+    warn(command, path + ": the stream begins mid-way: " + skipped +
+                      " access units before its first stream header are skipped (no decoder can read them)");
   for (const auto& [key, what] : {std::pair{"upright", "the picture turned "},
                                   {"up_axis", "the source's up axis "},
                                   {"aspect", "keypoints normalised to the picture; its aspect taken as "}})

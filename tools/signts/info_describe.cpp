@@ -287,10 +287,7 @@ bool looks_like_ts(const std::vector<std::uint8_t>& b) {
   return ts::PacketReader::open(src).ok();
 }
 
-bool looks_like_sgn(const std::vector<std::uint8_t>& b) {
-  return b.size() >= 7 && b[0] == 1 &&
-         std::string_view(reinterpret_cast<const char*>(b.data()) + 3, 4) == "SGNT";
-}
+bool looks_like_sgn(const std::vector<std::uint8_t>& b) { return codec::looks_like_stream(b); }
 
 }  // namespace
 

@@ -31,11 +31,22 @@ enum class UnitType : std::uint8_t { StreamHeader = 1, AccessUnit = 2 };
 
 inline constexpr char kStreamMagic[5] = "SGNT";
 inline constexpr std::size_t kUnitHeaderSize = 3;
-/// True when `bytes` start with a stream header unit (type 1, length, 'SGNT'):
-/// a signts stream (.sgn) as the encoder writes it.
+/// True when `bytes` are a signts stream (.sgn): a stream header unit (type 1,
+/// length, 'SGNT') first, as the encoder writes it, or after up to 256 whole
+/// access units (type 2, length), as a stream cut at a unit boundary, or
+/// `demux --es` of a recording that starts mid-stream, begins. No other format
+/// signts reads starts with a byte 1 or 2 followed by such units.
 inline bool looks_like_stream(core::ByteSpan bytes) {
-  return bytes.size() >= 7 && bytes[0] == static_cast<std::uint8_t>(UnitType::StreamHeader) &&
-         std::string_view(reinterpret_cast<const char*>(bytes.data()) + 3, 4) == kStreamMagic;
+  std::size_t at = 0;
+  for (int units = 0; units <= 256 && at + 3 <= bytes.size(); ++units) {
+    const std::uint8_t type = bytes[at];
+    if (type == static_cast<std::uint8_t>(UnitType::StreamHeader))
+      return at + 7 <= bytes.size() &&
+             std::string_view(reinterpret_cast<const char*>(bytes.data()) + at + 3, 4) == kStreamMagic;
+    if (type != static_cast<std::uint8_t>(UnitType::AccessUnit)) return false;
+    at += 3 + (static_cast<std::size_t>(bytes[at + 1]) << 8 | bytes[at + 2]);
+  }
+  return false;
 }
 inline constexpr std::size_t kMaxUnitPayload = 0xFFFF;
 
