@@ -111,7 +111,8 @@ core::Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& path
       if (!ends_with_png(path) && options.format.empty())
         return Error(ErrorCode::InvalidArgument, "frame sequences are PNG: end the pattern in .png");
       SIGNTS_RETURN_IF_ERROR(format_frame_path(path, 0));
-      return std::unique_ptr<FrameSink>(std::make_unique<PngSequenceSink>(path, options.first_number, options.rate.fps()));
+      return std::unique_ptr<FrameSink>(
+          std::make_unique<PngSequenceSink>(path, options.first_number, options.rate.fps()));
     }
     case SinkKind::SinglePng:
       return std::unique_ptr<FrameSink>(std::make_unique<SinglePngSink>(path));

@@ -17,6 +17,7 @@ class PngSequenceSink final : public FrameSink {
   core::Result<void> write(const Image& image, double pts_s) override;
   core::Result<void> finish() override;
   std::uint64_t frames_written() const override { return frames_; }
+  std::uint64_t frame_periods() const override { return next_; }
 
  private:
   std::string pattern_;

@@ -75,6 +75,9 @@ class VideoSink final : public FrameSink {
   core::Result<void> finish() override;
   std::uint64_t frames_written() const override { return frames_; }
   std::uint64_t retimed_frames() const override { return retimed_; }
+  std::uint64_t frame_periods() const override {
+    return frames_ == 0 ? 0 : static_cast<std::uint64_t>(std::max<std::int64_t>(0, last_tick_) + 1);
+  }
 
  private:
   core::Result<void> open(int width, int height);

@@ -130,20 +130,41 @@ TEST_F(RenderCli, ATsInputReportsItsVideoAndWarnsOfLosses) {
       test::run_command(bin + " mux -q '" + std::string(SIGNTS_SOURCE_DIR) +
                         "/samples/broadcast_cbr.ts' --motion '" + in() + "' -o '" + out.file("s.ts") + "'"),
       0);
-  // A copy without two consecutive packets of the motion PID (0x102), halfway.
+  // A copy without two consecutive packets of the motion PID (0x102), halfway;
+  // another with bit 28 of one PES's PTS flipped (50 minutes: the video was).
   const std::string ts = read_all(out.file("s.ts"));
-  std::string cut;
-  int seen = 0;
+  std::string cut, flipped = ts;
+  int seen = 0, pes = 0;
   for (std::size_t i = 0; i + 188 <= ts.size(); i += 188) {
     const int pid =
         ((static_cast<unsigned char>(ts[i + 1]) & 0x1F) << 8) | static_cast<unsigned char>(ts[i + 2]);
+    if (pid == 0x102 && (ts[i + 1] & 0x40) != 0 && ++pes == 10) {
+      const std::size_t k =
+          i + 4 + ((ts[i + 3] & 0x20) != 0 ? 1u + static_cast<unsigned char>(ts[i + 4]) : 0u);
+      ASSERT_EQ(ts.substr(k, 3), std::string("\0\0\1", 3));
+      flipped[k + 10] = static_cast<char>(flipped[k + 10] ^ 0x40);
+    }
     if (pid == 0x102 && (++seen == 12 || seen == 13)) continue;
     cut.append(ts, i, 188);
   }
   ASSERT_GT(seen, 13);
+  ASSERT_GE(pes, 10);
   {
     std::ofstream f(out.file("cut.ts"), std::ios::binary);
     f << cut;
+    std::ofstream g(out.file("flip.ts"), std::ios::binary);
+    g << flipped;
+  }
+  {
+    std::string said;
+    ASSERT_EQ(test::run_command("{ " + bin + " render '" + out.file("flip.ts") + "' --size 64x48 -o '" +
+                                    out.file("flip.mkv") + "' --json 2>/dev/null; }",
+                                &said),
+              0);
+    const auto j = nlohmann::json::parse(said);
+    EXPECT_NEAR(j.at("seconds").get<double>(), 1.0, 0.05) << said;
+    ASSERT_FALSE(j.at("warnings").empty()) << said;
+    EXPECT_NE(j.at("warnings")[0].get<std::string>().find("a corrupt PTS"), std::string::npos) << said;
   }
   for (const std::string name : {"s.ts", "cut.ts"}) {
     std::string said;

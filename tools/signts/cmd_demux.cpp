@@ -17,6 +17,7 @@
 #include "signts/import/pose_export.hpp"
 #include "signts/ts/demux.hpp"
 #include "ts_io_options.hpp"
+#include "unit_timer.hpp"
 
 namespace signts::tools {
 
@@ -36,100 +37,18 @@ struct Collector {
   bool header_written = false;
   bool es_started = false;                                      // --es: the first header written
   std::optional<std::int64_t> first_frame_pts, last_frame_pts;  // of the decoded frames
-  std::int64_t anchor_pts = 0;                                  // the last PTS carried ...
-  std::size_t anchor_frames = 0;                                // ... and the frame counter there
-  std::uint64_t pts_rebuilt = 0;                                // units whose PES had no PTS
-  bool anchored = false;                                        // a PTS has been taken
-  // A PTS far from where the frames before put it (more than kPtsJump), held
-  // with the units after it until the next PES with a PTS says which is right:
-  // one that follows the old timeline makes it a corrupt PTS (one flipped bit
-  // of the 33, which no CRC protects), rebuilt from that timeline; one that
-  // follows the new one makes it a real jump (a join, a long gap), taken.
-  static constexpr std::int64_t kPtsJump = 10 * 90000;
-  std::vector<ts::DemuxedUnit> pending;
-  std::uint64_t pts_outliers = 0;                     // PTS rebuilt as corrupt
-  std::optional<std::uint64_t> first_outlier_packet;  // where the first one's PES began
-  std::uint64_t pts_jumps = 0;                        // jumps confirmed by the PES after them
-  std::optional<std::uint64_t> first_jump_packet;
-
-  // The stream's own frame counter: frames of the access units seen so far.
-  std::size_t frames_seen() const {
-    const codec::StreamDecoderStats& d = decoder.stats();
-    const std::size_t per_au = decoder.header() ? decoder.header()->frames_per_au : 1;
-    return d.frames + (d.damaged_units + d.skipped_before_header + d.held_units) * per_au;
-  }
-
-  // A PES without PTS (an FFmpeg remux drops them) gets the time of its
-  // frames from the last PTS carried (0 before any) and the stream's frame rate;
-  // so does a unit a split PES left unfinished (continued), which follows the
-  // units before it.
-  std::int64_t time_of(const ts::DemuxedUnit& u) {
-    if (u.has_pts) {
-      anchored = true;
-      anchor_pts = u.pts.ticks;
-      anchor_frames = frames_seen();
-      return u.pts.ticks;
-    }
-    if (!u.continued) ++pts_rebuilt;
-    const codec::StreamHeader* h = decoder.header();
-    if (h == nullptr) return anchor_pts;
-    const double since = static_cast<double>(frames_seen() - anchor_frames);
-    return anchor_pts + std::llround(since * 90000.0 * h->rate.den / h->rate.num);
-  }
-
-  // Frames of the access units in `payload` (0 before a header).
-  std::size_t frames_in(const std::vector<std::uint8_t>& payload) const {
-    const codec::StreamHeader* h = decoder.header();
-    auto units = codec::split_units(payload);
-    if (h == nullptr || !units) return 0;
-    std::size_t n = 0;
-    for (const codec::Unit& x : *units)
-      if (x.type != codec::UnitType::StreamHeader) n += codec::frames_in_access_unit(*h, x.payload);
-    return n;
-  }
-  // How far u's PTS is from where the old timeline puts it, `ahead` frames on.
-  std::int64_t off_timeline(const ts::DemuxedUnit& u, std::size_t ahead) const {
-    const codec::StreamHeader* h = decoder.header();
-    const double since = static_cast<double>(frames_seen() + ahead - anchor_frames);
-    return u.pts.ticks - (anchor_pts + std::llround(since * 90000.0 * h->rate.den / h->rate.num));
-  }
-  bool far(std::int64_t d) const { return d > kPtsJump || d < -kPtsJump; }
+  UnitTimer timer{decoder, true};  // -o keeps what decoded (held units dropped, below)
 
   core::Result<void> take(ts::DemuxedUnit&& u) {
-    if (!pending.empty()) {
-      if (!u.has_pts && pending.size() < 64) {  // judged by the next PTS
-        pending.push_back(std::move(u));
-        return {};
-      }
-      std::size_t ahead = 0;
-      for (const auto& x : pending) ahead += frames_in(x.payload);
-      SIGNTS_RETURN_IF_ERROR(resolve(!u.has_pts || far(off_timeline(u, ahead))));
-    }
-    if (u.has_pts && anchored && decoder.header() != nullptr && far(off_timeline(u, 0))) {
-      pending.push_back(std::move(u));
-      return {};
-    }
-    return process(std::move(u));
+    return timer.take(std::move(u),
+                      [this](ts::DemuxedUnit&& x, std::int64_t pts) { return process(std::move(x), pts); });
   }
-  // The held units, their first one's PTS taken as a jump or rebuilt.
-  core::Result<void> resolve(bool jump) {
-    auto held = std::move(pending);
-    pending.clear();
-    if (jump) {
-      if (pts_jumps++ == 0) first_jump_packet = held.front().first_packet_index;
-    } else {
-      if (pts_outliers++ == 0) first_outlier_packet = held.front().first_packet_index;
-      held.front().pts.ticks -= off_timeline(held.front(), 0);
-    }
-    for (auto& x : held) SIGNTS_RETURN_IF_ERROR(process(std::move(x)));
-    return {};
+  core::Result<void> finish() {
+    return timer.finish([this](ts::DemuxedUnit&& x, std::int64_t pts) { return process(std::move(x), pts); });
   }
-  // At the end: a jump no later PES confirms is taken as corrupt.
-  core::Result<void> finish() { return pending.empty() ? core::Result<void>{} : resolve(false); }
 
-  core::Result<void> process(ts::DemuxedUnit&& u) {
+  core::Result<void> process(ts::DemuxedUnit&& u, std::int64_t pts) {
     frames.clear();
-    const std::int64_t pts = time_of(u);
     const bool decode = baf != nullptr || !pose_path.empty();
     const std::size_t frames_before = decoder.stats().frames,
                       skipped_before = decoder.stats().skipped_before_header;
@@ -235,9 +154,9 @@ Json report(const ts::DemuxStats& s, const Collector& c, const std::string& in) 
   for (const auto& [program, pid] : s.other_motion_pids)
     others.push_back(Json{{"program", program}, {"pid", pid}});
   j["other_motion_pids"] = others;
-  j["pts_rebuilt"] = c.pts_rebuilt;
-  j["pts_outliers"] = c.pts_outliers;
-  j["pts_jumps"] = c.pts_jumps;
+  j["pts_rebuilt"] = c.timer.pts_rebuilt;
+  j["pts_outliers"] = c.timer.pts_outliers;
+  j["pts_jumps"] = c.timer.pts_jumps;
   return j;
 }
 
@@ -258,12 +177,7 @@ std::vector<std::string> warnings_of(const ts::DemuxStats& s, const Collector& c
   if (s.found_by == "content" && s.pid)
     w.push_back("no PMT registers 'SGNT' (a remux dropped the descriptor): motion PID " +
                 std::to_string(*s.pid) + " found by its stream header");
-  if (c.pts_rebuilt > 0 && c.decoder.header() != nullptr)
-    w.push_back(std::to_string(c.pts_rebuilt) +
-                " PES had no PTS (a remux dropped them): frame times rebuilt from the stream's frame "
-                "rate (" +
-                std::to_string(c.decoder.header()->rate.num) + "/" +
-                std::to_string(c.decoder.header()->rate.den) + " fps) and frame counter");
+  for (std::string& x : c.timer.warnings()) w.push_back(std::move(x));
   if (s.first_bad_split_packet)
     w.push_back(std::to_string(s.bad_split) +
                 " split payloads do not fit the unit before them (docs/format/ts-carriage.md §1.2), the "
@@ -271,15 +185,6 @@ std::vector<std::string> warnings_of(const ts::DemuxStats& s, const Collector& c
                 std::to_string(*s.first_bad_split_packet) + ": their units are skipped");
   const std::size_t damaged = d.damaged_units + d.bad_framing + d.bad_headers;
   const std::uint64_t partial = s.partial_units_dropped + s.bad_split;
-  if (c.pts_outliers > 0)
-    w.push_back(std::to_string(c.pts_outliers) +
-                " PES had a PTS that the PES around them contradict (more than 10 s off: a corrupt PTS), the "
-                "first in the PES from packet " +
-                std::to_string(*c.first_outlier_packet) + ": their frames are timed from the PES before");
-  if (c.pts_jumps > 0)
-    w.push_back("the motion's PTS jump by more than 10 s at " + std::to_string(c.pts_jumps) +
-                " PES (recordings joined, or a long gap), the first from packet " +
-                std::to_string(*c.first_jump_packet) + ", and the PES after confirm it: frame times follow");
   if (d.held_units > 0)
     w.push_back(std::to_string(d.held_units) +
                 " access units depend on one that was lost (v4 decodes again from the next key frame, "

@@ -20,6 +20,7 @@
 #include "signts/ts/demux.hpp"
 #include "signts/ts/packet_reader.hpp"
 #include "ts_io_options.hpp"
+#include "unit_timer.hpp"
 
 namespace signts::tools {
 namespace {
@@ -240,21 +241,33 @@ struct TsRender {
   std::size_t index = 0;
   std::optional<std::int64_t> first_pts;
   std::int64_t last_pts = 0;
+  UnitTimer timer{decoder, false};  // the avatar holds over held units
+  std::uint64_t jumps_seen = 0;
+  std::int64_t shift = 0;  // a confirmed jump (a join) continues the video instead of a gap
 
   core::Result<void> take(ts::DemuxedUnit&& u) {
+    return timer.take(std::move(u),
+                      [this](ts::DemuxedUnit&& x, std::int64_t pts) { return process(x, pts); });
+  }
+  core::Result<void> finish() {
+    return timer.finish([this](ts::DemuxedUnit&& x, std::int64_t pts) { return process(x, pts); });
+  }
+  core::Result<void> process(const ts::DemuxedUnit& u, std::int64_t pts) {
     frames.clear();
-    if (!u.has_pts)  // timed on from the last access unit
-      decoder.push_continued(u.payload, frames);
-    else
-      decoder.push(u.payload, u.pts.ticks, frames);
-    for (const auto& f : frames) {
+    decoder.push(u.payload, pts, frames);
+    if (timer.pts_jumps != jumps_seen && !frames.empty() && first_pts) {
+      jumps_seen = timer.pts_jumps;
+      const codec::FrameRate rate = decoder.header()->rate;
+      shift = last_pts + std::llround(90000.0 * rate.den / rate.num) - frames.front().pts_90k.value_or(pts);
+    }
+    for (auto& f : frames) {
       const std::size_t n = index++;
       if (n < q.range.first || n >= q.range.end) continue;
       if (!renderer) SIGNTS_RETURN_IF_ERROR(open(decoder.header()->rate));
-      if (!first_pts) first_pts = f.pts_90k.value_or(0);
-      last_pts = f.pts_90k.value_or(0);
-      SIGNTS_RETURN_IF_ERROR(
-          renderer->push(f, static_cast<double>(f.pts_90k.value_or(0) - *first_pts) / 90000.0));
+      const std::int64_t at = f.pts_90k.value_or(pts) + shift;
+      if (!first_pts) first_pts = at;
+      last_pts = at;
+      SIGNTS_RETURN_IF_ERROR(renderer->push(f, static_cast<double>(at - *first_pts) / 90000.0));
     }
     return {};
   }
@@ -276,6 +289,8 @@ int run_ts(const Request& q) {
   ts::DemuxConfig cfg;
   cfg.pid = q.pid;
   auto stats = ts::demux_motion(*reader, cfg, [&](ts::DemuxedUnit&& u) { return t.take(std::move(u)); });
+  if (stats)
+    if (auto r = t.finish(); !r) return fail(kCmd, r.error(), kExitOutput);
   if (!stats) {
     const auto code = stats.error().code;
     const int exit = code == core::ErrorCode::Io                ? kExitOutput
@@ -299,6 +314,9 @@ int run_ts(const Request& q) {
   const auto& d = t.decoder.stats();
   const std::size_t damaged = d.damaged_units + d.bad_framing + d.bad_headers;
   std::vector<std::string> warnings = reader_notes(stats->reader, "not read");
+  for (std::string& w : t.timer.warnings()) warnings.push_back(std::move(w));
+  if (t.timer.pts_jumps > 0)
+    warnings.push_back("the video goes on from one frame to the next across the PTS jumps, without a gap");
   {
     std::string lost;
     const auto add = [&](std::uint64_t n, const char* what) {
@@ -311,15 +329,14 @@ int run_ts(const Request& q) {
     add(stats->scrambled, "scrambled packets");
     add(damaged, "undecodable units");
     if (!lost.empty())
-      warnings.push_back(lost +
-                         ": the avatar holds its last pose over the loss (signts demux -v says where)");
+      warnings.push_back(
+          lost + ": the avatar holds its last pose over the loss (signts demux --json counts each kind)");
   }
   if (q.verbosity >= 0)
     for (const auto& w : warnings) warn(kCmd, q.input + ": " + w);
   if (q.json) {
     const codec::FrameRate rate = t.decoder.header()->rate;
     const std::uint64_t frames = t.renderer->frames();
-    const double span = static_cast<double>(t.last_pts - t.first_pts.value_or(0)) / 90000.0;
     Json j = json_report(kCmd);
     j["input"] = q.input;
     j["compare"] = nullptr;
@@ -333,8 +350,8 @@ int run_ts(const Request& q) {
     j["width"] = q.options.view.width;
     j["height"] = q.options.view.height;
     j["frame_rate"] = std::to_string(rate.num) + "/" + std::to_string(rate.den);
-    // From the first frame's PTS to the end of the last one: gaps in the stream stay in the video.
-    j["seconds"] = frames == 0 ? 0.0 : round_to(span + static_cast<double>(rate.den) / rate.num, 3);
+    // The output's own length: gaps in the stream stay gaps, frames at one time follow each other.
+    j["seconds"] = round_to(static_cast<double>(t.sink->frame_periods()) * rate.den / rate.num, 3);
     j["pid"] = stats->pid ? Json(*stats->pid) : Json(nullptr);
     j["cc_errors"] = stats->cc_errors;
     j["damaged_units"] = damaged;

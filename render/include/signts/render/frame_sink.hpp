@@ -30,6 +30,10 @@ class FrameSink {
   virtual core::Result<void> finish() = 0;
   virtual std::uint64_t frames_written() const = 0;
   virtual std::uint64_t retimed_frames() const { return 0; }
+  /// The output's length in frame periods, gaps included (a video's last tick
+  /// + 1, a sequence's last number + 1 from its first): its duration is this /
+  /// the rate.
+  virtual std::uint64_t frame_periods() const { return frames_written(); }
 };
 
 enum class SinkKind : std::uint8_t { Video, PngSequence, SinglePng };
