@@ -487,6 +487,13 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
   if (!keypoints && o.aspect > 0)
     d.warnings.push_back(base_name(path) + ": --aspect applies to keypoints (.pose, JSON), not to " +
                          std::string(format_name(format)) + ": ignored");
+  if (format != MotionFormat::Bvh && !o.map_file.empty())
+    d.warnings.push_back(base_name(path) + ": --map applies to BVH, not to " +
+                         std::string(format_name(format)) + ": ignored");
+  if (format != MotionFormat::Bvh && o.fixed_root)
+    d.warnings.push_back(
+        base_name(path) + ": --fixed-root applies to BVH (keypoint bodies are placed from the " +
+        "hips, which do not travel), not to " + std::string(format_name(format)) + ": ignored");
   if (format == MotionFormat::Baf) return import_baf(path, o);
   auto clip = format == MotionFormat::Bvh ? import_bvh(path, o, d) : import_keypoints(path, format, o, d);
   if (!clip) return clip;

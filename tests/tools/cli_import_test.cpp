@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
+#include "test_data.hpp"
 
 namespace signts::test {
 namespace {
@@ -97,6 +98,17 @@ TEST(CliImport, InfoGivesABvhTheRateImportGivesIt) {
   auto imp = run_signts(dir, "import rig60.bvh --aspect 16:9 -o r.baf");
   ASSERT_EQ(imp.exit_code, 0) << imp.err;
   EXPECT_NE(imp.err.find("--aspect applies to keypoints"), std::string::npos) << imp.err;
+}
+
+// BVH options given for keypoints said nothing: a --map that does not even
+// exist was taken in silence.
+TEST(CliImport, BvhOptionsForKeypointsAreWarnedOfAsIgnored) {
+  ScratchDir dir("cli_import_bvh_opts");
+  auto imp = run_signts(dir, "import '" + signts::test::sample_path("sgg_essen.pose") +
+                                 "' --map nonexistent.map --fixed-root -o k.baf");
+  ASSERT_EQ(imp.exit_code, 0) << imp.err;
+  EXPECT_NE(imp.err.find("--map applies to BVH, not to pose: ignored"), std::string::npos) << imp.err;
+  EXPECT_NE(imp.err.find("--fixed-root applies to BVH"), std::string::npos) << imp.err;
 }
 
 TEST(CliImport, AnOutputThatIsTheInputIsRefused) {
