@@ -251,6 +251,19 @@ TEST(BitrateCheck, ReportsWorstWindowAndAverageViolations) {
   EXPECT_GT(v[0].measured_bps, 1'900'000);
   EXPECT_GT(v[0].windows_over, 0u);
   EXPECT_TRUE(check(r, Limits{cfg.budgets, true}).empty());  // the average holds
+}
+
+// A window position counts once, whichever of its two alignments is over: with
+// every window over, windows_over was about twice the windows count.
+TEST(BitrateCheck, EveryWindowOverCountsEachWindowOnce) {
+  const auto s = make_synth(400, 0, [](std::size_t) { return 20; });
+  BitrateConfig cfg;
+  cfg.budgets = {Budget{kNullPid, true, 1'000}};
+  const auto r = analyze(s.bytes, cfg);
+  auto v = check(r, Limits{cfg.budgets, false});
+  ASSERT_EQ(v.size(), 1u);
+  ASSERT_GT(r.windows, 0u);
+  EXPECT_EQ(v[0].windows_over, r.windows);
   EXPECT_TRUE(check(r, Limits{{Budget{0x101, false, 1'100'000}}, false}).empty());
 }
 

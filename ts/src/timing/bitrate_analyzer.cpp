@@ -30,7 +30,8 @@ struct PidAcc {
   std::uint64_t packets = 0, timed = 0, cc_errors = 0, pcr_count = 0, windows = 0;
   double min_bps = 0, max_bps = -1;
   WindowRef max_window;
-  std::uint64_t over = 0;
+  std::uint64_t over = 0;     // window positions over a budget (either alignment)
+  std::uint64_t over_at = 0;  // the position (windows count + 1) last counted in `over`
   std::optional<WindowRef> first_over;
   bool seen = false;
 };
@@ -491,7 +492,11 @@ void BitrateAnalyzer::Impl::evaluate_window(const Interval& partial, double cut,
     for (const Budget& b : cfg.budgets) {
       const bool applies = b.motion ? at(pid).was_motion : b.pid == pid;
       if (!applies || w.bps <= b.bps) continue;
-      ++a.over;
+      // Both alignments of one position count once, as `windows` counts it.
+      if (a.over_at != windows) {
+        ++a.over;
+        a.over_at = windows;
+      }
       if (!a.first_over) a.first_over = w;
     }
   }
