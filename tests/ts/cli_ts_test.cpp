@@ -1100,3 +1100,25 @@ TEST(CliTs, DemuxRebuildsACorruptPtsAndFollowsAJoin) {
   EXPECT_EQ(json_number(g.out, "pts_outliers"), 0);
   EXPECT_EQ(json_number(g.out, "pts_jumps"), 0);
 }
+
+// Null packets that stop (here: moved to another PID after packet 1500) fail a
+// v1 mux; the message said "needs about 123 kbit/s, null packets give 532
+// kbit/s", which reads as a contradiction. It now says the nulls of the second
+// before gave that, too few came since, and what to try; --insert carries it.
+TEST(CliTs, NullPacketsThatStopAreSaidAsSuch) {
+  NEED_BINARY();
+  auto ts = signts::core::read_file(kSample);
+  ASSERT_TRUE(ts);
+  for (std::size_t k = 0, i = 0; i + 188 <= ts->size(); ++k, i += 188) {
+    std::uint8_t* p = ts->data() + i;
+    if (k > 1500 && (((p[1] & 0x1F) << 8) | p[2]) == 0x1FFF) p[2] = 0xFE;  // PID 0x1FFE
+  }
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "fewnull.ts").string(), *ts));
+  ASSERT_TRUE(make_stream("fewnull", 3, "v1"));
+  const CliRun m = run("mux fewnull.ts --motion fewnull.sgn -o fewnull_out.ts");
+  EXPECT_EQ(m.code, 3) << m.err;
+  EXPECT_NE(m.err.find("too few came since"), std::string::npos) << m.err;
+  EXPECT_NE(m.err.find("try --insert"), std::string::npos) << m.err;
+  EXPECT_FALSE(fs::exists(scratch() / "fewnull_out.ts"));
+  EXPECT_EQ(run("mux fewnull.ts --motion fewnull.sgn --insert -o fewnull_ins.ts").code, 0);
+}

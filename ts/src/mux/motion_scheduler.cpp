@@ -354,6 +354,11 @@ std::string MotionScheduler::room_message(std::int64_t t) {
   if (cfg_.insert)
     return std::string("cannot insert the motion in time at ") + at + ": needs about " + kbps(needed) +
            " within the 1 s window of each unit, more than the transport buffer model lets through";
+  if (needed <= available)  // enough nulls in the second, but not before the unit's deadline
+    return std::string("not enough null packets to carry the motion in time at ") + at + ": it needs about " +
+           kbps(needed) + "; the null packets of the second before gave " + kbps(available) +
+           ", but too few came since to carry the unit due now in time (they come in bursts, or stopped; try "
+           "--insert)";
   return std::string("not enough null packets to carry the motion in time at ") + at + ": needs about " +
          kbps(needed) + ", null packets give " + kbps(available) + " (try --insert or a lower rate)";
 }
