@@ -146,6 +146,25 @@ TEST(PacedOutput, WithoutPcrFallsBackToTheNominalRate) {
   EXPECT_NE(run.warnings[0].find("no PCR"), std::string::npos);
   ASSERT_FALSE(run.deadlines.empty());
   EXPECT_NEAR(seconds(run.deadlines.back() - run.deadlines.front()), 5.0 - 0.007, 1e-6);
+  EXPECT_EQ(run.stats.packets_sent, 5000u);
+}
+
+// An input without PCR that is shorter than max_pending went out at the
+// fallback rate without the warning.
+TEST(PacedOutput, AShortInputWithoutPcrIsWarnedOfToo) {
+  std::vector<std::uint8_t> ts;
+  for (int i = 0; i < 500; ++i) {
+    const Packet n = null_packet();
+    ts.insert(ts.end(), n.bytes.begin(), n.bytes.end());
+  }
+  PacingOptions o;
+  o.max_pending = 1000;
+  o.fallback_bps = 1000 * 188 * 8;
+  PaceRun run;
+  pace(run, ts, o, 100);
+  EXPECT_EQ(run.inner.bytes, ts);
+  ASSERT_EQ(run.warnings.size(), 1u);
+  EXPECT_NE(run.warnings[0].find("no PCR in the input"), std::string::npos) << run.warnings[0];
 }
 
 TEST(PacedOutput, RefusesPartialRecords) {

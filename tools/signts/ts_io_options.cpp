@@ -297,6 +297,7 @@ Json TsOutputChain::realtime_json() const {
   j["catchup_groups"] = p.catchup_groups;
   j["scheduling"] = p.scheduling;
   j["stopped"] = p.stopped;
+  j["packets_sent"] = p.packets_sent;
   return j;
 }
 

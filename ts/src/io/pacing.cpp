@@ -115,6 +115,7 @@ Result<void> PacedOutput::release_over(TimePoint from, TimePoint to) {
     if (due > now) sleep_until(due);
     last_sent_ = std::max(due, Clock::now());
     SIGNTS_RETURN_IF_ERROR(inner_.write(std::span<const std::uint8_t>(pending_.data() + i * rs, k * rs)));
+    stats_.packets_sent += k;
     SIGNTS_RETURN_IF_ERROR(inner_.flush());
   }
   pending_.clear();
@@ -209,8 +210,14 @@ Result<void> PacedOutput::write(std::span<const std::uint8_t> records) {
 }
 
 Result<void> PacedOutput::flush() {
-  if (!pending_.empty())
-    SIGNTS_RETURN_IF_ERROR(release_at_rate(rate_bps_ > 0 ? rate_bps_ : options_.fallback_bps));
+  if (!pending_.empty()) {
+    const double bps = rate_bps_ > 0 ? rate_bps_ : options_.fallback_bps;
+    if (!warned_no_pcr_ && stats_.pcr_pid == kNullPid) {  // an input shorter than max_pending packets
+      warned_no_pcr_ = true;
+      warnings_.push_back("no PCR in the input: paced at " + rate_text(bps) + " (--realtime-rate)");
+    }
+    SIGNTS_RETURN_IF_ERROR(release_at_rate(bps));
+  }
   return inner_.flush();
 }
 

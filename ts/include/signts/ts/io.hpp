@@ -282,6 +282,7 @@ struct PacingStats {
   std::uint64_t catchup_groups = 0;
   std::string scheduling = "normal";  ///< "normal" | "fifo" (PacingOptions::fifo_priority granted)
   bool stopped = false;               ///< PacingOptions::stop_at reached: the rest was dropped
+  std::uint64_t packets_sent = 0;     ///< records handed to the output (fewer than written when stopped)
 };
 
 /// Real-time playout: a TsOutput decorator that paces by the PCR (see above).
