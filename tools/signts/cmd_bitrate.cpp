@@ -360,10 +360,15 @@ int cmd_bitrate(int argc, char** argv) {
       rep->warnings.emplace_back(line);
     }
   }
+  // The reader's notes (junk skipped, a cut last packet) first, as info and
+  // demux give them: stderr and the JSON's warnings hold the same lines.
+  {
+    std::vector<std::string> all = reader_notes(rep->reader, "not counted");
+    all.insert(all.end(), rep->warnings.begin(), rep->warnings.end());
+    rep->warnings = std::move(all);
+  }
   if (args.verbosity() >= 0)
     for (const std::string& w : rep->warnings) warn("bitrate", in + ": " + w);
-  if (args.verbosity() >= 0)
-    for (const std::string& n : reader_notes(rep->reader, "not counted")) warn("bitrate", in + ": " + n);
   src->report("bitrate", args.verbosity());
   if (args.has("json")) {
     Json j = json_of(*rep, in, cfg->budgets, violations);

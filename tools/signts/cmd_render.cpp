@@ -211,7 +211,8 @@ std::optional<Failed> parse_request(const ArgParser& a, Request& q) {
   return std::nullopt;
 }
 
-void report(const Request& q, const codec::Clip& clip, const render::RenderSummary& s) {
+void report(const Request& q, const codec::Clip& clip, const render::RenderSummary& s,
+            const std::vector<std::string>& warnings) {
   if (!q.json) return;
   Json j = json_report(kCmd);
   j["input"] = q.input;
@@ -227,6 +228,7 @@ void report(const Request& q, const codec::Clip& clip, const render::RenderSumma
   j["height"] = s.height;
   j["frame_rate"] = std::to_string(clip.rate.num) + "/" + std::to_string(clip.rate.den);
   j["seconds"] = round_to(s.seconds, 3);
+  j["warnings"] = warnings;
   print_json(j);
 }
 
@@ -374,21 +376,24 @@ int run(const Request& q) {
   auto clip = load_clip(q.input, kCmd, q.verbosity < 0);
   if (!clip) return fail(kCmd, clip.error(), kExitBadInput);
   std::optional<codec::Clip> other;
+  std::vector<std::string> warnings;
   if (q.compare) {
     auto c = load_clip(*q.compare);
     if (!c) return fail(kCmd, c.error(), kExitBadInput);
     other = std::move(c).value();
     // Frames are paired by index at the input's rate: say when that pairs
     // different times, or when the shorter clip ends the video.
-    if (q.verbosity >= 0 && !(other->rate == clip->rate))
-      warn(kCmd,
-           *q.compare + ": its frame rate (" + std::to_string(other->rate.num) + "/" +
-               std::to_string(other->rate.den) + ") is not the input's (" + std::to_string(clip->rate.num) +
-               "/" + std::to_string(clip->rate.den) +
-               "): frames are paired by index, so the two drift apart (resample it: signts import --fps)");
-    if (q.verbosity >= 0 && other->frames.size() != clip->frames.size())
-      warn(kCmd, "the clips have " + std::to_string(clip->frames.size()) + " and " +
-                     std::to_string(other->frames.size()) + " frames: the video ends with the shorter");
+    if (!(other->rate == clip->rate))
+      warnings.push_back(
+          *q.compare + ": its frame rate (" + std::to_string(other->rate.num) + "/" +
+          std::to_string(other->rate.den) + ") is not the input's (" + std::to_string(clip->rate.num) + "/" +
+          std::to_string(clip->rate.den) +
+          "): frames are paired by index, so the two drift apart (resample it: signts import --fps)");
+    if (other->frames.size() != clip->frames.size())
+      warnings.push_back("the clips have " + std::to_string(clip->frames.size()) + " and " +
+                         std::to_string(other->frames.size()) + " frames: the video ends with the shorter");
+    if (q.verbosity >= 0)
+      for (const auto& w : warnings) warn(kCmd, w);
   }
   if (clip->frames.empty()) return fail(kCmd, q.input + ": the clip has no frames", kExitBadInput);
   auto sink = render::open_frame_sink(q.output, {clip->rate, q.crf, q.range.first, q.format});
@@ -405,7 +410,7 @@ int run(const Request& q) {
     const bool usage = summary.error().code == core::ErrorCode::InvalidArgument;
     return fail(kCmd, summary.error(), usage ? kExitUsage : kExitOutput);
   }
-  report(q, *clip, *summary);
+  report(q, *clip, *summary, warnings);
   return kExitOk;
 }
 
