@@ -358,6 +358,27 @@ TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
     ASSERT_TRUE(es_a && es_b);
     EXPECT_FALSE(es_a->empty());
     EXPECT_EQ(*es_b, *es_a) << codec << ": --es after the FFmpeg hop differs from the stream that was muxed";
+    EXPECT_EQ(json_number(b.out, "losses_without_pts"), 0) << codec;
+    // A loss in it: the frames lost cannot be counted without PTS, and the
+    // times after it are early by as many: said (they were silently early).
+    auto hop = signts::core::read_file((scratch() / "hop.ts").string());
+    ASSERT_TRUE(hop);
+    const auto is_motion = [](const std::uint8_t* p) { return (((p[1] & 0x1F) << 8) | p[2]) == 0x102; };
+    int motion = 0;
+    for (std::size_t i = 0; i + 188 <= hop->size(); i += 188) motion += is_motion(hop->data() + i);
+    ASSERT_GT(motion, 8) << codec;
+    std::vector<std::uint8_t> cut;
+    int seen = 0;
+    for (std::size_t i = 0; i + 188 <= hop->size(); i += 188) {
+      const std::uint8_t* p = hop->data() + i;
+      if (is_motion(p) && ++seen >= motion / 2 && seen < motion / 2 + 3) continue;  // three, halfway
+      cut.insert(cut.end(), p, p + 188);
+    }
+    ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "hop_cut.ts").string(), cut));
+    const CliRun c = run("demux hop_cut.ts -o c.baf --json");
+    ASSERT_EQ(c.code, 0) << c.err;
+    EXPECT_EQ(json_number(c.out, "losses_without_pts"), 1) << codec << c.out;
+    EXPECT_NE(c.err.find("the frame times rebuilt after it are early"), std::string::npos) << c.err;
   }
 }
 

@@ -157,6 +157,7 @@ Json report(const ts::DemuxStats& s, const Collector& c, const std::string& in) 
   j["pts_rebuilt"] = c.timer.pts_rebuilt;
   j["pts_outliers"] = c.timer.pts_outliers;
   j["pts_jumps"] = c.timer.pts_jumps;
+  j["losses_without_pts"] = c.timer.losses_untimed;
   return j;
 }
 

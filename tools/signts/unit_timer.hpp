@@ -72,6 +72,13 @@ class UnitTimer {
           std::to_string(pts_rebuilt) +
           " PES had no PTS (a remux dropped them): frame times rebuilt from the stream's frame rate (" +
           std::to_string(h->rate.num) + "/" + std::to_string(h->rate.den) + " fps) and frame counter");
+    if (losses_untimed > 0)
+      w.push_back(
+          std::to_string(losses_untimed) + " loss" + (losses_untimed > 1 ? "es" : "") +
+          " in the motion PID before a PES without PTS, the first before packet " +
+          std::to_string(*first_untimed_loss_packet) +
+          ": the frames lost there cannot be counted, so the frame times rebuilt after it are early by "
+          "as many frames, until a PES with a PTS");
     if (pts_outliers > 0)
       w.push_back(
           std::to_string(pts_outliers) +
@@ -90,6 +97,10 @@ class UnitTimer {
   std::optional<std::uint64_t> first_outlier_packet;
   std::uint64_t pts_jumps = 0;  ///< jumps confirmed by the PES after them
   std::optional<std::uint64_t> first_jump_packet;
+  /// Losses before a PES without PTS: the frames lost there are not counted,
+  /// so the times rebuilt after them are early by as many frames.
+  std::uint64_t losses_untimed = 0;
+  std::optional<std::uint64_t> first_untimed_loss_packet;
 
  private:
   // The stream's own frame counter: frames of the access units seen so far.
@@ -111,6 +122,8 @@ class UnitTimer {
       return u.pts.ticks;
     }
     if (!u.continued) ++pts_rebuilt;
+    if (u.after_loss && !u.continued && losses_untimed++ == 0)
+      first_untimed_loss_packet = u.first_packet_index;
     const double since = static_cast<double>(frames_seen() - anchor_frames_);
     return anchor_pts_ + std::llround(since * ticks_per_frame());
   }

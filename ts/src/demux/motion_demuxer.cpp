@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include <cstdio>
+#include <utility>
 
 #include "signts/ts/carriage.hpp"
 #include "signts/ts/demux.hpp"
@@ -32,6 +33,7 @@ struct MotionDemuxer::Impl {
   std::uint64_t pending_first_packet = 0;
   std::int64_t pending_pts = 0;
   std::uint64_t loss_mark = 0;  // damage counters at the last PES delivered
+  bool loss_unsaid = false;     // a loss no yielded unit has carried in after_loss yet
 
   void find_pid();
   void find_by_content(const PacketView& view);
@@ -133,6 +135,7 @@ void MotionDemuxer::Impl::deliver(std::vector<DemuxedUnit>& out) {
     const std::uint64_t mark = stats.pes_dropped + stats.cc_errors + stats.transport_errors;
     const bool lost = mark != loss_mark;
     loss_mark = mark;
+    if (lost) loss_unsaid = true;  // said on the next unit yielded (a PES may yield none)
     ++stats.pes;
     if (p.header.stream_id != kStreamIdPrivate1) ++stats.other_stream_id;
     const bool has_pts = p.header.pts.has_value();
@@ -154,6 +157,7 @@ void MotionDemuxer::Impl::deliver(std::vector<DemuxedUnit>& out) {
     ++stats.units;
     out.push_back(DemuxedUnit{std::move(p.payload), Pts90k{last_pts}, has_pts, p.first_packet_index,
                               p.last_packet_index});
+    out.back().after_loss = std::exchange(loss_unsaid, false);
   }
   done.clear();
 }
@@ -202,6 +206,7 @@ void MotionDemuxer::Impl::deliver_split(PesPacket& p, std::int64_t pts, bool has
     ++stats.units;
     out.push_back(DemuxedUnit{std::vector<std::uint8_t>(units.begin(), units.begin() + whole), Pts90k{pts},
                               has_pts, p.first_packet_index, p.last_packet_index});
+    out.back().after_loss = std::exchange(loss_unsaid, false);
   }
   // The unfinished unit: its time follows the units before it (continued).
   pending.assign(units.begin() + static_cast<std::ptrdiff_t>(whole), units.end());

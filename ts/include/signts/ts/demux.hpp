@@ -35,6 +35,9 @@ struct DemuxedUnit {
   /// (docs/format/ts-carriage.md §1.2): its time follows the units yielded
   /// before it (has_pts false; pts is that of the PES it started in).
   bool continued = false;
+  /// A PES was lost or damaged since the unit before (a CC error, a transport
+  /// error, a dropped PES): frames may be missing between the two.
+  bool after_loss = false;
 };
 
 struct DemuxStats {
