@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // CLI cases for generate, encode, decode, eval and info.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -8,6 +9,7 @@
 #include "cli_run.hpp"
 #include "signts/codec/baf.hpp"
 #include "signts/codec/stream.hpp"
+#include "test_data.hpp"
 
 using signts::test::run_signts;
 using signts::test::ScratchDir;
@@ -532,4 +534,41 @@ TEST(Cli, AStreamThatBeginsMidWayIsTakenEverywhere) {
   EXPECT_NE(i.out.find("signts motion stream, codec v1"), std::string::npos) << i.out;
   EXPECT_FALSE(signts::codec::looks_like_stream(
       signts::core::ByteSpan(reinterpret_cast<const std::uint8_t*>("BAF 1\n"), 6)));
+}
+
+// "-" is standard input wherever a motion file is taken: render, import, mux
+// --motion and bitrate --stream said "-: no such file or directory" (they looked
+// at the file before reading it, or read it twice). Formats the importers read
+// from a path (.pose, BVH, JSON) go through a temporary copy, removed after.
+TEST(Cli, StandardInputIsAMotionFileEverywhere) {
+  using signts::test::slurp;
+  ScratchDir d("cli_stdin");
+  ASSERT_EQ(run_signts(d, "generate --seconds 2 -o clip.baf").exit_code, 0);
+  ASSERT_EQ(run_signts(d, "encode --codec v4 clip.baf -o clip.sgn").exit_code, 0);
+  const std::string pose = signts::test::sample_path("sgg_essen.pose");
+  const auto piped = [&](const std::string& file, const std::string& args) {
+    const std::string cmd = "cd '" + d.path().string() + "' && '" SIGNTS_BIN "' " + args + " < '" + file +
+                            "' > '" + d.file("out") + "' 2> '" + d.file("err") + "'";
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  EXPECT_EQ(piped(d.file("clip.baf"), "render - --frames 0:3 --size 64x48 -o a.mkv"), 0)
+      << slurp(d.file("err"));
+  EXPECT_EQ(piped(d.file("clip.sgn"), "render - --frames 0 --size 64x48 -o b.png"), 0)
+      << slurp(d.file("err"));
+  EXPECT_EQ(piped(pose, "import - -o p.baf"), 0) << slurp(d.file("err"));
+  EXPECT_EQ(piped(d.file("clip.baf"), "bitrate --stream - --codec v4"), 0) << slurp(d.file("err"));
+  EXPECT_NE(slurp(d.file("out")).find("stream: -"), std::string::npos);
+  EXPECT_EQ(piped(pose, "encode - --codec v4 -o p.sgn"), 0) << slurp(d.file("err"));
+  ASSERT_EQ(
+      run_signts(d, "mux '" + signts::test::sample_path("broadcast_cbr.ts") + "' --motion clip.sgn -o m.ts")
+          .exit_code,
+      0);
+  EXPECT_EQ(piped(d.file("m.ts"), "render - --frames 0:3 --size 64x48 -o c.mkv"), 0) << slurp(d.file("err"));
+  // Junk on standard input names "-", not the temporary, and leaves none.
+  std::ofstream(d.file("junk.txt")) << "junk\n";
+  EXPECT_EQ(piped(d.file("junk.txt"), "import - -o j.baf"), 3);
+  EXPECT_NE(slurp(d.file("err")).find("-: not a BAF"), std::string::npos) << slurp(d.file("err"));
+  for (const char* f : {"a.mkv", "b.png", "p.baf", "p.sgn", "c.mkv"})
+    EXPECT_TRUE(std::filesystem::exists(d.file(f))) << f;
 }

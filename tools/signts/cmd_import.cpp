@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // signts import: BVH, .pose or OpenPose/MMPose JSON -> BAF of the 78-bone avatar.
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -143,8 +144,18 @@ int cmd_import(int argc, char** argv) {
       if (auto r = core::check_output_is_not_input(*o, input); !r)
         return fail("import", r.error(), kExitUsage);
   import::ImportDetails details;
-  auto clip = import::import_file(input, opt, &details);
-  if (!clip) return fail("import", clip.error(), import_exit_code(clip.error()));
+  // Standard input: copied to a temporary file first (the readers take a path).
+  std::optional<StdinSpool> spool;
+  if (input == "-") {
+    auto bytes = core::read_file("-");
+    if (!bytes) return fail("import", bytes.error(), kExitBadInput);
+    auto s = StdinSpool::from_bytes(*bytes);
+    if (!s) return fail("import", s.error(), kExitOutput);
+    spool.emplace(std::move(s).value());
+  }
+  auto clip = import::import_file(spool ? spool->path() : input, opt, &details);
+  if (!clip)
+    return fail("import", spool ? spool->named(clip.error()) : clip.error(), import_exit_code(clip.error()));
   if (args.verbosity() >= 0)
     for (const auto& w : details.warnings) warn("import", w);
   if (map_out && !details.has_rig)

@@ -281,11 +281,21 @@ struct TsRender {
   }
 };
 
-int run_ts(const Request& q) {
+int run_ts(const Request& q, const std::vector<std::uint8_t>* bytes) {
   if (q.compare) return fail(kCmd, "--compare needs clip inputs, not a transport stream", kExitUsage);
-  auto src = ts::FileSource::open(q.input);
-  if (!src) return fail(kCmd, src.error(), kExitBadInput);
-  auto reader = ts::PacketReader::open(**src);
+  std::optional<ts::MemorySource> memory;
+  std::unique_ptr<ts::FileSource> file;
+  ts::ByteSource* source = nullptr;
+  if (bytes != nullptr) {
+    memory.emplace(*bytes);
+    source = &*memory;
+  } else {
+    auto src = ts::FileSource::open(q.input);
+    if (!src) return fail(kCmd, src.error(), kExitBadInput);
+    file = std::move(src).value();
+    source = file.get();
+  }
+  auto reader = ts::PacketReader::open(*source);
   if (!reader) return fail(kCmd, reader.error().in_file(q.input), kExitBadInput);
   TsRender t{q};
   ts::DemuxConfig cfg;
@@ -372,8 +382,19 @@ bool is_transport_stream(const std::string& path) {
 }
 
 int run(const Request& q) {
-  if (is_transport_stream(q.input)) return run_ts(q);
-  auto clip = load_clip(q.input, kCmd, q.verbosity < 0);
+  // Standard input is read once, whole: a TS from it is rendered from memory.
+  std::optional<std::vector<std::uint8_t>> stdin_bytes;
+  if (q.input == "-") {
+    auto b = core::read_file("-");
+    if (!b) return fail(kCmd, b.error(), kExitBadInput);
+    stdin_bytes = std::move(b).value();
+    ts::MemorySource probe(*stdin_bytes);
+    if (ts::PacketReader::open(probe).ok()) return run_ts(q, &*stdin_bytes);
+  } else if (is_transport_stream(q.input)) {
+    return run_ts(q, nullptr);
+  }
+  auto clip =
+      stdin_bytes ? load_clip_bytes(*stdin_bytes, q.input) : load_clip(q.input, kCmd, q.verbosity < 0);
   if (!clip) return fail(kCmd, clip.error(), kExitBadInput);
   std::optional<codec::Clip> other;
   std::vector<std::string> warnings;

@@ -1,9 +1,14 @@
 // SPDX-License-Identifier: MIT
 #include "codec_options.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <glm/geometric.hpp>
 
@@ -111,6 +116,44 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
   if (std::error_code ec; std::filesystem::is_directory(path, ec)) return import::import_file(path);
   auto bytes = core::read_file(path);
   if (!bytes) return bytes.error();
+  return load_clip_bytes(*bytes, path);
+}
+
+core::Result<StdinSpool> StdinSpool::from_bytes(const std::vector<std::uint8_t>& bytes) {
+  std::error_code ec;
+  std::string dir = std::filesystem::temp_directory_path(ec).string();
+  if (ec || dir.empty()) dir = "/tmp";
+  std::string tmpl = dir + "/signts-stdin-XXXXXX";
+  const int fd = ::mkstemp(tmpl.data());
+  if (fd < 0)
+    return core::Error(core::ErrorCode::Io,
+                       std::string("cannot spool standard input: ") + std::strerror(errno));
+  StdinSpool spool(tmpl);
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n <= 0) {
+      ::close(fd);
+      return core::Error(core::ErrorCode::Io, "cannot spool standard input to " + tmpl);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  return spool;
+}
+
+StdinSpool::~StdinSpool() {
+  if (!path_.empty()) ::unlink(path_.c_str());
+}
+
+core::Error StdinSpool::named(core::Error e) const {
+  if (e.file == path_) e.file = "-";
+  return e;
+}
+
+core::Result<codec::Clip> load_clip_bytes(const std::vector<std::uint8_t>& bytes_in,
+                                          const std::string& path) {
+  const std::vector<std::uint8_t>* bytes = &bytes_in;
   const std::string_view head(reinterpret_cast<const char*>(bytes->data()),
                               std::min<std::size_t>(bytes->size(), 16));
   if (codec::looks_like_baf(head)) {
@@ -131,7 +174,11 @@ core::Result<codec::Clip> load_clip(const std::string& path) {
   // more motion inputs are recognised below by their owners
   // import_file() detects the other formats by content; a file of none of them
   // gets "not a BAF, .pose, BVH or JSON file" (docs/format/import.md §1).
-  return import::import_file(path);
+  if (path != "-") return import::import_file(path);
+  SIGNTS_ASSIGN_OR_RETURN(const StdinSpool spool, StdinSpool::from_bytes(*bytes));
+  auto clip = import::import_file(spool.path());
+  if (!clip) return spool.named(clip.error());
+  return clip;
 }
 
 core::Result<codec::Clip> load_clip(const std::string& path, const std::string& command, bool quiet) {

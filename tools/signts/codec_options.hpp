@@ -19,6 +19,27 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args);
 /// Reads motion from any file signts understands: a BAF clip, a signts stream
 /// (.sgn, decoded), or BVH / .pose / keypoint JSON (imported with default options).
 core::Result<codec::Clip> load_clip(const std::string& path);
+/// load_clip() of bytes already read from `name` (a file, or "-" for standard
+/// input): BAF and .sgn from the bytes; the importers' formats (BVH, .pose,
+/// keypoint JSON) from a temporary copy when `name` is "-", so that every
+/// motion format can come through a pipe.
+core::Result<codec::Clip> load_clip_bytes(const std::vector<std::uint8_t>& bytes, const std::string& name);
+/// Standard input copied into a temporary file (removed by the destructor),
+/// for a reader that needs a path (the importers): its errors name "-".
+class StdinSpool {
+ public:
+  static core::Result<StdinSpool> from_bytes(const std::vector<std::uint8_t>& bytes);
+  StdinSpool(StdinSpool&& o) noexcept : path_(std::move(o.path_)) { o.path_.clear(); }
+  StdinSpool& operator=(StdinSpool&&) = delete;
+  ~StdinSpool();
+  const std::string& path() const { return path_; }
+  /// `e` with the temporary's name replaced by "-".
+  core::Error named(core::Error e) const;
+
+ private:
+  explicit StdinSpool(std::string path) : path_(std::move(path)) {}
+  std::string path_;
+};
 /// load_clip(), and what the importer says (a picture turned upright, a Z-up
 /// world turned) as warnings of `command` unless `quiet`.
 core::Result<codec::Clip> load_clip(const std::string& path, const std::string& command, bool quiet);
