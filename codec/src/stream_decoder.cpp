@@ -77,6 +77,12 @@ void StreamDecoder::take_header(core::ByteSpan payload) {
     note("stream header " + std::to_string(stats_.headers - 1) + ": " + d.error().message());
     return;
   }
+  if (decoder_ && damaged_run_ > 0 && decoder_->header().codec != h->codec) {
+    stats_.damaged_units -= damaged_run_;
+    stats_.skipped_before_header += damaged_run_;
+    stats_.first_problem = problem_before_run_;
+  }
+  damaged_run_ = 0;
   decoder_ = std::move(d).value();
   header_bytes_.assign(payload.begin(), payload.end());
   ++stats_.decoder_changes;
@@ -89,6 +95,7 @@ void StreamDecoder::take_access_unit(core::ByteSpan payload, std::optional<std::
     return;
   }
   const auto damaged = [&](const core::Error& e) {
+    if (damaged_run_++ == 0) problem_before_run_ = stats_.first_problem;
     ++stats_.damaged_units;
     note("access unit " + std::to_string(stats_.access_units + stats_.damaged_units - 1) + ": " +
          e.message());
@@ -102,6 +109,7 @@ void StreamDecoder::take_access_unit(core::ByteSpan payload, std::optional<std::
   if (frames == nullptr) {
     auto n = decoder_->check(payload);
     if (!n) return damaged(n.error());
+    damaged_run_ = 0;
     if (held()) return;
     ++stats_.access_units;
     stats_.frames += *n;
@@ -115,6 +123,7 @@ void StreamDecoder::take_access_unit(core::ByteSpan payload, std::optional<std::
     out.resize(before);
     return;
   }
+  damaged_run_ = 0;
   if (held()) {
     out.resize(before);
     return;

@@ -139,3 +139,29 @@ TEST(StreamDecoder, AccessUnitsBeforeTheHeaderInOnePayloadKeepTheFramesAfterItOn
   EXPECT_EQ(frames[0].pts_90k, c.pts[25]);
   EXPECT_EQ(frames[1].pts_90k, c.pts[26]);
 }
+
+// Two recordings joined where the second one was cut mid-second: its v4 units
+// before its first header reached the v1 decoder, which called them damaged
+// ("v1 access unit is 52 bytes, expected 500"). A header that brings another
+// codec makes them what they were: units before that stream's header.
+TEST(StreamDecoder, UnitsOfAnotherCodecBeforeItsHeaderAreSkippedNotDamaged) {
+  const Carried v1 = carry(CodecId::V1, 1);
+  const Carried v4 = carry(CodecId::V4, 2);
+  StreamDecoder d;
+  std::vector<Frame> frames;
+  for (std::size_t i = 0; i < v1.payloads.size(); ++i) d.push(v1.payloads[i], v1.pts[i], frames);
+  for (std::size_t i = 20; i < v4.payloads.size(); ++i) d.push(v4.payloads[i], v4.pts[i], frames);
+  EXPECT_EQ(d.stats().damaged_units, 0u) << d.stats().first_problem;
+  EXPECT_EQ(d.stats().skipped_before_header, 5u);  // v4 frames 20..24, before its header at 25
+  EXPECT_TRUE(d.stats().first_problem.empty()) << d.stats().first_problem;
+  EXPECT_EQ(frames.size(), 25u + 25u);
+  // Damage that a header of the same codec follows stays damage.
+  Carried cut = carry(CodecId::V1, 2);
+  cut.payloads[23][3 + 10] = 0xFF;
+  cut.payloads[23][3 + 11] = 0xFF;
+  StreamDecoder e;
+  frames.clear();
+  for (std::size_t i = 0; i < cut.payloads.size(); ++i) e.push(cut.payloads[i], cut.pts[i], frames);
+  EXPECT_EQ(e.stats().damaged_units, 1u);
+  EXPECT_EQ(e.stats().skipped_before_header, 0u);
+}

@@ -64,6 +64,11 @@ class StreamDecoder {
   std::optional<std::int64_t> next_pts_;  // of the access unit after the last one fed
   StreamDecoderStats stats_;
   bool drop_held_ = false;
+  // Damaged units since the last one that decoded: when the next header brings
+  // another codec (recordings joined mid-way), they were the new stream's
+  // units before its header, not damage (counted as skipped_before_header).
+  std::size_t damaged_run_ = 0;
+  std::string problem_before_run_;
 };
 
 }  // namespace signts::codec
