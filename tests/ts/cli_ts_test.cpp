@@ -359,6 +359,18 @@ TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
     EXPECT_FALSE(es_a->empty());
     EXPECT_EQ(*es_b, *es_a) << codec << ": --es after the FFmpeg hop differs from the stream that was muxed";
     EXPECT_EQ(json_number(b.out, "losses_without_pts"), 0) << codec;
+    // Without PTS the times start at the programme clock when the first PES
+    // arrived (they started at 0, seconds away from the video): at most a
+    // second before the PTS that was carried.
+    const auto clip_a = signts::codec::read_baf((scratch() / "a.baf").string());
+    const auto clip_b = signts::codec::read_baf((scratch() / "b.baf").string());
+    ASSERT_TRUE(clip_a && clip_b);
+    ASSERT_FALSE(clip_a->frames.empty() || clip_b->frames.empty());
+    const std::int64_t carried = clip_a->frames.front().pts_90k.value_or(-1);
+    const std::int64_t rebuilt = clip_b->frames.front().pts_90k.value_or(-1);
+    EXPECT_LE(rebuilt, carried) << codec;
+    EXPECT_GE(rebuilt, carried - 90000) << codec;
+    EXPECT_NE(b.err.find("from the programme clock"), std::string::npos) << b.err;
     // A loss in it: the frames lost cannot be counted without PTS, and the
     // times after it are early by as many: said (they were silently early).
     auto hop = signts::core::read_file((scratch() / "hop.ts").string());

@@ -71,7 +71,11 @@ class UnitTimer {
       w.push_back(
           std::to_string(pts_rebuilt) +
           " PES had no PTS (a remux dropped them): frame times rebuilt from the stream's frame rate (" +
-          std::to_string(h->rate.num) + "/" + std::to_string(h->rate.den) + " fps) and frame counter");
+          std::to_string(h->rate.num) + "/" + std::to_string(h->rate.den) + " fps) and frame counter" +
+          (from_programme_clock()
+               ? ", from the programme clock at the first PES's arrival (within about a second of "
+                 "the video: a PES arrives before its time)"
+               : ""));
     if (losses_untimed > 0)
       w.push_back(
           std::to_string(losses_untimed) + " loss" + (losses_untimed > 1 ? "es" : "") +
@@ -101,6 +105,8 @@ class UnitTimer {
   /// so the times rebuilt after them are early by as many frames.
   std::uint64_t losses_untimed = 0;
   std::optional<std::uint64_t> first_untimed_loss_packet;
+  /// The rebuilt times start at the programme clock (no PES had a PTS before).
+  bool from_programme_clock() const { return clock_anchored_ && !anchored_; }
 
  private:
   // The stream's own frame counter: frames of the access units seen so far.
@@ -124,6 +130,15 @@ class UnitTimer {
     if (!u.continued) ++pts_rebuilt;
     if (u.after_loss && !u.continued && losses_untimed++ == 0)
       first_untimed_loss_packet = u.first_packet_index;
+    // No PTS yet: the first time comes from the programme clock at the PES's
+    // arrival (a PES arrives at most about a second before its PTS), so that
+    // the motion stays near the video instead of starting at 0.
+    if (!anchored_ && !clock_anchored_ && u.arrival_90k && !u.continued) {
+      clock_anchored_ = true;
+      anchor_pts_ = *u.arrival_90k;
+      anchor_frames_ = frames_seen();
+      return anchor_pts_;
+    }
     const double since = static_cast<double>(frames_seen() - anchor_frames_);
     return anchor_pts_ + std::llround(since * ticks_per_frame());
   }
@@ -164,6 +179,7 @@ class UnitTimer {
   const codec::StreamDecoder& decoder_;
   bool held_dropped_;
   bool anchored_ = false;          // a PTS has been taken
+  bool clock_anchored_ = false;    // the rebuilt times start at the programme clock
   std::int64_t anchor_pts_ = 0;    // the last PTS carried ...
   std::size_t anchor_frames_ = 0;  // ... and the frame counter there
   std::vector<ts::DemuxedUnit> pending_;

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
+#include <algorithm>
 #include <cstdio>
+#include <deque>
 #include <utility>
 
 #include "signts/ts/carriage.hpp"
@@ -34,6 +36,55 @@ struct MotionDemuxer::Impl {
   std::int64_t pending_pts = 0;
   std::uint64_t loss_mark = 0;  // damage counters at the last PES delivered
   bool loss_unsaid = false;     // a loss no yielded unit has carried in after_loss yet
+  // The programme clock: the PCR PID of the motion's programme, its last PCR,
+  // and that value at the first packet of each motion PES not yet delivered.
+  std::uint16_t pcr_pid = kNullPid;
+  Unwrapper pcr_unwrap{kPtsWrap};
+  std::optional<std::int64_t> last_pcr_90k;
+  std::deque<std::pair<std::uint64_t, std::int64_t>> pes_start_pcr;
+  // Before the motion's programme is known (a PID found by its content), the
+  // last PCR of every programme's PCR PID, so that the first PES has its clock.
+  struct EarlyPcr {
+    std::uint16_t pid;
+    Unwrapper unwrap{kPtsWrap};
+    std::optional<std::int64_t> last;
+  };
+  std::vector<EarlyPcr> early_pcr;
+  void update_pcr_pid() {
+    const auto it = psi.pmts().find(stats.program);
+    pcr_pid = it != psi.pmts().end() ? it->second.pcr_pid : kNullPid;
+    for (EarlyPcr& e : early_pcr)
+      if (e.pid == pcr_pid && e.last && !last_pcr_90k) {
+        pcr_unwrap = e.unwrap;
+        last_pcr_90k = e.last;
+      }
+  }
+  void note_early_pcr(const std::uint8_t* b, std::uint16_t pid) {
+    bool listed = false;
+    for (const auto& [program, pmt] : psi.pmts()) listed = listed || pmt.pcr_pid == pid;
+    if (!listed || (b[3] & 0x20) == 0 || b[4] < 7 || (b[5] & 0x10) == 0) return;
+    auto e =
+        std::find_if(early_pcr.begin(), early_pcr.end(), [&](const EarlyPcr& x) { return x.pid == pid; });
+    if (e == early_pcr.end()) {
+      if (early_pcr.size() >= 16) return;
+      early_pcr.push_back(EarlyPcr{pid});
+      e = early_pcr.end() - 1;
+    }
+    e->last = e->unwrap.unwrap(pcr_base(b));
+  }
+  static std::int64_t pcr_base(const std::uint8_t* b) {
+    return (static_cast<std::int64_t>(b[6]) << 25) | (b[7] << 17) | (b[8] << 9) | (b[9] << 1) | (b[10] >> 7);
+  }
+  // A PCR in a packet of the PCR PID (adaptation field with PCR_flag), read in place.
+  void note_pcr(const std::uint8_t* b) {
+    if ((b[3] & 0x20) == 0 || b[4] < 7 || (b[5] & 0x10) == 0) return;
+    last_pcr_90k = pcr_unwrap.unwrap(pcr_base(b));
+  }
+  std::optional<std::int64_t> arrival_of(std::uint64_t first_packet) {
+    while (!pes_start_pcr.empty() && pes_start_pcr.front().first < first_packet) pes_start_pcr.pop_front();
+    if (pes_start_pcr.empty() || pes_start_pcr.front().first != first_packet) return std::nullopt;
+    return pes_start_pcr.front().second;
+  }
 
   void find_pid();
   void find_by_content(const PacketView& view);
@@ -52,7 +103,7 @@ struct MotionDemuxer::Impl {
   // Once the PID is known, packets of other PIDs matter only as PSI.
   bool known() const { return stats.pid && stats.program != 0; }
   bool passes_by(std::uint16_t pid) const {
-    return pid != *stats.pid && pid != kPatPid && !psi.is_pmt_pid(pid);
+    return pid != *stats.pid && pid != kPatPid && !psi.is_pmt_pid(pid) && pid != pcr_pid;
   }
 };
 
@@ -158,6 +209,7 @@ void MotionDemuxer::Impl::deliver(std::vector<DemuxedUnit>& out) {
     out.push_back(DemuxedUnit{std::move(p.payload), Pts90k{last_pts}, has_pts, p.first_packet_index,
                               p.last_packet_index});
     out.back().after_loss = std::exchange(loss_unsaid, false);
+    out.back().arrival_90k = arrival_of(p.first_packet_index);
   }
   done.clear();
 }
@@ -207,6 +259,7 @@ void MotionDemuxer::Impl::deliver_split(PesPacket& p, std::int64_t pts, bool has
     out.push_back(DemuxedUnit{std::vector<std::uint8_t>(units.begin(), units.begin() + whole), Pts90k{pts},
                               has_pts, p.first_packet_index, p.last_packet_index});
     out.back().after_loss = std::exchange(loss_unsaid, false);
+    out.back().arrival_90k = arrival_of(p.first_packet_index);
   }
   // The unfinished unit: its time follows the units before it (continued).
   pending.assign(units.begin() + static_cast<std::ptrdiff_t>(whole), units.end());
@@ -221,11 +274,21 @@ void MotionDemuxer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std::
   if (m.known() && m.passes_by(raw_pid(bytes))) return;
   auto view = PacketView::parse(bytes);
   if (!view) return;
+  if (view->pid() == m.pcr_pid)
+    m.note_pcr(bytes.data());
+  else if (m.stats.program == 0)
+    m.note_early_pcr(bytes.data(), view->pid());
   const CcStatus cc = m.cc.check(*view);
-  if (m.psi.feed(*view, index, cc) && (!m.stats.pid || m.stats.program == 0)) m.find_pid();
+  if (m.psi.feed(*view, index, cc)) {
+    if (!m.stats.pid || m.stats.program == 0) m.find_pid();
+    m.update_pcr_pid();
+  }
   if (!m.stats.pid) m.find_by_content(*view);
+  if (m.pcr_pid == kNullPid && m.stats.program != 0) m.update_pcr_pid();  // found by content
   if (!m.stats.pid || view->pid() != *m.stats.pid) return;
   ++m.stats.pid_packets;
+  if (view->pusi() && m.last_pcr_90k && m.pes_start_pcr.size() < 4096)
+    m.pes_start_pcr.emplace_back(index, *m.last_pcr_90k);
   m.pes.feed(*view, index, cc, m.done);
   m.sync_stats();
   m.deliver(out);
@@ -237,10 +300,13 @@ void MotionDemuxer::feed_block(const RecordBlock& block, PacketFormat format, st
   for (std::size_t i = 0; i < block.count;) {
     if (m.known()) {  // the test of feed(), without a call per packet
       const std::size_t from = i;
-      while (i < block.count &&
-             m.passes_by(raw_pid(std::span<const std::uint8_t, kPacketSize>(p, kPacketSize)))) {
-        ++i;
-        p += format.record_size;
+      for (; i < block.count; ++i, p += format.record_size) {
+        const std::uint16_t pid = raw_pid(std::span<const std::uint8_t, kPacketSize>(p, kPacketSize));
+        if (pid == m.pcr_pid && pid != *m.stats.pid && !m.psi.is_pmt_pid(pid) && pid != kPatPid) {
+          m.note_pcr(p);  // the programme clock, read in place
+          continue;
+        }
+        if (!m.passes_by(pid)) break;
       }
       m.stats.packets_in += i - from;
       if (i == block.count) break;

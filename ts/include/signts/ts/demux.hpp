@@ -38,6 +38,11 @@ struct DemuxedUnit {
   /// A PES was lost or damaged since the unit before (a CC error, a transport
   /// error, a dropped PES): frames may be missing between the two.
   bool after_loss = false;
+  /// The programme clock (the PCR of the motion's programme, 90 kHz,
+  /// unwrapped) when the PES that began this unit began: a PES arrives before
+  /// its PTS (at most about a second), so this times a PES without PTS on the
+  /// programme's clock. Empty before the first PCR.
+  std::optional<std::int64_t> arrival_90k;
 };
 
 struct DemuxStats {
