@@ -257,8 +257,9 @@ core::Result<void> check_video_path(const std::string& path, const std::string& 
         "unknown format '" + given +
             "' (png, mp4, matroska or mkv, mov, mpegts or ts, or another FFmpeg muxer that holds H.264)");
   if (of == nullptr)
-    return Error(ErrorCode::InvalidArgument,
-                 "unknown output type (use .mp4, .mkv, .mov or a %05d.png pattern, or give --format)");
+    return Error(
+        ErrorCode::InvalidArgument,
+        "unknown output type (use .mp4, .mkv, .mov, .ts, .avi or a %05d.png pattern, or give --format)");
   // 1 yes, 0 no, < 0 "cannot tell" (a muxer without a codec list): mpegts is
   // such a muxer and takes H.264 (stream_type 0x1B); gif, for one, does not.
   const int holds = avformat_query_codec(of, AV_CODEC_ID_H264, FF_COMPLIANCE_NORMAL);

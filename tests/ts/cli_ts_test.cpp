@@ -1155,3 +1155,13 @@ TEST(CliTs, NullPacketsThatStopAreSaidAsSuch) {
   EXPECT_FALSE(fs::exists(scratch() / "fewnull_out.ts"));
   EXPECT_EQ(run("mux fewnull.ts --motion fewnull.sgn --insert -o fewnull_ins.ts").code, 0);
 }
+
+// --pack-ms and --pack-mode shape v4 carriage only; given for v1 they were
+// taken in silence.
+TEST(CliTs, PackingOptionsForAV1StreamAreWarnedOfAsIgnored) {
+  NEED_BINARY();
+  ASSERT_TRUE(make_stream("pack1", 2, "v1"));
+  const CliRun m = run("mux '" + kSample + "' --motion pack1.sgn --pack-ms 50 -o pack1.ts");
+  EXPECT_EQ(m.code, 0) << m.err;
+  EXPECT_NE(m.err.find("--pack-ms applies to v4 streams"), std::string::npos) << m.err;
+}

@@ -77,8 +77,16 @@ void add_units(MotionUnits& m, const std::vector<std::vector<std::uint8_t>>& aus
 // mux's split payloads (ts::pack_units_split) or whole units cut for the fewest
 // packets (--pack-mode whole), or with `live` (bitrate --stream --live) the
 // live mux's cuts as the units arrive (either mode).
-void pack_units(MotionUnits& m, double max_delay_ms, bool live, ts::PackMode mode) {
-  if (m.header.codec != codec::CodecId::V4) return;
+void pack_units(MotionUnits& m, double max_delay_ms, bool live, ts::PackMode mode, const ArgParser& args) {
+  if (m.header.codec != codec::CodecId::V4) {
+    // Only v4 units are packed (ts-carriage.md §1): say so rather than take the option in silence.
+    for (const char* o : {"pack-ms", "pack-mode"})
+      if (args.has(o) && args.verbosity() >= 0)
+        warn(args.command(), std::string("--") + o +
+                                 " applies to v4 streams (their units are packed), not to " +
+                                 codec::codec_name(m.header.codec) + ": ignored (a unit a PES)");
+    return;
+  }
   if (live) return ts::pack_units_live(m.units, max_delay_ms, m.header.rate.num, m.header.rate.den, mode);
   if (mode == ts::PackMode::Split) return ts::pack_units_split(m.units, max_delay_ms);
   ts::pack_units(m.units, max_delay_ms);
@@ -151,7 +159,7 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
                                                         ") nor a BAF, .pose, BVH or JSON file")
           .in_file(path);
     if (!m) return m.error().in_file(path);
-    pack_units(*m, pack_ms, args.has("live"), mode);
+    pack_units(*m, pack_ms, args.has("live"), mode, args);
     return m;
   }
   SIGNTS_ASSIGN_OR_RETURN(const codec::EncoderConfig config, codec_config_from(args));
@@ -165,7 +173,7 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
   MotionUnits m;
   m.header = stream->header;
   add_units(m, stream->units, stream->first_frame);
-  pack_units(m, pack_ms, args.has("live"), mode);
+  pack_units(m, pack_ms, args.has("live"), mode, args);
   return m;
 }
 
