@@ -359,6 +359,11 @@ TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
     EXPECT_FALSE(es_a->empty());
     EXPECT_EQ(*es_b, *es_a) << codec << ": --es after the FFmpeg hop differs from the stream that was muxed";
     EXPECT_EQ(json_number(b.out, "losses_without_pts"), 0) << codec;
+    // bitrate finds it as demux does, by its stream header (it said "data").
+    const CliRun br = run("bitrate hop.ts --json --budget motion=500k");
+    ASSERT_EQ(br.code, 0) << br.err;
+    EXPECT_NE(br.out.find("\"kind\": \"motion\""), std::string::npos) << codec << br.out;
+    EXPECT_EQ(br.err.find("no motion PID"), std::string::npos) << br.err;
     // Without PTS the times start at the programme clock when the first PES
     // arrived (they started at 0, seconds away from the video): at most a
     // second before the PTS that was carried.

@@ -6,7 +6,9 @@
 #include <deque>
 
 #include "signts/ts/bitrate.hpp"
+#include "signts/ts/demux.hpp"
 #include "signts/ts/pcr_timeline.hpp"
+#include "signts/ts/pes.hpp"
 
 namespace signts::ts {
 
@@ -70,6 +72,10 @@ struct BitrateAnalyzer::Impl {
     // Registered as motion in some window: a later PMT without it (a second
     // recording joined on) leaves it motion, so that its budget still applies.
     bool was_motion = false;
+    // A motion stream a remux left without its 'SGNT' registration is found, as
+    // demux finds it, by a PES that starts with a stream header: the first 64
+    // PES of every PID are looked at.
+    std::uint8_t content_tries = 0;
   };
   std::array<std::uint16_t, kMaxPid + 1> row_of{};  // 1 + index into rows (0: not seen)
   std::vector<PidRow> rows;
@@ -166,7 +172,8 @@ void BitrateAnalyzer::feed_block(const RecordBlock& block, PacketFormat format) 
     const auto pid = static_cast<std::uint16_t>(((p[1] & 0x1F) << 8) | p[2]);
     const std::uint16_t row = m.row_of[pid];
     if (p[0] != kSyncByte || (p[3] & 0x30) != 0x10 || row == 0 || !m.decided || pid == kPatPid ||
-        m.psi.is_pmt_pid(pid) || (pid != kNullPid && !m.cc.advance_borrowed(pid, p))) {
+        m.psi.is_pmt_pid(pid) || ((p[1] & 0x40) != 0 && m.rows[row - 1u].content_tries < 64) ||
+        (pid != kNullPid && !m.cc.advance_borrowed(pid, p))) {
       feed_packet(std::span<const std::uint8_t, kPacketSize>(p, kPacketSize), block.first_index + i, true);
       continue;
     }
@@ -187,6 +194,14 @@ void BitrateAnalyzer::feed_packet(std::span<const std::uint8_t, kPacketSize> byt
   if (view) {
     if (m.cc.check(*view, borrowed) == CcStatus::Error) ++m.at(r.pid).acc.cc_errors;
     if (m.psi.feed(*view, index, CcStatus::Ok) && !m.decided) m.maybe_decide(false);
+    if (auto& row = m.at(r.pid); view->pusi() && row.content_tries < 64 && !row.was_motion &&
+                                 r.pid != kNullPid && r.pid != kPatPid && !m.psi.is_pmt_pid(r.pid)) {
+      ++row.content_tries;
+      const auto payload = view->payload();
+      if (auto h = parse_pes_header(payload);
+          h && h->header_size <= payload.size() && starts_with_stream_header(payload.subspan(h->header_size)))
+        row.was_motion = true;
+    }
     // PCR_flag straight from the bytes: most packets have no adaptation field.
     const bool pcr_flag = view->adaptation_field_length() > 0 && (bytes[5] & 0x10) != 0;
     if (auto pcr = pcr_flag ? view->pcr() : std::nullopt) {
