@@ -240,10 +240,15 @@ TEST(NetUdp, BitrateFromUdp) {
   ASSERT_EQ(f.exit_code, 0);
   Json jf = Json::parse(f.out), ju = Json::parse(slurp(dir.file("rx.json")));
   EXPECT_EQ(ju["udp_input"]["packets"], 1400);
-  ju.erase("input");
-  ju.erase("udp_input");
-  jf.erase("input");
-  jf.erase("udp_input");
+  // The UDP run's warnings say how the input ended, as its stderr does.
+  ASSERT_EQ(ju["warnings"].size(), 1u) << ju["warnings"];
+  EXPECT_NE(ju["warnings"][0].get<std::string>().find("the TS source stopped"), std::string::npos);
+  EXPECT_TRUE(jf["warnings"].empty());
+  for (Json* j : {&jf, &ju}) {
+    j->erase("input");
+    j->erase("udp_input");
+    j->erase("warnings");
+  }
   EXPECT_EQ(jf, ju);
 }
 

@@ -370,6 +370,7 @@ int cmd_bitrate(int argc, char** argv) {
   if (args.verbosity() >= 0)
     for (const std::string& w : rep->warnings) warn("bitrate", in + ": " + w);
   src->report("bitrate", args.verbosity());
+  for (std::string& w : src->warnings()) rep->warnings.push_back(std::move(w));  // a udp:// input's
   if (args.has("json")) {
     Json j = json_of(*rep, in, cfg->budgets, violations);
     j["udp_input"] = src->json();

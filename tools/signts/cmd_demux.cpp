@@ -324,7 +324,9 @@ int cmd_demux(int argc, char** argv) {
   src->report("demux", args.verbosity());
   if (args.has("json")) {
     Json j = report(*stats, c, in);
-    j["warnings"] = warnings;
+    std::vector<std::string> all = warnings;
+    for (std::string& w : src->warnings()) all.push_back(std::move(w));  // a udp:// input's
+    j["warnings"] = all;
     j["udp_input"] = src->json();
     print_json(j);
   }

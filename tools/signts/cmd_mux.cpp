@@ -499,6 +499,8 @@ int cmd_mux(int argc, char** argv) {
   }
   if (args.has("json")) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
+    for (std::string& w : src->warnings()) warnings.push_back(std::move(w));  // udp:// input, --realtime
+    for (std::string& w : output->warnings()) warnings.push_back(std::move(w));
     j["warnings"] = Json(warnings);
     j["frames_left"] = left_frames;
     add_replaced_motion_json(j, *stats);

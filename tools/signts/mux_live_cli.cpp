@@ -162,9 +162,14 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
   auto src = open_ts_input(in, args, false);  // --duration: programme time, in the engine
   if (!src) return fail("mux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
   install_io_stop_signals();
-  if (src->udp == nullptr && in != "-" && !args.has("realtime") && args.verbosity() >= 0)
-    warn("mux", in + ": a file is read at full speed, so live motion is carried only while it lasts; "
-                     "--realtime plays it out in real time");
+  // Said at once (the run may be long), and again in the JSON's warnings.
+  std::string full_speed;
+  if (src->udp == nullptr && in != "-" && !args.has("realtime")) {
+    full_speed = in +
+                 ": a file is read at full speed, so live motion is carried only while it lasts; "
+                 "--realtime plays it out in real time";
+    if (args.verbosity() >= 0) warn("mux", full_speed);
+  }
   // A live input starts at once: the format from its first datagram(s), and
   // standard input read as it comes (not in whole buffers).
   PipeSource pipe;
@@ -187,19 +192,22 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
   const live::ReceiverStats rxs = rx.stats();
   if (stats->ended_by == "input_end" && src->stopped())
     stats->ended_by = "stop";  // the signal reached the input first
+  // Every warning, one line each, on stderr and in the JSON's "warnings".
+  std::vector<std::string> warnings;
+  for (const std::string& w : stats->warnings) warnings.push_back(in + ": " + w);
+  for (std::string& w : src->warnings()) warnings.push_back(std::move(w));
+  for (std::string& w : output->warnings()) warnings.push_back(std::move(w));
+  if (stats->ended_by == "input_end" && (src->udp == nullptr || src->udp->end_reason().empty()))
+    warnings.push_back("the TS source stopped: " + in + " ended");
+  if (rxs.datagrams == 0) warnings.push_back(motion + ": no motion datagram arrived");
+  if (rxs.datagrams_lost > 0 || units.dropped() > 0 || stats->units_dropped > 0 || stats->units_left > 0)
+    warnings.push_back(motion + ": " + std::to_string(rxs.datagrams_lost) + " motion datagrams lost, " +
+                       std::to_string(units.dropped() + stats->units_dropped + stats->units_left) +
+                       " units not carried (" + std::to_string(stats->units_left) +
+                       " of them left at the end)");
   if (args.verbosity() >= 0) {
-    for (const std::string& w : stats->warnings) warn("mux", in + ": " + w);
+    for (const std::string& w : warnings) warn("mux", w);
     say_replaced_motion(in, *stats);
-    src->report("mux", args.verbosity());
-    output->report("mux", args.verbosity());
-    if (stats->ended_by == "input_end" && (src->udp == nullptr || src->udp->end_reason().empty()))
-      warn("mux", "the TS source stopped: " + in + " ended");
-    if (rxs.datagrams == 0) warn("mux", motion + ": no motion datagram arrived");
-    if (rxs.datagrams_lost > 0 || units.dropped() > 0 || stats->units_dropped > 0 || stats->units_left > 0)
-      warn("mux", motion + ": " + std::to_string(rxs.datagrams_lost) + " motion datagrams lost, " +
-                      std::to_string(units.dropped() + stats->units_dropped + stats->units_left) +
-                      " units not carried (" + std::to_string(stats->units_left) +
-                      " of them left at the end)");
   }
   if (args.has("json")) {
     Json j = json_report("mux");
@@ -234,7 +242,10 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
                          {"headers", rxs.headers},
                          {"access_units", rxs.access_units},
                          {"frames", rxs.frames}};
-    j["warnings"] = Json(stats->warnings);
+    std::vector<std::string> all;  // what stderr said, the full-speed note (said at the start) first
+    if (!full_speed.empty()) all.push_back(full_speed);
+    all.insert(all.end(), warnings.begin(), warnings.end());
+    j["warnings"] = Json(all);
     add_replaced_motion_json(j, *stats);
     add_io_json(j, *src, *output);
     print_json(j);

@@ -176,22 +176,29 @@ bool copy_path_planned(const std::string& out, const ArgParser& args, const std:
   return mode == "on" || no_idle_cpu("", "").empty();
 }
 
+std::vector<std::string> TsInput::warnings() const {
+  std::vector<std::string> w;
+  if (udp == nullptr) return w;
+  const ts::UdpInputStats& s = udp->stats();
+  if (s.cc_errors > 0)
+    w.push_back(name + ": " + std::to_string(s.cc_errors) + " continuity errors in " +
+                std::to_string(s.packets) + " packets (datagrams lost or reordered)");
+  if (s.foreign > 0)
+    w.push_back(name + ": " + std::to_string(s.foreign) + " datagrams from other senders than " +
+                udp->url().source + " dropped");
+  if (s.odd_datagrams > 0)
+    w.push_back(name + ": " + std::to_string(s.odd_datagrams) +
+                " datagrams were not whole 188-byte packets (" + std::to_string(s.odd_dropped) +
+                " dropped: a first one)");
+  if (const std::string r = udp->end_reason(); !r.empty() && s.datagrams > 0) w.push_back(r);
+  return w;
+}
+
 void TsInput::report(const std::string& command, int verbosity) const {
   if (verbosity >= 1 && !read_ahead_refused.empty())
     note(command, name + ": read-ahead off: " + read_ahead_refused);
-  if (udp == nullptr || verbosity < 0) return;
-  const ts::UdpInputStats& s = udp->stats();
-  if (s.cc_errors > 0)
-    warn(command, name + ": " + std::to_string(s.cc_errors) + " continuity errors in " +
-                      std::to_string(s.packets) + " packets (datagrams lost or reordered)");
-  if (s.foreign > 0)
-    warn(command, name + ": " + std::to_string(s.foreign) + " datagrams from other senders than " +
-                      udp->url().source + " dropped");
-  if (s.odd_datagrams > 0)
-    warn(command, name + ": " + std::to_string(s.odd_datagrams) +
-                      " datagrams were not whole 188-byte packets (" + std::to_string(s.odd_dropped) +
-                      " dropped: a first one)");
-  if (const std::string r = udp->end_reason(); !r.empty() && s.datagrams > 0) warn(command, r);
+  if (verbosity < 0) return;
+  for (const std::string& w : warnings()) warn(command, w);
 }
 
 core::Error TsInput::explain(const core::Error& e) const {
@@ -268,9 +275,16 @@ core::Result<TsOutputChain> open_ts_output(const std::string& spec, const ArgPar
   return c;
 }
 
+std::vector<std::string> TsOutputChain::warnings() const {
+  std::vector<std::string> w;
+  if (paced)
+    for (const std::string& x : paced->warnings()) w.push_back(name + ": --realtime: " + x);
+  return w;
+}
+
 void TsOutputChain::report(const std::string& command, int verbosity) const {
-  if (!paced || verbosity < 0) return;
-  for (const std::string& w : paced->warnings()) warn(command, name + ": --realtime: " + w);
+  if (verbosity < 0) return;
+  for (const std::string& w : warnings()) warn(command, w);
 }
 
 Json TsOutputChain::json() const {

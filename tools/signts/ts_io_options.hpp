@@ -33,6 +33,8 @@ struct TsInput {
   std::function<bool()> stopped = [] { return false; };
   /// Warnings (ignored URL keys, loss) and why a live input ended, on stderr.
   void report(const std::string& command, int verbosity) const;
+  /// The warning lines report() prints (each named), for a JSON report's `warnings`.
+  std::vector<std::string> warnings() const;
   /// An error opening the reader, named: for udp:// with nothing received, why.
   core::Error explain(const core::Error& e) const;
   /// The "input" member of a --json report (null for a file).
@@ -56,6 +58,8 @@ struct TsOutputChain {
   std::string copy_refused;  ///< enable_copy_path() did not ask the file (why)
   ts::TsOutput& sink() { return paced ? static_cast<ts::TsOutput&>(*paced) : *base; }
   void report(const std::string& command, int verbosity) const;
+  /// The warning lines report() prints (each named), for a JSON report's `warnings`.
+  std::vector<std::string> warnings() const;
   /// The "udp_output" member of a --json report (null unless udp://).
   Json json() const;
   /// The "realtime" member (null without --realtime).
