@@ -39,9 +39,14 @@ core::Result<live::TransmitterSettings> settings_from(const ArgParser& args) {
     if (!group) return Error(ErrorCode::InvalidArgument, "--ttl applies to --multicast");
     s.ttl = static_cast<int>(*t);
   }
-  if (auto fps = args.get("fps"))
-    if (!parse_fps(*fps, s.frame_rate.num, s.frame_rate.den))
-      return Error(ErrorCode::InvalidArgument, "--fps must be a number in (0, 1000]");
+  if (auto fps = args.get("fps")) {  // as generate and import take it: 25, 12.5, 29.97 or 30000/1001
+    const auto r = parse_frame_rate(*fps);
+    if (!r)
+      return Error(ErrorCode::InvalidArgument,
+                   "--fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001");
+    s.frame_rate.num = r->num;
+    s.frame_rate.den = r->den;
+  }
   if (auto t = args.get("transition")) {
     auto n = parse_int(*t);
     if (!n || *n < 0 || *n > 100) return Error(ErrorCode::InvalidArgument, "--transition must be in 0..100");
@@ -96,7 +101,7 @@ int cmd_send(int argc, char** argv) {
       .flag("broadcast", 0, "send to a subnet broadcast address (SO_BROADCAST)")
       .option("multicast", 0, "GROUP:PORT", "send to an IPv4 multicast group instead of --to")
       .option("ttl", 0, "N", "multicast TTL (default 1)")
-      .option("fps", 0, "RATE", "frames per second (default 25)")
+      .option("fps", 0, "RATE", "frames per second: 25, 12.5, 29.97 or 30000/1001 (default 25)")
       .option("speed", 0, "X", "play the clips X times as fast (default 1; 1 sends their frames unchanged)")
       .option("transition", 0, "N", "eased frames between clips and the rest pose (default 4)")
       .flag("loop", 0, "queue the clips again whenever they have all been sent")
