@@ -29,6 +29,11 @@ class RenderCli : public ::testing::Test {
   static int signts(const std::string& args, std::string* out = nullptr) {
     return test::run_command(std::string("'") + SIGNTS_BIN + "' render " + args, out);
   }
+  // The bundled sample signed with the clip, written to `out` (mux's exit code).
+  static int mux_sample(const std::string& out) {
+    return test::run_command(std::string("'") + SIGNTS_BIN + "' mux -q '" + SIGNTS_SOURCE_DIR +
+                             "/samples/broadcast_cbr.ts' --motion '" + in() + "' -o '" + out + "'");
+  }
   static test::ScratchDir* dir_;
 };
 test::ScratchDir* RenderCli::dir_ = nullptr;
@@ -104,10 +109,7 @@ TEST_F(RenderCli, CompareSaysWhenTheClipsDifferInRateOrLength) {
 TEST_F(RenderCli, AWrongPidSaysWhatItHolds) {
   test::ScratchDir out("cli_wrong_pid");
   const std::string bin = std::string("'") + SIGNTS_BIN + "'";
-  ASSERT_EQ(
-      test::run_command(bin + " mux '" + std::string(SIGNTS_SOURCE_DIR) +
-                        "/samples/broadcast_cbr.ts' --motion '" + in() + "' -o '" + out.file("s.ts") + "'"),
-      0);
+  ASSERT_EQ(mux_sample(out.file("s.ts")), 0);
   for (const auto& [pid, says] :
        {std::pair<const char*, const char*>{"0x100", "PID 0x0100 carries no signts motion stream"},
         {"0x999", "PID 0x0999 has no packets"}}) {
@@ -126,10 +128,7 @@ TEST_F(RenderCli, AWrongPidSaysWhatItHolds) {
 TEST_F(RenderCli, ATsInputReportsItsVideoAndWarnsOfLosses) {
   test::ScratchDir out("cli_ts_json");
   const std::string bin = std::string("'") + SIGNTS_BIN + "'";
-  ASSERT_EQ(
-      test::run_command(bin + " mux -q '" + std::string(SIGNTS_SOURCE_DIR) +
-                        "/samples/broadcast_cbr.ts' --motion '" + in() + "' -o '" + out.file("s.ts") + "'"),
-      0);
+  ASSERT_EQ(mux_sample(out.file("s.ts")), 0);
   // A copy without two consecutive packets of the motion PID (0x102), halfway;
   // another with bit 28 of one PES's PTS flipped (50 minutes: the video was).
   const std::string ts = read_all(out.file("s.ts"));

@@ -127,16 +127,27 @@ TEST(PacedOutput, PcrDiscontinuityStartsANewTimeBase) {
   EXPECT_NEAR(seconds(run.deadlines.back() - run.deadlines.front()), 0.6 - 0.007, 1e-6);
 }
 
-// No PCR at all: after max_pending packets the fallback rate, with a warning.
-TEST(PacedOutput, WithoutPcrFallsBackToTheNominalRate) {
+// `n` null packets: a stream without PCR.
+std::vector<std::uint8_t> null_packets(int n) {
   std::vector<std::uint8_t> ts;
-  for (int i = 0; i < 5000; ++i) {
-    const Packet n = null_packet();
-    ts.insert(ts.end(), n.bytes.begin(), n.bytes.end());
+  for (int i = 0; i < n; ++i) {
+    const Packet p = null_packet();
+    ts.insert(ts.end(), p.bytes.begin(), p.bytes.end());
   }
+  return ts;
+}
+// A queue of 1000 packets before the fallback rate, 1000 packets a second.
+PacingOptions no_pcr_options() {
   PacingOptions o;
   o.max_pending = 1000;
-  o.fallback_bps = 1000 * 188 * 8;  // 1000 packets a second
+  o.fallback_bps = 1000 * 188 * 8;
+  return o;
+}
+
+// No PCR at all: after max_pending packets the fallback rate, with a warning.
+TEST(PacedOutput, WithoutPcrFallsBackToTheNominalRate) {
+  const std::vector<std::uint8_t> ts = null_packets(5000);
+  const PacingOptions o = no_pcr_options();
   PaceRun run;
   pace(run, ts, o, 100);
   EXPECT_EQ(run.inner.bytes, ts);
@@ -152,14 +163,8 @@ TEST(PacedOutput, WithoutPcrFallsBackToTheNominalRate) {
 // An input without PCR that is shorter than max_pending went out at the
 // fallback rate without the warning.
 TEST(PacedOutput, AShortInputWithoutPcrIsWarnedOfToo) {
-  std::vector<std::uint8_t> ts;
-  for (int i = 0; i < 500; ++i) {
-    const Packet n = null_packet();
-    ts.insert(ts.end(), n.bytes.begin(), n.bytes.end());
-  }
-  PacingOptions o;
-  o.max_pending = 1000;
-  o.fallback_bps = 1000 * 188 * 8;
+  const std::vector<std::uint8_t> ts = null_packets(500);
+  const PacingOptions o = no_pcr_options();
   PaceRun run;
   pace(run, ts, o, 100);
   EXPECT_EQ(run.inner.bytes, ts);

@@ -37,7 +37,10 @@ struct Collector {
   bool header_written = false;
   bool es_started = false;                                      // --es: the first header written
   std::optional<std::int64_t> first_frame_pts, last_frame_pts;  // of the decoded frames
-  UnitTimer timer{decoder, true};  // -o keeps what decoded (held units dropped, below)
+  UnitTimer timer{decoder};
+
+  // -o keeps what decoded: no invented frames (held units dropped).
+  Collector() { decoder.drop_held(true); }
 
   core::Result<void> take(ts::DemuxedUnit&& u) {
     return timer.take(std::move(u),
@@ -296,7 +299,6 @@ int cmd_demux(int argc, char** argv) {
   auto baf_file = open_output(as_pose ? std::nullopt : baf);
   if (!baf_file) return fail("demux", baf_file.error(), kExitOutput);
   Collector c;
-  c.decoder.drop_held(true);  // -o keeps what decoded: no invented frames
   c.es = *es_file ? &**es_file : nullptr;
   c.baf = *baf_file ? &**baf_file : nullptr;
   if (as_pose) c.pose_path = *baf;

@@ -164,10 +164,8 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
   }
   SIGNTS_ASSIGN_OR_RETURN(const codec::EncoderConfig config, codec_config_from(args));
   // "-": the bytes read above are all there is (standard input cannot be read again).
-  SIGNTS_ASSIGN_OR_RETURN(const codec::Clip clip,
-                          path == "-"
-                              ? load_clip_bytes(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), path)
-                              : load_clip(path, "mux", args.verbosity() < 0));
+  SIGNTS_ASSIGN_OR_RETURN(const codec::Clip clip, path == "-" ? load_clip_bytes(bytes, path)
+                                                              : load_clip(path, "mux", args.verbosity() < 0));
   auto stream = codec::encode_clip(clip, config);
   if (!stream) return stream.error().in_file(path);
   MotionUnits m;

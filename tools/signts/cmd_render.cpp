@@ -211,9 +211,9 @@ std::optional<Failed> parse_request(const ArgParser& a, Request& q) {
   return std::nullopt;
 }
 
-void report(const Request& q, const codec::Clip& clip, const render::RenderSummary& s,
-            const std::vector<std::string>& warnings) {
-  if (!q.json) return;
+// The report's keys up to `seconds`, the same for clip and TS inputs (render.md, JSON).
+Json video_report(const Request& q, std::uint64_t frames, int width, int height, codec::FrameRate rate,
+                  double seconds) {
   Json j = json_report(kCmd);
   j["input"] = q.input;
   j["compare"] = q.compare ? Json(*q.compare) : Json(nullptr);
@@ -223,11 +223,18 @@ void report(const Request& q, const codec::Clip& clip, const render::RenderSumma
                 : kind == render::SinkKind::PngSequence ? "png_sequence"
                                                         : "png";
   j["first_frame"] = q.range.first;
-  j["frames"] = s.frames;
-  j["width"] = s.width;
-  j["height"] = s.height;
-  j["frame_rate"] = std::to_string(clip.rate.num) + "/" + std::to_string(clip.rate.den);
-  j["seconds"] = round_to(s.seconds, 3);
+  j["frames"] = frames;
+  j["width"] = width;
+  j["height"] = height;
+  j["frame_rate"] = std::to_string(rate.num) + "/" + std::to_string(rate.den);
+  j["seconds"] = round_to(seconds, 3);
+  return j;
+}
+
+void report(const Request& q, const codec::Clip& clip, const render::RenderSummary& s,
+            const std::vector<std::string>& warnings) {
+  if (!q.json) return;
+  Json j = video_report(q, s.frames, s.width, s.height, clip.rate, s.seconds);
   j["warnings"] = warnings;
   print_json(j);
 }
@@ -243,7 +250,7 @@ struct TsRender {
   std::size_t index = 0;
   std::optional<std::int64_t> first_pts;
   std::int64_t last_pts = 0;
-  UnitTimer timer{decoder, false};  // the avatar holds over held units
+  UnitTimer timer{decoder};  // the avatar holds over held units (the decoder gives them)
   std::uint64_t jumps_seen = 0;
   std::int64_t shift = 0;  // a confirmed jump (a join) continues the video instead of a gap
 
@@ -348,28 +355,13 @@ int run_ts(const Request& q, const std::vector<std::uint8_t>* bytes) {
     for (const auto& w : warnings) warn(kCmd, q.input + ": " + w);
   if (q.json) {
     const codec::FrameRate rate = t.decoder.header()->rate;
-    const std::uint64_t frames = t.renderer->frames();
-    Json j = json_report(kCmd);
-    j["input"] = q.input;
-    j["compare"] = nullptr;
-    j["output"] = q.output;
-    const auto kind = render::sink_kind(q.output, q.format);
-    j["format"] = kind == render::SinkKind::Video         ? "h264"
-                  : kind == render::SinkKind::PngSequence ? "png_sequence"
-                                                          : "png";
-    j["first_frame"] = q.range.first;
-    j["frames"] = frames;
-    j["width"] = q.options.view.width;
-    j["height"] = q.options.view.height;
-    j["frame_rate"] = std::to_string(rate.num) + "/" + std::to_string(rate.den);
-    // The output's own length: gaps in the stream stay gaps, frames at one time follow each other.
-    j["seconds"] = round_to(static_cast<double>(t.sink->frame_periods()) * rate.den / rate.num, 3);
+    // seconds: the output's own length (gaps in the stream stay gaps, frames at one time follow each other).
+    Json j = video_report(q, t.renderer->frames(), q.options.view.width, q.options.view.height, rate,
+                          static_cast<double>(t.sink->frame_periods()) * rate.den / rate.num);
     j["pid"] = stats->pid ? Json(*stats->pid) : Json(nullptr);
     j["cc_errors"] = stats->cc_errors;
     j["damaged_units"] = damaged;
-    Json w = Json::array();
-    for (const auto& x : warnings) w.push_back(x);
-    j["warnings"] = w;
+    j["warnings"] = warnings;
     print_json(j);
   }
   return kExitOk;

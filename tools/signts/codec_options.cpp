@@ -21,10 +21,6 @@
 
 namespace signts::tools {
 
-namespace {
-constexpr const char* kSkippedBeforeHeader = "signts_skipped_before_header";
-}  // namespace
-
 void add_codec_options(ArgParser& args) {
   args.option("codec", 'c', "NAME", "codec: v1, v2, v3 or v4 (default v1)")
       .option("threshold", 0, "SD",
@@ -111,15 +107,46 @@ core::Result<codec::EncoderConfig> codec_config_from(const ArgParser& args) {
   return c;
 }
 
-core::Result<codec::Clip> load_clip(const std::string& path) {
+namespace {
+// load_clip_bytes(), and how many access units a stream cut mid-way had before
+// its first header (`*skipped`, when given).
+core::Result<codec::Clip> load_from_bytes(core::ByteSpan bytes, const std::string& path,
+                                          std::size_t* skipped) {
+  const std::string_view head(reinterpret_cast<const char*>(bytes.data()),
+                              std::min<std::size_t>(bytes.size(), 16));
+  if (codec::looks_like_baf(head)) {
+    auto clip = codec::parse_baf(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    if (!clip) return clip.error().in_file(path);
+    return clip;
+  }
+  if (codec::looks_like_stream(bytes)) {
+    auto decoded = codec::decode_stream(bytes);
+    if (!decoded) return decoded.error().in_file(path);
+    if (skipped != nullptr) *skipped = decoded->skipped_before_header;
+    return codec::clip_from_stream(*decoded);
+  }
+  // more motion inputs are recognised below by their owners
+  // import_file() detects the other formats by content; a file of none of them
+  // gets "not a BAF, .pose, BVH or JSON file" (docs/format/import.md §1).
+  if (path != "-") return import::import_file(path);
+  SIGNTS_ASSIGN_OR_RETURN(const StdinSpool spool, StdinSpool::from_bytes(bytes));
+  auto clip = import::import_file(spool.path());
+  if (!clip) return spool.named(clip.error());
+  return clip;
+}
+
+core::Result<codec::Clip> load_from_path(const std::string& path, std::size_t* skipped) {
   // A directory of OpenPose frames, as import takes it (import.md §1).
   if (std::error_code ec; std::filesystem::is_directory(path, ec)) return import::import_file(path);
   auto bytes = core::read_file(path);
   if (!bytes) return bytes.error();
-  return load_clip_bytes(*bytes, path);
+  return load_from_bytes(*bytes, path, skipped);
 }
+}  // namespace
 
-core::Result<StdinSpool> StdinSpool::from_bytes(const std::vector<std::uint8_t>& bytes) {
+core::Result<codec::Clip> load_clip(const std::string& path) { return load_from_path(path, nullptr); }
+
+core::Result<StdinSpool> StdinSpool::from_bytes(core::ByteSpan bytes) {
   std::error_code ec;
   std::string dir = std::filesystem::temp_directory_path(ec).string();
   if (ec || dir.empty()) dir = "/tmp";
@@ -151,49 +178,16 @@ core::Error StdinSpool::named(core::Error e) const {
   return e;
 }
 
-core::Result<codec::Clip> load_clip_bytes(const std::vector<std::uint8_t>& bytes_in,
-                                          const std::string& path) {
-  const std::vector<std::uint8_t>* bytes = &bytes_in;
-  const std::string_view head(reinterpret_cast<const char*>(bytes->data()),
-                              std::min<std::size_t>(bytes->size(), 16));
-  if (codec::looks_like_baf(head)) {
-    auto clip =
-        codec::parse_baf(std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()));
-    if (!clip) return clip.error().in_file(path);
-    return clip;
-  }
-  if (codec::looks_like_stream(*bytes)) {
-    auto decoded = codec::decode_stream(*bytes);
-    if (!decoded) return decoded.error().in_file(path);
-    codec::Clip clip = codec::clip_from_stream(*decoded);
-    // A stream cut mid-way: load_clip(path, command, quiet) says what was skipped.
-    if (decoded->skipped_before_header > 0)
-      clip.set_meta(kSkippedBeforeHeader, std::to_string(decoded->skipped_before_header));
-    return clip;
-  }
-  // more motion inputs are recognised below by their owners
-  // import_file() detects the other formats by content; a file of none of them
-  // gets "not a BAF, .pose, BVH or JSON file" (docs/format/import.md §1).
-  if (path != "-") return import::import_file(path);
-  SIGNTS_ASSIGN_OR_RETURN(const StdinSpool spool, StdinSpool::from_bytes(*bytes));
-  auto clip = import::import_file(spool.path());
-  if (!clip) return spool.named(clip.error());
-  return clip;
+core::Result<codec::Clip> load_clip_bytes(core::ByteSpan bytes, const std::string& name) {
+  return load_from_bytes(bytes, name, nullptr);
 }
 
 core::Result<codec::Clip> load_clip(const std::string& path, const std::string& command, bool quiet) {
-  auto clip = load_clip(path);
-  if (!clip) return clip;
-  const std::string skipped = clip->meta_value(kSkippedBeforeHeader);
-  if (!skipped.empty()) {  // a note for this warning, not for the clip's files
-    auto& m = clip->meta;
-    m.erase(
-        std::remove_if(m.begin(), m.end(), [](const auto& kv) { return kv.first == kSkippedBeforeHeader; }),
-        m.end());
-  }
-  if (quiet) return clip;
-  if (!skipped.empty())
-    warn(command, path + ": the stream begins mid-way: " + skipped +
+  std::size_t skipped = 0;
+  auto clip = load_from_path(path, &skipped);
+  if (!clip || quiet) return clip;
+  if (skipped > 0)
+    warn(command, path + ": the stream begins mid-way: " + std::to_string(skipped) +
                       " access units before its first stream header are skipped (no decoder can read them)");
   for (const auto& [key, what] : {std::pair{"upright", "the picture turned "},
                                   {"up_axis", "the source's up axis "},

@@ -23,12 +23,12 @@ core::Result<codec::Clip> load_clip(const std::string& path);
 /// input): BAF and .sgn from the bytes; the importers' formats (BVH, .pose,
 /// keypoint JSON) from a temporary copy when `name` is "-", so that every
 /// motion format can come through a pipe.
-core::Result<codec::Clip> load_clip_bytes(const std::vector<std::uint8_t>& bytes, const std::string& name);
+core::Result<codec::Clip> load_clip_bytes(core::ByteSpan bytes, const std::string& name);
 /// Standard input copied into a temporary file (removed by the destructor),
 /// for a reader that needs a path (the importers): its errors name "-".
 class StdinSpool {
  public:
-  static core::Result<StdinSpool> from_bytes(const std::vector<std::uint8_t>& bytes);
+  static core::Result<StdinSpool> from_bytes(core::ByteSpan bytes);
   StdinSpool(StdinSpool&& o) noexcept : path_(std::move(o.path_)) { o.path_.clear(); }
   StdinSpool& operator=(StdinSpool&&) = delete;
   ~StdinSpool();

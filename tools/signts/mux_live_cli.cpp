@@ -192,8 +192,11 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
   const live::ReceiverStats rxs = rx.stats();
   if (stats->ended_by == "input_end" && src->stopped())
     stats->ended_by = "stop";  // the signal reached the input first
-  // Every warning, one line each, on stderr and in the JSON's "warnings".
+  // Every warning, one line each, on stderr and in the JSON's "warnings" (the
+  // full-speed note first: it was said at the start).
   std::vector<std::string> warnings;
+  if (!full_speed.empty()) warnings.push_back(full_speed);
+  const std::size_t said = warnings.size();
   for (const std::string& w : stats->warnings) warnings.push_back(in + ": " + w);
   for (std::string& w : src->warnings()) warnings.push_back(std::move(w));
   for (std::string& w : output->warnings()) warnings.push_back(std::move(w));
@@ -206,7 +209,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
                        " units not carried (" + std::to_string(stats->units_left) +
                        " of them left at the end)");
   if (args.verbosity() >= 0) {
-    for (const std::string& w : warnings) warn("mux", w);
+    for (std::size_t k = said; k < warnings.size(); ++k) warn("mux", warnings[k]);
     say_replaced_motion(in, *stats);
   }
   if (args.has("json")) {
@@ -242,10 +245,7 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
                          {"headers", rxs.headers},
                          {"access_units", rxs.access_units},
                          {"frames", rxs.frames}};
-    std::vector<std::string> all;  // what stderr said, the full-speed note (said at the start) first
-    if (!full_speed.empty()) all.push_back(full_speed);
-    all.insert(all.end(), warnings.begin(), warnings.end());
-    j["warnings"] = Json(all);
+    j["warnings"] = Json(warnings);
     add_replaced_motion_json(j, *stats);
     add_io_json(j, *src, *output);
     print_json(j);

@@ -31,10 +31,9 @@ namespace signts::tools {
 
 class UnitTimer {
  public:
-  /// `decoder` is the one the units go to; `held_dropped` says whether it
-  /// drops held units (StreamDecoder::drop_held), so that they are counted once.
-  UnitTimer(const codec::StreamDecoder& decoder, bool held_dropped)
-      : decoder_(decoder), held_dropped_(held_dropped) {}
+  /// `decoder` is the one the units go to (whether it drops held units,
+  /// StreamDecoder::drop_held, decides how the frames are counted).
+  explicit UnitTimer(const codec::StreamDecoder& decoder) : decoder_(decoder) {}
 
   static constexpr std::int64_t kPtsJump = 10 * 90000;
 
@@ -114,7 +113,7 @@ class UnitTimer {
     const codec::StreamDecoderStats& d = decoder_.stats();
     const std::size_t per_au = decoder_.header() ? decoder_.header()->frames_per_au : 1;
     return d.frames +
-           (d.damaged_units + d.skipped_before_header + (held_dropped_ ? d.held_units : 0)) * per_au;
+           (d.damaged_units + d.skipped_before_header + (decoder_.drops_held() ? d.held_units : 0)) * per_au;
   }
   double ticks_per_frame() const {
     const codec::StreamHeader* h = decoder_.header();
@@ -177,7 +176,6 @@ class UnitTimer {
   }
 
   const codec::StreamDecoder& decoder_;
-  bool held_dropped_;
   bool anchored_ = false;          // a PTS has been taken
   bool clock_anchored_ = false;    // the rebuilt times start at the programme clock
   std::int64_t anchor_pts_ = 0;    // the last PTS carried ...

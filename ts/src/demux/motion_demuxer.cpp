@@ -36,49 +36,40 @@ struct MotionDemuxer::Impl {
   std::int64_t pending_pts = 0;
   std::uint64_t loss_mark = 0;  // damage counters at the last PES delivered
   bool loss_unsaid = false;     // a loss no yielded unit has carried in after_loss yet
-  // The programme clock: the PCR PID of the motion's programme, its last PCR,
-  // and that value at the first packet of each motion PES not yet delivered.
-  std::uint16_t pcr_pid = kNullPid;
-  Unwrapper pcr_unwrap{kPtsWrap};
-  std::optional<std::int64_t> last_pcr_90k;
-  std::deque<std::pair<std::uint64_t, std::int64_t>> pes_start_pcr;
-  // Before the motion's programme is known (a PID found by its content), the
-  // last PCR of every programme's PCR PID, so that the first PES has its clock.
-  struct EarlyPcr {
-    std::uint16_t pid;
+  // The programme clock: the last PCR (90 kHz, unwrapped) of one PCR PID.
+  struct PcrClock {
+    std::uint16_t pid = kNullPid;
     Unwrapper unwrap{kPtsWrap};
     std::optional<std::int64_t> last;
+    void note(std::span<const std::uint8_t, kPacketSize> b) {
+      if (const auto base = raw_pcr_base(b)) last = unwrap.unwrap(*base);
+    }
   };
-  std::vector<EarlyPcr> early_pcr;
+  PcrClock clock;  // of the motion's programme, once it is known
+  // Before it is known (a PID found by its content), every programme's PCR
+  // PID's, so that the first PES has its clock.
+  std::vector<PcrClock> early_clocks;
+  // The clock at the first packet of each motion PES not yet delivered.
+  std::deque<std::pair<std::uint64_t, std::int64_t>> pes_start_pcr;
   void update_pcr_pid() {
     const auto it = psi.pmts().find(stats.program);
-    pcr_pid = it != psi.pmts().end() ? it->second.pcr_pid : kNullPid;
-    for (EarlyPcr& e : early_pcr)
-      if (e.pid == pcr_pid && e.last && !last_pcr_90k) {
-        pcr_unwrap = e.unwrap;
-        last_pcr_90k = e.last;
-      }
+    const std::uint16_t pid = it != psi.pmts().end() ? it->second.pcr_pid : kNullPid;
+    if (pid == clock.pid) return;
+    const auto early = std::find_if(early_clocks.begin(), early_clocks.end(),
+                                    [&](const PcrClock& c) { return c.pid == pid; });
+    clock = early != early_clocks.end() ? *early : PcrClock{pid};
   }
-  void note_early_pcr(const std::uint8_t* b, std::uint16_t pid) {
-    bool listed = false;
-    for (const auto& [program, pmt] : psi.pmts()) listed = listed || pmt.pcr_pid == pid;
-    if (!listed || (b[3] & 0x20) == 0 || b[4] < 7 || (b[5] & 0x10) == 0) return;
-    auto e =
-        std::find_if(early_pcr.begin(), early_pcr.end(), [&](const EarlyPcr& x) { return x.pid == pid; });
-    if (e == early_pcr.end()) {
-      if (early_pcr.size() >= 16) return;
-      early_pcr.push_back(EarlyPcr{pid});
-      e = early_pcr.end() - 1;
+  void note_early_pcr(std::span<const std::uint8_t, kPacketSize> b, std::uint16_t pid) {
+    const bool listed = std::any_of(psi.pmts().begin(), psi.pmts().end(),
+                                    [&](const auto& p) { return p.second.pcr_pid == pid; });
+    if (!listed) return;
+    auto c = std::find_if(early_clocks.begin(), early_clocks.end(),
+                          [&](const PcrClock& x) { return x.pid == pid; });
+    if (c == early_clocks.end()) {
+      if (early_clocks.size() >= 16) return;
+      c = early_clocks.insert(early_clocks.end(), PcrClock{pid});
     }
-    e->last = e->unwrap.unwrap(pcr_base(b));
-  }
-  static std::int64_t pcr_base(const std::uint8_t* b) {
-    return (static_cast<std::int64_t>(b[6]) << 25) | (b[7] << 17) | (b[8] << 9) | (b[9] << 1) | (b[10] >> 7);
-  }
-  // A PCR in a packet of the PCR PID (adaptation field with PCR_flag), read in place.
-  void note_pcr(const std::uint8_t* b) {
-    if ((b[3] & 0x20) == 0 || b[4] < 7 || (b[5] & 0x10) == 0) return;
-    last_pcr_90k = pcr_unwrap.unwrap(pcr_base(b));
+    c->note(b);
   }
   std::optional<std::int64_t> arrival_of(std::uint64_t first_packet) {
     while (!pes_start_pcr.empty() && pes_start_pcr.front().first < first_packet) pes_start_pcr.pop_front();
@@ -103,7 +94,7 @@ struct MotionDemuxer::Impl {
   // Once the PID is known, packets of other PIDs matter only as PSI.
   bool known() const { return stats.pid && stats.program != 0; }
   bool passes_by(std::uint16_t pid) const {
-    return pid != *stats.pid && pid != kPatPid && !psi.is_pmt_pid(pid) && pid != pcr_pid;
+    return pid != *stats.pid && pid != kPatPid && !psi.is_pmt_pid(pid) && pid != clock.pid;
   }
 };
 
@@ -126,14 +117,18 @@ bool starts_with_stream_header(std::span<const std::uint8_t> p) {
 
 // No descriptor: a PID (of the programme, if one was given) whose PES starts
 // with a stream header is ours. Only the first packet of a PES is looked at.
+bool starts_motion_stream(const PacketView& view) {
+  if (!view.pusi() || view.transport_error() || view.scrambling() != 0) return false;
+  auto h = parse_pes_header(view.payload());
+  return h && h->header_size <= view.payload().size() &&
+         starts_with_stream_header(view.payload().subspan(h->header_size));
+}
+
 void MotionDemuxer::Impl::find_by_content(const PacketView& view) {
-  if (!view.pusi() || view.transport_error() || view.scrambling() != 0) return;
   const std::uint16_t pid = view.pid();
   if (pid == kPatPid || pid == kNullPid || psi.is_pmt_pid(pid)) return;
   if (cfg.program && psi.program_of(pid) != *cfg.program) return;
-  auto h = parse_pes_header(view.payload());
-  if (!h || h->header_size > view.payload().size()) return;
-  if (!starts_with_stream_header(view.payload().subspan(h->header_size))) return;
+  if (!starts_motion_stream(view)) return;
   stats.pid = pid;
   stats.program = psi.program_of(pid);
   stats.found_by = "content";
@@ -274,21 +269,21 @@ void MotionDemuxer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std::
   if (m.known() && m.passes_by(raw_pid(bytes))) return;
   auto view = PacketView::parse(bytes);
   if (!view) return;
-  if (view->pid() == m.pcr_pid)
-    m.note_pcr(bytes.data());
+  if (view->pid() == m.clock.pid)
+    m.clock.note(bytes);
   else if (m.stats.program == 0)
-    m.note_early_pcr(bytes.data(), view->pid());
+    m.note_early_pcr(bytes, view->pid());
   const CcStatus cc = m.cc.check(*view);
   if (m.psi.feed(*view, index, cc)) {
     if (!m.stats.pid || m.stats.program == 0) m.find_pid();
     m.update_pcr_pid();
   }
   if (!m.stats.pid) m.find_by_content(*view);
-  if (m.pcr_pid == kNullPid && m.stats.program != 0) m.update_pcr_pid();  // found by content
+  if (m.clock.pid == kNullPid && m.stats.program != 0) m.update_pcr_pid();  // found by content
   if (!m.stats.pid || view->pid() != *m.stats.pid) return;
   ++m.stats.pid_packets;
-  if (view->pusi() && m.last_pcr_90k && m.pes_start_pcr.size() < 4096)
-    m.pes_start_pcr.emplace_back(index, *m.last_pcr_90k);
+  if (view->pusi() && m.clock.last && m.pes_start_pcr.size() < 4096)
+    m.pes_start_pcr.emplace_back(index, *m.clock.last);
   m.pes.feed(*view, index, cc, m.done);
   m.sync_stats();
   m.deliver(out);
@@ -302,8 +297,8 @@ void MotionDemuxer::feed_block(const RecordBlock& block, PacketFormat format, st
       const std::size_t from = i;
       for (; i < block.count; ++i, p += format.record_size) {
         const std::uint16_t pid = raw_pid(std::span<const std::uint8_t, kPacketSize>(p, kPacketSize));
-        if (pid == m.pcr_pid && pid != *m.stats.pid && !m.psi.is_pmt_pid(pid) && pid != kPatPid) {
-          m.note_pcr(p);  // the programme clock, read in place
+        if (pid == m.clock.pid && pid != *m.stats.pid && !m.psi.is_pmt_pid(pid) && pid != kPatPid) {
+          m.clock.note(std::span<const std::uint8_t, kPacketSize>(p, kPacketSize));  // read in place
           continue;
         }
         if (!m.passes_by(pid)) break;

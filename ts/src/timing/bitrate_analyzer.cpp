@@ -8,7 +8,6 @@
 #include "signts/ts/bitrate.hpp"
 #include "signts/ts/demux.hpp"
 #include "signts/ts/pcr_timeline.hpp"
-#include "signts/ts/pes.hpp"
 
 namespace signts::ts {
 
@@ -33,7 +32,7 @@ struct PidAcc {
   double min_bps = 0, max_bps = -1;
   WindowRef max_window;
   std::uint64_t over = 0;     // window positions over a budget (either alignment)
-  std::uint64_t over_at = 0;  // the position (windows count + 1) last counted in `over`
+  std::uint64_t over_at = 0;  // the window position (the windows count) last counted in `over`
   std::optional<WindowRef> first_over;
   bool seen = false;
 };
@@ -197,10 +196,7 @@ void BitrateAnalyzer::feed_packet(std::span<const std::uint8_t, kPacketSize> byt
     if (auto& row = m.at(r.pid); view->pusi() && row.content_tries < 64 && !row.was_motion &&
                                  r.pid != kNullPid && r.pid != kPatPid && !m.psi.is_pmt_pid(r.pid)) {
       ++row.content_tries;
-      const auto payload = view->payload();
-      if (auto h = parse_pes_header(payload);
-          h && h->header_size <= payload.size() && starts_with_stream_header(payload.subspan(h->header_size)))
-        row.was_motion = true;
+      row.was_motion = starts_motion_stream(*view);
     }
     // PCR_flag straight from the bytes: most packets have no adaptation field.
     const bool pcr_flag = view->adaptation_field_length() > 0 && (bytes[5] & 0x10) != 0;

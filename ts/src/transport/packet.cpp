@@ -57,8 +57,7 @@ Result<PacketView> PacketView::parse(std::span<const std::uint8_t> bytes) {
 std::optional<Pcr27M> PacketView::pcr() const {
   if ((af_flags() & kPcrFlag) == 0) return std::nullopt;
   // program_clock_reference_base 33, reserved 6, program_clock_reference_extension 9
-  const std::int64_t base = (std::int64_t{b_[6]} << 25) | (std::int64_t{b_[7]} << 17) |
-                            (std::int64_t{b_[8]} << 9) | (std::int64_t{b_[9]} << 1) | (b_[10] >> 7);
+  const std::int64_t base = pcr_base_at(b_);
   const std::int64_t ext = ((b_[10] & 0x01) << 8) | b_[11];
   return Pcr27M::from_fields(base, ext);
 }

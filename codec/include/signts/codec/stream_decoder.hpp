@@ -50,6 +50,7 @@ class StreamDecoder {
   /// recording's last pose). Off (the default): they are, for a display that
   /// holds the avatar. Their PTS are skipped either way.
   void drop_held(bool on) { drop_held_ = on; }
+  bool drops_held() const { return drop_held_; }
   /// The current stream header, or null before the first one.
   const StreamHeader* header() const { return decoder_ ? &decoder_->header() : nullptr; }
   const StreamDecoderStats& stats() const { return stats_; }

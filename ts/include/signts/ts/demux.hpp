@@ -82,6 +82,10 @@ struct DemuxStats {
 /// True when a PES payload starts with a motion stream header unit
 /// (docs/format/stream.md: unit_type 1, unit_length, magic 'SGNT').
 bool starts_with_stream_header(std::span<const std::uint8_t> pes_payload);
+/// True when a packet starts a PES (PUSI, clear, not transport-errored) whose
+/// payload starts with a motion stream header: how demux and bitrate find a
+/// motion PID that no PMT registers (an FFmpeg remux drops the descriptor).
+bool starts_motion_stream(const PacketView& packet);
 
 /// Packet-by-packet demuxer (push style).
 class MotionDemuxer {

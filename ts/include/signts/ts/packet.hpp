@@ -26,6 +26,19 @@ inline std::uint16_t raw_pid(std::span<const std::uint8_t, kPacketSize> b) {
   return static_cast<std::uint16_t>(((b[1] & 0x1F) << 8) | b[2]);
 }
 
+/// program_clock_reference_base (33 bits, 90 kHz) of a packet whose
+/// adaptation field is known to hold a PCR (PCR_flag set, length >= 7).
+inline std::int64_t pcr_base_at(std::span<const std::uint8_t, kPacketSize> b) {
+  return (std::int64_t{b[6]} << 25) | (std::int64_t{b[7]} << 17) | (std::int64_t{b[8]} << 9) |
+         (std::int64_t{b[9]} << 1) | (b[10] >> 7);
+}
+/// The PCR base straight from raw packet bytes, for a loop that does not parse
+/// every packet (no validation beyond the adaptation field holding a PCR).
+inline std::optional<std::int64_t> raw_pcr_base(std::span<const std::uint8_t, kPacketSize> b) {
+  if ((b[3] & 0x20) == 0 || b[4] < 7 || (b[5] & 0x10) == 0) return std::nullopt;
+  return pcr_base_at(b);
+}
+
 /// Non-owning, validated view of one 188-byte TS packet (the buffer must
 /// outlive the view). parse() checks the sync byte, that
 /// adaptation_field_control is not the reserved 00, and the
