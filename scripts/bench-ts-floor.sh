@@ -6,7 +6,9 @@
 # work per block standing in for the engine (floor; floor0 without the work).
 # floor_posted: the reader thread also writes each block once the main thread is
 # done with it (the main thread only works). floor_writer: the main thread reads,
-# touches and works, and a writer thread writes. Each repetition runs every command once,
+# touches and works, and a writer thread writes. floor_single: one thread reads,
+# touches and writes each block, no work and no second thread (the least a tool that
+# looks at every packet does; session 20). dd_rw: dd bs=1M, read + write only. Each repetition runs every command once,
 # output removed before each run; the table gives the median and min wall ms.
 #
 # Usage: scripts/bench-ts-floor.sh [--json] [--reps N] [--work US] [--signts BIN] [IN.ts]
@@ -94,6 +96,16 @@ int main(int argc, char** argv) {
   posted = argc > 4 && argv[4][0] == 'p';
   writer = argc > 4 && argv[4][0] == 'w';
   if (in < 0 || out < 0) return 2;
+  if (argc > 4 && argv[4][0] == 's') {  // single: read, touch, write on this thread
+    static char block[BLOCK];
+    volatile unsigned sum = 0;
+    ssize_t n;
+    while ((n = read(in, block, BLOCK)) > 0) {
+      for (ssize_t i = 0; i + 188 <= n; i += 188) sum += (unsigned char)block[i + 1];
+      if (write(out, block, n) != n) return 1;
+    }
+    return close(out) != 0;
+  }
   ring = mmap(NULL, (size_t)SLOTS * BLOCK, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   madvise(ring, (size_t)SLOTS * BLOCK, MADV_HUGEPAGE);
   pthread_t t;
@@ -122,8 +134,9 @@ int main(int argc, char** argv) {
 EOF
 cc -O2 -o "$tmp/floor" "$tmp/floor.c" -lpthread
 out=$tmp/out.ts
-names=(cp floor0 floor floor_posted floor_writer mux)
-cmds=("cp $input $out" "$tmp/floor $input $out 0" "$tmp/floor $input $out $work"
+names=(cp dd_rw floor_single floor0 floor floor_posted floor_writer mux)
+cmds=("cp $input $out" "dd if=$input of=$out bs=1M status=none" "$tmp/floor $input $out 0 single"
+      "$tmp/floor $input $out 0" "$tmp/floor $input $out $work"
       "$tmp/floor $input $out $work posted" "$tmp/floor $input $out $work writer"
       "$signts mux $input -q --motion $motion -o $out")
 declare -A t
