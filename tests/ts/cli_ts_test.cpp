@@ -326,6 +326,47 @@ TEST(CliTs, BitrateSaysABudgetThatChecksNothingAndKeepsAMotionPidAPmtDropped) {
   EXPECT_NE(j.out.find("0x0102  motion"), std::string::npos) << j.out;
 }
 
+// Two recordings of two muxes joined (cat), the motion on 0x0102 in the first
+// and on 0x0105 in the second: demux stayed on 0x0102 and left the second
+// recording's motion out without a word. It now follows the PMT to the new PID,
+// says where, and decodes both; a PID given with --pid is kept.
+TEST(CliTs, DemuxFollowsTheMotionToAnotherPidAcrossAJoin) {
+  NEED_BINARY();
+  ASSERT_EQ(run("generate --seconds 4 -o pidjoin.baf").code, 0);
+  ASSERT_EQ(run("mux '" + kSample + "' --motion pidjoin.baf --codec v1 --pid 0x102 -o pidjoin1.ts").code, 0);
+  ASSERT_EQ(run("mux '" + kSample + "' --motion pidjoin.baf --codec v4 --pid 0x105 -o pidjoin2.ts").code, 0);
+  const CliRun one = run("demux pidjoin1.ts -o pidjoin1.baf --json");
+  const CliRun two = run("demux pidjoin2.ts -o pidjoin2.baf --json");
+  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_EQ(two.code, 0) << two.err;
+  ASSERT_GT(json_number(one.out, "frames"), 50);
+  ASSERT_GT(json_number(two.out, "frames"), 50);
+  auto a = signts::core::read_file((scratch() / "pidjoin1.ts").string());
+  auto b = signts::core::read_file((scratch() / "pidjoin2.ts").string());
+  ASSERT_TRUE(a && b);
+  const std::size_t join_packet = a->size() / 188;
+  a->insert(a->end(), b->begin(), b->end());
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "pidjoin.ts").string(), *a));
+  const CliRun j = run("demux pidjoin.ts -o pidjoin_both.baf --json");
+  ASSERT_EQ(j.code, 0) << j.err;
+  EXPECT_EQ(json_number(j.out, "frames"), json_number(one.out, "frames") + json_number(two.out, "frames"))
+      << j.out;
+  EXPECT_EQ(json_number(j.out, "pid"), 0x105) << j.out;
+  EXPECT_NE(j.out.find("\"from\": 258,\n      \"to\": 261,"), std::string::npos) << j.out;
+  // The PMT that announced the change: the first of the second recording's PMTs.
+  EXPECT_GE(json_number(j.out, "packet"), static_cast<double>(join_packet)) << j.out;
+  EXPECT_LT(json_number(j.out, "packet"), static_cast<double>(join_packet + 2000)) << j.out;
+  EXPECT_NE(j.err.find("no longer lists motion PID 0x0102 (recordings joined?): following 0x0105 "
+                       "(registration)"),
+            std::string::npos)
+      << j.err;
+  EXPECT_EQ(json_number(j.out, "pes_dropped"), 0) << j.out;
+  const CliRun given = run("demux pidjoin.ts --pid 0x102 -o pidjoin_first.baf --json");
+  ASSERT_EQ(given.code, 0) << given.err;
+  EXPECT_EQ(json_number(given.out, "frames"), json_number(one.out, "frames")) << given.out;
+  EXPECT_NE(given.out.find("\"pid_switches\": []"), std::string::npos) << given.out;
+}
+
 TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
   NEED_BINARY();
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";

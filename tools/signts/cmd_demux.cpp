@@ -157,6 +157,11 @@ Json report(const ts::DemuxStats& s, const Collector& c, const std::string& in) 
   for (const auto& [program, pid] : s.other_motion_pids)
     others.push_back(Json{{"program", program}, {"pid", pid}});
   j["other_motion_pids"] = others;
+  Json switches = Json::array();
+  for (const ts::DemuxStats::PidSwitch& w : s.pid_switches)
+    switches.push_back(
+        Json{{"packet", w.packet_index}, {"from", w.from}, {"to", w.to}, {"found_by", w.found_by}});
+  j["pid_switches"] = switches;
   j["pts_rebuilt"] = c.timer.pts_rebuilt;
   j["pts_outliers"] = c.timer.pts_outliers;
   j["pts_jumps"] = c.timer.pts_jumps;
@@ -178,6 +183,7 @@ std::vector<std::string> warnings_of(const ts::DemuxStats& s, const Collector& c
                 (s.other_motion_pids.size() > 1 ? "s" : "") + " in the input: " + list + "; demuxed " +
                 pid_hex(*s.pid) + " (" + s.found_by + "); --pid chooses another");
   }
+  for (std::string& x : pid_switch_notes(s)) w.push_back(std::move(x));
   if (s.found_by == "content" && s.pid)
     w.push_back("no PMT registers 'SGNT' (a remux dropped the descriptor): motion PID " +
                 std::to_string(*s.pid) + " found by its stream header");

@@ -333,6 +333,7 @@ int run_ts(const Request& q, const std::vector<std::uint8_t>* bytes) {
   const auto& d = t.decoder.stats();
   const std::size_t damaged = d.damaged_units + d.bad_framing + d.bad_headers;
   std::vector<std::string> warnings = reader_notes(stats->reader, "not read");
+  for (std::string& w : pid_switch_notes(*stats)) warnings.push_back(std::move(w));
   for (std::string& w : t.timer.warnings()) warnings.push_back(std::move(w));
   if (t.timer.pts_jumps > 0)
     warnings.push_back("the video goes on from one frame to the next across the PTS jumps, without a gap");

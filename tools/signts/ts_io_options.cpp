@@ -379,6 +379,17 @@ std::string pid_hex(std::uint16_t pid) {
   return b;
 }
 
+std::vector<std::string> pid_switch_notes(const ts::DemuxStats& s) {
+  std::vector<std::string> w;
+  for (const ts::DemuxStats::PidSwitch& x : s.pid_switches)
+    w.push_back("packet " + std::to_string(x.packet_index) + ": the PSI no longer lists motion PID " +
+                pid_hex(x.from) + " (recordings joined?): following " + pid_hex(x.to) + " (" + x.found_by +
+                ")");
+  if (s.pid_switch_count > s.pid_switches.size())
+    w.push_back(std::to_string(s.pid_switch_count - s.pid_switches.size()) + " more PID switches not listed");
+  return w;
+}
+
 std::vector<std::string> reader_notes(const ts::ReaderStats& r, const std::string& fate) {
   std::vector<std::string> out;
   if (r.bytes_skipped > 0)

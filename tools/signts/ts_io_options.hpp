@@ -8,8 +8,10 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "json_out.hpp"
+#include "signts/ts/demux.hpp"
 #include "signts/ts/io.hpp"
 #include "signts/ts/mux.hpp"
 
@@ -122,6 +124,8 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
 
 /// "0x0102".
 std::string pid_hex(std::uint16_t pid);
+/// The motion PID switches of a demux (joined recordings), one line each.
+std::vector<std::string> pid_switch_notes(const ts::DemuxStats& s);
 /// --replace-motion (file and live mux): one line on stderr per motion PID taken out.
 void say_replaced_motion(const std::string& in, const ts::MuxStats& s);
 

@@ -77,6 +77,15 @@ struct MotionDemuxer::Impl {
     return pes_start_pcr.front().second;
   }
 
+  // A PID switch begun (the old PID left the PSI) and not yet ended by a new PID.
+  std::optional<std::uint16_t> left_pid;
+  std::uint64_t left_at = 0;
+  // A programme the current PAT lists (every programme before any PAT): a
+  // PMT of a programme that a new PAT dropped stays in psi.pmts().
+  bool current(std::uint16_t program) const { return !psi.pat() || psi.pmt_pid(program).has_value(); }
+  void follow_psi(std::uint64_t index, std::vector<DemuxedUnit>& out);
+  void note_switch();
+
   void find_pid();
   void find_by_content(const PacketView& view);
   void deliver(std::vector<DemuxedUnit>& out);
@@ -147,7 +156,7 @@ const DemuxStats& MotionDemuxer::stats() const { return impl_->stats; }
 void MotionDemuxer::Impl::find_pid() {
   const std::optional<std::uint16_t> keep = cfg.pid ? cfg.pid : stats.pid;
   for (const auto& [program, pmt] : psi.pmts()) {
-    if (cfg.program && program != *cfg.program) continue;
+    if ((cfg.program && program != *cfg.program) || !current(program)) continue;
     if (keep) {
       if (const PmtStream* es = pmt.find_stream(*keep)) {
         stats.program = program;
@@ -165,6 +174,38 @@ void MotionDemuxer::Impl::find_pid() {
         return;
       }
   }
+}
+
+// Joined recordings of two muxes may carry the motion on two PIDs: once a PAT
+// or PMT change leaves the PID demuxed out of every current programme (of
+// --program, if given), the old PID's last PES is finished and the next
+// motion PID is looked for, by registration and then by content, so that the
+// second recording is demuxed too. A PID given with --pid is kept.
+void MotionDemuxer::Impl::follow_psi(std::uint64_t index, std::vector<DemuxedUnit>& out) {
+  if (cfg.pid || !stats.pid || stats.program == 0 || !psi.pat()) return;
+  for (const auto& [program, pmt] : psi.pmts())
+    if ((!cfg.program || program == *cfg.program) && current(program) && pmt.find_stream(*stats.pid)) return;
+  pes.flush(done);
+  sync_stats();
+  deliver(out);
+  if (!pending.empty()) {  // the first recording's last unit, cut by the join: not a loss
+    ++stats.units_cut_at_end;
+    pending.clear();
+  }
+  pes_start_pcr.clear();
+  left_pid = stats.pid;
+  left_at = index;
+  stats.pid.reset();
+  stats.program = 0;
+  stats.found_by.clear();
+}
+
+void MotionDemuxer::Impl::note_switch() {
+  if (!left_pid || !stats.pid) return;
+  ++stats.pid_switch_count;
+  if (stats.pid_switches.size() < 64)
+    stats.pid_switches.push_back(DemuxStats::PidSwitch{left_at, *left_pid, *stats.pid, stats.found_by});
+  left_pid.reset();
 }
 
 void MotionDemuxer::Impl::sync_stats() {
@@ -275,10 +316,12 @@ void MotionDemuxer::feed(std::span<const std::uint8_t, kPacketSize> bytes, std::
     m.note_early_pcr(bytes, view->pid());
   const CcStatus cc = m.cc.check(*view);
   if (m.psi.feed(*view, index, cc)) {
+    m.follow_psi(index, out);
     if (!m.stats.pid || m.stats.program == 0) m.find_pid();
     m.update_pcr_pid();
   }
   if (!m.stats.pid) m.find_by_content(*view);
+  if (m.left_pid) m.note_switch();
   if (m.clock.pid == kNullPid && m.stats.program != 0) m.update_pcr_pid();  // found by content
   if (!m.stats.pid || view->pid() != *m.stats.pid) return;
   ++m.stats.pid_packets;
@@ -317,10 +360,12 @@ void MotionDemuxer::finish(std::vector<DemuxedUnit>& out) {
   impl_->sync_stats();
   auto& others = impl_->stats.other_motion_pids;
   others.clear();
-  for (const auto& [program, pmt] : impl_->psi.pmts())
+  for (const auto& [program, pmt] : impl_->psi.pmts()) {
+    if (!impl_->current(program)) continue;  // a programme of a recording joined before
     for (const PmtStream& es : pmt.streams)
       if (registration_format(es.descriptors) == kMotionFormatId && es.pid != impl_->stats.pid)
         others.emplace_back(program, es.pid);
+  }
   impl_->deliver(out);
   if (!impl_->pending.empty()) {  // cut by the end of the input: not a loss
     ++impl_->stats.units_cut_at_end;

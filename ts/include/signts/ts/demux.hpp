@@ -63,7 +63,8 @@ struct DemuxStats {
   std::uint64_t partial_units_dropped = 0;
   /// A unit begun in the last split payload of the input, which ends before the
   /// PES that would finish it (a recording stopped there, or a mux truncated at
-  /// the end of its input): dropped, and not a loss (0 or 1).
+  /// the end of its input; or the last recording of a join, at a PID switch):
+  /// dropped, and not a loss (0 or 1 each).
   std::uint64_t units_cut_at_end = 0;
   std::uint64_t bad_split = 0;  ///< split payloads too short, or whose offset contradicts the unit before
   std::optional<std::uint64_t> first_bad_split_packet;  ///< packet index where the first such PES starts
@@ -73,6 +74,18 @@ struct DemuxStats {
   /// Other PIDs that the PMTs register as 'SGNT' (programme, PID), besides
   /// the one demuxed: a TS muxed twice carries two motion streams.
   std::vector<std::pair<std::uint16_t, std::uint16_t>> other_motion_pids;
+  /// The motion stream moved to another PID: the PMT (or PAT) stopped listing
+  /// the PID demuxed, as when recordings of two muxes are joined, and the next
+  /// motion PID (registered, else found by content) was taken. Not with a
+  /// given PID. The first 64 switches are listed.
+  struct PidSwitch {
+    std::uint64_t packet_index = 0;  ///< the PSI packet that ended the old PID's listing
+    std::uint16_t from = 0;
+    std::uint16_t to = 0;
+    std::string found_by;  ///< of the new PID
+  };
+  std::vector<PidSwitch> pid_switches;
+  std::uint64_t pid_switch_count = 0;
   std::uint64_t other_stream_id = 0;  ///< PES whose stream_id is not 0xBD (kept)
   std::uint64_t pts_wraps = 0;
   std::optional<Pts90k> first_pts, last_pts;  ///< unwrapped
