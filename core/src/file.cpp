@@ -201,4 +201,9 @@ Result<void> check_outputs_differ(const std::vector<std::pair<std::string, std::
   return {};
 }
 
+bool remove_on_signal(const std::string& path, bool directory) {
+  return detail::register_temporary(path.c_str(), directory);
+}
+void forget_on_signal(const std::string& path) { detail::unregister_temporary(path.c_str()); }
+
 }  // namespace signts::core

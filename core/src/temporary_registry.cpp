@@ -16,6 +16,7 @@ enum SlotState : int { kFree = 0, kWriting = 1, kLive = 2 };
 
 struct Slot {
   std::atomic<int> state{kFree};
+  bool directory = false;  // removed with rmdir, after every file
   char path[kPathMax] = {};
 };
 Slot g_slots[kSlots];
@@ -23,7 +24,9 @@ static_assert(std::atomic<int>::is_always_lock_free, "the signal handler reads t
 
 extern "C" void remove_temporaries_on_signal(int sig) {
   for (auto& s : g_slots)
-    if (s.state.load() == kLive) ::unlink(s.path);
+    if (s.state.load() == kLive && !s.directory) ::unlink(s.path);
+  for (auto& s : g_slots)
+    if (s.state.load() == kLive && s.directory) ::rmdir(s.path);
   ::raise(sig);  // SA_RESETHAND: the default action, once this handler returns
 }
 
@@ -40,7 +43,7 @@ void install_handlers() {
 }
 }  // namespace
 
-bool register_temporary(const char* path) {
+bool register_temporary(const char* path, bool directory) {
   static std::once_flag once;
   std::call_once(once, install_handlers);
   if (std::strlen(path) >= kPathMax) return false;
@@ -48,6 +51,7 @@ bool register_temporary(const char* path) {
     int expected = kFree;
     if (!s.state.compare_exchange_strong(expected, kWriting)) continue;
     std::strcpy(s.path, path);
+    s.directory = directory;
     s.state.store(kLive);
     return true;
   }

@@ -14,7 +14,8 @@
 namespace signts::core::detail {
 
 /// Registers `path` (copied); false when every slot is taken or it is too long.
-bool register_temporary(const char* path);
+/// A directory is removed (rmdir) after every file, so it should be empty by then.
+bool register_temporary(const char* path, bool directory = false);
 /// Forgets `path` (after the temporary was renamed or removed); unknown paths are ignored.
 void unregister_temporary(const char* path);
 

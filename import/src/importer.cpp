@@ -4,6 +4,7 @@
 #include "signts/import/importer.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -230,6 +231,16 @@ core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOption
   for (const std::string& n : map.notes)
     details.warnings.push_back(base_name(path) + ": rig " + map.name + ": not mapped: " + n +
                                " (those bones stay at rest)");
+  // A one-hand rig (ManipNet's) does not say which hand it is: its file name does
+  // ("..._rightHand.bvh"). A name that says neither (standard input) is a guess.
+  std::string lower = base_name(path);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (o.map_file.empty() && map.name.starts_with("manipnet-") && lower.find("left") == std::string::npos &&
+      lower.find("right") == std::string::npos)
+    details.warnings.push_back(
+        base_name(path) +
+        ": a one-hand rig, and the file name says neither left nor right: taken as the "
+        "left hand (name the file ..._rightHand.bvh, or give --map)");
   if (o.fixed_root) map.root_motion = false;
   details.has_rig = true;
   details.rig = map;

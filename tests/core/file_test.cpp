@@ -65,6 +65,27 @@ TEST(AtomicFile, TheSignalThatEndsTheProcessRemovesItsTemporaries) {
   }
 }
 
+// A scratch directory and its file (standard input spooled for an importer)
+// are removed by the signal that ends the process, the file first.
+TEST(RemoveOnSignal, TheSignalRemovesAScratchFileAndItsDirectory) {
+  const auto dir = scratch("spool_signal");
+  fs::create_directories(dir);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const fs::path sub = dir / "signts-stdin-x";
+    fs::create_directories(sub);
+    std::ofstream(sub / "-") << "spooled";
+    if (!remove_on_signal((sub / "-").string()) || !remove_on_signal(sub.string(), true)) ::_exit(1);
+    ::raise(SIGTERM);
+    ::_exit(2);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "exit " << WEXITSTATUS(status);
+  EXPECT_EQ(entries(dir), 0u) << "the spool is left in " << dir;
+}
+
 TEST(AtomicFile, CommitReplacesTheFinalFile) {
   const auto path = scratch("committed.bin");
   ASSERT_TRUE(write_text_atomic(path.string(), "old"));

@@ -52,6 +52,68 @@ std::string unity_rig() {
   return h;
 }
 
+// A ManipNet-style one-hand rig (WRIST root, THUMB_CMC_FE, INDEX_MCP, ...), two frames.
+std::string one_hand_rig() {
+  std::string h =
+      "HIERARCHY\nROOT WRIST\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation "
+      "Xrotation Yrotation\n";
+  int channels = 6;
+  const std::vector<std::vector<std::string>> fingers = {
+      {"THUMB_CMC_FE", "THUMB_CMC_AA", "THUMB_MCP_FE", "THUMB_IP_FE"},
+      {"INDEX_MCP", "INDEX_PIP_FE", "INDEX_DIP_FE"},
+      {"MIDDLE_MCP", "MIDDLE_PIP_FE", "MIDDLE_DIP_FE"},
+      {"RING_MCP", "RING_PIP_FE", "RING_DIP_FE"},
+      {"PINKY_MCP", "PINKY_PIP_FE", "PINKY_DIP_FE"}};
+  int k = 0;
+  for (const auto& finger : fingers) {
+    for (std::size_t j = 0; j < finger.size(); ++j) {
+      h += "JOINT " + finger[j] + "\n{\nOFFSET " + (j == 0 ? std::to_string(2 * k - 4) + " 8 0" : "0 3 0") +
+           "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+      channels += 3;
+    }
+    h += "End Site\n{\nOFFSET 0 2 0\n}\n";
+    for (std::size_t j = 0; j < finger.size(); ++j) h += "}\n";
+    ++k;
+  }
+  h += "}\nMOTION\nFrames: 2\nFrame Time: 0.04\n";
+  for (int f = 0; f < 2; ++f) {
+    h += "0 0 0 0 0 0";
+    for (int c = 6; c < channels; ++c) h += " 5";
+    h += "\n";
+  }
+  return h;
+}
+
+// A motion file on standard input was spooled to /tmp/signts-stdin-XXXXXX:
+// its warnings and meta "source" named that temporary, and a signal during
+// the import left it behind. It is now a file "-" in a private directory that
+// the run (or the signal) removes. A one-hand rig's side, which only its file
+// name says, is warned of when the name says neither.
+TEST(CliImport, StandardInputIsNamedDashAndLeavesNoTemporary) {
+  ScratchDir dir("cli_import_stdin");
+  write(dir.file("cup_rightHand.bvh"), one_hand_rig());
+  fs::create_directories(dir.path() / "tmp");
+  const std::string cmd = "cd '" + dir.path().string() + "' && TMPDIR='" + dir.file("tmp") +
+                          "' '" SIGNTS_BIN "' import - -o piped.baf <cup_rightHand.bvh >out.txt 2>err.txt";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir.file("err.txt"));
+  const std::string err = slurp(dir.file("err.txt"));
+  EXPECT_EQ(err.find("signts-stdin"), std::string::npos) << err;
+  EXPECT_NE(
+      err.find("-: a one-hand rig, and the file name says neither left nor right: taken as the left hand"),
+      std::string::npos)
+      << err;
+  EXPECT_TRUE(fs::is_empty(dir.path() / "tmp"));
+  const std::string baf = slurp(dir.file("piped.baf"));
+  EXPECT_NE(baf.find("- (bvh, rig manipnet-left)"), std::string::npos);
+  EXPECT_EQ(baf.find("signts-stdin"), std::string::npos);
+  // Named, the file says its side, and nothing is warned.
+  auto named = run_signts(dir, "import cup_rightHand.bvh -o named.baf");
+  ASSERT_EQ(named.exit_code, 0) << named.err;
+  EXPECT_EQ(named.err.find("one-hand rig"), std::string::npos) << named.err;
+  EXPECT_NE(slurp(dir.file("named.baf")).find("cup_rightHand.bvh (bvh, rig manipnet-right)"),
+            std::string::npos);
+}
+
 TEST(CliImport, UnknownRigIsGuessedPrintedAndReadBack) {
   ScratchDir dir("cli_import_rig");
   write(dir.file("rig.bvh"), unity_rig());

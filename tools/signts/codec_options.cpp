@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "codec_options.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -146,16 +147,22 @@ core::Result<codec::Clip> load_from_path(const std::string& path, std::size_t* s
 
 core::Result<codec::Clip> load_clip(const std::string& path) { return load_from_path(path, nullptr); }
 
+// The bytes go to a file named "-" in a private directory, so that what the
+// importers say names "-" (their warnings and meta "source" use the file's
+// base name), and a SIGINT, SIGTERM or SIGHUP removes both (core::remove_on_signal).
 core::Result<StdinSpool> StdinSpool::from_bytes(core::ByteSpan bytes) {
   std::error_code ec;
   std::string dir = std::filesystem::temp_directory_path(ec).string();
   if (ec || dir.empty()) dir = "/tmp";
   std::string tmpl = dir + "/signts-stdin-XXXXXX";
-  const int fd = ::mkstemp(tmpl.data());
+  if (::mkdtemp(tmpl.data()) == nullptr)
+    return core::Error(core::ErrorCode::Io,
+                       std::string("cannot spool standard input: ") + std::strerror(errno));
+  StdinSpool spool(tmpl, tmpl + "/-");
+  const int fd = ::open(spool.path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
   if (fd < 0)
     return core::Error(core::ErrorCode::Io,
                        std::string("cannot spool standard input: ") + std::strerror(errno));
-  StdinSpool spool(tmpl);
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
@@ -169,8 +176,18 @@ core::Result<StdinSpool> StdinSpool::from_bytes(core::ByteSpan bytes) {
   return spool;
 }
 
+StdinSpool::StdinSpool(std::string dir, std::string path) : dir_(std::move(dir)), path_(std::move(path)) {
+  // The file first: the handler unlinks in slot order, and rmdir needs it gone.
+  core::remove_on_signal(path_);
+  core::remove_on_signal(dir_, true);
+}
+
 StdinSpool::~StdinSpool() {
-  if (!path_.empty()) ::unlink(path_.c_str());
+  if (dir_.empty()) return;
+  ::unlink(path_.c_str());
+  ::rmdir(dir_.c_str());
+  core::forget_on_signal(path_);
+  core::forget_on_signal(dir_);
 }
 
 core::Error StdinSpool::named(core::Error e) const {

@@ -29,7 +29,10 @@ core::Result<codec::Clip> load_clip_bytes(core::ByteSpan bytes, const std::strin
 class StdinSpool {
  public:
   static core::Result<StdinSpool> from_bytes(core::ByteSpan bytes);
-  StdinSpool(StdinSpool&& o) noexcept : path_(std::move(o.path_)) { o.path_.clear(); }
+  StdinSpool(StdinSpool&& o) noexcept : dir_(std::move(o.dir_)), path_(std::move(o.path_)) {
+    o.dir_.clear();
+    o.path_.clear();
+  }
   StdinSpool& operator=(StdinSpool&&) = delete;
   ~StdinSpool();
   const std::string& path() const { return path_; }
@@ -37,7 +40,8 @@ class StdinSpool {
   core::Error named(core::Error e) const;
 
  private:
-  explicit StdinSpool(std::string path) : path_(std::move(path)) {}
+  StdinSpool(std::string dir, std::string path);
+  std::string dir_;  // the private directory the file "-" is in
   std::string path_;
 };
 /// load_clip(), and what the importer says (a picture turned upright, a Z-up

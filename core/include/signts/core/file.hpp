@@ -89,4 +89,12 @@ Result<void> check_outputs_differ(const std::vector<std::pair<std::string, std::
 Result<void> write_file_atomic(const std::string& path, const std::vector<std::uint8_t>& bytes);
 Result<void> write_text_atomic(const std::string& path, const std::string& text);
 
+/// A scratch file or directory (standard input spooled for a reader that needs
+/// a path) that a SIGINT, SIGTERM, SIGHUP or SIGQUIT must not leave behind:
+/// removed then as AtomicFile's temporaries are (directories with rmdir, after
+/// every file). False when it cannot be tracked (32 at once, under 1 KiB).
+/// The owner removes it itself on a normal end, then calls forget_on_signal().
+bool remove_on_signal(const std::string& path, bool directory = false);
+void forget_on_signal(const std::string& path);
+
 }  // namespace signts::core
