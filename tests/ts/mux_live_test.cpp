@@ -291,6 +291,39 @@ TEST(MuxLive, UnitsNoFreeSlotCameForInTimeAreDroppedAndTheRunGoesOn) {
   expect_arrival_window(r.out, r.stats, 0, "starved live");
 }
 
+// The motion's PID is chosen from the head of a live input; when the input
+// later carries that PID itself, the live mux stopped ("already carries
+// packets in the input", exit 3) and the multiplex lost its output. It now
+// makes those packets null packets, says so and goes on.
+TEST(MuxLive, APidTheInputTakesUpLaterIsNulledAndTheRunGoesOn) {
+  LiveConfig lc;
+  const auto first = run_live(70, 70, 0, lc);
+  ASSERT_FALSE(first.out.empty());
+  const std::uint16_t pid = first.stats.pid;
+  std::vector<std::uint8_t> later = sample();
+  const std::size_t packets = later.size() / 188;
+  std::size_t taken = 0, at = 0;
+  for (std::size_t i = packets * 2 / 3; i < packets && taken < 3; ++i) {
+    std::uint8_t* p = later.data() + i * 188;
+    if ((((p[1] & 0x1F) << 8) | p[2]) != 0x1FFF) continue;
+    if (taken++ == 0) at = i;
+    p[1] = static_cast<std::uint8_t>((p[1] & 0xE0) | (pid >> 8));
+    p[2] = static_cast<std::uint8_t>(pid & 0xFF);
+    p[3] = static_cast<std::uint8_t>(0x10 | taken);  // payload only, its own counter
+  }
+  ASSERT_EQ(taken, 3u);
+  auto r = run_live(70, 70, 0, lc, nullptr, 0, false, later);
+  ASSERT_FALSE(r.out.empty());
+  EXPECT_EQ(r.stats.ended_by, "input_end");
+  EXPECT_EQ(r.stats.pid, pid);
+  EXPECT_EQ(r.out.size(), later.size());
+  EXPECT_TRUE(std::any_of(r.stats.warnings.begin(), r.stats.warnings.end(), [&](const std::string& w) {
+    return w.find("packet " + std::to_string(at) + ": the input began to carry PID") != std::string::npos;
+  })) << (r.stats.warnings.empty() ? "" : r.stats.warnings.back());
+  EXPECT_GE(r.stats.replaced_packets, 1u);
+  EXPECT_EQ(r.demux.stats.cc_errors, 0u);
+}
+
 TEST(MuxLive, StopFlagEndsTheRunWithWhatIsInFlightWritten) {
   std::atomic<bool> stop{false};
   LiveConfig lc;

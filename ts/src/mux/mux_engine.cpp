@@ -9,9 +9,20 @@ namespace signts::ts::detail {
 
 Result<void> MuxEngine::on_read(const Slot& s) {
   const std::uint16_t pid = s.pid();
-  if (probed_ && pid == pid_ && !dropped(pid))
-    return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid) + " already carries packets in the input",
-                 core::Location::at_packet(s.index, s.byte_offset));
+  if (probed_ && pid == pid_ && !dropped(pid)) {
+    if (live_ == nullptr)
+      return Error(ErrorCode::PidInUse, "PID " + hex_pid(pid) + " already carries packets in the input",
+                   core::Location::at_packet(s.index, s.byte_offset));
+    // Live, the service stays on air: the input's packets on our PID become
+    // null packets from here on, as a motion stream taken out (--replace-motion).
+    free_[pid] = true;
+    ++nulls_ahead_;  // add_record() counted this one as not free
+    if (pid != clock_src_.pid) watch_[pid] = 0;
+    stats_.warnings.push_back(
+        "packet " + std::to_string(s.index) + ": the input began to carry PID " + hex_pid(pid) +
+        ", the motion's: its packets are replaced by null packets (--pid chooses another)");
+    return {};
+  }
   const bool psi_pid = pid == kPatPid || psi_.is_pmt_pid(pid);
   if (!psi_pid && probed_ && pid != clock_src_.pid) return {};  // nothing to learn from this packet
   if (!psi_pid && probed_ && !clock_src_.from_pts) {            // the clock PID: only a PCR matters
