@@ -83,9 +83,25 @@ Result<std::string> read_text_file(const std::string& path) {
   return std::string(bytes->begin(), bytes->end());
 }
 
+namespace {
+// The file a chain of symbolic links at `p` ends at (which may not exist yet);
+// `p` itself when it is no link, or the chain is longer than 40 (a loop).
+std::filesystem::path follow_links(const std::filesystem::path& p) {
+  std::filesystem::path q = p;
+  for (int hops = 0; hops < 40; ++hops) {
+    std::error_code ec;
+    if (!std::filesystem::is_symlink(std::filesystem::symlink_status(q, ec))) return q;
+    const std::filesystem::path t = std::filesystem::read_symlink(q, ec);
+    if (ec) return p;
+    q = t.is_absolute() ? t : q.parent_path() / t;
+  }
+  return p;
+}
+}  // namespace
+
 Result<AtomicFile> AtomicFile::create(const std::string& path) {
   if (path == "-") return AtomicFile(path, "", stdout);
-  const std::filesystem::path p(path);
+  const std::filesystem::path p = follow_links(path);
   std::error_code ec;
   const auto st = std::filesystem::status(p, ec);
   if (std::filesystem::is_directory(st)) {
@@ -110,11 +126,17 @@ Result<AtomicFile> AtomicFile::create(const std::string& path) {
     errno = saved;
     return io_error(path, "cannot create");
   }
-  return AtomicFile(path, tmp, f);
+  if (std::filesystem::is_regular_file(st))  // the file replaced keeps its mode
+    ::fchmod(::fileno(f), static_cast<mode_t>(st.permissions() & std::filesystem::perms::mask));
+  return AtomicFile(path, tmp, f, p.string());
 }
 
 AtomicFile::AtomicFile(AtomicFile&& o) noexcept
-    : path_(std::move(o.path_)), tmp_(std::move(o.tmp_)), f_(o.f_), committed_(o.committed_) {
+    : path_(std::move(o.path_)),
+      tmp_(std::move(o.tmp_)),
+      target_(std::move(o.target_)),
+      f_(o.f_),
+      committed_(o.committed_) {
   o.f_ = nullptr;
   o.committed_ = true;
 }
@@ -150,7 +172,8 @@ Result<void> AtomicFile::commit() {
     committed_ = true;
     return {};
   }
-  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) return io_error(path_, "cannot rename into place");
+  const std::string& onto = target_.empty() ? path_ : target_;
+  if (std::rename(tmp_.c_str(), onto.c_str()) != 0) return io_error(path_, "cannot rename into place");
   detail::unregister_temporary(tmp_.c_str());  // after the rename: a signal between unlinks nothing
   committed_ = true;
   return {};

@@ -86,6 +86,30 @@ TEST(RemoveOnSignal, TheSignalRemovesAScratchFileAndItsDirectory) {
   EXPECT_EQ(entries(dir), 0u) << "the spool is left in " << dir;
 }
 
+// An output named by a symbolic link replaced the link with a regular file and
+// left the file it named as it was; it now writes through the link (as cp,
+// ffmpeg and tsp do), also when the link dangles, and an existing file keeps
+// its mode.
+TEST(AtomicFile, WritesThroughASymbolicLinkAndKeepsTheFilesMode) {
+  const auto dir = scratch("links");
+  fs::create_directories(dir / "store");
+  const fs::path target = dir / "store" / "target.ts", link = dir / "link.ts";
+  std::ofstream(target) << "old";
+  fs::permissions(target, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  fs::create_symlink(fs::path("store") / "target.ts", link);
+  ASSERT_TRUE(write_text_atomic(link.string(), "new"));
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(link)));
+  EXPECT_EQ(signts::test::slurp(target.string()), "new");
+  EXPECT_EQ(fs::status(target).permissions() & fs::perms::mask,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  EXPECT_EQ(entries(dir / "store"), 1u);
+  const fs::path dangling = dir / "dangling.ts";
+  fs::create_symlink(fs::path("store") / "made.ts", dangling);
+  ASSERT_TRUE(write_text_atomic(dangling.string(), "made"));
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dangling)));
+  EXPECT_EQ(signts::test::slurp((dir / "store" / "made.ts").string()), "made");
+}
+
 TEST(AtomicFile, CommitReplacesTheFinalFile) {
   const auto path = scratch("committed.bin");
   ASSERT_TRUE(write_text_atomic(path.string(), "old"));

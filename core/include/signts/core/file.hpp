@@ -43,7 +43,9 @@ class FileBytes {
 /// renamed to its final name by commit(). If commit() is never called (an
 /// error path, an exception), the destructor removes the temporary, so a
 /// failed run never leaves a half-written file under the final name.
-/// Path "-" writes straight to standard output.
+/// Path "-" writes straight to standard output. A symbolic link is followed:
+/// the file it points to is replaced and the link stays (as cp, ffmpeg and
+/// tsp write through it), and an existing file keeps its permission bits.
 class AtomicFile {
  public:
   static Result<AtomicFile> create(const std::string& path);
@@ -61,10 +63,11 @@ class AtomicFile {
   std::FILE* handle() { return f_; }
 
  private:
-  AtomicFile(std::string path, std::string tmp, std::FILE* f)
-      : path_(std::move(path)), tmp_(std::move(tmp)), f_(f) {}
+  AtomicFile(std::string path, std::string tmp, std::FILE* f, std::string target = {})
+      : path_(std::move(path)), tmp_(std::move(tmp)), target_(std::move(target)), f_(f) {}
   std::string path_;
-  std::string tmp_;  // empty for stdout
+  std::string tmp_;     // empty for stdout
+  std::string target_;  // what the rename replaces: path_, or the file a symbolic link at path_ names
   std::FILE* f_ = nullptr;
   bool committed_ = false;
 };
