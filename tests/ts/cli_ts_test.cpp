@@ -367,6 +367,33 @@ TEST(CliTs, DemuxFollowsTheMotionToAnotherPidAcrossAJoin) {
   EXPECT_NE(given.out.find("\"pid_switches\": []"), std::string::npos) << given.out;
 }
 
+// relay said nothing of junk it stepped over (only the JSON counted it), and a
+// 0x47 in junk at the end became a packet of a random PID in its output.
+TEST(CliTs, RelaySaysWhereItLostSyncAndPassesNoJunkOn) {
+  NEED_BINARY();
+  auto ts = signts::core::read_file(kSample);
+  ASSERT_TRUE(ts);
+  const std::size_t packets = ts->size() / 188;
+  std::vector<std::uint8_t> junk = *ts;
+  std::uint32_t x = 12345;
+  for (int i = 0; i < 30000; ++i) {
+    x = x * 1103515245u + 12345u;
+    junk.push_back(static_cast<std::uint8_t>(x >> 16));
+  }
+  for (std::size_t k = 1; k <= 40; ++k) junk[junk.size() - 188 - 7 * k] = 0x47;  // candidates near the end
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "junk_end.ts").string(), junk));
+  const CliRun r = run("relay junk_end.ts -o junk_relayed.ts --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json_number(r.out, "packets"), static_cast<double>(packets)) << r.out;
+  EXPECT_NE(r.err.find("junk_end.ts: 30000 bytes skipped to find the packets at 1 sync loss (damaged or cut "
+                       "packets at packet " +
+                       std::to_string(packets) + " (byte " + std::to_string(packets * 188) + "))"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("\"warnings\": [\n    \"junk_end.ts: 30000 bytes skipped"), std::string::npos)
+      << r.out;
+}
+
 TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
   NEED_BINARY();
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";

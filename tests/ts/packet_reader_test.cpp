@@ -66,6 +66,32 @@ TEST(PacketReader, ResyncsAfterGarbageAndCountsTheLoss) {
   EXPECT_EQ(stats.bytes_skipped, 3u);
 }
 
+// Junk at the end of a capture: one 0x47 in it with less than a packet's
+// worth of records behind it passed for a packet (a random PID in the output
+// of relay and mux). Packets after a sync loss near the end are still read
+// when they fill the input to its end or keep the grid of the packets before.
+TEST(PacketReader, JunkAtTheEndIsNotTakenForAPacket) {
+  for (const std::size_t behind : {188u + 5u, 2u * 188u + 9u, 3u * 188u + 100u}) {
+    auto data = record_stream(10, 0, 0);
+    std::vector<std::uint8_t> junk(700, 0x00);
+    junk[junk.size() - behind] = 0x47;
+    if (behind > 2 * 188) junk[junk.size() - behind + 188] = 0x47;  // two in a row, off the grid
+    data.insert(data.end(), junk.begin(), junk.end());
+    ReaderStats stats;
+    const auto pids = read_pids(data, &stats);
+    EXPECT_EQ(pids.size(), 10u) << behind;
+    EXPECT_EQ(stats.bytes_skipped, 700u) << behind;
+  }
+  // 3 stray bytes in the last packets: the two after them fill the input to its end.
+  auto data = record_stream(10, 0, 0);
+  data.insert(data.begin() + 188 * 8, {0x00, 0x11, 0x22});
+  ReaderStats stats;
+  const auto pids = read_pids(data, &stats);
+  ASSERT_EQ(pids.size(), 10u);
+  EXPECT_EQ(pids[9], 0x109);
+  EXPECT_EQ(stats.bytes_skipped, 3u);
+}
+
 TEST(PacketReader, SkipsLeadingGarbageAndReportsTrailingBytes) {
   auto data = record_stream(8, 0, 0);
   data.insert(data.begin(), 50, 0x00);

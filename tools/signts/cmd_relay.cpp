@@ -51,6 +51,14 @@ int cmd_relay(int argc, char** argv) {
   if (auto r = sink.finish(); !r) return fail("relay", r.error(), kExitOutput);
   in->report("relay", args.verbosity());
   out->report("relay", args.verbosity());
+  // Damage the reader stepped over (junk, cut packets): said as mux says it.
+  std::vector<std::string> warnings;
+  for (const std::string& w : reader_notes(reader->stats(), "not in the output"))
+    warnings.push_back(in_spec + ": " + w);
+  if (args.verbosity() >= 0)
+    for (const std::string& w : warnings) warn("relay", w);
+  for (std::string& w : in->warnings()) warnings.push_back(std::move(w));
+  for (std::string& w : out->warnings()) warnings.push_back(std::move(w));
   if (args.has("json")) {
     Json j = json_report("relay");
     j["input"] = in_spec;
@@ -61,6 +69,7 @@ int cmd_relay(int argc, char** argv) {
                        {"bytes_skipped", reader->stats().bytes_skipped},
                        {"trailing_bytes", reader->stats().trailing_bytes}};
     add_io_json(j, *in, *out);
+    j["warnings"] = warnings;
     print_json(j);
   }
   return kExitOk;

@@ -394,9 +394,15 @@ std::vector<std::string> reader_notes(const ts::ReaderStats& r, const std::strin
   std::vector<std::string> out;
   if (r.bytes_skipped > 0)
     out.push_back(std::to_string(r.bytes_skipped) + " bytes skipped to find the packets" +
-                  (r.sync_losses > 0 ? " at " + std::to_string(r.sync_losses) + " sync loss" +
-                                           (r.sync_losses > 1 ? "es" : "") + " (damaged or cut packets)"
-                                     : " (before the first packet)") +
+                  (r.sync_losses > 0
+                       ? " at " + std::to_string(r.sync_losses) + " sync loss" +
+                             (r.sync_losses > 1 ? "es" : "") + " (damaged or cut packets" +
+                             (r.first_loss_byte ? std::string(r.sync_losses > 1 ? "; the first" : "") +
+                                                      " at packet " + std::to_string(r.first_loss_packet) +
+                                                      " (byte " + std::to_string(*r.first_loss_byte) + ")"
+                                                : std::string()) +
+                             ")"
+                       : " (before the first packet)") +
                   ": " + fate);
   if (r.trailing_bytes > 0)
     out.push_back("the input ends in a cut packet: its " + std::to_string(r.trailing_bytes) + " bytes are " +

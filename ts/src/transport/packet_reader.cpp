@@ -245,18 +245,31 @@ Result<bool> PacketReader::resync() {
   const std::size_t rs = format_.record_size;
   const std::size_t run = rs * kResyncRun;
   ++stats_.sync_losses;
+  const std::uint64_t grid = buf_base_ + pos_;
+  if (!stats_.first_loss_byte) {
+    stats_.first_loss_byte = grid;
+    stats_.first_loss_packet = packets_;
+  }  // where the lost packet began: the packet grid
   std::size_t want = run;
   for (;;) {
     SIGNTS_ASSIGN_OR_RETURN(const bool more, fill(want));
     (void)more;
     // A start is proven by kResyncRun records in sync, however the input was
     // cut into reads (the end of a read block must not prove one with fewer:
-    // the fuzzed mux found the packets depend on the block size); at the end
-    // of the input, by the records there are.
+    // the fuzzed mux found the packets depend on the block size). At the end
+    // of the input by the records there are, but a lone 0x47 in junk at the
+    // end of a file (one byte in 256 is one) passed for a packet. So, with fewer than
+    // kResyncRun records left, they must lie on the grid of the packets before
+    // and fill the input to its end, or be two or more and do one of those.
     const std::size_t need = eof_ ? rs : run;
     const std::size_t last = end_ >= need ? end_ - need : 0;  // last start to test now
     for (std::size_t q = pos_ + 1; q <= last; ++q) {
       if (d_[q + format_.prefix] == kSyncByte && sync_at(q, kResyncRun)) {
+        if (eof_ && end_ - q < run) {
+          const bool on_grid = (buf_base_ + q - grid) % rs == 0;
+          const bool to_end = (end_ - q) % rs == 0;
+          if (!(on_grid && to_end) && !(end_ - q >= 2 * rs && (on_grid || to_end))) continue;
+        }
         stats_.bytes_skipped += q - pos_;
         pos_ = q;
         return true;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -173,6 +174,10 @@ struct ReaderStats {
   std::uint64_t sync_losses = 0;     ///< times the sync byte was not where expected
   std::uint64_t bytes_skipped = 0;   ///< bytes dropped while resynchronising (and before the first packet)
   std::uint64_t trailing_bytes = 0;  ///< incomplete record at the end of the input
+  /// Where the first sync loss was: the byte offset of the record that lacked
+  /// its sync byte, and how many packets were read before it.
+  std::optional<std::uint64_t> first_loss_byte;
+  std::uint64_t first_loss_packet = 0;
 };
 
 /// Streams packets out of a ByteSource with a bounded buffer (80 KiB, doubling up to 1 MiB while the input
