@@ -6,6 +6,7 @@ add_library(signts_codec
   src/bone_set.cpp
   src/clip.cpp
   src/codec.cpp
+  src/encode_warnings.cpp
   src/evaluate.cpp
   src/generator.cpp
   src/rotation.cpp

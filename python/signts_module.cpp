@@ -1,11 +1,16 @@
 // SPDX-License-Identifier: MIT
 // The Python module `signts`: a thin layer over the public headers. Errors
 // become signts.Error carrying the same located message as the CLI.
+#include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -16,6 +21,7 @@
 #include "signts/codec/bone_set.hpp"
 #include "signts/codec/clip.hpp"
 #include "signts/codec/codec.hpp"
+#include "signts/codec/encode_warnings.hpp"
 #include "signts/codec/evaluate.hpp"
 #include "signts/codec/generator.hpp"
 #include "signts/codec/rotation.hpp"
@@ -41,13 +47,55 @@ namespace ts = signts::ts;
 
 namespace {
 
-// Raised as signts.Error; the message is core::Error::message() (with the file).
+// Raised as signts.FileError (an Io error: an OSError with errno and
+// filename; signts.MissingFileError, a FileNotFoundError, for ENOENT) or
+// signts.DataError (the rest: a ValueError), both signts.Error; the message
+// is core::Error::message() (with the file), the place in attributes.
 struct SigntsError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  core::Error error;
+  explicit SigntsError(core::Error e) : std::runtime_error(e.message()), error(std::move(e)) {}
 };
 
 [[noreturn]] void raise(const core::Error& e, const std::string& path = {}) {
-  throw SigntsError(path.empty() ? e.message() : e.in_file(path).message());
+  throw SigntsError(path.empty() ? e : e.in_file(path));
+}
+[[noreturn]] void bad_argument(const std::string& what) {
+  throw SigntsError(core::Error(core::ErrorCode::InvalidArgument, what));
+}
+
+// The exception classes and the warning category, made at import (they live
+// as long as the module: never freed).
+PyObject* g_error = nullptr;
+PyObject* g_file_error = nullptr;
+PyObject* g_missing_file_error = nullptr;
+PyObject* g_data_error = nullptr;
+PyObject* g_warning = nullptr;
+
+void set_error(const SigntsError& x) {
+  const core::Error& e = x.error;
+  PyObject* cls = e.code != core::ErrorCode::Io ? g_data_error
+                  : e.os_errno == ENOENT        ? g_missing_file_error
+                                                : g_file_error;
+  py::object exc = py::reinterpret_borrow<py::object>(cls)(x.what());
+  const auto or_none = [](bool set, auto v) { return set ? py::cast(v) : py::object(py::none()); };
+  exc.attr("filename") = or_none(!e.file.empty(), e.file);
+  exc.attr("code") = std::string(core::to_string(e.code));
+  exc.attr("line") = or_none(e.where.line != 0, e.where.line);
+  exc.attr("column") = or_none(e.where.column != 0, e.where.column);
+  exc.attr("byte_offset") = or_none(e.where.byte_offset != core::Location::kUnset, e.where.byte_offset);
+  exc.attr("packet_index") = or_none(e.where.packet_index != core::Location::kUnset, e.where.packet_index);
+  if (e.code == core::ErrorCode::Io) {
+    exc.attr("errno") = or_none(e.os_errno != 0, e.os_errno);
+    exc.attr("strerror") = or_none(e.os_errno != 0, std::string(std::strerror(e.os_errno)));
+  }
+  PyErr_SetObject(cls, exc.ptr());
+}
+
+// Each line as a signts.Warning (warnings.warn: shown once per place by
+// default, filterable, an error under -W error).
+void warn_all(const std::vector<std::string>& lines) {
+  for (const std::string& w : lines)
+    if (!w.empty() && PyErr_WarnEx(g_warning, w.c_str(), 1) < 0) throw py::error_already_set();
 }
 template <class T>
 T take(core::Result<T> r, const std::string& path = {}) {
@@ -60,7 +108,7 @@ void check(core::Result<void> r, const std::string& path = {}) {
 
 codec::CodecId codec_id(const std::string& name) {
   const auto id = codec::parse_codec_id(name);
-  if (!id) throw SigntsError("unknown codec '" + name + "' (signts.codecs() lists them)");
+  if (!id) bad_argument("unknown codec '" + name + "' (signts.codecs() lists them)");
   return *id;
 }
 
@@ -94,7 +142,7 @@ std::vector<codec::Bone> frame_bones(const codec::Clip& clip, const codec::Frame
 bool is_global(const std::string& space) {
   if (space == "global" || space == "object") return true;
   if (space == "local") return false;
-  throw py::value_error("space must be 'global' or 'local', not '" + space + "'");
+  bad_argument("space must be 'global' or 'local', not '" + space + "'");
 }
 
 py::array_t<float> positions(const codec::Clip& clip, const std::string& space) {
@@ -200,17 +248,16 @@ codec::EncoderConfig encoder_config(const std::string& name, std::optional<float
   if (zero_interval) c.zero_interval = *zero_interval;
   if (one_interval) c.one_interval = *one_interval;
   if ((v4.max_error_mm || v4.kbps || v4.key_interval || v4.revision) && c.codec != codec::CodecId::V4)
-    throw py::value_error("max_error_mm, kbps, key_interval and v4_revision are v4 options (codec='v4')");
+    bad_argument("max_error_mm, kbps, key_interval and v4_revision are v4 options (codec='v4')");
   if (v4.max_error_mm) c.max_error_mm = *v4.max_error_mm;
   if (v4.kbps) c.target_kbps = *v4.kbps;
   if (v4.key_interval) {
     if (*v4.key_interval < 1 || *v4.key_interval > 255)  // 0 is the config's "default": not a value to give
-      throw py::value_error("key_interval must be 1..255 frames");
+      bad_argument("key_interval must be 1..255 frames");
     c.key_interval = *v4.key_interval;
   }
   if (v4.max_error_mm && v4.kbps)
-    throw py::value_error(
-        "give max_error_mm (the tolerance) or kbps (a rate: the tolerance is searched), not both");
+    bad_argument("give max_error_mm (the tolerance) or kbps (a rate: the tolerance is searched), not both");
   if (v4.revision) c.v4_revision = *v4.revision;
   if (tables) {
     c.tables = take(codec::read_tables_file(*tables), *tables);
@@ -220,6 +267,21 @@ codec::EncoderConfig encoder_config(const std::string& name, std::optional<float
   return c;
 }
 
+// What `signts encode` warns of: a large v4 header, what the stream leaves
+// out of the clip, a --kbps target missed.
+void say_encode_warnings(const codec::Clip& clip, const codec::EncoderConfig& config,
+                         const codec::EncodedStream& stream) {
+  std::vector<std::string> w{codec::header_size_warning(stream.header)};
+  for (std::string& x : codec::clip_warnings(clip, stream.header)) w.push_back(std::move(x));
+  if (config.codec == codec::CodecId::V4 && config.target_kbps > 0 && !clip.frames.empty()) {
+    const std::size_t total =
+        codec::stream_payload_bytes(stream, codec::header_interval_frames(stream.header));
+    w.push_back(codec::rate_target_missed(config, stream.header,
+                                          static_cast<double>(total) * 8 / clip.duration_s() / 1000));
+  }
+  warn_all(w);
+}
+
 py::bytes encode(const codec::Clip& clip, const std::string& name, std::optional<float> stddev_threshold,
                  std::optional<float> zero_interval, std::optional<float> one_interval,
                  const std::optional<std::string>& tables, std::optional<float> max_error_mm,
@@ -227,6 +289,7 @@ py::bytes encode(const codec::Clip& clip, const std::string& name, std::optional
   const auto config = encoder_config(name, stddev_threshold, zero_interval, one_interval, tables,
                                      {max_error_mm, kbps, key_interval, v4_revision});
   const auto stream = take(codec::encode_clip(clip, config));
+  say_encode_warnings(clip, config, stream);
   // As `signts encode`: v4 repeats its header before every key frame, the others once a second.
   const auto bytes = codec::serialize_stream(stream, codec::header_interval_frames(stream.header));
   return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
@@ -246,6 +309,7 @@ py::dict evaluate(const codec::Clip& clip, const std::string& name, std::optiona
   const auto config = encoder_config(name, stddev_threshold, zero_interval, one_interval, tables,
                                      {max_error_mm, kbps, key_interval, v4_revision});
   const auto stream = take(codec::encode_clip(clip, config));
+  say_encode_warnings(clip, config, stream);
   auto decoder = take(codec::create_decoder(stream.header));
   codec::Clip decoded = clip;
   decoded.frames.clear();
@@ -296,17 +360,18 @@ std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) 
   return out;
 }
 
-py::dict mux(const std::string& input, const codec::Clip& clip, const std::string& output,
-             const std::string& name, std::optional<std::uint16_t> pid, std::optional<std::uint16_t> program,
-             const std::string& mode, bool replace_motion, std::optional<float> max_error_mm,
-             std::optional<float> kbps, std::optional<int> key_interval, double pack_ms,
-             const std::string& pack_mode, bool strict) {
+py::dict mux(const std::filesystem::path& input_path, const codec::Clip& clip,
+             const std::filesystem::path& output_path, const std::string& name,
+             std::optional<std::uint16_t> pid, std::optional<std::uint16_t> program, const std::string& mode,
+             bool replace_motion, std::optional<float> max_error_mm, std::optional<float> kbps,
+             std::optional<int> key_interval, double pack_ms, const std::string& pack_mode, bool strict) {
+  const std::string input = input_path.string(), output = output_path.string();
   check(core::check_output_is_not_input(output, input));
   const codec::EncoderConfig config = encoder_config(name, std::nullopt, std::nullopt, std::nullopt,
                                                      std::nullopt, {max_error_mm, kbps, key_interval});
-  if (!(pack_ms >= 0 && pack_ms <= 1000)) throw py::value_error("pack_ms must be a delay of 0..1000 ms");
+  if (!(pack_ms >= 0 && pack_ms <= 1000)) bad_argument("pack_ms must be a delay of 0..1000 ms");
   const auto pm = ts::parse_pack_mode(pack_mode);
-  if (!pm) throw py::value_error("pack_mode must be 'split' or 'whole', not '" + pack_mode + "'");
+  if (!pm) bad_argument("pack_mode must be 'split' or 'whole', not '" + pack_mode + "'");
   const auto stream = take(codec::encode_clip(clip, config));
   // The carriage rules `signts mux` follows (docs/format/ts-carriage.md): the
   // header at the codec's cadence, each unit at its frame's PTS, v4 packed.
@@ -333,7 +398,7 @@ py::dict mux(const std::string& input, const codec::Clip& clip, const std::strin
   else if (mode == "auto")
     mc.mode = ts::MuxMode::Auto;  // as signts mux (decision 0020)
   else if (mode != "replace")
-    throw py::value_error("mode must be 'auto', 'replace' or 'insert', not '" + mode + "'");
+    bad_argument("mode must be 'auto', 'replace' or 'insert', not '" + mode + "'");
   auto source = take(ts::FileSource::open(input), input);
   auto reader = take(ts::PacketReader::open(*source), input);
   auto file = take(core::AtomicFile::create(output), output);
@@ -361,8 +426,9 @@ py::dict mux(const std::string& input, const codec::Clip& clip, const std::strin
   return d;
 }
 
-codec::Clip demux(const std::string& input, std::optional<std::uint16_t> pid,
+codec::Clip demux(const std::filesystem::path& input_path, std::optional<std::uint16_t> pid,
                   std::optional<std::uint16_t> program) {
+  const std::string input = input_path.string();
   auto source = take(ts::FileSource::open(input), input);
   auto reader = take(ts::PacketReader::open(*source), input);
   codec::StreamDecoder decoder;
@@ -380,7 +446,9 @@ codec::Clip demux(const std::string& input, std::optional<std::uint16_t> pid,
                                            }),
                           input);
   if (!decoder.header())
-    throw SigntsError(input + ": no signts stream header on PID " + std::to_string(stats.pid.value_or(0)));
+    raise(core::Error(core::ErrorCode::NotFound,
+                      "no signts stream header on PID " + std::to_string(stats.pid.value_or(0))),
+          input);
   codec::DecodedStream d;
   d.header = *decoder.header();
   d.frames = std::move(frames);
@@ -398,7 +466,9 @@ py::dict window_dict(const ts::WindowRef& w) {
   return d;
 }
 
-py::dict bitrate(const std::string& input, double window_s, const std::vector<std::string>& budgets) {
+py::dict bitrate(const std::filesystem::path& input_path, double window_s,
+                 const std::vector<std::string>& budgets) {
+  const std::string input = input_path.string();
   ts::BitrateConfig config;
   config.window_s = window_s;
   for (const auto& b : budgets) config.budgets.push_back(take(ts::parse_budget(b)));
@@ -572,10 +642,47 @@ PYBIND11_MODULE(signts, m) {
       "encode and decode with every codec, mux motion into a TS and demux it, and\n"
       "analyse a TS's bitrate. Errors raise signts.Error with the CLI's located message.";
   m.attr("__version__") = codec::version_string();
-  auto& error = py::register_exception<SigntsError>(m, "Error", PyExc_RuntimeError);
-  error.attr("__doc__") =
-      "Raised by every signts function on bad input or a failed output, with the located message the "
-      "command line prints (file, byte offset, packet index or line).";
+  // The exception classes in Python, so that str() is the located message (an
+  // OSError's own would print "[Errno 2] ...: 'file'" from its attributes).
+  py::exec(R"(
+class Error(RuntimeError):
+    """Raised by every signts function on bad input or a failed output, with the located message
+    the command line prints (file, byte offset, packet index or line). Attributes: filename, code
+    (e.g. 'truncated', 'io'), line, column, byte_offset, packet_index (None when not known).
+    Subclasses: FileError (an OSError) and DataError (a ValueError)."""
+    def __str__(self):
+        return str(self.args[0]) if self.args else ""
+
+class FileError(Error, OSError):
+    """A file cannot be opened, read or written: an OSError with errno, strerror and filename."""
+
+class MissingFileError(FileError, FileNotFoundError):
+    """A file that does not exist: a FileNotFoundError."""
+
+class DataError(Error, ValueError):
+    """The input is malformed, damaged, of no format signts reads or of an unsupported version, or
+    an argument's value is out of range: a ValueError. `code` names the kind, the attributes the
+    place."""
+
+class Warning(UserWarning):
+    """What the command line prints as a warning (a frame rate assumed, bones left at rest, what a
+    codec leaves out): a UserWarning, given with warnings.warn()."""
+)",
+           m.attr("__dict__"));
+  for (const char* name : {"Error", "FileError", "MissingFileError", "DataError", "Warning"})
+    m.attr(name).attr("__module__") = "signts";
+  g_error = m.attr("Error").ptr();
+  g_file_error = m.attr("FileError").ptr();
+  g_missing_file_error = m.attr("MissingFileError").ptr();
+  g_data_error = m.attr("DataError").ptr();
+  g_warning = m.attr("Warning").ptr();
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const SigntsError& e) {
+      set_error(e);
+    }
+  });
 
   m.attr("BONE_COUNT") = codec::kBoneCount;
   m.attr("GROUPS") = py::make_tuple("body", "face", "left_hand", "right_hand");
@@ -658,12 +765,14 @@ PYBIND11_MODULE(signts, m) {
           "Presentation time of every frame (90 kHz) when it came from a TS, else None.")
       .def(
           "bone_set",
-          [](const codec::Clip& c, std::size_t i) {
-            if (i >= c.frames.size())
-              throw py::index_error("frame " + std::to_string(i) + " of " + std::to_string(c.frames.size()));
-            return codec::BoneSet(c.skeleton, c.frames[i].bones);
+          [](const codec::Clip& c, std::int64_t i) {
+            const auto n = static_cast<std::int64_t>(c.frames.size());
+            if (i < -n || i >= n)
+              throw py::index_error("frame " + std::to_string(i) + " of " + std::to_string(n));
+            return codec::BoneSet(c.skeleton, c.frames[static_cast<std::size_t>(i < 0 ? i + n : i)].bones);
           },
-          py::arg("frame"), "The bones of one frame (local space) as a BoneSet.")
+          py::arg("frame"),
+          "The bones of one frame (local space) as a BoneSet; -1 is the last, as in a list.")
       .def(
           "__len__", [](const codec::Clip& c) { return c.frames.size(); }, "Number of frames.")
       .def("__repr__", &clip_repr);
@@ -673,7 +782,7 @@ PYBIND11_MODULE(signts, m) {
       [](double seconds, std::uint32_t seed) {
         // As `signts generate --seconds` (a negative or NaN length crashed, 1e12 ran on).
         if (!(seconds > 0 && seconds <= 86400))
-          throw py::value_error("seconds must be a number in (0, 86400], not " + std::to_string(seconds));
+          bad_argument("seconds must be a number in (0, 86400], not " + std::to_string(seconds));
         codec::GeneratorOptions o;
         o.seconds = seconds;
         o.seed = seed;
@@ -681,48 +790,69 @@ PYBIND11_MODULE(signts, m) {
       },
       py::arg("seconds") = 10.0, py::arg("seed") = 1, "Synthetic signing-like motion at 25 fps.");
   m.def(
-      "read_baf", [](const std::string& path) { return take(codec::read_baf(path), path); }, py::arg("path"),
-      "Reads a BAF file.");
+      "read_baf",
+      [](const std::filesystem::path& path) { return take(codec::read_baf(path.string()), path.string()); },
+      py::arg("path"), "Reads a BAF file.");
   m.def(
       "write_baf",
-      [](const std::string& path, const codec::Clip& clip) { check(codec::write_baf(path, clip), path); },
+      [](const std::filesystem::path& path, const codec::Clip& clip) {
+        check(codec::write_baf(path.string(), clip), path.string());
+      },
       py::arg("path"), py::arg("clip"), "Writes a clip as BAF (atomically).");
   m.def(
       "import_motion",
-      [](const std::string& path, double fps, const py::object& rotate, double aspect) {
+      [](const std::filesystem::path& file, double fps, const py::object& rotate, double aspect,
+         double source_fps, const std::string& smooth, const std::optional<std::filesystem::path>& map,
+         bool fixed_root) {
+        const std::string path = file.string();
         signts::import::ImportOptions o;
+        if (!(fps >= 0 && fps <= 1000)) bad_argument("fps: a rate of 0 (keep the source's) to 1000 frames/s");
+        if (!(source_fps >= 0 && source_fps <= 1000))
+          bad_argument("source_fps: a rate of 0 (the file's, else 25) to 1000 frames/s");
         o.fps = fps;
-        if (aspect < 0) throw py::value_error("aspect: the picture's width / height, or 0 to estimate it");
+        o.source_fps = source_fps;
+        if (!(aspect >= 0)) bad_argument("aspect: the picture's width / height, or 0 to estimate it");
         o.aspect = aspect;
+        o.smoothing = take(signts::import::parse_smoothing(smooth));
+        if (map) o.map_file = map->string();
+        o.fixed_root = fixed_root;
         if (!rotate.is_none()) {
           if (py::isinstance<py::str>(rotate) && rotate.cast<std::string>() == "auto")
             o.rotate_cw = -1;
           else if (py::isinstance<py::int_>(rotate))
             o.rotate_cw = rotate.cast<int>();
           else
-            throw py::value_error("rotate: 'auto', 0, 90, 180 or 270");
+            bad_argument("rotate: 'auto', 0, 90, 180 or 270");
         }
-        return take(signts::import::import_file(path, o));
+        signts::import::ImportDetails details;
+        auto clip = take(signts::import::import_file(path, o, &details));
+        warn_all(details.warnings);
+        return clip;
       },
       py::arg("path"), py::arg("fps") = 0.0, py::kw_only(), py::arg("rotate") = "auto",
-      py::arg("aspect") = 0.0,
+      py::arg("aspect") = 0.0, py::arg("source_fps") = 0.0, py::arg("smooth") = "none",
+      py::arg("map") = py::none(), py::arg("fixed_root") = false,
       "Imports BVH, MediaPipe .pose, OpenPose or MMPose JSON (what `signts import` reads); "
       "fps > 0 resamples; rotate: keypoints, the picture turned clockwise first (0, 90, 180, 270; "
       "'auto' turns a signer whose head points sideways or down; the clip's meta 'upright' says); "
       "aspect: keypoints normalised to the picture in a file without its size, the picture's width / "
-      "height (0: estimated from the body; the clip's meta 'aspect' says).");
+      "height (0: estimated from the body; the clip's meta 'aspect' says); source_fps: the rate of a "
+      "source without one (OpenPose JSON; 0: 25); smooth: 'none', 'one-euro' or 'one-euro:MINCUTOFF,BETA'; "
+      "map: a BVH bone map file (docs/format/import.md §3.1); fixed_root: a BVH root without "
+      "translation. What `signts import` warns of is given as signts.Warning; path may be a str or an "
+      "os.PathLike.");
 
   m.def(
       "export_bvh",
-      [](const codec::Clip& clip, const std::string& path) {
-        check(signts::import::export_bvh(clip, path), path);
+      [](const codec::Clip& clip, const std::filesystem::path& path) {
+        check(signts::import::export_bvh(clip, path.string()), path.string());
       },
       py::arg("clip"), py::arg("path"),
       "Writes the clip as BVH of the 78-bone skeleton (atomically), as `signts export -o clip.bvh`.");
   m.def(
       "export_pose",
-      [](const codec::Clip& clip, const std::string& path) {
-        check(signts::import::export_pose(clip, path), path);
+      [](const codec::Clip& clip, const std::filesystem::path& path) {
+        check(signts::import::export_pose(clip, path.string()), path.string());
       },
       py::arg("clip"), py::arg("path"),
       "Writes the clip as a .pose file (pose-format v0.2, MediaPipe Holistic keypoints; atomically), as "
@@ -773,7 +903,8 @@ PYBIND11_MODULE(signts, m) {
   py::class_<TsReader>(m, "TsReader",
                        "A transport stream opened for reading, packet by packet (also M2TS). Use it in a "
                        "`with` block or close() it; iterating yields each 188-byte packet as bytes.")
-      .def(py::init<std::string>(), py::arg("path"), "Opens `path`; errors raise signts.Error.")
+      .def(py::init([](const std::filesystem::path& p) { return std::make_unique<TsReader>(p.string()); }),
+           py::arg("path"), "Opens `path` (a str or os.PathLike); errors raise signts.Error.")
       .def_property_readonly("path", &TsReader::path, "The file name given.")
       .def_property_readonly("closed", &TsReader::closed, "True after close().")
       .def_property_readonly("packets_read", &TsReader::packets_read, "Packets returned so far.")
@@ -795,7 +926,8 @@ PYBIND11_MODULE(signts, m) {
                        "A transport stream written atomically: packets go to a temporary file that "
                        "close() renames to `path`. A `with` block commits on success and discards the "
                        "file when it ends by an exception.")
-      .def(py::init<std::string>(), py::arg("path"), "Creates the temporary file beside `path`.")
+      .def(py::init([](const std::filesystem::path& p) { return std::make_unique<TsWriter>(p.string()); }),
+           py::arg("path"), "Creates the temporary file beside `path` (a str or os.PathLike).")
       .def_property_readonly("path", &TsWriter::path, "The final file name.")
       .def_property_readonly("closed", &TsWriter::closed, "True after close(), commit() or discard().")
       .def_property_readonly("committed", &TsWriter::committed, "True once the file is under its final name.")

@@ -15,8 +15,10 @@
 namespace signts::core {
 namespace {
 Error io_error(const std::string& path, const std::string& what) {
-  Error e(ErrorCode::Io, what + ": " + std::strerror(errno));
+  const int saved = errno;
+  Error e(ErrorCode::Io, what + ": " + std::strerror(saved));
   e.file = path;
+  e.os_errno = saved;
   return e;
 }
 }  // namespace

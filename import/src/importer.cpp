@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -220,6 +221,13 @@ void offsets_from_positions(BvhData& bvh, const std::string& path, ImportDetails
                                "taken as their offsets (the rest pose)");
 }
 
+void say_source_rate_overridden(const std::string& path, double stated, double given, ImportDetails& details) {
+  if (!(given > 0 && stated > 0) || std::fabs(given - stated) <= 1e-6 * stated) return;
+  char line[160];
+  std::snprintf(line, sizeof line, ": the file gives %.6g fps; --source-fps %.6g is used instead", stated, given);
+  details.warnings.push_back(base_name(path) + line);
+}
+
 core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOptions& o,
                                      ImportDetails& details) {
   SIGNTS_ASSIGN_OR_RETURN(BvhData bvh, read_bvh(path));
@@ -248,6 +256,10 @@ core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOption
   auto clip = detail::retarget_bvh(bvh, map, &up);
   if (!clip) return clip.error().in_file(path);
   clip->rate = bvh_rate(bvh);
+  if (o.source_fps > 0) {  // the rate it was captured at, over its Frame Time (as for keypoints)
+    say_source_rate_overridden(path, clip->rate.fps(), o.source_fps, details);
+    clip->rate = rate_from_fps(o.source_fps);
+  }
   clip->set_meta("source", base_name(path) + " (bvh, rig " + map.name + ")");
   if (!up.empty()) clip->set_meta("up_axis", up);
   return clip;
@@ -347,7 +359,10 @@ core::Result<void> check_anyone_seen(const KeypointData& data, const codec::Clip
 core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat format,
                                            const ImportOptions& o, ImportDetails& details) {
   SIGNTS_ASSIGN_OR_RETURN(KeypointData data, read_keypoints(path, format));
-  double fps = data.fps > 0 ? data.fps : (o.source_fps > 0 ? o.source_fps : 25.0);
+  // --source-fps is the rate the capture was made at: it wins over a rate the
+  // file states (a .pose header written wrong), and says so.
+  const double fps = o.source_fps > 0 ? o.source_fps : data.fps > 0 ? data.fps : 25.0;
+  say_source_rate_overridden(path, data.fps, o.source_fps, details);
   if (format == MotionFormat::Pose && data.fps <= 0 && o.source_fps <= 0)
     details.warnings.push_back(
         base_name(path) +
@@ -482,7 +497,11 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
   ImportDetails& d = details ? *details : local;
   d = ImportDetails{};
   std::error_code ec;
-  if (!fs::exists(path, ec)) return core::Error(ErrorCode::Io, "no such file or directory").in_file(path);
+  if (!fs::exists(path, ec)) {
+    core::Error e(ErrorCode::Io, "no such file or directory");
+    e.os_errno = ENOENT;
+    return e.in_file(path);
+  }
   const MotionFormat format = detect_format(path);
   if (format == MotionFormat::Unknown) return unknown_format(path);
   if (o.fps < 0 || o.fps > 1000)
@@ -495,6 +514,11 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
     d.warnings.push_back(base_name(path) +
                          ": a turn of the picture applies to keypoints (.pose, JSON), not to " +
                          std::string(format_name(format)) + ": ignored");
+  if (format == MotionFormat::Baf && o.source_fps > 0)
+    d.warnings.push_back(base_name(path) + ": --source-fps applies to motion capture (BVH, .pose, JSON), not "
+                                           "to a BAF clip, whose frames carry their times: ignored");
+  if (!(o.source_fps >= 0 && o.source_fps <= 1000))
+    return core::Error(ErrorCode::InvalidArgument, "source frame rate must be in (0, 1000]");
   if (!keypoints && o.aspect > 0)
     d.warnings.push_back(base_name(path) + ": --aspect applies to keypoints (.pose, JSON), not to " +
                          std::string(format_name(format)) + ": ignored");

@@ -381,6 +381,7 @@ core::Result<void> PoseStreamWriter::finish() {
   Impl& m = *impl_;
   auto io = [&](const char* what) {
     core::Error e(core::ErrorCode::Io, std::string(what) + ": " + std::strerror(errno));
+    e.os_errno = errno;
     e.file = m.out.path();
     return e;
   };

@@ -214,7 +214,8 @@ def test_a_real_picture_stored_turned_imports_as_the_upright_one(tmp_path, sampl
     for quarters in (1, 2, 3):
         path = tmp_path / ("turned%d.pose" % quarters)
         path.write_bytes(_turned_pose(src.read_bytes(), quarters))
-        back = signts.import_motion(str(path))
+        with pytest.warns(signts.Warning, match="turned 90 degrees clockwise|turned 180|turned 270"):
+            back = signts.import_motion(str(path))
         meta = dict(back.meta)
         assert meta["upright"].startswith("%d degrees clockwise (auto:" % ((4 - quarters) % 4 * 90)), meta
         np.testing.assert_allclose(back.positions(), upright.positions(), atol=0.01)
@@ -470,3 +471,66 @@ def test_v4_options_and_mux_carry_as_the_cli(tmp_path, samples, clip):
         subprocess.run([os.environ["SIGNTS_BIN"], "mux", str(samples / "broadcast_cbr.ts"), "--motion", str(baf),
                         "--codec", "v4", "-o", str(cli), "-q"], check=True)
         assert cli.read_bytes() == out.read_bytes()
+
+
+def test_errors_are_oserror_or_valueerror_with_the_place(tmp_path, samples):
+    # Every error was a signts.Error (a RuntimeError) with only a string: a Python
+    # user catches FileNotFoundError / OSError for files and ValueError for data.
+    missing = tmp_path / "missing.pose"
+    with pytest.raises(FileNotFoundError) as e:
+        signts.import_motion(missing)  # an os.PathLike, as open() takes
+    assert isinstance(e.value, signts.MissingFileError) and isinstance(e.value, signts.Error)
+    assert e.value.errno == 2 and e.value.filename == str(missing) and e.value.code == "io"
+    assert str(e.value) == str(missing) + ": no such file or directory"
+    for call in (lambda: signts.read_baf(tmp_path / "missing.baf"), lambda: signts.demux(tmp_path / "x.ts")):
+        with pytest.raises(FileNotFoundError):
+            call()
+    with pytest.raises(OSError) as e:
+        signts.write_baf(tmp_path / "no" / "dir" / "x.baf", signts.generate(1))
+    assert isinstance(e.value, signts.FileError)
+    bad = tmp_path / "bad.baf"
+    bad.write_text("BAF 1\nframes x\n")
+    with pytest.raises(ValueError) as e:
+        signts.read_baf(bad)
+    assert isinstance(e.value, signts.DataError)
+    assert e.value.filename == str(bad) and e.value.line is not None and e.value.packet_index is None
+    ts = tmp_path / "cut.ts"
+    ts.write_bytes(b"\x00" * 5000)
+    with pytest.raises(signts.DataError) as e:
+        signts.demux(ts)
+    assert e.value.code == "not_transport_stream", e.value.code
+    # Argument values: ValueError too, and a signts.Error.
+    for call in (lambda: signts.encode(signts.generate(1), "v9"), lambda: signts.import_motion(missing, fps=-1),
+                 lambda: signts.import_motion(missing, fps=float("nan"))):
+        with pytest.raises(signts.DataError):
+            call()
+    c = signts.generate(1)
+    np.testing.assert_array_equal(c.bone_set(-1).transforms(), c.bone_set(len(c) - 1).transforms())
+    with pytest.raises(IndexError):
+        c.bone_set(-len(c) - 1)
+
+
+def test_what_the_cli_warns_of_is_a_python_warning(tmp_path):
+    # import_motion and encode dropped every warning the command line prints.
+    bvh = tmp_path / "take_rightHand.bvh"
+    joints, channels = [], 6
+    fingers = [["THUMB_CMC_FE", "THUMB_CMC_AA", "THUMB_MCP_FE", "THUMB_IP_FE"]] + [
+        [f + "_MCP", f + "_PIP_FE", f + "_DIP_FE"] for f in ("INDEX", "MIDDLE", "RING", "PINKY")]
+    text = "HIERARCHY\nROOT WRIST\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+    for k, finger in enumerate(fingers):
+        for j, name in enumerate(finger):
+            text += "JOINT %s\n{\nOFFSET %s\nCHANNELS 3 Zrotation Xrotation Yrotation\n" % (
+                name, "%d 8 0" % (2 * k - 4) if j == 0 else "0 3 0")
+            channels += 3
+        text += "End Site\n{\nOFFSET 0 2 0\n}\n" + "}\n" * len(finger)
+    text += "}\nMOTION\nFrames: 3\nFrame Time: 0.04\n" + ("0 0 0 0 0 0" + " 5" * (channels - 6) + "\n") * 3
+    bvh.write_text(text)
+    with pytest.warns(signts.Warning, match="take_rightHand.bvh: the file gives 25 fps; --source-fps 30 is used"):
+        hand = signts.import_motion(bvh, source_fps=30, fixed_root=True, smooth="none")
+    assert hand.rate == (30, 1)  # the rate it was captured at, over its Frame Time
+    assert "manipnet-right" in dict(hand.meta)["source"]
+    # A rate target no tolerance meets: said as `signts encode` says it.
+    with pytest.warns(signts.Warning, match="cannot be met"):
+        signts.encode(signts.generate(2), "v4", kbps=0.05)
+    with pytest.raises(signts.DataError, match="smooth|one-euro"):
+        signts.import_motion(bvh, smooth="gauss")

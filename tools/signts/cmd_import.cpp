@@ -107,7 +107,8 @@ int cmd_import(int argc, char** argv) {
               "BVH bone mapping file, instead of the built-in or guessed map (docs/format/import.md)")
       .option("smooth", 0, "SPEC", "none (default), one-euro or one-euro:MINCUTOFF,BETA")
       .option("source-fps", 0, "RATE",
-              "frame rate of sources that store none (OpenPose/MMPose JSON; default 25)")
+              "the rate the source was captured at: for sources that store none (OpenPose/MMPose JSON; "
+              "default 25), and over a rate a BVH or .pose states (with a warning)")
       .flag("fixed-root", 0, "BVH: keep the pelvis in place (ignore the root translation)")
       .option("rotate", 0, "DEG",
               "keypoints: turn the picture DEG degrees clockwise first (0, 90, 180, 270), as a player "

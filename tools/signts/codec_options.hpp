@@ -8,6 +8,7 @@
 #include "cli.hpp"
 #include "signts/codec/clip.hpp"
 #include "signts/codec/codec.hpp"
+#include "signts/codec/encode_warnings.hpp"
 #include "signts/core/result.hpp"
 
 namespace signts::tools {
@@ -59,20 +60,9 @@ std::size_t header_interval(const codec::FrameRate& rate);
 /// Frames between repeated stream headers of a stream: before every v4 key
 /// frame, once a second for the other codecs.
 std::size_t header_interval(const codec::StreamHeader& header);
-/// A v4 `--kbps` target that the stream misses (even the coarsest tolerance,
-/// 65 mm, gives more): the warning to give, or empty. `kbps` is the stream's
-/// mean rate with its headers, as the target counts it.
-/// A v4 stream header over the 200 bytes of a skeleton close to the default
-/// (docs/format/v4.md §1: a rig of other proportions is sent bone by bone,
-/// up to 1 281 bytes, before every key frame): the warning to give, or empty.
-std::string header_size_warning(const codec::StreamHeader& header);
-/// What the stream of `header` leaves out of `clip`, one warning each (empty:
-/// nothing): frame bone lengths other than the skeleton's (every codec carries
-/// the skeleton's lengths), a root that moves under v1-v3 (they carry no root
-/// position), and for v4 positions past the limits its decoder accepts (the
-/// encoder aims at the limit: a root beyond 1 km, a face point beyond 10 m).
-std::vector<std::string> clip_warnings(const codec::Clip& clip, const codec::StreamHeader& header);
-std::string rate_target_missed(const codec::EncoderConfig& requested, const codec::StreamHeader& header,
-                               double kbps);
+// What a stream leaves out of its clip (signts/codec/encode_warnings.hpp).
+using codec::clip_warnings;
+using codec::header_size_warning;
+using codec::rate_target_missed;
 
 }  // namespace signts::tools

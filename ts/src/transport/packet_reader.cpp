@@ -99,6 +99,7 @@ Result<std::unique_ptr<FileSource>> FileSource::open(const std::string& path) {
   std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
     Error e(ErrorCode::Io, std::string("cannot open: ") + std::strerror(errno));
+    e.os_errno = errno;
     e.file = path;
     return e;
   }

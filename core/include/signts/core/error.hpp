@@ -75,6 +75,7 @@ struct Error {
   std::string detail;  ///< human text, no trailing period, no file name
   Location where;
   std::string file;  ///< set by whoever knows the file name (usually the reader)
+  int os_errno = 0;  ///< an Io error's errno (ENOENT, EACCES, ...), 0 when none is known
 
   Error() = default;
   Error(ErrorCode c, std::string d, Location w = {}) : code(c), detail(std::move(d)), where(w) {}
