@@ -211,6 +211,10 @@ core::Result<void> BvhParser::read_frames() {
                         std::to_string(lines_ - std::min<std::uint64_t>(lines_, tok_.line()) + 1) +
                         " lines follow (a hierarchy without channels still has one line per frame)");
   while (!tok_.at_end()) {
+    if (n > 0 && tok_.peek_on_line().at_end()) {  // a blank line between frames (Blender skips them)
+      tok_.skip_line();
+      continue;
+    }
     Token first = tok_.peek();
     if (out_.frame_count >= declared_frames_)
       return error_at(ErrorCode::BadCount, first,

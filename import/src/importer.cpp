@@ -221,10 +221,12 @@ void offsets_from_positions(BvhData& bvh, const std::string& path, ImportDetails
                                "taken as their offsets (the rest pose)");
 }
 
-void say_source_rate_overridden(const std::string& path, double stated, double given, ImportDetails& details) {
+void say_source_rate_overridden(const std::string& path, double stated, double given,
+                                ImportDetails& details) {
   if (!(given > 0 && stated > 0) || std::fabs(given - stated) <= 1e-6 * stated) return;
   char line[160];
-  std::snprintf(line, sizeof line, ": the file gives %.6g fps; --source-fps %.6g is used instead", stated, given);
+  std::snprintf(line, sizeof line, ": the file gives %.6g fps; --source-fps %.6g is used instead", stated,
+                given);
   details.warnings.push_back(base_name(path) + line);
 }
 
@@ -515,8 +517,9 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
                          ": a turn of the picture applies to keypoints (.pose, JSON), not to " +
                          std::string(format_name(format)) + ": ignored");
   if (format == MotionFormat::Baf && o.source_fps > 0)
-    d.warnings.push_back(base_name(path) + ": --source-fps applies to motion capture (BVH, .pose, JSON), not "
-                                           "to a BAF clip, whose frames carry their times: ignored");
+    d.warnings.push_back(base_name(path) +
+                         ": --source-fps applies to motion capture (BVH, .pose, JSON), not "
+                         "to a BAF clip, whose frames carry their times: ignored");
   if (!(o.source_fps >= 0 && o.source_fps <= 1000))
     return core::Error(ErrorCode::InvalidArgument, "source frame rate must be in (0, 1000]");
   if (!keypoints && o.aspect > 0)
@@ -532,6 +535,10 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
   if (format == MotionFormat::Baf) return import_baf(path, o);
   auto clip = format == MotionFormat::Bvh ? import_bvh(path, o, d) : import_keypoints(path, format, o, d);
   if (!clip) return clip;
+  // A capture of no frames ("Frames: 0", a .pose of 0 frames) holds no motion:
+  // it used to import as an empty clip that every later command refused.
+  if (clip->frames.empty())
+    return core::Error(ErrorCode::BadCount, "the file holds no frames: nothing to import").in_file(path);
   const std::size_t limited = limit_rotation_steps(*clip);
   clip->set_meta("continuity", std::to_string(limited) +
                                    " frames with a rotation step over 80 deg limited and flagged invalid");

@@ -2,6 +2,7 @@
 // .pose reader (sign-language-processing/pose-format, v0.0, v0.1, v0.2;
 // docs/format/import.md §.pose). Little-endian. Every count is checked
 // against the bytes left before anything is allocated.
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -179,10 +180,13 @@ core::Result<void> read_frames_v1(LeReader& r, KeypointData& out, std::size_t de
   const std::size_t people = r.u16();
   if (r.error()) return at(ErrorCode::Truncated, people_at, "file ends before the people count");
   const std::size_t P = out.point_count, D = out.dims;
-  if (people == 0) {
+  if (people == 0) {  // the declared frames, each without anyone (refused as such, import.md §9)
     if (r.remaining() != 0)
       return at(ErrorCode::BadCount, people_at,
                 "0 people but " + std::to_string(r.remaining()) + " bytes of data");
+    if (declared > (std::size_t{1} << 24) / std::max<std::size_t>(P, 1))
+      return at(ErrorCode::BadCount, people_at, std::to_string(declared) + " frames of 0 people: too many");
+    out.points.resize(declared * P);
     return {};
   }
   const std::size_t frame_bytes = people * P * (D + 1) * 4;

@@ -109,6 +109,18 @@ TEST(PoseReader, ReadsEveryVersionWithPersonZeroOnly) {
   }
 }
 
+// A v0.1/v0.2 file of frames with 0 people came out with no frames at all (an
+// empty clip, exit 0); its frames are there, each without anyone, so that the
+// importer refuses it as it refuses frames whose every confidence is 0.
+TEST(PoseReader, FramesOfNobodyAreFramesWithEveryPointMissing) {
+  for (int v = 1; v <= 2; ++v) {
+    auto r = parse_pose(make_pose(v, 7, 0));
+    ASSERT_TRUE(r.ok()) << "v0." << v << ": " << r.error().message();
+    EXPECT_EQ(r->frame_count(), 7u) << v;
+    for (std::size_t f = 0; f < 7; ++f) EXPECT_EQ(r->at(f, 1).confidence, 0.0f);
+  }
+}
+
 TEST(PoseReader, EveryTruncationIsAnErrorWithAnOffset) {
   for (int v = 0; v <= 2; ++v) {
     const Bytes full = make_pose(v, 3);

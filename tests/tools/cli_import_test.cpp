@@ -114,6 +114,35 @@ TEST(CliImport, StandardInputIsNamedDashAndLeavesNoTemporary) {
             std::string::npos);
 }
 
+// Blank lines between BVH frame lines were refused ("frame 0 has 0 values");
+// Blender's reader skips them. A BVH of 0 frames imported as an empty clip
+// (exit 0) that every later command refused; it is refused at once.
+TEST(CliImport, BlankLinesBetweenBvhFramesAreSkippedAndNoFramesIsRefused) {
+  ScratchDir dir("cli_import_blank");
+  std::string rig = unity_rig();
+  const std::size_t at = rig.find("Frame Time: 0.04\n") + std::string("Frame Time: 0.04\n").size();
+  std::string spaced = rig.substr(0, at) + "\n";
+  for (std::size_t from = at, nl; (nl = rig.find('\n', from)) != std::string::npos; from = nl + 1)
+    spaced += rig.substr(from, nl + 1 - from) + "  \n";
+  write(dir.file("spaced.bvh"), spaced);
+  write(dir.file("plain.bvh"), rig);
+  auto a = run_signts(dir, "import spaced.bvh -o spaced.baf");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(run_signts(dir, "import plain.bvh -o plain.baf").exit_code, 0);
+  auto info = run_signts(dir, "info spaced.baf");
+  EXPECT_NE(info.out.find("2 frames"), std::string::npos) << info.out;
+  std::string none = rig.substr(0, at);
+  none.replace(none.find("Frames: 2"), 9, "Frames: 0");
+  write(dir.file("none.bvh"), none);
+  auto z = run_signts(dir, "import none.bvh -o none.baf");
+  EXPECT_EQ(z.exit_code, 3) << z.err;
+  EXPECT_NE(z.err.find("none.bvh: the file holds no frames: nothing to import"), std::string::npos) << z.err;
+  EXPECT_FALSE(fs::exists(dir.file("none.baf")));
+  // An upper-case extension names a .pose file too (a BVH was written into x.POSE).
+  ASSERT_EQ(run_signts(dir, "export spaced.baf -o x.POSE").exit_code, 0);
+  EXPECT_NE(run_signts(dir, "info x.POSE").out.find("pose motion file"), std::string::npos);
+}
+
 TEST(CliImport, UnknownRigIsGuessedPrintedAndReadBack) {
   ScratchDir dir("cli_import_rig");
   write(dir.file("rig.bvh"), unity_rig());

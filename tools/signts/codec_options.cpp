@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -213,8 +214,11 @@ core::Result<codec::Clip> load_clip(const std::string& path, const std::string& 
   return clip;
 }
 
-bool names_pose_file(const std::string& path) {
-  return path.size() > 5 && path.compare(path.size() - 5, 5, ".pose") == 0;
+bool names_pose_file(const std::string& path) {  // ".pose", in any case (".POSE")
+  if (path.size() <= 5) return false;
+  std::string ext = path.substr(path.size() - 5);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".pose";
 }
 
 std::optional<codec::FrameRate> parse_frame_rate(const std::string& text) {
