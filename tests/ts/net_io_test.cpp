@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -226,6 +228,56 @@ TEST(NetUdp, MuxToUdpThenDemuxFromUdpGivesTheMotion) {
   const Json rx = Json::parse(slurp(dir.file("rx.json")));
   EXPECT_EQ(rx["udp_input"]["cc_errors"], 0);
   EXPECT_GT(rx["frames"].get<int>(), 40);
+}
+
+// A live multiplex (udp://) muxed with a file's motion: the engine held a
+// second of the input back and wrote it in large blocks, so the output came
+// 1.2 s late on average and the end in one burst. It now passes the input on
+// within about 0.1 s: when the input's playout ends, nearly all of the output
+// has arrived.
+TEST(NetUdp, MuxOfALiveInputPassesItOnAtOnce) {
+  ScratchDir dir("net_udp_live_in");
+  motion(dir, 4);
+  const std::uint16_t in_port = free_port(), out_port = free_port();
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in at{};
+  at.sin_family = AF_INET;
+  at.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  at.sin_port = htons(out_port);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&at), sizeof at), 0);
+  const timeval tick{0, 100'000};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tick, sizeof tick);
+  std::atomic<std::size_t> packets{0};
+  std::atomic<bool> stop{false};
+  std::thread rx([&] {
+    std::vector<char> buf(65536);
+    while (!stop) {
+      const ssize_t n = ::recv(fd, buf.data(), buf.size(), 0);
+      if (n > 0) packets += static_cast<std::size_t>(n) / 188;
+    }
+  });
+  const std::string mux = "\"" + kBin + "\" mux udp://@127.0.0.1:" + std::to_string(in_port) +
+                          " --motion clip.sgn -o " + udp(out_port) +
+                          " --udp-timeout 1.5 --json > mux.json 2> mux.err";
+  const std::string cmd = "cd '" + dir.path().string() + "' && timeout 60 sh -c '" + mux + "'";
+  std::thread muxer([&] { EXPECT_EQ(std::system(cmd.c_str()), 0); });
+  ASSERT_TRUE(signts::test::wait_udp_bound(in_port));
+  ASSERT_EQ(sh(dir, "\"" + kBin + "\" relay \"" + sample_path("broadcast_cbr.ts") + "\" --realtime -o " +
+                        udp(in_port) + " -q"),
+            0);
+  const std::size_t at_end = packets;  // the input's playout (5 s) is over
+  muxer.join();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  stop = true;
+  rx.join();
+  ::close(fd);
+  const Json m = Json::parse(slurp(dir.file("mux.json")));
+  const std::size_t total = packets;
+  EXPECT_EQ(total, m["packets_written"].get<std::size_t>()) << slurp(dir.file("mux.err"));
+  EXPECT_GT(m["motion_packets"].get<int>(), 100);
+  // The last 0.1 s (80 packets of 3988) is held until the input stops; 1 s was.
+  EXPECT_GE(at_end, total * 9 / 10) << at_end << " of " << total << " packets out when the input ended";
 }
 
 // bitrate over UDP measures what the file measures (same PCR time base).

@@ -46,6 +46,8 @@ struct MotionUnits {
 core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgParser& args);
 
 namespace {
+// The engine's hold (ts::MuxConfig::hold_s) for a udp:// input.
+constexpr double kLiveInputHoldS = 0.1;
 std::vector<std::uint8_t> as_unit(codec::UnitType type, core::ByteSpan payload) {
   std::vector<std::uint8_t> out;
   codec::append_unit(out, type, payload);
@@ -424,6 +426,9 @@ int cmd_mux(int argc, char** argv) {
   // A live multiplex (udp://) keeps its rate: only null packets are replaced.
   // A file played out (--realtime, --duration) is still ours to insert into.
   if (src->udp != nullptr && cfg->mode == ts::MuxMode::Auto) cfg->mode = ts::MuxMode::ReplaceNulls;
+  // A live multiplex passes with as little delay as the clock allows (the
+  // engine held a second of a file's input back: 1.2 s of delay, then a burst).
+  if (src->udp != nullptr) cfg->hold_s = kLiveInputHoldS;
   auto reader = ts::PacketReader::open(*src->source);
   if (!reader) return fail("mux", src->explain(reader.error()), kExitBadInput);
   auto output = open_ts_output(*out, args, reader->format());

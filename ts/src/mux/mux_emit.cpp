@@ -78,6 +78,13 @@ Result<bool> MuxEngine::read_block() {
   // Live: the block (a datagram, or what a pipe had) goes out at once, whole:
   // unchanged while the probe goes on, else emitted and flushed.
   if (live_ != nullptr) SIGNTS_RETURN_IF_ERROR(probed_ ? emit_ready() : pass_unprobed());
+  // A live input with a file's motion (MuxConfig::hold_s under 1 s): what
+  // has its time goes out after every block read, not in write blocks.
+  if (live_ == nullptr && probed_ && cfg_.hold_s < 1.0) {
+    SIGNTS_RETURN_IF_ERROR(emit_ready());
+    SIGNTS_RETURN_IF_ERROR(write_out(front_));
+    SIGNTS_RETURN_IF_ERROR(out_.flush());
+  }
   return true;
 }
 
@@ -406,7 +413,8 @@ Result<void> MuxEngine::emit_ready() {
     const std::size_t size = window_size();
     const std::uint64_t forced =
         size >= kMaxLookahead / 2 ? front_ + (size - (kMaxLookahead / 2 - 1)) : front_;
-    const std::uint64_t held = clock_.first_after(clock_.last_ticks() - kEndLookahead, front_, limit);
+    const auto hold = static_cast<std::int64_t>(std::clamp(cfg_.hold_s, 0.05, 1.0) * kPcrHz);
+    const std::uint64_t held = clock_.first_after(clock_.last_ticks() - hold, front_, limit);
     limit = std::min(limit, std::max(forced, held));
   }
   if (limit > front_) SIGNTS_RETURN_IF_ERROR(emit_through(limit, false));

@@ -45,9 +45,8 @@ constexpr std::size_t kPtsLogSize = 512;  // PES starts remembered per PID durin
 constexpr std::int64_t kReachExtra = kPcrHz / 8;
 constexpr std::int64_t kPtsClockDelay = kPcrHz / 2;  // PTS timeline: clock = DTS (else PTS) - 0.5 s
 constexpr std::int64_t kNoPtsStartDelay = kPcrHz;    // no readable PTS: frame 0 at first PCR + 1 s
-constexpr std::uint32_t kPcrsElsewhere = 16;
-constexpr std::int64_t kEndLookahead = kPcrHz;  // packets held back to see the end of the input coming //
-                                                // PCRs seen on another PID before we trust it
+constexpr std::uint32_t kPcrsElsewhere = 16;         // PCRs seen on another PID before we trust it
+// (MuxConfig::hold_s: how long packets are held back to see the end of the input coming)
 
 inline std::string hex_pid(std::uint16_t pid) {
   char b[8];

@@ -116,6 +116,12 @@ struct MuxConfig {
   /// The packets of the units presented at PTS are due by PTS - target_lead_s
   /// (smooth pacing); earlier, down to PTS - 1 s, only when null packets are scarce.
   double target_lead_s = 0.25;
+  /// How long (programme time) the engine holds the input back before it
+  /// writes it: to see the end of the input and the null packets coming. A
+  /// live input (udp://) is held less, since every second held is a second
+  /// of delay the multiplex gets (the units then find fewer nulls ahead: a
+  /// scarce stretch is met later). 0.05 ... 1 s.
+  double hold_s = 1.0;
   /// Leading units that can no longer be delivered in time (the first PMT
   /// comes too late) are skipped up to the next random access unit and
   /// counted; false (`--strict`): a Timing error instead.
