@@ -454,6 +454,28 @@ TEST(NetUdp, SigintEndsALiveInputCleanly) {
   EXPECT_TRUE(got == slurp(dir.file("cut.ts")).substr(0, got.size()));
 }
 
+// SIGINT during a --realtime playout: the output is what was muxed so far
+// (exit 0), and the report says the run was stopped. It said "the input ends
+// in a cut packet" (the stop's last read) and "the input ends before the last
+// frames", with realtime.stopped false.
+TEST(NetRealtime, SigintStopsAPlayoutAndSaysSo) {
+  ScratchDir dir("net_rt_sigint");
+  motion(dir, 4);
+  const std::string line = "\"" + kBin + "\" mux \"" + sample_path("broadcast_cbr.ts") +
+                           "\" --motion clip.sgn -o rt.ts --realtime --json > rt.json 2> rt.err & m=$!; "
+                           "sleep 1.5; kill -INT $m; wait $m";
+  ASSERT_EQ(sh(dir, line), 0) << slurp(dir.file("rt.err"));
+  const Json j = Json::parse(slurp(dir.file("rt.json")));
+  EXPECT_TRUE(j["stopped"].get<bool>());
+  EXPECT_TRUE(j["realtime"]["stopped"].get<bool>());
+  EXPECT_EQ(j["errors"]["trailing_bytes"], 0);
+  const std::string err = slurp(dir.file("rt.err"));
+  EXPECT_EQ(err.find("cut packet"), std::string::npos) << err;
+  EXPECT_NE(err.find("the run was stopped before the last"), std::string::npos) << err;
+  EXPECT_NE(err.find("stopped (a signal, or --duration) after"), std::string::npos) << err;
+  EXPECT_GT(slurp(dir.file("rt.ts")).size(), 100u * 188);
+}
+
 TEST(NetUdp, BadUrlsAreUsageErrors) {
   ScratchDir dir("net_udp_bad");
   for (const char* u : {"udp://127.0.0.1", "udp://127.0.0.1:0", "udp://300.1.1.1:1234", "udp://:1234?ttl=999",

@@ -452,6 +452,10 @@ int cmd_mux(int argc, char** argv) {
                     "): nothing carried; give --start PTS to begin earlier",
                 kExitBadInput);
   if (auto r = output->sink().finish(); !r) return fail("mux", r.error(), kExitOutput);
+  // Stopped (SIGINT, SIGTERM, --duration): the input did not end, the run did.
+  // The packet the stop cut off is no "cut packet" of the input.
+  const bool stopped = src->stopped();
+  if (stopped) stats->reader.trailing_bytes = 0;
   if (const ts::CopyPathStats c = output->copy_path(); args.verbosity() >= 1 && !c.fallback.empty())
     note("mux", *out + ": " + (c.on ? "copy path: " : "copy path off: ") + c.fallback);
   src->report("mux", args.verbosity());
@@ -483,9 +487,10 @@ int cmd_mux(int argc, char** argv) {
     std::snprintf(span, sizeof span, "%.2f s of the clip's %.2f s",
                   units->fps > 0 ? left_frames / units->fps : 0.0,
                   units->fps > 0 ? static_cast<double>(units->frames) / units->fps : 0.0);
-    warnings.push_back("the input ends before the last " + std::to_string(left_frames) + " frames (" +
-                       count(stats->units_left) + ", " + span +
-                       "): they are not carried (--strict: fail instead)");
+    warnings.push_back(
+        (stopped ? "the run was stopped before the last " : "the input ends before the last ") +
+        std::to_string(left_frames) + " frames (" + count(stats->units_left) + ", " + span +
+        (stopped ? "): they are not carried" : "): they are not carried (--strict: fail instead)"));
   }
   if (budget_given && peak && *peak > cfg->max_bitrate_bps * 1.0001) {
     char b[200];
@@ -496,6 +501,9 @@ int cmd_mux(int argc, char** argv) {
     warnings.push_back(b);
   }
   for (const std::string& n : reader_notes(stats->reader, "not in the output")) warnings.push_back(n);
+  if (stopped && src->udp == nullptr)
+    warnings.push_back("stopped (a signal, or --duration) after " + std::to_string(stats->packets_in) +
+                       " packets: the output holds what was muxed up to there");
   if (args.verbosity() >= 0) {
     for (const std::string& w : warnings) warn("mux", in + ": " + w);
     say_replaced_motion(in, *stats);
@@ -508,6 +516,8 @@ int cmd_mux(int argc, char** argv) {
     j["frames_left"] = left_frames;
     add_replaced_motion_json(j, *stats);
     add_io_json(j, *src, *output);
+    if (stopped && j["realtime"].is_object()) j["realtime"]["stopped"] = true;  // by a signal, too
+    j["stopped"] = stopped;
     j["copy_path"] = output->copy_path_json();
     // v4: how the units were cut into PES (docs/format/ts-carriage.md §1.1, §1.2).
     const std::string mode = pack_mode_of(*units);
