@@ -212,6 +212,28 @@ TEST(NetUdp, RelayCarriesTheFileByteForByte) {
   EXPECT_EQ(tx["realtime"]["discontinuities"], 0);
 }
 
+// A file sent to udp:// without --realtime goes as fast as it is read (60 s
+// of a 16 Mbit/s stream in half a second: a receiver loses 15-24 %): said at
+// once, by relay and mux, and in their JSON; --realtime says nothing.
+TEST(NetUdp, AFileSentAtFullSpeedIsWarnedOf) {
+  ScratchDir dir("net_udp_full_speed");
+  motion(dir, 2);
+  const std::string in = sample_path("broadcast_cbr.ts");
+  const std::uint16_t port = free_port();  // nobody listens: the datagrams are lost, as sent
+  for (const std::string& cmd : {"relay '" + in + "' -o " + udp(port) + " --json",
+                                 "mux '" + in + "' --motion clip.sgn -o " + udp(port) + " --json"}) {
+    const CliResult r = run_signts(dir, cmd);
+    ASSERT_EQ(r.exit_code, 0) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("goes to " + udp(port) + " as fast as it is read"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("as fast as it is read"), r.err.rfind("as fast as it is read"))
+        << "said twice: " << r.err;
+    EXPECT_NE(r.out.find("as fast as it is read"), std::string::npos) << r.out;
+  }
+  const CliResult paced =
+      run_signts(dir, "relay '" + in + "' -o " + udp(port) + " --realtime --duration 0.3");
+  EXPECT_EQ(paced.err.find("as fast as it is read"), std::string::npos) << paced.err;
+}
+
 // mux file -> UDP, demux UDP -> the motion that the file-to-file mux carries.
 TEST(NetUdp, MuxToUdpThenDemuxFromUdpGivesTheMotion) {
   ScratchDir dir("net_udp_mux");
@@ -478,14 +500,23 @@ TEST(NetRealtime, SigintStopsAPlayoutAndSaysSo) {
 
 TEST(NetUdp, BadUrlsAreUsageErrors) {
   ScratchDir dir("net_udp_bad");
+  // timeout=3000000: FFmpeg's 3 s (microseconds) was 35 days here.
   for (const char* u : {"udp://127.0.0.1", "udp://127.0.0.1:0", "udp://300.1.1.1:1234", "udp://:1234?ttl=999",
-                        "udp://:1234?pkt_size=1000"}) {
+                        "udp://:1234?pkt_size=1000", "udp://@:1234?timeout=3000000"}) {
     const CliResult r = run_signts(dir, std::string("bitrate '") + u + "'");
     EXPECT_EQ(r.exit_code, 2) << u << ": " << r.err;
     EXPECT_NE(r.err.find(u), std::string::npos) << r.err;
   }
   EXPECT_EQ(run_signts(dir, "relay '" + sample_path("broadcast_cbr.ts") + "' -o udp://:1234").exit_code, 2);
   EXPECT_EQ(run_signts(dir, "relay '" + sample_path("broadcast_cbr.ts") + "' -o x.ts --ttl 3").exit_code, 2);
+  const CliResult t = run_signts(dir, "bitrate 'udp://@:1234?timeout=3000000'");
+  EXPECT_NE(t.err.find("seconds here (FFmpeg's udp timeout is in microseconds)"), std::string::npos) << t.err;
+  // A --budget under the descriptor's unit (50 bytes/s) announced 0 kbit/s.
+  motion(dir, 1);
+  const CliResult b =
+      run_signts(dir, "mux '" + sample_path("broadcast_cbr.ts") + "' --motion clip.sgn -o b.ts --budget 10");
+  EXPECT_EQ(b.exit_code, 2) << b.err;
+  EXPECT_NE(b.err.find("under 400 bit/s"), std::string::npos) << b.err;
 }
 
 // --realtime: a stream never leaves before its PCR says (the lower bound is

@@ -297,6 +297,8 @@ core::Result<ts::MuxConfig> config_from(const ArgParser& args) {
   if (auto v = args.get("budget")) {
     auto r = ts::parse_rate_text(*v);
     if (!r || *r <= 0) return bad("--budget needs a rate like 200k");
+    // maximum_bitrate counts units of 50 bytes/s: under 400 bit/s it announced 0.
+    if (*r < 400) return bad("--budget " + *v + " is under 400 bit/s, the maximum_bitrate_descriptor's unit");
     cfg.max_bitrate_bps = *r;
   }
   return cfg;
@@ -406,6 +408,8 @@ int cmd_mux(int argc, char** argv) {
   }
   if (*out == "-" && args.has("json"))
     return fail("mux", "--json and -o - would both write standard output", kExitUsage);
+  const std::string full_speed = full_speed_udp_warning(in, *out, args);
+  if (!full_speed.empty() && args.verbosity() >= 0) warn("mux", full_speed);  // at once: the run may be long
   auto src = open_ts_input(in, args);
   if (!src) return fail("mux", src.error().in_file(in), ts_io_exit_code(src.error(), kExitBadInput));
   // One helper thread for the second CPU: the read-ahead (53 against 57 ms for
@@ -510,6 +514,7 @@ int cmd_mux(int argc, char** argv) {
   }
   if (args.has("json")) {
     Json j = report(*stats, in, *out, skipped_frames, cfg->max_bitrate_bps);
+    if (!full_speed.empty()) warnings.insert(warnings.begin(), full_speed);
     for (std::string& w : src->warnings()) warnings.push_back(std::move(w));  // udp:// input, --realtime
     for (std::string& w : output->warnings()) warnings.push_back(std::move(w));
     j["warnings"] = Json(warnings);

@@ -33,6 +33,9 @@ int cmd_relay(int argc, char** argv) {
   if (!ts::is_udp_url(in_spec) && !ts::is_udp_url(*out_spec))
     if (auto r = core::check_output_is_not_input(*out_spec, in_spec); !r)
       return fail("relay", r.error(), kExitUsage);
+  const std::string full_speed = full_speed_udp_warning(in_spec, *out_spec, args);
+  if (!full_speed.empty() && args.verbosity() >= 0)
+    warn("relay", full_speed);  // at once: the run may be long
   auto in = open_ts_input(in_spec, args);
   if (!in) return fail("relay", in.error().in_file(in_spec), ts_io_exit_code(in.error(), kExitBadInput));
   auto reader = ts::PacketReader::open(*in->source);
@@ -57,6 +60,7 @@ int cmd_relay(int argc, char** argv) {
     warnings.push_back(in_spec + ": " + w);
   if (args.verbosity() >= 0)
     for (const std::string& w : warnings) warn("relay", w);
+  if (!full_speed.empty()) warnings.insert(warnings.begin(), full_speed);  // said at the start
   for (std::string& w : in->warnings()) warnings.push_back(std::move(w));
   for (std::string& w : out->warnings()) warnings.push_back(std::move(w));
   if (args.has("json")) {

@@ -379,6 +379,13 @@ std::string pid_hex(std::uint16_t pid) {
   return b;
 }
 
+std::string full_speed_udp_warning(const std::string& in, const std::string& out, const ArgParser& args) {
+  if (!ts::is_udp_url(out) || ts::is_udp_url(in) || args.has("realtime")) return {};
+  return (in == "-" ? std::string("standard input") : in) + " goes to " + out +
+         " as fast as it is read, not at its own rate: a receiver loses what it cannot take (--realtime "
+         "plays it out by its PCR)";
+}
+
 std::vector<std::string> pid_switch_notes(const ts::DemuxStats& s) {
   std::vector<std::string> w;
   for (const ts::DemuxStats::PidSwitch& x : s.pid_switches)

@@ -124,6 +124,10 @@ int mux_live_command(const ArgParser& args, const std::string& in, const std::st
 
 /// "0x0102".
 std::string pid_hex(std::uint16_t pid);
+/// A file or pipe sent to a udp:// output without --realtime goes at full
+/// speed (60 s of a 16 Mbit/s stream in half a second: a receiver drops what
+/// it cannot take): the warning to give, or empty.
+std::string full_speed_udp_warning(const std::string& in, const std::string& out, const ArgParser& args);
 /// The motion PID switches of a demux (joined recordings), one line each.
 std::vector<std::string> pid_switch_notes(const ts::DemuxStats& s);
 /// --replace-motion (file and live mux): one line on stderr per motion PID taken out.

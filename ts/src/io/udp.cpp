@@ -134,8 +134,14 @@ Result<UdpUrl> parse_udp_url(const std::string& spec) {
     } else if (key == "timeout") {
       char* end = nullptr;
       const double t = std::strtod(value.c_str(), &end);
-      if (value.empty() || *end != '\0' || !(t >= 0) || t > 1e6)
+      if (value.empty() || *end != '\0' || !(t >= 0))
         return bad_url(spec, "timeout must be seconds >= 0");
+      // FFmpeg's udp timeout is in microseconds: timeout=5000000 is its 5 s, and
+      // was 58 days here. Over an hour is taken for that mistake and refused.
+      if (t > 3600)
+        return bad_url(spec, "timeout=" + value +
+                                 ": seconds here (FFmpeg's udp timeout is in microseconds), at most 3600; "
+                                 "0 waits for ever");
       u.timeout_s = t;
     } else {
       u.ignored.push_back(key);
