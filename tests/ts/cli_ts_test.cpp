@@ -394,6 +394,29 @@ TEST(CliTs, RelaySaysWhereItLostSyncAndPassesNoJunkOn) {
       << r.out;
 }
 
+// demux --program N of the wrong programme said "no motion stream in the
+// input" though another programme carries it; --pid of an absent PID or of the
+// video said "no usable stream header in the motion PID", naming neither.
+TEST(CliTs, DemuxSaysWhereTheMotionIsWhenThePidOrProgrammeMissesIt) {
+  NEED_BINARY();
+  ASSERT_EQ(run("generate --seconds 2 -o where.baf").code, 0);
+  ASSERT_EQ(run("mux '" + kSample + "' --motion where.baf -o where.ts").code, 0);
+  const CliRun absent = run("demux where.ts -o w.baf --pid 0x1234");
+  EXPECT_EQ(absent.code, 3);
+  EXPECT_NE(absent.err.find("where.ts: PID 0x1234 has no packets in the input"), std::string::npos)
+      << absent.err;
+  const CliRun video = run("demux where.ts -o w.baf --pid 0x100");
+  EXPECT_EQ(video.code, 3);
+  EXPECT_NE(video.err.find("where.ts: PID 0x0100 carries no signts motion stream (no stream header in its "),
+            std::string::npos)
+      << video.err;
+  const CliRun prog = run("demux where.ts -o w.baf --program 7");
+  EXPECT_EQ(prog.code, 3);
+  EXPECT_NE(prog.err.find("no programme 7 in the PAT (it lists 1); the motion is in programme 1 on PID 0x01"),
+            std::string::npos)
+      << prog.err;
+}
+
 TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
   NEED_BINARY();
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";

@@ -314,9 +314,18 @@ int cmd_demux(int argc, char** argv) {
   if (!stats)
     return fail("demux", stats.error().file.empty() ? stats.error().in_file(in) : stats.error(),
                 exit_code_for(stats.error()));
-  if (c.decoder.header() == nullptr)
-    return fail("demux", in + ": no usable stream header in the motion PID: nothing to decode",
+  if (c.decoder.header() == nullptr) {
+    const std::string pid = stats->pid ? pid_hex(*stats->pid) : "?";
+    if (cfg.pid && stats->pid_packets == 0)
+      return fail("demux", in + ": PID " + pid + " has no packets in the input", kExitBadInput);
+    if (cfg.pid)
+      return fail("demux",
+                  in + ": PID " + pid + " carries no signts motion stream (no stream header in its " +
+                      std::to_string(stats->pes) + " PES)",
+                  kExitBadInput);
+    return fail("demux", in + ": no usable stream header on motion PID " + pid + ": nothing to decode",
                 kExitBadInput);
+  }
   if ((c.baf || !c.pose_path.empty()) && !c.header_written)
     return fail("demux", in + ": no access unit could be decoded", kExitBadInput);
   for (auto* f : {c.es, c.baf})

@@ -366,6 +366,10 @@ void MotionDemuxer::finish(std::vector<DemuxedUnit>& out) {
       if (registration_format(es.descriptors) == kMotionFormatId && es.pid != impl_->stats.pid)
         others.emplace_back(program, es.pid);
   }
+  impl_->stats.programs.clear();
+  if (const auto& pat = impl_->psi.pat())
+    for (const PatProgram& p : pat->programs)
+      if (p.program_number != 0) impl_->stats.programs.push_back(p.program_number);
   impl_->deliver(out);
   if (!impl_->pending.empty()) {  // cut by the end of the input: not a loss
     ++impl_->stats.units_cut_at_end;
@@ -388,6 +392,25 @@ Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, 
   for (DemuxedUnit& u : out) SIGNTS_RETURN_IF_ERROR(sink(std::move(u)));
   DemuxStats s = d.stats();
   s.reader = input.stats();
+  if (!s.pid && config.program) {  // say where the motion is, or which programmes there are
+    const auto hex = [](std::uint16_t v) {
+      char b[8];
+      std::snprintf(b, sizeof b, "0x%04X", v);
+      return std::string(b);
+    };
+    std::string elsewhere, listed;
+    for (const auto& [program, pid] : s.other_motion_pids)
+      elsewhere += (elsewhere.empty() ? "" : ", ") + std::string("programme ") + std::to_string(program) +
+                   " on PID " + hex(pid);
+    for (const std::uint16_t p : s.programs) listed += (listed.empty() ? "" : ", ") + std::to_string(p);
+    const bool in_pat = std::find(s.programs.begin(), s.programs.end(), *config.program) != s.programs.end();
+    return Error(
+        ErrorCode::NotFound,
+        (in_pat ? "no motion stream in programme " + std::to_string(*config.program)
+                : "no programme " + std::to_string(*config.program) + " in the PAT" +
+                      (listed.empty() ? std::string(" (none seen)") : " (it lists " + listed + ")")) +
+            (elsewhere.empty() ? std::string() : "; the motion is in " + elsewhere));
+  }
   if (!s.pid)
     return Error(ErrorCode::NotFound,
                  "no motion stream in the input: no PMT lists a PID with registration 'SGNT' and no "

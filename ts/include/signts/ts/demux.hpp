@@ -86,6 +86,8 @@ struct DemuxStats {
   };
   std::vector<PidSwitch> pid_switches;
   std::uint64_t pid_switch_count = 0;
+  /// The programme numbers the last PAT lists (for a message when --program finds nothing).
+  std::vector<std::uint16_t> programs;
   std::uint64_t other_stream_id = 0;  ///< PES whose stream_id is not 0xBD (kept)
   std::uint64_t pts_wraps = 0;
   std::optional<Pts90k> first_pts, last_pts;  ///< unwrapped
