@@ -171,6 +171,25 @@ codec::FrameRate rate_from_fps(double fps) {
   const double ntsc = std::round(fps * 1001.0 / 1000.0);
   if (ntsc >= 1 && std::fabs(fps - ntsc * 1000.0 / 1001.0) < 2e-3)
     return {static_cast<std::uint32_t>(ntsc * 1000), 1001};
+  // The simplest fraction within 2 millionths of the rate (continued fractions,
+  // denominators up to 100000): 1/3 fps is 1/3, not 333333/1000000.
+  {
+    std::uint64_t h0 = 0, h1 = 1, k0 = 1, k1 = 0;
+    double x = fps;
+    for (int i = 0; i < 40 && x < 1e9; ++i) {
+      const double a = std::floor(x);
+      const std::uint64_t h2 = static_cast<std::uint64_t>(a) * h1 + h0,
+                          k2 = static_cast<std::uint64_t>(a) * k1 + k0;
+      if (k2 > 100000 || h2 > 0xFFFFFFFFu) break;
+      h0 = h1, h1 = h2, k0 = k1, k1 = k2;
+      if (std::fabs(static_cast<double>(h1) / static_cast<double>(k1) - fps) <= 1e-9 * fps || x - a < 1e-12)
+        break;
+      x = 1 / (x - a);
+    }
+    if (h1 >= 1 && k1 >= 1 &&
+        std::fabs(static_cast<double>(h1) / static_cast<double>(k1) - fps) <= 2e-6 * fps)
+      return {static_cast<std::uint32_t>(h1), static_cast<std::uint32_t>(k1)};
+  }
   // Under 1 fps (a frame time of seconds): millionths, so that the rate is never 0.
   // Reduced, as signts generate writes it (12.5 fps is 25/2, not 12500/1000).
   const std::uint32_t den = fps < 1 ? 1000000u : 1000u;

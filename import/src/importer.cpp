@@ -506,8 +506,8 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
   }
   const MotionFormat format = detect_format(path);
   if (format == MotionFormat::Unknown) return unknown_format(path);
-  if (o.fps < 0 || o.fps > 1000)
-    return core::Error(ErrorCode::InvalidArgument, "target frame rate must be in (0, 1000]");
+  if (!(o.fps == 0 || (o.fps >= 0.01 && o.fps <= 1000)))
+    return core::Error(ErrorCode::InvalidArgument, "target frame rate must be 0.01 to 1000 frames/s");
   if (o.rotate_cw != -1 && o.rotate_cw != 0 && o.rotate_cw != 90 && o.rotate_cw != 180 && o.rotate_cw != 270)
     return core::Error(ErrorCode::InvalidArgument, "the picture's turn must be 0, 90, 180 or 270 degrees");
   d.format = format;
@@ -520,8 +520,8 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
     d.warnings.push_back(base_name(path) +
                          ": --source-fps applies to motion capture (BVH, .pose, JSON), not "
                          "to a BAF clip, whose frames carry their times: ignored");
-  if (!(o.source_fps >= 0 && o.source_fps <= 1000))
-    return core::Error(ErrorCode::InvalidArgument, "source frame rate must be in (0, 1000]");
+  if (!(o.source_fps == 0 || (o.source_fps >= 0.01 && o.source_fps <= 1000)))
+    return core::Error(ErrorCode::InvalidArgument, "source frame rate must be 0.01 to 1000 frames/s");
   if (!keypoints && o.aspect > 0)
     d.warnings.push_back(base_name(path) + ": --aspect applies to keypoints (.pose, JSON), not to " +
                          std::string(format_name(format)) + ": ignored");

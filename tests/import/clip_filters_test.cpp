@@ -59,6 +59,11 @@ TEST(RateFromFps, KnowsIntegerAndNtscRates) {
   EXPECT_EQ(rate_from_fps(29.97), (codec::FrameRate{30000, 1001}));
   EXPECT_EQ(rate_from_fps(1.0 / 0.008333334), (codec::FrameRate{120, 1}));
   EXPECT_EQ(rate_from_fps(29.89), (codec::FrameRate{2989, 100}));  // reduced (29890/1000 before)
+  // The simplest fraction near the rate: a third of a frame a second was 333333/1000000.
+  EXPECT_EQ(rate_from_fps(1.0 / 3), (codec::FrameRate{1, 3}));
+  EXPECT_EQ(rate_from_fps(0.333333), (codec::FrameRate{1, 3}));
+  EXPECT_EQ(rate_from_fps(12.5), (codec::FrameRate{25, 2}));
+  EXPECT_EQ(rate_from_fps(1.0 / 0.0416667), (codec::FrameRate{24, 1}));
 }
 
 TEST(FillGaps, BridgesShortGapsAndEasesLongOnesToRest) {

@@ -141,6 +141,10 @@ TEST(CliImport, BlankLinesBetweenBvhFramesAreSkippedAndNoFramesIsRefused) {
   // An upper-case extension names a .pose file too (a BVH was written into x.POSE).
   ASSERT_EQ(run_signts(dir, "export spaced.baf -o x.POSE").exit_code, 0);
   EXPECT_NE(run_signts(dir, "info x.POSE").out.find("pose motion file"), std::string::npos);
+  // A rate of 1e-7 fps made one frame of 11.6 days; rates start at 0.01 fps.
+  auto slow = run_signts(dir, "import spaced.bvh --fps 0.0000001 -o slow.baf");
+  EXPECT_EQ(slow.exit_code, 2) << slow.err;
+  EXPECT_NE(slow.err.find("--fps must be a rate of 0.01 to 1000 frames/s"), std::string::npos) << slow.err;
 }
 
 TEST(CliImport, UnknownRigIsGuessedPrintedAndReadBack) {

@@ -34,7 +34,8 @@ int cmd_generate(int argc, char** argv) {
   opt.seconds = *seconds;
   const auto rate = parse_frame_rate(args.get_or("fps", "25"));
   if (!rate)
-    return fail("generate", "--fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001", kExitUsage);
+    return fail("generate", "--fps must be a rate of 0.01 to 1000 frames/s like 25, 12.5 or 30000/1001",
+                kExitUsage);
   opt.rate = *rate;
   auto seed = parse_int(args.get_or("seed", "1"));
   if (!seed || *seed < 0 || *seed > 0xFFFFFFFFLL)

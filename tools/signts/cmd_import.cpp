@@ -22,7 +22,7 @@ bool parse_options(const ArgParser& args, import::ImportOptions& opt, std::strin
   if (auto fps = args.get("fps")) {
     const auto r = parse_frame_rate(*fps);
     if (!r) {
-      error = "--fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001";
+      error = "--fps must be a rate of 0.01 to 1000 frames/s like 25, 12.5 or 30000/1001";
       return false;
     }
     opt.fps = r->fps();
@@ -30,7 +30,7 @@ bool parse_options(const ArgParser& args, import::ImportOptions& opt, std::strin
   if (auto fps = args.get("source-fps")) {
     const auto r = parse_frame_rate(*fps);
     if (!r) {
-      error = "--source-fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001";
+      error = "--source-fps must be a rate of 0.01 to 1000 frames/s like 25, 12.5 or 30000/1001";
       return false;
     }
     opt.source_fps = r->fps();

@@ -43,7 +43,7 @@ core::Result<live::TransmitterSettings> settings_from(const ArgParser& args) {
     const auto r = parse_frame_rate(*fps);
     if (!r)
       return Error(ErrorCode::InvalidArgument,
-                   "--fps must be a rate in (0, 1000] like 25, 12.5 or 30000/1001");
+                   "--fps must be a rate of 0.01 to 1000 frames/s like 25, 12.5 or 30000/1001");
     s.frame_rate.num = r->num;
     s.frame_rate.den = r->den;
   }

@@ -225,12 +225,13 @@ std::optional<codec::FrameRate> parse_frame_rate(const std::string& text) {
   if (const auto slash = text.find('/'); slash != std::string::npos) {
     const auto n = parse_int(text.substr(0, slash)), d = parse_int(text.substr(slash + 1));
     if (!n || !d || *n <= 0 || *d <= 0 || *n > 1000000 || *d > 1000000 ||
-        static_cast<double>(*n) / static_cast<double>(*d) > 1000)
+        static_cast<double>(*n) / static_cast<double>(*d) > 1000 ||
+        static_cast<double>(*n) / static_cast<double>(*d) < kMinFrameRate)
       return std::nullopt;
     return codec::FrameRate{static_cast<std::uint32_t>(*n), static_cast<std::uint32_t>(*d)};
   }
   const auto v = parse_double(text);
-  if (!v || !(*v > 0) || *v > 1000) return std::nullopt;
+  if (!v || !(*v >= kMinFrameRate) || *v > 1000) return std::nullopt;
   return import::rate_from_fps(*v);
 }
 

@@ -51,8 +51,10 @@ core::Result<codec::Clip> load_clip(const std::string& path, const std::string& 
 /// An output named `*.pose` gets keypoints (docs/format/import.md §4.1) instead
 /// of BAF or BVH (export, demux, receive).
 bool names_pose_file(const std::string& path);
+inline constexpr double kMinFrameRate = 0.01;  ///< frames a second (a frame of 100 s)
 /// A frame rate as every command takes it: "25", "12.5", "29.97" or "30000/1001",
-/// in (0, 1000] frames a second; a decimal as the importer reads a rate
+/// from kMinFrameRate to 1000 frames a second (a frame of 100 s at most: 1e-7
+/// fps was taken as one frame of 11.6 days); a decimal as the importer reads a rate
 /// (import::rate_from_fps: 12.5 is 25/2, 29.97 the NTSC 30000/1001).
 std::optional<codec::FrameRate> parse_frame_rate(const std::string& text);
 /// Frames between repeated stream headers: one second of frames, rounded up.
