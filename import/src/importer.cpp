@@ -307,7 +307,7 @@ std::string apply_aspect(KeypointData& data, const std::string& path, const Impo
     if (o.aspect <= 0)
       details.warnings.push_back(
           base_name(path) +
-          ": the keypoints are normalised to the picture (0..1: OpenPose --keypoint_scale 3 "
+          ": the keypoints are normalised to the picture (0..1 or -1..1: OpenPose --keypoint_scale 3 "
           "or 4) and the file has no picture size: its aspect is taken as " +
           text +
           (estimated ? " (estimated " + how + ")" : " (no shoulders with hips or eyes to estimate it from)") +

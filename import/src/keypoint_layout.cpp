@@ -307,10 +307,10 @@ std::optional<double> estimate_aspect(const KeypointData& d, std::string* how) {
   double log_sum = 0;
   int cues = 0;
   std::string used;
-  if (!hips.empty()) log_sum += std::log(median(hips)), ++cues, used = "the shoulders over the hips";
+  if (!hips.empty()) log_sum += std::log(median(hips)), ++cues, used = "their height over the hips";
   if (!eyes.empty())
     log_sum += std::log(median(eyes)), ++cues,
-        used += (used.empty() ? "" : " and ") + std::string("over the eyes");
+        used += (used.empty() ? "" : " and ") + std::string("the eyes' height over them");
   if (cues == 0) return std::nullopt;
   double aspect = std::exp(log_sum / cues);
   for (const double common : {16.0 / 9, 4.0 / 3, 1.0, 3.0 / 4, 9.0 / 16})
