@@ -427,7 +427,7 @@ TEST(Importer, ASlowSourceRateIsKeptAndItsHugeResamplingRefused) {
       "0 0\n0 0 0 0 0 0 0 0 0\n");
   auto clip = import_file(path.string());
   ASSERT_TRUE(clip.ok()) << clip.error().message();
-  EXPECT_EQ(clip->rate, (codec::FrameRate{139, 500000}));
+  EXPECT_EQ(clip->rate, (codec::FrameRate{1, 3599}));  // 139/500000 before the simplest fraction
   auto back = codec::parse_baf(codec::format_baf(*clip));
   ASSERT_TRUE(back.ok()) << back.error().message();
   EXPECT_EQ(back->rate, clip->rate);
@@ -436,7 +436,7 @@ TEST(Importer, ASlowSourceRateIsKeptAndItsHugeResamplingRefused) {
   auto huge = import_file(path.string(), o);
   ASSERT_FALSE(huge.ok());
   EXPECT_EQ(huge.error().code, core::ErrorCode::BadValue);
-  EXPECT_NE(huge.error().message().find("signts_slow.bvh: resampling 3 frames at 0.000278 fps to 25 fps"),
+  EXPECT_NE(huge.error().message().find("signts_slow.bvh: resampling 3 frames at 0.000277855 fps to 25 fps"),
             std::string::npos)
       << huge.error().message();
   fs::remove(path);

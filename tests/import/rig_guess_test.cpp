@@ -881,7 +881,7 @@ TEST(RigGuess, AFrameTimeRoundedFromACommonRateIsThatRate) {
        {Case{"0.016667", {60, 1}}, Case{"0.008333", {120, 1}}, Case{"0.006944", {144, 1}},
         Case{"0.004167", {240, 1}}, Case{"0.033367", {30000, 1001}}, Case{"0.041708", {24000, 1001}},
         Case{"0.0166833", {60000, 1001}}, Case{"0.008333334", {120, 1}}, Case{"0.04", {25, 1}},
-        Case{"0.03", {33333, 1000}}, Case{"0.0123", {81301, 1000}}}) {
+        Case{"0.03", {100, 3}}, Case{"0.0123", {10000, 123}}}) {  // the rates as written, exactly
     std::string t = text;
     t.replace(t.find("Frame Time: 0.04"), 16, std::string("Frame Time: ") + c.time);
     const auto path = write_temp("rate.bvh", t);
