@@ -127,6 +127,34 @@ TEST(PacedOutput, PcrDiscontinuityStartsANewTimeBase) {
   EXPECT_NEAR(seconds(run.deadlines.back() - run.deadlines.front()), 0.6 - 0.007, 1e-6);
 }
 
+// One PCR off the timeline (damaged or stray, flagged as a discontinuity or
+// not), the next back on it: each restarted the pacing twice, with two
+// warnings (a real capture had six, tsduck-test__test-143.ts). They are now
+// outliers, skipped: the schedule goes on as if they were not there.
+TEST(PacedOutput, AStrayPcrIsAnOutlierNotTwoNewTimeBases) {
+  for (const bool flagged : {false, true}) {
+    auto ts = stream(60, 10, 270'000);
+    // The PCR packet of interval 30: its PCR 5 s back (and the discontinuity flag).
+    std::uint8_t* p = ts.data() + 30 * 10 * kPacketSize;
+    ASSERT_EQ(p[0], 0x47);
+    const std::int64_t base = (27'000'000 + 30 * 270'000 - 5 * 27'000'000) / 300;
+    p[6] = static_cast<std::uint8_t>(base >> 25);
+    p[7] = static_cast<std::uint8_t>(base >> 17);
+    p[8] = static_cast<std::uint8_t>(base >> 9);
+    p[9] = static_cast<std::uint8_t>(base >> 1);
+    p[10] = static_cast<std::uint8_t>(((base & 1) << 7) | (p[10] & 0x7F));
+    if (flagged) p[5] |= 0x80;
+    PaceRun run;
+    pace(run, ts, PacingOptions{}, 7);
+    EXPECT_EQ(run.inner.bytes, ts);
+    EXPECT_EQ(run.stats.discontinuities, 0u) << flagged;
+    EXPECT_EQ(run.stats.pcr_outliers, 1u) << flagged;
+    EXPECT_TRUE(run.warnings.empty()) << run.warnings.front();
+    EXPECT_NEAR(run.stats.paced_s, 0.6, 1e-9) << flagged;
+    EXPECT_NEAR(seconds(run.deadlines.back() - run.deadlines.front()), 0.6 - 0.007, 1e-6) << flagged;
+  }
+}
+
 // `n` null packets: a stream without PCR.
 std::vector<std::uint8_t> null_packets(int n) {
   std::vector<std::uint8_t> ts;

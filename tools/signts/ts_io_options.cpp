@@ -304,6 +304,7 @@ Json TsOutputChain::realtime_json() const {
   j["pcr_pid"] = p.pcr_pid;
   j["pcrs"] = p.pcrs;
   j["discontinuities"] = p.discontinuities;
+  j["pcr_outliers"] = p.pcr_outliers;
   j["fallback_packets"] = p.fallback_packets;
   j["late_groups"] = p.late_groups;
   j["max_late_s"] = round_to(p.max_late_s, 6);

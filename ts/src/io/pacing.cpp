@@ -148,18 +148,48 @@ Result<void> PacedOutput::on_pcr(std::int64_t pcr, bool discontinuity) {
   if (step > kHalfWrap) step -= kPcrWrap;
   const std::size_t n = pending_.size() / options_.format.record_size;
   if (discontinuity || step <= 0 || step > kMaxPcrStep) {
+    // One PCR off the timeline: the next one tells. If it follows
+    // the old timeline, this one was an outlier (skipped: the packets since the
+    // last good PCR are paced up to the next); if not, the base is new.
+    // The same for a PCR flagged as a discontinuity: real captures flag stray
+    // ones too (the next PCR is back on the old timeline).
+    {
+      bool confirmed = false;
+      if (suspect_pcr_) {
+        std::int64_t from = (pcr - *suspect_pcr_ % kPcrWrap + kPcrWrap) % kPcrWrap;
+        if (from > kHalfWrap) from -= kPcrWrap;
+        confirmed = from > 0 && from <= kMaxPcrStep;
+      }
+      if (!confirmed && suspects_ < 8) {
+        suspect_pcr_ = pcr;
+        ++suspects_;
+        return {};
+      }
+    }
+    suspect_pcr_.reset();
+    suspects_ = 0;
     // A new time base: the packets since the last PCR go at the last rate,
     // and the clock restarts at this PCR.
     ++stats_.discontinuities;
-    if (warnings_.size() < 8)
-      warnings_.push_back("PCR discontinuity on PID " + std::to_string(stats_.pcr_pid) + " after " +
-                          std::to_string(stats_.paced_s) + " s: pacing restarts on the new time base");
+    if (warnings_.size() < 8) {
+      char line[160];
+      std::snprintf(line, sizeof line,
+                    "PCR discontinuity on PID 0x%04X of the input after %.3f s: pacing restarts on the new "
+                    "time base",
+                    static_cast<unsigned>(stats_.pcr_pid), stats_.paced_s);
+      warnings_.push_back(line);
+    }
     const double bps = rate_bps_ > 0 ? rate_bps_ : options_.fallback_bps;
     const TimePoint to = last_time_ + seconds(static_cast<double>(n * kPacketSize * 8) / bps);
     SIGNTS_RETURN_IF_ERROR(release_over(last_time_, to));
     pcr_anchor_ = last_pcr_ = pcr;
     wall_anchor_ = to;
     return {};
+  }
+  if (suspect_pcr_) {  // they were outliers: this PCR follows the timeline
+    stats_.pcr_outliers += suspects_;
+    suspect_pcr_.reset();
+    suspects_ = 0;
   }
   const std::int64_t unwrapped = last_pcr_ + step;
   stats_.paced_s += static_cast<double>(step) / kPcrHz;

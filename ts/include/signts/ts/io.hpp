@@ -283,6 +283,9 @@ struct PacingStats {
   std::string scheduling = "normal";  ///< "normal" | "fifo" (PacingOptions::fifo_priority granted)
   bool stopped = false;               ///< PacingOptions::stop_at reached: the rest was dropped
   std::uint64_t packets_sent = 0;     ///< records handed to the output (fewer than written when stopped)
+  /// PCRs off the timeline that the next PCR showed to be outliers (a damaged
+  /// or stray PCR): skipped, where each restarted the pacing twice.
+  std::uint64_t pcr_outliers = 0;
 };
 
 /// Real-time playout: a TsOutput decorator that paces by the PCR (see above).
@@ -307,6 +310,10 @@ class PacedOutput final : public TsOutput {
   PacingOptions options_;
   std::vector<std::uint8_t> pending_;  // whole records since the last PCR packet (inclusive of the new one)
   bool anchored_ = false;
+  // PCRs off the timeline since the last good one: the next ones tell outliers
+  // (a PCR that follows the old timeline) from a new base (two that follow each other).
+  std::optional<std::int64_t> suspect_pcr_;
+  std::uint32_t suspects_ = 0;
   std::int64_t pcr_anchor_ = 0;  // 27 MHz, unwrapped
   std::int64_t last_pcr_ = 0;    // unwrapped
   TimePoint wall_anchor_{};      // wall time of pcr_anchor_
