@@ -193,8 +193,10 @@ void print_table(const ts::BitrateReport& r, const std::string& in, const std::v
   std::printf("duration %.3f s   TS %.1f kbit/s   null %.1f kbit/s (%.2f %%)   packets %llu\n", r.duration_s,
               r.ts_bps / 1000, r.null_bps / 1000, r.null_share * 100,
               static_cast<unsigned long long>(r.packets));
-  if (r.windows == 0)
+  if (r.windows == 0 && r.time_base == ts::TimeBase::Pcr)
     std::printf("note: shorter than one %.3g s window: min and max are the average\n", r.window_s);
+  else if (r.windows == 0)
+    std::printf("note: no windows without a clock: min and max are the average\n");
   std::printf("  PID     kind          prog  packets    share  avg kbit/s  min kbit/s  max kbit/s  budget\n");
   for (const ts::PidStats& p : r.pids) {
     const ts::Budget* b = budget_for(budgets, p);
