@@ -135,7 +135,12 @@ core::Result<void> read_frames_v0(LeReader& r, KeypointData& out, std::size_t n_
   for (const auto& c : out.components) person_bytes += c.points.size() * c.format.size() * 4;
   const std::size_t P = out.point_count;
   std::vector<Keypoint> all;  // this frame's people, each in out's point order
-  for (std::size_t f = 0; f < n_frames; ++f) {
+  // The count is a u16 (more frames wrap it, as in v0.1): frames go on to the
+  // end of the data, and their number must agree with it modulo 65536. Extra
+  // data after the declared frames was dropped in silence.
+  const std::size_t data_at = r.pos();
+  std::size_t f = 0;
+  for (; f < n_frames || r.remaining() > 0; ++f) {
     const std::size_t at_frame = r.pos();
     const std::size_t people = r.u16();
     if (r.error())
@@ -172,6 +177,9 @@ core::Result<void> read_frames_v0(LeReader& r, KeypointData& out, std::size_t n_
       std::copy_n(all.begin() + static_cast<std::ptrdiff_t>(chosen * P), P,
                   out.points.begin() + static_cast<std::ptrdiff_t>(base));
   }
+  if (f != n_frames && (f - n_frames) % 65536 != 0)
+    return at(ErrorCode::BadCount, data_at,
+              "the header says " + std::to_string(n_frames) + " frames, the data holds " + std::to_string(f));
   return {};
 }
 

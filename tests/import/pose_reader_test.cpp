@@ -179,6 +179,17 @@ TEST(PoseReader, FrameCountMustMatchTheData) {
   ASSERT_FALSE(rb.ok());
   EXPECT_TRUE(rb.error().code == ErrorCode::BadCount || rb.error().code == ErrorCode::Truncated)
       << rb.error().message();
+  // v0.0 with more frames than its header says: the rest was dropped in
+  // silence (v0.1 and v0.2 refuse it); now refused with both counts.
+  Bytes more = make_pose(0, 5);
+  const std::size_t count_at = make_pose(0, 0).size() - 2;  // the u16 frame count ends the header
+  ASSERT_EQ(more[count_at], 5);
+  more[count_at] = 3;
+  auto rm = parse_pose(more);
+  ASSERT_FALSE(rm.ok());
+  EXPECT_EQ(rm.error().code, ErrorCode::BadCount);
+  EXPECT_NE(rm.error().detail.find("the header says 3 frames, the data holds 5"), std::string::npos)
+      << rm.error().message();
 }
 
 TEST(PoseReader, NonFiniteValuesBecomeMissingPoints) {
