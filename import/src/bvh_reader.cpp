@@ -104,6 +104,11 @@ core::Result<void> BvhParser::read_channels(BvhJoint& joint) {
     if (!channel_from_name(t.text, c))
       return error_at(ErrorCode::Syntax, t,
                       "unknown channel " + quoted(t) + " (CHANNELS says " + std::to_string(count) + ")");
+    // Twice the same axis (Zrotation Zrotation Yrotation) leaves one turn
+    // undefined: it was read as given, a rotation without its third axis.
+    if (std::find(joint.channels.begin(), joint.channels.end(), c) != joint.channels.end())
+      return error_at(ErrorCode::BadValue, t,
+                      "channel " + quoted(t) + " is given twice in one joint's CHANNELS");
     joint.channels.push_back(c);
   }
   joint.first_channel = out_.channel_count;

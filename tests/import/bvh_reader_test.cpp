@@ -112,6 +112,9 @@ TEST(BvhReader, MalformedInputGivesPreciseErrors) {
        ErrorCode::Syntax, 9, 24},
       {"channel count larger than list", replace(ok, "CHANNELS 3 Y", "CHANNELS 4 Y"), ErrorCode::Syntax, 10,
        3},
+      // One axis twice: it was read as given, a turn without its third axis.
+      {"a channel twice", replace(ok, "Xrotation Zrotation\n\t\tEnd", "Zrotation Zrotation\n\t\tEnd"),
+       ErrorCode::BadValue, 9, 34},
       {"missing close brace", replace(ok, "}\nMOTION", "MOTION"), ErrorCode::Syntax, 15, 1},
       {"frames not a number", replace(ok, "Frames:\t2", "Frames:\tmany"), ErrorCode::BadCount, 17, 9},
       {"frames negative", replace(ok, "Frames:\t2", "Frames: -2"), ErrorCode::BadCount, 17, 9},
