@@ -20,6 +20,17 @@ void write(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
 
+// "MOTION", `frames` lines at 25 fps: the root's six values, then `value` for each other channel.
+std::string motion_section(int frames, const std::string& root, int others, const std::string& value) {
+  std::string m = "MOTION\nFrames: " + std::to_string(frames) + "\nFrame Time: 0.04\n";
+  for (int f = 0; f < frames; ++f) {
+    m += root;
+    for (int c = 0; c < others; ++c) m += value;
+    m += "\n";
+  }
+  return m;
+}
+
 // A T-pose rig with Unity-style names, two frames.
 std::string unity_rig() {
   std::string h =
@@ -43,13 +54,7 @@ std::string unity_rig() {
     joint(std::string("Hand_") + s, l ? "26 0 0" : "-26 0 0");
     h += std::string("End Site\n{\nOFFSET ") + (l ? "9 0 0" : "-9 0 0") + "\n}\n}\n}\n}\n}\n";
   }
-  h += "}\n}\n}\nMOTION\nFrames: 2\nFrame Time: 0.04\n";
-  for (int f = 0; f < 2; ++f) {
-    h += "0 100 0 0 0 0";
-    for (int c = 6; c < channels; ++c) h += " 0";
-    h += "\n";
-  }
-  return h;
+  return h + "}\n}\n}\n" + motion_section(2, "0 100 0 0 0 0", channels - 6, " 0");
 }
 
 // A ManipNet-style one-hand rig (WRIST root, THUMB_CMC_FE, INDEX_MCP, ...), two frames.
@@ -75,13 +80,7 @@ std::string one_hand_rig() {
     for (std::size_t j = 0; j < finger.size(); ++j) h += "}\n";
     ++k;
   }
-  h += "}\nMOTION\nFrames: 2\nFrame Time: 0.04\n";
-  for (int f = 0; f < 2; ++f) {
-    h += "0 0 0 0 0 0";
-    for (int c = 6; c < channels; ++c) h += " 5";
-    h += "\n";
-  }
-  return h;
+  return h + "}\n" + motion_section(2, "0 0 0 0 0 0", channels - 6, " 5");
 }
 
 // A motion file on standard input was spooled to /tmp/signts-stdin-XXXXXX:
