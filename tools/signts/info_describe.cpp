@@ -229,7 +229,8 @@ core::Result<Description> describe_motion(const std::string& path) {
   if (!info.version.empty()) d.json["version"] = info.version;
   d.json["frames"] = info.frames;
   d.json["fps"] = round_to(info.fps, 3);
-  d.json["joints"] = info.joints;
+  // BVH has joints; keypoint files (.pose, JSON) have points, as the text says.
+  d.json[info.format == import::MotionFormat::Bvh ? "joints" : "points"] = info.joints;
   if (info.channels) d.json["channels"] = info.channels;
   d.json["components"] = info.components;
   if (!info.rig.empty()) d.json["rig"] = info.rig;
