@@ -274,6 +274,8 @@ TEST(Cli, InfoDescribesTransportStreamsAndMotionFiles) {
   auto p = run_signts(d, "info '" + std::string(SIGNTS_SOURCE_DIR) + "/samples/sgg_essen.pose' --json");
   ASSERT_EQ(p.exit_code, 0) << p.err;
   EXPECT_EQ(Json::parse(p.out)["frames"], 73);
+  EXPECT_EQ(Json::parse(p.out)["points"], 178);  // keypoints: "joints" named them as a BVH's
+  EXPECT_FALSE(Json::parse(p.out).contains("joints"));
 }
 
 TEST(Cli, V4EverywhereACodecIsAccepted) {
