@@ -358,9 +358,10 @@ std::string MotionScheduler::room_message(std::int64_t t) {
     return std::string("not enough null packets to carry the motion in time at ") + at + ": it needs about " +
            kbps(needed) + "; the null packets of the second before gave " + kbps(available) +
            ", but too few came since to carry the unit due now in time (they come in bursts, or stopped; try "
-           "--insert)";
+           "--insert, which adds packets: the TS rate rises, a constant-rate multiplex is no longer constant)";
   return std::string("not enough null packets to carry the motion in time at ") + at + ": needs about " +
-         kbps(needed) + ", null packets give " + kbps(available) + " (try --insert or a lower rate)";
+         kbps(needed) + ", null packets give " + kbps(available) +
+         " (try --insert, which adds packets: the TS rate rises; or a lower rate)";
 }
 
 Result<void> MotionScheduler::check_deadline_slow(std::int64_t t, std::uint64_t index, bool pmt_out) {
