@@ -417,6 +417,42 @@ TEST(CliTs, DemuxSaysWhereTheMotionIsWhenThePidOrProgrammeMissesIt) {
       << prog.err;
 }
 
+// A stretch of the input without null packets (an FFmpeg -muxrate file had
+// 2.3 s of them; a looped file its splice) made a file mux fail outright; the
+// units that no null came in time for are now dropped, as live, with a
+// warning, and --strict fails as before. Nulls that stop for good still fail.
+TEST(CliTs, AStretchWithoutNullPacketsDropsTheUnitsDueThere) {
+  NEED_BINARY();
+  auto ts = signts::core::read_file(kSample);
+  ASSERT_TRUE(ts);
+  const std::size_t packets = ts->size() / 188;
+  // Packets 1600-2400 (about 1 s of 5): no null packet.
+  for (std::size_t i = 1600; i < 2400 && i < packets; ++i) {
+    std::uint8_t* p = ts->data() + i * 188;
+    if ((((p[1] & 0x1F) << 8) | p[2]) == 0x1FFF) {
+      p[1] = static_cast<std::uint8_t>((p[1] & 0xE0) | 0x1F);  // PID 0x1FF0: listed nowhere, not free
+      p[2] = 0xF0;
+    }
+  }
+  ASSERT_TRUE(signts::core::write_file_atomic((scratch() / "stretch.ts").string(), *ts));
+  ASSERT_EQ(run("generate --seconds 4 -o stretch.baf").code, 0);
+  const CliRun m = run("mux stretch.ts --motion stretch.baf -o stretch_out.ts --json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_GT(json_number(m.out, "units_late"), 0) << m.out;
+  EXPECT_NE(
+      m.err.find("motion unit(s) dropped: no free slot came before their PTS (too few null packets in a "
+                 "stretch of the input; --strict fails instead"),
+      std::string::npos)
+      << m.err;
+  const CliRun d = run("demux stretch_out.ts -o stretch_back.baf --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_GT(json_number(d.out, "frames"), 40) << d.out;
+  const CliRun strict = run("mux stretch.ts --motion stretch.baf -o stretch_strict.ts --strict");
+  EXPECT_EQ(strict.code, 3) << strict.err;
+  EXPECT_NE(strict.err.find("not enough null packets"), std::string::npos) << strict.err;
+  EXPECT_FALSE(fs::exists(scratch() / "stretch_strict.ts"));
+}
+
 TEST(CliTs, MotionSurvivesAnFfmpegCopyRemux) {
   NEED_BINARY();
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not installed";

@@ -243,6 +243,7 @@ Json report(const ts::MuxStats& s, const std::string& in, const std::string& out
   j["units_skipped"] = s.units_skipped;
   j["frames_skipped"] = skipped_frames;
   j["units_skipped_no_room"] = s.units_skipped_no_room;
+  j["units_late"] = s.units_late;
   j["clock"] = s.clock;
   j["start_from"] = s.start_from;
   j["mode"] = s.mode;

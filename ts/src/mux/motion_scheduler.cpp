@@ -325,6 +325,7 @@ Result<const Packet*> MotionScheduler::offer_slow(std::int64_t t, std::int64_t o
     if (stats_.pes_count == 0 || margin < stats_.min_margin_s) stats_.min_margin_s = margin;
     stats_.max_lead_s = std::max(stats_.max_lead_s, lead);
     ++stats_.pes_count;
+    drop_stretch_since_.reset();  // room came back
     ++unit_index_;
     finished_ = std::move(c.packets);  // keep the packet alive until the caller has written it
     current_.reset();
@@ -358,7 +359,8 @@ std::string MotionScheduler::room_message(std::int64_t t) {
     return std::string("not enough null packets to carry the motion in time at ") + at + ": it needs about " +
            kbps(needed) + "; the null packets of the second before gave " + kbps(available) +
            ", but too few came since to carry the unit due now in time (they come in bursts, or stopped; try "
-           "--insert, which adds packets: the TS rate rises, a constant-rate multiplex is no longer constant)";
+           "--insert, which adds packets: the TS rate rises, a constant-rate multiplex is no longer "
+           "constant)";
   return std::string("not enough null packets to carry the motion in time at ") + at + ": needs about " +
          kbps(needed) + ", null packets give " + kbps(available) +
          " (try --insert, which adds packets: the TS rate rises; or a lower rate)";
@@ -396,12 +398,28 @@ Result<void> MotionScheduler::check_deadline_slow(std::int64_t t, std::uint64_t 
     SIGNTS_ASSIGN_OR_RETURN(have, load());
   }
   // Live: the multiplex goes on. A unit no free slot came in time for is
-  // dropped (the receiver holds the last pose); one begun finishes late.
-  if (cfg_.live && pmt_out) {
+  // dropped (the receiver holds the last pose); one begun finishes late. A
+  // file mux (not --strict) does the same over a stretch short of null
+  // packets (an FFmpeg -muxrate file: 2.3 s without one), while the stretch
+  // lasts at most kDropStretch, the room comes back before the input ends,
+  // and a fifth of the units at most are dropped: else the input cannot carry
+  // the motion, and the mux fails with what it says at the stretch's start.
+  if ((cfg_.live || cfg_.drop_late) && pmt_out) {
     while (have && t > current_->pts - cfg_.late_guard) {
       if (current_->next > 0) {
         current_->late = true;
         break;
+      }
+      if (!cfg_.live) {
+        if (!drop_stretch_since_) {
+          drop_stretch_since_ = t;
+          drop_stretch_message_ = room_message(t);
+          drop_stretch_index_ = index;
+        }
+        if (t - *drop_stretch_since_ > kDropStretch ||
+            stats_.units_late >= 25 + (stats_.pes_count + stats_.units_late) / 5)
+          return Error(ErrorCode::NoRoom, drop_stretch_message_,
+                       core::Location::at_packet(drop_stretch_index_, core::Location::kUnset));
       }
       forget_current();
       ++stats_.units_late;
@@ -435,6 +453,10 @@ std::vector<Packet> MotionScheduler::take_unfinished() {
 
 Result<void> MotionScheduler::finish(std::int64_t t_end, bool truncate) {
   quiet_.valid = false;
+  // Dropping until the input's end: the null packets stopped, no stretch.
+  if (drop_stretch_since_)
+    return Error(ErrorCode::NoRoom, drop_stretch_message_,
+                 core::Location::at_packet(drop_stretch_index_, core::Location::kUnset));
   SIGNTS_ASSIGN_OR_RETURN(const bool left, load());
   if (!left) {
     if (!cfg_.live && stats_.pes_count == 0 && stats_.units_skipped_no_room > 0)

@@ -56,6 +56,9 @@ struct SchedulerConfig {
   /// The continuity counter of the first packet (a live re-sign continues the
   /// counter of the motion stream it takes the PID of, so the PID has no gap).
   std::uint8_t first_cc = 0;
+  /// A file mux, not --strict: a unit no free slot came in time for is dropped
+  /// as live (within a bound: MotionScheduler::check_deadline_slow).
+  bool drop_late = false;
 };
 
 class MotionScheduler {
@@ -123,6 +126,7 @@ class MotionScheduler {
  private:
   /// A start without room is skipped for at most this long (check_deadline_slow).
   static constexpr std::int64_t kRoomSkip = 5 * kPcrHz;
+  static constexpr std::int64_t kDropStretch = 3 * kPcrHz;  // drop_late: the longest stretch of drops
   static constexpr std::int64_t kMaxLead = kPcrHz;  // 1 s: §2.4.2.6 end-to-end delay for non-14496 data
 
   static constexpr std::int64_t kCapGivesWay = kPcrHz * 3 / 20;  // 150 ms before a deadline
@@ -191,11 +195,16 @@ class MotionScheduler {
   std::optional<std::int64_t> end_;
   std::optional<std::int64_t> pmt_out_at_;       // when the first new PMT was out
   std::optional<std::int64_t> room_skip_since_;  // the first group skipped for want of a free slot
-  std::size_t free_ahead_ = 0;                   // free slots in the next second, as last told
-  std::int64_t send_before_ = INT64_MIN;         // packets due before it go at once (note_free_slot)
-  std::deque<std::int64_t> sent_;                // times of the motion packets of the last 1.1 s
-  std::int64_t cap_wait_until_ = INT64_MIN;      // cap_allows: refused before this (until the next send)
-  std::vector<Packet> finished_;                 // packets of the unit just completed
+  // drop_late: the stretch of dropped units going on (no unit carried since its
+  // first drop), with what the mux would have said there.
+  std::optional<std::int64_t> drop_stretch_since_;
+  std::string drop_stretch_message_;
+  std::uint64_t drop_stretch_index_ = 0;
+  std::size_t free_ahead_ = 0;               // free slots in the next second, as last told
+  std::int64_t send_before_ = INT64_MIN;     // packets due before it go at once (note_free_slot)
+  std::deque<std::int64_t> sent_;            // times of the motion packets of the last 1.1 s
+  std::int64_t cap_wait_until_ = INT64_MIN;  // cap_allows: refused before this (until the next send)
+  std::vector<Packet> finished_;             // packets of the unit just completed
   bool exhausted_ = false;
   bool live_ended_ = false;
   std::int64_t last_offset_90k_ = INT64_MIN;

@@ -111,9 +111,13 @@ Result<MuxStats> MuxEngine::run() {
   stats_.units_skipped_no_room = s.units_skipped_no_room;
   stats_.units_late = s.units_late;
   if (s.units_late > 0)
-    stats_.warnings.push_back(std::to_string(s.units_late) +
-                              " motion unit(s) dropped: no free slot came before their PTS (too few null "
-                              "packets in the live input for a while); receivers held the last pose");
+    stats_.warnings.push_back(
+        std::to_string(s.units_late) +
+        " motion unit(s) dropped: no free slot came before their PTS (too few null " +
+        (live_ != nullptr
+             ? std::string("packets in the live input for a while); receivers held the last pose")
+             : std::string("packets in a stretch of the input; --strict fails instead, --insert adds "
+                           "packets); receivers hold the last pose")));
   stats_.first_pts = s.first_pts;
   stats_.last_pts = s.last_pts;
   stats_.min_margin_s = s.min_margin_s;

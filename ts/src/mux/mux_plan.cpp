@@ -139,10 +139,11 @@ Result<void> MuxEngine::finish_probe(const PmtTable& pmt, std::optional<std::int
       if (const Slot s = slot(k); s.pid() == pid_)
         first_cc = static_cast<std::uint8_t>((s.packet()[3] + 1) & 0x0F);
   sched_ = std::make_unique<MotionScheduler>(
-      std::move(units_), detail::SchedulerConfig{pid_, start, static_cast<std::int64_t>(early * kPcrHz),
-                                                 static_cast<std::int64_t>(late * kPcrHz), insert, cfg_lead(),
-                                                 live_ != nullptr || cfg_.skip_late_start,
-                                                 cfg_.max_bitrate_bps, live_ != nullptr, first_cc});
+      std::move(units_),
+      detail::SchedulerConfig{pid_, start, static_cast<std::int64_t>(early * kPcrHz),
+                              static_cast<std::int64_t>(late * kPcrHz), insert, cfg_lead(),
+                              live_ != nullptr || cfg_.skip_late_start, cfg_.max_bitrate_bps,
+                              live_ != nullptr, first_cc, live_ == nullptr && cfg_.skip_late_start});
   start_ticks_ = start;
   stats_.program = program_;
   stats_.pid = pid_;

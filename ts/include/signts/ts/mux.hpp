@@ -180,8 +180,10 @@ struct MuxStats {
   std::uint64_t live_units = 0;      ///< live mode: units received from the LiveUnitSource
   std::uint64_t header_repeats = 0;  ///< live mode: stream headers repeated by the engine
   std::uint64_t units_dropped = 0;   ///< live mode: units received but not carried (see mux_live)
-  /// Live mode: units dropped because no free slot came before their PTS (a
-  /// live multiplex goes on; a file mux fails instead, with the reason).
+  /// Units dropped because no free slot came before their PTS: a live
+  /// multiplex goes on; so does a file mux (not --strict) over a stretch short
+  /// of null packets, up to 50 units and a tenth of those carried (then it
+  /// fails, with the reason).
   std::uint64_t units_late = 0;
   /// Live mode: input packets passed on unchanged while the start-up probe
   /// could not yet announce the motion PID (PAT, PMT and two PCRs not seen).
