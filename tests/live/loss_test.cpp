@@ -305,8 +305,12 @@ TEST(LiveLoss, AForgedNumberFarAheadDoesNotEndTheSession) {
   EXPECT_EQ(s.late_datagrams, 0u);
   EXPECT_EQ(s.late_frames, 0u);
   EXPECT_EQ(s.frames_lost, 0u);
-  EXPECT_EQ(s.frames, clip.frames.size());
-  EXPECT_EQ(highest.load(), static_cast<std::int64_t>(clip.frames.size()) - 1);
+  // Every frame sent, the clip's and the rest frames a loaded machine lets the
+  // transmitter send before send_clip() stops it (1 or 2 in 25 runs under
+  // load: the test compared with the clip's 500 and failed).
+  EXPECT_GE(sent.frames, clip.frames.size());
+  EXPECT_EQ(s.frames, sent.frames);
+  EXPECT_EQ(highest.load(), static_cast<std::int64_t>(sent.frames) - 1);
   EXPECT_EQ(s.damaged_units, 1u) << "the header of frame 250";
   EXPECT_EQ(s.headers + 1, sent.headers);
   EXPECT_EQ(headers_out.load(), s.headers) << "only headers that parse are passed on";
