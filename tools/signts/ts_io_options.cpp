@@ -374,11 +374,7 @@ void add_io_json(Json& j, const TsInput& in, const TsOutputChain& out) {
   j["realtime"] = out.realtime_json();
 }
 
-std::string pid_hex(std::uint16_t pid) {
-  char b[8];
-  std::snprintf(b, sizeof b, "0x%04X", pid);
-  return b;
-}
+std::string pid_hex(std::uint16_t pid) { return ts::hex_pid(pid); }
 
 std::string full_speed_udp_warning(const std::string& in, const std::string& out, const ArgParser& args) {
   if (!ts::is_udp_url(out) || ts::is_udp_url(in) || args.has("realtime")) return {};

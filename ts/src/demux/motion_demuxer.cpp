@@ -393,15 +393,10 @@ Result<DemuxStats> demux_motion(PacketReader& input, const DemuxConfig& config, 
   DemuxStats s = d.stats();
   s.reader = input.stats();
   if (!s.pid && config.program) {  // say where the motion is, or which programmes there are
-    const auto hex = [](std::uint16_t v) {
-      char b[8];
-      std::snprintf(b, sizeof b, "0x%04X", v);
-      return std::string(b);
-    };
     std::string elsewhere, listed;
     for (const auto& [program, pid] : s.other_motion_pids)
       elsewhere += (elsewhere.empty() ? "" : ", ") + std::string("programme ") + std::to_string(program) +
-                   " on PID " + hex(pid);
+                   " on PID " + hex_pid(pid);
     for (const std::uint16_t p : s.programs) listed += (listed.empty() ? "" : ", ") + std::to_string(p);
     const bool in_pat = std::find(s.programs.begin(), s.programs.end(), *config.program) != s.programs.end();
     return Error(

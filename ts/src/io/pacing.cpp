@@ -144,8 +144,12 @@ Result<void> PacedOutput::on_pcr(std::int64_t pcr, bool discontinuity) {
     wall_anchor_ = last_time_ = Clock::now();
     return release_over(last_time_, last_time_);  // what came before the first PCR goes now
   }
-  std::int64_t step = (pcr - last_pcr_ % kPcrWrap + kPcrWrap) % kPcrWrap;  // wire values wrap at 2^33 × 300
-  if (step > kHalfWrap) step -= kPcrWrap;
+  // From an unwrapped PCR to a wire value (they wrap at 2^33 × 300), signed.
+  const auto step_from = [pcr](std::int64_t from) {
+    std::int64_t d = (pcr - from % kPcrWrap + kPcrWrap) % kPcrWrap;
+    return d > kHalfWrap ? d - kPcrWrap : d;
+  };
+  const std::int64_t step = step_from(last_pcr_);
   const std::size_t n = pending_.size() / options_.format.record_size;
   if (discontinuity || step <= 0 || step > kMaxPcrStep) {
     // One PCR off the timeline: the next one tells. If it follows
@@ -156,8 +160,7 @@ Result<void> PacedOutput::on_pcr(std::int64_t pcr, bool discontinuity) {
     {
       bool confirmed = false;
       if (suspect_pcr_) {
-        std::int64_t from = (pcr - *suspect_pcr_ % kPcrWrap + kPcrWrap) % kPcrWrap;
-        if (from > kHalfWrap) from -= kPcrWrap;
+        const std::int64_t from = step_from(*suspect_pcr_);
         confirmed = from > 0 && from <= kMaxPcrStep;
       }
       if (!confirmed && suspects_ < 8) {

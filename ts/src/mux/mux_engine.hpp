@@ -48,12 +48,6 @@ constexpr std::int64_t kNoPtsStartDelay = kPcrHz;    // no readable PTS: frame 0
 constexpr std::uint32_t kPcrsElsewhere = 16;         // PCRs seen on another PID before we trust it
 // (MuxConfig::hold_s: how long packets are held back to see the end of the input coming)
 
-inline std::string hex_pid(std::uint16_t pid) {
-  char b[8];
-  std::snprintf(b, sizeof b, "0x%04X", pid);
-  return b;
-}
-
 // One record of the window, as a view into the ring.
 struct Slot {
   std::uint8_t* rec = nullptr;

@@ -5,13 +5,22 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <span>
+#include <string>
 
 #include "signts/core/result.hpp"
 #include "signts/ts/clock.hpp"
 
 namespace signts::ts {
+
+/// "0x0102", as every message names a PID.
+inline std::string hex_pid(std::uint16_t pid) {
+  char b[8];
+  std::snprintf(b, sizeof b, "0x%04X", static_cast<unsigned>(pid));
+  return b;
+}
 
 inline constexpr std::size_t kPacketSize = 188;
 inline constexpr std::size_t kHeaderSize = 4;
