@@ -49,3 +49,40 @@ def test_motion_jitter_tells_smooth_motion_from_a_tracker(tmp_path):
     assert clips[1]["groups"]["face"]["jitter_mm"] > clips[0]["groups"]["face"]["jitter_mm"]
     r = run(script, SOURCE / "samples" / "broadcast_cbr.ts")
     assert r.returncode == 1 and r.stderr.count("\n") == 1 and "broadcast_cbr.ts" in r.stderr
+
+
+def test_motion_predictability_bounds_a_better_predictor(tmp_path):
+    """scripts/motion-predictability.py (docs/codecs.md, "What a better predictor could
+    win"): a predictor fitted with hindsight does at least as well as hold and constant
+    velocity, much better on smooth motion, and little better on a tracker's jitter; --eval
+    prints v4's rate at the tolerances it estimates from."""
+    import json
+
+    import signts
+
+    smooth = tmp_path / "smooth.baf"
+    signts.write_baf(str(smooth), signts.generate(seconds=2.0, seed=3))
+    script = SOURCE / "scripts" / "motion-predictability.py"
+    r = run(script, "--json", smooth, SOURCE / "samples" / "sgg_essen.pose")
+    assert r.returncode == 0, r.stderr
+    clips = json.loads(r.stdout)["clips"]
+    for c in clips:
+        for g in c["groups"].values():
+            if g:
+                assert g["lpc_pt"] <= g["lpc"] + 1e-3 <= g["causal"] + 2e-3
+                assert g["switch"] <= min(g["hold"], g["velocity"]) + 1e-3
+                assert g["factor"] >= 1.0
+    assert clips[0]["factor"] > 1.6 > 1.4 > clips[1]["factor"] > 1.0
+    r = run(script, SOURCE / "samples" / "broadcast_cbr.ts")
+    assert r.returncode == 1 and r.stderr.count("\n") == 1 and "broadcast_cbr.ts" in r.stderr
+    if not os.environ.get("SIGNTS_BIN"):
+        return  # --eval runs the signts binary (ctest sets SIGNTS_BIN)
+    tracker = tmp_path / "essen.baf"
+    signts.write_baf(str(tracker), signts.import_motion(str(SOURCE / "samples" / "sgg_essen.pose"), fps=25))
+    env = dict(os.environ, SIGNTS=os.environ["SIGNTS_BIN"], MPLBACKEND="Agg")
+    r = subprocess.run([sys.executable, str(script), "--eval", "--json", str(tracker)], capture_output=True,
+                       text=True, env=env)
+    assert r.returncode == 0, r.stderr
+    c = json.loads(r.stdout)["clips"][0]
+    assert 1.0 <= c["slack_mm"] <= 1.5
+    assert c["v4_kbps_at_factor"] < c["v4_kbps_1mm"] and c["v4_kbps_slack"] <= c["v4_kbps_1mm"]
