@@ -32,6 +32,7 @@
 #include "signts/codec/version.hpp"
 #include "signts/core/file.hpp"
 #include "signts/import/bvh.hpp"
+#include "signts/import/clip_filters.hpp"
 #include "signts/import/importer.hpp"
 #include "signts/import/pose_export.hpp"
 #include "signts/ts/bitrate.hpp"
@@ -203,6 +204,114 @@ py::array_t<float> transforms(const codec::BoneSet& set) {
     }
   }
   return out;
+}
+
+// signts.Clip.from_arrays: a clip of the standard skeleton from numpy arrays (a
+// model's output, another tool's motion), as the importers make one from a file.
+using FloatArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::string at(const char* name, py::ssize_t frame, py::ssize_t bone) {
+  return std::string(name) + "[" + std::to_string(frame) + ", " + std::to_string(bone) + "]";
+}
+
+void check_shape(const FloatArray& a, const char* name, py::ssize_t frames, py::ssize_t last) {
+  std::string want = "(" + (frames < 0 ? std::string("frames") : std::to_string(frames)) + ", " +
+                     std::to_string(codec::kBoneCount) + ", " + std::to_string(last) + ")";
+  std::string got = "(";
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) got += (d ? ", " : "") + std::to_string(a.shape(d));
+  got += a.ndim() == 1 ? ",)" : ")";
+  if (a.ndim() != 3 || a.shape(1) != static_cast<py::ssize_t>(codec::kBoneCount) || a.shape(2) != last ||
+      (frames >= 0 && a.shape(0) != frames))
+    bad_argument(std::string(name) + " must have the shape " + want + ", not " + got);
+}
+
+codec::FrameRate rate_argument(const py::object& fps) {
+  if (py::isinstance<py::tuple>(fps) || py::isinstance<py::list>(fps)) {
+    const auto t = fps.cast<std::vector<long long>>();
+    if (t.size() != 2 || t[0] <= 0 || t[1] <= 0 || t[0] > 0xFFFFFFFFLL || t[1] > 0xFFFFFFFFLL ||
+        static_cast<double>(t[0]) / static_cast<double>(t[1]) < 0.01 ||
+        static_cast<double>(t[0]) / static_cast<double>(t[1]) > 1000)
+      bad_argument(
+          "fps as (numerator, denominator) must be two positive integers, 0.01 to 1000 frames a second");
+    return {static_cast<std::uint32_t>(t[0]), static_cast<std::uint32_t>(t[1])};
+  }
+  const double f = fps.cast<double>();
+  if (!(f >= 0.01 && f <= 1000))
+    bad_argument("fps must be 0.01 to 1000 frames a second, not " + py::repr(fps).cast<std::string>());
+  return signts::import::rate_from_fps(f);
+}
+
+codec::Clip clip_from_arrays(
+    const FloatArray& quats, const std::optional<FloatArray>& positions,
+    const std::optional<py::array_t<bool, py::array::c_style | py::array::forcecast>>& valid,
+    const py::object& fps, const std::string& space,
+    const std::vector<std::pair<std::string, std::string>>& meta) {
+  const bool global = is_global(space);
+  check_shape(quats, "quaternions", -1, 4);
+  const py::ssize_t n = quats.shape(0);
+  if (n == 0) bad_argument("quaternions has no frames: a clip needs at least one");
+  if (positions) check_shape(*positions, "positions", n, 3);
+  if (valid && (valid->ndim() != 2 || valid->shape(0) != n ||
+                valid->shape(1) != static_cast<py::ssize_t>(codec::kGroupCount)))
+    bad_argument("valid must have the shape (" + std::to_string(n) + ", 4): a flag for each frame and group");
+  const codec::Skeleton& skel = codec::Skeleton::standard();
+  codec::Clip clip;
+  clip.rate = rate_argument(fps);
+  clip.meta = meta;
+  if (clip.meta_value("source").empty()) clip.set_meta("source", "numpy arrays (signts.Clip.from_arrays)");
+  const auto q = quats.unchecked<3>();
+  clip.frames.reserve(static_cast<std::size_t>(n));
+  std::vector<glm::mat3> rot(codec::kBoneCount);
+  for (py::ssize_t i = 0; i < n; ++i) {
+    for (py::ssize_t k = 0; k < static_cast<py::ssize_t>(codec::kBoneCount); ++k) {
+      const double x = q(i, k, 0), y = q(i, k, 1), z = q(i, k, 2), w = q(i, k, 3);
+      const double norm = std::sqrt(x * x + y * y + z * z + w * w);
+      if (!std::isfinite(norm) || norm < 1e-6)
+        bad_argument(at("quaternions", i, k) + " is " + (std::isfinite(norm) ? "zero" : "not finite") +
+                     ": a rotation needs a quaternion (x, y, z, w) of non-zero length");
+      rot[static_cast<std::size_t>(k)] =
+          glm::mat3_cast(glm::quat(static_cast<float>(w / norm), static_cast<float>(x / norm),
+                                   static_cast<float>(y / norm), static_cast<float>(z / norm)));
+    }
+    std::vector<codec::Bone> bones(codec::kBoneCount);
+    for (std::size_t k = 0; k < codec::kBoneCount; ++k) {
+      codec::Bone& b = bones[k];
+      b = skel.rest[k];
+      glm::mat3 r = rot[k];
+      // Without positions, a global rotation is made local here and the joint stays
+      // where the skeleton has it in the parent's frame.
+      if (global && !positions && skel.bones[k].parent != codec::kNoParent)
+        r = glm::transpose(rot[static_cast<std::size_t>(skel.bones[k].parent)]) * r;
+      b.x_axis = r[0];
+      b.y_axis = r[1];
+      b.z_axis = r[2];
+      if (positions) {
+        const auto p = positions->unchecked<3>();
+        for (int c = 0; c < 3; ++c) {
+          const double v = p(i, static_cast<py::ssize_t>(k), c);
+          if (!std::isfinite(v) || std::fabs(v) > 1e7)
+            bad_argument(at("positions", i, static_cast<py::ssize_t>(k)) +
+                         " is not a finite position within 10 km (mm)");
+          b.position[c] = static_cast<float>(v);
+        }
+      }
+    }
+    codec::Frame f;
+    if (global && positions) {
+      codec::BoneSet set(skel);
+      set.to_global();
+      for (std::size_t k = 0; k < codec::kBoneCount; ++k) set.set_bone(k, bones[k]);
+      set.to_local();
+      f.bones.assign(set.bones().begin(), set.bones().end());
+    } else {
+      f.bones = std::move(bones);
+    }
+    f.valid = 0;
+    for (std::size_t g = 0; g < codec::kGroupCount; ++g)
+      if (!valid || valid->at(i, static_cast<py::ssize_t>(g))) f.valid |= static_cast<std::uint8_t>(1u << g);
+    clip.frames.push_back(std::move(f));
+  }
+  return clip;
 }
 
 py::dict stats_dict(const codec::ErrorStats& s) {
@@ -775,6 +884,16 @@ class Warning(UserWarning):
           "The bones of one frame (local space) as a BoneSet; -1 is the last, as in a list.")
       .def(
           "__len__", [](const codec::Clip& c) { return c.frames.size(); }, "Number of frames.")
+      .def_static(
+          "from_arrays", &clip_from_arrays, py::arg("quaternions"), py::arg("positions") = py::none(),
+          py::kw_only(), py::arg("valid") = py::none(), py::arg("fps") = 25.0, py::arg("space") = "local",
+          py::arg("meta") = std::vector<std::pair<std::string, std::string>>{},
+          "A clip of the standard skeleton from arrays, as quaternions() and positions() give "
+          "them: quaternions frames x 78 x 4 (x, y, z, w; normalised here), positions frames x 78 x 3 "
+          "in mm (None: the skeleton's joints), valid frames x 4 bool (None: every group captured), "
+          "fps a number or (numerator, denominator), space 'local' (each bone in its parent's frame) "
+          "or 'global' (object space), meta a list of (key, value) notes. Bone lengths are the "
+          "skeleton's. Raises signts.DataError naming the array and [frame, bone] of a bad value.")
       .def("__repr__", &clip_repr);
 
   m.def(

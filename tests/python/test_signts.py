@@ -47,6 +47,54 @@ def test_clip_arrays(clip):
         clip.positions("world")
 
 
+def test_clip_from_arrays_round_trips_and_refuses_bad_values(tmp_path, clip):
+    """A clip built from the arrays another clip gives (local or global) is that clip; it
+    encodes, and writes a BAF; bad arrays raise signts.DataError naming [frame, bone]."""
+    valid = clip.valid()
+    valid[5:9, 2] = False
+    for space in ("local", "global"):
+        back = signts.Clip.from_arrays(clip.quaternions(space), clip.positions(space), space=space, valid=valid,
+                                       fps=clip.rate)
+        assert len(back) == len(clip) and back.rate == (25, 1)
+        np.testing.assert_allclose(back.quaternions(), clip.quaternions(), atol=1e-5)
+        np.testing.assert_allclose(back.positions(), clip.positions(), atol=2e-3)
+        assert (back.valid() == valid).all()
+    # Without positions the joints are the skeleton's; a global rotation is still the one given.
+    rest = signts.Clip.from_arrays(clip.quaternions(), space="global", fps=50)
+    np.testing.assert_allclose(rest.quaternions(), clip.quaternions(), atol=1e-5)
+    assert rest.rate == (50, 1) and dict(rest.meta)["source"].startswith("numpy arrays")
+    # Not normalised, lists, an NTSC rate, notes of one's own.
+    q = (clip.quaternions("local") * 3.0).tolist()
+    mine = signts.Clip.from_arrays(q, fps=29.97, meta=[("source", "my model")])
+    np.testing.assert_allclose(np.linalg.norm(mine.quaternions(), axis=2), 1.0, atol=1e-5)
+    assert mine.rate == (30000, 1001) and mine.meta == [("source", "my model")]
+    assert len(signts.decode(signts.encode(mine, "v4"))) == len(clip)
+    signts.write_baf(str(tmp_path / "mine.baf"), mine)
+    assert len(signts.read_baf(str(tmp_path / "mine.baf"))) == len(clip)
+
+    q = clip.quaternions("local")
+    zero, nan = q.copy(), q.copy()
+    zero[3, 7] = 0
+    nan[4, 60, 1] = np.nan
+    pos = clip.positions("local")
+    pos[2, 9, 0] = np.inf
+    bad = [
+        (dict(quaternions=zero), r"quaternions\[3, 7\] is zero"),
+        (dict(quaternions=nan), r"quaternions\[4, 60\] is not finite"),
+        (dict(quaternions=q, positions=pos), r"positions\[2, 9\]"),
+        (dict(quaternions=q[:, :10]), r"shape \(frames, 78, 4\), not \(50, 10, 4\)"),
+        (dict(quaternions=q, positions=pos[:10]), r"shape \(50, 78, 3\)"),
+        (dict(quaternions=q[:0]), "no frames"),
+        (dict(quaternions=q, valid=np.ones((50, 3), bool)), r"shape \(50, 4\)"),
+        (dict(quaternions=q, fps=0), "fps must be"),
+        (dict(quaternions=q, fps=(25, 0)), "two positive integers"),
+        (dict(quaternions=q, space="world"), "space must be"),
+    ]
+    for kwargs, message in bad:
+        with pytest.raises(signts.DataError, match=message):
+            signts.Clip.from_arrays(**kwargs)
+
+
 def test_bone_set_transforms_match_positions(clip):
     bones = clip.bone_set(10)
     assert bones.space == "local" and len(bones) == 78
