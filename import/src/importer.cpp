@@ -369,6 +369,11 @@ core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat
     details.warnings.push_back(
         base_name(path) +
         ": the file's header gives the frame rate as 0: taken as 25 fps (give --source-fps)");
+  if (data.non_finite_numbers > 0)
+    details.warnings.push_back(
+        base_name(path) + ": " + std::to_string(data.non_finite_numbers) +
+        " NaN or Infinity values (not JSON; Python's json.dump writes them) are read as "
+        "missing points");
   if (data.frames_3d_only > 0)
     details.warnings.push_back(base_name(path) + ": " + std::to_string(data.frames_3d_only) +
                                " frames hold 3-D keypoints (*_keypoints_3d) where the 2-D array is empty: "

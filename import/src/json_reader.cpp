@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -35,7 +36,75 @@ core::Location line_col(std::string_view text, std::size_t byte) {
   return core::Location::at_line(line, col);
 }
 
-core::Result<json> parse_json(std::string_view text) {
+// Python's json.dump writes NaN, Infinity and -Infinity for floats that are not
+// finite (MMPose's and many research tools' JSON with a lost point): not JSON.
+// They are read as a number out of every range, which the readers take as a
+// missing point (|v| >= 1e30). `grown` gets, for each replacement that made
+// the text longer, its end in the new text (to give errors the file's place).
+bool is_word_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.'; }
+
+std::string replace_non_finite(std::string_view text, std::size_t& count, std::vector<std::size_t>& grown) {
+  std::string out;
+  out.reserve(text.size() + 16);
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      out += c;
+      if (c == '\\' && i + 1 < text.size())
+        out += text[++i];
+      else if (c == '"')
+        in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+      out += c;
+      continue;
+    }
+    const bool starts = i == 0 || !is_word_char(text[i - 1]);
+    const auto token = [&](std::string_view t) {
+      return starts && text.substr(i, t.size()) == t &&
+             (i + t.size() == text.size() || !is_word_char(text[i + t.size()]));
+    };
+    if (token("NaN")) {
+      out += "1e300";  // 2 bytes longer
+      grown.push_back(out.size());
+      i += 2;
+      ++count;
+    } else if (token("Infinity")) {
+      out += "1e300   ";
+      i += 7;
+      ++count;
+    } else if (token("-Infinity")) {
+      out += "-1e300   ";
+      i += 8;
+      ++count;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+core::Result<json> parse_json(std::string_view text, std::size_t* non_finite = nullptr) {
+  std::string replaced;
+  std::vector<std::size_t> grown;
+  const std::string_view original = text;
+  if (non_finite &&
+      (text.find("NaN") != std::string_view::npos || text.find("Infinity") != std::string_view::npos)) {
+    std::size_t count = 0;
+    replaced = replace_non_finite(text, count, grown);
+    if (count > 0) {
+      *non_finite += count;
+      text = replaced;
+    }
+  }
+  // A byte of the parsed text as a byte of the file.
+  const auto file_byte = [&](std::size_t byte) {
+    return byte -
+           2 * static_cast<std::size_t>(std::upper_bound(grown.begin(), grown.end(), byte) - grown.begin());
+  };
   try {
     return json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
@@ -47,7 +116,7 @@ core::Result<json> parse_json(std::string_view text) {
       if (const auto colon = what.find(':', at); colon != std::string::npos) what.erase(at, colon - at);
     const std::size_t byte = e.byte > 0 ? e.byte - 1 : 0;
     const auto code = byte + 1 >= text.size() ? ErrorCode::Truncated : ErrorCode::Syntax;
-    return core::Error(code, "JSON " + what, line_col(text, byte));
+    return core::Error(code, "JSON " + what, line_col(original, file_byte(byte)));
   } catch (const json::out_of_range& e) {  // a number too large for a double (error 406)
     std::string what = e.what();
     const auto quote = what.find('\'');
@@ -55,7 +124,7 @@ core::Result<json> parse_json(std::string_view text) {
         quote == std::string::npos ? std::string() : what.substr(quote + 1, what.size() - quote - 2);
     const auto at = token.empty() ? std::string_view::npos : text.find(token);
     return core::Error(ErrorCode::Syntax, "JSON number out of range",
-                       line_col(text, at == std::string_view::npos ? 0 : at));
+                       line_col(original, at == std::string_view::npos ? 0 : file_byte(at)));
   }
 }
 
@@ -91,7 +160,11 @@ core::Result<std::vector<float>> flat_numbers(const json& a, const std::string& 
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (!a[i].is_number()) return shape_error(path + "/" + std::to_string(i), "is not a number");
     const double d = a[i].get<double>();
-    v.push_back(std::isfinite(d) && std::fabs(d) < 1e30 ? static_cast<float>(d) : 0.0f);
+    const bool ok = std::isfinite(d) && std::fabs(d) < 1e30;
+    v.push_back(ok ? static_cast<float>(d) : std::numeric_limits<float>::quiet_NaN());
+    // A point with a value that is not finite or out of range (NaN, Infinity) is missing.
+    if (i % 3 == 2 && std::any_of(v.end() - 3, v.end(), [](float f) { return std::isnan(f); }))
+      std::fill(v.end() - 3, v.end(), 0.0f);
   }
   return v;
 }
@@ -115,7 +188,7 @@ void make_openpose_components(KeypointData& out, const std::vector<std::size_t>&
 }  // namespace
 
 core::Result<void> parse_openpose_frame(std::string_view text, KeypointData& out) {
-  SIGNTS_ASSIGN_OR_RETURN(const json doc, parse_json(text));
+  SIGNTS_ASSIGN_OR_RETURN(const json doc, parse_json(text, &out.non_finite_numbers));
   if (!doc.is_object() || !doc.contains("people") || !doc["people"].is_array())
     return shape_error("/", "is not an OpenPose frame (no \"people\" array)");
   std::vector<std::vector<float>> arrays(4);
@@ -227,7 +300,8 @@ void make_wholebody_components(KeypointData& out, std::size_t n, const char* for
 }
 
 void put_point(double x, double y, double s, Keypoint& k) {
-  if (!std::isfinite(x + y + s) || std::fabs(x) > 1e30 || std::fabs(y) > 1e30) return;  // stays missing
+  if (!std::isfinite(x + y + s) || std::fabs(x) > 1e30 || std::fabs(y) > 1e30 || std::fabs(s) > 1e30)
+    return;  // stays missing
   k = {static_cast<float>(x), static_cast<float>(y), 0.0f, static_cast<float>(std::clamp(s, 0.0, 1e6))};
 }
 
@@ -335,7 +409,8 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
 }  // namespace
 
 core::Result<KeypointData> parse_mmpose_json(std::string_view text) {
-  SIGNTS_ASSIGN_OR_RETURN(json doc, parse_json(text));
+  std::size_t non_finite = 0;
+  SIGNTS_ASSIGN_OR_RETURN(json doc, parse_json(text, &non_finite));
   // MMPose 1.x demos write {"meta_info": {...}, "instance_info": LIST}: for a
   // video the list of {"frame_id", "instances"}, for an image the instances.
   if (doc.is_object() && doc.contains("instance_info")) {
@@ -349,7 +424,11 @@ core::Result<KeypointData> parse_mmpose_json(std::string_view text) {
     return shape_error("/", "is neither an MMPose predictions list nor an object with \"instance_info\"");
   }
   if (!doc.is_array()) return shape_error("/", "is not a list of frames");
-  if (!doc.empty() && doc[0].is_object() && doc[0].contains("image_id")) return parse_alphapose(doc);
+  if (!doc.empty() && doc[0].is_object() && doc[0].contains("image_id")) {
+    auto r = parse_alphapose(doc);
+    if (r) r->non_finite_numbers = non_finite;
+    return r;
+  }
   // The instances' size: the first instance's keypoint count.
   std::size_t n = 133;
   for (std::size_t f = 0; f < doc.size(); ++f)
@@ -389,6 +468,7 @@ core::Result<KeypointData> parse_mmpose_json(std::string_view text) {
     const auto& signer = read[choose_person(bodies, last_center(out, f, out.components[0]))];
     std::copy(signer.begin(), signer.end(), dst);
   }
+  out.non_finite_numbers = non_finite;
   return out;
 }
 

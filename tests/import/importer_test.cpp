@@ -363,6 +363,48 @@ TEST(Importer, MmposePredictionsOfEveryKeypointSetImport) {
   fs::remove(path);
 }
 
+// MMPose JSON with NaN (Python's json.dump of a lost point's coordinate or
+// score) imports as the same file with those points missing, with a warning.
+TEST(Importer, MmposeNanValuesImportAsMissingPointsWithAWarning) {
+  const fs::path path = fs::temp_directory_path() / "signts_mmpose_nan.json";
+  const auto text = [](const char* lost) {
+    std::string t = "[";
+    for (int f = 0; f < 4; ++f) {
+      std::string kp, sc;
+      std::size_t i = 0;
+      for (const auto& p : keypoints_of(133, true)) {
+        const bool gone = f == 2 && i == 9;  // the right wrist of frame 2
+        kp += (kp.empty() ? "[" : ",[") +
+              (gone && lost[0] == 'x' ? std::string("NaN") : std::to_string(p[0])) + "," +
+              std::to_string(p[1]) + "]";
+        sc += (sc.empty() ? "" : ",") +
+              (gone ? std::string(lost[0] == 'x' ? "0.9" : lost) : std::string("0.9"));
+        ++i;
+      }
+      t += (f ? "," : "") + std::string("{\"frame_id\":") + std::to_string(f) +
+           ",\"instances\":[{\"keypoints\":[" + kp + "],\"keypoint_scores\":[" + sc + "]}]}";
+    }
+    return t + "]";
+  };
+  write(path, text("0"));
+  const auto missing = import_file(path.string());
+  ASSERT_TRUE(missing.ok()) << missing.error().message();
+  for (const char* lost : {"x", "NaN", "-Infinity"}) {
+    write(path, text(lost));
+    ImportDetails d;
+    const auto clip = import_file(path.string(), {}, &d);
+    ASSERT_TRUE(clip.ok()) << lost << ": " << clip.error().message();
+    EXPECT_EQ(clip->frames, missing->frames) << lost;
+    ASSERT_EQ(d.warnings.size(), 1u) << lost;
+    EXPECT_NE(
+        d.warnings[0].find("1 NaN or Infinity values (not JSON; Python's json.dump writes them) are read as "
+                           "missing points"),
+        std::string::npos)
+        << d.warnings[0];
+  }
+  fs::remove(path);
+}
+
 // AlphaPose results: one entry per person and image; frames by the number in
 // the image name (an image without a person is a missing frame), the person
 // with the highest score in each; OpenPose's COCO model (18 points) too.

@@ -94,6 +94,57 @@ std::string mmpose_list(int frames) {
   return s + "]";
 }
 
+// Python's json.dump writes NaN, Infinity and -Infinity for floats that are not
+// finite (an MMPose score or coordinate of a lost point): not JSON, read as
+// missing points and counted (the importer warns); in strings they stay text;
+// a later syntax error keeps the file's column.
+TEST(MmposeJson, NanAndInfinityTokensAreMissingPoints) {
+  std::string text = mmpose_list(2);
+  const auto replace_nth_number = [&](std::size_t from, const std::string& token) {
+    const std::size_t at = text.find("[10,", from);  // keypoint 10 of a frame
+    text.replace(at + 1, 2, token);
+    return at;
+  };
+  const std::size_t f0 = replace_nth_number(0, "NaN");  // x of point 10, frame 0
+  replace_nth_number(f0 + 10, "-Infinity");             // x of point 10, frame 1
+  const std::size_t scores = text.find("keypoint_scores");
+  text.replace(text.find("0.8", scores), 3, "Infinity");  // the score of point 0, frame 0
+  auto r = parse_mmpose_json(text);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r->non_finite_numbers, 3u);
+  EXPECT_FLOAT_EQ(r->at(0, 10).confidence, 0.0f);
+  EXPECT_FLOAT_EQ(r->at(1, 10).confidence, 0.0f);
+  EXPECT_FLOAT_EQ(r->at(0, 0).confidence, 0.0f);
+  EXPECT_FLOAT_EQ(r->at(0, 11).confidence, 0.8f);
+  EXPECT_EQ(parse_mmpose_json(mmpose_list(2))->non_finite_numbers, 0u);
+
+  auto in_string = parse_mmpose_json("[{\"frame_id\":0,\"note\":\"NaN Infinity\",\"instances\":[]}]");
+  ASSERT_TRUE(in_string.ok()) << in_string.error().message();
+  EXPECT_EQ(in_string->non_finite_numbers, 0u);
+  // NaN is 3 bytes, read as 5: the error after it still names the file's column.
+  const std::string bad = "[{\"instances\":[{\"keypoints\":[[NaN,NaN]],\"keypoint_scores\":[0.5 0.7]}]}]";
+  const std::string same = "[{\"instances\":[{\"keypoints\":[[1.0,1.0]],\"keypoint_scores\":[0.5 0.7]}]}]";
+  auto e1 = parse_mmpose_json(bad), e2 = parse_mmpose_json(same);
+  ASSERT_FALSE(e1.ok());
+  ASSERT_FALSE(e2.ok());
+  EXPECT_EQ(e1.error().where.column, e2.error().where.column) << e1.error().message();
+  EXPECT_EQ(e1.error().code, ErrorCode::Syntax);
+  // Words that only start like one are not numbers.
+  EXPECT_FALSE(
+      parse_mmpose_json("[{\"instances\":[{\"keypoints\":[[NaNa,1]],\"keypoint_scores\":[1]}]}]").ok());
+}
+
+TEST(OpenPoseJson, NanTokensMakeTheirPointMissing) {
+  std::string frame = openpose_frame(1);
+  const std::size_t at = frame.find("3.000000,2,0.9");  // x of point 2
+  frame.replace(at, 8, "NaN");
+  KeypointData d;
+  ASSERT_TRUE(parse_openpose_frame(frame, d).ok());
+  EXPECT_EQ(d.non_finite_numbers, 1u);
+  EXPECT_FLOAT_EQ(d.at(0, 2).confidence, 0.0f);  // its confidence 0.9 is dropped with it
+  EXPECT_FLOAT_EQ(d.at(0, 3).confidence, 0.9f);
+}
+
 TEST(MmposeJson, ReadsWholeBodyInstances) {
   auto r = parse_mmpose_json(mmpose_list(2));
   ASSERT_TRUE(r.ok()) << r.error().message();

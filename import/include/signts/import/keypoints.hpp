@@ -36,6 +36,9 @@ struct KeypointData {
   /// OpenPose JSON: frames where a person had 3-D keypoints (`*_keypoints_3d`)
   /// in an array whose 2-D one was empty (the 3-D ones are not read).
   std::size_t frames_3d_only = 0;
+  /// JSON: NaN, Infinity and -Infinity tokens (not JSON, but Python's json.dump
+  /// writes them), read as missing points.
+  std::size_t non_finite_numbers = 0;
 
   std::size_t frame_count() const { return point_count ? points.size() / point_count : 0; }
   const Keypoint& at(std::size_t frame, std::size_t point) const {
