@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Arbitrary text -> parse_openpose_frame() (twice, as for two frame files)
 // and parse_mmpose_json(). Points always fill whole frames.
+#include <cmath>
+
 #include "fuzz_target.hpp"
 #include "signts/import/keypoints.hpp"
 
@@ -15,6 +17,9 @@ void check(const KeypointData& d) {
   }
   FUZZ_CHECK(points == d.point_count);
   if (d.point_count > 0) FUZZ_CHECK(d.points.size() % d.point_count == 0);
+  // A point that is there has finite coordinates (NaN and Infinity tokens make it missing).
+  for (const Keypoint& k : d.points)
+    if (k.confidence > 0) FUZZ_CHECK(std::isfinite(k.x) && std::isfinite(k.y) && std::isfinite(k.confidence));
 }
 }  // namespace
 
