@@ -109,6 +109,23 @@ TEST(PacketReader, RefusesBytesThatAreNotTransportStream) {
   auto r = PacketReader::open(src);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, signts::core::ErrorCode::NotTransportStream);
+  EXPECT_NE(r.error().message().find("no run of sync bytes"), std::string::npos) << r.error().message();
+}
+
+// An empty input, or one shorter than a packet, says so (it read "no run of sync bytes").
+TEST(PacketReader, SaysWhenTheInputIsEmptyOrShorterThanAPacket) {
+  std::vector<std::uint8_t> none;
+  MemorySource empty(none);
+  auto r = PacketReader::open(empty);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, signts::core::ErrorCode::NotTransportStream);
+  EXPECT_EQ(r.error().message(), "not a transport stream: the input is empty (0 bytes)");
+  std::vector<std::uint8_t> cut = record_stream(1, 0, 0);
+  cut.resize(100);
+  MemorySource short_src(cut);
+  r = PacketReader::open(short_src);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message(), "not a transport stream: 100 bytes, less than one 188-byte packet");
 }
 
 TEST(PacketReader, ReadsFilesLargerThanItsBuffer) {

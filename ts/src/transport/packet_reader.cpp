@@ -79,6 +79,11 @@ std::optional<Proven> find_format(std::span<const std::uint8_t> head) {
 Result<DetectedFormat> detect_packet_format(std::span<const std::uint8_t> head) {
   if (const auto p = find_format(head))
     return DetectedFormat{p->format, first_record(head, p->at, p->format)};
+  if (head.empty())
+    return Error(ErrorCode::NotTransportStream, "not a transport stream: the input is empty (0 bytes)");
+  if (head.size() < kFormat188.record_size)
+    return Error(ErrorCode::NotTransportStream, "not a transport stream: " + std::to_string(head.size()) +
+                                                    " bytes, less than one 188-byte packet");
   return Error(ErrorCode::NotTransportStream,
                "not a transport stream: no run of sync bytes (0x47) at 188, 192 or 204-byte spacing");
 }
