@@ -1297,3 +1297,23 @@ TEST(CliTs, PackingOptionsForAV1StreamAreWarnedOfAsIgnored) {
   EXPECT_EQ(m.code, 0) << m.err;
   EXPECT_NE(m.err.find("--pack-ms applies to v4 streams"), std::string::npos) << m.err;
 }
+
+// The encoder's options given with a signts stream as the motion were taken in
+// silence: the stream is carried as it is (its own codec), and that is said;
+// the stream's own codec named is not a mistake.
+TEST(CliTs, EncoderOptionsForAStreamAreWarnedOfAsIgnored) {
+  NEED_BINARY();
+  ASSERT_TRUE(make_stream("enc2", 2, "v2"));
+  CliRun m = run("mux '" + kSample + "' --motion enc2.sgn -c v4 --max-error-mm 2 -o enc2.ts");
+  EXPECT_EQ(m.code, 0) << m.err;
+  EXPECT_NE(m.err.find("enc2.sgn: --codec, --max-error-mm applies to a motion file encoded here, not to a signts "
+                       "stream (v2), which is carried as it is: ignored"),
+            std::string::npos)
+      << m.err;
+  m = run("mux '" + kSample + "' --motion enc2.sgn -c v2 -o enc2b.ts");
+  EXPECT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(m.err.find("carried as it is"), std::string::npos) << m.err;
+  m = run("bitrate --stream enc2.sgn --codec v4");
+  EXPECT_EQ(m.code, 0) << m.err;
+  EXPECT_NE(m.err.find("--codec applies to a motion file encoded here"), std::string::npos) << m.err;
+}

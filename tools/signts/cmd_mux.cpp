@@ -161,6 +161,18 @@ core::Result<MotionUnits> load_motion_units(const std::string& path, const ArgPa
                                                         ") nor a BAF, .pose, BVH or JSON file")
           .in_file(path);
     if (!m) return m.error().in_file(path);
+    // A stream is carried as it is: the encoder's options do not apply to it.
+    std::string given;
+    for (const char* o : {"codec", "threshold", "zero-interval", "one-interval", "tables", "max-error-mm",
+                          "kbps", "key-interval", "v4-revision"})
+      if (args.has(o) && !(o == std::string_view("codec") &&
+                           codec::parse_codec_id(*args.get(o)) == std::optional(m->header.codec)))
+        given += (given.empty() ? "--" : ", --") + std::string(o);
+    if (!given.empty() && args.verbosity() >= 0)
+      warn(args.command(),
+           path + ": " + given + " applies to a motion file encoded here, not to a signts stream (" +
+               codec::codec_name(m->header.codec) +
+               "), which is carried as it is: ignored (signts decode, then encode, codes it again)");
     pack_units(*m, pack_ms, args.has("live"), mode, args);
     return m;
   }
