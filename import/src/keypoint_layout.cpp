@@ -344,7 +344,12 @@ core::Result<CanonicalSequence> canonicalize(const KeypointData& d) {
   };
   const std::size_t body_points = image_body ? image_body->points.size() : 0;
   const bool parts = has(face) || has(lh) || has(rh);
-  if (mesh)
+  // MediaPipe by its component names, with or without the face mesh (a face
+  // the holistic model was not asked for still leaves a MediaPipe layout).
+  const bool mediapipe = mesh || (image_body && image_body->name == "POSE_LANDMARKS") ||
+                         (lh && lh->name == "LEFT_HAND_LANDMARKS") ||
+                         (rh && rh->name == "RIGHT_HAND_LANDMARKS");
+  if (mediapipe)
     s.layout = body_points > 0 && body_points < 33 ? "mediapipe-reduced" : "mediapipe-holistic";
   else if (image_body && image_body->name == "BODY")
     s.layout = body_points == 26   ? (parts ? "halpe-136" : "halpe-26")

@@ -81,6 +81,25 @@ TEST(PoseExport, IsHolisticV02WithTheJointsAsACameraSeesThem) {
   EXPECT_NEAR(scale, 1.5, 1e-3);  // the standard rest pose's framing: 1080 mm of upper body in 720 px
 }
 
+// A MediaPipe .pose without the face mesh (the holistic model run without it)
+// was labelled openpose-137; its component names say MediaPipe.
+TEST(PoseExport, AMediaPipeFileWithoutItsFaceIsStillNamedMediaPipe) {
+  auto bytes = format_pose(generated(2));
+  ASSERT_TRUE(bytes.ok()) << bytes.error().message();
+  const std::string face = "FACE_LANDMARKS";
+  auto at = std::search(bytes->begin(), bytes->end(), face.begin(), face.end());
+  ASSERT_NE(at, bytes->end());
+  std::copy_n("FACE_UNUSED___", face.size(), at);  // no face component of a name we read
+  const fs::path path = fs::temp_directory_path() / "signts_pose_no_face.pose";
+  ASSERT_TRUE(core::write_file_atomic(path.string(), *bytes).ok());
+  auto clip = import_file(path.string());
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  EXPECT_EQ(clip->meta_value("source"), "signts_pose_no_face.pose (pose v0.2, mediapipe-holistic)");
+  EXPECT_FALSE(clip->frames[1].group_valid(codec::Group::Face));
+  EXPECT_TRUE(clip->frames[1].group_valid(codec::Group::RightHand));
+  fs::remove(path);
+}
+
 TEST(PoseExport, ImportingItBackGivesTheMotionAgain) {
   const codec::Clip clip = generated(4);
   const fs::path dir = fs::temp_directory_path() / "signts_pose_export";
