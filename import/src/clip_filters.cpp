@@ -145,24 +145,53 @@ void smooth_one_euro(codec::Clip& clip, const SmoothingOptions& o) {
   for (std::size_t b = 0; b < clip.skeleton.size(); ++b) smooth_bone(clip, b, o, dt);
 }
 
-std::size_t limit_rotation_steps(codec::Clip& clip, double max_deg) {
-  std::size_t changed = 0;
+ContinuityCounts limit_rotation_steps(codec::Clip& clip, double max_deg) {
+  const auto step_deg = [](const glm::dquat& a, const glm::dquat& b) {
+    return 2 * std::acos(std::min(1.0, std::fabs(glm::dot(a, b)))) * 180 / kPi;
+  };
+  const auto is_finger = [&clip](std::size_t b) {
+    const codec::Group g = clip.skeleton.bones[b].group;
+    return (g == codec::Group::LeftHand || g == codec::Group::RightHand) && b != codec::wrist_bone(g);
+  };
+  // A finger segment that leaves for one frame and comes back (a keypoint
+  // tracker that puts one point of a curled finger on the wrong side) is put
+  // half way between its neighbours: the hand stays valid.
+  ContinuityCounts counts;
+  std::vector<bool> mended(clip.frames.size(), false);
+  for (std::size_t f = 1; f + 1 < clip.frames.size(); ++f) {
+    bool any = false;
+    for (std::size_t b = 0; b < clip.skeleton.size(); ++b) {
+      if (!is_finger(b)) continue;
+      const glm::dquat prev = detail::quat_of(clip.frames[f - 1].bones[b]);
+      const glm::dquat cur = detail::quat_of(clip.frames[f].bones[b]);
+      const glm::dquat next = detail::quat_of(clip.frames[f + 1].bones[b]);
+      if (step_deg(prev, cur) <= max_deg || step_deg(prev, next) > max_deg) continue;
+      detail::set_axes(clip.frames[f].bones[b], glm::dmat3(glm::mat3_cast(slerp_short(prev, next, 0.5))));
+      any = true;
+    }
+    mended[f] = any;
+  }
   for (std::size_t f = 1; f < clip.frames.size(); ++f) {
     bool any = false;
     for (std::size_t b = 0; b < clip.skeleton.size(); ++b) {
       const glm::dquat prev = detail::quat_of(clip.frames[f - 1].bones[b]);
       glm::dquat cur = detail::quat_of(clip.frames[f].bones[b]);
-      const double d = 2 * std::acos(std::min(1.0, std::fabs(glm::dot(prev, cur)))) * 180 / kPi;
+      const double d = step_deg(prev, cur);
       if (d <= max_deg) continue;
       detail::set_axes(clip.frames[f].bones[b],
                        glm::dmat3(glm::mat3_cast(slerp_short(prev, cur, max_deg * 0.999 / d))));
+      if (is_finger(b)) {
+        mended[f] = true;
+        continue;
+      }
       clip.frames[f].valid &=
           static_cast<std::uint8_t>(~(1u << static_cast<unsigned>(clip.skeleton.bones[b].group)));
       any = true;
     }
-    changed += any;
+    counts.flagged += any;
   }
-  return changed;
+  for (const bool m : mended) counts.fingers += m;
+  return counts;
 }
 
 codec::FrameRate rate_from_fps(double fps) {

@@ -544,9 +544,11 @@ core::Result<codec::Clip> import_file(const std::string& path, const ImportOptio
   // it used to import as an empty clip that every later command refused.
   if (clip->frames.empty())
     return core::Error(ErrorCode::BadCount, "the file holds no frames: nothing to import").in_file(path);
-  const std::size_t limited = limit_rotation_steps(*clip);
-  clip->set_meta("continuity", std::to_string(limited) +
-                                   " frames with a rotation step over 80 deg limited and flagged invalid");
+  const ContinuityCounts limited = limit_rotation_steps(*clip);
+  clip->set_meta("continuity", std::to_string(limited.flagged) +
+                                   " frames with a rotation step over 80 deg limited and flagged invalid, " +
+                                   std::to_string(limited.fingers) +
+                                   " with a finger segment's step over 80 deg mended (the hand kept)");
   smooth_one_euro(*clip, o.smoothing);
   clip->set_meta("smoothing", o.smoothing.describe());
   char buf[64];

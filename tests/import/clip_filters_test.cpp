@@ -15,26 +15,26 @@ constexpr std::size_t kBone = 7;  // l_upper_arm
 
 // A clip whose bone 7 turns about Z by `deg(f)` degrees from rest, at `fps`.
 template <class F>
-codec::Clip turning_clip(std::size_t frames, std::uint32_t fps, F deg) {
+codec::Clip turning_clip(std::size_t frames, std::uint32_t fps, F deg, std::size_t bone = kBone) {
   codec::Clip clip;
   clip.rate = {fps, 1};
   for (std::size_t f = 0; f < frames; ++f) {
     codec::Frame fr = codec::rest_frame(clip.skeleton);
     const glm::mat3 r =
         glm::mat3_cast(glm::angleAxis(glm::radians(static_cast<float>(deg(f))), glm::vec3(0, 0, 1)));
-    const glm::mat3 rest(fr.bones[kBone].x_axis, fr.bones[kBone].y_axis, fr.bones[kBone].z_axis);
+    const glm::mat3 rest(fr.bones[bone].x_axis, fr.bones[bone].y_axis, fr.bones[bone].z_axis);
     const glm::mat3 m = r * rest;
-    fr.bones[kBone].x_axis = m[0];
-    fr.bones[kBone].y_axis = m[1];
-    fr.bones[kBone].z_axis = m[2];
+    fr.bones[bone].x_axis = m[0];
+    fr.bones[bone].y_axis = m[1];
+    fr.bones[bone].z_axis = m[2];
     clip.frames.push_back(fr);
   }
   return clip;
 }
 
-double angle_from_rest(const codec::Clip& clip, std::size_t f) {
-  return codec::angle_between_deg(test::local_quat(clip.frames[f].bones[kBone]),
-                                  test::local_quat(clip.skeleton.rest[kBone]));
+double angle_from_rest(const codec::Clip& clip, std::size_t f, std::size_t bone = kBone) {
+  return codec::angle_between_deg(test::local_quat(clip.frames[f].bones[bone]),
+                                  test::local_quat(clip.skeleton.rest[bone]));
 }
 
 TEST(Resample, HalvingTheRateKeepsEveryOtherFrameAndSlerpsBetween) {
@@ -106,12 +106,45 @@ TEST(OneEuro, ParsesSpecsAndReducesJitter) {
 
 TEST(ContinuityGuard, LimitsGlitchesAndFlagsThem) {
   codec::Clip clip = turning_clip(5, 25, [](std::size_t f) { return f == 2 ? 170.0 : 0.0; });
-  EXPECT_EQ(limit_rotation_steps(clip, 80.0), 1u);  // into the spike (back out is then < 80 deg)
+  const ContinuityCounts counts = limit_rotation_steps(clip, 80.0);
+  EXPECT_EQ(counts.flagged, 1u);  // into the spike (back out is then < 80 deg)
+  EXPECT_EQ(counts.fingers, 0u);
   EXPECT_NEAR(angle_from_rest(clip, 2), 80.0, 0.2);
   EXPECT_FALSE(clip.frames[2].group_valid(codec::Group::Body));
   EXPECT_TRUE(clip.frames[2].group_valid(codec::Group::Face));
   EXPECT_TRUE(clip.frames[1].group_valid(codec::Group::Body));
   EXPECT_TRUE(clip.frames[3].group_valid(codec::Group::Body));
+}
+
+// A finger segment's glitch keeps its hand valid: a one-frame spike is put
+// half way between its neighbours, a step that stays is limited and caught up.
+// The wrist's is a glitch of the whole hand, flagged as before.
+TEST(ContinuityGuard, AFingerSegmentsGlitchKeepsItsHand) {
+  const std::size_t finger = codec::finger_bone(codec::Group::RightHand, 3, 2);  // r_ring3
+  codec::Clip spike = turning_clip(
+      6, 25, [](std::size_t f) { return f == 2 ? 150.0 : 10.0 * f; }, finger);
+  ContinuityCounts counts = limit_rotation_steps(spike, 80.0);
+  EXPECT_EQ(counts.flagged, 0u);
+  EXPECT_EQ(counts.fingers, 1u);
+  EXPECT_NEAR(angle_from_rest(spike, 2, finger), 20.0, 0.2);  // between 10 and 30
+  for (std::size_t f = 0; f < 6; ++f) EXPECT_TRUE(spike.frames[f].group_valid(codec::Group::RightHand)) << f;
+
+  codec::Clip stays = turning_clip(
+      6, 25, [](std::size_t f) { return f >= 2 ? 170.0 : 0.0; }, finger);
+  counts = limit_rotation_steps(stays, 80.0);
+  EXPECT_EQ(counts.flagged, 0u);
+  EXPECT_EQ(counts.fingers, 2u);  // 80, then 160 (still over 80 from 80), then it has caught up
+  EXPECT_NEAR(angle_from_rest(stays, 2, finger), 80.0, 0.2);
+  EXPECT_NEAR(angle_from_rest(stays, 4, finger), 170.0, 0.2);
+  for (std::size_t f = 0; f < 6; ++f) EXPECT_TRUE(stays.frames[f].group_valid(codec::Group::RightHand)) << f;
+
+  const std::size_t wrist = codec::wrist_bone(codec::Group::RightHand);
+  codec::Clip hand = turning_clip(
+      5, 25, [](std::size_t f) { return f == 2 ? 170.0 : 0.0; }, wrist);
+  counts = limit_rotation_steps(hand, 80.0);
+  EXPECT_EQ(counts.flagged, 1u);
+  EXPECT_FALSE(hand.frames[2].group_valid(codec::Group::RightHand));
+  EXPECT_TRUE(hand.frames[3].group_valid(codec::Group::RightHand));
 }
 
 }  // namespace

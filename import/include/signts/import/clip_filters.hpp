@@ -56,11 +56,21 @@ std::size_t resampled_frames(const codec::Clip& clip, double fps);
 /// take memory no file justifies; import_file() refuses it (BadValue).
 inline constexpr std::size_t kMaxResampleGrowth = 64;
 
+/// What the continuity guard changed, in frames.
+struct ContinuityCounts {
+  std::size_t flagged = 0;  ///< frames with a step limited and its group flagged invalid
+  std::size_t fingers = 0;  ///< frames with a finger segment's step mended, the hand kept valid
+};
+
 /// Continuity guard: a bone whose local rotation turns by more than
 /// `max_deg` between consecutive frames (a tracking glitch: 80° per frame is
 /// ~2000°/s at 25 fps) is limited to `max_deg` toward its new value, and its
-/// group is flagged invalid in that frame. Returns the number of frames changed.
-std::size_t limit_rotation_steps(codec::Clip& clip, double max_deg = 80.0);
+/// group is flagged invalid in that frame. A finger segment (a hand bone other
+/// than the wrist) keeps its hand valid: one that leaves for a frame and comes
+/// back is put half way between its neighbours, one that stays away is limited
+/// (a keypoint tracker that misplaces one point of a curled finger otherwise
+/// lost the whole hand in that frame, and twice as many frames once resampled).
+ContinuityCounts limit_rotation_steps(codec::Clip& clip, double max_deg = 80.0);
 
 /// Frame rate ratio for a real rate: integers exactly, NTSC rates as N*1000/1001, else /1000.
 codec::FrameRate rate_from_fps(double fps);
