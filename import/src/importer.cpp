@@ -254,8 +254,8 @@ core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOption
   if (o.fixed_root) map.root_motion = false;
   details.has_rig = true;
   details.rig = map;
-  std::string up;
-  auto clip = detail::retarget_bvh(bvh, map, &up);
+  std::string up, twist;
+  auto clip = detail::retarget_bvh(bvh, map, &up, &twist);
   if (!clip) return clip.error().in_file(path);
   clip->rate = bvh_rate(bvh);
   if (o.source_fps > 0) {  // the rate it was captured at, over its Frame Time (as for keypoints)
@@ -264,6 +264,13 @@ core::Result<codec::Clip> import_bvh(const std::string& path, const ImportOption
   }
   clip->set_meta("source", base_name(path) + " (bvh, rig " + map.name + ")");
   if (!up.empty()) clip->set_meta("up_axis", up);
+  if (!twist.empty()) {
+    clip->set_meta("torso_twist", twist + " deg (the mean over the clip, turned back: the rig's zero pose)");
+    details.warnings.push_back(base_name(path) +
+                               ": the rig's torso bones are twisted against each other by " + twist +
+                               " deg on average over the clip: taken as its zero pose's convention and "
+                               "turned back (docs/format/import.md §3)");
+  }
   return clip;
 }
 

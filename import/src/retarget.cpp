@@ -39,6 +39,7 @@ struct Plan {
   std::vector<int> root_of;          // per source joint: its root joint
   glm::dmat3 w{1.0};
   glm::dmat3 h{1.0};
+  std::string twist_note;               // calibrate_torso_twist(): the torso bones turned
   double root_scale = 0;                // our mm per source unit (root motion), 0 = none
   std::vector<glm::dvec3> root_offset;  // per frame: pelvis offset from rest, object space, mm
 };
@@ -234,6 +235,8 @@ void plan_root_motion(const BvhData& bvh, const RigMap& map, const GlobalPose& r
     plan.root_offset[f] = plan.h * plan.w * ((p[f] - median) * plan.root_scale);
 }
 
+std::string calibrate_torso_twist(const BvhData& bvh, const RigMap& map, const GlobalPose& rest, Plan& plan);
+
 core::Result<Plan> make_plan(const BvhData& bvh, const RigMap& map) {
   const Skeleton& sk = Skeleton::standard();
   Plan plan;
@@ -276,7 +279,16 @@ core::Result<Plan> make_plan(const BvhData& bvh, const RigMap& map) {
       const int tb = tip_bone(sk, rest, b);
       if (tb >= 0) tip = plan.source[static_cast<std::size_t>(tb)];
     }
-    const auto dir = source_direction(bvh, plan, plan.source[b], tip);
+    auto dir = source_direction(bvh, plan, plan.source[b], tip);
+    // The head's segment goes up the skull. A head joint whose longest child is
+    // the jaw or an eye (SMPL-X: jaw, left_eye_smplhf, right_eye_smplhf) points
+    // forward and down, and the face looked at the floor: when that direction is
+    // over 60 degrees from the neck's, the neck's is taken (the skull sits on it).
+    if (dir && b == static_cast<std::size_t>(sk.find("head"))) {
+      const int neck = bvh.joints[static_cast<std::size_t>(plan.source[b])].parent;
+      const auto up = neck >= 0 ? source_direction(bvh, plan, neck, plan.source[b]) : std::nullopt;
+      if (up && glm::dot(*dir, *up) < 0.5) dir = up;
+    }
     const glm::dvec3 ours = rest.rotation[b] * glm::dvec3(0, 1, 0);
     const bool align_rest = dir && !map.signts_rest;
     const glm::dmat3 align =
@@ -285,8 +297,60 @@ core::Result<Plan> make_plan(const BvhData& bvh, const RigMap& map) {
     plan.offset[b] = turned ? glm::transpose(plan.w) * glm::transpose(h_rig) * align * rest.rotation[b]
                             : glm::transpose(plan.w) * align * rest.rotation[b];
   }
+  plan.twist_note = calibrate_torso_twist(bvh, map, rest, plan);
   plan_root_motion(bvh, map, rest, plan);
   return plan;
+}
+
+void source_globals(const BvhData& bvh, bool pin_root, std::size_t f, std::vector<glm::dmat3>& g);
+
+// A rig whose zero pose does not say which way its torso faces (Bandai-Namco's:
+// every bone along ±X, the pose built by the rotations; SMPL-X exports turned
+// from Z-up) leaves the rest alignment's twist about the bone a guess, and the
+// chest or the head came out turned by a quarter turn or more against the
+// pelvis, in every frame. A torso bone (spine to head) whose mean twist against
+// its parent over the clip passes kMaxMeanTwistDeg is turned back about its own
+// axis by that mean: no signer holds the chest or the head so far round for a
+// whole clip, so that mean is the rig's convention, not the motion. The pelvis
+// keeps the heading the hips give it (heading_correction). Returns the bones
+// turned, with their angles, for the note.
+constexpr double kMaxMeanTwistDeg = 60.0;
+std::string calibrate_torso_twist(const BvhData& bvh, const RigMap& map, const GlobalPose& rest, Plan& plan) {
+  const Skeleton& sk = Skeleton::standard();
+  if (map.pin_root || map.signts_rest || bvh.frame_count == 0) return {};
+  std::string note;
+  std::vector<glm::dmat3> src(bvh.joints.size());
+  const std::size_t step = std::max<std::size_t>(1, bvh.frame_count / 1000);  // at most ~1000 frames
+  for (const char* name : {"spine_lower", "spine_upper", "chest", "neck", "head"}) {
+    const auto b = static_cast<std::size_t>(sk.find(name));
+    if (plan.source[b] < 0) continue;
+    const auto p = static_cast<std::size_t>(sk.bones[b].parent);
+    const glm::dmat3 rest_rel = glm::transpose(rest.rotation[p]) * rest.rotation[b];
+    double sum_sin = 0, sum_cos = 0;
+    for (std::size_t f = 0; f < bvh.frame_count; f += step) {
+      source_globals(bvh, map.pin_root, f, src);
+      // Our global rotation of a bone of the chain (unmapped: rigid with its parent).
+      std::vector<glm::dmat3> ours(b + 1);
+      for (std::size_t k = 0; k <= b; ++k) {
+        const int kp = sk.bones[k].parent;
+        const glm::dmat3 pg = kp < 0 ? glm::dmat3(1.0) : ours[static_cast<std::size_t>(kp)];
+        const int j = plan.source[k];
+        ours[k] = j < 0 ? pg * axes_of(sk.rest[k])
+                        : plan.h * plan.w * src[static_cast<std::size_t>(j)] * plan.offset[k];
+      }
+      const glm::dquat q = glm::quat_cast(glm::transpose(rest_rel) * (glm::transpose(ours[p]) * ours[b]));
+      const double twist = 2 * std::atan2(q.y, q.w);
+      sum_sin += std::sin(twist);
+      sum_cos += std::cos(twist);
+    }
+    const double mean = std::atan2(sum_sin, sum_cos);
+    if (!(std::fabs(mean) * 180 / std::numbers::pi > kMaxMeanTwistDeg)) continue;
+    plan.offset[b] = plan.offset[b] * glm::dmat3(glm::mat3_cast(glm::angleAxis(-mean, glm::dvec3(0, 1, 0))));
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s %+.0f", name, mean * 180 / std::numbers::pi);
+    note += (note.empty() ? "" : ", ") + std::string(buf);
+  }
+  return note;
 }
 
 void source_globals(const BvhData& bvh, bool pin_root, std::size_t f, std::vector<glm::dmat3>& g) {
@@ -446,7 +510,8 @@ core::Result<void> check_positions(const BvhData& bvh, const codec::Clip& clip, 
 
 }  // namespace
 
-core::Result<codec::Clip> retarget_bvh(const BvhData& source, const RigMap& map, std::string* up_note) {
+core::Result<codec::Clip> retarget_bvh(const BvhData& source, const RigMap& map, std::string* up_note,
+                                       std::string* twist_note) {
   // A world whose up is not +Y (Z-up mocap: Vicon, 3ds Max) is turned first (import.md §3).
   BvhData turned;
   const BvhData* use = &source;
@@ -461,6 +526,7 @@ core::Result<codec::Clip> retarget_bvh(const BvhData& source, const RigMap& map,
   }
   const BvhData& bvh = *use;
   SIGNTS_ASSIGN_OR_RETURN(const Plan plan, make_plan(bvh, map));
+  if (twist_note) *twist_note = plan.twist_note;
   codec::Clip clip;
   std::uint8_t valid = 0;
   for (std::size_t b = 0; b < clip.skeleton.size(); ++b)

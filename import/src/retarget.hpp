@@ -12,6 +12,7 @@ namespace signts::import::detail {
 /// Errors: NotFound when the map names a joint the BVH lacks. A body rig whose
 /// motion stands along another axis than +Y is turned to +Y first; `up_note`
 /// then says so ("+Z (...): turned to +Y").
-core::Result<codec::Clip> retarget_bvh(const BvhData& bvh, const RigMap& map, std::string* up_note = nullptr);
+core::Result<codec::Clip> retarget_bvh(const BvhData& bvh, const RigMap& map, std::string* up_note = nullptr,
+                                       std::string* twist_note = nullptr);
 
 }  // namespace signts::import::detail

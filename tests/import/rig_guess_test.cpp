@@ -16,6 +16,7 @@
 
 #include "golden.hpp"
 #include "import_test_util.hpp"
+#include "signts/codec/bone_set.hpp"
 #include "signts/codec/skeleton.hpp"
 #include "signts/core/file.hpp"
 #include "signts/import/bvh.hpp"
@@ -1024,6 +1025,80 @@ TEST(RigGuess, CmuOriginalRig) {
                                                    {"r_index2", "RightHandIndex1"},
                                                    {"r_thumb2", "RThumb"}};
   EXPECT_EQ(as_map(*m), want) << format_rig_map(*m);
+}
+
+// A CMU-like rig; `turn` rotates everything above Spine1 in the zero pose by a
+// quarter turn about +Y, and the motion turns Spine1 back in every frame (as a
+// rig whose zero pose says nothing of its torso's facing, Bandai-Namco's):
+// the posed body is the same. `jaw`: the head's only child is a jaw, forward
+// and down (SMPL-X), instead of an end site above it.
+std::string torso_rig(bool turn, bool jaw) {
+  const auto r = [turn](glm::dvec3 v) { return turn ? glm::dvec3(v.z, v.y, -v.x) : v; };  // Ry(+90)
+  std::vector<std::tuple<std::string, std::string, glm::dvec3>> rows = {
+      {"Hips", "", {0, 0, 0}},        {"LowerBack", "Hips", {0, 2, 0}}, {"Spine", "LowerBack", {0, 2, 0}},
+      {"Spine1", "Spine", {0, 2, 0}}, {"Neck", "Spine1", {0, 2, 0}},    {"Head", "Neck", {0, 1, 0}}};
+  if (jaw) rows.push_back({"Jaw", "Head", r({0, -0.5, 1})});
+  for (const std::string side : {"Left", "Right"}) {
+    const double x = side == "Left" ? 1 : -1;
+    rows.push_back({side + "UpLeg", "Hips", {x, -1, 0}});
+    rows.push_back({side + "Leg", side + "UpLeg", {0, -7, 0}});
+    rows.push_back({side + "Foot", side + "Leg", {0, -7, 0}});
+    rows.push_back({side + "Shoulder", "Spine1", r({x, 1, 0})});
+    rows.push_back({side + "Arm", side + "Shoulder", r({2 * x, 0, 0})});
+    rows.push_back({side + "ForeArm", side + "Arm", r({5 * x, 0, 0})});
+    rows.push_back({side + "Hand", side + "ForeArm", r({4 * x, 0, 0})});
+  }
+  std::string text = bvh_from(rows);
+  text = text.substr(0, text.find("MOTION"));
+  // Joint order as written: depth first, children in row order.
+  std::vector<std::string> order;
+  std::function<void(const std::string&)> walk = [&](const std::string& n) {
+    order.push_back(n);
+    for (const auto& [name, parent, offset] : rows)
+      if (parent == n) walk(name);
+  };
+  walk("Hips");
+  std::string frame = "0 90 0 0 0 0";
+  for (std::size_t j = 1; j < order.size(); ++j)
+    frame += order[j] == "Spine1" && turn ? " 0 0 -90" : " 0 0 0";
+  return text + "MOTION\nFrames: 3\nFrame Time: 0.04\n" + frame + "\n" + frame + "\n" + frame + "\n";
+}
+
+glm::vec3 global_axis(const codec::Clip& clip, std::size_t frame, const char* bone, int axis) {
+  codec::BoneSet set(clip.skeleton, clip.frames[frame].bones);
+  set.to_global();
+  const codec::Bone& b = set.bone(static_cast<std::size_t>(clip.skeleton.find(bone)));
+  return axis == 0 ? b.x_axis : axis == 1 ? b.y_axis : b.z_axis;
+}
+
+TEST(RigGuess, ATorsoTwistedByTheRigsZeroPoseIsTurnedBack) {
+  ImportDetails d;
+  const auto plain = write_temp("torso_plain.bvh", torso_rig(false, false));
+  auto want = import_file(plain.string(), {}, &d);
+  ASSERT_TRUE(want.ok()) << want.error().message();
+  EXPECT_EQ(want->meta_value("torso_twist"), "");
+  for (const auto& w : d.warnings) EXPECT_EQ(w.find("twisted"), std::string::npos) << w;
+  const auto turned = write_temp("torso_turned.bvh", torso_rig(true, false));
+  auto got = import_file(turned.string(), {}, &d);
+  ASSERT_TRUE(got.ok()) << got.error().message();
+  EXPECT_EQ(got->meta_value("torso_twist").rfind("chest ", 0), 0u) << got->meta_value("torso_twist");
+  ASSERT_FALSE(d.warnings.empty());
+  EXPECT_NE(d.warnings.back().find("torso bones are twisted against each other by chest"), std::string::npos)
+      << d.warnings.back();
+  for (const char* bone : {"pelvis", "spine_lower", "chest", "neck", "head", "l_upper_arm", "r_forearm"})
+    for (int axis = 0; axis < 3; ++axis) {
+      // The arms point where the source's do; their roll about themselves stays the rig's (import.md §13).
+      if (std::string_view(bone).find("arm") != std::string_view::npos && axis != 1) continue;
+      const glm::vec3 a = global_axis(*want, 1, bone, axis), b = global_axis(*got, 1, bone, axis);
+      EXPECT_GT(glm::dot(a, b), 0.999f) << bone << " axis " << axis;
+    }
+  // The head's segment up the skull, not toward the jaw.
+  const auto jaw = write_temp("torso_jaw.bvh", torso_rig(false, true));
+  auto head = import_file(jaw.string(), {}, &d);
+  ASSERT_TRUE(head.ok()) << head.error().message();
+  EXPECT_GT(glm::dot(global_axis(*head, 1, "head", 1), global_axis(*want, 1, "head", 1)), 0.999f);
+  EXPECT_GT(glm::dot(global_axis(*head, 1, "head", 2), global_axis(*want, 1, "head", 2)), 0.999f);
+  for (const auto& p : {plain, turned, jaw}) fs::remove(p);
 }
 
 TEST(RigGuess, HandOnlyRigTakesItsSideFromTheFileName) {
