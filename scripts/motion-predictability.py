@@ -71,7 +71,7 @@ ORDER = 3  # steps the oracle predictor looks back at
 # cubic (covering thickness 1.4635 against 2.7207), 0.30 bit a coded component.
 LATTICE = 2**0.30
 # F for a clip with no group valid for 2 x ORDER predicted frames: the largest factor the 32
-# real clips give (1.49, viewer_openpose_v01), rounded up.
+# real clips give (1.43-1.49 as they import now and before session 22), rounded up.
 ASSUMED_FACTOR = 1.5
 
 
