@@ -14,6 +14,7 @@ namespace {
 
 constexpr double kShoulderWidthMm = 360;
 constexpr float kMinBodyConfidence = 0.3f;
+constexpr float kMinHandConfidence = 0.2f;  // median of a hand's 21 points (fill_hand)
 
 std::string norm(std::string_view s) {
   std::string out;
@@ -114,8 +115,20 @@ void fill_hand(const KeypointData& d, const KeypointComponent* c, std::size_t si
   if (!c || c->points.size() != 21) return;
   const Axes a = axes_for(d, c);
   s.hand_3d[side] = a.use_z;
-  for (std::size_t f = 0; f < s.frames.size(); ++f)
-    for (std::size_t i = 0; i < 21; ++i) s.frames[f].hand[side][i] = convert(d.at(f, c->first + i), a, 0.0f);
+  for (std::size_t f = 0; f < s.frames.size(); ++f) {
+    auto& hand = s.frames[f].hand[side];
+    std::array<float, 21> conf;
+    for (std::size_t i = 0; i < 21; ++i) {
+      hand[i] = convert(d.at(f, c->first + i), a, 0.0f);
+      conf[i] = hand[i].conf;
+    }
+    // OpenPose writes a hand for every person, with confidences of 0.01-0.2 where
+    // it found none: a hand whose median point is under kMinHandConfidence is a
+    // guess, and missing (MediaPipe's hands are 1.0, MMPose's 0.6-0.7 in the median).
+    std::nth_element(conf.begin(), conf.begin() + 10, conf.end());
+    if (conf[10] < kMinHandConfidence)
+      for (Pt& pt : hand) pt.ok = false;
+  }
 }
 
 Pt mean(const Pt& a, const Pt& b) { return {0.5 * (a.p + b.p), a.ok && b.ok, std::min(a.conf, b.conf)}; }

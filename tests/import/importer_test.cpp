@@ -99,6 +99,35 @@ TEST(Importer, ReadsADirectoryOfOpenPoseFrames) {
 // docs/format/import.md §9: keypoints of which no frame fits anything (no person in
 // any frame, or every confidence 0) are refused, not imported into a clip at rest
 // flagged invalid throughout; one frame with a person is enough.
+// OpenPose writes both hands for every person, with confidences of 0.01-0.2
+// where it found no hand: such a hand (its median point under 0.2) is
+// missing, not fitted from noise; a hand it saw imports.
+TEST(Importer, AnOpenPoseHandOfNoiseLevelConfidencesIsMissing) {
+  const fs::path dir = fs::temp_directory_path() / "signts_openpose_hand_conf";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (int k = 0; k < 10; ++k) {
+    std::string hand;
+    const float c = k < 5 ? 0.6f : 0.05f;
+    for (int i = 0; i < 21; ++i) {
+      const int finger = i == 0 ? 0 : (i - 1) / 4, seg = i == 0 ? 0 : (i - 1) % 4 + 1;
+      const float x = 420.0f + (i == 0 ? 0.0f : (finger - 2) * 10.0f), y = 520.0f + seg * 12.0f;
+      hand += (i ? "," : "") + std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(c);
+    }
+    std::string text = frame(0);
+    text.insert(text.rfind("]}]}") + 1, ",\"hand_right_keypoints_2d\":[" + hand + "]");
+    write(dir / ("take_00000000000" + std::to_string(k) + "_keypoints.json"), text);
+  }
+  ImportOptions o;
+  o.source_fps = 25;
+  auto clip = import_file(dir.string(), o);
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  ASSERT_EQ(clip->frames.size(), 10u);
+  for (std::size_t f = 0; f < 10; ++f)
+    EXPECT_EQ(clip->frames[f].group_valid(codec::Group::RightHand), f < 5) << f;
+  fs::remove_all(dir);
+}
+
 TEST(Importer, KeypointsWithNoOneInAnyFrameAreRefused) {
   const fs::path dir = fs::temp_directory_path() / "signts_openpose_nobody";
   // Every confidence 0: the same points, unseen.
