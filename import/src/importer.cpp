@@ -380,7 +380,7 @@ core::Result<codec::Clip> import_keypoints(const std::string& path, MotionFormat
     details.warnings.push_back(
         base_name(path) + ": " + std::to_string(data.non_finite_numbers) +
         " NaN or Infinity values (not JSON; Python's json.dump writes them) are read as "
-        "missing points");
+        "out of range: a point holding one is missing");
   if (data.frames_3d_only > 0)
     details.warnings.push_back(base_name(path) + ": " + std::to_string(data.frames_3d_only) +
                                " frames hold 3-D keypoints (*_keypoints_3d) where the 2-D array is empty: "

@@ -353,7 +353,10 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
     }
     const std::string id =
         d["image_id"].is_string() ? d["image_id"].get<std::string>() : d["image_id"].dump();
-    if (d.contains("score") && d["score"].is_number()) score[e] = d["score"].get<double>();
+    if (d.contains("score") && d["score"].is_number()) {
+      const double v = d["score"].get<double>();
+      score[e] = std::isfinite(v) && std::fabs(v) < 1e30 ? v : 0.0;  // NaN (1e300 here) wins nothing
+    }
     const auto it = std::find(ids.begin(), ids.end(), id);
     if (it == ids.end()) {
       ids.push_back(id);
@@ -372,9 +375,15 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
   auto body_of = [&](std::size_t entry) {
     BodyPoints b;
     const json& kp = doc[entry]["keypoints"];
+    // As put_point() takes them: a point with a value out of range (a NaN or
+    // Infinity token, read as 1e300) is unseen, and does not move the centre.
     const auto value = [&](std::size_t j) { return kp[j].is_number() ? kp[j].get<double>() : 0.0; };
-    for (std::size_t k = 0; k < body_points; ++k)
-      b.p.push_back({value(3 * k), value(3 * k + 1), value(3 * k + 2)});
+    for (std::size_t k = 0; k < body_points; ++k) {
+      const double x = value(3 * k), y = value(3 * k + 1), c = value(3 * k + 2);
+      const bool ok =
+          std::isfinite(x + y + c) && std::fabs(x) < 1e30 && std::fabs(y) < 1e30 && std::fabs(c) < 1e30;
+      b.p.push_back({ok ? x : 0.0, ok ? y : 0.0, ok ? c : 0.0});
+    }
     return b;
   };
   // Images in frame order, so that each choice sees the frames before it.

@@ -427,7 +427,7 @@ TEST(Importer, MmposeNanValuesImportAsMissingPointsWithAWarning) {
     ASSERT_EQ(d.warnings.size(), 1u) << lost;
     EXPECT_NE(
         d.warnings[0].find("1 NaN or Infinity values (not JSON; Python's json.dump writes them) are read as "
-                           "missing points"),
+                           "out of range: a point holding one is missing"),
         std::string::npos)
         << d.warnings[0];
   }
@@ -437,6 +437,37 @@ TEST(Importer, MmposeNanValuesImportAsMissingPointsWithAWarning) {
 // AlphaPose results: one entry per person and image; frames by the number in
 // the image name (an image without a person is a missing frame), the person
 // with the highest score in each; OpenPose's COCO model (18 points) too.
+// A NaN in one person's point (AlphaPose results written by Python) makes that
+// point unseen for the choice of the signer too: it put that person's centre
+// 1e300 away, and the bystander was followed for the rest of the clip. A NaN
+// score wins nothing.
+TEST(Importer, AlphaPoseNanPointsDoNotHandTheSignerOver) {
+  const fs::path path = fs::temp_directory_path() / "signts_alphapose_nan.json";
+  auto entry = [](int image, const std::string& score, bool raise, bool nan_wrist) {
+    std::string kp;
+    std::size_t i = 0;
+    for (const auto& p : keypoints_of(17, raise)) {
+      const bool nan = nan_wrist && i == 9;  // COCO left_wrist
+      kp += (kp.empty() ? "" : ",") + (nan ? std::string("NaN") : std::to_string(p[0])) + "," +
+            std::to_string(p[1]) + ",0.9";
+      ++i;
+    }
+    return "{\"image_id\":\"frame_000" + std::to_string(image) + ".jpg\",\"keypoints\":[" + kp +
+           "],\"score\":" + score + "}";
+  };
+  std::string text = "[";
+  for (int f = 0; f < 5; ++f)
+    text += std::string(f ? "," : "") + entry(f, "2.9", true, f == 2) + "," +
+            entry(f, f == 0 ? "NaN" : "1.0", false, false);
+  write(path, text + "]");
+  ImportDetails d;
+  auto clip = import_file(path.string(), {}, &d);
+  ASSERT_TRUE(clip.ok()) << clip.error().message();
+  ASSERT_EQ(clip->frames.size(), 5u);
+  for (std::size_t f : {0u, 1u, 3u, 4u}) EXPECT_TRUE(right_forearm_raised(*clip, f)) << f;
+  fs::remove(path);
+}
+
 TEST(Importer, AlphaPoseResultsAndOpenPoseCocoImport) {
   const fs::path path = fs::temp_directory_path() / "signts_alphapose.json";
   auto entry = [](const std::string& image, double score, bool raise, std::size_t n) {
