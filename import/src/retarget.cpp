@@ -314,7 +314,11 @@ void source_globals(const BvhData& bvh, bool pin_root, std::size_t f, std::vecto
 // whole clip, so that mean is the rig's convention, not the motion. The pelvis
 // keeps the heading the hips give it (heading_correction). Returns the bones
 // turned, with their angles, for the note.
-constexpr double kMaxMeanTwistDeg = 60.0;
+// The neck and the head turn further than the spine: a signer who looks aside
+// for a whole short clip stays so (a role shift); the rigs this is for are off
+// by a quarter turn or more. And the twists must agree (their resultant over
+// 0.7 of the samples), or the mean of a twist that swings says nothing.
+constexpr double kMaxMeanTwistDeg = 60.0, kMaxMeanHeadTwistDeg = 80.0, kMinTwistConcentration = 0.7;
 std::string calibrate_torso_twist(const BvhData& bvh, const RigMap& map, const GlobalPose& rest, Plan& plan) {
   const Skeleton& sk = Skeleton::standard();
   if (map.pin_root || map.signts_rest || bvh.frame_count == 0) return {};
@@ -326,8 +330,9 @@ std::string calibrate_torso_twist(const BvhData& bvh, const RigMap& map, const G
     if (plan.source[b] < 0) continue;
     const auto p = static_cast<std::size_t>(sk.bones[b].parent);
     const glm::dmat3 rest_rel = glm::transpose(rest.rotation[p]) * rest.rotation[b];
-    double sum_sin = 0, sum_cos = 0;
+    double sum_sin = 0, sum_cos = 0, samples = 0;
     for (std::size_t f = 0; f < bvh.frame_count; f += step) {
+      ++samples;
       source_globals(bvh, map.pin_root, f, src);
       // Our global rotation of a bone of the chain (unmapped: rigid with its parent).
       std::vector<glm::dmat3> ours(b + 1);
@@ -344,7 +349,10 @@ std::string calibrate_torso_twist(const BvhData& bvh, const RigMap& map, const G
       sum_cos += std::cos(twist);
     }
     const double mean = std::atan2(sum_sin, sum_cos);
-    if (!(std::fabs(mean) * 180 / std::numbers::pi > kMaxMeanTwistDeg)) continue;
+    const bool head = std::string_view(name) == "neck" || std::string_view(name) == "head";
+    if (!(std::fabs(mean) * 180 / std::numbers::pi > (head ? kMaxMeanHeadTwistDeg : kMaxMeanTwistDeg)) ||
+        std::hypot(sum_sin, sum_cos) < kMinTwistConcentration * samples)
+      continue;
     plan.offset[b] = plan.offset[b] * glm::dmat3(glm::mat3_cast(glm::angleAxis(-mean, glm::dvec3(0, 1, 0))));
     char buf[64];
     std::snprintf(buf, sizeof buf, "%s %+.0f", name, mean * 180 / std::numbers::pi);

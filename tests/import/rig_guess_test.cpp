@@ -1032,7 +1032,7 @@ TEST(RigGuess, CmuOriginalRig) {
 // rig whose zero pose says nothing of its torso's facing, Bandai-Namco's):
 // the posed body is the same. `jaw`: the head's only child is a jaw, forward
 // and down (SMPL-X), instead of an end site above it.
-std::string torso_rig(bool turn, bool jaw) {
+std::string torso_rig(bool turn, bool jaw, double head_deg = 0) {
   const auto r = [turn](glm::dvec3 v) { return turn ? glm::dvec3(v.z, v.y, -v.x) : v; };  // Ry(+90)
   std::vector<std::tuple<std::string, std::string, glm::dvec3>> rows = {
       {"Hips", "", {0, 0, 0}},        {"LowerBack", "Hips", {0, 2, 0}}, {"Spine", "LowerBack", {0, 2, 0}},
@@ -1060,7 +1060,9 @@ std::string torso_rig(bool turn, bool jaw) {
   walk("Hips");
   std::string frame = "0 90 0 0 0 0";
   for (std::size_t j = 1; j < order.size(); ++j)
-    frame += order[j] == "Spine1" && turn ? " 0 0 -90" : " 0 0 0";
+    frame += order[j] == "Spine1" && turn ? " 0 0 -90"
+             : order[j] == "Head"         ? " 0 0 " + std::to_string(head_deg)
+                                          : " 0 0 0";
   return text + "MOTION\nFrames: 3\nFrame Time: 0.04\n" + frame + "\n" + frame + "\n" + frame + "\n";
 }
 
@@ -1098,7 +1100,15 @@ TEST(RigGuess, ATorsoTwistedByTheRigsZeroPoseIsTurnedBack) {
   ASSERT_TRUE(head.ok()) << head.error().message();
   EXPECT_GT(glm::dot(global_axis(*head, 1, "head", 1), global_axis(*want, 1, "head", 1)), 0.999f);
   EXPECT_GT(glm::dot(global_axis(*head, 1, "head", 2), global_axis(*want, 1, "head", 2)), 0.999f);
-  for (const auto& p : {plain, turned, jaw}) fs::remove(p);
+  // A signer who looks aside for the whole clip (70 degrees) is left so.
+  const auto aside = write_temp("torso_aside.bvh", torso_rig(false, false, 70));
+  auto look = import_file(aside.string(), {}, &d);
+  ASSERT_TRUE(look.ok()) << look.error().message();
+  EXPECT_EQ(look->meta_value("torso_twist"), "");
+  const glm::vec3 face = global_axis(*look, 1, "head", 2);
+  EXPECT_NEAR(face.x, std::sin(glm::radians(70.0f)), 0.02f);
+  EXPECT_NEAR(face.z, std::cos(glm::radians(70.0f)), 0.02f);
+  for (const auto& p : {plain, turned, jaw, aside}) fs::remove(p);
 }
 
 TEST(RigGuess, HandOnlyRigTakesItsSideFromTheFileName) {
