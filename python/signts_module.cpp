@@ -226,8 +226,16 @@ void check_shape(const FloatArray& a, const char* name, py::ssize_t frames, py::
 }
 
 codec::FrameRate rate_argument(const py::object& fps) {
+  if (py::isinstance<py::bool_>(fps))
+    bad_argument("fps must be a number or (numerator, denominator), not a bool");
   if (py::isinstance<py::tuple>(fps) || py::isinstance<py::list>(fps)) {
-    const auto t = fps.cast<std::vector<long long>>();
+    std::vector<long long> t;
+    try {
+      t = fps.cast<std::vector<long long>>();
+    } catch (const py::cast_error&) {
+      bad_argument("fps as (numerator, denominator) must be two integers, not " +
+                   py::repr(fps).cast<std::string>());
+    }
     if (t.size() != 2 || t[0] <= 0 || t[1] <= 0 || t[0] > 0xFFFFFFFFLL || t[1] > 0xFFFFFFFFLL ||
         static_cast<double>(t[0]) / static_cast<double>(t[1]) < 0.01 ||
         static_cast<double>(t[0]) / static_cast<double>(t[1]) > 1000)
@@ -235,7 +243,13 @@ codec::FrameRate rate_argument(const py::object& fps) {
           "fps as (numerator, denominator) must be two positive integers, 0.01 to 1000 frames a second");
     return {static_cast<std::uint32_t>(t[0]), static_cast<std::uint32_t>(t[1])};
   }
-  const double f = fps.cast<double>();
+  double f = 0;
+  try {
+    f = fps.cast<double>();
+  } catch (const py::cast_error&) {
+    bad_argument("fps must be a number or (numerator, denominator), not " +
+                 py::repr(fps).cast<std::string>());
+  }
   if (!(f >= 0.01 && f <= 1000))
     bad_argument("fps must be 0.01 to 1000 frames a second, not " + py::repr(fps).cast<std::string>());
   return signts::import::rate_from_fps(f);
@@ -264,7 +278,11 @@ codec::Clip clip_from_arrays(
   std::vector<glm::mat3> rot(codec::kBoneCount);
   for (py::ssize_t i = 0; i < n; ++i) {
     for (py::ssize_t k = 0; k < static_cast<py::ssize_t>(codec::kBoneCount); ++k) {
-      const double x = q(i, k, 0), y = q(i, k, 1), z = q(i, k, 2), w = q(i, k, 3);
+      // Scaled by the largest component first: (1e200, 0, 0, 0) is a rotation too.
+      const double big = std::max(
+          {std::fabs(q(i, k, 0)), std::fabs(q(i, k, 1)), std::fabs(q(i, k, 2)), std::fabs(q(i, k, 3))});
+      const double sc = big > 0 && std::isfinite(big) ? big : 1.0;
+      const double x = q(i, k, 0) / sc, y = q(i, k, 1) / sc, z = q(i, k, 2) / sc, w = q(i, k, 3) / sc;
       const double norm = std::sqrt(x * x + y * y + z * z + w * w);
       if (!std::isfinite(norm) || norm < 1e-6)
         bad_argument(at("quaternions", i, k) + " is " + (std::isfinite(norm) ? "zero" : "not finite") +
@@ -886,13 +904,14 @@ class Warning(UserWarning):
           "__len__", [](const codec::Clip& c) { return c.frames.size(); }, "Number of frames.")
       .def_static(
           "from_arrays", &clip_from_arrays, py::arg("quaternions"), py::arg("positions") = py::none(),
-          py::kw_only(), py::arg("valid") = py::none(), py::arg("fps") = 25.0, py::arg("space") = "local",
+          py::kw_only(), py::arg("valid") = py::none(), py::arg("fps") = 25.0, py::arg("space") = "global",
           py::arg("meta") = std::vector<std::pair<std::string, std::string>>{},
           "A clip of the standard skeleton from arrays, as quaternions() and positions() give "
           "them: quaternions frames x 78 x 4 (x, y, z, w; normalised here), positions frames x 78 x 3 "
           "in mm (None: the skeleton's joints), valid frames x 4 bool (None: every group captured), "
-          "fps a number or (numerator, denominator), space 'local' (each bone in its parent's frame) "
-          "or 'global' (object space), meta a list of (key, value) notes. Bone lengths are the "
+          "fps a number or (numerator, denominator), space 'global' (object space, the default, as "
+          "quaternions() and positions() give them by default) or 'local' (each bone in its parent's "
+          "frame), meta a list of (key, value) notes. Bone lengths are the "
           "skeleton's. Raises signts.DataError naming the array and [frame, bone] of a bad value.")
       .def("__repr__", &clip_repr);
 

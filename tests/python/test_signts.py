@@ -59,13 +59,20 @@ def test_clip_from_arrays_round_trips_and_refuses_bad_values(tmp_path, clip):
         np.testing.assert_allclose(back.quaternions(), clip.quaternions(), atol=1e-5)
         np.testing.assert_allclose(back.positions(), clip.positions(), atol=2e-3)
         assert (back.valid() == valid).all()
+    # The defaults are those of quaternions() and positions(): object space.
+    same = signts.Clip.from_arrays(clip.quaternions(), clip.positions(), valid=valid)
+    np.testing.assert_allclose(same.positions(), clip.positions(), atol=2e-3)
+    # Huge but finite quaternions are rotations too.
+    big = clip.quaternions("local").astype(np.float64) * 1e200
+    np.testing.assert_allclose(signts.Clip.from_arrays(big, space="local").quaternions("local"),
+                               clip.quaternions("local"), atol=1e-5)
     # Without positions the joints are the skeleton's; a global rotation is still the one given.
     rest = signts.Clip.from_arrays(clip.quaternions(), space="global", fps=50)
     np.testing.assert_allclose(rest.quaternions(), clip.quaternions(), atol=1e-5)
     assert rest.rate == (50, 1) and dict(rest.meta)["source"].startswith("numpy arrays")
     # Not normalised, lists, an NTSC rate, notes of one's own.
     q = (clip.quaternions("local") * 3.0).tolist()
-    mine = signts.Clip.from_arrays(q, fps=29.97, meta=[("source", "my model")])
+    mine = signts.Clip.from_arrays(q, fps=29.97, space="local", meta=[("source", "my model")])
     np.testing.assert_allclose(np.linalg.norm(mine.quaternions(), axis=2), 1.0, atol=1e-5)
     assert mine.rate == (30000, 1001) and mine.meta == [("source", "my model")]
     assert len(signts.decode(signts.encode(mine, "v4"))) == len(clip)
@@ -88,6 +95,9 @@ def test_clip_from_arrays_round_trips_and_refuses_bad_values(tmp_path, clip):
         (dict(quaternions=q, valid=np.ones((50, 3), bool)), r"shape \(50, 4\)"),
         (dict(quaternions=q, fps=0), "fps must be"),
         (dict(quaternions=q, fps=(25, 0)), "two positive integers"),
+        (dict(quaternions=q, fps=(30000.5, 1001)), "two integers"),
+        (dict(quaternions=q, fps="fast"), "fps must be a number"),
+        (dict(quaternions=q, fps=True), "not a bool"),
         (dict(quaternions=q, space="world"), "space must be"),
     ]
     for kwargs, message in bad:
