@@ -7,10 +7,12 @@ velocity, chosen backward-adaptively: docs/format/v4.md §6) and codes what the
 prediction misses at the tolerance asked. This script asks how much of that
 miss a better predictor could remove. For each group (body, face, left and
 right hand) of each clip it takes the points v4's error is measured at: every
-bone's joint and its three shell vertices (30 mm along X', Y' and Z', as
-`signts eval` places them), in object space, on the frames whose group is
-valid with the four frames before. On those frames it measures the residual
-(input minus prediction, RMS over the group's coordinates, mm) of:
+bone's joint, its three shell vertices (30 mm along X', Y' and Z', as
+`signts eval` places them) and its children's joints, in its parent's frame
+(what is left to code once the parent is known; the root's in object space),
+on the frames whose group is valid with the four frames before. On those
+frames it measures the residual (input minus prediction, RMS over the
+group's coordinates, mm) of:
 
   hold      p[n-1]
   velocity  2 p[n-1] - p[n-2]

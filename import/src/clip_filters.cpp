@@ -158,6 +158,17 @@ ContinuityCounts limit_rotation_steps(codec::Clip& clip, double max_deg) {
   // half way between its neighbours: the hand stays valid.
   ContinuityCounts counts;
   std::vector<bool> mended(clip.frames.size(), false);
+  // The first frame has no frame before it: a finger segment far from the next two,
+  // which agree, is the glitch, and takes the next frame's rotation.
+  for (std::size_t b = 0; clip.frames.size() >= 3 && b < clip.skeleton.size(); ++b) {
+    if (!is_finger(b)) continue;
+    const glm::dquat q0 = detail::quat_of(clip.frames[0].bones[b]);
+    const glm::dquat q1 = detail::quat_of(clip.frames[1].bones[b]);
+    const glm::dquat q2 = detail::quat_of(clip.frames[2].bones[b]);
+    if (step_deg(q0, q1) <= max_deg || step_deg(q0, q2) <= max_deg || step_deg(q1, q2) > max_deg) continue;
+    detail::set_axes(clip.frames[0].bones[b], detail::axes_of(clip.frames[1].bones[b]));
+    mended[0] = true;
+  }
   for (std::size_t f = 1; f + 1 < clip.frames.size(); ++f) {
     bool any = false;
     for (std::size_t b = 0; b < clip.skeleton.size(); ++b) {

@@ -138,6 +138,15 @@ TEST(ContinuityGuard, AFingerSegmentsGlitchKeepsItsHand) {
   EXPECT_NEAR(angle_from_rest(stays, 4, finger), 170.0, 0.2);
   for (std::size_t f = 0; f < 6; ++f) EXPECT_TRUE(stays.frames[f].group_valid(codec::Group::RightHand)) << f;
 
+  // A glitch in the first frame, which has no frame before it: it takes the next one's.
+  codec::Clip first = turning_clip(
+      5, 25, [](std::size_t f) { return f == 0 ? 150.0 : 10.0 * f; }, finger);
+  counts = limit_rotation_steps(first, 80.0);
+  EXPECT_EQ(counts.flagged, 0u);
+  EXPECT_EQ(counts.fingers, 1u);
+  EXPECT_NEAR(angle_from_rest(first, 0, finger), 10.0, 0.2);
+  EXPECT_NEAR(angle_from_rest(first, 1, finger), 10.0, 0.2);
+
   const std::size_t wrist = codec::wrist_bone(codec::Group::RightHand);
   codec::Clip hand = turning_clip(
       5, 25, [](std::size_t f) { return f == 2 ? 170.0 : 0.0; }, wrist);
