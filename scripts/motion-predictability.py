@@ -46,7 +46,7 @@ is the most a better quantiser cell could win (the best 3-D lattice for a
 largest error, body-centred cubic, needs 1.86 times fewer cells than a
 cubic grid: 0.30 bit a coded component). A clip whose bound is over a rate
 cannot reach it by a better linear predictor, the targets' slack, cheaper
-random access and a better quantiser together. docs/codecs.md ("What a better predictor could win")
+random access and a better quantiser together. docs/codecs.md ("What a better codec could still win")
 holds the figures.
 
 Usage: PYTHONPATH=build/python scripts/motion-predictability.py [--json] [--eval] CLIP.baf...

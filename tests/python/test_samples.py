@@ -31,19 +31,25 @@ def test_scripts_report_bad_input(tmp_path):
     assert not (tmp_path / "x.png").exists()
 
 
-def test_motion_jitter_tells_smooth_motion_from_a_tracker(tmp_path):
-    """scripts/motion-jitter.py (docs/codecs.md): the generator's smooth hands stay
-    under the 1 mm tolerance, the bundled tracker clip's hands are well over it."""
+def smooth_and_tracker_report(tmp_path, name):
+    """Runs scripts/NAME --json on the generator's smooth clip and the bundled tracker
+    clip; returns the script's path and its "clips"."""
     import json
 
     import signts
 
     smooth = tmp_path / "smooth.baf"
     signts.write_baf(str(smooth), signts.generate(seconds=2.0, seed=3))
-    script = SOURCE / "scripts" / "motion-jitter.py"
+    script = SOURCE / "scripts" / name
     r = run(script, "--json", smooth, SOURCE / "samples" / "sgg_essen.pose")
     assert r.returncode == 0, r.stderr
-    clips = json.loads(r.stdout)["clips"]
+    return script, json.loads(r.stdout)["clips"]
+
+
+def test_motion_jitter_tells_smooth_motion_from_a_tracker(tmp_path):
+    """scripts/motion-jitter.py (docs/codecs.md): the generator's smooth hands stay
+    under the 1 mm tolerance, the bundled tracker clip's hands are well over it."""
+    script, clips = smooth_and_tracker_report(tmp_path, "motion-jitter.py")
     hands = [max(c["groups"][g]["jitter_mm"] for g in ("left_hand", "right_hand")) for c in clips]
     assert hands[0] < 1.0 < 1.5 < hands[1]
     assert clips[1]["groups"]["face"]["jitter_mm"] > clips[0]["groups"]["face"]["jitter_mm"]
@@ -52,7 +58,7 @@ def test_motion_jitter_tells_smooth_motion_from_a_tracker(tmp_path):
 
 
 def test_motion_predictability_bounds_a_better_predictor(tmp_path):
-    """scripts/motion-predictability.py (docs/codecs.md, "What a better predictor could
+    """scripts/motion-predictability.py (docs/codecs.md, "What a better codec could still
     win"): a predictor fitted with hindsight does at least as well as hold and constant
     velocity, much better on smooth motion, and little better on a tracker's jitter; --eval
     prints v4's rate at the tolerances it estimates from."""
@@ -60,12 +66,7 @@ def test_motion_predictability_bounds_a_better_predictor(tmp_path):
 
     import signts
 
-    smooth = tmp_path / "smooth.baf"
-    signts.write_baf(str(smooth), signts.generate(seconds=2.0, seed=3))
-    script = SOURCE / "scripts" / "motion-predictability.py"
-    r = run(script, "--json", smooth, SOURCE / "samples" / "sgg_essen.pose")
-    assert r.returncode == 0, r.stderr
-    clips = json.loads(r.stdout)["clips"]
+    script, clips = smooth_and_tracker_report(tmp_path, "motion-predictability.py")
     for c in clips:
         for g in c["groups"].values():
             if g:
