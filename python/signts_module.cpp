@@ -274,6 +274,8 @@ codec::Clip clip_from_arrays(
   clip.meta = meta;
   if (clip.meta_value("source").empty()) clip.set_meta("source", "numpy arrays (signts.Clip.from_arrays)");
   const auto q = quats.unchecked<3>();
+  std::optional<decltype(positions->unchecked<3>())> pos;
+  if (positions) pos.emplace(positions->unchecked<3>());
   clip.frames.reserve(static_cast<std::size_t>(n));
   std::vector<glm::mat3> rot(codec::kBoneCount);
   for (py::ssize_t i = 0; i < n; ++i) {
@@ -304,9 +306,8 @@ codec::Clip clip_from_arrays(
       b.y_axis = r[1];
       b.z_axis = r[2];
       if (positions) {
-        const auto p = positions->unchecked<3>();
         for (int c = 0; c < 3; ++c) {
-          const double v = p(i, static_cast<py::ssize_t>(k), c);
+          const double v = (*pos)(i, static_cast<py::ssize_t>(k), c);
           if (!std::isfinite(v) || std::fabs(v) > 1e7)
             bad_argument(at("positions", i, static_cast<py::ssize_t>(k)) +
                          " is not a finite position within 10 km (mm)");

@@ -153,9 +153,6 @@ ContinuityCounts limit_rotation_steps(codec::Clip& clip, double max_deg) {
     const codec::Group g = clip.skeleton.bones[b].group;
     return (g == codec::Group::LeftHand || g == codec::Group::RightHand) && b != codec::wrist_bone(g);
   };
-  // A finger segment that leaves for one frame and comes back (a keypoint
-  // tracker that puts one point of a curled finger on the wrong side) is put
-  // half way between its neighbours: the hand stays valid.
   ContinuityCounts counts;
   std::vector<bool> mended(clip.frames.size(), false);
   // The first frame has no frame before it: a finger segment far from the next two,
@@ -169,6 +166,9 @@ ContinuityCounts limit_rotation_steps(codec::Clip& clip, double max_deg) {
     detail::set_axes(clip.frames[0].bones[b], detail::axes_of(clip.frames[1].bones[b]));
     mended[0] = true;
   }
+  // A finger segment that leaves for one frame and comes back (a keypoint
+  // tracker that puts one point of a curled finger on the wrong side) is put
+  // half way between its neighbours: the hand stays valid.
   for (std::size_t f = 1; f + 1 < clip.frames.size(); ++f) {
     bool any = false;
     for (std::size_t b = 0; b < clip.skeleton.size(); ++b) {

@@ -41,6 +41,9 @@ core::Location line_col(std::string_view text, std::size_t byte) {
 // They are read as a number out of every range, which the readers take as a
 // missing point (|v| >= 1e30). `grown` gets, for each replacement that made
 // the text longer, its end in the new text (to give errors the file's place).
+// A value the readers take: finite and under 1e30 (a NaN or Infinity token is read as 1e300).
+bool in_range(double v) { return std::isfinite(v) && std::fabs(v) < 1e30; }
+
 bool is_word_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.'; }
 
 std::string replace_non_finite(std::string_view text, std::size_t& count, std::vector<std::size_t>& grown) {
@@ -160,8 +163,7 @@ core::Result<std::vector<float>> flat_numbers(const json& a, const std::string& 
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (!a[i].is_number()) return shape_error(path + "/" + std::to_string(i), "is not a number");
     const double d = a[i].get<double>();
-    const bool ok = std::isfinite(d) && std::fabs(d) < 1e30;
-    v.push_back(ok ? static_cast<float>(d) : std::numeric_limits<float>::quiet_NaN());
+    v.push_back(in_range(d) ? static_cast<float>(d) : std::numeric_limits<float>::quiet_NaN());
     // A point with a value that is not finite or out of range (NaN, Infinity) is missing.
     if (i % 3 == 2 && std::any_of(v.end() - 3, v.end(), [](float f) { return std::isnan(f); }))
       std::fill(v.end() - 3, v.end(), 0.0f);
@@ -300,8 +302,7 @@ void make_wholebody_components(KeypointData& out, std::size_t n, const char* for
 }
 
 void put_point(double x, double y, double s, Keypoint& k) {
-  if (!std::isfinite(x + y + s) || std::fabs(x) > 1e30 || std::fabs(y) > 1e30 || std::fabs(s) > 1e30)
-    return;  // stays missing
+  if (!in_range(x) || !in_range(y) || !in_range(s)) return;  // stays missing
   k = {static_cast<float>(x), static_cast<float>(y), 0.0f, static_cast<float>(std::clamp(s, 0.0, 1e6))};
 }
 
@@ -355,7 +356,7 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
         d["image_id"].is_string() ? d["image_id"].get<std::string>() : d["image_id"].dump();
     if (d.contains("score") && d["score"].is_number()) {
       const double v = d["score"].get<double>();
-      score[e] = std::isfinite(v) && std::fabs(v) < 1e30 ? v : 0.0;  // NaN (1e300 here) wins nothing
+      score[e] = in_range(v) ? v : 0.0;  // NaN (1e300 here) wins nothing
     }
     const auto it = std::find(ids.begin(), ids.end(), id);
     if (it == ids.end()) {
@@ -380,8 +381,7 @@ core::Result<KeypointData> parse_alphapose(const json& doc) {
     const auto value = [&](std::size_t j) { return kp[j].is_number() ? kp[j].get<double>() : 0.0; };
     for (std::size_t k = 0; k < body_points; ++k) {
       const double x = value(3 * k), y = value(3 * k + 1), c = value(3 * k + 2);
-      const bool ok =
-          std::isfinite(x + y + c) && std::fabs(x) < 1e30 && std::fabs(y) < 1e30 && std::fabs(c) < 1e30;
+      const bool ok = in_range(x) && in_range(y) && in_range(c);
       b.p.push_back({ok ? x : 0.0, ok ? y : 0.0, ok ? c : 0.0});
     }
     return b;

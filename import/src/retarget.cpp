@@ -322,40 +322,49 @@ constexpr double kMaxMeanTwistDeg = 60.0, kMaxMeanHeadTwistDeg = 80.0, kMinTwist
 std::string calibrate_torso_twist(const BvhData& bvh, const RigMap& map, const GlobalPose& rest, Plan& plan) {
   const Skeleton& sk = Skeleton::standard();
   if (map.pin_root || map.signts_rest || bvh.frame_count == 0) return {};
-  std::string note;
-  std::vector<glm::dmat3> src(bvh.joints.size());
+  // The chain from the pelvis up, bone indices in parent order (pelvis 0 ... head).
+  std::vector<std::size_t> chain{0};
+  for (const char* name : {"spine_lower", "spine_upper", "chest", "neck", "head"})
+    chain.push_back(static_cast<std::size_t>(sk.find(name)));
+  // The source's global rotations of the chain's joints, once per sampled frame.
   const std::size_t step = std::max<std::size_t>(1, bvh.frame_count / 1000);  // at most ~1000 frames
-  for (const char* name : {"spine_lower", "spine_upper", "chest", "neck", "head"}) {
-    const auto b = static_cast<std::size_t>(sk.find(name));
+  std::vector<std::vector<glm::dmat3>> src_chain;
+  std::vector<glm::dmat3> src(bvh.joints.size());
+  for (std::size_t f = 0; f < bvh.frame_count; f += step) {
+    source_globals(bvh, map.pin_root, f, src);
+    auto& row = src_chain.emplace_back(chain.size());
+    for (std::size_t i = 0; i < chain.size(); ++i)
+      if (const int j = plan.source[chain[i]]; j >= 0)
+        row[i] = plan.h * plan.w * src[static_cast<std::size_t>(j)];
+  }
+  std::string note;
+  for (std::size_t ci = 1; ci < chain.size(); ++ci) {
+    const std::size_t b = chain[ci], p = chain[ci - 1];
     if (plan.source[b] < 0) continue;
-    const auto p = static_cast<std::size_t>(sk.bones[b].parent);
     const glm::dmat3 rest_rel = glm::transpose(rest.rotation[p]) * rest.rotation[b];
-    double sum_sin = 0, sum_cos = 0, samples = 0;
-    for (std::size_t f = 0; f < bvh.frame_count; f += step) {
-      ++samples;
-      source_globals(bvh, map.pin_root, f, src);
-      // Our global rotation of a bone of the chain (unmapped: rigid with its parent).
-      std::vector<glm::dmat3> ours(b + 1);
-      for (std::size_t k = 0; k <= b; ++k) {
-        const int kp = sk.bones[k].parent;
-        const glm::dmat3 pg = kp < 0 ? glm::dmat3(1.0) : ours[static_cast<std::size_t>(kp)];
-        const int j = plan.source[k];
-        ours[k] = j < 0 ? pg * axes_of(sk.rest[k])
-                        : plan.h * plan.w * src[static_cast<std::size_t>(j)] * plan.offset[k];
+    double sum_sin = 0, sum_cos = 0;
+    for (const auto& row : src_chain) {
+      // Our global rotation of each bone of the chain up to b (unmapped: rigid with its parent).
+      glm::dmat3 parent(1.0), ours(1.0);
+      for (std::size_t i = 0; i <= ci; ++i) {
+        parent = ours;
+        ours =
+            plan.source[chain[i]] < 0 ? parent * axes_of(sk.rest[chain[i]]) : row[i] * plan.offset[chain[i]];
       }
-      const glm::dquat q = glm::quat_cast(glm::transpose(rest_rel) * (glm::transpose(ours[p]) * ours[b]));
+      const glm::dquat q = glm::quat_cast(glm::transpose(rest_rel) * (glm::transpose(parent) * ours));
       const double twist = 2 * std::atan2(q.y, q.w);
       sum_sin += std::sin(twist);
       sum_cos += std::cos(twist);
     }
     const double mean = std::atan2(sum_sin, sum_cos);
-    const bool head = std::string_view(name) == "neck" || std::string_view(name) == "head";
+    const std::string& name = sk.bones[b].name;
+    const bool head = name == "neck" || name == "head";
     if (!(std::fabs(mean) * 180 / std::numbers::pi > (head ? kMaxMeanHeadTwistDeg : kMaxMeanTwistDeg)) ||
-        std::hypot(sum_sin, sum_cos) < kMinTwistConcentration * samples)
+        std::hypot(sum_sin, sum_cos) < kMinTwistConcentration * static_cast<double>(src_chain.size()))
       continue;
     plan.offset[b] = plan.offset[b] * glm::dmat3(glm::mat3_cast(glm::angleAxis(-mean, glm::dvec3(0, 1, 0))));
     char buf[64];
-    std::snprintf(buf, sizeof buf, "%s %+.0f", name, mean * 180 / std::numbers::pi);
+    std::snprintf(buf, sizeof buf, "%s %+.0f", name.c_str(), mean * 180 / std::numbers::pi);
     note += (note.empty() ? "" : ", ") + std::string(buf);
   }
   return note;
